@@ -1,0 +1,1 @@
+"""Classical controllers for KneeExo-v0."""

@@ -1,0 +1,21 @@
+# Uniform-step variant: A_B = A_C = A_A/4, the 4:1 bore/rod ratio the thesis text claims
+# (§1.5, Fig. 1.9); with dz1/dpsi = 2 dz2/dpsi it gives 16 equally spaced force levels.
+stroke_ab_m: 0.0896          # z1,max
+stroke_cd_m: 0.0448          # z2,max
+area_a_m2: 5.03e-5           # A_A (bore side)
+area_b_m2: 1.2575e-5         # A_B = A_A/4
+area_c_m2: 1.2575e-5         # A_C = A_A/4
+area_d_m2: 5.03e-5           # A_D (bore side)
+dead_volume_m3: 1.0e-6       # V0 per chamber: assumed (hoses and valve block; the thesis gives none)
+rail_pressures_bar: [1.01325, 200.0]   # p_LP = 1 atm, p_HP
+nominal_flow_l_min: 1.5      # Q_nom
+nominal_pressure_drop_bar: 35.0        # p_nom
+laminar_transition_bar: 0.5  # p_tr: laminar (linear) orifice flow below this pressure drop
+air_content: 0.002           # alpha_oil = 0.2 %
+polytropic_exponent: 1.4     # kappa
+bulk_modulus_slope: 11.4     # s_beta
+bulk_modulus_bar: 14000.0    # beta_0
+reference_pressure_bar: 1.0  # p0
+valve_dead_time_s: 0.002
+valve_ramp_time_s: 0.001
+min_pressure_bar: 0.01       # cavitation floor

@@ -1,0 +1,432 @@
+"""KneeExo-v0: valve-level control of a digital-hydraulic knee exoskeleton on real gait data."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from pathlib import Path
+from typing import Any, Mapping, Sequence
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from exo_env.gait import GaitCycle, load_gait
+from exo_env.params import CONFIG_DIR
+from exo_env import env_kernel as EK
+from exo_env.plant import kernel as K
+from exo_env.plant.contact import ContactParams
+from exo_env.plant.hydraulics import ForceLevels, HydraulicParams
+from exo_env.plant.leg import LegParams
+from exo_env.plant.plant import GRF_MODES, IntegratorSettings, Plant
+from exo_env.plant.trajectory import build_gait_table
+from exo_env.plant.transmission import TransmissionParams
+from exo_env.randomization import Randomization
+from exo_env.sensors import NoiseSpec, parse_noise
+
+DEFAULT_GAIT = "opensim_subject01"
+
+
+@dataclasses.dataclass(frozen=True)
+class EnvDescription:
+    """What a controller may know about an environment before it runs (no simulator state)."""
+
+    observation_names: tuple[str, ...]
+    dt: float
+    n_rails: int
+    force_levels: ForceLevels
+    hydraulics: HydraulicParams
+    transmission: TransmissionParams
+    leg: LegParams
+    torque_sensor: bool
+    noise: NoiseSpec
+    reward_weights: tuple[float, float, float]
+    preview_steps: int
+
+    def index(self, name: str) -> int:
+        """Position of a named measurement in the observation vector."""
+        return self.observation_names.index(name)
+
+
+class KneeExoEnv(gym.Env):
+    """
+    ## Description
+
+    A knee exoskeleton driven by two hydraulic cylinders that act as one four-chamber cylinder
+    (chambers A, B, C, D). Each chamber is switched by ON/OFF valves between pressure rails
+    (200 bar and 1 atm by default), so the actuator has ``n_rails**4`` discrete force levels
+    (16 with two rails). The cylinders act on the knee through guide grooves whose ratio
+    dz1/dψ depends on the knee angle. The wearer's thigh, knee point and foot follow a real
+    gait recording; the shank angle φ2 is simulated from the foot–shank dynamics under the
+    actuator torque, knee friction, gravity and the ground reaction force. The task is to
+    track the recorded shank angle with little switching and little supply energy.
+
+    Physics per control period (``dt``, default 10 ms): valve dead time (2 ms) and ramp (1 ms),
+    stiff chamber-pressure dynamics with a pressure-dependent bulk modulus, orifice flows,
+    transmission, leg dynamics and ground contact, integrated with implicit pressure sub-steps
+    (see ``exo_env.plant``).
+
+    ## Action Space
+
+    ``MultiDiscrete([n_rails] * 4)``: the rail each chamber A, B, C, D is connected to
+    (0 = lowest pressure, ``n_rails - 1`` = highest). ``ForceLevelActions`` offers
+    ``Discrete(n_rails**4)`` over the force levels sorted by steady-state force instead.
+
+    ## Observation Space
+
+    A flat ``Box`` (float32) of measurements a real controller could have; names in
+    ``env.unwrapped.observation_names`` (and ``describe()``), units SI:
+
+    | name | meaning | unit |
+    |---|---|---|
+    | shank_angle | measured φ2 (with noise) | rad |
+    | shank_rate | measured φ̇2 (with noise) | rad/s |
+    | shank_angle_ref, shank_rate_ref, shank_accel_ref | reference φ2*, φ̇2*, φ̈2* now | rad, rad/s, rad/s² |
+    | shank_angle_ref_pK, shank_rate_ref_pK | reference K control periods ahead (K = 1..preview_steps) | rad, rad/s |
+    | knee_torque_ref | inverse-dynamics knee torque of the gait now (+ = extension) | N·m |
+    | knee_angle | measured knee angle ψ (180° = straight) | rad |
+    | knee_rate, knee_rate_ref | measured knee rate ψ̇ and its reference | rad/s |
+    | transmission_ratio | dz1/dψ at the current knee angle | m/rad |
+    | ext_torque | measured external knee torque M_ext (0 without a torque sensor) | N·m |
+    | torque_sensor | 1 if ext_torque is measured, else 0 | - |
+    | valve_a … valve_d | previous valve command (rail index) | - |
+    | phase_sin, phase_cos | gait phase φ as sin 2πφ, cos 2πφ (φ = 0 at heel strike) | - |
+
+    ## Rewards
+
+    The negative stage cost of the thesis's MPC (Eq. 4.27), in the units the thesis reports:
+    ``r = -(W1 e_φ² + W2 e_φ̇² + W3 E_sh)`` with e_φ the true shank-angle error in degrees,
+    e_φ̇ the rate error in rad/s and E_sh the switching loss of the command change in J
+    (Eq. 4.17); defaults W = (10, 1, 0.75). No further scaling. On termination the episode's
+    remaining steps are charged at the cost of the angle bound, so ending early never pays.
+
+    ## Starting State
+
+    On the reference at the start phase (heel strike, or a uniformly random phase with
+    ``randomize={"random_phase": True}``), at rest relative to it, valves settled on the force
+    level nearest the reference actuator force.
+
+    ## Episode End
+
+    Terminated when the true shank-angle error exceeds ``max_angle_error_deg`` (default 20°),
+    when the pistons reach the end of their stroke, or when the state becomes non-finite.
+    Truncated after ``n_cycles`` gait cycles.
+
+    ## Arguments
+
+    ``gymnasium.make("exo_env/KneeExo-v0", gait=..., ...)``:
+
+    * ``gait``: a shipped gait name (``data/gait/NAME.csv``) or a path to a gait CSV in the
+      documented interchange format (default ``"opensim_subject01"``);
+    * ``noise``: ``"none"``, ``"small"`` (default), ``"large"`` or a mapping
+      ``{"angle_std_rad", "rate_std_rad_s", "torque_std_nm"}``;
+    * ``torque_sensor``: whether ext_torque is measured (default True);
+    * ``grf``: ``"model"`` (contact model, default), ``"data"`` (the recorded GRF) or ``"none"``;
+    * ``n_cycles``: gait cycles per episode (default 1);
+    * ``pressure_rails``: number of rails, equally spaced between the configured lowest and
+      highest (default: as in the hydraulics configuration, 2);
+    * ``dt``: control period in s (default 0.01); ``integrator``: step lengths of the fixed-step
+      integrator (``exo_env.plant.plant.IntegratorSettings``; the defaults are validated
+      against a stiff reference solver);
+    * ``hydraulics``, ``transmission``, ``leg``, ``contact``: configuration names in
+      ``configs/`` or paths to YAML files (defaults: ``default``, ``default``, the gait's
+      subject, the gait's fitted contact model);
+    * ``max_angle_error_deg``, ``preview_steps`` (2), ``reward_weights`` (W1, W2, W3);
+    * ``randomize``: domain randomisation for training (see ``exo_env.randomization``);
+    * ``render_mode``: ``"rgb_array"`` draws the leg, the cylinders and their pressures.
+
+    ## Version History
+
+    * v0: initial release.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 100}
+
+    def __init__(
+        self,
+        gait: str | Path | GaitCycle = DEFAULT_GAIT,
+        noise: str | Mapping[str, float] | NoiseSpec = "small",
+        torque_sensor: bool = True,
+        grf: str = "model",
+        n_cycles: int = 1,
+        pressure_rails: int | None = None,
+        dt: float = 0.01,
+        integrator: Mapping[str, float] | None = None,
+        hydraulics: str | HydraulicParams = "default",
+        transmission: str | TransmissionParams = "default",
+        leg: str | LegParams | None = None,
+        contact: str | ContactParams | None = None,
+        max_angle_error_deg: float = 20.0,
+        preview_steps: int = 2,
+        reward_weights: Sequence[float] = (10.0, 1.0, 0.75),
+        randomize: Mapping[str, Any] | Randomization | None = None,
+        render_mode: str | None = None,
+    ) -> None:
+        super().__init__()
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
+        if grf not in GRF_MODES:
+            raise ValueError(f"grf must be one of {sorted(GRF_MODES)}, got {grf!r}")
+        if not isinstance(torque_sensor, (bool, np.bool_)):
+            raise ValueError(f"torque_sensor must be True or False, got {torque_sensor!r}")
+        if not isinstance(n_cycles, (int, np.integer)) or n_cycles < 1:
+            raise ValueError(f"n_cycles must be an integer >= 1, got {n_cycles!r}")
+        if not isinstance(preview_steps, (int, np.integer)) or not 0 <= preview_steps <= 50:
+            raise ValueError(f"preview_steps must be an integer in [0, 50], got {preview_steps!r}")
+        if not (isinstance(max_angle_error_deg, (int, float)) and 0 < max_angle_error_deg <= 180):
+            raise ValueError(f"max_angle_error_deg must lie in (0, 180], got {max_angle_error_deg!r}")
+        w = tuple(float(x) for x in reward_weights)
+        if len(w) != 3 or not all(math.isfinite(x) and x >= 0 for x in w):
+            raise ValueError(f"reward_weights must be three finite numbers >= 0, got {reward_weights!r}")
+
+        self.render_mode = render_mode
+        self.gait_cycle = gait if isinstance(gait, GaitCycle) else load_gait(gait)
+        self.noise = parse_noise(noise)
+        self.torque_sensor = bool(torque_sensor)
+        self.grf = grf
+        self.n_cycles = int(n_cycles)
+        self.dt = float(dt)
+        self.integrator = IntegratorSettings.parse(integrator)
+        self.max_angle_error_deg = float(max_angle_error_deg)
+        self.preview_steps = int(preview_steps)
+        self.reward_weights = w
+        self.randomize = Randomization.parse(randomize)
+
+        hyd = hydraulics if isinstance(hydraulics, HydraulicParams) else HydraulicParams.load(hydraulics)
+        self.hydraulics = hyd if pressure_rails is None else hyd.with_rails(pressure_rails)
+        self.transmission = (
+            transmission if isinstance(transmission, TransmissionParams) else TransmissionParams.load(transmission)
+        )
+        leg_name = leg if leg is not None else self.gait_cycle.meta.get("leg_params", "thesis_humod")
+        self.nominal_leg = leg_name if isinstance(leg_name, LegParams) else LegParams.load(leg_name)
+        self.contact = self._resolve_contact(contact) if grf == "model" else None
+        self._build_plant(1.0, self.nominal_leg)
+
+        n = self.hydraulics.n_rails
+        self.action_space = spaces.MultiDiscrete([n] * 4)
+        self.observation_names = self._observation_names()
+        low, high = self._observation_bounds()
+        self.observation_space = spaces.Box(low=low, high=high, dtype=np.float32)
+
+        self._S: np.ndarray | None = None
+        self._renderer = None
+
+    # ------------------------------------------------------------------------------ setup
+    def _resolve_contact(self, contact: str | ContactParams | None) -> ContactParams:
+        if isinstance(contact, ContactParams):
+            return contact
+        if contact is not None:
+            return ContactParams.load(contact)
+        path = CONFIG_DIR / "contact" / f"{self.gait_cycle.name}.yaml"
+        if not path.exists():
+            raise ValueError(
+                f"grf='model' needs a contact model fitted to gait '{self.gait_cycle.name}' "
+                f"(expected {path.name} in configs/contact/): run `exo fit-grf --gait ...`, pass "
+                "contact=NAME_OR_PATH, or use grf='data'"
+            )
+        return ContactParams.load(path)
+
+    def _build_plant(self, time_scale: float, leg: LegParams) -> None:
+        table = build_gait_table(self.gait_cycle, leg, time_scale)
+        self.plant = Plant(
+            table, self.hydraulics, self.transmission, leg, self.contact, self.grf, self.dt, self.integrator,
+        )
+        self.leg = leg
+        self.time_scale = time_scale
+        self._initial_cache: dict = {}
+        self.n_steps = max(1, int(round(self.n_cycles * table.period_s / self.dt)))
+
+    def _observation_names(self) -> tuple[str, ...]:
+        names = ["shank_angle", "shank_rate", "shank_angle_ref", "shank_rate_ref", "shank_accel_ref"]
+        for k in range(1, self.preview_steps + 1):
+            names += [f"shank_angle_ref_p{k}", f"shank_rate_ref_p{k}"]
+        names += ["knee_torque_ref", "knee_angle", "knee_rate", "knee_rate_ref", "transmission_ratio"]
+        names += ["ext_torque", "torque_sensor"]
+        names += ["valve_a", "valve_b", "valve_c", "valve_d", "phase_sin", "phase_cos"]
+        return tuple(names)
+
+    def _observation_bounds(self) -> tuple[np.ndarray, np.ndarray]:
+        """Generous physical bounds; observations are clipped into them."""
+        top = self.hydraulics.n_rails - 1
+        by_name = {
+            "shank_angle": (-2 * math.pi, 2 * math.pi), "shank_rate": (-100.0, 100.0),
+            "shank_accel_ref": (-5000.0, 5000.0), "knee_torque_ref": (-2000.0, 2000.0),
+            "knee_angle": (0.0, 2 * math.pi), "knee_rate": (-100.0, 100.0), "knee_rate_ref": (-100.0, 100.0),
+            "transmission_ratio": (0.0, 1.0), "ext_torque": (-5000.0, 5000.0),
+            "torque_sensor": (0.0, 1.0), "phase_sin": (-1.0, 1.0), "phase_cos": (-1.0, 1.0),
+            **{f"valve_{c}": (0.0, float(top)) for c in "abcd"},
+        }
+        kind = {"angle": "shank_angle", "rate": "shank_rate"}
+        bounds = []
+        for name in self.observation_names:
+            if name.startswith("shank_") and "_ref" in name and name != "shank_accel_ref":
+                name = kind[name.split("_")[1]]
+            bounds.append(by_name[name])
+        low, high = np.array(bounds, dtype=np.float32).T
+        return low, high
+
+    def describe(self) -> EnvDescription:
+        """The description a controller receives at reset (nominal model, no state)."""
+        return EnvDescription(
+            observation_names=self.observation_names, dt=self.dt, n_rails=self.hydraulics.n_rails,
+            force_levels=self.plant.levels, hydraulics=self.hydraulics, transmission=self.transmission,
+            leg=self.nominal_leg, torque_sensor=self._torque_sensor_now(), noise=self._noise_now(),
+            reward_weights=self.reward_weights, preview_steps=self.preview_steps,
+        )
+
+    def _torque_sensor_now(self) -> bool:
+        return getattr(self, "_episode_torque_sensor", self.torque_sensor)
+
+    def _noise_now(self) -> NoiseSpec:
+        return getattr(self, "_episode_noise", self.noise)
+
+    # ------------------------------------------------------------------------------ episode
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        rng = self.np_random
+        rz = self.randomize
+        if rz.changes_plant:
+            leg = self.nominal_leg
+            if rz.mass_spread > 0 or rz.friction_spread > 0:
+                fm = rz.sample_factor(rng, rz.mass_spread)
+                ff = rz.sample_factor(rng, rz.friction_spread)
+                leg = leg.replace(
+                    foot_mass_kg=leg.foot_mass_kg * fm, shank_mass_kg=leg.shank_mass_kg * fm,
+                    foot_inertia_kg_m2=leg.foot_inertia_kg_m2 * fm, shank_inertia_kg_m2=leg.shank_inertia_kg_m2 * fm,
+                    knee_friction_nms=leg.knee_friction_nms * ff,
+                )
+            self._build_plant(rz.sample_time_scale(rng), leg)
+        self._episode_noise = rz.sample_noise(rng, self.noise)
+        self._episode_torque_sensor = rz.sample_torque_sensor(rng, self.torque_sensor)
+        period = self.plant.gait.period_s
+        t0 = float(rng.uniform(0.0, period)) if rz.random_phase else 0.0
+        if options and "phase" in options:
+            phase = float(options["phase"])
+            if not 0.0 <= phase < 1.0:
+                raise ValueError(f"options['phase'] must lie in [0, 1), got {phase!r}")
+            t0 = phase * period
+        self._t0 = t0
+
+        S, hist, out, command, level = self._initial_state(t0)
+        self._S, self._hist = S.copy(), hist.copy()
+        # the step's work arrays, with named views into them
+        self._Z = np.zeros(EK.Z_SIZE, dtype=np.int64)
+        self._command, self._counters = self._Z[EK.Z_CMD : EK.Z_CMD + 4], self._Z[EK.Z_COUNTERS :]
+        self._command[:] = command
+        self._counters[EK.N_LEVEL] = level
+        self._W = np.zeros(EK.W_SIZE)
+        self._out, self._R = self._W[EK.W_OUT : EK.W_OUT + K.O_SIZE], self._W[EK.W_R : EK.W_R + EK.R_SIZE]
+        self._row = self._W[EK.W_ROW : EK.W_ROW + K.G_SIZE]
+        self._info_buf = self._W[EK.W_INFO : EK.W_INFO + EK.INFO_SIZE]
+        self._out[:] = out
+        noise = self._noise_now()
+        self._E = np.zeros(EK.E_SIZE)
+        self._E[[EK.E_ANGLE_STD, EK.E_RATE_STD, EK.E_TORQUE_STD]] = (
+            noise.angle_std_rad, noise.rate_std_rad_s, noise.torque_std_nm
+        )
+        self._E[EK.E_TORQUE_SENSOR] = float(self._torque_sensor_now())
+        self._E[[EK.E_W1, EK.E_W2, EK.E_W3]] = self.reward_weights
+        self._E[EK.E_BOUND_DEG] = self.max_angle_error_deg
+        self._E[EK.E_N_PREVIEW] = self.preview_steps
+        self._E[EK.E_N_STEPS] = self.n_steps
+        self._obs = np.empty(len(self.observation_names), dtype=np.float32)
+        self._bounds = np.stack([self.observation_space.low, self.observation_space.high])
+        self._draw_normals()
+        EK.measure(self._S, self._out, self._E, self._normals[0], self._R)
+        p = self.plant
+        K.gait_sample(p.gait.table, t0, p.gait.period_s, self._row)
+        EK.fill_observation(
+            self._S, p.gait.table, p.gait.period_s, self.dt, self._row, self._out,
+            self._command, self._E, self._R, self._bounds[0], self._bounds[1], self._obs,
+        )
+        EK.fill_info(self._S, self._row, self._out, self._R, t0, self._info_buf)
+        self._k_normal = 1
+        # everything the compiled step needs after (action, normals, k, t0), in its order
+        self._step_args = (
+            self._S, self._hist, self._Z, self._W, p.I, p.gait.table, p.gait.period_s, p.gait.belt_speed_m_s,
+            p.H, p.rails, p.T, p.L, p.C, p.grf_mode, p.level_of_code, self._E, self._bounds, self._obs,
+        )
+        return self._obs.copy(), self._info()
+
+    def _initial_state(self, t0: float) -> tuple:
+        """State at t0 on the reference with the valves on the level nearest the reference force
+        (cached per plant and start time: resets are frequent during training)."""
+        key = (id(self.plant), t0)
+        if key not in self._initial_cache:
+            row = self.plant.gait.sample(t0)[0]
+            _, ratio = K.transmission(math.pi + row[K.G_PHI2] - row[K.G_PHI3], self.plant.T)
+            # the actuator force that would produce the reference torque (friction compensated)
+            f_ref = (row[K.G_MKNEE] + self.leg.knee_friction_nms * (row[K.G_DPHI2] - row[K.G_DPHI3])) / ratio
+            levels = self.plant.levels
+            level = int(np.argmin(np.abs(levels.forces_n - f_ref)))
+            command = levels.commands[level].astype(np.int64)
+            S, hist = self.plant.new_state(t0, command)
+            out = np.zeros(K.O_SIZE)
+            self.plant.outputs(S, out)
+            if len(self._initial_cache) > 64:
+                self._initial_cache.clear()
+            self._initial_cache[key] = (S, hist, out, command, np.int64(level))
+        return self._initial_cache[key]
+
+    def _draw_normals(self) -> None:
+        """Measurement noise is drawn in blocks (reproducible: the same seed gives the same block)."""
+        self._normals = self.np_random.standard_normal((256, 3))
+        self._k_normal = 0
+
+    def step(self, action):
+        if self._S is None:
+            raise RuntimeError("call reset() before step()")
+        cmd = np.asarray(action)
+        if cmd.dtype != np.int64 or cmd.ndim != 1:
+            if not (np.issubdtype(cmd.dtype, np.integer) or np.all(np.mod(cmd, 1) == 0)):
+                raise ValueError(f"action must be 4 integer rail indices, got {action!r}")
+            cmd = cmd.astype(np.int64).reshape(-1)
+        if self._k_normal >= len(self._normals):
+            self._draw_normals()
+        if not EK.env_step(cmd, self._normals, self._k_normal, self._t0, *self._step_args):
+            raise ValueError(
+                f"action must be 4 rail indices in [0, {self.hydraulics.n_rails - 1}], got {np.asarray(action)!r}"
+            )
+        self._k_normal += 1
+        R = self._R
+        terminated = bool(R[EK.R_TERMINATED] > 0.5)
+        truncated = (not terminated) and int(self._counters[EK.N_STEPS]) >= self.n_steps
+        info = self._info()
+        info["terminated_by"] = EK.REASONS[int(R[EK.R_REASON])]
+        return self._obs.copy(), float(R[EK.R_REWARD]), terminated, truncated, info
+
+    def _info(self) -> dict[str, Any]:
+        """The step's ``info`` (keys: ``EK.INFO_SCALARS``, vectors and counters), SI units."""
+        buf = self._info_buf
+        info = dict(zip(EK.INFO_SCALARS, buf.tolist()))
+        vectors = buf[len(EK.INFO_SCALARS) :].copy()
+        c = self._counters
+        info["pressures"] = vectors[:4]
+        info["grf_force"] = vectors[4:6]
+        info["valve_command"] = self._command.copy()
+        info["force_level"] = int(c[EK.N_LEVEL])
+        info["n_force_switches"] = int(c[EK.N_FORCE_SWITCHES])
+        info["valve_switches"] = c[EK.N_VALVE : EK.N_VALVE + 4].copy()
+        return info
+
+    # ------------------------------------------------------------------------------ render
+    def render(self):
+        if self.render_mode != "rgb_array":
+            return None
+        if self._S is None:
+            raise RuntimeError("call reset() before render()")
+        from exo_env.render import Renderer
+
+        if self._renderer is None:
+            self._renderer = Renderer(self.hydraulics)
+        return self._renderer.draw(self, self._S, self._row, self._out)
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state["_renderer"] = None
+        return state

@@ -1,0 +1,206 @@
+"""The compiled environment step: action check, switching loss, plant, sensors, observation,
+reward and termination in one call (shared by ``KneeExoEnv`` and the vectorised environment).
+
+Keeping the whole step in one compiled function is what makes the environment fast: the
+Python side only converts the action, draws no random numbers per step (noise comes from a
+pre-drawn block) and builds the ``info`` dict.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from exo_env.plant import kernel as K
+from exo_env.plant.hydraulics import HYD_BETA0, HYD_Z1MAX, chamber_volumes
+
+# --- episode settings (float64 array E) ---------------------------------------------------------
+E_ANGLE_STD, E_RATE_STD, E_TORQUE_STD, E_TORQUE_SENSOR = 0, 1, 2, 3  # rad, rad/s, N·m, 0/1
+E_W1, E_W2, E_W3, E_BOUND_DEG, E_N_PREVIEW, E_N_STEPS = 4, 5, 6, 7, 8, 9
+E_SIZE = 10
+
+# --- per-step results (float64 array R) ---------------------------------------------------------
+R_REWARD, R_ESH, R_ERR_DEG, R_TERMINATED, R_REASON = 0, 1, 2, 3, 4
+R_ANGLE_MEAS, R_RATE_MEAS, R_EXT_MEAS = 5, 6, 7
+R_SIZE = 8
+REASONS = ("", "angle-error", "stroke", "non-finite")
+
+# --- info scalars (float64 array, in this order), then pressures (4) and GRF force (2) ----------
+INFO_SCALARS = (
+    "t", "shank_angle", "shank_angle_ref", "shank_rate", "shank_rate_ref", "knee_angle", "knee_angle_ref",
+    "actuator_force", "actuator_torque", "grf_torque", "grf_torque_ref", "knee_torque_ref", "ext_torque",
+    "transmission_ratio", "piston_position", "switching_energy", "energy_in", "energy_drawn",
+    "energy_throttle", "energy_returned", "work_on_knee",
+)
+INFO_SIZE = len(INFO_SCALARS) + 6
+
+# --- counters (int64 array N) --------------------------------------------------------------------
+N_STEPS, N_FORCE_SWITCHES, N_LEVEL, N_VALVE = 0, 1, 2, 3  # N_VALVE..N_VALVE+3: per chamber
+N_SIZE = 7
+
+
+@numba.njit(cache=True)
+def command_code(cmd: np.ndarray, n_rails: int) -> int:
+    """Mixed-radix code of a valve command (chamber A is the least significant digit)."""
+    code = 0
+    for i in range(3, -1, -1):
+        code = code * n_rails + cmd[i]
+    return code
+
+
+@numba.njit(cache=True)
+def fill_observation(
+    S: np.ndarray, G: np.ndarray, period: float, dt: float, row: np.ndarray, out: np.ndarray,
+    cmd: np.ndarray, E: np.ndarray, R: np.ndarray, low: np.ndarray, high: np.ndarray, obs: np.ndarray,
+) -> None:
+    """Write the observation (layout: ``KneeExoEnv.observation_names``) into ``obs``, clipped;
+    ``row`` is the gait sample at the current time."""
+    t = S[K.S_T]
+    n_prev = int(E[E_N_PREVIEW])
+    obs[0] = R[R_ANGLE_MEAS]
+    obs[1] = R[R_RATE_MEAS]
+    obs[2] = row[K.G_PHI2]
+    obs[3] = row[K.G_DPHI2]
+    obs[4] = row[K.G_DDPHI2]
+    ahead = np.empty(G.shape[1])
+    k = 5
+    for j in range(1, n_prev + 1):
+        K.gait_sample(G, t + j * dt, period, ahead)
+        obs[k] = ahead[K.G_PHI2]
+        obs[k + 1] = ahead[K.G_DPHI2]
+        k += 2
+    obs[k] = row[K.G_MKNEE]
+    obs[k + 1] = math.pi + R[R_ANGLE_MEAS] - row[K.G_PHI3]
+    obs[k + 2] = R[R_RATE_MEAS] - row[K.G_DPHI3]
+    obs[k + 3] = row[K.G_DPHI2] - row[K.G_DPHI3]
+    obs[k + 4] = out[K.O_RATIO]
+    obs[k + 5] = R[R_EXT_MEAS]
+    obs[k + 6] = E[E_TORQUE_SENSOR]
+    for i in range(4):
+        obs[k + 7 + i] = cmd[i]
+    phase = 2.0 * math.pi * (t % period) / period
+    obs[k + 11] = math.sin(phase)
+    obs[k + 12] = math.cos(phase)
+    for i in range(obs.shape[0]):
+        obs[i] = min(max(obs[i], low[i]), high[i])
+
+
+@numba.njit(cache=True)
+def measure(S: np.ndarray, out: np.ndarray, E: np.ndarray, normals: np.ndarray, R: np.ndarray) -> None:
+    """Noisy measurements of the shank angle, rate and (with a sensor) the external torque."""
+    R[R_ANGLE_MEAS] = S[K.S_PHI2] + E[E_ANGLE_STD] * normals[0]
+    R[R_RATE_MEAS] = S[K.S_DPHI2] + E[E_RATE_STD] * normals[1]
+    R[R_EXT_MEAS] = (out[K.O_MEXT] + E[E_TORQUE_STD] * normals[2]) if E[E_TORQUE_SENSOR] > 0.5 else 0.0
+
+
+@numba.njit(cache=True)
+def fill_info(S: np.ndarray, row: np.ndarray, out: np.ndarray, R: np.ndarray, t0: float, info: np.ndarray) -> None:
+    """The ``info`` values (``INFO_SCALARS``, then the pressures and the GRF force)."""
+    info[0] = S[K.S_T] - t0
+    info[1] = S[K.S_PHI2]
+    info[2] = row[K.G_PHI2]
+    info[3] = S[K.S_DPHI2]
+    info[4] = row[K.G_DPHI2]
+    info[5] = out[K.O_PSI]
+    info[6] = math.pi + row[K.G_PHI2] - row[K.G_PHI3]
+    info[7] = out[K.O_FHYD]
+    info[8] = out[K.O_MHYD]
+    info[9] = out[K.O_MGRF]
+    info[10] = row[K.G_MGRF]
+    info[11] = row[K.G_MKNEE]
+    info[12] = out[K.O_MEXT]
+    info[13] = out[K.O_RATIO]
+    info[14] = out[K.O_Z1]
+    info[15] = R[R_ESH]
+    info[16] = S[K.S_E_IN]
+    info[17] = S[K.S_E_GROSS]
+    info[18] = S[K.S_E_THROTTLE]
+    info[19] = S[K.S_E_RETURN]
+    info[20] = S[K.S_W_MECH]
+    for i in range(4):
+        info[21 + i] = S[K.S_P + i]
+    info[25] = out[K.O_FX]
+    info[26] = out[K.O_FY]
+
+
+# --- layout of the step's integer array Z and float scratch array W ------------------------------
+Z_CMD, Z_COUNTERS = 0, 4  # previous valve command (4), then the counters (N_*)
+Z_SIZE = 4 + N_SIZE
+W_OUT = 0
+W_R = W_OUT + K.O_SIZE
+W_ROW = W_R + R_SIZE
+W_INFO = W_ROW + K.G_SIZE
+W_SIZE = W_INFO + INFO_SIZE
+
+
+@numba.njit(cache=True)
+def env_step(
+    cmd: np.ndarray, normals: np.ndarray, k_normal: int, t0: float, S: np.ndarray, hist: np.ndarray,
+    Z: np.ndarray, W: np.ndarray, I: np.ndarray, G: np.ndarray, period: float, belt: float, H: np.ndarray,
+    rails: np.ndarray, T: np.ndarray, L: np.ndarray, C: np.ndarray, grf_mode: int, level_of_code: np.ndarray,
+    E: np.ndarray, bounds: np.ndarray, obs: np.ndarray,
+) -> bool:
+    """One environment step; returns False (and changes nothing) if ``cmd`` is not a valid
+    valve command. ``normals[k_normal]`` are this step's three standard-normal draws, ``t0`` the
+    episode's start time, ``Z`` and ``W`` the integer and float work arrays (``Z_*``, ``W_*``),
+    ``bounds`` the observation bounds (2 × n). Results land in ``Z``, ``W`` and ``obs``."""
+    cmd_prev, counters = Z[Z_CMD : Z_CMD + 4], Z[Z_COUNTERS:]
+    out, R = W[W_OUT : W_OUT + K.O_SIZE], W[W_R : W_R + R_SIZE]
+    row, info = W[W_ROW : W_ROW + K.G_SIZE], W[W_INFO : W_INFO + INFO_SIZE]
+    n_rails = rails.shape[0]
+    if cmd.shape[0] != 4:
+        return False
+    for i in range(4):
+        if cmd[i] < 0 or cmd[i] >= n_rails:
+            return False
+    # switching loss of the command change (Eq. 4.17, β = β0) at the current chamber volumes
+    vol = np.empty(4)
+    chamber_volumes(out[K.O_Z1], H, vol)
+    e_sh = 0.0
+    for i in range(4):
+        if cmd[i] != cmd_prev[i]:
+            dp = rails[cmd[i]] - rails[cmd_prev[i]]
+            e_sh += 0.5 * vol[i] * dp * dp / H[HYD_BETA0]
+            counters[N_VALVE + i] += 1
+        cmd_prev[i] = cmd[i]
+    level = level_of_code[command_code(cmd, n_rails)]
+    if level != counters[N_LEVEL]:
+        counters[N_FORCE_SWITCHES] += 1
+        counters[N_LEVEL] = level
+    K.plant_step(S, hist, cmd, I, G, period, belt, H, rails, T, L, C, grf_mode, out)
+    counters[N_STEPS] += 1
+    measure(S, out, E, normals[k_normal], R)
+
+    K.gait_sample(G, S[K.S_T], period, row)
+    err_deg = math.degrees(S[K.S_PHI2] - row[K.G_PHI2])
+    err_rate = S[K.S_DPHI2] - row[K.G_DPHI2]
+    w1, bound = E[E_W1], E[E_BOUND_DEG]
+    reward = -(w1 * err_deg * err_deg + E[E_W2] * err_rate * err_rate + E[E_W3] * e_sh)
+    finite = True
+    for k in range(K.S_MEM):
+        if not math.isfinite(S[k]):
+            finite = False
+    reason = 0
+    if not finite:
+        reason = 3
+    elif out[K.O_Z1] < 0.0 or out[K.O_Z1] > H[HYD_Z1MAX]:
+        reason = 2
+    elif abs(err_deg) > bound:
+        reason = 1
+    if reason > 0:
+        # charge the remaining steps at the cost of the angle bound: ending early never pays
+        remaining = max(0.0, E[E_N_STEPS] - counters[N_STEPS])
+        if finite:
+            reward -= remaining * w1 * bound * bound
+        else:
+            reward = -E[E_N_STEPS] * w1 * bound * bound
+    R[R_REWARD] = reward
+    R[R_ESH] = e_sh
+    R[R_ERR_DEG] = err_deg
+    R[R_TERMINATED] = 1.0 if reason > 0 else 0.0
+    R[R_REASON] = reason
+    fill_observation(S, G, period, I[K.I_DT], row, out, cmd, E, R, bounds[0], bounds[1], obs)
+    fill_info(S, row, out, R, t0, info)
+    return True

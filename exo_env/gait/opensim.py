@@ -1,0 +1,517 @@
+"""Readers for OpenSim files: markers (.trc), tables (.mot/.sto) and model geometry (.osim).
+
+Frames: OpenSim's ground has x forward, y up, z to the right; rotations about z are sagittal and
+counter-clockwise seen from +z (from the subject's right). For a right leg this is the project's
+sagittal frame with no mirroring. Every reader raises :class:`GaitDataError` naming the file on
+malformed input.
+
+Only the parts of the .osim format needed for sagittal forward kinematics and segment inertia
+are read (OpenSim 4 format): bodies (mass, mass centre, inertia), joints with their parent/child
+offset frames, CustomJoint transform axes with their functions (LinearFunction, Constant,
+SimmSpline, MultiplierFunction), and the MarkerSet.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import xml.etree.ElementTree as ET
+from pathlib import Path
+
+import numpy as np
+
+from exo_env.gait.cycle import GaitDataError
+
+_LENGTH_TO_M = {"mm": 1e-3, "cm": 1e-2, "m": 1.0, "meters": 1.0, "millimeters": 1e-3}
+
+
+# ============================================================================ tables
+@dataclasses.dataclass(frozen=True)
+class MarkerData:
+    """Marker trajectories of a .trc file, converted to metres.
+
+    ``markers[name]`` has shape (n, 3): x, y, z in the file's (OpenSim ground) frame, m.
+    ``time`` is the file's Time column, s (often rounded to 1 ms: use ``rate_hz`` for spacing).
+    """
+
+    path: Path
+    time: np.ndarray
+    rate_hz: float
+    markers: dict[str, np.ndarray]
+    units: str  # length unit stated in the file
+
+
+@dataclasses.dataclass(frozen=True)
+class TableData:
+    """A .mot/.sto table: ``time`` (s) and ``columns[name]`` (values as in the file).
+
+    ``in_degrees`` is the header's ``inDegrees`` flag (rotational coordinates in degrees).
+    """
+
+    path: Path
+    time: np.ndarray
+    columns: dict[str, np.ndarray]
+    in_degrees: bool
+    header: dict[str, str]
+
+    def column(self, name: str) -> np.ndarray:
+        """The named column; a missing name raises :class:`GaitDataError` naming the file."""
+        if name not in self.columns:
+            raise GaitDataError(
+                f"{self.path}: missing column '{name}' (columns: {', '.join(self.columns)})"
+            )
+        return self.columns[name]
+
+
+def _parse_floats(path: Path, line_no: int, cells: list[str], allow_blank: bool) -> list[float]:
+    out = []
+    for cell in cells:
+        cell = cell.strip()
+        if not cell and allow_blank:
+            out.append(math.nan)
+            continue
+        try:
+            out.append(float(cell))
+        except ValueError:
+            raise GaitDataError(f"{path}: line {line_no}: non-numeric value {cell!r}") from None
+    return out
+
+
+def read_trc(path: str | Path, allow_gaps: bool = False) -> MarkerData:
+    """Read a .trc marker file (tab separated, OpenSim/Motion Analysis layout).
+
+    Coordinates are converted to metres using the header's ``Units``. Blank cells (marker
+    gaps) raise :class:`GaitDataError` unless ``allow_gaps``, in which case they become NaN.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise GaitDataError(f"{path}: marker file not found")
+    lines = path.read_text().splitlines()
+    if len(lines) < 6 or not lines[0].startswith("PathFileType"):
+        raise GaitDataError(f"{path}: not a .trc file (expected 'PathFileType' on line 1)")
+    keys = lines[1].split("\t")
+    values = lines[2].split("\t")
+    header = {k.strip(): v.strip() for k, v in zip(keys, values)}
+    for key in ("DataRate", "NumMarkers", "Units"):
+        if key not in header:
+            raise GaitDataError(f"{path}: header line 2 lacks '{key}'")
+    units = header["Units"].lower()
+    if units not in _LENGTH_TO_M:
+        raise GaitDataError(f"{path}: unknown length unit {header['Units']!r} (mm, cm or m)")
+    try:
+        rate = float(header["DataRate"])
+        n_markers = int(header["NumMarkers"])
+    except ValueError:
+        raise GaitDataError(f"{path}: DataRate/NumMarkers in the header are not numbers") from None
+    names_row = lines[3].split("\t")
+    if len(names_row) < 2 or names_row[0].strip() != "Frame#" or names_row[1].strip() != "Time":
+        raise GaitDataError(f"{path}: line 4 must start with 'Frame#' and 'Time' columns")
+    names = [c.strip() for c in names_row[2:] if c.strip()]
+    if len(names) != n_markers:
+        raise GaitDataError(
+            f"{path}: header says {n_markers} markers, line 4 names {len(names)}"
+        )
+    if len(set(names)) != len(names):
+        raise GaitDataError(f"{path}: duplicated marker names on line 4")
+    rows = []
+    for line_no, line in enumerate(lines[5:], start=6):
+        if not line.strip():
+            continue
+        cells = line.rstrip("\n").split("\t")
+        cells = cells[: 2 + 3 * n_markers]
+        if len(cells) < 2 + 3 * n_markers:
+            # trailing gap cells may be stripped by some writers
+            cells += [""] * (2 + 3 * n_markers - len(cells))
+        row = _parse_floats(path, line_no, cells, allow_blank=True)
+        if math.isnan(row[1]):
+            raise GaitDataError(f"{path}: line {line_no}: missing Time value")
+        if not allow_gaps and any(math.isnan(v) for v in row[2:]):
+            raise GaitDataError(
+                f"{path}: line {line_no}: blank marker coordinate (gap); fill gaps first or "
+                "pass allow_gaps=True"
+            )
+        rows.append(row)
+    if not rows:
+        raise GaitDataError(f"{path}: no data rows")
+    data = np.array(rows)
+    scale = _LENGTH_TO_M[units]
+    markers = {
+        name: data[:, 2 + 3 * k: 5 + 3 * k] * scale for k, name in enumerate(names)
+    }
+    time = data[:, 1]
+    if np.any(np.diff(time) <= 0):
+        raise GaitDataError(f"{path}: Time column is not increasing")
+    return MarkerData(path=path, time=time, rate_hz=rate, markers=markers, units=units)
+
+
+def read_mot(path: str | Path) -> TableData:
+    """Read an OpenSim .mot or .sto table: header lines up to ``endheader``, then a line of
+    column names (the first is ``time``), then numeric rows (tab or space separated)."""
+    path = Path(path)
+    if not path.is_file():
+        raise GaitDataError(f"{path}: table file not found")
+    lines = path.read_text().splitlines()
+    try:
+        end = next(i for i, line in enumerate(lines) if line.strip().lower() == "endheader")
+    except StopIteration:
+        raise GaitDataError(f"{path}: no 'endheader' line (not an OpenSim .mot/.sto)") from None
+    header: dict[str, str] = {}
+    for line in lines[:end]:
+        if "=" in line:
+            key, _, value = line.partition("=")
+            header[key.strip()] = value.strip()
+    body = [(i + 1, line) for i, line in enumerate(lines[end + 1:], start=end + 1) if line.strip()]
+    if not body:
+        raise GaitDataError(f"{path}: no column names after 'endheader'")
+    names = body[0][1].split()
+    if not names or names[0].lower() != "time":
+        raise GaitDataError(f"{path}: the first column must be 'time', got {names[:1]}")
+    if len(set(names)) != len(names):
+        raise GaitDataError(f"{path}: duplicated column names")
+    rows = []
+    for line_no, line in body[1:]:
+        cells = line.split()
+        if len(cells) != len(names):
+            raise GaitDataError(
+                f"{path}: line {line_no} has {len(cells)} values, expected {len(names)}"
+            )
+        row = _parse_floats(path, line_no, cells, allow_blank=False)
+        if not all(math.isfinite(v) for v in row):
+            raise GaitDataError(f"{path}: line {line_no}: NaN/inf value")
+        rows.append(row)
+    if not rows:
+        raise GaitDataError(f"{path}: no data rows")
+    data = np.array(rows)
+    for key, actual in (("nRows", data.shape[0]), ("nColumns", data.shape[1])):
+        if key in header:
+            try:
+                stated = int(header[key])
+            except ValueError:
+                raise GaitDataError(f"{path}: header {key}={header[key]!r} is not an integer") \
+                    from None
+            if stated != actual:
+                raise GaitDataError(f"{path}: header says {key}={stated}, file has {actual}")
+    time = data[:, 0]
+    if np.any(np.diff(time) <= 0):
+        raise GaitDataError(f"{path}: time column is not increasing")
+    in_degrees = header.get("inDegrees", "no").lower() in ("yes", "true", "1")
+    columns = {name: data[:, j] for j, name in enumerate(names) if j > 0}
+    return TableData(path=path, time=time, columns=columns, in_degrees=in_degrees, header=header)
+
+
+read_sto = read_mot
+
+
+# ============================================================================ model
+@dataclasses.dataclass(frozen=True)
+class Body:
+    """A rigid body: mass, kg; mass centre in the body frame, m; inertia about the mass centre
+    in the body frame (Ixx, Iyy, Izz, Ixy, Ixz, Iyz), kg m^2."""
+
+    name: str
+    mass: float
+    mass_center: np.ndarray
+    inertia: np.ndarray
+
+
+@dataclasses.dataclass(frozen=True)
+class OffsetFrame:
+    """A frame fixed to ``body``: translation (m) and body-fixed XYZ orientation (rad)."""
+
+    body: str
+    translation: np.ndarray
+    orientation: np.ndarray
+
+
+class SimmSpline:
+    """OpenSim's SimmSpline: a cubic interpolating spline with the Forsythe-Malcolm-Moler end
+    conditions (the third derivative at each end equals that of the cubic through the four
+    nearest knots), extrapolated linearly outside the knots. It reproduces cubics exactly."""
+
+    def __init__(self, x: np.ndarray, y: np.ndarray) -> None:
+        x = np.asarray(x, dtype=float)
+        y = np.asarray(y, dtype=float)
+        if x.shape != y.shape or x.ndim != 1 or x.size < 2 or np.any(np.diff(x) <= 0):
+            raise ValueError("SimmSpline needs >= 2 knots with increasing x and matching y")
+        self.x, self.y = x, y
+        n = x.size
+        h = np.diff(x)
+        if n == 2:
+            slope = (y[1] - y[0]) / h[0]
+            self.b = np.full(2, slope)
+            self.c = np.zeros(2)
+            self.d = np.zeros(2)
+            return
+        # Tridiagonal system for sigma_i = s''(x_i) / 6 (diagonal b, off-diagonal h).
+        diag = np.empty(n)
+        rhs = np.empty(n)
+        slopes = np.diff(y) / h
+        diag[1:-1] = 2.0 * (h[:-1] + h[1:])
+        rhs[1:-1] = slopes[1:] - slopes[:-1]
+        diag[0], diag[-1] = -h[0], -h[-1]
+        rhs[0] = rhs[-1] = 0.0
+        if n > 3:
+            # third divided differences of the first and last four knots
+            dd_first = rhs[2] / (x[3] - x[1]) - rhs[1] / (x[2] - x[0])
+            dd_last = rhs[-2] / (x[-1] - x[-3]) - rhs[-3] / (x[-2] - x[-4])
+            rhs[0] = dd_first * h[0] ** 2 / (x[3] - x[0])
+            rhs[-1] = -dd_last * h[-1] ** 2 / (x[-1] - x[-4])
+        off = np.append(h, 0.0)
+        for i in range(1, n):  # forward elimination
+            factor = off[i - 1] / diag[i - 1]
+            diag[i] -= factor * off[i - 1]
+            rhs[i] -= factor * rhs[i - 1]
+        sigma = np.empty(n)
+        sigma[-1] = rhs[-1] / diag[-1]
+        for i in range(n - 2, -1, -1):  # back substitution
+            sigma[i] = (rhs[i] - off[i] * sigma[i + 1]) / diag[i]
+        self.b = np.empty(n)
+        self.b[:-1] = slopes - h * (sigma[1:] + 2.0 * sigma[:-1])
+        self.b[-1] = slopes[-1] + h[-1] * (sigma[-2] + 2.0 * sigma[-1])
+        self.c = 3.0 * sigma
+        self.d = np.append(np.diff(sigma) / h, (sigma[-1] - sigma[-2]) / h[-1])
+
+    def __call__(self, q: np.ndarray | float, derivative: int = 0) -> np.ndarray:
+        """Value (or 1st/2nd derivative) at ``q``."""
+        q = np.asarray(q, dtype=float)
+        k = np.clip(np.searchsorted(self.x, q, side="right") - 1, 0, self.x.size - 2)
+        dx = q - self.x[k]
+        below, above = q < self.x[0], q > self.x[-1]
+        if derivative == 0:
+            v = self.y[k] + dx * (self.b[k] + dx * (self.c[k] + dx * self.d[k]))
+            v = np.where(below, self.y[0] + (q - self.x[0]) * self.b[0], v)
+            return np.where(above, self.y[-1] + (q - self.x[-1]) * self.b[-1], v)
+        if derivative == 1:
+            v = self.b[k] + dx * (2.0 * self.c[k] + 3.0 * dx * self.d[k])
+            return np.where(below, self.b[0], np.where(above, self.b[-1], v))
+        if derivative == 2:
+            v = 2.0 * self.c[k] + 6.0 * dx * self.d[k]
+            return np.where(below | above, 0.0, v)
+        raise ValueError("SimmSpline derivative order must be 0, 1 or 2")
+
+
+@dataclasses.dataclass(frozen=True)
+class Function1D:
+    """A scalar function of one coordinate: ``kind`` in {linear, constant, spline} times
+    ``scale`` (the MultiplierFunction factor; the subject's scale factor for the knee)."""
+
+    kind: str
+    coefficients: tuple[float, ...] = ()
+    value: float = 0.0
+    spline: SimmSpline | None = None
+    scale: float = 1.0
+
+    def __call__(self, q: np.ndarray | float) -> np.ndarray:
+        q = np.asarray(q, dtype=float)
+        if self.kind == "linear":
+            slope, intercept = self.coefficients
+            out = slope * q + intercept
+        elif self.kind == "constant":
+            out = np.full_like(q, self.value)
+        else:
+            out = self.spline(q)
+        return self.scale * out
+
+
+@dataclasses.dataclass(frozen=True)
+class TransformAxis:
+    """One axis of a CustomJoint's SpatialTransform: ``kind`` rotation/translation about/along
+    ``axis`` (parent frame for translations), driven by ``coordinates`` through ``function``."""
+
+    name: str
+    kind: str
+    axis: np.ndarray
+    coordinates: tuple[str, ...]
+    function: Function1D
+
+
+@dataclasses.dataclass(frozen=True)
+class Joint:
+    """A joint: ``kind`` (PinJoint, CustomJoint, WeldJoint, ...), the parent and child offset
+    frames, its coordinates and, for CustomJoints, the transform axes. A PinJoint rotates about
+    the z axis of its frames."""
+
+    name: str
+    kind: str
+    parent: OffsetFrame
+    child: OffsetFrame
+    coordinates: tuple[str, ...]
+    axes: tuple[TransformAxis, ...] = ()
+
+
+@dataclasses.dataclass(frozen=True)
+class Marker:
+    """A model marker: ``location`` (m) in the frame of ``body``."""
+
+    name: str
+    body: str
+    location: np.ndarray
+
+
+@dataclasses.dataclass(frozen=True)
+class OsimModel:
+    """The parts of an OpenSim model this project uses."""
+
+    path: Path
+    name: str
+    bodies: dict[str, Body]
+    joints: dict[str, Joint]
+    markers: dict[str, Marker]
+    gravity: np.ndarray
+    credits: str
+
+    @property
+    def total_mass(self) -> float:
+        """Sum of all body masses, kg."""
+        return float(sum(b.mass for b in self.bodies.values()))
+
+    def joint_to_child(self, body: str) -> Joint:
+        """The joint whose child frame is attached to ``body``."""
+        for joint in self.joints.values():
+            if joint.child.body == body:
+                return joint
+        raise GaitDataError(f"{self.path}: no joint has body '{body}' as its child")
+
+    def marker(self, name: str) -> Marker:
+        if name not in self.markers:
+            raise GaitDataError(f"{self.path}: model has no marker '{name}'")
+        return self.markers[name]
+
+
+def _floats(path: Path, element: ET.Element | None, what: str, count: int | None) -> np.ndarray:
+    if element is None or element.text is None:
+        raise GaitDataError(f"{path}: missing <{what}>")
+    try:
+        values = np.array([float(v) for v in element.text.split()])
+    except ValueError:
+        raise GaitDataError(f"{path}: <{what}> is not numeric: {element.text.strip()!r}") from None
+    if count is not None and values.size != count:
+        raise GaitDataError(f"{path}: <{what}> must hold {count} numbers, got {values.size}")
+    if not np.all(np.isfinite(values)):
+        raise GaitDataError(f"{path}: <{what}> contains NaN/inf")
+    return values
+
+
+def _parse_function(path: Path, element: ET.Element, where: str) -> Function1D:
+    kind = element.tag
+    if kind == "MultiplierFunction":
+        inner = element.find("function")
+        if inner is None or len(inner) != 1:
+            raise GaitDataError(f"{path}: {where}: MultiplierFunction without one <function>")
+        scale_el = element.find("scale")
+        scale = float(_floats(path, scale_el, f"{where}/scale", 1)[0]) if scale_el is not None \
+            else 1.0
+        base = _parse_function(path, inner[0], where)
+        return dataclasses.replace(base, scale=base.scale * scale)
+    if kind == "LinearFunction":
+        coefficients = _floats(path, element.find("coefficients"), f"{where}/coefficients", 2)
+        return Function1D("linear", coefficients=tuple(coefficients))
+    if kind == "Constant":
+        value = _floats(path, element.find("value"), f"{where}/value", 1)[0]
+        return Function1D("constant", value=float(value))
+    if kind == "SimmSpline":
+        x = _floats(path, element.find("x"), f"{where}/x", None)
+        y = _floats(path, element.find("y"), f"{where}/y", x.size)
+        try:
+            return Function1D("spline", spline=SimmSpline(x, y))
+        except ValueError as exc:
+            raise GaitDataError(f"{path}: {where}: {exc}") from None
+    raise GaitDataError(f"{path}: {where}: unsupported function type <{kind}>")
+
+
+def _body_name(path: Path, socket: str | None, where: str) -> str:
+    if not socket:
+        raise GaitDataError(f"{path}: {where}: missing socket to a body")
+    name = socket.strip().rstrip("/").split("/")[-1]
+    return name
+
+
+def read_osim(path: str | Path) -> OsimModel:
+    """Parse an OpenSim 4 model file (.osim) into an :class:`OsimModel`."""
+    path = Path(path)
+    if not path.is_file():
+        raise GaitDataError(f"{path}: model file not found")
+    try:
+        root = ET.parse(path).getroot()
+    except ET.ParseError as exc:
+        raise GaitDataError(f"{path}: not valid XML ({exc})") from None
+    model = root.find("Model")
+    if model is None:
+        raise GaitDataError(f"{path}: no <Model> element (not an OpenSim model)")
+    if model.find(".//JointSet") is None:
+        raise GaitDataError(
+            f"{path}: no <JointSet>: OpenSim 3 layout (joints inside bodies) is not supported; "
+            "open and save the model with OpenSim 4"
+        )
+    units = (model.findtext("length_units") or "meters").strip().lower()
+    if units not in ("meters", "m"):
+        raise GaitDataError(f"{path}: length_units {units!r} not supported (meters only)")
+
+    bodies: dict[str, Body] = {}
+    for el in model.iterfind("./BodySet/objects/Body"):
+        name = el.get("name", "")
+        where = f"body '{name}'"
+        mass = float(_floats(path, el.find("mass"), f"{where}/mass", 1)[0])
+        if mass < 0:
+            raise GaitDataError(f"{path}: {where}: negative mass {mass}")
+        bodies[name] = Body(
+            name=name,
+            mass=mass,
+            mass_center=_floats(path, el.find("mass_center"), f"{where}/mass_center", 3),
+            inertia=_floats(path, el.find("inertia"), f"{where}/inertia", 6),
+        )
+    if not bodies:
+        raise GaitDataError(f"{path}: no bodies in <BodySet>")
+
+    joints: dict[str, Joint] = {}
+    joint_list = model.find(".//JointSet/objects")
+    for el in (list(joint_list) if joint_list is not None else []):
+        name = el.get("name", "")
+        where = f"joint '{name}'"
+        frames = {}
+        for fr in el.iterfind("./frames/PhysicalOffsetFrame"):
+            frames[fr.get("name", "")] = OffsetFrame(
+                body=_body_name(path, fr.findtext("socket_parent"), where),
+                translation=_floats(path, fr.find("translation"), f"{where}/translation", 3),
+                orientation=_floats(path, fr.find("orientation"), f"{where}/orientation", 3),
+            )
+        sides = []
+        for socket in ("socket_parent_frame", "socket_child_frame"):
+            ref = (el.findtext(socket) or "").strip()
+            if ref in frames:
+                sides.append(frames[ref])
+            elif ref:  # connected directly to a body (or ground)
+                sides.append(OffsetFrame(_body_name(path, ref, where), np.zeros(3), np.zeros(3)))
+            else:
+                raise GaitDataError(f"{path}: {where}: missing <{socket}>")
+        coords = tuple(c.get("name", "") for c in el.iterfind("./coordinates/Coordinate"))
+        axes = []
+        for ax in el.iterfind("./SpatialTransform/TransformAxis"):
+            ax_name = ax.get("name", "")
+            ax_where = f"{where}/{ax_name}"
+            func_el = next((c for c in ax if c.tag not in ("coordinates", "axis")), None)
+            if func_el is None:
+                raise GaitDataError(f"{path}: {ax_where}: no function")
+            axes.append(TransformAxis(
+                name=ax_name,
+                kind="rotation" if ax_name.startswith("rotation") else "translation",
+                axis=_floats(path, ax.find("axis"), f"{ax_where}/axis", 3),
+                coordinates=tuple((ax.findtext("coordinates") or "").split()),
+                function=_parse_function(path, func_el, ax_where),
+            ))
+        joints[name] = Joint(name=name, kind=el.tag, parent=sides[0], child=sides[1],
+                             coordinates=coords, axes=tuple(axes))
+
+    markers: dict[str, Marker] = {}
+    for el in model.iterfind("./MarkerSet/objects/Marker"):
+        name = el.get("name", "")
+        markers[name] = Marker(
+            name=name,
+            body=_body_name(path, el.findtext("socket_parent_frame"), f"marker '{name}'"),
+            location=_floats(path, el.find("location"), f"marker '{name}'/location", 3),
+        )
+    gravity_el = model.find("gravity")
+    gravity = _floats(path, gravity_el, "gravity", 3) if gravity_el is not None \
+        else np.array([0.0, -9.80665, 0.0])
+    return OsimModel(path=path, name=model.get("name", path.stem), bodies=bodies, joints=joints,
+                     markers=markers, gravity=gravity, credits=(model.findtext("credits") or ""))

@@ -1,0 +1,457 @@
+"""Identify the GRF model constants (:mod:`exo_env.plant.contact`) from a gait cycle's measured GRF.
+
+Kinematics: the plant's own rigid chain evaluated on the reference motion — the knee K from
+the gait data, the data's shank and foot angles phi2, phi1 and the leg's constant segment lengths
+l2 (shank), l1 (foot):
+``ankle G2 = K - l2 (cos phi2, sin phi2)``, ``toe G1 = G2 - l1 (cos phi1, sin phi1)``,
+velocities by differentiating these (periodic derivatives of the data), computed by the same
+functions the plant uses (``exo_env.plant.leg``). A model fitted on these points reproduces the
+measured GRF when the simulated leg tracks the reference.
+
+Objective: least squares on the three channels F_x, F_y (force of the ground on the foot) and
+M_GRF (its moment about the knee, ``(x_C - x_K) F_y - (y_C - y_K) F_x``, with the data's centre
+of pressure for the data moment). Each channel's residual is divided by the RMS of its measured
+signal over the cycle (so the three are dimensionless and comparable) and multiplied by its
+weight, :class:`FitWeights` (default 1, 1, 2: the knee moment is what the plant feels, the
+forces keep the split between F_x and F_y physical).
+
+Structure: for fixed thresholds, blend constants a1, a2 and ground height, the contact history
+(which samples are in contact, the belt anchors) does not depend on the stiffnesses and
+dampings, and the force and moment are linear in those eight constants (the F_y >= 0 clip is
+inactive for non-negative constants). So the eight are found by a bounded (non-negative) linear
+least-squares solve, whose regressor columns are the model itself evaluated with one constant set
+to 1 and the others to 0, and only the four nonlinear constants (toe and ankle thresholds, a1,
+a2) are searched (differential evolution, then a Nelder–Mead polish). The ground height is the
+median height of the data's centre of pressure during stance.
+
+Swing clearance: the thresholds are kept ``swing_clearance_m`` (default 1 cm) below the lowest
+mid-swing heights of their points (:func:`swing_heights`). Without that margin the best fit on real data puts the toe
+threshold just under the toe joint's mid-swing dip (the model then uses the whole threshold
+height to represent the roll onto the toes at push-off), and a simulated shank a fraction of a
+degree off its reference would strike the ground in mid-swing.
+
+Steady state: the contact memory of a periodic gait is evaluated by running ``warmup_cycles``
+cycles back to back before the cycle that enters the residual, so a contact that starts before
+t = 0 (late swing of the previous cycle) has its anchor where a continuing simulation has it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+import sys
+from pathlib import Path
+from typing import Any, Sequence
+
+import numpy as np
+from scipy import optimize
+
+from exo_env.params import ConfigError
+from exo_env.plant.contact import (
+    C_A1, C_A2, C_ANKLE_THRES, C_GROUND_Y, C_TOE_THRES, CONTACT_ARRAY_FIELDS, LINEAR_FIELDS,
+    ContactParams, evaluate_contact, knee_moment_series,
+)
+from exo_env.plant.leg import LegParams, chain_points_np, chain_velocities_np
+
+# Indices of the linear constants in the packed array.
+_LINEAR_INDEX = np.array([CONTACT_ARRAY_FIELDS.index(f) for f in LINEAR_FIELDS])
+# Samples whose measured vertical force exceeds this fraction of its peak count as stance.
+STANCE_FRACTION = 0.02
+# Default margin between each contact threshold and its point's lowest mid-swing height. A shank
+# angle error dphi2 moves the foot by l2 * dphi2 (7.5 mm per degree at l2 = 0.43 m), of which
+# the vertical part in swing (shank ~30 deg off vertical) is about half, so 1 cm keeps a leg
+# that tracks its reference within ~2.5 deg in swing off the ground; a smaller margin buys a
+# slightly better fit of the data at the price of spurious swing contacts.
+DEFAULT_SWING_CLEARANCE_M = 0.01
+
+
+@dataclasses.dataclass(frozen=True)
+class FitWeights:
+    """Weights of the residual channels (each already divided by its data RMS)."""
+
+    force_x: float = 1.0
+    force_y: float = 1.0
+    moment: float = 2.0
+
+
+@dataclasses.dataclass(frozen=True)
+class ContactKinematics:
+    """Contact-point motion along one periodic gait cycle (n samples, uniform step, t[0] = 0)."""
+
+    t: np.ndarray  # (n,) s
+    toe: np.ndarray  # (n, 2) m: G1 from the rigid chain
+    toe_v: np.ndarray  # (n, 2) m/s
+    ankle: np.ndarray  # (n, 2) m: G2 from the rigid chain
+    ankle_v: np.ndarray  # (n, 2) m/s
+    knee: np.ndarray  # (n, 2) m: K (prescribed)
+    hip_x: np.ndarray  # (n,) m
+    belt_speed: float  # m/s, belt moving in -x
+    period: float  # s, = n * dt
+
+    def tiled(self, n_cycles: int, start_cycle: int = 0) -> "ContactKinematics":
+        """``n_cycles`` copies back to back, the first starting at ``start_cycle * period``."""
+        k = np.arange(start_cycle, start_cycle + n_cycles)
+        t = (self.t[None, :] + self.period * k[:, None]).ravel()
+
+        def rep(a: np.ndarray) -> np.ndarray:
+            return np.concatenate([a] * n_cycles, axis=0)
+
+        return ContactKinematics(
+            t, rep(self.toe), rep(self.toe_v), rep(self.ankle), rep(self.ankle_v), rep(self.knee),
+            rep(self.hip_x), self.belt_speed, self.period,
+        )
+
+    def evaluate(self, params: ContactParams | np.ndarray, memory: np.ndarray | None = None):
+        """:func:`~exo_env.plant.contact.evaluate_contact` along this motion."""
+        return evaluate_contact(
+            self.t, self.toe, self.toe_v, self.ankle, self.ankle_v, self.hip_x, self.belt_speed,
+            params, memory=memory, knee=self.knee,
+        )
+
+
+def chain_kinematics(gait: Any, leg_params: LegParams) -> ContactKinematics:
+    """Toe and ankle of the plant's rigid chain on the reference motion of ``gait``.
+
+    ``gait``: a :class:`exo_env.gait.GaitCycle`; ``leg_params``: a
+    :class:`~exo_env.plant.leg.LegParams` (its foot length l1 and shank length l2 are used).
+    The points and velocities are those the plant computes (``leg.chain_points`` and
+    ``leg.chain_velocities``) when the shank follows the reference phi2 exactly, with the
+    angle rates from the gait's periodic derivative as in the plant's gait table.
+    """
+    angles = gait.segment_angles()
+    phi1 = np.asarray(angles["phi1"], dtype=float)  # foot angle: direction G1 -> G2
+    phi2 = np.asarray(angles["phi2"], dtype=float)  # shank angle: direction G2 -> K
+    knee = np.asarray(gait.knee, dtype=float)
+    knee_v = np.asarray(gait.derivative(knee), dtype=float)
+    dphi1 = np.asarray(gait.derivative(phi1), dtype=float)
+    dphi2 = np.asarray(gait.derivative(phi2), dtype=float)
+    P = leg_params.to_array()
+    ax, ay, tx, ty = chain_points_np(knee[:, 0], knee[:, 1], phi1, phi2, P)
+    avx, avy, tvx, tvy = chain_velocities_np(knee_v[:, 0], knee_v[:, 1], phi1, dphi1, phi2, dphi2, P)
+    t = np.asarray(gait.t, dtype=float)
+    period = float(t.size * (t[1] - t[0]))
+    return ContactKinematics(
+        t - t[0], np.column_stack([tx, ty]), np.column_stack([tvx, tvy]),
+        np.column_stack([ax, ay]), np.column_stack([avx, avy]), knee,
+        np.asarray(gait.hip, dtype=float)[:, 0], float(gait.belt_speed_m_s), period,
+    )
+
+
+@dataclasses.dataclass(frozen=True)
+class FitReport:
+    """Quality of a contact-model fit over one steady-state cycle."""
+
+    source: str
+    leg: str
+    e_mgrf_rms_nm: float  # RMS(model M_GRF - data M_GRF) over the cycle
+    e_fx_rms_n: float
+    e_fy_rms_n: float
+    data_mgrf_rms_nm: float  # RMS of the data's M_GRF (scale of the error)
+    data_fx_rms_n: float
+    data_fy_rms_n: float
+    weights: FitWeights
+    warmup_cycles: int
+    cost: float  # weighted, normalised sum of squares
+    toe_swing_clearance_m: float  # lowest mid-swing height of the toe joint minus its threshold (inf: no dip)
+    ankle_swing_clearance_m: float  # the same for the ankle
+    n_evaluations: int
+    t: np.ndarray  # (n,) s
+    model_force: np.ndarray  # (n, 2) N
+    model_moment: np.ndarray  # (n,) N·m
+    model_contact_point: np.ndarray  # (n, 2) m
+    data_force: np.ndarray  # (n, 2) N
+    data_moment: np.ndarray  # (n,) N·m
+
+    def summary(self) -> str:
+        return (
+            f"contact fit on gait '{self.source}' (leg '{self.leg}'):\n"
+            f"  e_MGRF,rms = {self.e_mgrf_rms_nm:.3f} N·m   (data M_GRF rms {self.data_mgrf_rms_nm:.2f} N·m)\n"
+            f"  e_Fx,rms   = {self.e_fx_rms_n:.3f} N     (data F_x rms {self.data_fx_rms_n:.2f} N)\n"
+            f"  e_Fy,rms   = {self.e_fy_rms_n:.3f} N     (data F_y rms {self.data_fy_rms_n:.2f} N)\n"
+            f"  swing clearance above the thresholds: toe {1e3 * self.toe_swing_clearance_m:.1f} mm, "
+            f"ankle {1e3 * self.ankle_swing_clearance_m:.1f} mm\n"
+            f"  weights F_x/F_y/M = {self.weights.force_x:g}/{self.weights.force_y:g}/{self.weights.moment:g}, "
+            f"warm-up cycles {self.warmup_cycles}, {self.n_evaluations} outer evaluations"
+        )
+
+
+def _rms(a: np.ndarray) -> float:
+    return float(np.sqrt(np.mean(np.square(a))))
+
+
+class _Problem:
+    """The separable least-squares problem on one steady-state cycle."""
+
+    def __init__(
+        self, kin: ContactKinematics, grf: np.ndarray, cop: np.ndarray, ground_y: float,
+        weights: FitWeights, warmup_cycles: int, upper: np.ndarray,
+    ) -> None:
+        self.kin, self.n = kin, kin.t.size
+        self.warmup = int(warmup_cycles)
+        self.run = kin.tiled(self.warmup + 1)
+        self.ground_y = ground_y
+        self.data_force = grf
+        self.data_moment = knee_moment_series(grf, cop, kin.knee)
+        self.scale = np.array([_rms(grf[:, 0]), _rms(grf[:, 1]), _rms(self.data_moment)])
+        if not np.all(self.scale > 0):
+            raise ValueError("contact fit: the measured GRF (or its knee moment) is identically zero")
+        self.w = np.array([weights.force_x, weights.force_y, weights.moment]) / self.scale
+        self.target = np.concatenate([self.w[0] * grf[:, 0], self.w[1] * grf[:, 1], self.w[2] * self.data_moment])
+        self.upper = upper
+        self.n_evaluations = 0
+
+    def constants(self, outer: np.ndarray, linear: np.ndarray) -> np.ndarray:
+        C = np.zeros(len(CONTACT_ARRAY_FIELDS))
+        C[[C_TOE_THRES, C_ANKLE_THRES, C_A1, C_A2]] = outer
+        C[C_GROUND_Y] = self.ground_y
+        C[_LINEAR_INDEX] = linear
+        return C
+
+    def channels(self, C: np.ndarray):
+        """Model F_x, F_y, M and contact point on the last (steady) cycle."""
+        ev = self.run.evaluate(C)
+        last = slice(self.warmup * self.n, None)
+        return ev.force[last], ev.knee_moment[last], ev.contact_point[last]
+
+    def regressor(self, outer: np.ndarray) -> np.ndarray:
+        """Weighted columns d(residual)/d(linear constant): the model with one constant = 1."""
+        cols = []
+        for j in range(len(LINEAR_FIELDS)):
+            unit = np.zeros(len(LINEAR_FIELDS))
+            unit[j] = 1.0
+            force, moment, _ = self.channels(self.constants(outer, unit))
+            cols.append(np.concatenate([self.w[0] * force[:, 0], self.w[1] * force[:, 1], self.w[2] * moment]))
+        return np.column_stack(cols)
+
+    def solve_linear(self, outer: np.ndarray) -> tuple[np.ndarray, float]:
+        """Best non-negative stiffnesses/dampings for the given nonlinear constants, and the cost."""
+        self.n_evaluations += 1
+        A = self.regressor(outer)
+        norms = np.linalg.norm(A, axis=0)
+        active = norms > 1e-12 * max(norms.max(), 1e-300)
+        linear = np.zeros(A.shape[1])
+        if np.any(active):
+            As = A[:, active] / norms[active]
+            res = optimize.lsq_linear(
+                As, self.target, bounds=(0.0, self.upper[active] * norms[active]), method="bvls"
+            )
+            linear[active] = res.x / norms[active]
+        r = A @ linear - self.target
+        return linear, float(r @ r)
+
+    def cost(self, outer: np.ndarray) -> float:
+        return self.solve_linear(np.asarray(outer, dtype=float))[1]
+
+
+def swing_heights(kin: ContactKinematics, grf: np.ndarray) -> tuple[float, float]:
+    """Lowest mid-swing heights [m] of the toe and the ankle joint: the lowest local minimum of
+    each point's height among the samples whose measured vertical GRF is ~0 (both neighbours
+    in swing too). The descent into the next touch-down has no minimum and is not counted;
+    a point without a mid-swing dip gives +inf."""
+    swing = grf[:, 1] <= STANCE_FRACTION * grf[:, 1].max()
+    if not swing.any():
+        raise ValueError("contact fit: the measured vertical GRF has no swing phase")
+    inner = swing & np.roll(swing, 1) & np.roll(swing, -1)
+
+    def lowest_dip(y: np.ndarray) -> float:
+        dip = inner & (y < np.roll(y, 1)) & (y <= np.roll(y, -1))
+        return float(y[dip].min()) if dip.any() else math.inf
+
+    return lowest_dip(kin.toe[:, 1]), lowest_dip(kin.ankle[:, 1])
+
+
+def initial_guess(kin: ContactKinematics, grf: np.ndarray) -> np.ndarray:
+    """Thesis §3.2.4: the ankle threshold is the ankle height when the GRF appears, the toe
+    threshold the toe height when it vanishes; a1, a2 = the thesis's 10 1/m, 0.1 m."""
+    stance = grf[:, 1] > STANCE_FRACTION * grf[:, 1].max()
+    idx = np.flatnonzero(stance)
+    # the stance phase as a contiguous (periodic) run: its first and last samples
+    gaps = np.flatnonzero(np.diff(idx) > 1)
+    first = idx[gaps[0] + 1] if gaps.size else idx[0]
+    last = idx[gaps[0]] if gaps.size else idx[-1]
+    return np.array([kin.toe[last, 1], kin.ankle[first, 1], 10.0, 0.1])
+
+
+def fit_contact_kinematics(
+    kin: ContactKinematics,
+    grf: np.ndarray,
+    cop: np.ndarray,
+    *,
+    source: str = "",
+    leg: str = "",
+    ground_y: float | None = None,
+    weights: FitWeights = FitWeights(),
+    warmup_cycles: int = 1,
+    swing_clearance_m: float = DEFAULT_SWING_CLEARANCE_M,
+    bounds: Sequence[tuple[float, float]] | None = None,
+    seed: int = 0,
+    maxiter: int = 60,
+    popsize: int = 12,
+) -> tuple[ContactParams, FitReport]:
+    """Fit the contact model to measured ``grf`` (n, 2) [N] and ``cop`` (n, 2) [m] along ``kin``.
+
+    ``swing_clearance_m``: each threshold stays at least this far below its point's lowest
+    mid-swing height (:func:`swing_heights`), so a simulated leg that deviates a little from the
+    reference does not touch the ground in swing (see :data:`DEFAULT_SWING_CLEARANCE_M`).
+    ``bounds``: search box for (toe threshold, ankle threshold, a1, a2); default: each threshold
+    between its point's lowest height and the swing limit above (at most 0.15 m higher), a1 in
+    [1, 200] 1/m, a2 in [-0.4, 0.4] m.
+    ``ground_y``: default the median centre-of-pressure height in stance.
+    """
+    grf = np.asarray(grf, dtype=float)
+    cop = np.asarray(cop, dtype=float)
+    n = kin.t.size
+    for name, a in (("grf", grf), ("cop", cop)):
+        if a.shape != (n, 2):
+            raise ValueError(f"contact fit: '{name}' must have shape ({n}, 2), got {a.shape}")
+    if not np.all(np.isfinite(grf)):
+        raise ValueError("contact fit: 'grf' contains non-finite values")
+    stance = grf[:, 1] > STANCE_FRACTION * grf[:, 1].max()
+    if not stance.any():
+        raise ValueError("contact fit: the measured vertical GRF is never positive")
+    # the data moment needs the COP only where there is a force
+    cop = np.where(np.isfinite(cop), cop, 0.0)
+    if ground_y is None:
+        ground_y = float(np.median(cop[stance, 1]))
+    fields = {f.name: f for f in dataclasses.fields(ContactParams)}
+    upper = np.array([fields[name].metadata["high"] for name in LINEAR_FIELDS], dtype=float)
+    problem = _Problem(kin, grf, cop, float(ground_y), weights, warmup_cycles, upper)
+
+    x0 = initial_guess(kin, grf)
+    toe_swing, ankle_swing = swing_heights(kin, grf)
+    if bounds is None:
+        toe_lo, ankle_lo = kin.toe[:, 1].min(), kin.ankle[:, 1].min()
+        bounds = [
+            (toe_lo, min(toe_lo + 0.15, toe_swing - swing_clearance_m)),
+            (ankle_lo, min(ankle_lo + 0.15, ankle_swing - swing_clearance_m)),
+            (1.0, 200.0), (-0.4, 0.4),
+        ]
+    bounds = [tuple(map(float, b)) for b in bounds]
+    lo, hi = np.array(bounds).T
+    if np.any(hi <= lo):
+        raise ValueError(
+            f"contact fit: empty search box {bounds} (a swing clearance of {swing_clearance_m} m "
+            "leaves no room between the lowest stance and swing heights?)"
+        )
+    x0 = lo + (hi - lo) * np.clip((x0 - lo) / (hi - lo), 1e-6, 1 - 1e-6)  # strictly inside
+    de = optimize.differential_evolution(
+        problem.cost, bounds, x0=x0, seed=seed, maxiter=maxiter, popsize=popsize, tol=1e-10,
+        polish=False, init="sobol",
+    )
+    nm = optimize.minimize(
+        problem.cost, de.x, method="Nelder-Mead", bounds=bounds,
+        options=dict(xatol=1e-7, fatol=1e-12 * max(de.fun, 1e-12), maxiter=4000, adaptive=True),
+    )
+    outer = nm.x if nm.fun <= de.fun else de.x
+    linear, cost = problem.solve_linear(outer)
+    C = problem.constants(outer, linear)
+    params = ContactParams.from_mapping(
+        dict(zip(CONTACT_ARRAY_FIELDS, map(float, C))), source=f"contact fit of '{source}'"
+    )
+    force, moment, point = problem.channels(params.to_array())
+    report = FitReport(
+        source=source, leg=leg,
+        e_mgrf_rms_nm=_rms(moment - problem.data_moment),
+        e_fx_rms_n=_rms(force[:, 0] - grf[:, 0]),
+        e_fy_rms_n=_rms(force[:, 1] - grf[:, 1]),
+        data_mgrf_rms_nm=float(problem.scale[2]), data_fx_rms_n=float(problem.scale[0]),
+        data_fy_rms_n=float(problem.scale[1]),
+        weights=weights, warmup_cycles=int(warmup_cycles), cost=cost,
+        toe_swing_clearance_m=toe_swing - params.toe_threshold_y_m,
+        ankle_swing_clearance_m=ankle_swing - params.ankle_threshold_y_m,
+        n_evaluations=problem.n_evaluations, t=kin.t.copy(), model_force=force, model_moment=moment,
+        model_contact_point=point, data_force=grf.copy(), data_moment=problem.data_moment,
+    )
+    return params, report
+
+
+def fit_contact_model(gait: Any, leg_params: LegParams, **options: Any) -> tuple[ContactParams, FitReport]:
+    """Identify :class:`ContactParams` from a :class:`~exo_env.gait.GaitCycle`'s measured GRF,
+    with the toe/ankle of the rigid chain built from ``leg_params`` (options: see
+    :func:`fit_contact_kinematics`)."""
+    kin = chain_kinematics(gait, leg_params)
+    options.setdefault("source", str(getattr(gait, "name", "") or ""))
+    options.setdefault("leg", str(getattr(leg_params, "name", "") or ""))
+    return fit_contact_kinematics(kin, np.asarray(gait.grf), np.asarray(gait.cop), **options)
+
+
+def evaluate_fit(gait: Any, leg_params: LegParams, params: ContactParams, *, warmup_cycles: int = 1) -> dict[str, float]:
+    """RMS errors (N·m, N) of given constants on a gait cycle, measured like the fit's report."""
+    kin = chain_kinematics(gait, leg_params)
+    grf, cop = np.asarray(gait.grf, dtype=float), np.asarray(gait.cop, dtype=float)
+    cop = np.where(np.isfinite(cop), cop, 0.0)
+    ev = kin.tiled(warmup_cycles + 1).evaluate(params)
+    last = slice(warmup_cycles * kin.t.size, None)
+    data_moment = knee_moment_series(grf, cop, kin.knee)
+    return {
+        "e_mgrf_rms_nm": _rms(ev.knee_moment[last] - data_moment),
+        "e_fx_rms_n": _rms(ev.force[last, 0] - grf[:, 0]),
+        "e_fy_rms_n": _rms(ev.force[last, 1] - grf[:, 1]),
+    }
+
+
+def write_contact_config(params: ContactParams, report: FitReport, path: str | Path) -> Path:
+    """Write ``params`` as a contact YAML with a comment header describing the fit."""
+    path = Path(path)
+    w = report.weights
+    header = [
+        "# Ground-contact (GRF) model constants identified by exo_env.plant.contact_fit",
+        f"# source gait: {report.source or '(unnamed)'}; leg parameters: {report.leg or '(unnamed)'}",
+        "# kinematics: the rigid toe/ankle chain of the leg model on the reference motion",
+        f"# objective: F_x, F_y, M_GRF residuals / data RMS, weights {w.force_x:g}/{w.force_y:g}/{w.moment:g}; "
+        f"{report.warmup_cycles} warm-up cycle(s)",
+        f"# e_MGRF,rms = {report.e_mgrf_rms_nm:.3f} N·m (data M_GRF rms {report.data_mgrf_rms_nm:.2f} N·m); "
+        f"e_Fx,rms = {report.e_fx_rms_n:.2f} N; e_Fy,rms = {report.e_fy_rms_n:.2f} N",
+        f"# swing clearance above the thresholds: toe {1e3 * report.toe_swing_clearance_m:.1f} mm, "
+        f"ankle {1e3 * report.ankle_swing_clearance_m:.1f} mm",
+    ]
+    body = [f"{name}: {float(value):.9g}" for name, value in params.to_dict().items()]
+    path.parent.mkdir(parents=True, exist_ok=True)
+    path.write_text("\n".join(header + body) + "\n")
+    return path
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m exo_env.plant.contact_fit --gait NAME --leg NAME [--out FILE]``."""
+    parser = argparse.ArgumentParser(
+        prog="python -m exo_env.plant.contact_fit",
+        description="Identify the ground-contact model constants from a gait cycle's measured GRF.",
+    )
+    parser.add_argument("--gait", default="opensim_subject01", help="gait cycle name or CSV path")
+    parser.add_argument("--leg", default=None,
+                        help="leg parameter set name or YAML path (default: the gait's 'leg_params' entry, else --gait)")
+    parser.add_argument("--out", default=None, help="write the fitted constants to this YAML file")
+    parser.add_argument("--weight-force-x", type=float, default=FitWeights.force_x)
+    parser.add_argument("--weight-force-y", type=float, default=FitWeights.force_y)
+    parser.add_argument("--weight-moment", type=float, default=FitWeights.moment)
+    parser.add_argument("--swing-clearance", type=float, default=DEFAULT_SWING_CLEARANCE_M,
+                        help="margin [m] between each threshold and its point's lowest swing height")
+    parser.add_argument("--warmup-cycles", type=int, default=1)
+    parser.add_argument("--seed", type=int, default=0)
+    args = parser.parse_args(argv)
+
+    from exo_env.gait import load_gait
+
+    try:
+        gait = load_gait(args.gait)
+        leg_name = args.leg or str(gait.meta.get("leg_params", args.gait))
+        leg = LegParams.load(leg_name)
+        weights = FitWeights(args.weight_force_x, args.weight_force_y, args.weight_moment)
+        params, report = fit_contact_model(
+            gait, leg, source=Path(str(args.gait)).stem, leg=Path(str(leg_name)).stem, weights=weights,
+            warmup_cycles=args.warmup_cycles, seed=args.seed, swing_clearance_m=args.swing_clearance,
+        )
+    except (ConfigError, ValueError, FileNotFoundError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    print(report.summary())
+    for name, value in params.to_dict().items():
+        print(f"  {name:24s} {value:.6g}")
+    if args.out:
+        print(f"wrote {write_contact_config(params, report, args.out)}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

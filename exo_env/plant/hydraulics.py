@@ -1,0 +1,395 @@
+"""Digital-hydraulic actuator: four chambers switched by ON/OFF valves between pressure rails.
+
+Model (SPEC §1.1, thesis §3.1), SI units throughout (Pa, m³, m³/s, s):
+
+* Chamber volumes, with a dead volume V0 for hoses and valve block (the thesis gives none):
+  ``V_A = V0 + A_A z1``, ``V_B = V0 + A_B (z1max - z1)``, ``V_C = V0 + A_C z2``,
+  ``V_D = V0 + A_D (z2max - z2)``; a chamber whose pressure pushes +z grows with z.
+* Pressure dynamics (Eq. 3.1): ``dp/dt = β(p)/V (Q - dV/dt)``.
+* Effective bulk modulus of oil with entrained air (Eq. 3.3, Kim & Murrenhoff). It is
+  ``β = -v/(dv/dp)`` of the mixture's normalised specific volume
+  ``v(p) = (1-α)(1 + s_β (p-p0)/β0)^(-1/s_β) + α (p0/p)^(1/κ)``, so the pressure equation is
+  exactly ``d(-ln v(p))/dt = (Q - dV/dt)/V``. The integrator uses that form: its residual is
+  monotone in p, which makes the implicit step robust for any step length.
+* Orifice flow (Eq. 3.2) ``Q = y Q_nom sqrt(|Δp|/p_nom) sign(Δp)``. Its slope is infinite at
+  Δp = 0; below the laminar transition pressure ``p_tr`` the square root is replaced by the odd
+  cubic ``(5/4) Δp/sqrt(p_tr) - (1/4) Δp³/p_tr^(5/2)``, which matches it in value and slope at
+  ``|Δp| = p_tr`` (flow is laminar, i.e. linear, near zero pressure drop).
+* Valves: each chamber has one valve per rail. A command change takes effect after the dead
+  time; the newly selected valve then opens linearly over the ramp time while the previously
+  open one closes (complementary openings, Fig. 3.2).
+* Force (Eq. 3.8): ``F_hyd = p_A A_A - p_B A_B + ½ p_C A_C - ½ p_D A_D`` (the ½ is the CD
+  cylinder's half transmission ratio, Eq. 3.6).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import math
+
+import numba
+import numpy as np
+
+from exo_env.params import CONFIG_DIR, ConfigError, ParamGroup, param
+
+BAR = 1.0e5  # Pa
+ATM_BAR = 1.01325
+N_CHAMBERS = 4
+# Newton tolerance of the implicit pressure step [Pa] (1e-5 bar)
+PRESSURE_TOL_PA = 1.0
+# Sign of each chamber's pressure force on the AB piston (C and D act through the ½ ratio).
+FORCE_SIGNS = np.array([1.0, -1.0, 0.5, -0.5])
+
+
+@dataclasses.dataclass(frozen=True)
+class HydraulicParams(ParamGroup):
+    """Cylinders, valves, rails and fluid (defaults: thesis Tables 3.1–3.3)."""
+
+    stroke_ab_m: float = param(0.0896, unit="m", doc="z1,max: stroke of the AB cylinder", low=0.0, low_open=True)
+    stroke_cd_m: float = param(0.0448, unit="m", doc="z2,max: stroke of the CD cylinder", low=0.0, low_open=True)
+    area_a_m2: float = param(5.03e-5, unit="m²", doc="A_A: bore-side area of chamber A", low=0.0, low_open=True, high=1e-2)
+    area_b_m2: float = param(2.20e-5, unit="m²", doc="A_B: rod-side area of chamber B", low=0.0, low_open=True, high=1e-2)
+    area_c_m2: float = param(2.20e-5, unit="m²", doc="A_C: rod-side area of chamber C", low=0.0, low_open=True, high=1e-2)
+    area_d_m2: float = param(5.03e-5, unit="m²", doc="A_D: bore-side area of chamber D", low=0.0, low_open=True, high=1e-2)
+    dead_volume_m3: float = param(
+        1.0e-6, unit="m³", doc="V0: dead volume per chamber (hoses, valve block; assumed)", low=1e-8, high=1e-4
+    )
+    rail_pressures_bar: tuple = param(
+        (ATM_BAR, 200.0), unit="bar", doc="pressure rails, lowest first (p_LP … p_HP)", low=0.0, low_open=True, high=1000.0
+    )
+    nominal_flow_l_min: float = param(1.5, unit="L/min", doc="Q_nom: nominal valve flow", low=0.0, low_open=True)
+    nominal_pressure_drop_bar: float = param(35.0, unit="bar", doc="p_nom: nominal valve pressure drop", low=0.0, low_open=True)
+    laminar_transition_bar: float = param(
+        0.5, unit="bar", doc="p_tr: below this drop the orifice flow is laminar (linear)", low=1e-4, high=10.0
+    )
+    air_content: float = param(0.002, unit="-", doc="α_oil: air volume fraction at p0", low=0.0, high=0.2)
+    polytropic_exponent: float = param(1.4, unit="-", doc="κ: polytropic exponent of air", low=1.0, high=1.67)
+    bulk_modulus_slope: float = param(11.4, unit="-", doc="s_β: pressure slope of the oil bulk modulus", low=0.0, high=30.0)
+    bulk_modulus_bar: float = param(14000.0, unit="bar", doc="β0: oil bulk modulus at p0", low=100.0, high=1e5)
+    reference_pressure_bar: float = param(1.0, unit="bar", doc="p0: reference pressure of the β model", low=0.01, high=10.0)
+    valve_dead_time_s: float = param(0.002, unit="s", doc="valve dead time after a command", low=0.0, high=0.05)
+    valve_ramp_time_s: float = param(0.001, unit="s", doc="valve opening/closing ramp", low=1e-5, high=0.05)
+    min_pressure_bar: float = param(
+        0.01, unit="bar", doc="cavitation floor: pressures are kept above this", low=1e-6, high=1.0
+    )
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        rails = tuple(float(p) for p in self.rail_pressures_bar)
+        if len(rails) < 2:
+            raise ConfigError("HydraulicParams: 'rail_pressures_bar' needs at least 2 rails")
+        if any(b <= a for a, b in zip(rails, rails[1:])):
+            raise ConfigError("HydraulicParams: 'rail_pressures_bar' must be strictly increasing")
+        if rails[0] <= self.min_pressure_bar:
+            raise ConfigError("HydraulicParams: the lowest rail must lie above 'min_pressure_bar'")
+        object.__setattr__(self, "rail_pressures_bar", rails)
+
+    @classmethod
+    def load(cls, name_or_path: str = "default") -> "HydraulicParams":
+        """Load ``configs/hydraulics/NAME.yaml`` or a path to such a file."""
+        path = CONFIG_DIR / "hydraulics" / f"{name_or_path}.yaml"
+        return cls.from_yaml(path if path.exists() else name_or_path)
+
+    @property
+    def n_rails(self) -> int:
+        return len(self.rail_pressures_bar)
+
+    @property
+    def rails_pa(self) -> np.ndarray:
+        return np.asarray(self.rail_pressures_bar) * BAR
+
+    @property
+    def areas_m2(self) -> np.ndarray:
+        return np.array([self.area_a_m2, self.area_b_m2, self.area_c_m2, self.area_d_m2])
+
+    def with_rails(self, n_rails: int) -> "HydraulicParams":
+        """The same system with ``n_rails`` rails equally spaced between p_LP and p_HP."""
+        if n_rails == self.n_rails:
+            return self
+        if not isinstance(n_rails, (int, np.integer)) or n_rails < 2:
+            raise ConfigError(f"pressure_rails must be an integer >= 2, got {n_rails!r}")
+        lo, hi = self.rail_pressures_bar[0], self.rail_pressures_bar[-1]
+        return self.replace(rail_pressures_bar=tuple(np.linspace(lo, hi, int(n_rails)).tolist()))
+
+    def to_array(self) -> np.ndarray:
+        """Packed constants for the compiled kernel (layout: see ``HYD_*`` indices)."""
+        a = np.zeros(HYD_SIZE)
+        a[HYD_AREAS : HYD_AREAS + 4] = self.areas_m2
+        a[HYD_Z1MAX] = self.stroke_ab_m
+        a[HYD_Z2MAX] = self.stroke_cd_m
+        a[HYD_V0] = self.dead_volume_m3
+        a[HYD_GAIN] = self.nominal_flow_l_min / 60e3 / math.sqrt(self.nominal_pressure_drop_bar * BAR)
+        a[HYD_PTR] = self.laminar_transition_bar * BAR
+        a[HYD_ALPHA] = self.air_content
+        a[HYD_KAPPA] = self.polytropic_exponent
+        a[HYD_SBETA] = self.bulk_modulus_slope
+        a[HYD_BETA0] = self.bulk_modulus_bar * BAR
+        a[HYD_P0] = self.reference_pressure_bar * BAR
+        a[HYD_TDEAD] = self.valve_dead_time_s
+        a[HYD_TRAMP] = self.valve_ramp_time_s
+        a[HYD_PMIN] = self.min_pressure_bar * BAR
+        return a
+
+
+# Layout of the packed constants array.
+HYD_AREAS, HYD_Z1MAX, HYD_Z2MAX, HYD_V0, HYD_GAIN, HYD_PTR = 0, 4, 5, 6, 7, 8
+HYD_ALPHA, HYD_KAPPA, HYD_SBETA, HYD_BETA0, HYD_P0 = 9, 10, 11, 12, 13
+HYD_TDEAD, HYD_TRAMP, HYD_PMIN = 14, 15, 16
+HYD_SIZE = 17
+
+
+# ---------------------------------------------------------------------------------------------
+# Fluid: specific volume, bulk modulus, stored energy
+# ---------------------------------------------------------------------------------------------
+@numba.njit(cache=True, inline="always")
+def log_specific_volume(p: float, H: np.ndarray) -> tuple[float, float]:
+    """(ln v(p), 1/β(p)) of the oil–air mixture; v normalised to 1 at p0 (Eq. 3.3)."""
+    alpha, kappa, s, beta0, p0 = H[HYD_ALPHA], H[HYD_KAPPA], H[HYD_SBETA], H[HYD_BETA0], H[HYD_P0]
+    base = 1.0 + s * (p - p0) / beta0
+    oil = (1.0 - alpha) * base ** (-1.0 / s) if s > 0.0 else (1.0 - alpha) * math.exp(-(p - p0) / beta0)
+    air = alpha * (p0 / p) ** (1.0 / kappa)
+    v = oil + air
+    # -dv/dp: the oil term's derivative is oil/(β0 base); the air term's is air/(κ p).
+    dv = oil / (beta0 * base) + air / (kappa * p)
+    return math.log(v), dv / v
+
+
+@numba.njit(cache=True)
+def bulk_modulus(p: float, H: np.ndarray) -> float:
+    """Effective bulk modulus β(p) [Pa] (Eq. 3.3)."""
+    return 1.0 / log_specific_volume(p, H)[1]
+
+
+def bulk_modulus_np(p: np.ndarray, hp: HydraulicParams) -> np.ndarray:
+    """Vectorised β(p) [Pa], written straight from Eq. 3.3 (an independent form for tests)."""
+    H = hp.to_array()
+    a, k, s, b0, p0 = H[HYD_ALPHA], H[HYD_KAPPA], H[HYD_SBETA], H[HYD_BETA0], H[HYD_P0]
+    p = np.asarray(p, dtype=float)
+    base = 1 + s * (p - p0) / b0
+    num = (1 - a) * base ** (-1 / s) + a * (p0 / p) ** (1 / k)
+    den = (1 - a) / b0 * base ** (-(s + 1) / s) + a / (k * p0) * (p0 / p) ** ((k + 1) / k)
+    return num / den
+
+
+def stored_energy_density(p: float, hp: HydraulicParams, p_ref: float | None = None) -> float:
+    """Energy stored by compressing the fluid from ``p_ref`` (default p_LP) to ``p`` [J/m³]:
+    ``∫ p/β(p) dp``. Used for energy bookkeeping, not in the hot loop."""
+    from scipy.integrate import quad
+
+    p_ref = hp.rails_pa[0] if p_ref is None else p_ref
+    val, _ = quad(lambda x: x / float(bulk_modulus_np(x, hp)), p_ref, p, limit=200, epsabs=1e-6)
+    return val
+
+
+# ---------------------------------------------------------------------------------------------
+# Valves and orifices
+# ---------------------------------------------------------------------------------------------
+@numba.njit(cache=True, inline="always")
+def orifice_flow(dp: float, opening: float, H: np.ndarray) -> tuple[float, float]:
+    """Flow [m³/s] through an orifice for a pressure drop ``dp`` (upstream minus downstream,
+    positive into the chamber) and its derivative d(flow)/d(dp) [m³/(s·Pa)]."""
+    if opening <= 0.0:
+        return 0.0, 0.0
+    k = opening * H[HYD_GAIN]
+    ptr = H[HYD_PTR]
+    a = abs(dp)
+    if a >= ptr:
+        r = math.sqrt(a)
+        return k * r * (1.0 if dp > 0.0 else -1.0), 0.5 * k / r
+    rs = math.sqrt(ptr)
+    x2 = dp * dp / (ptr * ptr)
+    return k * dp / rs * (1.25 - 0.25 * x2), k / rs * (1.25 - 0.75 * x2)
+
+
+@numba.njit(cache=True)
+def advance_openings(openings: np.ndarray, target: np.ndarray, h: float, H: np.ndarray) -> None:
+    """Move the valve openings (4 × n_rails) toward their targets at the ramp rate, in place."""
+    rate = h / H[HYD_TRAMP]
+    for i in range(openings.shape[0]):
+        for j in range(openings.shape[1]):
+            d = target[i] == j
+            y = openings[i, j]
+            if d:
+                y = min(1.0, y + rate)
+            else:
+                y = max(0.0, y - rate)
+            openings[i, j] = y
+
+
+# ---------------------------------------------------------------------------------------------
+# Chambers
+# ---------------------------------------------------------------------------------------------
+@numba.njit(cache=True)
+def chamber_volumes(z1: float, H: np.ndarray, out: np.ndarray) -> None:
+    """Volumes V_A..V_D [m³] for the AB piston position z1 (z2 = z1/2), clipped at the strokes."""
+    z1c = min(max(z1, 0.0), H[HYD_Z1MAX])
+    z2c = min(max(0.5 * z1, 0.0), H[HYD_Z2MAX])
+    v0 = H[HYD_V0]
+    out[0] = v0 + H[HYD_AREAS + 0] * z1c
+    out[1] = v0 + H[HYD_AREAS + 1] * (H[HYD_Z1MAX] - z1c)
+    out[2] = v0 + H[HYD_AREAS + 2] * z2c
+    out[3] = v0 + H[HYD_AREAS + 3] * (H[HYD_Z2MAX] - z2c)
+
+
+@numba.njit(cache=True)
+def chamber_pressure_step(
+    p: float, lv: float, inv_beta0: float, vol_new: float, dvol: float, y: np.ndarray, rails: np.ndarray,
+    h: float, H: np.ndarray, flows: np.ndarray, work: np.ndarray,
+) -> tuple[float, float, float]:
+    """One implicit step of a chamber's pressure over ``h`` seconds.
+
+    The pressure equation in its exact form ``d(-ln v)/dt = (Q - dV/dt)/V`` is discretised
+    with the θ-method, ``-ln v(p') + ln v(p) = (h [(1-θ) Q(p) + θ Q(p')] - ΔV)/V'``, where the
+    weight θ adapts to the chamber's time constant τ = V/(β ∂Q/∂p): θ = ½ (trapezoidal rule,
+    second order) while h <= 2τ, θ = 1 - τ/h beyond, which makes the step's amplification of a
+    deviation from the quasi-static pressure exactly zero (L-stable, no ringing when the chamber
+    is stiff). ``lv`` = ln v(p) and ``inv_beta0`` = 1/β(p) are passed in (kept with the
+    pressure by the caller), ``vol_new`` = V' and ``dvol`` = ΔV [m³], ``y`` the mean openings
+    toward each rail over the step.
+
+    The residual is strictly increasing in p', so Newton's method is safeguarded by bisection
+    bounds and converges for any h; it stops when the update is below ``PRESSURE_TOL_PA``. A root below the
+    cavitation floor ``p_min`` (a chamber sucked empty faster than its valve refills it) is
+    clipped to the floor. ``flows`` receives each rail's effective flow into the chamber over
+    the step, (1-θ) Q(p) + θ Q(p') [m³/s], the flow that the volume balance used.
+
+    Returns ``(p', ln v(p'), 1/β(p'))``.
+    """
+    pmin = H[HYD_PMIN]
+    n_rails = rails.shape[0]
+    # explicit part and the step's stiffness h/τ at the start pressure
+    q0 = 0.0
+    dq0 = 0.0
+    for j in range(n_rails):
+        f, df = orifice_flow(rails[j] - p, y[j], H)
+        flows[j] = f
+        q0 += f
+        dq0 += df
+    stiffness = h * dq0 / (vol_new * inv_beta0)  # h/τ
+    theta = 0.5 if stiffness <= 2.0 else 1.0 - 1.0 / stiffness
+    explicit = (1.0 - theta) * h * q0
+
+    # bracket [lo, hi] of the root, with the residuals at its ends once known
+    lo, hi = pmin, 10.0 * max(p, rails[n_rails - 1]) + 1e7
+    r_lo, r_hi = math.nan, math.nan
+    # first Newton update from p itself, where ln v, 1/β, Q and dQ/dp are already known
+    r = (dvol - h * q0) / vol_new
+    if r > 0.0:
+        hi, r_hi = p, r
+    else:
+        lo, r_lo = p, r
+    x = p - r / (inv_beta0 + theta * h * dq0 / vol_new)
+    if abs(x - p) < PRESSURE_TOL_PA and x > pmin:
+        # converged in one update: take it, with ln v to first order (d ln v/dp = -1/β)
+        return x, lv - (x - p) * inv_beta0, inv_beta0
+    if x <= pmin:
+        x = pmin
+    elif x >= hi:
+        x = 0.5 * (lo + hi)
+    at_floor_checked = x == pmin
+    lv_x, inv_beta = lv, inv_beta0
+    r_prev = abs(r)
+    last_side = 0
+    for _ in range(60):
+        lv_x, inv_beta = log_specific_volume(x, H)
+        q_x = 0.0
+        dq = 0.0
+        for j in range(n_rails):
+            f, df = orifice_flow(rails[j] - x, y[j], H)
+            work[j] = f
+            q_x += f
+            dq += df
+        r = -lv_x + lv - (explicit + theta * h * q_x - dvol) / vol_new
+        side = 1 if r > 0.0 else -1
+        if side > 0:
+            hi, r_hi = x, r
+            if x == pmin:  # the root lies below the cavitation floor: stay on it
+                break
+        else:
+            lo, r_lo = x, r
+        if side == last_side:  # Illinois: the other end went stale, weaken its pull
+            if side > 0:
+                r_lo *= 0.5
+            else:
+                r_hi *= 0.5
+        last_side = side
+        xn = x - r / (inv_beta + theta * h * dq / vol_new)
+        if abs(xn - x) < PRESSURE_TOL_PA or hi - lo < PRESSURE_TOL_PA:
+            # converged: take the last update, with ln v to first order (the flows of the
+            # last iterate are kept: they only feed the energy integrals)
+            if xn > pmin:
+                lv_x -= (xn - x) * inv_beta
+                x = xn
+            else:
+                x = pmin
+                lv_x, inv_beta = log_specific_volume(x, H)
+            break
+        if xn <= pmin and not at_floor_checked:
+            xn = pmin  # try the floor once before anything else
+            at_floor_checked = True
+        elif not (math.isnan(r_lo) or math.isnan(r_hi)) and (xn <= lo or xn >= hi or abs(r) > 0.25 * r_prev):
+            # Newton oscillates across the orifice's square-root kink or left the bracket:
+            # the secant through both ends of the bracket (Illinois variant) converges instead
+            xn = lo - r_lo * (hi - lo) / (r_hi - r_lo)
+            if not lo < xn < hi:
+                xn = 0.5 * (lo + hi)
+        elif xn <= lo or xn >= hi:
+            xn = 0.5 * (lo + hi)
+        r_prev = abs(r)
+        x = xn
+    for j in range(n_rails):
+        flows[j] = (1.0 - theta) * flows[j] + theta * work[j]
+    return x, lv_x, inv_beta
+
+
+@numba.njit(cache=True)
+def hydraulic_force(p: np.ndarray, H: np.ndarray) -> float:
+    """F_hyd [N] on the AB piston (Eq. 3.8)."""
+    return (
+        p[0] * H[HYD_AREAS + 0] - p[1] * H[HYD_AREAS + 1]
+        + 0.5 * p[2] * H[HYD_AREAS + 2] - 0.5 * p[3] * H[HYD_AREAS + 3]
+    )
+
+
+# ---------------------------------------------------------------------------------------------
+# Force levels and switching loss
+# ---------------------------------------------------------------------------------------------
+@dataclasses.dataclass(frozen=True)
+class ForceLevels:
+    """The N_P^4 steady-state force levels, sorted by force (Eq. 3.9–3.11).
+
+    ``commands[k]`` is the valve command (rail index per chamber A..D) of level k and
+    ``forces_n[k]`` its steady-state force; level 0 is the lowest force.
+    """
+
+    forces_n: np.ndarray
+    commands: np.ndarray
+
+    @property
+    def n_levels(self) -> int:
+        return len(self.forces_n)
+
+    def index_of(self, command: np.ndarray) -> int:
+        """Level index of a valve command."""
+        hits = np.flatnonzero(np.all(self.commands == np.asarray(command).reshape(1, -1), axis=1))
+        if len(hits) != 1:
+            raise ValueError(f"not a valve command of this actuator: {command!r}")
+        return int(hits[0])
+
+
+def force_levels(hp: HydraulicParams) -> ForceLevels:
+    """Enumerate every valve command, compute ``Σ ± p_rail A`` and sort by force."""
+    rails = hp.rails_pa
+    combos = np.array(list(itertools.product(range(hp.n_rails), repeat=N_CHAMBERS)), dtype=np.int64)
+    forces = (rails[combos] * (FORCE_SIGNS * hp.areas_m2)).sum(axis=1)
+    order = np.argsort(forces, kind="stable")
+    return ForceLevels(forces_n=forces[order], commands=combos[order])
+
+
+def switching_energy(cmd_from: np.ndarray, cmd_to: np.ndarray, volumes_m3: np.ndarray, hp: HydraulicParams) -> float:
+    """E_sh [J] of switching between two valve commands (Eq. 4.17, constant β = β0):
+    ``Σ_i ½ V_i/β0 (p_rail[to_i] - p_rail[from_i])²``."""
+    rails = hp.rails_pa
+    dp = rails[np.asarray(cmd_to)] - rails[np.asarray(cmd_from)]
+    return float(0.5 * np.sum(np.asarray(volumes_m3) * dp * dp) / (hp.bulk_modulus_bar * BAR))

@@ -1,0 +1,366 @@
+"""The compiled plant step: hydraulics + transmission + leg + ground contact over one control period.
+
+Everything the hot loop touches is a float64/int64 array, so one plant (the Gymnasium
+environment) and N plants (the vectorised environment) share the same compiled code.
+
+Per control period ``dt`` the kernel (``plant_step``) advances the mechanics in fixed steps
+of ``h = dt/n_mech`` (1 ms by default) and the chamber pressures in implicit steps: one per
+mechanical step while a chamber's valves rest, ``n_fine`` (0.25 ms each by default) while they
+move (dead time over, opening ramp) and for a settling window after. Valve openings follow
+the command issued one dead time earlier and ramp at 1/T_ramp.
+
+The chamber pressure equations are stiff (time constants down to microseconds in the laminar
+range of the orifices), which rules out explicit schemes at any useful step; the implicit
+pressure step is unconditionally stable, and the mechanics is slow enough for explicit
+sub-steps of a fraction of a millisecond. ``reference.py`` solves the same equations with a
+stiff implicit solver at tight tolerance for validation.
+
+Energy bookkeeping (per chamber, exact identity of the discrete step):
+``Σ_rails p_rail Q h = Σ_rails (p_rail - p̄) Q h + p̄ Q h`` with p̄ the mean chamber pressure of
+the sub-step: the first sum is the throttling loss, the second the fluid's compression and
+piston work.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from exo_env.plant.contact import contact_force, knee_moment
+from exo_env.plant.hydraulics import (
+    HYD_PMIN,
+    HYD_TDEAD,
+    HYD_TRAMP,
+    chamber_pressure_step,
+    chamber_volumes,
+    hydraulic_force,
+    log_specific_volume,
+)
+from exo_env.plant.leg import chain_points, chain_velocities, friction_torque, shank_dynamics
+from exo_env.plant.transmission import transmission
+
+# --- gait table columns (one row per gait sample; see trajectory.py) ------------------------
+G_PHI1, G_DPHI1, G_DDPHI1 = 0, 1, 2  # foot angle φ1 [rad], rate, acceleration
+G_PHI2, G_DPHI2, G_DDPHI2 = 3, 4, 5  # reference shank angle φ2* and its derivatives
+G_PHI3, G_DPHI3 = 6, 7  # thigh angle φ3 and rate
+G_XK, G_YK, G_DXK, G_DYK, G_DDXK, G_DDYK = 8, 9, 10, 11, 12, 13  # knee point
+G_XH = 14  # hip x [m]
+G_FX, G_FY, G_COPX, G_COPY = 15, 16, 17, 18  # measured GRF [N] and centre of pressure [m]
+G_MKNEE, G_MGRF = 19, 20  # inverse-dynamics knee torque and data GRF knee moment [N·m]
+G_SIZE = 21
+
+# --- plant state (float64) --------------------------------------------------------------------
+S_T, S_PHI2, S_DPHI2, S_DDPHI2 = 0, 1, 2, 3  # time [s], φ2 [rad], φ̇2 [rad/s], last φ̈2 [rad/s²]
+S_P = 4  # chamber pressures p_A..p_D [Pa] (4)
+S_E_IN = 8  # E_in: net energy from the HP rail, Eq. 3.4 (recuperation counts negative) [J]
+S_E_GROSS = 9  # energy drawn from the HP rail, outflow only [J]
+S_E_THROTTLE = 10  # throttling loss in the valves [J]
+S_E_RETURN = 11  # net energy delivered into the lower rails [J]
+S_W_MECH = 12  # work of the actuator on the knee, ∫ F_hyd dz1 = ∫ M_hyd dψ [J]
+S_MEM = 13  # ground-contact memory (4), see contact.py
+S_FINE = 17  # per chamber: mechanical steps left in its settling window after a valve motion
+S_LV = 21  # per chamber: ln v(p) of the fluid model, kept with the pressure (4)
+S_IB = 25  # per chamber: 1/β(p) [1/Pa], kept with the pressure (4)
+S_Y = 29  # valve openings, 4 × n_rails, row-major
+S_FIXED = S_Y
+
+# --- integrator settings (float64 array I) -------------------------------------------------------
+# control period [s]; mechanical steps per period; chamber sub-steps per mechanical step while its
+# valves move, during the settling window after, and otherwise; mechanical steps in that window
+I_DT, I_NMECH, I_NFINE, I_NSETTLE, I_SETTLE, I_NCOARSE = 0, 1, 2, 3, 4, 5
+I_SIZE = 6
+
+# --- outputs of a step (float64) ------------------------------------------------------------------
+O_MHYD, O_FHYD, O_RATIO, O_Z1, O_PSI, O_DPSI = 0, 1, 2, 3, 4, 5
+O_MGRF, O_FX, O_FY, O_MEXT, O_JEFF, O_DDPHI2 = 6, 7, 8, 9, 10, 11
+O_SIZE = 12
+
+GRF_MODEL, GRF_DATA, GRF_NONE = 0, 1, 2
+
+
+def state_size(n_rails: int) -> int:
+    return S_FIXED + 4 * n_rails
+
+
+@numba.njit(cache=True)
+def gait_sample(G: np.ndarray, t: float, period: float, row: np.ndarray) -> None:
+    """Linear interpolation of the periodic gait table at time t [s] into ``row``."""
+    n = G.shape[0]
+    x = (t % period) / period * n
+    i = int(x)
+    if i >= n:
+        i = n - 1
+    f = x - i
+    j = i + 1 if i + 1 < n else 0
+    for c in range(G.shape[1]):
+        row[c] = G[i, c] + f * (G[j, c] - G[i, c])
+
+
+@numba.njit(cache=True)
+def external_moments(
+    S: np.ndarray, row: np.ndarray, belt: float, L: np.ndarray, C: np.ndarray, grf_mode: int, update_memory: bool
+) -> tuple[float, float, float, float, float]:
+    """(J_eff, M_ext without friction … see below) at the current state and gait sample.
+
+    Returns ``(j_eff, m_passive, m_grf, fx, fy)``: the reduced inertia, the passive moment
+    (gravity, knee acceleration, foot coupling) and the ground reaction (moment about the knee
+    and force) for the simulated shank angle.
+    """
+    phi2, dphi2 = S[S_PHI2], S[S_DPHI2]
+    j_eff, m_passive = shank_dynamics(
+        row[G_PHI1], row[G_DPHI1], row[G_DDPHI1], phi2, dphi2, row[G_DDXK], row[G_DDYK], L
+    )
+    xk, yk = row[G_XK], row[G_YK]
+    if grf_mode == GRF_MODEL:
+        ax, ay, tx, ty = chain_points(xk, yk, row[G_PHI1], phi2, L)
+        avx, avy, tvx, tvy = chain_velocities(row[G_DXK], row[G_DYK], row[G_PHI1], row[G_DPHI1], phi2, dphi2, L)
+        mem = S[S_MEM : S_MEM + 4]
+        m0, m1, m2, m3 = mem[0], mem[1], mem[2], mem[3]
+        fx, fy, xc, yc = contact_force(S[S_T], tx, ty, tvx, tvy, ax, ay, avx, avy, row[G_XH], belt, mem, C)
+        if not update_memory:  # a trial evaluation: leave the contact memory as it was
+            mem[0], mem[1], mem[2], mem[3] = m0, m1, m2, m3
+    elif grf_mode == GRF_DATA:
+        fx, fy, xc, yc = row[G_FX], row[G_FY], row[G_COPX], row[G_COPY]
+    else:
+        fx, fy, xc, yc = 0.0, 0.0, xk, yk
+    return j_eff, m_passive, knee_moment(fx, fy, xc, yc, xk, yk), fx, fy
+
+
+@numba.njit(cache=True, inline="always")
+def _valve_target(hist: np.ndarray, i: int, tau: float, dt: float, t_dead: float) -> int:
+    """Rail chamber i's valves head for at ``tau`` seconds into the current period: the
+    command issued one dead time earlier (``hist`` newest first, one row per period)."""
+    lag = 0
+    if tau < t_dead:
+        lag = int(math.ceil((t_dead - tau) / dt - 1e-12))
+        if lag > hist.shape[0] - 1:
+            lag = hist.shape[0] - 1
+    return hist[lag, i]
+
+
+@numba.njit(cache=True)
+def _chamber_interval(
+    S: np.ndarray, i: int, y: np.ndarray, vol0: float, vol1: float, n: int, h: float, tau0: float,
+    dt: float, hist: np.ndarray, rails: np.ndarray, H: np.ndarray, flows: np.ndarray, y_mean: np.ndarray,
+    work: np.ndarray,
+) -> tuple[float, float]:
+    """Integrate chamber i's pressure over ``n`` implicit sub-steps of ``h`` from ``tau0``
+    (seconds into the period) while its volume goes linearly from vol0 to vol1 [m³].
+
+    Updates the pressure, ln v, the valve openings ``y`` (this chamber's row) and the energy
+    integrals in ``S``. Returns (time-mean pressure [Pa], 1/β at the end [1/Pa]).
+    """
+    n_rails = rails.shape[0]
+    t_dead, rate = H[HYD_TDEAD], h / H[HYD_TRAMP]
+    p, lv, inv_beta = S[S_P + i], S[S_LV + i], S[S_IB + i]
+    p_mean = 0.0
+    dvol = (vol1 - vol0) / n
+    for s in range(n):
+        target = _valve_target(hist, i, tau0 + (s + 0.5) * h, dt, t_dead)
+        for j in range(n_rails):
+            y0 = y[j]
+            y1 = min(1.0, y0 + rate) if j == target else max(0.0, y0 - rate)
+            y[j] = y1
+            y_mean[j] = 0.5 * (y0 + y1)
+        p_new, lv, inv_beta = chamber_pressure_step(
+            p, lv, inv_beta, vol0 + dvol * (s + 1), dvol, y_mean, rails, h, H, flows, work
+        )
+        p_bar = 0.5 * (p + p_new)
+        p_mean += p_bar / n
+        q_hp = flows[n_rails - 1]
+        S[S_E_IN] += rails[n_rails - 1] * q_hp * h
+        if q_hp > 0.0:
+            S[S_E_GROSS] += rails[n_rails - 1] * q_hp * h
+        for j in range(n_rails):
+            S[S_E_THROTTLE] += (rails[j] - p_bar) * flows[j] * h
+            if j < n_rails - 1:
+                S[S_E_RETURN] -= rails[j] * flows[j] * h
+        p = p_new
+    S[S_P + i] = p
+    S[S_LV + i] = lv
+    S[S_IB + i] = inv_beta
+    return p_mean, inv_beta
+
+
+@numba.njit(cache=True, inline="always")
+def _valve_settled(y: np.ndarray, target: int) -> bool:
+    for j in range(y.shape[0]):
+        if y[j] != (1.0 if j == target else 0.0):
+            return False
+    return True
+
+
+@numba.njit(cache=True)
+def _shank_accel(
+    S: np.ndarray, phi2: float, dphi2: float, t: float, row: np.ndarray, m_hyd: float, belt: float,
+    L: np.ndarray, C: np.ndarray, grf_mode: int, commit: bool,
+) -> float:
+    """φ̈2 [rad/s²] at (φ2, φ̇2, t) for the actuator torque m_hyd; ``commit`` updates the contact
+    memory (only the step's first stage does)."""
+    phi2_s, dphi2_s, t_s = S[S_PHI2], S[S_DPHI2], S[S_T]
+    S[S_PHI2], S[S_DPHI2], S[S_T] = phi2, dphi2, t
+    j_eff, m_passive, m_grf, fx, fy = external_moments(S, row, belt, L, C, grf_mode, commit)
+    S[S_PHI2], S[S_DPHI2], S[S_T] = phi2_s, dphi2_s, t_s
+    return (m_hyd + friction_torque(dphi2, row[G_DPHI3], L) + m_grf + m_passive) / j_eff
+
+
+@numba.njit(cache=True)
+def plant_step(
+    S: np.ndarray,
+    hist: np.ndarray,
+    cmd: np.ndarray,
+    I: np.ndarray,
+    G: np.ndarray,
+    period: float,
+    belt: float,
+    H: np.ndarray,
+    rails: np.ndarray,
+    T: np.ndarray,
+    L: np.ndarray,
+    C: np.ndarray,
+    grf_mode: int,
+    out: np.ndarray,
+) -> None:
+    """Advance one plant by one control period under valve command ``cmd`` (4 rail indices).
+
+    ``hist`` (n_hist × 4, int64) holds the commands of the last periods, newest first; it is
+    shifted here. ``I`` holds the integrator settings (``I_*``), ``out`` receives the
+    end-of-period outputs (``O_*``).
+
+    Multi-rate scheme, per mechanical step h = dt/n_mech:
+    1. every chamber pressure is integrated implicitly along the predicted piston motion: in
+       ``n_fine`` sub-steps while its valves move, ``n_settle`` during the settling window
+       after, one step otherwise;
+    2. the mechanics takes one Heun (explicit trapezoidal) step with the time-mean actuator
+       force of the step, which keeps the actuator impulse second-order accurate;
+    3. each chamber is corrected for the small difference between the predicted and the actual
+       piston displacement through its compressibility 1/β, so the fluid sees exactly the
+       volume change the piston made.
+    """
+    n_rails = rails.shape[0]
+    for k in range(hist.shape[0] - 1, 0, -1):
+        for i in range(4):
+            hist[k, i] = hist[k - 1, i]
+    for i in range(4):
+        hist[0, i] = cmd[i]
+
+    dt, n_mech, settle = I[I_DT], int(I[I_NMECH]), I[I_SETTLE]
+    n_fine, n_settle, n_coarse = int(I[I_NFINE]), int(I[I_NSETTLE]), int(I[I_NCOARSE])
+    t_dead = H[HYD_TDEAD]
+    h = dt / n_mech
+    y = S[S_Y : S_Y + 4 * n_rails].reshape((4, n_rails))
+    # one scratch allocation, cut into the step's work vectors
+    ng = G.shape[1]
+    scratch = np.empty(2 * ng + 20 + 3 * n_rails)
+    row_a, row_b = scratch[0:ng], scratch[ng : 2 * ng]
+    vol0, vol_pred, vol1 = scratch[2 * ng : 2 * ng + 4], scratch[2 * ng + 4 : 2 * ng + 8], scratch[2 * ng + 8 : 2 * ng + 12]
+    p_mean, inv_beta = scratch[2 * ng + 12 : 2 * ng + 16], scratch[2 * ng + 16 : 2 * ng + 20]
+    o = 2 * ng + 20
+    flows, work, y_mean = scratch[o : o + n_rails], scratch[o + n_rails : o + 2 * n_rails], scratch[o + 2 * n_rails :]
+
+    t_start = S[S_T]
+    gait_sample(G, t_start, period, row_a)
+    z1_0, ratio_a = transmission(math.pi + S[S_PHI2] - row_a[G_PHI3], T)
+    chamber_volumes(z1_0, H, vol0)
+    for m in range(n_mech):
+        t = t_start + m * h
+        tau0 = m * h
+        phi2, dphi2 = S[S_PHI2], S[S_DPHI2]
+        gait_sample(G, t + h, period, row_b)
+        # 1. chambers along the predicted piston motion
+        phi2_pred = phi2 + h * dphi2 + 0.5 * h * h * S[S_DDPHI2]
+        z1_pred, _ = transmission(math.pi + phi2_pred - row_b[G_PHI3], T)
+        chamber_volumes(z1_pred, H, vol_pred)
+        for i in range(4):
+            yi = y[i]
+            tgt_end = _valve_target(hist, i, tau0 + h * (1.0 - 1e-9), dt, t_dead)
+            moving = not _valve_settled(yi, tgt_end) or _valve_target(hist, i, tau0, dt, t_dead) != tgt_end
+            if moving:
+                n = n_fine
+                S[S_FINE + i] = settle
+            elif S[S_FINE + i] > 0.0:
+                n = n_settle
+                S[S_FINE + i] -= 1.0
+            else:
+                n = n_coarse
+            p_mean[i], inv_beta[i] = _chamber_interval(
+                S, i, yi, vol0[i], vol_pred[i], n, h / n, tau0, dt, hist, rails, H, flows, y_mean, work
+            )
+        f_mean = hydraulic_force(p_mean, H)
+        # 2. mechanics: Heun step with the mean actuator force
+        acc_a = _shank_accel(S, phi2, dphi2, t, row_a, f_mean * ratio_a, belt, L, C, grf_mode, True)
+        phi2_b, dphi2_b = phi2 + h * dphi2, dphi2 + h * acc_a
+        _, ratio_b = transmission(math.pi + phi2_b - row_b[G_PHI3], T)
+        acc_b = _shank_accel(S, phi2_b, dphi2_b, t + h, row_b, f_mean * ratio_b, belt, L, C, grf_mode, False)
+        S[S_DDPHI2] = 0.5 * (acc_a + acc_b)
+        S[S_PHI2] = phi2 + 0.5 * h * (dphi2 + dphi2_b)
+        S[S_DPHI2] = dphi2 + h * S[S_DDPHI2]
+        S[S_T] = t + h
+        z1_1, ratio_a = transmission(math.pi + S[S_PHI2] - row_b[G_PHI3], T)
+        chamber_volumes(z1_1, H, vol1)
+        S[S_W_MECH] += f_mean * (z1_1 - z1_0)
+        # 3. compressibility correction for the actual displacement: dp = -β dV / V
+        for i in range(4):
+            p_i = S[S_P + i] - (vol1[i] - vol_pred[i]) / (vol1[i] * inv_beta[i])
+            if p_i != S[S_P + i] and p_i > H[HYD_PMIN]:
+                S[S_P + i] = p_i
+                S[S_LV + i], S[S_IB + i] = log_specific_volume(p_i, H)
+            vol0[i] = vol1[i]
+        z1_0 = z1_1
+        row_a[:] = row_b
+
+    plant_outputs(S, G, period, belt, H, T, L, C, grf_mode, out)
+
+
+@numba.njit(cache=True)
+def plant_outputs(
+    S: np.ndarray, G: np.ndarray, period: float, belt: float, H: np.ndarray, T: np.ndarray,
+    L: np.ndarray, C: np.ndarray, grf_mode: int, out: np.ndarray,
+) -> None:
+    """Evaluate the outputs (``O_*``) at the current state without advancing it."""
+    row = np.empty(G.shape[1])
+    gait_sample(G, S[S_T], period, row)
+    p = S[S_P : S_P + 4]
+    psi = math.pi + S[S_PHI2] - row[G_PHI3]
+    z1, ratio = transmission(psi, T)
+    f_hyd = hydraulic_force(p, H)
+    j_eff, m_passive, m_grf, fx, fy = external_moments(S, row, belt, L, C, grf_mode, False)
+    m_fric = friction_torque(S[S_DPHI2], row[G_DPHI3], L)
+    out[O_MHYD] = f_hyd * ratio
+    out[O_FHYD] = f_hyd
+    out[O_RATIO] = ratio
+    out[O_Z1] = z1
+    out[O_PSI] = psi
+    out[O_DPSI] = S[S_DPHI2] - row[G_DPHI3]
+    out[O_MGRF] = m_grf
+    out[O_FX] = fx
+    out[O_FY] = fy
+    out[O_MEXT] = m_fric + m_grf + m_passive
+    out[O_JEFF] = j_eff
+    out[O_DDPHI2] = (out[O_MHYD] + out[O_MEXT]) / j_eff
+
+
+@numba.njit(cache=True)
+def warm_contact_memory(
+    S: np.ndarray, G: np.ndarray, period: float, belt: float, L: np.ndarray, C: np.ndarray, n_steps: int
+) -> None:
+    """Bring the contact memory of ``S`` into its steady state at time ``S[S_T]``.
+
+    Runs the contact model along the reference motion over the preceding gait cycle (the foot
+    may already be on the ground at the start of an episode, anchored since its touch-down).
+    """
+    t_end = S[S_T]
+    phi2, dphi2 = S[S_PHI2], S[S_DPHI2]
+    row = np.empty(G.shape[1])
+    for i in range(4):
+        S[S_MEM + i] = math.nan
+    for k in range(n_steps + 1):
+        t = t_end - period + period * k / n_steps
+        gait_sample(G, t, period, row)
+        S[S_T] = t
+        S[S_PHI2] = row[G_PHI2]
+        S[S_DPHI2] = row[G_DPHI2]
+        external_moments(S, row, belt, L, C, GRF_MODEL, True)
+    S[S_T], S[S_PHI2], S[S_DPHI2] = t_end, phi2, dphi2

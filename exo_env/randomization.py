@@ -1,0 +1,87 @@
+"""Domain randomisation for training: what an episode may vary, sampled at each reset."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from typing import Any, Mapping
+
+import numpy as np
+
+from exo_env.sensors import NOISE_PRESETS, NoiseSpec
+
+
+@dataclasses.dataclass(frozen=True)
+class Randomization:
+    """Ranges sampled uniformly at every ``reset`` (all off by default).
+
+    * ``noise_level``: (lo, hi) in [0, 1]; the episode's noise is that fraction of "large"
+      (0 = no noise, 1 = the thesis's large noise);
+    * ``torque_sensor_probability``: chance the episode has a knee torque sensor (the
+      observation's ``torque_sensor`` entry says which); ``None`` keeps the environment's setting;
+    * ``cadence``: (lo, hi) cadence factors; 1.15 = 15 % faster gait (time scale 1/1.15);
+    * ``mass_spread``: relative half-range of the segment masses and inertias (0.1 = ±10 %);
+    * ``friction_spread``: relative half-range of the knee friction β_eq;
+    * ``random_phase``: start each episode at a uniformly random gait phase.
+    """
+
+    noise_level: tuple[float, float] | None = None
+    torque_sensor_probability: float | None = None
+    cadence: tuple[float, float] | None = None
+    mass_spread: float = 0.0
+    friction_spread: float = 0.0
+    random_phase: bool = False
+
+    def __post_init__(self) -> None:
+        def check_range(name: str, lo_ok: float, hi_ok: float) -> None:
+            r = getattr(self, name)
+            if r is None:
+                return
+            if len(r) != 2 or not (lo_ok <= r[0] <= r[1] <= hi_ok):
+                raise ValueError(f"randomize: '{name}' must be (lo, hi) with {lo_ok} <= lo <= hi <= {hi_ok}, got {r!r}")
+            object.__setattr__(self, name, (float(r[0]), float(r[1])))
+
+        check_range("noise_level", 0.0, 1.0)
+        check_range("cadence", 0.5, 2.0)
+        p = self.torque_sensor_probability
+        if p is not None and not (0.0 <= p <= 1.0):
+            raise ValueError(f"randomize: 'torque_sensor_probability' must lie in [0, 1], got {p!r}")
+        for name in ("mass_spread", "friction_spread"):
+            v = getattr(self, name)
+            if not (isinstance(v, (int, float)) and math.isfinite(v) and 0.0 <= v < 1.0):
+                raise ValueError(f"randomize: '{name}' must lie in [0, 1), got {v!r}")
+
+    @classmethod
+    def parse(cls, spec: "Randomization | Mapping[str, Any] | None") -> "Randomization":
+        if spec is None:
+            return cls()
+        if isinstance(spec, cls):
+            return spec
+        if not isinstance(spec, Mapping):
+            raise ValueError(f"randomize: expected a mapping or Randomization, got {type(spec).__name__}")
+        valid = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(spec) - valid)
+        if unknown:
+            raise ValueError(f"randomize: unknown key(s) {unknown}; valid keys: {sorted(valid)}")
+        return cls(**dict(spec))
+
+    @property
+    def changes_plant(self) -> bool:
+        """True when episodes need a rebuilt gait table (cadence or leg parameters vary)."""
+        return self.cadence is not None or self.mass_spread > 0 or self.friction_spread > 0
+
+    def sample_noise(self, rng: np.random.Generator, base: NoiseSpec) -> NoiseSpec:
+        if self.noise_level is None:
+            return base
+        return NOISE_PRESETS["large"].scaled(rng.uniform(*self.noise_level))
+
+    def sample_torque_sensor(self, rng: np.random.Generator, base: bool) -> bool:
+        if self.torque_sensor_probability is None:
+            return base
+        return bool(rng.random() < self.torque_sensor_probability)
+
+    def sample_time_scale(self, rng: np.random.Generator) -> float:
+        return 1.0 if self.cadence is None else 1.0 / rng.uniform(*self.cadence)
+
+    def sample_factor(self, rng: np.random.Generator, spread: float) -> float:
+        return 1.0 if spread == 0 else float(rng.uniform(1.0 - spread, 1.0 + spread))

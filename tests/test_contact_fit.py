@@ -1,0 +1,268 @@
+"""Identification of the ground-contact constants (contact_fit) on synthetic and shipped gaits."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from exo_env.params import CONFIG_DIR
+from exo_env.plant.contact import LINEAR_FIELDS, ContactParams
+from exo_env.plant.contact_fit import (
+    DEFAULT_SWING_CLEARANCE_M, ContactKinematics, FitWeights, chain_kinematics, evaluate_fit,
+    fit_contact_model, swing_heights, write_contact_config,
+)
+from exo_env.plant.leg import LegParams
+
+try:
+    from exo_env.gait import GaitCycle, load_gait
+except ImportError:  # the package's public names; the class itself lives in cycle.py
+    from exo_env.gait.cycle import GaitCycle, load_gait
+
+BELT, PERIOD, N = 1.2, 1.1, 220
+LEG = LegParams().replace(foot_length_m=0.14, shank_length_m=0.43)
+TRUE = ContactParams(
+    toe_threshold_y_m=0.03, ankle_threshold_y_m=0.09,
+    toe_stiffness_x_n_m=4000.0, toe_stiffness_y_n_m=40000.0,
+    ankle_stiffness_x_n_m=6000.0, ankle_stiffness_y_n_m=50000.0,
+    toe_damping_x_ns_m=150.0, toe_damping_y_ns_m=800.0,
+    ankle_damping_x_ns_m=200.0, ankle_damping_y_ns_m=1500.0,
+    blend_gain_1_m=12.0, blend_offset_m=0.05, ground_y_m=0.0,
+)
+FAST = dict(maxiter=25, popsize=10)  # enough for these well-posed synthetic problems
+
+
+# ------------------------------------------------------------------ synthetic gait cycle
+def band_limited(values: np.ndarray, harmonics: int = 12) -> np.ndarray:
+    spectrum = np.fft.rfft(values)
+    spectrum[harmonics + 1 :] = 0.0
+    return np.fft.irfft(spectrum, n=values.size)
+
+
+def spectral_derivative(values: np.ndarray, period: float) -> np.ndarray:
+    freq = np.fft.rfftfreq(values.size, d=period / values.size)
+    return np.fft.irfft(2j * np.pi * freq * np.fft.rfft(values), n=values.size)
+
+
+def periodic_curve(s, knots, values):
+    return band_limited(np.interp(s, knots, values, period=1.0))
+
+
+def synthetic_gait(grf=None, cop=None, n=N) -> GaitCycle:
+    """A rigid-chain walking cycle with LEG's segment lengths (heel strike at t = 0, stance ~60 %,
+    the stance ankle moving backward at about the belt speed)."""
+    s = np.arange(n) / n
+    stride = BELT * PERIOD * 0.62
+    ax = periodic_curve(s, [0.0, 0.62], [0.30, 0.30 - stride])
+    ay = periodic_curve(s, [0.0, 0.05, 0.40, 0.6, 0.75, 0.93], [0.088, 0.080, 0.082, 0.11, 0.20, 0.11])
+    phi1 = np.radians(periodic_curve(s, [0.0, 0.12, 0.42, 0.62, 0.8, 0.95], [185, 154, 154, 122, 140, 185]))
+    phi2 = np.radians(periodic_curve(s, [0.0, 0.3, 0.62, 0.8], [100, 85, 60, 110]))
+    phi3 = np.radians(periodic_curve(s, [0.0, 0.5, 0.75], [110, 80, 100]))
+    ankle = np.column_stack([ax, ay])
+    toe = ankle - LEG.foot_length_m * np.column_stack([np.cos(phi1), np.sin(phi1)])
+    knee = ankle + LEG.shank_length_m * np.column_stack([np.cos(phi2), np.sin(phi2)])
+    hip = knee + 0.45 * np.column_stack([np.cos(phi3), np.sin(phi3)])
+    zero = np.zeros((n, 2))
+    return GaitCycle(
+        name="synthetic", t=s * PERIOD, hip=hip, knee=knee, ankle=ankle, toe=toe,
+        grf=zero if grf is None else grf, cop=zero if cop is None else cop,
+        belt_speed_m_s=BELT, subject_mass_kg=70.0, source="synthetic", license="CC0-1.0",
+    )
+
+
+def model_gait(params: ContactParams = TRUE, n: int = N) -> GaitCycle:
+    """The synthetic cycle with the GRF and COP the model produces in steady state."""
+    kin = chain_kinematics(synthetic_gait(n=n), LEG)
+    ev = kin.tiled(2).evaluate(params)
+    return synthetic_gait(ev.force[n:], ev.contact_point[n:], n=n)
+
+
+def relative_errors(fitted: ContactParams, true: ContactParams) -> dict[str, float]:
+    return {
+        k: abs(v - getattr(true, k)) / abs(getattr(true, k))
+        for k, v in fitted.to_dict().items() if getattr(true, k) != 0
+    }
+
+
+# --------------------------------------------------------------------------- kinematics
+def test_chain_kinematics_reproduces_a_rigid_gait_and_its_velocities():
+    gait = synthetic_gait()
+    kin = chain_kinematics(gait, LEG)
+    np.testing.assert_allclose(kin.ankle, gait.ankle, atol=1e-12)
+    np.testing.assert_allclose(kin.toe, gait.toe, atol=1e-12)
+    assert kin.period == pytest.approx(PERIOD) and kin.belt_speed == BELT
+    # velocities against the exact (spectral) derivative of the band-limited ankle motion; the
+    # toe is a nonlinear function of band-limited curves, so compare it more loosely
+    exact_ankle = np.column_stack([spectral_derivative(gait.ankle[:, i], PERIOD) for i in range(2)])
+    exact_toe = np.column_stack([spectral_derivative(gait.toe[:, i], PERIOD) for i in range(2)])
+    scale = np.abs(exact_ankle).max()
+    assert np.abs(kin.ankle_v - exact_ankle).max() < 0.01 * scale
+    assert np.abs(kin.toe_v - exact_toe).max() < 0.03 * scale
+
+
+def test_the_synthetic_cycle_exercises_both_contacts():
+    gait = model_gait()
+    kin = chain_kinematics(gait, LEG)
+    stance = gait.grf[:, 1] > 0
+    assert 0.5 < stance.mean() < 0.75
+    assert (kin.toe[:, 1] < TRUE.toe_threshold_y_m).any() and (kin.ankle[:, 1] < TRUE.ankle_threshold_y_m).any()
+    assert 600 < gait.grf[:, 1].max() < 2000 and gait.grf[:, 0].min() < -100 and gait.grf[:, 0].max() > 100
+
+
+# --------------------------------------------------------------------------- recovery
+def test_fit_recovers_known_constants_exactly_without_noise():
+    params, report = fit_contact_model(model_gait(), LEG, **FAST)
+    errors = relative_errors(params, TRUE)
+    assert max(errors.values()) < 1e-4, errors
+    assert params.ground_y_m == pytest.approx(TRUE.ground_y_m, abs=1e-12)
+    assert report.e_mgrf_rms_nm < 1e-3 * report.data_mgrf_rms_nm
+    assert report.e_fx_rms_n < 1e-3 * report.data_fx_rms_n and report.e_fy_rms_n < 1e-3 * report.data_fy_rms_n
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_fit_with_two_percent_noise_stays_close(seed):
+    clean = model_gait()
+    rng = np.random.default_rng(seed)
+    rms = np.sqrt(np.mean(clean.grf**2, axis=0))
+    noisy = synthetic_gait(clean.grf + 0.02 * rms * rng.standard_normal(clean.grf.shape), clean.cop)
+    params, report = fit_contact_model(noisy, LEG, **FAST)
+    errors = relative_errors(params, TRUE)
+    # thresholds and the blend offset within 2 %, the blend steepness within 5 %
+    for key in ("toe_threshold_y_m", "ankle_threshold_y_m", "blend_offset_m"):
+        assert errors[key] < 0.02, (key, errors[key])
+    assert errors["blend_gain_1_m"] < 0.05
+    # stiffnesses and dampings: within a few %; the vertical ankle pair trades off against the
+    # ankle threshold (1 cm penetration: 0.1 mm of threshold = 1 % of stiffness), hence 6 %
+    for key in LINEAR_FIELDS:
+        assert errors[key] < 0.06, (key, errors[key])
+    # the fitted model reproduces the clean GRF far better than the noise level
+    kin = chain_kinematics(clean, LEG)
+    ev = kin.tiled(2).evaluate(params)
+    assert np.all(np.sqrt(np.mean((ev.force[N:] - clean.grf) ** 2, axis=0)) < 0.005 * rms)
+    # and the report measures the residual against the noisy data, i.e. about the noise
+    assert report.e_fy_rms_n == pytest.approx(0.02 * rms[1], rel=0.25)
+
+
+def test_report_matches_an_independent_evaluation():
+    gait = model_gait(TRUE.replace(toe_damping_y_ns_m=0.0))
+    fitted, report = fit_contact_model(gait, LEG, **FAST)
+    again = evaluate_fit(gait, LEG, fitted)
+    assert again["e_mgrf_rms_nm"] == pytest.approx(report.e_mgrf_rms_nm, rel=1e-9, abs=1e-9)
+    # the thesis constants (HuMoD frame) do not describe this gait: a large, finite error
+    thesis = evaluate_fit(gait, LEG, ContactParams())
+    assert np.isfinite(thesis["e_mgrf_rms_nm"]) and thesis["e_mgrf_rms_nm"] > 10 * max(report.e_mgrf_rms_nm, 0.1)
+    m = report.model_moment - report.data_moment
+    assert report.e_mgrf_rms_nm == pytest.approx(np.sqrt(np.mean(m**2)))
+    assert fitted.toe_damping_y_ns_m < 1e-3 * TRUE.toe_damping_y_ns_m  # non-negative bound holds at 0
+
+
+def test_weights_change_the_balance_between_force_and_moment():
+    rng = np.random.default_rng(5)
+    clean = model_gait()
+    noisy = synthetic_gait(clean.grf * (1 + 0.1 * rng.standard_normal(clean.grf.shape)), clean.cop)
+    _, moment_heavy = fit_contact_model(noisy, LEG, weights=FitWeights(1.0, 1.0, 20.0), **FAST)
+    _, force_heavy = fit_contact_model(noisy, LEG, weights=FitWeights(20.0, 20.0, 1.0), **FAST)
+    assert moment_heavy.e_mgrf_rms_nm < force_heavy.e_mgrf_rms_nm
+    assert force_heavy.e_fy_rms_n < moment_heavy.e_fy_rms_n
+
+
+def test_fit_rejects_bad_data():
+    gait = model_gait()
+    bad = gait.grf.copy()
+    bad[10, 0] = np.nan
+    with pytest.raises(ValueError, match="grf"):
+        fit_contact_model(synthetic_gait(bad, gait.cop), LEG, **FAST)
+    with pytest.raises(ValueError, match="never positive"):
+        fit_contact_model(synthetic_gait(), LEG, **FAST)
+
+
+def test_swing_heights_count_mid_swing_dips_only():
+    n = 100
+    s = np.arange(n) / n
+    grf = np.zeros((n, 2))
+    grf[s < 0.6, 1] = 700.0  # stance for the first 60 %
+    toe_y = 0.05 + 0.05 * np.sin(np.pi * (s - 0.6) / 0.4) ** 2  # lifts, then descends to touch-down
+    toe_y[(s > 0.75) & (s < 0.85)] -= 0.03 * np.sin(np.pi * (s[(s > 0.75) & (s < 0.85)] - 0.75) / 0.1)  # a dip
+    ankle_y = 0.09 + 0.1 * np.sin(np.pi * np.clip(s - 0.6, 0, None) / 0.4)  # no dip
+    zeros = np.zeros((n, 2))
+    kin = ContactKinematics(
+        s, np.column_stack([s, toe_y]), zeros, np.column_stack([s, ankle_y]), zeros, zeros, s, 1.0, 1.0
+    )
+    toe, ankle = swing_heights(kin, grf)
+    dip = (s > 0.75) & (s < 0.85)
+    assert toe == pytest.approx(toe_y[dip].min()) and toe < toe_y[dip][0]
+    assert ankle == np.inf
+
+
+def test_an_empty_search_box_is_reported():
+    with pytest.raises(ValueError, match="empty search box"):
+        fit_contact_model(model_gait(), LEG, bounds=[(0.05, 0.04), (0.08, 0.1), (1, 100), (-0.1, 0.1)], **FAST)
+
+
+# --------------------------------------------------------------------------- output
+def test_written_config_round_trips_and_documents_the_fit(tmp_path):
+    gait = model_gait()
+    params, report = fit_contact_model(gait, LEG, source="synthetic", leg="test_leg", **FAST)
+    path = write_contact_config(params, report, tmp_path / "contact" / "synthetic.yaml")
+    text = path.read_text()
+    assert "source gait: synthetic" in text and "test_leg" in text and "e_MGRF,rms" in text
+    loaded = ContactParams.load(path)
+    for key, value in params.to_dict().items():
+        assert getattr(loaded, key) == pytest.approx(value, rel=1e-8, abs=1e-12)
+
+
+def test_command_line_fit_writes_a_config(tmp_path, capsys):
+    from exo_env.plant import contact_fit
+
+    try:
+        from exo_env.gait import load_gait as _  # noqa: F401
+    except ImportError:
+        pytest.skip("exo_env.gait does not export load_gait yet")
+    # a touch-down without dampers keeps the data's force continuous at the cycle boundary,
+    # as the gait-file validation requires
+    smooth = TRUE.replace(ankle_damping_x_ns_m=0.0, ankle_damping_y_ns_m=0.0)
+    csv = model_gait(smooth).to_csv(tmp_path / "synthetic.csv")
+    leg_yaml = tmp_path / "leg.yaml"
+    leg_yaml.write_text("".join(f"{k}: {v}\n" for k, v in LEG.to_dict().items()))
+    out = tmp_path / "fitted.yaml"
+    code = contact_fit.main(["--gait", str(csv), "--leg", str(leg_yaml), "--out", str(out)])
+    assert code == 0
+    printed = capsys.readouterr().out
+    assert "e_MGRF,rms" in printed and out.is_file()
+    fitted = ContactParams.load(out)
+    assert fitted.ankle_stiffness_y_n_m == pytest.approx(smooth.ankle_stiffness_y_n_m, rel=1e-3)
+    assert contact_fit.main(["--gait", str(tmp_path / "missing.csv"), "--leg", str(leg_yaml)]) == 2
+
+
+# --------------------------------------------------------------------------- shipped data
+SHIPPED_GAIT = CONFIG_DIR.parent / "data" / "gait" / "opensim_subject01.csv"
+SHIPPED_LEG = CONFIG_DIR / "leg" / "opensim_subject01.yaml"
+SHIPPED_CONTACT = CONFIG_DIR / "contact" / "opensim_subject01.yaml"
+# Bound on the shipped fit's knee-moment error. The thesis's hand fit on HuMoD reached about
+# 10 N·m; the rigid-chain kinematics of this data (no skin-marker motion, the reason the thesis
+# gave for its errors) let the least-squares fit do better, so 10 N·m is a bound it must meet.
+SHIPPED_E_MGRF_BOUND_NM = 10.0
+
+
+@pytest.mark.skipif(
+    not (SHIPPED_GAIT.is_file() and SHIPPED_LEG.is_file() and SHIPPED_CONTACT.is_file()),
+    reason="the default gait cycle, its leg parameters or its fitted contact config is not shipped",
+)
+def test_shipped_contact_config_reproduces_the_default_gait():
+    gait = load_gait("opensim_subject01")
+    leg = LegParams.load("opensim_subject01")
+    params = ContactParams.load("opensim_subject01")
+    errors = evaluate_fit(gait, leg, params)
+    assert errors["e_mgrf_rms_nm"] < SHIPPED_E_MGRF_BOUND_NM, errors
+    # the thresholds keep the documented margin below the mid-swing dips of toe and ankle
+    toe_swing, ankle_swing = swing_heights(chain_kinematics(gait, leg), np.asarray(gait.grf))
+    assert params.toe_threshold_y_m <= toe_swing - DEFAULT_SWING_CLEARANCE_M + 1e-6
+    assert params.ankle_threshold_y_m <= ankle_swing - DEFAULT_SWING_CLEARANCE_M + 1e-6
+    # the header records the same error
+    assert f"e_MGRF,rms = {errors['e_mgrf_rms_nm']:.3f}" in SHIPPED_CONTACT.read_text()
+    # the forces themselves: the model explains most of the measured vertical force (rigid-foot
+    # kinematics cannot produce the mid-stance dip between the two peaks, hence not more)
+    rms = np.sqrt(np.mean(np.asarray(gait.grf) ** 2, axis=0))
+    assert errors["e_fy_rms_n"] < 0.4 * rms[1], errors
+    assert errors["e_fx_rms_n"] < 0.75 * rms[0], errors
+    # the thesis's HuMoD constants do not fit this data: identification is needed
+    assert evaluate_fit(gait, leg, ContactParams())["e_mgrf_rms_nm"] > 2 * errors["e_mgrf_rms_nm"]

@@ -1,0 +1,274 @@
+"""OpenSim readers (.trc, .mot/.sto, .osim) on small files written by the tests."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from exo_env.gait import GaitDataError
+from exo_env.gait.cycle import DATA_DIR
+from exo_env.gait.opensim import SimmSpline, read_mot, read_osim, read_sto, read_trc
+
+TRIAL = DATA_DIR / "opensim-gait10dof18musc"
+
+
+def trc_text(units: str = "mm", rows: list[str] | None = None, n_markers: int = 2,
+             names: str = "A\t\t\tB\t\t") -> str:
+    rows = rows if rows is not None else [
+        "1\t0.000\t1000.0\t500.0\t10.0\t2000.0\t100.0\t-5.0",
+        "2\t0.010\t1010.0\t501.0\t11.0\t2010.0\t101.0\t-5.5",
+        "3\t0.020\t1020.0\t502.0\t12.0\t2020.0\t102.0\t-6.0",
+    ]
+    return "\n".join([
+        "PathFileType\t4\t(X/Y/Z)\tsmall.trc",
+        "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame"
+        "\tOrigNumFrames",
+        f"100.00\t100.00\t3\t{n_markers}\t{units}\t100.00\t1\t3",
+        f"Frame#\tTime\t{names}",
+        "\t\tX1\tY1\tZ1\tX2\tY2\tZ2",
+        "",
+        *rows,
+    ]) + "\n"
+
+
+def mot_text(header: str = "nRows=3\nnColumns=3\ninDegrees=yes", rows: list[str] | None = None,
+             columns: str = "time\tknee_angle_r\tpelvis_tx") -> str:
+    rows = rows if rows is not None else ["0.00\t-10.0\t0.5", "0.01\t-12.0\t0.51",
+                                          "0.02\t-14.0\t0.52"]
+    return "\n".join(["Coordinates", "version=1", header, "endheader", columns, *rows]) + "\n"
+
+
+def write(tmp_path: Path, name: str, text: str) -> Path:
+    path = tmp_path / name
+    path.write_text(text)
+    return path
+
+
+def expect(exc_info, path: Path, *words: str) -> None:
+    message = str(exc_info.value)
+    assert path.name in message, message
+    for word in words:
+        assert word.lower() in message.lower(), message
+
+
+# ------------------------------------------------------------------------------ .trc
+def test_trc_reads_markers_in_metres(tmp_path):
+    data = read_trc(write(tmp_path, "small.trc", trc_text()))
+    assert data.rate_hz == 100.0
+    assert list(data.markers) == ["A", "B"]
+    np.testing.assert_allclose(data.markers["A"][1], [1.010, 0.501, 0.011])
+    np.testing.assert_allclose(data.markers["B"][:, 2], [-0.005, -0.0055, -0.006])
+    np.testing.assert_allclose(data.time, [0.0, 0.01, 0.02])
+
+
+def test_trc_in_metres_is_not_rescaled(tmp_path):
+    data = read_trc(write(tmp_path, "m.trc", trc_text(units="m")))
+    assert data.markers["A"][0, 0] == 1000.0
+
+
+@pytest.mark.parametrize(
+    "text, words",
+    [
+        ("hello\nworld\n", ("not a .trc",)),
+        (trc_text(n_markers=3), ("3 markers",)),
+        (trc_text(units="furlong"), ("unit",)),
+        (trc_text(rows=["1\t0.000\t1000.0\tx\t10.0\t2000.0\t100.0\t-5.0"]), ("non-numeric",)),
+        (trc_text(rows=["1\t0.000\t1000.0\t\t10.0\t2000.0\t100.0\t-5.0"]), ("gap",)),
+        (trc_text(rows=["1\t0.02\t1\t1\t1\t1\t1\t1", "2\t0.01\t1\t1\t1\t1\t1\t1"]),
+         ("not increasing",)),
+        (trc_text(rows=[]), ("no data rows",)),
+        (trc_text(names="A\t\t\tA\t\t"), ("duplicated",)),
+    ],
+    ids=["not-trc", "marker-count", "units", "non-numeric", "gap", "time", "empty", "dup"],
+)
+def test_trc_malformed(tmp_path, text, words):
+    path = write(tmp_path, "bad.trc", text)
+    with pytest.raises(GaitDataError) as info:
+        read_trc(path)
+    expect(info, path, *words)
+
+
+def test_trc_gaps_allowed_on_request(tmp_path):
+    path = write(tmp_path, "gap.trc",
+                 trc_text(rows=["1\t0.000\t1000.0\t\t10.0\t2000.0\t100.0\t-5.0"]))
+    data = read_trc(path, allow_gaps=True)
+    assert np.isnan(data.markers["A"][0, 1])
+
+
+def test_trc_missing_file(tmp_path):
+    with pytest.raises(GaitDataError, match="not found"):
+        read_trc(tmp_path / "none.trc")
+
+
+# ------------------------------------------------------------------------- .mot/.sto
+def test_mot_reads_columns_and_flag(tmp_path):
+    table = read_mot(write(tmp_path, "ik.mot", mot_text()))
+    assert table.in_degrees
+    np.testing.assert_allclose(table.column("knee_angle_r"), [-10, -12, -14])
+    np.testing.assert_allclose(table.time, [0, 0.01, 0.02])
+    assert table.header["nRows"] == "3"
+    sto = read_sto(write(tmp_path, "id.sto", mot_text(header="inDegrees=no")))
+    assert not sto.in_degrees
+
+
+@pytest.mark.parametrize(
+    "text, words",
+    [
+        ("time\tx\n0\t1\n", ("endheader",)),
+        (mot_text(header="nRows=4"), ("nrows=4",)),
+        (mot_text(header="nColumns=2"), ("ncolumns=2",)),
+        (mot_text(rows=["0.0\t1\t2", "0.01\tabc\t2"]), ("non-numeric",)),
+        (mot_text(rows=["0.0\t1\t2", "0.01\t2"]), ("2 values",)),
+        (mot_text(rows=["0.0\t1\t2", "0.01\tnan\t2"]), ("nan",)),
+        (mot_text(header="", columns="frame\tx\ty"), ("time",)),
+        (mot_text(header="", rows=["0.01\t1\t2", "0.0\t1\t2"]), ("not increasing",)),
+        (mot_text(header="", rows=[]), ("no data rows",)),
+    ],
+    ids=["no-endheader", "nrows", "ncolumns", "non-numeric", "row-length", "nan", "no-time",
+         "time-order", "empty"],
+)
+def test_mot_malformed(tmp_path, text, words):
+    path = write(tmp_path, "bad.mot", text)
+    with pytest.raises(GaitDataError) as info:
+        read_mot(path)
+    expect(info, path, *words)
+
+
+def test_mot_missing_column_names_file(tmp_path):
+    path = write(tmp_path, "ik.mot", mot_text())
+    with pytest.raises(GaitDataError) as info:
+        read_mot(path).column("hip_flexion_r")
+    expect(info, path, "missing column", "hip_flexion_r")
+
+
+def test_shipped_tables():
+    ik = read_mot(TRIAL / "subject01_walk_IK.mot")
+    assert ik.in_degrees and len(ik.time) == 151
+    assert {"pelvis_tilt", "knee_angle_r", "ankle_angle_r"} <= set(ik.columns)
+    grf = read_mot(TRIAL / "subject01_walk_grf.mot")
+    assert len(grf.time) == 1501
+    assert np.all(grf.column("ground_force_py") == -0.0075)
+    trc = read_trc(TRIAL / "subject01_walk.trc")
+    assert len(trc.markers) == 41 and trc.units == "mm"
+    # mm -> m: the heel marker is a few cm above the floor, not metres
+    assert 0.03 < trc.markers["R.Heel"][:, 1].min() < 0.1
+
+
+# ----------------------------------------------------------------------------- .osim
+OSIM = """<?xml version="1.0" encoding="UTF-8" ?>
+<OpenSimDocument Version="40000">
+ <Model name="tiny">
+  <gravity>0 -9.80665 0</gravity>
+  <BodySet name="bodyset"><objects>
+   <Body name="shank"><mass>{mass}</mass><mass_center>0 -0.2 0</mass_center>
+    <inertia>0.05 0.005 0.05 0 0 0</inertia></Body>
+  </objects></BodySet>
+  <JointSet name="jointset"><objects>
+   <CustomJoint name="knee">
+    <socket_parent_frame>ground_offset</socket_parent_frame>
+    <socket_child_frame>shank_offset</socket_child_frame>
+    <coordinates><Coordinate name="q"><default_value>0</default_value></Coordinate></coordinates>
+    <frames>
+     <PhysicalOffsetFrame name="ground_offset"><socket_parent>/ground</socket_parent>
+      <translation>0 1 0</translation><orientation>0 0 0</orientation></PhysicalOffsetFrame>
+     <PhysicalOffsetFrame name="shank_offset"><socket_parent>/bodyset/shank</socket_parent>
+      <translation>0 0 0</translation><orientation>0 0 0</orientation></PhysicalOffsetFrame>
+    </frames>
+    <SpatialTransform>
+     <TransformAxis name="rotation1"><coordinates>q</coordinates><axis>0 0 1</axis>
+      <LinearFunction name="function"><coefficients> 1 0</coefficients></LinearFunction>
+     </TransformAxis>
+     <TransformAxis name="translation1"><coordinates>q</coordinates><axis>1 0 0</axis>
+      <MultiplierFunction name="function"><function>{function}</function>
+       <scale>2</scale></MultiplierFunction>
+     </TransformAxis>
+    </SpatialTransform>
+   </CustomJoint>
+  </objects></JointSet>
+  <MarkerSet name="markerset"><objects>
+   <Marker name="M"><socket_parent_frame>/bodyset/shank</socket_parent_frame>
+    <location>0.1 -0.3 0.02</location></Marker>
+  </objects></MarkerSet>
+ </Model>
+</OpenSimDocument>
+"""
+SPLINE = "<SimmSpline><x> -1 0 1 2</x><y> 0 0.5 0.25 1</y></SimmSpline>"
+
+
+def test_osim_tiny_model(tmp_path):
+    model = read_osim(write(tmp_path, "tiny.osim", OSIM.format(mass=3.5, function=SPLINE)))
+    assert model.total_mass == 3.5
+    body = model.bodies["shank"]
+    np.testing.assert_allclose(body.mass_center, [0, -0.2, 0])
+    assert body.inertia[2] == 0.05
+    joint = model.joints["knee"]
+    assert joint.kind == "CustomJoint" and joint.parent.body == "ground"
+    np.testing.assert_allclose(joint.parent.translation, [0, 1, 0])
+    translation = next(a for a in joint.axes if a.name == "translation1")
+    assert translation.kind == "translation" and translation.coordinates == ("q",)
+    # the MultiplierFunction scale multiplies the spline, which interpolates its knots
+    np.testing.assert_allclose(translation.function(np.array([-1, 0, 1, 2.0])),
+                               2 * np.array([0, 0.5, 0.25, 1]))
+    assert model.markers["M"].body == "shank"
+    assert model.joint_to_child("shank") is joint
+
+
+@pytest.mark.parametrize(
+    "text, words",
+    [
+        ("<OpenSimDocument><Model", ("not valid xml",)),
+        ("<OpenSimDocument></OpenSimDocument>", ("no <model>",)),
+        (OSIM.format(mass="heavy", function=SPLINE), ("mass", "not numeric")),
+        (OSIM.format(mass=-1, function=SPLINE), ("negative mass",)),
+        (OSIM.format(mass=1, function="<PiecewiseLinearFunction/>"), ("unsupported",)),
+        (OSIM.format(mass=1, function="<SimmSpline><x>0 1 2</x><y>0 1</y></SimmSpline>"),
+         ("3 numbers",)),
+        (OSIM.format(mass=1, function=SPLINE).replace("<JointSet", "<JointSetX")
+         .replace("</JointSet>", "</JointSetX>"), ("opensim 3",)),
+    ],
+    ids=["xml", "no-model", "mass-text", "mass-negative", "function", "knots", "no-jointset"],
+)
+def test_osim_malformed(tmp_path, text, words):
+    path = write(tmp_path, "bad.osim", text)
+    with pytest.raises(GaitDataError) as info:
+        read_osim(path)
+    expect(info, path, *words)
+
+
+def test_shipped_model():
+    model = read_osim(TRIAL / "subject01.osim")
+    assert model.total_mass == pytest.approx(72.6, abs=1e-6)
+    assert "Creative Commons" in model.credits
+    knee = model.joints["knee_r"]
+    ty = next(a for a in knee.axes if a.name == "translation2")
+    assert ty.function.scale == pytest.approx(1.14724)
+    # at the knot 0.159149 the spline equals its knot value -0.395264 times the scale
+    assert ty.function(np.array([0.159149]))[0] == pytest.approx(-0.395264 * 1.14724)
+    np.testing.assert_allclose(model.joints["ankle_r"].parent.translation, [0, -0.425065, 0])
+    assert model.marker("R.Heel").body == "calcn_r"
+    generic = read_osim(TRIAL / "gait10dof18musc.osim")
+    assert generic.total_mass == pytest.approx(75.16, abs=0.05)
+
+
+# --------------------------------------------------------------------------- SimmSpline
+def test_simm_spline_reproduces_cubics():
+    """The Forsythe-Malcolm-Moler end conditions make the spline exact for cubics."""
+    x = np.array([-2.0, -1.2, -0.3, 0.4, 1.5, 2.0, 3.1])
+    f = lambda q: 0.7 * q**3 - 0.4 * q**2 + 0.1 * q - 2.0  # noqa: E731
+    spline = SimmSpline(x, f(x))
+    q = np.linspace(-2, 3.1, 101)
+    np.testing.assert_allclose(spline(q), f(q), atol=1e-12)
+    np.testing.assert_allclose(spline(q, 1), 2.1 * q**2 - 0.8 * q + 0.1, atol=1e-11)
+    np.testing.assert_allclose(spline(q, 2), 4.2 * q - 0.8, atol=1e-10)
+
+
+def test_simm_spline_extrapolates_linearly():
+    x = np.array([0.0, 1.0, 2.0, 3.0])
+    spline = SimmSpline(x, x**2)
+    slope = spline(3.0, 1)
+    assert spline(4.0) == pytest.approx(9.0 + slope)
+    assert spline(-1.0) == pytest.approx(0.0 - spline(0.0, 1))
+    two = SimmSpline(np.array([0.0, 2.0]), np.array([1.0, 5.0]))
+    assert two(1.0) == pytest.approx(3.0)
