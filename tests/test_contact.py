@@ -10,7 +10,7 @@ import pytest
 from exo_env.params import ConfigError
 from exo_env.plant.contact import (
     C_A1, C_A2, C_TOE_CY, CONTACT_ARRAY_FIELDS, ContactParams, contact_force, evaluate_contact,
-    knee_moment, knee_moment_series, new_contact_memory,
+    TOUCHDOWN_LOOKBACK_S, knee_moment, knee_moment_series, new_contact_memory,
 )
 
 BELT = 1.2  # m/s
@@ -175,8 +175,9 @@ def reference_model(t, toe, toe_v, ankle, ankle_v, hip_x, belt, p: ContactParams
                 first_contact[name] = None
                 f[name] = np.zeros(2)
                 continue
-            if first_contact[name] is None:
-                first_contact[name] = (t[k], x)
+            if first_contact[name] is None:  # touchdown traced back along the velocity
+                back = min((thres - y) / -vel[k, 1], TOUCHDOWN_LOOKBACK_S) if vel[k, 1] < 0 else 0.0
+                first_contact[name] = (t[k] - back, x - vel[k, 0] * back)
             t0, x0 = first_contact[name]
             anchor = x0 - belt * (t[k] - t0)
             f[name] = np.array([kx * (anchor - x) - cx * vel[k, 0], ky * (thres - y) - cy * min(0.0, vel[k, 1])])

@@ -131,6 +131,9 @@ assert len(CONTACT_ARRAY_FIELDS) == CONTACT_SIZE
 # The constants in which the force is linear (for a fixed contact history), in array order.
 LINEAR_FIELDS: tuple[str, ...] = CONTACT_ARRAY_FIELDS[C_TOE_KX : C_ANKLE_CY + 1]
 
+# Longest time a touchdown is traced back from the first sample in contact [s].
+TOUCHDOWN_LOOKBACK_S = 0.005
+
 # Layout of the contact memory.
 M_TOE_T0, M_TOE_X0, M_ANKLE_T0, M_ANKLE_X0 = 0, 1, 2, 3
 MEMORY_SIZE = 4
@@ -155,9 +158,14 @@ def _point_force(
         memory[i_t0] = np.nan
         memory[i_t0 + 1] = np.nan
         return 0.0, 0.0
-    if math.isnan(memory[i_t0]):  # first contact sample: anchor the belt point here
-        memory[i_t0] = t
-        memory[i_t0 + 1] = x
+    if math.isnan(memory[i_t0]):
+        # first contact sample: anchor the belt point where the joint crossed the threshold,
+        # found by stepping back along its velocity (so the anchor does not depend on when the
+        # crossing happens to be sampled; at most one touchdown window, TOUCHDOWN_LOOKBACK_S)
+        back = (threshold - y) / -vy if vy < 0.0 else 0.0
+        back = min(back, TOUCHDOWN_LOOKBACK_S)
+        memory[i_t0] = t - back
+        memory[i_t0 + 1] = x - vx * back
     anchor_x = memory[i_t0 + 1] - (t - memory[i_t0]) * belt_speed  # x_C,i: rides on the belt
     fx = kx * (anchor_x - x) - cx * vx
     fy = ky * (threshold - y) - cy * min(0.0, vy)

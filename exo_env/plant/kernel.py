@@ -78,6 +78,8 @@ O_MGRF, O_FX, O_FY, O_MEXT, O_JEFF, O_DDPHI2 = 6, 7, 8, 9, 10, 11
 O_SIZE = 12
 
 GRF_MODEL, GRF_DATA, GRF_NONE = 0, 1, 2
+# mechanical sub-steps of a step in which a contact point touches down or lifts off
+N_CONTACT_SUBSTEPS = 16
 
 
 def state_size(n_rails: int) -> int:
@@ -101,12 +103,13 @@ def gait_sample(G: np.ndarray, t: float, period: float, row: np.ndarray) -> None
 @numba.njit(cache=True)
 def external_moments(
     S: np.ndarray, row: np.ndarray, belt: float, L: np.ndarray, C: np.ndarray, grf_mode: int, update_memory: bool
-) -> tuple[float, float, float, float, float]:
-    """(J_eff, M_ext without friction … see below) at the current state and gait sample.
+) -> tuple[float, float, float, float, float, int]:
+    """The leg's inertia and external moments at the current state and gait sample.
 
-    Returns ``(j_eff, m_passive, m_grf, fx, fy)``: the reduced inertia, the passive moment
-    (gravity, knee acceleration, foot coupling) and the ground reaction (moment about the knee
-    and force) for the simulated shank angle.
+    Returns ``(j_eff, m_passive, m_grf, fx, fy, contacts)``: the reduced inertia, the passive
+    moment (gravity, knee acceleration, foot coupling), the ground reaction (moment about the
+    knee and force) for the simulated shank angle, and which contact points touch the ground
+    (bit 0 toe, bit 1 ankle; 0 without the contact model).
     """
     phi2, dphi2 = S[S_PHI2], S[S_DPHI2]
     j_eff, m_passive = shank_dynamics(
@@ -119,13 +122,14 @@ def external_moments(
         mem = S[S_MEM : S_MEM + 4]
         m0, m1, m2, m3 = mem[0], mem[1], mem[2], mem[3]
         fx, fy, xc, yc = contact_force(S[S_T], tx, ty, tvx, tvy, ax, ay, avx, avy, row[G_XH], belt, mem, C)
+        contacts = (0 if math.isnan(mem[0]) else 1) + (0 if math.isnan(mem[2]) else 2)
         if not update_memory:  # a trial evaluation: leave the contact memory as it was
             mem[0], mem[1], mem[2], mem[3] = m0, m1, m2, m3
     elif grf_mode == GRF_DATA:
-        fx, fy, xc, yc = row[G_FX], row[G_FY], row[G_COPX], row[G_COPY]
+        fx, fy, xc, yc, contacts = row[G_FX], row[G_FY], row[G_COPX], row[G_COPY], 0
     else:
-        fx, fy, xc, yc = 0.0, 0.0, xk, yk
-    return j_eff, m_passive, knee_moment(fx, fy, xc, yc, xk, yk), fx, fy
+        fx, fy, xc, yc, contacts = 0.0, 0.0, xk, yk, 0
+    return j_eff, m_passive, knee_moment(fx, fy, xc, yc, xk, yk), fx, fy, contacts
 
 
 @numba.njit(cache=True, inline="always")
@@ -196,14 +200,34 @@ def _valve_settled(y: np.ndarray, target: int) -> bool:
 def _shank_accel(
     S: np.ndarray, phi2: float, dphi2: float, t: float, row: np.ndarray, m_hyd: float, belt: float,
     L: np.ndarray, C: np.ndarray, grf_mode: int, commit: bool,
-) -> float:
-    """φ̈2 [rad/s²] at (φ2, φ̇2, t) for the actuator torque m_hyd; ``commit`` updates the contact
-    memory (only the step's first stage does)."""
+) -> tuple[float, int]:
+    """(φ̈2 [rad/s²], contacts) at (φ2, φ̇2, t) for the actuator torque m_hyd; ``commit``
+    updates the contact memory (only a step's first stage does)."""
     phi2_s, dphi2_s, t_s = S[S_PHI2], S[S_DPHI2], S[S_T]
     S[S_PHI2], S[S_DPHI2], S[S_T] = phi2, dphi2, t
-    j_eff, m_passive, m_grf, fx, fy = external_moments(S, row, belt, L, C, grf_mode, commit)
+    j_eff, m_passive, m_grf, fx, fy, contacts = external_moments(S, row, belt, L, C, grf_mode, commit)
     S[S_PHI2], S[S_DPHI2], S[S_T] = phi2_s, dphi2_s, t_s
-    return (m_hyd + friction_torque(dphi2, row[G_DPHI3], L) + m_grf + m_passive) / j_eff
+    return (m_hyd + friction_torque(dphi2, row[G_DPHI3], L) + m_grf + m_passive) / j_eff, contacts
+
+
+@numba.njit(cache=True)
+def _heun(
+    S: np.ndarray, t: float, h: float, f_mean: float, row_a: np.ndarray, row_b: np.ndarray,
+    T: np.ndarray, belt: float, L: np.ndarray, C: np.ndarray, grf_mode: int,
+) -> int:
+    """One Heun step of the mechanics over [t, t+h] (gait samples ``row_a`` at t and ``row_b``
+    at t+h) with the actuator force f_mean [N]. Updates φ2, φ̇2, φ̈2 in ``S``; returns the
+    contact points that changed between the two stages (0: none)."""
+    phi2, dphi2 = S[S_PHI2], S[S_DPHI2]
+    _, ratio_a = transmission(math.pi + phi2 - row_a[G_PHI3], T)
+    acc_a, c_a = _shank_accel(S, phi2, dphi2, t, row_a, f_mean * ratio_a, belt, L, C, grf_mode, True)
+    phi2_b, dphi2_b = phi2 + h * dphi2, dphi2 + h * acc_a
+    _, ratio_b = transmission(math.pi + phi2_b - row_b[G_PHI3], T)
+    acc_b, c_b = _shank_accel(S, phi2_b, dphi2_b, t + h, row_b, f_mean * ratio_b, belt, L, C, grf_mode, False)
+    S[S_DDPHI2] = 0.5 * (acc_a + acc_b)
+    S[S_PHI2] = phi2 + 0.5 * h * (dphi2 + dphi2_b)
+    S[S_DPHI2] = dphi2 + h * S[S_DDPHI2]
+    return c_a ^ c_b
 
 
 @numba.njit(cache=True)
@@ -253,16 +277,17 @@ def plant_step(
     y = S[S_Y : S_Y + 4 * n_rails].reshape((4, n_rails))
     # one scratch allocation, cut into the step's work vectors
     ng = G.shape[1]
-    scratch = np.empty(2 * ng + 20 + 3 * n_rails)
-    row_a, row_b = scratch[0:ng], scratch[ng : 2 * ng]
-    vol0, vol_pred, vol1 = scratch[2 * ng : 2 * ng + 4], scratch[2 * ng + 4 : 2 * ng + 8], scratch[2 * ng + 8 : 2 * ng + 12]
-    p_mean, inv_beta = scratch[2 * ng + 12 : 2 * ng + 16], scratch[2 * ng + 16 : 2 * ng + 20]
-    o = 2 * ng + 20
+    scratch = np.empty(4 * ng + 20 + 3 * n_rails)
+    row_a, row_b, row_s, row_e = scratch[0:ng], scratch[ng : 2 * ng], scratch[2 * ng : 3 * ng], scratch[3 * ng : 4 * ng]
+    o = 4 * ng
+    vol0, vol_pred, vol1 = scratch[o : o + 4], scratch[o + 4 : o + 8], scratch[o + 8 : o + 12]
+    p_mean, inv_beta = scratch[o + 12 : o + 16], scratch[o + 16 : o + 20]
+    o += 20
     flows, work, y_mean = scratch[o : o + n_rails], scratch[o + n_rails : o + 2 * n_rails], scratch[o + 2 * n_rails :]
 
     t_start = S[S_T]
     gait_sample(G, t_start, period, row_a)
-    z1_0, ratio_a = transmission(math.pi + S[S_PHI2] - row_a[G_PHI3], T)
+    z1_0, _ = transmission(math.pi + S[S_PHI2] - row_a[G_PHI3], T)
     chamber_volumes(z1_0, H, vol0)
     for m in range(n_mech):
         t = t_start + m * h
@@ -289,16 +314,19 @@ def plant_step(
                 S, i, yi, vol0[i], vol_pred[i], n, h / n, tau0, dt, hist, rails, H, flows, y_mean, work
             )
         f_mean = hydraulic_force(p_mean, H)
-        # 2. mechanics: Heun step with the mean actuator force
-        acc_a = _shank_accel(S, phi2, dphi2, t, row_a, f_mean * ratio_a, belt, L, C, grf_mode, True)
-        phi2_b, dphi2_b = phi2 + h * dphi2, dphi2 + h * acc_a
-        _, ratio_b = transmission(math.pi + phi2_b - row_b[G_PHI3], T)
-        acc_b = _shank_accel(S, phi2_b, dphi2_b, t + h, row_b, f_mean * ratio_b, belt, L, C, grf_mode, False)
-        S[S_DDPHI2] = 0.5 * (acc_a + acc_b)
-        S[S_PHI2] = phi2 + 0.5 * h * (dphi2 + dphi2_b)
-        S[S_DPHI2] = dphi2 + h * S[S_DDPHI2]
+        # 2. mechanics: Heun step with the mean actuator force; a foot touching down or lifting
+        # off within the step makes the ground force jump, so such a step is redone in
+        # N_CONTACT_SUBSTEPS sub-steps (which place the jump to within h/N)
+        if _heun(S, t, h, f_mean, row_a, row_b, T, belt, L, C, grf_mode) != 0:
+            S[S_PHI2], S[S_DPHI2] = phi2, dphi2
+            hs = h / N_CONTACT_SUBSTEPS
+            row_s[:] = row_a
+            for s in range(N_CONTACT_SUBSTEPS):
+                gait_sample(G, t + (s + 1) * hs, period, row_e)
+                _heun(S, t + s * hs, hs, f_mean, row_s, row_e, T, belt, L, C, grf_mode)
+                row_s[:] = row_e
         S[S_T] = t + h
-        z1_1, ratio_a = transmission(math.pi + S[S_PHI2] - row_b[G_PHI3], T)
+        z1_1, _ = transmission(math.pi + S[S_PHI2] - row_b[G_PHI3], T)
         chamber_volumes(z1_1, H, vol1)
         S[S_W_MECH] += f_mean * (z1_1 - z1_0)
         # 3. compressibility correction for the actual displacement: dp = -β dV / V
@@ -326,7 +354,7 @@ def plant_outputs(
     psi = math.pi + S[S_PHI2] - row[G_PHI3]
     z1, ratio = transmission(psi, T)
     f_hyd = hydraulic_force(p, H)
-    j_eff, m_passive, m_grf, fx, fy = external_moments(S, row, belt, L, C, grf_mode, False)
+    j_eff, m_passive, m_grf, fx, fy, _ = external_moments(S, row, belt, L, C, grf_mode, False)
     m_fric = friction_torque(S[S_DPHI2], row[G_DPHI3], L)
     out[O_MHYD] = f_hyd * ratio
     out[O_FHYD] = f_hyd
