@@ -1,17 +1,27 @@
-"""Installs ``exo_env_autoregister.pth`` beside the packages (see exo_env_autoregister.py)."""
+"""Build hooks: install ``exo_env_autoregister.pth`` beside the packages (see
+exo_env_autoregister.py) and copy the shipped ``configs/`` and ``data/`` into the package
+(``exo_env/_shipped``) so that a regular, non-editable install finds them."""
 
+import shutil
 from pathlib import Path
 
 from setuptools import setup
 from setuptools.command.build_py import build_py
 
+HERE = Path(__file__).parent
 PTH = "exo_env_autoregister.pth"
 
 
-class BuildPyWithPth(build_py):
+class BuildPyWithShippedFiles(build_py):
     def run(self) -> None:
         super().run()
-        self.copy_file(str(Path(__file__).parent / PTH), str(Path(self.build_lib) / PTH))
+        build = Path(self.build_lib)
+        self.copy_file(str(HERE / PTH), str(build / PTH))
+        for name in ("configs", "data"):
+            target = build / "exo_env" / "_shipped" / name
+            if target.exists():
+                shutil.rmtree(target)
+            shutil.copytree(HERE / name, target)
 
 
-setup(cmdclass={"build_py": BuildPyWithPth})
+setup(cmdclass={"build_py": BuildPyWithShippedFiles})

@@ -2,7 +2,30 @@
 
 from __future__ import annotations
 
+import hashlib
+import os
+from pathlib import Path
+
 __version__ = "0.1.0"
+
+
+def _set_numba_cache_dir() -> None:
+    """Keep numba's compiled-kernel cache per version of this package's source.
+
+    numba invalidates a cached function only when its own file changes, not when a function
+    it calls (in another module) does; a cache directory keyed by a hash of all the package's
+    sources can never serve stale machine code. A user's own NUMBA_CACHE_DIR is respected.
+    """
+    if "NUMBA_CACHE_DIR" in os.environ:
+        return
+    digest = hashlib.sha1()
+    for path in sorted(Path(__file__).resolve().parent.rglob("*.py")):
+        digest.update(path.read_bytes())
+    base = Path(os.environ.get("XDG_CACHE_HOME", Path.home() / ".cache")) / "exo_env" / "numba"
+    os.environ["NUMBA_CACHE_DIR"] = str(base / digest.hexdigest()[:16])
+
+
+_set_numba_cache_dir()
 
 # A safety net above any sensible episode (50 s at the default 10 ms); the environment itself
 # truncates after its ``n_cycles`` gait cycles.

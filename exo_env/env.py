@@ -175,7 +175,10 @@ class KneeExoEnv(gym.Env):
             raise ValueError(f"preview_steps must be an integer in [0, 50], got {preview_steps!r}")
         if not (isinstance(max_angle_error_deg, (int, float)) and 0 < max_angle_error_deg <= 180):
             raise ValueError(f"max_angle_error_deg must lie in (0, 180], got {max_angle_error_deg!r}")
-        w = tuple(float(x) for x in reward_weights)
+        try:
+            w = tuple(float(x) for x in reward_weights)
+        except (TypeError, ValueError):
+            w = ()
         if len(w) != 3 or not all(math.isfinite(x) and x >= 0 for x in w):
             raise ValueError(f"reward_weights must be three finite numbers >= 0, got {reward_weights!r}")
 
@@ -311,14 +314,7 @@ class KneeExoEnv(gym.Env):
         self._S, self._hist = S.copy(), hist.copy()
         # the step's work arrays, with named views into them
         self._Z = np.zeros(EK.Z_SIZE, dtype=np.int64)
-        self._command, self._counters = self._Z[EK.Z_CMD : EK.Z_CMD + 4], self._Z[EK.Z_COUNTERS :]
-        self._command[:] = command
-        self._counters[EK.N_LEVEL] = level
         self._W = np.zeros(EK.W_SIZE)
-        self._out, self._R = self._W[EK.W_OUT : EK.W_OUT + K.O_SIZE], self._W[EK.W_R : EK.W_R + EK.R_SIZE]
-        self._row = self._W[EK.W_ROW : EK.W_ROW + K.G_SIZE]
-        self._info_buf = self._W[EK.W_INFO : EK.W_INFO + EK.INFO_SIZE]
-        self._out[:] = out
         noise = self._noise_now()
         self._E = np.zeros(EK.E_SIZE)
         self._E[[EK.E_ANGLE_STD, EK.E_RATE_STD, EK.E_TORQUE_STD]] = (
@@ -331,6 +327,10 @@ class KneeExoEnv(gym.Env):
         self._E[EK.E_N_STEPS] = self.n_steps
         self._obs = np.empty(len(self.observation_names), dtype=np.float32)
         self._bounds = np.stack([self.observation_space.low, self.observation_space.high])
+        self._bind_work_arrays()
+        self._command[:] = command
+        self._counters[EK.N_LEVEL] = level
+        self._out[:] = out
         self._draw_normals()
         EK.measure(self._S, self._out, self._E, self._normals[0], self._R)
         p = self.plant
@@ -341,12 +341,20 @@ class KneeExoEnv(gym.Env):
         )
         EK.fill_info(self._S, self._row, self._out, self._R, t0, self._info_buf)
         self._k_normal = 1
+        return self._obs.copy(), self._info()
+
+    def _bind_work_arrays(self) -> None:
+        """Named views into the compiled step's work arrays, and its argument tuple."""
+        Z, W, p = self._Z, self._W, self.plant
+        self._command, self._counters = Z[EK.Z_CMD : EK.Z_CMD + 4], Z[EK.Z_COUNTERS :]
+        self._out, self._R = W[EK.W_OUT : EK.W_OUT + K.O_SIZE], W[EK.W_R : EK.W_R + EK.R_SIZE]
+        self._row = W[EK.W_ROW : EK.W_ROW + K.G_SIZE]
+        self._info_buf = W[EK.W_INFO : EK.W_INFO + EK.INFO_SIZE]
         # everything the compiled step needs after (action, normals, k, t0), in its order
         self._step_args = (
-            self._S, self._hist, self._Z, self._W, p.I, p.gait.table, p.gait.period_s, p.gait.belt_speed_m_s,
+            self._S, self._hist, Z, W, p.I, p.gait.table, p.gait.period_s, p.gait.belt_speed_m_s,
             p.H, p.rails, p.T, p.L, p.C, p.grf_mode, p.level_of_code, self._E, self._bounds, self._obs,
         )
-        return self._obs.copy(), self._info()
 
     def _initial_state(self, t0: float) -> tuple:
         """State at t0 on the reference with the valves on the level nearest the reference force
@@ -378,9 +386,9 @@ class KneeExoEnv(gym.Env):
             raise RuntimeError("call reset() before step()")
         cmd = np.asarray(action)
         if cmd.dtype != np.int64 or cmd.ndim != 1:
-            if not (np.issubdtype(cmd.dtype, np.integer) or np.all(np.mod(cmd, 1) == 0)):
-                raise ValueError(f"action must be 4 integer rail indices, got {action!r}")
-            cmd = cmd.astype(np.int64).reshape(-1)
+            if cmd.ndim != 1 or not (np.issubdtype(cmd.dtype, np.integer) or np.all(np.mod(cmd, 1) == 0)):
+                raise ValueError(f"action must be a vector of 4 integer rail indices, got {action!r}")
+            cmd = cmd.astype(np.int64)
         if self._k_normal >= len(self._normals):
             self._draw_normals()
         if not EK.env_step(cmd, self._normals, self._k_normal, self._t0, *self._step_args):
@@ -430,3 +438,8 @@ class KneeExoEnv(gym.Env):
         state = self.__dict__.copy()
         state["_renderer"] = None
         return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        if self._S is not None:
+            self._bind_work_arrays()  # views do not survive pickling: cut them again

@@ -16,9 +16,10 @@ from typing import Any, Mapping, TypeVar
 import numpy as np
 import yaml
 
+from exo_env.paths import CONFIG_DIR
+
 T = TypeVar("T", bound="ParamGroup")
 
-CONFIG_DIR = Path(__file__).resolve().parent.parent / "configs"
 
 
 class ConfigError(ValueError):

@@ -33,23 +33,29 @@ class Randomization:
     random_phase: bool = False
 
     def __post_init__(self) -> None:
+        def is_number(v: Any) -> bool:
+            return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+
         def check_range(name: str, lo_ok: float, hi_ok: float) -> None:
             r = getattr(self, name)
             if r is None:
                 return
-            if len(r) != 2 or not (lo_ok <= r[0] <= r[1] <= hi_ok):
+            ok = isinstance(r, (tuple, list)) and len(r) == 2 and all(is_number(v) for v in r)
+            if not ok or not (lo_ok <= r[0] <= r[1] <= hi_ok):
                 raise ValueError(f"randomize: '{name}' must be (lo, hi) with {lo_ok} <= lo <= hi <= {hi_ok}, got {r!r}")
             object.__setattr__(self, name, (float(r[0]), float(r[1])))
 
         check_range("noise_level", 0.0, 1.0)
         check_range("cadence", 0.5, 2.0)
         p = self.torque_sensor_probability
-        if p is not None and not (0.0 <= p <= 1.0):
+        if p is not None and not (is_number(p) and 0.0 <= p <= 1.0):
             raise ValueError(f"randomize: 'torque_sensor_probability' must lie in [0, 1], got {p!r}")
         for name in ("mass_spread", "friction_spread"):
             v = getattr(self, name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and 0.0 <= v < 1.0):
+            if not (is_number(v) and 0.0 <= v < 1.0):
                 raise ValueError(f"randomize: '{name}' must lie in [0, 1), got {v!r}")
+        if not isinstance(self.random_phase, bool):
+            raise ValueError(f"randomize: 'random_phase' must be True or False, got {self.random_phase!r}")
 
     @classmethod
     def parse(cls, spec: "Randomization | Mapping[str, Any] | None") -> "Randomization":

@@ -51,5 +51,10 @@ def parse_noise(noise: str | Mapping[str, Any] | NoiseSpec) -> NoiseSpec:
         unknown = sorted(set(noise) - valid)
         if unknown:
             raise ValueError(f"noise: unknown key(s) {unknown}; valid keys: {sorted(valid)}")
-        return NoiseSpec(**{k: float(v) for k, v in noise.items()})
+        values = {}
+        for k, v in noise.items():
+            if isinstance(v, bool) or not isinstance(v, (int, float)):
+                raise ValueError(f"noise: '{k}' must be a number (a standard deviation), got {v!r}")
+            values[k] = float(v)
+        return NoiseSpec(**values)
     raise ValueError(f"noise: expected a preset name, a mapping or NoiseSpec, got {type(noise).__name__}")

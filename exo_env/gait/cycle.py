@@ -31,7 +31,8 @@ from typing import Any
 
 import numpy as np
 
-DATA_DIR = Path(__file__).resolve().parent.parent.parent / "data"
+from exo_env.paths import DATA_DIR
+
 GAIT_DIR = DATA_DIR / "gait"
 
 COLUMNS: tuple[str, ...] = (

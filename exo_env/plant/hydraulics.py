@@ -36,8 +36,8 @@ from exo_env.params import CONFIG_DIR, ConfigError, ParamGroup, param
 BAR = 1.0e5  # Pa
 ATM_BAR = 1.01325
 N_CHAMBERS = 4
-# Newton tolerance of the implicit pressure step [Pa] (1e-5 bar)
-PRESSURE_TOL_PA = 1.0
+# Newton tolerance of the implicit pressure step [Pa] (1e-4 bar)
+PRESSURE_TOL_PA = 10.0
 # Sign of each chamber's pressure force on the AB piston (C and D act through the ½ ratio).
 FORCE_SIGNS = np.array([1.0, -1.0, 0.5, -0.5])
 
@@ -147,8 +147,9 @@ def log_specific_volume(p: float, H: np.ndarray) -> tuple[float, float]:
     """(ln v(p), 1/β(p)) of the oil–air mixture; v normalised to 1 at p0 (Eq. 3.3)."""
     alpha, kappa, s, beta0, p0 = H[HYD_ALPHA], H[HYD_KAPPA], H[HYD_SBETA], H[HYD_BETA0], H[HYD_P0]
     base = 1.0 + s * (p - p0) / beta0
-    oil = (1.0 - alpha) * base ** (-1.0 / s) if s > 0.0 else (1.0 - alpha) * math.exp(-(p - p0) / beta0)
-    air = alpha * (p0 / p) ** (1.0 / kappa)
+    # powers written as exp/log: numba's pow with a non-integer exponent costs twice as much
+    oil = (1.0 - alpha) * (math.exp(-math.log(base) / s) if s > 0.0 else math.exp(-(p - p0) / beta0))
+    air = alpha * math.exp((math.log(p0) - math.log(p)) / kappa)
     v = oil + air
     # -dv/dp: the oil term's derivative is oil/(β0 base); the air term's is air/(κ p).
     dv = oil / (beta0 * base) + air / (kappa * p)
@@ -281,8 +282,10 @@ def chamber_pressure_step(
         lo, r_lo = p, r
     x = p - r / (inv_beta0 + theta * h * dq0 / vol_new)
     if abs(x - p) < PRESSURE_TOL_PA and x > pmin:
-        # converged in one update: take it, with ln v to first order (d ln v/dp = -1/β)
-        return x, lv - (x - p) * inv_beta0, inv_beta0
+        # converged in one update: take it (with the fluid model evaluated there, so that the
+        # ln v and 1/β kept with the pressure never drift from it)
+        lv_x, inv_beta = log_specific_volume(x, H)
+        return x, lv_x, inv_beta
     if x <= pmin:
         x = pmin
     elif x >= hi:

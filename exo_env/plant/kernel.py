@@ -33,6 +33,7 @@ from exo_env.plant.hydraulics import (
     HYD_PMIN,
     HYD_TDEAD,
     HYD_TRAMP,
+    PRESSURE_TOL_PA,
     chamber_pressure_step,
     chamber_volumes,
     hydraulic_force,
@@ -331,8 +332,9 @@ def plant_step(
         S[S_W_MECH] += f_mean * (z1_1 - z1_0)
         # 3. compressibility correction for the actual displacement: dp = -β dV / V
         for i in range(4):
-            p_i = S[S_P + i] - (vol1[i] - vol_pred[i]) / (vol1[i] * inv_beta[i])
-            if p_i != S[S_P + i] and p_i > H[HYD_PMIN]:
+            dp = -(vol1[i] - vol_pred[i]) / (vol1[i] * inv_beta[i])
+            p_i = S[S_P + i] + dp
+            if abs(dp) >= PRESSURE_TOL_PA and p_i > H[HYD_PMIN]:
                 S[S_P + i] = p_i
                 S[S_LV + i], S[S_IB + i] = log_specific_volume(p_i, H)
             vol0[i] = vol1[i]

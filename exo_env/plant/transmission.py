@@ -37,7 +37,7 @@ class TransmissionParams(ParamGroup):
     )
     transition_width_deg: float = param(3.0, unit="deg", doc="w: width of the ratio step", low=0.1, high=60.0)
     mid_stroke_knee_angle_deg: float = param(
-        148.0, unit="deg", doc="ψ_c: knee angle at which z1 = z1,max/2", low=60.0, high=200.0
+        160.0, unit="deg", doc="ψ_c: knee angle at which z1 = z1,max/2", low=60.0, high=200.0
     )
 
     @classmethod

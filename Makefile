@@ -1,0 +1,37 @@
+# Two commands for a fresh machine:
+#   make demo   sets up .venv and simulates the embedded default gait cycle (results/demo/)
+#   make test   sets up .venv (with the test extras) and runs the test suite
+# TORCH selects the PyTorch build the test extras use (stable-baselines3 needs it); on a
+# CPU-only machine a CPU wheel is much smaller than the default one.
+PYTHON ?= python3
+VENV   ?= .venv
+TORCH  ?= torch>=2.2,<3
+
+BIN := $(VENV)/bin
+
+.PHONY: demo test bench clean
+
+$(BIN)/python:
+	$(PYTHON) -m venv $(VENV)
+	$(BIN)/pip install -q --upgrade pip
+
+$(VENV)/.installed-base: $(BIN)/python pyproject.toml setup.py
+	$(BIN)/pip install -q .
+	touch $@
+
+$(VENV)/.installed-test: $(BIN)/python pyproject.toml setup.py
+	$(BIN)/pip install -q "$(TORCH)"
+	$(BIN)/pip install -q ".[test]"
+	touch $@ $(VENV)/.installed-base
+
+demo: $(VENV)/.installed-base
+	$(BIN)/exo simulate --out results/demo --overwrite
+
+test: $(VENV)/.installed-test
+	$(BIN)/python -m pytest
+
+bench: $(VENV)/.installed-test
+	$(BIN)/exo bench env
+
+clean:
+	rm -rf $(VENV) build *.egg-info results/demo

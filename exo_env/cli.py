@@ -1,0 +1,149 @@
+"""The ``exo`` command line."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    from exo_env.simulate import simulate_to_dir
+
+    env_kwargs = {"gait": args.gait, "noise": args.noise, "grf": args.grf, "n_cycles": args.cycles,
+                  "torque_sensor": not args.no_torque_sensor}
+    print(f"simulating {args.cycles} gait cycle(s) of '{args.gait}' (noise {args.noise}, GRF {args.grf}) ...",
+          flush=True)
+    res = simulate_to_dir(args.out, env_kwargs, seed=args.seed, overwrite=args.overwrite)
+    m = res.metrics
+    print(f"  shank angle error  RMS {m['e_pos_rms_deg']:.3f} deg   max {m['max_abs_pos_err_deg']:.3f} deg")
+    print(f"  shank rate error   RMS {m['e_vel_rms_rad_s']:.3f} rad/s")
+    print(f"  GRF moment error   RMS {m['e_mgrf_rms_nm']:.2f} N·m")
+    print(f"  supply energy E_in     {m['energy_in_j']:.2f} J")
+    print(f"  force switches         {m['n_force_switches']}   valve switches A-D {m['valve_switches']}")
+    if res.terminated_by:
+        print(f"  episode terminated early: {res.terminated_by}")
+    print(f"wrote {Path(args.out) / 'trace.csv'}, summary.json, run.png ({res.wall_time_s:.2f} s)")
+    return 0
+
+
+def _cmd_bench(args: argparse.Namespace) -> int:
+    from exo_env.bench import bench_env, print_env_report
+
+    if args.what == "env":
+        print("KneeExo-v0 vs CartPole-v1 through gymnasium.make, random actions, same process ...", flush=True)
+        res = bench_env(n_steps=args.steps, rounds=args.rounds, n_instances=args.instances)
+        print_env_report(res)
+        if args.json:
+            Path(args.json).write_text(json.dumps(res, indent=2) + "\n")
+        return 0
+    raise SystemExit(f"unknown benchmark {args.what!r}")
+
+
+def _cmd_fit_grf(args: argparse.Namespace) -> int:
+    from exo_env.plant import contact_fit
+
+    argv = ["--gait", args.gait, "--out", args.out]
+    if args.leg:
+        argv += ["--leg", args.leg]
+    return contact_fit.main(argv)
+
+
+def _cmd_gait(args: argparse.Namespace) -> int:
+    from exo_env.gait import GaitDataError, list_shipped_gaits, load_gait
+
+    if args.action == "list":
+        for name in list_shipped_gaits():
+            g = load_gait(name)
+            print(f"{name:24s} {g.n_samples:5d} samples  period {g.period_s:.3f} s  belt {g.belt_speed_m_s:.3f} m/s  "
+                  f"{g.subject_mass_kg:.1f} kg")
+        return 0
+    if args.action == "check":
+        if not args.path:
+            raise SystemExit("exo gait check: give the path of a gait CSV")
+        try:
+            g = load_gait(args.path)
+        except GaitDataError as exc:
+            print(f"invalid: {exc}", file=sys.stderr)
+            return 1
+        ang = g.segment_angles()
+        import numpy as np
+
+        print(f"ok: {g.name}: {g.n_samples} samples at {1 / g.dt_s:.0f} Hz, period {g.period_s:.3f} s, "
+              f"knee angle {np.degrees(ang['psi'].min()):.1f}–{np.degrees(ang['psi'].max()):.1f} deg")
+        return 0
+    if args.action == "build-default":
+        from exo_env.gait import build_default
+
+        return int(build_default.main() or 0)
+    raise SystemExit(f"unknown gait action {args.action!r}")
+
+
+def _cmd_describe(args: argparse.Namespace) -> int:
+    from exo_env.env import KneeExoEnv
+
+    env = KneeExoEnv(gait=args.gait, pressure_rails=args.rails)
+    d = env.describe()
+    print(f"gait {env.gait_cycle.name}: period {env.plant.gait.period_s:.3f} s, {env.n_steps} steps of {d.dt} s")
+    print(f"action space {env.action_space}; observation ({len(d.observation_names)}):")
+    print("  " + ", ".join(d.observation_names))
+    print(f"{d.force_levels.n_levels} force levels [N]: " + " ".join(f"{f:.0f}" for f in d.force_levels.forces_n))
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="exo", description="Digital-hydraulic knee exoskeleton benchmark")
+    sub = p.add_subparsers(dest="command", required=True)
+
+    s = sub.add_parser("simulate", help="simulate gait cycles with the feed-forward + PD baseline; trace, summary, plot")
+    s.add_argument("--gait", default="opensim_subject01", help="shipped gait name or path to a gait CSV")
+    s.add_argument("--noise", default="small", choices=["none", "small", "large"])
+    s.add_argument("--grf", default="model", choices=["model", "data", "none"])
+    s.add_argument("--no-torque-sensor", action="store_true")
+    s.add_argument("--cycles", type=int, default=1)
+    s.add_argument("--seed", type=int, default=0)
+    s.add_argument("--out", required=True, help="output directory")
+    s.add_argument("--overwrite", action="store_true", help="replace files in a non-empty output directory")
+    s.set_defaults(func=_cmd_simulate)
+
+    b = sub.add_parser("bench", help="benchmarks (speed against a reference measured in the same run)")
+    b.add_argument("what", choices=["env"])
+    b.add_argument("--steps", type=int, default=20000)
+    b.add_argument("--rounds", type=int, default=5)
+    b.add_argument("--instances", type=int, default=100)
+    b.add_argument("--json", help="also write the figures to this JSON file")
+    b.set_defaults(func=_cmd_bench)
+
+    f = sub.add_parser("fit-grf", help="identify the ground-contact model from a gait's measured GRF")
+    f.add_argument("--gait", default="opensim_subject01")
+    f.add_argument("--leg", default=None, help="leg parameter set (default: the gait's)")
+    f.add_argument("--out", required=True, help="YAML file to write")
+    f.set_defaults(func=_cmd_fit_grf)
+
+    g = sub.add_parser("gait", help="gait data: list shipped cycles, check a CSV, rebuild the default")
+    g.add_argument("action", choices=["list", "check", "build-default"])
+    g.add_argument("path", nargs="?")
+    g.set_defaults(func=_cmd_gait)
+
+    d = sub.add_parser("describe", help="print the environment's spaces and force levels")
+    d.add_argument("--gait", default="opensim_subject01")
+    d.add_argument("--rails", type=int, default=None)
+    d.set_defaults(func=_cmd_describe)
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = build_parser().parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except (FileExistsError, FileNotFoundError, ValueError) as exc:
+        print(f"exo {args.command}: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"exo {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
