@@ -15,6 +15,8 @@ from exo_env.env import EnvDescription
 class NearestLevelController:
     """``act(obs)`` -> valve command (4 rail indices)."""
 
+    name = "nearest-level"
+
     def __init__(self, kp_nm_rad: float = 106.2, kd_nms_rad: float = 29.5) -> None:
         self.kp = kp_nm_rad
         self.kd = kd_nms_rad

@@ -86,6 +86,7 @@ class KneeExoEnv(gym.Env):
     | knee_torque_ref | inverse-dynamics knee torque of the gait now (+ = extension) | N·m |
     | knee_angle | measured knee angle ψ (180° = straight) | rad |
     | knee_rate, knee_rate_ref | measured knee rate ψ̇ and its reference | rad/s |
+    | foot_angle | foot angle φ1 (toe → ankle direction; prescribed by the gait) | rad |
     | transmission_ratio | dz1/dψ at the current knee angle | m/rad |
     | ext_torque | measured external knee torque M_ext (0 without a torque sensor) | N·m |
     | torque_sensor | 1 if ext_torque is measured, else 0 | - |
@@ -243,7 +244,7 @@ class KneeExoEnv(gym.Env):
         names = ["shank_angle", "shank_rate", "shank_angle_ref", "shank_rate_ref", "shank_accel_ref"]
         for k in range(1, self.preview_steps + 1):
             names += [f"shank_angle_ref_p{k}", f"shank_rate_ref_p{k}"]
-        names += ["knee_torque_ref", "knee_angle", "knee_rate", "knee_rate_ref", "transmission_ratio"]
+        names += ["knee_torque_ref", "knee_angle", "knee_rate", "knee_rate_ref", "foot_angle", "transmission_ratio"]
         names += ["ext_torque", "torque_sensor"]
         names += ["valve_a", "valve_b", "valve_c", "valve_d", "phase_sin", "phase_cos"]
         return tuple(names)
@@ -255,6 +256,7 @@ class KneeExoEnv(gym.Env):
             "shank_angle": (-2 * math.pi, 2 * math.pi), "shank_rate": (-100.0, 100.0),
             "shank_accel_ref": (-5000.0, 5000.0), "knee_torque_ref": (-2000.0, 2000.0),
             "knee_angle": (0.0, 2 * math.pi), "knee_rate": (-100.0, 100.0), "knee_rate_ref": (-100.0, 100.0),
+            "foot_angle": (-2 * math.pi, 2 * math.pi),
             "transmission_ratio": (0.0, 1.0), "ext_torque": (-5000.0, 5000.0),
             "torque_sensor": (0.0, 1.0), "phase_sin": (-1.0, 1.0), "phase_cos": (-1.0, 1.0),
             **{f"valve_{c}": (0.0, float(top)) for c in "abcd"},

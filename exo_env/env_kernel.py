@@ -75,14 +75,15 @@ def fill_observation(
     obs[k + 1] = math.pi + R[R_ANGLE_MEAS] - row[K.G_PHI3]
     obs[k + 2] = R[R_RATE_MEAS] - row[K.G_DPHI3]
     obs[k + 3] = row[K.G_DPHI2] - row[K.G_DPHI3]
-    obs[k + 4] = out[K.O_RATIO]
-    obs[k + 5] = R[R_EXT_MEAS]
-    obs[k + 6] = E[E_TORQUE_SENSOR]
+    obs[k + 4] = row[K.G_PHI1]
+    obs[k + 5] = out[K.O_RATIO]
+    obs[k + 6] = R[R_EXT_MEAS]
+    obs[k + 7] = E[E_TORQUE_SENSOR]
     for i in range(4):
-        obs[k + 7 + i] = cmd[i]
+        obs[k + 8 + i] = cmd[i]
     phase = 2.0 * math.pi * (t % period) / period
-    obs[k + 11] = math.sin(phase)
-    obs[k + 12] = math.cos(phase)
+    obs[k + 12] = math.sin(phase)
+    obs[k + 13] = math.cos(phase)
     for i in range(obs.shape[0]):
         obs[i] = min(max(obs[i], low[i]), high[i])
 
