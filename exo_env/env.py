@@ -48,6 +48,19 @@ class EnvDescription:
         return self.observation_names.index(name)
 
 
+def _entry_point(dispatcher, args: tuple):
+    """The compiled function of ``dispatcher`` for exactly these argument types, callable
+    without numba's per-call type resolution (which costs a tenth of a step). Falls back to the
+    dispatcher if it cannot be found. The caller guarantees the argument types stay the same."""
+    import numba
+
+    sig = tuple(numba.typeof(a) for a in args)
+    if sig not in dispatcher.overloads:
+        dispatcher.compile(sig)
+    cres = dispatcher.overloads.get(sig)
+    return cres.entry_point if cres is not None else dispatcher
+
+
 class KneeExoEnv(gym.Env):
     """
     ## Description
@@ -235,6 +248,7 @@ class KneeExoEnv(gym.Env):
         self.plant = Plant(
             table, self.hydraulics, self.transmission, leg, self.contact, self.grf, self.dt, self.integrator,
         )
+        self._packed = EK.pack_plant(self.plant)
         self.leg = leg
         self.time_scale = time_scale
         self._initial_cache: dict = {}
@@ -329,11 +343,11 @@ class KneeExoEnv(gym.Env):
         self._E[EK.E_N_STEPS] = self.n_steps
         self._obs = np.empty(len(self.observation_names), dtype=np.float32)
         self._bounds = np.stack([self.observation_space.low, self.observation_space.high])
+        self._draw_normals()
         self._bind_work_arrays()
         self._command[:] = command
         self._counters[EK.N_LEVEL] = level
         self._out[:] = out
-        self._draw_normals()
         EK.measure(self._S, self._out, self._E, self._normals[0], self._R)
         p = self.plant
         K.gait_sample(p.gait.table, t0, p.gait.period_s, self._row)
@@ -354,8 +368,10 @@ class KneeExoEnv(gym.Env):
         self._info_buf = W[EK.W_INFO : EK.W_INFO + EK.INFO_SIZE]
         # everything the compiled step needs after (action, normals, k, t0), in its order
         self._step_args = (
-            self._S, self._hist, Z, W, p.I, p.gait.table, p.gait.period_s, p.gait.belt_speed_m_s,
-            p.H, p.rails, p.T, p.L, p.C, p.grf_mode, p.level_of_code, self._E, self._bounds, self._obs,
+            self._S, self._hist, Z, W, self._packed, self._E, p.gait.table, p.level_of_code, self._bounds, self._obs,
+        )
+        self._compiled_step = _entry_point(
+            EK.env_step, (np.zeros(4, dtype=np.int64), self._normals, 1, 0.0, *self._step_args)
         )
 
     def _initial_state(self, t0: float) -> tuple:
@@ -380,20 +396,21 @@ class KneeExoEnv(gym.Env):
 
     def _draw_normals(self) -> None:
         """Measurement noise is drawn in blocks (reproducible: the same seed gives the same block)."""
-        self._normals = self.np_random.standard_normal((256, 3))
+        if getattr(self, "_normals", None) is None:
+            self._normals = np.empty((256, 3))
+        self._normals[:] = self.np_random.standard_normal(self._normals.shape)
         self._k_normal = 0
 
     def step(self, action):
         if self._S is None:
             raise RuntimeError("call reset() before step()")
-        cmd = np.asarray(action)
-        if cmd.dtype != np.int64 or cmd.ndim != 1:
-            if cmd.ndim != 1 or not (np.issubdtype(cmd.dtype, np.integer) or np.all(np.mod(cmd, 1) == 0)):
-                raise ValueError(f"action must be a vector of 4 integer rail indices, got {action!r}")
-            cmd = cmd.astype(np.int64)
+        a = np.asarray(action)
+        if a.ndim != 1 or not (np.issubdtype(a.dtype, np.integer) or np.all(np.mod(a, 1) == 0)):
+            raise ValueError(f"action must be a vector of 4 integer rail indices, got {action!r}")
+        cmd = np.array(a, dtype=np.int64)  # a fresh contiguous int64 vector: the type the step expects
         if self._k_normal >= len(self._normals):
             self._draw_normals()
-        if not EK.env_step(cmd, self._normals, self._k_normal, self._t0, *self._step_args):
+        if not self._compiled_step(cmd, self._normals, self._k_normal, self._t0, *self._step_args):
             raise ValueError(
                 f"action must be 4 rail indices in [0, {self.hydraulics.n_rails - 1}], got {np.asarray(action)!r}"
             )
@@ -439,6 +456,7 @@ class KneeExoEnv(gym.Env):
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
         state["_renderer"] = None
+        state["_compiled_step"] = None  # a compiled entry point; re-bound after unpickling
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:

@@ -14,7 +14,11 @@ import numba
 import numpy as np
 
 from exo_env.plant import kernel as K
-from exo_env.plant.hydraulics import HYD_BETA0, HYD_Z1MAX, chamber_volumes
+from exo_env.plant.contact import CONTACT_SIZE
+from exo_env.plant.hydraulics import HYD_BETA0, HYD_SIZE, HYD_Z1MAX, chamber_volumes
+from exo_env.plant.leg import LEG_ARRAY_FIELDS
+
+LEG_SIZE = len(LEG_ARRAY_FIELDS)
 
 # --- episode settings (float64 array E) ---------------------------------------------------------
 E_ANGLE_STD, E_RATE_STD, E_TORQUE_STD, E_TORQUE_SENSOR = 0, 1, 2, 3  # rad, rad/s, N·m, 0/1
@@ -41,7 +45,7 @@ N_STEPS, N_FORCE_SWITCHES, N_LEVEL, N_VALVE = 0, 1, 2, 3  # N_VALVE..N_VALVE+3: 
 N_SIZE = 7
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def command_code(cmd: np.ndarray, n_rails: int) -> int:
     """Mixed-radix code of a valve command (chamber A is the least significant digit)."""
     code = 0
@@ -50,7 +54,7 @@ def command_code(cmd: np.ndarray, n_rails: int) -> int:
     return code
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def fill_observation(
     S: np.ndarray, G: np.ndarray, period: float, dt: float, row: np.ndarray, out: np.ndarray,
     cmd: np.ndarray, E: np.ndarray, R: np.ndarray, low: np.ndarray, high: np.ndarray, obs: np.ndarray,
@@ -88,7 +92,7 @@ def fill_observation(
         obs[i] = min(max(obs[i], low[i]), high[i])
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def measure(S: np.ndarray, out: np.ndarray, E: np.ndarray, normals: np.ndarray, R: np.ndarray) -> None:
     """Noisy measurements of the shank angle, rate and (with a sensor) the external torque."""
     R[R_ANGLE_MEAS] = S[K.S_PHI2] + E[E_ANGLE_STD] * normals[0]
@@ -96,7 +100,7 @@ def measure(S: np.ndarray, out: np.ndarray, E: np.ndarray, normals: np.ndarray, 
     R[R_EXT_MEAS] = (out[K.O_MEXT] + E[E_TORQUE_STD] * normals[2]) if E[E_TORQUE_SENSOR] > 0.5 else 0.0
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def fill_info(S: np.ndarray, row: np.ndarray, out: np.ndarray, R: np.ndarray, t0: float, info: np.ndarray) -> None:
     """The ``info`` values (``INFO_SCALARS``, then the pressures and the GRF force)."""
     info[0] = S[K.S_T] - t0
@@ -136,17 +140,36 @@ W_INFO = W_ROW + K.G_SIZE
 W_SIZE = W_INFO + INFO_SIZE
 
 
-@numba.njit(cache=True)
+# --- the plant's constants packed into one array (fewer arguments = a cheaper call) ----------
+PK_PERIOD, PK_BELT, PK_GRF = 0, 1, 2  # gait period [s], belt speed [m/s], GRF mode
+PK_I = 3
+PK_H = PK_I + K.I_SIZE
+PK_T = PK_H + HYD_SIZE
+PK_L = PK_T + 5
+PK_C = PK_L + LEG_SIZE
+PK_RAILS = PK_C + CONTACT_SIZE  # then the rail pressures to the end
+
+
+def pack_plant(plant) -> np.ndarray:
+    """The constants of an ``exo_env.plant.plant.Plant`` in the layout ``PK_*``."""
+    head = [plant.gait.period_s, plant.gait.belt_speed_m_s, float(plant.grf_mode)]
+    return np.concatenate([head, plant.I, plant.H, plant.T, plant.L, plant.C, plant.rails])
+
+
+@numba.njit(cache=True, error_model="numpy")
 def env_step(
     cmd: np.ndarray, normals: np.ndarray, k_normal: int, t0: float, S: np.ndarray, hist: np.ndarray,
-    Z: np.ndarray, W: np.ndarray, I: np.ndarray, G: np.ndarray, period: float, belt: float, H: np.ndarray,
-    rails: np.ndarray, T: np.ndarray, L: np.ndarray, C: np.ndarray, grf_mode: int, level_of_code: np.ndarray,
-    E: np.ndarray, bounds: np.ndarray, obs: np.ndarray,
+    Z: np.ndarray, W: np.ndarray, PK: np.ndarray, E: np.ndarray, G: np.ndarray, level_of_code: np.ndarray,
+    bounds: np.ndarray, obs: np.ndarray,
 ) -> bool:
     """One environment step; returns False (and changes nothing) if ``cmd`` is not a valid
     valve command. ``normals[k_normal]`` are this step's three standard-normal draws, ``t0`` the
     episode's start time, ``Z`` and ``W`` the integer and float work arrays (``Z_*``, ``W_*``),
-    ``bounds`` the observation bounds (2 × n). Results land in ``Z``, ``W`` and ``obs``."""
+    ``PK`` the packed plant constants (``pack_plant``), ``E`` the episode settings, ``bounds``
+    the observation bounds (2 × n). Results land in ``Z``, ``W`` and ``obs``."""
+    period, belt, grf_mode = PK[PK_PERIOD], PK[PK_BELT], int(PK[PK_GRF])
+    I, H, T = PK[PK_I:PK_H], PK[PK_H:PK_T], PK[PK_T:PK_L]
+    L, C, rails = PK[PK_L:PK_C], PK[PK_C:PK_RAILS], PK[PK_RAILS:]
     cmd_prev, counters = Z[Z_CMD : Z_CMD + 4], Z[Z_COUNTERS:]
     out, R = W[W_OUT : W_OUT + K.O_SIZE], W[W_R : W_R + R_SIZE]
     row, info = W[W_ROW : W_ROW + K.G_SIZE], W[W_INFO : W_INFO + INFO_SIZE]

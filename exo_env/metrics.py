@@ -1,8 +1,10 @@
-"""Per-run metrics computed from a recorded trace (the thesis's Tables 5.1, 6.1, 6.2)."""
+"""Per-run metrics computed from a recorded trace (the thesis's Tables 5.1, 6.1, 6.2), and
+their aggregation over seeds."""
 
 from __future__ import annotations
 
-from typing import Mapping
+import math
+from typing import Any, Iterable, Mapping, Sequence
 
 import numpy as np
 
@@ -12,11 +14,21 @@ METRIC_UNITS = {
     "e_mgrf_rms_nm": "N·m",
     "energy_in_j": "J",
     "n_force_switches": "-",
+    "valve_switches": "-",
     "max_abs_pos_err_deg": "deg",
+    "decision_time_us_median": "µs",
+    "decision_time_us_max": "µs",
 }
 
+# The trace column holding the controller's compute time of the command in ``valve_command_*``
+# of the same row [µs]; NaN in the first row (the valves set at reset, no decision).
+DECISION_TIME_COLUMN = "decision_time_us"
 
-def run_metrics(trace: Mapping[str, np.ndarray]) -> dict[str, float | int | list[int]]:
+# Metrics for which "worst" is the largest value (all of them: errors, energy, switches, time).
+AGGREGATED_METRICS = tuple(METRIC_UNITS)
+
+
+def run_metrics(trace: Mapping[str, np.ndarray]) -> dict[str, float | int | list[int] | None]:
     """Metrics of one run from its trace columns (``info`` keys; vectors as ``name_i``).
 
     * ``e_pos_rms_deg``: RMS shank (= knee) angle error [deg];
@@ -24,14 +36,16 @@ def run_metrics(trace: Mapping[str, np.ndarray]) -> dict[str, float | int | list
     * ``e_mgrf_rms_nm``: RMS of the simulated minus the data's GRF knee moment [N·m];
     * ``energy_in_j``: net supply energy E_in at the end [J];
     * ``n_force_switches``, ``valve_switches`` (A, B, C, D): switch counts at the end;
-    * ``max_abs_pos_err_deg``: largest |angle error| [deg].
+    * ``max_abs_pos_err_deg``: largest |angle error| [deg];
+    * ``decision_time_us_median``, ``decision_time_us_max``: the controller's own compute time
+      per control step [µs], from the ``decision_time_us`` column (None without that column).
     """
     e_pos = np.degrees(np.asarray(trace["shank_angle"]) - np.asarray(trace["shank_angle_ref"]))
     e_vel = np.asarray(trace["shank_rate"]) - np.asarray(trace["shank_rate_ref"])
     e_grf = np.asarray(trace["grf_torque"]) - np.asarray(trace["grf_torque_ref"])
     if len(e_pos) == 0:
         raise ValueError("run_metrics: the trace is empty")
-    return {
+    metrics: dict[str, Any] = {
         "e_pos_rms_deg": float(np.sqrt(np.mean(e_pos**2))),
         "e_vel_rms_rad_s": float(np.sqrt(np.mean(e_vel**2))),
         "e_mgrf_rms_nm": float(np.sqrt(np.mean(e_grf**2))),
@@ -40,3 +54,77 @@ def run_metrics(trace: Mapping[str, np.ndarray]) -> dict[str, float | int | list
         "valve_switches": [int(np.asarray(trace[f"valve_switches_{i}"])[-1]) for i in range(4)],
         "max_abs_pos_err_deg": float(np.max(np.abs(e_pos))),
     }
+    metrics.update(decision_time_metrics(trace.get(DECISION_TIME_COLUMN)))
+    return metrics
+
+
+def decision_time_metrics(times_us: Sequence[float] | np.ndarray | None) -> dict[str, float | None]:
+    """Median and maximum of the per-step decision times [µs]; NaN entries (steps without a
+    decision) are ignored; None when there is no decision at all."""
+    if times_us is None:
+        return {"decision_time_us_median": None, "decision_time_us_max": None}
+    t = np.asarray(times_us, dtype=float)
+    t = t[np.isfinite(t)]
+    if t.size == 0:
+        return {"decision_time_us_median": None, "decision_time_us_max": None}
+    if np.any(t < 0):
+        raise ValueError(f"decision times must be >= 0 µs, got a minimum of {t.min()!r}")
+    return {"decision_time_us_median": float(np.median(t)), "decision_time_us_max": float(np.max(t))}
+
+
+def _stats(values: list[Any]) -> tuple[Any, Any, Any]:
+    """(mean, sample std, worst = max) of scalars or of equal-length vectors; std is None for a
+    single value; None entries make the statistic None (a metric that was not measured)."""
+    if any(v is None for v in values):
+        return None, None, None
+    arr = np.asarray(values, dtype=float)
+    mean = arr.mean(axis=0)
+    std = arr.std(axis=0, ddof=1) if len(arr) > 1 else None
+    worst = arr.max(axis=0)
+
+    def out(x: Any) -> Any:
+        if x is None:
+            return None
+        return [float(v) for v in x] if np.ndim(x) else float(x)
+
+    return out(mean), out(std), out(worst)
+
+
+def aggregate(
+    records: Iterable[Mapping[str, Any]], by: Sequence[str] = ("controller", "scenario", "gait")
+) -> list[dict[str, Any]]:
+    """Mean, sample standard deviation (ddof = 1; None for one seed) and worst case (the largest
+    value: every metric is lower-is-better) of each metric over the records sharing the keys
+    ``by``. ``valve_switches`` is aggregated per chamber.
+
+    Returns one dict per group, in order of first appearance:
+    ``{**group keys, "n_runs", "seeds", "n_terminated", "mean": {...}, "std": {...}, "worst": {...}}``.
+    """
+    groups: dict[tuple, list[Mapping[str, Any]]] = {}
+    for rec in records:
+        try:
+            key = tuple(rec[k] for k in by)
+        except KeyError as exc:
+            raise ValueError(f"aggregate: record without the key {exc.args[0]!r}: {dict(rec)!r:.200}") from None
+        groups.setdefault(key, []).append(rec)
+    result = []
+    for key, recs in groups.items():
+        names = [m for m in AGGREGATED_METRICS if any(m in r["metrics"] for r in recs)]
+        for r in recs:
+            missing = [m for m in names if m not in r["metrics"]]
+            if missing:
+                raise ValueError(f"aggregate: a record of {dict(zip(by, key))} lacks the metric(s) {missing}")
+        entry: dict[str, Any] = dict(zip(by, key))
+        entry["n_runs"] = len(recs)
+        entry["seeds"] = [r.get("seed") for r in recs]
+        entry["n_terminated"] = sum(1 for r in recs if r.get("terminated_by"))
+        entry["mean"], entry["std"], entry["worst"] = {}, {}, {}
+        for m in names:
+            mean, std, worst = _stats([r["metrics"][m] for r in recs])
+            entry["mean"][m], entry["std"][m], entry["worst"][m] = mean, std, worst
+        result.append(entry)
+    return result
+
+
+def is_finite_number(x: Any) -> bool:
+    return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)

@@ -147,7 +147,7 @@ def new_contact_memory() -> np.ndarray:
 # ---------------------------------------------------------------------------------------------
 # Compiled kernel
 # ---------------------------------------------------------------------------------------------
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _point_force(
     t: float, x: float, y: float, vx: float, vy: float, belt_speed: float,
     threshold: float, kx: float, ky: float, cx: float, cy: float,
@@ -172,7 +172,7 @@ def _point_force(
     return fx, fy
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def contact_force(
     t: float,
     toe_x: float, toe_y: float, toe_vx: float, toe_vy: float,
@@ -203,13 +203,13 @@ def contact_force(
     return fx, fy, xc, C[C_GROUND_Y]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def knee_moment(fx: float, fy: float, xc: float, yc: float, xk: float, yk: float) -> float:
     """M_GRF [N·m]: moment about the knee K of the force (fx, fy) applied at (xc, yc)."""
     return (xc - xk) * fy - (yc - yk) * fx
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _evaluate(t, toe, toe_v, ankle, ankle_v, hip_x, knee, belt_speed, memory, C, out):
     for k in range(t.shape[0]):
         fx, fy, xc, yc = contact_force(
@@ -224,7 +224,7 @@ def _evaluate(t, toe, toe_v, ankle, ankle_v, hip_x, knee, belt_speed, memory, C,
         out[k, 4] = knee_moment(fx, fy, xc, yc, knee[k, 0], knee[k, 1])
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _moment_series(force, point, knee, out):
     for k in range(force.shape[0]):
         out[k] = knee_moment(force[k, 0], force[k, 1], point[k, 0], point[k, 1], knee[k, 0], knee[k, 1])

@@ -142,7 +142,7 @@ HYD_SIZE = 17
 # ---------------------------------------------------------------------------------------------
 # Fluid: specific volume, bulk modulus, stored energy
 # ---------------------------------------------------------------------------------------------
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def log_specific_volume(p: float, H: np.ndarray) -> tuple[float, float]:
     """(ln v(p), 1/β(p)) of the oil–air mixture; v normalised to 1 at p0 (Eq. 3.3)."""
     alpha, kappa, s, beta0, p0 = H[HYD_ALPHA], H[HYD_KAPPA], H[HYD_SBETA], H[HYD_BETA0], H[HYD_P0]
@@ -156,7 +156,7 @@ def log_specific_volume(p: float, H: np.ndarray) -> tuple[float, float]:
     return math.log(v), dv / v
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def bulk_modulus(p: float, H: np.ndarray) -> float:
     """Effective bulk modulus β(p) [Pa] (Eq. 3.3)."""
     return 1.0 / log_specific_volume(p, H)[1]
@@ -186,7 +186,7 @@ def stored_energy_density(p: float, hp: HydraulicParams, p_ref: float | None = N
 # ---------------------------------------------------------------------------------------------
 # Valves and orifices
 # ---------------------------------------------------------------------------------------------
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def orifice_flow(dp: float, opening: float, H: np.ndarray) -> tuple[float, float]:
     """Flow [m³/s] through an orifice for a pressure drop ``dp`` (upstream minus downstream,
     positive into the chamber) and its derivative d(flow)/d(dp) [m³/(s·Pa)]."""
@@ -203,7 +203,7 @@ def orifice_flow(dp: float, opening: float, H: np.ndarray) -> tuple[float, float
     return k * dp / rs * (1.25 - 0.25 * x2), k / rs * (1.25 - 0.75 * x2)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def advance_openings(openings: np.ndarray, target: np.ndarray, h: float, H: np.ndarray) -> None:
     """Move the valve openings (4 × n_rails) toward their targets at the ramp rate, in place."""
     rate = h / H[HYD_TRAMP]
@@ -221,7 +221,7 @@ def advance_openings(openings: np.ndarray, target: np.ndarray, h: float, H: np.n
 # ---------------------------------------------------------------------------------------------
 # Chambers
 # ---------------------------------------------------------------------------------------------
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def chamber_volumes(z1: float, H: np.ndarray, out: np.ndarray) -> None:
     """Volumes V_A..V_D [m³] for the AB piston position z1 (z2 = z1/2), clipped at the strokes."""
     z1c = min(max(z1, 0.0), H[HYD_Z1MAX])
@@ -233,7 +233,7 @@ def chamber_volumes(z1: float, H: np.ndarray, out: np.ndarray) -> None:
     out[3] = v0 + H[HYD_AREAS + 3] * (H[HYD_Z2MAX] - z2c)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def chamber_pressure_step(
     p: float, lv: float, inv_beta0: float, vol_new: float, dvol: float, y: np.ndarray, rails: np.ndarray,
     h: float, H: np.ndarray, flows: np.ndarray, work: np.ndarray,
@@ -346,7 +346,7 @@ def chamber_pressure_step(
     return x, lv_x, inv_beta
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def hydraulic_force(p: np.ndarray, H: np.ndarray) -> float:
     """F_hyd [N] on the AB piston (Eq. 3.8)."""
     return (

@@ -38,6 +38,7 @@ from exo_env.plant.hydraulics import (
     chamber_volumes,
     hydraulic_force,
     log_specific_volume,
+    orifice_flow,
 )
 from exo_env.plant.leg import chain_points, chain_velocities, friction_torque, shank_dynamics
 from exo_env.plant.transmission import transmission
@@ -81,13 +82,16 @@ O_SIZE = 12
 GRF_MODEL, GRF_DATA, GRF_NONE = 0, 1, 2
 # mechanical sub-steps of a step in which a contact point touches down or lifts off
 N_CONTACT_SUBSTEPS = 16
+# a resting chamber whose pressure time constant is below 1/STIFF_RATIO of a mechanical step
+# follows the piston quasi-statically and takes one chamber step per mechanical step
+STIFF_RATIO = 50.0
 
 
 def state_size(n_rails: int) -> int:
     return S_FIXED + 4 * n_rails
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def gait_sample(G: np.ndarray, t: float, period: float, row: np.ndarray) -> None:
     """Linear interpolation of the periodic gait table at time t [s] into ``row``."""
     n = G.shape[0]
@@ -101,7 +105,7 @@ def gait_sample(G: np.ndarray, t: float, period: float, row: np.ndarray) -> None
         row[c] = G[i, c] + f * (G[j, c] - G[i, c])
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def external_moments(
     S: np.ndarray, row: np.ndarray, belt: float, L: np.ndarray, C: np.ndarray, grf_mode: int, update_memory: bool
 ) -> tuple[float, float, float, float, float, int]:
@@ -133,7 +137,7 @@ def external_moments(
     return j_eff, m_passive, knee_moment(fx, fy, xc, yc, xk, yk), fx, fy, contacts
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def _valve_target(hist: np.ndarray, i: int, tau: float, dt: float, t_dead: float) -> int:
     """Rail chamber i's valves head for at ``tau`` seconds into the current period: the
     command issued one dead time earlier (``hist`` newest first, one row per period)."""
@@ -145,7 +149,7 @@ def _valve_target(hist: np.ndarray, i: int, tau: float, dt: float, t_dead: float
     return hist[lag, i]
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _chamber_interval(
     S: np.ndarray, i: int, y: np.ndarray, vol0: float, vol1: float, n: int, h: float, tau0: float,
     dt: float, hist: np.ndarray, rails: np.ndarray, H: np.ndarray, flows: np.ndarray, y_mean: np.ndarray,
@@ -189,7 +193,16 @@ def _chamber_interval(
     return p_mean, inv_beta
 
 
-@numba.njit(cache=True, inline="always")
+@numba.njit(cache=True, error_model="numpy")
+def _stiffness(S: np.ndarray, i: int, y: np.ndarray, vol: float, h: float, rails: np.ndarray, H: np.ndarray) -> float:
+    """h/τ of chamber i: the step length over its pressure time constant τ = V/(β ∂Q/∂p)."""
+    dq = 0.0
+    for j in range(rails.shape[0]):
+        dq += orifice_flow(rails[j] - S[S_P + i], y[j], H)[1]
+    return h * dq / (vol * S[S_IB + i])
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
 def _valve_settled(y: np.ndarray, target: int) -> bool:
     for j in range(y.shape[0]):
         if y[j] != (1.0 if j == target else 0.0):
@@ -197,7 +210,7 @@ def _valve_settled(y: np.ndarray, target: int) -> bool:
     return True
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _shank_accel(
     S: np.ndarray, phi2: float, dphi2: float, t: float, row: np.ndarray, m_hyd: float, belt: float,
     L: np.ndarray, C: np.ndarray, grf_mode: int, commit: bool,
@@ -211,7 +224,7 @@ def _shank_accel(
     return (m_hyd + friction_torque(dphi2, row[G_DPHI3], L) + m_grf + m_passive) / j_eff, contacts
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _heun(
     S: np.ndarray, t: float, h: float, f_mean: float, row_a: np.ndarray, row_b: np.ndarray,
     T: np.ndarray, belt: float, L: np.ndarray, C: np.ndarray, grf_mode: int,
@@ -231,7 +244,7 @@ def _heun(
     return c_a ^ c_b
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def plant_step(
     S: np.ndarray,
     hist: np.ndarray,
@@ -309,6 +322,8 @@ def plant_step(
             elif S[S_FINE + i] > 0.0:
                 n = n_settle
                 S[S_FINE + i] -= 1.0
+            elif n_coarse > 1 and _stiffness(S, i, yi, vol_pred[i], h, rails, H) > STIFF_RATIO:
+                n = 1  # the pressure follows the piston quasi-statically: one implicit step is exact enough
             else:
                 n = n_coarse
             p_mean[i], inv_beta[i] = _chamber_interval(
@@ -344,7 +359,7 @@ def plant_step(
     plant_outputs(S, G, period, belt, H, T, L, C, grf_mode, out)
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def plant_outputs(
     S: np.ndarray, G: np.ndarray, period: float, belt: float, H: np.ndarray, T: np.ndarray,
     L: np.ndarray, C: np.ndarray, grf_mode: int, out: np.ndarray,
@@ -372,7 +387,7 @@ def plant_outputs(
     out[O_DDPHI2] = (out[O_MHYD] + out[O_MEXT]) / j_eff
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def warm_contact_memory(
     S: np.ndarray, G: np.ndarray, period: float, belt: float, L: np.ndarray, C: np.ndarray, n_steps: int
 ) -> None:

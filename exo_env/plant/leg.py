@@ -184,7 +184,7 @@ LEG_ARRAY_FIELDS: tuple[str, ...] = (*_SEGMENT_KEYS, "knee_friction_nms", "gravi
 # Indices into P (compile-time constants for numba).
 _M1, _M2, _L1, _L2, _J1, _J2, _ZETA1, _ETA1, _ZETA2, _ETA2, _BETA, _G = range(12)
 
-_jit = numba.njit(cache=True, fastmath=False)
+_jit = numba.njit(cache=True, fastmath=False, error_model="numpy")
 
 
 @_jit

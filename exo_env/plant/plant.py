@@ -29,7 +29,7 @@ class IntegratorSettings:
 
     mech_step_s: float = 2.0e-3  # mechanics (Heun steps)
     chamber_step_s: float = 1.0e-3  # chamber pressures while their valves rest
-    valve_step_s: float = 2.0e-4  # chamber pressures while their valves open or close
+    valve_step_s: float = 2.5e-4  # chamber pressures while their valves open or close
     settle_step_s: float = 2.5e-4  # chamber pressures during the settling window after
     settle_window_s: float = 2.0e-3  # length of that window (rounded up to mechanical steps)
 

@@ -55,14 +55,14 @@ class TransmissionParams(ParamGroup):
         return np.array([r_lo, r_hi, psi_t, w, offset])
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def _softplus_integral(psi: float, r_lo: float, r_hi: float, psi_t: float, w: float) -> float:
     x = (psi - psi_t) / w
     softplus = x + math.log1p(math.exp(-x)) if x > 0.0 else math.log1p(math.exp(x))
     return r_lo * psi + (r_hi - r_lo) * w * softplus
 
 
-@numba.njit(cache=True)
+@numba.njit(cache=True, error_model="numpy")
 def transmission(psi: float, T: np.ndarray) -> tuple[float, float]:
     """(z1 [m], dz1/dψ [m/rad]) at knee angle ψ [rad]."""
     r_lo, r_hi, psi_t, w, offset = T[0], T[1], T[2], T[3], T[4]

@@ -1,0 +1,60 @@
+"""Named factories for the classical baseline controllers.
+
+``make_controller("mpc-brute", horizon=2)`` builds a controller by name; ``CONTROLLERS`` maps each
+name to its factory (keyword parameters are passed to the controller's constructor).
+
+Names: ``pd-fsa1`` (PD + force-selection algorithm 1), ``pd-fsa2`` (PD + FSA2 with a force band),
+``mpc-brute`` (finite-control-set MPC, exhaustive search), ``mpc-de`` (finite-control-set MPC,
+differential evolution).
+"""
+
+from __future__ import annotations
+
+from typing import Any, Callable
+
+from baselines.base import Controller
+
+
+def _pd_fsa1(**params: Any) -> Controller:
+    from baselines.pd_fsa import PDFSAController
+
+    return PDFSAController(fsa="fsa1", **params)
+
+
+def _pd_fsa2(**params: Any) -> Controller:
+    from baselines.pd_fsa import PDFSAController
+
+    return PDFSAController(fsa="fsa2", **params)
+
+
+def _mpc_brute(**params: Any) -> Controller:
+    from baselines.mpc import MPCController
+
+    return MPCController(optimizer="brute", **params)
+
+
+def _mpc_de(**params: Any) -> Controller:
+    from baselines.mpc import MPCController
+
+    return MPCController(optimizer="de", **params)
+
+
+CONTROLLERS: dict[str, Callable[..., Controller]] = {
+    "pd-fsa1": _pd_fsa1,
+    "pd-fsa2": _pd_fsa2,
+    "mpc-brute": _mpc_brute,
+    "mpc-de": _mpc_de,
+}
+
+
+def make_controller(name: str, **params: Any) -> Controller:
+    """The controller registered as ``name``, built with keyword ``params``.
+
+    Raises ``ValueError`` naming the valid controllers when ``name`` is unknown.
+    """
+    try:
+        factory = CONTROLLERS[name]
+    except KeyError:
+        valid = ", ".join(sorted(CONTROLLERS))
+        raise ValueError(f"unknown controller {name!r}; valid names: {valid}") from None
+    return factory(**params)

@@ -1,0 +1,582 @@
+"""``exo compare``: every controller on the thesis's scenarios, with tables, traces and figures.
+
+Output directory layout (written into a hidden staging directory beside ``DIR`` and renamed
+into place at the end, so an interrupted run never leaves a summary that looks complete):
+
+* ``summary.json``: one record per controller × scenario × seed
+  (``controller, scenario, seed, gait, metrics, config``, plus ``n_steps``, ``terminated_by``,
+  ``wall_time_s``);
+* ``aggregate.json``: mean, sample std and worst case over the seeds, with the metric units;
+* ``summary.md``, ``summary.csv``: the tables in the layout of the thesis's Tables 5.1, 6.1 and
+  6.2, with the thesis's numbers beside ours;
+* ``traces/CONTROLLER__SCENARIO__SEED.csv``: the per-step time series of every run;
+* ``figures/``: per controller and scenario (first seed) the analogues of the thesis's
+  Figures 5.2–5.12, and comparison plots across the controllers.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import io
+import json
+import math
+import os
+import shutil
+import time
+import uuid
+from pathlib import Path
+from typing import Any, Callable, Mapping, Sequence
+
+import numpy as np
+
+from exo_env.env import DEFAULT_GAIT
+from exo_env.harness import (
+    THESIS_SCENARIOS, RunOutcome, get_scenario, make_specs, print_progress, registered_controllers, run_many,
+)
+from exo_env.metrics import DECISION_TIME_COLUMN, METRIC_UNITS, aggregate
+from exo_env.trace import write_csv_atomic, write_text_atomic
+
+# ------------------------------------------------------------------------------ thesis numbers
+# The thesis's results (HuMoD data, its own transmission curve): for reference, not targets.
+# Keys: scenario -> controller family ("PD" = PD + FSA2, "MPC" = brute-force FCS-MPC) -> metric.
+THESIS_RESULTS: dict[str, dict[str, dict[str, float]]] = {
+    "nominal": {  # Table 5.1 (and the left halves of Tables 6.1, 6.2); max error: Figs. 5.2, 5.8
+        "PD": {"e_pos_rms_deg": 1.32, "e_vel_rms_rad_s": 0.46, "e_mgrf_rms_nm": 18.89, "energy_in_j": 14.46,
+               "n_force_switches": 52, "max_abs_pos_err_deg": 2.6},
+        "MPC": {"e_pos_rms_deg": 0.63, "e_vel_rms_rad_s": 0.19, "e_mgrf_rms_nm": 11.76, "energy_in_j": 11.97,
+                "n_force_switches": 33, "max_abs_pos_err_deg": 1.4, "decision_time_us_median": 350.0},
+    },
+    "no-torque-sensor": {  # Table 6.1, right
+        "PD": {"e_pos_rms_deg": 3.25, "e_vel_rms_rad_s": 0.75, "e_mgrf_rms_nm": 34.95, "energy_in_j": 45.34,
+               "n_force_switches": 57},
+        "MPC": {"e_pos_rms_deg": 3.21, "e_vel_rms_rad_s": 0.34, "e_mgrf_rms_nm": 35.25, "energy_in_j": 21.94,
+                "n_force_switches": 39},
+    },
+    "large-noise": {  # Table 6.2, right
+        "PD": {"e_pos_rms_deg": 2.01, "e_vel_rms_rad_s": 0.83, "e_mgrf_rms_nm": 39.14, "energy_in_j": 44.22,
+               "n_force_switches": 81},
+        "MPC": {"e_pos_rms_deg": 1.57, "e_vel_rms_rad_s": 0.32, "e_mgrf_rms_nm": 29.94, "energy_in_j": 37.92,
+                "n_force_switches": 64},
+    },
+}
+THESIS_FAMILIES = ("PD", "MPC")
+THESIS_COLUMN_NAMES = {"PD": "thesis PD+FSA2", "MPC": "thesis MPC"}
+SPEC_MAX_POS_ERR_DEG = 3.0  # the design specification ±3° (thesis §2)
+
+
+@dataclasses.dataclass(frozen=True)
+class TableSpec:
+    """A thesis table: its name, caption and (side, scenario) parts."""
+
+    name: str
+    caption: str
+    parts: tuple[tuple[str, str], ...]
+
+
+TABLES: tuple[TableSpec, ...] = (
+    TableSpec("Table 5.1", "Comparison of the controller performance (torque compensation, small noise)",
+              (("", "nominal"),)),
+    TableSpec("Table 6.1", "Results with (left) and without (right) torque compensation",
+              (("left: with torque compensation", "nominal"), ("right: without torque compensation", "no-torque-sensor"))),
+    TableSpec("Table 6.2", "Results with small (left) and large (right) measurement noise",
+              (("left: small noise", "nominal"), ("right: large noise", "large-noise"))),
+)
+
+# Table rows: (metric key, parameter as the thesis writes it, unit); the first five are the
+# thesis's rows, the rest are ours (the thesis reports them in the text and figures).
+ROWS: tuple[tuple[str, str, str], ...] = (
+    ("e_pos_rms_deg", "e_φ2,rms", "°"),
+    ("e_vel_rms_rad_s", "e_φ̇2,rms", "rad/s"),
+    ("e_mgrf_rms_nm", "e_MGRF,rms", "N·m"),
+    ("energy_in_j", "E_in(end)", "J"),
+    ("n_force_switches", "n_F,sw(end)", "-"),
+    ("max_abs_pos_err_deg", "max |e_φ2|", "°"),
+    ("valve_switches[0]", "n_sw,A(end)", "-"),
+    ("valve_switches[1]", "n_sw,B(end)", "-"),
+    ("valve_switches[2]", "n_sw,C(end)", "-"),
+    ("valve_switches[3]", "n_sw,D(end)", "-"),
+    ("decision_time_us_median", "t_decision, median", "µs"),
+    ("decision_time_us_max", "t_decision, max", "µs"),
+)
+N_THESIS_ROWS = 5
+
+FIGURE_KINDS = ("tracking", "energy_switching", "pressures", "torque_level", "grf")
+
+
+def thesis_family(controller: str) -> str | None:
+    """The thesis controller a name corresponds to (``pd-*`` -> PD, ``mpc-*`` -> MPC)."""
+    if controller.startswith("pd-"):
+        return "PD"
+    if controller.startswith("mpc-"):
+        return "MPC"
+    return None
+
+
+def _metric(values: Mapping[str, Any] | None, key: str) -> Any:
+    """``values[key]``, where ``key`` may index a vector metric (``valve_switches[2]``)."""
+    if values is None:
+        return None
+    if key.endswith("]"):
+        name, idx = key[:-1].split("[")
+        v = values.get(name)
+        return None if v is None else v[int(idx)]
+    return values.get(key)
+
+
+# ------------------------------------------------------------------------------ running
+@dataclasses.dataclass
+class CompareResult:
+    out: Path
+    records: list[dict[str, Any]]
+    aggregates: list[dict[str, Any]]
+    wall_time_s: float
+
+
+QUICK = {"seeds": 1, "figure_scenarios": ("nominal",)}  # the README demo: about half a minute
+
+
+def check_output_dir(out: Path, overwrite: bool) -> None:
+    """Refuse a non-empty ``out`` unless ``overwrite`` (checked before anything runs)."""
+    if out.exists():
+        if not out.is_dir():
+            raise FileExistsError(f"{out}: exists and is not a directory")
+        if any(out.iterdir()) and not overwrite:
+            raise FileExistsError(f"{out}: output directory is not empty (pass --overwrite to replace it)")
+
+
+def publish_dir(staging: Path, out: Path, overwrite: bool) -> None:
+    """Move the finished ``staging`` directory to ``out`` (replacing it if ``overwrite``)."""
+    check_output_dir(out, overwrite)
+    if out.exists():
+        old = out.with_name(f".{out.name}.old-{uuid.uuid4().hex[:8]}")
+        os.rename(out, old)
+        try:
+            os.rename(staging, out)
+        except BaseException:
+            os.rename(old, out)
+            raise
+        shutil.rmtree(old, ignore_errors=True)
+    else:
+        os.rename(staging, out)
+
+
+def staging_dir(out: Path) -> Path:
+    """A fresh hidden directory beside ``out`` (same file system: the final rename is atomic)."""
+    out.parent.mkdir(parents=True, exist_ok=True)
+    path = out.with_name(f".{out.name}.partial-{os.getpid()}-{uuid.uuid4().hex[:8]}")
+    path.mkdir()
+    return path
+
+
+def run_compare(
+    out: str | Path,
+    controllers: Sequence[str] | None = None,
+    scenarios: Sequence[str] | None = None,
+    gait: str = DEFAULT_GAIT,
+    seeds: int | Sequence[int] = 3,
+    n_cycles: int | None = None,
+    jobs: int | None = None,
+    overwrite: bool = False,
+    figures: bool = True,
+    figure_scenarios: Sequence[str] | None = None,
+    progress: Callable[..., None] | None = print_progress,
+    command: str = "",
+) -> CompareResult:
+    """Run ``controllers`` (default: every registered one) × ``scenarios`` (default: the
+    thesis's) × ``seeds`` (an int N means seeds 0 … N-1) on ``gait`` and write ``out``.
+
+    ``figure_scenarios`` limits the per-run figures to these scenarios (default: all).
+    """
+    t0 = time.perf_counter()
+    out = Path(out)
+    controllers = list(controllers) if controllers else registered_controllers()
+    if not controllers:
+        raise ValueError("no controllers registered (baselines.registry is missing); name some with --controllers")
+    scenarios = list(scenarios) if scenarios else list(THESIS_SCENARIOS)
+    for s in scenarios:
+        get_scenario(s)
+    if isinstance(seeds, (int, np.integer)):
+        if seeds < 1:
+            raise ValueError(f"seeds must be >= 1, got {seeds}")
+        seeds = list(range(int(seeds)))
+    specs = make_specs(controllers, scenarios, list(seeds), gait=gait, n_cycles=n_cycles)
+    check_output_dir(out, overwrite)
+
+    staging = staging_dir(out)
+    try:
+        def save_trace(outcome: RunOutcome) -> None:
+            write_trace(staging / "traces" / f"{outcome.spec.tag}.csv", outcome.trace)
+
+        outcomes = run_many(specs, jobs=jobs, progress=progress, on_result=save_trace)
+        records = [o.record for o in outcomes]
+        aggregates = aggregate(records)
+        if figures:
+            wanted = set(figure_scenarios) if figure_scenarios else set(scenarios)
+            write_figures(staging / "figures", outcomes, aggregates, wanted)
+        wall = time.perf_counter() - t0
+        settings = {"controllers": controllers, "scenarios": scenarios, "seeds": list(seeds), "gait": str(gait),
+                    "n_cycles": n_cycles or 1, "wall_time_s": wall, "command": command}
+        # the summaries last: their presence marks a complete directory
+        write_text_atomic(staging / "aggregate.json",
+                          json.dumps({"units": METRIC_UNITS, "settings": settings, "groups": aggregates}, indent=2) + "\n")
+        header, rows = summary_table_rows(aggregates, controllers)
+        write_csv_atomic(staging / "summary.csv", header, rows)
+        write_text_atomic(staging / "summary.md", summary_markdown(aggregates, controllers, settings))
+        write_text_atomic(staging / "summary.json", json.dumps(records, indent=2) + "\n")
+        publish_dir(staging, out, overwrite)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    return CompareResult(out, records, aggregates, time.perf_counter() - t0)
+
+
+def write_trace(path: Path, trace: Mapping[str, np.ndarray]) -> Path:
+    """The trace columns as CSV (one row per control step; counters written as integers)."""
+    names = list(trace)
+    integer = {n for n in names if np.all(np.isfinite(trace[n])) and np.all(trace[n] == np.round(trace[n]))
+               and (n.startswith(("valve_", "n_force", "force_level")))}
+    cols = [trace[n].astype(np.int64) if n in integer else trace[n] for n in names]
+    rows = ([c[i].item() for c in cols] for i in range(len(cols[0])))
+    return write_csv_atomic(path, names, rows)
+
+
+# ------------------------------------------------------------------------------ tables
+def _fmt(x: Any, key: str) -> str:
+    if x is None:
+        return "–"
+    if key.startswith(("n_", "valve_switches")) and float(x) == int(x):
+        return f"{int(x)}"
+    if key.startswith("decision_time"):
+        return f"{x:.0f}" if x >= 100 else f"{x:.1f}"
+    if key.startswith(("n_", "valve_switches")):
+        return f"{x:.1f}"
+    return f"{x:.2f}"
+
+
+def _cell(group: Mapping[str, Any] | None, key: str) -> str:
+    """``mean ± std (worst)`` of a group's metric (just the value for a single seed)."""
+    if group is None:
+        return "n/a"
+    mean, std, worst = (_metric(group[s], key) for s in ("mean", "std", "worst"))
+    mark = " †" if group.get("n_terminated") else ""
+    if mean is None:
+        return "–" + mark
+    if group["n_runs"] == 1 or std is None:
+        return _fmt(mean, key) + mark
+    return f"{_fmt(mean, key)} ± {_fmt(std, key)} ({_fmt(worst, key)}){mark}"
+
+
+def _groups_by(aggregates: Sequence[Mapping[str, Any]]) -> dict[tuple[str, str], Mapping[str, Any]]:
+    return {(g["controller"], g["scenario"]): g for g in aggregates}
+
+
+def _table_parts(aggregates: Sequence[Mapping[str, Any]]) -> list[tuple[str, str, str, str, bool]]:
+    """(table name, caption, side, scenario, with thesis numbers) for every scenario that ran:
+    the thesis's tables first, then one table per other scenario."""
+    ran = list(dict.fromkeys(g["scenario"] for g in aggregates))
+    parts = []
+    for t in TABLES:
+        for side, scenario in t.parts:
+            if scenario in ran:
+                parts.append((t.name, t.caption, side, scenario, True))
+    for scenario in ran:
+        if scenario not in {s for t in TABLES for _, s in t.parts}:
+            parts.append((f"Scenario {scenario}", get_scenario(scenario).description, "", scenario, False))
+    return parts
+
+
+def summary_table_rows(
+    aggregates: Sequence[Mapping[str, Any]], controllers: Sequence[str]
+) -> tuple[list[str], list[list[Any]]]:
+    """The tables as one CSV: a row per (table, side, parameter); per controller the mean, the
+    sample std and the worst case over the seeds, then the thesis's PD and MPC values."""
+    by = _groups_by(aggregates)
+    header = ["table", "side", "scenario", "metric", "parameter", "unit"]
+    for c in controllers:
+        header += [f"{c}__mean", f"{c}__std", f"{c}__worst", f"{c}__n_runs", f"{c}__n_terminated"]
+    header += ["thesis_pd_fsa2", "thesis_mpc"]
+    rows = []
+    for name, _, side, scenario, with_thesis in _table_parts(aggregates):
+        for key, param, unit in ROWS:
+            row: list[Any] = [name, side, scenario, key, param, unit]
+            for c in controllers:
+                g = by.get((c, scenario))
+                if g is None:
+                    row += ["", "", "", 0, 0]
+                    continue
+                vals = [_metric(g[s], key) for s in ("mean", "std", "worst")]
+                row += ["" if v is None else v for v in vals] + [g["n_runs"], g["n_terminated"]]
+            thesis = THESIS_RESULTS.get(scenario, {}) if with_thesis else {}
+            row += [_metric(thesis.get(f), key) if thesis.get(f) and _metric(thesis.get(f), key) is not None else ""
+                    for f in THESIS_FAMILIES]
+            rows.append(row)
+    return header, rows
+
+
+def summary_markdown(
+    aggregates: Sequence[Mapping[str, Any]], controllers: Sequence[str], settings: Mapping[str, Any]
+) -> str:
+    """The tables in the thesis's layout (parameter, unit, one column per controller, then the
+    thesis's PD and MPC columns) as Markdown."""
+    by = _groups_by(aggregates)
+    n_seeds = len(settings["seeds"])
+    buf = io.StringIO()
+    w = buf.write
+    w("# Controller comparison\n\n")
+    w(f"Gait `{settings['gait']}`, {settings['n_cycles']} gait cycle(s) per run, seeds "
+      f"{_seed_list(settings['seeds'])}; controllers {', '.join(f'`{c}`' for c in controllers)}.\n")
+    if settings.get("command"):
+        w(f"Command: `{settings['command']}` ({settings['wall_time_s']:.0f} s).\n")
+    w("\nCells: " + ("mean ± sample standard deviation over the seeds (worst case)" if n_seeds > 1 else "one seed")
+      + "; † = at least one run ended early (see `summary.json`, `terminated_by`). "
+      "The thesis's numbers come from HuMoD data and its own transmission curve; they are "
+      "given for reference and are not expected to match. Its PD column is PD + FSA2, its MPC "
+      "the brute-force FCS-MPC (decision time ≈ 0.35 ms, Fig. 4.21). The design specification "
+      f"on the position error is ±{SPEC_MAX_POS_ERR_DEG:g}°. Rows below the rule are not in the "
+      "thesis's tables.\n")
+    current = None
+    for name, caption, side, scenario, with_thesis in _table_parts(aggregates):
+        if name != current:
+            w(f"\n## {name}: {caption}\n")
+            current = name
+        w(f"\n**{side + ' — ' if side else ''}scenario `{scenario}`** ({get_scenario(scenario).description})\n\n")
+        cols = ["Parameter", "Unit"] + [f"`{c}`" for c in controllers]
+        if with_thesis:
+            cols += [THESIS_COLUMN_NAMES[f] for f in THESIS_FAMILIES]
+        w("| " + " | ".join(cols) + " |\n")
+        w("|" + "|".join(["---", "---"] + ["---:"] * (len(cols) - 2)) + "|\n")
+        thesis = THESIS_RESULTS.get(scenario, {})
+        for i, (key, param, unit) in enumerate(ROWS):
+            if i == N_THESIS_ROWS:
+                w("| " + " | ".join(["*ours only*"] + [""] * (len(cols) - 1)) + " |\n")
+            cells = [param, unit] + [_cell(by.get((c, scenario)), key) for c in controllers]
+            if with_thesis:
+                for f in THESIS_FAMILIES:
+                    v = _metric(thesis.get(f), key)
+                    cells.append("" if v is None else ("≈" if key.startswith("decision") else "") + _fmt(v, key))
+            w("| " + " | ".join(cells) + " |\n")
+    return buf.getvalue()
+
+
+def _seed_list(seeds: Sequence[int]) -> str:
+    seeds = list(seeds)
+    if len(seeds) > 2 and seeds == list(range(seeds[0], seeds[-1] + 1)):
+        return f"{seeds[0]}–{seeds[-1]}"
+    return ", ".join(str(s) for s in seeds)
+
+
+# ------------------------------------------------------------------------------ figures
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def _save(fig, path: Path) -> Path:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.tmp.png")
+    fig.savefig(tmp, dpi=100)
+    _pyplot().close(fig)
+    os.replace(tmp, path)
+    return path
+
+
+CHAMBERS = "ABCD"
+
+
+def plot_tracking(trace: Mapping[str, np.ndarray], path: Path, title: str) -> Path:
+    """Thesis Fig. 5.2 / 5.8: shank angle and its error (top), shank rate and its error (bottom)."""
+    plt = _pyplot()
+    t = trace["t"]
+    fig, ax = plt.subplots(2, 2, figsize=(11, 6), sharex=True)
+    ax[0, 0].plot(t, np.degrees(trace["shank_angle_ref"]), "r--", lw=1, label="reference φ2*")
+    ax[0, 0].plot(t, np.degrees(trace["shank_angle"]), lw=1.2, label="simulated φ2")
+    ax[0, 0].set_ylabel("shank angle [deg]")
+    ax[0, 0].legend(fontsize=8)
+    e = np.degrees(trace["shank_angle"] - trace["shank_angle_ref"])
+    ax[0, 1].plot(t, e, lw=1)
+    for s in (-SPEC_MAX_POS_ERR_DEG, SPEC_MAX_POS_ERR_DEG):
+        ax[0, 1].axhline(s, color="0.5", ls=":", lw=1)
+    ax[0, 1].set_ylabel("position error φ2 − φ2* [deg]")
+    ax[1, 0].plot(t, trace["shank_rate_ref"], "r--", lw=1, label="reference")
+    ax[1, 0].plot(t, trace["shank_rate"], lw=1.2, label="simulated")
+    ax[1, 0].set_ylabel("shank rate [rad/s]")
+    ax[1, 0].legend(fontsize=8)
+    ax[1, 1].plot(t, trace["shank_rate"] - trace["shank_rate_ref"], lw=1)
+    ax[1, 1].set_ylabel("speed error [rad/s]")
+    for a in ax[1]:
+        a.set_xlabel("t [s]")
+    fig.suptitle(title)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def plot_energy_switching(trace: Mapping[str, np.ndarray], path: Path, title: str) -> Path:
+    """Thesis Fig. 5.3 / 5.9: input energy, force-level switches, switches per chamber."""
+    plt = _pyplot()
+    t = trace["t"]
+    fig, ax = plt.subplots(1, 3, figsize=(13, 3.8))
+    ax[0].plot(t, trace["energy_in"], lw=1.2)
+    ax[0].set_ylabel("input energy E_in [J]")
+    ax[1].step(t, trace["n_force_switches"], where="post")
+    ax[1].set_ylabel("force-level switches n_F,sw [-]")
+    for i, c in enumerate(CHAMBERS):
+        ax[2].step(t, trace[f"valve_switches_{i}"], where="post", label=c)
+    ax[2].set_ylabel("chamber pressure switches [-]")
+    ax[2].legend(fontsize=8)
+    for a in ax:
+        a.set_xlabel("t [s]")
+    fig.suptitle(title)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def plot_pressures(trace: Mapping[str, np.ndarray], path: Path, title: str) -> Path:
+    """Thesis Fig. 5.4 / 5.10: the four chamber pressures."""
+    plt = _pyplot()
+    t = trace["t"]
+    fig, ax = plt.subplots(4, 1, figsize=(9, 7), sharex=True)
+    for i, c in enumerate(CHAMBERS):
+        ax[i].plot(t, trace[f"pressures_{i}"] / 1e5, lw=1)
+        ax[i].set_ylabel(f"p_{c} [bar]")
+    ax[-1].set_xlabel("t [s]")
+    fig.suptitle(title)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def plot_torque_level(trace: Mapping[str, np.ndarray], path: Path, title: str) -> Path:
+    """Thesis Fig. 5.5 / 5.11: actuator torque, the controller's torque reference (when it
+    reports one in its diagnostics) and the ideal torque (inverse dynamics); force-level index."""
+    plt = _pyplot()
+    t = trace["t"]
+    fig, ax = plt.subplots(2, 1, figsize=(10, 6), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
+    ax[0].plot(t, trace["actuator_torque"], lw=1.2, label="actuator M_hyd")
+    for name in trace:
+        if name.startswith("ctrl_") and "torque" in name:
+            ax[0].plot(t, trace[name], "r--", lw=0.8, label=f"controller {name[5:]}")
+    ax[0].plot(t, trace["knee_torque_ref"], "g--", lw=1, label="ideal (inverse dynamics)")
+    ax[0].set_ylabel("knee torque [N·m]")
+    ax[0].legend(fontsize=8)
+    ax[1].step(t, trace["force_level"], where="post")
+    ax[1].set_ylabel("force-level index k_idx")
+    ax[1].set_xlabel("t [s]")
+    fig.suptitle(title)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def plot_grf(trace: Mapping[str, np.ndarray], path: Path, title: str) -> Path:
+    """Thesis Fig. 5.7 / 5.12: simulated ground-reaction knee torque against the data's."""
+    plt = _pyplot()
+    t = trace["t"]
+    fig, ax = plt.subplots(figsize=(9, 3.8))
+    ax.plot(t, trace["grf_torque_ref"], "g--", lw=1, label="data M_GRF")
+    ax.plot(t, trace["grf_torque"], lw=1.2, label="simulated M_GRF")
+    ax.set_ylabel("ground-reaction knee torque [N·m]")
+    ax.set_xlabel("t [s]")
+    ax.legend(fontsize=8)
+    ax.set_title(title)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+RUN_PLOTS: dict[str, Callable[[Mapping[str, np.ndarray], Path, str], Path]] = {
+    "tracking": plot_tracking, "energy_switching": plot_energy_switching, "pressures": plot_pressures,
+    "torque_level": plot_torque_level, "grf": plot_grf,
+}
+
+
+def plot_compare_traces(traces: Mapping[str, Mapping[str, np.ndarray]], path: Path, title: str) -> Path:
+    """Side by side over time: position error, speed error, input energy and force switches of
+    every controller (one scenario, one seed)."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(2, 2, figsize=(12, 7), sharex=True)
+    for name, tr in traces.items():
+        t = tr["t"]
+        ax[0, 0].plot(t, np.degrees(tr["shank_angle"] - tr["shank_angle_ref"]), lw=1, label=name)
+        ax[0, 1].plot(t, tr["shank_rate"] - tr["shank_rate_ref"], lw=1, label=name)
+        ax[1, 0].plot(t, tr["energy_in"], lw=1.2, label=name)
+        ax[1, 1].step(t, tr["n_force_switches"], where="post", label=name)
+    for s in (-SPEC_MAX_POS_ERR_DEG, SPEC_MAX_POS_ERR_DEG):
+        ax[0, 0].axhline(s, color="0.5", ls=":", lw=1)
+    ax[0, 0].set_ylabel("position error [deg]")
+    ax[0, 1].set_ylabel("speed error [rad/s]")
+    ax[1, 0].set_ylabel("input energy E_in [J]")
+    ax[1, 1].set_ylabel("force-level switches [-]")
+    for a in ax[1]:
+        a.set_xlabel("t [s]")
+    ax[0, 0].legend(fontsize=8)
+    fig.suptitle(title)
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def plot_compare_metrics(aggregates: Sequence[Mapping[str, Any]], controllers: Sequence[str], path: Path) -> Path:
+    """Bar charts of the table metrics (mean, error bar = sample std, dot = worst case) per
+    scenario and controller, with the thesis's values as black markers."""
+    plt = _pyplot()
+    keys = ["e_pos_rms_deg", "e_vel_rms_rad_s", "e_mgrf_rms_nm", "energy_in_j", "n_force_switches",
+            "max_abs_pos_err_deg", "decision_time_us_median"]
+    labels = {k: f"{p} [{u}]" for k, p, u in ROWS}
+    by = _groups_by(aggregates)
+    scenarios = list(dict.fromkeys(g["scenario"] for g in aggregates))
+    fig, axes = plt.subplots(2, 4, figsize=(16, 7))
+    width = 0.8 / max(1, len(controllers))
+    x = np.arange(len(scenarios))
+    for ax, key in zip(axes.ravel(), keys):
+        for j, c in enumerate(controllers):
+            means = [_metric(by[(c, s)]["mean"], key) if (c, s) in by else None for s in scenarios]
+            stds = [_metric(by[(c, s)]["std"], key) if (c, s) in by else None for s in scenarios]
+            worst = [_metric(by[(c, s)]["worst"], key) if (c, s) in by else None for s in scenarios]
+            m = np.array([np.nan if v is None else v for v in means], dtype=float)
+            e = np.array([0.0 if v is None else v for v in stds], dtype=float)
+            wv = np.array([np.nan if v is None else v for v in worst], dtype=float)
+            xs = x - 0.4 + width * (j + 0.5)
+            ax.bar(xs, m, width, yerr=e, capsize=2, label=c)
+            ax.plot(xs, wv, "k.", ms=4)
+            for xi, s in zip(xs, scenarios):
+                fam = thesis_family(c)
+                v = _metric(THESIS_RESULTS.get(s, {}).get(fam), key) if fam else None
+                if v is not None:
+                    ax.plot([xi], [v], "kx", ms=7, mew=1.5)
+        if key == "decision_time_us_median":
+            ax.set_yscale("log")
+        ax.set_title(labels[key], fontsize=9)
+        ax.set_xticks(x, scenarios, fontsize=8, rotation=15)
+    axes.ravel()[-1].axis("off")
+    handles, names = axes.ravel()[0].get_legend_handles_labels()
+    axes.ravel()[-1].legend(handles, names, loc="center", title="bars: mean ± std, dots: worst\n× : thesis")
+    fig.tight_layout()
+    return _save(fig, path)
+
+
+def write_figures(
+    fig_dir: Path, outcomes: Sequence[RunOutcome], aggregates: Sequence[Mapping[str, Any]], scenarios: set[str]
+) -> list[Path]:
+    """Per controller and scenario (first seed) the thesis's run figures; per scenario the
+    side-by-side comparison; one bar chart of all the table metrics."""
+    paths = []
+    first: dict[tuple[str, str], RunOutcome] = {}
+    for o in outcomes:
+        first.setdefault((o.spec.controller, o.spec.scenario.name), o)
+    controllers = list(dict.fromkeys(o.spec.controller for o in outcomes))
+    for (controller, scenario), o in first.items():
+        if scenario not in scenarios or o.trace is None:
+            continue
+        for kind, plot in RUN_PLOTS.items():
+            title = f"{controller} — {scenario} (seed {o.spec.seed})"
+            paths.append(plot(o.trace, fig_dir / f"{o.spec.tag}__{kind}.png", title))
+    for scenario in dict.fromkeys(o.spec.scenario.name for o in outcomes):
+        if scenario not in scenarios:
+            continue
+        traces = {c: first[(c, scenario)].trace for c in controllers if (c, scenario) in first}
+        seed = next(iter(first[(c, scenario)].spec.seed for c in controllers if (c, scenario) in first))
+        paths.append(plot_compare_traces(traces, fig_dir / f"compare__{scenario}.png",
+                                         f"all controllers — {scenario} (seed {seed})"))
+    paths.append(plot_compare_metrics(aggregates, controllers, fig_dir / "compare__metrics.png"))
+    return paths

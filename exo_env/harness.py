@@ -1,0 +1,453 @@
+"""Evaluation harness: named scenarios, one run of a controller, and many runs in parallel.
+
+A *run* is one controller on one environment configuration (scenario + gait + overrides) for
+one seed. :func:`run_one` measures the controller's own compute time around every
+``controller.act(obs)`` call (``time.perf_counter_ns``) and records one trace row per control
+step: every ``info`` key of the environment under its own name (vectors flattened as
+``pressures_0 … pressures_3``), plus ``decision_time_us`` and, if the controller exposes a
+``diagnostics`` mapping, its values as ``ctrl_NAME``. Every metric of
+:func:`exo_env.metrics.run_metrics` can be recomputed from that trace.
+
+:func:`run_many` runs a list of :class:`RunSpec` serially or in worker processes; each run builds
+its own controller and resets the environment with its own seed, so the results (everything but
+the timings) are identical whichever process ran them and in whatever order.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import dataclasses
+import json
+import math
+import multiprocessing
+import os
+import sys
+import time
+from typing import Any, Callable, Iterable, Mapping, Sequence
+
+import numpy as np
+
+from exo_env.env import DEFAULT_GAIT, KneeExoEnv
+from exo_env.metrics import DECISION_TIME_COLUMN, run_metrics
+from exo_env.sensors import parse_noise
+from exo_env.trace import flatten_info
+
+
+# ------------------------------------------------------------------------------ scenarios
+@dataclasses.dataclass(frozen=True)
+class Scenario:
+    """An environment configuration under a name (the conditions of one of the thesis's runs)."""
+
+    name: str
+    description: str
+    noise: str = "small"  # measurement-noise preset: "none", "small", "large"
+    torque_sensor: bool = True  # M_ext measured (torque compensation possible)
+    grf: str = "model"  # ground reaction: "model", "data" or "none"
+    n_cycles: int = 1  # gait cycles per episode
+
+    def env_kwargs(self) -> dict[str, Any]:
+        return {"noise": self.noise, "torque_sensor": self.torque_sensor, "grf": self.grf, "n_cycles": self.n_cycles}
+
+    def with_cycles(self, n_cycles: int) -> "Scenario":
+        return dataclasses.replace(self, n_cycles=int(n_cycles))
+
+
+SCENARIOS: dict[str, Scenario] = {
+    s.name: s
+    for s in (
+        Scenario("nominal", "small noise, torque sensor, GRF contact model (thesis Table 5.1)"),
+        Scenario("no-torque-sensor", "small noise, no torque sensor, GRF model (thesis Table 6.1, right)",
+                 torque_sensor=False),
+        Scenario("large-noise", "large noise, torque sensor, GRF model (thesis Table 6.2, right)", noise="large"),
+        Scenario("no-noise", "no measurement noise, torque sensor, GRF model", noise="none"),
+        Scenario("no-grf", "small noise, torque sensor, no ground reaction (the thesis's tuning runs, §4.1-4.2)",
+                 grf="none"),
+    )
+}
+
+# The scenarios of the thesis's result tables (5.1, 6.1, 6.2): the defaults of ``exo compare``.
+THESIS_SCENARIOS: tuple[str, ...] = ("nominal", "no-torque-sensor", "large-noise")
+
+
+def get_scenario(name: str | Scenario) -> Scenario:
+    """The scenario called ``name`` (a :class:`Scenario` is returned as is)."""
+    if isinstance(name, Scenario):
+        return name
+    try:
+        return SCENARIOS[name]
+    except KeyError:
+        raise ValueError(f"unknown scenario {name!r}; valid scenarios: {', '.join(SCENARIOS)}") from None
+
+
+# ------------------------------------------------------------------------------ controllers
+def _nearest_level(**params: Any):
+    from baselines.nearest_level import NearestLevelController
+
+    return NearestLevelController(**params)
+
+
+# Controllers known to the harness besides the registry's (``baselines.registry.CONTROLLERS``).
+EXTRA_CONTROLLERS: dict[str, Callable[..., Any]] = {"nearest-level": _nearest_level}
+
+
+def _registry() -> dict[str, Callable[..., Any]]:
+    try:
+        from baselines.registry import CONTROLLERS
+    except ImportError:  # a checkout without the baselines: only the harness's own controllers
+        return {}
+    return dict(CONTROLLERS)
+
+
+def registered_controllers() -> list[str]:
+    """The names ``exo compare`` runs by default: every controller in the registry."""
+    return list(_registry())
+
+
+def available_controllers() -> list[str]:
+    """Every controller name the harness can build (registry + the harness's own)."""
+    return list(_registry()) + [n for n in EXTRA_CONTROLLERS if n not in _registry()]
+
+
+def make_controller(name: str, **params: Any) -> Any:
+    """Build the controller registered as ``name`` with keyword ``params``."""
+    factories = {**EXTRA_CONTROLLERS, **_registry()}
+    if name not in factories:
+        raise ValueError(f"unknown controller {name!r}; valid controllers: {', '.join(available_controllers())}")
+    controller = factories[name](**params)
+    for method in ("reset", "act"):
+        if not callable(getattr(controller, method, None)):
+            raise TypeError(f"controller {name!r} ({type(controller).__name__}) has no {method}() method")
+    return controller
+
+
+def required_preview_steps(controller: Any) -> int:
+    """Reference preview the controller needs in its observation (optional attribute
+    ``required_preview_steps``; an MPC with horizon NH needs NH)."""
+    n = getattr(controller, "required_preview_steps", 0)
+    if not isinstance(n, (int, np.integer)) or isinstance(n, bool) or n < 0:
+        raise ValueError(f"controller {getattr(controller, 'name', controller)!r}: required_preview_steps must be "
+                         f"an integer >= 0, got {n!r}")
+    return int(n)
+
+
+# ------------------------------------------------------------------------------ run specification
+@dataclasses.dataclass(frozen=True)
+class RunSpec:
+    """One run: ``controller`` (a registered name) with ``controller_params`` on ``scenario``
+    with ``gait`` (shipped name or CSV path) for ``seed``. ``env_overrides`` are further
+    KneeExoEnv arguments (e.g. ``dt``); ``label`` tags the run (sweeps: the parameter point)."""
+
+    controller: str
+    scenario: Scenario
+    seed: int
+    gait: str = DEFAULT_GAIT
+    controller_params: Mapping[str, Any] = dataclasses.field(default_factory=dict)
+    env_overrides: Mapping[str, Any] = dataclasses.field(default_factory=dict)
+    label: str = ""
+    keep_trace: bool = True
+    warmup_acts: int = 1  # act() calls before the episode (JIT compilation etc.), then reset again
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.seed, (int, np.integer)) or isinstance(self.seed, bool) or self.seed < 0:
+            raise ValueError(f"seed must be an integer >= 0, got {self.seed!r}")
+        if not isinstance(self.warmup_acts, int) or self.warmup_acts < 0:
+            raise ValueError(f"warmup_acts must be an integer >= 0, got {self.warmup_acts!r}")
+
+    @property
+    def tag(self) -> str:
+        """``CONTROLLER__SCENARIO__SEED`` (with the label before the seed when set)."""
+        parts = [self.controller, self.scenario.name] + ([self.label] if self.label else []) + [str(self.seed)]
+        return "__".join(parts)
+
+    def env_kwargs(self, preview_steps: int = 0) -> dict[str, Any]:
+        kwargs: dict[str, Any] = {"gait": str(self.gait), **self.scenario.env_kwargs(), **dict(self.env_overrides)}
+        base = int(kwargs.get("preview_steps", 2))
+        kwargs["preview_steps"] = max(base, preview_steps)
+        return kwargs
+
+
+class InvalidActionError(ValueError):
+    """A controller returned something that is not a valid valve command."""
+
+
+class RunError(RuntimeError):
+    """A run failed; the message names the run (controller, scenario, seed) and the cause."""
+
+
+def check_action(action: Any, n_rails: int, where: str) -> np.ndarray:
+    """``action`` as 4 int64 rail indices in [0, n_rails - 1], or InvalidActionError naming
+    ``where`` (controller, run and step) and what is wrong."""
+    expected = f"expected 4 integer rail indices in [0, {n_rails - 1}] (chambers A, B, C, D)"
+    try:
+        a = np.asarray(action)
+    except Exception:  # noqa: BLE001 - whatever it is, it is not an action
+        raise InvalidActionError(f"{where}: invalid action {action!r}: {expected}") from None
+    if a.shape != (4,):
+        raise InvalidActionError(f"{where}: invalid action {action!r} of shape {a.shape}: {expected}")
+    if a.dtype == bool:
+        a = a.astype(np.int64)
+    if not (np.issubdtype(a.dtype, np.integer) or np.issubdtype(a.dtype, np.floating)):
+        raise InvalidActionError(f"{where}: invalid action {action!r} of dtype {a.dtype}: {expected}")
+    if np.issubdtype(a.dtype, np.floating):
+        if not np.all(np.isfinite(a)) or not np.all(a == np.round(a)):
+            raise InvalidActionError(f"{where}: invalid action {action!r} (non-integer entries): {expected}")
+    a = a.astype(np.int64)
+    if np.any(a < 0) or np.any(a >= n_rails):
+        raise InvalidActionError(f"{where}: invalid action {action!r} (rail index out of range): {expected}")
+    return a
+
+
+# ------------------------------------------------------------------------------ one run
+@dataclasses.dataclass
+class RunOutcome:
+    """The JSON record of a run (``controller, scenario, seed, gait, metrics, config`` …) and
+    its trace columns (None when the spec did not keep it)."""
+
+    spec: RunSpec
+    record: dict[str, Any]
+    trace: dict[str, np.ndarray] | None
+
+
+_ENV_CACHE: dict[str, KneeExoEnv] = {}
+
+
+def _env_for(kwargs: Mapping[str, Any]) -> KneeExoEnv:
+    """An environment for ``kwargs``, reused within a process (reset(seed) restores all state)."""
+    key = json.dumps(kwargs, sort_keys=True, default=str)
+    if key not in _ENV_CACHE:
+        if len(_ENV_CACHE) >= 16:
+            _ENV_CACHE.clear()
+        _ENV_CACHE[key] = KneeExoEnv(**kwargs)
+    return _ENV_CACHE[key]
+
+
+def _jsonable(x: Any) -> Any:
+    """``x`` with numpy scalars/arrays, tuples and dataclasses turned into JSON types."""
+    if isinstance(x, Mapping):
+        return {str(k): _jsonable(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_jsonable(v) for v in x]
+    if isinstance(x, np.ndarray):
+        return _jsonable(x.tolist())
+    if isinstance(x, np.generic):
+        return x.item()
+    if dataclasses.is_dataclass(x) and not isinstance(x, type):
+        return _jsonable(dataclasses.asdict(x))
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    if x is None or isinstance(x, (bool, int, float, str)):
+        return x
+    return str(x)
+
+
+def _columns(rows: list[dict[str, float]]) -> dict[str, np.ndarray]:
+    """Rows as columns over the union of their keys (in order of first appearance), NaN where a
+    row lacks a key (e.g. the decision time of the initial row)."""
+    names: dict[str, None] = {}
+    for r in rows:
+        names.update(dict.fromkeys(r))
+    return {k: np.array([r.get(k, math.nan) for r in rows], dtype=float) for k in names}
+
+
+def run_one(spec: RunSpec) -> RunOutcome:
+    """Run ``spec``: build the controller and the environment, reset both with the seed, warm the
+    controller up, reset it again, then one timed ``act`` and one ``step`` per control period
+    until the episode ends."""
+    try:
+        return _run_one(spec)
+    except (InvalidActionError, RunError):
+        raise
+    except Exception as exc:
+        raise RunError(f"run {spec.tag}: {type(exc).__name__}: {exc}") from exc
+
+
+def _run_one(spec: RunSpec) -> RunOutcome:
+    wall0 = time.perf_counter()
+    controller = make_controller(spec.controller, **dict(spec.controller_params))
+    kwargs = spec.env_kwargs(required_preview_steps(controller))
+    env = _env_for(kwargs)
+    n_rails = env.hydraulics.n_rails
+
+    obs, info = env.reset(seed=int(spec.seed))
+    description = env.describe()
+    controller.reset(int(spec.seed), description)
+    if spec.warmup_acts:
+        for _ in range(spec.warmup_acts):
+            controller.act(obs.copy())
+        controller.reset(int(spec.seed), description)  # the episode starts from a fresh controller
+
+    rows = [flatten_info(info)]
+    diagnostics = getattr(controller, "diagnostics", None)
+    step = 0
+    while True:
+        view = obs.copy()  # the controller may not alter what the environment gave it
+        t0 = time.perf_counter_ns()
+        action = controller.act(view)
+        elapsed_ns = time.perf_counter_ns() - t0
+        where = f"controller {spec.controller!r} in run {spec.tag}, step {step} (t = {info['t']:.3f} s)"
+        command = check_action(action, n_rails, where)
+        obs, _, terminated, truncated, info = env.step(command)
+        row = flatten_info(info)
+        row[DECISION_TIME_COLUMN] = elapsed_ns / 1000.0  # µs
+        if isinstance(diagnostics, Mapping):
+            row.update({f"ctrl_{k}": float(v) for k, v in diagnostics.items()})
+        rows.append(row)
+        step += 1
+        if terminated or truncated:
+            break
+    trace = _columns(rows)
+    metrics = run_metrics(trace)
+    noise = parse_noise(kwargs["noise"])
+    record = {
+        "controller": spec.controller,
+        "scenario": spec.scenario.name,
+        "seed": int(spec.seed),
+        "gait": env.gait_cycle.name,
+        "metrics": metrics,
+        "config": _jsonable({
+            "env": {**kwargs, "noise_std": dataclasses.asdict(noise), "n_rails": n_rails,
+                    "n_steps_max": env.n_steps},
+            "controller_params": dict(spec.controller_params),
+            "scenario": dataclasses.asdict(spec.scenario),
+            "label": spec.label,
+            "warmup_acts": spec.warmup_acts,
+        }),
+        "n_steps": step,
+        "terminated_by": info.get("terminated_by", ""),
+        "wall_time_s": time.perf_counter() - wall0,
+    }
+    if spec.label:
+        record["label"] = spec.label
+    return RunOutcome(spec, record, trace if spec.keep_trace else None)
+
+
+# ------------------------------------------------------------------------------ many runs
+ProgressFn = Callable[[int, int, RunOutcome, float], None]
+
+
+def print_progress(done: int, total: int, outcome: RunOutcome, elapsed_s: float, stream=None) -> None:
+    """One line per finished run: count, the run, its headline metrics, elapsed time and ETA."""
+    stream = stream or sys.stdout
+    m = outcome.record["metrics"]
+    eta = elapsed_s / done * (total - done)
+    status = f"  TERMINATED ({outcome.record['terminated_by']})" if outcome.record["terminated_by"] else ""
+    width = len(str(total))
+    print(f"[{done:{width}d}/{total}] {outcome.spec.tag}: e_pos {m['e_pos_rms_deg']:.2f} deg, "
+          f"E_in {m['energy_in_j']:.1f} J, {m['n_force_switches']} switches{status}  "
+          f"(elapsed {elapsed_s:.0f} s, ETA {eta:.0f} s)", file=stream, flush=True)
+
+
+def default_jobs() -> int:
+    """Worker processes by default: the CPUs this process may use."""
+    try:
+        return max(1, len(os.sched_getaffinity(0)))
+    except AttributeError:  # not on Linux
+        return max(1, os.cpu_count() or 1)
+
+
+def prepare(specs: Sequence[RunSpec]) -> None:
+    """Check every spec before anything runs (controller names and parameters, environment
+    arguments, gait files) and compile the simulator once in this process, so that errors are
+    reported at once and worker processes load the compiled code from the cache."""
+    seen: set[str] = set()
+    previews: dict[str, int] = {}
+    for spec in specs:
+        ckey = json.dumps([spec.controller, _jsonable(dict(spec.controller_params))], sort_keys=True)
+        if ckey not in previews:
+            previews[ckey] = required_preview_steps(make_controller(spec.controller, **dict(spec.controller_params)))
+        kwargs = spec.env_kwargs(previews[ckey])
+        key = json.dumps(kwargs, sort_keys=True, default=str)
+        if key in seen:
+            continue
+        seen.add(key)
+        env = _env_for(kwargs)
+        if len(seen) == 1:
+            env.reset(seed=0)
+            env.step(env.plant.levels.commands[0].astype(np.int64))
+
+
+def _default_start_method() -> str:
+    if "torch" in sys.modules:
+        return "spawn"
+    return multiprocessing.get_start_method(allow_none=False)
+
+
+def run_many(
+    specs: Iterable[RunSpec],
+    jobs: int | None = None,
+    progress: ProgressFn | None = None,
+    on_result: Callable[[RunOutcome], None] | None = None,
+    mp_context: str | None = None,
+) -> list[RunOutcome]:
+    """Run every spec; ``jobs`` worker processes (default: the CPU count; 1 = in this process).
+
+    Results come back in the order of ``specs`` whatever order the runs finish in.
+    ``progress(done, total, outcome, elapsed_s)`` and ``on_result(outcome)`` are called in this
+    process as each run finishes. The first failing run stops the rest and raises.
+    ``mp_context``: the multiprocessing start method (default: the platform's, but "spawn" once
+    torch is loaded here: its thread pools do not survive a fork). With "spawn" a script that
+    calls this must guard its entry point with ``if __name__ == "__main__":``.
+    """
+    specs = list(specs)
+    if not specs:
+        return []
+    jobs = default_jobs() if jobs is None else int(jobs)
+    if jobs < 1:
+        raise ValueError(f"jobs must be >= 1, got {jobs}")
+    prepare(specs)
+    results: list[RunOutcome | None] = [None] * len(specs)
+    t0 = time.perf_counter()
+
+    def finished(i: int, outcome: RunOutcome, done: int) -> None:
+        results[i] = outcome
+        if on_result is not None:
+            on_result(outcome)
+        if progress is not None:
+            progress(done, len(specs), outcome, time.perf_counter() - t0)
+
+    if jobs == 1 or len(specs) == 1:
+        for i, spec in enumerate(specs):
+            finished(i, run_one(spec), i + 1)
+        return results  # type: ignore[return-value]
+
+    ctx = multiprocessing.get_context(mp_context or _default_start_method())
+    with concurrent.futures.ProcessPoolExecutor(max_workers=min(jobs, len(specs)), mp_context=ctx) as pool:
+        futures = {pool.submit(run_one, spec): i for i, spec in enumerate(specs)}
+        try:
+            for done, fut in enumerate(concurrent.futures.as_completed(futures), start=1):
+                finished(futures[fut], fut.result(), done)
+        except BaseException:
+            for fut in futures:
+                fut.cancel()
+            pool.shutdown(wait=True, cancel_futures=True)
+            raise
+    return results  # type: ignore[return-value]
+
+
+def make_specs(
+    controllers: Sequence[str],
+    scenarios: Sequence[str | Scenario],
+    seeds: Sequence[int],
+    gait: str = DEFAULT_GAIT,
+    n_cycles: int | None = None,
+    keep_trace: bool = True,
+) -> list[RunSpec]:
+    """Every controller × scenario × seed, in that (deterministic) order."""
+    if not controllers:
+        raise ValueError("no controllers given")
+    if not scenarios:
+        raise ValueError("no scenarios given")
+    if not seeds:
+        raise ValueError("no seeds given")
+    for name in controllers:
+        if name not in available_controllers():
+            raise ValueError(f"unknown controller {name!r}; valid controllers: {', '.join(available_controllers())}")
+    resolved = [get_scenario(s) for s in scenarios]
+    if n_cycles is not None:
+        if not isinstance(n_cycles, int) or n_cycles < 1:
+            raise ValueError(f"n_cycles must be an integer >= 1, got {n_cycles!r}")
+        resolved = [s.with_cycles(n_cycles) for s in resolved]
+    return [
+        RunSpec(controller=c, scenario=s, seed=int(seed), gait=str(gait), keep_trace=keep_trace)
+        for c in controllers for s in resolved for seed in seeds
+    ]
