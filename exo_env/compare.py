@@ -350,7 +350,7 @@ def summary_markdown(
         for i, (key, param, unit) in enumerate(ROWS):
             if i == N_THESIS_ROWS:
                 w("| " + " | ".join(["*ours only*"] + [""] * (len(cols) - 1)) + " |\n")
-            cells = [param, unit] + [_cell(by.get((c, scenario)), key) for c in controllers]
+            cells = [param.replace("|", "\\|"), unit] + [_cell(by.get((c, scenario)), key) for c in controllers]
             if with_thesis:
                 for f in THESIS_FAMILIES:
                     v = _metric(thesis.get(f), key)
@@ -544,7 +544,9 @@ def plot_compare_metrics(aggregates: Sequence[Mapping[str, Any]], controllers: S
                 v = _metric(THESIS_RESULTS.get(s, {}).get(fam), key) if fam else None
                 if v is not None:
                     ax.plot([xi], [v], "kx", ms=7, mew=1.5)
-        if key == "decision_time_us_median":
+        finite = [v for bars in ax.containers if hasattr(bars, "datavalues")
+                  for v in bars.datavalues if np.isfinite(v) and v > 0]
+        if key == "decision_time_us_median" and finite and max(finite) > 20 * min(finite):
             ax.set_yscale("log")
         ax.set_title(labels[key], fontsize=9)
         ax.set_xticks(x, scenarios, fontsize=8, rotation=15)

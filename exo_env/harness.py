@@ -130,6 +130,25 @@ def required_preview_steps(controller: Any) -> int:
     return int(n)
 
 
+# Scalar attributes a controller may expose about its last decision (read after the timed
+# act()); recorded in the trace as ``ctrl_NAME`` (without the ``last_`` prefix).
+DIAGNOSTIC_ATTRIBUTES = ("last_torque_reference_nm", "last_force_reference_n", "last_cost")
+
+
+def controller_diagnostics(controller: Any) -> dict[str, float]:
+    """``ctrl_*`` trace values: the controller's ``diagnostics`` mapping if it has one, and the
+    :data:`DIAGNOSTIC_ATTRIBUTES` it exposes."""
+    out: dict[str, float] = {}
+    diagnostics = getattr(controller, "diagnostics", None)
+    if isinstance(diagnostics, Mapping):
+        out.update({f"ctrl_{k}": float(v) for k, v in diagnostics.items()})
+    for attr in DIAGNOSTIC_ATTRIBUTES:
+        v = getattr(controller, attr, None)
+        if isinstance(v, (int, float, np.floating, np.integer)) and not isinstance(v, bool):
+            out[f"ctrl_{attr.removeprefix('last_')}"] = float(v)
+    return out
+
+
 # ------------------------------------------------------------------------------ run specification
 @dataclasses.dataclass(frozen=True)
 class RunSpec:
@@ -277,7 +296,6 @@ def _run_one(spec: RunSpec) -> RunOutcome:
         controller.reset(int(spec.seed), description)  # the episode starts from a fresh controller
 
     rows = [flatten_info(info)]
-    diagnostics = getattr(controller, "diagnostics", None)
     step = 0
     while True:
         view = obs.copy()  # the controller may not alter what the environment gave it
@@ -289,8 +307,7 @@ def _run_one(spec: RunSpec) -> RunOutcome:
         obs, _, terminated, truncated, info = env.step(command)
         row = flatten_info(info)
         row[DECISION_TIME_COLUMN] = elapsed_ns / 1000.0  # µs
-        if isinstance(diagnostics, Mapping):
-            row.update({f"ctrl_{k}": float(v) for k, v in diagnostics.items()})
+        row.update(controller_diagnostics(controller))
         rows.append(row)
         step += 1
         if terminated or truncated:

@@ -3,19 +3,22 @@
 Everything the hot loop touches is a float64/int64 array, so one plant (the Gymnasium
 environment) and N plants (the vectorised environment) share the same compiled code.
 
-Per control period ``dt`` the kernel (``plant_step``) advances the mechanics in fixed steps
-of ``h = dt/n_mech`` (1 ms by default) and the chamber pressures in implicit steps: one per
-mechanical step while a chamber's valves rest, ``n_fine`` (0.25 ms each by default) while they
-move (dead time over, opening ramp) and for a settling window after. Valve openings follow
-the command issued one dead time earlier and ramp at 1/T_ramp.
+Per control period ``dt`` the kernel (``plant_step``) advances the mechanics in Heun steps of
+``h = dt/n_mech`` and each chamber pressure in implicit steps whose length depends on what its
+valves do: short steps while they open or close, medium ones during a settling window after,
+long ones at rest (one per mechanical step when the chamber is so stiff that its pressure simply
+follows the piston). Valve openings follow the command issued one dead time earlier and ramp at
+1/T_ramp. A mechanical step in which a foot contact point touches down or lifts off is redone in
+sub-steps, since the ground force jumps there. The step lengths are
+``plant.IntegratorSettings`` (defaults: 2 ms mechanics, 1 ms / 0.25 ms / 0.25 ms chambers,
+2 ms settling window), chosen against the stiff reference solution of ``reference.py``.
 
 The chamber pressure equations are stiff (time constants down to microseconds in the laminar
 range of the orifices), which rules out explicit schemes at any useful step; the implicit
-pressure step is unconditionally stable, and the mechanics is slow enough for explicit
-sub-steps of a fraction of a millisecond. ``reference.py`` solves the same equations with a
-stiff implicit solver at tight tolerance for validation.
+pressure step (``hydraulics.chamber_pressure_step``) is unconditionally stable, and the
+mechanics is slow enough for explicit steps of milliseconds.
 
-Energy bookkeeping (per chamber, exact identity of the discrete step):
+Energy bookkeeping (per chamber, an identity of the discrete step):
 ``Σ_rails p_rail Q h = Σ_rails (p_rail - p̄) Q h + p̄ Q h`` with p̄ the mean chamber pressure of
 the sub-step: the first sum is the throttling loss, the second the fluid's compression and
 piston work.
