@@ -14,24 +14,26 @@ from typing import Callable
 import numpy as np
 
 
-def _steps_per_second(make: Callable[[], object], n_steps: int, seed: int) -> float:
-    """Random-action steps per second through the full Gymnasium wrapper stack."""
-    env = make()
-    env.reset(seed=seed)
-    env.action_space.seed(seed)
-    actions = [env.action_space.sample() for _ in range(n_steps)]
-    for a in actions[:50]:  # warm-up (compilation, caches)
-        _, _, term, trunc, _ = env.step(a)
-        if term or trunc:
-            env.reset()
-    t0 = time.perf_counter()
-    for a in actions:
-        _, _, term, trunc, _ = env.step(a)
-        if term or trunc:
-            env.reset()
-    rate = n_steps / (time.perf_counter() - t0)
-    env.close()
-    return rate
+class _Stepper:
+    """Steps one environment with pre-drawn random actions, resetting at episode ends."""
+
+    def __init__(self, env, n_actions: int, seed: int) -> None:
+        self.env = env
+        env.reset(seed=seed)
+        env.action_space.seed(seed)
+        self.actions = [env.action_space.sample() for _ in range(n_actions)]
+        self.k = 0
+
+    def run(self, n: int) -> float:
+        """Seconds taken by the next ``n`` steps."""
+        env, actions = self.env, self.actions
+        t0 = time.perf_counter()
+        for _ in range(n):
+            _, _, term, trunc, _ = env.step(actions[self.k % len(actions)])
+            self.k += 1
+            if term or trunc:
+                env.reset()
+        return time.perf_counter() - t0
 
 
 def _rss_bytes() -> int:
@@ -41,19 +43,31 @@ def _rss_bytes() -> int:
 
 
 def bench_env(n_steps: int = 20000, rounds: int = 3, n_instances: int = 100, seed: int = 0) -> dict:
-    """Steps/s of KneeExo-v0 and CartPole-v1 (both through ``gymnasium.make``), their ratio,
-    and the resident memory one more KneeExo-v0 instance costs (over ``n_instances``)."""
+    """Steps/s of KneeExo-v0 and CartPole-v1 (both through ``gymnasium.make``, random actions,
+    resets at episode ends), their ratio, and the resident memory one more KneeExo-v0 instance
+    costs (over ``n_instances``). ``n_steps`` per environment and round."""
     import gymnasium as gym
 
     import exo_env  # noqa: F401  (registers the environment)
 
-    knee, cart = [], []
+    # Short chunks of the two environments alternate, so that whatever else the machine does
+    # slows both alike; the ratio is the median over chunks.
+    knee = _Stepper(gym.make("exo_env/KneeExo-v0"), 5000, seed)
+    cart = _Stepper(gym.make("CartPole-v1"), 5000, seed)
+    knee.run(200), cart.run(200)  # warm-up (compilation, caches)
+    chunk = 500
+    n_chunks = max(1, n_steps // chunk)
+    knee_t, cart_t, ratios = [], [], []
     for r in range(rounds):
-        knee.append(_steps_per_second(lambda: gym.make("exo_env/KneeExo-v0"), n_steps, seed + r))
-        cart.append(_steps_per_second(lambda: gym.make("CartPole-v1"), n_steps, seed + r))
-        print(f"  round {r + 1}/{rounds}: KneeExo-v0 {knee[-1]:9.0f} steps/s   CartPole-v1 {cart[-1]:9.0f} steps/s",
-              flush=True)
-    ratios = [k / c for k, c in zip(knee, cart)]
+        for _ in range(n_chunks):
+            tk, tc = knee.run(chunk), cart.run(chunk)
+            knee_t.append(tk)
+            cart_t.append(tc)
+            ratios.append(tc / tk)
+        print(f"  round {r + 1}/{rounds}: KneeExo-v0 {chunk / np.median(knee_t):9.0f} steps/s   "
+              f"CartPole-v1 {chunk / np.median(cart_t):9.0f} steps/s   ratio {np.median(ratios):.3f}", flush=True)
+    knee.env.close()
+    cart.env.close()
 
     gc.collect()
     first = gym.make("exo_env/KneeExo-v0")
@@ -68,10 +82,10 @@ def bench_env(n_steps: int = 20000, rounds: int = 3, n_instances: int = 100, see
     gc.collect()
     per_instance = (_rss_bytes() - before) / n_instances
     return {
-        "kneeexo_steps_per_s": float(np.median(knee)),
-        "cartpole_steps_per_s": float(np.median(cart)),
+        "kneeexo_steps_per_s": float(chunk / np.median(knee_t)),
+        "cartpole_steps_per_s": float(chunk / np.median(cart_t)),
         "ratio": float(np.median(ratios)),
-        "ratios": ratios,
+        "ratio_quartiles": [float(q) for q in np.percentile(ratios, [25, 75])],
         "memory_per_instance_mb": per_instance / 2**20,
         "n_steps": n_steps,
         "rounds": rounds,
@@ -80,10 +94,11 @@ def bench_env(n_steps: int = 20000, rounds: int = 3, n_instances: int = 100, see
 
 
 def print_env_report(res: dict) -> None:
-    print(f"KneeExo-v0 : {res['kneeexo_steps_per_s']:10.0f} steps/s (median of {res['rounds']} rounds, random actions)")
+    print(f"KneeExo-v0 : {res['kneeexo_steps_per_s']:10.0f} steps/s (median chunk, random actions)")
     print(f"CartPole-v1: {res['cartpole_steps_per_s']:10.0f} steps/s")
     ok = "meets" if res["ratio"] >= 0.2 else "BELOW"
-    print(f"ratio      : {res['ratio']:.3f} x CartPole-v1  ({ok} the 0.2x requirement)")
+    q1, q3 = res["ratio_quartiles"]
+    print(f"ratio      : {res['ratio']:.3f} x CartPole-v1 (quartiles {q1:.3f}-{q3:.3f}; {ok} the 0.2x requirement)")
     ok = "meets" if res["memory_per_instance_mb"] <= 10 else "ABOVE"
     print(f"memory     : {res['memory_per_instance_mb']:.2f} MB per additional instance "
           f"(over {res['n_instances']}; {ok} the 10 MB requirement)")

@@ -34,7 +34,7 @@ from exo_env.env import DEFAULT_GAIT
 from exo_env.harness import (
     THESIS_SCENARIOS, RunOutcome, get_scenario, make_specs, print_progress, registered_controllers, run_many,
 )
-from exo_env.metrics import DECISION_TIME_COLUMN, METRIC_UNITS, aggregate
+from exo_env.metrics import METRIC_UNITS, aggregate
 from exo_env.trace import write_csv_atomic, write_text_atomic
 
 # ------------------------------------------------------------------------------ thesis numbers
@@ -98,6 +98,7 @@ ROWS: tuple[tuple[str, str, str], ...] = (
     ("valve_switches[3]", "n_sw,D(end)", "-"),
     ("decision_time_us_median", "t_decision, median", "µs"),
     ("decision_time_us_max", "t_decision, max", "µs"),
+    ("decision_cpu_us_max", "t_decision CPU, max", "µs"),
 )
 N_THESIS_ROWS = 5
 
@@ -232,13 +233,15 @@ def run_compare(
 
 
 def write_trace(path: Path, trace: Mapping[str, np.ndarray]) -> Path:
-    """The trace columns as CSV (one row per control step; counters written as integers)."""
+    """The trace columns as CSV, one row per control step: floats in their shortest exact
+    (round-trip) form, so that the metrics recomputed from the file are the reported ones;
+    counters and valve commands as integers; ``nan`` where a row has no value."""
     names = list(trace)
     integer = {n for n in names if np.all(np.isfinite(trace[n])) and np.all(trace[n] == np.round(trace[n]))
                and (n.startswith(("valve_", "n_force", "force_level")))}
-    cols = [trace[n].astype(np.int64) if n in integer else trace[n] for n in names]
-    rows = ([c[i].item() for c in cols] for i in range(len(cols[0])))
-    return write_csv_atomic(path, names, rows)
+    cols = [[str(v) for v in trace[n].astype(np.int64).tolist()] if n in integer
+            else [repr(v) for v in np.asarray(trace[n], dtype=float).tolist()] for n in names]
+    return write_csv_atomic(path, names, zip(*cols))
 
 
 # ------------------------------------------------------------------------------ tables
@@ -367,7 +370,7 @@ def _seed_list(seeds: Sequence[int]) -> str:
 
 
 # ------------------------------------------------------------------------------ figures
-def _pyplot():
+def pyplot():
     import matplotlib
 
     matplotlib.use("Agg")
@@ -376,11 +379,11 @@ def _pyplot():
     return plt
 
 
-def _save(fig, path: Path) -> Path:
+def save_figure(fig, path: Path) -> Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_name(f".{path.stem}.tmp.png")
     fig.savefig(tmp, dpi=100)
-    _pyplot().close(fig)
+    pyplot().close(fig)
     os.replace(tmp, path)
     return path
 
@@ -390,7 +393,7 @@ CHAMBERS = "ABCD"
 
 def plot_tracking(trace: Mapping[str, np.ndarray], path: Path, title: str) -> Path:
     """Thesis Fig. 5.2 / 5.8: shank angle and its error (top), shank rate and its error (bottom)."""
-    plt = _pyplot()
+    plt = pyplot()
     t = trace["t"]
     fig, ax = plt.subplots(2, 2, figsize=(11, 6), sharex=True)
     ax[0, 0].plot(t, np.degrees(trace["shank_angle_ref"]), "r--", lw=1, label="reference φ2*")
@@ -412,12 +415,12 @@ def plot_tracking(trace: Mapping[str, np.ndarray], path: Path, title: str) -> Pa
         a.set_xlabel("t [s]")
     fig.suptitle(title)
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_energy_switching(trace: Mapping[str, np.ndarray], path: Path, title: str) -> Path:
     """Thesis Fig. 5.3 / 5.9: input energy, force-level switches, switches per chamber."""
-    plt = _pyplot()
+    plt = pyplot()
     t = trace["t"]
     fig, ax = plt.subplots(1, 3, figsize=(13, 3.8))
     ax[0].plot(t, trace["energy_in"], lw=1.2)
@@ -432,12 +435,12 @@ def plot_energy_switching(trace: Mapping[str, np.ndarray], path: Path, title: st
         a.set_xlabel("t [s]")
     fig.suptitle(title)
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_pressures(trace: Mapping[str, np.ndarray], path: Path, title: str) -> Path:
     """Thesis Fig. 5.4 / 5.10: the four chamber pressures."""
-    plt = _pyplot()
+    plt = pyplot()
     t = trace["t"]
     fig, ax = plt.subplots(4, 1, figsize=(9, 7), sharex=True)
     for i, c in enumerate(CHAMBERS):
@@ -446,13 +449,13 @@ def plot_pressures(trace: Mapping[str, np.ndarray], path: Path, title: str) -> P
     ax[-1].set_xlabel("t [s]")
     fig.suptitle(title)
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_torque_level(trace: Mapping[str, np.ndarray], path: Path, title: str) -> Path:
     """Thesis Fig. 5.5 / 5.11: actuator torque, the controller's torque reference (when it
     reports one in its diagnostics) and the ideal torque (inverse dynamics); force-level index."""
-    plt = _pyplot()
+    plt = pyplot()
     t = trace["t"]
     fig, ax = plt.subplots(2, 1, figsize=(10, 6), sharex=True, gridspec_kw={"height_ratios": [2, 1]})
     ax[0].plot(t, trace["actuator_torque"], lw=1.2, label="actuator M_hyd")
@@ -467,12 +470,12 @@ def plot_torque_level(trace: Mapping[str, np.ndarray], path: Path, title: str) -
     ax[1].set_xlabel("t [s]")
     fig.suptitle(title)
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_grf(trace: Mapping[str, np.ndarray], path: Path, title: str) -> Path:
     """Thesis Fig. 5.7 / 5.12: simulated ground-reaction knee torque against the data's."""
-    plt = _pyplot()
+    plt = pyplot()
     t = trace["t"]
     fig, ax = plt.subplots(figsize=(9, 3.8))
     ax.plot(t, trace["grf_torque_ref"], "g--", lw=1, label="data M_GRF")
@@ -482,7 +485,7 @@ def plot_grf(trace: Mapping[str, np.ndarray], path: Path, title: str) -> Path:
     ax.legend(fontsize=8)
     ax.set_title(title)
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 RUN_PLOTS: dict[str, Callable[[Mapping[str, np.ndarray], Path, str], Path]] = {
@@ -494,7 +497,7 @@ RUN_PLOTS: dict[str, Callable[[Mapping[str, np.ndarray], Path, str], Path]] = {
 def plot_compare_traces(traces: Mapping[str, Mapping[str, np.ndarray]], path: Path, title: str) -> Path:
     """Side by side over time: position error, speed error, input energy and force switches of
     every controller (one scenario, one seed)."""
-    plt = _pyplot()
+    plt = pyplot()
     fig, ax = plt.subplots(2, 2, figsize=(12, 7), sharex=True)
     for name, tr in traces.items():
         t = tr["t"]
@@ -513,13 +516,13 @@ def plot_compare_traces(traces: Mapping[str, Mapping[str, np.ndarray]], path: Pa
     ax[0, 0].legend(fontsize=8)
     fig.suptitle(title)
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def plot_compare_metrics(aggregates: Sequence[Mapping[str, Any]], controllers: Sequence[str], path: Path) -> Path:
     """Bar charts of the table metrics (mean, error bar = sample std, dot = worst case) per
     scenario and controller, with the thesis's values as black markers."""
-    plt = _pyplot()
+    plt = pyplot()
     keys = ["e_pos_rms_deg", "e_vel_rms_rad_s", "e_mgrf_rms_nm", "energy_in_j", "n_force_switches",
             "max_abs_pos_err_deg", "decision_time_us_median"]
     labels = {k: f"{p} [{u}]" for k, p, u in ROWS}
@@ -554,7 +557,7 @@ def plot_compare_metrics(aggregates: Sequence[Mapping[str, Any]], controllers: S
     handles, names = axes.ravel()[0].get_legend_handles_labels()
     axes.ravel()[-1].legend(handles, names, loc="center", title="bars: mean ± std, dots: worst\n× : thesis")
     fig.tight_layout()
-    return _save(fig, path)
+    return save_figure(fig, path)
 
 
 def write_figures(

@@ -226,6 +226,7 @@ class KneeExoEnv(gym.Env):
         self.observation_space = spaces.Box(low=low, high=high, dtype=np.float32)
 
         self._S: np.ndarray | None = None
+        self._bound_plant: Plant | None = None
         self._renderer = None
 
     # ------------------------------------------------------------------------------ setup
@@ -327,24 +328,31 @@ class KneeExoEnv(gym.Env):
         self._t0 = t0
 
         S, hist, out, command, level = self._initial_state(t0)
-        self._S, self._hist = S.copy(), hist.copy()
-        # the step's work arrays, with named views into them
-        self._Z = np.zeros(EK.Z_SIZE, dtype=np.int64)
-        self._W = np.zeros(EK.W_SIZE)
+        if self._bound_plant is not self.plant:
+            # the step's state and work arrays live as long as the plant; episodes refill them
+            self._S, self._hist = S.copy(), hist.copy()
+            self._Z = np.zeros(EK.Z_SIZE, dtype=np.int64)
+            self._W = np.zeros(EK.W_SIZE)
+            self._E = np.zeros(EK.E_SIZE)
+            self._obs = np.empty(len(self.observation_names), dtype=np.float32)
+            self._bounds = np.stack([self.observation_space.low, self.observation_space.high])
+            self._normals = np.empty((128, 3))
+            self._bind_work_arrays()
+            self._bound_plant = self.plant
+        else:
+            self._S[:], self._hist[:] = S, hist
+            self._Z[:] = 0
         noise = self._noise_now()
-        self._E = np.zeros(EK.E_SIZE)
-        self._E[[EK.E_ANGLE_STD, EK.E_RATE_STD, EK.E_TORQUE_STD]] = (
+        E = self._E
+        E[EK.E_ANGLE_STD], E[EK.E_RATE_STD], E[EK.E_TORQUE_STD] = (
             noise.angle_std_rad, noise.rate_std_rad_s, noise.torque_std_nm
         )
-        self._E[EK.E_TORQUE_SENSOR] = float(self._torque_sensor_now())
-        self._E[[EK.E_W1, EK.E_W2, EK.E_W3]] = self.reward_weights
-        self._E[EK.E_BOUND_DEG] = self.max_angle_error_deg
-        self._E[EK.E_N_PREVIEW] = self.preview_steps
-        self._E[EK.E_N_STEPS] = self.n_steps
-        self._obs = np.empty(len(self.observation_names), dtype=np.float32)
-        self._bounds = np.stack([self.observation_space.low, self.observation_space.high])
+        E[EK.E_TORQUE_SENSOR] = float(self._torque_sensor_now())
+        E[EK.E_W1], E[EK.E_W2], E[EK.E_W3] = self.reward_weights
+        E[EK.E_BOUND_DEG] = self.max_angle_error_deg
+        E[EK.E_N_PREVIEW] = self.preview_steps
+        E[EK.E_N_STEPS] = self.n_steps
         self._draw_normals()
-        self._bind_work_arrays()
         self._command[:] = command
         self._counters[EK.N_LEVEL] = level
         self._out[:] = out
@@ -396,8 +404,6 @@ class KneeExoEnv(gym.Env):
 
     def _draw_normals(self) -> None:
         """Measurement noise is drawn in blocks (reproducible: the same seed gives the same block)."""
-        if getattr(self, "_normals", None) is None:
-            self._normals = np.empty((256, 3))
         self._normals[:] = self.np_random.standard_normal(self._normals.shape)
         self._k_normal = 0
 

@@ -15,7 +15,7 @@ import numpy as np
 
 from exo_env.plant import kernel as K
 from exo_env.plant.contact import CONTACT_SIZE
-from exo_env.plant.hydraulics import HYD_BETA0, HYD_SIZE, HYD_Z1MAX, chamber_volumes
+from exo_env.plant.hydraulics import HYD_ARRAY_SIZE, HYD_BETA0, HYD_Z1MAX, chamber_volumes
 from exo_env.plant.leg import LEG_ARRAY_FIELDS
 
 LEG_SIZE = len(LEG_ARRAY_FIELDS)
@@ -144,7 +144,7 @@ W_SIZE = W_INFO + INFO_SIZE
 PK_PERIOD, PK_BELT, PK_GRF = 0, 1, 2  # gait period [s], belt speed [m/s], GRF mode
 PK_I = 3
 PK_H = PK_I + K.I_SIZE
-PK_T = PK_H + HYD_SIZE
+PK_T = PK_H + HYD_ARRAY_SIZE
 PK_L = PK_T + 5
 PK_C = PK_L + LEG_SIZE
 PK_RAILS = PK_C + CONTACT_SIZE  # then the rail pressures to the end

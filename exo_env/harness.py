@@ -28,7 +28,7 @@ from typing import Any, Callable, Iterable, Mapping, Sequence
 import numpy as np
 
 from exo_env.env import DEFAULT_GAIT, KneeExoEnv
-from exo_env.metrics import DECISION_TIME_COLUMN, run_metrics
+from exo_env.metrics import DECISION_CPU_COLUMN, DECISION_TIME_COLUMN, run_metrics
 from exo_env.sensors import parse_noise
 from exo_env.trace import flatten_info
 
@@ -227,17 +227,10 @@ class RunOutcome:
     trace: dict[str, np.ndarray] | None
 
 
-_ENV_CACHE: dict[str, KneeExoEnv] = {}
-
-
 def _env_for(kwargs: Mapping[str, Any]) -> KneeExoEnv:
-    """An environment for ``kwargs``, reused within a process (reset(seed) restores all state)."""
-    key = json.dumps(kwargs, sort_keys=True, default=str)
-    if key not in _ENV_CACHE:
-        if len(_ENV_CACHE) >= 16:
-            _ENV_CACHE.clear()
-        _ENV_CACHE[key] = KneeExoEnv(**kwargs)
-    return _ENV_CACHE[key]
+    """A fresh environment for ``kwargs`` (about 10 ms): a run's result then depends on its spec
+    alone, never on what the process ran before."""
+    return KneeExoEnv(**kwargs)
 
 
 def _jsonable(x: Any) -> Any:
@@ -299,14 +292,17 @@ def _run_one(spec: RunSpec) -> RunOutcome:
     step = 0
     while True:
         view = obs.copy()  # the controller may not alter what the environment gave it
-        t0 = time.perf_counter_ns()
+        cpu0 = time.process_time_ns()
+        t0 = time.perf_counter_ns()  # innermost: the wall-clock time is the act() call alone
         action = controller.act(view)
         elapsed_ns = time.perf_counter_ns() - t0
+        cpu_ns = time.process_time_ns() - cpu0
         where = f"controller {spec.controller!r} in run {spec.tag}, step {step} (t = {info['t']:.3f} s)"
         command = check_action(action, n_rails, where)
         obs, _, terminated, truncated, info = env.step(command)
         row = flatten_info(info)
         row[DECISION_TIME_COLUMN] = elapsed_ns / 1000.0  # µs
+        row[DECISION_CPU_COLUMN] = cpu_ns / 1000.0
         row.update(controller_diagnostics(controller))
         rows.append(row)
         step += 1
@@ -364,23 +360,29 @@ def default_jobs() -> int:
 
 def prepare(specs: Sequence[RunSpec]) -> None:
     """Check every spec before anything runs (controller names and parameters, environment
-    arguments, gait files) and compile the simulator once in this process, so that errors are
-    reported at once and worker processes load the compiled code from the cache."""
-    seen: set[str] = set()
-    previews: dict[str, int] = {}
+    arguments, gait files) and run each distinct controller once on its environment: errors are
+    reported at once, and the simulator and the controllers are compiled here once, so that
+    worker processes inherit or load the compiled code instead of compiling it each."""
+    checked: set[str] = set()
     for spec in specs:
-        ckey = json.dumps([spec.controller, _jsonable(dict(spec.controller_params))], sort_keys=True)
-        if ckey not in previews:
-            previews[ckey] = required_preview_steps(make_controller(spec.controller, **dict(spec.controller_params)))
-        kwargs = spec.env_kwargs(previews[ckey])
-        key = json.dumps(kwargs, sort_keys=True, default=str)
-        if key in seen:
+        key = json.dumps([spec.controller, _jsonable(dict(spec.controller_params)), spec.env_kwargs()],
+                         sort_keys=True, default=str)
+        if key in checked:
             continue
-        seen.add(key)
-        env = _env_for(kwargs)
-        if len(seen) == 1:
-            env.reset(seed=0)
-            env.step(env.plant.levels.commands[0].astype(np.int64))
+        checked.add(key)
+        # configuration errors (controller parameters, environment arguments, gait files) are
+        # raised as they are: they name their cause
+        controller = make_controller(spec.controller, **dict(spec.controller_params))
+        env = _env_for(spec.env_kwargs(required_preview_steps(controller)))
+        try:
+            obs, _ = env.reset(seed=int(spec.seed))
+            controller.reset(int(spec.seed), env.describe())
+            where = f"controller {spec.controller!r} in run {spec.tag}, step 0"
+            env.step(check_action(controller.act(obs.copy()), env.hydraulics.n_rails, where))
+        except (InvalidActionError, RunError):
+            raise
+        except Exception as exc:
+            raise RunError(f"run {spec.tag}: {type(exc).__name__}: {exc}") from exc
 
 
 def _default_start_method() -> str:

@@ -3,7 +3,6 @@ their aggregation over seeds."""
 
 from __future__ import annotations
 
-import math
 from typing import Any, Iterable, Mapping, Sequence
 
 import numpy as np
@@ -18,11 +17,16 @@ METRIC_UNITS = {
     "max_abs_pos_err_deg": "deg",
     "decision_time_us_median": "µs",
     "decision_time_us_max": "µs",
+    "decision_cpu_us_median": "µs",
+    "decision_cpu_us_max": "µs",
 }
 
-# The trace column holding the controller's compute time of the command in ``valve_command_*``
-# of the same row [µs]; NaN in the first row (the valves set at reset, no decision).
+# The trace columns holding the controller's compute time for the command in ``valve_command_*``
+# of the same row [µs]: wall-clock (``time.perf_counter_ns``) and CPU time of the process
+# (``time.process_time_ns``: unaffected by the scheduler pre-empting the process, as happens
+# when runs share the CPUs). NaN in the first row (the valves set at reset, no decision).
 DECISION_TIME_COLUMN = "decision_time_us"
+DECISION_CPU_COLUMN = "decision_cpu_us"
 
 # Metrics for which "worst" is the largest value (all of them: errors, energy, switches, time).
 AGGREGATED_METRICS = tuple(METRIC_UNITS)
@@ -38,7 +42,9 @@ def run_metrics(trace: Mapping[str, np.ndarray]) -> dict[str, float | int | list
     * ``n_force_switches``, ``valve_switches`` (A, B, C, D): switch counts at the end;
     * ``max_abs_pos_err_deg``: largest |angle error| [deg];
     * ``decision_time_us_median``, ``decision_time_us_max``: the controller's own compute time
-      per control step [µs], from the ``decision_time_us`` column (None without that column).
+      per control step [µs] (wall clock), from the ``decision_time_us`` column;
+    * ``decision_cpu_us_median``, ``decision_cpu_us_max``: the same in CPU time, from the
+      ``decision_cpu_us`` column (None without the column).
     """
     e_pos = np.degrees(np.asarray(trace["shank_angle"]) - np.asarray(trace["shank_angle_ref"]))
     e_vel = np.asarray(trace["shank_rate"]) - np.asarray(trace["shank_rate_ref"])
@@ -54,22 +60,23 @@ def run_metrics(trace: Mapping[str, np.ndarray]) -> dict[str, float | int | list
         "valve_switches": [int(np.asarray(trace[f"valve_switches_{i}"])[-1]) for i in range(4)],
         "max_abs_pos_err_deg": float(np.max(np.abs(e_pos))),
     }
-    metrics.update(decision_time_metrics(trace.get(DECISION_TIME_COLUMN)))
+    metrics.update(decision_time_metrics(trace.get(DECISION_TIME_COLUMN), "decision_time_us"))
+    metrics.update(decision_time_metrics(trace.get(DECISION_CPU_COLUMN), "decision_cpu_us"))
     return metrics
 
 
-def decision_time_metrics(times_us: Sequence[float] | np.ndarray | None) -> dict[str, float | None]:
-    """Median and maximum of the per-step decision times [µs]; NaN entries (steps without a
-    decision) are ignored; None when there is no decision at all."""
-    if times_us is None:
-        return {"decision_time_us_median": None, "decision_time_us_max": None}
-    t = np.asarray(times_us, dtype=float)
+def decision_time_metrics(
+    times_us: Sequence[float] | np.ndarray | None, prefix: str = "decision_time_us"
+) -> dict[str, float | None]:
+    """``PREFIX_median`` and ``PREFIX_max`` of per-step decision times [µs]; NaN entries (steps
+    without a decision) are ignored; None when there is no decision at all."""
+    t = np.asarray([] if times_us is None else times_us, dtype=float)
     t = t[np.isfinite(t)]
     if t.size == 0:
-        return {"decision_time_us_median": None, "decision_time_us_max": None}
+        return {f"{prefix}_median": None, f"{prefix}_max": None}
     if np.any(t < 0):
         raise ValueError(f"decision times must be >= 0 µs, got a minimum of {t.min()!r}")
-    return {"decision_time_us_median": float(np.median(t)), "decision_time_us_max": float(np.max(t))}
+    return {f"{prefix}_median": float(np.median(t)), f"{prefix}_max": float(np.max(t))}
 
 
 def _stats(values: list[Any]) -> tuple[Any, Any, Any]:
@@ -124,7 +131,3 @@ def aggregate(
             entry["mean"][m], entry["std"][m], entry["worst"][m] = mean, std, worst
         result.append(entry)
     return result
-
-
-def is_finite_number(x: Any) -> bool:
-    return isinstance(x, (int, float)) and not isinstance(x, bool) and math.isfinite(x)

@@ -114,7 +114,7 @@ class HydraulicParams(ParamGroup):
 
     def to_array(self) -> np.ndarray:
         """Packed constants for the compiled kernel (layout: see ``HYD_*`` indices)."""
-        a = np.zeros(HYD_SIZE)
+        a = np.zeros(HYD_ARRAY_SIZE)
         a[HYD_AREAS : HYD_AREAS + 4] = self.areas_m2
         a[HYD_Z1MAX] = self.stroke_ab_m
         a[HYD_Z2MAX] = self.stroke_cd_m
@@ -129,6 +129,7 @@ class HydraulicParams(ParamGroup):
         a[HYD_TDEAD] = self.valve_dead_time_s
         a[HYD_TRAMP] = self.valve_ramp_time_s
         a[HYD_PMIN] = self.min_pressure_bar * BAR
+        _fill_fluid_table(a)
         return a
 
 
@@ -137,6 +138,12 @@ HYD_AREAS, HYD_Z1MAX, HYD_Z2MAX, HYD_V0, HYD_GAIN, HYD_PTR = 0, 4, 5, 6, 7, 8
 HYD_ALPHA, HYD_KAPPA, HYD_SBETA, HYD_BETA0, HYD_P0 = 9, 10, 11, 12, 13
 HYD_TDEAD, HYD_TRAMP, HYD_PMIN = 14, 15, 16
 HYD_SIZE = 17
+# then a table of the fluid model for the hot loop: [ln p_min, 1/Δu, n] and n knots each of
+# ln v and d(ln v)/du over u = ln p (see fluid_state)
+HYD_TABLE = HYD_SIZE
+FLUID_TABLE_N = 1024
+FLUID_TABLE_P_MAX = 2000.0 * BAR  # above it (never reached in practice) the formula is used
+HYD_ARRAY_SIZE = HYD_TABLE + 3 + 2 * FLUID_TABLE_N
 
 
 # ---------------------------------------------------------------------------------------------
@@ -154,6 +161,47 @@ def log_specific_volume(p: float, H: np.ndarray) -> tuple[float, float]:
     # -dv/dp: the oil term's derivative is oil/(β0 base); the air term's is air/(κ p).
     dv = oil / (beta0 * base) + air / (kappa * p)
     return math.log(v), dv / v
+
+
+def _fill_fluid_table(a: np.ndarray) -> None:
+    """Tabulate ln v and its derivative over u = ln p for ``fluid_state`` (knots uniform in u)."""
+    n = FLUID_TABLE_N
+    u = np.linspace(math.log(a[HYD_PMIN]), math.log(FLUID_TABLE_P_MAX), n)
+    a[HYD_TABLE] = u[0]
+    a[HYD_TABLE + 1] = (n - 1) / (u[-1] - u[0])
+    a[HYD_TABLE + 2] = n
+    for k, uk in enumerate(u):
+        p = math.exp(uk)
+        lv, inv_beta = log_specific_volume(p, a)
+        a[HYD_TABLE + 3 + k] = lv
+        a[HYD_TABLE + 3 + n + k] = -inv_beta * p  # d(ln v)/d(ln p)
+
+
+@numba.njit(cache=True, error_model="numpy")
+def fluid_state(p: float, H: np.ndarray) -> tuple[float, float]:
+    """(ln v(p), 1/β(p)) from the cubic Hermite table of ``log_specific_volume`` over ln p.
+
+    Three times cheaper than the formula (one logarithm instead of three logarithms and two
+    exponentials) and exact to ~1e-12; its 1/β is the exact derivative of its ln v, so the two
+    stay consistent in the implicit pressure step. Outside the table it falls back on the
+    formula.
+    """
+    u = math.log(p)
+    x = (u - H[HYD_TABLE]) * H[HYD_TABLE + 1]
+    n = int(H[HYD_TABLE + 2])
+    k = int(x)
+    if x < 0.0 or k >= n - 1:
+        return log_specific_volume(p, H)
+    t = x - k
+    du = 1.0 / H[HYD_TABLE + 1]
+    o = HYD_TABLE + 3
+    f0, f1 = H[o + k], H[o + k + 1]
+    d0, d1 = H[o + n + k] * du, H[o + n + k + 1] * du
+    t2 = t * t
+    t3 = t2 * t
+    lv = (2 * t3 - 3 * t2 + 1) * f0 + (t3 - 2 * t2 + t) * d0 + (-2 * t3 + 3 * t2) * f1 + (t3 - t2) * d1
+    dlv_dt = (6 * t2 - 6 * t) * f0 + (3 * t2 - 4 * t + 1) * d0 + (-6 * t2 + 6 * t) * f1 + (3 * t2 - 2 * t) * d1
+    return lv, -dlv_dt / du / p
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -263,7 +311,7 @@ def chamber_pressure_step(
     q0 = 0.0
     dq0 = 0.0
     for j in range(n_rails):
-        f, df = orifice_flow(rails[j] - p, y[j], H)
+        f, df = orifice_flow(rails[j] - p, y[j], H) if y[j] > 0.0 else (0.0, 0.0)
         flows[j] = f
         q0 += f
         dq0 += df
@@ -284,7 +332,7 @@ def chamber_pressure_step(
     if abs(x - p) < PRESSURE_TOL_PA and x > pmin:
         # converged in one update: take it (with the fluid model evaluated there, so that the
         # ln v and 1/β kept with the pressure never drift from it)
-        lv_x, inv_beta = log_specific_volume(x, H)
+        lv_x, inv_beta = fluid_state(x, H)
         return x, lv_x, inv_beta
     if x <= pmin:
         x = pmin
@@ -295,11 +343,11 @@ def chamber_pressure_step(
     r_prev = abs(r)
     last_side = 0
     for _ in range(60):
-        lv_x, inv_beta = log_specific_volume(x, H)
+        lv_x, inv_beta = fluid_state(x, H)
         q_x = 0.0
         dq = 0.0
         for j in range(n_rails):
-            f, df = orifice_flow(rails[j] - x, y[j], H)
+            f, df = orifice_flow(rails[j] - x, y[j], H) if y[j] > 0.0 else (0.0, 0.0)
             work[j] = f
             q_x += f
             dq += df
@@ -326,7 +374,7 @@ def chamber_pressure_step(
                 x = xn
             else:
                 x = pmin
-                lv_x, inv_beta = log_specific_volume(x, H)
+                lv_x, inv_beta = fluid_state(x, H)
             break
         if xn <= pmin and not at_floor_checked:
             xn = pmin  # try the floor once before anything else

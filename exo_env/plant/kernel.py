@@ -10,7 +10,7 @@ long ones at rest (one per mechanical step when the chamber is so stiff that its
 follows the piston). Valve openings follow the command issued one dead time earlier and ramp at
 1/T_ramp. A mechanical step in which a foot contact point touches down or lifts off is redone in
 sub-steps, since the ground force jumps there. The step lengths are
-``plant.IntegratorSettings`` (defaults: 2 ms mechanics, 1 ms / 0.25 ms / 0.25 ms chambers,
+``plant.IntegratorSettings`` (defaults: 2 ms mechanics, 1 ms / 0.25 ms / 0.34 ms chambers,
 2 ms settling window), chosen against the stiff reference solution of ``reference.py``.
 
 The chamber pressure equations are stiff (time constants down to microseconds in the laminar
@@ -40,7 +40,7 @@ from exo_env.plant.hydraulics import (
     chamber_pressure_step,
     chamber_volumes,
     hydraulic_force,
-    log_specific_volume,
+    fluid_state,
     orifice_flow,
 )
 from exo_env.plant.leg import chain_points, chain_velocities, friction_torque, shank_dynamics
@@ -166,30 +166,43 @@ def _chamber_interval(
     """
     n_rails = rails.shape[0]
     t_dead, rate = H[HYD_TDEAD], h / H[HYD_TRAMP]
+    p_hp = rails[n_rails - 1]
     p, lv, inv_beta = S[S_P + i], S[S_LV + i], S[S_IB + i]
     p_mean = 0.0
+    e_in = e_gross = e_throttle = e_return = 0.0
     dvol = (vol1 - vol0) / n
-    for s in range(n):
-        target = _valve_target(hist, i, tau0 + (s + 0.5) * h, dt, t_dead)
+    target = _valve_target(hist, i, tau0, dt, t_dead)
+    static = target == _valve_target(hist, i, tau0 + n * h, dt, t_dead) and _valve_settled(y, target)
+    if static:  # the valves rest over the whole interval: the openings are the mean openings
         for j in range(n_rails):
-            y0 = y[j]
-            y1 = min(1.0, y0 + rate) if j == target else max(0.0, y0 - rate)
-            y[j] = y1
-            y_mean[j] = 0.5 * (y0 + y1)
+            y_mean[j] = y[j]
+    for s in range(n):
+        if not static:
+            target = _valve_target(hist, i, tau0 + (s + 0.5) * h, dt, t_dead)
+            for j in range(n_rails):
+                y0 = y[j]
+                y1 = min(1.0, y0 + rate) if j == target else max(0.0, y0 - rate)
+                y[j] = y1
+                y_mean[j] = 0.5 * (y0 + y1)
         p_new, lv, inv_beta = chamber_pressure_step(
             p, lv, inv_beta, vol0 + dvol * (s + 1), dvol, y_mean, rails, h, H, flows, work
         )
         p_bar = 0.5 * (p + p_new)
-        p_mean += p_bar / n
+        p_mean += p_bar
         q_hp = flows[n_rails - 1]
-        S[S_E_IN] += rails[n_rails - 1] * q_hp * h
+        e_in += q_hp
         if q_hp > 0.0:
-            S[S_E_GROSS] += rails[n_rails - 1] * q_hp * h
+            e_gross += q_hp
         for j in range(n_rails):
-            S[S_E_THROTTLE] += (rails[j] - p_bar) * flows[j] * h
+            e_throttle += (rails[j] - p_bar) * flows[j]
             if j < n_rails - 1:
-                S[S_E_RETURN] -= rails[j] * flows[j] * h
+                e_return -= rails[j] * flows[j]
         p = p_new
+    S[S_E_IN] += p_hp * e_in * h
+    S[S_E_GROSS] += p_hp * e_gross * h
+    S[S_E_THROTTLE] += e_throttle * h
+    S[S_E_RETURN] += e_return * h
+    p_mean /= n
     S[S_P + i] = p
     S[S_LV + i] = lv
     S[S_IB + i] = inv_beta
@@ -354,7 +367,7 @@ def plant_step(
             p_i = S[S_P + i] + dp
             if abs(dp) >= PRESSURE_TOL_PA and p_i > H[HYD_PMIN]:
                 S[S_P + i] = p_i
-                S[S_LV + i], S[S_IB + i] = log_specific_volume(p_i, H)
+                S[S_LV + i], S[S_IB + i] = fluid_state(p_i, H)
             vol0[i] = vol1[i]
         z1_0 = z1_1
         row_a[:] = row_b

@@ -10,7 +10,7 @@ import numpy as np
 
 from exo_env.plant import kernel as K
 from exo_env.plant.contact import ContactParams
-from exo_env.plant.hydraulics import ForceLevels, HydraulicParams, chamber_volumes, force_levels, log_specific_volume
+from exo_env.plant.hydraulics import ForceLevels, HydraulicParams, chamber_volumes, force_levels, fluid_state
 from exo_env.plant.leg import LegParams
 from exo_env.plant.trajectory import GaitTable
 from exo_env.plant.transmission import TransmissionParams
@@ -23,14 +23,15 @@ class IntegratorSettings:
     """Step lengths of the fixed-step multi-rate integrator (``kernel.plant_step``), in s.
 
     Defaults are chosen against the stiff reference solver (``reference.py``): over the
-    embedded gait cycle they keep the knee angle within ~0.02° RMS and the supply energy within
-    ~0.6 % of it (``tests/test_integrator.py``, ``docs/MODEL.md``).
+    embedded gait cycle they keep the knee angle within ~0.03° RMS and the supply energy within
+    ~1 % of it (``tests/test_integrator.py``, ``docs/MODEL.md``), at a cost the benchmarks
+    require (``docs/BENCHMARKS.md``).
     """
 
     mech_step_s: float = 2.0e-3  # mechanics (Heun steps)
     chamber_step_s: float = 1.0e-3  # chamber pressures while their valves rest
     valve_step_s: float = 2.5e-4  # chamber pressures while their valves open or close
-    settle_step_s: float = 2.5e-4  # chamber pressures during the settling window after
+    settle_step_s: float = 3.4e-4  # chamber pressures during the settling window after
     settle_window_s: float = 2.0e-3  # length of that window (rounded up to mechanical steps)
 
     def __post_init__(self) -> None:
@@ -126,7 +127,7 @@ class Plant:
         S[K.S_DPHI2] = row[K.G_DPHI2]
         S[K.S_P : K.S_P + 4] = self.rails[command]
         for i, p in enumerate(self.rails[command]):
-            S[K.S_LV + i], S[K.S_IB + i] = log_specific_volume(p, self.H)
+            S[K.S_LV + i], S[K.S_IB + i] = fluid_state(p, self.H)
         y = np.zeros((4, self.n_rails))
         y[np.arange(4), command] = 1.0
         S[K.S_Y :] = y.ravel()

@@ -1,0 +1,125 @@
+"""The evaluation subcommands of ``exo``: ``compare`` and ``sweep``.
+
+``add_subcommands(subparsers)`` registers them on the ``exo`` parser's subparsers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+import sys
+from pathlib import Path
+
+from exo_env.env import DEFAULT_GAIT
+
+
+def _names(values: list[str] | None) -> list[str] | None:
+    """``--controllers a b,c`` -> ``[a, b, c]`` (spaces or commas)."""
+    if not values:
+        return None
+    return [n for v in values for n in v.split(",") if n]
+
+
+def _command_line(argv0: str = "exo") -> str:
+    return " ".join([argv0] + [shlex.quote(a) for a in sys.argv[1:]]) if len(sys.argv) > 1 else ""
+
+
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from exo_env.compare import QUICK, run_compare
+    from exo_env.harness import RunError, THESIS_SCENARIOS, registered_controllers
+
+    seeds = args.seeds if args.seeds is not None else (QUICK["seeds"] if args.quick else 5)
+    controllers = _names(args.controllers) or registered_controllers()
+    scenarios = _names(args.scenarios) or list(THESIS_SCENARIOS)
+    figure_scenarios = QUICK["figure_scenarios"] if args.quick else None
+    n = len(controllers) * len(scenarios) * seeds
+    print(f"exo compare: {len(controllers)} controller(s) × {len(scenarios)} scenario(s) × {seeds} seed(s) = {n} runs "
+          f"on gait '{args.gait}' -> {args.out}", flush=True)
+    try:
+        res = run_compare(
+            args.out, controllers=controllers, scenarios=scenarios, gait=args.gait, seeds=seeds,
+            n_cycles=args.cycles, jobs=args.jobs, overwrite=args.overwrite, figures=not args.no_figures,
+            figure_scenarios=figure_scenarios, command=_command_line(),
+        )
+    except RunError as exc:
+        print(f"exo compare: {exc}", file=sys.stderr)
+        return 2
+    print(f"wrote {Path(args.out) / 'summary.md'}, summary.csv, summary.json, aggregate.json, traces/"
+          + ("" if args.no_figures else ", figures/") + f" in {res.wall_time_s:.1f} s")
+    return 0
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from exo_env.harness import RunError
+    from exo_env.sweep import run_sweep
+
+    seeds = args.seeds if args.seeds is not None else (1 if args.quick else 3)
+    try:
+        res = run_sweep(args.out, studies=_names(args.studies), seeds=seeds, gait=args.gait, jobs=args.jobs,
+                        overwrite=args.overwrite, quick=args.quick, command=_command_line())
+    except RunError as exc:
+        print(f"exo sweep: {exc}", file=sys.stderr)
+        return 2
+    print(f"wrote {', '.join(f'{n}.csv/.png' for n in res.outcomes)} and sweep.json into {args.out} "
+          f"in {res.wall_time_s:.1f} s")
+    return 0
+
+
+def add_subcommands(subparsers: argparse._SubParsersAction) -> None:
+    """Register ``exo compare`` and ``exo sweep``."""
+    from exo_env.harness import SCENARIOS, THESIS_SCENARIOS
+    from exo_env.sweep import STUDY_NAMES
+
+    c = subparsers.add_parser(
+        "compare", help="run controllers × scenarios × seeds; thesis-style tables, traces and figures",
+        description="Run every controller on the thesis's scenarios and write DIR/summary.json, summary.md, "
+                    "summary.csv (the layout of the thesis's Tables 5.1, 6.1, 6.2 with its numbers beside ours), "
+                    "aggregate.json, traces/CONTROLLER__SCENARIO__SEED.csv and figures/*.png.",
+    )
+    c.add_argument("--controllers", nargs="+", metavar="NAME",
+                   help="controller names (default: every registered controller)")
+    c.add_argument("--scenarios", nargs="+", metavar="NAME",
+                   help=f"scenarios: {', '.join(SCENARIOS)} (default: {' '.join(THESIS_SCENARIOS)})")
+    c.add_argument("--gait", default=DEFAULT_GAIT, help="shipped gait name or path to a gait CSV")
+    c.add_argument("--seeds", type=int, default=None, help="number of seeds, 0 … N-1 (default 5; --quick: 1)")
+    c.add_argument("--cycles", type=int, default=None, help="gait cycles per run (default 1)")
+    c.add_argument("--jobs", type=int, default=None, help="worker processes (default: the CPU count)")
+    c.add_argument("--quick", action="store_true",
+                   help="demo size: one seed, run figures for the nominal scenario only")
+    c.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    c.add_argument("--out", required=True, help="output directory")
+    c.add_argument("--overwrite", action="store_true", help="replace a non-empty output directory")
+    c.set_defaults(func=_cmd_compare)
+
+    s = subparsers.add_parser(
+        "sweep", help="the thesis's tuning studies (Figs. 4.7–4.10, 4.15–4.21) as CSV + PNG",
+        description="Tuning studies on the no-grf scenario: " + ", ".join(STUDY_NAMES) + ".",
+    )
+    s.add_argument("studies", nargs="*", metavar="STUDY", help=f"studies to run (default: all): {', '.join(STUDY_NAMES)}")
+    s.add_argument("--seeds", type=int, default=None, help="number of seeds, 0 … N-1 (default 3; --quick: 1)")
+    s.add_argument("--gait", default=DEFAULT_GAIT, help="shipped gait name or path to a gait CSV")
+    s.add_argument("--jobs", type=int, default=None, help="worker processes (default: the CPU count)")
+    s.add_argument("--quick", action="store_true", help="three points per study, one seed")
+    s.add_argument("--out", required=True, help="output directory")
+    s.add_argument("--overwrite", action="store_true", help="replace a non-empty output directory")
+    s.set_defaults(func=_cmd_sweep)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m exo_env.cli_eval compare|sweep ...`` (the same as ``exo compare|sweep``)."""
+    parser = argparse.ArgumentParser(prog="exo", description="Digital-hydraulic knee exoskeleton benchmark: evaluation")
+    sub = parser.add_subparsers(dest="command", required=True)
+    add_subcommands(sub)
+    args = parser.parse_args(argv)
+    try:
+        return int(args.func(args) or 0)
+    except (FileExistsError, FileNotFoundError, ValueError) as exc:
+        print(f"exo {args.command}: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print(f"exo {args.command}: interrupted (no summary written)", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())
