@@ -18,6 +18,7 @@ from exo_env.plant.hydraulics import (
     bulk_modulus_np,
     chamber_pressure_step,
     chamber_volumes,
+    fluid_state,
     force_levels,
     hydraulic_force,
     log_specific_volume,
@@ -178,3 +179,21 @@ def test_bad_hydraulic_configuration_names_the_key(tmp_path) -> None:
         HydraulicParams.from_yaml(bad)
     with pytest.raises(ConfigError, match="pressure_rails"):
         HydraulicParams().with_rails(1)
+
+
+def test_fluid_table_matches_the_formula_and_is_self_consistent() -> None:
+    """The hot loop's tabulated ln v(p), 1/β(p) agree with Eq. 3.3 over the whole range, and its
+    1/β is the derivative of its ln v (finite differences)."""
+    hp = HydraulicParams()
+    H = hp.to_array()
+    for p in np.geomspace(hp.min_pressure_bar * BAR * 1.0001, 1500 * BAR, 3001):
+        lv_t, ib_t = fluid_state(p, H)
+        lv_f, ib_f = log_specific_volume(p, H)
+        assert abs(lv_t - lv_f) < 1e-11
+        assert ib_t == pytest.approx(ib_f, rel=1e-7)
+        assert ib_t == pytest.approx(1.0 / float(bulk_modulus_np(p, hp)), rel=1e-7)
+    p, dp = 50 * BAR, 1.0
+    slope = -(fluid_state(p + dp, H)[0] - fluid_state(p - dp, H)[0]) / (2 * dp)
+    assert slope == pytest.approx(fluid_state(p, H)[1], rel=1e-6)
+    # outside the table the formula takes over
+    assert fluid_state(3000 * BAR, H) == log_specific_volume(3000 * BAR, H)
