@@ -28,7 +28,8 @@ class Renderer:
         self.fig = Figure(figsize=(size_px[0] / dpi, size_px[1] / dpi), dpi=dpi)
         self.canvas = FigureCanvasAgg(self.fig)
         self.ax_leg = self.fig.add_axes((0.04, 0.08, 0.5, 0.84))
-        self.ax_p = self.fig.add_axes((0.62, 0.12, 0.35, 0.76))
+        self.ax_cyl = self.fig.add_axes((0.60, 0.62, 0.38, 0.30))
+        self.ax_p = self.fig.add_axes((0.64, 0.10, 0.33, 0.40))
 
     def draw(self, env: "KneeExoEnv", S: np.ndarray, row: np.ndarray, out: np.ndarray) -> np.ndarray:
         ax = self.ax_leg
@@ -40,13 +41,11 @@ class Renderer:
                                    (S[K.S_PHI2], dict(color="tab:blue", lw=4), "simulated")):
             ax_, ay_, tx, ty = chain_points(xk, yk, row[K.G_PHI1], phi2, env.leg.to_array())
             ax.plot([hip[0], xk, ax_, tx], [hip[1], yk, ay_, ty], "-o", ms=4, label=label, **style)
-        # the actuator: a bar along the shank, shaded by the actuator force
-        f = out[K.O_FHYD]
-        fmax = float(np.max(np.abs(env.plant.levels.forces_n)))
-        ax.text(xk + 0.05, yk, f"M_hyd {out[K.O_MHYD]:+.0f} N·m\nF {f:+.0f} N", fontsize=8, va="center",
-                color="tab:red" if f > 0 else "tab:purple", alpha=0.4 + 0.6 * min(1.0, abs(f) / fmax))
-        if env.grf == "model" or env.grf == "data":
-            ax.arrow(float(xk - 0.3), 0.0, 0.0, float(out[K.O_FY]) / 3000.0, width=0.006, color="tab:green")
+        if env.grf in ("model", "data") and out[K.O_FY] > 1.0:  # ground force, at the foot
+            ax_s, _, tx_s, _ = chain_points(xk, yk, row[K.G_PHI1], S[K.S_PHI2], env.leg.to_array())
+            ground = self._ground(env)
+            ax.arrow(float(0.5 * (ax_s + tx_s)), ground, float(out[K.O_FX]) / 3000.0, float(out[K.O_FY]) / 3000.0,
+                     width=0.006, color="tab:green")
         ax.axhline(self._ground(env), color="k", lw=1)
         ax.set_xlim(xk - 0.7, xk + 0.5)
         ax.set_ylim(-0.1, yk + 0.55)
@@ -56,6 +55,7 @@ class Renderer:
         ax.set_xticks([])
         ax.set_yticks([])
 
+        self._draw_cylinders(S, out)
         axp = self.ax_p
         axp.clear()
         p_bar = S[K.S_P : K.S_P + 4] / BAR
@@ -69,6 +69,32 @@ class Renderer:
         self.canvas.draw()
         buf = np.asarray(self.canvas.buffer_rgba())
         return buf[:, :, :3].copy()
+
+    def _draw_cylinders(self, S: np.ndarray, out: np.ndarray) -> None:
+        """The AB and CD cylinders with their pistons, chambers shaded by pressure."""
+        import matplotlib
+        from matplotlib.patches import Rectangle
+
+        hp = self.hydraulics
+        ax = self.ax_cyl
+        ax.clear()
+        top = hp.rail_pressures_bar[-1]
+        shade = matplotlib.colormaps["coolwarm"]
+        p = S[K.S_P : K.S_P + 4] / BAR
+        s1 = min(max(out[K.O_Z1] / hp.stroke_ab_m, 0.0), 1.0)  # piston position along the stroke
+        for row_y, (left, right), name in ((1.0, (0, 1), "AB"), (0.0, (2, 3), "CD")):
+            length = 1.0 if name == "AB" else 0.5
+            # A (and C) lie on the side toward which the piston moves as z grows
+            ax.add_patch(Rectangle((0, row_y), s1 * length, 0.6, color=shade(p[left] / top)))
+            ax.add_patch(Rectangle((s1 * length, row_y), (1 - s1) * length, 0.6, color=shade(p[right] / top)))
+            ax.plot([s1 * length] * 2, [row_y - 0.05, row_y + 0.65], color="k", lw=3)
+            ax.text(-0.03, row_y + 0.3, name, ha="right", va="center", fontsize=8)
+            ax.text(0.02, row_y + 0.3, "ABCD"[left], fontsize=7, va="center")
+            ax.text(length - 0.02, row_y + 0.3, "ABCD"[right], fontsize=7, va="center", ha="right")
+        ax.set_xlim(-0.12, 1.02)
+        ax.set_ylim(-0.1, 1.7)
+        ax.axis("off")
+        ax.set_title(f"cylinders: z1 = {out[K.O_Z1] * 1e3:.1f} mm, M_hyd = {out[K.O_MHYD]:+.0f} N·m", fontsize=8)
 
     @staticmethod
     def _ground(env: "KneeExoEnv") -> float:
