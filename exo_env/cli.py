@@ -126,6 +126,10 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("path", nargs="?")
     g.set_defaults(func=_cmd_gait)
 
+    from exo_env.cli_eval import add_subcommands
+
+    add_subcommands(sub)
+
     d = sub.add_parser("describe", help="print the environment's spaces and force levels")
     d.add_argument("--gait", default="opensim_subject01")
     d.add_argument("--rails", type=int, default=None)

@@ -6,8 +6,11 @@
 from __future__ import annotations
 
 import argparse
+import contextlib
 import shlex
+import signal
 import sys
+import threading
 from pathlib import Path
 
 from exo_env.env import DEFAULT_GAIT
@@ -20,15 +23,33 @@ def _names(values: list[str] | None) -> list[str] | None:
     return [n for v in values for n in v.split(",") if n]
 
 
+@contextlib.contextmanager
+def _terminate_cleanly():
+    """SIGTERM raises SystemExit while a command runs, so that its staging directory is removed
+    as on Ctrl-C (the default action would kill the process on the spot)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+
+    def stop(signum, frame):
+        raise SystemExit(128 + signum)
+
+    previous = signal.signal(signal.SIGTERM, stop)
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
 def _command_line(argv0: str = "exo") -> str:
     return " ".join([argv0] + [shlex.quote(a) for a in sys.argv[1:]]) if len(sys.argv) > 1 else ""
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
-    from exo_env.compare import QUICK, run_compare
+    from exo_env.compare import DEFAULT_SEEDS, QUICK, run_compare
     from exo_env.harness import RunError, THESIS_SCENARIOS, registered_controllers
 
-    seeds = args.seeds if args.seeds is not None else (QUICK["seeds"] if args.quick else 5)
+    seeds = args.seeds if args.seeds is not None else (QUICK["seeds"] if args.quick else DEFAULT_SEEDS)
     controllers = _names(args.controllers) or registered_controllers()
     scenarios = _names(args.scenarios) or list(THESIS_SCENARIOS)
     figure_scenarios = QUICK["figure_scenarios"] if args.quick else None
@@ -36,11 +57,12 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     print(f"exo compare: {len(controllers)} controller(s) × {len(scenarios)} scenario(s) × {seeds} seed(s) = {n} runs "
           f"on gait '{args.gait}' -> {args.out}", flush=True)
     try:
-        res = run_compare(
-            args.out, controllers=controllers, scenarios=scenarios, gait=args.gait, seeds=seeds,
-            n_cycles=args.cycles, jobs=args.jobs, overwrite=args.overwrite, figures=not args.no_figures,
-            figure_scenarios=figure_scenarios, command=_command_line(),
-        )
+        with _terminate_cleanly():
+            res = run_compare(
+                args.out, controllers=controllers, scenarios=scenarios, gait=args.gait, seeds=seeds,
+                n_cycles=args.cycles, contact=args.contact, jobs=args.jobs, overwrite=args.overwrite,
+                figures=not args.no_figures, figure_scenarios=figure_scenarios, command=_command_line(),
+            )
     except RunError as exc:
         print(f"exo compare: {exc}", file=sys.stderr)
         return 2
@@ -55,8 +77,9 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
     seeds = args.seeds if args.seeds is not None else (1 if args.quick else 3)
     try:
-        res = run_sweep(args.out, studies=_names(args.studies), seeds=seeds, gait=args.gait, jobs=args.jobs,
-                        overwrite=args.overwrite, quick=args.quick, command=_command_line())
+        with _terminate_cleanly():
+            res = run_sweep(args.out, studies=_names(args.studies), seeds=seeds, gait=args.gait, jobs=args.jobs,
+                            overwrite=args.overwrite, quick=args.quick, command=_command_line())
     except RunError as exc:
         print(f"exo sweep: {exc}", file=sys.stderr)
         return 2
@@ -83,6 +106,8 @@ def add_subcommands(subparsers: argparse._SubParsersAction) -> None:
     c.add_argument("--gait", default=DEFAULT_GAIT, help="shipped gait name or path to a gait CSV")
     c.add_argument("--seeds", type=int, default=None, help="number of seeds, 0 … N-1 (default 5; --quick: 1)")
     c.add_argument("--cycles", type=int, default=None, help="gait cycles per run (default 1)")
+    c.add_argument("--contact", default=None, metavar="NAME_OR_YAML",
+                   help="ground-contact model for the GRF-model scenarios (default: the one fitted to the gait)")
     c.add_argument("--jobs", type=int, default=None, help="worker processes (default: the CPU count)")
     c.add_argument("--quick", action="store_true",
                    help="demo size: one seed, run figures for the nominal scenario only")

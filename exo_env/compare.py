@@ -16,11 +16,9 @@ into place at the end, so an interrupted run never leaves a summary that looks c
 
 from __future__ import annotations
 
-import csv
 import dataclasses
 import io
 import json
-import math
 import os
 import shutil
 import time
@@ -134,7 +132,8 @@ class CompareResult:
     wall_time_s: float
 
 
-QUICK = {"seeds": 1, "figure_scenarios": ("nominal",)}  # the README demo: about half a minute
+DEFAULT_SEEDS = 5
+QUICK = {"seeds": 1, "figure_scenarios": ("nominal",)}  # the README demo: seconds (half a minute uncompiled)
 
 
 def check_output_dir(out: Path, overwrite: bool) -> None:
@@ -175,8 +174,9 @@ def run_compare(
     controllers: Sequence[str] | None = None,
     scenarios: Sequence[str] | None = None,
     gait: str = DEFAULT_GAIT,
-    seeds: int | Sequence[int] = 3,
+    seeds: int | Sequence[int] = DEFAULT_SEEDS,
     n_cycles: int | None = None,
+    contact: str | None = None,
     jobs: int | None = None,
     overwrite: bool = False,
     figures: bool = True,
@@ -187,6 +187,8 @@ def run_compare(
     """Run ``controllers`` (default: every registered one) × ``scenarios`` (default: the
     thesis's) × ``seeds`` (an int N means seeds 0 … N-1) on ``gait`` and write ``out``.
 
+    ``contact``: the ground-contact configuration (name in ``configs/contact/`` or YAML path) for
+    the GRF-model scenarios (default: the one fitted to the gait, ``exo fit-grf``).
     ``figure_scenarios`` limits the per-run figures to these scenarios (default: all).
     """
     t0 = time.perf_counter()
@@ -201,7 +203,8 @@ def run_compare(
         if seeds < 1:
             raise ValueError(f"seeds must be >= 1, got {seeds}")
         seeds = list(range(int(seeds)))
-    specs = make_specs(controllers, scenarios, list(seeds), gait=gait, n_cycles=n_cycles)
+    specs = make_specs(controllers, scenarios, list(seeds), gait=gait, n_cycles=n_cycles,
+                       env_overrides={"contact": str(contact)} if contact else None)
     check_output_dir(out, overwrite)
 
     staging = staging_dir(out)
@@ -217,14 +220,15 @@ def run_compare(
             write_figures(staging / "figures", outcomes, aggregates, wanted)
         wall = time.perf_counter() - t0
         settings = {"controllers": controllers, "scenarios": scenarios, "seeds": list(seeds), "gait": str(gait),
-                    "n_cycles": n_cycles or 1, "wall_time_s": wall, "command": command}
+                    "n_cycles": n_cycles or 1, "contact": contact, "wall_time_s": wall, "command": command}
         # the summaries last: their presence marks a complete directory
         write_text_atomic(staging / "aggregate.json",
-                          json.dumps({"units": METRIC_UNITS, "settings": settings, "groups": aggregates}, indent=2) + "\n")
+                          json.dumps({"units": METRIC_UNITS, "settings": settings, "groups": aggregates}, indent=2,
+                                     allow_nan=False) + "\n")
         header, rows = summary_table_rows(aggregates, controllers)
         write_csv_atomic(staging / "summary.csv", header, rows)
         write_text_atomic(staging / "summary.md", summary_markdown(aggregates, controllers, settings))
-        write_text_atomic(staging / "summary.json", json.dumps(records, indent=2) + "\n")
+        write_text_atomic(staging / "summary.json", json.dumps(records, indent=2, allow_nan=False) + "\n")
         publish_dir(staging, out, overwrite)
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
@@ -245,15 +249,18 @@ def write_trace(path: Path, trace: Mapping[str, np.ndarray]) -> Path:
 
 
 # ------------------------------------------------------------------------------ tables
-def _fmt(x: Any, key: str) -> str:
+_COUNTS = ("n_force_switches", "valve_switches")
+
+
+def _fmt(x: Any, key: str, exact_count: bool = True) -> str:
+    """A table number: counts as integers (``exact_count``; a mean of counts gets one decimal),
+    decision times in µs without decimals above 100 µs, everything else with two decimals."""
     if x is None:
         return "–"
-    if key.startswith(("n_", "valve_switches")) and float(x) == int(x):
-        return f"{int(x)}"
-    if key.startswith("decision_time"):
+    if key.startswith(_COUNTS):
+        return f"{int(round(x))}" if exact_count and float(x) == int(x) else f"{x:.1f}"
+    if key.startswith("decision_"):
         return f"{x:.0f}" if x >= 100 else f"{x:.1f}"
-    if key.startswith(("n_", "valve_switches")):
-        return f"{x:.1f}"
     return f"{x:.2f}"
 
 
@@ -267,7 +274,7 @@ def _cell(group: Mapping[str, Any] | None, key: str) -> str:
         return "–" + mark
     if group["n_runs"] == 1 or std is None:
         return _fmt(mean, key) + mark
-    return f"{_fmt(mean, key)} ± {_fmt(std, key)} ({_fmt(worst, key)}){mark}"
+    return f"{_fmt(mean, key, False)} ± {_fmt(std, key, False)} ({_fmt(worst, key)}){mark}"
 
 
 def _groups_by(aggregates: Sequence[Mapping[str, Any]]) -> dict[tuple[str, str], Mapping[str, Any]]:

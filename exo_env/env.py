@@ -342,6 +342,7 @@ class KneeExoEnv(gym.Env):
         else:
             self._S[:], self._hist[:] = S, hist
             self._Z[:] = 0
+            self._W[:] = 0.0  # no result of the last episode (e.g. its switching loss) survives
         noise = self._noise_now()
         E = self._E
         E[EK.E_ANGLE_STD], E[EK.E_RATE_STD], E[EK.E_TORQUE_STD] = (

@@ -2,15 +2,19 @@
 
 A *run* is one controller on one environment configuration (scenario + gait + overrides) for
 one seed. :func:`run_one` measures the controller's own compute time around every
-``controller.act(obs)`` call (``time.perf_counter_ns``) and records one trace row per control
-step: every ``info`` key of the environment under its own name (vectors flattened as
-``pressures_0 … pressures_3``), plus ``decision_time_us`` and, if the controller exposes a
-``diagnostics`` mapping, its values as ``ctrl_NAME``. Every metric of
+``controller.act(obs)`` call (wall clock, ``time.perf_counter_ns``, and CPU time,
+``time.process_time_ns``) and records one trace row per control step: every ``info`` key of the
+environment under its own name (vectors flattened as ``pressures_0 … pressures_3``), plus
+``decision_time_us`` and ``decision_cpu_us`` (NaN in the initial row: no decision) and the
+controller's diagnostics as ``ctrl_NAME`` (see :func:`controller_diagnostics`). Every metric of
 :func:`exo_env.metrics.run_metrics` can be recomputed from that trace.
 
+Before the timed episode the controller is reset, called ``warmup_acts`` times (default once: a
+one-time JIT compilation is not a decision time) and reset again.
+
 :func:`run_many` runs a list of :class:`RunSpec` serially or in worker processes; each run builds
-its own controller and resets the environment with its own seed, so the results (everything but
-the timings) are identical whichever process ran them and in whatever order.
+a fresh environment and controller and resets them with its own seed, so the results
+(everything but the timings) are identical whichever process ran them and in whatever order.
 """
 
 from __future__ import annotations
@@ -316,7 +320,7 @@ def _run_one(spec: RunSpec) -> RunOutcome:
         "scenario": spec.scenario.name,
         "seed": int(spec.seed),
         "gait": env.gait_cycle.name,
-        "metrics": metrics,
+        "metrics": _jsonable(metrics),  # JSON: a non-finite value becomes null
         "config": _jsonable({
             "env": {**kwargs, "noise_std": dataclasses.asdict(noise), "n_rails": n_rails,
                     "n_steps_max": env.n_steps},
@@ -450,8 +454,10 @@ def make_specs(
     gait: str = DEFAULT_GAIT,
     n_cycles: int | None = None,
     keep_trace: bool = True,
+    env_overrides: Mapping[str, Any] | None = None,
 ) -> list[RunSpec]:
-    """Every controller × scenario × seed, in that (deterministic) order."""
+    """Every controller × scenario × seed, in that (deterministic) order; ``env_overrides`` are
+    further KneeExoEnv arguments for every run (e.g. ``contact`` for a user's gait)."""
     if not controllers:
         raise ValueError("no controllers given")
     if not scenarios:
@@ -467,6 +473,7 @@ def make_specs(
             raise ValueError(f"n_cycles must be an integer >= 1, got {n_cycles!r}")
         resolved = [s.with_cycles(n_cycles) for s in resolved]
     return [
-        RunSpec(controller=c, scenario=s, seed=int(seed), gait=str(gait), keep_trace=keep_trace)
+        RunSpec(controller=c, scenario=s, seed=int(seed), gait=str(gait), keep_trace=keep_trace,
+                env_overrides=dict(env_overrides or {}))
         for c in controllers for s in resolved for seed in seeds
     ]

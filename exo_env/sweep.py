@@ -229,6 +229,7 @@ def plot_study(study: Study, outcomes: Sequence[RunOutcome], path: Path) -> Path
             ax.set_title(f"valve switches, {only}", fontsize=9)
             ax.legend(fontsize=7)
         else:
+            drawn: list[float] = []
             for s in series:
                 ref = data[s].get(None)
                 if ref:
@@ -240,11 +241,15 @@ def plot_study(study: Study, outcomes: Sequence[RunOutcome], path: Path) -> Path
                     continue
                 xs = [x for x, _ in pts]
                 vals = [[m[key] for m in ms if m.get(key) is not None] for _, ms in pts]
-                mean = [np.mean(v) if v else np.nan for v in vals]
-                std = [np.std(v, ddof=1) if len(v) > 1 else 0.0 for v in vals]
-                ax.errorbar(xs, mean, yerr=std, fmt="o-", ms=3, capsize=2, label=s)
+                mean = np.array([np.mean(v) if v else np.nan for v in vals])
+                std = np.array([np.std(v, ddof=1) if len(v) > 1 else 0.0 for v in vals])
+                drawn.extend(mean[np.isfinite(mean)])
+                # the lower bar stops short of zero (the timing panels may be logarithmic)
+                ax.errorbar(xs, mean, yerr=[np.minimum(std, 0.9 * np.abs(mean)), std], fmt="o-", ms=3, capsize=2,
+                            label=s)
             ax.set_title(_PANEL_LABELS.get(key, key), fontsize=9)
-            if key.startswith("decision_time"):
+            positive = [v for v in drawn if v > 0]
+            if key.startswith("decision_") and positive and max(positive) > 20 * min(positive):
                 ax.set_yscale("log")
             if len(series) > 1 or any(None in data[s] for s in series):
                 ax.legend(fontsize=7)
@@ -311,7 +316,7 @@ def run_sweep(
             "units": METRIC_UNITS,
             "runs": {n: [o.record for o in results[n]] for n in names},
         }
-        write_text_atomic(staging / "sweep.json", json.dumps(summary, indent=2) + "\n")
+        write_text_atomic(staging / "sweep.json", json.dumps(summary, indent=2, allow_nan=False) + "\n")
         publish_dir(staging, out, overwrite)
     except BaseException:
         shutil.rmtree(staging, ignore_errors=True)
