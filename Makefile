@@ -1,5 +1,5 @@
 # Two commands for a fresh machine:
-#   make demo   sets up .venv and simulates the embedded default gait cycle (results/demo/)
+#   make demo   sets up .venv and compares every controller on the embedded gait (results/demo/)
 #   make test   sets up .venv (with the test extras) and runs the test suite
 # TORCH selects the PyTorch build the test extras use (stable-baselines3 needs it); on a
 # CPU-only machine a CPU wheel is much smaller than the default one.
@@ -25,7 +25,7 @@ $(VENV)/.installed-test: $(BIN)/python pyproject.toml setup.py
 	touch $@ $(VENV)/.installed-base
 
 demo: $(VENV)/.installed-base
-	$(BIN)/exo simulate --out results/demo --overwrite
+	$(BIN)/exo compare --quick --out results/demo --overwrite
 
 test: $(VENV)/.installed-test
 	$(BIN)/python -m pytest

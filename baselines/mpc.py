@@ -34,10 +34,34 @@ Solvers (compiled with numba):
   rounded and clipped to the level range, binomial crossover with CR (at least one entry from
   the mutant), greedy selection after each sweep over the population, a fixed number of
   iterations (1000 in the thesis); the best vector is kept as the next call's warm start. Its
-  random stream is the controller's own (xorshift64*), seeded at ``reset``.
+  random stream is the controller's own (xorshift64*), seeded at ``reset``. With NP = 4 the
+  population soon collapses onto one vector (the rounded difference terms vanish) and later
+  iterations change nothing, so DE misses the optimum often: on the states of an episode it
+  finds the brute-force optimum in about two thirds of the decisions (never a better one).
 
-Defaults: the thesis's Table 4.3 (Ts = 10 ms from the environment, NH = 2, W1 = 10, W2 = 1,
-W3 = 0.75, NP = 4, F = 0.7, CR = 0.9, 1000 iterations).
+Defaults: the thesis's Table 4.3 (Ts = 10 ms from the environment, NH = 2, W3 = 0.75, NP = 4,
+F = 0.7, CR = 0.9, 1000 iterations) except the tracking weights, re-tuned for this plant by the
+thesis's procedure (§4.2.4; embedded gait, nominal scenario: small noise, torque sensor,
+contact-model GRF; means over seeds 0–49): W1 = 0.15 per deg², W2 = 3 per (rad/s)² instead of
+W1 = 10, W2 = 1. Why: with W1 = 10 per deg² the two-step position term makes the MPC nearly
+dead-beat (its implied position-loop natural frequency is ≈ 90 rad/s at Ts = 10 ms), so each
+sample of the 0.57° (1σ) angle noise is answered with ≈ 30 N·m of torque: 100 force switches,
+135 J and 0.61 rad/s rate error per cycle, against 59 switches and 0.20 rad/s without noise.
+The sweeps: (1) W3 = 0, W2 = 1, W1 from 0.01 to 10 per deg²: the angle error falls until
+W1 ≈ 1 (0.43°) but the rate error, the energy and the switching rise from W1 ≈ 0.1 on (0.16 →
+0.61 rad/s, 109 → 158 J); a ratio W1/W2 = 0.05 (rad/s)²/deg² was kept (W1 = 0.03–0.1
+keeps the rate error near its minimum). (2) W3 swept 0.05–0.4 per J (at W2 = 1) for the fewest force
+switches that keep the tracking close to the reactive baseline and inside ±3°: W3/W2 = 0.25
+(e_φ 0.82°, e_φ̇ 0.15 rad/s, 26 J, 25 switches, max 2.0°); beyond 0.28 the MPC holds levels
+too long and the angle error jumps (W3/W2 = 0.3: 1.2°, max 4.8°). Scaled so that W3 keeps the
+thesis's 0.75: W1 = 0.15, W2 = 3, W3 = 0.75 (the cost is invariant to a common factor).
+``ext_torque_model="hold"`` and charging every move's switching loss
+(``switch_cost_moves="all"``) were tried and track worse at equal switching.
+
+Against the re-tuned PD + FSA2 (:mod:`baselines.pd_fsa`) on this plant the MPC tracks the rate
+better and draws less energy, but needs a few more force switches (25 against 22 per cycle) and
+tracks the angle slightly worse (0.82° against 0.74°); no weight setting of a 300-point random
+search (W1, W2, W3 log-uniform, both M_ext models) beat PD + FSA2 on all five metrics at NH = 2.
 """
 
 from __future__ import annotations
@@ -56,12 +80,13 @@ from exo_env.env import EnvDescription
 
 OPTIMIZERS = ("brute", "de")
 EXT_TORQUE_MODELS = ("first", "hold")
+SWITCH_COST_MOVES = ("first", "all")
 DEG2_PER_RAD2 = (180.0 / math.pi) ** 2
 
 # --- parameter array of the compiled step -------------------------------------------------------
 Q_W1, Q_W2, Q_W3, Q_TS, Q_NH, Q_GAIN, Q_BETA, Q_NOSENSOR, Q_HOLD = range(9)
-Q_OPT, Q_NP, Q_F, Q_CR, Q_ITER = 9, 10, 11, 12, 13
-Q_SIZE = 14
+Q_OPT, Q_NP, Q_F, Q_CR, Q_ITER, Q_ALLMOVES = 9, 10, 11, 12, 13, 14
+Q_SIZE = 15
 
 
 # ---------------------------------------------------------------------------------------------
@@ -84,12 +109,16 @@ def stage_accelerations(
 @numba.njit(cache=True)
 def sequence_cost(
     seq: np.ndarray, phi: float, dphi: float, acc_first: np.ndarray, acc_later: np.ndarray,
-    ref_phi: np.ndarray, ref_dphi: np.ndarray, switch_cost: np.ndarray, w1_rad: float, w2: float, ts: float,
+    ref_phi: np.ndarray, ref_dphi: np.ndarray, switch_cost: np.ndarray, k_prev: int, all_moves: bool,
+    w1_rad: float, w2: float, ts: float,
 ) -> float:
     """Cost S (Eq. 4.27) of the level sequence ``seq``; ``w1_rad`` = W1 in 1/rad² (W1 · (180/π)²),
-    ``switch_cost[k]`` = W3 E_sh(k_prev → k)."""
-    cost = switch_cost[seq[0]]
+    ``switch_cost[x, y]`` = W3 E_sh(x → y), charged for the first move k_prev → s_0 and, if
+    ``all_moves``, for every later move s_{n-1} → s_n as well."""
+    cost = switch_cost[k_prev, seq[0]]
     for n in range(seq.shape[0]):
+        if n > 0 and all_moves:
+            cost += switch_cost[seq[n - 1], seq[n]]
         acc = acc_first[seq[n]] if n == 0 else acc_later[seq[n]]
         phi, dphi = phi + ts * dphi, dphi + ts * acc
         ea = ref_phi[n] - phi
@@ -101,7 +130,8 @@ def sequence_cost(
 @numba.njit(cache=True)
 def brute_force(
     phi: float, dphi: float, acc_first: np.ndarray, acc_later: np.ndarray, ref_phi: np.ndarray,
-    ref_dphi: np.ndarray, switch_cost: np.ndarray, w1_rad: float, w2: float, ts: float, best_seq: np.ndarray,
+    ref_dphi: np.ndarray, switch_cost: np.ndarray, k_prev: int, all_moves: bool, w1_rad: float, w2: float,
+    ts: float, best_seq: np.ndarray,
 ) -> float:
     """Exact minimiser of S over all N_F^NH sequences (NH = ``best_seq.shape[0]``), written into
     ``best_seq``; returns its cost. Depth-first: a prefix's state and cost are computed once."""
@@ -124,7 +154,9 @@ def brute_force(
             er = ref_dphi[d] - v
             c = st_cost[d] + w1_rad * ea * ea + w2 * er * er
             if d == 0:
-                c += switch_cost[k]
+                c += switch_cost[k_prev, k]
+            elif all_moves:
+                c += switch_cost[idx[d - 1], k]
             st_phi[d + 1], st_dphi[d + 1], st_cost[d + 1] = p, v, c
         if st_cost[nh] < best:
             best = st_cost[nh]
@@ -170,8 +202,9 @@ def _randint(rng: np.ndarray, n: int) -> int:
 @numba.njit(cache=True)
 def differential_evolution(
     phi: float, dphi: float, acc_first: np.ndarray, acc_later: np.ndarray, ref_phi: np.ndarray,
-    ref_dphi: np.ndarray, switch_cost: np.ndarray, w1_rad: float, w2: float, ts: float, warm: np.ndarray,
-    n_pop: int, f_mut: float, cr: float, n_iter: int, rng: np.ndarray, best_seq: np.ndarray,
+    ref_dphi: np.ndarray, switch_cost: np.ndarray, k_prev: int, all_moves: bool, w1_rad: float, w2: float,
+    ts: float, warm: np.ndarray, n_pop: int, f_mut: float, cr: float, n_iter: int, rng: np.ndarray,
+    best_seq: np.ndarray,
 ) -> float:
     """The thesis's DE (Fig. 4.13) over level sequences of length NH = ``warm.shape[0]``.
 
@@ -200,7 +233,9 @@ def differential_evolution(
                 pop[i, j] = lower
             else:
                 pop[i, j] = _randint(rng, n)
-        cost[i] = sequence_cost(pop[i], phi, dphi, acc_first, acc_later, ref_phi, ref_dphi, switch_cost, w1_rad, w2, ts)
+        cost[i] = sequence_cost(
+            pop[i], phi, dphi, acc_first, acc_later, ref_phi, ref_dphi, switch_cost, k_prev, all_moves, w1_rad, w2, ts
+        )
     i_best = 0
     for i in range(1, n_pop):
         if cost[i] < cost[i_best]:
@@ -227,7 +262,8 @@ def differential_evolution(
                 else:
                     trial[i, j] = pop[i, j]
             cost_trial[i] = sequence_cost(
-                trial[i], phi, dphi, acc_first, acc_later, ref_phi, ref_dphi, switch_cost, w1_rad, w2, ts
+                trial[i], phi, dphi, acc_first, acc_later, ref_phi, ref_dphi, switch_cost, k_prev, all_moves,
+                w1_rad, w2, ts,
             )
         for i in range(n_pop):
             if cost_trial[i] < cost[i]:
@@ -250,8 +286,9 @@ def mpc_problem(
     level_of_code: np.ndarray, vol: np.ndarray, acc_first: np.ndarray, acc_later: np.ndarray,
     ref_phi: np.ndarray, ref_dphi: np.ndarray, switch_cost: np.ndarray,
 ) -> int:
-    """Fill the prediction model, references and switching costs for observation ``obs``;
-    returns k_prev (the level of the previous valve command)."""
+    """Fill the prediction model, the references and the switching costs ``switch_cost[x, y]`` =
+    W3 E_sh(x → y) (row k_prev only, unless every move is charged) for observation ``obs``;
+    returns k_prev, the level of the previous valve command."""
     j_eff = knee_inertia(obs, ix, L, Q[Q_GAIN])
     m_ext = external_torque(obs, ix, j_eff, Q[Q_BETA], int(Q[Q_NOSENSOR]))
     stage_accelerations(1.0 / j_eff, obs[ix[OB_RATIO]], m_ext, Q[Q_HOLD] > 0.5, forces, acc_first, acc_later)
@@ -260,9 +297,14 @@ def mpc_problem(
         ref_dphi[n] = obs[ix[OB_PREVIEW + 2 * n + 1]]
     k_prev = previous_level(obs, ix, n_rails, level_of_code)
     chamber_volumes_at_knee(obs[ix[OB_KNEE_ANGLE]], T, H, vol)
-    switching_energies(k_prev, commands, rails, vol, beta0, switch_cost)
-    for k in range(switch_cost.shape[0]):
-        switch_cost[k] *= Q[Q_W3]
+    n = forces.shape[0]
+    w3 = Q[Q_W3]
+    for x in range(n):
+        if x == k_prev or Q[Q_ALLMOVES] > 0.5:
+            row = switch_cost[x]
+            switching_energies(x, commands, rails, vol, beta0, row)
+            for y in range(n):
+                row[y] *= w3
     return k_prev
 
 
@@ -270,31 +312,36 @@ def mpc_problem(
 def mpc_step(
     obs: np.ndarray, ix: np.ndarray, Q: np.ndarray, L: np.ndarray, T: np.ndarray, H: np.ndarray,
     forces: np.ndarray, commands: np.ndarray, rails: np.ndarray, beta0: float, n_rails: int,
-    level_of_code: np.ndarray, work: np.ndarray, warm: np.ndarray, rng: np.ndarray, best_seq: np.ndarray,
-    started: np.ndarray,
+    level_of_code: np.ndarray, work: np.ndarray, switch_cost: np.ndarray, warm: np.ndarray, rng: np.ndarray,
+    best_seq: np.ndarray, started: np.ndarray,
 ) -> float:
     """One MPC decision: builds the problem and solves it; the sequence lands in ``best_seq``
     (``best_seq[0]`` is the level to apply) and its cost is returned. ``work`` is scratch
-    (≥ 3 N_F + 2 NH + 4 floats); ``warm`` the DE warm start (updated); ``started[0]`` 0 on the
-    first call of an episode (the warm start is then the previous valve command's level)."""
+    (>= 2 N_F + 2 NH + 4 floats), ``switch_cost`` an N_F x N_F scratch matrix; ``warm`` the DE
+    warm start (updated); ``started[0]`` 0 on the first call of an episode (the warm start is
+    then the previous valve command's level)."""
     n = forces.shape[0]
     nh = best_seq.shape[0]
-    acc_first, acc_later, switch_cost = work[:n], work[n : 2 * n], work[2 * n : 3 * n]
-    ref_phi, ref_dphi = work[3 * n : 3 * n + nh], work[3 * n + nh : 3 * n + 2 * nh]
-    vol = work[3 * n + 2 * nh : 3 * n + 2 * nh + 4]
+    acc_first, acc_later = work[:n], work[n : 2 * n]
+    ref_phi, ref_dphi = work[2 * n : 2 * n + nh], work[2 * n + nh : 2 * n + 2 * nh]
+    vol = work[2 * n + 2 * nh : 2 * n + 2 * nh + 4]
     k_prev = mpc_problem(
         obs, ix, Q, L, T, H, forces, commands, rails, beta0, n_rails, level_of_code, vol, acc_first, acc_later,
         ref_phi, ref_dphi, switch_cost,
     )
-    phi, dphi = obs[ix[OB_ANGLE]], obs[ix[OB_RATE]]
+    phi, dphi = float(obs[ix[OB_ANGLE]]), float(obs[ix[OB_RATE]])
     w1_rad, w2, ts = Q[Q_W1] * DEG2_PER_RAD2, Q[Q_W2], Q[Q_TS]
+    all_moves = Q[Q_ALLMOVES] > 0.5
     if Q[Q_OPT] < 0.5:
-        return brute_force(phi, dphi, acc_first, acc_later, ref_phi, ref_dphi, switch_cost, w1_rad, w2, ts, best_seq)
+        return brute_force(
+            phi, dphi, acc_first, acc_later, ref_phi, ref_dphi, switch_cost, k_prev, all_moves, w1_rad, w2, ts,
+            best_seq,
+        )
     if started[0] == 0:
         warm[:] = k_prev
         started[0] = 1
     cost = differential_evolution(
-        phi, dphi, acc_first, acc_later, ref_phi, ref_dphi, switch_cost, w1_rad, w2, ts, warm,
+        phi, dphi, acc_first, acc_later, ref_phi, ref_dphi, switch_cost, k_prev, all_moves, w1_rad, w2, ts, warm,
         int(Q[Q_NP]), Q[Q_F], Q[Q_CR], int(Q[Q_ITER]), rng, best_seq,
     )
     warm[:] = best_seq
@@ -307,13 +354,15 @@ class MPCController:
     Parameters (units):
         optimizer: ``"brute"`` (exact) or ``"de"`` (differential evolution).
         horizon: prediction horizon NH [control periods] (thesis 2; needs preview_steps >= NH).
-        w_angle: W1 per degree² of shank-angle error (thesis 10).
-        w_rate: W2 per (rad/s)² of shank-rate error (thesis 1).
+        w_angle: W1 per degree² of shank-angle error (thesis 10; re-tuned 0.15, see above).
+        w_rate: W2 per (rad/s)² of shank-rate error (thesis 1; re-tuned 3).
         w_switch: W3 per J of switching loss E_sh (thesis 0.75).
         knee_gain: fixed K_hyd = 1/J_eff [1/(kg·m²)], or None to evaluate it at the measured foot
             and shank angles every period.
         ext_torque_model: ``"first"`` (M_ext in the first prediction step only, thesis) or
             ``"hold"`` (held over the horizon).
+        switch_cost_moves: ``"first"`` (W3 E_sh of the first move only, Eq. 4.27) or ``"all"``
+            (of every move along the sequence).
         no_sensor_ext_torque: M_ext without a torque sensor: ``"zero"`` (thesis Table 6.1) or
             ``"reference"`` (nominal value along the reference).
         de_population: NP (>= 4; thesis 4). de_mutation: F (thesis 0.7).
@@ -324,12 +373,13 @@ class MPCController:
         self,
         optimizer: str = "brute",
         horizon: int = 2,
-        w_angle: float = 10.0,
-        w_rate: float = 1.0,
+        w_angle: float = 0.15,
+        w_rate: float = 3.0,
         w_switch: float = 0.75,
         knee_gain: float | None = None,
         ext_torque_model: str = "first",
         no_sensor_ext_torque: str = "zero",
+        switch_cost_moves: str = "first",
         de_population: int = 4,
         de_mutation: float = 0.7,
         de_crossover: float = 0.9,
@@ -341,27 +391,32 @@ class MPCController:
             raise ValueError(f"ext_torque_model must be one of {EXT_TORQUE_MODELS}, got {ext_torque_model!r}")
         if no_sensor_ext_torque not in NO_SENSOR_MODES:
             raise ValueError(f"no_sensor_ext_torque must be one of {NO_SENSOR_MODES}, got {no_sensor_ext_torque!r}")
+        if switch_cost_moves not in SWITCH_COST_MOVES:
+            raise ValueError(f"switch_cost_moves must be one of {SWITCH_COST_MOVES}, got {switch_cost_moves!r}")
         if not isinstance(horizon, (int, np.integer)) or not 1 <= horizon <= 8:
             raise ValueError(f"horizon must be an integer in [1, 8], got {horizon!r}")
         for name, v in (("w_angle", w_angle), ("w_rate", w_rate), ("w_switch", w_switch),
                         ("de_mutation", de_mutation), ("de_crossover", de_crossover)):
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+            if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
         if not isinstance(de_population, (int, np.integer)) or de_population < 4:
             raise ValueError(f"de_population must be an integer >= 4, got {de_population!r}")
         if not isinstance(de_iterations, (int, np.integer)) or de_iterations < 0:
             raise ValueError(f"de_iterations must be an integer >= 0, got {de_iterations!r}")
-        if knee_gain is not None and not (math.isfinite(knee_gain) and knee_gain > 0):
+        valid_gain = isinstance(knee_gain, (int, float)) and math.isfinite(knee_gain) and knee_gain > 0
+        if knee_gain is not None and not valid_gain:
             raise ValueError(f"knee_gain must be None or a positive number [1/(kg m^2)], got {knee_gain!r}")
         if optimizer == "brute" and horizon > 4:
             raise ValueError(f"brute force over 16^{horizon} sequences is too slow for control; use optimizer='de'")
         self.name = f"mpc-{optimizer}"
         self.optimizer = optimizer
         self.horizon = int(horizon)
+        self.required_preview_steps = self.horizon  # the env must preview the reference this far
         self.w_angle, self.w_rate, self.w_switch = float(w_angle), float(w_rate), float(w_switch)
         self.knee_gain = knee_gain
         self.ext_torque_model = ext_torque_model
         self.no_sensor_ext_torque = no_sensor_ext_torque
+        self.switch_cost_moves = switch_cost_moves
         self.de_population, self.de_mutation = int(de_population), float(de_mutation)
         self.de_crossover, self.de_iterations = float(de_crossover), int(de_iterations)
         self._ready = False
@@ -381,7 +436,9 @@ class MPCController:
         Q[Q_NOSENSOR] = NO_SENSOR_MODES.index(self.no_sensor_ext_torque)
         Q[Q_HOLD] = EXT_TORQUE_MODELS.index(self.ext_torque_model)
         Q[Q_OPT] = OPTIMIZERS.index(self.optimizer)
-        Q[Q_NP], Q[Q_F], Q[Q_CR], Q[Q_ITER] = self.de_population, self.de_mutation, self.de_crossover, self.de_iterations
+        Q[Q_ALLMOVES] = SWITCH_COST_MOVES.index(self.switch_cost_moves)
+        Q[Q_NP], Q[Q_F] = self.de_population, self.de_mutation
+        Q[Q_CR], Q[Q_ITER] = self.de_crossover, self.de_iterations
         self._Q = Q
         self._L = d.leg.to_array()
         self._H, self._rails, self._beta0 = hydraulic_arrays(d.hydraulics)
@@ -391,7 +448,8 @@ class MPCController:
         self._n_rails = int(d.n_rails)
         self._level_of_code = level_code_table(self._commands, self._n_rails)
         n = len(self._forces)
-        self._work = np.zeros(3 * n + 2 * self.horizon + 4)
+        self._work = np.zeros(2 * n + 2 * self.horizon + 4)
+        self._switch = np.zeros((n, n))
         self._warm = np.zeros(self.horizon, dtype=np.int64)
         self._best = np.zeros(self.horizon, dtype=np.int64)
         self._started = np.zeros(1, dtype=np.int64)
@@ -410,7 +468,7 @@ class MPCController:
             raise RuntimeError(f"{self.name}: call reset(seed, description) before act()")
         self.last_cost = mpc_step(
             obs, self._ix, self._Q, self._L, self._T, self._H, self._forces, self._commands, self._rails,
-            self._beta0, self._n_rails, self._level_of_code, self._work, self._warm, self._rng, self._best,
-            self._started,
+            self._beta0, self._n_rails, self._level_of_code, self._work, self._switch, self._warm, self._rng,
+            self._best, self._started,
         )
         return self._commands[self._best[0]].copy()

@@ -1,33 +1,49 @@
 """Reactive baseline: PD + torque compensation + acceleration feed-forward + force switching (thesis §4.1).
 
-Torque reference on the knee (+ = extension; our frame: φ̈2 = K_hyd (M_hyd + M_ext), K_hyd = 1/J_eff)::
+Force reference (our frame: φ̈2 = K_hyd (M_hyd + M_ext), K_hyd = 1/J_eff, + = extension)::
 
-    M_hyd* = PD(e) + M_ff - M_ext
-    PD(e)  = (K_P + K_D s)/(τ_lp s + 1) e,   e = φ2* - φ2            (thesis Eq. 4.7)
-    M_ff   = φ̈2*/K_hyd = J_eff(φ1, φ2) φ̈2*                         (linear model, Eq. 3.80)
-    F*     = M_hyd* / (dz1/dψ)                                       (measured ratio)
+    F*    = F_PD + (M_ff - M_ext) / (dz1/dψ)                         (measured ratio)
+    F_PD  = (K_P + K_D s)/(τ_lp s + 1) e,   e = φ2* - φ2            (thesis Eq. 4.7)
+    M_ff  = φ̈2*/K_hyd = J_eff(φ1, φ2) φ̈2*                          (linear model, Eq. 3.80)
 
 then FSA1 or FSA2 (:mod:`baselines.fsa`) picks the force level. The thesis's G_PD carries a
 minus sign because its K_hyd is negative (its φ2 runs the other way); in our frame K_hyd > 0 and
-a positive angle error asks for more extension torque. The derivative acts on the measured
-shank rate (``(K_P e + K_D ė)/(τ_lp s + 1)`` is the same transfer function as the thesis's and
-avoids differentiating the noisy angle); the low-pass is discretised exactly at the control
-period, ``y ← a y + (1 - a) u`` with ``a = exp(-Ts/τ_lp)``, and starts at its first input.
+a positive angle error asks for more extension force. The derivative acts on the measured shank
+rate (``(K_P e + K_D ė)/(τ_lp s + 1)`` is the thesis's transfer function and avoids
+differentiating the noisy angle); the low-pass is discretised exactly at the control period,
+``y ← a y + (1 - a) u`` with ``a = exp(-Ts/τ_lp)``, and starts at its first input.
+
+Where the PD acts. The thesis designs its PD on the open loop of Eq. 4.6,
+``K_hyd dz1/dψ0 / (s (s + K_ext β_eq)(τ_F s + 1))``: the PD output is multiplied by dz1/dψ0
+before it becomes a torque, so it is a force reference and K_P, K_D are in N/rad and N·s/rad.
+That reading reproduces the thesis's Table 4.2 exactly (closed-loop bandwidth 9.9 rad/s,
+overshoot 8.3 %, rise time 0.20 s, settling time 0.88 s with K_hyd = 2.4, dz1/dψ0 = 0.09 m/rad,
+β_eq = 1, τ_F = 1.65 ms); reading them as N·m/rad gives 58 rad/s and 49 % instead. The default
+is therefore ``pd_domain="force"``; ``"torque"`` applies the same formula to the torque
+reference (gains in N·m/rad and N·m·s/rad).
 
 Torque compensation uses the measured external torque M_ext (friction + GRF + passive terms,
 observation ``ext_torque``) when the environment has a torque sensor (``torque_sensor`` = 1).
-Without a sensor the controller uses the nominal value of M_ext along the reference, from the
-gait's inverse dynamics in the observation: M_ext* = J_eff φ̈2* - M_knee* - β_eq ψ̇* (with
-``no_sensor_ext_torque="reference"``; then M_hyd* = PD + M_knee* + β_eq ψ̇*, the reference
-torque plus friction compensation), or drops the compensation as the thesis does
-(``"zero"``).
+Without a sensor there is no compensation (``no_sensor_ext_torque="zero"``, the thesis's
+Table 6.1), or, optionally, the nominal value of M_ext along the reference from the gait's
+inverse dynamics in the observation, M_ext* = J_eff φ̈2* - M_knee* - β_eq ψ̇*
+(``"reference"``; then M_hyd* = PD + M_knee* + β_eq ψ̇*, the reference torque plus friction
+compensation).
 
-Defaults are the thesis's (Table 4.1: K_P = 106.2 N·m/rad, K_D = 29.5 N·m·s/rad,
-τ_lp = 0.0458 s; FSA2 with F_b = 250 N). They were checked on the embedded gait (nominal
-scenario: small noise, torque sensor, contact-model GRF; seeds 0–4) and kept: tracking stays
-well inside ±3° (see the project's baseline report); the K_hyd of the linear model is
-re-evaluated at the measured foot and shank angles every period (``knee_gain=None``) instead of
-the thesis's single design point.
+Tuning (embedded gait, nominal scenario: small noise, torque sensor, contact-model GRF; means
+over seeds 0–49). The thesis's gains (K_P = 106.2 N/rad, K_D = 29.5 N·s/rad, τ_lp = 45.8 ms,
+F_b = 250 N) are far too weak for this plant: every episode ends at the 20° error bound (the PD
+adds under 2 N per degree of error while neighbouring force levels lie 60–220 N apart). Re-tuned
+by the thesis's procedure (raise the loop gain, keeping the controller's zero K_P/K_D = 3.6 rad/s
+and its filter pole 1/τ_lp = 21.8 rad/s, until the simulated tracking meets the ±3° design
+specification): gain ×11, ×15, ×16, ×20 give max |angle error| of 5.7°, 4.1°, 2.9°, 2.4° over
+the 50 seeds; ×20 was taken for its margin, i.e. K_P = 2124 N/rad, K_D = 590 N·s/rad
+(≈ 190 N·m/rad and 53 N·m·s/rad at dz1/dψ = 0.09 m/rad). F_b was re-swept at that gain (0, 100,
+150, 200, 250, 300, 400 N): 250 N stays the best trade-off (e_φ 0.74°, 34 J, 22 force switches; F_b = 0, i.e. FSA1:
+1.07°, 87 J, 33 switches; 400 N: 1.38°, 30 J) — the thesis's choice is kept. The K_hyd of the
+linear model is re-evaluated at the measured foot and shank angles every period
+(``knee_gain=None``; along the reference gait it varies only between 2.17 and 2.24 kg⁻¹m⁻²)
+instead of the thesis's single design point.
 """
 
 from __future__ import annotations
@@ -55,6 +71,7 @@ _BASE_NAMES = (
     "valve_a", "valve_b", "valve_c", "valve_d",
 )
 NO_SENSOR_MODES = ("reference", "zero")
+PD_DOMAINS = ("force", "torque")
 
 
 def observation_layout(description: EnvDescription, n_preview: int = 0) -> np.ndarray:
@@ -103,8 +120,8 @@ def external_torque(obs: np.ndarray, ix: np.ndarray, j_eff: float, beta_nms: flo
 
 
 # --- parameter array of the compiled step -------------------------------------------------------
-P_KP, P_KD, P_A_LP, P_FSA, P_W, P_BAND, P_GAIN, P_BETA, P_NOSENSOR, P_COMP, P_FF = range(11)
-P_SIZE = 11
+P_KP, P_KD, P_A_LP, P_FSA, P_W, P_BAND, P_GAIN, P_BETA, P_NOSENSOR, P_COMP, P_FF, P_PDFORCE = range(12)
+P_SIZE = 12
 # --- controller state: low-pass output, "filter started" flag, last torque reference ---------------
 ST_LP, ST_STARTED, ST_TORQUE, ST_FORCE = 0, 1, 2, 3
 ST_SIZE = 4
@@ -126,12 +143,13 @@ def pd_fsa_step(
         state[ST_LP] = u
         state[ST_STARTED] = 1.0
     j_eff = knee_inertia(obs, ix, L, P[P_GAIN])
-    torque = state[ST_LP]
+    ratio = max(obs[ix[OB_RATIO]], 1e-6)  # dz1/dψ [m/rad]
+    # the PD acts on the force reference (thesis) or on the torque reference
+    torque = state[ST_LP] * ratio if P[P_PDFORCE] > 0.5 else state[ST_LP]
     if P[P_FF] > 0.5:
         torque += j_eff * obs[ix[OB_ACCEL_REF]]  # φ̈2*/K_hyd
     if P[P_COMP] > 0.5:
         torque -= external_torque(obs, ix, j_eff, P[P_BETA], int(P[P_NOSENSOR]))
-    ratio = max(obs[ix[OB_RATIO]], 1e-6)  # dz1/dψ [m/rad]
     f_ref = torque / ratio
     state[ST_TORQUE] = torque
     state[ST_FORCE] = f_ref
@@ -148,46 +166,54 @@ class PDFSAController:
 
     Parameters (units):
         fsa: ``"fsa1"`` or ``"fsa2"``.
-        kp_nm_rad: K_P [N·m/rad] (thesis 106.2).
-        kd_nms_rad: K_D [N·m·s/rad] (thesis 29.5).
+        kp: K_P [N/rad] (``pd_domain="force"``) or [N·m/rad] (``"torque"``); thesis 106.2,
+            re-tuned 2124 (see the module docstring).
+        kd: K_D [N·s/rad] or [N·m·s/rad]; thesis 29.5, re-tuned 590.
         lowpass_tau_s: τ_lp [s] of the PD's low-pass (thesis 0.0458; 0 = no filter).
         fsa1_weight_n: FSA1's switching penalty W [N] (default 0: nearest level).
         force_band_n: FSA2's force band F_b [N] (thesis 250).
+        pd_domain: ``"force"`` (the PD output is a force, as in the thesis's design) or
+            ``"torque"`` (it is a torque, divided by dz1/dψ like the other terms).
         knee_gain: fixed K_hyd = 1/J_eff [1/(kg·m²)] of the linear model, or None to evaluate it at
             the measured foot and shank angles every period.
-        torque_compensation: subtract M_ext (measured, or its fallback without a sensor).
+        torque_compensation: subtract M_ext (measured; without a sensor see below).
         accel_feedforward: add J_eff φ̈2*.
-        no_sensor_ext_torque: M_ext without a torque sensor: ``"reference"`` (nominal value along
-            the reference) or ``"zero"`` (no compensation, as the thesis's Table 6.1).
+        no_sensor_ext_torque: M_ext without a torque sensor: ``"zero"`` (no compensation, as the
+            thesis's Table 6.1) or ``"reference"`` (its nominal value along the reference).
     """
 
     def __init__(
         self,
         fsa: str = "fsa2",
-        kp_nm_rad: float = 106.2,
-        kd_nms_rad: float = 29.5,
+        kp: float = 2124.0,
+        kd: float = 590.0,
         lowpass_tau_s: float = 0.0458,
         fsa1_weight_n: float = 0.0,
         force_band_n: float = 250.0,
+        pd_domain: str = "force",
         knee_gain: float | None = None,
         torque_compensation: bool = True,
         accel_feedforward: bool = True,
-        no_sensor_ext_torque: str = "reference",
+        no_sensor_ext_torque: str = "zero",
     ) -> None:
         if fsa not in FSA_KINDS:
             raise ValueError(f"fsa must be one of {FSA_KINDS}, got {fsa!r}")
+        if pd_domain not in PD_DOMAINS:
+            raise ValueError(f"pd_domain must be one of {PD_DOMAINS}, got {pd_domain!r}")
         if no_sensor_ext_torque not in NO_SENSOR_MODES:
             raise ValueError(f"no_sensor_ext_torque must be one of {NO_SENSOR_MODES}, got {no_sensor_ext_torque!r}")
-        for name, v in (("kp_nm_rad", kp_nm_rad), ("kd_nms_rad", kd_nms_rad), ("lowpass_tau_s", lowpass_tau_s),
+        for name, v in (("kp", kp), ("kd", kd), ("lowpass_tau_s", lowpass_tau_s),
                         ("fsa1_weight_n", fsa1_weight_n), ("force_band_n", force_band_n)):
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+            if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
-        if knee_gain is not None and not (math.isfinite(knee_gain) and knee_gain > 0):
+        valid_gain = isinstance(knee_gain, (int, float)) and math.isfinite(knee_gain) and knee_gain > 0
+        if knee_gain is not None and not valid_gain:
             raise ValueError(f"knee_gain must be None or a positive number [1/(kg m^2)], got {knee_gain!r}")
         self.name = f"pd-{fsa}"
         self.fsa = fsa
-        self.kp, self.kd, self.tau = float(kp_nm_rad), float(kd_nms_rad), float(lowpass_tau_s)
+        self.kp, self.kd, self.tau = float(kp), float(kd), float(lowpass_tau_s)
         self.fsa1_weight_n, self.force_band_n = float(fsa1_weight_n), float(force_band_n)
+        self.pd_domain = pd_domain
         self.knee_gain = knee_gain
         self.torque_compensation, self.accel_feedforward = bool(torque_compensation), bool(accel_feedforward)
         self.no_sensor_ext_torque = no_sensor_ext_torque
@@ -205,6 +231,7 @@ class PDFSAController:
         P[P_BETA] = d.leg.knee_friction_nms
         P[P_NOSENSOR] = NO_SENSOR_MODES.index(self.no_sensor_ext_torque)
         P[P_COMP], P[P_FF] = float(self.torque_compensation), float(self.accel_feedforward)
+        P[P_PDFORCE] = float(self.pd_domain == "force")
         self._P = P
         self._L = d.leg.to_array()
         self._H, self._rails, self._beta0 = hydraulic_arrays(d.hydraulics)

@@ -1,9 +1,11 @@
 """Named factories for the classical baseline controllers.
 
 ``make_controller("mpc-brute", horizon=2)`` builds a controller by name; ``CONTROLLERS`` maps each
-name to its factory (keyword parameters are passed to the controller's constructor).
+name to its factory (keyword parameters are passed to the controller's constructor:
+:class:`baselines.pd_fsa.PDFSAController`, :class:`baselines.mpc.MPCController`; an unknown
+parameter raises ``TypeError``).
 
-Names: ``pd-fsa1`` (PD + force-selection algorithm 1), ``pd-fsa2`` (PD + FSA2 with a force band),
+Names: ``pd-fsa1`` (PD + force switching algorithm 1), ``pd-fsa2`` (PD + FSA2 with a force band),
 ``mpc-brute`` (finite-control-set MPC, exhaustive search), ``mpc-de`` (finite-control-set MPC,
 differential evolution).
 """
@@ -15,27 +17,36 @@ from typing import Any, Callable
 from baselines.base import Controller
 
 
+def _fixed(name: str, key: str, params: dict[str, Any]) -> None:
+    if key in params:
+        raise ValueError(f"controller {name!r} fixes {key!r}; pass the other parameters only")
+
+
 def _pd_fsa1(**params: Any) -> Controller:
     from baselines.pd_fsa import PDFSAController
 
+    _fixed("pd-fsa1", "fsa", params)
     return PDFSAController(fsa="fsa1", **params)
 
 
 def _pd_fsa2(**params: Any) -> Controller:
     from baselines.pd_fsa import PDFSAController
 
+    _fixed("pd-fsa2", "fsa", params)
     return PDFSAController(fsa="fsa2", **params)
 
 
 def _mpc_brute(**params: Any) -> Controller:
     from baselines.mpc import MPCController
 
+    _fixed("mpc-brute", "optimizer", params)
     return MPCController(optimizer="brute", **params)
 
 
 def _mpc_de(**params: Any) -> Controller:
     from baselines.mpc import MPCController
 
+    _fixed("mpc-de", "optimizer", params)
     return MPCController(optimizer="de", **params)
 
 

@@ -35,10 +35,17 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         print("KneeExo-v0 vs CartPole-v1 through gymnasium.make, random actions, same process ...", flush=True)
         res = bench_env(n_steps=args.steps, rounds=args.rounds, n_instances=args.instances)
         print_env_report(res)
-        if args.json:
-            Path(args.json).write_text(json.dumps(res, indent=2) + "\n")
-        return 0
-    raise SystemExit(f"unknown benchmark {args.what!r}")
+    elif args.what == "mpc":
+        from baselines.bench_mpc import bench_mpc
+
+        print("FCS-MPC decision time per call, brute force (NH = 2) and DE (1000 iterations), same run ...",
+              flush=True)
+        res = bench_mpc()  # prints its report
+    else:
+        raise SystemExit(f"unknown benchmark {args.what!r}")
+    if args.json:
+        Path(args.json).write_text(json.dumps(res, indent=2) + "\n")
+    return 0
 
 
 def _cmd_fit_grf(args: argparse.Namespace) -> int:
@@ -108,7 +115,7 @@ def build_parser() -> argparse.ArgumentParser:
     s.set_defaults(func=_cmd_simulate)
 
     b = sub.add_parser("bench", help="benchmarks (speed against a reference measured in the same run)")
-    b.add_argument("what", choices=["env"])
+    b.add_argument("what", choices=["env", "mpc"])
     b.add_argument("--steps", type=int, default=20000)
     b.add_argument("--rounds", type=int, default=5)
     b.add_argument("--instances", type=int, default=100)
