@@ -9,7 +9,6 @@ from __future__ import annotations
 import gc
 import os
 import time
-from typing import Callable
 
 import numpy as np
 

@@ -152,7 +152,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"exo {args.command}: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
-        print(f"exo {args.command}: interrupted", file=sys.stderr)
+        print(f"exo {args.command}: interrupted (nothing half-written was left behind)", file=sys.stderr)
         return 130
 
 

@@ -128,23 +128,3 @@ def add_subcommands(subparsers: argparse._SubParsersAction) -> None:
     s.add_argument("--out", required=True, help="output directory")
     s.add_argument("--overwrite", action="store_true", help="replace a non-empty output directory")
     s.set_defaults(func=_cmd_sweep)
-
-
-def main(argv: list[str] | None = None) -> int:
-    """``python -m exo_env.cli_eval compare|sweep ...`` (the same as ``exo compare|sweep``)."""
-    parser = argparse.ArgumentParser(prog="exo", description="Digital-hydraulic knee exoskeleton benchmark: evaluation")
-    sub = parser.add_subparsers(dest="command", required=True)
-    add_subcommands(sub)
-    args = parser.parse_args(argv)
-    try:
-        return int(args.func(args) or 0)
-    except (FileExistsError, FileNotFoundError, ValueError) as exc:
-        print(f"exo {args.command}: {exc}", file=sys.stderr)
-        return 2
-    except KeyboardInterrupt:
-        print(f"exo {args.command}: interrupted (no summary written)", file=sys.stderr)
-        return 130
-
-
-if __name__ == "__main__":
-    sys.exit(main())

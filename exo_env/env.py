@@ -11,9 +11,9 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from exo_env.gait import GaitCycle, load_gait
-from exo_env.params import CONFIG_DIR
 from exo_env import env_kernel as EK
+from exo_env.gait import GaitCycle, load_gait
+from exo_env.paths import CONFIG_DIR
 from exo_env.plant import kernel as K
 from exo_env.plant.contact import ContactParams
 from exo_env.plant.hydraulics import ForceLevels, HydraulicParams

@@ -16,8 +16,6 @@ from typing import Any, Mapping, TypeVar
 import numpy as np
 import yaml
 
-from exo_env.paths import CONFIG_DIR
-
 T = TypeVar("T", bound="ParamGroup")
 
 

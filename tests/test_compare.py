@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from exo_env import compare as C
-from exo_env import cli_eval
+from exo_env import cli, cli_eval
 from exo_env import sweep as SW
 from exo_env.harness import SCENARIOS
 from exo_env.metrics import METRIC_UNITS, run_metrics
@@ -163,11 +163,11 @@ def test_cli_compare_and_its_errors(tmp_path, capsys):
     out = tmp_path / "c"
     argv = ["compare", "--controllers", "nearest-level", "--scenarios", "no-grf", "--seeds", "1", "--jobs", "1",
             "--no-figures", "--out", str(out)]
-    assert cli_eval.main(argv) == 0
+    assert cli.main(argv) == 0
     assert "wrote" in capsys.readouterr().out
-    assert cli_eval.main(argv) == 2
+    assert cli.main(argv) == 2
     assert "not empty" in capsys.readouterr().err
-    assert cli_eval.main(argv[:-2] + ["--out", str(tmp_path / "d"), "--controllers", "nope"]) == 2
+    assert cli.main(argv[:-2] + ["--out", str(tmp_path / "d"), "--controllers", "nope"]) == 2
     assert "unknown controller 'nope'" in capsys.readouterr().err
 
 

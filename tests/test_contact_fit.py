@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from exo_env.params import CONFIG_DIR
+from exo_env.paths import CONFIG_DIR
 from exo_env.plant.contact import LINEAR_FIELDS, ContactParams
 from exo_env.plant.contact_fit import (
     DEFAULT_SWING_CLEARANCE_M, ContactKinematics, FitWeights, chain_kinematics, evaluate_fit,

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from exo_env.params import CONFIG_DIR
+from exo_env.paths import CONFIG_DIR
 from exo_env.plant import leg
 from exo_env.plant.leg import LEG_ARRAY_FIELDS, LegParams
 

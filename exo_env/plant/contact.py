@@ -48,7 +48,8 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from exo_env.params import CONFIG_DIR, ConfigError, ParamGroup, as_array, param
+from exo_env.params import ConfigError, ParamGroup, as_array, param
+from exo_env.paths import CONFIG_DIR
 
 # Ranges: heights are coordinates in the gait data's frame (its origin is the data's choice),
 # hence the generous span; stiffness and damping upper limits lie two orders of magnitude above

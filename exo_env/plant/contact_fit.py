@@ -49,8 +49,16 @@ from scipy import optimize
 
 from exo_env.params import ConfigError
 from exo_env.plant.contact import (
-    C_A1, C_A2, C_ANKLE_THRES, C_GROUND_Y, C_TOE_THRES, CONTACT_ARRAY_FIELDS, LINEAR_FIELDS,
-    ContactParams, evaluate_contact, knee_moment_series,
+    C_A1,
+    C_A2,
+    C_ANKLE_THRES,
+    C_GROUND_Y,
+    C_TOE_THRES,
+    CONTACT_ARRAY_FIELDS,
+    LINEAR_FIELDS,
+    ContactParams,
+    evaluate_contact,
+    knee_moment_series,
 )
 from exo_env.plant.leg import LegParams, chain_points_np, chain_velocities_np
 

@@ -31,7 +31,8 @@ import math
 import numba
 import numpy as np
 
-from exo_env.params import CONFIG_DIR, ConfigError, ParamGroup, param
+from exo_env.params import ConfigError, ParamGroup, param
+from exo_env.paths import CONFIG_DIR
 
 BAR = 1.0e5  # Pa
 ATM_BAR = 1.01325

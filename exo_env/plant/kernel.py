@@ -39,8 +39,8 @@ from exo_env.plant.hydraulics import (
     PRESSURE_TOL_PA,
     chamber_pressure_step,
     chamber_volumes,
-    hydraulic_force,
     fluid_state,
+    hydraulic_force,
     orifice_flow,
 )
 from exo_env.plant.leg import chain_points, chain_velocities, friction_torque, shank_dynamics

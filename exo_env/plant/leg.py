@@ -66,7 +66,8 @@ from typing import Any, Callable
 import numba
 import numpy as np
 
-from exo_env.params import CONFIG_DIR, ConfigError, ParamGroup, as_array, load_yaml_mapping, param
+from exo_env.params import ConfigError, ParamGroup, as_array, load_yaml_mapping, param
+from exo_env.paths import CONFIG_DIR
 
 __all__ = [
     "LEG_ARRAY_FIELDS",

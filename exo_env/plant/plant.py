@@ -10,7 +10,7 @@ import numpy as np
 
 from exo_env.plant import kernel as K
 from exo_env.plant.contact import ContactParams
-from exo_env.plant.hydraulics import ForceLevels, HydraulicParams, chamber_volumes, force_levels, fluid_state
+from exo_env.plant.hydraulics import ForceLevels, HydraulicParams, chamber_volumes, fluid_state, force_levels
 from exo_env.plant.leg import LegParams
 from exo_env.plant.trajectory import GaitTable
 from exo_env.plant.transmission import TransmissionParams

@@ -23,7 +23,8 @@ import math
 import numba
 import numpy as np
 
-from exo_env.params import CONFIG_DIR, ParamGroup, param
+from exo_env.params import ParamGroup, param
+from exo_env.paths import CONFIG_DIR
 
 
 @dataclasses.dataclass(frozen=True)
