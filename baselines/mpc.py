@@ -55,6 +55,11 @@ switches that keep the tracking close to the reactive baseline and inside ±3°:
 (e_φ 0.82°, e_φ̇ 0.15 rad/s, 26 J, 25 switches, max 2.0°); beyond 0.28 the MPC holds levels
 too long and the angle error jumps (W3/W2 = 0.3: 1.2°, max 4.8°). Scaled so that W3 keeps the
 thesis's 0.75: W1 = 0.15, W2 = 3, W3 = 0.75 (the cost is invariant to a common factor).
+``disturbance_gain`` (0 = off, the thesis's model) adds an offset-free estimate: the
+acceleration the model missed over the last period, low-passed with this gain, is added to every
+prediction step. It removes the ≈ 1° stance offset (nominal, seeds 0–4: angle error 0.91° →
+0.56° at 0.2) but the switching and the GRF-moment error rise (22.8 → 24.0, 9.0 → 11.7 N·m); a
+sweep over it and W1, W2, W3 found no setting that beats PD + FSA2 on all five metrics either.
 ``ext_torque_model="hold"`` and charging every move's switching loss
 (``switch_cost_moves="all"``) were tried and track worse at equal switching.
 
@@ -85,8 +90,8 @@ DEG2_PER_RAD2 = (180.0 / math.pi) ** 2
 
 # --- parameter array of the compiled step -------------------------------------------------------
 Q_W1, Q_W2, Q_W3, Q_TS, Q_NH, Q_GAIN, Q_BETA, Q_NOSENSOR, Q_HOLD = range(9)
-Q_OPT, Q_NP, Q_F, Q_CR, Q_ITER, Q_ALLMOVES = 9, 10, 11, 12, 13, 14
-Q_SIZE = 15
+Q_OPT, Q_NP, Q_F, Q_CR, Q_ITER, Q_ALLMOVES, Q_DIST = 9, 10, 11, 12, 13, 14, 15
+Q_SIZE = 16
 
 
 # ---------------------------------------------------------------------------------------------
@@ -95,15 +100,16 @@ Q_SIZE = 15
 @numba.njit(cache=True)
 def stage_accelerations(
     k_hyd: float, ratio: float, m_ext: float, hold_ext: bool, forces: np.ndarray, acc_first: np.ndarray,
-    acc_later: np.ndarray,
+    acc_later: np.ndarray, acc_bias: float = 0.0,
 ) -> None:
     """Predicted φ̈2 [rad/s²] per level: ``acc_first`` for the first prediction step (with M_ext),
-    ``acc_later`` for the later ones (with M_ext only if ``hold_ext``)."""
+    ``acc_later`` for the later ones (with M_ext only if ``hold_ext``); ``acc_bias`` is the
+    estimated model error (an acceleration, see ``MPCController(disturbance_gain=...)``)."""
     m_later = m_ext if hold_ext else 0.0
     for k in range(forces.shape[0]):
         m_hyd = ratio * forces[k]  # M_hyd = dz1/dψ F_hyd
-        acc_first[k] = k_hyd * (m_hyd + m_ext)
-        acc_later[k] = k_hyd * (m_hyd + m_later)
+        acc_first[k] = k_hyd * (m_hyd + m_ext) + acc_bias
+        acc_later[k] = k_hyd * (m_hyd + m_later) + acc_bias
 
 
 @numba.njit(cache=True)
@@ -291,7 +297,9 @@ def mpc_problem(
     returns k_prev, the level of the previous valve command."""
     j_eff = knee_inertia(obs, ix, L, Q[Q_GAIN])
     m_ext = external_torque(obs, ix, j_eff, Q[Q_BETA], int(Q[Q_NOSENSOR]))
-    stage_accelerations(1.0 / j_eff, obs[ix[OB_RATIO]], m_ext, Q[Q_HOLD] > 0.5, forces, acc_first, acc_later)
+    stage_accelerations(
+        1.0 / j_eff, obs[ix[OB_RATIO]], m_ext, Q[Q_HOLD] > 0.5, forces, acc_first, acc_later, Q[Q_DIST]
+    )
     for n in range(ref_phi.shape[0]):
         ref_phi[n] = obs[ix[OB_PREVIEW + 2 * n]]
         ref_dphi[n] = obs[ix[OB_PREVIEW + 2 * n + 1]]
@@ -384,6 +392,7 @@ class MPCController:
         de_mutation: float = 0.7,
         de_crossover: float = 0.9,
         de_iterations: int = 1000,
+        disturbance_gain: float = 0.0,
     ) -> None:
         if optimizer not in OPTIMIZERS:
             raise ValueError(f"optimizer must be one of {OPTIMIZERS}, got {optimizer!r}")
@@ -412,6 +421,11 @@ class MPCController:
         self.optimizer = optimizer
         self.horizon = int(horizon)
         self.required_preview_steps = self.horizon  # the env must preview the reference this far
+        if isinstance(disturbance_gain, bool) or not (
+            isinstance(disturbance_gain, (int, float)) and 0.0 <= disturbance_gain <= 1.0
+        ):
+            raise ValueError(f"disturbance_gain must lie in [0, 1], got {disturbance_gain!r}")
+        self.disturbance_gain = float(disturbance_gain)
         self.w_angle, self.w_rate, self.w_switch = float(w_angle), float(w_rate), float(w_switch)
         self.knee_gain = knee_gain
         self.ext_torque_model = ext_torque_model
@@ -456,6 +470,8 @@ class MPCController:
         seed_u64 = np.random.SeedSequence(seed).generate_state(1, dtype=np.uint64)
         self._rng = np.array([seed_u64[0] | np.uint64(1)], dtype=np.uint64)  # xorshift state must be non-zero
         self.last_cost = math.nan
+        self._prev_rate: float | None = None
+        self._prev_model_acc = 0.0
         self._ready = True
 
     @property
@@ -466,9 +482,19 @@ class MPCController:
     def act(self, obs: np.ndarray) -> np.ndarray:
         if not self._ready:
             raise RuntimeError(f"{self.name}: call reset(seed, description) before act()")
+        gain = self.disturbance_gain
+        if gain > 0.0:
+            # offset-free prediction: the acceleration the model missed last period, low-passed
+            rate = float(obs[self._ix[OB_RATE]])
+            if self._prev_rate is not None:
+                missed = (rate - self._prev_rate) / self._Q[Q_TS] - self._prev_model_acc
+                self._Q[Q_DIST] += gain * (missed - self._Q[Q_DIST])
+            self._prev_rate = rate
         self.last_cost = mpc_step(
             obs, self._ix, self._Q, self._L, self._T, self._H, self._forces, self._commands, self._rails,
             self._beta0, self._n_rails, self._level_of_code, self._work, self._switch, self._warm, self._rng,
             self._best, self._started,
         )
+        if gain > 0.0:
+            self._prev_model_acc = self._work[self._best[0]] - self._Q[Q_DIST]
         return self._commands[self._best[0]].copy()

@@ -288,3 +288,25 @@ def test_registry_names_and_errors():
     assert make_controller("mpc-de", de_iterations=10).de_iterations == 10
     with pytest.raises(ValueError, match="mpc-brute, mpc-de, pd-fsa1, pd-fsa2"):
         make_controller("mpc")
+
+
+def test_disturbance_gain_validation_and_default_is_the_thesis_model():
+    from baselines.mpc import MPCController
+
+    for bad in (-0.1, 1.5, True, "x"):
+        with pytest.raises(ValueError, match="disturbance_gain"):
+            MPCController(disturbance_gain=bad)
+    env = KneeExoEnv(noise="small", preview_steps=2)
+    results = []
+    for gain in (0.0, 0.0, 0.2):
+        obs, _ = env.reset(seed=3)
+        ctl = MPCController(disturbance_gain=gain)
+        ctl.reset(3, env.describe())
+        actions = []
+        for _ in range(60):
+            a = ctl.act(obs)
+            actions.append(a)
+            obs, *_ = env.step(a)
+        results.append(np.array(actions))
+    assert np.array_equal(results[0], results[1])
+    assert not np.array_equal(results[0], results[2])  # the estimate changes the decisions
