@@ -40,6 +40,7 @@ def register_envs() -> None:
         register(
             id="exo_env/KneeExo-v0",
             entry_point="exo_env.env:KneeExoEnv",
+            vector_entry_point="exo_env.vector:KneeExoVectorEnv",
             max_episode_steps=MAX_EPISODE_STEPS,
         )
 

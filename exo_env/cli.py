@@ -35,6 +35,11 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         print("KneeExo-v0 vs CartPole-v1 through gymnasium.make, random actions, same process ...", flush=True)
         res = bench_env(n_steps=args.steps, rounds=args.rounds, n_instances=args.instances)
         print_env_report(res)
+    elif args.what == "train":
+        from exo_env.bench_train import main as bench_train_main
+
+        argv = ["--envs", str(args.envs), "--steps", str(args.steps), "--rounds", str(args.rounds)]
+        return bench_train_main(argv + (["--json", args.json] if args.json else []))
     elif args.what == "mpc":
         from baselines.bench_mpc import bench_mpc
 
@@ -115,10 +120,11 @@ def build_parser() -> argparse.ArgumentParser:
     s.set_defaults(func=_cmd_simulate)
 
     b = sub.add_parser("bench", help="benchmarks (speed against a reference measured in the same run)")
-    b.add_argument("what", choices=["env", "mpc"])
+    b.add_argument("what", choices=["env", "mpc", "train"])
     b.add_argument("--steps", type=int, default=20000)
     b.add_argument("--rounds", type=int, default=5)
-    b.add_argument("--instances", type=int, default=100)
+    b.add_argument("--instances", type=int, default=100, help="env: instances for the memory figure")
+    b.add_argument("--envs", type=int, default=16, help="train: sub-environments of the vectorised env")
     b.add_argument("--json", help="also write the figures to this JSON file")
     b.set_defaults(func=_cmd_bench)
 

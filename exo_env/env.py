@@ -369,7 +369,11 @@ class KneeExoEnv(gym.Env):
         return self._obs.copy(), self._info()
 
     def _bind_work_arrays(self) -> None:
-        """Named views into the compiled step's work arrays, and its argument tuple."""
+        """Named views into the compiled step's work arrays, and its argument tuple.
+
+        ``exo_env.vector`` relies on these arrays (``_S``, ``_hist``, ``_Z``, ``_W``, ``_E``,
+        ``_obs``, ``_normals``, ``_bounds``, ``_packed``) being refilled in place by ``reset``
+        while the plant is unchanged; its bit-for-bit tests guard the contract."""
         Z, W, p = self._Z, self._W, self.plant
         self._command, self._counters = Z[EK.Z_CMD : EK.Z_CMD + 4], Z[EK.Z_COUNTERS :]
         self._out, self._R = W[EK.W_OUT : EK.W_OUT + K.O_SIZE], W[EK.W_R : EK.W_R + EK.R_SIZE]

@@ -1,0 +1,260 @@
+"""Training-speed benchmark (``exo bench train``): the compiled vectorised environment against
+Stable-Baselines3's ``DummyVecEnv`` and ``SubprocVecEnv`` of ``KneeExoEnv``, and the decision
+time of a small PPO policy.
+
+As in ``exo_env.bench``, the candidates are timed in the same process in short interleaved
+chunks (so that load from elsewhere on the machine slows all alike) with the same pre-drawn
+random actions, resetting at episode ends; steps/s is per sub-environment step (a vector step
+of N environments counts N), and each ratio is the median over chunks of the per-chunk ratio.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import time
+from collections.abc import Callable, Iterator
+from typing import Any
+
+import numpy as np
+
+from exo_env.env import KneeExoEnv
+
+REQUIRED_RATIO = 5.0  # compiled vectorised env vs DummyVecEnv at N = 16
+REQUIRED_DECISION_US = 100.0  # PPO policy decision (median)
+
+
+# ------------------------------------------------------------------------------ vector envs
+class _VecStepper:
+    """Steps a vectorised environment through pre-drawn actions (``gym_api``: a Gymnasium
+    VectorEnv, else an SB3 VecEnv; both reset sub-environments themselves)."""
+
+    def __init__(self, venv: Any, actions: np.ndarray, seed: int, gym_api: bool = False) -> None:
+        self.venv, self.actions, self.k = venv, actions, 0
+        if gym_api:
+            venv.reset(seed=seed)
+        else:
+            venv.seed(seed)
+            venv.reset()
+
+    def run(self, n: int) -> float:
+        """Seconds taken by the next ``n`` vector steps."""
+        venv, actions, m = self.venv, self.actions, len(self.actions)
+        t0 = time.perf_counter()
+        for _ in range(n):
+            venv.step(actions[self.k % m])
+            self.k += 1
+        return time.perf_counter() - t0
+
+
+def bench_train(
+    n_envs: int = 16, n_steps: int = 20000, rounds: int = 3, seed: int = 0, chunk: int = 25,
+    subproc: bool = True, ppo_calls: int = 3000,
+) -> dict[str, Any]:
+    """Sub-environment steps per second, random actions, of N = ``n_envs`` KneeExo-v0 plants:
+    ``KneeExoVecEnv`` (numba's thread count, also without the physics infos, and one thread),
+    ``KneeExoVectorEnv`` (Gymnasium API), ``DummyVecEnv`` and ``SubprocVecEnv`` (fork) of ``KneeExoEnv``; ratios to
+    ``DummyVecEnv``; and the PPO decision time (``ppo_decision_time``). ``n_steps``
+    sub-environment steps per candidate and round, in chunks of ``chunk`` vector steps."""
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+    from exo_env.vector import KneeExoVecEnv, KneeExoVectorEnv
+
+    if not (isinstance(n_envs, int) and n_envs >= 1):
+        raise ValueError(f"n_envs must be an integer >= 1, got {n_envs!r}")
+    fns = [KneeExoEnv for _ in range(n_envs)]
+    # the worker processes fork before any thread pool exists in this process
+    candidates: dict[str, tuple[Any, bool]] = {}
+    if subproc:
+        candidates["SubprocVecEnv (fork)"] = (SubprocVecEnv(fns, start_method="fork"), False)
+    compiled = KneeExoVecEnv(n_envs)
+    threads = compiled.n_threads
+    main = f"KneeExoVecEnv, {threads} thread{'s' if threads > 1 else ''}"
+    candidates[main] = (compiled, False)
+    candidates[main + ", full_info=False"] = (KneeExoVecEnv(n_envs, full_info=False), False)
+    if threads > 1:
+        candidates["KneeExoVecEnv, 1 thread"] = (KneeExoVecEnv(n_envs, n_threads=1), False)
+    candidates[f"KneeExoVectorEnv (Gymnasium), {threads} thread{'s' if threads > 1 else ''}"] = (
+        KneeExoVectorEnv(n_envs), True
+    )
+    candidates["DummyVecEnv"] = (DummyVecEnv(fns), False)
+    names = list(candidates)
+    dummy = "DummyVecEnv"
+
+    n_rails = compiled.envs[0].hydraulics.n_rails
+    actions = np.random.default_rng(seed).integers(0, n_rails, size=(400, n_envs, 4))
+    steppers = {name: _VecStepper(v, actions, seed, gym_api) for name, (v, gym_api) in candidates.items()}
+    for s in steppers.values():
+        s.run(max(5, chunk // 2))  # warm-up (compilation, caches, worker start)
+    n_chunks = max(1, n_steps // (chunk * n_envs))
+    times: dict[str, list[float]] = {name: [] for name in names}
+    for r in range(rounds):
+        for _ in range(n_chunks):
+            for name in names:
+                times[name].append(steppers[name].run(chunk))
+        rate = {name: chunk * n_envs / np.median(t) for name, t in times.items()}
+        print(f"  round {r + 1}/{rounds}: " + "   ".join(f"{name} {rate[name]:8.0f}" for name in names)
+              + "  steps/s", flush=True)
+    for v, _ in candidates.values():
+        v.close()
+
+    t_dummy = np.array(times[dummy])
+    table = {}
+    for name in names:
+        ratios = t_dummy / np.array(times[name])
+        table[name] = {
+            "steps_per_s": float(chunk * n_envs / np.median(times[name])),
+            "ratio_to_dummy": float(np.median(ratios)),
+            "ratio_quartiles": [float(q) for q in np.percentile(ratios, [25, 75])],
+        }
+    return {
+        "n_envs": n_envs, "n_steps": n_steps, "rounds": rounds, "chunk_vector_steps": chunk,
+        "threads": threads, "main": main, "table": table,
+        "ratio": table[main]["ratio_to_dummy"], "required_ratio": REQUIRED_RATIO,
+        "ppo": ppo_decision_time(n_calls=ppo_calls, seed=seed) if ppo_calls > 0 else None,
+    }
+
+
+# ------------------------------------------------------------------------------ PPO decision
+@contextlib.contextmanager
+def _inference_settings(tuned: bool) -> Iterator[None]:
+    """torch settings for single-observation inference: one intra-op thread and no argument
+    validation of the action distributions (both restored afterwards)."""
+    import torch
+    from torch.distributions import Distribution
+
+    threads, validate = torch.get_num_threads(), Distribution._validate_args
+    if tuned:
+        torch.set_num_threads(1)
+        Distribution.set_default_validate_args(False)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(threads)
+        Distribution.set_default_validate_args(validate)
+
+
+def _median_us(fn: Callable[[np.ndarray], Any], observations: list[np.ndarray], n_calls: int) -> dict[str, float]:
+    for k in range(200):
+        fn(observations[k % len(observations)])
+    dts = np.empty(n_calls)
+    for k in range(n_calls):
+        obs = observations[k % len(observations)]
+        t0 = time.perf_counter()
+        fn(obs)
+        dts[k] = time.perf_counter() - t0
+    q10, q50, q90 = np.percentile(dts, [10, 50, 90]) * 1e6
+    return {"median_us": float(q50), "p10_us": float(q10), "p90_us": float(q90)}
+
+
+def _actor(policy: Any) -> Callable[[np.ndarray], Any]:
+    """The deterministic action of an SB3 actor-critic policy straight from its actor modules:
+    eval mode set once, no autograd, argmax of the action logits (per sub-space for
+    MultiDiscrete), which is the mode ``predict(..., deterministic=True)`` returns."""
+    import torch
+
+    policy.set_training_mode(False)
+    nvec = getattr(policy.action_space, "nvec", None)
+    sizes = None if nvec is None else [int(k) for k in nvec]
+
+    def act(obs: np.ndarray) -> Any:
+        with torch.no_grad():
+            x = torch.as_tensor(obs, dtype=torch.float32).unsqueeze(0)
+            latent = policy.mlp_extractor.forward_actor(policy.extract_features(x, policy.pi_features_extractor))
+            logits = policy.action_net(latent)[0]
+        if sizes is None:
+            return int(logits.argmax())
+        return np.array([int(part.argmax()) for part in torch.split(logits, sizes)])
+
+    return act
+
+
+def ppo_decision_time(n_calls: int = 3000, seed: int = 0, net_arch: tuple[int, ...] = (64, 64)) -> dict[str, Any]:
+    """Median time [µs] of ``PPO.predict(obs, deterministic=True)`` on one observation, for an
+    untrained SB3 ``MlpPolicy`` (hidden layers ``net_arch``, CPU) over the force-level actions
+    (``ForceLevelActions``: Discrete(16)) and over the valve commands (MultiDiscrete([2]*4)),
+    with torch's defaults and with the inference settings (``_inference_settings``); and, with
+    those settings, of the same decision taken straight from the policy's actor modules
+    (``_actor``; checked to equal ``predict``). The observations are states of episodes under
+    random actions."""
+    from stable_baselines3 import PPO
+
+    from exo_env.wrappers import ForceLevelActions
+
+    probe = KneeExoEnv()
+    obs, _ = probe.reset(seed=seed)
+    probe.action_space.seed(seed)
+    observations = [obs]
+    for _ in range(255):
+        obs, _, term, trunc, _ = probe.step(probe.action_space.sample())
+        observations.append(obs)
+        if term or trunc:
+            obs, _ = probe.reset()
+    out: dict[str, Any] = {"net_arch": list(net_arch), "n_calls": n_calls, "required_us": REQUIRED_DECISION_US}
+    for label, env in (("force_levels", ForceLevelActions(KneeExoEnv())), ("valves", KneeExoEnv())):
+        model = PPO("MlpPolicy", env, seed=seed, device="cpu", n_steps=64, batch_size=64,
+                    policy_kwargs={"net_arch": list(net_arch)})
+        def predict(o: np.ndarray, model: Any = model) -> Any:
+            return model.predict(o, deterministic=True)
+
+        for tuned in (False, True):
+            with _inference_settings(tuned):
+                out[f"{label}_{'tuned' if tuned else 'default'}"] = _median_us(predict, observations, n_calls)
+        act = _actor(model.policy)
+        if not all(np.array_equal(act(o), predict(o)[0]) for o in observations):
+            raise RuntimeError("the actor's argmax disagrees with PPO.predict(deterministic=True)")
+        with _inference_settings(True):
+            out[f"{label}_actor"] = _median_us(act, observations, n_calls)
+        env.close()
+    out["median_us"] = out["force_levels_tuned"]["median_us"]
+    return out
+
+
+# ------------------------------------------------------------------------------ report
+def print_train_report(res: dict[str, Any]) -> None:
+    n = res["n_envs"]
+    print(f"N = {n} environments, random actions, steps/s counted per sub-environment step")
+    print(f"{'':52s} {'steps/s':>10s} {'x DummyVecEnv':>14s}  (chunk quartiles)")
+    for name, row in res["table"].items():
+        q1, q3 = row["ratio_quartiles"]
+        print(f"{name:52s} {row['steps_per_s']:10.0f} {row['ratio_to_dummy']:13.2f}x  ({q1:.2f}-{q3:.2f})")
+    ok = "meets" if res["ratio"] >= res["required_ratio"] else "BELOW"
+    print(f"{res['main']}: {res['ratio']:.2f} x DummyVecEnv ({ok} the {res['required_ratio']:.0f}x requirement)")
+    ppo = res.get("ppo")
+    if ppo:
+        arch = "x".join(str(k) for k in ppo["net_arch"])
+        print(f"PPO MlpPolicy ({arch}) predict(obs, deterministic=True), one observation, median (p10-p90) µs:")
+        for label, title in (("force_levels", "force levels, Discrete(16)"), ("valves", "valves, MultiDiscrete")):
+            for kind, note in (("default", "predict, torch defaults"), ("tuned", "predict, 1 thread, no validation"),
+                               ("actor", "actor modules + argmax, same settings")):
+                m = ppo[f"{label}_{kind}"]
+                print(f"  {title:28s} {note:38s} {m['median_us']:7.1f} ({m['p10_us']:.0f}-{m['p90_us']:.0f})")
+        ok = "meets" if ppo["median_us"] <= ppo["required_us"] else "ABOVE"
+        print(f"decision time {ppo['median_us']:.1f} µs (force levels, tuned; {ok} the "
+              f"{ppo['required_us']:.0f} µs requirement)")
+
+
+def main(argv: list[str] | None = None) -> int:
+    import argparse
+    import json
+    from pathlib import Path
+
+    p = argparse.ArgumentParser(prog="exo bench train", description=__doc__.split("\n\n")[0])
+    p.add_argument("--envs", type=int, default=16)
+    p.add_argument("--steps", type=int, default=20000, help="sub-environment steps per candidate and round")
+    p.add_argument("--rounds", type=int, default=3)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--no-subproc", action="store_true", help="leave out SubprocVecEnv")
+    p.add_argument("--ppo-calls", type=int, default=3000, help="timed PPO decisions per setting (0: skip)")
+    p.add_argument("--json", help="also write the figures to this JSON file")
+    args = p.parse_args(argv)
+    print(f"vectorised KneeExo-v0 (N = {args.envs}) vs SB3 DummyVecEnv / SubprocVecEnv, same process ...", flush=True)
+    res = bench_train(n_envs=args.envs, n_steps=args.steps, rounds=args.rounds, seed=args.seed,
+                      subproc=not args.no_subproc, ppo_calls=args.ppo_calls)
+    print_train_report(res)
+    if args.json:
+        Path(args.json).write_text(json.dumps(res, indent=2) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
