@@ -12,8 +12,8 @@ from exo_env.params import ConfigError
 from exo_env.plant.hydraulics import (
     BAR,
     HYD_TDEAD,
+    HYD_TRAMP,
     HydraulicParams,
-    advance_openings,
     bulk_modulus,
     bulk_modulus_np,
     chamber_pressure_step,
@@ -23,9 +23,18 @@ from exo_env.plant.hydraulics import (
     hydraulic_force,
     log_specific_volume,
     orifice_flow,
+    ramp_openings,
     stored_energy_density,
     switching_energy,
 )
+
+
+def ramp_all(y: np.ndarray, command: np.ndarray, h: float, H: np.ndarray) -> np.ndarray:
+    """Ramp every chamber's openings one step toward ``command``; returns the mean openings."""
+    y_mean = np.empty_like(y)
+    for i in range(y.shape[0]):
+        ramp_openings(y[i], int(command[i]), h / H[HYD_TRAMP], y_mean[i])
+    return y_mean
 
 
 def settle(hp: HydraulicParams, command: np.ndarray, z1: float, t_end: float = 0.02, h: float = 2.5e-4) -> np.ndarray:
@@ -40,13 +49,9 @@ def settle(hp: HydraulicParams, command: np.ndarray, z1: float, t_end: float = 0
     fluid = [log_specific_volume(x, H) for x in p]
     t = 0.0
     while t < t_end:
-        y0 = y.copy()
-        if t + 0.5 * h >= H[HYD_TDEAD]:
-            advance_openings(y, command, h, H)
+        y_mean = ramp_all(y, command, h, H) if t + 0.5 * h >= H[HYD_TDEAD] else y.copy()
         for i in range(4):
-            p[i], *fluid[i] = chamber_pressure_step(
-                p[i], *fluid[i], vol[i], 0.0, 0.5 * (y0[i] + y[i]), rails, h, H, flows, work
-            )
+            p[i], *fluid[i] = chamber_pressure_step(p[i], *fluid[i], vol[i], 0.0, y_mean[i], rails, h, H, flows, work)
         t += h
     return p
 
@@ -140,12 +145,10 @@ def test_step_response_dead_time_and_settling(dead_volume: float, z1: float) -> 
         fluid = [log_specific_volume(x, H) for x in p]
         t = 0.0
         while t < 0.012 and np.isnan(reached).any():
-            y0 = y.copy()
-            if t + 0.5 * h >= H[HYD_TDEAD]:
-                advance_openings(y, cmd, h, H)
+            y_mean = ramp_all(y, cmd, h, H) if t + 0.5 * h >= H[HYD_TDEAD] else y.copy()
             for i in range(4):
                 p_new, *fluid[i] = chamber_pressure_step(
-                    p[i], *fluid[i], vol[i], 0.0, 0.5 * (y0[i] + y[i]), rails, h, H, flows, work
+                    p[i], *fluid[i], vol[i], 0.0, y_mean[i], rails, h, H, flows, work
                 )
                 if t + h < H[HYD_TDEAD] - 1e-12:
                     assert p_new == pytest.approx(rails[start], abs=1.0)  # dead time: no change

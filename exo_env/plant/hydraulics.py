@@ -252,19 +252,16 @@ def orifice_flow(dp: float, opening: float, H: np.ndarray) -> tuple[float, float
     return k * dp / rs * (1.25 - 0.25 * x2), k / rs * (1.25 - 0.75 * x2)
 
 
-@numba.njit(cache=True, error_model="numpy")
-def advance_openings(openings: np.ndarray, target: np.ndarray, h: float, H: np.ndarray) -> None:
-    """Move the valve openings (4 × n_rails) toward their targets at the ramp rate, in place."""
-    rate = h / H[HYD_TRAMP]
-    for i in range(openings.shape[0]):
-        for j in range(openings.shape[1]):
-            d = target[i] == j
-            y = openings[i, j]
-            if d:
-                y = min(1.0, y + rate)
-            else:
-                y = max(0.0, y - rate)
-            openings[i, j] = y
+@numba.njit(cache=True, error_model="numpy", inline="always")
+def ramp_openings(y: np.ndarray, target: int, rate: float, y_mean: np.ndarray) -> None:
+    """Move one chamber's valve openings ``y`` (one per rail) toward the rail ``target`` by
+    ``rate`` (= step / ramp time), in place: the selected valve opens while the others close.
+    ``y_mean`` receives the mean opening of each valve over the step."""
+    for j in range(y.shape[0]):
+        y0 = y[j]
+        y1 = min(1.0, y0 + rate) if j == target else max(0.0, y0 - rate)
+        y[j] = y1
+        y_mean[j] = 0.5 * (y0 + y1)
 
 
 # ---------------------------------------------------------------------------------------------

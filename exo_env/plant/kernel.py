@@ -42,6 +42,7 @@ from exo_env.plant.hydraulics import (
     fluid_state,
     hydraulic_force,
     orifice_flow,
+    ramp_openings,
 )
 from exo_env.plant.leg import chain_points, chain_velocities, friction_torque, shank_dynamics
 from exo_env.plant.transmission import transmission
@@ -178,12 +179,7 @@ def _chamber_interval(
             y_mean[j] = y[j]
     for s in range(n):
         if not static:
-            target = _valve_target(hist, i, tau0 + (s + 0.5) * h, dt, t_dead)
-            for j in range(n_rails):
-                y0 = y[j]
-                y1 = min(1.0, y0 + rate) if j == target else max(0.0, y0 - rate)
-                y[j] = y1
-                y_mean[j] = 0.5 * (y0 + y1)
+            ramp_openings(y, _valve_target(hist, i, tau0 + (s + 0.5) * h, dt, t_dead), rate, y_mean)
         p_new, lv, inv_beta = chamber_pressure_step(
             p, lv, inv_beta, vol0 + dvol * (s + 1), dvol, y_mean, rails, h, H, flows, work
         )
