@@ -7,11 +7,13 @@ parameter raises ``TypeError``).
 
 Names: ``pd-fsa1`` (PD + force switching algorithm 1), ``pd-fsa2`` (PD + FSA2 with a force band),
 ``mpc-brute`` (finite-control-set MPC, exhaustive search), ``mpc-de`` (finite-control-set MPC,
-differential evolution).
+differential evolution), and ``ppo`` (a trained PPO policy, ``agents.ppo.PPOController``) once a
+policy is shipped in ``agents/policies/ppo`` (``exo train ppo`` makes one).
 """
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import Any, Callable
 
 from baselines.base import Controller
@@ -50,12 +52,23 @@ def _mpc_de(**params: Any) -> Controller:
     return MPCController(optimizer="de", **params)
 
 
+def _ppo(**params: Any) -> Controller:
+    from agents.ppo import PPOController
+
+    return PPOController(**params)
+
+
+# where the shipped policy lives (checked without importing the agents package, which needs torch)
+SHIPPED_POLICY = Path(__file__).resolve().parents[1] / "agents" / "policies" / "ppo" / "policy.json"
+
 CONTROLLERS: dict[str, Callable[..., Controller]] = {
     "pd-fsa1": _pd_fsa1,
     "pd-fsa2": _pd_fsa2,
     "mpc-brute": _mpc_brute,
     "mpc-de": _mpc_de,
 }
+if SHIPPED_POLICY.is_file():
+    CONTROLLERS["ppo"] = _ppo
 
 
 def make_controller(name: str, **params: Any) -> Controller:

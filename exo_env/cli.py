@@ -92,6 +92,13 @@ def _cmd_gait(args: argparse.Namespace) -> int:
     raise SystemExit(f"unknown gait action {args.action!r}")
 
 
+def _cmd_train(args: argparse.Namespace) -> int:
+    from agents.ppo import main as ppo_main
+
+    argv = ["--config", args.config, "--out", args.out]
+    return ppo_main(argv + (["--resume"] if args.resume else []) + (["--quiet"] if args.quiet else []))
+
+
 def _cmd_describe(args: argparse.Namespace) -> int:
     from exo_env.env import KneeExoEnv
 
@@ -138,6 +145,14 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("action", choices=["list", "check", "build-default"])
     g.add_argument("path", nargs="?")
     g.set_defaults(func=_cmd_gait)
+
+    t = sub.add_parser("train", help="train a learned controller (PPO): checkpoints, logs, final policy")
+    t.add_argument("algo", choices=["ppo"])
+    t.add_argument("--config", default="configs/ppo.yaml", help="training configuration (YAML)")
+    t.add_argument("--out", required=True, help="run directory (checkpoints, logs, final policy)")
+    t.add_argument("--resume", action="store_true", help="continue the run in --out from its latest checkpoint")
+    t.add_argument("--quiet", action="store_true", help="no progress output")
+    t.set_defaults(func=_cmd_train)
 
     from exo_env.cli_eval import add_subcommands
 

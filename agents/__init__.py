@@ -1,0 +1,1 @@
+"""Learned controllers for KneeExo-v0 (PPO, Stable-Baselines3)."""

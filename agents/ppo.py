@@ -1,0 +1,427 @@
+"""PPO for KneeExo-v0: training (Stable-Baselines3) and the trained controller.
+
+``train(config, out_dir)`` trains ``PPO("MlpPolicy")`` on
+``VecNormalize(VecMonitor(KneeExoVecEnv(...)))`` (observation and reward normalisation; the
+statistics are saved with the model). A run directory holds:
+
+* ``config.yaml`` (the exact configuration), ``command.txt`` (the command line);
+* ``checkpoints/step_NNNNNNNNNNNN.{zip,pkl,json}`` every ``checkpoint_every`` steps and on
+  Ctrl-C (model, VecNormalize statistics, step count; each written to a temporary file and
+  renamed, the JSON last, so a checkpoint with a JSON is complete);
+* ``progress*.csv`` (SB3's logger; a resumed run moves the previous one aside), ``training_curve.png``;
+* at the end ``policy.zip``, ``vecnormalize.pkl``, ``policy.json`` (what ``PPOController`` loads).
+
+``PPOController`` (name ``"ppo"``) loads a policy directory and decides with the policy's
+actor modules directly (eval mode, no autograd, argmax). It loads only this project's own
+format: the zip through ``PPO.load`` and the VecNormalize pickle from the same directory.
+Unpickling executes code, so load only policy directories you trust (your own runs).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import pickle
+import shlex
+import shutil
+import sys
+import time
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from agents.ppo_config import PPOConfig, load_config
+
+DEFAULT_POLICY_DIR = Path(__file__).resolve().parent / "policies" / "ppo"
+POLICY_FILES = ("policy.zip", "vecnormalize.pkl", "policy.json")
+FORMAT_VERSION = 1
+_CKPT = "step_{:012d}"
+
+
+# ------------------------------------------------------------------------------ environment
+def make_vec_env(cfg: PPOConfig, seed: int) -> Any:
+    """``VecMonitor(KneeExoVecEnv)`` (with force-level actions if configured), seeded with ``seed``
+    (sub-environment i: seed + i), without the physics infos (training does not read them)."""
+    from stable_baselines3.common.vec_env import VecMonitor
+
+    from agents.vec_actions import VecForceLevelActions
+    from exo_env.vector import KneeExoVecEnv
+
+    venv: Any = KneeExoVecEnv(cfg.n_envs, n_threads=cfg.n_threads, full_info=False, **cfg.env)
+    if cfg.action_space == "force-levels":
+        venv = VecForceLevelActions(venv)
+    venv = VecMonitor(venv)
+    venv.seed(seed)
+    return venv
+
+
+def _base_env(venv: Any) -> Any:
+    while hasattr(venv, "venv"):
+        venv = venv.venv
+    return venv
+
+
+# ------------------------------------------------------------------------------ files
+def _atomic(path: Path, write) -> None:
+    """Call ``write(tmp_path)`` and rename the result onto ``path`` (no half-written files)."""
+    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
+    try:
+        write(tmp)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+
+
+def _write_json(path: Path, data: dict[str, Any]) -> None:
+    _atomic(path, lambda p: p.write_text(json.dumps(data, indent=2) + "\n"))
+
+
+def save_checkpoint(model: Any, venv: Any, ckpt_dir: Path, wall_time_s: float = 0.0) -> Path:
+    """Model zip, VecNormalize pickle and step-count JSON for ``model.num_timesteps``
+    (``wall_time_s``: training time of the run so far [s])."""
+    ckpt_dir.mkdir(parents=True, exist_ok=True)
+    stem = _CKPT.format(int(model.num_timesteps))
+    _atomic(ckpt_dir / f"{stem}.zip", lambda p: model.save(p))
+    _atomic(ckpt_dir / f"{stem}.pkl", lambda p: venv.save(p))
+    _write_json(ckpt_dir / f"{stem}.json", {"num_timesteps": int(model.num_timesteps),
+                                            "wall_time_s": float(wall_time_s), "time": time.time()})
+    return ckpt_dir / f"{stem}.zip"
+
+
+def latest_checkpoint(out_dir: Path) -> tuple[Path, Path, int] | None:
+    """(model zip, VecNormalize pickle, steps) of the newest complete checkpoint, or None.
+    Its JSON (same stem) also holds the run's wall time so far."""
+    best = None
+    for js in (out_dir / "checkpoints").glob("step_*.json"):
+        try:
+            steps = int(json.loads(js.read_text())["num_timesteps"])
+        except (ValueError, KeyError, json.JSONDecodeError) as exc:
+            raise ValueError(f"{js}: not a checkpoint step file ({exc})") from None
+        z, pk = js.with_suffix(".zip"), js.with_suffix(".pkl")
+        if z.is_file() and pk.is_file() and (best is None or steps > best[2]):
+            best = (z, pk, steps)
+    return best
+
+
+# ------------------------------------------------------------------------------ callbacks
+def _callbacks(cfg: PPOConfig, venv: Any, out_dir: Path, total: int, progress: bool,
+               wall: Callable[[], float]) -> list[Any]:
+    """Periodic checkpoints (and the simple progress printer); ``wall()``: the run's training time [s]."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class Checkpoints(BaseCallback):
+        def __init__(self) -> None:
+            super().__init__()
+            self.last = None
+
+        def _on_training_start(self) -> None:
+            self.last = self.num_timesteps
+
+        def _on_step(self) -> bool:
+            if self.num_timesteps - self.last >= cfg.checkpoint_every:
+                save_checkpoint(self.model, venv, out_dir / "checkpoints", wall())
+                self.last = self.num_timesteps
+            return True
+
+    class Progress(BaseCallback):
+        """One line every ~5 % of the run (when tqdm + rich are not both available)."""
+
+        def _on_training_start(self) -> None:
+            self.t0, self.next = time.perf_counter(), 0.05
+
+        def _on_step(self) -> bool:
+            frac = self.num_timesteps / total
+            if frac >= self.next or self.num_timesteps >= total:
+                elapsed = time.perf_counter() - self.t0
+                print(f"  {100 * min(frac, 1):5.1f} %  {self.num_timesteps}/{total} steps  ({elapsed:.0f} s)",
+                      flush=True)
+                while self.next <= frac:
+                    self.next += 0.05
+            return True
+
+    out = [Checkpoints()]
+    if progress and not _rich_progress_available():
+        out.append(Progress())
+    return out
+
+
+def _rich_progress_available() -> bool:
+    try:
+        import rich  # noqa: F401
+        import tqdm  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def _logger_formats() -> list[str]:
+    formats = ["csv", "stdout"]
+    try:
+        import tensorboard  # noqa: F401
+    except ImportError:
+        return formats
+    return formats + ["tensorboard"]
+
+
+# ------------------------------------------------------------------------------ training
+RESUMABLE_KEYS = ("total_timesteps", "checkpoint_every")  # may change when a run is resumed
+
+
+def _changed_keys(a: PPOConfig, b: PPOConfig) -> list[str]:
+    """Configuration keys (other than ``RESUMABLE_KEYS``) whose values differ."""
+    skip = set(RESUMABLE_KEYS) | {"source", "path"}
+    out = []
+    for name in PPOConfig.__dataclass_fields__:
+        if name in skip:
+            continue
+        va, vb = getattr(a, name), getattr(b, name)
+        if isinstance(va, dict):
+            out += [f"{name}.{k}" for k in sorted(set(va) | set(vb)) if va.get(k) != vb.get(k)]
+        elif va != vb:
+            out.append(name)
+    return out
+
+
+def train(config_path: str | Path, out_dir: str | Path, resume: bool = False, progress: bool = True) -> Path:
+    """Train PPO as configured in ``config_path`` into ``out_dir``; returns the policy directory.
+
+    ``resume=True`` continues the run in ``out_dir`` from its latest checkpoint (the same
+    configuration is required, except ``total_timesteps`` and ``checkpoint_every``;
+    ``total_timesteps`` counts the whole run, from its start). A fresh run refuses a
+    directory that already holds checkpoints.
+    """
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.logger import configure
+    from stable_baselines3.common.utils import set_random_seed
+    from stable_baselines3.common.vec_env import VecNormalize
+
+    cfg = load_config(config_path)
+    out = Path(out_dir)
+    ckpt = latest_checkpoint(out) if out.is_dir() else None
+    saved_cfg = out / "config.yaml"
+    if resume:
+        if ckpt is None:
+            raise FileNotFoundError(f"{out}: no complete checkpoint to resume from (train without resume first)")
+        if saved_cfg.is_file():
+            changed = _changed_keys(load_config(saved_cfg), cfg)
+            if changed:
+                raise ValueError(f"{config_path}: {', '.join(changed)} differ(s) from the run's configuration "
+                                 f"{saved_cfg}; a resumed run must use the same configuration (only "
+                                 f"{', '.join(RESUMABLE_KEYS)} may change)")
+    elif ckpt is not None:
+        raise FileExistsError(f"{out}: already holds checkpoints; resume the run or choose another directory")
+    out.mkdir(parents=True, exist_ok=True)
+    shutil.copyfile(config_path, saved_cfg)  # the exact configuration of the latest part of the run
+    with open(out / "command.txt", "a") as f:
+        f.write(shlex.join(sys.argv) + (f"   # resume=True, config {config_path}" if resume else
+                                        f"   # config {config_path}") + "\n")
+
+    start = ckpt[2] if resume and ckpt else 0
+    set_random_seed(cfg.seed + start)
+    base = make_vec_env(cfg, cfg.seed + start)  # a resumed run continues with fresh episodes
+    if resume:
+        venv = VecNormalize.load(str(ckpt[1]), base)
+        venv.training, venv.norm_reward = True, True
+        model = PPO.load(ckpt[0], env=venv, device="cpu")
+    else:
+        venv = VecNormalize(base, norm_obs=True, norm_reward=True, gamma=cfg.ppo["gamma"],
+                            clip_obs=cfg.normalize["clip_obs"], clip_reward=cfg.normalize["clip_reward"])
+        p = dict(cfg.ppo)
+        arch = p.pop("net_arch")
+        model = PPO("MlpPolicy", venv, seed=cfg.seed, device="cpu", policy_kwargs={"net_arch": list(arch)},
+                    verbose=0, **p)
+
+    # keep earlier CSV logs of the run (SB3's CSV logger overwrites progress.csv)
+    if (out / "progress.csv").is_file():
+        os.replace(out / "progress.csv", out / f"progress_until_{start:012d}.csv")
+    model.set_logger(configure(str(out), _logger_formats()))
+
+    remaining = cfg.total_timesteps - int(model.num_timesteps)
+    wall0 = json.loads(ckpt[0].with_suffix(".json").read_text()).get("wall_time_s", 0.0) if resume else 0.0
+    t0 = time.perf_counter()
+
+    def wall() -> float:
+        return wall0 + time.perf_counter() - t0
+
+    if remaining > 0:
+        rich = progress and _rich_progress_available()
+        try:
+            model.learn(remaining, callback=_callbacks(cfg, venv, out, cfg.total_timesteps, progress, wall),
+                        reset_num_timesteps=not resume, progress_bar=rich)
+        except KeyboardInterrupt:
+            path = save_checkpoint(model, venv, out / "checkpoints", wall())
+            print(f"interrupted: checkpoint {path} written; continue with resume=True", file=sys.stderr)
+            raise
+        save_checkpoint(model, venv, out / "checkpoints", wall())
+    _write_policy(cfg, model, venv, out, wall())
+    venv.close()
+    try:
+        training_curve(out)
+    except ValueError as exc:  # too short a run for a curve: the policy is still complete
+        print(f"no training curve: {exc}", file=sys.stderr)
+    return out
+
+
+def _write_policy(cfg: PPOConfig, model: Any, venv: Any, out: Path, wall_s: float) -> None:
+    env = _base_env(venv).envs[0]
+    meta = {
+        "format_version": FORMAT_VERSION,
+        "observation_names": list(env.observation_names),
+        "n_rails": int(env.hydraulics.n_rails),
+        "action_space": cfg.action_space,
+        "force_level_commands": env.plant.levels.commands.astype(int).tolist(),
+        "env_kwargs": cfg.env,
+        "normalize": cfg.normalize,
+        "net_arch": cfg.ppo["net_arch"],
+        "config_sha256": cfg.sha256,
+        "num_timesteps": int(model.num_timesteps),
+        "wall_time_s": float(wall_s),  # training time of the whole run (all resumed parts)
+        "seed": cfg.seed,
+    }
+    _atomic(out / "policy.zip", lambda p: model.save(p))
+    _atomic(out / "vecnormalize.pkl", lambda p: venv.save(p))
+    _write_json(out / "policy.json", meta)
+
+
+def training_curve(out_dir: str | Path) -> Path:
+    """``training_curve.png``: episode reward mean vs timesteps from the run's CSV logs."""
+    import csv
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = Path(out_dir)
+    points: dict[int, float] = {}
+    for f in sorted(out.glob("progress*.csv")):
+        with open(f, newline="") as fh:
+            for row in csv.DictReader(fh):
+                t, r = row.get("time/total_timesteps", ""), row.get("rollout/ep_rew_mean", "")
+                if t and r:
+                    points[int(float(t))] = float(r)
+    if not points:
+        raise ValueError(f"{out}: no logged episode rewards (rollout/ep_rew_mean) yet")
+    ts = sorted(points)
+    fig, ax = plt.subplots(figsize=(6, 3.5))
+    ax.plot(ts, [points[t] for t in ts], marker="." if len(ts) < 50 else None)
+    ax.set_xlabel("timesteps")
+    ax.set_ylabel("episode reward (mean)")
+    ax.set_title("PPO on KneeExo-v0")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    path = out / "training_curve.png"
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+# ------------------------------------------------------------------------------ controller
+class PPOController:
+    """A trained PPO policy as a controller (``name = "ppo"``).
+
+    ``policy_dir`` holds ``policy.zip``, ``vecnormalize.pkl`` and ``policy.json`` as written by
+    :func:`train` (default ``agents/policies/ppo``). ``reset`` checks that the environment's
+    observation names and number of rails are those the policy was trained on (``ValueError``
+    naming the mismatch). ``act`` normalises the observation with the saved statistics (not
+    updated), takes the argmax of the actor's logits and returns the 4 rail indices.
+    ``required_preview_steps`` is the trained environment's ``preview_steps`` (the harness
+    builds its environment with it).
+    """
+
+    name = "ppo"
+
+    def __init__(self, policy_dir: str | Path | None = None) -> None:
+        import torch
+        from stable_baselines3 import PPO
+
+        d = Path(policy_dir) if policy_dir is not None else DEFAULT_POLICY_DIR
+        missing = [f for f in POLICY_FILES if not (d / f).is_file()]
+        if missing:
+            raise FileNotFoundError(
+                f"PPO policy directory {d} lacks {', '.join(missing)}; train a policy with "
+                "agents.ppo.train('configs/ppo.yaml', OUT_DIR) and pass policy_dir=OUT_DIR "
+                f"(or copy {', '.join(POLICY_FILES)} into {d})"
+            )
+        self.policy_dir = d
+        try:
+            self.meta = json.loads((d / "policy.json").read_text())
+        except json.JSONDecodeError as exc:
+            raise ValueError(f"{d / 'policy.json'}: not valid JSON ({exc})") from None
+        for key in ("observation_names", "n_rails", "action_space", "force_level_commands"):
+            if key not in self.meta:
+                raise ValueError(f"{d / 'policy.json'}: missing key '{key}'")
+        # the statistics of the project's own VecNormalize (saved without its environment)
+        with open(d / "vecnormalize.pkl", "rb") as f:
+            stats = pickle.load(f)
+        self._obs_mean = np.asarray(stats.obs_rms.mean, dtype=np.float64)
+        self._obs_std = np.sqrt(np.asarray(stats.obs_rms.var, dtype=np.float64) + stats.epsilon)
+        self._clip = float(stats.clip_obs)
+        model = PPO.load(d / "policy.zip", device="cpu")
+        self.policy = model.policy
+        self.policy.set_training_mode(False)  # eval mode once
+        n_obs = len(self.meta["observation_names"])
+        if self._obs_mean.shape != (n_obs,) or model.observation_space.shape != (n_obs,):
+            raise ValueError(f"{d}: the statistics/model do not fit the {n_obs} observations of policy.json")
+        # the harness builds the environment with at least this reference preview
+        self.required_preview_steps = int(self.meta.get("env_kwargs", {}).get("preview_steps", 2))
+        self._commands = np.asarray(self.meta["force_level_commands"], dtype=np.int64)
+        self._force_levels = self.meta["action_space"] == "force-levels"
+        nvec = getattr(model.action_space, "nvec", None)
+        self._sizes = None if nvec is None else [int(k) for k in nvec]
+        self._torch = torch
+
+    def reset(self, seed: int | None, description: Any) -> None:
+        self._torch.set_num_threads(1)  # single-observation inference: one thread is fastest
+        names = list(description.observation_names)
+        want = list(self.meta["observation_names"])
+        if names != want:
+            extra, lacking = sorted(set(names) - set(want)), sorted(set(want) - set(names))
+            raise ValueError(
+                f"PPO policy {self.policy_dir}: observation_names differ from the environment's "
+                f"(policy {len(want)}, environment {len(names)}; environment has extra {extra}, lacks {lacking}"
+                f"{'' if extra or lacking else ', different order'})"
+            )
+        if int(description.n_rails) != int(self.meta["n_rails"]):
+            raise ValueError(f"PPO policy {self.policy_dir}: n_rails {self.meta['n_rails']} was trained, the "
+                             f"environment has {description.n_rails}")
+        if self._force_levels and not np.array_equal(description.force_levels.commands, self._commands):
+            raise ValueError(f"PPO policy {self.policy_dir}: the environment's force levels differ from the "
+                             "force_level_commands the policy was trained with")
+
+    def normalize(self, obs: np.ndarray) -> np.ndarray:
+        """The observation as the policy saw it in training (VecNormalize, frozen statistics)."""
+        return np.clip((np.asarray(obs, dtype=np.float64) - self._obs_mean) / self._obs_std, -self._clip, self._clip)
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        torch, policy = self._torch, self.policy
+        with torch.no_grad():
+            x = torch.as_tensor(self.normalize(obs), dtype=torch.float32).unsqueeze(0)
+            latent = policy.mlp_extractor.forward_actor(policy.extract_features(x, policy.pi_features_extractor))
+            logits = policy.action_net(latent)[0]
+        if self._sizes is None:
+            return self._commands[int(logits.argmax())].copy()
+        return np.array([int(part.argmax()) for part in torch.split(logits, self._sizes)], dtype=np.int64)
+
+
+# ------------------------------------------------------------------------------ command line
+def main(argv: list[str] | None = None) -> int:
+    """``exo train ppo --config configs/ppo.yaml --out DIR [--resume] [--quiet]``."""
+    import argparse
+
+    p = argparse.ArgumentParser(prog="exo train ppo", description="Train a PPO policy for KneeExo-v0.")
+    p.add_argument("--config", default="configs/ppo.yaml", help="training configuration (YAML)")
+    p.add_argument("--out", required=True, help="run directory (checkpoints, logs, the final policy)")
+    p.add_argument("--resume", action="store_true", help="continue the run in --out from its latest checkpoint")
+    p.add_argument("--quiet", action="store_true", help="no progress output")
+    args = p.parse_args(argv)
+    out = train(args.config, args.out, resume=args.resume, progress=not args.quiet)
+    print(f"wrote {out / 'policy.zip'}, vecnormalize.pkl, policy.json; "
+          f"evaluate with PPOController(policy_dir={str(out)!r})")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

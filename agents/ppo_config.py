@@ -1,0 +1,151 @@
+"""The PPO training configuration (``configs/ppo.yaml``): load, validate, hash.
+
+Every key is checked on load; an unknown key or a value of the wrong kind raises ``ValueError``
+naming the file and the key.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import inspect
+import math
+from pathlib import Path
+from typing import Any, Mapping
+
+import yaml
+
+ACTION_SPACES = ("multidiscrete", "force-levels")
+
+# the valid keys of each section, with their defaults (None in REQUIRED_TOP: must be given)
+TOP_KEYS = {"seed", "n_envs", "n_threads", "action_space", "total_timesteps", "checkpoint_every", "env",
+            "normalize", "ppo"}
+NORMALIZE_DEFAULTS = {"clip_obs": 10.0, "clip_reward": 10.0}
+PPO_DEFAULTS: dict[str, Any] = {
+    "n_steps": 256, "batch_size": 512, "n_epochs": 10, "gamma": 0.99, "gae_lambda": 0.95,
+    "learning_rate": 3e-4, "clip_range": 0.2, "ent_coef": 0.01, "net_arch": [64, 64],
+}
+# KneeExoEnv arguments that a training config may not set (not plain data / not for training)
+_ENV_EXCLUDED = {"render_mode"}
+
+
+@dataclasses.dataclass(frozen=True)
+class PPOConfig:
+    """A validated training configuration (see ``configs/ppo.yaml`` for the meaning of each key)."""
+
+    seed: int
+    n_envs: int
+    n_threads: int | None
+    action_space: str
+    total_timesteps: int
+    checkpoint_every: int
+    env: dict[str, Any]
+    normalize: dict[str, float]
+    ppo: dict[str, Any]
+    source: str  # the file's text, exactly as read
+    path: str
+
+    @property
+    def sha256(self) -> str:
+        """Hash of the configuration file's text (identifies the run's configuration)."""
+        return hashlib.sha256(self.source.encode()).hexdigest()
+
+
+def _env_keys() -> set[str]:
+    from exo_env.env import KneeExoEnv
+
+    return set(inspect.signature(KneeExoEnv.__init__).parameters) - {"self"} - _ENV_EXCLUDED
+
+
+def _int(where: str, v: Any, lo: int) -> int:
+    if isinstance(v, bool) or not isinstance(v, int) or v < lo:
+        raise ValueError(f"{where} must be an integer >= {lo}, got {v!r}")
+    return v
+
+
+def _number(where: str, v: Any, lo: float, hi: float, lo_open: bool = False) -> float:
+    ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+    if not ok or not (lo < v if lo_open else lo <= v) or v > hi:
+        raise ValueError(f"{where} must be a number in {'(' if lo_open else '['}{lo}, {hi}], got {v!r}")
+    return float(v)
+
+
+def _section(where: str, raw: Any, valid: set[str]) -> dict[str, Any]:
+    if raw is None:
+        return {}
+    if not isinstance(raw, Mapping):
+        raise ValueError(f"{where} must be a mapping, got {type(raw).__name__}")
+    unknown = sorted(set(map(str, raw)) - valid)
+    if unknown:
+        raise ValueError(f"{where}: unknown key(s) {unknown}; valid keys: {sorted(valid)}")
+    return dict(raw)
+
+
+def parse_config(raw: Any, source: str = "", path: str = "<config>") -> PPOConfig:
+    """Validate a loaded configuration mapping (``path`` names it in errors)."""
+    top = _section(path, raw, TOP_KEYS)
+    for key in ("total_timesteps", "env", "ppo"):
+        if key not in top:
+            raise ValueError(f"{path}: missing key '{key}'")
+    seed = _int(f"{path}: 'seed'", top.get("seed", 0), 0)
+    n_envs = _int(f"{path}: 'n_envs'", top.get("n_envs", 16), 1)
+    n_threads = top.get("n_threads")
+    if n_threads is not None:
+        n_threads = _int(f"{path}: 'n_threads'", n_threads, 1)
+    action_space = top.get("action_space", "multidiscrete")
+    if action_space not in ACTION_SPACES:
+        raise ValueError(f"{path}: 'action_space' must be one of {list(ACTION_SPACES)}, got {action_space!r}")
+    total = _int(f"{path}: 'total_timesteps'", top["total_timesteps"], 1)
+    every = _int(f"{path}: 'checkpoint_every'", top.get("checkpoint_every", 100_000), 1)
+
+    env = _section(f"{path}: env", top["env"], _env_keys())
+    if "randomize" in env:
+        from exo_env.randomization import Randomization
+
+        try:
+            Randomization.parse(env["randomize"])
+        except ValueError as exc:
+            raise ValueError(f"{path}: env.{exc}") from None
+
+    try:  # the values themselves: build one environment (its arguments say what is wrong)
+        from exo_env.env import KneeExoEnv
+
+        KneeExoEnv(**env).close()
+    except (ValueError, TypeError, FileNotFoundError) as exc:
+        raise ValueError(f"{path}: env: {exc}") from None
+
+    normalize = {**NORMALIZE_DEFAULTS, **_section(f"{path}: normalize", top.get("normalize"), set(NORMALIZE_DEFAULTS))}
+    for key, v in normalize.items():
+        normalize[key] = _number(f"{path}: normalize.{key}", v, 0.0, math.inf, lo_open=True)
+
+    ppo = {**PPO_DEFAULTS, **_section(f"{path}: ppo", top["ppo"], set(PPO_DEFAULTS))}
+    w = f"{path}: ppo."
+    for key in ("n_steps", "batch_size", "n_epochs"):
+        ppo[key] = _int(w + key, ppo[key], 1)
+    if ppo["n_steps"] * n_envs < 2:
+        raise ValueError(f"{w}n_steps * n_envs must be >= 2 (advantage normalisation), got {ppo['n_steps'] * n_envs}")
+    for key in ("gamma", "gae_lambda"):
+        ppo[key] = _number(w + key, ppo[key], 0.0, 1.0)
+    ppo["learning_rate"] = _number(w + "learning_rate", ppo["learning_rate"], 0.0, 1.0, lo_open=True)
+    ppo["clip_range"] = _number(w + "clip_range", ppo["clip_range"], 0.0, 10.0, lo_open=True)
+    ppo["ent_coef"] = _number(w + "ent_coef", ppo["ent_coef"], 0.0, 10.0)
+    arch = ppo["net_arch"]
+    if not isinstance(arch, list) or not arch or not all(isinstance(k, int) and not isinstance(k, bool) and k >= 1
+                                                         for k in arch):
+        raise ValueError(f"{w}net_arch must be a non-empty list of positive integers, got {arch!r}")
+    return PPOConfig(seed=seed, n_envs=n_envs, n_threads=n_threads, action_space=action_space,
+                     total_timesteps=total, checkpoint_every=every, env=env, normalize=normalize, ppo=ppo,
+                     source=source, path=path)
+
+
+def load_config(path: str | Path) -> PPOConfig:
+    """Read and validate a YAML training configuration."""
+    p = Path(path)
+    if not p.is_file():
+        raise FileNotFoundError(f"training configuration {p} does not exist")
+    text = p.read_text()
+    try:
+        raw = yaml.safe_load(text)
+    except yaml.YAMLError as exc:
+        raise ValueError(f"{p}: not valid YAML: {exc}") from None
+    return parse_config(raw, source=text, path=str(p))

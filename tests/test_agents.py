@@ -1,0 +1,217 @@
+"""PPO training infrastructure: config validation, a tiny run with checkpoints and resume,
+and the trained controller against SB3's own deterministic predict."""
+
+from __future__ import annotations
+
+import json
+import shutil
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+
+pytest.importorskip("stable_baselines3")
+pytest.importorskip("torch")
+
+from agents.ppo import PPOController, latest_checkpoint, train  # noqa: E402
+from agents.ppo_config import load_config  # noqa: E402
+from exo_env.env import KneeExoEnv  # noqa: E402
+
+SHIPPED = Path(__file__).resolve().parents[1] / "configs" / "ppo.yaml"
+
+
+def tiny_config(tmp: Path, action_space: str = "multidiscrete", total: int = 512, **top) -> Path:
+    cfg = yaml.safe_load(SHIPPED.read_text())
+    cfg.update(n_envs=2, n_threads=1, action_space=action_space, total_timesteps=total, checkpoint_every=128)
+    cfg["ppo"].update(n_steps=64, batch_size=64, n_epochs=2, net_arch=[16, 16])
+    cfg.update(top)
+    path = tmp / f"ppo_{action_space}.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    return path
+
+
+def test_shipped_config_is_valid():
+    cfg = load_config(SHIPPED)
+    assert cfg.n_envs == 16
+    assert cfg.env["randomize"]["cadence"] == [0.87, 1.15]
+    assert cfg.action_space in ("multidiscrete", "force-levels")
+
+
+@pytest.mark.parametrize("where", ["top", "ppo", "env", "randomize"])
+def test_unknown_config_key_is_named(tmp_path, where):
+    cfg = yaml.safe_load(SHIPPED.read_text())
+    target = {"top": cfg, "ppo": cfg["ppo"], "env": cfg["env"], "randomize": cfg["env"]["randomize"]}[where]
+    target["learning_rat"] = 1e-3
+    path = tmp_path / "bad.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    with pytest.raises(ValueError, match="learning_rat"):
+        load_config(path)
+
+
+def test_bad_value_is_named(tmp_path):
+    path = tiny_config(tmp_path, action_space="continuous")
+    with pytest.raises(ValueError, match="action_space"):
+        load_config(path)
+    cfg = yaml.safe_load(SHIPPED.read_text())
+    cfg["env"]["randomize"]["cadence"] = [1.2, 0.9]
+    (tmp_path / "bad.yaml").write_text(yaml.safe_dump(cfg))
+    with pytest.raises(ValueError, match="cadence"):
+        load_config(tmp_path / "bad.yaml")
+    cfg = yaml.safe_load(SHIPPED.read_text())
+    cfg["env"]["noise"] = "huge"
+    (tmp_path / "bad.yaml").write_text(yaml.safe_dump(cfg))
+    with pytest.raises(ValueError, match="env.*huge"):
+        load_config(tmp_path / "bad.yaml")
+    cfg = yaml.safe_load(SHIPPED.read_text())
+    cfg["ppo"]["n_steps"] = 0
+    (tmp_path / "bad.yaml").write_text(yaml.safe_dump(cfg))
+    with pytest.raises(ValueError, match="ppo.n_steps"):
+        load_config(tmp_path / "bad.yaml")
+
+
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory):
+    tmp = tmp_path_factory.mktemp("ppo")
+    cfg = tiny_config(tmp, total=256)
+    out = tmp / "run"
+    train(cfg, out, progress=False)
+    return tmp, cfg, out
+
+
+def test_train_checkpoints_and_resume(trained):
+    tmp, cfg, out = trained
+    for name in ("policy.zip", "vecnormalize.pkl", "policy.json", "config.yaml", "command.txt", "progress.csv"):
+        assert (out / name).is_file(), name
+    assert (out / "config.yaml").read_text() == cfg.read_text()
+    first = latest_checkpoint(out)
+    assert first is not None and first[2] >= 256
+    meta = json.loads((out / "policy.json").read_text())
+    assert meta["num_timesteps"] == first[2] and meta["wall_time_s"] > 0
+    assert meta["observation_names"] == list(KneeExoEnv().observation_names)
+
+    # a fresh run refuses a directory with checkpoints; resume continues the same run
+    with pytest.raises(FileExistsError):
+        train(cfg, out, progress=False)
+    other = tmp / "other.yaml"
+    other.write_text(cfg.read_text().replace("ent_coef: 0.01", "ent_coef: 0.02"))
+    with pytest.raises(ValueError, match="ppo.ent_coef"):
+        train(other, out, resume=True, progress=False)
+    # same configuration, larger total: the run continues from its checkpoint
+    longer = tmp / "longer.yaml"
+    longer.write_text(cfg.read_text().replace("total_timesteps: 256", "total_timesteps: 512"))
+    train(longer, out, resume=True, progress=False)
+    assert (out / "config.yaml").read_text() == longer.read_text()
+    second = latest_checkpoint(out)
+    assert second[2] >= 512 > first[2]
+    meta2 = json.loads((out / "policy.json").read_text())
+    assert meta2["num_timesteps"] == second[2] and meta2["wall_time_s"] > meta["wall_time_s"]
+    assert (out / "training_curve.png").is_file()
+    assert list(out.glob("progress_until_*.csv"))  # the first part of the log was kept
+
+
+@pytest.mark.parametrize("action_space", ["multidiscrete", "force-levels"])
+def test_controller_matches_predict(tmp_path, trained, action_space):
+    from stable_baselines3 import PPO
+
+    if action_space == "multidiscrete":
+        out = trained[2]
+    else:
+        out = tmp_path / "run"
+        train(tiny_config(tmp_path, action_space=action_space, total=128), out, progress=False)
+    ctrl = PPOController(out)
+    assert ctrl.name == "ppo" and ctrl.required_preview_steps == 2
+    env = KneeExoEnv(preview_steps=ctrl.required_preview_steps)
+    ctrl.reset(0, env.describe())
+    model = PPO.load(out / "policy.zip", device="cpu")
+    commands = env.plant.levels.commands
+    obs, _ = env.reset(seed=3)
+    rng = np.random.default_rng(0)
+    raw = [obs] + [obs + rng.normal(0, 0.5, obs.shape).astype(np.float32) for _ in range(15)]
+    for o in raw:
+        want, _ = model.predict(ctrl.normalize(o).astype(np.float32), deterministic=True)
+        if action_space == "force-levels":
+            want = commands[int(want)]
+        got = ctrl.act(o)
+        assert got.shape == (4,) and got.dtype.kind == "i"
+        np.testing.assert_array_equal(got, want)
+    # the saved statistics are applied (not the identity): an independent recomputation
+    import pickle
+
+    stats = pickle.loads((out / "vecnormalize.pkl").read_bytes())
+    expect = np.clip((obs - stats.obs_rms.mean) / np.sqrt(stats.obs_rms.var + stats.epsilon), -10, 10)
+    np.testing.assert_allclose(ctrl.normalize(obs), expect, rtol=1e-12)
+    assert not np.allclose(expect, obs)
+
+
+def test_mismatched_observations_rejected(tmp_path, trained):
+    out = tmp_path / "policy"
+    shutil.copytree(trained[2], out, ignore=shutil.ignore_patterns("checkpoints"))
+    meta = json.loads((out / "policy.json").read_text())
+    meta["observation_names"] = [n.replace("shank_rate", "shank_speed") for n in meta["observation_names"]]
+    (out / "policy.json").write_text(json.dumps(meta))
+    ctrl = PPOController(out)
+    with pytest.raises(ValueError, match="observation_names.*shank_rate"):
+        ctrl.reset(0, KneeExoEnv().describe())
+    # an environment with another preview length has other observations too
+    ok = PPOController(trained[2])
+    with pytest.raises(ValueError, match="observation_names"):
+        ok.reset(0, KneeExoEnv(preview_steps=3).describe())
+
+
+def test_missing_policy_says_how_to_train(tmp_path):
+    with pytest.raises(FileNotFoundError, match="train"):
+        PPOController(tmp_path / "nothing")
+
+
+def test_interrupt_writes_checkpoint_and_resumes(tmp_path, monkeypatch):
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    import agents.ppo as ppo
+
+    class Interrupt(BaseCallback):
+        def _on_step(self) -> bool:
+            if self.num_timesteps >= 100:
+                raise KeyboardInterrupt
+            return True
+
+    real = ppo._callbacks
+    monkeypatch.setattr(ppo, "_callbacks", lambda *a: real(*a) + [Interrupt()])
+    cfg = tiny_config(tmp_path, total=256, checkpoint_every=10_000)  # no periodic checkpoint before 100
+    out = tmp_path / "run"
+    with pytest.raises(KeyboardInterrupt):
+        train(cfg, out, progress=False)
+    ckpt = latest_checkpoint(out)
+    assert ckpt is not None and ckpt[2] == 100  # 2 envs x 50 vector steps
+    assert not (out / "policy.zip").exists()
+    assert not list((out / "checkpoints").glob(".*tmp*"))  # no temporary files left behind
+    monkeypatch.setattr(ppo, "_callbacks", real)
+    train(cfg, out, resume=True, progress=False)
+    assert json.loads((out / "policy.json").read_text())["num_timesteps"] >= 256
+
+
+def test_same_seed_same_policy(tmp_path):
+    import torch
+
+    cfg = tiny_config(tmp_path, total=128)
+    a, b = tmp_path / "a", tmp_path / "b"
+    train(cfg, a, progress=False)
+    train(cfg, b, progress=False)
+    from stable_baselines3 import PPO
+
+    pa, pb = (PPO.load(d / "policy.zip", device="cpu").policy.state_dict() for d in (a, b))
+    assert all(torch.equal(pa[k], pb[k]) for k in pa)
+    # a different seed trains a different policy
+    c = tmp_path / "c"
+    train(tiny_config(tmp_path, total=128, seed=1), c, progress=False)
+    pc = PPO.load(c / "policy.zip", device="cpu").policy.state_dict()
+    assert not all(torch.equal(pa[k], pc[k]) for k in pa)
+
+
+def test_command_line(tmp_path, capsys):
+    from agents.ppo import main
+
+    cfg = tiny_config(tmp_path, total=128)
+    assert main(["--config", str(cfg), "--out", str(tmp_path / "run"), "--quiet"]) == 0
+    assert "policy.zip" in capsys.readouterr().out
+    assert (tmp_path / "run" / "policy.json").is_file()
