@@ -1,6 +1,7 @@
 """Build hooks: install ``exo_env_autoregister.pth`` beside the packages (see
-exo_env_autoregister.py) and copy the shipped ``configs/`` and ``data/`` into the package
-(``exo_env/_shipped``) so that a regular, non-editable install finds them."""
+exo_env_autoregister.py), copy the shipped ``configs/`` and ``data/`` into the package
+(``exo_env/_shipped``) and the trained policies into ``agents/policies``, so that a regular,
+non-editable install finds them."""
 
 import shutil
 from pathlib import Path
@@ -22,6 +23,12 @@ class BuildPyWithShippedFiles(build_py):
             if target.exists():
                 shutil.rmtree(target)
             shutil.copytree(HERE / name, target)
+        policies = HERE / "agents" / "policies"
+        if policies.is_dir():  # the shipped trained policies (zip, statistics, provenance)
+            target = build / "agents" / "policies"
+            if target.exists():
+                shutil.rmtree(target)
+            shutil.copytree(policies, target)
 
 
 setup(cmdclass={"build_py": BuildPyWithShippedFiles})

@@ -13,6 +13,7 @@ policy is shipped in ``agents/policies/ppo`` (``exo train ppo`` makes one).
 
 from __future__ import annotations
 
+import importlib.util
 from pathlib import Path
 from typing import Any, Callable
 
@@ -67,8 +68,8 @@ CONTROLLERS: dict[str, Callable[..., Controller]] = {
     "mpc-brute": _mpc_brute,
     "mpc-de": _mpc_de,
 }
-if SHIPPED_POLICY.is_file():
-    CONTROLLERS["ppo"] = _ppo
+if SHIPPED_POLICY.is_file() and all(importlib.util.find_spec(m) for m in ("torch", "stable_baselines3")):
+    CONTROLLERS["ppo"] = _ppo  # (a base install without the RL extras runs the classical ones)
 
 
 def make_controller(name: str, **params: Any) -> Controller:
