@@ -17,6 +17,7 @@ env:                         # KneeExoEnv arguments, shared by every sub-environ
   grf: model
   n_cycles: 1
   preview_steps: 2
+  reward_weights: [10.0, 1.0, 30.0]   # training cost: W3 raised from the evaluation reward's 0.75 per J so the policy saves energy
   randomize:                 # domain randomisation, sampled per sub-environment at every reset
     noise_level: [0.0, 1.0]            # fraction of the "large" sensor noise
     torque_sensor_probability: 0.5     # chance that an episode has a knee torque sensor

@@ -215,3 +215,27 @@ def test_command_line(tmp_path, capsys):
     assert main(["--config", str(cfg), "--out", str(tmp_path / "run"), "--quiet"]) == 0
     assert "policy.zip" in capsys.readouterr().out
     assert (tmp_path / "run" / "policy.json").is_file()
+
+
+def test_shipped_policy_loads_acts_validly_and_matches_its_config():
+    """The policy in agents/policies/ppo: loads, acts with valid valve commands on the default
+    environment, and was trained with exactly the shipped configs/ppo.yaml."""
+    import hashlib
+    import json
+    from pathlib import Path
+
+    from agents.ppo import DEFAULT_POLICY_DIR, PPOController
+    from exo_env.env import KneeExoEnv
+
+    meta = json.loads((DEFAULT_POLICY_DIR / "policy.json").read_text())
+    config = Path(__file__).resolve().parents[1] / "configs" / "ppo.yaml"
+    assert meta["config_sha256"] == hashlib.sha256(config.read_bytes()).hexdigest()
+    env = KneeExoEnv()
+    ctl = PPOController()
+    obs, _ = env.reset(seed=0)
+    ctl.reset(0, env.describe())
+    for _ in range(30):
+        action = ctl.act(obs)
+        assert action.shape == (4,) and env.action_space.contains(action)
+        obs, _, terminated, truncated, _ = env.step(action)
+        assert not terminated

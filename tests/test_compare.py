@@ -150,8 +150,8 @@ def test_an_interrupted_run_leaves_no_summary(tmp_path, monkeypatch):
 
 
 def test_bad_arguments_fail_before_running(tmp_path):
-    with pytest.raises(ValueError, match="unknown controller 'ppo'"):
-        C.run_compare(tmp_path / "a", controllers=["ppo"], progress=None)
+    with pytest.raises(ValueError, match="unknown controller 'nope'"):
+        C.run_compare(tmp_path / "a", controllers=["nope"], progress=None)
     with pytest.raises(ValueError, match="unknown scenario"):
         C.run_compare(tmp_path / "a", controllers=["nearest-level"], scenarios=["mars"], progress=None)
     with pytest.raises(ValueError, match="no shipped gait"):

@@ -281,7 +281,8 @@ def test_act_before_reset_is_an_error():
 
 # ------------------------------------------------------------------------------------- registry
 def test_registry_names_and_errors():
-    assert set(CONTROLLERS) == {"pd-fsa1", "pd-fsa2", "mpc-brute", "mpc-de"}
+    assert {"pd-fsa1", "pd-fsa2", "mpc-brute", "mpc-de"} <= set(CONTROLLERS) <= {
+        "pd-fsa1", "pd-fsa2", "mpc-brute", "mpc-de", "ppo"}  # ppo: with a shipped policy and the RL extras
     for name in CONTROLLERS:
         ctl = make_controller(name)
         assert ctl.name == name
