@@ -35,3 +35,11 @@ class ObservationIndex:
         for i, name in enumerate(names):
             setattr(self, name, i)
         self.names = names
+
+
+def check_choices(**named: tuple[object, tuple]) -> None:
+    """Raise ValueError naming the first parameter whose value is not among its choices:
+    ``check_choices(fsa=(fsa, ("fsa1", "fsa2")))``."""
+    for name, (value, choices) in named.items():
+        if value not in choices:
+            raise ValueError(f"{name} must be one of {choices}, got {value!r}")

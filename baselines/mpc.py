@@ -76,6 +76,7 @@ import math
 import numba
 import numpy as np
 
+from baselines.base import check_choices
 from baselines.fsa import chamber_volumes_at_knee, hydraulic_arrays, level_code_table, switching_energies
 from baselines.pd_fsa import (
     NO_SENSOR_MODES, OB_ANGLE, OB_KNEE_ANGLE, OB_PREVIEW, OB_RATE, OB_RATIO, external_torque, knee_inertia,
@@ -394,14 +395,11 @@ class MPCController:
         de_iterations: int = 1000,
         disturbance_gain: float = 0.0,
     ) -> None:
-        if optimizer not in OPTIMIZERS:
-            raise ValueError(f"optimizer must be one of {OPTIMIZERS}, got {optimizer!r}")
-        if ext_torque_model not in EXT_TORQUE_MODELS:
-            raise ValueError(f"ext_torque_model must be one of {EXT_TORQUE_MODELS}, got {ext_torque_model!r}")
-        if no_sensor_ext_torque not in NO_SENSOR_MODES:
-            raise ValueError(f"no_sensor_ext_torque must be one of {NO_SENSOR_MODES}, got {no_sensor_ext_torque!r}")
-        if switch_cost_moves not in SWITCH_COST_MOVES:
-            raise ValueError(f"switch_cost_moves must be one of {SWITCH_COST_MOVES}, got {switch_cost_moves!r}")
+        check_choices(
+            optimizer=(optimizer, OPTIMIZERS), ext_torque_model=(ext_torque_model, EXT_TORQUE_MODELS),
+            no_sensor_ext_torque=(no_sensor_ext_torque, NO_SENSOR_MODES),
+            switch_cost_moves=(switch_cost_moves, SWITCH_COST_MOVES),
+        )
         if not isinstance(horizon, (int, np.integer)) or not 1 <= horizon <= 8:
             raise ValueError(f"horizon must be an integer in [1, 8], got {horizon!r}")
         for name, v in (("w_angle", w_angle), ("w_rate", w_rate), ("w_switch", w_switch),

@@ -53,7 +53,7 @@ import math
 import numba
 import numpy as np
 
-from baselines.base import ObservationIndex
+from baselines.base import ObservationIndex, check_choices
 from baselines.fsa import (
     FSA_KINDS, chamber_volumes_at_knee, fsa1, fsa2, hydraulic_arrays, level_code_table, switching_energies,
 )
@@ -196,12 +196,10 @@ class PDFSAController:
         accel_feedforward: bool = True,
         no_sensor_ext_torque: str = "zero",
     ) -> None:
-        if fsa not in FSA_KINDS:
-            raise ValueError(f"fsa must be one of {FSA_KINDS}, got {fsa!r}")
-        if pd_domain not in PD_DOMAINS:
-            raise ValueError(f"pd_domain must be one of {PD_DOMAINS}, got {pd_domain!r}")
-        if no_sensor_ext_torque not in NO_SENSOR_MODES:
-            raise ValueError(f"no_sensor_ext_torque must be one of {NO_SENSOR_MODES}, got {no_sensor_ext_torque!r}")
+        check_choices(
+            fsa=(fsa, FSA_KINDS), pd_domain=(pd_domain, PD_DOMAINS),
+            no_sensor_ext_torque=(no_sensor_ext_torque, NO_SENSOR_MODES),
+        )
         for name, v in (("kp", kp), ("kd", kd), ("lowpass_tau_s", lowpass_tau_s),
                         ("fsa1_weight_n", fsa1_weight_n), ("force_band_n", force_band_n)):
             if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):

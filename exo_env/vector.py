@@ -416,7 +416,22 @@ def _indices(indices: _Indices, n: int) -> list[int]:
 
 
 # ------------------------------------------------------------------------------ SB3 VecEnv
-class KneeExoVecEnv(_VecEnvBase or object):  # type: ignore[misc]
+class _BatchAccess:
+    """What both front ends expose of their batch (``self._batch``)."""
+
+    _batch: "_Batch"
+
+    @property
+    def envs(self) -> list[KneeExoEnv]:
+        """The sub-environments (their work arrays are rows of the batch's arrays)."""
+        return self._batch.envs
+
+    @property
+    def n_threads(self) -> int:
+        return self._batch.n_threads
+
+
+class KneeExoVecEnv(_BatchAccess, _VecEnvBase or object):  # type: ignore[misc]
     """``num_envs`` KneeExo-v0 plants stepped in one compiled call, as a Stable-Baselines3
     ``VecEnv``: a drop-in for a ``DummyVecEnv`` of ``num_envs`` ``KneeExoEnv(**env_kwargs)``.
 
@@ -446,15 +461,6 @@ class KneeExoVecEnv(_VecEnvBase or object):  # type: ignore[misc]
         self._pending = False
         super().__init__(self._batch.n, self._batch.observation_space, self._batch.action_space)
         self.metadata = dict(self._batch.envs[0].metadata)
-
-    @property
-    def envs(self) -> list[KneeExoEnv]:
-        """The sub-environments (their work arrays are rows of the batch's arrays)."""
-        return self._batch.envs
-
-    @property
-    def n_threads(self) -> int:
-        return self._batch.n_threads
 
     def reset(self) -> np.ndarray:
         b = self._batch
@@ -524,7 +530,7 @@ class KneeExoVecEnv(_VecEnvBase or object):  # type: ignore[misc]
 
 
 # ------------------------------------------------------------------------------ Gymnasium
-class KneeExoVectorEnv(VectorEnv):
+class KneeExoVectorEnv(_BatchAccess, VectorEnv):
     """``num_envs`` KneeExo-v0 plants stepped in one compiled call, as a Gymnasium
     ``VectorEnv``; it behaves like ``gymnasium.vector.SyncVectorEnv`` of ``KneeExoEnv``.
 
@@ -575,15 +581,6 @@ class KneeExoVectorEnv(VectorEnv):
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
         self._autoreset_envs = np.zeros(self.num_envs, dtype=np.bool_)
-
-    @property
-    def envs(self) -> list[KneeExoEnv]:
-        """The sub-environments (their work arrays are rows of the batch's arrays)."""
-        return self._batch.envs
-
-    @property
-    def n_threads(self) -> int:
-        return self._batch.n_threads
 
     @property
     def np_random_seed(self) -> tuple[int, ...]:
