@@ -40,7 +40,7 @@ class EnvDescription:
     leg: LegParams
     torque_sensor: bool
     noise: NoiseSpec
-    reward_weights: tuple[float, float, float]
+    reward_weights: tuple[float, ...]
     preview_steps: int
 
     def index(self, name: str) -> int:
@@ -111,8 +111,10 @@ class KneeExoEnv(gym.Env):
     The negative stage cost of the thesis's MPC (Eq. 4.27), in the units the thesis reports:
     ``r = -(W1 e_φ² + W2 e_φ̇² + W3 E_sh)`` with e_φ the true shank-angle error in degrees,
     e_φ̇ the rate error in rad/s and E_sh the switching loss of the command change in J
-    (Eq. 4.17); defaults W = (10, 1, 0.75). No further scaling. On termination the episode's
-    remaining steps are charged at the cost of the angle bound, so ending early never pays.
+    (Eq. 4.17); defaults W = (10, 1, 0.75). A fourth weight W4 [1/J] adds ``-W4 ΔE_in``, the
+    net supply energy drawn from the HP rail during the step (Eq. 3.4; recuperation counts
+    negative), for training policies that save energy; default 0. No further scaling. On
+    termination the episode's remaining steps are charged at the cost of the angle bound, so ending early never pays.
 
     ## Starting State
 
@@ -145,7 +147,7 @@ class KneeExoEnv(gym.Env):
     * ``hydraulics``, ``transmission``, ``leg``, ``contact``: configuration names in
       ``configs/`` or paths to YAML files (defaults: ``default``, ``default``, the gait's
       subject, the gait's fitted contact model);
-    * ``max_angle_error_deg``, ``preview_steps`` (2), ``reward_weights`` (W1, W2, W3);
+    * ``max_angle_error_deg``, ``preview_steps`` (2), ``reward_weights`` (W1, W2, W3[, W4]);
     * ``randomize``: domain randomisation for training (see ``exo_env.randomization``);
     * ``render_mode``: ``"rgb_array"`` draws the leg, the cylinders and their pressures.
 
@@ -193,8 +195,10 @@ class KneeExoEnv(gym.Env):
             w = tuple(float(x) for x in reward_weights)
         except (TypeError, ValueError):
             w = ()
-        if len(w) != 3 or not all(math.isfinite(x) and x >= 0 for x in w):
-            raise ValueError(f"reward_weights must be three finite numbers >= 0, got {reward_weights!r}")
+        if len(w) not in (3, 4) or not all(math.isfinite(x) and x >= 0 for x in w):
+            raise ValueError(
+                f"reward_weights must be three or four finite numbers >= 0 (W1, W2, W3[, W4]), got {reward_weights!r}"
+            )
 
         self.render_mode = render_mode
         self.gait_cycle = gait if isinstance(gait, GaitCycle) else load_gait(gait)
@@ -332,7 +336,7 @@ class KneeExoEnv(gym.Env):
             # the step's state and work arrays live as long as the plant; episodes refill them
             self._S, self._hist = S.copy(), hist.copy()
             self._Z = np.zeros(EK.Z_SIZE, dtype=np.int64)
-            self._W = np.zeros(EK.W_SIZE)
+            self._W = np.zeros(EK.work_size(self.hydraulics.n_rails))
             self._E = np.zeros(EK.E_SIZE)
             self._obs = np.empty(len(self.observation_names), dtype=np.float32)
             self._bounds = np.stack([self.observation_space.low, self.observation_space.high])
@@ -349,7 +353,8 @@ class KneeExoEnv(gym.Env):
             noise.angle_std_rad, noise.rate_std_rad_s, noise.torque_std_nm
         )
         E[EK.E_TORQUE_SENSOR] = float(self._torque_sensor_now())
-        E[EK.E_W1], E[EK.E_W2], E[EK.E_W3] = self.reward_weights
+        E[EK.E_W1], E[EK.E_W2], E[EK.E_W3] = self.reward_weights[:3]
+        E[EK.E_W4] = self.reward_weights[3] if len(self.reward_weights) == 4 else 0.0
         E[EK.E_BOUND_DEG] = self.max_angle_error_deg
         E[EK.E_N_PREVIEW] = self.preview_steps
         E[EK.E_N_STEPS] = self.n_steps
@@ -363,6 +368,7 @@ class KneeExoEnv(gym.Env):
         EK.fill_observation(
             self._S, p.gait.table, p.gait.period_s, self.dt, self._row, self._out,
             self._command, self._E, self._R, self._bounds[0], self._bounds[1], self._obs,
+            self._W[EK.W_AHEAD : EK.W_PLANT],
         )
         EK.fill_info(self._S, self._row, self._out, self._R, t0, self._info_buf)
         self._k_normal = 1

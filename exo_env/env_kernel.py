@@ -10,20 +10,20 @@ from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
 from exo_env.plant import kernel as K
 from exo_env.plant.contact import CONTACT_SIZE
 from exo_env.plant.hydraulics import HYD_ARRAY_SIZE, HYD_BETA0, HYD_Z1MAX, chamber_volumes
+from exo_env.plant.jit import hot_njit
 from exo_env.plant.leg import LEG_ARRAY_FIELDS
 
 LEG_SIZE = len(LEG_ARRAY_FIELDS)
 
 # --- episode settings (float64 array E) ---------------------------------------------------------
 E_ANGLE_STD, E_RATE_STD, E_TORQUE_STD, E_TORQUE_SENSOR = 0, 1, 2, 3  # rad, rad/s, N·m, 0/1
-E_W1, E_W2, E_W3, E_BOUND_DEG, E_N_PREVIEW, E_N_STEPS = 4, 5, 6, 7, 8, 9
-E_SIZE = 10
+E_W1, E_W2, E_W3, E_BOUND_DEG, E_N_PREVIEW, E_N_STEPS, E_W4 = 4, 5, 6, 7, 8, 9, 10
+E_SIZE = 11
 
 # --- per-step results (float64 array R) ---------------------------------------------------------
 R_REWARD, R_ESH, R_ERR_DEG, R_TERMINATED, R_REASON = 0, 1, 2, 3, 4
@@ -45,7 +45,7 @@ N_STEPS, N_FORCE_SWITCHES, N_LEVEL, N_VALVE = 0, 1, 2, 3  # N_VALVE..N_VALVE+3: 
 N_SIZE = 7
 
 
-@numba.njit(cache=True, error_model="numpy")
+@hot_njit
 def command_code(cmd: np.ndarray, n_rails: int) -> int:
     """Mixed-radix code of a valve command (chamber A is the least significant digit)."""
     code = 0
@@ -54,13 +54,14 @@ def command_code(cmd: np.ndarray, n_rails: int) -> int:
     return code
 
 
-@numba.njit(cache=True, error_model="numpy")
+@hot_njit
 def fill_observation(
     S: np.ndarray, G: np.ndarray, period: float, dt: float, row: np.ndarray, out: np.ndarray,
     cmd: np.ndarray, E: np.ndarray, R: np.ndarray, low: np.ndarray, high: np.ndarray, obs: np.ndarray,
+    ahead: np.ndarray,
 ) -> None:
     """Write the observation (layout: ``KneeExoEnv.observation_names``) into ``obs``, clipped;
-    ``row`` is the gait sample at the current time."""
+    ``row`` is the gait sample at the current time, ``ahead`` a work row of ``G.shape[1]``."""
     t = S[K.S_T]
     n_prev = int(E[E_N_PREVIEW])
     obs[0] = R[R_ANGLE_MEAS]
@@ -68,7 +69,6 @@ def fill_observation(
     obs[2] = row[K.G_PHI2]
     obs[3] = row[K.G_DPHI2]
     obs[4] = row[K.G_DDPHI2]
-    ahead = np.empty(G.shape[1])
     k = 5
     for j in range(1, n_prev + 1):
         K.gait_sample(G, t + j * dt, period, ahead)
@@ -92,7 +92,7 @@ def fill_observation(
         obs[i] = min(max(obs[i], low[i]), high[i])
 
 
-@numba.njit(cache=True, error_model="numpy")
+@hot_njit
 def measure(S: np.ndarray, out: np.ndarray, E: np.ndarray, normals: np.ndarray, R: np.ndarray) -> None:
     """Noisy measurements of the shank angle, rate and (with a sensor) the external torque."""
     R[R_ANGLE_MEAS] = S[K.S_PHI2] + E[E_ANGLE_STD] * normals[0]
@@ -100,7 +100,7 @@ def measure(S: np.ndarray, out: np.ndarray, E: np.ndarray, normals: np.ndarray, 
     R[R_EXT_MEAS] = (out[K.O_MEXT] + E[E_TORQUE_STD] * normals[2]) if E[E_TORQUE_SENSOR] > 0.5 else 0.0
 
 
-@numba.njit(cache=True, error_model="numpy")
+@hot_njit
 def fill_info(S: np.ndarray, row: np.ndarray, out: np.ndarray, R: np.ndarray, t0: float, info: np.ndarray) -> None:
     """The ``info`` values (``INFO_SCALARS``, then the pressures and the GRF force)."""
     info[0] = S[K.S_T] - t0
@@ -137,7 +137,14 @@ W_OUT = 0
 W_R = W_OUT + K.O_SIZE
 W_ROW = W_R + R_SIZE
 W_INFO = W_ROW + K.G_SIZE
-W_SIZE = W_INFO + INFO_SIZE
+W_VOL = W_INFO + INFO_SIZE  # chamber volumes (4)
+W_AHEAD = W_VOL + 4  # a gait row for the preview
+W_PLANT = W_AHEAD + K.G_SIZE  # then the plant step's work array to the end (kernel.step_scratch_size)
+
+
+def work_size(n_rails: int) -> int:
+    """Length of the float work array W of a plant with ``n_rails`` pressure rails."""
+    return W_PLANT + K.step_scratch_size(n_rails, K.G_SIZE)
 
 
 # --- the plant's constants packed into one array (fewer arguments = a cheaper call) ----------
@@ -156,7 +163,7 @@ def pack_plant(plant) -> np.ndarray:
     return np.concatenate([head, plant.I, plant.H, plant.T, plant.L, plant.C, plant.rails])
 
 
-@numba.njit(cache=True, error_model="numpy")
+@hot_njit
 def env_step(
     cmd: np.ndarray, normals: np.ndarray, k_normal: int, t0: float, S: np.ndarray, hist: np.ndarray,
     Z: np.ndarray, W: np.ndarray, PK: np.ndarray, E: np.ndarray, G: np.ndarray, level_of_code: np.ndarray,
@@ -166,7 +173,8 @@ def env_step(
     valve command. ``normals[k_normal]`` are this step's three standard-normal draws, ``t0`` the
     episode's start time, ``Z`` and ``W`` the integer and float work arrays (``Z_*``, ``W_*``),
     ``PK`` the packed plant constants (``pack_plant``), ``E`` the episode settings, ``bounds``
-    the observation bounds (2 × n). Results land in ``Z``, ``W`` and ``obs``."""
+    the observation bounds (2 × n). Results land in ``Z``, ``W`` and ``obs``. Allocates nothing
+    (``W`` has ``work_size`` floats), so it is compiled without numba's reference counting."""
     period, belt, grf_mode = PK[PK_PERIOD], PK[PK_BELT], int(PK[PK_GRF])
     I, H, T = PK[PK_I:PK_H], PK[PK_H:PK_T], PK[PK_T:PK_L]
     L, C, rails = PK[PK_L:PK_C], PK[PK_C:PK_RAILS], PK[PK_RAILS:]
@@ -180,7 +188,7 @@ def env_step(
         if cmd[i] < 0 or cmd[i] >= n_rails:
             return False
     # switching loss of the command change (Eq. 4.17, β = β0) at the current chamber volumes
-    vol = np.empty(4)
+    vol = W[W_VOL : W_VOL + 4]
     chamber_volumes(out[K.O_Z1], H, vol)
     e_sh = 0.0
     for i in range(4):
@@ -193,7 +201,8 @@ def env_step(
     if level != counters[N_LEVEL]:
         counters[N_FORCE_SWITCHES] += 1
         counters[N_LEVEL] = level
-    K.plant_step(S, hist, cmd, I, G, period, belt, H, rails, T, L, C, grf_mode, out)
+    e_in_before = S[K.S_E_IN]
+    K.plant_step_into(S, hist, cmd, I, G, period, belt, H, rails, T, L, C, grf_mode, out, W[W_PLANT:])
     counters[N_STEPS] += 1
     measure(S, out, E, normals[k_normal], R)
 
@@ -202,6 +211,7 @@ def env_step(
     err_rate = S[K.S_DPHI2] - row[K.G_DPHI2]
     w1, bound = E[E_W1], E[E_BOUND_DEG]
     reward = -(w1 * err_deg * err_deg + E[E_W2] * err_rate * err_rate + E[E_W3] * e_sh)
+    reward -= E[E_W4] * (S[K.S_E_IN] - e_in_before)  # supply energy of this step (optional W4)
     finite = True
     for k in range(K.S_MEM):
         if not math.isfinite(S[k]):
@@ -225,6 +235,6 @@ def env_step(
     R[R_ERR_DEG] = err_deg
     R[R_TERMINATED] = 1.0 if reason > 0 else 0.0
     R[R_REASON] = reason
-    fill_observation(S, G, period, I[K.I_DT], row, out, cmd, E, R, bounds[0], bounds[1], obs)
+    fill_observation(S, G, period, I[K.I_DT], row, out, cmd, E, R, bounds[0], bounds[1], obs, W[W_AHEAD : W_PLANT])
     fill_info(S, row, out, R, t0, info)
     return True

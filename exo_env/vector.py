@@ -40,6 +40,7 @@ from gymnasium.vector.utils import batch_space
 
 from exo_env import env_kernel as EK
 from exo_env.env import KneeExoEnv, _entry_point
+from exo_env.plant.jit import hot_njit
 
 try:  # Stable-Baselines3 is optional: the Gymnasium front end works without it
     from stable_baselines3.common.vec_env.base_vec_env import VecEnv as _VecEnvBase
@@ -63,7 +64,7 @@ _INFO_KEYS = EK.INFO_SCALARS + (
 
 
 # ------------------------------------------------------------------------------ compiled step
-@numba.njit(cache=True, error_model="numpy")
+@hot_njit
 def first_invalid_action(active: np.ndarray, actions: np.ndarray, n_rails: int) -> int:
     """Index of the first active row whose 4 rail indices are not all in [0, n_rails), or -1."""
     for i in range(actions.shape[0]):
@@ -74,7 +75,7 @@ def first_invalid_action(active: np.ndarray, actions: np.ndarray, n_rails: int) 
     return -1
 
 
-@numba.njit(cache=True, error_model="numpy")
+@hot_njit
 def _step_row(
     i: int, active: np.ndarray, actions: np.ndarray, normals: np.ndarray, k_normal: np.ndarray, t0: np.ndarray,
     S: np.ndarray, hist: np.ndarray, Z: np.ndarray, W: np.ndarray, PK: np.ndarray, E: np.ndarray, G: np.ndarray,
@@ -99,7 +100,7 @@ def _step_row(
     truncated[i] = (not term) and Z[i, _I_NSTEPS] >= E[i, EK.E_N_STEPS]
 
 
-@numba.njit(cache=True, error_model="numpy")
+@hot_njit
 def step_batch(
     active: np.ndarray, actions: np.ndarray, normals: np.ndarray, k_normal: np.ndarray, t0: np.ndarray,
     S: np.ndarray, hist: np.ndarray, Z: np.ndarray, W: np.ndarray, PK: np.ndarray, E: np.ndarray, G: np.ndarray,

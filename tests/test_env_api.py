@@ -662,9 +662,9 @@ def switching_energy_reference(hp: HydraulicParams, z1: float, cmd_from, cmd_to)
     return float(0.5 * np.sum(volumes * dp**2) / (hp.bulk_modulus_bar * BAR))
 
 
-@pytest.mark.parametrize("n_rails", [2, 3])
-def test_switching_energy_and_reward_recomputed_from_info(n_rails):
-    w = (3.0, 2.0, 5.0)
+@pytest.mark.parametrize("n_rails, w", [(2, (3.0, 2.0, 5.0)), (3, (3.0, 2.0, 5.0)), (2, (3.0, 2.0, 5.0, 7.0))])
+def test_switching_energy_and_reward_recomputed_from_info(n_rails, w):
+    """The reward from the info's angles, rates, switching loss and (with W4) supply energy."""
     env = KneeExoEnv(noise="small", pressure_rails=n_rails, reward_weights=w)
     info0, steps = run_tracking(env, seed=2)
     assert steps[-1][4], "the tracking controller should run the whole episode"
@@ -682,8 +682,11 @@ def test_switching_energy_and_reward_recomputed_from_info(n_rails):
             assert info["switching_energy"] > 0.0
         e_deg = math.degrees(info["shank_angle"] - info["shank_angle_ref"])
         e_rate = info["shank_rate"] - info["shank_rate_ref"]
-        assert reward == pytest.approx(-(w[0] * e_deg**2 + w[1] * e_rate**2 + w[2] * e_sh), rel=1e-10, abs=1e-12)
-        assert reward <= 0.0
+        supply = w[3] * (info["energy_in"] - prev_info["energy_in"]) if len(w) == 4 else 0.0
+        expected = -(w[0] * e_deg**2 + w[1] * e_rate**2 + w[2] * e_sh + supply)
+        assert reward == pytest.approx(expected, rel=1e-10, abs=1e-12)
+        if len(w) == 3:
+            assert reward <= 0.0
         prev_info = info
     assert n_switching >= 20
 
@@ -736,6 +739,8 @@ def _gait_files(tmp_path: Path, csv_text: str) -> Path:
         ({"dt": float("nan")}, r"\bdt\b"),
         ({"preview_steps": -1}, "preview_steps"),
         ({"reward_weights": (1, 2)}, "reward_weights"),
+        ({"reward_weights": (1, 2, 3, 4, 5)}, "reward_weights"),
+        ({"reward_weights": (1, 2, 3, float("nan"))}, "reward_weights"),
         ({"reward_weights": (1, 2, -3)}, "reward_weights"),
         ({"max_angle_error_deg": 0}, "max_angle_error_deg"),
         ({"randomize": {"cadence": (2, 1)}}, "cadence"),

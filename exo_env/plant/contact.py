@@ -50,6 +50,7 @@ import numpy as np
 
 from exo_env.params import ConfigError, ParamGroup, as_array, param
 from exo_env.paths import CONFIG_DIR
+from exo_env.plant.jit import hot_njit
 
 # Ranges: heights are coordinates in the gait data's frame (its origin is the data's choice),
 # hence the generous span; stiffness and damping upper limits lie two orders of magnitude above
@@ -148,7 +149,7 @@ def new_contact_memory() -> np.ndarray:
 # ---------------------------------------------------------------------------------------------
 # Compiled kernel
 # ---------------------------------------------------------------------------------------------
-@numba.njit(cache=True, error_model="numpy")
+@hot_njit
 def _point_force(
     t: float, x: float, y: float, vx: float, vy: float, belt_speed: float,
     threshold: float, kx: float, ky: float, cx: float, cy: float,
@@ -173,7 +174,7 @@ def _point_force(
     return fx, fy
 
 
-@numba.njit(cache=True, error_model="numpy")
+@hot_njit
 def contact_force(
     t: float,
     toe_x: float, toe_y: float, toe_vx: float, toe_vy: float,
@@ -204,7 +205,7 @@ def contact_force(
     return fx, fy, xc, C[C_GROUND_Y]
 
 
-@numba.njit(cache=True, error_model="numpy")
+@hot_njit
 def knee_moment(fx: float, fy: float, xc: float, yc: float, xk: float, yk: float) -> float:
     """M_GRF [N·m]: moment about the knee K of the force (fx, fy) applied at (xc, yc)."""
     return (xc - xk) * fy - (yc - yk) * fx

@@ -33,6 +33,7 @@ import numpy as np
 
 from exo_env.params import ConfigError, ParamGroup, param
 from exo_env.paths import CONFIG_DIR
+from exo_env.plant.jit import hot_njit
 
 BAR = 1.0e5  # Pa
 ATM_BAR = 1.01325
@@ -178,7 +179,7 @@ def _fill_fluid_table(a: np.ndarray) -> None:
         a[HYD_TABLE + 3 + n + k] = -inv_beta * p  # d(ln v)/d(ln p)
 
 
-@numba.njit(cache=True, error_model="numpy")
+@hot_njit
 def fluid_state(p: float, H: np.ndarray) -> tuple[float, float]:
     """(ln v(p), 1/β(p)) from the cubic Hermite table of ``log_specific_volume`` over ln p.
 
@@ -267,7 +268,7 @@ def ramp_openings(y: np.ndarray, target: int, rate: float, y_mean: np.ndarray) -
 # ---------------------------------------------------------------------------------------------
 # Chambers
 # ---------------------------------------------------------------------------------------------
-@numba.njit(cache=True, error_model="numpy")
+@hot_njit
 def chamber_volumes(z1: float, H: np.ndarray, out: np.ndarray) -> None:
     """Volumes V_A..V_D [m³] for the AB piston position z1 (z2 = z1/2), clipped at the strokes."""
     z1c = min(max(z1, 0.0), H[HYD_Z1MAX])
@@ -279,7 +280,7 @@ def chamber_volumes(z1: float, H: np.ndarray, out: np.ndarray) -> None:
     out[3] = v0 + H[HYD_AREAS + 3] * (H[HYD_Z2MAX] - z2c)
 
 
-@numba.njit(cache=True, error_model="numpy")
+@hot_njit
 def chamber_pressure_step(
     p: float, lv: float, inv_beta0: float, vol_new: float, dvol: float, y: np.ndarray, rails: np.ndarray,
     h: float, H: np.ndarray, flows: np.ndarray, work: np.ndarray,
@@ -392,7 +393,7 @@ def chamber_pressure_step(
     return x, lv_x, inv_beta
 
 
-@numba.njit(cache=True, error_model="numpy")
+@hot_njit
 def hydraulic_force(p: np.ndarray, H: np.ndarray) -> float:
     """F_hyd [N] on the AB piston (Eq. 3.8)."""
     return (

@@ -44,6 +44,7 @@ from exo_env.plant.hydraulics import (
     orifice_flow,
     ramp_openings,
 )
+from exo_env.plant.jit import hot_njit
 from exo_env.plant.leg import chain_points, chain_velocities, friction_torque, shank_dynamics
 from exo_env.plant.transmission import transmission
 
@@ -95,7 +96,7 @@ def state_size(n_rails: int) -> int:
     return S_FIXED + 4 * n_rails
 
 
-@numba.njit(cache=True, error_model="numpy")
+@hot_njit
 def gait_sample(G: np.ndarray, t: float, period: float, row: np.ndarray) -> None:
     """Linear interpolation of the periodic gait table at time t [s] into ``row``."""
     n = G.shape[0]
@@ -109,7 +110,7 @@ def gait_sample(G: np.ndarray, t: float, period: float, row: np.ndarray) -> None
         row[c] = G[i, c] + f * (G[j, c] - G[i, c])
 
 
-@numba.njit(cache=True, error_model="numpy")
+@hot_njit
 def external_moments(
     S: np.ndarray, row: np.ndarray, belt: float, L: np.ndarray, C: np.ndarray, grf_mode: int, update_memory: bool
 ) -> tuple[float, float, float, float, float, int]:
@@ -153,7 +154,7 @@ def _valve_target(hist: np.ndarray, i: int, tau: float, dt: float, t_dead: float
     return hist[lag, i]
 
 
-@numba.njit(cache=True, error_model="numpy")
+@hot_njit
 def _chamber_interval(
     S: np.ndarray, i: int, y: np.ndarray, vol0: float, vol1: float, n: int, h: float, tau0: float,
     dt: float, hist: np.ndarray, rails: np.ndarray, H: np.ndarray, flows: np.ndarray, y_mean: np.ndarray,
@@ -205,13 +206,20 @@ def _chamber_interval(
     return p_mean, inv_beta
 
 
-@numba.njit(cache=True, error_model="numpy")
+@hot_njit
 def _stiffness(S: np.ndarray, i: int, y: np.ndarray, vol: float, h: float, rails: np.ndarray, H: np.ndarray) -> float:
     """h/τ of chamber i: the step length over its pressure time constant τ = V/(β ∂Q/∂p)."""
     dq = 0.0
     for j in range(rails.shape[0]):
         dq += orifice_flow(rails[j] - S[S_P + i], y[j], H)[1]
     return h * dq / (vol * S[S_IB + i])
+
+
+@numba.njit(cache=True, inline="always", error_model="numpy")
+def _copy(src: np.ndarray, dst: np.ndarray) -> None:
+    """dst[:] = src as a loop (slice assignment needs numba's runtime, see ``jit.hot_njit``)."""
+    for k in range(src.shape[0]):
+        dst[k] = src[k]
 
 
 @numba.njit(cache=True, inline="always", error_model="numpy")
@@ -222,7 +230,7 @@ def _valve_settled(y: np.ndarray, target: int) -> bool:
     return True
 
 
-@numba.njit(cache=True, error_model="numpy")
+@hot_njit
 def _shank_accel(
     S: np.ndarray, phi2: float, dphi2: float, t: float, row: np.ndarray, m_hyd: float, belt: float,
     L: np.ndarray, C: np.ndarray, grf_mode: int, commit: bool,
@@ -236,7 +244,7 @@ def _shank_accel(
     return (m_hyd + friction_torque(dphi2, row[G_DPHI3], L) + m_grf + m_passive) / j_eff, contacts
 
 
-@numba.njit(cache=True, error_model="numpy")
+@hot_njit
 def _heun(
     S: np.ndarray, t: float, h: float, f_mean: float, row_a: np.ndarray, row_b: np.ndarray,
     T: np.ndarray, belt: float, L: np.ndarray, C: np.ndarray, grf_mode: int,
@@ -256,8 +264,24 @@ def _heun(
     return c_a ^ c_b
 
 
+@hot_njit
+def step_scratch_size(n_rails: int, n_gait_columns: int) -> int:
+    """Length of the float64 work array ``plant_step_into`` needs."""
+    return 4 * n_gait_columns + 20 + 3 * n_rails
+
+
 @numba.njit(cache=True, error_model="numpy")
 def plant_step(
+    S: np.ndarray, hist: np.ndarray, cmd: np.ndarray, I: np.ndarray, G: np.ndarray, period: float, belt: float,
+    H: np.ndarray, rails: np.ndarray, T: np.ndarray, L: np.ndarray, C: np.ndarray, grf_mode: int, out: np.ndarray,
+) -> None:
+    """``plant_step_into`` with its work array allocated here."""
+    scratch = np.empty(step_scratch_size(rails.shape[0], G.shape[1]))
+    plant_step_into(S, hist, cmd, I, G, period, belt, H, rails, T, L, C, grf_mode, out, scratch)
+
+
+@hot_njit
+def plant_step_into(
     S: np.ndarray,
     hist: np.ndarray,
     cmd: np.ndarray,
@@ -272,12 +296,13 @@ def plant_step(
     C: np.ndarray,
     grf_mode: int,
     out: np.ndarray,
+    scratch: np.ndarray,
 ) -> None:
     """Advance one plant by one control period under valve command ``cmd`` (4 rail indices).
 
     ``hist`` (n_hist × 4, int64) holds the commands of the last periods, newest first; it is
     shifted here. ``I`` holds the integrator settings (``I_*``), ``out`` receives the
-    end-of-period outputs (``O_*``).
+    end-of-period outputs (``O_*``); ``scratch`` is a work array of ``step_scratch_size`` floats.
 
     Multi-rate scheme, per mechanical step h = dt/n_mech:
     1. every chamber pressure is integrated implicitly along the predicted piston motion: in
@@ -301,9 +326,8 @@ def plant_step(
     t_dead = H[HYD_TDEAD]
     h = dt / n_mech
     y = S[S_Y : S_Y + 4 * n_rails].reshape((4, n_rails))
-    # one scratch allocation, cut into the step's work vectors
+    # the work array, cut into the step's work vectors
     ng = G.shape[1]
-    scratch = np.empty(4 * ng + 20 + 3 * n_rails)
     row_a, row_b, row_s, row_e = scratch[0:ng], scratch[ng : 2 * ng], scratch[2 * ng : 3 * ng], scratch[3 * ng : 4 * ng]
     o = 4 * ng
     vol0, vol_pred, vol1 = scratch[o : o + 4], scratch[o + 4 : o + 8], scratch[o + 8 : o + 12]
@@ -348,11 +372,11 @@ def plant_step(
         if _heun(S, t, h, f_mean, row_a, row_b, T, belt, L, C, grf_mode) != 0:
             S[S_PHI2], S[S_DPHI2] = phi2, dphi2
             hs = h / N_CONTACT_SUBSTEPS
-            row_s[:] = row_a
+            _copy(row_a, row_s)
             for s in range(N_CONTACT_SUBSTEPS):
                 gait_sample(G, t + (s + 1) * hs, period, row_e)
                 _heun(S, t + s * hs, hs, f_mean, row_s, row_e, T, belt, L, C, grf_mode)
-                row_s[:] = row_e
+                _copy(row_e, row_s)
         S[S_T] = t + h
         z1_1, _ = transmission(math.pi + S[S_PHI2] - row_b[G_PHI3], T)
         chamber_volumes(z1_1, H, vol1)
@@ -366,9 +390,9 @@ def plant_step(
                 S[S_LV + i], S[S_IB + i] = fluid_state(p_i, H)
             vol0[i] = vol1[i]
         z1_0 = z1_1
-        row_a[:] = row_b
+        _copy(row_b, row_a)
 
-    plant_outputs(S, G, period, belt, H, T, L, C, grf_mode, out)
+    plant_outputs_into(S, G, period, belt, H, T, L, C, grf_mode, out, row_a)
 
 
 @numba.njit(cache=True, error_model="numpy")
@@ -377,7 +401,15 @@ def plant_outputs(
     L: np.ndarray, C: np.ndarray, grf_mode: int, out: np.ndarray,
 ) -> None:
     """Evaluate the outputs (``O_*``) at the current state without advancing it."""
-    row = np.empty(G.shape[1])
+    plant_outputs_into(S, G, period, belt, H, T, L, C, grf_mode, out, np.empty(G.shape[1]))
+
+
+@hot_njit
+def plant_outputs_into(
+    S: np.ndarray, G: np.ndarray, period: float, belt: float, H: np.ndarray, T: np.ndarray,
+    L: np.ndarray, C: np.ndarray, grf_mode: int, out: np.ndarray, row: np.ndarray,
+) -> None:
+    """``plant_outputs`` with a work row of ``G.shape[1]`` floats."""
     gait_sample(G, S[S_T], period, row)
     p = S[S_P : S_P + 4]
     psi = math.pi + S[S_PHI2] - row[G_PHI3]

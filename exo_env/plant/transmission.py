@@ -20,11 +20,11 @@ from __future__ import annotations
 import dataclasses
 import math
 
-import numba
 import numpy as np
 
 from exo_env.params import ParamGroup, param
 from exo_env.paths import CONFIG_DIR
+from exo_env.plant.jit import hot_njit
 
 
 @dataclasses.dataclass(frozen=True)
@@ -56,14 +56,14 @@ class TransmissionParams(ParamGroup):
         return np.array([r_lo, r_hi, psi_t, w, offset])
 
 
-@numba.njit(cache=True, error_model="numpy")
+@hot_njit
 def _softplus_integral(psi: float, r_lo: float, r_hi: float, psi_t: float, w: float) -> float:
     x = (psi - psi_t) / w
     softplus = x + math.log1p(math.exp(-x)) if x > 0.0 else math.log1p(math.exp(x))
     return r_lo * psi + (r_hi - r_lo) * w * softplus
 
 
-@numba.njit(cache=True, error_model="numpy")
+@hot_njit
 def transmission(psi: float, T: np.ndarray) -> tuple[float, float]:
     """(z1 [m], dz1/dψ [m/rad]) at knee angle ψ [rad]."""
     r_lo, r_hi, psi_t, w, offset = T[0], T[1], T[2], T[3], T[4]
