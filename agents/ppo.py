@@ -9,23 +9,25 @@ statistics are saved with the model). A run directory holds:
   Ctrl-C (model, VecNormalize statistics, step count; each written to a temporary file and
   renamed, the JSON last, so a checkpoint with a JSON is complete);
 * ``progress*.csv`` (SB3's logger; a resumed run moves the previous one aside), ``training_curve.png``;
-* at the end ``policy.zip``, ``vecnormalize.pkl``, ``policy.json`` (what ``PPOController`` loads).
+* at the end ``policy.zip``, ``normalization.json``, ``policy.json`` (what ``PPOController``
+  loads) and ``vecnormalize.pkl`` (the same statistics for SB3's ``VecNormalize.load``).
 
 ``PPOController`` (name ``"ppo"``) loads a policy directory and decides with the policy's
-actor modules directly (eval mode, no autograd, argmax). It loads only this project's own
-format: the zip through ``PPO.load`` and the VecNormalize pickle from the same directory.
-Unpickling executes code, so load only policy directories you trust (your own runs).
+actor modules directly (eval mode, no autograd, argmax). It reads only JSON and the network's
+weights (``policy.pth`` inside the zip, as tensors): no pickle is loaded, so a policy directory
+from elsewhere cannot run code. Checkpoints and ``--resume`` do unpickle (SB3's own formats):
+resume only your own runs.
 """
 
 from __future__ import annotations
 
 import json
 import os
-import pickle
 import shlex
 import shutil
 import sys
 import time
+import warnings
 from pathlib import Path
 from typing import Any, Callable
 
@@ -34,7 +36,9 @@ import numpy as np
 from agents.ppo_config import PPOConfig, load_config
 
 DEFAULT_POLICY_DIR = Path(__file__).resolve().parent / "policies" / "ppo"
-POLICY_FILES = ("policy.zip", "vecnormalize.pkl", "policy.json")
+# what PPOController reads: JSON and the network's weights (no pickles, so a policy directory
+# from elsewhere cannot run code); vecnormalize.pkl is also written, for SB3's VecNormalize.load
+POLICY_FILES = ("policy.zip", "normalization.json", "policy.json")
 FORMAT_VERSION = 1
 _CKPT = "step_{:012d}"
 
@@ -248,8 +252,10 @@ def train(config_path: str | Path, out_dir: str | Path, resume: bool = False, pr
     if remaining > 0:
         rich = progress and _rich_progress_available()
         try:
-            model.learn(remaining, callback=_callbacks(cfg, venv, out, cfg.total_timesteps, progress, wall),
-                        reset_num_timesteps=not resume, progress_bar=rich)
+            with warnings.catch_warnings():
+                warnings.filterwarnings("ignore", message="rich is experimental")  # tqdm's note on its rich bar
+                model.learn(remaining, callback=_callbacks(cfg, venv, out, cfg.total_timesteps, progress, wall),
+                            reset_num_timesteps=not resume, progress_bar=rich)
         except KeyboardInterrupt:
             path = save_checkpoint(model, venv, out / "checkpoints", wall())
             print(f"interrupted: checkpoint {path} written; continue with resume=True", file=sys.stderr)
@@ -282,48 +288,121 @@ def _write_policy(cfg: PPOConfig, model: Any, venv: Any, out: Path, wall_s: floa
     }
     _atomic(out / "policy.zip", lambda p: model.save(p))
     _atomic(out / "vecnormalize.pkl", lambda p: venv.save(p))
+    _write_json(out / "normalization.json", normalization_stats(venv))
     _write_json(out / "policy.json", meta)
 
 
-def training_curve(out_dir: str | Path) -> Path:
-    """``training_curve.png``: episode reward mean vs timesteps from the run's CSV logs."""
+def normalization_stats(vec_normalize: Any) -> dict[str, Any]:
+    """The observation statistics of a ``VecNormalize`` as plain numbers (``normalization.json``):
+    the policy sees ``clip((obs - obs_mean) / sqrt(obs_var + epsilon), ±clip_obs)``."""
+    return {
+        "obs_mean": np.asarray(vec_normalize.obs_rms.mean, dtype=float).tolist(),
+        "obs_var": np.asarray(vec_normalize.obs_rms.var, dtype=float).tolist(),
+        "epsilon": float(vec_normalize.epsilon),
+        "clip_obs": float(vec_normalize.clip_obs),
+    }
+
+
+def _reward_curve(run_dir: Path) -> tuple[list[int], list[float]]:
+    """(timesteps, episode reward mean) from a run's CSV logs (all resumed parts)."""
     import csv
 
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    out = Path(out_dir)
     points: dict[int, float] = {}
-    for f in sorted(out.glob("progress*.csv")):
+    for f in sorted(run_dir.glob("progress*.csv")):
         with open(f, newline="") as fh:
             for row in csv.DictReader(fh):
                 t, r = row.get("time/total_timesteps", ""), row.get("rollout/ep_rew_mean", "")
                 if t and r:
                     points[int(float(t))] = float(r)
     if not points:
-        raise ValueError(f"{out}: no logged episode rewards (rollout/ep_rew_mean) yet")
+        raise ValueError(f"{run_dir}: no logged episode rewards (rollout/ep_rew_mean) yet")
     ts = sorted(points)
+    return ts, [points[t] for t in ts]
+
+
+def plot_training_curves(runs: dict[str, str | Path], path: str | Path, title: str = "PPO on KneeExo-v0") -> Path:
+    """One PNG with the episode reward mean vs timesteps of each run (label -> run directory)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
     fig, ax = plt.subplots(figsize=(6, 3.5))
-    ax.plot(ts, [points[t] for t in ts], marker="." if len(ts) < 50 else None)
+    for label, run_dir in runs.items():
+        ts, rewards = _reward_curve(Path(run_dir))
+        ax.plot(ts, rewards, marker="." if len(ts) < 50 else None, label=label)
     ax.set_xlabel("timesteps")
-    ax.set_ylabel("episode reward (mean)")
-    ax.set_title("PPO on KneeExo-v0")
+    ax.set_ylabel("episode reward (mean, symlog)")
+    # early episodes end at the angle bound and are charged its cost for every remaining step:
+    # a linear axis would hide the later progress
+    ax.set_yscale("symlog", linthresh=100.0)
+    ax.set_title(title)
     ax.grid(alpha=0.3)
+    if len(runs) > 1:
+        ax.legend()
     fig.tight_layout()
-    path = out / "training_curve.png"
+    path = Path(path)
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
 
 
+def training_curve(out_dir: str | Path) -> Path:
+    """``training_curve.png``: episode reward mean vs timesteps from the run's CSV logs."""
+    out = Path(out_dir)
+    return plot_training_curves({"": out}, out / "training_curve.png")
+
+
 # ------------------------------------------------------------------------------ controller
+def _read_json(path: Path) -> dict[str, Any]:
+    try:
+        data = json.loads(path.read_text())
+    except json.JSONDecodeError as exc:
+        raise ValueError(f"{path}: not valid JSON ({exc})") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"{path}: expected a JSON object")
+    return data
+
+
+def _load_policy_network(zip_path: Path, n_obs: int, meta: dict[str, Any]) -> Any:
+    """SB3's actor-critic network described by ``policy.json`` with the weights of
+    ``policy.zip``'s ``policy.pth``, read as tensors only (``torch.load(weights_only=True)``):
+    unlike ``PPO.load``, nothing in the zip is unpickled."""
+    import io
+    import pickle  # only for its error type: torch's weights-only loader refuses any other object
+    import zipfile
+
+    import torch
+    from gymnasium import spaces
+    from stable_baselines3.common.policies import ActorCriticPolicy
+
+    n_rails, kind = int(meta["n_rails"]), meta["action_space"]
+    if kind == "force-levels":
+        action_space: Any = spaces.Discrete(len(meta["force_level_commands"]))
+    elif kind == "multidiscrete":
+        action_space = spaces.MultiDiscrete([n_rails] * 4)
+    else:
+        raise ValueError(f"{zip_path.parent / 'policy.json'}: unknown action_space {kind!r}")
+    obs_space = spaces.Box(-np.inf, np.inf, shape=(n_obs,), dtype=np.float32)
+    policy = ActorCriticPolicy(obs_space, action_space, lr_schedule=lambda _: 0.0,
+                               net_arch=[int(k) for k in meta["net_arch"]])
+    try:
+        with zipfile.ZipFile(zip_path) as z, z.open("policy.pth") as f:
+            state = torch.load(io.BytesIO(f.read()), map_location="cpu", weights_only=True)
+        policy.load_state_dict(state)
+    except (zipfile.BadZipFile, KeyError, RuntimeError, OSError, pickle.UnpicklingError) as exc:
+        raise ValueError(
+            f"{zip_path}: not the weights of a {meta['net_arch']} policy over {n_obs} observations and "
+            f"{kind} actions as policy.json describes ({str(exc).splitlines()[0]})"
+        ) from None
+    return policy
+
+
 class PPOController:
     """A trained PPO policy as a controller (``name = "ppo"``).
 
-    ``policy_dir`` holds ``policy.zip``, ``vecnormalize.pkl`` and ``policy.json`` as written by
-    :func:`train` (default ``agents/policies/ppo``). ``reset`` checks that the environment's
+    ``policy_dir`` holds ``policy.zip``, ``normalization.json`` and ``policy.json`` as written by
+    :func:`train` (default ``agents/policies/ppo``); nothing is unpickled. ``reset`` checks that the environment's
     observation names and number of rails are those the policy was trained on (``ValueError``
     naming the mismatch). ``act`` normalises the observation with the saved statistics (not
     updated), takes the argmax of the actor's logits and returns the 4 rail indices.
@@ -335,7 +414,6 @@ class PPOController:
 
     def __init__(self, policy_dir: str | Path | None = None) -> None:
         import torch
-        from stable_baselines3 import PPO
 
         d = Path(policy_dir) if policy_dir is not None else DEFAULT_POLICY_DIR
         missing = [f for f in POLICY_FILES if not (d / f).is_file()]
@@ -346,30 +424,27 @@ class PPOController:
                 f"(or copy {', '.join(POLICY_FILES)} into {d})"
             )
         self.policy_dir = d
-        try:
-            self.meta = json.loads((d / "policy.json").read_text())
-        except json.JSONDecodeError as exc:
-            raise ValueError(f"{d / 'policy.json'}: not valid JSON ({exc})") from None
-        for key in ("observation_names", "n_rails", "action_space", "force_level_commands"):
+        self.meta = _read_json(d / "policy.json")
+        for key in ("observation_names", "n_rails", "action_space", "force_level_commands", "net_arch"):
             if key not in self.meta:
                 raise ValueError(f"{d / 'policy.json'}: missing key '{key}'")
-        # the statistics of the project's own VecNormalize (saved without its environment)
-        with open(d / "vecnormalize.pkl", "rb") as f:
-            stats = pickle.load(f)
-        self._obs_mean = np.asarray(stats.obs_rms.mean, dtype=np.float64)
-        self._obs_std = np.sqrt(np.asarray(stats.obs_rms.var, dtype=np.float64) + stats.epsilon)
-        self._clip = float(stats.clip_obs)
-        model = PPO.load(d / "policy.zip", device="cpu")
-        self.policy = model.policy
-        self.policy.set_training_mode(False)  # eval mode once
         n_obs = len(self.meta["observation_names"])
-        if self._obs_mean.shape != (n_obs,) or model.observation_space.shape != (n_obs,):
-            raise ValueError(f"{d}: the statistics/model do not fit the {n_obs} observations of policy.json")
+        stats = _read_json(d / "normalization.json")
+        try:
+            self._obs_mean = np.asarray(stats["obs_mean"], dtype=np.float64)
+            self._obs_std = np.sqrt(np.asarray(stats["obs_var"], dtype=np.float64) + float(stats["epsilon"]))
+            self._clip = float(stats["clip_obs"])
+        except (KeyError, TypeError, ValueError) as exc:
+            raise ValueError(f"{d / 'normalization.json'}: needs obs_mean, obs_var, epsilon, clip_obs ({exc})") from None
+        if self._obs_mean.shape != (n_obs,) or self._obs_std.shape != (n_obs,) or not np.all(np.isfinite(self._obs_std)):
+            raise ValueError(f"{d / 'normalization.json'}: statistics of {n_obs} observations expected")
+        self.policy = _load_policy_network(d / "policy.zip", n_obs, self.meta)
+        self.policy.set_training_mode(False)  # eval mode once
         # the harness builds the environment with at least this reference preview
         self.required_preview_steps = int(self.meta.get("env_kwargs", {}).get("preview_steps", 2))
         self._commands = np.asarray(self.meta["force_level_commands"], dtype=np.int64)
         self._force_levels = self.meta["action_space"] == "force-levels"
-        nvec = getattr(model.action_space, "nvec", None)
+        nvec = getattr(self.policy.action_space, "nvec", None)
         self._sizes = None if nvec is None else [int(k) for k in nvec]
         self._torch = torch
 
@@ -418,7 +493,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--quiet", action="store_true", help="no progress output")
     args = p.parse_args(argv)
     out = train(args.config, args.out, resume=args.resume, progress=not args.quiet)
-    print(f"wrote {out / 'policy.zip'}, vecnormalize.pkl, policy.json; "
+    print(f"wrote {out / 'policy.zip'}, normalization.json, policy.json, vecnormalize.pkl; "
           f"evaluate with PPOController(policy_dir={str(out)!r})")
     return 0
 

@@ -8,7 +8,7 @@ n_envs: 16                   # sub-environments of the compiled vectorised env (
 n_threads: null              # numba threads stepping them (null: as many as numba has, at most n_envs)
 action_space: multidiscrete  # "multidiscrete": 4 rail indices; "force-levels": Discrete index of a
                              # force level sorted by steady-state force (ForceLevelActions' table)
-total_timesteps: 2000000     # sub-environment steps in the whole run (a resumed run counts from its checkpoint)
+total_timesteps: 3000000     # sub-environment steps in the whole run (a resumed run counts from its checkpoint)
 checkpoint_every: 100000     # sub-environment steps between checkpoints (also written on Ctrl-C)
 
 env:                         # KneeExoEnv arguments, shared by every sub-environment
@@ -17,7 +17,9 @@ env:                         # KneeExoEnv arguments, shared by every sub-environ
   grf: model
   n_cycles: 1
   preview_steps: 2
-  reward_weights: [10.0, 1.0, 30.0]   # training cost: W3 raised from the evaluation reward's 0.75 per J so the policy saves energy
+  # training cost (W1 per deg², W2 per (rad/s)², W3 per J of switching loss, W4 per J of supply
+  # energy): the evaluation reward is (10, 1, 0.75); W3 and W4 make the policy save energy
+  reward_weights: [10.0, 1.0, 30.0, 10.0]
   randomize:                 # domain randomisation, sampled per sub-environment at every reset
     noise_level: [0.0, 1.0]            # fraction of the "large" sensor noise
     torque_sensor_probability: 0.5     # chance that an episode has a knee torque sensor

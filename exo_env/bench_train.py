@@ -205,7 +205,22 @@ def ppo_decision_time(n_calls: int = 3000, seed: int = 0, net_arch: tuple[int, .
         with _inference_settings(True):
             out[f"{label}_actor"] = _median_us(act, observations, n_calls)
         env.close()
-    out["median_us"] = out["force_levels_tuned"]["median_us"]
+    # the decision as exo compare takes it: the shipped policy's controller (normalisation,
+    # actor modules, argmax), when the repository ships one
+    out["headline"] = "force_levels_actor"
+    try:
+        from agents.ppo import PPOController
+
+        ctl = PPOController()
+    except (ImportError, FileNotFoundError):
+        pass
+    else:
+        ctl.reset(seed, probe.describe())
+        with _inference_settings(True):
+            out["shipped_controller"] = _median_us(ctl.act, observations, n_calls)
+        out["shipped_action_space"] = ctl.meta["action_space"]
+        out["headline"] = "shipped_controller"
+    out["median_us"] = out[out["headline"]]["median_us"]
     return out
 
 
@@ -228,9 +243,14 @@ def print_train_report(res: dict[str, Any]) -> None:
                                ("actor", "actor modules + argmax, same settings")):
                 m = ppo[f"{label}_{kind}"]
                 print(f"  {title:28s} {note:38s} {m['median_us']:7.1f} ({m['p10_us']:.0f}-{m['p90_us']:.0f})")
+        if "shipped_controller" in ppo:
+            m = ppo["shipped_controller"]
+            print(f"  {'shipped policy (' + ppo['shipped_action_space'] + ')':28s} "
+                  f"{'PPOController.act (as exo compare)':38s} {m['median_us']:7.1f} ({m['p10_us']:.0f}-{m['p90_us']:.0f})")
+        what = "the shipped policy's PPOController.act" if ppo["headline"] == "shipped_controller" else \
+            "force levels, actor modules + argmax"
         ok = "meets" if ppo["median_us"] <= ppo["required_us"] else "ABOVE"
-        print(f"decision time {ppo['median_us']:.1f} µs (force levels, tuned; {ok} the "
-              f"{ppo['required_us']:.0f} µs requirement)")
+        print(f"decision time {ppo['median_us']:.1f} µs ({what}; {ok} the {ppo['required_us']:.0f} µs requirement)")
 
 
 def main(argv: list[str] | None = None) -> int:

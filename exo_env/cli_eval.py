@@ -53,6 +53,17 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     controllers = _names(args.controllers) or registered_controllers()
     scenarios = _names(args.scenarios) or list(THESIS_SCENARIOS)
     figure_scenarios = QUICK["figure_scenarios"] if args.quick else None
+    controller_params = None
+    if args.policy is not None:
+        if "ppo" not in controllers:
+            print("exo compare: --policy sets the policy of the 'ppo' controller, which is not among "
+                  f"{controllers} (it needs the RL extras: pip install '.[rl]')", file=sys.stderr)
+            return 2
+        if not (Path(args.policy) / "policy.json").is_file():
+            print(f"exo compare: --policy {args.policy}: no policy.json there (a run directory of exo train ppo)",
+                  file=sys.stderr)
+            return 2
+        controller_params = {"ppo": {"policy_dir": str(args.policy)}}
     n = len(controllers) * len(scenarios) * seeds
     print(f"exo compare: {len(controllers)} controller(s) × {len(scenarios)} scenario(s) × {seeds} seed(s) = {n} runs "
           f"on gait '{args.gait}' -> {args.out}", flush=True)
@@ -62,6 +73,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
                 args.out, controllers=controllers, scenarios=scenarios, gait=args.gait, seeds=seeds,
                 n_cycles=args.cycles, contact=args.contact, jobs=args.jobs, overwrite=args.overwrite,
                 figures=not args.no_figures, figure_scenarios=figure_scenarios, command=_command_line(),
+                controller_params=controller_params,
             )
     except RunError as exc:
         print(f"exo compare: {exc}", file=sys.stderr)
@@ -109,6 +121,8 @@ def add_subcommands(subparsers: argparse._SubParsersAction) -> None:
     c.add_argument("--contact", default=None, metavar="NAME_OR_YAML",
                    help="ground-contact model for the GRF-model scenarios (default: the one fitted to the gait)")
     c.add_argument("--jobs", type=int, default=None, help="worker processes (default: the CPU count)")
+    c.add_argument("--policy", default=None, metavar="DIR",
+                   help="evaluate this policy as 'ppo' (a run directory of exo train ppo; default: the shipped one)")
     c.add_argument("--quick", action="store_true",
                    help="demo size: one seed, run figures for the nominal scenario only")
     c.add_argument("--no-figures", action="store_true", help="skip the PNG figures")

@@ -183,6 +183,7 @@ def run_compare(
     figure_scenarios: Sequence[str] | None = None,
     progress: Callable[..., None] | None = print_progress,
     command: str = "",
+    controller_params: Mapping[str, Mapping[str, Any]] | None = None,
 ) -> CompareResult:
     """Run ``controllers`` (default: every registered one) × ``scenarios`` (default: the
     thesis's) × ``seeds`` (an int N means seeds 0 … N-1) on ``gait`` and write ``out``.
@@ -190,6 +191,8 @@ def run_compare(
     ``contact``: the ground-contact configuration (name in ``configs/contact/`` or YAML path) for
     the GRF-model scenarios (default: the one fitted to the gait, ``exo fit-grf``).
     ``figure_scenarios`` limits the per-run figures to these scenarios (default: all).
+    ``controller_params``: constructor parameters by controller name (e.g. another policy for
+    ``ppo``: ``{"ppo": {"policy_dir": "runs/ppo"}}``).
     """
     t0 = time.perf_counter()
     out = Path(out)
@@ -204,7 +207,8 @@ def run_compare(
             raise ValueError(f"seeds must be >= 1, got {seeds}")
         seeds = list(range(int(seeds)))
     specs = make_specs(controllers, scenarios, list(seeds), gait=gait, n_cycles=n_cycles,
-                       env_overrides={"contact": str(contact)} if contact else None)
+                       env_overrides={"contact": str(contact)} if contact else None,
+                       controller_params=controller_params)
     check_output_dir(out, overwrite)
 
     staging = staging_dir(out)
@@ -220,7 +224,8 @@ def run_compare(
             write_figures(staging / "figures", outcomes, aggregates, wanted)
         wall = time.perf_counter() - t0
         settings = {"controllers": controllers, "scenarios": scenarios, "seeds": list(seeds), "gait": str(gait),
-                    "n_cycles": n_cycles or 1, "contact": contact, "wall_time_s": wall, "command": command}
+                    "n_cycles": n_cycles or 1, "contact": contact, "wall_time_s": wall, "command": command,
+                    "controller_params": {k: dict(v) for k, v in (controller_params or {}).items()}}
         # the summaries last: their presence marks a complete directory
         write_text_atomic(staging / "aggregate.json",
                           json.dumps({"units": METRIC_UNITS, "settings": settings, "groups": aggregates}, indent=2,

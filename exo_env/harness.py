@@ -455,9 +455,12 @@ def make_specs(
     n_cycles: int | None = None,
     keep_trace: bool = True,
     env_overrides: Mapping[str, Any] | None = None,
+    controller_params: Mapping[str, Mapping[str, Any]] | None = None,
 ) -> list[RunSpec]:
     """Every controller × scenario × seed, in that (deterministic) order; ``env_overrides`` are
-    further KneeExoEnv arguments for every run (e.g. ``contact`` for a user's gait)."""
+    further KneeExoEnv arguments for every run (e.g. ``contact`` for a user's gait),
+    ``controller_params`` the constructor parameters of a controller by name (e.g.
+    ``{"ppo": {"policy_dir": "runs/ppo"}}``)."""
     if not controllers:
         raise ValueError("no controllers given")
     if not scenarios:
@@ -467,6 +470,12 @@ def make_specs(
     for name in controllers:
         if name not in available_controllers():
             raise ValueError(f"unknown controller {name!r}; valid controllers: {', '.join(available_controllers())}")
+    params = dict(controller_params or {})
+    for name, p in params.items():
+        if name not in controllers:
+            raise ValueError(f"parameters given for controller {name!r}, which is not among those run: {controllers}")
+        if not isinstance(p, Mapping):
+            raise ValueError(f"parameters of controller {name!r} must be a mapping, got {type(p).__name__}")
     resolved = [get_scenario(s) for s in scenarios]
     if n_cycles is not None:
         if not isinstance(n_cycles, int) or n_cycles < 1:
@@ -474,6 +483,6 @@ def make_specs(
         resolved = [s.with_cycles(n_cycles) for s in resolved]
     return [
         RunSpec(controller=c, scenario=s, seed=int(seed), gait=str(gait), keep_trace=keep_trace,
-                env_overrides=dict(env_overrides or {}))
+                env_overrides=dict(env_overrides or {}), controller_params=dict(params.get(c, {})))
         for c in controllers for s in resolved for seed in seeds
     ]

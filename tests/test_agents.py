@@ -81,7 +81,8 @@ def trained(tmp_path_factory):
 
 def test_train_checkpoints_and_resume(trained):
     tmp, cfg, out = trained
-    for name in ("policy.zip", "vecnormalize.pkl", "policy.json", "config.yaml", "command.txt", "progress.csv"):
+    for name in ("policy.zip", "normalization.json", "vecnormalize.pkl", "policy.json", "config.yaml", "command.txt",
+                 "progress.csv"):
         assert (out / name).is_file(), name
     assert (out / "config.yaml").read_text() == cfg.read_text()
     first = latest_checkpoint(out)
@@ -159,6 +160,45 @@ def test_mismatched_observations_rejected(tmp_path, trained):
         ok.reset(0, KneeExoEnv(preview_steps=3).describe())
 
 
+def test_controller_loads_no_pickle(tmp_path, trained):
+    """The controller needs no pickle (vecnormalize.pkl may be absent) and refuses a policy.pth
+    that is anything but tensors, without running it; wrong weights are named."""
+    import io
+    import zipfile
+
+    import torch
+
+    out = tmp_path / "policy"
+    shutil.copytree(trained[2], out, ignore=shutil.ignore_patterns("checkpoints", "vecnormalize.pkl"))
+    env = KneeExoEnv()
+    obs, _ = env.reset(seed=0)
+    ctrl = PPOController(out)
+    ctrl.reset(0, env.describe())
+    np.testing.assert_array_equal(ctrl.act(obs), PPOController(trained[2]).act(obs))
+
+    marker = tmp_path / "code-was-run"
+
+    class Payload:
+        def __reduce__(self):
+            return (marker.mkdir, ())
+
+    def replace_weights(state) -> None:
+        src = zipfile.ZipFile(trained[2] / "policy.zip")
+        buf = io.BytesIO()
+        torch.save(state, buf)
+        with zipfile.ZipFile(out / "policy.zip", "w") as z:
+            for item in src.infolist():
+                z.writestr(item, buf.getvalue() if item.filename == "policy.pth" else src.read(item.filename))
+
+    replace_weights({"weights": Payload()})
+    with pytest.raises(ValueError, match="policy.zip"):
+        PPOController(out)
+    assert not marker.exists()
+    replace_weights({"mlp_extractor.policy_net.0.weight": torch.zeros(3, 3)})
+    with pytest.raises(ValueError, match=r"policy.zip: not the weights of a \[16, 16\] policy"):
+        PPOController(out)
+
+
 def test_missing_policy_says_how_to_train(tmp_path):
     with pytest.raises(FileNotFoundError, match="train"):
         PPOController(tmp_path / "nothing")
@@ -217,6 +257,27 @@ def test_command_line(tmp_path, capsys):
     assert (tmp_path / "run" / "policy.json").is_file()
 
 
+def test_exo_compare_evaluates_a_trained_policy(tmp_path, trained, capsys):
+    """``exo compare --policy DIR`` runs that policy as ``ppo`` through the harness."""
+    import json
+
+    from exo_env import cli
+
+    _, _, run = trained
+    out = tmp_path / "cmp"
+    argv = ["compare", "--controllers", "ppo", "--scenarios", "no-grf", "--seeds", "1", "--jobs", "1",
+            "--no-figures", "--policy", str(run), "--out", str(out)]
+    assert cli.main(argv) == 0
+    summary = json.loads((out / "aggregate.json").read_text())
+    assert summary["settings"]["controller_params"] == {"ppo": {"policy_dir": str(run)}}
+    (record,) = json.loads((out / "summary.json").read_text())
+    assert record["controller"] == "ppo" and record["n_steps"] > 0
+    assert record["config"]["controller_params"] == {"policy_dir": str(run)}
+    capsys.readouterr()
+    assert cli.main(argv[:-4] + ["--policy", str(tmp_path / "none"), "--out", str(tmp_path / "x")]) == 2
+    assert "no policy.json there" in capsys.readouterr().err
+
+
 def test_shipped_policy_loads_acts_validly_and_matches_its_config():
     """The policy in agents/policies/ppo: loads, acts with valid valve commands on the default
     environment, and was trained with exactly the shipped configs/ppo.yaml."""
@@ -239,3 +300,24 @@ def test_shipped_policy_loads_acts_validly_and_matches_its_config():
         assert action.shape == (4,) and env.action_space.contains(action)
         obs, _, terminated, truncated, _ = env.step(action)
         assert not terminated
+
+
+def test_progress_bar_or_plain_progress_lines(tmp_path, capsys, monkeypatch):
+    """With tqdm and rich SB3's progress bar runs; without them, one plain line per ~5 %."""
+    import agents.ppo as ppo
+
+    pytest.importorskip("tqdm")
+    pytest.importorskip("rich")
+    train(tiny_config(tmp_path, total=128), tmp_path / "bar", progress=True)
+    assert "%  128/128 steps" not in capsys.readouterr().out
+    monkeypatch.setattr(ppo, "_rich_progress_available", lambda: False)
+    train(tiny_config(tmp_path, total=128), tmp_path / "plain", progress=True)
+    assert "100.0 %  128/128 steps" in capsys.readouterr().out
+
+
+def test_tensorboard_log_when_installed(tmp_path):
+    """With tensorboard installed the run also writes TensorBoard event files."""
+    pytest.importorskip("tensorboard")
+    out = tmp_path / "run"
+    train(tiny_config(tmp_path, total=128), out, progress=False)
+    assert list(out.glob("events.out.tfevents.*")), sorted(p.name for p in out.iterdir())

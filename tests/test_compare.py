@@ -156,6 +156,12 @@ def test_bad_arguments_fail_before_running(tmp_path):
         C.run_compare(tmp_path / "a", controllers=["nearest-level"], scenarios=["mars"], progress=None)
     with pytest.raises(ValueError, match="no shipped gait"):
         C.run_compare(tmp_path / "a", controllers=["nearest-level"], gait="nowhere", seeds=1, progress=None)
+    with pytest.raises(ValueError, match="parameters given for controller 'pd-fsa2'"):
+        C.run_compare(tmp_path / "a", controllers=["nearest-level"], seeds=1, progress=None,
+                      controller_params={"pd-fsa2": {"kp": 1.0}})
+    with pytest.raises(ValueError, match="parameters of controller 'nearest-level' must be a mapping"):
+        C.run_compare(tmp_path / "a", controllers=["nearest-level"], seeds=1, progress=None,
+                      controller_params={"nearest-level": 3})
     assert not (tmp_path / "a").exists()
 
 
@@ -169,6 +175,8 @@ def test_cli_compare_and_its_errors(tmp_path, capsys):
     assert "not empty" in capsys.readouterr().err
     assert cli.main(argv[:-2] + ["--out", str(tmp_path / "d"), "--controllers", "nope"]) == 2
     assert "unknown controller 'nope'" in capsys.readouterr().err
+    assert cli.main(argv[:-2] + ["--out", str(tmp_path / "d"), "--policy", str(tmp_path)]) == 2
+    assert "--policy sets the policy of the 'ppo' controller" in capsys.readouterr().err
 
 
 def test_add_subcommands_registers_compare_and_sweep():

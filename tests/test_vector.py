@@ -473,3 +473,18 @@ def test_step_before_reset_raises(cls):
     venv = cls(2)
     with pytest.raises(RuntimeError, match="reset"):
         venv.step(np.zeros((2, 4), dtype=np.int64))
+
+
+def test_bench_train_smoke():
+    """``exo bench train`` on a tiny workload: every candidate timed, ratios against DummyVecEnv,
+    the decision time of the shipped policy's controller as the headline when it ships."""
+    pytest.importorskip("stable_baselines3")
+    from exo_env.bench_train import bench_train
+
+    res = bench_train(n_envs=2, n_steps=40, rounds=1, chunk=5, subproc=False, ppo_calls=20)
+    table = res["table"]
+    assert table["DummyVecEnv"]["ratio_to_dummy"] == 1.0
+    assert all(row["steps_per_s"] > 0 and row["ratio_to_dummy"] > 0 for row in table.values())
+    assert res["ratio"] == table[res["main"]]["ratio_to_dummy"]
+    ppo = res["ppo"]
+    assert ppo["median_us"] == ppo[ppo["headline"]]["median_us"] > 0
