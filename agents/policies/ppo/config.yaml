@@ -6,7 +6,7 @@
 seed: 0                      # seeds torch/numpy/random (set_random_seed), PPO and the environments
 n_envs: 16                   # sub-environments of the compiled vectorised env (KneeExoVecEnv)
 n_threads: null              # numba threads stepping them (null: as many as numba has, at most n_envs)
-action_space: multidiscrete  # "multidiscrete": 4 rail indices; "force-levels": Discrete index of a
+action_space: force-levels   # "multidiscrete": 4 rail indices; "force-levels": Discrete index of a
                              # force level sorted by steady-state force (ForceLevelActions' table)
 total_timesteps: 3000000     # sub-environment steps in the whole run (a resumed run counts from its checkpoint)
 checkpoint_every: 100000     # sub-environment steps between checkpoints (also written on Ctrl-C)
