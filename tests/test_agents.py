@@ -321,3 +321,28 @@ def test_tensorboard_log_when_installed(tmp_path):
     out = tmp_path / "run"
     train(tiny_config(tmp_path, total=128), out, progress=False)
     assert list(out.glob("events.out.tfevents.*")), sorted(p.name for p in out.iterdir())
+
+
+def test_shipped_policy_reproduces_its_documented_results():
+    """The harness, run again on the shipped policy (nominal, seeds 0-4), gives the numbers in
+    agents/policies/ppo/results.md (Table 5.1): the shipped results cannot go stale silently."""
+    import re
+
+    from agents.ppo import DEFAULT_POLICY_DIR
+    from exo_env.harness import SCENARIOS, RunSpec, run_many
+
+    text = (DEFAULT_POLICY_DIR / "results.md").read_text()
+    table = text[text.index("**scenario `nominal`**"):]
+    header = next(line for line in table.splitlines() if line.startswith("| Parameter"))
+    col = [c.strip() for c in header.split("|")].index("`ppo`")
+
+    def documented(row: str) -> float:
+        line = next(line for line in table.splitlines() if line.startswith(f"| {row} |"))
+        return float(re.match(r"\s*([-\d.]+)", line.split("|")[col]).group(1))
+
+    outcomes = run_many([RunSpec("ppo", SCENARIOS["nominal"], s, keep_trace=False) for s in range(5)], jobs=1,
+                        progress=None)
+    metrics = [o.record["metrics"] for o in outcomes]
+    assert np.mean([m["e_pos_rms_deg"] for m in metrics]) == pytest.approx(documented("e_φ2,rms"), abs=0.006)
+    assert np.mean([m["energy_in_j"] for m in metrics]) == pytest.approx(documented("E_in(end)"), abs=0.006)
+    assert np.mean([m["n_force_switches"] for m in metrics]) == pytest.approx(documented("n_F,sw(end)"), abs=0.06)
