@@ -35,6 +35,7 @@ from __future__ import annotations
 import numba
 import numpy as np
 
+from exo_env.env import EnvDescription
 from exo_env.plant.hydraulics import HydraulicParams, chamber_volumes
 from exo_env.plant.transmission import transmission
 
@@ -156,3 +157,15 @@ def level_code_table(commands: np.ndarray, n_rails: int) -> np.ndarray:
 def hydraulic_arrays(hp: HydraulicParams) -> tuple[np.ndarray, np.ndarray, float]:
     """(H packed constants, rail pressures [Pa], β0 [Pa]) of a hydraulic configuration."""
     return hp.to_array(), np.ascontiguousarray(hp.rails_pa, dtype=np.float64), float(hp.bulk_modulus_bar * 1e5)
+
+
+def model_arrays(d: EnvDescription) -> tuple:
+    """The nominal model of an environment description as the controllers' compiled steps take
+    it, in their argument order: (L leg, T transmission, H hydraulics, level forces [N], level
+    commands, rail pressures [Pa], β0 [Pa], n_rails, level-of-code table)."""
+    H, rails, beta0 = hydraulic_arrays(d.hydraulics)
+    forces = np.ascontiguousarray(d.force_levels.forces_n, dtype=np.float64)
+    commands = np.ascontiguousarray(d.force_levels.commands, dtype=np.int64)
+    n_rails = int(d.n_rails)
+    return (d.leg.to_array(), d.transmission.to_array(d.hydraulics.stroke_ab_m), H, forces, commands, rails, beta0,
+            n_rails, level_code_table(commands, n_rails))

@@ -77,7 +77,7 @@ import numba
 import numpy as np
 
 from baselines.base import check_choices
-from baselines.fsa import chamber_volumes_at_knee, hydraulic_arrays, level_code_table, switching_energies
+from baselines.fsa import chamber_volumes_at_knee, model_arrays, switching_energies
 from baselines.pd_fsa import (
     NO_SENSOR_MODES, OB_ANGLE, OB_KNEE_ANGLE, OB_PREVIEW, OB_RATE, OB_RATIO, external_torque, knee_inertia,
     observation_layout, previous_level,
@@ -452,13 +452,8 @@ class MPCController:
         Q[Q_NP], Q[Q_F] = self.de_population, self.de_mutation
         Q[Q_CR], Q[Q_ITER] = self.de_crossover, self.de_iterations
         self._Q = Q
-        self._L = d.leg.to_array()
-        self._H, self._rails, self._beta0 = hydraulic_arrays(d.hydraulics)
-        self._T = d.transmission.to_array(d.hydraulics.stroke_ab_m)
-        self._forces = np.ascontiguousarray(d.force_levels.forces_n, dtype=np.float64)
-        self._commands = np.ascontiguousarray(d.force_levels.commands, dtype=np.int64)
-        self._n_rails = int(d.n_rails)
-        self._level_of_code = level_code_table(self._commands, self._n_rails)
+        (self._L, self._T, self._H, self._forces, self._commands, self._rails, self._beta0, self._n_rails,
+         self._level_of_code) = model_arrays(d)
         n = len(self._forces)
         self._work = np.zeros(2 * n + 2 * self.horizon + 4)
         self._switch = np.zeros((n, n))

@@ -55,7 +55,7 @@ import numpy as np
 
 from baselines.base import ObservationIndex, check_choices
 from baselines.fsa import (
-    FSA_KINDS, chamber_volumes_at_knee, fsa1, fsa2, hydraulic_arrays, level_code_table, switching_energies,
+    FSA_KINDS, chamber_volumes_at_knee, fsa1, fsa2, model_arrays, switching_energies,
 )
 from exo_env.env import EnvDescription
 from exo_env.plant.leg import mass_matrix
@@ -231,13 +231,8 @@ class PDFSAController:
         P[P_COMP], P[P_FF] = float(self.torque_compensation), float(self.accel_feedforward)
         P[P_PDFORCE] = float(self.pd_domain == "force")
         self._P = P
-        self._L = d.leg.to_array()
-        self._H, self._rails, self._beta0 = hydraulic_arrays(d.hydraulics)
-        self._T = d.transmission.to_array(d.hydraulics.stroke_ab_m)
-        self._forces = np.ascontiguousarray(d.force_levels.forces_n, dtype=np.float64)
-        self._commands = np.ascontiguousarray(d.force_levels.commands, dtype=np.int64)
-        self._n_rails = int(d.n_rails)
-        self._level_of_code = level_code_table(self._commands, self._n_rails)
+        (self._L, self._T, self._H, self._forces, self._commands, self._rails, self._beta0, self._n_rails,
+         self._level_of_code) = model_arrays(d)
         self._state = np.zeros(ST_SIZE)
         self._vol = np.zeros(4)
         self._esh = np.zeros(len(self._forces))
