@@ -354,6 +354,21 @@ def training_curve(out_dir: str | Path) -> Path:
 
 
 # ------------------------------------------------------------------------------ controller
+def deterministic_action(policy: Any, obs: np.ndarray, sizes: list[int] | None) -> Any:
+    """``predict(obs, deterministic=True)``'s action straight from an SB3 actor-critic policy's
+    actor modules (the policy in eval mode; no autograd, argmax of the action logits): an index
+    for ``Discrete`` (``sizes`` None), one index per sub-space of ``MultiDiscrete(sizes)``."""
+    import torch
+
+    with torch.no_grad():
+        x = torch.as_tensor(obs, dtype=torch.float32).unsqueeze(0)
+        latent = policy.mlp_extractor.forward_actor(policy.extract_features(x, policy.pi_features_extractor))
+        logits = policy.action_net(latent)[0]
+    if sizes is None:
+        return int(logits.argmax())
+    return np.array([int(part.argmax()) for part in torch.split(logits, sizes)], dtype=np.int64)
+
+
 def _read_json(path: Path) -> dict[str, Any]:
     try:
         data = json.loads(path.read_text())
@@ -471,14 +486,8 @@ class PPOController:
         return np.clip((np.asarray(obs, dtype=np.float64) - self._obs_mean) / self._obs_std, -self._clip, self._clip)
 
     def act(self, obs: np.ndarray) -> np.ndarray:
-        torch, policy = self._torch, self.policy
-        with torch.no_grad():
-            x = torch.as_tensor(self.normalize(obs), dtype=torch.float32).unsqueeze(0)
-            latent = policy.mlp_extractor.forward_actor(policy.extract_features(x, policy.pi_features_extractor))
-            logits = policy.action_net(latent)[0]
-        if self._sizes is None:
-            return self._commands[int(logits.argmax())].copy()
-        return np.array([int(part.argmax()) for part in torch.split(logits, self._sizes)], dtype=np.int64)
+        action = deterministic_action(self.policy, self.normalize(obs), self._sizes)
+        return self._commands[action].copy() if self._sizes is None else action
 
 
 # ------------------------------------------------------------------------------ command line

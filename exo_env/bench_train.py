@@ -147,25 +147,15 @@ def _median_us(fn: Callable[[np.ndarray], Any], observations: list[np.ndarray], 
 
 
 def _actor(policy: Any) -> Callable[[np.ndarray], Any]:
-    """The deterministic action of an SB3 actor-critic policy straight from its actor modules:
-    eval mode set once, no autograd, argmax of the action logits (per sub-space for
-    MultiDiscrete), which is the mode ``predict(..., deterministic=True)`` returns."""
-    import torch
+    """The deterministic action of an SB3 actor-critic policy straight from its actor modules
+    (``agents.ppo.deterministic_action``, eval mode set once), which is the mode
+    ``predict(..., deterministic=True)`` returns."""
+    from agents.ppo import deterministic_action
 
     policy.set_training_mode(False)
     nvec = getattr(policy.action_space, "nvec", None)
     sizes = None if nvec is None else [int(k) for k in nvec]
-
-    def act(obs: np.ndarray) -> Any:
-        with torch.no_grad():
-            x = torch.as_tensor(obs, dtype=torch.float32).unsqueeze(0)
-            latent = policy.mlp_extractor.forward_actor(policy.extract_features(x, policy.pi_features_extractor))
-            logits = policy.action_net(latent)[0]
-        if sizes is None:
-            return int(logits.argmax())
-        return np.array([int(part.argmax()) for part in torch.split(logits, sizes)])
-
-    return act
+    return lambda obs: deterministic_action(policy, obs, sizes)
 
 
 def ppo_decision_time(n_calls: int = 3000, seed: int = 0, net_arch: tuple[int, ...] = (64, 64)) -> dict[str, Any]:
