@@ -4,8 +4,13 @@ time of a small PPO policy.
 
 As in ``exo_env.bench``, the candidates are timed in the same process in short interleaved
 chunks (so that load from elsewhere on the machine slows all alike) with the same pre-drawn
-random actions, resetting at episode ends; steps/s is per sub-environment step (a vector step
-of N environments counts N), and each ratio is the median over chunks of the per-chunk ratio.
+actions, resetting at episode ends; steps/s is per sub-environment step (a vector step of N
+environments counts N), and each ratio is the median over chunks of the per-chunk ratio.
+
+Two action workloads (``WORKLOADS``), because a plant step's cost depends on what the valves
+do: random commands keep every chamber switching (the plant's worst case, and what PPO sends
+at the start of training), a controller's commands switch a few times per gait cycle (what a
+trained policy sends).
 """
 
 from __future__ import annotations
@@ -46,58 +51,59 @@ class _VecStepper:
         return time.perf_counter() - t0
 
 
-def bench_train(
-    n_envs: int = 16, n_steps: int = 20000, rounds: int = 3, seed: int = 0, chunk: int = 25,
-    subproc: bool = True, ppo_calls: int = 3000,
-) -> dict[str, Any]:
-    """Sub-environment steps per second, random actions, of N = ``n_envs`` KneeExo-v0 plants:
-    ``KneeExoVecEnv`` (numba's thread count, also without the physics infos, and one thread),
-    ``KneeExoVectorEnv`` (Gymnasium API), ``DummyVecEnv`` and ``SubprocVecEnv`` (fork) of ``KneeExoEnv``; ratios to
-    ``DummyVecEnv``; and the PPO decision time (``ppo_decision_time``). ``n_steps``
-    sub-environment steps per candidate and round, in chunks of ``chunk`` vector steps."""
-    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+WORKLOADS = {
+    "random": "uniform random valve commands (every chamber switches with probability 1/2 each period: "
+              "the plant's most expensive steps)",
+    "controller": "PD + FSA2's commands, recorded in closed loop on each sub-environment and replayed "
+                  "(about 20 force switches per gait cycle, as a trained policy sends)",
+}
 
-    from exo_env.vector import KneeExoVecEnv, KneeExoVectorEnv
 
-    if not (isinstance(n_envs, int) and n_envs >= 1):
-        raise ValueError(f"n_envs must be an integer >= 1, got {n_envs!r}")
-    fns = [KneeExoEnv for _ in range(n_envs)]
-    # the worker processes fork before any thread pool exists in this process
-    candidates: dict[str, tuple[Any, bool]] = {}
-    if subproc:
-        candidates["SubprocVecEnv (fork)"] = (SubprocVecEnv(fns, start_method="fork"), False)
-    compiled = KneeExoVecEnv(n_envs)
-    threads = compiled.n_threads
-    main = f"KneeExoVecEnv, {threads} thread{'s' if threads > 1 else ''}"
-    candidates[main] = (compiled, False)
-    candidates[main + ", full_info=False"] = (KneeExoVecEnv(n_envs, full_info=False), False)
-    if threads > 1:
-        candidates["KneeExoVecEnv, 1 thread"] = (KneeExoVecEnv(n_envs, n_threads=1), False)
-    candidates[f"KneeExoVectorEnv (Gymnasium), {threads} thread{'s' if threads > 1 else ''}"] = (
-        KneeExoVectorEnv(n_envs), True
-    )
-    candidates["DummyVecEnv"] = (DummyVecEnv(fns), False)
+def controller_actions(n_envs: int, seed: int = 0, controller: str = "pd-fsa2") -> np.ndarray:
+    """Valve commands (n_steps, n_envs, 4) of ``controller`` in closed loop on ``KneeExoEnv``
+    seeded ``seed + i``, one episode per sub-environment (cut to the shortest episode).
+
+    Measurement noise enters the observations only, so replaying a sub-environment's commands
+    from the same initial state reproduces its closed-loop trajectory whatever noise it draws."""
+    from exo_env.harness import make_controller
+
+    episodes = []
+    for i in range(n_envs):
+        env, ctl = KneeExoEnv(), make_controller(controller)
+        obs, _ = env.reset(seed=seed + i)
+        ctl.reset(seed + i, env.describe())
+        commands = []
+        while True:
+            command = np.asarray(ctl.act(obs), dtype=np.int64)
+            commands.append(command)
+            obs, _, terminated, truncated, _ = env.step(command)
+            if terminated or truncated:
+                break
+        episodes.append(np.array(commands))
+        env.close()
+    n = min(len(e) for e in episodes)
+    return np.stack([e[:n] for e in episodes], axis=1)
+
+
+def _time_candidates(
+    candidates: dict[str, tuple[Any, bool]], actions: np.ndarray, seed: int, n_chunks: int, rounds: int, chunk: int,
+    label: str,
+) -> dict[str, dict[str, Any]]:
+    """Interleaved chunk timings of the candidates on one action sequence; ratios to DummyVecEnv."""
+    n_envs = actions.shape[1]
     names = list(candidates)
-    dummy = "DummyVecEnv"
-
-    n_rails = compiled.envs[0].hydraulics.n_rails
-    actions = np.random.default_rng(seed).integers(0, n_rails, size=(400, n_envs, 4))
     steppers = {name: _VecStepper(v, actions, seed, gym_api) for name, (v, gym_api) in candidates.items()}
     for s in steppers.values():
         s.run(max(5, chunk // 2))  # warm-up (compilation, caches, worker start)
-    n_chunks = max(1, n_steps // (chunk * n_envs))
     times: dict[str, list[float]] = {name: [] for name in names}
     for r in range(rounds):
         for _ in range(n_chunks):
             for name in names:
                 times[name].append(steppers[name].run(chunk))
         rate = {name: chunk * n_envs / np.median(t) for name, t in times.items()}
-        print(f"  round {r + 1}/{rounds}: " + "   ".join(f"{name} {rate[name]:8.0f}" for name in names)
+        print(f"  {label}, round {r + 1}/{rounds}: " + "   ".join(f"{name} {rate[name]:8.0f}" for name in names)
               + "  steps/s", flush=True)
-    for v, _ in candidates.values():
-        v.close()
-
-    t_dummy = np.array(times[dummy])
+    t_dummy = np.array(times["DummyVecEnv"])
     table = {}
     for name in names:
         ratios = t_dummy / np.array(times[name])
@@ -106,10 +112,62 @@ def bench_train(
             "ratio_to_dummy": float(np.median(ratios)),
             "ratio_quartiles": [float(q) for q in np.percentile(ratios, [25, 75])],
         }
+    return table
+
+
+def bench_train(
+    n_envs: int = 16, n_steps: int = 20000, rounds: int = 3, seed: int = 0, chunk: int = 25,
+    subproc: bool = True, ppo_calls: int = 3000, workloads: tuple[str, ...] = tuple(WORKLOADS),
+) -> dict[str, Any]:
+    """Sub-environment steps per second of N = ``n_envs`` KneeExo-v0 plants under each of
+    ``workloads`` (``WORKLOADS``): ``KneeExoVecEnv`` (numba's thread count, also without the
+    physics infos, and one thread), ``KneeExoVectorEnv`` (Gymnasium API), ``DummyVecEnv`` and
+    ``SubprocVecEnv`` (fork; random actions only) of ``KneeExoEnv``; ratios to ``DummyVecEnv``; and
+    the PPO decision time (``ppo_decision_time``). ``n_steps`` sub-environment steps per
+    candidate, workload and round, in chunks of ``chunk`` vector steps."""
+    from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
+
+    from exo_env.vector import KneeExoVecEnv, KneeExoVectorEnv
+
+    if not (isinstance(n_envs, int) and n_envs >= 1):
+        raise ValueError(f"n_envs must be an integer >= 1, got {n_envs!r}")
+    unknown = [w for w in workloads if w not in WORKLOADS]
+    if unknown or not workloads:
+        raise ValueError(f"workloads must be a non-empty selection of {list(WORKLOADS)}, got {list(workloads)!r}")
+    fns = [KneeExoEnv for _ in range(n_envs)]
+    n_rails = KneeExoEnv().hydraulics.n_rails
+    action_sets = {
+        "random": lambda: np.random.default_rng(seed).integers(0, n_rails, size=(400, n_envs, 4)),
+        "controller": lambda: controller_actions(n_envs, seed),
+    }
+    n_chunks = max(1, n_steps // (chunk * n_envs))
+    threads = main = train = None
+    results = {}
+    for workload in workloads:
+        # the worker processes fork before any thread pool exists in this process
+        candidates: dict[str, tuple[Any, bool]] = {}
+        if subproc and workload == "random":
+            candidates["SubprocVecEnv (fork)"] = (SubprocVecEnv(fns, start_method="fork"), False)
+        compiled = KneeExoVecEnv(n_envs)
+        threads = compiled.n_threads
+        plural = "s" if threads > 1 else ""
+        main = f"KneeExoVecEnv, {threads} thread{plural}"
+        train = main + ", full_info=False"
+        candidates[main] = (compiled, False)
+        candidates[train] = (KneeExoVecEnv(n_envs, full_info=False), False)
+        if threads > 1:
+            candidates["KneeExoVecEnv, 1 thread"] = (KneeExoVecEnv(n_envs, n_threads=1), False)
+        candidates[f"KneeExoVectorEnv (Gymnasium), {threads} thread{plural}"] = (KneeExoVectorEnv(n_envs), True)
+        candidates["DummyVecEnv"] = (DummyVecEnv(fns), False)
+        table = _time_candidates(candidates, action_sets[workload](), seed, n_chunks, rounds, chunk, workload)
+        for v, _ in candidates.values():
+            v.close()
+        results[workload] = {"description": WORKLOADS[workload], "table": table,
+                             "ratio": table[train]["ratio_to_dummy"],
+                             "ratio_full_info": table[main]["ratio_to_dummy"]}
     return {
         "n_envs": n_envs, "n_steps": n_steps, "rounds": rounds, "chunk_vector_steps": chunk,
-        "threads": threads, "main": main, "table": table,
-        "ratio": table[main]["ratio_to_dummy"], "required_ratio": REQUIRED_RATIO,
+        "threads": threads, "main": main, "train": train, "workloads": results, "required_ratio": REQUIRED_RATIO,
         "ppo": ppo_decision_time(n_calls=ppo_calls, seed=seed) if ppo_calls > 0 else None,
     }
 
@@ -217,13 +275,18 @@ def ppo_decision_time(n_calls: int = 3000, seed: int = 0, net_arch: tuple[int, .
 # ------------------------------------------------------------------------------ report
 def print_train_report(res: dict[str, Any]) -> None:
     n = res["n_envs"]
-    print(f"N = {n} environments, random actions, steps/s counted per sub-environment step")
-    print(f"{'':52s} {'steps/s':>10s} {'x DummyVecEnv':>14s}  (chunk quartiles)")
-    for name, row in res["table"].items():
-        q1, q3 = row["ratio_quartiles"]
-        print(f"{name:52s} {row['steps_per_s']:10.0f} {row['ratio_to_dummy']:13.2f}x  ({q1:.2f}-{q3:.2f})")
-    ok = "meets" if res["ratio"] >= res["required_ratio"] else "BELOW"
-    print(f"{res['main']}: {res['ratio']:.2f} x DummyVecEnv ({ok} the {res['required_ratio']:.0f}x requirement)")
+    for workload, w in res["workloads"].items():
+        print(f"N = {n} environments, {workload} actions: {w['description']}; steps/s per sub-environment step")
+        print(f"{'':52s} {'steps/s':>10s} {'x DummyVecEnv':>14s}  (chunk quartiles)")
+        for name, row in w["table"].items():
+            q1, q3 = row["ratio_quartiles"]
+            print(f"{name:52s} {row['steps_per_s']:10.0f} {row['ratio_to_dummy']:13.2f}x  ({q1:.2f}-{q3:.2f})")
+    need = res["required_ratio"]
+    print(f"{res['train']} (the training configuration) vs DummyVecEnv, {need:.0f}x required:")
+    for workload, w in res["workloads"].items():
+        ok = "meets" if w["ratio"] >= need else "BELOW"
+        print(f"  {workload + ' actions':20s} {w['ratio']:5.2f}x ({ok} the requirement; "
+              f"{w['ratio_full_info']:.2f}x with full infos)")
     ppo = res.get("ppo")
     if ppo:
         arch = "x".join(str(k) for k in ppo["net_arch"])
@@ -254,12 +317,14 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--rounds", type=int, default=3)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--no-subproc", action="store_true", help="leave out SubprocVecEnv")
+    p.add_argument("--workloads", nargs="+", choices=list(WORKLOADS), default=list(WORKLOADS),
+                   help="action sequences to time (default: all)")
     p.add_argument("--ppo-calls", type=int, default=3000, help="timed PPO decisions per setting (0: skip)")
     p.add_argument("--json", help="also write the figures to this JSON file")
     args = p.parse_args(argv)
     print(f"vectorised KneeExo-v0 (N = {args.envs}) vs SB3 DummyVecEnv / SubprocVecEnv, same process ...", flush=True)
     res = bench_train(n_envs=args.envs, n_steps=args.steps, rounds=args.rounds, seed=args.seed,
-                      subproc=not args.no_subproc, ppo_calls=args.ppo_calls)
+                      subproc=not args.no_subproc, ppo_calls=args.ppo_calls, workloads=tuple(args.workloads))
     print_train_report(res)
     if args.json:
         Path(args.json).write_text(json.dumps(res, indent=2) + "\n")

@@ -201,6 +201,7 @@ class _Batch:
         self.truncated = np.zeros(n, dtype=np.bool_)
         self._given: np.ndarray = self.actions  # the caller's actions of the last load_actions
         self._was_reset = np.zeros(n, dtype=np.bool_)
+        self._all_reset = False  # every row reset at least once (kept by adopt)
         self._plants: list[Any] = [None] * n
         self._buf: dict[str, np.ndarray] | None = None  # allocated at the first reset (shapes known then)
 
@@ -265,6 +266,7 @@ class _Batch:
         self.t0[i] = env._t0
         self.k_normal[i] = env._k_normal
         self._was_reset[i] = True
+        self._all_reset = self._all_reset or bool(self._was_reset.all())
 
     def sync_envs(self) -> None:
         """Write the batch's per-row bookkeeping back into the sub-environments (before their
@@ -301,6 +303,10 @@ class _Batch:
         ``self.actions``, checking shape and integrality (the rail range is checked by the
         compiled step, before it steps anything). Raises ValueError naming the first offending
         sub-environment."""
+        if type(actions) is np.ndarray and actions.dtype == np.int64 and actions.shape == self.actions.shape:
+            np.copyto(self.actions, actions)  # what a policy sends: nothing to check here
+            self._given = actions
+            return
         a = np.asarray(actions)
         if a.shape != (self.n, 4):
             raise ValueError(
@@ -327,7 +333,7 @@ class _Batch:
 
     def step(self) -> None:
         """Advance the active rows by one control period (actions from ``load_actions``)."""
-        if not self._was_reset.all():
+        if not self._all_reset:
             raise RuntimeError("call reset() before step()")
         k = self.k_normal
         if k.max() >= self.n_normals:
@@ -352,7 +358,8 @@ class _Batch:
         ``full_info`` only ``terminated_by`` (and ``TimeLimit.truncated``)."""
         W, Z = self.W, self.Z
         if not self.full_info:
-            reasons = _REASONS[W[:, _I_REASON].astype(np.int64)].tolist()
+            codes = W[:, _I_REASON]
+            reasons = _REASONS[codes.astype(np.int64)].tolist() if codes.any() else [""] * self.n
             if time_limit is None:
                 return [{"terminated_by": r} for r in reasons]
             return [{"terminated_by": r, "TimeLimit.truncated": tl} for r, tl in zip(reasons, time_limit.tolist())]
@@ -487,9 +494,10 @@ class KneeExoVecEnv(_BatchAccess, _VecEnvBase or object):  # type: ignore[misc]
         terminated, truncated = b.terminated, b.truncated
         dones = terminated | truncated
         infos = b.info_list(time_limit=truncated & ~terminated)
-        for i in np.flatnonzero(dones):
-            infos[i]["terminal_observation"] = b.obs[i].copy()
-            self.reset_infos[i] = b.reset_env(i)
+        if dones.any():
+            for i in np.flatnonzero(dones):
+                infos[i]["terminal_observation"] = b.obs[i].copy()
+                self.reset_infos[i] = b.reset_env(i)
         return b.obs.copy(), b.rewards.copy(), dones, infos
 
     def close(self) -> None:

@@ -476,15 +476,40 @@ def test_step_before_reset_raises(cls):
 
 
 def test_bench_train_smoke():
-    """``exo bench train`` on a tiny workload: every candidate timed, ratios against DummyVecEnv,
-    the decision time of the shipped policy's controller as the headline when it ships."""
+    """``exo bench train`` on a tiny workload: every candidate timed under both action workloads,
+    ratios against DummyVecEnv, the decision time of the shipped policy's controller as the
+    headline when it ships."""
     pytest.importorskip("stable_baselines3")
-    from exo_env.bench_train import bench_train
+    from exo_env.bench_train import WORKLOADS, bench_train
 
     res = bench_train(n_envs=2, n_steps=40, rounds=1, chunk=5, subproc=False, ppo_calls=20)
-    table = res["table"]
-    assert table["DummyVecEnv"]["ratio_to_dummy"] == 1.0
-    assert all(row["steps_per_s"] > 0 and row["ratio_to_dummy"] > 0 for row in table.values())
-    assert res["ratio"] == table[res["main"]]["ratio_to_dummy"]
+    assert list(res["workloads"]) == list(WORKLOADS)
+    for w in res["workloads"].values():
+        table = w["table"]
+        assert table["DummyVecEnv"]["ratio_to_dummy"] == 1.0
+        assert all(row["steps_per_s"] > 0 and row["ratio_to_dummy"] > 0 for row in table.values())
+        assert w["ratio"] == table[res["train"]]["ratio_to_dummy"]
+        assert w["ratio_full_info"] == table[res["main"]]["ratio_to_dummy"]
+    with pytest.raises(ValueError, match="workloads"):
+        bench_train(n_envs=2, workloads=("policy",))
     ppo = res["ppo"]
     assert ppo["median_us"] == ppo[ppo["headline"]]["median_us"] > 0
+
+
+def test_replayed_controller_actions_reproduce_the_closed_loop():
+    """The benchmark's controller workload: replaying PD + FSA2's recorded commands on a
+    differently seeded environment (other noise) gives the same plant trajectory, so every
+    replayed episode runs its full length, as in closed loop."""
+    from exo_env.bench_train import controller_actions
+
+    actions = controller_actions(2, seed=0)
+    env = KneeExoEnv()
+    assert actions.shape == (env.n_steps, 2, 4)
+    recorded = KneeExoEnv()
+    recorded.reset(seed=1)  # the run sub-environment 1's commands were recorded on: its closed loop
+    env.reset(seed=99)  # other noise
+    for k in range(actions.shape[0]):
+        *_, info_c = recorded.step(actions[k, 1])
+        _, _, term, trunc, info = env.step(actions[k, 1])
+        assert info["shank_angle"] == info_c["shank_angle"] and np.array_equal(info["pressures"], info_c["pressures"])
+        assert not term and trunc == (k == actions.shape[0] - 1)
