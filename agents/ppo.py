@@ -354,19 +354,37 @@ def training_curve(out_dir: str | Path) -> Path:
 
 
 # ------------------------------------------------------------------------------ controller
+def _action_logits(policy: Any, obs: np.ndarray) -> Any:
+    """The action logits of an SB3 actor-critic policy for one observation (no autograd)."""
+    import torch
+
+    with torch.no_grad():
+        x = torch.as_tensor(obs, dtype=torch.float32).unsqueeze(0)
+        latent = policy.mlp_extractor.forward_actor(policy.extract_features(x, policy.pi_features_extractor))
+        return policy.action_net(latent)[0]
+
+
 def deterministic_action(policy: Any, obs: np.ndarray, sizes: list[int] | None) -> Any:
     """``predict(obs, deterministic=True)``'s action straight from an SB3 actor-critic policy's
     actor modules (the policy in eval mode; no autograd, argmax of the action logits): an index
     for ``Discrete`` (``sizes`` None), one index per sub-space of ``MultiDiscrete(sizes)``."""
     import torch
 
-    with torch.no_grad():
-        x = torch.as_tensor(obs, dtype=torch.float32).unsqueeze(0)
-        latent = policy.mlp_extractor.forward_actor(policy.extract_features(x, policy.pi_features_extractor))
-        logits = policy.action_net(latent)[0]
+    logits = _action_logits(policy, obs)
     if sizes is None:
         return int(logits.argmax())
     return np.array([int(part.argmax()) for part in torch.split(logits, sizes)], dtype=np.int64)
+
+
+def sampled_action(policy: Any, obs: np.ndarray, sizes: list[int] | None, generator: Any) -> Any:
+    """An action drawn from the policy's distribution, as PPO acts while it trains (layout as
+    ``deterministic_action``); ``generator`` is a ``torch.Generator`` (reproducible draws)."""
+    import torch
+
+    logits = _action_logits(policy, obs)
+    parts = [logits] if sizes is None else torch.split(logits, sizes)
+    draws = [int(torch.multinomial(torch.softmax(q, -1), 1, generator=generator)) for q in parts]
+    return draws[0] if sizes is None else np.array(draws, dtype=np.int64)
 
 
 def _read_json(path: Path) -> dict[str, Any]:
@@ -486,7 +504,14 @@ class PPOController:
         return np.clip((np.asarray(obs, dtype=np.float64) - self._obs_mean) / self._obs_std, -self._clip, self._clip)
 
     def act(self, obs: np.ndarray) -> np.ndarray:
-        action = deterministic_action(self.policy, self.normalize(obs), self._sizes)
+        return self._command(deterministic_action(self.policy, self.normalize(obs), self._sizes))
+
+    def sample(self, obs: np.ndarray, generator: Any) -> np.ndarray:
+        """A valve command drawn from the policy's distribution, as during training (``act``
+        takes its argmax); ``generator``: a ``torch.Generator``."""
+        return self._command(sampled_action(self.policy, self.normalize(obs), self._sizes, generator))
+
+    def _command(self, action: Any) -> np.ndarray:
         return self._commands[action].copy() if self._sizes is None else action
 
 

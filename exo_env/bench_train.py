@@ -53,23 +53,51 @@ class _VecStepper:
 
 WORKLOADS = {
     "random": "uniform random valve commands (every chamber switches with probability 1/2 each period: "
-              "the plant's most expensive steps)",
+              "the plant's most expensive steps, and what PPO sends early in training)",
     "controller": "PD + FSA2's commands, recorded in closed loop on each sub-environment and replayed "
-                  "(about 20 force switches per gait cycle, as a trained policy sends)",
+                  "(about 20 force switches per gait cycle)",
+    "policy": "the shipped PPO policy's sampled (stochastic, as in training) commands, recorded in closed "
+              "loop and replayed: what training sends once the policy has learnt",
 }
 
 
+class _SampledPolicy:
+    """The shipped policy choosing as it does during training: a sample of its action
+    distribution (not the argmax), from a torch generator seeded at reset."""
+
+    name = "ppo-sampled"
+
+    def __init__(self) -> None:
+        import torch
+
+        from agents.ppo import PPOController
+
+        self.ctl, self.torch = PPOController(), torch
+        self.required_preview_steps = self.ctl.required_preview_steps
+
+    def reset(self, seed: int | None, description: Any) -> None:
+        self.ctl.reset(seed, description)
+        self.generator = self.torch.Generator().manual_seed(int(seed or 0))
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        return self.ctl.sample(obs, self.generator)
+
+
 def controller_actions(n_envs: int, seed: int = 0, controller: str = "pd-fsa2") -> np.ndarray:
-    """Valve commands (n_steps, n_envs, 4) of ``controller`` in closed loop on ``KneeExoEnv``
-    seeded ``seed + i``, one episode per sub-environment (cut to the shortest episode).
+    """Valve commands (n_steps, n_envs, 4) of ``controller`` (a registered controller name, or
+    ``"ppo-sampled"``: ``_SampledPolicy``) in closed loop on ``KneeExoEnv`` seeded ``seed + i``,
+    one episode per sub-environment (cut to the shortest episode).
 
     Measurement noise enters the observations only, so replaying a sub-environment's commands
     from the same initial state reproduces its closed-loop trajectory whatever noise it draws."""
-    from exo_env.harness import make_controller
+    from exo_env.harness import make_controller, required_preview_steps
 
     episodes = []
     for i in range(n_envs):
-        env, ctl = KneeExoEnv(), make_controller(controller)
+        ctl = _SampledPolicy() if controller == "ppo-sampled" else make_controller(controller)
+        # a longer reference preview (the default is 2) changes the observation, not the plant
+        need = required_preview_steps(ctl)
+        env = KneeExoEnv(**({"preview_steps": need} if need > 2 else {}))
         obs, _ = env.reset(seed=seed + i)
         ctl.reset(seed + i, env.describe())
         commands = []
@@ -83,6 +111,14 @@ def controller_actions(n_envs: int, seed: int = 0, controller: str = "pd-fsa2") 
         env.close()
     n = min(len(e) for e in episodes)
     return np.stack([e[:n] for e in episodes], axis=1)
+
+
+def _shipped_policy_available() -> bool:
+    try:
+        _SampledPolicy()
+    except (ImportError, FileNotFoundError):
+        return False
+    return True
 
 
 def _time_candidates(
@@ -120,10 +156,10 @@ def bench_train(
     subproc: bool = True, ppo_calls: int = 3000, workloads: tuple[str, ...] = tuple(WORKLOADS),
 ) -> dict[str, Any]:
     """Sub-environment steps per second of N = ``n_envs`` KneeExo-v0 plants under each of
-    ``workloads`` (``WORKLOADS``): ``KneeExoVecEnv`` (numba's thread count, also without the
-    physics infos, and one thread), ``KneeExoVectorEnv`` (Gymnasium API), ``DummyVecEnv`` and
-    ``SubprocVecEnv`` (fork; random actions only) of ``KneeExoEnv``; ratios to ``DummyVecEnv``; and
-    the PPO decision time (``ppo_decision_time``). ``n_steps`` sub-environment steps per
+    ``workloads`` (``WORKLOADS``; "policy" only when a policy ships and torch is installed):
+    ``KneeExoVecEnv`` (numba's thread count, also without the physics infos, and one thread),
+    ``KneeExoVectorEnv`` (Gymnasium API), ``DummyVecEnv`` and ``SubprocVecEnv`` (fork; random
+    actions only) of ``KneeExoEnv``; ratios to ``DummyVecEnv``; and the PPO decision time (``ppo_decision_time``). ``n_steps`` sub-environment steps per
     candidate, workload and round, in chunks of ``chunk`` vector steps."""
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
@@ -139,7 +175,13 @@ def bench_train(
     action_sets = {
         "random": lambda: np.random.default_rng(seed).integers(0, n_rails, size=(400, n_envs, 4)),
         "controller": lambda: controller_actions(n_envs, seed),
+        "policy": lambda: controller_actions(n_envs, seed, "ppo-sampled"),
     }
+    if "policy" in workloads and not _shipped_policy_available():
+        if workloads == ("policy",):
+            raise ValueError("the policy workload needs torch and the shipped PPO policy (agents/policies/ppo)")
+        print("  (no shipped PPO policy or no torch: the policy workload is left out)", flush=True)
+        workloads = tuple(w for w in workloads if w != "policy")
     n_chunks = max(1, n_steps // (chunk * n_envs))
     threads = main = train = None
     results = {}

@@ -145,6 +145,30 @@ def test_controller_matches_predict(tmp_path, trained, action_space):
     assert not np.allclose(expect, obs)
 
 
+def test_sampled_commands_follow_the_policy_distribution(trained):
+    """``PPOController.sample`` (the benchmark's policy workload) draws from SB3's own action
+    distribution, reproducibly for a seeded generator."""
+    import torch
+    from stable_baselines3 import PPO
+
+    out = trained[2]  # MultiDiscrete: one Bernoulli-like choice per chamber
+    ctrl = PPOController(out)
+    env = KneeExoEnv(preview_steps=ctrl.required_preview_steps)
+    ctrl.reset(0, env.describe())
+    obs, _ = env.reset(seed=3)
+    model = PPO.load(out / "policy.zip", device="cpu")
+    with torch.no_grad():
+        dist = model.policy.get_distribution(torch.as_tensor(ctrl.normalize(obs), dtype=torch.float32)[None])
+    p_high = np.array([float(d.probs[0, 1]) for d in dist.distribution])
+    n = 4000
+    g = torch.Generator().manual_seed(1)
+    draws = np.array([ctrl.sample(obs, g) for _ in range(n)])
+    freq = draws.mean(axis=0)
+    assert np.all(np.abs(freq - p_high) <= 4 * np.sqrt(p_high * (1 - p_high) / n) + 1e-3), (freq, p_high)
+    g1, g2 = torch.Generator().manual_seed(5), torch.Generator().manual_seed(5)
+    np.testing.assert_array_equal([ctrl.sample(obs, g1) for _ in range(20)], [ctrl.sample(obs, g2) for _ in range(20)])
+
+
 def test_mismatched_observations_rejected(tmp_path, trained):
     out = tmp_path / "policy"
     shutil.copytree(trained[2], out, ignore=shutil.ignore_patterns("checkpoints"))

@@ -480,10 +480,10 @@ def test_bench_train_smoke():
     ratios against DummyVecEnv, the decision time of the shipped policy's controller as the
     headline when it ships."""
     pytest.importorskip("stable_baselines3")
-    from exo_env.bench_train import WORKLOADS, bench_train
+    from exo_env.bench_train import WORKLOADS, _shipped_policy_available, bench_train
 
     res = bench_train(n_envs=2, n_steps=40, rounds=1, chunk=5, subproc=False, ppo_calls=20)
-    assert list(res["workloads"]) == list(WORKLOADS)
+    assert list(res["workloads"]) == [w for w in WORKLOADS if w != "policy" or _shipped_policy_available()]
     for w in res["workloads"].values():
         table = w["table"]
         assert table["DummyVecEnv"]["ratio_to_dummy"] == 1.0
@@ -491,7 +491,7 @@ def test_bench_train_smoke():
         assert w["ratio"] == table[res["train"]]["ratio_to_dummy"]
         assert w["ratio_full_info"] == table[res["main"]]["ratio_to_dummy"]
     with pytest.raises(ValueError, match="workloads"):
-        bench_train(n_envs=2, workloads=("policy",))
+        bench_train(n_envs=2, workloads=("greedy",))
     ppo = res["ppo"]
     assert ppo["median_us"] == ppo[ppo["headline"]]["median_us"] > 0
 
@@ -513,3 +513,14 @@ def test_replayed_controller_actions_reproduce_the_closed_loop():
         _, _, term, trunc, info = env.step(actions[k, 1])
         assert info["shank_angle"] == info_c["shank_angle"] and np.array_equal(info["pressures"], info_c["pressures"])
         assert not term and trunc == (k == actions.shape[0] - 1)
+
+
+def test_sampled_policy_actions_are_reproducible():
+    """The policy workload: the shipped policy's sampled commands depend on the seed only."""
+    from exo_env.bench_train import _shipped_policy_available, controller_actions
+
+    if not _shipped_policy_available():
+        pytest.skip("needs torch and the shipped PPO policy")
+    a, b = controller_actions(1, seed=3, controller="ppo-sampled"), controller_actions(1, seed=3, controller="ppo-sampled")
+    assert np.array_equal(a, b) and a.shape[0] == KneeExoEnv().n_steps
+    assert not np.array_equal(a, controller_actions(1, seed=4, controller="ppo-sampled"))
