@@ -476,7 +476,7 @@ def test_step_before_reset_raises(cls):
 
 
 def test_bench_train_smoke():
-    """``exo bench train`` on a tiny workload: every candidate timed under both action workloads,
+    """``exo bench train`` on a tiny workload: every candidate timed under each action workload,
     ratios against DummyVecEnv, the decision time of the shipped policy's controller as the
     headline when it ships."""
     pytest.importorskip("stable_baselines3")
