@@ -322,12 +322,9 @@ def _reward_curve(run_dir: Path) -> tuple[list[int], list[float]]:
 
 def plot_training_curves(runs: dict[str, str | Path], path: str | Path, title: str = "PPO on KneeExo-v0") -> Path:
     """One PNG with the episode reward mean vs timesteps of each run (label -> run directory)."""
-    import matplotlib
+    from exo_env.figures import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6, 3.5))
+    fig, ax = pyplot().subplots(figsize=(6, 3.5))
     for label, run_dir in runs.items():
         ts, rewards = _reward_curve(Path(run_dir))
         ax.plot(ts, rewards, marker="." if len(ts) < 50 else None, label=label)
@@ -341,10 +338,7 @@ def plot_training_curves(runs: dict[str, str | Path], path: str | Path, title: s
     if len(runs) > 1:
         ax.legend()
     fig.tight_layout()
-    path = Path(path)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
-    return path
+    return save_figure(fig, path, dpi=120)
 
 
 def training_curve(out_dir: str | Path) -> Path:

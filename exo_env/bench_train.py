@@ -92,11 +92,11 @@ def controller_actions(n_envs: int, seed: int = 0, controller: str = "pd-fsa2") 
     from the same initial state reproduces its closed-loop trajectory whatever noise it draws."""
     from exo_env.harness import make_controller, required_preview_steps
 
+    ctl = _SampledPolicy() if controller == "ppo-sampled" else make_controller(controller)
+    # a longer reference preview (the default is 2) changes the observation, not the plant
+    need = required_preview_steps(ctl)
     episodes = []
     for i in range(n_envs):
-        ctl = _SampledPolicy() if controller == "ppo-sampled" else make_controller(controller)
-        # a longer reference preview (the default is 2) changes the observation, not the plant
-        need = required_preview_steps(ctl)
         env = KneeExoEnv(**({"preview_steps": need} if need > 2 else {}))
         obs, _ = env.reset(seed=seed + i)
         ctl.reset(seed + i, env.describe())

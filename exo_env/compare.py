@@ -29,6 +29,7 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from exo_env.env import DEFAULT_GAIT
+from exo_env.figures import finish_figure, pyplot, save_figure
 from exo_env.harness import (
     THESIS_SCENARIOS, RunOutcome, get_scenario, make_specs, print_progress, registered_controllers, run_many,
 )
@@ -382,24 +383,6 @@ def _seed_list(seeds: Sequence[int]) -> str:
 
 
 # ------------------------------------------------------------------------------ figures
-def pyplot():
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def save_figure(fig, path: Path) -> Path:
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.tmp.png")
-    fig.savefig(tmp, dpi=100)
-    pyplot().close(fig)
-    os.replace(tmp, path)
-    return path
-
-
 CHAMBERS = "ABCD"
 
 
@@ -423,11 +406,7 @@ def plot_tracking(trace: Mapping[str, np.ndarray], path: Path, title: str) -> Pa
     ax[1, 0].legend(fontsize=8)
     ax[1, 1].plot(t, trace["shank_rate"] - trace["shank_rate_ref"], lw=1)
     ax[1, 1].set_ylabel("speed error [rad/s]")
-    for a in ax[1]:
-        a.set_xlabel("t [s]")
-    fig.suptitle(title)
-    fig.tight_layout()
-    return save_figure(fig, path)
+    return finish_figure(fig, path, title, ax[1])
 
 
 def plot_energy_switching(trace: Mapping[str, np.ndarray], path: Path, title: str) -> Path:
@@ -443,11 +422,7 @@ def plot_energy_switching(trace: Mapping[str, np.ndarray], path: Path, title: st
         ax[2].step(t, trace[f"valve_switches_{i}"], where="post", label=c)
     ax[2].set_ylabel("chamber pressure switches [-]")
     ax[2].legend(fontsize=8)
-    for a in ax:
-        a.set_xlabel("t [s]")
-    fig.suptitle(title)
-    fig.tight_layout()
-    return save_figure(fig, path)
+    return finish_figure(fig, path, title, ax)
 
 
 def plot_pressures(trace: Mapping[str, np.ndarray], path: Path, title: str) -> Path:
@@ -458,10 +433,7 @@ def plot_pressures(trace: Mapping[str, np.ndarray], path: Path, title: str) -> P
     for i, c in enumerate(CHAMBERS):
         ax[i].plot(t, trace[f"pressures_{i}"] / 1e5, lw=1)
         ax[i].set_ylabel(f"p_{c} [bar]")
-    ax[-1].set_xlabel("t [s]")
-    fig.suptitle(title)
-    fig.tight_layout()
-    return save_figure(fig, path)
+    return finish_figure(fig, path, title, [ax[-1]])
 
 
 def plot_torque_level(trace: Mapping[str, np.ndarray], path: Path, title: str) -> Path:
@@ -479,10 +451,7 @@ def plot_torque_level(trace: Mapping[str, np.ndarray], path: Path, title: str) -
     ax[0].legend(fontsize=8)
     ax[1].step(t, trace["force_level"], where="post")
     ax[1].set_ylabel("force-level index k_idx")
-    ax[1].set_xlabel("t [s]")
-    fig.suptitle(title)
-    fig.tight_layout()
-    return save_figure(fig, path)
+    return finish_figure(fig, path, title, [ax[1]])
 
 
 def plot_grf(trace: Mapping[str, np.ndarray], path: Path, title: str) -> Path:
@@ -523,12 +492,8 @@ def plot_compare_traces(traces: Mapping[str, Mapping[str, np.ndarray]], path: Pa
     ax[0, 1].set_ylabel("speed error [rad/s]")
     ax[1, 0].set_ylabel("input energy E_in [J]")
     ax[1, 1].set_ylabel("force-level switches [-]")
-    for a in ax[1]:
-        a.set_xlabel("t [s]")
     ax[0, 0].legend(fontsize=8)
-    fig.suptitle(title)
-    fig.tight_layout()
-    return save_figure(fig, path)
+    return finish_figure(fig, path, title, ax[1])
 
 
 def plot_compare_metrics(aggregates: Sequence[Mapping[str, Any]], controllers: Sequence[str], path: Path) -> Path:

@@ -1,14 +1,18 @@
-"""Figures of a run (PNG): tracking, torques, pressures, energy and switching."""
+"""Figures of a run (PNG): tracking, torques, pressures, energy and switching; and the helpers
+every figure of the project is drawn and saved with."""
 
 from __future__ import annotations
 
+import os
+from collections.abc import Iterable
 from pathlib import Path
-from typing import Mapping
+from typing import Any, Mapping
 
 import numpy as np
 
 
-def _pyplot():
+def pyplot():
+    """matplotlib.pyplot on the non-interactive Agg backend (imported on first use)."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -17,10 +21,30 @@ def _pyplot():
     return plt
 
 
+def save_figure(fig: Any, path: str | Path, dpi: int = 100) -> Path:
+    """Write ``fig`` to ``path`` atomically (a temporary file, then a rename) and close it."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.stem}.tmp.png")
+    fig.savefig(tmp, dpi=dpi)
+    pyplot().close(fig)
+    os.replace(tmp, path)
+    return path
+
+
+def finish_figure(fig: Any, path: str | Path, title: str, time_axes: Iterable[Any] = (), dpi: int = 100) -> Path:
+    """Label ``time_axes`` with "t [s]", set the figure title, lay out and ``save_figure``."""
+    for a in time_axes:
+        a.set_xlabel("t [s]")
+    fig.suptitle(title)
+    fig.tight_layout()
+    return save_figure(fig, path, dpi)
+
+
 def plot_run(trace: Mapping[str, np.ndarray], path: str | Path, title: str = "") -> Path:
     """Six panels of one run: shank angle and error, rate, torques, GRF moment, chamber
     pressures, supply energy and force level."""
-    plt = _pyplot()
+    plt = pyplot()
     t = trace["t"]
     fig, ax = plt.subplots(3, 2, figsize=(12, 9), sharex=True)
     a = ax[0, 0]
@@ -61,12 +85,4 @@ def plot_run(trace: Mapping[str, np.ndarray], path: str | Path, title: str = "")
     b.step(t, trace["force_level"], where="post", color="0.5", lw=0.7)
     b.set_ylabel("force level", color="0.4")
     a.legend(fontsize=8, loc="upper left")
-    fig.suptitle(title)
-    fig.tight_layout()
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.tmp.png")
-    fig.savefig(tmp, dpi=110)
-    plt.close(fig)
-    tmp.replace(path)
-    return path
+    return finish_figure(fig, path, title, dpi=110)

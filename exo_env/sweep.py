@@ -202,7 +202,7 @@ _PANEL_LABELS = {
 def plot_study(study: Study, outcomes: Sequence[RunOutcome], path: Path) -> Path:
     """One axes per panel metric, one curve per series (mean over seeds, error bar = sample std);
     ``valve_switches`` draws chambers A–D, one axes per series."""
-    from exo_env.compare import pyplot, save_figure
+    from exo_env.figures import pyplot, save_figure
 
     plt = pyplot()
     by_label = {f"{study.name}-{i:02d}": p for i, p in enumerate(study.points)}

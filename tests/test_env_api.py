@@ -23,6 +23,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import pytest
+from info_checks import assert_info_equal
 
 import exo_env
 from exo_env import env_kernel as EK
@@ -68,16 +69,6 @@ def run_tracking(env: KneeExoEnv, seed: int = 0):
         steps.append((action, obs, reward, terminated, truncated, info))
         if terminated or truncated:
             return info0, steps
-
-
-def assert_info_equal(a: dict, b: dict) -> None:
-    assert a.keys() == b.keys()
-    for key in a:
-        if isinstance(a[key], np.ndarray):
-            np.testing.assert_array_equal(a[key], b[key], err_msg=key)
-            assert a[key].dtype == b[key].dtype, key
-        else:
-            assert a[key] == b[key], key
 
 
 def assert_step_equal(s1, s2) -> None:

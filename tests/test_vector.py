@@ -17,6 +17,7 @@ import numba
 import numpy as np
 import pytest
 from gymnasium.vector import AutoresetMode
+from info_checks import assert_info_equal
 
 import exo_env  # noqa: F401  (registers the environment)
 from exo_env.env import KneeExoEnv
@@ -62,16 +63,6 @@ def policy(obs: np.ndarray, t: int, rng: np.random.Generator) -> np.ndarray:
         if i % 3 == 0 or (i % 3 == 2 and t % 60 >= 8):
             actions[i] = tracking_command(obs[i])
     return actions
-
-
-def assert_info_equal(a: dict, b: dict) -> None:
-    assert a.keys() == b.keys()
-    for key in a:
-        if isinstance(a[key], np.ndarray):
-            np.testing.assert_array_equal(a[key], b[key], err_msg=key)
-            assert a[key].dtype == b[key].dtype, key
-        else:
-            assert type(a[key]) is type(b[key]) and a[key] == b[key], key
 
 
 def assert_batched_equal(a: dict, b: dict, where: str = "infos") -> None:
