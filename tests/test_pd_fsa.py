@@ -1,7 +1,8 @@
 """PD + torque compensation + feed-forward + FSA (thesis §4.1).
 
 The force reference is checked against the formula written out by hand on synthetic
-observations (K_hyd from the leg model's ``linear_knee_gain``), the thesis's Table 4.2 against
+observations (K_hyd from the leg model's ``linear_knee_gain``) and on round numbers, the FSA1 and
+FSA2 decisions on cases worked out by hand on the default level table, the thesis's Table 4.2 against
 the linear loop of Eq. 4.6 (the evidence for the units of K_P and K_D), and the closed loop on
 the embedded gait.
 """
@@ -14,7 +15,6 @@ import numpy as np
 import pytest
 from scipy import signal
 
-from baselines.fsa import fsa1, fsa2, switching_energies, chamber_volumes_at_knee, hydraulic_arrays
 from baselines.pd_fsa import PDFSAController
 from baselines.registry import make_controller
 from exo_env.env import KneeExoEnv
@@ -99,20 +99,76 @@ def test_lowpass_filters_the_pd_at_the_control_period(env):
         assert ctl.last_force_reference_n == pytest.approx(y, rel=1e-5, abs=1e-9)
 
 
-def test_fsa2_decision_uses_switching_energy_from_the_measured_knee_angle(env):
+def test_force_reference_by_hand(env):
+    """K_P = 800 N/rad, K_D = 40 N·s/rad, e = 0.1 rad, ė = 0.5 rad/s: F_PD = 80 + 20 = 100 N
+    (first call: the low-pass starts at its input). With K_hyd = 2 kg⁻¹m⁻² fixed, φ̈2* = -4 rad/s²
+    and a measured M_ext = -20 N·m at dz1/dψ = 0.085 m/rad: (-4/2 + 20)/0.085 = 211.76 N more."""
     d = env.describe()
-    ctl = PDFSAController("fsa2", force_band_n=250.0)
+    obs = synthetic_obs(d, shank_angle=1.4, shank_angle_ref=1.5, shank_rate=0.25, shank_rate_ref=0.75,
+                        shank_accel_ref=-4.0, ext_torque=-20.0, transmission_ratio=0.085, torque_sensor=1.0)
+    cases = [(dict(torque_compensation=False, accel_feedforward=False), 100.0),
+             (dict(torque_compensation=False, accel_feedforward=False, pd_domain="torque"), 100.0 / 0.085),
+             (dict(knee_gain=2.0), 100.0 + 18.0 / 0.085)]
+    for kwargs, expected in cases:
+        ctl = PDFSAController("fsa1", kp=800.0, kd=40.0, **kwargs)
+        ctl.reset(0, d)
+        ctl.act(obs)
+        assert ctl.last_force_reference_n == pytest.approx(expected, rel=1e-6), kwargs
+
+
+# The default 2-rail table (Table 3.1 areas, 1.01325 / 200 bar), by hand: F = Σ ± p A per command
+# (A, B, C, D), e.g. (1,0,0,0): 200e5·5.03e-5 - 101325·2.2e-5 + ½·101325·(2.2e-5 - 5.03e-5) = 1002.34 N.
+LEVELS_BY_HAND = {(0, 1, 1, 0): -217.45, (0, 0, 0, 0): 1.43, (1, 1, 0, 1): 64.11, (0, 0, 1, 0): 220.32,
+                  (1, 1, 1, 1): 283.00, (1, 1, 1, 0): 783.45, (1, 0, 0, 0): 1002.34, (1, 0, 1, 0): 1221.22}
+
+
+def test_hand_level_table_is_the_environments(env):
+    levels = env.describe().force_levels
+    for cmd, force in LEVELS_BY_HAND.items():
+        assert levels.forces_n[levels.index_of(np.array(cmd))] == pytest.approx(force, abs=0.01)
+
+
+def test_fsa1_penalty_decision_by_hand(env):
+    """Previous level (1,0,0,0) = 1002.34 N, F* = 8500 N/rad · 0.1 rad = 850 N: staying costs
+    152.34 N, the nearest other level (1,1,1,0) = 783.45 N costs 66.55 N + W: W = 80 N switches,
+    W = 90 N stays."""
+    d = env.describe()
+    obs = synthetic_obs(d, shank_angle=1.4, shank_angle_ref=1.5, shank_rate=0.5, shank_rate_ref=0.5, valve_a=1)
+    for w, expected in ((80.0, (1, 1, 1, 0)), (90.0, (1, 0, 0, 0))):
+        ctl = PDFSAController("fsa1", kp=8500.0, kd=0.0, fsa1_weight_n=w, torque_compensation=False,
+                              accel_feedforward=False)
+        ctl.reset(0, d)
+        assert tuple(ctl.act(obs)) == expected, w
+        assert ctl.last_force_reference_n == pytest.approx(850.0, rel=1e-6)
+
+
+def test_fsa2_decision_by_hand_uses_the_switching_energy_at_the_measured_knee_angle(env):
+    """Previous level (0,1,1,0), F* = 100 N, F_b = 250 N, knee at ψ_c = 160° (mid-stroke: z1 = 44.8 mm,
+    z2 = 22.4 mm, so V = 1e-6 m³ + A·z: 3.253, 1.986, 1.493, 2.127 cm³).
+    E_sh = Σ ½ V_i/β0 Δp_i² with Δp = 198.99 bar for each chamber that changes rail:
+    below F* in the band: (0,0,0,0) 1.43 N, E_sh = ½(1.986 + 1.493)e-6 · (198.99e5)²/14000e5 = 0.492 J;
+    (1,1,0,1) 64.11 N, E_sh = ½(3.253 + 1.493 + 2.127)e-6 · … = 0.972 J → k- = (0,0,0,0);
+    above: (0,0,1,0) 220.32 N, 0.281 J; (1,1,1,1) 283.00 N, 0.761 J → k+ = (0,0,1,0).
+    Of (previous, k-, k+) the smallest force error is k- (98.6 N against 317.5 N and 120.3 N), though
+    the nearest level is (1,1,0,1): FSA2 trades 63 N of force error for 0.48 J."""
+    d = env.describe()
+    obs = synthetic_obs(d, shank_angle=1.4, shank_angle_ref=1.5, shank_rate=0.25, shank_rate_ref=0.75,
+                        knee_angle=math.radians(160.0), valve_b=1, valve_c=1)
+    ctl = PDFSAController("fsa2", kp=800.0, kd=40.0, force_band_n=250.0, torque_compensation=False,
+                          accel_feedforward=False)
     ctl.reset(0, d)
-    obs = synthetic_obs(d, valve_b=1, valve_c=1)  # previous level: B and C on the high rail
-    k = d.force_levels.index_of(ctl.act(obs))
+    assert tuple(ctl.act(obs)) == (0, 0, 0, 0)
+    assert ctl.last_force_reference_n == pytest.approx(100.0, rel=1e-6)
+    # the volumes and switching energies it decided on (its work arrays) are the hand values
+    np.testing.assert_allclose(ctl._vol, [3.25344e-6, 1.98560e-6, 1.49280e-6, 2.12672e-6], rtol=1e-6)
     levels = d.force_levels
-    k_prev = levels.index_of(np.array([0, 1, 1, 0]))
-    H, rails, beta0 = hydraulic_arrays(d.hydraulics)
-    vol, e_sh = np.empty(4), np.empty(16)
-    chamber_volumes_at_knee(float(obs[d.observation_names.index("knee_angle")]),
-                            d.transmission.to_array(d.hydraulics.stroke_ab_m), H, vol)
-    switching_energies(k_prev, levels.commands, rails, vol, beta0, e_sh)
-    assert k == fsa2(ctl.last_force_reference_n, levels.forces_n, k_prev, 250.0, e_sh)
+    for cmd, e_sh in (((0, 0, 0, 0), 0.4919), ((1, 1, 0, 1), 0.9719), ((0, 0, 1, 0), 0.2808), ((1, 1, 1, 1), 0.7608)):
+        assert ctl._esh[levels.index_of(np.array(cmd))] == pytest.approx(e_sh, abs=1e-4)
+    # a band too narrow to reach (0,0,0,0) (below 100 - 98.57 N) leaves the nearest level
+    ctl = PDFSAController("fsa2", kp=800.0, kd=40.0, force_band_n=90.0, torque_compensation=False,
+                          accel_feedforward=False)
+    ctl.reset(0, d)
+    assert tuple(ctl.act(obs)) == (1, 1, 0, 1)
 
 
 def test_fsa2_with_zero_band_runs_exactly_like_fsa1(env):
@@ -179,14 +235,3 @@ def test_observation_without_needed_measurements_is_rejected(env):
     names = tuple(n for n in d.observation_names if n != "ext_torque")
     with pytest.raises(ValueError, match="ext_torque"):
         PDFSAController().reset(0, dataclasses.replace(d, observation_names=names))
-
-
-def test_fsa_functions_are_consistent_with_controller_choice(env):
-    # FSA1 with a penalty: the controller's level equals fsa1() on its own force reference
-    d = env.describe()
-    ctl = PDFSAController("fsa1", fsa1_weight_n=80.0)
-    ctl.reset(0, d)
-    obs = synthetic_obs(d, valve_a=1)
-    k = d.force_levels.index_of(ctl.act(obs))
-    k_prev = d.force_levels.index_of(np.array([1, 0, 0, 0]))
-    assert k == fsa1(ctl.last_force_reference_n, d.force_levels.forces_n, k_prev, 80.0)
