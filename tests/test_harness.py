@@ -3,13 +3,13 @@ reproducibility and serial = parallel."""
 
 from __future__ import annotations
 
+import math
 import time
 
 import numpy as np
 import pytest
 
 from exo_env import harness as H
-from exo_env.metrics import run_metrics
 from exo_env.trace import flatten_info
 
 
@@ -150,7 +150,40 @@ def test_trace_has_every_info_key_and_the_metrics_follow_from_it():
     n = out.record["n_steps"]
     assert n == env.n_steps and len(out.trace["t"]) == n + 1
     assert out.record["terminated_by"] == ""
-    assert out.record["metrics"] == run_metrics(out.trace)
+    # the metrics against a hand computation on an independent rerun of the same episode
+    from baselines.nearest_level import NearestLevelController
+    from exo_env.env import KneeExoEnv
+
+    rerun = KneeExoEnv(**out.spec.env_kwargs())
+    ctrl = NearestLevelController()
+    obs, info = rerun.reset(seed=0)
+    ctrl.reset(0, rerun.describe())
+    rows = [info]
+    while True:
+        obs, _, terminated, truncated, info = rerun.step(ctrl.act(obs))
+        rows.append(info)
+        if terminated or truncated:
+            break
+    np.testing.assert_array_equal(out.trace["shank_angle"], [r["shank_angle"] for r in rows])
+    e_deg = np.array([math.degrees(r["shank_angle"] - r["shank_angle_ref"]) for r in rows])
+    e_vel = np.array([r["shank_rate"] - r["shank_rate_ref"] for r in rows])
+    e_grf = np.array([r["grf_torque"] - r["grf_torque_ref"] for r in rows])
+    m = out.record["metrics"]
+    assert m["energy_in_j"] == rows[-1]["energy_in"] and m["max_abs_pos_err_deg"] > 0.0
+
+    def rms(x: np.ndarray) -> float:
+        return math.sqrt(sum(v * v for v in x) / len(x))
+
+    # which rows make the RMS window is the metrics module's business (tests/test_metrics.py); the
+    # harness must hand it this run's rows, so the record matches one window in all four figures
+    windows = [slice(None), slice(1, None), slice(None, -1)]
+    assert any(
+        m["e_pos_rms_deg"] == pytest.approx(rms(e_deg[w]), rel=1e-9)
+        and m["e_vel_rms_rad_s"] == pytest.approx(rms(e_vel[w]), rel=1e-9)
+        and m["e_mgrf_rms_nm"] == pytest.approx(rms(e_grf[w]), rel=1e-9)
+        and m["max_abs_pos_err_deg"] == pytest.approx(max(abs(e_deg[w])), rel=1e-9)
+        for w in windows
+    ), m
     # the counters agree with the recorded commands (an independent count)
     lvl, cmd = out.trace["force_level"], np.stack([out.trace[f"valve_command_{i}"] for i in range(4)], 1)
     assert out.record["metrics"]["n_force_switches"] == int(np.count_nonzero(np.diff(lvl)))
