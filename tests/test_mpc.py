@@ -92,7 +92,6 @@ def test_sequence_cost_matches_the_state_space_model():
 
 def test_weights_are_per_degree_squared_and_per_rad_s_squared():
     # one step, a pure 1° angle error: cost W1; a pure 1 rad/s rate error: cost W2
-    forces = np.array([0.0])
     acc = np.zeros(1)
     switch = np.zeros((1, 1))
     seq = np.zeros(1, dtype=np.int64)
@@ -101,7 +100,24 @@ def test_weights_are_per_degree_squared_and_per_rad_s_squared():
     assert c == pytest.approx(10.0)
     c = sequence_cost(seq, 1.0, 0.0, acc, acc, np.array([1.0]), np.array([1.0]), switch, 0, False, 0.0, 3.0, TS)
     assert c == pytest.approx(3.0)
-    assert forces.shape == (1,)
+
+
+@pytest.mark.parametrize("switch_cost, expected, cost", [(7.0, (1, 1), 7.25), (7.5, (0, 1), 7.5631)])
+def test_brute_force_on_a_two_level_case_by_hand(switch_cost, expected, cost):
+    """Levels 0 / 1 accelerate the shank at -100 / +100 rad/s², Ts = 10 ms, from φ = 1 rad at rest;
+    references φ* = (1.00, 1.01) rad, φ̇* = (1.0, 1.5) rad/s, W1 = 1 /deg², W2 = 1 /(rad/s)²,
+    previous level 0, leaving it costs ``switch_cost``. φ(k+1) = φ + Ts φ̇, φ̇(k+1) = φ̇ + Ts a:
+    (1, 1): φ = (1.00, 1.01), φ̇ = (1, 2): cost = switch + 0.5² = switch + 0.25;
+    (0, 1): φ = (1.00, 0.99), φ̇ = (-1, 0): cost = 2² + 1.5² + (0.02 rad = 1.1459°)² = 7.5631;
+    (0, 0) and (1, 0) cost more (17.56, switch + 2.25). So (1, 1) below a switching cost of
+    7.3131, (0, 1) above."""
+    acc = np.array([-100.0, 100.0])
+    switch = np.array([[0.0, switch_cost], [switch_cost, 0.0]])
+    best = np.zeros(2, dtype=np.int64)
+    c = brute_force(1.0, 0.0, acc, acc, np.array([1.0, 1.01]), np.array([1.0, 1.5]), switch, 0, False,
+                    1.0 * DEG2_PER_RAD2, 1.0, TS, best)
+    assert tuple(best) == expected
+    assert c == pytest.approx(cost, abs=1e-4)
 
 
 # ------------------------------------------------------------------------------------ solvers
