@@ -9,6 +9,7 @@ import math
 import numpy as np
 import pytest
 
+from baselines.nearest_level import NearestLevelController
 from exo_env.env import KneeExoEnv
 from exo_env.plant import kernel as K
 from exo_env.plant.hydraulics import BAR, HydraulicParams
@@ -16,6 +17,7 @@ from exo_env.plant.leg import LegParams
 from exo_env.plant.plant import Plant
 from exo_env.plant.trajectory import GaitTable
 from exo_env.plant.transmission import TransmissionParams
+from exo_env.vector import KneeExoVectorEnv
 
 HIGH, LOW = np.array([1, 0, 1, 0]), np.array([0, 1, 0, 1])  # A, C on HP / B, D on HP
 
@@ -150,31 +152,76 @@ def test_valves_in_the_compiled_step_wait_the_dead_time_then_ramp(dt: float) -> 
 
 
 # ------------------------------------------------------------------------------------ noise
+NOISE = {"angle_std_rad": 0.01, "rate_std_rad_s": 0.05, "torque_std_nm": 2.0}
+
+
+class _Streams:
+    """Two action streams on the same episode: the nearest-level controller, and the same with a
+    random level offset of up to ±2 (other motions, other switching)."""
+
+    def __init__(self, description) -> None:
+        self.levels = description.force_levels
+        self.ctrl = [NearestLevelController(), NearestLevelController()]
+        for c in self.ctrl:
+            c.reset(0, description)
+        self.rng = np.random.default_rng(5)
+
+    def act(self, i: int, obs: np.ndarray) -> np.ndarray:
+        cmd = self.ctrl[i].act(obs)
+        if i == 1:
+            k = self.levels.index_of(cmd) + int(self.rng.integers(-2, 3))
+            cmd = self.levels.commands[min(max(k, 0), self.levels.n_levels - 1)]
+        return np.asarray(cmd, dtype=np.int64)
+
+
+def _noise_rows(obs: np.ndarray, names: tuple, info: dict) -> list:
+    """Measured minus true shank angle, rate and external torque (one env, or one per sub-env)."""
+    return [obs[..., names.index(k)] - np.asarray(info[k]) for k in ("shank_angle", "shank_rate", "ext_torque")]
+
+
+def _assert_same_noise(errors: list[np.ndarray], truths: list[np.ndarray]) -> None:
+    m = min(len(e) for e in errors)
+    assert m > 130  # past the first block of 128 noise draws
+    assert np.max(np.abs(truths[0][:m] - truths[1][:m])) > math.radians(0.5)  # the motions differ
+    # float32 observations of |x| < 40: rounding below 4e-6 (noise: 0.01 rad, 0.05 rad/s, 2 N·m)
+    np.testing.assert_allclose(errors[0][:m], errors[1][:m], rtol=0, atol=1e-5)
+    assert np.std(errors[0][:m, 0]) == pytest.approx(0.01, rel=0.25)  # and it is the configured noise
+
+
 def test_measurement_noise_does_not_depend_on_the_actions() -> None:
     """Same seed, two different action streams: the measured minus the true shank angle, rate
-    and external torque are the same sequence (float32 observations: to 1e-5), while the true
-    motions differ."""
-    noise = {"angle_std_rad": 0.01, "rate_std_rad_s": 0.05, "torque_std_nm": 2.0}
-    rng = np.random.default_rng(5)
-    streams = [[HIGH if k % 2 else LOW for k in range(60)], [rng.integers(0, 2, 4) for _ in range(60)]]
+    and external torque are the same sequence, while the true motions differ."""
     errors, truths = [], []
-    for actions in streams:
-        env = KneeExoEnv(noise=noise, grf="none", torque_sensor=True)
-        obs, info = env.reset(seed=11, options={"phase": 0.7})
-        n = env.observation_names
-        rows, true = [], []
-        for a in [None, *actions]:
-            if a is not None:
-                obs, _, terminated, truncated, info = env.step(a)
-                if terminated or truncated:
-                    break
-            rows.append([obs[n.index("shank_angle")] - info["shank_angle"], obs[n.index("shank_rate")] - info["shank_rate"],
-                         obs[n.index("ext_torque")] - info["ext_torque"]])
+    streams = None
+    for i in range(2):
+        env = KneeExoEnv(noise=NOISE, grf="none", torque_sensor=True, n_cycles=2)
+        obs, info = env.reset(seed=11)
+        streams = streams or _Streams(env.describe())
+        rows, true = [_noise_rows(obs, env.observation_names, info)], [info["shank_angle"]]
+        while True:
+            obs, _, terminated, truncated, info = env.step(streams.act(i, obs))
+            if terminated or truncated:
+                break
+            rows.append(_noise_rows(obs, env.observation_names, info))
             true.append(info["shank_angle"])
         errors.append(np.array(rows))
         truths.append(np.array(true))
-    m = min(len(e) for e in errors)
-    assert m > 20
-    assert np.max(np.abs(truths[0][:m] - truths[1][:m])) > math.radians(1.0)  # the motions differ
-    np.testing.assert_allclose(errors[0][:m], errors[1][:m], rtol=0, atol=2e-3)  # float32 of |x| < 40: 4e-6; torque std 2 N·m
-    assert np.std(errors[0][:m, 0]) == pytest.approx(0.01, rel=0.4)  # and it is noise
+    _assert_same_noise(errors, truths)
+
+
+def test_vector_env_noise_does_not_depend_on_the_actions() -> None:
+    """The same in the vectorised environment: two sub-environments with one seed."""
+    venv = KneeExoVectorEnv(2, autoreset_mode="Disabled", noise=NOISE, grf="none", torque_sensor=True, n_cycles=2)
+    names = venv._batch.envs[0].observation_names
+    obs, info = venv.reset(seed=[11, 11])
+    streams = _Streams(venv._batch.envs[0].describe())
+    rows, true = [np.array(_noise_rows(obs, names, info)).T], [np.asarray(info["shank_angle"])]
+    while True:
+        actions = np.stack([streams.act(i, obs[i]) for i in range(2)])
+        obs, _, terminated, truncated, info = venv.step(actions)
+        if (terminated | truncated).any():
+            break
+        rows.append(np.array(_noise_rows(obs, names, info)).T)
+        true.append(np.asarray(info["shank_angle"]))
+    rows, true = np.array(rows), np.array(true)  # (steps, env, 3), (steps, env)
+    _assert_same_noise([rows[:, 0], rows[:, 1]], [true[:, 0], true[:, 1]])
