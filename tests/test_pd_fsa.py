@@ -106,9 +106,9 @@ def test_force_reference_by_hand(env):
     d = env.describe()
     obs = synthetic_obs(d, shank_angle=1.4, shank_angle_ref=1.5, shank_rate=0.25, shank_rate_ref=0.75,
                         shank_accel_ref=-4.0, ext_torque=-20.0, transmission_ratio=0.085, torque_sensor=1.0)
-    cases = [(dict(torque_compensation=False, accel_feedforward=False), 100.0),
-             (dict(torque_compensation=False, accel_feedforward=False, pd_domain="torque"), 100.0 / 0.085),
-             (dict(knee_gain=2.0), 100.0 + 18.0 / 0.085)]
+    cases = [({"torque_compensation": False, "accel_feedforward": False}, 100.0),
+             ({"torque_compensation": False, "accel_feedforward": False, "pd_domain": "torque"}, 100.0 / 0.085),
+             ({"knee_gain": 2.0}, 100.0 + 18.0 / 0.085)]
     for kwargs, expected in cases:
         ctl = PDFSAController("fsa1", kp=800.0, kd=40.0, **kwargs)
         ctl.reset(0, d)

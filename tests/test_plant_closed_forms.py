@@ -111,8 +111,12 @@ def test_transmission_ratio_is_the_logistic_step_and_z1_its_sympy_integral() -> 
     ratio = r_lo + (r_hi - r_lo) / (1 + sp.exp(-(psi - psi_t) / w))
     z1 = r_lo * psi + (r_hi - r_lo) * w * sp.log(1 + sp.exp((psi - psi_t) / w))  # + a constant
     assert sp.simplify(sp.diff(z1, psi) - ratio) == 0
-    vals = {r_lo: tp.ratio_low_m_rad, r_hi: tp.ratio_high_m_rad, psi_t: math.radians(tp.transition_knee_angle_deg),
-            w: math.radians(tp.transition_width_deg)}
+    vals = {
+        r_lo: tp.ratio_low_m_rad,
+        r_hi: tp.ratio_high_m_rad,
+        psi_t: math.radians(tp.transition_knee_angle_deg),
+        w: math.radians(tp.transition_width_deg),
+    }
     psi_c = math.radians(tp.mid_stroke_knee_angle_deg)
     z1_c = float(z1.subs(vals).subs(psi, psi_c))
     for deg in (100.0, 140.0, 150.0, 153.0, 155.0, 157.5, 160.0, 172.0, 186.0):

@@ -26,9 +26,14 @@ def j_eff_by_hand(lp: LegParams, phi1: float, phi2: float) -> float:
     """Inertia of foot + shank about the knee for a shank rotation with the foot angle held:
     J2 + m2 |CM2 - K|² + m1 l2² + m1 l2 ((l1 - ζ1) cos(φ1 - φ2) + η1 sin(φ1 - φ2))."""
     a1, a2 = lp.foot_length_m - lp.foot_cm_along_m, lp.shank_length_m - lp.shank_cm_along_m
-    return (lp.shank_inertia_kg_m2 + lp.shank_mass_kg * (a2**2 + lp.shank_cm_normal_m**2)
-            + lp.foot_mass_kg * lp.shank_length_m**2
-            + lp.foot_mass_kg * lp.shank_length_m * (a1 * math.cos(phi1 - phi2) + lp.foot_cm_normal_m * math.sin(phi1 - phi2)))
+    return (
+        lp.shank_inertia_kg_m2
+        + lp.shank_mass_kg * (a2**2 + lp.shank_cm_normal_m**2)
+        + lp.foot_mass_kg * lp.shank_length_m**2
+        + lp.foot_mass_kg
+        * lp.shank_length_m
+        * (a1 * math.cos(phi1 - phi2) + lp.foot_cm_normal_m * math.sin(phi1 - phi2))
+    )
 
 
 # ------------------------------------------------------------------------------ actuator sign
@@ -98,7 +103,8 @@ def test_actuator_torque_holds_the_shank_against_gravity_where_predicted_by_hand
     ratio = tp.ratio_low_m_rad + (tp.ratio_high_m_rad - tp.ratio_low_m_rad) / (1 + math.exp(-x))  # ≈ 0.040 m/rad
     m_g = lp.gravity_m_s2 * (
         (lp.shank_mass_kg * (lp.shank_length_m - lp.shank_cm_along_m) + lp.foot_mass_kg * lp.shank_length_m)
-        * math.cos(phi2) - lp.foot_mass_kg * (lp.foot_length_m - lp.foot_cm_along_m)
+        * math.cos(phi2)
+        - lp.foot_mass_kg * (lp.foot_length_m - lp.foot_cm_along_m)
     )  # ≈ 8.95 N·m
     base = HydraulicParams()
     p_lp = base.rail_pressures_bar[0] * BAR
@@ -135,7 +141,7 @@ def test_valves_in_the_compiled_step_wait_the_dead_time_then_ramp(dt: float) -> 
     cmd = np.array([1, 0, 0, 0])
     out = np.zeros(K.O_SIZE)
     p0 = S[K.S_P]
-    for k in range(1, int(round(5e-3 / dt)) + 1):
+    for k in range(1, round(5e-3 / dt) + 1):
         plant.step(S, hist, cmd, out)
         t = k * dt
         y = S[K.S_Y :].reshape(4, plant.n_rails)

@@ -26,6 +26,7 @@ error in either shows as a difference in ``tests/test_integrator.py``:
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 
 import numpy as np
@@ -95,8 +96,12 @@ class Hydraulics:
         """V_A..V_D [m³] and dV_i/dz1 [m²] at piston position z1 (the pistons stop at their ends)."""
         z1c, z2c, g1, g2 = self.strokes(z1)
         a_a, a_b, a_c, a_d = self.areas
-        vol = [self.v0 + a_a * z1c, self.v0 + a_b * (self.z1_max - z1c),
-               self.v0 + a_c * z2c, self.v0 + a_d * (self.z2_max - z2c)]
+        vol = [
+            self.v0 + a_a * z1c,
+            self.v0 + a_b * (self.z1_max - z1c),
+            self.v0 + a_c * z2c,
+            self.v0 + a_d * (self.z2_max - z2c),
+        ]
         return vol, [a_a * g1, -a_b * g1, a_c * g2, -a_d * g2]
 
     def bulk_modulus(self, p: float) -> float:
@@ -124,7 +129,9 @@ class Transmission:
 
     def _integral(self, psi: float) -> float:
         """∫ dz1/dψ dψ = r_lo ψ + (r_hi - r_lo) w ln(1 + exp((ψ - ψ_t)/w))."""
-        return self.r_lo * psi + (self.r_hi - self.r_lo) * self.w * float(np.logaddexp(0.0, (psi - self.psi_t) / self.w))
+        return self.r_lo * psi + (self.r_hi - self.r_lo) * self.w * float(
+            np.logaddexp(0.0, (psi - self.psi_t) / self.w)
+        )
 
     def __call__(self, psi: float) -> tuple[float, float]:
         """(z1 [m], dz1/dψ [m/rad]) at knee angle ψ [rad]."""
@@ -162,8 +169,16 @@ class Leg:
         return cx, cy, al * nx - be * ex, al * ny - be * ey, -dphi * dphi * cx, -dphi * dphi * cy
 
     def shank_acceleration(
-        self, phi1: float, dphi1: float, ddphi1: float, phi2: float, dphi2: float, ddxk: float, ddyk: float,
-        m_knee: float, m_grf: float,
+        self,
+        phi1: float,
+        dphi1: float,
+        ddphi1: float,
+        phi2: float,
+        dphi2: float,
+        ddxk: float,
+        ddyk: float,
+        m_knee: float,
+        m_grf: float,
     ) -> float:
         """φ̈2 [rad/s²] for the knee torque m_knee (on the shank, + extends) and the GRF moment m_grf [N·m]."""
         # segment 2: r2 = -a2 e2 + eta2 n2; segment 1: r1 = -l2 e2 + (-a1 e1 + eta1 n1)
@@ -184,7 +199,7 @@ def gait_row(table: np.ndarray, period_s: float, t: float) -> np.ndarray:
     """The periodic gait table (n samples at t = k period/n) linearly interpolated at t [s]."""
     n = table.shape[0]
     u = (t % period_s) * n / period_s  # position in samples
-    k = min(int(math.floor(u)), n - 1)
+    k = min(math.floor(u), n - 1)
     w = u - k
     return (1.0 - w) * table[k] + w * table[(k + 1) % n]
 
@@ -214,59 +229,60 @@ def simulate_reference(
     t = S0[K.S_T]
     out = {k: [] for k in ("t", "a", "r", "p", "ein", "egr", "eth", "eret", "w")}
 
+    def openings(tt: float, t_k: float, cmd: np.ndarray, prev: np.ndarray) -> np.ndarray:
+        """Valve openings (4 × n_rails) at time tt for the command issued at t_k after ``prev``."""
+        s = min(max((tt - t_k - t_dead) / t_ramp, 0.0), 1.0)
+        y = np.zeros((4, n_rails))
+        for i in range(4):
+            if cmd[i] == prev[i]:
+                y[i, cmd[i]] = 1.0
+            else:
+                y[i, cmd[i]] = s
+                y[i, prev[i]] = 1.0 - s
+        return y
+
+    def rhs(tt: float, xs: np.ndarray, t_k: float, cmd: np.ndarray, prev: np.ndarray) -> np.ndarray:
+        phi2, dphi2 = xs[0], xs[1]
+        p = np.maximum(xs[2:6], hyd.p_min)
+        row = gait_row(G, period, tt)
+        psi = math.pi + phi2 - row[K.G_PHI3]
+        dpsi = dphi2 - row[K.G_DPHI3]
+        z1, ratio = trans(psi)
+        dz1 = ratio * dpsi
+        vol, dvol_dz1 = hyd.volumes(z1)
+        f_hyd = hyd.force(p)
+        m_knee = f_hyd * ratio - leg.friction * dpsi
+        if with_grf:
+            m_grf = (row[K.G_COPX] - row[K.G_XK]) * row[K.G_FY] - (row[K.G_COPY] - row[K.G_YK]) * row[K.G_FX]
+        else:
+            m_grf = 0.0
+        ddphi2 = leg.shank_acceleration(
+            row[K.G_PHI1], row[K.G_DPHI1], row[K.G_DDPHI1], phi2, dphi2, row[K.G_DDXK], row[K.G_DDYK], m_knee, m_grf
+        )
+        y = openings(tt, t_k, cmd, prev)
+        dx = np.zeros_like(xs)
+        dx[0], dx[1] = dphi2, ddphi2
+        for i in range(4):
+            q = [hyd.flow(rails[j] - p[i], y[i, j]) for j in range(n_rails)]
+            dx[2 + i] = hyd.bulk_modulus(p[i]) / vol[i] * (sum(q) - dvol_dz1[i] * dz1)
+            if xs[2 + i] <= hyd.p_min and dx[2 + i] < 0.0:
+                dx[2 + i] = 0.0  # cavitation floor
+            dx[6] += rails[-1] * q[-1]
+            dx[7] += rails[-1] * max(q[-1], 0.0)
+            dx[8] += sum((rails[j] - p[i]) * q[j] for j in range(n_rails))
+            dx[9] -= sum(rails[j] * q[j] for j in range(n_rails - 1))
+        # work on the knee: F_hyd dz1 (the piston's own displacement)
+        dx[10] = f_hyd * dz1
+        return dx
+
+    atol = np.concatenate([[1e-10, 1e-8], np.full(4, atol_pa), np.full(5, 1e-9)])
     for cmd in commands:
         t_k = t
-
-        def openings(tt: float) -> np.ndarray:
-            s = min(max((tt - t_k - t_dead) / t_ramp, 0.0), 1.0)
-            y = np.zeros((4, n_rails))
-            for i in range(4):
-                if cmd[i] == prev[i]:
-                    y[i, cmd[i]] = 1.0
-                else:
-                    y[i, cmd[i]] = s
-                    y[i, prev[i]] = 1.0 - s
-            return y
-
-        def rhs(tt: float, xs: np.ndarray) -> np.ndarray:
-            phi2, dphi2 = xs[0], xs[1]
-            p = np.maximum(xs[2:6], hyd.p_min)
-            row = gait_row(G, period, tt)
-            psi = math.pi + phi2 - row[K.G_PHI3]
-            dpsi = dphi2 - row[K.G_DPHI3]
-            z1, ratio = trans(psi)
-            dz1 = ratio * dpsi
-            vol, dvol_dz1 = hyd.volumes(z1)
-            f_hyd = hyd.force(p)
-            m_knee = f_hyd * ratio - leg.friction * dpsi
-            if with_grf:
-                m_grf = (row[K.G_COPX] - row[K.G_XK]) * row[K.G_FY] - (row[K.G_COPY] - row[K.G_YK]) * row[K.G_FX]
-            else:
-                m_grf = 0.0
-            ddphi2 = leg.shank_acceleration(
-                row[K.G_PHI1], row[K.G_DPHI1], row[K.G_DDPHI1], phi2, dphi2, row[K.G_DDXK], row[K.G_DDYK],
-                m_knee, m_grf,
-            )
-            y = openings(tt)
-            dx = np.zeros_like(xs)
-            dx[0], dx[1] = dphi2, ddphi2
-            for i in range(4):
-                q = [hyd.flow(rails[j] - p[i], y[i, j]) for j in range(n_rails)]
-                dx[2 + i] = hyd.bulk_modulus(p[i]) / vol[i] * (sum(q) - dvol_dz1[i] * dz1)
-                if xs[2 + i] <= hyd.p_min and dx[2 + i] < 0.0:
-                    dx[2 + i] = 0.0  # cavitation floor
-                dx[6] += rails[-1] * q[-1]
-                dx[7] += rails[-1] * max(q[-1], 0.0)
-                dx[8] += sum((rails[j] - p[i]) * q[j] for j in range(n_rails))
-                dx[9] -= sum(rails[j] * q[j] for j in range(n_rails - 1))
-            # work on the knee: F_hyd dz1 (the piston's own displacement)
-            dx[10] = f_hyd * dz1
-            return dx
-
         breaks = [t_k, t_k + t_dead, t_k + t_dead + t_ramp, t_k + plant.dt]
-        for a, b in zip(breaks[:-1], breaks[1:]):
-            atol = np.concatenate([[1e-10, 1e-8], np.full(4, atol_pa), np.full(5, 1e-9)])
-            sol = solve_ivp(rhs, (a, b), x, method="Radau", rtol=rtol, atol=atol, max_step=2.5e-4)
+        for a, b in itertools.pairwise(breaks):
+            sol = solve_ivp(
+                rhs, (a, b), x, method="Radau", rtol=rtol, atol=atol, max_step=2.5e-4, args=(t_k, cmd, prev)
+            )
             if not sol.success:
                 raise RuntimeError(f"reference solver failed at t = {a:.4f} s: {sol.message}")
             x = sol.y[:, -1]
@@ -275,7 +291,13 @@ def simulate_reference(
         for key, val in zip(out, (t, x[0], x[1], x[2:6].copy(), x[6], x[7], x[8], x[9], x[10])):
             out[key].append(val)
     return ReferenceResult(
-        t=np.array(out["t"]), shank_angle=np.array(out["a"]), shank_rate=np.array(out["r"]),
-        pressures=np.array(out["p"]), energy_in=np.array(out["ein"]), energy_drawn=np.array(out["egr"]),
-        energy_throttle=np.array(out["eth"]), energy_returned=np.array(out["eret"]), work_on_knee=np.array(out["w"]),
+        t=np.array(out["t"]),
+        shank_angle=np.array(out["a"]),
+        shank_rate=np.array(out["r"]),
+        pressures=np.array(out["p"]),
+        energy_in=np.array(out["ein"]),
+        energy_drawn=np.array(out["egr"]),
+        energy_throttle=np.array(out["eth"]),
+        energy_returned=np.array(out["eret"]),
+        work_on_knee=np.array(out["w"]),
     )
