@@ -1,13 +1,17 @@
-"""The fast fixed-step integrator against the stiff reference solver, and the energy balance."""
+"""The fast fixed-step integrator against the stiff reference solver (``reference.py``: the model's
+equations implemented a second time, sharing no physics function with the kernel), and the
+energy balance."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
+from scipy.integrate import quad
 
 from baselines.nearest_level import NearestLevelController
 from exo_env.env import KneeExoEnv
 from exo_env.plant import kernel as K
+from exo_env.plant import reference as R
 from exo_env.plant.hydraulics import stored_energy_density
 from exo_env.plant.plant import Plant
 from exo_env.plant.reference import simulate_reference
@@ -111,15 +115,21 @@ def test_energy_balance(grf: str) -> None:
     assert S[K.S_E_IN] < drawn
 
 
+def reference_stored_energy(plant: Plant, t: float, phi2: float, pressures: np.ndarray) -> float:
+    """Σ V_i ∫_{p_LP}^{p_i} p/β(p) dp with the reference solver's own volumes and β(p)."""
+    hyd = R.Hydraulics(plant.hydraulics)
+    trans = R.Transmission(plant.transmission, plant.hydraulics.stroke_ab_m)
+    phi3 = R.gait_row(plant.gait.table, plant.gait.period_s, t)[K.G_PHI3]
+    volumes, _ = hyd.volumes(trans(np.pi + phi2 - phi3)[0])
+    density = [quad(lambda x: x / hyd.bulk_modulus(x), hyd.rails[0], p, limit=200)[0] for p in pressures]
+    return float(np.dot(volumes, density))
+
+
 def test_energy_balance_agrees_with_reference(reference_run) -> None:
-    """The reference solver's own energy integrals close the same balance."""
+    """The reference solver's own energy integrals close the same balance, with its own volumes
+    and fluid model for the stored energy."""
     env, S0, commands, ref = reference_run
-    S_end = S0.copy()
-    S_end[K.S_T] = ref.t[-1]
-    S_end[K.S_PHI2] = ref.shank_angle[-1]
-    S_end[K.S_P : K.S_P + 4] = ref.pressures[-1]
-    balance = (
-        stored_energy(S_end, env.plant) - stored_energy(S0, env.plant)
-        + ref.work_on_knee[-1] + ref.energy_throttle[-1] + ref.energy_returned[-1]
-    )
+    stored_0 = reference_stored_energy(env.plant, S0[K.S_T], S0[K.S_PHI2], S0[K.S_P : K.S_P + 4])
+    stored_end = reference_stored_energy(env.plant, ref.t[-1], ref.shank_angle[-1], ref.pressures[-1])
+    balance = stored_end - stored_0 + ref.work_on_knee[-1] + ref.energy_throttle[-1] + ref.energy_returned[-1]
     assert abs(ref.energy_in[-1] - balance) <= 0.01 * ref.energy_drawn[-1]
