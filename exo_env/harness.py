@@ -7,7 +7,8 @@ one seed. :func:`run_one` measures the controller's own compute time around ever
 environment under its own name (vectors flattened as ``pressures_0 … pressures_3``), plus
 ``decision_time_us`` and ``decision_cpu_us`` (NaN in the initial row: no decision) and the
 controller's diagnostics as ``ctrl_NAME`` (see :func:`controller_diagnostics`). Every metric of
-:func:`exo_env.metrics.run_metrics` can be recomputed from that trace.
+:func:`exo_env.metrics.run_metrics` can be recomputed from that trace (with
+``episode_steps`` = the record's ``config.env.n_steps_max``).
 
 Before the timed episode the controller is reset, called ``warmup_acts`` times (default once: a
 one-time JIT compilation is not a decision time) and reset again.
@@ -313,7 +314,7 @@ def _run_one(spec: RunSpec) -> RunOutcome:
         if terminated or truncated:
             break
     trace = _columns(rows)
-    metrics = run_metrics(trace)
+    metrics = run_metrics(trace, episode_steps=env.n_steps)  # one sample per control period
     noise = parse_noise(kwargs["noise"])
     record = {
         "controller": spec.controller,

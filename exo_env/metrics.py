@@ -32,23 +32,37 @@ DECISION_CPU_COLUMN = "decision_cpu_us"
 AGGREGATED_METRICS = tuple(METRIC_UNITS)
 
 
-def run_metrics(trace: Mapping[str, np.ndarray]) -> dict[str, float | int | list[int] | None]:
+def run_metrics(
+    trace: Mapping[str, np.ndarray], episode_steps: int | None = None
+) -> dict[str, float | int | list[int] | None]:
     """Metrics of one run from its trace columns (``info`` keys; vectors as ``name_i``).
+
+    The trace has one row per control step plus the reset row: row k is the state at the start
+    of control period k (t = k·dt), the last row the state at the end of the episode.
+    ``episode_steps`` is the full episode's number of control steps (``env.n_steps`` =
+    round(n_cycles·period/dt)): the error metrics (RMS, max) use the first ``episode_steps``
+    rows, one sample per control period from the reset on, so their window spans exactly the
+    episode's n_cycles gait periods; the last row, at t = episode_steps·dt ≈ n_cycles·period,
+    starts the next cycle (its phase is the reset row's) and is left out. A run that terminated early has fewer rows and
+    all of them count (its last row holds the state that ended it). ``None``: every row.
 
     * ``e_pos_rms_deg``: RMS shank (= knee) angle error [deg];
     * ``e_vel_rms_rad_s``: RMS shank rate error [rad/s];
     * ``e_mgrf_rms_nm``: RMS of the simulated minus the data's GRF knee moment [N·m];
-    * ``energy_in_j``: net supply energy E_in at the end [J];
+    * ``energy_in_j``: net supply energy E_in at the end (the last row: over every control period) [J];
     * ``n_force_switches``, ``valve_switches`` (A, B, C, D): switch counts at the end;
-    * ``max_abs_pos_err_deg``: largest |angle error| [deg];
+    * ``max_abs_pos_err_deg``: largest |angle error| in the window [deg];
     * ``decision_time_us_median``, ``decision_time_us_max``: the controller's own compute time
       per control step [µs] (wall clock), from the ``decision_time_us`` column;
     * ``decision_cpu_us_median``, ``decision_cpu_us_max``: the same in CPU time, from the
       ``decision_cpu_us`` column (None without the column).
     """
-    e_pos = np.degrees(np.asarray(trace["shank_angle"]) - np.asarray(trace["shank_angle_ref"]))
-    e_vel = np.asarray(trace["shank_rate"]) - np.asarray(trace["shank_rate_ref"])
-    e_grf = np.asarray(trace["grf_torque"]) - np.asarray(trace["grf_torque_ref"])
+    if episode_steps is not None and int(episode_steps) < 1:
+        raise ValueError(f"run_metrics: episode_steps must be >= 1, got {episode_steps!r}")
+    window = slice(None if episode_steps is None else int(episode_steps))
+    e_pos = np.degrees(np.asarray(trace["shank_angle"]) - np.asarray(trace["shank_angle_ref"]))[window]
+    e_vel = (np.asarray(trace["shank_rate"]) - np.asarray(trace["shank_rate_ref"]))[window]
+    e_grf = (np.asarray(trace["grf_torque"]) - np.asarray(trace["grf_torque_ref"]))[window]
     if len(e_pos) == 0:
         raise ValueError("run_metrics: the trace is empty")
     metrics: dict[str, Any] = {

@@ -37,7 +37,8 @@ def run_episode(env: KneeExoEnv, controller: Any, seed: int) -> RunResult:
         if terminated or truncated:
             break
     trace = rec.columns()
-    return RunResult(trace, run_metrics(trace), info["terminated_by"], time.perf_counter() - t0)
+    metrics = run_metrics(trace, episode_steps=env.n_steps)
+    return RunResult(trace, metrics, info["terminated_by"], time.perf_counter() - t0)
 
 
 def simulate_to_dir(out: str | Path, env_kwargs: Mapping[str, Any], seed: int = 0, overwrite: bool = False) -> RunResult:

@@ -55,7 +55,7 @@ def test_every_metric_recomputes_from_the_trace_csv(compared):
     out, _ = compared
     for r in json.loads((out / "summary.json").read_text()):
         trace = read_trace_csv(out / "traces" / f"{r['controller']}__{r['scenario']}__{r['seed']}.csv")
-        again = run_metrics(trace)
+        again = run_metrics(trace, episode_steps=r["config"]["env"]["n_steps_max"])
         for key, value in r["metrics"].items():
             if isinstance(value, list):
                 assert again[key] == value

@@ -150,7 +150,7 @@ def test_trace_has_every_info_key_and_the_metrics_follow_from_it():
     n = out.record["n_steps"]
     assert n == env.n_steps and len(out.trace["t"]) == n + 1
     assert out.record["terminated_by"] == ""
-    assert out.record["metrics"] == run_metrics(out.trace)
+    assert out.record["metrics"] == run_metrics(out.trace, episode_steps=env.n_steps)
     # the counters agree with the recorded commands (an independent count)
     lvl, cmd = out.trace["force_level"], np.stack([out.trace[f"valve_command_{i}"] for i in range(4)], 1)
     assert out.record["metrics"]["n_force_switches"] == int(np.count_nonzero(np.diff(lvl)))

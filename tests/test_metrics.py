@@ -125,3 +125,39 @@ def test_aggregate_rejects_records_without_a_metric_or_key():
     del r3["scenario"]
     with pytest.raises(ValueError, match="scenario"):
         aggregate([r3])
+
+
+# ------------------------------------------------------------------------------ the RMS window
+def test_window_leaves_out_the_row_that_starts_the_next_cycle():
+    """Five rows = reset row + 4 control steps: with episode_steps = 4 the error metrics use
+    rows 0-3 (errors 0, 3, -4, 0 deg and a last row of 100 deg that must not count)."""
+    deg = math.pi / 180.0
+    trace = {k: np.append(v, v[-1]) for k, v in _synthetic_trace().items()}
+    trace["shank_angle"][-1] = trace["shank_angle_ref"][-1] + 100.0 * deg
+    trace["energy_in"][-1] = 8.0  # the energy of the last control period still counts
+    m = run_metrics(trace, episode_steps=4)
+    assert m["e_pos_rms_deg"] == pytest.approx(2.5, rel=1e-12)  # sqrt((0 + 9 + 16 + 0) / 4)
+    assert m["max_abs_pos_err_deg"] == pytest.approx(4.0, rel=1e-12)
+    assert m["e_vel_rms_rad_s"] == pytest.approx(math.sqrt(1.5), rel=1e-12)
+    assert m["energy_in_j"] == 8.0
+    # a run that terminated early (fewer rows than episode_steps + 1): every row counts
+    short = {k: v[:3] for k, v in trace.items()}
+    assert run_metrics(short, episode_steps=4)["e_pos_rms_deg"] == pytest.approx(math.sqrt(25.0 / 3.0), rel=1e-12)
+    with pytest.raises(ValueError, match="episode_steps"):
+        run_metrics(trace, episode_steps=0)
+
+
+@pytest.mark.parametrize("n_cycles, n_samples", [(1, 124), (2, 247)])
+def test_harness_window_is_one_gait_period_per_cycle(n_cycles, n_samples):
+    """The reported RMS is over the samples with 0 <= t < n_cycles x 1.235 s (the shipped
+    gait's period; dt = 10 ms): 124 samples for one cycle (t = 0 ... 1.23 s), 247 for two."""
+    from exo_env import harness as H
+
+    spec = H.RunSpec("nearest-level", H.get_scenario("nominal"), seed=0, env_overrides={"n_cycles": n_cycles})
+    out = H.run_one(spec)
+    t = out.trace["t"]
+    inside = t < n_cycles * 1.235 - 1e-9
+    assert int(inside.sum()) == n_samples and len(t) == n_samples + 1  # the last row is past the period
+    e = np.degrees(out.trace["shank_angle"] - out.trace["shank_angle_ref"])[inside]
+    assert out.record["metrics"]["e_pos_rms_deg"] == pytest.approx(math.sqrt(np.sum(e**2) / n_samples), rel=1e-12)
+    assert out.record["metrics"]["max_abs_pos_err_deg"] == pytest.approx(np.max(np.abs(e)), rel=1e-12)
