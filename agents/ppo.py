@@ -196,13 +196,18 @@ def train(config_path: str | Path, out_dir: str | Path, resume: bool = False, pr
     ``total_timesteps`` counts the whole run, from its start). A fresh run refuses a
     directory that already holds checkpoints.
     """
+    from exo_env.outdir import check_writable_dir
+
+    cfg = load_config(config_path)
+    out = Path(out_dir)
+    if resume and not out.is_dir():
+        raise FileNotFoundError(f"{out}: no run directory to resume (train without resume first)")
+    check_writable_dir(out)  # before anything is built: an unwritable run directory fails at once
     from stable_baselines3 import PPO
     from stable_baselines3.common.logger import configure
     from stable_baselines3.common.utils import set_random_seed
     from stable_baselines3.common.vec_env import VecNormalize
 
-    cfg = load_config(config_path)
-    out = Path(out_dir)
     ckpt = latest_checkpoint(out) if out.is_dir() else None
     saved_cfg = out / "config.yaml"
     if resume:

@@ -9,7 +9,10 @@ from pathlib import Path
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
+    from exo_env.outdir import check_output_dir
     from exo_env.simulate import simulate_to_dir
+
+    check_output_dir(Path(args.out), args.overwrite)
 
     env_kwargs = {"gait": args.gait, "noise": args.noise, "grf": args.grf, "n_cycles": args.cycles,
                   "torque_sensor": not args.no_torque_sensor}
@@ -30,6 +33,10 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
 def _cmd_bench(args: argparse.Namespace) -> int:
     from exo_env.bench import bench_env, print_env_report
+    from exo_env.outdir import check_output_file
+
+    if args.json:
+        check_output_file(args.json)  # before the benchmark, not after it
 
     if args.what == "env":
         print("KneeExo-v0 vs CartPole-v1 through gymnasium.make, random actions, same process ...", flush=True)
@@ -54,8 +61,10 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
 
 def _cmd_fit_grf(args: argparse.Namespace) -> int:
+    from exo_env.outdir import check_output_file
     from exo_env.plant import contact_fit
 
+    check_output_file(args.out)  # before the fit
     argv = ["--gait", args.gait, "--out", args.out]
     if args.leg:
         argv += ["--leg", args.leg]
@@ -122,8 +131,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--no-torque-sensor", action="store_true")
     s.add_argument("--cycles", type=int, default=1)
     s.add_argument("--seed", type=int, default=0)
-    s.add_argument("--out", required=True, help="output directory")
-    s.add_argument("--overwrite", action="store_true", help="replace files in a non-empty output directory")
+    s.add_argument("--out", required=True, help="output directory (written beside it, then renamed onto it)")
+    s.add_argument("--overwrite", action="store_true", help="replace a non-empty output directory")
     s.set_defaults(func=_cmd_simulate)
 
     b = sub.add_parser("bench", help="benchmarks (speed against a reference measured in the same run)")
@@ -169,7 +178,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args) or 0)
-    except (FileExistsError, FileNotFoundError, ValueError) as exc:
+    except (OSError, ValueError) as exc:  # bad input or an unwritable output: one line naming it
         print(f"exo {args.command}: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

@@ -1,7 +1,8 @@
 """``exo compare``: every controller on the thesis's scenarios, with tables, traces and figures.
 
 Output directory layout (written into a hidden staging directory beside ``DIR`` and renamed
-into place at the end, so an interrupted run never leaves a summary that looks complete):
+into place at the end, so an interrupted run never leaves a summary that looks complete;
+:mod:`exo_env.outdir`):
 
 * ``summary.json``: one record per controller × scenario × seed
   (``controller, scenario, seed, gait, metrics, config``, plus ``n_steps``, ``terminated_by``,
@@ -19,10 +20,7 @@ from __future__ import annotations
 import dataclasses
 import io
 import json
-import os
-import shutil
 import time
-import uuid
 from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
@@ -34,6 +32,7 @@ from exo_env.harness import (
     THESIS_SCENARIOS, RunOutcome, get_scenario, make_specs, print_progress, registered_controllers, run_many,
 )
 from exo_env.metrics import METRIC_UNITS, aggregate
+from exo_env.outdir import atomic_output_dir
 from exo_env.trace import write_csv_atomic, write_text_atomic
 
 # ------------------------------------------------------------------------------ thesis numbers
@@ -137,39 +136,6 @@ DEFAULT_SEEDS = 5
 QUICK = {"seeds": 1, "figure_scenarios": ("nominal",)}  # the README demo: seconds (half a minute uncompiled)
 
 
-def check_output_dir(out: Path, overwrite: bool) -> None:
-    """Refuse a non-empty ``out`` unless ``overwrite`` (checked before anything runs)."""
-    if out.exists():
-        if not out.is_dir():
-            raise FileExistsError(f"{out}: exists and is not a directory")
-        if any(out.iterdir()) and not overwrite:
-            raise FileExistsError(f"{out}: output directory is not empty (pass --overwrite to replace it)")
-
-
-def publish_dir(staging: Path, out: Path, overwrite: bool) -> None:
-    """Move the finished ``staging`` directory to ``out`` (replacing it if ``overwrite``)."""
-    check_output_dir(out, overwrite)
-    if out.exists():
-        old = out.with_name(f".{out.name}.old-{uuid.uuid4().hex[:8]}")
-        os.rename(out, old)
-        try:
-            os.rename(staging, out)
-        except BaseException:
-            os.rename(old, out)
-            raise
-        shutil.rmtree(old, ignore_errors=True)
-    else:
-        os.rename(staging, out)
-
-
-def staging_dir(out: Path) -> Path:
-    """A fresh hidden directory beside ``out`` (same file system: the final rename is atomic)."""
-    out.parent.mkdir(parents=True, exist_ok=True)
-    path = out.with_name(f".{out.name}.partial-{os.getpid()}-{uuid.uuid4().hex[:8]}")
-    path.mkdir()
-    return path
-
-
 def run_compare(
     out: str | Path,
     controllers: Sequence[str] | None = None,
@@ -210,10 +176,7 @@ def run_compare(
     specs = make_specs(controllers, scenarios, list(seeds), gait=gait, n_cycles=n_cycles,
                        env_overrides={"contact": str(contact)} if contact else None,
                        controller_params=controller_params)
-    check_output_dir(out, overwrite)
-
-    staging = staging_dir(out)
-    try:
+    with atomic_output_dir(out, overwrite) as staging:  # checked before any run
         def save_trace(outcome: RunOutcome) -> None:
             write_trace(staging / "traces" / f"{outcome.spec.tag}.csv", outcome.trace)
 
@@ -235,10 +198,6 @@ def run_compare(
         write_csv_atomic(staging / "summary.csv", header, rows)
         write_text_atomic(staging / "summary.md", summary_markdown(aggregates, controllers, settings))
         write_text_atomic(staging / "summary.json", json.dumps(records, indent=2, allow_nan=False) + "\n")
-        publish_dir(staging, out, overwrite)
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
     return CompareResult(out, records, aggregates, time.perf_counter() - t0)
 
 

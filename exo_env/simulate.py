@@ -13,6 +13,7 @@ import numpy as np
 from exo_env.env import KneeExoEnv
 from exo_env.figures import plot_run
 from exo_env.metrics import run_metrics
+from exo_env.outdir import atomic_output_dir, check_output_dir
 from exo_env.trace import TraceRecorder, write_text_atomic
 
 
@@ -43,27 +44,29 @@ def run_episode(env: KneeExoEnv, controller: Any, seed: int) -> RunResult:
 
 def simulate_to_dir(out: str | Path, env_kwargs: Mapping[str, Any], seed: int = 0, overwrite: bool = False) -> RunResult:
     """Simulate the feed-forward + PD nearest-level controller and write ``trace.csv``,
-    ``summary.json`` and ``run.png`` into ``out``."""
+    ``summary.json`` and ``run.png`` into ``out`` (atomically, as ``exo compare``: a staging
+    directory beside ``out`` renamed onto it when complete; ``out`` is checked first)."""
     from baselines.nearest_level import NearestLevelController
 
     out = Path(out)
-    if out.exists() and any(out.iterdir()) and not overwrite:
-        raise FileExistsError(f"{out}: output directory is not empty (pass --overwrite to replace its files)")
+    check_output_dir(out, overwrite)  # before building the environment
     env = KneeExoEnv(**env_kwargs)
-    res = run_episode(env, NearestLevelController(), seed)
-    rec = TraceRecorder()
-    rec.rows = [dict(zip(res.trace, vals)) for vals in zip(*res.trace.values())]
-    rec.write_csv(out / "trace.csv")
-    plot_run(res.trace, out / "run.png", title=f"nearest-level PD on {env.gait_cycle.name} (seed {seed})")
-    summary = {
-        "controller": "nearest-level-pd",
-        "gait": env.gait_cycle.name,
-        "seed": seed,
-        "env": {k: (v if isinstance(v, (int, float, str, bool)) or v is None else str(v)) for k, v in env_kwargs.items()},
-        "steps": int(len(res.trace["t"]) - 1),
-        "terminated_by": res.terminated_by,
-        "metrics": res.metrics,
-        "wall_time_s": res.wall_time_s,
-    }
-    write_text_atomic(out / "summary.json", json.dumps(summary, indent=2) + "\n")
+    with atomic_output_dir(out, overwrite) as staging:
+        res = run_episode(env, NearestLevelController(), seed)
+        rec = TraceRecorder()
+        rec.rows = [dict(zip(res.trace, vals)) for vals in zip(*res.trace.values())]
+        rec.write_csv(staging / "trace.csv")
+        plot_run(res.trace, staging / "run.png", title=f"nearest-level PD on {env.gait_cycle.name} (seed {seed})")
+        summary = {
+            "controller": "nearest-level-pd",
+            "gait": env.gait_cycle.name,
+            "seed": seed,
+            "env": {k: (v if isinstance(v, (int, float, str, bool)) or v is None else str(v))
+                    for k, v in env_kwargs.items()},
+            "steps": int(len(res.trace["t"]) - 1),
+            "terminated_by": res.terminated_by,
+            "metrics": res.metrics,
+            "wall_time_s": res.wall_time_s,
+        }
+        write_text_atomic(staging / "summary.json", json.dumps(summary, indent=2) + "\n")  # last: complete
     return res

@@ -23,17 +23,16 @@ from __future__ import annotations
 
 import dataclasses
 import json
-import shutil
 import time
 from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
 import numpy as np
 
-from exo_env.compare import check_output_dir, publish_dir, staging_dir
 from exo_env.env import DEFAULT_GAIT
 from exo_env.harness import RunOutcome, RunSpec, get_scenario, print_progress, run_many
 from exo_env.metrics import METRIC_UNITS
+from exo_env.outdir import atomic_output_dir
 from exo_env.trace import write_csv_atomic, write_text_atomic
 
 TUNING_SCENARIO = "no-grf"  # the thesis tunes without GRF (§4.1.3, §4.2.4, §4.2.5)
@@ -294,10 +293,8 @@ def run_sweep(
         if seeds < 1:
             raise ValueError(f"seeds must be >= 1, got {seeds}")
         seeds = list(range(int(seeds)))
-    check_output_dir(out, overwrite)
-    staging = staging_dir(out)
     results: dict[str, list[RunOutcome]] = {}
-    try:
+    with atomic_output_dir(out, overwrite) as staging:  # checked before any run
         # the timing studies last and serially, the others in parallel
         for name in sorted(names, key=lambda n: table[n].timing):
             study = table[name]
@@ -317,8 +314,4 @@ def run_sweep(
             "runs": {n: [o.record for o in results[n]] for n in names},
         }
         write_text_atomic(staging / "sweep.json", json.dumps(summary, indent=2, allow_nan=False) + "\n")
-        publish_dir(staging, out, overwrite)
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
     return SweepResult(out, results, time.perf_counter() - t0)
