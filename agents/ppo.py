@@ -15,8 +15,11 @@ statistics are saved with the model). A run directory holds:
 ``PPOController`` (name ``"ppo"``) loads a policy directory and decides with the policy's
 actor modules directly (eval mode, no autograd, argmax). It reads only JSON and the network's
 weights (``policy.pth`` inside the zip, as tensors): no pickle is loaded, so a policy directory
-from elsewhere cannot run code. Checkpoints and ``--resume`` do unpickle (SB3's own formats):
-resume only your own runs.
+from elsewhere cannot run code. Checkpoints and ``--resume`` do unpickle (SB3's own formats), so
+every checkpoint and the final policy get a signed manifest (``NAME.manifest.json``: the
+SHA-256 of each file, HMAC-signed with this user account's key, :mod:`agents.manifest`) and
+resume loads only files that match one: a run directory written by another account or machine,
+by an older version, or altered since, is refused with the file named.
 """
 
 from __future__ import annotations
@@ -33,6 +36,7 @@ from typing import Any, Callable
 
 import numpy as np
 
+from agents.manifest import manifest_path, read_verified, write_manifest
 from agents.ppo_config import PPOConfig, load_config
 
 DEFAULT_POLICY_DIR = Path(__file__).resolve().parent / "policies" / "ppo"
@@ -89,6 +93,8 @@ def save_checkpoint(model: Any, venv: Any, ckpt_dir: Path, wall_time_s: float = 
     stem = _CKPT.format(int(model.num_timesteps))
     _atomic(ckpt_dir / f"{stem}.zip", lambda p: model.save(p))
     _atomic(ckpt_dir / f"{stem}.pkl", lambda p: venv.save(p))
+    # signed hashes of what resume will unpickle, before the JSON that marks the checkpoint complete
+    write_manifest(manifest_path(ckpt_dir / stem), [ckpt_dir / f"{stem}.zip", ckpt_dir / f"{stem}.pkl"])
     _write_json(ckpt_dir / f"{stem}.json", {"num_timesteps": int(model.num_timesteps),
                                             "wall_time_s": float(wall_time_s), "time": time.time()})
     return ckpt_dir / f"{stem}.zip"
@@ -99,6 +105,8 @@ def latest_checkpoint(out_dir: Path) -> tuple[Path, Path, int] | None:
     Its JSON (same stem) also holds the run's wall time so far."""
     best = None
     for js in (out_dir / "checkpoints").glob("step_*.json"):
+        if not js.stem[len("step_"):].isdigit():  # step_N.manifest.json
+            continue
         try:
             steps = int(json.loads(js.read_text())["num_timesteps"])
         except (ValueError, KeyError, json.JSONDecodeError) as exc:
@@ -107,6 +115,23 @@ def latest_checkpoint(out_dir: Path) -> tuple[Path, Path, int] | None:
         if z.is_file() and pk.is_file() and (best is None or steps > best[2]):
             best = (z, pk, steps)
     return best
+
+
+def _load_checkpoint(zip_path: Path, pkl_path: Path, base: Any) -> tuple[Any, Any]:
+    """(VecNormalize over ``base``, PPO model) of a checkpoint; both files unpickle, so they are
+    read once and checked against the checkpoint's signed manifest first (``UntrustedFileError``,
+    a ``ValueError`` naming the file, for anything this account did not write)."""
+    import io
+    import pickle
+
+    from stable_baselines3 import PPO
+
+    data = read_verified(manifest_path(zip_path.with_suffix("")), [zip_path, pkl_path])
+    venv = pickle.loads(data[pkl_path.name])  # what VecNormalize.load does, on the verified bytes
+    venv.set_venv(base)
+    venv.training, venv.norm_reward = True, True
+    model = PPO.load(io.BytesIO(data[zip_path.name]), env=venv, device="cpu")
+    return venv, model
 
 
 # ------------------------------------------------------------------------------ callbacks
@@ -231,9 +256,7 @@ def train(config_path: str | Path, out_dir: str | Path, resume: bool = False, pr
     set_random_seed(cfg.seed + start)
     base = make_vec_env(cfg, cfg.seed + start)  # a resumed run continues with fresh episodes
     if resume:
-        venv = VecNormalize.load(str(ckpt[1]), base)
-        venv.training, venv.norm_reward = True, True
-        model = PPO.load(ckpt[0], env=venv, device="cpu")
+        venv, model = _load_checkpoint(ckpt[0], ckpt[1], base)
     else:
         venv = VecNormalize(base, norm_obs=True, norm_reward=True, gamma=cfg.ppo["gamma"],
                             clip_obs=cfg.normalize["clip_obs"], clip_reward=cfg.normalize["clip_reward"])
@@ -295,6 +318,9 @@ def _write_policy(cfg: PPOConfig, model: Any, venv: Any, out: Path, wall_s: floa
     _atomic(out / "vecnormalize.pkl", lambda p: venv.save(p))
     _write_json(out / "normalization.json", normalization_stats(venv))
     _write_json(out / "policy.json", meta)
+    # for whoever loads policy.zip with PPO.load or vecnormalize.pkl (both unpickle):
+    # agents.manifest.verify_manifest(DIR / "policy.manifest.json", [files]) first
+    write_manifest(manifest_path(out / "policy"), [out / f for f in (*POLICY_FILES, "vecnormalize.pkl")])
 
 
 def normalization_stats(vec_normalize: Any) -> dict[str, Any]:
@@ -519,10 +545,12 @@ def main(argv: list[str] | None = None) -> int:
     """``exo train ppo --config configs/ppo.yaml --out DIR [--resume] [--quiet]``."""
     import argparse
 
-    p = argparse.ArgumentParser(prog="exo train ppo", description="Train a PPO policy for KneeExo-v0.")
+    from exo_env.cli import RESUME_HELP, SAFETY_NOTE
+
+    p = argparse.ArgumentParser(prog="exo train ppo", description="Train a PPO policy for KneeExo-v0. " + SAFETY_NOTE)
     p.add_argument("--config", default="configs/ppo.yaml", help="training configuration (YAML)")
     p.add_argument("--out", required=True, help="run directory (checkpoints, logs, the final policy)")
-    p.add_argument("--resume", action="store_true", help="continue the run in --out from its latest checkpoint")
+    p.add_argument("--resume", action="store_true", help=RESUME_HELP)
     p.add_argument("--quiet", action="store_true", help="no progress output")
     args = p.parse_args(argv)
     out = train(args.config, args.out, resume=args.resume, progress=not args.quiet)

@@ -7,6 +7,14 @@ import json
 import sys
 from pathlib import Path
 
+# what ``exo train ppo`` loads and whether a file from elsewhere is safe (agents/manifest.py)
+SAFETY_NOTE = ("Safe to load from anywhere: a policy directory (exo compare --policy DIR reads JSON and tensors, "
+               "no pickle). Not safe: checkpoints unpickle, so --resume loads only checkpoints whose signed "
+               "SHA-256 manifest this user account wrote (key: ~/.config/exo-env/checkpoint.key or "
+               "$EXO_CHECKPOINT_KEY); never PPO.load or unpickle files from elsewhere.")
+RESUME_HELP = ("continue the run in --out from its latest checkpoint (only a checkpoint this user account wrote: "
+               "its files must match their signed manifest)")
+
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from exo_env.outdir import check_output_dir
@@ -155,11 +163,12 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("path", nargs="?")
     g.set_defaults(func=_cmd_gait)
 
-    t = sub.add_parser("train", help="train a learned controller (PPO): checkpoints, logs, final policy")
+    t = sub.add_parser("train", help="train a learned controller (PPO): checkpoints, logs, final policy",
+                       description="Train a learned controller (PPO). " + SAFETY_NOTE)
     t.add_argument("algo", choices=["ppo"])
     t.add_argument("--config", default="configs/ppo.yaml", help="training configuration (YAML)")
     t.add_argument("--out", required=True, help="run directory (checkpoints, logs, final policy)")
-    t.add_argument("--resume", action="store_true", help="continue the run in --out from its latest checkpoint")
+    t.add_argument("--resume", action="store_true", help=RESUME_HELP)
     t.add_argument("--quiet", action="store_true", help="no progress output")
     t.set_defaults(func=_cmd_train)
 

@@ -122,7 +122,8 @@ def add_subcommands(subparsers: argparse._SubParsersAction) -> None:
                    help="ground-contact model for the GRF-model scenarios (default: the one fitted to the gait)")
     c.add_argument("--jobs", type=int, default=None, help="worker processes (default: the CPU count)")
     c.add_argument("--policy", default=None, metavar="DIR",
-                   help="evaluate this policy as 'ppo' (a run directory of exo train ppo; default: the shipped one)")
+                   help="evaluate this policy as 'ppo' (a run directory of exo train ppo; default: the shipped one; "
+                        "read as JSON and tensors, no pickle: safe to load from elsewhere)")
     c.add_argument("--quick", action="store_true",
                    help="demo size: one seed, run figures for the nominal scenario only")
     c.add_argument("--no-figures", action="store_true", help="skip the PNG figures")

@@ -21,6 +21,16 @@ from exo_env.env import KneeExoEnv  # noqa: E402
 SHIPPED = Path(__file__).resolve().parents[1] / "configs" / "ppo.yaml"
 
 
+@pytest.fixture(scope="module", autouse=True)
+def checkpoint_key(tmp_path_factory):
+    """The checkpoint-signing key of these tests' runs (not the account's own)."""
+    from agents.manifest import KEY_ENV
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setenv(KEY_ENV, str(tmp_path_factory.mktemp("key") / "checkpoint.key"))
+        yield
+
+
 def tiny_config(tmp: Path, action_space: str = "multidiscrete", total: int = 512, **top) -> Path:
     cfg = yaml.safe_load(SHIPPED.read_text())
     cfg.update(n_envs=2, n_threads=1, action_space=action_space, total_timesteps=total, checkpoint_every=128)
@@ -109,6 +119,40 @@ def test_train_checkpoints_and_resume(trained):
     assert meta2["num_timesteps"] == second[2] and meta2["wall_time_s"] > meta["wall_time_s"]
     assert (out / "training_curve.png").is_file()
     assert list(out.glob("progress_until_*.csv"))  # the first part of the log was kept
+
+
+def test_resume_refuses_checkpoint_files_it_did_not_write(tmp_path, trained):
+    """A checkpoint pickle swapped for a crafted one is refused by name before it is unpickled
+    (its payload never runs), also when the manifest's hashes are rewritten to match."""
+    import hashlib
+    import pickle
+
+    from agents.manifest import UntrustedFileError
+
+    tmp, cfg, run = trained
+    marker = tmp_path / "code-was-run"
+
+    class Payload:
+        def __reduce__(self):
+            return (marker.mkdir, ())
+
+    for forge_hashes in (False, True):
+        copy = tmp_path / f"run-{forge_hashes}"
+        shutil.copytree(run, copy)
+        _, pkl, _ = latest_checkpoint(copy)
+        pkl.write_bytes(pickle.dumps(Payload()))
+        if forge_hashes:
+            man = pkl.with_name(pkl.stem + ".manifest.json")
+            data = json.loads(man.read_text())
+            data["files"][pkl.name] = hashlib.sha256(pkl.read_bytes()).hexdigest()
+            man.write_text(json.dumps(data))
+        with pytest.raises(UntrustedFileError, match="not signed" if forge_hashes else rf"{pkl.name}: SHA-256 differs"):
+            train(cfg, copy, resume=True, progress=False)
+        assert not marker.exists()
+    # the final policy's files are listed in a signed manifest too (for whoever unpickles them)
+    from agents.manifest import verify_manifest
+
+    verify_manifest(run / "policy.manifest.json", [run / n for n in ("policy.zip", "vecnormalize.pkl", "policy.json")])
 
 
 @pytest.mark.parametrize("action_space", ["multidiscrete", "force-levels"])
