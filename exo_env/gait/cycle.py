@@ -17,7 +17,10 @@ so the period is ``n_samples * dt``. The sidecar holds at least ``belt_speed_m_s
 the problem) on anything that would otherwise turn into a silent error downstream: wrong columns,
 non-numeric or non-finite values, a time base that is not uniform or starts elsewhere than 0,
 too coarse sampling, positions in mm or forces in kN, implausible segment lengths, a cycle
-without stance or without swing, a non-periodic cycle, a missing or incomplete sidecar.
+without stance or without swing, a non-periodic cycle, a missing or incomplete sidecar; and data
+that is well-formed but not a plausible walk (:func:`check_plausible`): a mirrored walking
+direction, knee angles outside the human range, reference accelerations or jerks of noisy or
+linearly upsampled positions, ground forces far above body weight, an implausible belt speed.
 """
 
 from __future__ import annotations
@@ -56,6 +59,18 @@ STANCE_FRACTION_BW = 0.05    # stance: grf_y exceeds 5 % of body weight somewher
 MIN_PEAK_FRACTION_BW = 0.3   # walking peaks near 1.0-1.2 body weights; < 0.3 means kN or wrong mass
 PERIODIC_FACTOR = 3.0        # allowed wrap-around jump, in units of the largest step
 GRAVITY = 9.80665            # m/s^2, for body weight
+# Plausibility of a walking cycle (docs in data/gait/README.md "Plausibility checks"; the shipped
+# gait's values in brackets). Accelerations scale with cadence squared and jerks with its cube,
+# so the limits admit the shipped gait at 1.7 x its cadence for the accelerations and at
+# 2 x for the jerks, while data that was upsampled by linear interpolation or carries
+# millimetres of position noise exceed them many times over.
+KNEE_ANGLE_RANGE_DEG = (70.0, 200.0)  # psi: flexion <= 110 deg, hyperextension <= 20 deg [110-185]
+MAX_ANGULAR_ACC_RAD_S2 = 300.0       # shank, thigh and knee angle [77, 37, 104]
+MAX_ANGULAR_JERK_RAD_S3 = 20000.0    # shank, thigh and knee angle [1936, 965, 2477]
+MAX_GRF_Y_BW = 2.5                   # walking peaks 1.0-1.5 body weights, running 2-3 [1.08]
+MAX_BELT_SPEED_M_S = 3.0             # walking: the walk-run transition is near 2 m/s [1.13]
+STANCE_SPEED_TOL = (0.3, 0.15)       # |foot speed in stance - belt| <= 30 % of the belt + 0.15 m/s [2 %]
+FOOT_FLAT_FRACTION_BW = 0.5          # stance samples for the foot speed: grf_y above half body weight
 
 
 class GaitDataError(ValueError):
@@ -204,6 +219,7 @@ class GaitCycle:
         _check_phases(where, self.grf[:, 1], self.subject_mass_kg)
         _check_force_units(where, self.grf[:, 1], self.subject_mass_kg)
         _check_periodic(where, self)
+        check_plausible(where, self)
 
     # ------------------------------------------------------------------------ I/O
     def to_csv(self, path: str | Path) -> Path:
@@ -458,3 +474,60 @@ def _check_periodic(where: str, c: GaitCycle) -> None:
             "data preceding its start (exo_env.gait.processing.periodic_blend) and use a frame "
             "in which the hip does not progress (processing.overground_to_treadmill)"
         )
+
+
+def check_plausible(where: str, c: GaitCycle) -> None:
+    """Refuse a well-formed cycle that is not a plausible human walk (:class:`GaitDataError`
+    naming ``where`` and the quantity): walking direction, knee angle range, angular
+    acceleration and jerk of the shank, thigh and knee angles, ground reaction force against
+    body weight, belt speed and its agreement with the stance foot. Thresholds: the module's
+    constants, documented with their reasons in ``data/gait/README.md``."""
+    foot = float(np.mean(c.toe[:, 0] - c.ankle[:, 0]))
+    if foot <= 0.0:
+        raise GaitDataError(
+            f"{where}: the foot points in -x (toe behind the ankle by {-foot * 100:.1f} cm on average): x must be "
+            "the walking direction; the data look mirrored (negate every *_x column)"
+        )
+    angles = c.segment_angles()
+    psi = np.degrees(angles["psi"])
+    lo, hi = KNEE_ANGLE_RANGE_DEG
+    if psi.min() < lo or psi.max() > hi:
+        raise GaitDataError(
+            f"{where}: knee angle psi reaches {psi.min():.0f}-{psi.max():.0f} deg, outside the human range "
+            f"[{lo:.0f}, {hi:.0f}] deg (180 = straight, flexion below; walking spans about 110-185): check the "
+            "joint columns and that x is the walking direction"
+        )
+    for label, key in (("shank angle phi2", "phi2"), ("thigh angle phi3", "phi3"), ("knee angle psi", "psi")):
+        acc = float(np.abs(c.derivative(angles[key], 2)).max())
+        jerk = float(np.abs(c.derivative(angles[key], 3)).max())
+        if acc > MAX_ANGULAR_ACC_RAD_S2 or jerk > MAX_ANGULAR_JERK_RAD_S3:
+            what, value, limit, unit = (("acceleration", acc, MAX_ANGULAR_ACC_RAD_S2, "rad/s^2")
+                                        if acc > MAX_ANGULAR_ACC_RAD_S2 else
+                                        ("jerk", jerk, MAX_ANGULAR_JERK_RAD_S3, "rad/s^3"))
+            raise GaitDataError(
+                f"{where}: the {label} has an angular {what} of {value:.4g} {unit} (walking stays below "
+                f"{limit:.4g}): positions with noise, or upsampled by linear interpolation (at "
+                f"{1 / c.dt_s:.0f} Hz); low-pass filter the positions (e.g. 6 Hz) or resample smoothly"
+            )
+    weight = c.subject_mass_kg * GRAVITY
+    peak = float(c.grf[:, 1].max()) / weight
+    if peak > MAX_GRF_Y_BW:
+        raise GaitDataError(
+            f"{where}: grf_y peaks at {peak:.2f} body weights ({c.subject_mass_kg:g} kg), more than the "
+            f"{MAX_GRF_Y_BW:g} of walking: check subject_mass_kg and the force units and scale"
+        )
+    belt = c.belt_speed_m_s
+    if belt > MAX_BELT_SPEED_M_S:
+        raise GaitDataError(
+            f"{where}: belt_speed_m_s = {belt:g} m/s is not a walking speed (at most {MAX_BELT_SPEED_M_S:g} m/s)"
+        )
+    stance = c.grf[:, 1] > FOOT_FLAT_FRACTION_BW * weight
+    if stance.any():
+        foot_speed = -float(np.median(c.derivative(c.ankle[:, 0])[stance]))  # moves back with the belt
+        rel, abs_tol = STANCE_SPEED_TOL
+        if abs(foot_speed - belt) > rel * belt + abs_tol:
+            raise GaitDataError(
+                f"{where}: belt_speed_m_s = {belt:g} m/s, but the ankle moves back at {foot_speed:.3g} m/s in "
+                "stance: in the project's frame (the hip does not progress) the stance foot moves with the belt; "
+                "check belt_speed_m_s and the frame (exo_env.gait.processing.overground_to_treadmill)"
+            )
