@@ -18,8 +18,8 @@ import hmac
 import json
 import os
 import secrets
+from collections.abc import Iterable
 from pathlib import Path
-from typing import Iterable
 
 KEY_ENV = "EXO_CHECKPOINT_KEY"
 MANIFEST_FORMAT = 1
@@ -122,18 +122,23 @@ def verify_manifest(path: Path, files: Iterable[Path], contents: dict[str, bytes
         if not isinstance(hashes, dict) or not isinstance(signature, str):
             raise TypeError("files must be an object and hmac_sha256 a string")
     except FileNotFoundError:
-        raise UntrustedFileError(f"{path}: missing, so {what} are not loaded (they would be unpickled; only "
-                                 "checkpoints this project wrote with a manifest are)") from None
+        raise UntrustedFileError(
+            f"{path}: missing, so {what} are not loaded (they would be unpickled; only "
+            "checkpoints this project wrote with a manifest are)"
+        ) from None
     except (OSError, ValueError, KeyError, TypeError) as exc:
         raise UntrustedFileError(f"{path}: not a checkpoint manifest ({exc})") from None
     expected = _signature(load_key(), {str(k): str(v) for k, v in hashes.items()})
     if not hmac.compare_digest(expected, signature):
-        raise UntrustedFileError(f"{path}: not signed with this account's checkpoint key ({key_path()}), so "
-                                 f"{what} are not loaded: written elsewhere or altered")
+        raise UntrustedFileError(
+            f"{path}: not signed with this account's checkpoint key ({key_path()}), so "
+            f"{what} are not loaded: written elsewhere or altered"
+        )
     for f in files:
         if f.name not in hashes:
             raise UntrustedFileError(f"{f}: not listed in its manifest {path}; not loaded")
         actual = hashlib.sha256(contents[f.name]).hexdigest() if contents is not None else file_sha256(f)
         if not hmac.compare_digest(actual, str(hashes[f.name])):
-            raise UntrustedFileError(f"{f}: SHA-256 differs from its manifest {path} (altered since it was "
-                                     "written); not loaded")
+            raise UntrustedFileError(
+                f"{f}: SHA-256 differs from its manifest {path} (altered since it was written); not loaded"
+            )

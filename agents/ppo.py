@@ -5,12 +5,14 @@
 statistics are saved with the model). A run directory holds:
 
 * ``config.yaml`` (the exact configuration), ``command.txt`` (the command line);
-* ``checkpoints/step_NNNNNNNNNNNN.{zip,pkl,json}`` every ``checkpoint_every`` steps and on
-  Ctrl-C (model, VecNormalize statistics, step count; each written to a temporary file and
-  renamed, the JSON last, so a checkpoint with a JSON is complete);
+* ``checkpoints/step_NNNNNNNNNNNN.{zip,pkl,manifest.json,json}`` every ``checkpoint_every``
+  steps and on Ctrl-C (model, VecNormalize statistics, their signed SHA-256 manifest, step
+  count; each written to a temporary file and renamed, the JSON last, so a checkpoint with a
+  JSON is complete);
 * ``progress*.csv`` (SB3's logger; a resumed run moves the previous one aside), ``training_curve.png``;
 * at the end ``policy.zip``, ``normalization.json``, ``policy.json`` (what ``PPOController``
-  loads) and ``vecnormalize.pkl`` (the same statistics for SB3's ``VecNormalize.load``).
+  loads), ``vecnormalize.pkl`` (the same statistics for SB3's ``VecNormalize.load``) and
+  ``policy.manifest.json`` (their signed SHA-256).
 
 ``PPOController`` (name ``"ppo"``) loads a policy directory and decides with the policy's
 actor modules directly (eval mode, no autograd, argmax). It reads only JSON and the network's

@@ -28,8 +28,9 @@ import sys
 import tempfile
 import time
 import uuid
+from collections.abc import Callable, Iterator
 from pathlib import Path
-from typing import Any, Callable, Iterator
+from typing import Any
 
 PARTIAL_TAG = ".partial-"
 OWNER_FILE = ".exo-owner.json"
@@ -89,8 +90,9 @@ def check_output_dir(out: str | Path, overwrite: bool) -> None:
         raise OutputDirError(f"{out}: cannot be created, {base} is not a directory")
     _probe_create(base, out)
     if out.exists() and not _may_rename(out):
-        raise OutputDirError(f"{out}: exists and cannot be replaced (owned by another user in the sticky "
-                             f"directory {out.parent})")
+        raise OutputDirError(
+            f"{out}: exists and cannot be replaced (owned by another user in the sticky directory {out.parent})"
+        )
 
 
 def check_writable_dir(path: str | Path) -> Path:
@@ -148,8 +150,13 @@ def _alive(pid: int, start: str | None) -> bool:
 
 def _owner_record() -> dict[str, Any]:
     pid = os.getpid()
-    return {"pid": pid, "host": socket.gethostname(), "process_start": _process_start(pid), "created": time.time(),
-            "command": " ".join(sys.argv)}
+    return {
+        "pid": pid,
+        "host": socket.gethostname(),
+        "process_start": _process_start(pid),
+        "created": time.time(),
+        "command": " ".join(sys.argv),
+    }
 
 
 def _read_owner(partial: Path) -> dict[str, Any]:
@@ -172,8 +179,9 @@ def partial_dirs(out: str | Path) -> list[Path]:
     out = Path(out).absolute()
     if not out.parent.is_dir():
         return []
-    return sorted(p for p in out.parent.glob(f".{glob.escape(out.name)}{PARTIAL_TAG}*")
-                  if p.is_dir() and not p.is_symlink())
+    return sorted(
+        p for p in out.parent.glob(f".{glob.escape(out.name)}{PARTIAL_TAG}*") if p.is_dir() and not p.is_symlink()
+    )
 
 
 def clean_stale_partials(out: str | Path, notice: Callable[[str], None] = _notice) -> list[Path]:
@@ -186,11 +194,15 @@ def clean_stale_partials(out: str | Path, notice: Callable[[str], None] = _notic
         owner = _read_owner(p)
         pid, where = owner.get("pid"), owner.get("host", host)
         if owner.get("kept"):
-            notice(f"note: {p} holds finished results that could not be moved to {out} "
-                   f"({owner.get('reason', 'see its owner record')}); move or delete it")
+            notice(
+                f"note: {p} holds finished results that could not be moved to {out} "
+                f"({owner.get('reason', 'see its owner record')}); move or delete it"
+            )
         elif not isinstance(pid, int) or where != host or _alive(pid, owner.get("process_start")):
-            notice(f"note: {p} is the partial output of process {pid} on {where}, which may still be "
-                   "running (left alone; delete it if that run is gone)")
+            notice(
+                f"note: {p} is the partial output of process {pid} on {where}, which may still be "
+                "running (left alone; delete it if that run is gone)"
+            )
         else:
             shutil.rmtree(p, ignore_errors=True)
             if not p.exists():
@@ -247,13 +259,15 @@ def publish_dir(staging: Path, out: str | Path, overwrite: bool) -> None:
     except OSError as exc:
         reason = str(exc) if isinstance(exc, OutputDirError) or not exc.strerror else exc.strerror
         _keep(staging, reason)
-        raise OutputDirError(f"{out}: the finished results could not be moved there ({reason}); "
-                             f"they are kept in {staging}") from None
+        raise OutputDirError(
+            f"{out}: the finished results could not be moved there ({reason}); they are kept in {staging}"
+        ) from None
 
 
 @contextlib.contextmanager
-def atomic_output_dir(out: str | Path, overwrite: bool = False,
-                      notice: Callable[[str], None] = _notice) -> Iterator[Path]:
+def atomic_output_dir(
+    out: str | Path, overwrite: bool = False, notice: Callable[[str], None] = _notice
+) -> Iterator[Path]:
     """``with atomic_output_dir(DIR, overwrite) as staging:`` write into ``staging``; on leaving
     the block it becomes ``DIR`` (or, if that fails, is kept and named in the error); an exception
     or interruption inside the block removes it. ``out`` is checked before the block runs."""

@@ -129,7 +129,7 @@ def test_resume_refuses_checkpoint_files_it_did_not_write(tmp_path, trained):
 
     from agents.manifest import UntrustedFileError
 
-    tmp, cfg, run = trained
+    _, cfg, run = trained
     marker = tmp_path / "code-was-run"
 
     class Payload:

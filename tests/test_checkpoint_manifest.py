@@ -28,20 +28,22 @@ def _checkpoint(tmp_path):
 
 
 def test_manifest_lists_sha256_and_verifies(tmp_path, key):
-    d, z, p, man = _checkpoint(tmp_path)
+    _, z, p, man = _checkpoint(tmp_path)
     M.write_manifest(man, [z, p])
     assert man.name == "step_000000000128.manifest.json"
     data = json.loads(man.read_text())
     # the hashes are those of hashlib on the bytes (independent of the module's chunked reader)
-    assert data["files"] == {z.name: hashlib.sha256(b"model bytes").hexdigest(),
-                             p.name: hashlib.sha256(b"statistics bytes").hexdigest()}
+    assert data["files"] == {
+        z.name: hashlib.sha256(b"model bytes").hexdigest(),
+        p.name: hashlib.sha256(b"statistics bytes").hexdigest(),
+    }
     assert stat.S_IMODE(key.stat().st_mode) == 0o600 and len(key.read_text().strip()) == 64
     M.verify_manifest(man, [z, p])
     assert M.read_verified(man, [z, p]) == {z.name: b"model bytes", p.name: b"statistics bytes"}
 
 
 def test_altered_file_is_refused_by_name(tmp_path, key):
-    d, z, p, man = _checkpoint(tmp_path)
+    _, z, p, man = _checkpoint(tmp_path)
     M.write_manifest(man, [z, p])
     p.write_bytes(b"statistics bytez")
     with pytest.raises(M.UntrustedFileError, match=rf"{p.name}: SHA-256 differs"):
@@ -50,7 +52,7 @@ def test_altered_file_is_refused_by_name(tmp_path, key):
 
 def test_forged_manifest_with_correct_hashes_is_refused(tmp_path, key):
     """Whoever crafts a run directory can write the right hashes, but not the signature."""
-    d, z, p, man = _checkpoint(tmp_path)
+    _, z, p, man = _checkpoint(tmp_path)
     M.write_manifest(man, [z, p])
     z.write_bytes(b"crafted model")
     data = json.loads(man.read_text())
@@ -61,7 +63,7 @@ def test_forged_manifest_with_correct_hashes_is_refused(tmp_path, key):
 
 
 def test_other_accounts_missing_and_unlisted_are_refused(tmp_path, key, monkeypatch):
-    d, z, p, man = _checkpoint(tmp_path)
+    _, z, p, man = _checkpoint(tmp_path)
     with pytest.raises(M.UntrustedFileError, match=r"manifest.json: missing"):
         M.verify_manifest(man, [z, p])  # an older version's checkpoint, or a directory from elsewhere
     M.write_manifest(man, [z])

@@ -23,13 +23,14 @@ def mirrored(c: GaitCycle) -> GaitCycle:
 
 def noisy(c: GaitCycle, sigma_m: float = 0.02) -> GaitCycle:
     rng = np.random.default_rng(0)
-    return dataclasses.replace(c, **{p: getattr(c, p) + rng.normal(0.0, sigma_m, (c.n_samples, 2))
-                                     for p in ("hip", "knee", "ankle", "toe")})
+    return dataclasses.replace(
+        c, **{p: getattr(c, p) + rng.normal(0.0, sigma_m, (c.n_samples, 2)) for p in ("hip", "knee", "ankle", "toe")}
+    )
 
 
 def upsampled(c: GaitCycle, rate_hz: float) -> GaitCycle:
     """Periodic linear interpolation onto a finer uniform grid (kinks at every original sample)."""
-    m = int(round(c.period_s * rate_hz))
+    m = round(c.period_s * rate_hz)
     t = np.arange(m) * (c.period_s / m)
     t_ext = np.append(c.t, c.period_s)
     new = {}
@@ -42,13 +43,18 @@ def upsampled(c: GaitCycle, rate_hz: float) -> GaitCycle:
 CASES = {
     "mirrored x": (mirrored, r"foot points in -x.*mirrored"),
     "2 cm position noise": (noisy, r"shank angle phi2 has an angular acceleration of .* noise"),
-    "linear upsampling to 500 Hz": (lambda c: upsampled(c, 500.0), r"shank angle phi2 has an angular jerk of 5.284e\+04"),
+    "linear upsampling to 500 Hz": (
+        lambda c: upsampled(c, 500.0),
+        r"shank angle phi2 has an angular jerk of 5.284e\+04",
+    ),
     "linear upsampling to 1 kHz": (lambda c: upsampled(c, 1000.0), r"angular acceleration .*1000 Hz"),
     "linear upsampling to 10 kHz": (lambda c: upsampled(c, 10000.0), r"angular acceleration .*10000 Hz"),
     "GRF of 3 x body weight": (lambda c: dataclasses.replace(c, grf=c.grf * 3.0), r"grf_y peaks at 3.24 body weights"),
     "belt at 50 m/s": (lambda c: dataclasses.replace(c, belt_speed_m_s=50.0), r"50 m/s is not a walking speed"),
-    "belt speed not the foot's": (lambda c: dataclasses.replace(c, belt_speed_m_s=2.5),
-                                  r"2.5 m/s, but the ankle moves back at 1.11 m/s"),
+    "belt speed not the foot's": (
+        lambda c: dataclasses.replace(c, belt_speed_m_s=2.5),
+        r"2.5 m/s, but the ankle moves back at 1.11 m/s",
+    ),
 }
 
 

@@ -5,8 +5,8 @@ removed, and ``exo simulate`` writes atomically."""
 from __future__ import annotations
 
 import json
-import shutil
 import os
+import shutil
 import subprocess
 import sys
 import time
@@ -17,7 +17,17 @@ import pytest
 from exo_env import outdir as O
 from exo_env.cli import main
 
-FAST_COMPARE = ["--controllers", "nearest-level", "--scenarios", "no-grf", "--seeds", "1", "--no-figures", "--jobs", "1"]
+FAST_COMPARE = [
+    "--controllers",
+    "nearest-level",
+    "--scenarios",
+    "no-grf",
+    "--seeds",
+    "1",
+    "--no-figures",
+    "--jobs",
+    "1",
+]
 
 
 def _no_work(*args, **kwargs):
@@ -124,8 +134,16 @@ def test_results_that_cannot_replace_the_directory_are_kept(tmp_path, monkeypatc
 
     monkeypatch.setattr(O.os, "rename", rename)
     with pytest.raises(O.OutputDirError, match="kept in") as info:
-        run_compare(out, controllers=["nearest-level"], scenarios=["no-grf"], seeds=1, jobs=1, overwrite=True,
-                    figures=False, progress=None)
+        run_compare(
+            out,
+            controllers=["nearest-level"],
+            scenarios=["no-grf"],
+            seeds=1,
+            jobs=1,
+            overwrite=True,
+            figures=False,
+            progress=None,
+        )
     kept = O.partial_dirs(out)
     assert len(kept) == 1 and str(kept[0]) in str(info.value) and "Permission denied" in str(info.value)
     records = json.loads((kept[0] / "summary.json").read_text())
@@ -160,8 +178,9 @@ def test_stale_staging_directories_of_killed_runs_are_removed(tmp_path):
     try:
         running = tmp_path / f".res{O.PARTIAL_TAG}{live.pid}-0000dddd"
         running.mkdir()
-        (running / O.OWNER_FILE).write_text(json.dumps({"pid": live.pid, "host": O.socket.gethostname(),
-                                                        "process_start": O._process_start(live.pid)}))
+        (running / O.OWNER_FILE).write_text(
+            json.dumps({"pid": live.pid, "host": O.socket.gethostname(), "process_start": O._process_start(live.pid)})
+        )
         notes = []
         staging = O.staging_dir(out, notice=notes.append)
     finally:
