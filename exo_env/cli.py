@@ -7,9 +7,20 @@ import json
 import sys
 from pathlib import Path
 
+# what ``exo train ppo`` loads and whether a file from elsewhere is safe (agents/manifest.py)
+SAFETY_NOTE = ("Safe to load from anywhere: a policy directory (exo compare --policy DIR reads JSON and tensors, "
+               "no pickle). Not safe: checkpoints unpickle, so --resume loads only checkpoints whose signed "
+               "SHA-256 manifest this user account wrote (key: ~/.config/exo-env/checkpoint.key or "
+               "$EXO_CHECKPOINT_KEY); never PPO.load or unpickle files from elsewhere.")
+RESUME_HELP = ("continue the run in --out from its latest checkpoint (only a checkpoint this user account wrote: "
+               "its files must match their signed manifest)")
+
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
+    from exo_env.outdir import check_output_dir
     from exo_env.simulate import simulate_to_dir
+
+    check_output_dir(Path(args.out), args.overwrite)
 
     env_kwargs = {"gait": args.gait, "noise": args.noise, "grf": args.grf, "n_cycles": args.cycles,
                   "torque_sensor": not args.no_torque_sensor}
@@ -30,6 +41,10 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
 def _cmd_bench(args: argparse.Namespace) -> int:
     from exo_env.bench import bench_env, print_env_report
+    from exo_env.outdir import check_output_file
+
+    if args.json:
+        check_output_file(args.json)  # before the benchmark, not after it
 
     if args.what == "env":
         print("KneeExo-v0 vs CartPole-v1 through gymnasium.make, random actions, same process ...", flush=True)
@@ -54,8 +69,10 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
 
 def _cmd_fit_grf(args: argparse.Namespace) -> int:
+    from exo_env.outdir import check_output_file
     from exo_env.plant import contact_fit
 
+    check_output_file(args.out)  # before the fit
     argv = ["--gait", args.gait, "--out", args.out]
     if args.leg:
         argv += ["--leg", args.leg]
@@ -122,8 +139,8 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--no-torque-sensor", action="store_true")
     s.add_argument("--cycles", type=int, default=1)
     s.add_argument("--seed", type=int, default=0)
-    s.add_argument("--out", required=True, help="output directory")
-    s.add_argument("--overwrite", action="store_true", help="replace files in a non-empty output directory")
+    s.add_argument("--out", required=True, help="output directory (written beside it, then renamed onto it)")
+    s.add_argument("--overwrite", action="store_true", help="replace a non-empty output directory")
     s.set_defaults(func=_cmd_simulate)
 
     b = sub.add_parser("bench", help="benchmarks (speed against a reference measured in the same run)")
@@ -146,11 +163,12 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("path", nargs="?")
     g.set_defaults(func=_cmd_gait)
 
-    t = sub.add_parser("train", help="train a learned controller (PPO): checkpoints, logs, final policy")
+    t = sub.add_parser("train", help="train a learned controller (PPO): checkpoints, logs, final policy",
+                       description="Train a learned controller (PPO). " + SAFETY_NOTE)
     t.add_argument("algo", choices=["ppo"])
     t.add_argument("--config", default="configs/ppo.yaml", help="training configuration (YAML)")
     t.add_argument("--out", required=True, help="run directory (checkpoints, logs, final policy)")
-    t.add_argument("--resume", action="store_true", help="continue the run in --out from its latest checkpoint")
+    t.add_argument("--resume", action="store_true", help=RESUME_HELP)
     t.add_argument("--quiet", action="store_true", help="no progress output")
     t.set_defaults(func=_cmd_train)
 
@@ -169,7 +187,7 @@ def main(argv: list[str] | None = None) -> int:
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args) or 0)
-    except (FileExistsError, FileNotFoundError, ValueError) as exc:
+    except (OSError, ValueError) as exc:  # bad input or an unwritable output: one line naming it
         print(f"exo {args.command}: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:

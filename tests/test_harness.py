@@ -174,16 +174,13 @@ def test_trace_has_every_info_key_and_the_metrics_follow_from_it():
     def rms(x: np.ndarray) -> float:
         return math.sqrt(sum(v * v for v in x) / len(x))
 
-    # which rows make the RMS window is the metrics module's business (tests/test_metrics.py); the
-    # harness must hand it this run's rows, so the record matches one window in all four figures
-    windows = [slice(None), slice(1, None), slice(None, -1)]
-    assert any(
-        m["e_pos_rms_deg"] == pytest.approx(rms(e_deg[w]), rel=1e-9)
-        and m["e_vel_rms_rad_s"] == pytest.approx(rms(e_vel[w]), rel=1e-9)
-        and m["e_mgrf_rms_nm"] == pytest.approx(rms(e_grf[w]), rel=1e-9)
-        and m["max_abs_pos_err_deg"] == pytest.approx(max(abs(e_deg[w])), rel=1e-9)
-        for w in windows
-    ), m
+    # the RMS window is the episode's gait cycles: the first n_steps rows, one per control period
+    # (the row that starts the next cycle is left out; tests/test_metrics.py)
+    w = slice(None, n)
+    assert m["e_pos_rms_deg"] == pytest.approx(rms(e_deg[w]), rel=1e-9)
+    assert m["e_vel_rms_rad_s"] == pytest.approx(rms(e_vel[w]), rel=1e-9)
+    assert m["e_mgrf_rms_nm"] == pytest.approx(rms(e_grf[w]), rel=1e-9)
+    assert m["max_abs_pos_err_deg"] == pytest.approx(max(abs(e_deg[w])), rel=1e-9)
     # the counters agree with the recorded commands (an independent count)
     lvl, cmd = out.trace["force_level"], np.stack([out.trace[f"valve_command_{i}"] for i in range(4)], 1)
     assert out.record["metrics"]["n_force_switches"] == int(np.count_nonzero(np.diff(lvl)))
