@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import copy
 import dataclasses
+import hashlib
 import math
 from pathlib import Path
 from typing import Any, Mapping, Sequence
@@ -23,8 +25,11 @@ from exo_env.plant.trajectory import build_gait_table
 from exo_env.plant.transmission import TransmissionParams
 from exo_env.randomization import Randomization
 from exo_env.sensors import NoiseSpec, parse_noise
+from exo_env.snapshot import EnvState, check_config, freeze
 
 DEFAULT_GAIT = "opensim_subject01"
+# the random bit generators a snapshot may name (numpy's own)
+_BIT_GENERATORS = ("PCG64", "PCG64DXSM", "MT19937", "Philox", "SFC64")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -128,6 +133,17 @@ class KneeExoEnv(gym.Env):
     when the pistons reach the end of their stroke, or when the state becomes non-finite.
     Truncated after ``n_cycles`` gait cycles.
 
+    ## State snapshot
+
+    ``state = env.unwrapped.get_state()`` copies the episode's whole state (plant state, valve
+    command history for the dead time, contact memory, energy integrals, counters, work arrays,
+    pre-drawn noise and the random generator's state) into an ``exo_env.snapshot.EnvState``
+    holding only numpy arrays and plain values; ``env.unwrapped.set_state(state)`` restores it,
+    and stepping then reproduces observations, rewards and infos bit for bit. Snapshots pickle
+    and restore into any environment built with the same configuration (also one never reset);
+    one from another configuration raises ``SnapshotMismatchError`` naming what differs. For
+    planning and tree search over the true simulator (``exo oracle`` uses it).
+
     ## Arguments
 
     ``gymnasium.make("exo_env/KneeExo-v0", gait=..., ...)``:
@@ -222,6 +238,8 @@ class KneeExoEnv(gym.Env):
         self.nominal_leg = leg_name if isinstance(leg_name, LegParams) else LegParams.load(leg_name)
         self.contact = self._resolve_contact(contact) if grf == "model" else None
         self._build_plant(1.0, self.nominal_leg)
+        self.nominal_levels = self.plant.levels  # the force levels of the configured (nominal) hydraulics
+        self._gait_digest = hashlib.sha1(np.ascontiguousarray(self.plant.gait.table).tobytes()).hexdigest()
 
         n = self.hydraulics.n_rails
         self.action_space = spaces.MultiDiscrete([n] * 4)
@@ -248,10 +266,18 @@ class KneeExoEnv(gym.Env):
             )
         return ContactParams.load(path)
 
-    def _build_plant(self, time_scale: float, leg: LegParams) -> None:
+    def _build_plant(
+        self, time_scale: float, leg: LegParams, hydraulics: HydraulicParams | None = None,
+        contact: ContactParams | None = None,
+    ) -> None:
+        """The episode's plant: the nominal one, or one with other leg, hydraulic or contact
+        parameters (randomisation, model mismatch). ``describe()`` keeps reporting the nominal
+        configuration whatever the plant is."""
+        hydraulics = self.hydraulics if hydraulics is None else hydraulics
+        contact = self.contact if contact is None else contact
         table = build_gait_table(self.gait_cycle, leg, time_scale)
         self.plant = Plant(
-            table, self.hydraulics, self.transmission, leg, self.contact, self.grf, self.dt, self.integrator,
+            table, hydraulics, self.transmission, leg, contact, self.grf, self.dt, self.integrator,
         )
         self._packed = EK.pack_plant(self.plant)
         self.leg = leg
@@ -293,7 +319,7 @@ class KneeExoEnv(gym.Env):
         """The description a controller receives at reset (nominal model, no state)."""
         return EnvDescription(
             observation_names=self.observation_names, dt=self.dt, n_rails=self.hydraulics.n_rails,
-            force_levels=self.plant.levels, hydraulics=self.hydraulics, transmission=self.transmission,
+            force_levels=self.nominal_levels, hydraulics=self.hydraulics, transmission=self.transmission,
             leg=self.nominal_leg, torque_sensor=self._torque_sensor_now(), noise=self._noise_now(),
             reward_weights=self.reward_weights, preview_steps=self.preview_steps,
         )
@@ -333,16 +359,7 @@ class KneeExoEnv(gym.Env):
 
         S, hist, out, command, level = self._initial_state(t0)
         if self._bound_plant is not self.plant:
-            # the step's state and work arrays live as long as the plant; episodes refill them
-            self._S, self._hist = S.copy(), hist.copy()
-            self._Z = np.zeros(EK.Z_SIZE, dtype=np.int64)
-            self._W = np.zeros(EK.work_size(self.hydraulics.n_rails))
-            self._E = np.zeros(EK.E_SIZE)
-            self._obs = np.empty(len(self.observation_names), dtype=np.float32)
-            self._bounds = np.stack([self.observation_space.low, self.observation_space.high])
-            self._normals = np.empty((128, 3))
-            self._bind_work_arrays()
-            self._bound_plant = self.plant
+            self._allocate_work_arrays(S, hist)
         else:
             self._S[:], self._hist[:] = S, hist
             self._Z[:] = 0
@@ -373,6 +390,109 @@ class KneeExoEnv(gym.Env):
         EK.fill_info(self._S, self._row, self._out, self._R, t0, self._info_buf)
         self._k_normal = 1
         return self._obs.copy(), self._info()
+
+    def _allocate_work_arrays(self, S: np.ndarray, hist: np.ndarray) -> None:
+        """The step's state and work arrays for the current plant (they live as long as the
+        plant; episodes refill them in place)."""
+        self._S, self._hist = S.copy(), hist.copy()
+        self._Z = np.zeros(EK.Z_SIZE, dtype=np.int64)
+        self._W = np.zeros(EK.work_size(self.plant.n_rails))
+        self._E = np.zeros(EK.E_SIZE)
+        self._obs = np.empty(len(self.observation_names), dtype=np.float32)
+        self._bounds = np.stack([self.observation_space.low, self.observation_space.high])
+        self._normals = np.empty((128, 3))
+        self._bind_work_arrays()
+        self._bound_plant = self.plant
+
+    # ------------------------------------------------------------------------------ snapshot
+    def _config_fingerprint(self) -> tuple[tuple[str, Any], ...]:
+        """Everything that fixes how a state evolves, as plain values (see ``exo_env.snapshot``);
+        computed once (the configuration does not change after construction)."""
+        fp = self.__dict__.get("_config_fp")
+        if fp is None:
+            fp = self._config_fp = self._compute_config_fingerprint()
+        return fp
+
+    def _compute_config_fingerprint(self) -> tuple[tuple[str, Any], ...]:
+        return freeze({
+            "gait": [self.gait_cycle.name, self._gait_digest],
+            "dt": self.dt,
+            "rail_pressures_bar": list(self.hydraulics.rail_pressures_bar),
+            "hydraulics": self.hydraulics.to_dict(),
+            "transmission": self.transmission.to_dict(),
+            "leg": self.nominal_leg.to_dict(),
+            "contact": None if self.contact is None else self.contact.to_dict(),
+            "grf": self.grf,
+            "integrator": dataclasses.asdict(self.integrator),
+            "n_cycles": self.n_cycles,
+            "preview_steps": self.preview_steps,
+            "reward_weights": list(self.reward_weights),
+            "max_angle_error_deg": self.max_angle_error_deg,
+            "noise": dataclasses.asdict(self.noise),
+            "torque_sensor": self.torque_sensor,
+            "randomize": dataclasses.asdict(self.randomize),
+        })
+
+    def _plant_fingerprint(self) -> tuple[tuple[str, Any], ...]:
+        """The episode plant's parameters (randomisation and model mismatch change them)."""
+        cached = self.__dict__.get("_plant_fp")
+        if cached is not None and cached[0] is self.plant:
+            return cached[1]
+        fp = freeze({
+            "time_scale": self.time_scale,
+            "leg": self.plant.leg.to_dict(),
+            "hydraulics": self.plant.hydraulics.to_dict(),
+            "contact": None if self.grf != "model" else self.plant.contact.to_dict(),
+        })
+        self._plant_fp = (self.plant, fp)
+        return fp
+
+    def get_state(self) -> EnvState:
+        """A snapshot of the episode: restoring it with :meth:`set_state` and stepping reproduces
+        the same observations, rewards and infos bit for bit (noise included: the generator's
+        state and the pre-drawn noise are part of it). Picklable; holds copies only."""
+        if self._S is None:
+            raise RuntimeError("get_state: call reset() before taking a snapshot")
+        noise = self._noise_now()
+        return EnvState(
+            config=self._config_fingerprint(), plant=self._plant_fingerprint(),
+            S=self._S.copy(), hist=self._hist.copy(), Z=self._Z.copy(), W=self._W.copy(), E=self._E.copy(),
+            obs=self._obs.copy(), normals=self._normals.copy(), k_normal=int(self._k_normal), t0=float(self._t0),
+            rng_state=copy.deepcopy(self.np_random.bit_generator.state),
+            episode_noise=(noise.angle_std_rad, noise.rate_std_rad_s, noise.torque_std_nm),
+            episode_torque_sensor=bool(self._torque_sensor_now()),
+        )
+
+    def set_state(self, state: EnvState) -> None:
+        """Restore a snapshot of :meth:`get_state` (from this environment or from another one
+        built with the same configuration, e.g. in another process); the environment need not
+        have been reset. Raises ``SnapshotMismatchError`` for a snapshot of another configuration."""
+        if not isinstance(state, EnvState):
+            raise TypeError(f"set_state: expected an EnvState from get_state(), got {type(state).__name__}")
+        check_config(state.config, self._config_fingerprint())
+        plant = dict(state.plant)
+        if self._S is None or state.plant != self._plant_fingerprint():
+            leg = LegParams.from_mapping(dict(plant["leg"]), source="snapshot leg")
+            hyd = HydraulicParams.from_mapping(dict(plant["hydraulics"]), source="snapshot hydraulics")
+            contact = None if plant["contact"] is None else ContactParams.from_mapping(
+                dict(plant["contact"]), source="snapshot contact")
+            self._build_plant(float(plant["time_scale"]), leg, hyd, contact)
+        shapes = {"S": self._S, "hist": self._hist, "Z": self._Z, "W": self._W, "E": self._E, "obs": self._obs,
+                  "normals": self._normals} if self._bound_plant is self.plant else None
+        if shapes is None or any(getattr(state, k).shape != a.shape for k, a in shapes.items()):
+            self._allocate_work_arrays(state.S, state.hist)
+        # in place: the compiled step's argument tuple (and a vector env's rows) keep their arrays
+        for name in ("S", "hist", "Z", "W", "E", "obs", "normals"):
+            getattr(self, f"_{name}")[...] = getattr(state, name)
+        self._k_normal, self._t0 = int(state.k_normal), float(state.t0)
+        kind = state.rng_state.get("bit_generator")
+        if kind not in _BIT_GENERATORS:
+            raise ValueError(f"set_state: unknown bit generator {kind!r} in the snapshot; expected one of {_BIT_GENERATORS}")
+        rng = np.random.Generator(getattr(np.random, kind)())
+        rng.bit_generator.state = copy.deepcopy(state.rng_state)
+        self._np_random = rng
+        self._episode_noise = NoiseSpec(*state.episode_noise)
+        self._episode_torque_sensor = bool(state.episode_torque_sensor)
 
     def _bind_work_arrays(self) -> None:
         """Named views into the compiled step's work arrays, and its argument tuple.
