@@ -73,7 +73,8 @@ class KneeExoEnv(gym.Env):
     A knee exoskeleton driven by two hydraulic cylinders that act as one four-chamber cylinder
     (chambers A, B, C, D). Each chamber is switched by ON/OFF valves between pressure rails
     (200 bar and 1 atm by default), so the actuator has ``n_rails**4`` discrete force levels
-    (16 with two rails). The cylinders act on the knee through guide grooves whose ratio
+    (16 with two rails; with more rails several commands share a force, and ``n_force_switches``
+    counts changes of force, not of command). The cylinders act on the knee through guide grooves whose ratio
     dz1/dψ depends on the knee angle. The wearer's thigh, knee point and foot follow a real
     gait recording; the shank angle φ2 is simulated from the foot–shank dynamics under the
     actuator torque, knee friction, gravity and the ground reaction force. The task is to
@@ -117,8 +118,8 @@ class KneeExoEnv(gym.Env):
     ``r = -(W1 e_φ² + W2 e_φ̇² + W3 E_sh)`` with e_φ the true shank-angle error in degrees,
     e_φ̇ the rate error in rad/s and E_sh the switching loss of the command change in J
     (Eq. 4.17); defaults W = (10, 1, 0.75). A fourth weight W4 [1/J] adds ``-W4 ΔE_in``, the
-    net supply energy drawn from the HP rail during the step (Eq. 3.4; recuperation counts
-    negative), for training policies that save energy; default 0. No further scaling. On
+    net supply energy drawn from the supply rails (every rail above the tank) during the step
+    (Eq. 3.4; recuperation counts negative), for training policies that save energy; default 0. No further scaling. On
     termination the episode's remaining steps are charged at the cost of the angle bound, so ending early never pays.
 
     ## Starting State
@@ -507,7 +508,7 @@ class KneeExoEnv(gym.Env):
         self._info_buf = W[EK.W_INFO : EK.W_INFO + EK.INFO_SIZE]
         # everything the compiled step needs after (action, normals, k, t0), in its order
         self._step_args = (
-            self._S, self._hist, Z, W, self._packed, self._E, p.gait.table, p.level_of_code, self._bounds, self._obs,
+            self._S, self._hist, Z, W, self._packed, self._E, p.gait.table, p.code_table, self._bounds, self._obs,
         )
         self._compiled_step = _entry_point(
             EK.env_step, (np.zeros(4, dtype=np.int64), self._normals, 1, 0.0, *self._step_args)

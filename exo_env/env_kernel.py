@@ -166,13 +166,15 @@ def pack_plant(plant) -> np.ndarray:
 @hot_njit
 def env_step(
     cmd: np.ndarray, normals: np.ndarray, k_normal: int, t0: float, S: np.ndarray, hist: np.ndarray,
-    Z: np.ndarray, W: np.ndarray, PK: np.ndarray, E: np.ndarray, G: np.ndarray, level_of_code: np.ndarray,
+    Z: np.ndarray, W: np.ndarray, PK: np.ndarray, E: np.ndarray, G: np.ndarray, code_table: np.ndarray,
     bounds: np.ndarray, obs: np.ndarray,
 ) -> bool:
     """One environment step; returns False (and changes nothing) if ``cmd`` is not a valid
     valve command. ``normals[k_normal]`` are this step's three standard-normal draws, ``t0`` the
     episode's start time, ``Z`` and ``W`` the integer and float work arrays (``Z_*``, ``W_*``),
-    ``PK`` the packed plant constants (``pack_plant``), ``E`` the episode settings, ``bounds``
+    ``PK`` the packed plant constants (``pack_plant``), ``E`` the episode settings,
+    ``code_table`` (2 × n_rails⁴) the level and the force class of each command code
+    (``Plant.code_table``; a force switch is a change of force class), ``bounds``
     the observation bounds (2 × n). Results land in ``Z``, ``W`` and ``obs``. Allocates nothing
     (``W`` has ``work_size`` floats), so it is compiled without numba's reference counting."""
     period, belt, grf_mode = PK[PK_PERIOD], PK[PK_BELT], int(PK[PK_GRF])
@@ -191,16 +193,17 @@ def env_step(
     vol = W[W_VOL : W_VOL + 4]
     chamber_volumes(out[K.O_Z1], H, vol)
     e_sh = 0.0
+    class_prev = code_table[1, command_code(cmd_prev, n_rails)]
     for i in range(4):
         if cmd[i] != cmd_prev[i]:
             dp = rails[cmd[i]] - rails[cmd_prev[i]]
             e_sh += 0.5 * vol[i] * dp * dp / H[HYD_BETA0]
             counters[N_VALVE + i] += 1
         cmd_prev[i] = cmd[i]
-    level = level_of_code[command_code(cmd, n_rails)]
-    if level != counters[N_LEVEL]:
+    code = command_code(cmd, n_rails)
+    counters[N_LEVEL] = code_table[0, code]
+    if code_table[1, code] != class_prev:  # a change of force, not merely of command
         counters[N_FORCE_SWITCHES] += 1
-        counters[N_LEVEL] = level
     e_in_before = S[K.S_E_IN]
     K.plant_step_into(S, hist, cmd, I, G, period, belt, H, rails, T, L, C, grf_mode, out, W[W_PLANT:])
     counters[N_STEPS] += 1

@@ -78,7 +78,7 @@ def plot_run(trace: Mapping[str, np.ndarray], path: str | Path, title: str = "")
     a.legend(fontsize=8, ncol=4)
     a = ax[2, 1]
     a.plot(t, trace["energy_in"], lw=1.2, label="E_in (net)")
-    a.plot(t, trace["energy_drawn"], lw=1, ls=":", label="drawn from HP rail")
+    a.plot(t, trace["energy_drawn"], lw=1, ls=":", label="drawn from the supply rails")
     a.set_ylabel("energy [J]")
     a.set_xlabel("t [s]")
     b = a.twinx()

@@ -79,7 +79,7 @@ def first_invalid_action(active: np.ndarray, actions: np.ndarray, n_rails: int) 
 def _step_row(
     i: int, active: np.ndarray, actions: np.ndarray, normals: np.ndarray, k_normal: np.ndarray, t0: np.ndarray,
     S: np.ndarray, hist: np.ndarray, Z: np.ndarray, W: np.ndarray, PK: np.ndarray, E: np.ndarray, G: np.ndarray,
-    level_of_code: np.ndarray, bounds: np.ndarray, obs: np.ndarray, rewards: np.ndarray,
+    code_table: np.ndarray, bounds: np.ndarray, obs: np.ndarray, rewards: np.ndarray,
     terminated: np.ndarray, truncated: np.ndarray,
 ) -> None:
     """Row i of ``step_batch``: one ``env_step``; an inactive row gets reward 0, not done."""
@@ -90,7 +90,7 @@ def _step_row(
         return
     EK.env_step(
         actions[i], normals[i], k_normal[i], t0[i], S[i], hist[i], Z[i], W[i], PK[i], E[i], G[i],
-        level_of_code, bounds, obs[i],
+        code_table, bounds, obs[i],
     )
     k_normal[i] += 1
     term = W[i, _I_TERMINATED] > 0.5
@@ -104,19 +104,19 @@ def _step_row(
 def step_batch(
     active: np.ndarray, actions: np.ndarray, normals: np.ndarray, k_normal: np.ndarray, t0: np.ndarray,
     S: np.ndarray, hist: np.ndarray, Z: np.ndarray, W: np.ndarray, PK: np.ndarray, E: np.ndarray, G: np.ndarray,
-    level_of_code: np.ndarray, bounds: np.ndarray, obs: np.ndarray, rewards: np.ndarray,
+    code_table: np.ndarray, bounds: np.ndarray, obs: np.ndarray, rewards: np.ndarray,
     terminated: np.ndarray, truncated: np.ndarray,
 ) -> int:
     """Step every active row (one thread). Arrays are stacked per row: ``actions`` (N, 4) int64,
     ``normals`` (N, n_block, 3), ``k_normal`` (N,) the next noise row, ``t0`` (N,) episode start
     times [s], S, hist, Z, W, PK, E (N, ...), G (N, n_samples, G_SIZE), ``obs`` (N, n_obs);
-    ``level_of_code`` and ``bounds`` are shared. Returns -1, or (stepping nothing) the first
+    ``code_table`` and ``bounds`` are shared. Returns -1, or (stepping nothing) the first
     active row with an invalid action."""
     bad = first_invalid_action(active, actions, PK.shape[1] - EK.PK_RAILS)
     if bad >= 0:
         return bad
     for i in range(S.shape[0]):
-        _step_row(i, active, actions, normals, k_normal, t0, S, hist, Z, W, PK, E, G, level_of_code, bounds, obs,
+        _step_row(i, active, actions, normals, k_normal, t0, S, hist, Z, W, PK, E, G, code_table, bounds, obs,
                   rewards, terminated, truncated)
     return -1
 
@@ -125,7 +125,7 @@ def step_batch(
 def step_batch_parallel(
     active: np.ndarray, actions: np.ndarray, normals: np.ndarray, k_normal: np.ndarray, t0: np.ndarray,
     S: np.ndarray, hist: np.ndarray, Z: np.ndarray, W: np.ndarray, PK: np.ndarray, E: np.ndarray, G: np.ndarray,
-    level_of_code: np.ndarray, bounds: np.ndarray, obs: np.ndarray, rewards: np.ndarray,
+    code_table: np.ndarray, bounds: np.ndarray, obs: np.ndarray, rewards: np.ndarray,
     terminated: np.ndarray, truncated: np.ndarray,
 ) -> int:
     """``step_batch`` with the rows shared among numba's threads (rows are independent)."""
@@ -133,7 +133,7 @@ def step_batch_parallel(
     if bad >= 0:
         return bad
     for i in numba.prange(S.shape[0]):
-        _step_row(i, active, actions, normals, k_normal, t0, S, hist, Z, W, PK, E, G, level_of_code, bounds, obs,
+        _step_row(i, active, actions, normals, k_normal, t0, S, hist, Z, W, PK, E, G, code_table, bounds, obs,
                   rewards, terminated, truncated)
     return -1
 
@@ -213,7 +213,7 @@ class _Batch:
         self._rows = {name: [buf[i] for i in range(n)] for name, buf in self._buf.items()}
         self.PK = np.zeros((n, *env._packed.shape))
         self.G = np.zeros((n, *env.plant.gait.table.shape))
-        self.level_of_code = env.plant.level_of_code.copy()
+        self.code_table = env.plant.code_table.copy()
         self.bounds = env._bounds.copy()
         b = self._buf
         self.obs = b["_obs"]
@@ -221,7 +221,7 @@ class _Batch:
         self.n_normals = b["_normals"].shape[1]
         self._args = (
             self.active, self.actions, b["_normals"], self.k_normal, self.t0, b["_S"], b["_hist"], b["_Z"], b["_W"],
-            self.PK, b["_E"], self.G, self.level_of_code, self.bounds, b["_obs"], self.rewards, self.terminated,
+            self.PK, b["_E"], self.G, self.code_table, self.bounds, b["_obs"], self.rewards, self.terminated,
             self.truncated,
         )
         kernel = step_batch_parallel if self.n_threads > 1 else step_batch
@@ -258,7 +258,7 @@ class _Batch:
                     f"{plant.gait.table.shape} do not fit the batch's {self.PK.shape[1:]} / {self.G.shape[1:]} "
                     "(a rebuilt gait table must keep its number of samples)"
                 )
-            if not np.array_equal(plant.level_of_code, self.level_of_code):
+            if not np.array_equal(plant.code_table, self.code_table):
                 raise RuntimeError(f"sub-environment {i}: force levels differ from sub-environment 0's")
             self.PK[i] = env._packed
             self.G[i] = plant.gait.table

@@ -61,10 +61,10 @@ G_SIZE = 21
 # --- plant state (float64) --------------------------------------------------------------------
 S_T, S_PHI2, S_DPHI2, S_DDPHI2 = 0, 1, 2, 3  # time [s], φ2 [rad], φ̇2 [rad/s], last φ̈2 [rad/s²]
 S_P = 4  # chamber pressures p_A..p_D [Pa] (4)
-S_E_IN = 8  # E_in: net energy from the HP rail, Eq. 3.4 (recuperation counts negative) [J]
-S_E_GROSS = 9  # energy drawn from the HP rail, outflow only [J]
+S_E_IN = 8  # E_in: net energy from the supply rails (all above the tank), Eq. 3.4; recuperation negative [J]
+S_E_GROSS = 9  # energy drawn from the supply rails, outflow only [J]
 S_E_THROTTLE = 10  # throttling loss in the valves [J]
-S_E_RETURN = 11  # net energy delivered into the lower rails [J]
+S_E_RETURN = 11  # net energy delivered into the tank (the lowest rail) [J]
 S_W_MECH = 12  # work of the actuator on the knee, ∫ F_hyd dz1 = ∫ M_hyd dψ [J]
 S_MEM = 13  # ground-contact memory (4), see contact.py
 S_FINE = 17  # per chamber: mechanical steps left in its settling window after a valve motion
@@ -168,7 +168,6 @@ def _chamber_interval(
     """
     n_rails = rails.shape[0]
     t_dead, rate = H[HYD_TDEAD], h / H[HYD_TRAMP]
-    p_hp = rails[n_rails - 1]
     p, lv, inv_beta = S[S_P + i], S[S_LV + i], S[S_IB + i]
     p_mean = 0.0
     e_in = e_gross = e_throttle = e_return = 0.0
@@ -186,17 +185,19 @@ def _chamber_interval(
         )
         p_bar = 0.5 * (p + p_new)
         p_mean += p_bar
-        q_hp = flows[n_rails - 1]
-        e_in += q_hp
-        if q_hp > 0.0:
-            e_gross += q_hp
+        # rail 0 is the tank; every rail above it supplies energy (with more than two rails the
+        # middle ones too), and oil pushed back into a supply rail is recuperated (negative)
+        e_return -= rails[0] * flows[0]
         for j in range(n_rails):
             e_throttle += (rails[j] - p_bar) * flows[j]
-            if j < n_rails - 1:
-                e_return -= rails[j] * flows[j]
+            if j > 0:
+                pq = rails[j] * flows[j]
+                e_in += pq
+                if pq > 0.0:
+                    e_gross += pq
         p = p_new
-    S[S_E_IN] += p_hp * e_in * h
-    S[S_E_GROSS] += p_hp * e_gross * h
+    S[S_E_IN] += e_in * h
+    S[S_E_GROSS] += e_gross * h
     S[S_E_THROTTLE] += e_throttle * h
     S[S_E_RETURN] += e_return * h
     p_mean /= n

@@ -69,6 +69,14 @@ class IntegratorSettings:
         return I
 
 
+def force_classes(forces_n: np.ndarray, rel_tol: float = 1e-9) -> np.ndarray:
+    """Class index of each force in the sorted ``forces_n`` [N]: forces equal to within
+    ``rel_tol`` of the largest |force| (rounding of Σ ± p A) share a class; classes count up."""
+    forces = np.asarray(forces_n, dtype=float)
+    tol = rel_tol * max(1.0, float(np.max(np.abs(forces))))
+    return np.concatenate([[0], np.cumsum(np.diff(forces) > tol)]).astype(np.int64)
+
+
 class Plant:
     """One exoskeleton–leg plant on one gait table, stepped at the control period ``dt``.
 
@@ -114,6 +122,13 @@ class Plant:
         radix = self.n_rails ** np.arange(4)
         self.level_of_code = np.empty(self.n_rails**4, dtype=np.int64)
         self.level_of_code[self.levels.commands @ radix] = np.arange(self.levels.n_levels)
+        # levels of equal steady-state force form one force class: with more than two rails
+        # several commands give the same force (3 rails, default areas: 81 commands, 49 forces),
+        # and changing between them is not a force switch
+        self.force_class_of_level = force_classes(self.levels.forces_n)
+        self.n_force_classes = int(self.force_class_of_level[-1]) + 1
+        # per command code: row 0 its level, row 1 its force class (the compiled step's table)
+        self.code_table = np.stack([self.level_of_code, self.force_class_of_level[self.level_of_code]])
         # commands older than the dead time are never needed
         self.n_hist = int(math.ceil(hydraulics.valve_dead_time_s / self.dt + 1e-12)) + 1
 

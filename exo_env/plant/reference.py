@@ -45,10 +45,10 @@ class ReferenceResult:
     shank_angle: np.ndarray  # rad
     shank_rate: np.ndarray  # rad/s
     pressures: np.ndarray  # Pa, (n, 4)
-    energy_in: np.ndarray  # J, net from the HP rail
-    energy_drawn: np.ndarray  # J, outflow of the HP rail only
+    energy_in: np.ndarray  # J, net from the supply rails (all above the tank)
+    energy_drawn: np.ndarray  # J, outflow of the supply rails only
     energy_throttle: np.ndarray  # J
-    energy_returned: np.ndarray  # J, into the lower rails
+    energy_returned: np.ndarray  # J, into the tank (the lowest rail)
     work_on_knee: np.ndarray  # J
 
 
@@ -118,10 +118,10 @@ def simulate_reference(
                 dx[2 + i] = (q.sum() - dvol) / (vol[i] * inv_beta)
                 if xs[2 + i] <= H[HYD_PMIN] and dx[2 + i] < 0.0:
                     dx[2 + i] = 0.0  # cavitation floor, as in the kernel
-                dx[6] += rails[-1] * q[-1]
-                dx[7] += rails[-1] * max(q[-1], 0.0)
+                dx[6] += float(np.sum(rails[1:] * q[1:]))  # every supply rail (all above the tank)
+                dx[7] += float(np.sum(np.maximum(rails[1:] * q[1:], 0.0)))
                 dx[8] += float(np.sum((rails - p[i]) * q))
-                dx[9] -= float(np.sum(rails[:-1] * q[:-1]))
+                dx[9] -= rails[0] * q[0]  # into the tank
             dx[10] = f_hyd * dz1
             return dx
 
