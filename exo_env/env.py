@@ -337,16 +337,8 @@ class KneeExoEnv(gym.Env):
         rng = self.np_random
         rz = self.randomize
         if rz.changes_plant:
-            leg = self.nominal_leg
-            if rz.mass_spread > 0 or rz.friction_spread > 0:
-                fm = rz.sample_factor(rng, rz.mass_spread)
-                ff = rz.sample_factor(rng, rz.friction_spread)
-                leg = leg.replace(
-                    foot_mass_kg=leg.foot_mass_kg * fm, shank_mass_kg=leg.shank_mass_kg * fm,
-                    foot_inertia_kg_m2=leg.foot_inertia_kg_m2 * fm, shank_inertia_kg_m2=leg.shank_inertia_kg_m2 * fm,
-                    knee_friction_nms=leg.knee_friction_nms * ff,
-                )
-            self._build_plant(rz.sample_time_scale(rng), leg)
+            leg, hyd, contact = rz.sample_plant(rng, self.nominal_leg, self.hydraulics, self.contact)
+            self._build_plant(rz.sample_time_scale(rng), leg, hyd, contact)
         self._episode_noise = rz.sample_noise(rng, self.noise)
         self._episode_torque_sensor = rz.sample_torque_sensor(rng, self.torque_sensor)
         period = self.plant.gait.period_s

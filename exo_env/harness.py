@@ -48,13 +48,32 @@ class Scenario:
     torque_sensor: bool = True  # M_ext measured (torque compensation possible)
     grf: str = "model"  # ground reaction: "model", "data" or "none"
     n_cycles: int = 1  # gait cycles per episode
+    # plant perturbations drawn per seed at reset (``exo_env.randomization.Randomization`` fields
+    # as (name, value) pairs); the controllers' description stays nominal
+    randomize: tuple[tuple[str, Any], ...] = ()
 
     def env_kwargs(self) -> dict[str, Any]:
-        return {"noise": self.noise, "torque_sensor": self.torque_sensor, "grf": self.grf, "n_cycles": self.n_cycles}
+        kwargs = {"noise": self.noise, "torque_sensor": self.torque_sensor, "grf": self.grf, "n_cycles": self.n_cycles}
+        if self.randomize:
+            kwargs["randomize"] = dict(self.randomize)
+        return kwargs
 
     def with_cycles(self, n_cycles: int) -> "Scenario":
         return dataclasses.replace(self, n_cycles=int(n_cycles))
 
+
+# The ``model-mismatch`` scenario's relative half-ranges (uniform, one factor per group and seed).
+# Masses and friction as in the shipped policy's training randomisation (configs/ppo.yaml);
+# contact stiffness and damping, dead volume and valve timing within the spread of the fitted
+# and the thesis's values and of valve datasheets (docs/RESULTS.md, "Model mismatch").
+MISMATCH_SPREADS: tuple[tuple[str, float], ...] = (
+    ("mass_spread", 0.1),  # segment masses and inertias ±10 %
+    ("friction_spread", 0.3),  # knee friction ±30 %
+    ("contact_stiffness_spread", 0.2),  # ground-contact stiffnesses ±20 %
+    ("contact_damping_spread", 0.3),  # ground-contact dampings ±30 %
+    ("dead_volume_spread", 0.5),  # chamber dead volume ±50 %
+    ("valve_timing_spread", 0.25),  # valve dead time and ramp ±25 %
+)
 
 SCENARIOS: dict[str, Scenario] = {
     s.name: s
@@ -66,6 +85,8 @@ SCENARIOS: dict[str, Scenario] = {
         Scenario("no-noise", "no measurement noise, torque sensor, GRF model", noise="none"),
         Scenario("no-grf", "small noise, torque sensor, no ground reaction (the thesis's tuning runs, §4.1-4.2)",
                  grf="none"),
+        Scenario("model-mismatch", "nominal conditions, but the plant's masses, friction, contact, dead volume and "
+                 "valve timing perturbed per seed; controllers keep the nominal model", randomize=MISMATCH_SPREADS),
     )
 }
 

@@ -8,7 +8,20 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from exo_env.plant.contact import ContactParams
+from exo_env.plant.hydraulics import HydraulicParams
+from exo_env.plant.leg import LegParams
 from exo_env.sensors import NOISE_PRESETS, NoiseSpec
+
+CONTACT_STIFFNESSES = ("toe_stiffness_x_n_m", "toe_stiffness_y_n_m", "ankle_stiffness_x_n_m", "ankle_stiffness_y_n_m")
+CONTACT_DAMPINGS = ("toe_damping_x_ns_m", "toe_damping_y_ns_m", "ankle_damping_x_ns_m", "ankle_damping_y_ns_m")
+
+
+# the relative spreads of plant parameters, in the order their factors are drawn
+PLANT_SPREADS = (
+    "mass_spread", "friction_spread", "contact_stiffness_spread", "contact_damping_spread", "dead_volume_spread",
+    "valve_timing_spread",
+)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -22,7 +35,18 @@ class Randomization:
     * ``cadence``: (lo, hi) cadence factors; 1.15 = 15 % faster gait (time scale 1/1.15);
     * ``mass_spread``: relative half-range of the segment masses and inertias (0.1 = ±10 %);
     * ``friction_spread``: relative half-range of the knee friction β_eq;
+    * ``contact_stiffness_spread``, ``contact_damping_spread``: relative half-ranges of the
+      ground-contact stiffnesses and dampings (one factor each for all four; ``grf="model"``);
+    * ``dead_volume_spread``: relative half-range of the chambers' dead volume V0;
+    * ``valve_timing_spread``: relative half-range of the valve dead time and ramp time (one
+      factor for both);
     * ``random_phase``: start each episode at a uniformly random gait phase.
+
+    The plant parameters vary in the simulated plant only: ``KneeExoEnv.describe()`` (what a
+    controller is told) keeps the nominal configuration, so a model-based controller meets a
+    plant that differs from its model (the ``model-mismatch`` scenario of ``exo_env.harness``).
+    Factors are drawn in the order of the fields above, each only when its spread is non-zero,
+    so adding a range leaves the draws of the others unchanged.
     """
 
     noise_level: tuple[float, float] | None = None
@@ -30,6 +54,10 @@ class Randomization:
     cadence: tuple[float, float] | None = None
     mass_spread: float = 0.0
     friction_spread: float = 0.0
+    contact_stiffness_spread: float = 0.0
+    contact_damping_spread: float = 0.0
+    dead_volume_spread: float = 0.0
+    valve_timing_spread: float = 0.0
     random_phase: bool = False
 
     def __post_init__(self) -> None:
@@ -50,7 +78,7 @@ class Randomization:
         p = self.torque_sensor_probability
         if p is not None and not (is_number(p) and 0.0 <= p <= 1.0):
             raise ValueError(f"randomize: 'torque_sensor_probability' must lie in [0, 1], got {p!r}")
-        for name in ("mass_spread", "friction_spread"):
+        for name in PLANT_SPREADS:
             v = getattr(self, name)
             if not (is_number(v) and 0.0 <= v < 1.0):
                 raise ValueError(f"randomize: '{name}' must lie in [0, 1), got {v!r}")
@@ -74,7 +102,7 @@ class Randomization:
     @property
     def changes_plant(self) -> bool:
         """True when episodes need a rebuilt gait table (cadence or leg parameters vary)."""
-        return self.cadence is not None or self.mass_spread > 0 or self.friction_spread > 0
+        return self.cadence is not None or any(getattr(self, name) > 0 for name in PLANT_SPREADS)
 
     def sample_noise(self, rng: np.random.Generator, base: NoiseSpec) -> NoiseSpec:
         if self.noise_level is None:
@@ -91,3 +119,34 @@ class Randomization:
 
     def sample_factor(self, rng: np.random.Generator, spread: float) -> float:
         return 1.0 if spread == 0 else float(rng.uniform(1.0 - spread, 1.0 + spread))
+
+    def sample_plant(
+        self, rng: np.random.Generator, leg: LegParams, hydraulics: HydraulicParams, contact: ContactParams | None,
+    ) -> tuple[LegParams, HydraulicParams, ContactParams | None]:
+        """The episode's leg, hydraulic and contact parameters: the nominal ones scaled by
+        factors drawn uniformly within the spreads (a parameter without spread is unchanged)."""
+        if self.mass_spread > 0 or self.friction_spread > 0:
+            fm = self.sample_factor(rng, self.mass_spread)
+            ff = self.sample_factor(rng, self.friction_spread)
+            leg = leg.replace(
+                foot_mass_kg=leg.foot_mass_kg * fm, shank_mass_kg=leg.shank_mass_kg * fm,
+                foot_inertia_kg_m2=leg.foot_inertia_kg_m2 * fm, shank_inertia_kg_m2=leg.shank_inertia_kg_m2 * fm,
+                knee_friction_nms=leg.knee_friction_nms * ff,
+            )
+        if contact is not None and (self.contact_stiffness_spread > 0 or self.contact_damping_spread > 0):
+            fk = self.sample_factor(rng, self.contact_stiffness_spread)
+            fc = self.sample_factor(rng, self.contact_damping_spread)
+            contact = contact.replace(
+                **{n: getattr(contact, n) * fk for n in CONTACT_STIFFNESSES},
+                **{n: getattr(contact, n) * fc for n in CONTACT_DAMPINGS},
+            )
+        if self.dead_volume_spread > 0:
+            hydraulics = hydraulics.replace(
+                dead_volume_m3=hydraulics.dead_volume_m3 * self.sample_factor(rng, self.dead_volume_spread)
+            )
+        if self.valve_timing_spread > 0:
+            ft = self.sample_factor(rng, self.valve_timing_spread)
+            hydraulics = hydraulics.replace(
+                valve_dead_time_s=hydraulics.valve_dead_time_s * ft, valve_ramp_time_s=hydraulics.valve_ramp_time_s * ft
+            )
+        return leg, hydraulics, contact
