@@ -73,13 +73,59 @@ def _cmd_compare(args: argparse.Namespace) -> int:
                 args.out, controllers=controllers, scenarios=scenarios, gait=args.gait, seeds=seeds,
                 n_cycles=args.cycles, contact=args.contact, jobs=args.jobs, overwrite=args.overwrite,
                 figures=not args.no_figures, figure_scenarios=figure_scenarios, command=_command_line(),
-                controller_params=controller_params,
+                controller_params=controller_params, oracle=args.oracle,
             )
     except RunError as exc:
         print(f"exo compare: {exc}", file=sys.stderr)
         return 2
+    except ValueError as exc:
+        if args.oracle is None:
+            raise
+        print(f"exo compare: --oracle: {exc}", file=sys.stderr)
+        return 2
     print(f"wrote {Path(args.out) / 'summary.md'}, summary.csv, summary.json, aggregate.json, traces/"
           + ("" if args.no_figures else ", figures/") + f" in {res.wall_time_s:.1f} s")
+    return 0
+
+
+def _cmd_oracle(args: argparse.Namespace) -> int:
+    from exo_env import oracle as O
+
+    out = Path(args.out)
+    if (out / "oracle.json").exists() and not args.overwrite:
+        print(f"exo oracle: {out / 'oracle.json'} exists (pass --overwrite to replace it)", file=sys.stderr)
+        return 2
+    quick = O.QUICK if args.quick else {}
+    beam = args.beam or quick.get("beam", O.DEFAULT_BEAM)
+    per_level = args.per_level or quick.get("per_level", O.DEFAULT_PER_LEVEL)
+    sw = args.switch_weights or quick.get("switch_weights", O.DEFAULT_SWITCH_WEIGHTS)
+    ew = args.energy_weights if args.energy_weights is not None else quick.get("energy_weights",
+                                                                              O.DEFAULT_ENERGY_WEIGHTS)
+    esw = O.ENERGY_FRONT_SWITCH_WEIGHT if args.energy_front_switch_weight is None else args.energy_front_switch_weight
+    env_kwargs = {} if args.rails is None else {"pressure_rails": args.rails}
+    n = len(O.weight_grid(sw, ew, esw))
+    print(f"exo oracle: gait '{args.gait}', {n} weight pairs, beam {beam} (≤ {per_level} per force level) "
+          f"-> {out}", flush=True)
+
+    def progress(done: int, total: int, p, elapsed: float) -> None:
+        m = p["metrics"]
+        print(f"[{done}/{total}] w_sw {p['switch_weight']:g}, w_E {p['energy_weight']:g}: e_φ2 {m['e_pos_rms_deg']:.3f}°, "
+              f"{m['n_force_switches']} switches, E_in {m['energy_in_j']:.1f} J  ({p['search_time_s']:.1f} s; "
+              f"{elapsed:.0f} s elapsed)", flush=True)
+
+    try:
+        with _terminate_cleanly():
+            doc = O.run_oracle(args.gait, sw, ew, beam=beam, per_level=per_level, n_steps=args.steps,
+                               env_kwargs=env_kwargs, jobs=args.jobs, progress=progress, energy_switch_weight=esw)
+            doc["command"] = _command_line()
+            paths = O.write_oracle(doc, out, figure=not args.no_figures)
+    except ValueError as exc:
+        print(f"exo oracle: {exc}", file=sys.stderr)
+        return 2
+    print("switches front: " + ", ".join(
+        f"{doc['points'][i]['metrics']['n_force_switches']} sw {doc['points'][i]['metrics']['e_pos_rms_deg']:.3f}°"
+        for i in doc["front_switches"]))
+    print(f"wrote {', '.join(str(p) for p in paths)} in {doc['wall_time_s']:.1f} s ({doc['jobs']} process(es))")
     return 0
 
 
@@ -126,9 +172,39 @@ def add_subcommands(subparsers: argparse._SubParsersAction) -> None:
     c.add_argument("--quick", action="store_true",
                    help="demo size: one seed, run figures for the nominal scenario only")
     c.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
+    c.add_argument("--oracle", default=None, metavar="ORACLE_JSON",
+                   help="an oracle.json of `exo oracle` on the same gait: show its achievable bound in summary.md")
     c.add_argument("--out", required=True, help="output directory")
     c.add_argument("--overwrite", action="store_true", help="replace a non-empty output directory")
     c.set_defaults(func=_cmd_compare)
+
+    o = subparsers.add_parser(
+        "oracle", help="the best achievable tracking on a gait: search over the true simulator, replayed fronts",
+        description="Beam search over valve sequences on the true simulator (noise none) for a grid of switching "
+                    "and energy weights; every best sequence is replayed through env.step and scored with the "
+                    "harness's metrics. Writes DIR/oracle.json, oracle.csv and oracle.png (e_φ2,rms against "
+                    "force switches and against supply energy).",
+    )
+    o.add_argument("--gait", default=DEFAULT_GAIT, help="shipped gait name or path to a gait CSV")
+    o.add_argument("--rails", type=int, default=None, help="pressure rails (default: the configuration's, 2)")
+    o.add_argument("--beam", type=int, default=None, help="sequences kept per step (default 256; --quick 16)")
+    o.add_argument("--per-level", type=int, default=None,
+                   help="at most this many kept sequences ending on one force level (default 24; --quick 4)")
+    o.add_argument("--switch-weights", type=float, nargs="+", default=None, metavar="W",
+                   help="switching weights w_sw [deg² per force switch] of the switches front")
+    o.add_argument("--energy-weights", type=float, nargs="*", default=None, metavar="W",
+                   help="energy weights w_E [deg² per J] of the energy front (at the switching weight "
+                        "--energy-front-switch-weight; none given: no energy front)")
+    o.add_argument("--energy-front-switch-weight", type=float, default=None, metavar="W",
+                   help="the switching weight of the energy front's points (default 0.2)")
+    o.add_argument("--steps", type=int, default=None,
+                   help="search only the first N control steps (default: the episode)")
+    o.add_argument("--jobs", type=int, default=None, help="worker processes over the weight grid (default: CPU count)")
+    o.add_argument("--quick", action="store_true", help="a short run: small beam, four weight pairs")
+    o.add_argument("--no-figures", action="store_true", help="skip oracle.png")
+    o.add_argument("--out", required=True, help="output directory")
+    o.add_argument("--overwrite", action="store_true", help="replace existing oracle files in DIR")
+    o.set_defaults(func=_cmd_oracle)
 
     s = subparsers.add_parser(
         "sweep", help="the thesis's tuning studies (Figs. 4.7–4.10, 4.15–4.21) as CSV + PNG",

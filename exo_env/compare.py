@@ -30,6 +30,7 @@ import numpy as np
 
 from exo_env.env import DEFAULT_GAIT
 from exo_env.figures import finish_figure, pyplot, save_figure
+from exo_env.gait import load_gait
 from exo_env.harness import (
     THESIS_SCENARIOS, RunOutcome, get_scenario, make_specs, print_progress, registered_controllers, run_many,
 )
@@ -185,6 +186,7 @@ def run_compare(
     progress: Callable[..., None] | None = print_progress,
     command: str = "",
     controller_params: Mapping[str, Mapping[str, Any]] | None = None,
+    oracle: str | Path | None = None,
 ) -> CompareResult:
     """Run ``controllers`` (default: every registered one) × ``scenarios`` (default: the
     thesis's) × ``seeds`` (an int N means seeds 0 … N-1) on ``gait`` and write ``out``.
@@ -194,6 +196,8 @@ def run_compare(
     ``figure_scenarios`` limits the per-run figures to these scenarios (default: all).
     ``controller_params``: constructor parameters by controller name (e.g. another policy for
     ``ppo``: ``{"ppo": {"policy_dir": "runs/ppo"}}``).
+    ``oracle``: an ``oracle.json`` of ``exo oracle`` (or its directory) on the same gait: its
+    achievable front is shown beside the controllers in ``summary.md`` (labelled as an oracle).
     """
     t0 = time.perf_counter()
     out = Path(out)
@@ -210,6 +214,15 @@ def run_compare(
     specs = make_specs(controllers, scenarios, list(seeds), gait=gait, n_cycles=n_cycles,
                        env_overrides={"contact": str(contact)} if contact else None,
                        controller_params=controller_params)
+    oracle_doc = None
+    if oracle is not None:
+        from exo_env.oracle import load_oracle
+
+        oracle_doc = load_oracle(oracle)
+        gait_name = load_gait(gait).name
+        if oracle_doc["gait"] != gait_name:
+            raise ValueError(f"{oracle}: the oracle was computed on gait {oracle_doc['gait']!r}, "
+                             f"not on the compared gait {gait_name!r}")
     check_output_dir(out, overwrite)
 
     staging = staging_dir(out)
@@ -226,7 +239,8 @@ def run_compare(
         wall = time.perf_counter() - t0
         settings = {"controllers": controllers, "scenarios": scenarios, "seeds": list(seeds), "gait": str(gait),
                     "n_cycles": n_cycles or 1, "contact": contact, "wall_time_s": wall, "command": command,
-                    "controller_params": {k: dict(v) for k, v in (controller_params or {}).items()}}
+                    "controller_params": {k: dict(v) for k, v in (controller_params or {}).items()},
+                    "oracle": None if oracle_doc is None else oracle_summary(oracle_doc, str(oracle))}
         # the summaries last: their presence marks a complete directory
         write_text_atomic(staging / "aggregate.json",
                           json.dumps({"units": METRIC_UNITS, "settings": settings, "groups": aggregates}, indent=2,
@@ -372,6 +386,72 @@ def summary_markdown(
                     v = _metric(thesis.get(f), key)
                     cells.append("" if v is None else ("≈" if key.startswith("decision") else "") + _fmt(v, key))
             w("| " + " | ".join(cells) + " |\n")
+    if settings.get("oracle"):
+        w(oracle_markdown(settings["oracle"], aggregates, controllers))
+    return buf.getvalue()
+
+
+# ------------------------------------------------------------------------------ oracle bound
+ORACLE_LABEL = "oracle (search on the true simulator, noise none; not a controller)"
+
+
+def oracle_summary(doc: Mapping[str, Any], source: str) -> dict[str, Any]:
+    """What the comparison keeps of an oracle file: its settings and its fronts' points."""
+    keys = ("e_pos_rms_deg", "e_vel_rms_rad_s", "e_mgrf_rms_nm", "energy_in_j", "n_force_switches",
+            "max_abs_pos_err_deg")
+    pts = doc["points"]
+
+    def pick(idx: Sequence[int]) -> list[dict[str, Any]]:
+        return [{"switch_weight": pts[i]["switch_weight"], "energy_weight": pts[i]["energy_weight"],
+                 **{k: pts[i]["metrics"][k] for k in keys}} for i in idx]
+
+    return {"source": source, "label": ORACLE_LABEL, "gait": doc["gait"], "search": doc.get("search", {}),
+            "all_points": pick(range(len(pts))), "front_switches": pick(doc["front_switches"]),
+            "front_energy": pick(doc["front_energy"])}
+
+
+def oracle_at_switches(oracle: Mapping[str, Any], n_switches: float) -> dict[str, Any] | None:
+    """The oracle's most accurate point with at most ``n_switches`` force switches (None if none)."""
+    ok = [p for p in oracle["all_points"] if p["n_force_switches"] <= n_switches]
+    return min(ok, key=lambda p: p["e_pos_rms_deg"]) if ok else None
+
+
+def oracle_markdown(oracle: Mapping[str, Any], aggregates: Sequence[Mapping[str, Any]],
+                    controllers: Sequence[str]) -> str:
+    """The oracle section of ``summary.md``: both fronts, and each controller against the best
+    achievable angle error at no more force switches than it used."""
+    buf = io.StringIO()
+    w = buf.write
+    w(f"\n## Oracle bound: {oracle['label']}\n\n")
+    w(f"From `{oracle['source']}` (gait `{oracle['gait']}`, beam {oracle['search'].get('beam', '?')}). Each point "
+      "is a valve sequence found by search over the simulator itself and replayed through `env.step`: "
+      "achievable, so the true optimum is at least this good. No controller can know what the search "
+      "knows (the true state, the future, no noise).\n\n")
+    w("| front | n_F,sw | e_φ2,rms [°] | e_φ̇2,rms [rad/s] | e_MGRF,rms [N·m] | E_in [J] | max \\|e_φ2\\| [°] |\n")
+    w("|---|---:|---:|---:|---:|---:|---:|\n")
+    for name, key in (("switches", "front_switches"), ("energy", "front_energy")):
+        for p in oracle[key]:
+            w(f"| oracle, {name} | {p['n_force_switches']} | {p['e_pos_rms_deg']:.3f} | {p['e_vel_rms_rad_s']:.3f} | "
+              f"{p['e_mgrf_rms_nm']:.2f} | {p['energy_in_j']:.1f} | {p['max_abs_pos_err_deg']:.2f} |\n")
+    by = _groups_by(aggregates)
+    rows = []
+    for scenario in dict.fromkeys(g["scenario"] for g in aggregates):
+        for c in controllers:
+            g = by.get((c, scenario))
+            if g is None or g["mean"].get("n_force_switches") is None:
+                continue
+            n_sw, e = g["mean"]["n_force_switches"], g["mean"]["e_pos_rms_deg"]
+            best = oracle_at_switches(oracle, n_sw)
+            bound = "– | –" if best is None else f"{best['e_pos_rms_deg']:.3f} | {e / best['e_pos_rms_deg']:.1f}×"
+            rows.append(f"| `{c}` | `{scenario}` | {n_sw:.1f} | {e:.3f} | {bound} |\n")
+    if rows:
+        w("\nEach controller (mean over its seeds) against the oracle's best e_φ2,rms with at most as many "
+          "force switches (the oracle ran without noise: compare with the `no-noise` scenario for a like-for-like "
+          "ratio):\n\n")
+        w("| controller | scenario | n_F,sw | e_φ2,rms [°] | oracle e_φ2,rms at ≤ n_F,sw [°] | ratio |\n")
+        w("|---|---|---:|---:|---:|---:|\n")
+        for r in rows:
+            w(r)
     return buf.getvalue()
 
 

@@ -480,7 +480,9 @@ class KneeExoEnv(gym.Env):
         self._k_normal, self._t0 = int(state.k_normal), float(state.t0)
         kind = state.rng_state.get("bit_generator")
         if kind not in _BIT_GENERATORS:
-            raise ValueError(f"set_state: unknown bit generator {kind!r} in the snapshot; expected one of {_BIT_GENERATORS}")
+            raise ValueError(
+                f"set_state: unknown bit generator {kind!r} in the snapshot; expected one of {_BIT_GENERATORS}"
+            )
         rng = np.random.Generator(getattr(np.random, kind)())
         rng.bit_generator.state = copy.deepcopy(state.rng_state)
         self._np_random = rng

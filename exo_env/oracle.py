@@ -1,0 +1,400 @@
+"""``exo oracle``: the best achievable tracking on a gait, by search over the true simulator.
+
+An oracle knows everything a controller cannot: the plant itself (noise none, the simulator's
+own state, the future). A beam search over valve-command sequences on copies of the
+environment's state (``KneeExoEnv.get_state``) minimises
+
+    J = Σ_k e_φ2,k² [deg²] + w_sw · n_F,sw + w_E · E_in [J]
+
+over one episode; each weight pair (w_sw, w_E) gives one sequence, which is then **replayed
+through ``env.step`` from ``reset``** and scored with the harness's metrics
+(``exo_env.metrics.run_metrics``): the replayed score is what is reported. A sequence found is
+achievable, so the true optimum is at least as good: the points bound from below what any
+controller can reach on that gait (``exo compare --oracle`` shows them beside the controllers).
+
+The search (``beam_search``): at every control step each of the ``beam`` kept sequences is
+extended by every valve command and stepped in the compiled environment step
+(``env_kernel.env_step``, the same code as ``env.step``); the children are ranked by their cost
+so far, and at most ``per_level`` of them ending on the same force level are kept, so the beam
+holds different force histories rather than copies of one. An optional seed sequence (e.g. a
+controller's commands) is kept in the beam throughout, so the result is never worse than it.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import dataclasses
+import json
+import math
+import multiprocessing
+import os
+import sys
+import time
+from pathlib import Path
+from typing import Any, Callable, Mapping, Sequence
+
+import numba
+import numpy as np
+
+from exo_env import env_kernel as EK
+from exo_env.env import DEFAULT_GAIT, KneeExoEnv
+from exo_env.metrics import run_metrics
+from exo_env.plant import kernel as K
+
+ORACLE_FORMAT = "exo-oracle/1"
+# the (w_sw [deg²], w_E [deg²/J]) grid of a full run: switching weights for the switches front,
+# energy weights (at a mild switching weight) for the energy front
+DEFAULT_SWITCH_WEIGHTS = (0.0, 0.05, 0.1, 0.15, 0.2, 0.3, 0.45, 0.5, 0.55, 0.7, 1.0, 1.1, 1.2, 1.5, 2.5, 4.0)
+DEFAULT_ENERGY_WEIGHTS = (0.03, 0.1, 0.2, 0.3, 0.6, 1.0, 3.0)
+ENERGY_FRONT_SWITCH_WEIGHT = 0.2
+DEFAULT_BEAM, DEFAULT_PER_LEVEL = 256, 24
+QUICK = {"beam": 16, "per_level": 4, "switch_weights": (0.0, 0.3, 2.0), "energy_weights": (0.3,)}
+
+
+# ------------------------------------------------------------------------------ compiled expansion
+@numba.njit(cache=True, error_model="numpy")
+def expand(
+    S: np.ndarray, hist: np.ndarray, Z: np.ndarray, W: np.ndarray, n_parents: int, commands: np.ndarray,
+    normals: np.ndarray, t0: float, PK: np.ndarray, E: np.ndarray, G: np.ndarray, code_table: np.ndarray,
+    bounds: np.ndarray, obs: np.ndarray,
+    cS: np.ndarray, chist: np.ndarray, cZ: np.ndarray, cW: np.ndarray, err_deg: np.ndarray, d_energy: np.ndarray,
+    d_switch: np.ndarray, terminated: np.ndarray,
+) -> None:
+    """Child ``b * C + c`` = parent b stepped under ``commands[c]``: copies the parent's arrays
+    into the child's and runs the environment's compiled step on them. Records the child's
+    angle error [deg], supply energy of the step [J], force switch (0/1) and termination."""
+    n_cmd = commands.shape[0]
+    for b in range(n_parents):
+        for c in range(n_cmd):
+            k = b * n_cmd + c
+            cS[k, :] = S[b]
+            chist[k, :, :] = hist[b]
+            cZ[k, :] = Z[b]
+            cW[k, :] = W[b]
+            e0 = cS[k, K.S_E_IN]
+            sw0 = cZ[k, EK.Z_COUNTERS + EK.N_FORCE_SWITCHES]
+            EK.env_step(commands[c], normals, 0, t0, cS[k], chist[k], cZ[k], cW[k], PK, E, G, code_table, bounds, obs)
+            err_deg[k] = cW[k, EK.W_R + EK.R_ERR_DEG]
+            d_energy[k] = cS[k, K.S_E_IN] - e0
+            d_switch[k] = cZ[k, EK.Z_COUNTERS + EK.N_FORCE_SWITCHES] - sw0
+            terminated[k] = cW[k, EK.W_R + EK.R_TERMINATED] > 0.5
+
+
+# ------------------------------------------------------------------------------ search
+@dataclasses.dataclass
+class SearchResult:
+    """The best sequence of one search: commands (N × 4), its cost as the search computed it and
+    the search's effort."""
+
+    commands: np.ndarray
+    cost: float
+    n_expanded: int
+    wall_time_s: float
+
+
+def oracle_env(gait: str = DEFAULT_GAIT, **env_kwargs: Any) -> KneeExoEnv:
+    """The environment the oracle searches: the true simulator without measurement noise."""
+    kwargs = {"gait": gait, "noise": "none", **env_kwargs}
+    if kwargs["noise"] != "none":
+        raise ValueError("the oracle searches the noise-free simulator (noise='none')")
+    return KneeExoEnv(**kwargs)
+
+
+def beam_search(
+    env: KneeExoEnv,
+    switch_weight: float,
+    energy_weight: float,
+    beam: int = DEFAULT_BEAM,
+    per_level: int = DEFAULT_PER_LEVEL,
+    n_steps: int | None = None,
+    seed_commands: np.ndarray | None = None,
+    progress: Callable[[int, int], None] | None = None,
+) -> SearchResult:
+    """Beam search for the command sequence minimising Σ e_φ2² [deg²] + ``switch_weight`` ·
+    n_F,sw + ``energy_weight`` · E_in [J] over ``n_steps`` steps (default: the episode) from
+    ``env.reset(seed=0)``. ``seed_commands`` (n_steps × 4) is kept in the beam throughout (the
+    result is no worse than it); ``progress(step, n_steps)`` is called after every step."""
+    for name, v in (("switch_weight", switch_weight), ("energy_weight", energy_weight)):
+        if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+            raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
+    if not (isinstance(beam, int) and beam >= 1 and isinstance(per_level, int) and per_level >= 1):
+        raise ValueError(f"beam and per_level must be integers >= 1, got {beam!r}, {per_level!r}")
+    t_start = time.perf_counter()
+    env.reset(seed=0)
+    root = env.get_state()
+    n_steps = env.n_steps if n_steps is None else int(n_steps)
+    if not 1 <= n_steps <= env.n_steps:
+        raise ValueError(f"n_steps must lie in [1, {env.n_steps}] (the episode), got {n_steps}")
+    commands = np.array(list(np.ndindex(*(env.hydraulics.n_rails,) * 4)), dtype=np.int64)[:, ::-1].copy()
+    code_of = {tuple(c): i for i, c in enumerate(commands.tolist())}
+    seed_idx = None
+    if seed_commands is not None:
+        seed = np.asarray(seed_commands, dtype=np.int64)
+        if seed.shape != (n_steps, 4):
+            raise ValueError(f"seed_commands must have shape ({n_steps}, 4), got {seed.shape}")
+        try:
+            seed_idx = np.array([code_of[tuple(c)] for c in seed.tolist()])
+        except KeyError as exc:
+            raise ValueError(f"seed_commands holds an invalid valve command {exc.args[0]}") from None
+    n_cmd = len(commands)
+    n_child = beam * n_cmd
+    plant = env.plant
+    class_of_cmd = plant.code_table[1]  # ``commands`` are enumerated in command-code order
+
+    def blank(a: np.ndarray, n: int) -> np.ndarray:
+        return np.zeros((n, *a.shape), dtype=a.dtype)
+
+    S, hist, Z, W = (blank(getattr(root, k), beam) for k in ("S", "hist", "Z", "W"))
+    S[0], hist[0], Z[0], W[0] = root.S, root.hist, root.Z, root.W
+    cS, chist, cZ, cW = (blank(getattr(root, k), n_child) for k in ("S", "hist", "Z", "W"))
+    err, d_e, d_sw = np.zeros(n_child), np.zeros(n_child), np.zeros(n_child)
+    term = np.zeros(n_child, dtype=np.bool_)
+    normals = np.zeros((1, 3))  # noise none: the draws are multiplied by 0
+    obs = np.zeros(len(env.observation_names), dtype=np.float32)
+    cost = np.zeros(beam)
+    n_parents = 1
+    parents = np.zeros((n_steps, beam), dtype=np.int64)
+    chosen = np.zeros((n_steps, beam), dtype=np.int64)
+    seed_slot_alive = seed_idx is not None
+    n_expanded = 0
+    for k in range(n_steps):
+        expand(S, hist, Z, W, n_parents, commands, normals, root.t0, env._packed, root.E, plant.gait.table,
+               plant.code_table, env._bounds, obs, cS, chist, cZ, cW, err, d_e, d_sw, term)
+        n = n_parents * n_cmd
+        n_expanded += n
+        child_cost = np.repeat(cost[:n_parents], n_cmd) + err[:n] ** 2 + switch_weight * d_sw[:n] \
+            + energy_weight * d_e[:n]
+        child_cost[term[:n]] = np.inf
+        keep: list[int] = []
+        if seed_slot_alive:  # the seed sequence's child of slot 0 takes slot 0 again
+            keep.append(int(seed_idx[k]))
+            if not np.isfinite(child_cost[keep[0]]):
+                seed_slot_alive = False
+                keep = []
+        counts: dict[int, int] = {}
+        for j in np.argsort(child_cost, kind="stable"):
+            if len(keep) >= beam or not np.isfinite(child_cost[j]):
+                break
+            if keep and j == keep[0] and seed_slot_alive:
+                continue
+            cls = int(class_of_cmd[j % n_cmd])
+            if counts.get(cls, 0) >= per_level:
+                continue
+            counts[cls] = counts.get(cls, 0) + 1
+            keep.append(int(j))
+        if not keep:
+            raise RuntimeError(f"oracle: every sequence ended early by step {k} (the angle bound or the stroke)")
+        idx = np.array(keep)
+        n_parents = len(idx)
+        parents[k, :n_parents] = idx // n_cmd
+        chosen[k, :n_parents] = idx % n_cmd
+        S[:n_parents], hist[:n_parents], Z[:n_parents], W[:n_parents] = cS[idx], chist[idx], cZ[idx], cW[idx]
+        cost[:n_parents] = child_cost[idx]
+        if progress is not None:
+            progress(k + 1, n_steps)
+    best = int(np.argmin(cost[:n_parents]))
+    seq = np.zeros(n_steps, dtype=np.int64)
+    slot = best
+    for k in range(n_steps - 1, -1, -1):
+        seq[k] = chosen[k, slot]
+        slot = parents[k, slot]
+    return SearchResult(commands=commands[seq], cost=float(cost[best]), n_expanded=n_expanded,
+                        wall_time_s=time.perf_counter() - t_start)
+
+
+# ------------------------------------------------------------------------------ replay and score
+def replay(env: KneeExoEnv, commands: np.ndarray) -> tuple[dict[str, Any], dict[str, np.ndarray], str]:
+    """Run ``commands`` through ``env.step`` from ``env.reset(seed=0)`` and score the trace with
+    the harness's metrics: (metrics, trace columns, terminated_by)."""
+    from exo_env.trace import TraceRecorder
+
+    _, info = env.reset(seed=0)
+    rec = TraceRecorder()
+    rec.add(info)
+    reason = ""
+    for cmd in np.asarray(commands, dtype=np.int64):
+        _, _, terminated, truncated, info = env.step(cmd)
+        rec.add(info)
+        if terminated or truncated:
+            reason = info["terminated_by"]
+            break
+    trace = rec.columns()
+    return run_metrics(trace), trace, reason
+
+
+def sequence_cost(trace: Mapping[str, np.ndarray], switch_weight: float, energy_weight: float) -> float:
+    """The search's objective recomputed from a replayed trace: Σ e_φ2² [deg²] + w_sw n_F,sw + w_E E_in."""
+    e = np.degrees(np.asarray(trace["shank_angle"]) - np.asarray(trace["shank_angle_ref"]))
+    return float(np.sum(e[1:] ** 2) + switch_weight * trace["n_force_switches"][-1]
+                 + energy_weight * trace["energy_in"][-1])
+
+
+@dataclasses.dataclass(frozen=True)
+class OracleTask:
+    """One point of the weight grid (picklable: runs in a worker process)."""
+
+    switch_weight: float
+    energy_weight: float
+    gait: str
+    env_kwargs: tuple[tuple[str, Any], ...]
+    beam: int
+    per_level: int
+    n_steps: int | None
+
+
+def run_task(task: OracleTask) -> dict[str, Any]:
+    """Search one weight pair, replay the best sequence and score it (the reported numbers)."""
+    env = oracle_env(task.gait, **dict(task.env_kwargs))
+    res = beam_search(env, task.switch_weight, task.energy_weight, task.beam, task.per_level, task.n_steps)
+    metrics, trace, reason = replay(env, res.commands)
+    replay_cost = sequence_cost(trace, task.switch_weight, task.energy_weight)
+    return {
+        "switch_weight": task.switch_weight, "energy_weight": task.energy_weight,
+        "metrics": {k: v for k, v in metrics.items() if not k.startswith("decision_")},
+        "terminated_by": reason, "search_cost": res.cost, "replay_cost": replay_cost,
+        "n_expanded": res.n_expanded, "search_time_s": res.wall_time_s,
+        "commands": res.commands.tolist(),
+    }
+
+
+def pareto(points: Sequence[Mapping[str, Any]], x_key: str, y_key: str = "e_pos_rms_deg") -> list[int]:
+    """Indices of the points not dominated in (x, y) (both lower-is-better), sorted by x."""
+    order = sorted(range(len(points)), key=lambda i: (points[i]["metrics"][x_key], points[i]["metrics"][y_key]))
+    front, best_y = [], math.inf
+    for i in order:
+        y = points[i]["metrics"][y_key]
+        if y < best_y:
+            front.append(i)
+            best_y = y
+    return front
+
+
+def weight_grid(switch_weights: Sequence[float], energy_weights: Sequence[float],
+                energy_switch_weight: float = ENERGY_FRONT_SWITCH_WEIGHT) -> list[tuple[float, float]]:
+    """(w_sw, 0) for each switching weight, then (energy_switch_weight, w_E) for each energy weight."""
+    grid = [(float(w), 0.0) for w in switch_weights] + [(float(energy_switch_weight), float(w)) for w in energy_weights]
+    return list(dict.fromkeys(grid))
+
+
+def run_oracle(
+    gait: str = DEFAULT_GAIT,
+    switch_weights: Sequence[float] = DEFAULT_SWITCH_WEIGHTS,
+    energy_weights: Sequence[float] = DEFAULT_ENERGY_WEIGHTS,
+    beam: int = DEFAULT_BEAM,
+    per_level: int = DEFAULT_PER_LEVEL,
+    n_steps: int | None = None,
+    env_kwargs: Mapping[str, Any] | None = None,
+    jobs: int | None = None,
+    progress: Callable[[int, int, Mapping[str, Any], float], None] | None = None,
+    energy_switch_weight: float = ENERGY_FRONT_SWITCH_WEIGHT,
+) -> dict[str, Any]:
+    """Every weight pair of the grid (in ``jobs`` worker processes, default: the CPU count),
+    replayed and scored; returns the oracle document (``ORACLE_FORMAT``) with both fronts."""
+    t0 = time.perf_counter()
+    cpu0 = time.process_time()
+    kwargs = dict(env_kwargs or {})
+    # bad arguments fail here, before any worker starts; and the search is compiled (and
+    # cached) once here rather than in every worker at the same time
+    beam_search(oracle_env(gait, **kwargs), 0.0, 0.0, beam=1, per_level=1, n_steps=1)
+    tasks = [OracleTask(ws, we, str(gait), tuple(sorted(kwargs.items())), int(beam), int(per_level), n_steps)
+             for ws, we in weight_grid(switch_weights, energy_weights, energy_switch_weight)]
+    jobs = min(len(tasks), os.cpu_count() or 1) if jobs is None else max(1, int(jobs))
+    points: list[dict[str, Any] | None] = [None] * len(tasks)
+
+    def done(i: int, point: dict[str, Any], n_done: int) -> None:
+        points[i] = point
+        if progress is not None:
+            progress(n_done, len(tasks), point, time.perf_counter() - t0)
+
+    if jobs == 1:
+        for i, task in enumerate(tasks):
+            done(i, run_task(task), i + 1)
+    else:
+        ctx = multiprocessing.get_context("spawn" if "torch" in sys.modules else None)
+        with concurrent.futures.ProcessPoolExecutor(max_workers=jobs, mp_context=ctx) as pool:
+            futures = {pool.submit(run_task, t): i for i, t in enumerate(tasks)}
+            for n_done, fut in enumerate(concurrent.futures.as_completed(futures), start=1):
+                done(futures[fut], fut.result(), n_done)
+    pts = [p for p in points if p is not None]
+    env = oracle_env(gait, **kwargs)
+    return {
+        "format": ORACLE_FORMAT,
+        "gait": env.gait_cycle.name,
+        "env": {"noise": "none", **kwargs, "n_rails": env.hydraulics.n_rails, "dt": env.dt, "n_steps": env.n_steps},
+        "objective": "sum_k e_phi2_k^2 [deg^2] + switch_weight * n_F,sw + energy_weight * E_in [J]",
+        "search": {"method": "beam", "beam": int(beam), "per_level": int(per_level), "n_steps": n_steps or env.n_steps},
+        "points": pts,
+        "front_switches": pareto(pts, "n_force_switches"),
+        "front_energy": pareto(pts, "energy_in_j"),
+        "wall_time_s": time.perf_counter() - t0,
+        "cpu_time_s_main": time.process_time() - cpu0,
+        "jobs": jobs,
+    }
+
+
+# ------------------------------------------------------------------------------ files
+CSV_COLUMNS = ("switch_weight", "energy_weight", "e_pos_rms_deg", "e_vel_rms_rad_s", "e_mgrf_rms_nm", "energy_in_j",
+               "n_force_switches", "max_abs_pos_err_deg", "on_switch_front", "on_energy_front", "terminated_by")
+
+
+def write_oracle(doc: Mapping[str, Any], out_dir: str | Path, figure: bool = True) -> list[Path]:
+    """``oracle.json`` (the document), ``oracle.csv`` (one row per point) and ``oracle.png``."""
+    from exo_env.harness import _jsonable
+    from exo_env.trace import write_csv_atomic, write_text_atomic
+
+    out = Path(out_dir)
+    paths = [write_text_atomic(out / "oracle.json", json.dumps(_jsonable(doc), indent=1) + "\n")]
+    fs, fe = set(doc["front_switches"]), set(doc["front_energy"])
+    rows = []
+    for i, p in enumerate(doc["points"]):
+        m = p["metrics"]
+        rows.append([p["switch_weight"], p["energy_weight"], m["e_pos_rms_deg"], m["e_vel_rms_rad_s"],
+                     m["e_mgrf_rms_nm"], m["energy_in_j"], m["n_force_switches"], m["max_abs_pos_err_deg"],
+                     int(i in fs), int(i in fe), p["terminated_by"]])
+    paths.append(write_csv_atomic(out / "oracle.csv", list(CSV_COLUMNS), rows))
+    if figure:
+        paths.append(plot_oracle(doc, out / "oracle.png"))
+    return paths
+
+
+def plot_oracle(doc: Mapping[str, Any], path: str | Path) -> Path:
+    """The two achievable fronts: e_φ2,rms against n_F,sw and against E_in (all points grey)."""
+    from exo_env.figures import finish_figure, pyplot
+
+    plt = pyplot()
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    pts = doc["points"]
+    for ax, key, front, label in ((axes[0], "n_force_switches", doc["front_switches"], "force switches n_F,sw"),
+                                  (axes[1], "energy_in_j", doc["front_energy"], "supply energy E_in [J]")):
+        ax.plot([p["metrics"][key] for p in pts], [p["metrics"]["e_pos_rms_deg"] for p in pts], "o", color="0.7",
+                ms=4, label="searched weights")
+        ax.plot([pts[i]["metrics"][key] for i in front], [pts[i]["metrics"]["e_pos_rms_deg"] for i in front], "o-",
+                color="C3", ms=5, label="achievable front (replayed)")
+        ax.set_xlabel(label)
+        ax.set_ylabel("e_φ2,rms [deg]")
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    return finish_figure(fig, path, f"Oracle bound on {doc['gait']} (true simulator, noise none, "
+                                    f"beam {doc['search']['beam']})")
+
+
+def load_oracle(path: str | Path) -> dict[str, Any]:
+    """An ``oracle.json`` written by ``exo oracle`` (JSON only; errors name the file)."""
+    path = Path(path)
+    if path.is_dir():
+        path = path / "oracle.json"
+    try:
+        doc = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError) as exc:
+        raise ValueError(f"{path}: not a readable oracle.json ({exc})") from None
+    if not isinstance(doc, dict) or doc.get("format") != ORACLE_FORMAT or not isinstance(doc.get("points"), list):
+        raise ValueError(f"{path}: not an oracle file of format {ORACLE_FORMAT!r} (written by `exo oracle`)")
+    return doc
+
+
+def front_near(doc: Mapping[str, Any], switches: float) -> dict[str, Any] | None:
+    """The switches-front point whose n_F,sw is nearest ``switches`` (None without points)."""
+    front = [doc["points"][i] for i in doc["front_switches"]]
+    if not front:
+        return None
+    return min(front, key=lambda p: abs(p["metrics"]["n_force_switches"] - switches))

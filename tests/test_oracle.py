@@ -1,0 +1,150 @@
+"""``exo oracle`` on tiny problems: the beam search equals exhaustive enumeration when its beam
+covers every sequence, is never worse than a controller's sequence it is seeded with, and its
+cost is the one the replay through ``env.step`` gives. Costs are recomputed here from the
+environment's own ``info`` (the public step), never with the search's code."""
+
+from __future__ import annotations
+
+import itertools
+import json
+import math
+
+import numpy as np
+import pytest
+
+from exo_env.compare import oracle_markdown, oracle_summary
+from exo_env.oracle import beam_search, load_oracle, oracle_env, pareto, run_oracle, write_oracle
+
+W_SW, W_E = 0.5, 0.05  # deg² per switch, deg² per J: every term of the cost matters
+
+
+def _step_cost(info: dict) -> float:
+    return math.degrees(info["shank_angle"] - info["shank_angle_ref"]) ** 2
+
+
+def _cost_of(env, commands) -> float:
+    """Σ e² + w_sw n_F,sw + w_E E_in of a sequence, through env.step from reset."""
+    env.reset(seed=0)
+    total, info = 0.0, {}
+    for c in commands:
+        info = env.step(np.asarray(c))[4]
+        total += _step_cost(info)
+    return total + W_SW * info["n_force_switches"] + W_E * info["energy_in"]
+
+
+def test_full_beam_equals_exhaustive_enumeration():
+    env = oracle_env()
+    env.reset(seed=0)
+    root = env.get_state()
+    commands = [np.array(c) for c in itertools.product(range(2), repeat=4)]
+    best, best_seq = math.inf, None
+    # depth-first over all 16³ sequences, branching with snapshots of the public API
+    for c1 in commands:
+        env.set_state(root)
+        i1 = env.step(c1)[4]
+        s1 = env.get_state()
+        for c2 in commands:
+            env.set_state(s1)
+            i2 = env.step(c2)[4]
+            s2 = env.get_state()
+            for c3 in commands:
+                env.set_state(s2)
+                i3 = env.step(c3)[4]
+                cost = (_step_cost(i1) + _step_cost(i2) + _step_cost(i3) + W_SW * i3["n_force_switches"]
+                        + W_E * i3["energy_in"])
+                if cost < best:
+                    best, best_seq = cost, (c1, c2, c3)
+    res = beam_search(env, W_SW, W_E, beam=256, per_level=256, n_steps=3)
+    assert res.cost == pytest.approx(best, rel=1e-12)
+    np.testing.assert_array_equal(res.commands, np.array(best_seq))
+    assert res.n_expanded == 16 + 256 + 4096
+    # a small beam can only be as good or worse
+    assert beam_search(env, W_SW, W_E, beam=2, per_level=1, n_steps=3).cost >= best - 1e-12
+
+
+def test_search_is_no_worse_than_the_controller_it_is_seeded_with():
+    from exo_env.harness import make_controller
+
+    env = oracle_env()
+    obs, _ = env.reset(seed=0)
+    ctl = make_controller("pd-fsa2")
+    ctl.reset(0, env.describe())
+    seed = []
+    for _ in range(15):
+        a = np.asarray(ctl.act(obs.copy()), dtype=np.int64)
+        seed.append(a)
+        obs = env.step(a)[0]
+    seed = np.array(seed)
+    seed_cost = _cost_of(env, seed)
+    # a greedy search (beam 1) alone does worse than the controller here; seeded it cannot
+    assert beam_search(env, W_SW, W_E, beam=1, per_level=1, n_steps=15).cost > seed_cost
+    for beam in (1, 2, 3):
+        res = beam_search(env, W_SW, W_E, beam=beam, per_level=1, n_steps=15, seed_commands=seed)
+        assert res.cost <= seed_cost + 1e-9
+    # the search's cost is the replayed cost of its sequence, exactly (the same compiled step)
+    assert _cost_of(env, res.commands) == pytest.approx(res.cost, rel=1e-12)
+    with pytest.raises(ValueError, match="seed_commands"):
+        beam_search(env, W_SW, W_E, beam=3, n_steps=15, seed_commands=seed[:5])
+
+
+def test_oracle_run_files_and_fronts(tmp_path):
+    doc = run_oracle(switch_weights=(0.0, 5.0), energy_weights=(1.0,), beam=4, per_level=2, n_steps=8, jobs=1)
+    assert [(p["switch_weight"], p["energy_weight"]) for p in doc["points"]] == [(0.0, 0.0), (5.0, 0.0), (0.2, 1.0)]
+    env = oracle_env()
+    for p in doc["points"]:
+        # the reported metrics are the replay's: recompute the RMS error from env.step here
+        env.reset(seed=0)
+        errs = [0.0] + [math.degrees(i["shank_angle"] - i["shank_angle_ref"])
+                        for i in (env.step(np.asarray(c))[4] for c in p["commands"])]
+        assert p["metrics"]["e_pos_rms_deg"] == pytest.approx(math.sqrt(np.mean(np.square(errs))), rel=1e-12)
+        assert p["search_cost"] == pytest.approx(p["replay_cost"], rel=1e-12)
+    paths = write_oracle(doc, tmp_path, figure=False)
+    assert {p.name for p in paths} == {"oracle.json", "oracle.csv"}
+    loaded = load_oracle(tmp_path)
+    assert loaded["front_switches"] == doc["front_switches"]
+    md = oracle_markdown(oracle_summary(loaded, "oracle.json"), [], [])
+    assert "Oracle bound" in md and "not a controller" in md
+
+
+def test_pareto_front_by_hand():
+    pts = [{"metrics": {"n": n, "e_pos_rms_deg": e}} for n, e in [(10, 0.5), (20, 0.2), (15, 0.6), (30, 0.2), (5, 0.9)]]
+    assert pareto(pts, "n") == [4, 0, 1]
+
+
+def test_bad_oracle_files(tmp_path):
+    (tmp_path / "oracle.json").write_text(json.dumps({"format": "something else", "points": []}))
+    with pytest.raises(ValueError, match="exo oracle"):
+        load_oracle(tmp_path / "oracle.json")
+    with pytest.raises(ValueError, match="noise"):
+        oracle_env(noise="small")
+    with pytest.raises(ValueError, match="switch_weight"):
+        beam_search(oracle_env(), -1.0, 0.0)
+
+
+def test_cli_oracle_then_compare_shows_the_bound(tmp_path, capsys):
+    from exo_env import cli
+
+    odir = tmp_path / "o"
+    argv = ["oracle", "--switch-weights", "0", "3", "--energy-weights", "--beam", "4", "--per-level", "2",
+            "--steps", "6", "--jobs", "1", "--no-figures", "--out", str(odir)]
+    assert cli.main(argv) == 0
+    out = capsys.readouterr().out
+    assert "[2/2]" in out and "switches front" in out
+    assert cli.main(argv) == 2  # refuses to overwrite without --overwrite
+    capsys.readouterr()
+    cdir = tmp_path / "c"
+    assert cli.main(["compare", "--controllers", "nearest-level", "--scenarios", "no-noise", "--seeds", "1",
+                     "--jobs", "1", "--no-figures", "--oracle", str(odir / "oracle.json"), "--out", str(cdir)]) == 0
+    md = (cdir / "summary.md").read_text()
+    assert "## Oracle bound" in md and "not a controller" in md and "`nearest-level` | `no-noise`" in md
+    agg = json.loads((cdir / "aggregate.json").read_text())
+    assert agg["settings"]["oracle"]["label"].startswith("oracle")
+    # an oracle of another gait is refused
+    doc = json.loads((odir / "oracle.json").read_text())
+    doc["gait"] = "another_gait"
+    (tmp_path / "other.json").write_text(json.dumps(doc))
+    capsys.readouterr()
+    assert cli.main(["compare", "--controllers", "nearest-level", "--scenarios", "no-noise", "--seeds", "1",
+                     "--jobs", "1", "--no-figures", "--oracle", str(tmp_path / "other.json"),
+                     "--out", str(tmp_path / "c2")]) == 2
+    assert "another_gait" in capsys.readouterr().err
