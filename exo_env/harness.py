@@ -64,8 +64,9 @@ class Scenario:
 
 # The ``model-mismatch`` scenario's relative half-ranges (uniform, one factor per group and seed).
 # Masses and friction as in the shipped policy's training randomisation (configs/ppo.yaml);
-# contact stiffness and damping, dead volume and valve timing within the spread of the fitted
-# and the thesis's values and of valve datasheets (docs/RESULTS.md, "Model mismatch").
+# contact stiffness and damping, dead volume (itself an assumed value) and valve timing are
+# assumed identification uncertainties, well inside the gap between the fitted and the thesis's
+# contact constants (docs/RESULTS.md, "Model mismatch").
 MISMATCH_SPREADS: tuple[tuple[str, float], ...] = (
     ("mass_spread", 0.1),  # segment masses and inertias ±10 %
     ("friction_spread", 0.3),  # knee friction ±30 %
