@@ -108,6 +108,7 @@ def _cmd_describe(args: argparse.Namespace) -> int:
     print(f"action space {env.action_space}; observation ({len(d.observation_names)}):")
     print("  " + ", ".join(d.observation_names))
     print(f"{d.force_levels.n_levels} force levels [N]: " + " ".join(f"{f:.0f}" for f in d.force_levels.forces_n))
+    print(f"{env.plant.n_force_classes} distinct forces (a force switch is a change between them)")
     return 0
 
 
