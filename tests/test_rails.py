@@ -116,3 +116,31 @@ def test_switch_count_on_a_hand_made_command_sequence():
         assert info["n_force_switches"] == expected
     np.testing.assert_array_equal(info["valve_switches"], valve)  # valve switches still count command changes
     assert expected < sum(1 for a, b in zip([c0, *seq], seq) if a != b)  # some command changes kept the force
+
+
+def test_three_rail_energy_balance_closes():
+    """Over a gait cycle with three rails: E_in = ΔE_stored + W_knee + E_throttle + E_returned (to
+    1 % of the energy drawn), with the tank alone receiving the returned energy."""
+    from test_integrator import stored_energy
+
+    from baselines.nearest_level import NearestLevelController
+
+    env = KneeExoEnv(pressure_rails=3, noise="none", grf="data")
+    ctrl = NearestLevelController()
+    obs, _ = env.reset(seed=0)
+    ctrl.reset(0, env.describe())
+    S0 = env._S.copy()
+    rng = np.random.default_rng(1)
+    levels = env.plant.levels
+    while True:
+        k = levels.index_of(ctrl.act(obs)) + int(rng.integers(-3, 4))
+        obs, _, terminated, truncated, info = env.step(levels.commands[min(max(k, 0), levels.n_levels - 1)])
+        assert not terminated
+        if truncated:
+            break
+    S = env._S
+    balance = (stored_energy(S, env.plant) - stored_energy(S0, env.plant) + S[K.S_W_MECH] + S[K.S_E_THROTTLE]
+               + S[K.S_E_RETURN])
+    assert S[K.S_E_GROSS] > 10.0
+    assert abs(S[K.S_E_IN] - balance) <= 0.01 * S[K.S_E_GROSS], (S[K.S_E_IN], balance, S[K.S_E_GROSS])
+    assert abs(S[K.S_E_RETURN]) < 0.02 * S[K.S_E_GROSS]  # 1 atm × the oil volume sent to the tank
