@@ -10,6 +10,7 @@ import pytest
 from info_checks import assert_info_equal
 
 from exo_env.env import KneeExoEnv
+from exo_env.harness import MISMATCH_SPREADS
 from exo_env.metrics import run_metrics
 from exo_env.snapshot import EnvState, SnapshotMismatchError
 from exo_env.trace import flatten_info
@@ -88,8 +89,12 @@ def test_pickled_snapshot_restores_into_a_fresh_environment():
     _assert_same(first, _run(fresh, 65))
 
 
-def test_restore_rebuilds_a_randomised_plant():
-    kw = dict(randomize={"mass_spread": 0.2, "friction_spread": 0.3, "cadence": (0.9, 1.1)})
+@pytest.mark.parametrize("randomize", [
+    {"mass_spread": 0.2, "friction_spread": 0.3, "cadence": (0.9, 1.1)},
+    dict(MISMATCH_SPREADS),  # hydraulics and contact rebuilt too
+])
+def test_restore_rebuilds_a_randomised_plant(randomize):
+    kw = {"randomize": randomize}
     env = KneeExoEnv(**kw)
     env.reset(seed=2)
     _run(env, 10)
@@ -100,6 +105,7 @@ def test_restore_rebuilds_a_randomised_plant():
     assert other.plant.leg != env.plant.leg
     other.set_state(state)
     assert other.plant.leg == env.plant.leg and other.time_scale == env.time_scale
+    assert other.plant.hydraulics == env.plant.hydraulics and other.plant.contact == env.plant.contact
     _assert_same(first, _run(other, 50))
 
 
