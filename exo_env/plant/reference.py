@@ -49,10 +49,10 @@ class ReferenceResult:
     shank_angle: np.ndarray  # rad
     shank_rate: np.ndarray  # rad/s
     pressures: np.ndarray  # Pa, (n, 4)
-    energy_in: np.ndarray  # J, net from the HP rail
-    energy_drawn: np.ndarray  # J, outflow of the HP rail only
+    energy_in: np.ndarray  # J, net from the supply rails (all above the tank)
+    energy_drawn: np.ndarray  # J, outflow of the supply rails only
     energy_throttle: np.ndarray  # J
-    energy_returned: np.ndarray  # J, into the lower rails
+    energy_returned: np.ndarray  # J, into the tank (the lowest rail)
     work_on_knee: np.ndarray  # J
 
 
@@ -267,10 +267,10 @@ def simulate_reference(
             dx[2 + i] = hyd.bulk_modulus(p[i]) / vol[i] * (sum(q) - dvol_dz1[i] * dz1)
             if xs[2 + i] <= hyd.p_min and dx[2 + i] < 0.0:
                 dx[2 + i] = 0.0  # cavitation floor
-            dx[6] += rails[-1] * q[-1]
-            dx[7] += rails[-1] * max(q[-1], 0.0)
+            dx[6] += sum(rails[j] * q[j] for j in range(1, n_rails))  # every supply rail above the tank
+            dx[7] += sum(max(rails[j] * q[j], 0.0) for j in range(1, n_rails))
             dx[8] += sum((rails[j] - p[i]) * q[j] for j in range(n_rails))
-            dx[9] -= sum(rails[j] * q[j] for j in range(n_rails - 1))
+            dx[9] -= rails[0] * q[0]  # delivered into the tank
         # work on the knee: F_hyd dz1 (the piston's own displacement)
         dx[10] = f_hyd * dz1
         return dx
