@@ -27,11 +27,6 @@ def _set_numba_cache_dir() -> None:
 
 _set_numba_cache_dir()
 
-# A safety net above any sensible episode (50 s at the default 10 ms); the environment itself
-# truncates after its ``n_cycles`` gait cycles.
-MAX_EPISODE_STEPS = 5000
-
-
 def register_envs() -> None:
     """Register ``exo_env/KneeExo-v0`` (called by Gymnasium through the entry point)."""
     from gymnasium.envs.registration import register, registry
@@ -41,7 +36,8 @@ def register_envs() -> None:
             id="exo_env/KneeExo-v0",
             entry_point="exo_env.env:KneeExoEnv",
             vector_entry_point="exo_env.vector:KneeExoVectorEnv",
-            max_episode_steps=MAX_EPISODE_STEPS,
+            # no max_episode_steps: the environment truncates after its own n_cycles gait cycles,
+            # and a step limit would cut long episodes (small dt, many cycles) silently
         )
 
 

@@ -74,9 +74,13 @@ def _cmd_gait(args: argparse.Namespace) -> int:
     if args.action == "check":
         if not args.path:
             raise SystemExit("exo gait check: give the path of a gait CSV")
+        from exo_env.params import ConfigError
+        from exo_env.plant.leg import leg_params_of_gait
+
         try:
             g = load_gait(args.path)
-        except GaitDataError as exc:
+            leg_params_of_gait(g)  # the sidecar's leg parameters, checked as the environment checks them
+        except (GaitDataError, ConfigError) as exc:
             print(f"invalid: {exc}", file=sys.stderr)
             return 1
         ang = g.segment_angles()

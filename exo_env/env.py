@@ -12,12 +12,13 @@ import numpy as np
 from gymnasium import spaces
 
 from exo_env import env_kernel as EK
+from exo_env.checks import integer_in, is_real, real_in
 from exo_env.gait import GaitCycle, load_gait
 from exo_env.paths import CONFIG_DIR
 from exo_env.plant import kernel as K
 from exo_env.plant.contact import ContactParams
 from exo_env.plant.hydraulics import ForceLevels, HydraulicParams
-from exo_env.plant.leg import LegParams
+from exo_env.plant.leg import LegParams, leg_params_of_gait
 from exo_env.plant.plant import GRF_MODES, IntegratorSettings, Plant
 from exo_env.plant.trajectory import build_gait_table
 from exo_env.plant.transmission import TransmissionParams
@@ -25,6 +26,23 @@ from exo_env.randomization import Randomization
 from exo_env.sensors import NoiseSpec, parse_noise
 
 DEFAULT_GAIT = "opensim_subject01"
+MAX_CYCLES = 1000  # gait cycles per episode (about 20 minutes of walking)
+MAX_REWARD_WEIGHT = 1e6  # each W_i: far above the defaults (10, 1, 0.75), far below float overflow
+
+
+def _reward_weights(weights: Any) -> tuple[float, ...]:
+    """(W1, W2, W3[, W4]) as floats; anything but a sequence of 3 or 4 numbers in
+    [0, MAX_REWARD_WEIGHT] (a string is not a sequence of numbers) is an error."""
+    ok = isinstance(weights, (Sequence, np.ndarray)) and not isinstance(weights, (str, bytes))
+    items = list(weights) if ok else []
+    if not ok or len(items) not in (3, 4) or not all(
+        is_real(x) and math.isfinite(float(x)) and 0.0 <= float(x) <= MAX_REWARD_WEIGHT for x in items
+    ):
+        raise ValueError(
+            f"reward_weights must be three or four numbers in [0, {MAX_REWARD_WEIGHT:g}] (W1, W2, W3[, W4]), "
+            f"got {weights!r}"
+        )
+    return tuple(float(x) for x in items)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -59,6 +77,25 @@ def _entry_point(dispatcher, args: tuple):
         dispatcher.compile(sig)
     cres = dispatcher.overloads.get(sig)
     return cres.entry_point if cres is not None else dispatcher
+
+
+def _action_vector(action: Any, n_rails: int) -> np.ndarray:
+    """``action`` as a fresh contiguous int64 vector (the type the compiled step expects).
+
+    Integer arrays pass straight through (the rail range is checked by the compiled step);
+    floats must be integral rail indices; anything else (strings, complex numbers, None,
+    integers beyond int64) is a ``ValueError`` naming the action."""
+    try:
+        a = np.asarray(action)
+        if a.ndim == 1 and a.dtype.kind in "iub":
+            return np.array(a, dtype=np.int64)
+        if a.ndim == 1 and a.dtype.kind in "fO":
+            x = a.astype(np.float64)  # object arrays: Python ints of any size become floats
+            if np.all((x >= 0) & (x <= n_rails - 1) & (np.mod(x, 1) == 0)):
+                return x.astype(np.int64)
+    except (TypeError, ValueError, OverflowError):
+        pass
+    raise ValueError(f"action must be a vector of 4 integer rail indices in [0, {n_rails - 1}], got {action!r}")
 
 
 class KneeExoEnv(gym.Env):
@@ -181,35 +218,26 @@ class KneeExoEnv(gym.Env):
         super().__init__()
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
-        if grf not in GRF_MODES:
+        if not isinstance(grf, str) or grf not in GRF_MODES:
             raise ValueError(f"grf must be one of {sorted(GRF_MODES)}, got {grf!r}")
         if not isinstance(torque_sensor, (bool, np.bool_)):
             raise ValueError(f"torque_sensor must be True or False, got {torque_sensor!r}")
-        if not isinstance(n_cycles, (int, np.integer)) or n_cycles < 1:
-            raise ValueError(f"n_cycles must be an integer >= 1, got {n_cycles!r}")
-        if not isinstance(preview_steps, (int, np.integer)) or not 0 <= preview_steps <= 50:
-            raise ValueError(f"preview_steps must be an integer in [0, 50], got {preview_steps!r}")
-        if not (isinstance(max_angle_error_deg, (int, float)) and 0 < max_angle_error_deg <= 180):
-            raise ValueError(f"max_angle_error_deg must lie in (0, 180], got {max_angle_error_deg!r}")
-        try:
-            w = tuple(float(x) for x in reward_weights)
-        except (TypeError, ValueError):
-            w = ()
-        if len(w) not in (3, 4) or not all(math.isfinite(x) and x >= 0 for x in w):
-            raise ValueError(
-                f"reward_weights must be three or four finite numbers >= 0 (W1, W2, W3[, W4]), got {reward_weights!r}"
-            )
+        self.n_cycles = integer_in("n_cycles", n_cycles, 1, MAX_CYCLES)
+        self.preview_steps = integer_in("preview_steps", preview_steps, 0, 50)
+        self.dt = real_in("dt", dt, 1e-4, 0.1, unit="s")
+        self.max_angle_error_deg = real_in("max_angle_error_deg", max_angle_error_deg, 0.0, 180.0, low_open=True)
+        w = _reward_weights(reward_weights)
+        if contact is not None and grf != "model":
+            raise ValueError(f"contact={contact!r} is only used with grf='model', got grf={grf!r}: drop one of them")
+        if not isinstance(gait, (str, Path, GaitCycle)):
+            raise ValueError(f"gait must be a shipped gait name, a path to a gait CSV or a GaitCycle, got {gait!r}")
 
         self.render_mode = render_mode
         self.gait_cycle = gait if isinstance(gait, GaitCycle) else load_gait(gait)
         self.noise = parse_noise(noise)
         self.torque_sensor = bool(torque_sensor)
         self.grf = grf
-        self.n_cycles = int(n_cycles)
-        self.dt = float(dt)
         self.integrator = IntegratorSettings.parse(integrator)
-        self.max_angle_error_deg = float(max_angle_error_deg)
-        self.preview_steps = int(preview_steps)
         self.reward_weights = w
         self.randomize = Randomization.parse(randomize)
 
@@ -218,8 +246,9 @@ class KneeExoEnv(gym.Env):
         self.transmission = (
             transmission if isinstance(transmission, TransmissionParams) else TransmissionParams.load(transmission)
         )
-        leg_name = leg if leg is not None else self.gait_cycle.meta.get("leg_params", "thesis_humod")
-        self.nominal_leg = leg_name if isinstance(leg_name, LegParams) else LegParams.load(leg_name)
+        self.nominal_leg = leg if isinstance(leg, LegParams) else (
+            LegParams.load(leg) if leg is not None else leg_params_of_gait(self.gait_cycle)
+        )
         self.contact = self._resolve_contact(contact) if grf == "model" else None
         self._build_plant(1.0, self.nominal_leg)
 
@@ -325,9 +354,10 @@ class KneeExoEnv(gym.Env):
         period = self.plant.gait.period_s
         t0 = float(rng.uniform(0.0, period)) if rz.random_phase else 0.0
         if options and "phase" in options:
-            phase = float(options["phase"])
-            if not 0.0 <= phase < 1.0:
-                raise ValueError(f"options['phase'] must lie in [0, 1), got {phase!r}")
+            phase = options["phase"]
+            if not (is_real(phase) and 0.0 <= float(phase) < 1.0):  # NaN fails the comparison too
+                raise ValueError(f"options['phase'] must be a number in [0, 1) (fraction of the gait cycle), got {phase!r}")
+            phase = float(phase)
             t0 = phase * period
         self._t0 = t0
 
@@ -338,7 +368,9 @@ class KneeExoEnv(gym.Env):
             self._Z = np.zeros(EK.Z_SIZE, dtype=np.int64)
             self._W = np.zeros(EK.work_size(self.hydraulics.n_rails))
             self._E = np.zeros(EK.E_SIZE)
-            self._obs = np.empty(len(self.observation_names), dtype=np.float32)
+            # in the space from the start: an entry that would be NaN keeps its last value
+            self._obs = np.clip(np.zeros(len(self.observation_names), dtype=np.float32),
+                                self.observation_space.low, self.observation_space.high)
             self._bounds = np.stack([self.observation_space.low, self.observation_space.high])
             self._normals = np.empty((128, 3))
             self._bind_work_arrays()
@@ -421,10 +453,7 @@ class KneeExoEnv(gym.Env):
     def step(self, action):
         if self._S is None:
             raise RuntimeError("call reset() before step()")
-        a = np.asarray(action)
-        if a.ndim != 1 or not (np.issubdtype(a.dtype, np.integer) or np.all(np.mod(a, 1) == 0)):
-            raise ValueError(f"action must be a vector of 4 integer rail indices, got {action!r}")
-        cmd = np.array(a, dtype=np.int64)  # a fresh contiguous int64 vector: the type the step expects
+        cmd = _action_vector(action, self.hydraulics.n_rails)
         if self._k_normal >= len(self._normals):
             self._draw_normals()
         if not self._compiled_step(cmd, self._normals, self._k_normal, self._t0, *self._step_args):

@@ -55,41 +55,56 @@ def command_code(cmd: np.ndarray, n_rails: int) -> int:
 
 
 @hot_njit
+def _put(obs: np.ndarray, i: int, value: float, low: np.ndarray, high: np.ndarray) -> None:
+    """obs[i] = value clipped into [low[i], high[i]] (±inf land on the bounds); NaN is not
+    stored: obs[i] keeps its last value."""
+    if value == value:
+        obs[i] = min(max(value, low[i]), high[i])
+
+
+@hot_njit
+def _keep_finite(buf: np.ndarray, i: int, value: float) -> None:
+    """buf[i] = value if it is finite; otherwise buf[i] keeps its last (finite) value."""
+    if math.isfinite(value):
+        buf[i] = value
+
+
+@hot_njit
 def fill_observation(
     S: np.ndarray, G: np.ndarray, period: float, dt: float, row: np.ndarray, out: np.ndarray,
     cmd: np.ndarray, E: np.ndarray, R: np.ndarray, low: np.ndarray, high: np.ndarray, obs: np.ndarray,
     ahead: np.ndarray,
 ) -> None:
-    """Write the observation (layout: ``KneeExoEnv.observation_names``) into ``obs``, clipped;
+    """Write the observation (layout: ``KneeExoEnv.observation_names``) into ``obs``, clipped
+    into [low, high]; an entry whose value is NaN keeps its previous (finite) value, so no NaN
+    ever leaves the environment (the step reports the non-finite state as its termination).
     ``row`` is the gait sample at the current time, ``ahead`` a work row of ``G.shape[1]``."""
     t = S[K.S_T]
     n_prev = int(E[E_N_PREVIEW])
-    obs[0] = R[R_ANGLE_MEAS]
-    obs[1] = R[R_RATE_MEAS]
-    obs[2] = row[K.G_PHI2]
-    obs[3] = row[K.G_DPHI2]
-    obs[4] = row[K.G_DDPHI2]
+    _put(obs, 0, R[R_ANGLE_MEAS], low, high)
+    _put(obs, 1, R[R_RATE_MEAS], low, high)
+    _put(obs, 2, row[K.G_PHI2], low, high)
+    _put(obs, 3, row[K.G_DPHI2], low, high)
+    _put(obs, 4, row[K.G_DDPHI2], low, high)
     k = 5
     for j in range(1, n_prev + 1):
         K.gait_sample(G, t + j * dt, period, ahead)
-        obs[k] = ahead[K.G_PHI2]
-        obs[k + 1] = ahead[K.G_DPHI2]
+        _put(obs, k, ahead[K.G_PHI2], low, high)
+        _put(obs, k + 1, ahead[K.G_DPHI2], low, high)
         k += 2
-    obs[k] = row[K.G_MKNEE]
-    obs[k + 1] = math.pi + R[R_ANGLE_MEAS] - row[K.G_PHI3]
-    obs[k + 2] = R[R_RATE_MEAS] - row[K.G_DPHI3]
-    obs[k + 3] = row[K.G_DPHI2] - row[K.G_DPHI3]
-    obs[k + 4] = row[K.G_PHI1]
-    obs[k + 5] = out[K.O_RATIO]
-    obs[k + 6] = R[R_EXT_MEAS]
-    obs[k + 7] = E[E_TORQUE_SENSOR]
+    _put(obs, k, row[K.G_MKNEE], low, high)
+    _put(obs, k + 1, math.pi + R[R_ANGLE_MEAS] - row[K.G_PHI3], low, high)
+    _put(obs, k + 2, R[R_RATE_MEAS] - row[K.G_DPHI3], low, high)
+    _put(obs, k + 3, row[K.G_DPHI2] - row[K.G_DPHI3], low, high)
+    _put(obs, k + 4, row[K.G_PHI1], low, high)
+    _put(obs, k + 5, out[K.O_RATIO], low, high)
+    _put(obs, k + 6, R[R_EXT_MEAS], low, high)
+    _put(obs, k + 7, E[E_TORQUE_SENSOR], low, high)
     for i in range(4):
-        obs[k + 8 + i] = cmd[i]
+        _put(obs, k + 8 + i, cmd[i], low, high)
     phase = 2.0 * math.pi * (t % period) / period
-    obs[k + 12] = math.sin(phase)
-    obs[k + 13] = math.cos(phase)
-    for i in range(obs.shape[0]):
-        obs[i] = min(max(obs[i], low[i]), high[i])
+    _put(obs, k + 12, math.sin(phase), low, high)
+    _put(obs, k + 13, math.cos(phase), low, high)
 
 
 @hot_njit
@@ -102,32 +117,33 @@ def measure(S: np.ndarray, out: np.ndarray, E: np.ndarray, normals: np.ndarray, 
 
 @hot_njit
 def fill_info(S: np.ndarray, row: np.ndarray, out: np.ndarray, R: np.ndarray, t0: float, info: np.ndarray) -> None:
-    """The ``info`` values (``INFO_SCALARS``, then the pressures and the GRF force)."""
-    info[0] = S[K.S_T] - t0
-    info[1] = S[K.S_PHI2]
-    info[2] = row[K.G_PHI2]
-    info[3] = S[K.S_DPHI2]
-    info[4] = row[K.G_DPHI2]
-    info[5] = out[K.O_PSI]
-    info[6] = math.pi + row[K.G_PHI2] - row[K.G_PHI3]
-    info[7] = out[K.O_FHYD]
-    info[8] = out[K.O_MHYD]
-    info[9] = out[K.O_MGRF]
-    info[10] = row[K.G_MGRF]
-    info[11] = row[K.G_MKNEE]
-    info[12] = out[K.O_MEXT]
-    info[13] = out[K.O_RATIO]
-    info[14] = out[K.O_Z1]
-    info[15] = R[R_ESH]
-    info[16] = S[K.S_E_IN]
-    info[17] = S[K.S_E_GROSS]
-    info[18] = S[K.S_E_THROTTLE]
-    info[19] = S[K.S_E_RETURN]
-    info[20] = S[K.S_W_MECH]
+    """The ``info`` values (``INFO_SCALARS``, then the pressures and the GRF force); a value that
+    is not finite is not stored (the entry keeps its last finite value, see ``_keep_finite``)."""
+    _keep_finite(info, 0, S[K.S_T] - t0)
+    _keep_finite(info, 1, S[K.S_PHI2])
+    _keep_finite(info, 2, row[K.G_PHI2])
+    _keep_finite(info, 3, S[K.S_DPHI2])
+    _keep_finite(info, 4, row[K.G_DPHI2])
+    _keep_finite(info, 5, out[K.O_PSI])
+    _keep_finite(info, 6, math.pi + row[K.G_PHI2] - row[K.G_PHI3])
+    _keep_finite(info, 7, out[K.O_FHYD])
+    _keep_finite(info, 8, out[K.O_MHYD])
+    _keep_finite(info, 9, out[K.O_MGRF])
+    _keep_finite(info, 10, row[K.G_MGRF])
+    _keep_finite(info, 11, row[K.G_MKNEE])
+    _keep_finite(info, 12, out[K.O_MEXT])
+    _keep_finite(info, 13, out[K.O_RATIO])
+    _keep_finite(info, 14, out[K.O_Z1])
+    _keep_finite(info, 15, R[R_ESH])
+    _keep_finite(info, 16, S[K.S_E_IN])
+    _keep_finite(info, 17, S[K.S_E_GROSS])
+    _keep_finite(info, 18, S[K.S_E_THROTTLE])
+    _keep_finite(info, 19, S[K.S_E_RETURN])
+    _keep_finite(info, 20, S[K.S_W_MECH])
     for i in range(4):
-        info[21 + i] = S[K.S_P + i]
-    info[25] = out[K.O_FX]
-    info[26] = out[K.O_FY]
+        _keep_finite(info, 21 + i, S[K.S_P + i])
+    _keep_finite(info, 25, out[K.O_FX])
+    _keep_finite(info, 26, out[K.O_FY])
 
 
 # --- layout of the step's integer array Z and float scratch array W ------------------------------
@@ -212,7 +228,8 @@ def env_step(
     w1, bound = E[E_W1], E[E_BOUND_DEG]
     reward = -(w1 * err_deg * err_deg + E[E_W2] * err_rate * err_rate + E[E_W3] * e_sh)
     reward -= E[E_W4] * (S[K.S_E_IN] - e_in_before)  # supply energy of this step (optional W4)
-    finite = True
+    # a non-finite state, or a cost that overflowed (extreme weights and errors), ends the episode
+    finite = math.isfinite(reward)
     for k in range(K.S_MEM):
         if not math.isfinite(S[k]):
             finite = False

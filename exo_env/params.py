@@ -16,6 +16,9 @@ from typing import Any, Mapping, TypeVar
 import numpy as np
 import yaml
 
+from exo_env.checks import is_real
+from exo_env.paths import CONFIG_DIR
+
 T = TypeVar("T", bound="ParamGroup")
 
 
@@ -59,12 +62,9 @@ def _check_value(name: str, value: Any, meta: Mapping[str, Any], source: str) ->
             raise ConfigError(f"{source}: '{name}' must be a list of numbers, got {value!r}")
         item = {**meta, "kind": "num"}
         return tuple(_check_value(f"{name}[{i}]", v, item, source) for i, v in enumerate(value))
-    try:
-        if isinstance(value, str):
-            raise TypeError
-        x = float(value)
-    except (TypeError, ValueError):
-        raise ConfigError(f"{source}: '{name}' must be a number, got {value!r}") from None
+    if not is_real(value):  # not a string, bool, complex number or None
+        raise ConfigError(f"{source}: '{name}' must be a number, got {value!r}")
+    x = float(value)
     if not math.isfinite(x):
         raise ConfigError(f"{source}: '{name}' must be finite, got {value!r}")
     low, high = meta.get("low"), meta.get("high")
@@ -103,8 +103,10 @@ class ParamGroup:
         checked = {k: _check_value(k, v, meta[k], source) for k, v in data.items()}
         try:
             return cls(**checked)
-        except ConfigError:
-            raise
+        except ConfigError as exc:  # a check across fields: say which file (or mapping) it was
+            if source in str(exc):
+                raise
+            raise ConfigError(f"{source}: {exc}") from None
         except (TypeError, ValueError) as exc:
             raise ConfigError(f"{source}: {exc}") from None
 
@@ -132,20 +134,87 @@ class ParamGroup:
         ]
 
 
+class _UniqueKeyLoader(yaml.SafeLoader):
+    """PyYAML's safe loader, except that a key given twice in one mapping is an error (PyYAML
+    keeps the last value silently, which hides a typo'd copy-and-paste)."""
+
+    def construct_mapping(self, node: yaml.MappingNode, deep: bool = False) -> dict[Any, Any]:
+        seen: set[Any] = set()
+        for key_node, _ in node.value:
+            key = self.construct_object(key_node, deep=deep)
+            try:
+                duplicate = key in seen
+            except TypeError:  # an unhashable key: PyYAML reports it below
+                continue
+            if duplicate:
+                raise yaml.constructor.ConstructorError(
+                    None, None, f"duplicate key {key!r}", key_node.start_mark
+                )
+            seen.add(key)
+        return super().construct_mapping(node, deep=deep)
+
+
+def read_text_utf8(path: Path, what: str = "file", error: type[ValueError] = ConfigError) -> str:
+    """The text of ``path`` decoded as UTF-8; errors (unreadable, binary, another encoding) are
+    ``error`` (default ``ConfigError``) naming the file."""
+    try:
+        return path.read_bytes().decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise error(
+            f"{path}: {what} is not UTF-8 text (byte {exc.start}: {exc.object[exc.start:exc.start + 1]!r}); "
+            "save it as UTF-8"
+        ) from None
+    except OSError as exc:
+        raise error(f"{path}: cannot read {what} ({exc.strerror or exc})") from None
+
+
+def load_yaml_text(text: str, source: str) -> Any:
+    """Parse YAML text with the duplicate-key check; errors are ``ConfigError`` naming ``source``."""
+    try:
+        return yaml.load(text, Loader=_UniqueKeyLoader)  # noqa: S506 - a SafeLoader subclass
+    except yaml.constructor.ConstructorError as exc:
+        where = f" (line {exc.problem_mark.line + 1})" if exc.problem_mark is not None else ""
+        raise ConfigError(f"{source}: {exc.problem}{where}") from None
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"{source}: not valid YAML ({exc})") from None
+
+
 def load_yaml_mapping(path: str | Path) -> dict[str, Any]:
-    """Read a YAML file that must contain one mapping; errors name the file."""
+    """Read a YAML file that must contain one non-empty mapping; errors name the file. An empty
+    file is an error, not a silent "all defaults": the file was meant to say something."""
+    if not isinstance(path, (str, Path)):
+        raise ConfigError(f"expected a configuration name or a path to a YAML file, got {path!r}")
     path = Path(path)
     if not path.is_file():
         raise ConfigError(f"{path}: configuration file not found")
-    try:
-        data = yaml.safe_load(path.read_text())
-    except yaml.YAMLError as exc:
-        raise ConfigError(f"{path}: not valid YAML ({exc})") from None
-    if data is None:
-        return {}
+    data = load_yaml_text(read_text_utf8(path, "configuration file"), str(path))
+    if data is None or data == {}:
+        raise ConfigError(f"{path}: configuration file is empty (give at least one key, or omit the file)")
     if not isinstance(data, dict):
         raise ConfigError(f"{path}: expected a mapping of parameter names to values")
     return data
+
+
+def config_path(subdir: str, name_or_path: Any, argument: str) -> Path:
+    """The YAML file of a configuration argument: ``configs/SUBDIR/NAME.yaml`` for a shipped
+    name, else the path given. Anything but a string or a path, and a name that is neither, is a
+    ``ConfigError`` naming the argument."""
+    if not isinstance(name_or_path, (str, Path)):
+        raise ConfigError(
+            f"{argument}: expected a configuration name (configs/{subdir}/NAME.yaml) or a path to a YAML file, "
+            f"got {name_or_path!r}"
+        )
+    text = str(name_or_path)
+    named = CONFIG_DIR / subdir / f"{text}.yaml"
+    if named.is_file():
+        return named
+    path = Path(name_or_path)
+    if path.is_file():
+        return path
+    shipped = ", ".join(sorted(p.stem for p in (CONFIG_DIR / subdir).glob("*.yaml"))) or "none"
+    raise ConfigError(
+        f"{path}: {argument} configuration file not found (not a file, nor a name in configs/{subdir}/: {shipped})"
+    )
 
 
 def as_array(group: ParamGroup, names: tuple[str, ...]) -> np.ndarray:

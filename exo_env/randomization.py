@@ -8,6 +8,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from exo_env.checks import is_real
 from exo_env.sensors import NOISE_PRESETS, NoiseSpec
 
 
@@ -34,7 +35,7 @@ class Randomization:
 
     def __post_init__(self) -> None:
         def is_number(v: Any) -> bool:
-            return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+            return is_real(v) and math.isfinite(float(v))
 
         def check_range(name: str, lo_ok: float, hi_ok: float) -> None:
             r = getattr(self, name)
@@ -50,12 +51,16 @@ class Randomization:
         p = self.torque_sensor_probability
         if p is not None and not (is_number(p) and 0.0 <= p <= 1.0):
             raise ValueError(f"randomize: 'torque_sensor_probability' must lie in [0, 1], got {p!r}")
+        if p is not None:
+            object.__setattr__(self, "torque_sensor_probability", float(p))
         for name in ("mass_spread", "friction_spread"):
             v = getattr(self, name)
             if not (is_number(v) and 0.0 <= v < 1.0):
                 raise ValueError(f"randomize: '{name}' must lie in [0, 1), got {v!r}")
-        if not isinstance(self.random_phase, bool):
+            object.__setattr__(self, name, float(v))
+        if not isinstance(self.random_phase, (bool, np.bool_)):
             raise ValueError(f"randomize: 'random_phase' must be True or False, got {self.random_phase!r}")
+        object.__setattr__(self, "random_phase", bool(self.random_phase))
 
     @classmethod
     def parse(cls, spec: "Randomization | Mapping[str, Any] | None") -> "Randomization":

@@ -11,20 +11,27 @@ import dataclasses
 import math
 from typing import Any, Mapping
 
+from exo_env.checks import real_in
+
+
+# Largest standard deviations: ten times the thesis's "large" noise on the angle (0.032 rad)
+# and the rate (0.32 rad/s); a torque error beyond the knee's peak walking torque (~100 N·m)
+# would be no measurement at all.
+NOISE_STD_MAX = {"angle_std_rad": 0.5, "rate_std_rad_s": 5.0, "torque_std_nm": 100.0}
+
 
 @dataclasses.dataclass(frozen=True)
 class NoiseSpec:
     """Standard deviations of the measurement noise."""
 
-    angle_std_rad: float = 0.0
-    rate_std_rad_s: float = 0.0
-    torque_std_nm: float = 0.0
+    angle_std_rad: float = dataclasses.field(default=0.0, metadata={"unit": "rad"})
+    rate_std_rad_s: float = dataclasses.field(default=0.0, metadata={"unit": "rad/s"})
+    torque_std_nm: float = dataclasses.field(default=0.0, metadata={"unit": "N·m"})
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
-            v = getattr(self, f.name)
-            if not isinstance(v, (int, float)) or not math.isfinite(v) or v < 0:
-                raise ValueError(f"noise: '{f.name}' must be a finite number >= 0, got {v!r}")
+            v = real_in(f"noise: '{f.name}'", getattr(self, f.name), 0.0, NOISE_STD_MAX[f.name], unit=f.metadata["unit"])
+            object.__setattr__(self, f.name, v)
 
     def scaled(self, factor: float) -> "NoiseSpec":
         return NoiseSpec(*(factor * getattr(self, f.name) for f in dataclasses.fields(self)))
@@ -51,10 +58,5 @@ def parse_noise(noise: str | Mapping[str, Any] | NoiseSpec) -> NoiseSpec:
         unknown = sorted(set(noise) - valid)
         if unknown:
             raise ValueError(f"noise: unknown key(s) {unknown}; valid keys: {sorted(valid)}")
-        values = {}
-        for k, v in noise.items():
-            if isinstance(v, bool) or not isinstance(v, (int, float)):
-                raise ValueError(f"noise: '{k}' must be a number (a standard deviation), got {v!r}")
-            values[k] = float(v)
-        return NoiseSpec(**values)
+        return NoiseSpec(**noise)
     raise ValueError(f"noise: expected a preset name, a mapping or NoiseSpec, got {type(noise).__name__}")

@@ -307,20 +307,29 @@ class _Batch:
             np.copyto(self.actions, actions)  # what a policy sends: nothing to check here
             self._given = actions
             return
-        a = np.asarray(actions)
+        try:
+            a = np.asarray(actions)
+        except ValueError:  # ragged nesting
+            raise ValueError(f"actions must be an ({self.n}, 4) array of rail indices, got {actions!r}") from None
         if a.shape != (self.n, 4):
             raise ValueError(
                 f"actions must have shape ({self.n}, 4): 4 rail indices per sub-environment, got shape {a.shape}"
             )
-        if not np.issubdtype(a.dtype, np.integer):
+        if a.dtype.kind not in "iub":
+            # floats must hold integral rail indices; objects (e.g. Python ints beyond int64) are
+            # converted through float64; strings and complex numbers are never actions
             try:
-                with np.errstate(invalid="ignore"):
-                    integral = np.all(np.mod(a, 1) == 0, axis=1)
-            except TypeError:
-                raise ValueError(f"actions must be integer rail indices, got dtype {a.dtype}") from None
-            bad = np.flatnonzero(~integral & self.active)
+                if a.dtype.kind not in "fO":
+                    raise TypeError
+                x = a.astype(np.float64)
+            except (TypeError, ValueError, OverflowError):
+                raise ValueError(f"actions must be integer rail indices, got dtype {a.dtype}: {a!r}") from None
+            with np.errstate(invalid="ignore"):
+                valid = np.all((x >= 0) & (x <= self.n_rails - 1) & (np.mod(x, 1) == 0), axis=1)
+            bad = np.flatnonzero(~valid & self.active)
             if bad.size:
                 self._raise_invalid(int(bad[0]), a, "integer ")
+            a = np.where(valid[:, None], x, 0.0)  # inactive rows' values do not matter
         elif a.dtype == np.uint64 and np.any(a > np.iinfo(np.int64).max):
             self._raise_invalid(int(np.flatnonzero((a > np.iinfo(np.int64).max).any(axis=1))[0]), a)
         np.copyto(self.actions, a, casting="unsafe")

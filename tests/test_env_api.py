@@ -133,9 +133,9 @@ def test_make_without_importing_exo_env_in_fresh_interpreter(tmp_path):
     # outside the source tree and without PYTHONPATH: only the installed hook can register it
     result = _fresh_python(code, cwd=tmp_path)
     assert result.returncode == 0, result.stderr
-    steps, n_obs = map(int, result.stdout.split())
-    assert steps == exo_env.MAX_EPISODE_STEPS
-    assert n_obs == len(KneeExoEnv().observation_names)
+    steps, n_obs = result.stdout.split()
+    assert steps == "None"  # no step limit: the env's own n_cycles ends an episode
+    assert int(n_obs) == len(KneeExoEnv().observation_names)
 
 
 def test_startup_hook_registers_on_gymnasium_import(tmp_path):
@@ -155,7 +155,7 @@ def test_startup_hook_registers_on_gymnasium_import(tmp_path):
     )
     result = _fresh_python(code, extra_env={"PYTHONPATH": str(REPO)}, cwd=tmp_path)
     assert result.returncode == 0, result.stderr
-    assert result.stdout.split() == ["True", str(exo_env.MAX_EPISODE_STEPS)]
+    assert result.stdout.split() == ["True", "None"]
 
 
 def test_make_after_import_in_fresh_interpreter(tmp_path):
@@ -167,16 +167,14 @@ def test_make_after_import_in_fresh_interpreter(tmp_path):
     )
     result = _fresh_python(code, extra_env={"PYTHONPATH": str(REPO)}, cwd=tmp_path)
     assert result.returncode == 0, result.stderr
-    assert int(result.stdout.split()[-1]) == exo_env.MAX_EPISODE_STEPS
+    assert result.stdout.split()[-1] == "None"
 
 
 def test_spec_and_registration_idempotent():
     exo_env.register_envs()  # a second registration must not raise or duplicate
     env = gym.make(ENV_ID)
     assert env.spec.id == ENV_ID
-    assert env.spec.max_episode_steps == exo_env.MAX_EPISODE_STEPS
-    # the safety net lies above a default episode, so the env's own truncation is what ends it
-    assert env.spec.max_episode_steps > env.unwrapped.n_steps
+    assert env.spec.max_episode_steps is None  # the env's own truncation is what ends an episode
     assert isinstance(env.unwrapped, KneeExoEnv)
     env.close()
 

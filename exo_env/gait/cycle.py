@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import io
 import json
 import math
 from pathlib import Path
@@ -31,6 +32,7 @@ from typing import Any
 
 import numpy as np
 
+from exo_env.params import read_text_utf8
 from exo_env.paths import DATA_DIR
 
 GAIT_DIR = DATA_DIR / "gait"
@@ -249,6 +251,8 @@ def list_shipped_gaits() -> list[str]:
 def load_gait(name_or_path: str | Path) -> GaitCycle:
     """Load and validate a gait cycle: a shipped name (see :func:`list_shipped_gaits`) or a
     path to ``NAME.csv`` with its sidecar ``NAME.json`` beside it."""
+    if not isinstance(name_or_path, (str, Path)):
+        raise GaitDataError(f"gait must be a shipped gait name or a path to a gait CSV, got {name_or_path!r}")
     text = str(name_or_path)
     path = Path(name_or_path)
     if path.suffix != ".csv" and "/" not in text and "\\" not in text:
@@ -278,8 +282,8 @@ def load_gait(name_or_path: str | Path) -> GaitCycle:
 
 
 def _read_csv_columns(path: Path) -> dict[str, np.ndarray]:
-    with path.open(newline="") as fh:
-        rows = [r for r in csv.reader(fh) if r and any(c.strip() for c in r)]
+    text = read_text_utf8(path, "gait CSV", GaitDataError)
+    rows = [r for r in csv.reader(io.StringIO(text, newline="")) if r and any(c.strip() for c in r)]
     if not rows:
         raise GaitDataError(f"{path}: empty file (expected a header line and data rows)")
     header = [c.strip() for c in rows[0]]
@@ -332,7 +336,7 @@ def _read_sidecar(csv_path: Path) -> dict[str, Any]:
             f"{', '.join(REQUIRED_META)})"
         )
     try:
-        meta = json.loads(path.read_text())
+        meta = json.loads(read_text_utf8(path, "sidecar", GaitDataError))
     except json.JSONDecodeError as exc:
         raise GaitDataError(f"{path}: sidecar is not valid JSON ({exc})") from None
     if not isinstance(meta, dict):

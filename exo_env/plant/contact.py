@@ -48,8 +48,7 @@ from pathlib import Path
 import numba
 import numpy as np
 
-from exo_env.params import ConfigError, ParamGroup, as_array, param
-from exo_env.paths import CONFIG_DIR
+from exo_env.params import ConfigError, ParamGroup, as_array, config_path, param
 from exo_env.plant.jit import hot_njit
 
 # Ranges: heights are coordinates in the gait data's frame (its origin is the data's choice),
@@ -107,13 +106,7 @@ class ContactParams(ParamGroup):
     @classmethod
     def load(cls, name_or_path: str | Path = "thesis_humod") -> "ContactParams":
         """Load ``configs/contact/NAME.yaml`` or a path to such a file."""
-        path = CONFIG_DIR / "contact" / f"{name_or_path}.yaml"
-        if path.is_file():
-            return cls.from_yaml(path)
-        candidate = Path(name_or_path)
-        if candidate.suffix in (".yaml", ".yml") or candidate.is_file():
-            return cls.from_yaml(candidate)
-        raise ConfigError(f"{path}: contact configuration '{name_or_path}' not found")
+        return cls.from_yaml(config_path("contact", name_or_path, "contact"))
 
     def to_array(self) -> np.ndarray:
         """Packed constants for the compiled kernel (layout: :data:`CONTACT_ARRAY_FIELDS`)."""

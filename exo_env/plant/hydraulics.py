@@ -25,14 +25,13 @@ Model (SPEC §1.1, thesis §3.1), SI units throughout (Pa, m³, m³/s, s):
 from __future__ import annotations
 
 import dataclasses
-import itertools
 import math
 
 import numba
 import numpy as np
 
-from exo_env.params import ConfigError, ParamGroup, param
-from exo_env.paths import CONFIG_DIR
+from exo_env.checks import is_integer
+from exo_env.params import ConfigError, ParamGroup, config_path, param
 from exo_env.plant.jit import hot_njit
 
 BAR = 1.0e5  # Pa
@@ -40,6 +39,13 @@ ATM_BAR = 1.01325
 N_CHAMBERS = 4
 # Newton tolerance of the implicit pressure step [Pa] (1e-4 bar)
 PRESSURE_TOL_PA = 10.0
+# Most pressure rails: the actuator has n_rails**4 valve commands, and every controller that
+# searches them (the FCS-MPC's brute force over a horizon of 2 evaluates (n_rails**4)**2
+# sequences per decision) or tabulates them must stay tractable; 6 rails = 1296 commands
+# (1.7 million two-step sequences) and 24 valves, beyond any digital-hydraulic knee actuator
+# built or studied (the thesis: 2 and 3 rails).
+MAX_RAILS = 6
+_RAILS_REASON = f"the valve commands grow as rails**4: {MAX_RAILS} rails give {MAX_RAILS**4} valve commands"
 # Sign of each chamber's pressure force on the AB piston (C and D act through the ½ ratio).
 FORCE_SIGNS = np.array([1.0, -1.0, 0.5, -0.5])
 
@@ -48,8 +54,8 @@ FORCE_SIGNS = np.array([1.0, -1.0, 0.5, -0.5])
 class HydraulicParams(ParamGroup):
     """Cylinders, valves, rails and fluid (defaults: thesis Tables 3.1–3.3)."""
 
-    stroke_ab_m: float = param(0.0896, unit="m", doc="z1,max: stroke of the AB cylinder", low=0.0, low_open=True)
-    stroke_cd_m: float = param(0.0448, unit="m", doc="z2,max: stroke of the CD cylinder", low=0.0, low_open=True)
+    stroke_ab_m: float = param(0.0896, unit="m", doc="z1,max: stroke of the AB cylinder", low=0.0, low_open=True, high=0.5)
+    stroke_cd_m: float = param(0.0448, unit="m", doc="z2,max: stroke of the CD cylinder", low=0.0, low_open=True, high=0.5)
     area_a_m2: float = param(5.03e-5, unit="m²", doc="A_A: bore-side area of chamber A", low=0.0, low_open=True, high=1e-2)
     area_b_m2: float = param(2.20e-5, unit="m²", doc="A_B: rod-side area of chamber B", low=0.0, low_open=True, high=1e-2)
     area_c_m2: float = param(2.20e-5, unit="m²", doc="A_C: rod-side area of chamber C", low=0.0, low_open=True, high=1e-2)
@@ -60,8 +66,8 @@ class HydraulicParams(ParamGroup):
     rail_pressures_bar: tuple = param(
         (ATM_BAR, 200.0), unit="bar", doc="pressure rails, lowest first (p_LP … p_HP)", low=0.0, low_open=True, high=1000.0
     )
-    nominal_flow_l_min: float = param(1.5, unit="L/min", doc="Q_nom: nominal valve flow", low=0.0, low_open=True)
-    nominal_pressure_drop_bar: float = param(35.0, unit="bar", doc="p_nom: nominal valve pressure drop", low=0.0, low_open=True)
+    nominal_flow_l_min: float = param(1.5, unit="L/min", doc="Q_nom: nominal valve flow", low=0.0, low_open=True, high=100.0)
+    nominal_pressure_drop_bar: float = param(35.0, unit="bar", doc="p_nom: nominal valve pressure drop", low=0.1, high=1000.0)
     laminar_transition_bar: float = param(
         0.5, unit="bar", doc="p_tr: below this drop the orifice flow is laminar (linear)", low=1e-4, high=10.0
     )
@@ -81,6 +87,11 @@ class HydraulicParams(ParamGroup):
         rails = tuple(float(p) for p in self.rail_pressures_bar)
         if len(rails) < 2:
             raise ConfigError("HydraulicParams: 'rail_pressures_bar' needs at least 2 rails")
+        if len(rails) > MAX_RAILS:
+            raise ConfigError(
+                f"HydraulicParams: 'rail_pressures_bar' has {len(rails)} rails, at most {MAX_RAILS} are supported "
+                f"({_RAILS_REASON})"
+            )
         if any(b <= a for a, b in zip(rails, rails[1:])):
             raise ConfigError("HydraulicParams: 'rail_pressures_bar' must be strictly increasing")
         if rails[0] <= self.min_pressure_bar:
@@ -90,8 +101,7 @@ class HydraulicParams(ParamGroup):
     @classmethod
     def load(cls, name_or_path: str = "default") -> "HydraulicParams":
         """Load ``configs/hydraulics/NAME.yaml`` or a path to such a file."""
-        path = CONFIG_DIR / "hydraulics" / f"{name_or_path}.yaml"
-        return cls.from_yaml(path if path.exists() else name_or_path)
+        return cls.from_yaml(config_path("hydraulics", name_or_path, "hydraulics"))
 
     @property
     def n_rails(self) -> int:
@@ -107,10 +117,12 @@ class HydraulicParams(ParamGroup):
 
     def with_rails(self, n_rails: int) -> "HydraulicParams":
         """The same system with ``n_rails`` rails equally spaced between p_LP and p_HP."""
+        if not is_integer(n_rails) or not 2 <= n_rails <= MAX_RAILS:
+            raise ConfigError(
+                f"pressure_rails must be an integer in [2, {MAX_RAILS}], got {n_rails!r} ({_RAILS_REASON})"
+            )
         if n_rails == self.n_rails:
             return self
-        if not isinstance(n_rails, (int, np.integer)) or n_rails < 2:
-            raise ConfigError(f"pressure_rails must be an integer >= 2, got {n_rails!r}")
         lo, hi = self.rail_pressures_bar[0], self.rail_pressures_bar[-1]
         return self.replace(rail_pressures_bar=tuple(np.linspace(lo, hi, int(n_rails)).tolist()))
 
@@ -431,7 +443,9 @@ class ForceLevels:
 def force_levels(hp: HydraulicParams) -> ForceLevels:
     """Enumerate every valve command, compute ``Σ ± p_rail A`` and sort by force."""
     rails = hp.rails_pa
-    combos = np.array(list(itertools.product(range(hp.n_rails), repeat=N_CHAMBERS)), dtype=np.int64)
+    # every command in mixed-radix order (chamber A the most significant digit, as
+    # itertools.product would list them), built by array indexing rather than a Python loop
+    combos = np.indices((hp.n_rails,) * N_CHAMBERS, dtype=np.int64).reshape(N_CHAMBERS, -1).T
     forces = (rails[combos] * (FORCE_SIGNS * hp.areas_m2)).sum(axis=1)
     order = np.argsort(forces, kind="stable")
     return ForceLevels(forces_n=forces[order], commands=combos[order])

@@ -66,8 +66,7 @@ from typing import Any, Callable
 import numba
 import numpy as np
 
-from exo_env.params import ConfigError, ParamGroup, as_array, load_yaml_mapping, param
-from exo_env.paths import CONFIG_DIR
+from exo_env.params import ConfigError, ParamGroup, as_array, config_path, load_yaml_mapping, param
 
 __all__ = [
     "LEG_ARRAY_FIELDS",
@@ -82,6 +81,7 @@ __all__ = [
     "hanging_equilibrium",
     "inverse_dynamics",
     "knee_moment_of_grf",
+    "leg_params_of_gait",
     "linear_knee_gain",
     "mass_matrix",
     "shank_dynamics",
@@ -167,9 +167,7 @@ class LegParams(ParamGroup):
     @classmethod
     def load(cls, name_or_path: str | Path) -> "LegParams":
         """Load ``configs/leg/NAME.yaml`` (or a YAML path); the ten segment keys are required."""
-        path = Path(name_or_path)
-        if path.suffix not in (".yaml", ".yml") and len(path.parts) == 1:
-            path = CONFIG_DIR / "leg" / f"{name_or_path}.yaml"
+        path = config_path("leg", name_or_path, "leg")
         data = load_yaml_mapping(path)
         missing = [k for k in _SEGMENT_KEYS if k not in data]
         if missing:
@@ -179,6 +177,20 @@ class LegParams(ParamGroup):
     def to_array(self) -> np.ndarray:
         """The float64 parameter array ``P`` of the compiled kernels (order LEG_ARRAY_FIELDS)."""
         return as_array(self, LEG_ARRAY_FIELDS)
+
+
+def leg_params_of_gait(cycle: Any) -> LegParams:
+    """The leg parameters a gait cycle's sidecar names (key ``leg_params``, a name in
+    ``configs/leg/`` or a YAML path; default ``thesis_humod``). One check for the environment
+    and ``exo gait check``: errors name the sidecar and the key."""
+    name = cycle.meta.get("leg_params", "thesis_humod")
+    where = f"{cycle.name}.json: sidecar key 'leg_params'"
+    if not isinstance(name, str) or not name.strip():
+        raise ConfigError(f"{where} must be a configuration name (configs/leg/) or a path to a YAML file, got {name!r}")
+    try:
+        return LegParams.load(name)
+    except ConfigError as exc:
+        raise ConfigError(f"{where}: {exc}") from None
 
 
 LEG_ARRAY_FIELDS: tuple[str, ...] = (*_SEGMENT_KEYS, "knee_friction_nms", "gravity_m_s2")

@@ -8,6 +8,7 @@ from typing import Mapping
 
 import numpy as np
 
+from exo_env.checks import real_in
 from exo_env.plant import kernel as K
 from exo_env.plant.contact import ContactParams
 from exo_env.plant.hydraulics import ForceLevels, HydraulicParams, chamber_volumes, fluid_state, force_levels
@@ -35,18 +36,22 @@ class IntegratorSettings:
     settle_window_s: float = 2.0e-3  # length of that window (rounded up to mechanical steps)
 
     def __post_init__(self) -> None:
-        for f in dataclasses.fields(self):
-            v = getattr(self, f.name)
-            if not (isinstance(v, (int, float)) and math.isfinite(v) and 0.0 <= v <= 0.1):
-                raise ValueError(f"integrator: '{f.name}' must be a number in [0, 0.1] s, got {v!r}")
+        # the mechanical step first: the pressure steps are bounded by it, so a bad one must be
+        # blamed on itself rather than on a pressure step
+        mech = real_in("integrator: 'mech_step_s'", self.mech_step_s, 1e-6, 0.1, unit="s")
+        object.__setattr__(self, "mech_step_s", mech)
         for name in ("chamber_step_s", "valve_step_s", "settle_step_s"):
-            if not 1e-7 <= getattr(self, name) <= self.mech_step_s:
-                raise ValueError(f"integrator: '{name}' must lie in [1e-7 s, mech_step_s]")
+            v = real_in(f"integrator: '{name}'", getattr(self, name), 1e-7, mech, unit="s (at most mech_step_s)")
+            object.__setattr__(self, name, v)
+        window = real_in("integrator: 'settle_window_s'", self.settle_window_s, 0.0, 0.1, unit="s")
+        object.__setattr__(self, "settle_window_s", window)
 
     @classmethod
     def parse(cls, spec: "IntegratorSettings | Mapping[str, float] | None") -> "IntegratorSettings":
         if spec is None or isinstance(spec, cls):
             return spec or cls()
+        if not isinstance(spec, Mapping):
+            raise ValueError(f"integrator: expected a mapping of step lengths or IntegratorSettings, got {spec!r}")
         valid = {f.name for f in dataclasses.fields(cls)}
         unknown = sorted(set(spec) - valid)
         if unknown:
@@ -91,8 +96,7 @@ class Plant:
             raise ValueError(f"grf must be one of {sorted(GRF_MODES)}, got {grf!r}")
         if grf == "model" and contact is None:
             raise ValueError("grf='model' needs contact parameters")
-        if not (isinstance(dt, (int, float)) and math.isfinite(dt) and 1e-4 <= dt <= 0.1):
-            raise ValueError(f"dt must be a number in [1e-4, 0.1] s, got {dt!r}")
+        dt = real_in("dt", dt, 1e-4, 0.1, unit="s")
         self.gait = gait
         self.hydraulics = hydraulics
         self.transmission = transmission

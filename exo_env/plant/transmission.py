@@ -22,8 +22,7 @@ import math
 
 import numpy as np
 
-from exo_env.params import ParamGroup, param
-from exo_env.paths import CONFIG_DIR
+from exo_env.params import ParamGroup, config_path, param
 from exo_env.plant.jit import hot_njit
 
 
@@ -43,8 +42,8 @@ class TransmissionParams(ParamGroup):
 
     @classmethod
     def load(cls, name_or_path: str = "default") -> "TransmissionParams":
-        path = CONFIG_DIR / "transmission" / f"{name_or_path}.yaml"
-        return cls.from_yaml(path if path.exists() else name_or_path)
+        """Load ``configs/transmission/NAME.yaml`` or a path to such a file."""
+        return cls.from_yaml(config_path("transmission", name_or_path, "transmission"))
 
     def to_array(self, stroke_ab_m: float) -> np.ndarray:
         """[r_lo, r_hi, ψ_t, w, z1 offset] for the compiled kernel (angles in rad)."""
