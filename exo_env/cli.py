@@ -103,6 +103,14 @@ def _cmd_train(args: argparse.Namespace) -> int:
     return ppo_main(argv + (["--resume"] if args.resume else []) + (["--quiet"] if args.quiet else []))
 
 
+def _cmd_fuzz(args: argparse.Namespace) -> int:
+    from exo_env.fuzz import main as fuzz_main
+
+    argv = ["--steps", str(args.steps), "--seed", str(args.seed), "--steps-per-config", str(args.steps_per_config)]
+    argv += ["--json", args.json] if args.json else []
+    return fuzz_main(argv + (["--quiet"] if args.quiet else []) + (["--nominal"] if args.nominal else []))
+
+
 def _cmd_describe(args: argparse.Namespace) -> int:
     from exo_env.env import KneeExoEnv
 
@@ -161,6 +169,16 @@ def build_parser() -> argparse.ArgumentParser:
     from exo_env.cli_eval import add_subcommands
 
     add_subcommands(sub)
+
+    z = sub.add_parser("fuzz", help="random configurations and adversarial action streams: count NaN/inf, "
+                       "out-of-space observations, exceptions, pressure and stroke extremes")
+    z.add_argument("--steps", type=int, default=100_000, help="environment steps in all (single + vector)")
+    z.add_argument("--seed", type=int, default=0)
+    z.add_argument("--steps-per-config", type=int, default=5000, help="steps per random configuration")
+    z.add_argument("--nominal", action="store_true", help="the default configuration only (random seeds, all streams)")
+    z.add_argument("--json", help="also write the tally to this JSON file")
+    z.add_argument("--quiet", action="store_true", help="no progress lines")
+    z.set_defaults(func=_cmd_fuzz)
 
     d = sub.add_parser("describe", help="print the environment's spaces and force levels")
     d.add_argument("--gait", default="opensim_subject01")
