@@ -160,8 +160,9 @@ def _rich_progress_available() -> bool:
     return True
 
 
-def _logger_formats() -> list[str]:
-    formats = ["csv", "stdout"]
+def _logger_formats(progress: bool = True) -> list[str]:
+    """SB3's log outputs: the CSV log always, its stdout table only with progress output."""
+    formats = ["csv", "stdout"] if progress else ["csv"]
     try:
         import tensorboard  # noqa: F401
     except ImportError:
@@ -240,7 +241,7 @@ def train(config_path: str | Path, out_dir: str | Path, resume: bool = False, pr
     # keep earlier CSV logs of the run (SB3's CSV logger overwrites progress.csv)
     if (out / "progress.csv").is_file():
         os.replace(out / "progress.csv", out / f"progress_until_{start:012d}.csv")
-    model.set_logger(configure(str(out), _logger_formats()))
+    model.set_logger(configure(str(out), _logger_formats(progress)))
 
     remaining = cfg.total_timesteps - int(model.num_timesteps)
     wall0 = json.loads(ckpt[0].with_suffix(".json").read_text()).get("wall_time_s", 0.0) if resume else 0.0

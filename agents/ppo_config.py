@@ -13,7 +13,6 @@ import math
 from pathlib import Path
 from typing import Any, Mapping
 
-import yaml
 
 ACTION_SPACES = ("multidiscrete", "force-levels")
 
@@ -124,6 +123,10 @@ def parse_config(raw: Any, source: str = "", path: str = "<config>") -> PPOConfi
         ppo[key] = _int(w + key, ppo[key], 1)
     if ppo["n_steps"] * n_envs < 2:
         raise ValueError(f"{w}n_steps * n_envs must be >= 2 (advantage normalisation), got {ppo['n_steps'] * n_envs}")
+    rollout = ppo["n_steps"] * n_envs
+    if ppo["batch_size"] > rollout:
+        raise ValueError(f"{w}batch_size = {ppo['batch_size']} is larger than the rollout n_steps * n_envs = "
+                         f"{ppo['n_steps']} * {n_envs} = {rollout}: a minibatch cannot exceed the data it is drawn from")
     for key in ("gamma", "gae_lambda"):
         ppo[key] = _number(w + key, ppo[key], 0.0, 1.0)
     ppo["learning_rate"] = _number(w + "learning_rate", ppo["learning_rate"], 0.0, 1.0, lo_open=True)
@@ -143,9 +146,10 @@ def load_config(path: str | Path) -> PPOConfig:
     p = Path(path)
     if not p.is_file():
         raise FileNotFoundError(f"training configuration {p} does not exist")
-    text = p.read_text()
-    try:
-        raw = yaml.safe_load(text)
-    except yaml.YAMLError as exc:
-        raise ValueError(f"{p}: not valid YAML: {exc}") from None
+    from exo_env.params import load_yaml_text, read_text_utf8
+
+    text = read_text_utf8(p, "training configuration")
+    raw = load_yaml_text(text, str(p))  # duplicate keys are errors, as in every configuration file
+    if raw is None:
+        raise ValueError(f"{p}: training configuration is empty")
     return parse_config(raw, source=text, path=str(p))

@@ -281,6 +281,25 @@ def test_command_line(tmp_path, capsys):
     assert (tmp_path / "run" / "policy.json").is_file()
 
 
+def test_quiet_training_prints_no_table(tmp_path, capsys):
+    from agents.ppo import main
+
+    cfg = tiny_config(tmp_path, total=128)
+    assert main(["--config", str(cfg), "--out", str(tmp_path / "run"), "--quiet"]) == 0
+    captured = capsys.readouterr()
+    assert "time/" not in captured.out + captured.err and "rollout/" not in captured.out + captured.err
+    assert (tmp_path / "run" / "progress.csv").is_file()  # the CSV log is still written
+
+
+def test_batch_size_larger_than_rollout_rejected(tmp_path):
+    cfg = yaml.safe_load(tiny_config(tmp_path).read_text())
+    cfg["ppo"]["batch_size"] = cfg["ppo"]["n_steps"] * cfg["n_envs"] + 1
+    path = tmp_path / "big_batch.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    with pytest.raises(ValueError, match=r"big_batch\.yaml.*batch_size.*rollout"):
+        load_config(path)
+
+
 def test_exo_compare_evaluates_a_trained_policy(tmp_path, trained, capsys):
     """``exo compare --policy DIR`` runs that policy as ``ppo`` through the harness."""
     import json
