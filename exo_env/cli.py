@@ -104,6 +104,10 @@ def _cmd_train(args: argparse.Namespace) -> int:
 
 
 def _cmd_fuzz(args: argparse.Namespace) -> int:
+    if args.bad_inputs:
+        from exo_env.bad_inputs import main as bad_inputs_main
+
+        return bad_inputs_main()
     from exo_env.fuzz import main as fuzz_main
 
     argv = ["--steps", str(args.steps), "--seed", str(args.seed), "--steps-per-config", str(args.steps_per_config)]
@@ -178,6 +182,8 @@ def build_parser() -> argparse.ArgumentParser:
     z.add_argument("--nominal", action="store_true", help="the default configuration only (random seeds, all streams)")
     z.add_argument("--json", help="also write the tally to this JSON file")
     z.add_argument("--quiet", action="store_true", help="no progress lines")
+    z.add_argument("--bad-inputs", action="store_true",
+                   help="instead: try every class of bad input and print the table of the errors they get")
     z.set_defaults(func=_cmd_fuzz)
 
     d = sub.add_parser("describe", help="print the environment's spaces and force levels")

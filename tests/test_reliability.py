@@ -304,3 +304,14 @@ def test_yaml_numbers_in_configs_directory_all_load():
                        ("leg", LegParams), ("contact", ContactParams)):
         for path in sorted((CONFIG_DIR / sub).glob("*.yaml")):
             group.load(str(path))
+
+
+def test_bad_input_table_cases_all_named():
+    """The cases of docs/RELIABILITY.md's table (those that need no stepping environment; the
+    action, gait-file and reset cases are covered above) all raise an error naming their input."""
+    from exo_env.bad_inputs import CASES, run_cases
+
+    quick = [c for c in CASES if c[0].startswith("argument") or c[0] == "configuration file"]
+    results = run_cases(quick)
+    assert len(results) > 40
+    assert [r for r in results if not r["ok"]] == []
