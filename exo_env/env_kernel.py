@@ -14,7 +14,7 @@ import numpy as np
 
 from exo_env.plant import kernel as K
 from exo_env.plant.contact import CONTACT_SIZE
-from exo_env.plant.hydraulics import HYD_ARRAY_SIZE, HYD_BETA0, HYD_Z1MAX, chamber_volumes
+from exo_env.plant.hydraulics import FLUID_TABLE_P_MAX, HYD_ARRAY_SIZE, HYD_BETA0, HYD_Z1MAX, chamber_volumes
 from exo_env.plant.jit import hot_njit
 from exo_env.plant.leg import LEG_ARRAY_FIELDS
 
@@ -29,7 +29,13 @@ E_SIZE = 11
 R_REWARD, R_ESH, R_ERR_DEG, R_TERMINATED, R_REASON = 0, 1, 2, 3, 4
 R_ANGLE_MEAS, R_RATE_MEAS, R_EXT_MEAS = 5, 6, 7
 R_SIZE = 8
-REASONS = ("", "angle-error", "stroke", "non-finite")
+REASONS = ("", "angle-error", "stroke", "non-finite", "runaway")
+# A finite state beyond physics ("runaway", an unstable plant of extreme parameters): a shank
+# rate beyond the observation bound (walking peaks below 10 rad/s) or a chamber pressure beyond
+# the fluid table's top (twice the highest admissible rail). Its cost, squared by a reward
+# normaliser, could overflow; the episode ends like a non-finite one.
+RUNAWAY_RATE_RAD_S = 100.0
+RUNAWAY_PRESSURE_PA = FLUID_TABLE_P_MAX
 
 # --- info scalars (float64 array, in this order), then pressures (4) and GRF force (2) ----------
 INFO_SCALARS = (
@@ -233,9 +239,15 @@ def env_step(
     for k in range(K.S_MEM):
         if not math.isfinite(S[k]):
             finite = False
+    runaway = abs(S[K.S_DPHI2]) > RUNAWAY_RATE_RAD_S
+    for i in range(4):
+        if S[K.S_P + i] > RUNAWAY_PRESSURE_PA:
+            runaway = True
     reason = 0
     if not finite:
         reason = 3
+    elif runaway:
+        reason = 4
     elif out[K.O_Z1] < 0.0 or out[K.O_Z1] > H[HYD_Z1MAX]:
         reason = 2
     elif abs(err_deg) > bound:
@@ -243,9 +255,9 @@ def env_step(
     if reason > 0:
         # charge the remaining steps at the cost of the angle bound: ending early never pays
         remaining = max(0.0, E[E_N_STEPS] - counters[N_STEPS])
-        if finite:
+        if reason <= 2:
             reward -= remaining * w1 * bound * bound
-        else:
+        else:  # the step's own cost is meaningless (non-finite or runaway): the full charge
             reward = -E[E_N_STEPS] * w1 * bound * bound
     R[R_REWARD] = reward
     R[R_ESH] = e_sh

@@ -366,7 +366,7 @@ def report(t: Tally) -> str:
         f"{t.max_pressure_over_hp_nominal:.3f} x p_HP), min {t.min_pressure_over_lp:.3g} x p_LP",
         f"piston position / stroke: {t.min_piston_over_stroke:.3f} .. {t.max_piston_over_stroke:.3f} "
         "(outside [0, 1] ends the episode: 'stroke'; extremes over steps that did not end an episode)",
-        f"largest |reward| {t.max_abs_reward:.4g}",
+        f"largest |reward| {t.max_abs_reward:.4g} (squared: {t.max_abs_reward**2:.4g}; finite for reward normalisers)",
     ]
     for e in t.exception_samples:
         lines.append(f"  exception in {e['where']}: {e['type']}: {e['message']}")

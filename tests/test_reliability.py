@@ -58,6 +58,17 @@ def test_non_finite_reward_terminates_with_a_finite_reward(env):
     assert math.isfinite(reward) and terminated and info["terminated_by"] == "non-finite"
 
 
+def test_runaway_state_terminates_with_a_bounded_reward(env):
+    """A finite state far outside physics (a shank rate of 300 rad/s) ends the episode: its cost
+    of a running-away plant can reach 1e290, which overflows when a reward normaliser squares it."""
+    env.reset(seed=0)
+    env._S[K.S_DPHI2] = 300.0
+    obs, reward, terminated, _, info = env.step([0, 1, 1, 0])
+    assert terminated and info["terminated_by"] == "runaway"
+    assert reward == -env.n_steps * env.reward_weights[0] * env.max_angle_error_deg**2
+    assert env.observation_space.contains(obs)
+
+
 def test_vector_env_non_finite_row_stays_finite():
     venv = KneeExoVectorEnv(2, noise="none")
     venv.reset(seed=0)
