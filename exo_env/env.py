@@ -162,8 +162,15 @@ class KneeExoEnv(gym.Env):
     ## Episode End
 
     Terminated when the true shank-angle error exceeds ``max_angle_error_deg`` (default 20°),
-    when the pistons reach the end of their stroke, or when the state becomes non-finite.
-    Truncated after ``n_cycles`` gait cycles.
+    when the pistons reach the end of their stroke, when the state becomes non-finite, or when
+    it runs away (a shank rate beyond 100 rad/s or a chamber pressure beyond 2000 bar; only
+    extreme parameters get there); ``info["terminated_by"]`` says which. Truncated after
+    ``n_cycles`` gait cycles (the registration adds no step limit of its own).
+
+    Nothing non-finite leaves the environment: every observation is clipped into the
+    observation space, an entry that would be NaN keeps its last value (likewise the ``info``
+    numbers), and a non-finite or runaway step's reward is the finite charge of the whole
+    episode, ``-n_steps W1 max_angle_error_deg²``.
 
     ## Arguments
 
@@ -469,7 +476,11 @@ class KneeExoEnv(gym.Env):
         return self._obs.copy(), float(R[EK.R_REWARD]), terminated, truncated, info
 
     def _info(self) -> dict[str, Any]:
-        """The step's ``info`` (keys: ``EK.INFO_SCALARS``, vectors and counters), SI units."""
+        """The step's ``info`` (keys: ``EK.INFO_SCALARS``, vectors and counters), SI units.
+
+        ``pressures`` [Pa] may exceed the highest rail: no relief valve is modelled, and a piston
+        that drives oil back through an open valve needs a pressure drop to do so (measured
+        bounds: docs/MODEL.md, "Chamber pressures above the highest rail")."""
         buf = self._info_buf
         info = dict(zip(EK.INFO_SCALARS, buf.tolist()))
         vectors = buf[len(EK.INFO_SCALARS) :].copy()

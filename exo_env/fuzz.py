@@ -190,6 +190,7 @@ class Tally:
     # extremes over the steps that did not end their episode
     max_pressure_over_hp: float = 0.0  # max chamber pressure / highest rail
     max_pressure_over_hp_nominal: float = 0.0  # the same on the shipped hydraulics
+    max_pressure_over_hp_by_stream: dict = dataclasses.field(default_factory=dict)
     min_pressure_over_lp: float = math.inf  # min chamber pressure / lowest rail
     min_piston_over_stroke: float = math.inf  # piston position / stroke (0..1 inside)
     max_piston_over_stroke: float = -math.inf
@@ -215,7 +216,7 @@ class Tally:
 
 
 def _check_step(t: Tally, space, obs: np.ndarray, reward: float, info: dict[str, Any] | None,
-                hp: HydraulicParams, nominal_hyd: bool, terminal: bool = False) -> None:
+                hp: HydraulicParams, nominal_hyd: bool, terminal: bool = False, stream: str = "") -> None:
     """Count what must never happen; the pressure and piston extremes come from the steps that
     continue an episode (``terminal`` for the others: a terminating step's state may have run
     away, which is why it ends, and a reset state is the configuration's, not a response)."""
@@ -242,6 +243,8 @@ def _check_step(t: Tally, space, obs: np.ndarray, reward: float, info: dict[str,
     p = info["pressures"]
     ratio = float(p.max()) / hp.rails_pa[-1]
     t.max_pressure_over_hp = max(t.max_pressure_over_hp, ratio)
+    if stream:
+        t.max_pressure_over_hp_by_stream[stream] = max(t.max_pressure_over_hp_by_stream.get(stream, 0.0), ratio)
     if nominal_hyd:
         t.max_pressure_over_hp_nominal = max(t.max_pressure_over_hp_nominal, ratio)
     t.min_pressure_over_lp = min(t.min_pressure_over_lp, float(p.min()) / hp.rails_pa[0])
@@ -269,7 +272,7 @@ def _run_single(kw: dict[str, Any], n_steps: int, rng: np.random.Generator, t: T
             obs, reward, terminated, truncated, info = env.step(stream.next())
             t.steps += 1
             t.single_steps += 1
-            _check_step(t, space, obs, reward, info, hp, nominal_hyd, terminated)
+            _check_step(t, space, obs, reward, info, hp, nominal_hyd, terminated, stream.kind)
             if terminated or truncated:
                 t.terminations[info["terminated_by"] or "truncated"] += 1
                 obs, info = env.reset(seed=int(rng.integers(2**31)))
@@ -303,7 +306,8 @@ def _run_vector(kw: dict[str, Any], n_substeps: int, rng: np.random.Generator, t
                     t.episodes += 1
                     continue
                 row_info = {"pressures": infos["pressures"][i], "piston_position": infos["piston_position"][i]}
-                _check_step(t, space, obs[i], float(rewards[i]), row_info, hp, nominal_hyd, bool(terminated[i]))
+                _check_step(t, space, obs[i], float(rewards[i]), row_info, hp, nominal_hyd, bool(terminated[i]),
+                            streams[i].kind)
                 if terminated[i] or truncated[i]:
                     t.terminations[str(infos["terminated_by"][i]) or "truncated"] += 1
             done_prev = terminated | truncated
@@ -364,6 +368,8 @@ def report(t: Tally) -> str:
         "action streams (episodes): " + ", ".join(f"{k} {v}" for k, v in sorted(t.streams.items())),
         f"chamber pressure: max {t.max_pressure_over_hp:.3f} x p_HP (shipped hydraulics: "
         f"{t.max_pressure_over_hp_nominal:.3f} x p_HP), min {t.min_pressure_over_lp:.3g} x p_LP",
+        "max chamber pressure / p_HP by action stream: "
+        + ", ".join(f"{k} {v:.3f}" for k, v in sorted(t.max_pressure_over_hp_by_stream.items())),
         f"piston position / stroke: {t.min_piston_over_stroke:.3f} .. {t.max_piston_over_stroke:.3f} "
         "(outside [0, 1] ends the episode: 'stroke'; extremes over steps that did not end an episode)",
         f"largest |reward| {t.max_abs_reward:.4g} (squared: {t.max_abs_reward**2:.4g}; finite for reward normalisers)",

@@ -59,7 +59,7 @@ def test_non_finite_reward_terminates_with_a_finite_reward(env):
 
 
 def test_runaway_state_terminates_with_a_bounded_reward(env):
-    """A finite state far outside physics (a shank rate of 300 rad/s) ends the episode: its cost
+    """A finite state far outside physics (a shank rate of 300 rad/s) ends the episode: the cost
     of a running-away plant can reach 1e290, which overflows when a reward normaliser squares it."""
     env.reset(seed=0)
     env._S[K.S_DPHI2] = 300.0
