@@ -126,7 +126,8 @@ def parse_config(raw: Any, source: str = "", path: str = "<config>") -> PPOConfi
     rollout = ppo["n_steps"] * n_envs
     if ppo["batch_size"] > rollout:
         raise ValueError(f"{w}batch_size = {ppo['batch_size']} is larger than the rollout n_steps * n_envs = "
-                         f"{ppo['n_steps']} * {n_envs} = {rollout}: a minibatch cannot exceed the data it is drawn from")
+                         f"{ppo['n_steps']} * {n_envs} = {rollout}: a minibatch cannot exceed the data it is "
+                         "drawn from")
     for key in ("gamma", "gae_lambda"):
         ppo[key] = _number(w + key, ppo[key], 0.0, 1.0)
     ppo["learning_rate"] = _number(w + "learning_rate", ppo["learning_rate"], 0.0, 1.0, lo_open=True)

@@ -363,7 +363,7 @@ class KneeExoEnv(gym.Env):
         if options and "phase" in options:
             phase = options["phase"]
             if not (is_real(phase) and 0.0 <= float(phase) < 1.0):  # NaN fails the comparison too
-                raise ValueError(f"options['phase'] must be a number in [0, 1) (fraction of the gait cycle), got {phase!r}")
+                raise ValueError(f"options['phase'] must be a number in [0, 1) (a fraction of the cycle), got {phase!r}")
             phase = float(phase)
             t0 = phase * period
         self._t0 = t0

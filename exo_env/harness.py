@@ -184,6 +184,8 @@ class RunSpec:
 
     def env_kwargs(self, preview_steps: int = 0) -> dict[str, Any]:
         kwargs: dict[str, Any] = {"gait": str(self.gait), **self.scenario.env_kwargs(), **dict(self.env_overrides)}
+        if kwargs.get("grf", "model") != "model":
+            kwargs.pop("contact", None)  # a run-wide contact model applies to the contact-model scenarios only
         base = int(kwargs.get("preview_steps", 2))
         kwargs["preview_steps"] = max(base, preview_steps)
         return kwargs

@@ -30,7 +30,8 @@ class NoiseSpec:
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
-            v = real_in(f"noise: '{f.name}'", getattr(self, f.name), 0.0, NOISE_STD_MAX[f.name], unit=f.metadata["unit"])
+            name, high = f"noise: '{f.name}'", NOISE_STD_MAX[f.name]
+            v = real_in(name, getattr(self, f.name), 0.0, high, unit=f.metadata["unit"])
             object.__setattr__(self, f.name, v)
 
     def scaled(self, factor: float) -> "NoiseSpec":

@@ -326,3 +326,15 @@ def test_bad_input_table_cases_all_named():
     results = run_cases(quick)
     assert len(results) > 40
     assert [r for r in results if not r["ok"]] == []
+
+
+def test_run_wide_contact_model_skips_scenarios_without_it():
+    """``exo compare --contact X`` over every scenario: the no-GRF scenario drops the contact
+    model instead of passing an argument the environment now rejects."""
+    from exo_env.harness import make_specs, registered_controllers
+
+    specs = make_specs(registered_controllers()[:1], ["nominal", "no-grf"], [0], env_overrides={"contact": GAIT})
+    by_scenario = {s.scenario.name: s.env_kwargs() for s in specs}
+    assert by_scenario["nominal"]["contact"] == GAIT
+    assert "contact" not in by_scenario["no-grf"] and by_scenario["no-grf"]["grf"] == "none"
+    KneeExoEnv(**by_scenario["no-grf"]).close()

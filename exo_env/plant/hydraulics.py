@@ -67,7 +67,9 @@ class HydraulicParams(ParamGroup):
         (ATM_BAR, 200.0), unit="bar", doc="pressure rails, lowest first (p_LP … p_HP)", low=0.0, low_open=True, high=1000.0
     )
     nominal_flow_l_min: float = param(1.5, unit="L/min", doc="Q_nom: nominal valve flow", low=0.0, low_open=True, high=100.0)
-    nominal_pressure_drop_bar: float = param(35.0, unit="bar", doc="p_nom: nominal valve pressure drop", low=0.1, high=1000.0)
+    nominal_pressure_drop_bar: float = param(
+        35.0, unit="bar", doc="p_nom: nominal valve pressure drop", low=0.1, high=1000.0
+    )
     laminar_transition_bar: float = param(
         0.5, unit="bar", doc="p_tr: below this drop the orifice flow is laminar (linear)", low=1e-4, high=10.0
     )
