@@ -91,9 +91,13 @@ def _cmd_gait(args: argparse.Namespace) -> int:
     if args.action == "check":
         if not args.path:
             raise SystemExit("exo gait check: give the path of a gait CSV")
+        from exo_env.params import ConfigError
+        from exo_env.plant.leg import leg_params_of_gait
+
         try:
             g = load_gait(args.path)
-        except GaitDataError as exc:
+            leg_params_of_gait(g)  # the sidecar's leg parameters, checked as the environment checks them
+        except (GaitDataError, ConfigError) as exc:
             print(f"invalid: {exc}", file=sys.stderr)
             return 1
         ang = g.segment_angles()
@@ -114,6 +118,18 @@ def _cmd_train(args: argparse.Namespace) -> int:
 
     argv = ["--config", args.config, "--out", args.out]
     return ppo_main(argv + (["--resume"] if args.resume else []) + (["--quiet"] if args.quiet else []))
+
+
+def _cmd_fuzz(args: argparse.Namespace) -> int:
+    if args.bad_inputs:
+        from exo_env.bad_inputs import main as bad_inputs_main
+
+        return bad_inputs_main()
+    from exo_env.fuzz import main as fuzz_main
+
+    argv = ["--steps", str(args.steps), "--seed", str(args.seed), "--steps-per-config", str(args.steps_per_config)]
+    argv += ["--json", args.json] if args.json else []
+    return fuzz_main(argv + (["--quiet"] if args.quiet else []) + (["--nominal"] if args.nominal else []))
 
 
 def _cmd_describe(args: argparse.Namespace) -> int:
@@ -176,6 +192,18 @@ def build_parser() -> argparse.ArgumentParser:
     from exo_env.cli_eval import add_subcommands
 
     add_subcommands(sub)
+
+    z = sub.add_parser("fuzz", help="random configurations and adversarial action streams: count NaN/inf, "
+                       "out-of-space observations, exceptions, pressure and stroke extremes")
+    z.add_argument("--steps", type=int, default=100_000, help="environment steps in all (single + vector)")
+    z.add_argument("--seed", type=int, default=0)
+    z.add_argument("--steps-per-config", type=int, default=5000, help="steps per random configuration")
+    z.add_argument("--nominal", action="store_true", help="the default configuration only (random seeds, all streams)")
+    z.add_argument("--json", help="also write the tally to this JSON file")
+    z.add_argument("--quiet", action="store_true", help="no progress lines")
+    z.add_argument("--bad-inputs", action="store_true",
+                   help="instead: try every class of bad input and print the table of the errors they get")
+    z.set_defaults(func=_cmd_fuzz)
 
     d = sub.add_parser("describe", help="print the environment's spaces and force levels")
     d.add_argument("--gait", default="opensim_subject01")

@@ -11,6 +11,7 @@ import numpy as np
 from exo_env.plant.contact import ContactParams
 from exo_env.plant.hydraulics import HydraulicParams
 from exo_env.plant.leg import LegParams
+from exo_env.checks import is_real
 from exo_env.sensors import NOISE_PRESETS, NoiseSpec
 
 CONTACT_STIFFNESSES = ("toe_stiffness_x_n_m", "toe_stiffness_y_n_m", "ankle_stiffness_x_n_m", "ankle_stiffness_y_n_m")
@@ -62,7 +63,7 @@ class Randomization:
 
     def __post_init__(self) -> None:
         def is_number(v: Any) -> bool:
-            return isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
+            return is_real(v) and math.isfinite(float(v))
 
         def check_range(name: str, lo_ok: float, hi_ok: float) -> None:
             r = getattr(self, name)
@@ -78,12 +79,16 @@ class Randomization:
         p = self.torque_sensor_probability
         if p is not None and not (is_number(p) and 0.0 <= p <= 1.0):
             raise ValueError(f"randomize: 'torque_sensor_probability' must lie in [0, 1], got {p!r}")
+        if p is not None:
+            object.__setattr__(self, "torque_sensor_probability", float(p))
         for name in PLANT_SPREADS:
             v = getattr(self, name)
             if not (is_number(v) and 0.0 <= v < 1.0):
                 raise ValueError(f"randomize: '{name}' must lie in [0, 1), got {v!r}")
-        if not isinstance(self.random_phase, bool):
+            object.__setattr__(self, name, float(v))
+        if not isinstance(self.random_phase, (bool, np.bool_)):
             raise ValueError(f"randomize: 'random_phase' must be True or False, got {self.random_phase!r}")
+        object.__setattr__(self, "random_phase", bool(self.random_phase))
 
     @classmethod
     def parse(cls, spec: "Randomization | Mapping[str, Any] | None") -> "Randomization":
