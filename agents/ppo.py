@@ -10,14 +10,18 @@ statistics are saved with the model). A run directory holds:
   count; each written to a temporary file and renamed, the JSON last, so a checkpoint with a
   JSON is complete);
 * ``progress*.csv`` (SB3's logger; a resumed run moves the previous one aside), ``training_curve.png``;
-* at the end ``policy.zip``, ``normalization.json``, ``policy.json`` (what ``PPOController``
+* at the end ``policy.zip``, ``policy_weights.npz`` (the actor's matrices as plain arrays,
+  :mod:`agents.mlp_policy`), ``normalization.json``, ``policy.json`` (what ``PPOController``
   loads), ``vecnormalize.pkl`` (the same statistics for SB3's ``VecNormalize.load``) and
   ``policy.manifest.json`` (their signed SHA-256).
 
-``PPOController`` (name ``"ppo"``) loads a policy directory and decides with the policy's
-actor modules directly (eval mode, no autograd, argmax). It reads only JSON and the network's
-weights (``policy.pth`` inside the zip, as tensors): no pickle is loaded, so a policy directory
-from elsewhere cannot run code. Checkpoints and ``--resume`` do unpickle (SB3's own formats), so
+``PPOController`` (name ``"ppo"``) loads a policy directory and decides with a numpy forward
+pass of the actor (:class:`agents.mlp_policy.MLPPolicy`: the same float32 arithmetic and argmax
+as SB3's ``predict(obs, deterministic=True)``, ≈ 6 times faster than torch for one observation),
+so deciding needs no torch: only training does. It reads only JSON and arrays
+(``policy_weights.npz`` with ``allow_pickle=False``; without it, ``policy.pth`` inside the zip,
+as tensors, which needs torch): no pickle is loaded, so a policy directory from elsewhere
+cannot run code. Checkpoints and ``--resume`` do unpickle (SB3's own formats), so
 every checkpoint and the final policy get a signed manifest (``NAME.manifest.json``: the
 SHA-256 of each file, HMAC-signed with this user account's key, :mod:`agents.manifest`) and
 resume loads only files that match one: a run directory written by another account or machine,
@@ -39,12 +43,15 @@ from typing import Any, Callable
 import numpy as np
 
 from agents.manifest import manifest_path, read_verified, write_manifest
+from agents.mlp_policy import WEIGHTS_FILE, MLPPolicy, actor_layers, export_weights, file_sha256, zip_state_dict
 from agents.ppo_config import PPOConfig, load_config
 
 DEFAULT_POLICY_DIR = Path(__file__).resolve().parent / "policies" / "ppo"
-# what PPOController reads: JSON and the network's weights (no pickles, so a policy directory
-# from elsewhere cannot run code); vecnormalize.pkl is also written, for SB3's VecNormalize.load
-POLICY_FILES = ("policy.zip", "normalization.json", "policy.json")
+# the final policy's files besides vecnormalize.pkl (written for SB3's VecNormalize.load).
+# PPOController reads JSON and arrays (no pickles, so a policy directory from elsewhere cannot
+# run code): the two JSON files and policy_weights.npz (policy.zip, with torch, if it is absent)
+POLICY_FILES = ("policy.zip", WEIGHTS_FILE, "normalization.json", "policy.json")
+CONTROLLER_FILES = ("normalization.json", "policy.json")
 FORMAT_VERSION = 1
 _CKPT = "step_{:012d}"
 
@@ -317,6 +324,7 @@ def _write_policy(cfg: PPOConfig, model: Any, venv: Any, out: Path, wall_s: floa
         "seed": cfg.seed,
     }
     _atomic(out / "policy.zip", lambda p: model.save(p))
+    export_weights(out / "policy.zip", out / WEIGHTS_FILE, n_hidden=len(cfg.ppo["net_arch"]))  # deciding without torch
     _atomic(out / "vecnormalize.pkl", lambda p: venv.save(p))
     _write_json(out / "normalization.json", normalization_stats(venv))
     _write_json(out / "policy.json", meta)
@@ -424,48 +432,92 @@ def _read_json(path: Path) -> dict[str, Any]:
     return data
 
 
-def _load_policy_network(zip_path: Path, n_obs: int, meta: dict[str, Any]) -> Any:
-    """SB3's actor-critic network described by ``policy.json`` with the weights of
-    ``policy.zip``'s ``policy.pth``, read as tensors only (``torch.load(weights_only=True)``):
-    unlike ``PPO.load``, nothing in the zip is unpickled."""
-    import io
-    import pickle  # only for its error type: torch's weights-only loader refuses any other object
-    import zipfile
+def _action_sizes(meta: dict[str, Any], where: Path) -> list[int] | None:
+    """None for force-level actions (Discrete), else the MultiDiscrete sub-space sizes."""
+    kind = meta["action_space"]
+    if kind == "force-levels":
+        return None
+    if kind == "multidiscrete":
+        return [int(meta["n_rails"])] * 4
+    raise ValueError(f"{where}: unknown action_space {kind!r}")
 
+
+def _n_logits(meta: dict[str, Any]) -> int:
+    if meta["action_space"] == "force-levels":
+        return len(meta["force_level_commands"])
+    return 4 * int(meta["n_rails"])
+
+
+def _wrong_weights(path: Path, n_obs: int, meta: dict[str, Any], detail: str) -> ValueError:
+    return ValueError(f"{path}: not the weights of a {meta['net_arch']} policy over {n_obs} observations and "
+                      f"{meta['action_space']} actions as policy.json describes ({detail})")
+
+
+def load_actor(policy_dir: Path, n_obs: int, meta: dict[str, Any]) -> MLPPolicy:
+    """The actor of a policy directory as arrays: ``policy_weights.npz`` (no torch needed; it must
+    come from the directory's ``policy.zip`` when that is there too: recorded SHA-256), else the
+    tensors of ``policy.zip`` (``torch.load(weights_only=True)``; ImportError without torch).
+    Checked against ``policy.json`` (observations, hidden layers, actions), the file named."""
+    sizes = _action_sizes(meta, policy_dir / "policy.json")
+    npz, zip_path = policy_dir / WEIGHTS_FILE, policy_dir / "policy.zip"
+    if npz.is_file():
+        source = npz
+        actor = MLPPolicy.load(npz, sizes)
+        if zip_path.is_file() and actor.source_sha256 and actor.source_sha256 != file_sha256(zip_path):
+            raise ValueError(f"{npz}: exported from another policy.zip than {zip_path} (SHA-256 differs); "
+                             f"export it again: python -m agents.mlp_policy {policy_dir}")
+    else:
+        source = zip_path
+        try:
+            import torch  # noqa: F401
+        except ImportError:
+            raise ImportError(f"{policy_dir} has no {WEIGHTS_FILE}, and reading policy.zip needs torch (the RL "
+                              f"extras); or export it where torch is installed: python -m agents.mlp_policy "
+                              f"{policy_dir}") from None
+        try:
+            actor = MLPPolicy(actor_layers(zip_state_dict(zip_path), len(meta["net_arch"])), sizes, where=str(zip_path))
+        except (KeyError, ValueError) as exc:
+            raise _wrong_weights(zip_path, n_obs, meta, str(exc).splitlines()[0]) from None
+    want = ([int(k) for k in meta["net_arch"]], n_obs, _n_logits(meta))
+    got = (actor.net_arch, actor.n_obs, actor.n_logits)
+    if got != want:
+        raise _wrong_weights(source, n_obs, meta, f"found hidden layers {got[0]}, {got[1]} inputs, {got[2]} logits")
+    return actor
+
+
+def _load_policy_network(zip_path: Path, n_obs: int, meta: dict[str, Any]) -> Any:
+    """SB3's actor-critic network (torch) described by ``policy.json`` with the weights of
+    ``policy.zip``'s ``policy.pth``, read as tensors only (``torch.load(weights_only=True)``):
+    unlike ``PPO.load``, nothing in the zip is unpickled. For comparisons with the numpy actor
+    (tests, ``exo bench train``); ``PPOController`` does not need it."""
     import torch
     from gymnasium import spaces
     from stable_baselines3.common.policies import ActorCriticPolicy
 
-    n_rails, kind = int(meta["n_rails"]), meta["action_space"]
-    if kind == "force-levels":
-        action_space: Any = spaces.Discrete(len(meta["force_level_commands"]))
-    elif kind == "multidiscrete":
-        action_space = spaces.MultiDiscrete([n_rails] * 4)
-    else:
-        raise ValueError(f"{zip_path.parent / 'policy.json'}: unknown action_space {kind!r}")
+    sizes = _action_sizes(meta, zip_path.parent / "policy.json")
+    action_space: Any = spaces.Discrete(_n_logits(meta)) if sizes is None else spaces.MultiDiscrete(sizes)
     obs_space = spaces.Box(-np.inf, np.inf, shape=(n_obs,), dtype=np.float32)
     policy = ActorCriticPolicy(obs_space, action_space, lr_schedule=lambda _: 0.0,
                                net_arch=[int(k) for k in meta["net_arch"]])
+    state = {k: torch.as_tensor(v) for k, v in zip_state_dict(zip_path).items()}
     try:
-        with zipfile.ZipFile(zip_path) as z, z.open("policy.pth") as f:
-            state = torch.load(io.BytesIO(f.read()), map_location="cpu", weights_only=True)
         policy.load_state_dict(state)
-    except (zipfile.BadZipFile, KeyError, RuntimeError, OSError, pickle.UnpicklingError) as exc:
-        raise ValueError(
-            f"{zip_path}: not the weights of a {meta['net_arch']} policy over {n_obs} observations and "
-            f"{kind} actions as policy.json describes ({str(exc).splitlines()[0]})"
-        ) from None
+    except RuntimeError as exc:
+        raise _wrong_weights(zip_path, n_obs, meta, str(exc).splitlines()[0]) from None
+    policy.set_training_mode(False)
     return policy
 
 
 class PPOController:
     """A trained PPO policy as a controller (``name = "ppo"``).
 
-    ``policy_dir`` holds ``policy.zip``, ``normalization.json`` and ``policy.json`` as written by
-    :func:`train` (default ``agents/policies/ppo``); nothing is unpickled. ``reset`` checks that the environment's
-    observation names and number of rails are those the policy was trained on (``ValueError``
-    naming the mismatch). ``act`` normalises the observation with the saved statistics (not
-    updated), takes the argmax of the actor's logits and returns the 4 rail indices.
+    ``policy_dir`` holds ``policy_weights.npz`` (or ``policy.zip``, read with torch),
+    ``normalization.json`` and ``policy.json`` as written by :func:`train` (default
+    ``agents/policies/ppo``); nothing is unpickled and torch is not needed when the npz is there.
+    ``reset`` checks that the environment's observation names and number of rails are those the
+    policy was trained on (``ValueError`` naming the mismatch). ``act`` normalises the
+    observation with the saved statistics (not updated), takes the argmax of the actor's logits
+    (numpy forward pass, ``agents.mlp_policy``) and returns the 4 rail indices.
     ``required_preview_steps`` is the trained environment's ``preview_steps`` (the harness
     builds its environment with it).
     """
@@ -473,14 +525,14 @@ class PPOController:
     name = "ppo"
 
     def __init__(self, policy_dir: str | Path | None = None) -> None:
-        import torch
-
         d = Path(policy_dir) if policy_dir is not None else DEFAULT_POLICY_DIR
-        missing = [f for f in POLICY_FILES if not (d / f).is_file()]
+        missing = [f for f in CONTROLLER_FILES if not (d / f).is_file()]
+        if not ((d / WEIGHTS_FILE).is_file() or (d / "policy.zip").is_file()):
+            missing.append(f"{WEIGHTS_FILE} (or policy.zip)")
         if missing:
             raise FileNotFoundError(
                 f"PPO policy directory {d} lacks {', '.join(missing)}; train a policy with "
-                "agents.ppo.train('configs/ppo.yaml', OUT_DIR) and pass policy_dir=OUT_DIR "
+                "exo train ppo --config configs/ppo.yaml --out OUT_DIR and pass policy_dir=OUT_DIR "
                 f"(or copy {', '.join(POLICY_FILES)} into {d})"
             )
         self.policy_dir = d
@@ -498,18 +550,14 @@ class PPOController:
             raise ValueError(f"{d / 'normalization.json'}: needs obs_mean, obs_var, epsilon, clip_obs ({exc})") from None
         if self._obs_mean.shape != (n_obs,) or self._obs_std.shape != (n_obs,) or not np.all(np.isfinite(self._obs_std)):
             raise ValueError(f"{d / 'normalization.json'}: statistics of {n_obs} observations expected")
-        self.policy = _load_policy_network(d / "policy.zip", n_obs, self.meta)
-        self.policy.set_training_mode(False)  # eval mode once
+        self.actor = load_actor(d, n_obs, self.meta)
         # the harness builds the environment with at least this reference preview
         self.required_preview_steps = int(self.meta.get("env_kwargs", {}).get("preview_steps", 2))
         self._commands = np.asarray(self.meta["force_level_commands"], dtype=np.int64)
         self._force_levels = self.meta["action_space"] == "force-levels"
-        nvec = getattr(self.policy.action_space, "nvec", None)
-        self._sizes = None if nvec is None else [int(k) for k in nvec]
-        self._torch = torch
+        self._sizes = self.actor.sizes
 
     def reset(self, seed: int | None, description: Any) -> None:
-        self._torch.set_num_threads(1)  # single-observation inference: one thread is fastest
         names = list(description.observation_names)
         want = list(self.meta["observation_names"])
         if names != want:
@@ -531,12 +579,19 @@ class PPOController:
         return np.clip((np.asarray(obs, dtype=np.float64) - self._obs_mean) / self._obs_std, -self._clip, self._clip)
 
     def act(self, obs: np.ndarray) -> np.ndarray:
-        return self._command(deterministic_action(self.policy, self.normalize(obs), self._sizes))
+        return self._command(self.actor.deterministic(self.normalize(obs)))
 
     def sample(self, obs: np.ndarray, generator: Any) -> np.ndarray:
         """A valve command drawn from the policy's distribution, as during training (``act``
-        takes its argmax); ``generator``: a ``torch.Generator``."""
-        return self._command(sampled_action(self.policy, self.normalize(obs), self._sizes, generator))
+        takes its argmax); ``generator``: a ``numpy.random.Generator`` (numpy's draw) or a
+        ``torch.Generator`` (torch's multinomial on the same probabilities)."""
+        x = self.normalize(obs)
+        if isinstance(generator, np.random.Generator):
+            return self._command(self.actor.sample(x, generator))
+        import torch
+
+        draws = [int(torch.multinomial(torch.as_tensor(p), 1, generator=generator)) for p in self.actor.probabilities(x)]
+        return self._command(draws[0] if self._sizes is None else np.array(draws, dtype=np.int64))
 
     def _command(self, action: Any) -> np.ndarray:
         return self._commands[action].copy() if self._sizes is None else action
@@ -556,7 +611,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--quiet", action="store_true", help="no progress output")
     args = p.parse_args(argv)
     out = train(args.config, args.out, resume=args.resume, progress=not args.quiet)
-    print(f"wrote {out / 'policy.zip'}, normalization.json, policy.json, vecnormalize.pkl; "
+    print(f"wrote {out / 'policy.zip'}, {WEIGHTS_FILE}, normalization.json, policy.json, vecnormalize.pkl; "
           f"evaluate with PPOController(policy_dir={str(out)!r})")
     return 0
 

@@ -8,7 +8,8 @@ parameter raises ``TypeError``).
 Names: ``pd-fsa1`` (PD + force switching algorithm 1), ``pd-fsa2`` (PD + FSA2 with a force band),
 ``mpc-brute`` (finite-control-set MPC, exhaustive search), ``mpc-de`` (finite-control-set MPC,
 differential evolution), and ``ppo`` (a trained PPO policy, ``agents.ppo.PPOController``) once a
-policy is shipped in ``agents/policies/ppo`` (``exo train ppo`` makes one).
+policy is shipped in ``agents/policies/ppo`` (``exo train ppo`` makes one); its exported arrays
+(``policy_weights.npz``) let it decide without torch, so the base install runs it too.
 """
 
 from __future__ import annotations
@@ -59,8 +60,10 @@ def _ppo(**params: Any) -> Controller:
     return PPOController(**params)
 
 
-# where the shipped policy lives (checked without importing the agents package, which needs torch)
+# where the shipped policy lives (checked without importing the agents package)
 SHIPPED_POLICY = Path(__file__).resolve().parents[1] / "agents" / "policies" / "ppo" / "policy.json"
+# its actor as plain arrays: with it the policy decides with numpy, without torch
+SHIPPED_WEIGHTS = SHIPPED_POLICY.with_name("policy_weights.npz")
 
 CONTROLLERS: dict[str, Callable[..., Controller]] = {
     "pd-fsa1": _pd_fsa1,
@@ -68,8 +71,19 @@ CONTROLLERS: dict[str, Callable[..., Controller]] = {
     "mpc-brute": _mpc_brute,
     "mpc-de": _mpc_de,
 }
-if SHIPPED_POLICY.is_file() and all(importlib.util.find_spec(m) for m in ("torch", "stable_baselines3")):
-    CONTROLLERS["ppo"] = _ppo  # (a base install without the RL extras runs the classical ones)
+
+def _ppo_available() -> bool:
+    """A shipped policy that can decide here: its exported arrays (numpy only, the base install),
+    or its policy.zip and torch (the RL extras) to read the weights from."""
+    if not SHIPPED_POLICY.is_file():
+        return False
+    if SHIPPED_WEIGHTS.is_file():
+        return True
+    return SHIPPED_POLICY.with_name("policy.zip").is_file() and importlib.util.find_spec("torch") is not None
+
+
+if _ppo_available():
+    CONTROLLERS["ppo"] = _ppo
 
 
 def make_controller(name: str, **params: Any) -> Controller:

@@ -152,7 +152,8 @@ def test_resume_refuses_checkpoint_files_it_did_not_write(tmp_path, trained):
     # the final policy's files are listed in a signed manifest too (for whoever unpickles them)
     from agents.manifest import verify_manifest
 
-    verify_manifest(run / "policy.manifest.json", [run / n for n in ("policy.zip", "vecnormalize.pkl", "policy.json")])
+    verify_manifest(run / "policy.manifest.json",
+                    [run / n for n in ("policy.zip", "policy_weights.npz", "vecnormalize.pkl", "policy.json")])
 
 
 @pytest.mark.parametrize("action_space", ["multidiscrete", "force-levels"])
@@ -229,15 +230,17 @@ def test_mismatched_observations_rejected(tmp_path, trained):
 
 
 def test_controller_loads_no_pickle(tmp_path, trained):
-    """The controller needs no pickle (vecnormalize.pkl may be absent) and refuses a policy.pth
-    that is anything but tensors, without running it; wrong weights are named."""
+    """The controller needs no pickle (vecnormalize.pkl may be absent) and, without the exported
+    policy_weights.npz, refuses a policy.pth that is anything but tensors, without running it;
+    wrong weights are named."""
     import io
     import zipfile
 
     import torch
 
     out = tmp_path / "policy"
-    shutil.copytree(trained[2], out, ignore=shutil.ignore_patterns("checkpoints", "vecnormalize.pkl"))
+    shutil.copytree(trained[2], out,
+                    ignore=shutil.ignore_patterns("checkpoints", "vecnormalize.pkl", "policy_weights.npz"))
     env = KneeExoEnv()
     obs, _ = env.reset(seed=0)
     ctrl = PPOController(out)

@@ -1,0 +1,210 @@
+"""The actor of a trained PPO policy as plain arrays: export from SB3's ``policy.zip`` and a
+numpy forward pass (no torch needed to decide).
+
+SB3's ``MlpPolicy`` decides with ``action_net(tanh(W_k ... tanh(W_0 x + b_0) ... + b_k))``
+(``mlp_extractor.policy_net``: ``Linear``/``Tanh`` pairs, SB3's default activation; then the
+``action_net`` ``Linear`` giving the logits of a categorical distribution, one per sub-space of
+a ``MultiDiscrete``). :func:`export_weights` writes those matrices to ``policy_weights.npz``
+(``np.savez`` with ``allow_pickle=False`` arrays only: float32 weights, the activation name and
+the SHA-256 of the ``policy.zip`` they came from); :class:`MLPPolicy` loads it
+(``allow_pickle=False``: nothing is unpickled) and computes the logits in float32, as torch
+does, so its argmax is SB3's ``predict(obs, deterministic=True)`` (``tests/test_mlp_policy.py``:
+equal on 10⁴ observations).
+
+``python -m agents.mlp_policy DIR`` exports the weights of ``DIR/policy.zip`` (needs torch);
+``exo train ppo`` writes the file for every new policy.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import itertools
+import io
+import zipfile
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+WEIGHTS_FILE = "policy_weights.npz"
+WEIGHTS_FORMAT = 1
+ACTIVATIONS = {"tanh": np.tanh}  # SB3's default activation_fn (nn.Tanh); the only one trained here
+
+
+def file_sha256(path: Path) -> str:
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
+
+
+# ------------------------------------------------------------------------------ export (torch)
+def zip_state_dict(zip_path: Path) -> dict[str, np.ndarray]:
+    """The tensors of ``policy.pth`` in an SB3 model zip as float32 arrays, read with
+    ``torch.load(weights_only=True)`` (tensors only: a pickled object is refused, not run).
+    ``ValueError`` naming the zip for anything else."""
+    import pickle  # only for its error type: torch's weights-only loader refuses any other object
+
+    import torch
+
+    try:
+        with zipfile.ZipFile(zip_path) as z, z.open("policy.pth") as f:
+            state = torch.load(io.BytesIO(f.read()), map_location="cpu", weights_only=True)
+        if not isinstance(state, dict) or not all(isinstance(v, torch.Tensor) for v in state.values()):
+            raise ValueError("policy.pth is not a mapping of tensors")
+        return {str(k): v.detach().numpy().astype(np.float32) for k, v in state.items()}
+    except (zipfile.BadZipFile, KeyError, RuntimeError, OSError, pickle.UnpicklingError, ValueError) as exc:
+        raise ValueError(f"{zip_path}: not an SB3 policy's weights ({str(exc).splitlines()[0]})") from None
+
+
+def actor_layers(state: dict[str, np.ndarray], n_hidden: int) -> list[tuple[np.ndarray, np.ndarray]]:
+    """(weight, bias) of the actor's ``n_hidden`` hidden layers and of the action head, from an SB3
+    ``ActorCriticPolicy`` state dict (``mlp_extractor.policy_net.{0,2,...}``, ``action_net``)."""
+    names = [f"mlp_extractor.policy_net.{2 * k}" for k in range(n_hidden)] + ["action_net"]
+    return [(state[f"{n}.weight"], state[f"{n}.bias"]) for n in names]
+
+
+def export_weights(zip_path: str | Path, out_path: str | Path, n_hidden: int) -> Path:
+    """Write the actor of ``zip_path`` (``n_hidden`` hidden tanh layers) to ``out_path`` (npz)."""
+    zip_path, out_path = Path(zip_path), Path(out_path)
+    try:
+        layers = actor_layers(zip_state_dict(zip_path), n_hidden)
+    except KeyError as exc:
+        raise ValueError(f"{zip_path}: no actor layer {exc} in policy.pth") from None
+    arrays: dict[str, np.ndarray] = {
+        "format_version": np.array(WEIGHTS_FORMAT),
+        "activation": np.array("tanh"),
+        "source_sha256": np.array(file_sha256(zip_path)),
+    }
+    for k, (w, b) in enumerate(layers):
+        key = "action" if k == n_hidden else f"hidden_{k}"
+        arrays[f"{key}_weight"], arrays[f"{key}_bias"] = w, b
+    tmp = out_path.with_name(f".{out_path.stem}.tmp.npz")
+    try:
+        with open(tmp, "wb") as f:  # a file object: np.savez would append ".npz" to a name
+            np.savez(f, **arrays)
+        tmp.replace(out_path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return out_path
+
+
+# ------------------------------------------------------------------------------ forward pass
+class MLPPolicy:
+    """The actor of a PPO policy: float32 matrices, tanh hidden layers, categorical logits.
+
+    ``sizes``: None for a ``Discrete`` action (one index), else the sub-space sizes of a
+    ``MultiDiscrete`` (one index per sub-space, each the argmax of its own slice of logits).
+    """
+
+    def __init__(self, layers: list[tuple[np.ndarray, np.ndarray]], sizes: list[int] | None,
+                 activation: str = "tanh", where: str = "policy") -> None:
+        if activation not in ACTIVATIONS:
+            raise ValueError(f"{where}: activation {activation!r} unknown (known: {', '.join(ACTIVATIONS)})")
+        self.activation = activation
+        self._act = ACTIVATIONS[activation]
+        self.layers = [(np.ascontiguousarray(w, dtype=np.float32), np.ascontiguousarray(b, dtype=np.float32))
+                       for w, b in layers]
+        for k, (w, b) in enumerate(self.layers):
+            if w.ndim != 2 or b.shape != (w.shape[0],):
+                raise ValueError(f"{where}: layer {k} has weight {w.shape} and bias {b.shape}")
+            if k and w.shape[1] != self.layers[k - 1][0].shape[0]:
+                raise ValueError(f"{where}: layer {k} takes {w.shape[1]} inputs, layer {k - 1} gives "
+                                 f"{self.layers[k - 1][0].shape[0]}")
+            if not (np.all(np.isfinite(w)) and np.all(np.isfinite(b))):
+                raise ValueError(f"{where}: layer {k} holds non-finite weights")
+        self.sizes = None if sizes is None else [int(s) for s in sizes]
+        n_out = self.layers[-1][0].shape[0]
+        if self.sizes is not None and n_out != sum(self.sizes):
+            raise ValueError(f"{where}: the action head gives {n_out} logits, the action space needs {sum(self.sizes)}")
+        ends = np.cumsum([0] + (self.sizes or [n_out]))
+        self._slices = [slice(int(a), int(b)) for a, b in itertools.pairwise(ends)]
+        self.n_obs = self.layers[0][0].shape[1]
+        self.n_logits = n_out
+        self.net_arch = [w.shape[0] for w, _ in self.layers[:-1]]
+
+    @classmethod
+    def load(cls, path: str | Path, sizes: list[int] | None) -> MLPPolicy:
+        """Read ``policy_weights.npz`` (arrays only, ``allow_pickle=False``); ``ValueError``
+        naming the file when it is not such a file."""
+        path = Path(path)
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                data = {k: z[k] for k in z.files}
+        except (OSError, ValueError, zipfile.BadZipFile) as exc:
+            raise ValueError(f"{path}: not a policy weights file ({str(exc).splitlines()[0]})") from None
+        for key in ("format_version", "activation", "action_weight", "action_bias"):
+            if key not in data:
+                raise ValueError(f"{path}: missing array '{key}'")
+        if int(data["format_version"]) != WEIGHTS_FORMAT:
+            raise ValueError(f"{path}: format_version {int(data['format_version'])}, this version reads "
+                             f"{WEIGHTS_FORMAT}")
+        n_hidden = sum(1 for k in data if k.startswith("hidden_") and k.endswith("_weight"))
+        try:
+            layers = [(data[f"hidden_{k}_weight"], data[f"hidden_{k}_bias"]) for k in range(n_hidden)]
+        except KeyError as exc:
+            raise ValueError(f"{path}: missing array {exc}") from None
+        layers.append((data["action_weight"], data["action_bias"]))
+        for w, b in layers:
+            if w.dtype != np.float32 or b.dtype != np.float32:
+                raise ValueError(f"{path}: weights must be float32 (as trained), found {w.dtype}/{b.dtype}")
+        policy = cls(layers, sizes, str(data["activation"]), where=str(path))
+        policy.source_sha256 = str(data["source_sha256"]) if "source_sha256" in data else None
+        return policy
+
+    def logits(self, x: np.ndarray) -> np.ndarray:
+        """The action logits (float32) of one normalised observation ``x`` (or a batch, rows)."""
+        h = np.asarray(x, dtype=np.float32)  # torch's input conversion (as_tensor(..., float32))
+        act = self._act
+        for w, b in self.layers[:-1]:
+            h = act(h @ w.T + b)
+        w, b = self.layers[-1]
+        return h @ w.T + b
+
+    def deterministic(self, x: np.ndarray) -> Any:
+        """``predict(x, deterministic=True)``: the argmax of the logits (per sub-space)."""
+        q = self.logits(x)
+        if self.sizes is None:
+            return int(np.argmax(q))
+        return np.array([int(np.argmax(q[s])) for s in self._slices], dtype=np.int64)
+
+    def deterministic_batch(self, x: np.ndarray) -> np.ndarray:
+        """``deterministic`` for each row of ``x``: (n,) indices, or (n, len(sizes)) for MultiDiscrete."""
+        q = self.logits(np.atleast_2d(x))
+        if self.sizes is None:
+            return np.argmax(q, axis=1)
+        return np.stack([np.argmax(q[:, s], axis=1) for s in self._slices], axis=1)
+
+    def probabilities(self, x: np.ndarray) -> list[np.ndarray]:
+        """The categorical distribution(s) of one observation: softmax of each logit slice (float64)."""
+        q = self.logits(x).astype(np.float64)
+        out = []
+        for s in self._slices:
+            e = np.exp(q[s] - q[s].max())
+            out.append(e / e.sum())
+        return out
+
+    def sample(self, x: np.ndarray, rng: np.random.Generator) -> Any:
+        """An action drawn from the policy's distribution (as PPO acts while it trains) with the
+        numpy generator ``rng`` (one uniform draw per sub-space: reproducible for a seed)."""
+        draws = [int(min(np.searchsorted(np.cumsum(p), rng.random(), side="right"), len(p) - 1))
+                 for p in self.probabilities(x)]
+        return draws[0] if self.sizes is None else np.array(draws, dtype=np.int64)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m agents.mlp_policy DIR``: write ``DIR/policy_weights.npz`` from ``DIR/policy.zip``."""
+    import argparse
+    import json
+
+    p = argparse.ArgumentParser(prog="python -m agents.mlp_policy",
+                                description="Export a PPO policy's actor to policy_weights.npz (needs torch).")
+    p.add_argument("policy_dir", help="directory with policy.zip and policy.json (exo train ppo's output)")
+    args = p.parse_args(argv)
+    d = Path(args.policy_dir)
+    meta = json.loads((d / "policy.json").read_text())
+    out = export_weights(d / "policy.zip", d / WEIGHTS_FILE, n_hidden=len(meta["net_arch"]))
+    print(f"wrote {out}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
