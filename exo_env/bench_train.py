@@ -25,7 +25,8 @@ import numpy as np
 from exo_env.env import KneeExoEnv
 
 REQUIRED_RATIO = 5.0  # compiled vectorised env vs DummyVecEnv at N = 16
-REQUIRED_DECISION_US = 100.0  # PPO policy decision (median)
+REQUIRED_DECISION_US = 100.0  # PPO policy decision (median), torch
+REQUIRED_NUMPY_DECISION_US = 20.0  # the shipped policy's decision as exo compare takes it (numpy forward pass)
 
 
 # ------------------------------------------------------------------------------ vector envs
@@ -264,8 +265,10 @@ def ppo_decision_time(n_calls: int = 3000, seed: int = 0, net_arch: tuple[int, .
     (``ForceLevelActions``: Discrete(16)) and over the valve commands (MultiDiscrete([2]*4)),
     with torch's defaults and with the inference settings (``_inference_settings``); and, with
     those settings, of the same decision taken straight from the policy's actor modules
-    (``_actor``; checked to equal ``predict``). The observations are states of episodes under
-    random actions."""
+    (``_actor``; checked to equal ``predict``). With a shipped policy, also its ``PPOController.act``
+    (numpy forward pass, the headline, ``REQUIRED_NUMPY_DECISION_US``) and the same decision with
+    SB3's torch modules, interleaved in the same run and checked equal. The observations are
+    states of episodes under random actions."""
     from stable_baselines3 import PPO
 
     from exo_env.wrappers import ForceLevelActions
@@ -279,7 +282,7 @@ def ppo_decision_time(n_calls: int = 3000, seed: int = 0, net_arch: tuple[int, .
         observations.append(obs)
         if term or trunc:
             obs, _ = probe.reset()
-    out: dict[str, Any] = {"net_arch": list(net_arch), "n_calls": n_calls, "required_us": REQUIRED_DECISION_US}
+    out: dict[str, Any] = {"net_arch": list(net_arch), "n_calls": n_calls}
     for label, env in (("force_levels", ForceLevelActions(KneeExoEnv())), ("valves", KneeExoEnv())):
         model = PPO("MlpPolicy", env, seed=seed, device="cpu", n_steps=64, batch_size=64,
                     policy_kwargs={"net_arch": list(net_arch)})
@@ -295,9 +298,10 @@ def ppo_decision_time(n_calls: int = 3000, seed: int = 0, net_arch: tuple[int, .
         with _inference_settings(True):
             out[f"{label}_actor"] = _median_us(act, observations, n_calls)
         env.close()
-    # the decision as exo compare takes it: the shipped policy's controller (normalisation,
-    # actor modules, argmax), when the repository ships one
-    out["headline"] = "force_levels_actor"
+    # the decision as exo compare takes it: the shipped policy's controller (normalisation, the
+    # numpy forward pass of agents.mlp_policy, argmax), when the repository ships one, and the
+    # same decision with SB3's torch modules (the controller's former path), in the same run
+    out["headline"], out["required_us"] = "force_levels_actor", REQUIRED_DECISION_US
     try:
         from agents.ppo import PPOController
 
@@ -306,12 +310,29 @@ def ppo_decision_time(n_calls: int = 3000, seed: int = 0, net_arch: tuple[int, .
         pass
     else:
         ctl.reset(seed, probe.describe())
+        torch_act = _shipped_torch_act(ctl)
+        if not all(np.array_equal(ctl.act(o), torch_act(o)) for o in observations):
+            raise RuntimeError("the numpy forward pass disagrees with the torch policy's deterministic action")
         with _inference_settings(True):
-            out["shipped_controller"] = _median_us(ctl.act, observations, n_calls)
+            for _ in range(3):  # interleaved: load from elsewhere on the machine slows both alike
+                for key, fn in (("shipped_controller", ctl.act), ("shipped_torch", torch_act)):
+                    out.setdefault(f"_{key}", []).append(_median_us(fn, observations, max(1, n_calls // 3)))
+        for key in ("shipped_controller", "shipped_torch"):
+            parts = out.pop(f"_{key}")
+            out[key] = {q: float(np.median([p[q] for p in parts])) for q in parts[0]}
         out["shipped_action_space"] = ctl.meta["action_space"]
-        out["headline"] = "shipped_controller"
+        out["headline"], out["required_us"] = "shipped_controller", REQUIRED_NUMPY_DECISION_US
     out["median_us"] = out[out["headline"]]["median_us"]
     return out
+
+
+def _shipped_torch_act(ctl: Any) -> Callable[[np.ndarray], np.ndarray]:
+    """``ctl.act`` with SB3's torch actor modules in place of the numpy forward pass."""
+    from agents.ppo import _load_policy_network, deterministic_action
+
+    policy = _load_policy_network(ctl.policy_dir / "policy.zip", ctl.actor.n_obs, ctl.meta)
+    sizes = ctl.actor.sizes
+    return lambda obs: ctl._command(deterministic_action(policy, ctl.normalize(obs), sizes))
 
 
 # ------------------------------------------------------------------------------ report
@@ -339,10 +360,12 @@ def print_train_report(res: dict[str, Any]) -> None:
                 m = ppo[f"{label}_{kind}"]
                 print(f"  {title:28s} {note:38s} {m['median_us']:7.1f} ({m['p10_us']:.0f}-{m['p90_us']:.0f})")
         if "shipped_controller" in ppo:
-            m = ppo["shipped_controller"]
-            print(f"  {'shipped policy (' + ppo['shipped_action_space'] + ')':28s} "
-                  f"{'PPOController.act (as exo compare)':38s} {m['median_us']:7.1f} ({m['p10_us']:.0f}-{m['p90_us']:.0f})")
-        what = "the shipped policy's PPOController.act" if ppo["headline"] == "shipped_controller" else \
+            for key, note in (("shipped_torch", "same decision, torch actor modules"),
+                              ("shipped_controller", "PPOController.act, numpy (exo compare)")):
+                m = ppo[key]
+                print(f"  {'shipped policy (' + ppo['shipped_action_space'] + ')':28s} "
+                      f"{note:38s} {m['median_us']:7.1f} ({m['p10_us']:.0f}-{m['p90_us']:.0f})")
+        what = "the shipped policy's PPOController.act, numpy" if ppo["headline"] == "shipped_controller" else \
             "force levels, actor modules + argmax"
         ok = "meets" if ppo["median_us"] <= ppo["required_us"] else "ABOVE"
         print(f"decision time {ppo['median_us']:.1f} µs ({what}; {ok} the {ppo['required_us']:.0f} µs requirement)")
