@@ -57,7 +57,8 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     if args.policy is not None:
         if "ppo" not in controllers:
             print("exo compare: --policy sets the policy of the 'ppo' controller, which is not among "
-                  f"{controllers} (it needs the RL extras: pip install '.[rl]')", file=sys.stderr)
+                  f"{controllers} (add it with --controllers; it is registered when agents/policies/ppo holds a "
+                  "policy)", file=sys.stderr)
             return 2
         if not (Path(args.policy) / "policy.json").is_file():
             print(f"exo compare: --policy {args.policy}: no policy.json there (a run directory of exo train ppo)",

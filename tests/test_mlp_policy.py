@@ -213,7 +213,8 @@ def test_ppo_runs_without_torch():
 
     seed = 3
     code = textwrap.dedent(NO_TORCH).replace("SEED", str(seed))
-    res = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120)
+    res = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120,
+                         check=False)
     assert res.returncode == 0, res.stderr
     data = json.loads(res.stdout.strip().splitlines()[-1])
     assert data["loaded"] == [] and len(data["actions"]) >= 100
