@@ -18,8 +18,8 @@ equal on 10⁴ observations).
 from __future__ import annotations
 
 import hashlib
-import itertools
 import io
+import itertools
 import zipfile
 from pathlib import Path
 from typing import Any

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import importlib.util
 import shlex
 import signal
 import sys
@@ -63,6 +64,11 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         if not (Path(args.policy) / "policy.json").is_file():
             print(f"exo compare: --policy {args.policy}: no policy.json there (a run directory of exo train ppo)",
                   file=sys.stderr)
+            return 2
+        if not (Path(args.policy) / "policy_weights.npz").is_file() and importlib.util.find_spec("torch") is None:
+            print(f"exo compare: --policy {args.policy}: no policy_weights.npz there, and reading its policy.zip "
+                  "needs torch (the RL extras); export it where torch is installed: python -m agents.mlp_policy "
+                  f"{args.policy}", file=sys.stderr)
             return 2
         controller_params = {"ppo": {"policy_dir": str(args.policy)}}
     n = len(controllers) * len(scenarios) * seeds

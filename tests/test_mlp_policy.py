@@ -224,3 +224,15 @@ def test_ppo_runs_without_torch():
     want, _ = net.predict(x.astype(np.float32), deterministic=True)
     commands = np.asarray(ctl.meta["force_level_commands"])
     np.testing.assert_array_equal(np.array(data["actions"]), commands[want])
+
+
+def test_compare_policy_without_weights_and_torch_says_how_to_export(tmp_path, monkeypatch, capsys):
+    from exo_env import cli
+
+    d = _copy_policy(tmp_path, "policy.json", "normalization.json", "policy.zip")
+    monkeypatch.setitem(sys.modules, "torch", None)  # find_spec("torch") is None, as in a base install
+    argv = ["compare", "--controllers", "ppo", "--scenarios", "nominal", "--seeds", "1", "--no-figures",
+            "--policy", str(d), "--out", str(tmp_path / "out")]
+    assert cli.main(argv) == 2
+    assert f"python -m agents.mlp_policy {d}" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
