@@ -17,7 +17,7 @@ statistics are saved with the model). A run directory holds:
 
 ``PPOController`` (name ``"ppo"``) loads a policy directory and decides with a numpy forward
 pass of the actor (:class:`agents.mlp_policy.MLPPolicy`: the same float32 arithmetic and argmax
-as SB3's ``predict(obs, deterministic=True)``, ≈ 6 times faster than torch for one observation),
+as SB3's ``predict(obs, deterministic=True)``, ≈ 5 times faster than torch for one observation),
 so deciding needs no torch: only training does. It reads only JSON and arrays
 (``policy_weights.npz`` with ``allow_pickle=False``; without it, ``policy.pth`` inside the zip,
 as tensors, which needs torch): no pickle is loaded, so a policy directory from elsewhere
