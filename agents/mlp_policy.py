@@ -61,16 +61,36 @@ def actor_layers(state: dict[str, np.ndarray], n_hidden: int) -> list[tuple[np.n
     return [(state[f"{n}.weight"], state[f"{n}.bias"]) for n in names]
 
 
+def zip_activation(zip_path: str | Path) -> str:
+    """The hidden-layer activation of an SB3 model zip, from its ``data`` entry (JSON, read without
+    unpickling): SB3's default tanh when ``policy_kwargs`` sets no ``activation_fn`` (what
+    ``exo train ppo`` trains). Any other (or one only a pickle could tell) is a ``ValueError``."""
+    import json
+
+    try:
+        with zipfile.ZipFile(zip_path) as z:
+            data = json.loads(z.read("data"))
+        kwargs = data.get("policy_kwargs", {})
+    except (zipfile.BadZipFile, KeyError, OSError, ValueError, AttributeError) as exc:
+        raise ValueError(f"{zip_path}: no readable SB3 'data' entry ({str(exc).splitlines()[0]})") from None
+    if not isinstance(kwargs, dict) or ":serialized:" in kwargs or "activation_fn" in kwargs:
+        keys = sorted(kwargs) if isinstance(kwargs, dict) else type(kwargs).__name__
+        raise ValueError(f"{zip_path}: policy_kwargs {keys} may set another activation than SB3's default tanh; "
+                         "only tanh actors are exported")
+    return "tanh"
+
+
 def export_weights(zip_path: str | Path, out_path: str | Path, n_hidden: int) -> Path:
     """Write the actor of ``zip_path`` (``n_hidden`` hidden tanh layers) to ``out_path`` (npz)."""
     zip_path, out_path = Path(zip_path), Path(out_path)
+    activation = zip_activation(zip_path)
     try:
         layers = actor_layers(zip_state_dict(zip_path), n_hidden)
     except KeyError as exc:
         raise ValueError(f"{zip_path}: no actor layer {exc} in policy.pth") from None
     arrays: dict[str, np.ndarray] = {
         "format_version": np.array(WEIGHTS_FORMAT),
-        "activation": np.array("tanh"),
+        "activation": np.array(activation),
         "source_sha256": np.array(file_sha256(zip_path)),
     }
     for k, (w, b) in enumerate(layers):

@@ -43,7 +43,15 @@ from typing import Any, Callable
 import numpy as np
 
 from agents.manifest import manifest_path, read_verified, write_manifest
-from agents.mlp_policy import WEIGHTS_FILE, MLPPolicy, actor_layers, export_weights, file_sha256, zip_state_dict
+from agents.mlp_policy import (
+    WEIGHTS_FILE,
+    MLPPolicy,
+    actor_layers,
+    export_weights,
+    file_sha256,
+    zip_activation,
+    zip_state_dict,
+)
 from agents.ppo_config import PPOConfig, load_config
 
 DEFAULT_POLICY_DIR = Path(__file__).resolve().parent / "policies" / "ppo"
@@ -475,7 +483,8 @@ def load_actor(policy_dir: Path, n_obs: int, meta: dict[str, Any]) -> MLPPolicy:
                               f"extras); or export it where torch is installed: python -m agents.mlp_policy "
                               f"{policy_dir}") from None
         try:
-            actor = MLPPolicy(actor_layers(zip_state_dict(zip_path), len(meta["net_arch"])), sizes, where=str(zip_path))
+            actor = MLPPolicy(actor_layers(zip_state_dict(zip_path), len(meta["net_arch"])), sizes,
+                              zip_activation(zip_path), where=str(zip_path))
         except (KeyError, ValueError) as exc:
             raise _wrong_weights(zip_path, n_obs, meta, str(exc).splitlines()[0]) from None
     want = ([int(k) for k in meta["net_arch"]], n_obs, _n_logits(meta))

@@ -236,3 +236,23 @@ def test_compare_policy_without_weights_and_torch_says_how_to_export(tmp_path, m
     assert cli.main(argv) == 2
     assert f"python -m agents.mlp_policy {d}" in capsys.readouterr().err
     assert not (tmp_path / "out").exists()
+
+
+def test_export_refuses_another_activation(tmp_path):
+    """Only SB3's default tanh actor is exported: a zip whose policy_kwargs set an activation
+    (or hide them in a pickle) is refused, named."""
+    import zipfile
+
+    pytest.importorskip("torch")
+    src = zipfile.ZipFile(DEFAULT_POLICY_DIR / "policy.zip")
+    data = json.loads(src.read("data"))
+    for kwargs in ({"net_arch": [64, 64], "activation_fn": {":type:": "<class 'abc.ABCMeta'>"}},
+                   {":type:": "<class 'dict'>", ":serialized:": "gAWV"}):
+        data["policy_kwargs"] = kwargs
+        z = tmp_path / "policy.zip"
+        with zipfile.ZipFile(z, "w") as out:
+            for item in src.infolist():
+                out.writestr(item.filename, json.dumps(data) if item.filename == "data" else src.read(item.filename))
+        with pytest.raises(ValueError, match=r"policy.zip: policy_kwargs .* only tanh actors are exported"):
+            export_weights(z, tmp_path / WEIGHTS_FILE, n_hidden=2)
+    assert not (tmp_path / WEIGHTS_FILE).exists()
