@@ -130,3 +130,14 @@ def load_actuator(spec: str | Path | ActuatorParams) -> ActuatorParams:
     if spec == "cmg":
         spec = "cmg_default"
     return ActuatorParams.from_yaml(_resolve(spec, ACTUATOR_DIR, "actuator"))
+
+
+def table1_bounds(initial: CgbParams, spread: float = 0.3,
+                  phi_range_rad: tuple[float, float] = (math.radians(3.0), math.radians(25.0))) -> dict[str, tuple[float, float]]:
+    """Search bounds of the thesis's grey-box estimation (Table I): ±30 % of the initial guess for
+    m, m_H and a (the thesis's code; its comment says 50 %, SPEC-MED §9 item 13) and φ1, φ2 in
+    [3°, 25°]."""
+    out = {k: ((1 - spread) * getattr(initial, k), (1 + spread) * getattr(initial, k))
+           for k in ("leg_mass_kg", "hip_mass_kg", "a_m")}
+    out["phi1_rad"] = out["phi2_rad"] = (float(phi_range_rad[0]), float(phi_range_rad[1]))
+    return out
