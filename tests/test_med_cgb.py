@@ -164,7 +164,7 @@ def _momenta(p: CgbParams, x, pre: bool) -> tuple[float, float]:
         trail = (hip - b * np.array([math.sin(t2), math.cos(t2)]),
                  vhip - b * w2 * np.array([math.cos(t2), -math.sin(t2)]))
         foot = np.zeros(2)
-    cross = lambda r, v: r[0] * v[1] - r[1] * v[0]  # noqa: E731
+    cross = lambda r, v: r[0] * v[1] - r[1] * v[0]
     total = mh * cross(hip - foot, vhip) + m * cross(trail[0] - foot, trail[1]) + m * cross(lead[0] - foot, lead[1])
     # about the (moving) hip with absolute velocities: the joint impulse passes through the hip
     about_hip = m * cross(trail[0] - hip, trail[1])
@@ -214,7 +214,7 @@ def test_a6_cmg_momentum_budget_along_a_trajectory():
         t_before = A[cgb.A_TIME]
         status = cgb.advance(x, P, A, 0.01, 1e-3, out)
         tau = A[cgb.A_TIME] - t_before
-        impulse_quad += quad(lambda t: act.h_max * math.cos(g_start + rate * t) * rate, 0.0, tau)[0]
+        impulse_quad += quad(lambda t, g=g_start, r=rate: act.h_max * math.cos(g + r * t) * r, 0.0, tau)[0]
         if status != cgb.RUNNING:
             break
     gamma = A[cgb.A_GAMMA]
@@ -263,7 +263,8 @@ def test_heel_strike_ignores_the_mid_swing_crossing():
     """From toe-off s > 0; the foot passes through the ground near mid-swing (s turns negative
     with θ1 > 0 > θ2) and the landing is the later upward crossing, not the first sign change."""
     P = cgb_array(TABLE2)
-    status, x, t = cgb.swing(X0_SPEC, P, 0.0)
+    status, _, t = cgb.swing(X0_SPEC, P, 0.0)
+    assert status == cgb.HEEL_STRIKE
     # an integration without events shows the downward crossing earlier
     y = X0_SPEC.copy()
     t_down = None

@@ -16,7 +16,7 @@ to rounding (test A6). All CMG numbers are assumptions (``configs/med/actuator/c
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from collections.abc import Sequence
 
 import numpy as np
 

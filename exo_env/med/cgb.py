@@ -156,9 +156,7 @@ def advance(x, P, A, duration, h_max, out):
     ``out[O_T_EVENT]`` its time. Returns :data:`RUNNING`, :data:`HEEL_STRIKE` or a failure code
     (|θ| > π/2, |θ̇| > :data:`MAX_RATE`, non-finite: then ``x`` keeps the last finite state).
     """
-    n = int(math.ceil(duration / h_max - 1e-9))
-    if n < 1:
-        n = 1
+    n = max(math.ceil(duration / h_max - 1e-9), 1)
     h = duration / n
     t1, t2, w1, w2 = x[0], x[1], x[2], x[3]
     half_pi = 0.5 * math.pi
