@@ -43,6 +43,8 @@ def register_envs() -> None:
             vector_entry_point="exo_env.vector:KneeExoVectorEnv",
             max_episode_steps=MAX_EPISODE_STEPS,
         )
+    if "exo_env/MedSwing-v0" not in registry:
+        register(id="exo_env/MedSwing-v0", entry_point="exo_env.med.env:MedSwingEnv")
 
 
 

@@ -145,6 +145,21 @@ def test_energy_conserved_on_a_slope():
     assert x[2] > y[2] + 0.01
 
 
+def test_slope_equals_virtual_gravity_of_the_same_direction():
+    """A real slope γ with no virtual gravity is the field g0 (sin γ, -cos γ); virtual gravity
+    φ1 = φ2 = γ with g0 cos γ is the same field, so both give the same swing to rounding."""
+    gam = math.radians(3.0)
+    base = load_cgb("goswami1998")
+    slope = cgb_array(base.replace(phi1_rad=0.0, phi2_rad=0.0), slope_rad=gam)
+    virtual = cgb_array(base.replace(gravity_m_s2=9.81 * math.cos(gam)))
+    x0 = np.array([-0.2711, 0.2711, 1.0933, 0.3773])
+    s1, xa, ta = cgb.swing(x0, slope, 0.0, s_negative=False)
+    s2, xb, tb = cgb.swing(x0, virtual, 0.0, s_negative=False)
+    assert s1 == s2 == cgb.HEEL_STRIKE
+    np.testing.assert_allclose(xa, xb, atol=1e-12)
+    assert ta == pytest.approx(tb, abs=1e-12)
+
+
 def _momenta(p: CgbParams, x, pre: bool) -> tuple[float, float]:
     """Angular momenta (whole system about the new stance foot, trailing leg about the hip) from
     the point masses' positions and velocities (r × m v), in the frame of the old stance foot."""

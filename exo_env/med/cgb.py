@@ -48,8 +48,7 @@ def accel(t1, t2, w1, w2, P, q1, q2, f_hip):
     s1, c1, s2, c2 = math.sin(t1), math.cos(t1), math.sin(t2), math.cos(t2)
     k1 = mh * L + m * a + m * L
     mb = m * b
-    d = t1 - t2
-    sd, cd = math.sin(d), math.cos(d)
+    sd, cd = s1 * c2 - c1 * s2, c1 * c2 + s1 * s2  # sin, cos of θ1 - θ2 without two more trig calls
     m11 = mh * L * L + m * a * a + m * L * L
     m12 = -mb * L * cd
     m22 = mb * b
