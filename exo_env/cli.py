@@ -31,7 +31,11 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 def _cmd_bench(args: argparse.Namespace) -> int:
     from exo_env.bench import bench_env, print_env_report
 
-    if args.what == "env":
+    if args.what == "env" and args.env == "med-swing":
+        from exo_env.med.bench import run as bench_med
+
+        res = bench_med(n_steps=args.steps, rounds=args.rounds, rollout_steps=args.rollout_steps)
+    elif args.what == "env":
         print("KneeExo-v0 vs CartPole-v1 through gymnasium.make, random actions, same process ...", flush=True)
         res = bench_env(n_steps=args.steps, rounds=args.rounds, n_instances=args.instances)
         print_env_report(res)
@@ -133,6 +137,9 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--instances", type=int, default=100, help="env: instances for the memory figure")
     b.add_argument("--envs", type=int, default=16, help="train: sub-environments of the vectorised env")
     b.add_argument("--json", help="also write the figures to this JSON file")
+    b.add_argument("--env", default="knee-exo", choices=["knee-exo", "med-swing"], help="env: which environment")
+    b.add_argument("--rollout-steps", type=int, default=100_000,
+                   help="env --env med-swing: random steps per non-finite check")
     b.set_defaults(func=_cmd_bench)
 
     f = sub.add_parser("fit-grf", help="identify the ground-contact model from a gait's measured GRF")

@@ -264,10 +264,12 @@ class MedSwingEnv(gym.Env):
         self.observation_space = spaces.Box(lo, hi, dtype=np.float32)
         self._lo, self._hi = lo.astype(np.float64), hi.astype(np.float64)
 
-        self._x = np.zeros(4)
-        self._A = K.new_inputs()
-        self._out = np.zeros(K.O_SIZE)
-        self._S = np.zeros(EK.S_SIZE)
+        # state, inputs, accumulators and episode scalars are views of one buffer, so that
+        # ``info`` is built from a single ``tolist`` (a step costs microseconds; see BENCHMARKS)
+        self._W = np.zeros(4 + K.A_SIZE + K.O_SIZE + EK.S_SIZE)
+        self._bind_views()
+        self._A[:] = K.new_inputs()
+        self._start_cache: dict[float, np.ndarray] = {}
         self._normals = np.zeros((128, 4))
         self._zero_normals = np.zeros(4)
         self._obs = np.zeros(len(self.observation_names), dtype=np.float32)
@@ -382,17 +384,25 @@ class MedSwingEnv(gym.Env):
         )
 
     # ------------------------------------------------------------------------------ compiled calls
+    def _bind_views(self) -> None:
+        W, a, o = self._W, 4 + K.A_SIZE, 4 + K.A_SIZE + K.O_SIZE
+        self._x, self._A, self._out, self._S = W[:4], W[4:a], W[a:o], W[o:]
+        self._i_time, self._i_out, self._i_s, self._i_gamma = 4 + K.A_TIME, a, o, 4 + K.A_GAMMA
+
     def _bind(self) -> None:
+        self._observe = _entry_point(EK.observe, (self._x, 0.0, self._S, self._zero_normals, self._lo, self._hi,
+                                                  self._obs))
         self._step = _entry_point(EK.env_step, (0.0, self._x, self._P, self._A, self._out, self._S,
                                                 self._zero_normals, self._lo, self._hi, self._obs))
 
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
-        state["_step"] = None  # compiled entry points; re-bound after unpickling
+        state["_step"] = state["_observe"] = None  # compiled entry points; re-bound after unpickling
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
         self.__dict__.update(state)
+        self._bind_views()  # views do not survive pickling: cut them again from the buffer
         self._bind()
 
     # ------------------------------------------------------------------------------ episode
@@ -418,7 +428,9 @@ class MedSwingEnv(gym.Env):
         if "params" in rz:
             self.plant_cgb = self._draw_params(rng, rz["params"])
             self._P[:] = cgb_array(self.plant_cgb, self.slope_rad)
-        x = self.swing.state_at(phase)
+        if phase not in self._start_cache:
+            self._start_cache[phase] = self.swing.state_at(phase)
+        x = self._start_cache[phase]
         if options.get("state") is not None:
             x = np.array(options["state"], dtype=np.float64).reshape(-1)
             if x.shape != (4,) or not np.all(np.isfinite(x)) or np.any(np.abs(x[:2]) >= math.pi / 2) \
@@ -430,7 +442,8 @@ class MedSwingEnv(gym.Env):
             x = x + rng.standard_normal(4) * np.array([sa, sa, sr, sr])
         self._x[:] = x
         A = self._A
-        A[:] = K.new_inputs()
+        A[:] = 0.0
+        A[K.A_W2] = -1.0  # the MED on the swing leg (Eq. 26)
         act = self.actuator
         A[K.A_KIND] = K.KIND_CMG if self.is_cmg else K.KIND_TORQUE
         A[K.A_HMAX] = act.h_max
@@ -454,7 +467,7 @@ class MedSwingEnv(gym.Env):
         self._started = True
         self._gamma_rate = 0.0
         obs = np.empty(len(self.observation_names), dtype=np.float32)
-        EK.observe(self._x, A[K.A_GAMMA], S, self._next_normals(), self._lo, self._hi, obs)
+        self._observe(self._x, float(A[K.A_GAMMA]), S, self._next_normals(), self._lo, self._hi, obs)
         return obs, self._info(False)
 
     def _draw_params(self, rng: np.random.Generator, bounds: dict[str, tuple[float, float]]) -> CgbParams:
@@ -507,31 +520,28 @@ class MedSwingEnv(gym.Env):
         return obs, float(S[EK.S_REWARD]), terminated, False, self._info(clipped)
 
     def _info(self, clipped: bool) -> dict[str, Any]:
-        x = self._x
-        S = self._S.tolist()  # one conversion instead of a numpy scalar per field
-        A = self._A.tolist()
-        impulse, sq, work = self._out[:3].tolist()
-        x0, x1 = x.tolist()[:2]
-        n_hs = int(S[EK.S_NSTRIKES])
+        w = self._W.tolist()
+        io, i_s = self._i_out, self._i_s
+        n_hs = int(w[i_s + EK.S_NSTRIKES])
         info = {
-            "t": A[K.A_TIME],
-            "x": x.copy(),
-            "z": S[EK.S_L] * (math.sin(x0) - math.sin(x1)),
-            "z_ref": S[EK.S_Z_REF],
-            "torque": S[EK.S_U],
-            "momentum_used": impulse,
-            "torque_sq_integral": sq,
-            "med_work": work,
-            "heel_strike": S[EK.S_HS] > 0.5,
+            "t": w[self._i_time],
+            "x": self._x.copy(),
+            "z": w[i_s + EK.S_L] * (math.sin(w[0]) - math.sin(w[1])),
+            "z_ref": w[i_s + EK.S_Z_REF],
+            "torque": w[i_s + EK.S_U],
+            "momentum_used": w[io + K.O_IMPULSE],
+            "torque_sq_integral": w[io + K.O_TORQUE_SQ],
+            "med_work": w[io + K.O_WORK],
+            "heel_strike": w[i_s + EK.S_HS] > 0.5,
             "n_heel_strikes": n_hs,
-            "terminated_by": EK.REASONS[int(S[EK.S_REASON])],
+            "terminated_by": EK.REASONS[int(w[i_s + EK.S_REASON])],
             "action_clipped": clipped,
         }
         if n_hs > 0:
-            info["z_hs"] = S[EK.S_ZHS]
-            info["t_hs"] = S[EK.S_THS]
+            info["z_hs"] = w[i_s + EK.S_ZHS]
+            info["t_hs"] = w[i_s + EK.S_THS]
         if self.is_cmg:
-            g = A[K.A_GAMMA]
+            g = w[self._i_gamma]
             info["gimbal_angle"] = g
             info["gimbal_rate"] = self._gamma_rate
             info["momentum_remaining"] = self.actuator.h_max * (1.0 - math.sin(g))
