@@ -66,6 +66,13 @@ def _cmd_fit_grf(args: argparse.Namespace) -> int:
     return contact_fit.main(argv)
 
 
+def _cmd_fit_cgb(args: argparse.Namespace) -> int:
+    from exo_env.med import identify
+
+    argv = ["--gait", args.gait, "--criterion", args.criterion] + (["--out", args.out] if args.out else [])
+    return identify.main(argv)
+
+
 def _cmd_gait(args: argparse.Namespace) -> int:
     from exo_env.gait import GaitDataError, list_shipped_gaits, load_gait
 
@@ -141,6 +148,13 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--rollout-steps", type=int, default=100_000,
                    help="env --env med-swing: random steps per non-finite check")
     b.set_defaults(func=_cmd_bench)
+
+    fc = sub.add_parser("fit-cgb", help="grey-box estimation of the MedSwing compass-gait biped from a gait's swing")
+    fc.add_argument("--gait", default="opensim_subject01")
+    fc.add_argument("--criterion", default="angles", choices=["angles", "angles+landing"],
+                    help="Eq. 7 NRMSE of the angles (the thesis), or with the heel-strike time and z_hs added")
+    fc.add_argument("--out", default=None, help="write the fitted CGB parameters to this YAML file")
+    fc.set_defaults(func=_cmd_fit_cgb)
 
     f = sub.add_parser("fit-grf", help="identify the ground-contact model from a gait's measured GRF")
     f.add_argument("--gait", default="opensim_subject01")
