@@ -12,7 +12,7 @@ from scipy.integrate import quad, solve_ivp
 from exo_env.gait import load_gait
 from exo_env.med import cgb
 from exo_env.med.actuator import momentum_remaining
-from exo_env.med.params import ActuatorParams, CgbParams, cgb_array, load_cgb, table1_bounds
+from exo_env.med.params import CgbParams, cgb_array, load_actuator, load_cgb, table1_bounds
 from exo_env.med.reference import z_ref_linear
 from exo_env.med.state_map import recorded_swing
 from exo_env.params import ConfigError
@@ -213,7 +213,7 @@ def test_a4_table1_bounds():
 
 
 def test_a6_cmg_momentum_budget_along_a_trajectory():
-    act = ActuatorParams.from_yaml("configs/med/actuator/cmg_default.yaml")
+    act = load_actuator("cmg")
     P = cgb_array(TABLE2)
     x = X0_SPEC.copy()
     A = cgb.new_inputs()
