@@ -256,3 +256,29 @@ def test_vector_env():
     obs, _ = sync.reset(seed=0)
     assert obs.shape == (2, 10)
     sync.close()
+
+
+def test_render_rgb_array_and_checker():
+    env = gym.make(ENV_ID, render_mode="rgb_array")
+    env.reset(seed=0)
+    first = env.render()
+    for _ in range(20):
+        env.step(np.array([5.0], np.float32))
+    later = env.render()
+    assert first.dtype == np.uint8 and first.ndim == 3 and first.shape[2] == 3
+    assert first.shape == later.shape and not np.array_equal(first, later)
+    env.close()
+    assert _checked(gym.make(ENV_ID, render_mode="rgb_array").unwrapped, RECOMMENDATION) == []
+    with pytest.raises(ValueError, match="render_mode"):
+        MedSwingEnv(render_mode="human")
+
+
+def test_discrete_torque_wrapper():
+    from exo_env.med.wrappers import DiscreteTorque
+
+    env = DiscreteTorque(gym.make(ENV_ID), levels=11)
+    assert env.action_space == gym.spaces.Discrete(11)
+    env.reset(seed=0)
+    _, _, _, _, info = env.step(3)
+    assert info["torque"] == pytest.approx(1.5)
+    assert _checked(DiscreteTorque(gym.make(ENV_ID).unwrapped), WRAPPER_NOTES) == []

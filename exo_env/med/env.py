@@ -168,7 +168,8 @@ class MedSwingEnv(gym.Env):
       override the configured start for one episode;
     * ``n_steps``: heel strikes per episode (default 1); > 1 applies the impact map and
       alternates the legs (the MED torque then acts on whichever leg carries it), for
-      parameter sets with a passive gait such as ``"goswami1998"``.
+      parameter sets with a passive gait such as ``"goswami1998"``;
+    * ``render_mode``: ``"rgb_array"`` draws the walker, the target and the MED torque.
 
     ## Info
 
@@ -185,7 +186,7 @@ class MedSwingEnv(gym.Env):
     * v0: initial release (CGB plant).
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": [], "render_fps": 100}
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 100}
 
     def __init__(
         self,
@@ -209,8 +210,10 @@ class MedSwingEnv(gym.Env):
         render_mode: str | None = None,
     ) -> None:
         super().__init__()
-        if render_mode is not None:
-            raise ValueError(f"render_mode: MedSwing-v0 has no render modes yet, got {render_mode!r}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
+        self.render_mode = render_mode
+        self._renderer = None
         if plant not in PLANTS:
             raise ValueError(f"plant must be one of {PLANTS}, got {plant!r}")
         if plant == "gait":
@@ -395,8 +398,29 @@ class MedSwingEnv(gym.Env):
         self._step = _entry_point(EK.env_step, (0.0, self._x, self._P, self._A, self._out, self._S,
                                                 self._zero_normals, self._lo, self._hi, self._obs))
 
+    def render(self):
+        """``rgb_array``: the walker, the target distance and the MED torque (uint8, H × W × 3)."""
+        if self.render_mode != "rgb_array":
+            return None
+        if not self._started:
+            raise RuntimeError("call reset() before render()")
+        from exo_env.med.render import MedRenderer
+
+        if self._renderer is None:
+            self._renderer = MedRenderer()
+        S = self._S
+        return self._renderer.draw(self._x, float(S[EK.S_L]), self.plant_cgb.a_m, float(S[EK.S_Z_REF]),
+                                   float(S[EK.S_U]), max(abs(v) for v in self.torque_limits),
+                                   float(self._A[K.A_TIME]), bool(S[EK.S_XP] > 0.5))
+
+    def close(self) -> None:
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
+        state["_renderer"] = None
         state["_step"] = state["_observe"] = None  # compiled entry points; re-bound after unpickling
         return state
 

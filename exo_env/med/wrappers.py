@@ -48,3 +48,21 @@ class CmgTorqueCommand(gym.ActionWrapper, gym.utils.RecordConstructorArgs):
         t = float(np.clip(np.asarray(action, dtype=np.float64).reshape(-1)[0], *base.torque_limits))
         rate = gimbal_rate_for_torque(t, float(base._A[K.A_GAMMA]), base.actuator)
         return np.array([rate], dtype=np.float32)
+
+
+class DiscreteTorque(gym.ActionWrapper, gym.utils.RecordConstructorArgs):
+    """``Discrete(levels)`` actions: torque (or gimbal-rate) levels equally spaced over the
+    environment's action bounds, level 0 the lower bound, for algorithms that need a finite set."""
+
+    def __init__(self, env: gym.Env, levels: int = 11) -> None:
+        gym.utils.RecordConstructorArgs.__init__(self, levels=levels)
+        gym.ActionWrapper.__init__(self, env)
+        if not isinstance(levels, int) or not 2 <= levels <= 1001:
+            raise ValueError(f"levels must be an integer in [2, 1001], got {levels!r}")
+        box = env.action_space
+        self.values = np.linspace(float(box.low[0]), float(box.high[0]), levels).astype(np.float32)
+        self.action_space = spaces.Discrete(levels)
+
+    def action(self, action):
+        return self.values[int(action)].reshape(1)
+
