@@ -282,3 +282,29 @@ def test_discrete_torque_wrapper():
     _, _, _, _, info = env.step(3)
     assert info["torque"] == pytest.approx(1.5)
     assert _checked(DiscreteTorque(gym.make(ENV_ID).unwrapped), WRAPPER_NOTES) == []
+
+
+def test_late_start_lands_and_describe():
+    env = MedSwingEnv(start_phase=0.9)
+    _, obs, infos = _episode(env, 0.0)
+    assert infos[-1]["terminated_by"] == "heel_strike"
+    assert infos[-1]["t_hs"] < 0.1 and infos[-1]["z_hs"] == pytest.approx(env.swing.z_hs_m, abs=0.05)
+    d = env.describe()
+    assert d.cgb == env.cgb and d.c_hip_m == pytest.approx(-0.0088, abs=1e-4) and d.index("z") == 4
+    assert d.torque_limits == (0.0, 5.0) and d.dt == 0.01
+
+
+def test_sb3_vector_env_and_a_short_ppo_run():
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
+
+    from exo_env.med.wrappers import NormalizedAction
+
+    venv = make_vec_env(lambda: NormalizedAction(gym.make(ENV_ID)), n_envs=2, seed=0)
+    model = PPO("MlpPolicy", venv, n_steps=64, batch_size=64, n_epochs=1, seed=0, device="cpu")
+    model.learn(total_timesteps=128)
+    obs = venv.reset()
+    action, _ = model.predict(obs, deterministic=True)
+    obs, rewards, _, _ = venv.step(action)
+    assert np.all(np.isfinite(obs)) and np.all(np.isfinite(rewards))
+    venv.close()

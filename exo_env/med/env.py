@@ -160,9 +160,10 @@ class MedSwingEnv(gym.Env):
     * ``noise``: ``"none"`` (default), ``"small"`` (0.5°, 0.05 rad/s) or
       ``{"angle_std_rad", "rate_std_rad_s"}``;
     * ``disturbance``: ``{"segment": "swing_leg" | "stance_leg" | "hip", "amplitude": N·m or N,
-      "onset_s": 0, "duration_s": 0.01}`` (a pulse; on the hip a horizontal force);
+      "onset_s": 0, "duration_s": 0.01}`` (a pulse from ``onset_s`` after the episode start; on
+      the hip a horizontal force, N);
     * ``slope_rad``: ground slope γ (> 0 downhill); the virtual gravity stays the model's;
-    * ``reward_weights`` (Q_z, Q_u), ``reward_scale`` s, ``t_max`` (s, per swing, default 1.0);
+    * ``reward_weights`` (Q_z, Q_u), ``reward_scale`` s, ``t_max`` (s after toe-off, per swing, default 1.0);
     * ``randomize``: ``{"initial_state": bool or (σ_θ, σ_θ̇), "z_ref_range": (lo, hi), "params": bool}``;
     * ``reset(options=...)``: ``z_ref``, ``start_phase`` or ``state`` (a CGB state to start from)
       override the configured start for one episode;
@@ -453,6 +454,8 @@ class MedSwingEnv(gym.Env):
             self.plant_cgb = self._draw_params(rng, rz["params"])
             self._P[:] = cgb_array(self.plant_cgb, self.slope_rad)
         if phase not in self._start_cache:
+            if len(self._start_cache) > 64:
+                self._start_cache.clear()
             self._start_cache[phase] = self.swing.state_at(phase)
         x = self._start_cache[phase]
         if options.get("state") is not None:
