@@ -286,7 +286,7 @@ def test_discrete_torque_wrapper():
 
 def test_late_start_lands_and_describe():
     env = MedSwingEnv(start_phase=0.9)
-    _, obs, infos = _episode(env, 0.0)
+    _, _, infos = _episode(env, 0.0)
     assert infos[-1]["terminated_by"] == "heel_strike"
     assert infos[-1]["t_hs"] < 0.1 and infos[-1]["z_hs"] == pytest.approx(env.swing.z_hs_m, abs=0.05)
     d = env.describe()
