@@ -35,15 +35,15 @@ def test_b1_fit_recovers_known_parameters_with_the_mass_scale_fixed():
 
 def test_b2_nonlinear_nrmse_on_the_shipped_swing():
     res = fit_cgb(SWING.t, SWING.x, SWING.subject_mass_kg)
-    assert res.nrmse_theta1 >= 0.89 and res.nrmse_theta2 >= 0.89  # thesis 0.92/0.89 (H3); prototype 0.94/0.93
+    assert res.nrmse_theta1 >= 0.89 and res.nrmse_theta2 >= 0.89  # thesis 0.92/0.89 (H3); specification 0.94/0.93
     assert res.params.total_mass_kg == pytest.approx(72.6)
 
 
 def test_b3_table3_ordering_with_table2_parameters():
     t = table3(SWING, load_cgb("kreuk2021_table2"))
-    assert t["lin λ=0.5"]["theta2_0"] > t["lin λ=0"]["theta2_0"]  # thesis 0.86 > 0.44; prototype 0.83 > 0.65
+    assert t["lin λ=0.5"]["theta2_0"] > t["lin λ=0"]["theta2_0"]  # thesis 0.86 > 0.44; specification 0.83 > 0.65
     assert abs(t["lin λ=0.5"]["theta2_50"] - t["lin λ=0"]["theta2_50"]) <= 0.05  # thesis 0.74 vs 0.75
-    assert t["nonlin"]["theta1_0"] == pytest.approx(0.69, abs=0.01)  # prototype 0.69/0.82
+    assert t["nonlin"]["theta1_0"] == pytest.approx(0.69, abs=0.01)  # specification 0.69/0.82
     assert t["nonlin"]["theta2_0"] == pytest.approx(0.82, abs=0.01)
 
 
@@ -55,7 +55,7 @@ def test_b4_lambda_opt_over_the_first_half_of_the_model_swing():
     n = int(t_hs / 0.01) + 1
     traj = predict_nonlinear(SWING.x[0], P, n, 0.01)
     lams = [lambda_opt(traj[k], P)[0] for k in range(0, n // 2 + 1, 2)]
-    assert all(0.40 <= lam <= 0.65 for lam in lams), lams  # thesis ≈ 0.5 (H4); prototype 0.50-0.55
+    assert all(0.40 <= lam <= 0.65 for lam in lams), lams  # thesis ≈ 0.5 (H4); specification 0.50-0.55
 
 
 def test_linearisation_equals_the_symbolic_jacobian_of_eq27():
