@@ -39,6 +39,8 @@ def register_envs() -> None:
             # no max_episode_steps: the environment truncates after its own n_cycles gait cycles,
             # and a step limit would cut long episodes (small dt, many cycles) silently
         )
+    if "exo_env/MedSwing-v0" not in registry:
+        register(id="exo_env/MedSwing-v0", entry_point="exo_env.med.env:MedSwingEnv")
 
 
 

@@ -46,7 +46,11 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     if args.json:
         check_output_file(args.json)  # before the benchmark, not after it
 
-    if args.what == "env":
+    if args.what == "env" and args.env == "med-swing":
+        from exo_env.med.bench import run as bench_med
+
+        res = bench_med(n_steps=args.steps, rounds=args.rounds, rollout_steps=args.rollout_steps)
+    elif args.what == "env":
         print("KneeExo-v0 vs CartPole-v1 through gymnasium.make, random actions, same process ...", flush=True)
         res = bench_env(n_steps=args.steps, rounds=args.rounds, n_instances=args.instances)
         print_env_report(res)
@@ -77,6 +81,13 @@ def _cmd_fit_grf(args: argparse.Namespace) -> int:
     if args.leg:
         argv += ["--leg", args.leg]
     return contact_fit.main(argv)
+
+
+def _cmd_fit_cgb(args: argparse.Namespace) -> int:
+    from exo_env.med import identify
+
+    argv = ["--gait", args.gait, "--criterion", args.criterion] + (["--out", args.out] if args.out else [])
+    return identify.main(argv)
 
 
 def _cmd_gait(args: argparse.Namespace) -> int:
@@ -167,7 +178,17 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--instances", type=int, default=100, help="env: instances for the memory figure")
     b.add_argument("--envs", type=int, default=16, help="train: sub-environments of the vectorised env")
     b.add_argument("--json", help="also write the figures to this JSON file")
+    b.add_argument("--env", default="knee-exo", choices=["knee-exo", "med-swing"], help="env: which environment")
+    b.add_argument("--rollout-steps", type=int, default=100_000,
+                   help="env --env med-swing: random steps per non-finite check")
     b.set_defaults(func=_cmd_bench)
+
+    fc = sub.add_parser("fit-cgb", help="grey-box estimation of the MedSwing compass-gait biped from a gait's swing")
+    fc.add_argument("--gait", default="opensim_subject01")
+    fc.add_argument("--criterion", default="angles", choices=["angles", "angles+landing"],
+                    help="Eq. 7 NRMSE of the angles (the thesis), or with the heel-strike time and z_hs added")
+    fc.add_argument("--out", default=None, help="write the fitted CGB parameters to this YAML file")
+    fc.set_defaults(func=_cmd_fit_cgb)
 
     f = sub.add_parser("fit-grf", help="identify the ground-contact model from a gait's measured GRF")
     f.add_argument("--gait", default="opensim_subject01")
