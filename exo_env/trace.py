@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import os
 import tempfile
 from pathlib import Path
-from typing import Any, Iterable
+from collections.abc import Iterable, Iterator
+from typing import Any, TextIO
 
 import numpy as np
 
@@ -44,35 +46,44 @@ class TraceRecorder:
         return write_csv_atomic(path, list(self.rows[0]) if self.rows else [], (r.values() for r in self.rows))
 
 
-def write_csv_atomic(path: str | Path, header: list[str], rows: Iterable[Iterable[Any]]) -> Path:
-    """Write a CSV through a temporary file and an atomic rename (no half-written file)."""
-    path = Path(path)
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
+
+
+@contextlib.contextmanager
+def _atomic_file(path: Path, newline: str | None = None) -> Iterator[TextIO]:
+    """A text file written at a temporary name beside ``path`` and renamed onto it when the
+    block completes (no half-written file); it gets the permissions of a plainly created file
+    (0666 less the umask), not the temporary file's private 0600."""
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
-        with os.fdopen(fd, "w", newline="") as f:
-            w = csv.writer(f)
-            w.writerow(header)
-            for r in rows:
-                w.writerow([f"{v:.9g}" if isinstance(v, float) else v for v in r])
+        os.fchmod(fd, 0o666 & ~_umask())
+        with os.fdopen(fd, "w", newline=newline) as f:
+            yield f
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def write_csv_atomic(path: str | Path, header: list[str], rows: Iterable[Iterable[Any]]) -> Path:
+    """Write a CSV through a temporary file and an atomic rename (no half-written file)."""
+    path = Path(path)
+    with _atomic_file(path, newline="") as f:
+        w = csv.writer(f)
+        w.writerow(header)
+        for r in rows:
+            w.writerow([f"{v:.9g}" if isinstance(v, float) else v for v in r])
     return path
 
 
 def write_text_atomic(path: str | Path, text: str) -> Path:
     path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w") as f:
-            f.write(text)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
+    with _atomic_file(path) as f:
+        f.write(text)
     return path
 
 

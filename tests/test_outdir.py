@@ -7,6 +7,7 @@ from __future__ import annotations
 import json
 import os
 import shutil
+import stat
 import subprocess
 import sys
 import time
@@ -216,3 +217,22 @@ def test_simulate_is_atomic(tmp_path, monkeypatch):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["sim"]
     with pytest.raises(FileExistsError, match="not empty"):
         S.simulate_to_dir(out, env_kwargs)
+
+
+def test_atomic_files_get_the_permissions_of_a_plainly_created_file(tmp_path):
+    # a temporary file from mkstemp is private (0600); the published file must not stay so
+    from exo_env.trace import write_csv_atomic, write_text_atomic
+
+    old = os.umask(0o022)
+    try:
+        plain = tmp_path / "plain.txt"
+        plain.write_text("x")
+        text = write_text_atomic(tmp_path / "a.json", "{}\n")
+        table = write_csv_atomic(tmp_path / "a.csv", ["x"], [[1.0]])
+    finally:
+        os.umask(old)
+    want = stat.S_IMODE(plain.stat().st_mode)
+    assert want == 0o644
+    assert stat.S_IMODE(text.stat().st_mode) == want
+    assert stat.S_IMODE(table.stat().st_mode) == want
+    assert not list(tmp_path.glob(".*.tmp"))
