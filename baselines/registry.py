@@ -7,7 +7,8 @@ parameter raises ``TypeError``).
 
 Names: ``pd-fsa1`` (PD + force switching algorithm 1), ``pd-fsa2`` (PD + FSA2 with a force band),
 ``mpc-brute`` (finite-control-set MPC, exhaustive search), ``mpc-de`` (finite-control-set MPC,
-differential evolution), and ``ppo`` (a trained PPO policy, ``agents.ppo.PPOController``) once a
+differential evolution), ``mpc-long`` (long-horizon MPC with gait preview and an exact search,
+:class:`baselines.mpc_long.MPCLongController`), and ``ppo`` (a trained PPO policy, ``agents.ppo.PPOController``) once a
 policy is shipped in ``agents/policies/ppo`` (``exo train ppo`` makes one).
 """
 
@@ -53,6 +54,12 @@ def _mpc_de(**params: Any) -> Controller:
     return MPCController(optimizer="de", **params)
 
 
+def _mpc_long(**params: Any) -> Controller:
+    from baselines.mpc_long import MPCLongController
+
+    return MPCLongController(**params)
+
+
 def _ppo(**params: Any) -> Controller:
     from agents.ppo import PPOController
 
@@ -67,6 +74,7 @@ CONTROLLERS: dict[str, Callable[..., Controller]] = {
     "pd-fsa2": _pd_fsa2,
     "mpc-brute": _mpc_brute,
     "mpc-de": _mpc_de,
+    "mpc-long": _mpc_long,
 }
 if SHIPPED_POLICY.is_file() and all(importlib.util.find_spec(m) for m in ("torch", "stable_baselines3")):
     CONTROLLERS["ppo"] = _ppo  # (a base install without the RL extras runs the classical ones)

@@ -29,7 +29,28 @@ DEFAULT_GAIT = "opensim_subject01"
 
 @dataclasses.dataclass(frozen=True)
 class EnvDescription:
-    """What a controller may know about an environment before it runs (no simulator state)."""
+    """What a controller may know about an environment before it runs (no simulator state).
+
+    Everything here is *nominal*: the configuration the environment was made with, not the
+    parameters of the episode's plant (domain randomisation and parameter mismatch change the
+    plant, never the description). A controller may know:
+
+    * the observation layout (``observation_names``, ``preview_steps``), the control period
+      ``dt`` [s] and the reward weights;
+    * the actuator: ``n_rails``, the steady-state ``force_levels`` (forces [N] and valve
+      commands), the ``hydraulics`` (rails, areas, dead volumes, valve dead time and ramp, fluid)
+      and the ``transmission`` (guide-groove ratio dz1/dψ);
+    * the wearer: the nominal ``leg`` (segment masses, inertias, lengths, knee friction), the
+      recorded ``gait`` cycle it walks (prescribed thigh, knee point, foot and the reference
+      shank motion, at the recorded cadence), the ground-reaction mode ``grf`` and, for
+      ``grf="model"``, the nominal ``contact`` model;
+    * the sensors: ``torque_sensor`` (is ``ext_torque`` measured) and the ``noise`` standard
+      deviations.
+
+    From these a model-based controller can rebuild the nominal plant along the reference
+    (``exo_env.plant.trajectory.build_gait_table(gait, leg)`` and the kernel's
+    ``external_moments``). It never sees the simulator's state: only one observation per step.
+    """
 
     observation_names: tuple[str, ...]
     dt: float
@@ -42,6 +63,9 @@ class EnvDescription:
     noise: NoiseSpec
     reward_weights: tuple[float, ...]
     preview_steps: int
+    gait: GaitCycle | None = None
+    grf: str = "model"
+    contact: ContactParams | None = None
 
     def index(self, name: str) -> int:
         """Position of a named measurement in the observation vector."""
@@ -296,6 +320,7 @@ class KneeExoEnv(gym.Env):
             force_levels=self.plant.levels, hydraulics=self.hydraulics, transmission=self.transmission,
             leg=self.nominal_leg, torque_sensor=self._torque_sensor_now(), noise=self._noise_now(),
             reward_weights=self.reward_weights, preview_steps=self.preview_steps,
+            gait=self.gait_cycle, grf=self.grf, contact=self.contact,
         )
 
     def _torque_sensor_now(self) -> bool:

@@ -1,0 +1,387 @@
+"""Long-horizon finite-control-set MPC with gait preview and an exact search (``mpc-long``).
+
+What it knows. Only the environment's description (:class:`exo_env.env.EnvDescription`): the
+nominal gait, leg, contact model, hydraulics and transmission, the force levels, the sensors
+and their noise; and one observation per step. From the nominal model it tabulates the plant
+linearised along the reference (:mod:`baselines.mpc_long_model`): in error coordinates
+e = φ2 - φ2*, ė = φ̇2 - φ̇2*, per control period starting at any time of the cycle,
+
+    x(k+1) = Φ_k x(k) + a_k F_old + b_k F_new + c_k + g_k d,     x = (e, ė),
+
+the exact discretisation of J(t) ë + D(t) ė + K(t) e = r(t) F - M_req(t) + d, with the ground
+reaction's stiffness K and damping D along the gait, the transmission ratio r, the torque M_req
+that tracks exactly and an offset-free disturbance d. The time in the cycle comes from the
+observed phase (``phase_sin``, ``phase_cos``).
+
+Each decision (one compiled call, ``mpc_long_step``):
+
+1. **Estimator** — a two-state Kalman filter over (e, ė), predicted with the same model and the
+   force level that was applied, corrected with the measured angle and rate (noise variances
+   from the description, plus a floor), started on the reference (x = 0) at the first step.
+   Process noise: a white acceleration of spectral density ``process_noise`` [(rad/s²)²·s].
+   ``estimator="none"`` uses the raw measurements instead.
+2. **Disturbance** — with a torque sensor, d = M_ext,meas - M_ext*(t) + K ê + D ê̇ (the measured
+   external torque minus what the linear model predicts for the estimated error), low-passed
+   with ``disturbance_gain`` and held over the horizon; without a sensor d = 0 and the preview
+   table alone carries the ground reaction.
+3. **Cost** — Σ_{n=1..NH} W1 e_n² + W2 ė_n² + Σ_{n=0..NH-1} W3 E_sh(s_{n-1} → s_n), E_sh from
+   Eq. 4.17 with the chamber volumes at the measured knee angle (every move is charged).
+4. **Search** — exact over all N_F^NH level sequences by sphere decoding
+   (:mod:`baselines.sphere_decoder`), warm-started with the previous solution shifted; with
+   ``node_cap`` reached it returns the best sequence found (never worse than the shifted one).
+
+Weights (W1 per deg², W2 per (rad/s)², W3 per J) and horizon: W = (1, 3, 12) at NH = 10. How they
+were chosen: docs/RESULTS.md ("Long-horizon MPC"). Valve dead time: modelled as the previous
+level acting for ``dead_time_s`` of each period; 0 (not modelled) tracks best.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from baselines.base import ObservationIndex, check_choices
+from baselines.fsa import chamber_volumes_at_knee, model_arrays
+from baselines.mpc_long_model import (
+    P_D, P_K, P_MEXT, T_A, T_B, T_C, T_G, T_PHI, T_SIZE, PreviewTables, build_preview_tables,
+)
+from baselines.sphere_decoder import prediction_qp, relaxed_optimum, reverse_cholesky, sphere_decode
+from exo_env.env import EnvDescription
+
+ESTIMATORS = ("kalman", "none")
+DEG2_PER_RAD2 = (180.0 / math.pi) ** 2
+MAX_HORIZON = 20
+
+# observation positions (``_layout``)
+OB_ANGLE, OB_RATE, OB_ANGLE_REF, OB_RATE_REF, OB_KNEE, OB_EXT, OB_SENSOR, OB_VALVE = 0, 1, 2, 3, 4, 5, 6, 7
+OB_SIN, OB_COS = 11, 12
+_NAMES = (
+    "shank_angle", "shank_rate", "shank_angle_ref", "shank_rate_ref", "knee_angle", "ext_torque", "torque_sensor",
+    "valve_a", "valve_b", "valve_c", "valve_d", "phase_sin", "phase_cos",
+)
+
+# parameter array Q
+Q_W1, Q_W2, Q_W3, Q_NH, Q_CAP, Q_USE_D, Q_QACC, Q_RANG, Q_RRATE, Q_DGAIN, Q_EST, Q_TS, Q_BETA0 = range(13)
+Q_PERIOD, Q_H, Q_M = 13, 14, 15
+Q_SIZE = 16
+# controller state array X
+X_E, X_DE, X_P00, X_P01, X_P11, X_D, X_STARTED, X_FOLD, X_NODES, X_COST, X_CAPPED = range(11)
+X_MODEL = 11  # the model of the period just started (T_SIZE entries), for the next prediction
+X_KPREV = X_MODEL + T_SIZE  # the level applied when the last decision was taken
+X_SIZE = X_KPREV + 1
+VARIANCE_FLOOR_ANGLE = (1e-4) ** 2  # rad²: a noise-free measurement is still trusted finitely
+VARIANCE_FLOOR_RATE = (1e-3) ** 2  # (rad/s)²
+
+
+def _layout(description: EnvDescription) -> np.ndarray:
+    idx = ObservationIndex(description.observation_names)
+    missing = [n for n in _NAMES if not hasattr(idx, n)]
+    if missing:
+        raise ValueError(f"mpc-long: observation lacks {', '.join(missing)}")
+    return np.array([getattr(idx, n) for n in _NAMES], dtype=np.int64)
+
+
+@numba.njit(cache=True)
+def _interp_row(table: np.ndarray, j: int, fr: float, out: np.ndarray) -> None:
+    for c in range(table.shape[1]):
+        out[c] = (1.0 - fr) * table[j, c] + fr * table[j + 1, c]
+
+
+@numba.njit(cache=True)
+def mpc_long_step(
+    obs: np.ndarray, ix: np.ndarray, Q: np.ndarray, X: np.ndarray, points: np.ndarray, steps: np.ndarray,
+    forces: np.ndarray, p_lev: np.ndarray, level_of_code: np.ndarray, n_rails: int, T: np.ndarray,
+    Hh: np.ndarray, prev_seq: np.ndarray, best_seq: np.ndarray, model: np.ndarray, x0: np.ndarray,
+) -> int:
+    """One decision; returns the level to apply (``best_seq[0]``). ``X`` is the controller's
+    state (``X_*``, updated), ``prev_seq`` the previous solution (updated), ``model`` (NH ×
+    T_SIZE) receives the period models used (d folded into c), ``x0`` the estimated (e, ė)."""
+    nh = best_seq.shape[0]
+    period, h, m = Q[Q_PERIOD], Q[Q_H], int(Q[Q_M])
+    # time in the cycle from the observed phase
+    ph = math.atan2(obs[ix[OB_SIN]], obs[ix[OB_COS]]) / (2.0 * math.pi)
+    if ph < 0.0:
+        ph += 1.0
+    t = ph * period
+    xj = t / h
+    j = int(xj)
+    fr = xj - j
+    # level applied over the period just ended (the previous valve command)
+    code = 0
+    for i in range(3, -1, -1):
+        code = code * n_rails + int(obs[ix[OB_VALVE + i]] + 0.5)
+    k_prev = level_of_code[code]
+    e_m = obs[ix[OB_ANGLE]] - obs[ix[OB_ANGLE_REF]]
+    de_m = obs[ix[OB_RATE]] - obs[ix[OB_RATE_REF]]
+    # 1. estimator
+    if Q[Q_EST] > 0.5:
+        e, de = e_m, de_m
+    else:
+        if X[X_STARTED] < 0.5:
+            e, de = 0.0, 0.0  # started on the reference
+            p00, p01, p11 = Q[Q_RANG], 0.0, Q[Q_RRATE]
+        else:
+            mo = X[X_MODEL : X_MODEL + T_SIZE]
+            f_new = forces[k_prev]
+            e = mo[T_PHI] * X[X_E] + mo[T_PHI + 1] * X[X_DE] + mo[T_A] * X[X_FOLD] + mo[T_B] * f_new
+            e += mo[T_C] + mo[T_G] * X[X_D]
+            de = mo[T_PHI + 2] * X[X_E] + mo[T_PHI + 3] * X[X_DE] + mo[T_A + 1] * X[X_FOLD]
+            de += mo[T_B + 1] * f_new + mo[T_C + 1] + mo[T_G + 1] * X[X_D]
+            a, b, c, dd = mo[T_PHI], mo[T_PHI + 1], mo[T_PHI + 2], mo[T_PHI + 3]
+            q00, q01, q11 = X[X_P00], X[X_P01], X[X_P11]
+            # P = Φ P Φᵀ + Q_d (white acceleration noise)
+            t1 = a * q00 + b * q01
+            t2 = a * q01 + b * q11
+            t3 = c * q00 + dd * q01
+            t4 = c * q01 + dd * q11
+            ts = Q[Q_TS]
+            qa = Q[Q_QACC]
+            p00 = t1 * a + t2 * b + qa * ts * ts * ts / 3.0
+            p01 = t1 * c + t2 * dd + qa * ts * ts / 2.0
+            p11 = t3 * c + t4 * dd + qa * ts
+        # correction with (e_m, ė_m), R = diag(r_angle, r_rate)
+        s00, s01, s11 = p00 + Q[Q_RANG], p01, p11 + Q[Q_RRATE]
+        det = s00 * s11 - s01 * s01
+        i00, i01, i11 = s11 / det, -s01 / det, s00 / det
+        k00 = p00 * i00 + p01 * i01
+        k01 = p00 * i01 + p01 * i11
+        k10 = p01 * i00 + p11 * i01
+        k11 = p01 * i01 + p11 * i11
+        r0, r1 = e_m - e, de_m - de
+        e += k00 * r0 + k01 * r1
+        de += k10 * r0 + k11 * r1
+        n00 = (1.0 - k00) * p00 - k01 * p01
+        n01 = (1.0 - k00) * p01 - k01 * p11
+        n11 = -k10 * p01 + (1.0 - k11) * p11
+        X[X_P00], X[X_P01], X[X_P11] = n00, n01, n11
+    X[X_E], X[X_DE] = e, de
+    x0[0], x0[1] = e, de
+    # 2. disturbance (offset-free): measured external torque against the linear model
+    d = 0.0
+    if Q[Q_USE_D] > 0.5 and obs[ix[OB_SENSOR]] > 0.5:
+        m_ext_ref = (1.0 - fr) * points[j, P_MEXT] + fr * points[j + 1, P_MEXT]
+        k_now = (1.0 - fr) * points[j, P_K] + fr * points[j + 1, P_K]
+        d_now = (1.0 - fr) * points[j, P_D] + fr * points[j + 1, P_D]
+        d_raw = obs[ix[OB_EXT]] - m_ext_ref + k_now * e + d_now * de
+        if X[X_STARTED] < 0.5:
+            d = d_raw
+        else:
+            d = X[X_D] + Q[Q_DGAIN] * (d_raw - X[X_D])
+    X[X_D] = d
+    # 3. period models along the horizon (d folded into the affine term)
+    Phi = np.empty((nh, 4))
+    av = np.empty((nh, 2))
+    bv = np.empty((nh, 2))
+    wv = np.empty((nh, 2))
+    for n in range(nh):
+        _interp_row(steps, j + n * m, fr, model[n])
+        row = model[n]
+        for q in range(4):
+            Phi[n, q] = row[T_PHI + q]
+        for q in range(2):
+            av[n, q] = row[T_A + q]
+            bv[n, q] = row[T_B + q]
+            row[T_C + q] += row[T_G + q] * d
+            wv[n, q] = row[T_C + q]
+    for q in range(T_SIZE):
+        X[X_MODEL + q] = model[0, q]
+    X[X_FOLD] = forces[k_prev]
+    X[X_KPREV] = k_prev
+    # 4. tracking cost as a quadratic in the forces, its factor and relaxed optimum
+    Hq = np.empty((nh, nh))
+    fq = np.empty(nh)
+    c0 = prediction_qp(Phi, av, bv, wv, x0, forces[k_prev], Q[Q_W1], Q[Q_W2], Hq, fq)
+    L = np.empty((nh, nh))
+    if not reverse_cholesky(Hq, L):
+        ridge = 1e-12 * (abs(Hq[0, 0]) + 1e-300)
+        for i in range(nh):
+            Hq[i, i] += ridge
+        reverse_cholesky(Hq, L)
+    Fu = np.empty(nh)
+    relaxed_optimum(L, fq, Fu)
+    for i in range(nh):
+        c0 += fq[i] * Fu[i]  # c0 = c - F_uᵀ H F_u = c + fᵀ F_u
+    # switching weights W3 V_i / (2 β0) at the measured knee angle
+    vol = np.empty(4)
+    chamber_volumes_at_knee(obs[ix[OB_KNEE]], T, Hh, vol)
+    sw_w = np.empty(4)
+    for i in range(4):
+        sw_w[i] = Q[Q_W3] * 0.5 * vol[i] / Q[Q_BETA0]
+    # 5. exact search from the shifted previous solution
+    guess = np.empty(nh, dtype=np.int64)
+    if X[X_STARTED] < 0.5:
+        for i in range(nh):
+            guess[i] = k_prev
+    else:
+        for i in range(nh - 1):
+            guess[i] = prev_seq[i + 1]
+        guess[nh - 1] = prev_seq[nh - 1]
+    cap = int(Q[Q_CAP])
+    value, nodes = sphere_decode(L, Fu, forces, p_lev, sw_w, k_prev, guess, cap, best_seq)
+    for i in range(nh):
+        prev_seq[i] = best_seq[i]
+    X[X_NODES] = nodes
+    X[X_COST] = value + c0
+    X[X_CAPPED] = 1.0 if nodes >= cap else 0.0
+    X[X_STARTED] = 1.0
+    return best_seq[0]
+
+
+class MPCLongController:
+    """Long-horizon FCS-MPC with gait preview, offset-free disturbance, Kalman filter, exact search.
+
+    Parameters (units):
+        horizon: NH [control periods], 1 … 20 (default 10).
+        w_angle: W1 per degree² of angle error (1). w_rate: W2 per (rad/s)² of rate error (3).
+        w_switch: W3 per J of switching loss E_sh, every move of the sequence (12).
+        dead_time_s: valve dead time modelled in the prediction [s] (0: not modelled).
+        node_cap: nodes per search before the best sequence so far is returned (> 0).
+        use_ext_torque: use the torque sensor (when there is one) for the disturbance d.
+        disturbance_gain: low-pass gain of d per period, (0, 1] (1: the latest estimate).
+        estimator: ``"kalman"`` (two-state filter) or ``"none"`` (raw measurements).
+        process_noise: spectral density of the filter's white acceleration [(rad/s²)²·s].
+        grid_s: grid of the preview tables [s] (the control period is cut into whole steps).
+    """
+
+    def __init__(
+        self,
+        horizon: int = 10,
+        w_angle: float = 1.0,
+        w_rate: float = 3.0,
+        w_switch: float = 12.0,
+        dead_time_s: float = 0.0,
+        node_cap: int = 3000,
+        use_ext_torque: bool = True,
+        disturbance_gain: float = 1.0,
+        estimator: str = "kalman",
+        process_noise: float = 100.0,
+        grid_s: float = 1e-3,
+    ) -> None:
+        check_choices(estimator=(estimator, ESTIMATORS))
+        if isinstance(horizon, bool) or not isinstance(horizon, (int, np.integer)) or not 1 <= horizon <= MAX_HORIZON:
+            raise ValueError(f"horizon must be an integer in [1, {MAX_HORIZON}], got {horizon!r}")
+        for name, v in (("w_angle", w_angle), ("w_rate", w_rate), ("w_switch", w_switch),
+                        ("process_noise", process_noise), ("dead_time_s", dead_time_s)):
+            if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+                raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
+        if w_angle + w_rate <= 0:
+            raise ValueError("w_angle and w_rate must not both be 0")
+        if isinstance(node_cap, bool) or not isinstance(node_cap, (int, np.integer)) or node_cap < 1:
+            raise ValueError(f"node_cap must be an integer >= 1, got {node_cap!r}")
+        if isinstance(disturbance_gain, bool) or not (
+            isinstance(disturbance_gain, (int, float)) and 0.0 < disturbance_gain <= 1.0
+        ):
+            raise ValueError(f"disturbance_gain must lie in (0, 1], got {disturbance_gain!r}")
+        if not isinstance(use_ext_torque, (bool, np.bool_)):
+            raise ValueError(f"use_ext_torque must be True or False, got {use_ext_torque!r}")
+        if isinstance(grid_s, bool) or not (isinstance(grid_s, (int, float)) and 2e-4 <= grid_s <= 5e-3):
+            raise ValueError(f"grid_s must lie in [0.2, 5] ms, got {grid_s!r}")
+        self.name = "mpc-long"
+        self.horizon = int(horizon)
+        self.required_preview_steps = 0  # the preview comes from the gait in the description
+        self.w_angle, self.w_rate, self.w_switch = float(w_angle), float(w_rate), float(w_switch)
+        self.dead_time_s = float(dead_time_s)
+        self.node_cap = int(node_cap)
+        self.use_ext_torque = bool(use_ext_torque)
+        self.disturbance_gain = float(disturbance_gain)
+        self.estimator = estimator
+        self.process_noise = float(process_noise)
+        self.grid_s = float(grid_s)
+        self._tables_key: tuple | None = None
+        self._ready = False
+
+    def reset(self, seed: int | None, description: EnvDescription) -> None:
+        d = description
+        self._ix = _layout(d)
+        key = (id(d.gait), id(d.leg), id(d.contact), d.grf, id(d.transmission), id(d.hydraulics), d.dt)
+        if self._tables_key != key:  # the tables depend on the nominal model only
+            self.tables: PreviewTables = build_preview_tables(d, self.horizon, self.grid_s, self.dead_time_s)
+            self._tables_key = key
+        tb = self.tables
+        (_, self._T, self._H, self._forces, commands, rails, beta0, self._n_rails,
+         self._level_of_code) = model_arrays(d)
+        self._commands = commands
+        self._p_lev = np.ascontiguousarray(rails[commands], dtype=np.float64)  # rail pressure per level, chamber
+        Q = np.zeros(Q_SIZE)
+        Q[Q_W1], Q[Q_W2], Q[Q_W3] = self.w_angle * DEG2_PER_RAD2, self.w_rate, self.w_switch
+        Q[Q_NH], Q[Q_CAP] = self.horizon, self.node_cap
+        Q[Q_USE_D] = 1.0 if self.use_ext_torque else 0.0
+        Q[Q_QACC] = self.process_noise
+        Q[Q_RANG] = d.noise.angle_std_rad**2 + VARIANCE_FLOOR_ANGLE
+        Q[Q_RRATE] = d.noise.rate_std_rad_s**2 + VARIANCE_FLOOR_RATE
+        Q[Q_DGAIN] = self.disturbance_gain
+        Q[Q_EST] = ESTIMATORS.index(self.estimator)
+        Q[Q_TS], Q[Q_BETA0] = d.dt, beta0
+        Q[Q_PERIOD], Q[Q_H], Q[Q_M] = tb.period_s, tb.grid_s, tb.steps_per_period
+        self._Q = Q
+        self._X = np.zeros(X_SIZE)
+        self._prev = np.zeros(self.horizon, dtype=np.int64)
+        self._best = np.zeros(self.horizon, dtype=np.int64)
+        self._model = np.zeros((self.horizon, T_SIZE))
+        self._x0 = np.zeros(2)
+        self._ready = True
+
+    # --- diagnostics of the last decision --------------------------------------------------
+    @property
+    def last_sequence(self) -> np.ndarray:
+        """The level sequence (s_0 … s_{NH-1}) of the last decision."""
+        return self._best.copy()
+
+    @property
+    def last_nodes(self) -> int:
+        """Nodes the last search evaluated."""
+        return int(self._X[X_NODES])
+
+    @property
+    def last_cost(self) -> float:
+        return float(self._X[X_COST])
+
+    @property
+    def last_disturbance_nm(self) -> float:
+        return float(self._X[X_D])
+
+    def last_problem(self) -> dict:
+        """The last decision's prediction problem: period models (``phi`` NH×4, ``a``, ``b``,
+        ``w`` NH×2 with d folded into ``w``), the estimated state ``x0`` = (e, ė), the level
+        applied before ``k_prev``, weights in 1/rad², 1/(rad/s)², the switching weights
+        ``sw_w`` (W3 V_i / 2β0) and the level table; for tests and figures."""
+        m = self._model
+        return {
+            "phi": m[:, T_PHI : T_PHI + 4].copy(), "a": m[:, T_A : T_A + 2].copy(), "b": m[:, T_B : T_B + 2].copy(),
+            "w": m[:, T_C : T_C + 2].copy(), "x0": self._x0.copy(), "f_prev": float(self._X[X_FOLD]),
+            "w1": float(self._Q[Q_W1]), "w2": float(self._Q[Q_W2]), "forces": self._forces.copy(),
+            "p_lev": self._p_lev.copy(), "sequence": self._best.copy(), "cost": self.last_cost,
+            "nodes": self.last_nodes, "k_prev": int(self._X[X_KPREV]), "sw_w": self.last_switch_weights(),
+        }
+
+    def last_switch_weights(self) -> np.ndarray:
+        """W3 V_i / (2 β0) [1/Pa²] at the knee angle of the last observation."""
+        vol = np.empty(4)
+        chamber_volumes_at_knee(float(self._last_obs[self._ix[OB_KNEE]]), self._T, self._H, vol)
+        return self._Q[Q_W3] * 0.5 * vol / self._Q[Q_BETA0]
+
+    def predicted_trajectory(self) -> np.ndarray:
+        """(e, ė) at the ends of the NH periods predicted for the last decision's sequence."""
+        p = self.last_problem()
+        x = p["x0"].copy()
+        out = np.empty((self.horizon, 2))
+        f_old = p["f_prev"]
+        for n in range(self.horizon):
+            f_new = self._forces[self._best[n]]
+            phi = p["phi"][n].reshape(2, 2)
+            x = phi @ x + p["a"][n] * f_old + p["b"][n] * f_new + p["w"][n]
+            out[n] = x
+            f_old = f_new
+        return out
+
+    def act(self, obs: np.ndarray) -> np.ndarray:
+        if not self._ready:
+            raise RuntimeError(f"{self.name}: call reset(seed, description) before act()")
+        self._last_obs = obs
+        level = mpc_long_step(
+            obs, self._ix, self._Q, self._X, self.tables.points, self.tables.steps, self._forces, self._p_lev,
+            self._level_of_code, self._n_rails, self._T, self._H, self._prev, self._best, self._model, self._x0,
+        )
+        return self._commands[level].copy()

@@ -1,0 +1,198 @@
+"""Prediction model of the long-horizon MPC: the nominal plant linearised along the known reference.
+
+The gait is periodic and known before the run (``EnvDescription.gait``), so the error
+coordinates e = φ2 - φ2*, ė = φ̇2 - φ̇2* have a model whose coefficients are functions of the
+time in the cycle only. Along the reference, with the *nominal* leg, contact model and knee
+friction of the description and the contact memory of perfect tracking, this module tabulates
+on a fine grid (``grid_s``, 1 ms by default):
+
+* M_ext*(t): the external knee torque at perfect tracking (friction + ground reaction +
+  passive terms, the quantity the torque sensor measures) [N·m];
+* K(t) = -∂M_ext/∂φ2 and D(t) = -∂M_ext/∂φ̇2: the local stiffness [N·m/rad] and damping
+  [N·m·s/rad] (central differences of ±0.2° and ±0.05 rad/s; D includes the knee friction;
+  K is floored at 0, see ``tabulate_reference``): up to ≈ 50 N·m/deg at loading response,
+  15–40 N·m/deg through stance, ≈ 0 in swing on the shipped gait;
+* J(t): the reduced shank inertia J_eff [kg·m²]; r(t) = dz1/dψ: the transmission ratio [m/rad];
+* M_req(t) = J φ̈2* - M_ext*: the actuator torque that tracks exactly [N·m].
+
+Model (a force F [N] acting through r, a disturbance torque d [N·m])::
+
+    J(t) ë + D(t) ė + K(t) e = r(t) F - M_req(t) + d
+
+Discretisation per control period Ts: the coefficients are held constant over each grid
+interval (midpoint values) and the period's transition is the exact product of the intervals'
+matrix exponentials of the augmented state (e, ė, F_old, F_new, 1, d) — ω_n Ts reaches ≈ 0.7 in
+stance, where an Euler step would be far off. A valve dead time τ (rounded to the grid) is
+modelled by the previous level acting for τ and the new one after. The result, per period
+starting at grid time t_j::
+
+    x(t_j + Ts) = Φ_j x(t_j) + a_j F_old + b_j F_new + c_j + g_j d,    x = (e, ė)
+
+is stored as one row ``[Φ00, Φ01, Φ10, Φ11, a0, a1, b0, b1, c0, c1, g0, g1]`` of
+:attr:`PreviewTables.steps`; a decision at a time between grid points interpolates two rows.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numba
+import numpy as np
+import scipy.linalg
+
+from exo_env.env import EnvDescription
+from exo_env.plant import kernel as K
+from exo_env.plant.contact import ContactParams
+from exo_env.plant.leg import friction_torque
+from exo_env.plant.plant import GRF_MODES
+from exo_env.plant.trajectory import build_gait_table
+from exo_env.plant.transmission import transmission
+
+# columns of the point table (``PreviewTables.points``)
+P_MEXT, P_K, P_D, P_J, P_R, P_MREQ, P_PHI, P_DPHI = range(8)
+P_SIZE = 8
+# columns of the period table (``PreviewTables.steps``)
+T_PHI, T_A, T_B, T_C, T_G = 0, 4, 6, 8, 10
+T_SIZE = 12
+FD_ANGLE_RAD = math.radians(0.2)  # finite-difference step of K
+FD_RATE_RAD_S = 0.05  # finite-difference step of D
+
+
+@dataclasses.dataclass(frozen=True)
+class PreviewTables:
+    """The nominal model along the reference on the grid t_j = j·grid_s, j = 0 … n-1.
+
+    ``points[j]`` (``P_*`` columns) are the coefficients at t_j; ``steps[j]`` (``T_*``
+    columns) the exact discrete model of the control period starting at t_j. ``period_s`` is
+    the gait period; the tables run past it by the horizon so that a prediction never wraps.
+    """
+
+    grid_s: float
+    dt: float
+    steps_per_period: int  # m: grid intervals per control period (dt = m · grid_s)
+    dead_steps: int  # grid intervals of the modelled valve dead time
+    period_s: float
+    points: np.ndarray
+    steps: np.ndarray
+
+
+@numba.njit(cache=True)
+def _external_torque(
+    S: np.ndarray, t: float, phi: float, dphi: float, row: np.ndarray, belt: float, L: np.ndarray,
+    C: np.ndarray, grf_mode: int, commit: bool,
+) -> tuple[float, float]:
+    """(M_ext [N·m], J_eff [kg·m²]) of the nominal plant at shank state (φ2, φ̇2) and time t."""
+    S[K.S_T], S[K.S_PHI2], S[K.S_DPHI2] = t, phi, dphi
+    j_eff, m_passive, m_grf, _, _, _ = K.external_moments(S, row, belt, L, C, grf_mode, commit)
+    return friction_torque(dphi, row[K.G_DPHI3], L) + m_grf + m_passive, j_eff
+
+
+@numba.njit(cache=True)
+def tabulate_reference(
+    G: np.ndarray, period: float, belt: float, L: np.ndarray, T: np.ndarray, C: np.ndarray, grf_mode: int,
+    state_size: int, h: float, out: np.ndarray,
+) -> None:
+    """Fill ``out[i]`` (``P_*`` columns) at t = i·h along perfect tracking, the contact memory
+    committed at every sample in time order (warmed over the preceding cycle first)."""
+    S = np.zeros(state_size)
+    row = np.empty(G.shape[1])
+    K.gait_sample(G, 0.0, period, row)
+    S[K.S_T], S[K.S_PHI2], S[K.S_DPHI2] = 0.0, row[K.G_PHI2], row[K.G_DPHI2]
+    if grf_mode == K.GRF_MODEL:
+        K.warm_contact_memory(S, G, period, belt, L, C, 2000)
+    for i in range(out.shape[0]):
+        t = i * h
+        K.gait_sample(G, t, period, row)
+        phi, dphi = row[K.G_PHI2], row[K.G_DPHI2]
+        m0, j0 = _external_torque(S, t, phi, dphi, row, belt, L, C, grf_mode, True)
+        mp, _ = _external_torque(S, t, phi + FD_ANGLE_RAD, dphi, row, belt, L, C, grf_mode, False)
+        mm, _ = _external_torque(S, t, phi - FD_ANGLE_RAD, dphi, row, belt, L, C, grf_mode, False)
+        vp, _ = _external_torque(S, t, phi, dphi + FD_RATE_RAD_S, row, belt, L, C, grf_mode, False)
+        vm, _ = _external_torque(S, t, phi, dphi - FD_RATE_RAD_S, row, belt, L, C, grf_mode, False)
+        _, ratio = transmission(math.pi + phi - row[K.G_PHI3], T)
+        out[i, P_MEXT] = m0
+        # where a perturbation lifts a contact point off (toe-off), the central difference sees
+        # the force vanish on one side only: a spurious negative stiffness of up to -75 N·m/deg
+        # that would make the prediction unstable; the ground never pulls, so K >= 0 there
+        out[i, P_K] = max(-(mp - mm) / (2.0 * FD_ANGLE_RAD), 0.0)
+        out[i, P_D] = -(vp - vm) / (2.0 * FD_RATE_RAD_S)
+        out[i, P_J] = j0
+        out[i, P_R] = ratio
+        out[i, P_MREQ] = j0 * row[K.G_DDPHI2] - m0
+        out[i, P_PHI] = phi
+        out[i, P_DPHI] = dphi
+
+
+def continuous_matrix(k: float, d: float, j: float, r: float, m_req: float, new_acts: bool) -> np.ndarray:
+    """A of the augmented state (e, ė, F_old, F_new, 1, d): ė' = (-K e - D ė + r F - M_req + d)/J,
+    F the new level's force if ``new_acts`` else the old one's; the last four states are constant."""
+    A = np.zeros((6, 6))
+    A[0, 1] = 1.0
+    A[1, 0], A[1, 1] = -k / j, -d / j
+    A[1, 3 if new_acts else 2] = r / j
+    A[1, 4], A[1, 5] = -m_req / j, 1.0 / j
+    return A
+
+
+def period_models(mid: np.ndarray, h: float, m: int, dead: int) -> np.ndarray:
+    """Rows ``T_*`` of the exact period transitions from the interval coefficients ``mid``
+    (``P_*`` columns at the interval midpoints): period j is intervals j … j+m-1, the first
+    ``dead`` of them under the old level."""
+    n = mid.shape[0] - m + 1
+    exps = {}
+    for new_acts in (False, True) if dead > 0 else (True,):
+        A = np.stack([
+            continuous_matrix(c[P_K], c[P_D], c[P_J], c[P_R], c[P_MREQ], new_acts) for c in mid
+        ]) * h
+        exps[new_acts] = scipy.linalg.expm(A)
+    P = np.broadcast_to(np.eye(6), (n, 6, 6)).copy()
+    for q in range(m):
+        E = exps[q >= dead][q : q + n]
+        P = E @ P
+    out = np.empty((n, T_SIZE))
+    out[:, T_PHI : T_PHI + 4] = P[:, 0:2, 0:2].reshape(n, 4)
+    out[:, T_A : T_A + 2] = P[:, 0:2, 2]
+    out[:, T_B : T_B + 2] = P[:, 0:2, 3]
+    out[:, T_C : T_C + 2] = P[:, 0:2, 4]
+    out[:, T_G : T_G + 2] = P[:, 0:2, 5]
+    return out
+
+
+def build_preview_tables(
+    description: EnvDescription, horizon: int, grid_s: float = 1e-3, dead_time_s: float = 0.0
+) -> PreviewTables:
+    """The tables of the nominal model in ``description`` for predictions of ``horizon`` periods.
+
+    Raises ValueError if the description lacks the gait (an environment older than this
+    controller) or ``grid_s`` does not divide the control period into whole intervals.
+    """
+    d = description
+    if d.gait is None:
+        raise ValueError("mpc-long needs the gait in the environment description (EnvDescription.gait)")
+    m = max(1, int(round(d.dt / grid_s)))
+    h = d.dt / m
+    if not 0.2e-3 <= h <= 5e-3:
+        raise ValueError(f"grid_s must divide the control period into steps of 0.2-5 ms, got {h * 1e3:.3f} ms")
+    dead = int(round(dead_time_s / h))
+    if not 0 <= dead < m:
+        raise ValueError(f"dead_time_s must lie in [0, dt), got {dead_time_s!r}")
+    table = build_gait_table(d.gait, d.leg)
+    grf_mode = GRF_MODES[d.grf]
+    contact = d.contact if d.contact is not None else ContactParams()
+    T = d.transmission.to_array(d.hydraulics.stroke_ab_m)
+    n_grid = int(math.ceil(table.period_s / h)) + (horizon + 2) * m + 2
+    fine = np.empty((2 * n_grid + 1, P_SIZE))  # grid points and interval midpoints
+    tabulate_reference(
+        table.table, table.period_s, table.belt_speed_m_s, d.leg.to_array(), T, contact.to_array(), grf_mode,
+        K.state_size(d.n_rails), 0.5 * h, fine,
+    )
+    points = np.ascontiguousarray(fine[0::2])
+    mid = fine[1::2]
+    steps = period_models(mid, h, m, dead)
+    if not (np.all(np.isfinite(points)) and np.all(np.isfinite(steps))):
+        raise ValueError("mpc-long: the nominal model along the reference is not finite")
+    return PreviewTables(
+        grid_s=h, dt=d.dt, steps_per_period=m, dead_steps=dead, period_s=table.period_s, points=points,
+        steps=np.ascontiguousarray(steps),
+    )
