@@ -18,7 +18,8 @@ Each decision (one compiled call, ``mpc_long_step``):
 1. **Estimator** — a two-state Kalman filter over (e, ė), predicted with the same model and the
    force level that was applied, corrected with the measured angle and rate (noise variances
    from the description, plus a floor), started on the reference (x = 0) at the first step.
-   Process noise: a white acceleration of spectral density ``process_noise`` [(rad/s²)²·s].
+   Process noise per period: independent, of standard deviations ``angle_process_std_rad``
+   and ``rate_process_std_rad_s`` (the model's error, mostly in the acceleration).
    ``estimator="none"`` uses the raw measurements instead.
 2. **Disturbance** — with a torque sensor, d = M_ext,meas - M_ext*(t) + K ê + D ê̇ (the measured
    external torque minus what the linear model predicts for the estimated error), low-passed
@@ -47,10 +48,13 @@ from baselines.fsa import chamber_volumes_at_knee, model_arrays
 from baselines.mpc_long_model import (
     P_D, P_K, P_MEXT, T_A, T_B, T_C, T_G, T_PHI, T_SIZE, PreviewTables, build_preview_tables,
 )
+from baselines.state_estimator import kalman2, rate_filter
 from baselines.sphere_decoder import prediction_qp, relaxed_optimum, reverse_cholesky, sphere_decode
 from exo_env.env import EnvDescription
 
-ESTIMATORS = ("kalman", "none")
+ESTIMATORS = ("kalman", "none", "rate")
+AUTO_RATE_STD_LIMIT = 0.05  # rad/s: a better rate measurement is integrated as is ("rate")
+AUTO_ANGLE_STD_LIMIT = 0.02  # rad: with a worse angle measurement d is not estimated
 DEG2_PER_RAD2 = (180.0 / math.pi) ** 2
 MAX_HORIZON = 20
 
@@ -64,8 +68,8 @@ _NAMES = (
 
 # parameter array Q
 Q_W1, Q_W2, Q_W3, Q_NH, Q_CAP, Q_USE_D, Q_QACC, Q_RANG, Q_RRATE, Q_DGAIN, Q_EST, Q_TS, Q_BETA0 = range(13)
-Q_PERIOD, Q_H, Q_M = 13, 14, 15
-Q_SIZE = 16
+Q_PERIOD, Q_H, Q_M, Q_QRATE = 13, 14, 15, 16
+Q_SIZE = 17
 # controller state array X
 X_E, X_DE, X_P00, X_P01, X_P11, X_D, X_STARTED, X_FOLD, X_NODES, X_COST, X_CAPPED = range(11)
 X_MODEL = 11  # the model of the period just started (T_SIZE entries), for the next prediction
@@ -92,7 +96,7 @@ def _interp_row(table: np.ndarray, j: int, fr: float, out: np.ndarray) -> None:
 @numba.njit(cache=True)
 def mpc_long_step(
     obs: np.ndarray, ix: np.ndarray, Q: np.ndarray, X: np.ndarray, points: np.ndarray, steps: np.ndarray,
-    forces: np.ndarray, p_lev: np.ndarray, level_of_code: np.ndarray, n_rails: int, T: np.ndarray,
+    est_steps: np.ndarray, forces: np.ndarray, p_lev: np.ndarray, level_of_code: np.ndarray, n_rails: int, T: np.ndarray,
     Hh: np.ndarray, prev_seq: np.ndarray, best_seq: np.ndarray, model: np.ndarray, x0: np.ndarray,
 ) -> int:
     """One decision; returns the level to apply (``best_seq[0]``). ``X`` is the controller's
@@ -115,47 +119,40 @@ def mpc_long_step(
     k_prev = level_of_code[code]
     e_m = obs[ix[OB_ANGLE]] - obs[ix[OB_ANGLE_REF]]
     de_m = obs[ix[OB_RATE]] - obs[ix[OB_RATE_REF]]
-    # 1. estimator
-    if Q[Q_EST] > 0.5:
+    # 1. estimator (started on the reference: the error is known to be 0 at the first step)
+    if Q[Q_EST] > 1.5:
+        if X[X_STARTED] < 0.5:
+            X[X_E], X[X_DE], X[X_P00] = 0.0, de_m, 0.0
+        e, de, X[X_P00] = rate_filter(
+            X[X_E], X[X_DE], X[X_P00], e_m, de_m, Q[Q_TS], Q[Q_QACC], Q[Q_RANG], Q[Q_RRATE]
+        )
+    elif Q[Q_EST] > 0.5:
         e, de = e_m, de_m
     else:
-        if X[X_STARTED] < 0.5:
-            e, de = 0.0, 0.0  # started on the reference
-            p00, p01, p11 = Q[Q_RANG], 0.0, Q[Q_RRATE]
-        else:
+        xs = np.zeros(2)
+        P = np.zeros(3)
+        phi = np.zeros(4)  # first step: x⁻ = 0 exactly, P⁻ = process noise only
+        u = np.zeros(2)
+        if X[X_STARTED] > 0.5:
             mo = X[X_MODEL : X_MODEL + T_SIZE]
+            xs[0], xs[1] = X[X_E], X[X_DE]
+            P[0], P[1], P[2] = X[X_P00], X[X_P01], X[X_P11]
+            # rate: the dynamic model (d folded into c); angle: the trapezoidal integral of the
+            # rate, e⁻ = e + Ts/2 (ė + ė⁻) — the model's acceleration within the period is off
+            # by the force's transient (≈ 0.1° of angle per switch), its rate much less so
             f_new = forces[k_prev]
-            e = mo[T_PHI] * X[X_E] + mo[T_PHI + 1] * X[X_DE] + mo[T_A] * X[X_FOLD] + mo[T_B] * f_new
-            e += mo[T_C] + mo[T_G] * X[X_D]
-            de = mo[T_PHI + 2] * X[X_E] + mo[T_PHI + 3] * X[X_DE] + mo[T_A + 1] * X[X_FOLD]
-            de += mo[T_B + 1] * f_new + mo[T_C + 1] + mo[T_G + 1] * X[X_D]
-            a, b, c, dd = mo[T_PHI], mo[T_PHI + 1], mo[T_PHI + 2], mo[T_PHI + 3]
-            q00, q01, q11 = X[X_P00], X[X_P01], X[X_P11]
-            # P = Φ P Φᵀ + Q_d (white acceleration noise)
-            t1 = a * q00 + b * q01
-            t2 = a * q01 + b * q11
-            t3 = c * q00 + dd * q01
-            t4 = c * q01 + dd * q11
-            ts = Q[Q_TS]
-            qa = Q[Q_QACC]
-            p00 = t1 * a + t2 * b + qa * ts * ts * ts / 3.0
-            p01 = t1 * c + t2 * dd + qa * ts * ts / 2.0
-            p11 = t3 * c + t4 * dd + qa * ts
-        # correction with (e_m, ė_m), R = diag(r_angle, r_rate)
-        s00, s01, s11 = p00 + Q[Q_RANG], p01, p11 + Q[Q_RRATE]
-        det = s00 * s11 - s01 * s01
-        i00, i01, i11 = s11 / det, -s01 / det, s00 / det
-        k00 = p00 * i00 + p01 * i01
-        k01 = p00 * i01 + p01 * i11
-        k10 = p01 * i00 + p11 * i01
-        k11 = p01 * i01 + p11 * i11
-        r0, r1 = e_m - e, de_m - de
-        e += k00 * r0 + k01 * r1
-        de += k10 * r0 + k11 * r1
-        n00 = (1.0 - k00) * p00 - k01 * p01
-        n01 = (1.0 - k00) * p01 - k01 * p11
-        n11 = -k10 * p01 + (1.0 - k11) * p11
-        X[X_P00], X[X_P01], X[X_P11] = n00, n01, n11
+            u[1] = mo[T_A + 1] * X[X_FOLD] + mo[T_B + 1] * f_new + mo[T_C + 1]
+            half = 0.5 * Q[Q_TS]
+            phi[2], phi[3] = mo[T_PHI + 2], mo[T_PHI + 3]
+            phi[0], phi[1] = 1.0 + half * phi[2], half * (1.0 + phi[3])
+            u[0] = half * u[1]
+        # process noise: the rate's (σ_r² per period) enters the trapezoidal angle by Ts/2
+        half = 0.5 * Q[Q_TS]
+        qr = Q[Q_QRATE]
+        kalman2(xs, P, phi, u, np.array([e_m, de_m]), np.array([Q[Q_QACC] + half * half * qr, half * qr, qr]),
+                np.array([Q[Q_RANG], Q[Q_RRATE]]))
+        e, de = xs[0], xs[1]
+        X[X_P00], X[X_P01], X[X_P11] = P[0], P[1], P[2]
     X[X_E], X[X_DE] = e, de
     x0[0], x0[1] = e, de
     # 2. disturbance (offset-free): measured external torque against the linear model
@@ -185,8 +182,13 @@ def mpc_long_step(
             bv[n, q] = row[T_B + q]
             row[T_C + q] += row[T_G + q] * d
             wv[n, q] = row[T_C + q]
-    for q in range(T_SIZE):
-        X[X_MODEL + q] = model[0, q]
+    # the estimator's model of the period now starting: the valve dead time and half the ramp
+    # modelled (the force acts late by that much; ignoring it biases the predicted rate by
+    # ≈ 0.1 rad/s per switch), d folded in
+    est = X[X_MODEL : X_MODEL + T_SIZE]
+    _interp_row(est_steps, j, fr, est)
+    for q in range(2):
+        est[T_C + q] += est[T_G + q] * d
     X[X_FOLD] = forces[k_prev]
     X[X_KPREV] = k_prev
     # 4. tracking cost as a quadratic in the forces, its factor and relaxed optimum
@@ -238,10 +240,15 @@ class MPCLongController:
         w_switch: W3 per J of switching loss E_sh, every move of the sequence (12).
         dead_time_s: valve dead time modelled in the prediction [s] (0: not modelled).
         node_cap: nodes per search before the best sequence so far is returned (> 0).
-        use_ext_torque: use the torque sensor (when there is one) for the disturbance d.
+        use_ext_torque: use the torque sensor (when there is one) for the disturbance d; ``"auto"``
+            (default): unless the angle noise exceeds 0.02 rad (1σ), where d = M_ext,meas - M_ext*
+            + K ê + D ê̇ would carry K times the estimate's error (≈ 20 N·m in stance).
         disturbance_gain: low-pass gain of d per period, (0, 1] (1: the latest estimate).
-        estimator: ``"kalman"`` (two-state filter) or ``"none"`` (raw measurements).
-        process_noise: spectral density of the filter's white acceleration [(rad/s²)²·s].
+        estimator: ``"kalman"`` (two-state filter over e, ė with the prediction model), ``"rate"``
+            (scalar filter: the measured rate integrated, corrected with the measured angle) or
+            ``"none"`` (raw measurements); ``"auto"`` (default): ``"rate"`` when the rate noise is
+            at most 0.05 rad/s (1σ), else ``"kalman"``.
+        angle_process_std_rad, rate_process_std_rad_s: process noise of the filter per period.
         grid_s: grid of the preview tables [s] (the control period is cut into whole steps).
     """
 
@@ -253,17 +260,19 @@ class MPCLongController:
         w_switch: float = 12.0,
         dead_time_s: float = 0.0,
         node_cap: int = 3000,
-        use_ext_torque: bool = True,
+        use_ext_torque: bool | str = "auto",
         disturbance_gain: float = 1.0,
-        estimator: str = "kalman",
-        process_noise: float = 100.0,
+        estimator: str = "auto",
+        angle_process_std_rad: float = 3e-4,
+        rate_process_std_rad_s: float = 0.1,
         grid_s: float = 1e-3,
     ) -> None:
-        check_choices(estimator=(estimator, ESTIMATORS))
+        check_choices(estimator=(estimator, ESTIMATORS + ("auto",)))
         if isinstance(horizon, bool) or not isinstance(horizon, (int, np.integer)) or not 1 <= horizon <= MAX_HORIZON:
             raise ValueError(f"horizon must be an integer in [1, {MAX_HORIZON}], got {horizon!r}")
         for name, v in (("w_angle", w_angle), ("w_rate", w_rate), ("w_switch", w_switch),
-                        ("process_noise", process_noise), ("dead_time_s", dead_time_s)):
+                        ("angle_process_std_rad", angle_process_std_rad),
+                        ("rate_process_std_rad_s", rate_process_std_rad_s), ("dead_time_s", dead_time_s)):
             if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
         if w_angle + w_rate <= 0:
@@ -274,8 +283,8 @@ class MPCLongController:
             isinstance(disturbance_gain, (int, float)) and 0.0 < disturbance_gain <= 1.0
         ):
             raise ValueError(f"disturbance_gain must lie in (0, 1], got {disturbance_gain!r}")
-        if not isinstance(use_ext_torque, (bool, np.bool_)):
-            raise ValueError(f"use_ext_torque must be True or False, got {use_ext_torque!r}")
+        if not (isinstance(use_ext_torque, (bool, np.bool_)) or use_ext_torque == "auto"):
+            raise ValueError(f"use_ext_torque must be True, False or 'auto', got {use_ext_torque!r}")
         if isinstance(grid_s, bool) or not (isinstance(grid_s, (int, float)) and 2e-4 <= grid_s <= 5e-3):
             raise ValueError(f"grid_s must lie in [0.2, 5] ms, got {grid_s!r}")
         self.name = "mpc-long"
@@ -284,10 +293,11 @@ class MPCLongController:
         self.w_angle, self.w_rate, self.w_switch = float(w_angle), float(w_rate), float(w_switch)
         self.dead_time_s = float(dead_time_s)
         self.node_cap = int(node_cap)
-        self.use_ext_torque = bool(use_ext_torque)
+        self.use_ext_torque = use_ext_torque if use_ext_torque == "auto" else bool(use_ext_torque)
         self.disturbance_gain = float(disturbance_gain)
         self.estimator = estimator
-        self.process_noise = float(process_noise)
+        self.angle_process_std_rad = float(angle_process_std_rad)
+        self.rate_process_std_rad_s = float(rate_process_std_rad_s)
         self.grid_s = float(grid_s)
         self._tables_key: tuple | None = None
         self._ready = False
@@ -298,6 +308,8 @@ class MPCLongController:
         key = (id(d.gait), id(d.leg), id(d.contact), d.grf, id(d.transmission), id(d.hydraulics), d.dt)
         if self._tables_key != key:  # the tables depend on the nominal model only
             self.tables: PreviewTables = build_preview_tables(d, self.horizon, self.grid_s, self.dead_time_s)
+            lag = d.hydraulics.valve_dead_time_s + 0.5 * d.hydraulics.valve_ramp_time_s
+            self.estimator_tables = build_preview_tables(d, 1, self.grid_s, min(lag, 0.9 * d.dt))
             self._tables_key = key
         tb = self.tables
         (_, self._T, self._H, self._forces, commands, rails, beta0, self._n_rails,
@@ -307,12 +319,21 @@ class MPCLongController:
         Q = np.zeros(Q_SIZE)
         Q[Q_W1], Q[Q_W2], Q[Q_W3] = self.w_angle * DEG2_PER_RAD2, self.w_rate, self.w_switch
         Q[Q_NH], Q[Q_CAP] = self.horizon, self.node_cap
-        Q[Q_USE_D] = 1.0 if self.use_ext_torque else 0.0
-        Q[Q_QACC] = self.process_noise
+        noise = d.noise
+        use_d = self.use_ext_torque
+        if use_d == "auto":
+            use_d = noise.angle_std_rad <= AUTO_ANGLE_STD_LIMIT
+        estimator = self.estimator
+        if estimator == "auto":
+            estimator = "rate" if noise.rate_std_rad_s <= AUTO_RATE_STD_LIMIT else "kalman"
+        self.active_estimator, self.active_use_ext_torque = estimator, bool(use_d)
+        Q[Q_USE_D] = 1.0 if use_d else 0.0
+        Q[Q_QACC] = self.angle_process_std_rad**2
+        Q[Q_QRATE] = self.rate_process_std_rad_s**2
         Q[Q_RANG] = d.noise.angle_std_rad**2 + VARIANCE_FLOOR_ANGLE
         Q[Q_RRATE] = d.noise.rate_std_rad_s**2 + VARIANCE_FLOOR_RATE
         Q[Q_DGAIN] = self.disturbance_gain
-        Q[Q_EST] = ESTIMATORS.index(self.estimator)
+        Q[Q_EST] = ESTIMATORS.index(estimator)
         Q[Q_TS], Q[Q_BETA0] = d.dt, beta0
         Q[Q_PERIOD], Q[Q_H], Q[Q_M] = tb.period_s, tb.grid_s, tb.steps_per_period
         self._Q = Q
@@ -341,6 +362,13 @@ class MPCLongController:
     @property
     def last_disturbance_nm(self) -> float:
         return float(self._X[X_D])
+
+    @property
+    def diagnostics(self) -> dict[str, float]:
+        """Recorded per step by the harness as ``ctrl_*``: search nodes, whether the node cap
+        stopped the search, the disturbance estimate [N·m] and the estimated angle error [deg]."""
+        X = self._X
+        return {"nodes": X[X_NODES], "capped": X[X_CAPPED], "disturbance_nm": X[X_D], "e_est_deg": math.degrees(X[X_E])}
 
     def last_problem(self) -> dict:
         """The last decision's prediction problem: period models (``phi`` NH×4, ``a``, ``b``,
@@ -381,7 +409,8 @@ class MPCLongController:
             raise RuntimeError(f"{self.name}: call reset(seed, description) before act()")
         self._last_obs = obs
         level = mpc_long_step(
-            obs, self._ix, self._Q, self._X, self.tables.points, self.tables.steps, self._forces, self._p_lev,
+            obs, self._ix, self._Q, self._X, self.tables.points, self.tables.steps, self.estimator_tables.steps,
+            self._forces, self._p_lev,
             self._level_of_code, self._n_rails, self._T, self._H, self._prev, self._best, self._model, self._x0,
         )
         return self._commands[level].copy()

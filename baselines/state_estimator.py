@@ -1,0 +1,68 @@
+"""State estimators of the long-horizon MPC: the tracking error (e, ė) from noisy measurements.
+
+* ``rate_filter`` — a scalar Kalman filter: the angle error integrates the measured rate error
+  (trapezoidal rule over the period), corrected with the measured angle error; the rate error
+  is taken as measured. Right when the rate measurement is good (noise "small": 0.01 rad/s)
+  and the model is not: it needs no model at all.
+* ``kalman2`` — a two-state Kalman filter over (e, ė), predicted with the period model
+  x⁺ = Φ x + u of the MPC (u: the applied force's and the reference's contribution), corrected
+  with both measurements. Needed when the rate measurement is poor (noise "large": 0.32 rad/s).
+
+Both work in place on small arrays and are compiled (numba).
+"""
+
+from __future__ import annotations
+
+import numba
+import numpy as np
+
+
+@numba.njit(cache=True)
+def rate_filter(
+    e_prev: float, de_prev: float, p_prev: float, e_meas: float, de_meas: float, ts: float, q_angle: float,
+    r_angle: float, r_rate: float,
+) -> tuple[float, float, float]:
+    """One period of the scalar filter; returns (ê, ê̇, P) [rad, rad/s, rad²]. ``q_angle`` is
+    the angle's process variance per period [rad²], ``r_angle``, ``r_rate`` the measurement
+    variances [rad², (rad/s)²]; the integrated rate noise adds (Ts/2)²·2 r_rate."""
+    e = e_prev + 0.5 * ts * (de_prev + de_meas)
+    p = p_prev + q_angle + 0.5 * ts * ts * r_rate
+    gain = p / (p + r_angle)
+    return e + gain * (e_meas - e), de_meas, (1.0 - gain) * p
+
+
+@numba.njit(cache=True)
+def kalman2(
+    x: np.ndarray, P: np.ndarray, phi: np.ndarray, u: np.ndarray, y: np.ndarray, q: np.ndarray, r: np.ndarray,
+) -> None:
+    """One predict + correct step of the two-state filter, in place.
+
+    ``x`` = (e, ė); ``P`` = (P00, P01, P11) its covariance; ``phi`` = (Φ00, Φ01, Φ10, Φ11);
+    ``u`` the known input of the period (x⁻ = Φ x + u); ``y`` the measured (e, ė); ``q`` the
+    process covariance (Q00, Q01, Q11), ``r`` the (diagonal) measurement variances.
+    """
+    a, b, c, d = phi[0], phi[1], phi[2], phi[3]
+    e = a * x[0] + b * x[1] + u[0]
+    de = c * x[0] + d * x[1] + u[1]
+    q00, q01, q11 = P[0], P[1], P[2]
+    t1 = a * q00 + b * q01
+    t2 = a * q01 + b * q11
+    t3 = c * q00 + d * q01
+    t4 = c * q01 + d * q11
+    p00 = t1 * a + t2 * b + q[0]
+    p01 = t1 * c + t2 * d + q[1]
+    p11 = t3 * c + t4 * d + q[2]
+    # correction: K = P⁻ (P⁻ + R)⁻¹, x = x⁻ + K (y - x⁻), P = (I - K) P⁻
+    s00, s01, s11 = p00 + r[0], p01, p11 + r[1]
+    det = s00 * s11 - s01 * s01
+    i00, i01, i11 = s11 / det, -s01 / det, s00 / det
+    k00 = p00 * i00 + p01 * i01
+    k01 = p00 * i01 + p01 * i11
+    k10 = p01 * i00 + p11 * i01
+    k11 = p01 * i01 + p11 * i11
+    r0, r1 = y[0] - e, y[1] - de
+    x[0] = e + k00 * r0 + k01 * r1
+    x[1] = de + k10 * r0 + k11 * r1
+    P[0] = (1.0 - k00) * p00 - k01 * p01
+    P[1] = (1.0 - k00) * p01 - k01 * p11
+    P[2] = -k10 * p01 + (1.0 - k11) * p11
