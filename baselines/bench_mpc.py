@@ -1,5 +1,6 @@
 """Decision time of the MPC (``exo bench mpc``): brute force (NH = 2) against differential
-evolution (thesis variant, 1000 iterations), measured per call in the same run.
+evolution (thesis variant, 1000 iterations) and the long-horizon MPC (``mpc-long``, NH = 10 by
+default, sphere decoding), measured per call in the same run.
 
 The observations are realistic: recorded along one episode of the nominal scenario (small noise,
 torque sensor, contact-model GRF) driven by the brute-force MPC. Both controllers then decide on
@@ -7,7 +8,10 @@ the same observations, interleaved call by call so that machine noise hits both 
 decision is one ``act(obs)`` call (building the prediction model and switching costs, the
 search, the valve command), timed with ``time.perf_counter_ns``. The thesis reports ≈ 0.35 ms
 (brute force) and ≥ 1 ms (DE) in Simulink; the requirement here is a median of at most 30 µs
-for brute force at NH = 2.
+for brute force at NH = 2. For ``mpc-long`` (its own episode's observations, since its
+decisions depend on its previous solution) the wall and CPU time per call
+(``time.process_time_ns``) and the search's node counts are reported; its requirement is a
+median of at most 50 µs and a maximum CPU time of at most 300 µs per decision at NH >= 8.
 """
 
 from __future__ import annotations
@@ -18,13 +22,16 @@ import time
 import numpy as np
 
 from baselines.mpc import MPCController
+from baselines.mpc_long import MPCLongController
 from exo_env.env import KneeExoEnv
 
 BRUTE_MEDIAN_LIMIT_US = 30.0
+LONG_MEDIAN_LIMIT_US = 50.0
+LONG_CPU_MAX_LIMIT_US = 300.0
 
 
-def _record_observations(env: KneeExoEnv, seed: int) -> list[np.ndarray]:
-    ctl = MPCController(optimizer="brute")
+def _record_observations(env: KneeExoEnv, seed: int, ctl=None) -> list[np.ndarray]:
+    ctl = ctl if ctl is not None else MPCController(optimizer="brute")
     obs, _ = env.reset(seed=seed)
     ctl.reset(seed, env.describe())
     out = [obs]
@@ -35,22 +42,29 @@ def _record_observations(env: KneeExoEnv, seed: int) -> list[np.ndarray]:
         out.append(obs)
 
 
-def bench_mpc(n_calls: int = 5000, seed: int = 0, de_iterations: int = 1000) -> dict:
-    """Median and max decision time per call [µs] of brute force (NH = 2) and DE
-    (``de_iterations``), on ``n_calls`` realistic observations each; prints a summary."""
+def bench_mpc(n_calls: int = 5000, seed: int = 0, de_iterations: int = 1000, long_horizon: int = 10) -> dict:
+    """Median and max decision time per call [µs] of brute force (NH = 2), DE
+    (``de_iterations``) and ``mpc-long`` (NH = ``long_horizon``), on ``n_calls`` realistic
+    observations each; prints a summary."""
     if not isinstance(n_calls, int) or n_calls < 1:
         raise ValueError(f"n_calls must be a positive integer, got {n_calls!r}")
     env = KneeExoEnv(noise="small", torque_sensor=True, grf="model", preview_steps=2)
     observations = _record_observations(env, seed)
     description = env.describe()
+    long = MPCLongController(horizon=long_horizon)
+    long_observations = _record_observations(env, seed, long)
     brute = MPCController(optimizer="brute", horizon=2)
     de = MPCController(optimizer="de", horizon=2, de_iterations=de_iterations)
-    for ctl in (brute, de):
+    for ctl, obs_list in ((brute, observations), (de, observations), (long, long_observations)):
         ctl.reset(seed, description)
-        for obs in observations[:20]:  # warm-up: compilation and caches
+        for obs in obs_list[:20]:  # warm-up: compilation and caches
             ctl.act(obs)
-    times = {"brute": np.empty(n_calls), "de": np.empty(n_calls)}
+        ctl.reset(seed, description)
+    times = {"brute": np.empty(n_calls), "de": np.empty(n_calls), "long": np.empty(n_calls)}
+    long_cpu = np.empty(n_calls)
+    long_nodes = np.empty(n_calls, dtype=np.int64)
     clock = time.perf_counter_ns
+    cpu_clock = time.process_time_ns
     gc_was_enabled = gc.isenabled()
     gc.disable()
     try:
@@ -63,6 +77,15 @@ def bench_mpc(n_calls: int = 5000, seed: int = 0, de_iterations: int = 1000) -> 
                 t0 = clock()
                 ctl.act(obs)
                 times[name][i] = (clock() - t0) * 1e-3
+            j = i % len(long_observations)
+            if j == 0:
+                long.reset(seed, description)
+            obs = long_observations[j]
+            c0, t0 = cpu_clock(), clock()
+            long.act(obs)
+            t1, c1 = clock(), cpu_clock()
+            times["long"][i], long_cpu[i] = (t1 - t0) * 1e-3, (c1 - c0) * 1e-3
+            long_nodes[i] = long.last_nodes
     finally:
         if gc_was_enabled:
             gc.enable()
@@ -77,6 +100,22 @@ def bench_mpc(n_calls: int = 5000, seed: int = 0, de_iterations: int = 1000) -> 
     }
     res["de_over_brute"] = res["de_median_us"] / res["brute_median_us"]
     res["brute_meets_limit"] = res["brute_median_us"] <= BRUTE_MEDIAN_LIMIT_US
+    res.update({
+        "long_horizon": long_horizon,
+        "long_node_cap": long.node_cap,
+        "long_median_us": float(np.median(times["long"])),
+        "long_max_us": float(np.max(times["long"])),
+        "long_cpu_median_us": float(np.median(long_cpu)),
+        "long_cpu_max_us": float(np.max(long_cpu)),
+        "long_cpu_p99_us": float(np.percentile(long_cpu, 99)),
+        "long_nodes_median": float(np.median(long_nodes)),
+        "long_nodes_p99": float(np.percentile(long_nodes, 99)),
+        "long_nodes_max": int(np.max(long_nodes)),
+        "long_capped_fraction": float(np.mean(long_nodes >= long.node_cap)),
+    })
+    res["long_meets_limits"] = (
+        res["long_median_us"] <= LONG_MEDIAN_LIMIT_US and res["long_cpu_max_us"] <= LONG_CPU_MAX_LIMIT_US
+    )
     print_mpc_report(res)
     return res
 
@@ -89,6 +128,14 @@ def print_mpc_report(res: dict) -> None:
     print(f"  DE {res['de_iterations']:5d} iterations: median {res['de_median_us']:8.1f} us   "
           f"max {res['de_max_us']:9.1f} us"
           f"  ({res['de_over_brute']:.0f}x brute force)")
+    ok = "meets" if res["long_meets_limits"] else "MISSES"
+    print(f"  mpc-long NH={res['long_horizon']:<2d}     : median {res['long_median_us']:8.1f} us   "
+          f"max {res['long_max_us']:9.1f} us; CPU median {res['long_cpu_median_us']:.1f} us, "
+          f"p99 {res['long_cpu_p99_us']:.1f} us, max {res['long_cpu_max_us']:.1f} us  ({ok} the "
+          f"{LONG_MEDIAN_LIMIT_US:.0f} us median / {LONG_CPU_MAX_LIMIT_US:.0f} us CPU max requirement)")
+    print(f"    search nodes per decision: median {res['long_nodes_median']:.0f}, p99 {res['long_nodes_p99']:.0f}, "
+          f"max {res['long_nodes_max']} (cap {res['long_node_cap']}, reached in "
+          f"{100 * res['long_capped_fraction']:.2f} % of the decisions)")
 
 
 if __name__ == "__main__":

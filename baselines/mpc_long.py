@@ -46,10 +46,20 @@ import numpy as np
 from baselines.base import ObservationIndex, check_choices
 from baselines.fsa import chamber_volumes_at_knee, model_arrays
 from baselines.mpc_long_model import (
-    P_D, P_K, P_MEXT, T_A, T_B, T_C, T_G, T_PHI, T_SIZE, PreviewTables, build_preview_tables,
+    P_D,
+    P_K,
+    P_MEXT,
+    T_A,
+    T_B,
+    T_C,
+    T_G,
+    T_PHI,
+    T_SIZE,
+    PreviewTables,
+    build_preview_tables,
 )
-from baselines.state_estimator import kalman2, rate_filter
 from baselines.sphere_decoder import prediction_qp, relaxed_optimum, reverse_cholesky, sphere_decode
+from baselines.state_estimator import kalman2, rate_filter
 from exo_env.env import EnvDescription
 
 ESTIMATORS = ("kalman", "none", "rate")
@@ -96,8 +106,8 @@ def _interp_row(table: np.ndarray, j: int, fr: float, out: np.ndarray) -> None:
 @numba.njit(cache=True)
 def mpc_long_step(
     obs: np.ndarray, ix: np.ndarray, Q: np.ndarray, X: np.ndarray, points: np.ndarray, steps: np.ndarray,
-    est_steps: np.ndarray, forces: np.ndarray, p_lev: np.ndarray, level_of_code: np.ndarray, n_rails: int, T: np.ndarray,
-    Hh: np.ndarray, prev_seq: np.ndarray, best_seq: np.ndarray, model: np.ndarray, x0: np.ndarray,
+    est_steps: np.ndarray, forces: np.ndarray, p_lev: np.ndarray, level_of_code: np.ndarray, n_rails: int,
+    T: np.ndarray,    Hh: np.ndarray, prev_seq: np.ndarray, best_seq: np.ndarray, model: np.ndarray, x0: np.ndarray,
 ) -> int:
     """One decision; returns the level to apply (``best_seq[0]``). ``X`` is the controller's
     state (``X_*``, updated), ``prev_seq`` the previous solution (updated), ``model`` (NH ×

@@ -39,7 +39,6 @@ import math
 
 import numba
 import numpy as np
-import scipy.linalg
 
 from exo_env.env import EnvDescription
 from exo_env.plant import kernel as K
@@ -135,21 +134,88 @@ def continuous_matrix(k: float, d: float, j: float, r: float, m_req: float, new_
     return A
 
 
+@numba.njit(cache=True)
+def _matmul(a: np.ndarray, b: np.ndarray, out: np.ndarray) -> None:
+    """out = a @ b for small square matrices, as plain loops: a BLAS call would wake the BLAS
+    library's worker threads, whose spinning then shows up in the process's CPU time."""
+    n = a.shape[0]
+    for i in range(n):
+        for j in range(n):
+            s = 0.0
+            for k in range(n):
+                s += a[i, k] * b[k, j]
+            out[i, j] = s
+
+
+@numba.njit(cache=True)
+def expm_small(A: np.ndarray, out: np.ndarray) -> None:
+    """e^A of a small matrix by scaling and squaring with a Taylor series (order 18 at
+    ‖A/2^s‖∞ <= 1/2: truncation below 1e-19 relative)."""
+    n = A.shape[0]
+    norm = 0.0
+    for i in range(n):
+        r = 0.0
+        for j in range(n):
+            r += abs(A[i, j])
+        norm = max(norm, r)
+    s = 0
+    while norm > 0.5:
+        norm *= 0.5
+        s += 1
+    scale = 0.5**s
+    term = np.eye(n)
+    tmp = np.empty((n, n))
+    As = A * scale
+    for i in range(n):
+        for j in range(n):
+            out[i, j] = term[i, j]
+    for k in range(1, 19):
+        _matmul(term, As, tmp)
+        for i in range(n):
+            for j in range(n):
+                term[i, j] = tmp[i, j] / k
+                out[i, j] += term[i, j]
+    for _ in range(s):
+        _matmul(out, out, tmp)
+        for i in range(n):
+            for j in range(n):
+                out[i, j] = tmp[i, j]
+
+
+@numba.njit(cache=True)
+def _period_products(exp_old: np.ndarray, exp_new: np.ndarray, m: int, dead: int, out: np.ndarray) -> None:
+    """out[j] = E_{j+m-1} ⋯ E_j, E_{j+q} = exp_old[j+q] for q < dead, else exp_new[j+q]."""
+    n6 = exp_new.shape[1]
+    acc = np.empty((n6, n6))
+    tmp = np.empty((n6, n6))
+    for j in range(out.shape[0]):
+        for a in range(n6):
+            for b in range(n6):
+                acc[a, b] = exp_old[j, a, b] if dead > 0 else exp_new[j, a, b]
+        for q in range(1, m):
+            E = exp_old[j + q] if q < dead else exp_new[j + q]
+            _matmul(E, acc, tmp)
+            for a in range(n6):
+                for b in range(n6):
+                    acc[a, b] = tmp[a, b]
+        for a in range(n6):
+            for b in range(n6):
+                out[j, a, b] = acc[a, b]
+
+
 def period_models(mid: np.ndarray, h: float, m: int, dead: int) -> np.ndarray:
     """Rows ``T_*`` of the exact period transitions from the interval coefficients ``mid``
     (``P_*`` columns at the interval midpoints): period j is intervals j … j+m-1, the first
     ``dead`` of them under the old level."""
     n = mid.shape[0] - m + 1
     exps = {}
-    for new_acts in (False, True) if dead > 0 else (True,):
-        A = np.stack([
-            continuous_matrix(c[P_K], c[P_D], c[P_J], c[P_R], c[P_MREQ], new_acts) for c in mid
-        ]) * h
-        exps[new_acts] = scipy.linalg.expm(A)
-    P = np.broadcast_to(np.eye(6), (n, 6, 6)).copy()
-    for q in range(m):
-        E = exps[q >= dead][q : q + n]
-        P = E @ P
+    for new_acts in (False, True):
+        E = np.empty((mid.shape[0], 6, 6))
+        for i, c in enumerate(mid):
+            expm_small(continuous_matrix(c[P_K], c[P_D], c[P_J], c[P_R], c[P_MREQ], new_acts) * h, E[i])
+        exps[new_acts] = E
+    P = np.empty((n, 6, 6))
+    _period_products(exps[False], exps[True], m, dead, P)
     out = np.empty((n, T_SIZE))
     out[:, T_PHI : T_PHI + 4] = P[:, 0:2, 0:2].reshape(n, 4)
     out[:, T_A : T_A + 2] = P[:, 0:2, 2]
@@ -170,18 +236,18 @@ def build_preview_tables(
     d = description
     if d.gait is None:
         raise ValueError("mpc-long needs the gait in the environment description (EnvDescription.gait)")
-    m = max(1, int(round(d.dt / grid_s)))
+    m = max(1, round(d.dt / grid_s))
     h = d.dt / m
     if not 0.2e-3 <= h <= 5e-3:
         raise ValueError(f"grid_s must divide the control period into steps of 0.2-5 ms, got {h * 1e3:.3f} ms")
-    dead = int(round(dead_time_s / h))
+    dead = round(dead_time_s / h)
     if not 0 <= dead < m:
         raise ValueError(f"dead_time_s must lie in [0, dt), got {dead_time_s!r}")
     table = build_gait_table(d.gait, d.leg)
     grf_mode = GRF_MODES[d.grf]
     contact = d.contact if d.contact is not None else ContactParams()
     T = d.transmission.to_array(d.hydraulics.stroke_ab_m)
-    n_grid = int(math.ceil(table.period_s / h)) + (horizon + 2) * m + 2
+    n_grid = math.ceil(table.period_s / h) + (horizon + 2) * m + 2
     fine = np.empty((2 * n_grid + 1, P_SIZE))  # grid points and interval midpoints
     tabulate_reference(
         table.table, table.period_s, table.belt_speed_m_s, d.leg.to_array(), T, contact.to_array(), grf_mode,

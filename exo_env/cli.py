@@ -43,13 +43,23 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     elif args.what == "mpc":
         from baselines.bench_mpc import bench_mpc
 
-        print("FCS-MPC decision time per call, brute force (NH = 2) and DE (1000 iterations), same run ...",
+        print("FCS-MPC decision time per call, brute force (NH = 2), DE (1000 iterations) and mpc-long "
+              "(NH = 10), same run ...",
               flush=True)
         res = bench_mpc()  # prints its report
     else:
         raise SystemExit(f"unknown benchmark {args.what!r}")
     if args.json:
         Path(args.json).write_text(json.dumps(res, indent=2) + "\n")
+    return 0
+
+
+def _cmd_mpc_figure(args: argparse.Namespace) -> int:
+    from baselines.mpc_long_figure import plot_predictions
+
+    params = {"horizon": args.horizon} if args.horizon is not None else {}
+    path = plot_predictions(args.out, scenario=args.scenario, seed=args.seed, every=args.every, **params)
+    print(f"wrote {path}")
     return 0
 
 
@@ -125,6 +135,14 @@ def build_parser() -> argparse.ArgumentParser:
     s.add_argument("--out", required=True, help="output directory")
     s.add_argument("--overwrite", action="store_true", help="replace files in a non-empty output directory")
     s.set_defaults(func=_cmd_simulate)
+
+    m = sub.add_parser("mpc-figure", help="mpc-long: predicted vs realised tracking errors of one episode (PNG)")
+    m.add_argument("--scenario", default="nominal", help="harness scenario (default nominal)")
+    m.add_argument("--seed", type=int, default=0)
+    m.add_argument("--horizon", type=int, default=None, help="prediction horizon NH (default: the controller's)")
+    m.add_argument("--every", type=int, default=5, help="draw every N-th decision's prediction")
+    m.add_argument("--out", required=True, help="PNG file to write")
+    m.set_defaults(func=_cmd_mpc_figure)
 
     b = sub.add_parser("bench", help="benchmarks (speed against a reference measured in the same run)")
     b.add_argument("what", choices=["env", "mpc", "train"])

@@ -132,7 +132,8 @@ def add_subcommands(subparsers: argparse._SubParsersAction) -> None:
 
     s = subparsers.add_parser(
         "sweep", help="the thesis's tuning studies (Figs. 4.7–4.10, 4.15–4.21) as CSV + PNG",
-        description="Tuning studies on the no-grf scenario: " + ", ".join(STUDY_NAMES) + ".",
+        description="Tuning studies on the no-grf scenario (the long-* studies of mpc-long: nominal): "
+        + ", ".join(STUDY_NAMES) + ".",
     )
     s.add_argument("studies", nargs="*", metavar="STUDY", help=f"studies to run (default: all): {', '.join(STUDY_NAMES)}")
     s.add_argument("--seeds", type=int, default=None, help="number of seeds, 0 … N-1 (default 3; --quick: 1)")

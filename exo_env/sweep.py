@@ -13,6 +13,13 @@ measurement noise, torque sensor) and one gait cycle. Studies (thesis figures):
 * ``de-iterations`` (4.20): DE iterations vs tracking and decision time (brute force as reference);
 * ``brute-time`` (4.21): the same brute-force simulation run 8 times: tracking and decision time.
 
+Studies of the long-horizon MPC (``mpc-long``; not in the thesis), on the ``nominal`` scenario
+(GRF model) where it was tuned:
+
+* ``long-horizon``: prediction horizon NH = 2 … 15 at the default weights;
+* ``long-switch-weight``: W3 [1/J] at NH = 10, W1 = 1, W2 = 3;
+* ``long-rate-weight``: W2 [1/(rad/s)²] at NH = 10, W1 = 1, W3 = 12.
+
 Every study writes ``STUDY.csv`` (one row per run: the swept parameter, the seed and every
 metric, units in the column names) and ``STUDY.png``; ``sweep.json`` holds every run record.
 The timing studies (``de-iterations``, ``brute-time``) run one at a time in this process so that
@@ -63,6 +70,7 @@ class Study:
     x_log: bool = False
     timing: bool = False  # measures decision time: run serially
     repeat_seed: int | None = None  # every point runs this one seed (repeated-run study)
+    scenario: str = TUNING_SCENARIO
 
 
 def _values(full: Sequence[float], quick: bool, keep: Sequence[float] = ()) -> list[float]:
@@ -115,6 +123,19 @@ def build_studies(quick: bool = False) -> dict[str, Study]:
     runs = range(1, (3 if quick else 8) + 1)
     brute_time = tuple(SweepPoint("brute force", "mpc-brute", r, dict(_CHOSEN)) for r in runs)
 
+    long_horizons = _values([2, 4, 6, 8, 10, 12, 15], quick, keep=[10])
+    long_horizon = tuple(SweepPoint("mpc-long", "mpc-long", h, {"horizon": h}) for h in long_horizons)
+    long_w3 = tuple(
+        SweepPoint("mpc-long", "mpc-long", w, {"w_switch": float(w)})
+        for w in _values([0, 3, 6, 12, 24, 48], quick, keep=[12])
+    )
+    long_w2 = tuple(
+        SweepPoint("mpc-long", "mpc-long", w, {"w_rate": float(w)})
+        for w in _values([0, 1, 3, 10, 30], quick, keep=[3])
+    )
+    long_panels = ("e_pos_rms_deg", "e_vel_rms_rad_s", "e_mgrf_rms_nm", "energy_in_j", "n_force_switches",
+                   "max_abs_pos_err_deg")
+
     track = ("e_pos_rms_deg", "e_vel_rms_rad_s")
     studies = [
         Study("fsa", "4.7–4.10", "FSA1 penalty W and FSA2 force band F_b (PD, no GRF)", "W, F_b [N]", fsa,
@@ -136,6 +157,13 @@ def build_studies(quick: bool = False) -> dict[str, Study]:
               "run [-]", brute_time,
               ("e_pos_rms_deg", "decision_time_us_median", "decision_time_us_max", "decision_cpu_us_max"),
               timing=True, repeat_seed=0),
+        Study("long-horizon", "-", "Long-horizon MPC: prediction horizon (W = 1, 3, 12; nominal)",
+              "prediction horizon NH [-]", long_horizon, (*long_panels, "decision_cpu_us_median"),
+              scenario="nominal"),
+        Study("long-switch-weight", "-", "Long-horizon MPC: switching weight W3 (NH = 10, W1 = 1, W2 = 3; nominal)",
+              "W3 [1/J]", long_w3, long_panels, scenario="nominal"),
+        Study("long-rate-weight", "-", "Long-horizon MPC: rate weight W2 (NH = 10, W1 = 1, W3 = 12; nominal)",
+              "W2 [1/(rad/s)²]", long_w2, long_panels, scenario="nominal"),
     ]
     return {s.name: s for s in studies}
 
@@ -145,7 +173,7 @@ STUDY_NAMES = tuple(build_studies())
 
 def study_specs(study: Study, seeds: Sequence[int], gait: str) -> list[RunSpec]:
     """The runs of a study: every point × seed (a repeated-run study: every point, its seed)."""
-    scenario = get_scenario(TUNING_SCENARIO)
+    scenario = get_scenario(study.scenario)
     specs = []
     for i, p in enumerate(study.points):
         for seed in ([study.repeat_seed] if study.repeat_seed is not None else seeds):
@@ -257,7 +285,7 @@ def plot_study(study: Study, outcomes: Sequence[RunOutcome], path: Path) -> Path
         if study.x_log:
             ax.set_xscale("log")
         ax.grid(alpha=0.3)
-    fig.suptitle(f"{study.title} — thesis Fig. {study.figures}", fontsize=10)
+    fig.suptitle(study.title + (f" — thesis Fig. {study.figures}" if study.figures != "-" else ""), fontsize=10)
     fig.tight_layout()
     return save_figure(fig, path)
 
@@ -302,7 +330,8 @@ def run_sweep(
         for name in sorted(names, key=lambda n: table[n].timing):
             study = table[name]
             if progress is not None:
-                print(f"study {name} (thesis Fig. {study.figures}): {study.title}", flush=True)
+                print(f"study {name} (thesis Fig. {study.figures}, scenario {study.scenario}): {study.title}",
+                      flush=True)
             specs = study_specs(study, seeds, str(gait))
             outcomes = run_many(specs, jobs=1 if study.timing else jobs, progress=progress)
             results[name] = outcomes
@@ -312,7 +341,8 @@ def run_sweep(
         wall = time.perf_counter() - t0
         summary = {
             "settings": {"studies": names, "seeds": list(seeds), "gait": str(gait), "quick": quick,
-                         "scenario": TUNING_SCENARIO, "wall_time_s": wall, "command": command},
+                         "scenario": TUNING_SCENARIO, "study_scenarios": {n: table[n].scenario for n in names},
+                         "wall_time_s": wall, "command": command},
             "units": METRIC_UNITS,
             "runs": {n: [o.record for o in results[n]] for n in names},
         }

@@ -175,7 +175,7 @@ def test_rate_filter_tracks_a_sine_through_angle_noise():
         err.append(e - e_true[k])
     rms = float(np.sqrt(np.mean(np.square(err[50:]))))
     assert rms < sa / 4  # the raw measurement's error is sa
-    # steady-state gain of the scalar filter: P⁻ = P + q, K = P⁻/(P⁻ + R), P = (1 - K) P⁻ (a Riccati fixed point)
+    # steady state of the scalar filter: P⁻ = P + q, K = P⁻/(P⁻ + R), P = (1 - K) P⁻ (Riccati fixed point)
     qv, rv = (3e-4) ** 2, sa * sa
     pm = (qv + math.sqrt(qv * qv + 4 * qv * rv)) / 2
     assert p == pytest.approx(pm * rv / (pm + rv), rel=1e-6)
@@ -191,7 +191,7 @@ def test_short_episode_in_every_scenario(scenario):
     obs, _ = env.reset(seed=1)
     ctl.reset(1, env.describe())
     for _ in range(60):
-        obs, _, term, trunc, info = env.step(ctl.act(obs))
+        obs, _, term, _, info = env.step(ctl.act(obs))
         assert not term, info["terminated_by"]
     assert abs(math.degrees(info["shank_angle"] - info["shank_angle_ref"])) < 5.0
 
@@ -217,3 +217,16 @@ def test_bad_parameters_are_named():
         MPCLongController(estimator="magic")
     with pytest.raises(ValueError, match="w_switch"):
         MPCLongController(w_switch=-1.0)
+
+
+def test_expm_small_matches_scipy():
+    import scipy.linalg
+
+    from baselines.mpc_long_model import expm_small
+
+    rng = np.random.default_rng(5)
+    for scale in (1e-3, 0.3, 4.0, 40.0):
+        A = rng.normal(size=(6, 6)) * scale
+        out = np.empty((6, 6))
+        expm_small(A, out)
+        np.testing.assert_allclose(out, scipy.linalg.expm(A), rtol=1e-10, atol=1e-12 * np.abs(out).max())
