@@ -25,13 +25,14 @@ Each decision (one compiled call, ``mpc_long_step``):
    external torque minus what the linear model predicts for the estimated error), low-passed
    with ``disturbance_gain`` and held over the horizon; without a sensor d = 0 and the preview
    table alone carries the ground reaction.
-3. **Cost** — Σ_{n=1..NH} W1 e_n² + W2 ė_n² + Σ_{n=0..NH-1} W3 E_sh(s_{n-1} → s_n), E_sh from
-   Eq. 4.17 with the chamber volumes at the measured knee angle (every move is charged).
+3. **Cost** — Σ_{n=1..NH} W1 e_n² + W2 ė_n² + Σ_{n=0..NH-1} [W3 E_sh(s_{n-1} → s_n) + W4 E_n(s_n)],
+   E_sh from Eq. 4.17 with the chamber volumes at the measured knee angle (every move is
+   charged), E_n(s) the supply energy level s draws over period n along the reference motion.
 4. **Search** — exact over all N_F^NH level sequences by sphere decoding
    (:mod:`baselines.sphere_decoder`), warm-started with the previous solution shifted; with
    ``node_cap`` reached it returns the best sequence found (never worse than the shifted one).
 
-Weights (W1 per deg², W2 per (rad/s)², W3 per J) and horizon: W = (1, 3, 12) at NH = 10. How they
+Weights (W1 per deg², W2 per (rad/s)², W3 per J) and horizon: W = (1.5, 3, 16) at NH = 10. How they
 were chosen: docs/RESULTS.md ("Long-horizon MPC"). Valve dead time: modelled as the previous
 level acting for ``dead_time_s`` of each period; 0 (not modelled) tracks best.
 """
@@ -47,8 +48,10 @@ from baselines.base import ObservationIndex, check_choices
 from baselines.fsa import chamber_volumes_at_knee, model_arrays
 from baselines.mpc_long_model import (
     P_D,
+    P_ZRATE,
     P_K,
     P_MEXT,
+    P_PSI,
     T_A,
     T_B,
     T_C,
@@ -57,6 +60,7 @@ from baselines.mpc_long_model import (
     T_SIZE,
     PreviewTables,
     build_preview_tables,
+    valve_loss_forces,
 )
 from baselines.sphere_decoder import prediction_qp, relaxed_optimum, reverse_cholesky, sphere_decode
 from baselines.state_estimator import kalman2, rate_filter
@@ -78,13 +82,16 @@ _NAMES = (
 
 # parameter array Q
 Q_W1, Q_W2, Q_W3, Q_NH, Q_CAP, Q_USE_D, Q_QACC, Q_RANG, Q_RRATE, Q_DGAIN, Q_EST, Q_TS, Q_BETA0 = range(13)
-Q_PERIOD, Q_H, Q_M, Q_QRATE = 13, 14, 15, 16
-Q_SIZE = 17
+Q_PERIOD, Q_H, Q_M, Q_QRATE, Q_W4, Q_PTANK, Q_VLOSS = 13, 14, 15, 16, 17, 18, 19
+Q_SIZE = 20
 # controller state array X
 X_E, X_DE, X_P00, X_P01, X_P11, X_D, X_STARTED, X_FOLD, X_NODES, X_COST, X_CAPPED = range(11)
 X_MODEL = 11  # the model of the period just started (T_SIZE entries), for the next prediction
 X_KPREV = X_MODEL + T_SIZE  # the level applied when the last decision was taken
-X_SIZE = X_KPREV + 1
+X_FAPPLIED = X_KPREV + 1  # force of the level applied now (as the last decision predicted it)
+X_FQP = X_KPREV + 2  # F_{-1} of the last decision's prediction
+X_LEVC = X_KPREV + 3  # Σ_n min_s W4 E_n(s): the level costs' constant (in the reported cost)
+X_SIZE = X_KPREV + 4
 VARIANCE_FLOOR_ANGLE = (1e-4) ** 2  # rad²: a noise-free measurement is still trusted finitely
 VARIANCE_FLOOR_RATE = (1e-3) ** 2  # (rad/s)²
 
@@ -108,10 +115,12 @@ def mpc_long_step(
     obs: np.ndarray, ix: np.ndarray, Q: np.ndarray, X: np.ndarray, points: np.ndarray, steps: np.ndarray,
     est_steps: np.ndarray, forces: np.ndarray, p_lev: np.ndarray, level_of_code: np.ndarray, n_rails: int,
     T: np.ndarray,    Hh: np.ndarray, prev_seq: np.ndarray, best_seq: np.ndarray, model: np.ndarray, x0: np.ndarray,
+    lev_cost: np.ndarray, f_eff: np.ndarray, f_sorted: np.ndarray, l_sorted: np.ndarray,
 ) -> int:
     """One decision; returns the level to apply (``best_seq[0]``). ``X`` is the controller's
     state (``X_*``, updated), ``prev_seq`` the previous solution (updated), ``model`` (NH ×
-    T_SIZE) receives the period models used (d folded into c), ``x0`` the estimated (e, ė)."""
+    T_SIZE) receives the period models used (d folded into c), ``x0`` the estimated (e, ė),
+    ``lev_cost`` (NH × N_F) the per-step level costs c_n(s) of the supply energy."""
     nh = best_seq.shape[0]
     period, h, m = Q[Q_PERIOD], Q[Q_H], int(Q[Q_M])
     # time in the cycle from the observed phase
@@ -150,7 +159,7 @@ def mpc_long_step(
             # rate: the dynamic model (d folded into c); angle: the trapezoidal integral of the
             # rate, e⁻ = e + Ts/2 (ė + ė⁻) — the model's acceleration within the period is off
             # by the force's transient (≈ 0.1° of angle per switch), its rate much less so
-            f_new = forces[k_prev]
+            f_new = X[X_FAPPLIED]  # the chosen level's force in the period just ended
             u[1] = mo[T_A + 1] * X[X_FOLD] + mo[T_B + 1] * f_new + mo[T_C + 1]
             half = 0.5 * Q[Q_TS]
             phi[2], phi[3] = mo[T_PHI + 2], mo[T_PHI + 3]
@@ -199,12 +208,29 @@ def mpc_long_step(
     _interp_row(est_steps, j, fr, est)
     for q in range(2):
         est[T_C + q] += est[T_G + q] * d
-    X[X_FOLD] = forces[k_prev]
     X[X_KPREV] = k_prev
+    # forces of every level in every period: steady state less the valves' pressure-drop loss at
+    # the reference piston rate (mid-period), sorted per period for the search
+    n_lev = forces.shape[0]
+    for n in range(nh):
+        jm = j + n * m + m // 2
+        z_rate = (1.0 - fr) * points[jm, P_ZRATE] + fr * points[jm + 1, P_ZRATE]
+        if Q[Q_VLOSS] > 0.5:
+            valve_loss_forces(z_rate, p_lev, Hh, f_eff[n])
+        else:
+            for s in range(n_lev):
+                f_eff[n, s] = 0.0
+        for s in range(n_lev):
+            f_eff[n, s] += forces[s]
+        order = np.argsort(f_eff[n])
+        for q in range(n_lev):
+            f_sorted[n, q] = f_eff[n, order[q]]
+            l_sorted[n, q] = order[q]
     # 4. tracking cost as a quadratic in the forces, its factor and relaxed optimum
     Hq = np.empty((nh, nh))
     fq = np.empty(nh)
-    c0 = prediction_qp(Phi, av, bv, wv, x0, forces[k_prev], Q[Q_W1], Q[Q_W2], Hq, fq)
+    X[X_FQP] = f_eff[0, k_prev]  # F_{-1}: the level applied now, its force in the coming period
+    c0 = prediction_qp(Phi, av, bv, wv, x0, X[X_FQP], Q[Q_W1], Q[Q_W2], Hq, fq)
     L = np.empty((nh, nh))
     if not reverse_cholesky(Hq, L):
         ridge = 1e-12 * (abs(Hq[0, 0]) + 1e-300)
@@ -218,9 +244,35 @@ def mpc_long_step(
     # switching weights W3 V_i / (2 β0) at the measured knee angle
     vol = np.empty(4)
     chamber_volumes_at_knee(obs[ix[OB_KNEE]], T, Hh, vol)
-    sw_w = np.empty(4)
+    sw_w = np.empty((2, 4))
     for i in range(4):
-        sw_w[i] = Q[Q_W3] * 0.5 * vol[i] / Q[Q_BETA0]
+        sw_w[0, i] = Q[Q_W3] * 0.5 * vol[i] / Q[Q_BETA0]
+        sw_w[1, i] = Q[Q_W4] * vol[i] / Q[Q_BETA0]
+    # supply energy of each level over each period along the reference motion: Σ_i (p_i - p_tank) ΔV_i,
+    # charged W4 times, less the cheapest level's (the constant goes to c0, the rest is >= 0)
+    w4 = Q[Q_W4]
+    X[X_LEVC] = 0.0
+    vol_a = np.empty(4)
+    vol_b = np.empty(4)
+    for n in range(nh):
+        if w4 <= 0.0:
+            for s in range(n_lev):
+                lev_cost[n, s] = 0.0
+            continue
+        ja = j + n * m
+        chamber_volumes_at_knee((1.0 - fr) * points[ja, P_PSI] + fr * points[ja + 1, P_PSI], T, Hh, vol_a)
+        chamber_volumes_at_knee((1.0 - fr) * points[ja + m, P_PSI] + fr * points[ja + m + 1, P_PSI], T, Hh, vol_b)
+        lo = np.inf
+        for s in range(n_lev):
+            e = 0.0
+            for i in range(4):
+                e += (p_lev[s, i] - Q[Q_PTANK]) * (vol_b[i] - vol_a[i])
+            lev_cost[n, s] = w4 * e
+            lo = min(lo, w4 * e)
+        for s in range(n_lev):
+            lev_cost[n, s] -= lo
+        c0 += lo
+        X[X_LEVC] += lo
     # 5. exact search from the shifted previous solution
     guess = np.empty(nh, dtype=np.int64)
     if X[X_STARTED] < 0.5:
@@ -231,9 +283,12 @@ def mpc_long_step(
             guess[i] = prev_seq[i + 1]
         guess[nh - 1] = prev_seq[nh - 1]
     cap = int(Q[Q_CAP])
-    value, nodes = sphere_decode(L, Fu, forces, p_lev, sw_w, k_prev, guess, cap, best_seq)
+    value, nodes = sphere_decode(L, Fu, f_eff, f_sorted, l_sorted, p_lev, sw_w, k_prev, lev_cost, guess, cap, best_seq)
     for i in range(nh):
         prev_seq[i] = best_seq[i]
+    # the filter's forces at the next decision: F_old of the period now starting, F_new its level's
+    X[X_FOLD] = X[X_FAPPLIED] if X[X_STARTED] > 0.5 else X[X_FQP]
+    X[X_FAPPLIED] = f_eff[0, best_seq[0]]
     X[X_NODES] = nodes
     X[X_COST] = value + c0
     X[X_CAPPED] = 1.0 if nodes >= cap else 0.0
@@ -246,8 +301,11 @@ class MPCLongController:
 
     Parameters (units):
         horizon: NH [control periods], 1 … 20 (default 10).
-        w_angle: W1 per degree² of angle error (1). w_rate: W2 per (rad/s)² of rate error (3).
-        w_switch: W3 per J of switching loss E_sh, every move of the sequence (12).
+        w_angle: W1 per degree² of angle error (1.5). w_rate: W2 per (rad/s)² of rate error (3).
+        w_switch: W3 per J of switching loss E_sh, every move of the sequence (16).
+        w_energy: W4 per J of supply energy: each level's Σ_i (p_i - p_tank) ΔV_i over each period
+            along the reference motion (energy drawn from every rail above the tank; recuperation
+            counts negative), the cheapest level's subtracted (a constant per step).
         dead_time_s: valve dead time modelled in the prediction [s] (0: not modelled).
         node_cap: nodes per search before the best sequence so far is returned (> 0).
         use_ext_torque: use the torque sensor (when there is one) for the disturbance d; ``"auto"``
@@ -260,14 +318,17 @@ class MPCLongController:
             at most 0.05 rad/s (1σ), else ``"kalman"``.
         angle_process_std_rad, rate_process_std_rad_s: process noise of the filter per period.
         grid_s: grid of the preview tables [s] (the control period is cut into whole steps).
+        valve_loss: model the force the valves' pressure drops take off each level at the
+            reference piston rate (``mpc_long_model.valve_loss_forces``).
     """
 
     def __init__(
         self,
         horizon: int = 10,
-        w_angle: float = 1.0,
+        w_angle: float = 1.5,
         w_rate: float = 3.0,
-        w_switch: float = 12.0,
+        w_switch: float = 16.0,
+        w_energy: float = 0.0,
         dead_time_s: float = 0.0,
         node_cap: int = 3000,
         use_ext_torque: bool | str = "auto",
@@ -276,11 +337,12 @@ class MPCLongController:
         angle_process_std_rad: float = 3e-4,
         rate_process_std_rad_s: float = 0.1,
         grid_s: float = 1e-3,
+        valve_loss: bool = False,
     ) -> None:
         check_choices(estimator=(estimator, ESTIMATORS + ("auto",)))
         if isinstance(horizon, bool) or not isinstance(horizon, (int, np.integer)) or not 1 <= horizon <= MAX_HORIZON:
             raise ValueError(f"horizon must be an integer in [1, {MAX_HORIZON}], got {horizon!r}")
-        for name, v in (("w_angle", w_angle), ("w_rate", w_rate), ("w_switch", w_switch),
+        for name, v in (("w_angle", w_angle), ("w_rate", w_rate), ("w_switch", w_switch), ("w_energy", w_energy),
                         ("angle_process_std_rad", angle_process_std_rad),
                         ("rate_process_std_rad_s", rate_process_std_rad_s), ("dead_time_s", dead_time_s)):
             if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
@@ -301,6 +363,7 @@ class MPCLongController:
         self.horizon = int(horizon)
         self.required_preview_steps = 0  # the preview comes from the gait in the description
         self.w_angle, self.w_rate, self.w_switch = float(w_angle), float(w_rate), float(w_switch)
+        self.w_energy = float(w_energy)
         self.dead_time_s = float(dead_time_s)
         self.node_cap = int(node_cap)
         self.use_ext_torque = use_ext_torque if use_ext_torque == "auto" else bool(use_ext_torque)
@@ -309,6 +372,9 @@ class MPCLongController:
         self.angle_process_std_rad = float(angle_process_std_rad)
         self.rate_process_std_rad_s = float(rate_process_std_rad_s)
         self.grid_s = float(grid_s)
+        if not isinstance(valve_loss, (bool, np.bool_)):
+            raise ValueError(f"valve_loss must be True or False, got {valve_loss!r}")
+        self.valve_loss = bool(valve_loss)
         self._tables_key: tuple | None = None
         self._ready = False
 
@@ -345,6 +411,8 @@ class MPCLongController:
         Q[Q_DGAIN] = self.disturbance_gain
         Q[Q_EST] = ESTIMATORS.index(estimator)
         Q[Q_TS], Q[Q_BETA0] = d.dt, beta0
+        Q[Q_W4], Q[Q_PTANK] = self.w_energy, float(rails[0])
+        Q[Q_VLOSS] = 1.0 if self.valve_loss else 0.0
         Q[Q_PERIOD], Q[Q_H], Q[Q_M] = tb.period_s, tb.grid_s, tb.steps_per_period
         self._Q = Q
         self._X = np.zeros(X_SIZE)
@@ -352,6 +420,10 @@ class MPCLongController:
         self._best = np.zeros(self.horizon, dtype=np.int64)
         self._model = np.zeros((self.horizon, T_SIZE))
         self._x0 = np.zeros(2)
+        self._lev_cost = np.zeros((self.horizon, len(self._forces)))
+        self._f_eff = np.zeros((self.horizon, len(self._forces)))
+        self._f_sorted = np.zeros((self.horizon, len(self._forces)))
+        self._l_sorted = np.zeros((self.horizon, len(self._forces)), dtype=np.int64)
         self._ready = True
 
     # --- diagnostics of the last decision --------------------------------------------------
@@ -388,17 +460,18 @@ class MPCLongController:
         m = self._model
         return {
             "phi": m[:, T_PHI : T_PHI + 4].copy(), "a": m[:, T_A : T_A + 2].copy(), "b": m[:, T_B : T_B + 2].copy(),
-            "w": m[:, T_C : T_C + 2].copy(), "x0": self._x0.copy(), "f_prev": float(self._X[X_FOLD]),
+            "w": m[:, T_C : T_C + 2].copy(), "x0": self._x0.copy(), "f_prev": float(self._X[X_FQP]),
             "w1": float(self._Q[Q_W1]), "w2": float(self._Q[Q_W2]), "forces": self._forces.copy(),
-            "p_lev": self._p_lev.copy(), "sequence": self._best.copy(), "cost": self.last_cost,
-            "nodes": self.last_nodes, "k_prev": int(self._X[X_KPREV]), "sw_w": self.last_switch_weights(),
+            "p_lev": self._p_lev.copy(), "forces_by_period": self._f_eff.copy(), "sequence": self._best.copy(), "cost": self.last_cost,
+            "nodes": self.last_nodes, "k_prev": int(self._X[X_KPREV]), "lev_cost": self._lev_cost.copy(),
+            "lev_const": float(self._X[X_LEVC]), "sw_w": self.last_switch_weights(),
         }
 
     def last_switch_weights(self) -> np.ndarray:
-        """W3 V_i / (2 β0) [1/Pa²] at the knee angle of the last observation."""
+        """(W3 V_i / (2 β0), W4 V_i / β0) at the knee angle of the last observation (``switch_cost``)."""
         vol = np.empty(4)
         chamber_volumes_at_knee(float(self._last_obs[self._ix[OB_KNEE]]), self._T, self._H, vol)
-        return self._Q[Q_W3] * 0.5 * vol / self._Q[Q_BETA0]
+        return np.stack([self._Q[Q_W3] * 0.5 * vol / self._Q[Q_BETA0], self._Q[Q_W4] * vol / self._Q[Q_BETA0]])
 
     def predicted_trajectory(self) -> np.ndarray:
         """(e, ė) at the ends of the NH periods predicted for the last decision's sequence."""
@@ -407,7 +480,7 @@ class MPCLongController:
         out = np.empty((self.horizon, 2))
         f_old = p["f_prev"]
         for n in range(self.horizon):
-            f_new = self._forces[self._best[n]]
+            f_new = self._f_eff[n, self._best[n]]
             phi = p["phi"][n].reshape(2, 2)
             x = phi @ x + p["a"][n] * f_old + p["b"][n] * f_new + p["w"][n]
             out[n] = x
@@ -422,5 +495,6 @@ class MPCLongController:
             obs, self._ix, self._Q, self._X, self.tables.points, self.tables.steps, self.estimator_tables.steps,
             self._forces, self._p_lev,
             self._level_of_code, self._n_rails, self._T, self._H, self._prev, self._best, self._model, self._x0,
+            self._lev_cost, self._f_eff, self._f_sorted, self._l_sorted,
         )
         return self._commands[level].copy()

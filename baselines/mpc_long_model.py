@@ -13,7 +13,12 @@ on a fine grid (``grid_s``, 1 ms by default):
   K is floored at 0, see ``tabulate_reference``): up to ≈ 50 N·m/deg at loading response,
   15–40 N·m/deg through stance, ≈ 0 in swing on the shipped gait;
 * J(t): the reduced shank inertia J_eff [kg·m²]; r(t) = dz1/dψ: the transmission ratio [m/rad];
-* M_req(t) = J φ̈2* - M_ext*: the actuator torque that tracks exactly [N·m].
+* M_req(t) = J φ̈2* - M_ext*: the actuator torque that tracks exactly [N·m];
+* ż1*(t) = r ψ̇*: the piston rate along the reference [m/s], for the force the valves' pressure
+  drops take off each level (``valve_loss_forces``; up to ≈ 150 N at 0.4 m/s, unseen by the
+  torque sensor);
+* ψ*(t): the knee angle along the reference [rad] (for the chambers' volume changes, i.e. the
+  supply energy each level would draw).
 
 Model (a force F [N] acting through r, a disturbance torque d [N·m])::
 
@@ -43,14 +48,15 @@ import numpy as np
 from exo_env.env import EnvDescription
 from exo_env.plant import kernel as K
 from exo_env.plant.contact import ContactParams
+from exo_env.plant.hydraulics import HYD_AREAS, HYD_GAIN, HYD_PMIN, HYD_PTR, orifice_flow
 from exo_env.plant.leg import friction_torque
 from exo_env.plant.plant import GRF_MODES
 from exo_env.plant.trajectory import build_gait_table
 from exo_env.plant.transmission import transmission
 
 # columns of the point table (``PreviewTables.points``)
-P_MEXT, P_K, P_D, P_J, P_R, P_MREQ, P_PHI, P_DPHI = range(8)
-P_SIZE = 8
+P_MEXT, P_K, P_D, P_J, P_R, P_MREQ, P_PHI, P_DPHI, P_PSI, P_ZRATE = range(10)
+P_SIZE = 10
 # columns of the period table (``PreviewTables.steps``)
 T_PHI, T_A, T_B, T_C, T_G = 0, 4, 6, 8, 10
 T_SIZE = 12
@@ -88,6 +94,39 @@ def _external_torque(
 
 
 @numba.njit(cache=True)
+def orifice_drop(q: float, H: np.ndarray) -> float:
+    """Pressure drop [Pa] that drives the flow q [m³/s] through a fully open valve (the inverse
+    of ``hydraulics.orifice_flow``: turbulent, or laminar below the transition pressure)."""
+    k, ptr = H[HYD_GAIN], H[HYD_PTR]
+    if abs(q) >= k * math.sqrt(ptr):
+        return (q / k) ** 2 * (1.0 if q > 0.0 else -1.0)
+    dp = q * math.sqrt(ptr) / (1.25 * k)
+    for _ in range(30):  # Newton on the laminar branch (monotone there)
+        f, df = orifice_flow(dp, 1.0, H)
+        dp -= (f - q) / df
+    return dp
+
+
+@numba.njit(cache=True)
+def valve_loss_forces(z_rate: float, p_lev: np.ndarray, H: np.ndarray, out: np.ndarray) -> None:
+    """``out[s]`` = the force [N] the valves' pressure drops take off the steady-state force of
+    level s at piston rate ż1 [m/s]. Each chamber passes the flow its volume change needs
+    (A: +A_A ż1, B: -A_B ż1, C: +A_C ż1/2, D: -A_D ż1/2) through the open valve of its rail
+    (``p_lev[s, i]``); a chamber filling from a rail cannot fall below the fluid's minimum
+    pressure (which caps the loss of chambers on the tank rail at ≈ 1 bar)."""
+    sign = (1.0, -1.0, 0.5, -0.5)
+    for s in range(p_lev.shape[0]):
+        f = 0.0
+        for i in range(4):
+            a = H[HYD_AREAS + i]
+            q = sign[i] * a * z_rate  # flow into chamber i
+            drop = orifice_drop(q, H)  # rail minus chamber pressure
+            drop = min(drop, p_lev[s, i] - H[HYD_PMIN])
+            f -= sign[i] * a * drop
+        out[s] = f
+
+
+@numba.njit(cache=True)
 def tabulate_reference(
     G: np.ndarray, period: float, belt: float, L: np.ndarray, T: np.ndarray, C: np.ndarray, grf_mode: int,
     state_size: int, h: float, out: np.ndarray,
@@ -116,11 +155,13 @@ def tabulate_reference(
         # that would make the prediction unstable; the ground never pulls, so K >= 0 there
         out[i, P_K] = max(-(mp - mm) / (2.0 * FD_ANGLE_RAD), 0.0)
         out[i, P_D] = -(vp - vm) / (2.0 * FD_RATE_RAD_S)
+        out[i, P_ZRATE] = ratio * (dphi - row[K.G_DPHI3])
         out[i, P_J] = j0
         out[i, P_R] = ratio
         out[i, P_MREQ] = j0 * row[K.G_DDPHI2] - m0
         out[i, P_PHI] = phi
         out[i, P_DPHI] = dphi
+        out[i, P_PSI] = math.pi + phi - row[K.G_PHI3]
 
 
 def continuous_matrix(k: float, d: float, j: float, r: float, m_req: float, new_acts: bool) -> np.ndarray:

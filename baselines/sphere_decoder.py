@@ -4,9 +4,13 @@ Problem. A linear time-varying model of the tracking error x = (e, ė) over NH c
 
     x_{n+1} = Φ_n x_n + a_n F_{n-1} + b_n F_n + w_n,      n = 0 … NH-1,
 
-with F_n = F[s_n] the steady-state force of level s_n (F_{-1}: the level applied now), and the cost
+with F_n = F_n[s_n] the force of level s_n in period n (the MPC: its steady-state force less the
+valves' pressure-drop loss at the reference piston rate; F_{-1}: the level applied now), and the cost
 
-    S(s) = Σ_{n=1..NH} (W1 e_n² + W2 ė_n²) + Σ_{n=0..NH-1} W3 E_sh(s_{n-1} → s_n).
+    S(s) = Σ_{n=1..NH} (W1 e_n² + W2 ė_n²) + Σ_{n=0..NH-1} [W3 E_sh(s_{n-1} → s_n) + c_n(s_n)],
+
+with c_n(s) >= 0 any per-step cost of a level (the long-horizon MPC: W4 times the supply
+energy level s would draw over period n, less the cheapest level's).
 
 The tracking part is a quadratic in the force vector F = (F_0 … F_{NH-1}): FᵀHF + 2fᵀF + c
 (``prediction_qp``). With F_u = -H⁻¹f its unconstrained minimiser and H = LᵀL, L lower
@@ -14,7 +18,8 @@ triangular (``reverse_cholesky``), the tracking cost is ‖L(F - F_u)‖² + c0:
 depends on F_0 … F_n only. Fixing the levels in time order, the rows of the fixed prefix are
 therefore final and the remaining rows can all be brought to zero by the relaxed (real-valued)
 forces of the later steps: the sum of the prefix's squared rows plus its switching losses is
-the exact relaxed optimum of the remaining steps, a lower bound of every completion. The
+the exact relaxed optimum of the remaining steps, a lower bound of every completion (the
+switching and level costs of the later steps are >= 0). The
 search (``sphere_decode``) is a depth-first branch and bound on that bound: at each depth the
 children are visited nearest-first along the force-sorted level line from the relaxed optimum
 of that step (the row is linear in F_n, so its square grows monotonically with the distance),
@@ -129,45 +134,53 @@ def relaxed_optimum(L: np.ndarray, f: np.ndarray, Fu: np.ndarray) -> None:
 
 @numba.njit(cache=True, inline="always")
 def switch_cost(x: int, y: int, p_lev: np.ndarray, sw_w: np.ndarray) -> float:
-    """W3 E_sh(x → y) = Σ_i sw_w[i] (p_y,i - p_x,i)², sw_w[i] = W3 V_i / (2 β0)."""
+    """Cost of the move x → y: Σ_i sw_w[0, i] Δp_i² + sw_w[1, i] p_y,i max(Δp_i, 0), Δp_i = p_y,i - p_x,i
+    (the MPC: sw_w[0] = W3 V_i / (2 β0), i.e. W3 E_sh; sw_w[1] = W4 V_i / β0, i.e. W4 times the
+    supply energy that fills a chamber switched to a higher rail)."""
     if x == y:
         return 0.0
     e = 0.0
     for i in range(p_lev.shape[1]):
         dp = p_lev[y, i] - p_lev[x, i]
-        e += sw_w[i] * dp * dp
+        e += sw_w[0, i] * dp * dp
+        if dp > 0.0:
+            e += sw_w[1, i] * p_lev[y, i] * dp
     return e
 
 
 @numba.njit(cache=True)
 def sequence_value(
     seq: np.ndarray, L: np.ndarray, Fu: np.ndarray, forces: np.ndarray, p_lev: np.ndarray, sw_w: np.ndarray,
-    k_prev: int,
+    k_prev: int, lev_cost: np.ndarray,
 ) -> float:
-    """‖L(F[seq] - F_u)‖² + Σ W3 E_sh of ``seq`` (the cost without the constant c0)."""
+    """(``forces[n, s]``: force of level s in period n.)"""
+    """‖L(F[seq] - F_u)‖² + Σ W3 E_sh + Σ c_n(s_n) of ``seq`` (the cost without the constant c0)."""
     n = L.shape[0]
     v = 0.0
     prev = k_prev
     for i in range(n):
         r = 0.0
         for j in range(i + 1):
-            r += L[i, j] * (forces[seq[j]] - Fu[j])
-        v += r * r + switch_cost(prev, seq[i], p_lev, sw_w)
+            r += L[i, j] * (forces[j, seq[j]] - Fu[j])
+        v += r * r + switch_cost(prev, seq[i], p_lev, sw_w) + lev_cost[i, seq[i]]
         prev = seq[i]
     return v
 
 
 @numba.njit(cache=True)
 def sphere_decode(
-    L: np.ndarray, Fu: np.ndarray, forces: np.ndarray, p_lev: np.ndarray, sw_w: np.ndarray, k_prev: int,
-    guess: np.ndarray, node_cap: int, best_seq: np.ndarray,
+    L: np.ndarray, Fu: np.ndarray, forces: np.ndarray, sorted_forces: np.ndarray, sorted_levels: np.ndarray,
+    p_lev: np.ndarray, sw_w: np.ndarray, k_prev: int, lev_cost: np.ndarray, guess: np.ndarray, node_cap: int,
+    best_seq: np.ndarray,
 ) -> tuple[float, int]:
-    """Exact minimiser of ‖L(F[s] - F_u)‖² + Σ W3 E_sh over level sequences s (``forces`` sorted
-    ascending), written into ``best_seq``; returns (its value, nodes evaluated). ``guess`` is
-    the initial incumbent; ``node_cap`` > 0 bounds the nodes (see the module docstring)."""
+    """Exact minimiser of ‖L(F[s] - F_u)‖² + Σ W3 E_sh + Σ c_n(s_n) over level sequences s
+    (``forces[n, s]`` the force of level s in period n, ``sorted_forces[n]`` the same ascending
+    and ``sorted_levels[n]`` their levels; ``lev_cost[n, s]`` = c_n(s) >= 0), written into ``best_seq``;
+    returns (its value, nodes evaluated). ``guess`` is the initial incumbent; ``node_cap`` > 0
+    bounds the nodes (see the module docstring)."""
     nh = L.shape[0]
-    n_lev = forces.shape[0]
-    best = sequence_value(guess, L, Fu, forces, p_lev, sw_w, k_prev)
+    n_lev = forces.shape[1]
+    best = sequence_value(guess, L, Fu, forces, p_lev, sw_w, k_prev, lev_cost)
     for i in range(nh):
         best_seq[i] = guess[i]
     seq = np.empty(nh, dtype=np.int64)
@@ -192,7 +205,7 @@ def sphere_decode(
             a_i, b_i = 0, n_lev
             while a_i < b_i:
                 mid = (a_i + b_i) // 2
-                if forces[mid] < c:
+                if sorted_forces[k, mid] < c:
                     a_i = mid + 1
                 else:
                     b_i = mid
@@ -202,20 +215,23 @@ def sphere_decode(
         if lo[k] < 0 and hi[k] >= n_lev:
             depth -= 1
             continue
-        if hi[k] >= n_lev or (lo[k] >= 0 and c - forces[lo[k]] <= forces[hi[k]] - c):
-            cand = lo[k]
+        fk = sorted_forces[k]
+        if hi[k] >= n_lev or (lo[k] >= 0 and c - fk[lo[k]] <= fk[hi[k]] - c):
+            f_cand = fk[lo[k]]
+            cand = sorted_levels[k, lo[k]]
             lo[k] -= 1
         else:
-            cand = hi[k]
+            f_cand = fk[hi[k]]
+            cand = sorted_levels[k, hi[k]]
             hi[k] += 1
-        row = L[k, k] * (forces[cand] - c)
+        row = L[k, k] * (f_cand - c)
         quad = partial[k] + row * row
         if quad >= best:  # every remaining child is at least as far from the relaxed optimum
             depth -= 1
             continue
         nodes += 1
         prev = seq[k - 1] if k > 0 else k_prev
-        tot = quad + switch_cost(prev, cand, p_lev, sw_w)
+        tot = quad + switch_cost(prev, cand, p_lev, sw_w) + lev_cost[k, cand]
         if tot < best:
             seq[k] = cand
             if k == nh - 1:
@@ -223,7 +239,7 @@ def sphere_decode(
                 for i in range(nh):
                     best_seq[i] = seq[i]
             else:
-                delta[k] = forces[cand] - Fu[k]
+                delta[k] = f_cand - Fu[k]
                 partial[k + 1] = tot
                 depth = k + 1
                 open_node = True

@@ -22,7 +22,7 @@ from exo_env.harness import SCENARIOS
 def _record_problems(n_rails: int, horizon: int, n_states: int, seed: int = 0) -> list[dict]:
     """Decision problems met along episodes of the nominal scenario (uncapped search)."""
     env = KneeExoEnv(noise="small", pressure_rails=n_rails)
-    ctl = MPCLongController(horizon=horizon, node_cap=10**9)
+    ctl = MPCLongController(horizon=horizon, node_cap=10**9, w_energy=1.0, dead_time_s=0.002, valve_loss=True)
     problems: list[dict] = []
     while len(problems) < n_states:
         obs, _ = env.reset(seed=seed)
@@ -50,11 +50,13 @@ def _enumerate(p: dict) -> tuple[float, np.ndarray]:
     for n in range(nh):
         s = seqs[:, n]
         phi = p["phi"][n].reshape(2, 2)
-        x = x @ phi.T + np.outer(f_old, p["a"][n]) + np.outer(forces[s], p["b"][n]) + p["w"][n]
+        f_new = p["forces_by_period"][n, s]
+        x = x @ phi.T + np.outer(f_old, p["a"][n]) + np.outer(f_new, p["b"][n]) + p["w"][n]
         cost += p["w1"] * x[:, 0] ** 2 + p["w2"] * x[:, 1] ** 2
         dp = p_lev[s] - p_lev[prev]
-        cost += (dp * dp) @ sw_w
-        prev, f_old = s, forces[s]
+        cost += (dp * dp) @ sw_w[0] + (np.maximum(dp, 0.0) * p_lev[s]) @ sw_w[1] + p["lev_cost"][n, s]
+        prev, f_old = s, f_new
+    cost += p["lev_const"]  # the cheapest level's energy in every period (a constant of the cost)
     i = int(np.argmin(cost))
     return float(cost[i]), cost
 
@@ -91,11 +93,13 @@ def _sequence_cost(p: dict, seq: np.ndarray) -> float:
     x = p["x0"].copy()
     f_old, prev, cost = p["f_prev"], p["k_prev"], 0.0
     for n, s in enumerate(seq):
-        x = p["phi"][n].reshape(2, 2) @ x + p["a"][n] * f_old + p["b"][n] * p["forces"][s] + p["w"][n]
+        f_new = p["forces_by_period"][n, s]
+        x = p["phi"][n].reshape(2, 2) @ x + p["a"][n] * f_old + p["b"][n] * f_new + p["w"][n]
         cost += p["w1"] * x[0] ** 2 + p["w2"] * x[1] ** 2
         dp = p["p_lev"][s] - p["p_lev"][prev]
-        cost += float(np.sum(p["sw_w"] * dp * dp))
-        f_old, prev = p["forces"][s], s
+        cost += float(np.sum(p["sw_w"][0] * dp * dp + p["sw_w"][1] * np.maximum(dp, 0.0) * p["p_lev"][s]))
+        cost += p["lev_cost"][n, s]
+        f_old, prev = f_new, s
     return cost
 
 
