@@ -69,6 +69,9 @@ from exo_env.env import EnvDescription
 ESTIMATORS = ("kalman", "none", "rate")
 AUTO_RATE_STD_LIMIT = 0.05  # rad/s: a better rate measurement is integrated as is ("rate")
 AUTO_ANGLE_STD_LIMIT = 0.02  # rad: with a worse angle measurement d is not estimated
+# noise-aware setting where the rate noise exceeds AUTO_RATE_STD_LIMIT (tuned on large-noise,
+# seeds 0-5): W2 [1/(rad/s)²], W3 [1/J], the filter's angle process noise [rad]
+NOISY_W_RATE, NOISY_W_SWITCH, NOISY_ANGLE_PROCESS_STD = 8.0, 18.0, 1e-3
 DEG2_PER_RAD2 = (180.0 / math.pi) ** 2
 MAX_HORIZON = 20
 
@@ -318,6 +321,10 @@ class MPCLongController:
             at most 0.05 rad/s (1σ), else ``"kalman"``.
         angle_process_std_rad, rate_process_std_rad_s: process noise of the filter per period.
         grid_s: grid of the preview tables [s] (the control period is cut into whole steps).
+        noise_aware: where the description's rate noise exceeds 0.05 rad/s (1σ), use W2 = 8,
+            W3 = 18 and an angle process noise of 1e-3 rad instead of the given values (the
+            measured rate is then too poor to be weighted like the nominal one; see
+            docs/RESULTS.md).
         valve_loss: model the force the valves' pressure drops take off each level at the
             reference piston rate (``mpc_long_model.valve_loss_forces``).
     """
@@ -338,6 +345,7 @@ class MPCLongController:
         rate_process_std_rad_s: float = 0.1,
         grid_s: float = 1e-3,
         valve_loss: bool = False,
+        noise_aware: bool = True,
     ) -> None:
         check_choices(estimator=(estimator, ESTIMATORS + ("auto",)))
         if isinstance(horizon, bool) or not isinstance(horizon, (int, np.integer)) or not 1 <= horizon <= MAX_HORIZON:
@@ -375,6 +383,9 @@ class MPCLongController:
         if not isinstance(valve_loss, (bool, np.bool_)):
             raise ValueError(f"valve_loss must be True or False, got {valve_loss!r}")
         self.valve_loss = bool(valve_loss)
+        if not isinstance(noise_aware, (bool, np.bool_)):
+            raise ValueError(f"noise_aware must be True or False, got {noise_aware!r}")
+        self.noise_aware = bool(noise_aware)
         self._tables_key: tuple | None = None
         self._ready = False
 
@@ -394,6 +405,9 @@ class MPCLongController:
         self._p_lev = np.ascontiguousarray(rails[commands], dtype=np.float64)  # rail pressure per level, chamber
         Q = np.zeros(Q_SIZE)
         Q[Q_W1], Q[Q_W2], Q[Q_W3] = self.w_angle * DEG2_PER_RAD2, self.w_rate, self.w_switch
+        noisy = self.noise_aware and d.noise.rate_std_rad_s > AUTO_RATE_STD_LIMIT
+        if noisy:
+            Q[Q_W2], Q[Q_W3] = NOISY_W_RATE, NOISY_W_SWITCH
         Q[Q_NH], Q[Q_CAP] = self.horizon, self.node_cap
         noise = d.noise
         use_d = self.use_ext_torque
@@ -404,7 +418,7 @@ class MPCLongController:
             estimator = "rate" if noise.rate_std_rad_s <= AUTO_RATE_STD_LIMIT else "kalman"
         self.active_estimator, self.active_use_ext_torque = estimator, bool(use_d)
         Q[Q_USE_D] = 1.0 if use_d else 0.0
-        Q[Q_QACC] = self.angle_process_std_rad**2
+        Q[Q_QACC] = (NOISY_ANGLE_PROCESS_STD if noisy else self.angle_process_std_rad) ** 2
         Q[Q_QRATE] = self.rate_process_std_rad_s**2
         Q[Q_RANG] = d.noise.angle_std_rad**2 + VARIANCE_FLOOR_ANGLE
         Q[Q_RRATE] = d.noise.rate_std_rad_s**2 + VARIANCE_FLOOR_RATE
