@@ -194,7 +194,9 @@ def test_add_subcommands_registers_compare_and_sweep():
 def test_studies_cover_the_thesis_figures_with_valid_parameters():
     studies = SW.build_studies()
     assert set(studies) == {"fsa", "horizon", "sample-time", "weight-ratio", "switch-weight", "de-iterations",
-                            "brute-time"}
+                            "brute-time", "long-horizon", "long-switch-weight", "long-rate-weight"}
+    assert {studies[n].scenario for n in studies if n.startswith("long-")} == {"nominal"}
+    assert {studies[n].scenario for n in studies if not n.startswith("long-")} == {SW.TUNING_SCENARIO}
     from exo_env.harness import make_controller
 
     for study in studies.values():

@@ -281,13 +281,13 @@ def test_act_before_reset_is_an_error():
 
 # ------------------------------------------------------------------------------------- registry
 def test_registry_names_and_errors():
-    assert {"pd-fsa1", "pd-fsa2", "mpc-brute", "mpc-de"} <= set(CONTROLLERS) <= {
-        "pd-fsa1", "pd-fsa2", "mpc-brute", "mpc-de", "ppo"}  # ppo: with a shipped policy and the RL extras
+    assert {"pd-fsa1", "pd-fsa2", "mpc-brute", "mpc-de", "mpc-long"} <= set(CONTROLLERS) <= {
+        "pd-fsa1", "pd-fsa2", "mpc-brute", "mpc-de", "mpc-long", "ppo"}  # ppo: with a shipped policy and the RL extras
     for name in CONTROLLERS:
         ctl = make_controller(name)
         assert ctl.name == name
     assert make_controller("mpc-de", de_iterations=10).de_iterations == 10
-    with pytest.raises(ValueError, match="mpc-brute, mpc-de, pd-fsa1, pd-fsa2"):
+    with pytest.raises(ValueError, match="mpc-brute, mpc-de, mpc-long, pd-fsa1, pd-fsa2"):
         make_controller("mpc")
 
 
