@@ -38,30 +38,30 @@ def _record_problems(n_rails: int, horizon: int, n_states: int, seed: int = 0) -
 
 
 def _enumerate(p: dict) -> tuple[float, np.ndarray]:
-    """Minimal cost over every level sequence, by plain forward simulation of the period models."""
-    forces, p_lev, sw_w = p["forces"], p["p_lev"], p["sw_w"]
-    n_lev, nh = len(forces), p["phi"].shape[0]
-    # all sequences, one row each (level of step n in column n)
-    seqs = np.stack(np.meshgrid(*[np.arange(n_lev)] * nh, indexing="ij"), axis=-1).reshape(-1, nh)
-    x = np.tile(p["x0"], (len(seqs), 1))
-    cost = np.zeros(len(seqs))
-    prev = np.full(len(seqs), p["k_prev"])
-    f_old = np.full(len(seqs), p["f_prev"])
+    """Cost of every level sequence (row-major: step 0 slowest), by plain forward simulation of
+    the period models, one prefix level at a time; returns (minimum, all costs)."""
+    forces_n, p_lev, sw_w = p["forces_by_period"], p["p_lev"], p["sw_w"]
+    n_lev, nh = p_lev.shape[0], p["phi"].shape[0]
+    x = p["x0"][None, :]
+    cost = np.zeros(1)
+    prev = np.array([p["k_prev"]])
+    f_old = np.array([p["f_prev"]])
+    levels = np.arange(n_lev)
     for n in range(nh):
-        s = seqs[:, n]
-        phi = p["phi"][n].reshape(2, 2)
-        f_new = p["forces_by_period"][n, s]
-        x = x @ phi.T + np.outer(f_old, p["a"][n]) + np.outer(f_new, p["b"][n]) + p["w"][n]
-        cost += p["w1"] * x[:, 0] ** 2 + p["w2"] * x[:, 1] ** 2
-        dp = p_lev[s] - p_lev[prev]
-        cost += (dp * dp) @ sw_w[0] + (np.maximum(dp, 0.0) * p_lev[s]) @ sw_w[1] + p["lev_cost"][n, s]
-        prev, f_old = s, f_new
+        # every prefix (rows) times every level of step n (columns), flattened prefix-major
+        x = (x @ p["phi"][n].reshape(2, 2).T + np.outer(f_old, p["a"][n]) + p["w"][n])[:, None, :] + (
+            forces_n[n][None, :, None] * p["b"][n][None, None, :])
+        x = x.reshape(-1, 2)
+        dp = p_lev[None, :, :] - p_lev[prev][:, None, :]
+        step = (dp * dp) @ sw_w[0] + (np.maximum(dp, 0.0) * p_lev[None, :, :]) @ sw_w[1] + p["lev_cost"][n][None, :]
+        cost = (cost[:, None] + step).reshape(-1) + p["w1"] * x[:, 0] ** 2 + p["w2"] * x[:, 1] ** 2
+        prev = np.tile(levels, len(prev))
+        f_old = np.tile(forces_n[n], len(f_old))
     cost += p["lev_const"]  # the cheapest level's energy in every period (a constant of the cost)
-    i = int(np.argmin(cost))
-    return float(cost[i]), cost
+    return float(cost.min()), cost
 
 
-@pytest.mark.parametrize("n_rails, horizon, n_states", [(2, 2, 120), (2, 3, 120), (2, 4, 70), (3, 2, 300), (3, 3, 12)])
+@pytest.mark.parametrize("n_rails, horizon, n_states", [(2, 2, 120), (2, 3, 120), (2, 4, 120), (3, 2, 300), (3, 3, 30)])
 def test_sphere_decoding_equals_enumeration(n_rails, horizon, n_states):
     problems = _record_problems(n_rails, horizon, n_states)
     assert len(problems[0]["forces"]) == n_rails**4
