@@ -48,10 +48,10 @@ from baselines.base import ObservationIndex, check_choices
 from baselines.fsa import chamber_volumes_at_knee, model_arrays
 from baselines.mpc_long_model import (
     P_D,
-    P_ZRATE,
     P_K,
     P_MEXT,
     P_PSI,
+    P_ZRATE,
     T_A,
     T_B,
     T_C,
