@@ -25,14 +25,17 @@ Each decision (one compiled call, ``mpc_long_step``):
    external torque minus what the linear model predicts for the estimated error), low-passed
    with ``disturbance_gain`` and held over the horizon; without a sensor d = 0 and the preview
    table alone carries the ground reaction.
-3. **Cost** — Σ_{n=1..NH} W1 e_n² + W2 ė_n² + Σ_{n=0..NH-1} [W3 E_sh(s_{n-1} → s_n) + W4 E_n(s_n)],
-   E_sh from Eq. 4.17 with the chamber volumes at the measured knee angle (every move is
-   charged), E_n(s) the supply energy level s draws over period n along the reference motion.
+3. **Cost** — Σ_{n=1..NH} W1 e_n² + W2 ė_n² + Σ_{n=0..NH-1} [W3 E_sh(s_{n-1} → s_n) + W_fill
+   E_fill(s_{n-1} → s_n) + W4 E_n(s_n)], E_sh from Eq. 4.17 with the chamber volumes at the
+   measured knee angle (every move is charged), E_fill = Σ_i V_i p_new,i Δp_i / β0 over the
+   chambers switched to a higher rail (the supply energy that fills them), E_n(s) the supply
+   energy level s draws over period n along the reference motion (W4 = 0 by default).
 4. **Search** — exact over all N_F^NH level sequences by sphere decoding
    (:mod:`baselines.sphere_decoder`), warm-started with the previous solution shifted; with
    ``node_cap`` reached it returns the best sequence found (never worse than the shifted one).
 
-Weights (W1 per deg², W2 per (rad/s)², W3 per J) and horizon: W = (1.5, 3, 16) at NH = 10. How they
+Weights (W1 per deg², W2 per (rad/s)², W3 per J, W_fill per J) and horizon: W = (1.5, 3, 9.5)
+and W_fill = 5 (the supply energy that fills a chamber switched to a higher rail) at NH = 10. How they
 were chosen: docs/RESULTS.md ("Long-horizon MPC"). Valve dead time: modelled as the previous
 level acting for ``dead_time_s`` of each period; 0 (not modelled) tracks best.
 """
@@ -71,7 +74,8 @@ AUTO_RATE_STD_LIMIT = 0.05  # rad/s: a better rate measurement is integrated as 
 AUTO_ANGLE_STD_LIMIT = 0.02  # rad: with a worse angle measurement d is not estimated
 # noise-aware setting where the rate noise exceeds AUTO_RATE_STD_LIMIT (tuned on large-noise,
 # seeds 0-5): W2 [1/(rad/s)²], W3 [1/J], the filter's angle process noise [rad]
-NOISY_W_RATE, NOISY_W_SWITCH, NOISY_ANGLE_PROCESS_STD = 8.0, 18.0, 1e-3
+# and W_fill [1/J] (charging the fill energy there cost angle error: 1.12° against 1.09°)
+NOISY_W_RATE, NOISY_W_SWITCH, NOISY_ANGLE_PROCESS_STD, NOISY_W_FILL = 8.0, 18.0, 1e-3, 0.0
 DEG2_PER_RAD2 = (180.0 / math.pi) ** 2
 MAX_HORIZON = 20
 
@@ -85,8 +89,8 @@ _NAMES = (
 
 # parameter array Q
 Q_W1, Q_W2, Q_W3, Q_NH, Q_CAP, Q_USE_D, Q_QACC, Q_RANG, Q_RRATE, Q_DGAIN, Q_EST, Q_TS, Q_BETA0 = range(13)
-Q_PERIOD, Q_H, Q_M, Q_QRATE, Q_W4, Q_PTANK, Q_VLOSS = 13, 14, 15, 16, 17, 18, 19
-Q_SIZE = 20
+Q_PERIOD, Q_H, Q_M, Q_QRATE, Q_W4, Q_PTANK, Q_VLOSS, Q_WFILL = 13, 14, 15, 16, 17, 18, 19, 20
+Q_SIZE = 21
 # controller state array X
 X_E, X_DE, X_P00, X_P01, X_P11, X_D, X_STARTED, X_FOLD, X_NODES, X_COST, X_CAPPED = range(11)
 X_MODEL = 11  # the model of the period just started (T_SIZE entries), for the next prediction
@@ -250,7 +254,7 @@ def mpc_long_step(
     sw_w = np.empty((2, 4))
     for i in range(4):
         sw_w[0, i] = Q[Q_W3] * 0.5 * vol[i] / Q[Q_BETA0]
-        sw_w[1, i] = Q[Q_W4] * vol[i] / Q[Q_BETA0]
+        sw_w[1, i] = (Q[Q_W4] + Q[Q_WFILL]) * vol[i] / Q[Q_BETA0]
     # supply energy of each level over each period along the reference motion: Σ_i (p_i - p_tank) ΔV_i,
     # charged W4 times, less the cheapest level's (the constant goes to c0, the rest is >= 0)
     w4 = Q[Q_W4]
@@ -305,10 +309,12 @@ class MPCLongController:
     Parameters (units):
         horizon: NH [control periods], 1 … 20 (default 10).
         w_angle: W1 per degree² of angle error (1.5). w_rate: W2 per (rad/s)² of rate error (3).
-        w_switch: W3 per J of switching loss E_sh, every move of the sequence (16).
+        w_switch: W3 per J of switching loss E_sh, every move of the sequence (9.5).
         w_energy: W4 per J of supply energy: each level's Σ_i (p_i - p_tank) ΔV_i over each period
             along the reference motion (energy drawn from every rail above the tank; recuperation
             counts negative), the cheapest level's subtracted (a constant per step).
+        w_fill: weight per J of the supply energy that fills a chamber switched to a higher rail,
+            V_i p_new Δp / β0 (charged with every such move; W4 charges it as well; 5).
         dead_time_s: valve dead time modelled in the prediction [s] (0: not modelled).
         node_cap: nodes per search before the best sequence so far is returned (> 0).
         use_ext_torque: use the torque sensor (when there is one) for the disturbance d; ``"auto"``
@@ -322,7 +328,7 @@ class MPCLongController:
         angle_process_std_rad, rate_process_std_rad_s: process noise of the filter per period.
         grid_s: grid of the preview tables [s] (the control period is cut into whole steps).
         noise_aware: where the description's rate noise exceeds 0.05 rad/s (1σ), use W2 = 8,
-            W3 = 18 and an angle process noise of 1e-3 rad instead of the given values (the
+            W3 = 18, W_fill = 0 and an angle process noise of 1e-3 rad instead of the given values (the
             measured rate is then too poor to be weighted like the nominal one; see
             docs/RESULTS.md).
         valve_loss: model the force the valves' pressure drops take off each level at the
@@ -334,8 +340,9 @@ class MPCLongController:
         horizon: int = 10,
         w_angle: float = 1.5,
         w_rate: float = 3.0,
-        w_switch: float = 16.0,
+        w_switch: float = 9.5,
         w_energy: float = 0.0,
+        w_fill: float = 5.0,
         dead_time_s: float = 0.0,
         node_cap: int = 3000,
         use_ext_torque: bool | str = "auto",
@@ -351,6 +358,7 @@ class MPCLongController:
         if isinstance(horizon, bool) or not isinstance(horizon, (int, np.integer)) or not 1 <= horizon <= MAX_HORIZON:
             raise ValueError(f"horizon must be an integer in [1, {MAX_HORIZON}], got {horizon!r}")
         for name, v in (("w_angle", w_angle), ("w_rate", w_rate), ("w_switch", w_switch), ("w_energy", w_energy),
+                        ("w_fill", w_fill),
                         ("angle_process_std_rad", angle_process_std_rad),
                         ("rate_process_std_rad_s", rate_process_std_rad_s), ("dead_time_s", dead_time_s)):
             if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
@@ -372,6 +380,7 @@ class MPCLongController:
         self.required_preview_steps = 0  # the preview comes from the gait in the description
         self.w_angle, self.w_rate, self.w_switch = float(w_angle), float(w_rate), float(w_switch)
         self.w_energy = float(w_energy)
+        self.w_fill = float(w_fill)
         self.dead_time_s = float(dead_time_s)
         self.node_cap = int(node_cap)
         self.use_ext_torque = use_ext_torque if use_ext_torque == "auto" else bool(use_ext_torque)
@@ -427,6 +436,7 @@ class MPCLongController:
         Q[Q_TS], Q[Q_BETA0] = d.dt, beta0
         Q[Q_W4], Q[Q_PTANK] = self.w_energy, float(rails[0])
         Q[Q_VLOSS] = 1.0 if self.valve_loss else 0.0
+        Q[Q_WFILL] = NOISY_W_FILL if noisy else self.w_fill
         Q[Q_PERIOD], Q[Q_H], Q[Q_M] = tb.period_s, tb.grid_s, tb.steps_per_period
         self._Q = Q
         self._X = np.zeros(X_SIZE)
@@ -476,16 +486,18 @@ class MPCLongController:
             "phi": m[:, T_PHI : T_PHI + 4].copy(), "a": m[:, T_A : T_A + 2].copy(), "b": m[:, T_B : T_B + 2].copy(),
             "w": m[:, T_C : T_C + 2].copy(), "x0": self._x0.copy(), "f_prev": float(self._X[X_FQP]),
             "w1": float(self._Q[Q_W1]), "w2": float(self._Q[Q_W2]), "forces": self._forces.copy(),
-            "p_lev": self._p_lev.copy(), "forces_by_period": self._f_eff.copy(), "sequence": self._best.copy(), "cost": self.last_cost,
+            "p_lev": self._p_lev.copy(), "forces_by_period": self._f_eff.copy(), "sequence": self._best.copy(),
+            "cost": self.last_cost,
             "nodes": self.last_nodes, "k_prev": int(self._X[X_KPREV]), "lev_cost": self._lev_cost.copy(),
             "lev_const": float(self._X[X_LEVC]), "sw_w": self.last_switch_weights(),
         }
 
     def last_switch_weights(self) -> np.ndarray:
-        """(W3 V_i / (2 β0), W4 V_i / β0) at the knee angle of the last observation (``switch_cost``)."""
+        """(W3 V_i / (2 β0), (W4 + W_fill) V_i / β0) at the knee angle of the last observation (``switch_cost``)."""
         vol = np.empty(4)
         chamber_volumes_at_knee(float(self._last_obs[self._ix[OB_KNEE]]), self._T, self._H, vol)
-        return np.stack([self._Q[Q_W3] * 0.5 * vol / self._Q[Q_BETA0], self._Q[Q_W4] * vol / self._Q[Q_BETA0]])
+        Q = self._Q
+        return np.stack([Q[Q_W3] * 0.5 * vol / Q[Q_BETA0], (Q[Q_W4] + Q[Q_WFILL]) * vol / Q[Q_BETA0]])
 
     def predicted_trajectory(self) -> np.ndarray:
         """(e, ė) at the ends of the NH periods predicted for the last decision's sequence."""

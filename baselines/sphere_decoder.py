@@ -135,7 +135,7 @@ def relaxed_optimum(L: np.ndarray, f: np.ndarray, Fu: np.ndarray) -> None:
 @numba.njit(cache=True, inline="always")
 def switch_cost(x: int, y: int, p_lev: np.ndarray, sw_w: np.ndarray) -> float:
     """Cost of the move x → y: Σ_i sw_w[0, i] Δp_i² + sw_w[1, i] p_y,i max(Δp_i, 0), Δp_i = p_y,i - p_x,i
-    (the MPC: sw_w[0] = W3 V_i / (2 β0), i.e. W3 E_sh; sw_w[1] = W4 V_i / β0, i.e. W4 times the
+    (the MPC: sw_w[0] = W3 V_i / (2 β0), i.e. W3 E_sh; sw_w[1] = (W4 + W_fill) V_i / β0, i.e. those weights times the
     supply energy that fills a chamber switched to a higher rail)."""
     if x == y:
         return 0.0
