@@ -17,8 +17,8 @@ Studies of the long-horizon MPC (``mpc-long``; not in the thesis), on the ``nomi
 (GRF model) where it was tuned:
 
 * ``long-horizon``: prediction horizon NH = 2 … 15 at the default weights;
-* ``long-switch-weight``: W3 [1/J] at NH = 10, W1 = 1, W2 = 3;
-* ``long-rate-weight``: W2 [1/(rad/s)²] at NH = 10, W1 = 1, W3 = 12.
+* ``long-switch-weight``: W3 [1/J] at NH = 10, W1 = 1.5, W2 = 3, W_fill = 5;
+* ``long-rate-weight``: W2 [1/(rad/s)²] at NH = 10, W1 = 1.5, W3 = 9.5, W_fill = 5.
 
 Every study writes ``STUDY.csv`` (one row per run: the swept parameter, the seed and every
 metric, units in the column names) and ``STUDY.png``; ``sweep.json`` holds every run record.
@@ -127,7 +127,7 @@ def build_studies(quick: bool = False) -> dict[str, Study]:
     long_horizon = tuple(SweepPoint("mpc-long", "mpc-long", h, {"horizon": h}) for h in long_horizons)
     long_w3 = tuple(
         SweepPoint("mpc-long", "mpc-long", w, {"w_switch": float(w)})
-        for w in _values([0, 3, 6, 12, 24, 48], quick, keep=[12])
+        for w in _values([0, 3, 6, 9.5, 16, 24, 48], quick, keep=[9.5])
     )
     long_w2 = tuple(
         SweepPoint("mpc-long", "mpc-long", w, {"w_rate": float(w)})
@@ -157,12 +157,12 @@ def build_studies(quick: bool = False) -> dict[str, Study]:
               "run [-]", brute_time,
               ("e_pos_rms_deg", "decision_time_us_median", "decision_time_us_max", "decision_cpu_us_max"),
               timing=True, repeat_seed=0),
-        Study("long-horizon", "-", "Long-horizon MPC: prediction horizon (W = 1, 3, 12; nominal)",
+        Study("long-horizon", "-", "Long-horizon MPC: prediction horizon (W = 1.5, 3, 9.5, W_fill = 5; nominal)",
               "prediction horizon NH [-]", long_horizon, (*long_panels, "decision_cpu_us_median"),
               scenario="nominal"),
-        Study("long-switch-weight", "-", "Long-horizon MPC: switching weight W3 (NH = 10, W1 = 1, W2 = 3; nominal)",
+        Study("long-switch-weight", "-", "Long-horizon MPC: switching weight W3 (NH = 10, W1 = 1.5, W2 = 3, W_fill = 5; nominal)",
               "W3 [1/J]", long_w3, long_panels, scenario="nominal"),
-        Study("long-rate-weight", "-", "Long-horizon MPC: rate weight W2 (NH = 10, W1 = 1, W3 = 12; nominal)",
+        Study("long-rate-weight", "-", "Long-horizon MPC: rate weight W2 (NH = 10, W1 = 1.5, W3 = 9.5, W_fill = 5; nominal)",
               "W2 [1/(rad/s)²]", long_w2, long_panels, scenario="nominal"),
     ]
     return {s.name: s for s in studies}
