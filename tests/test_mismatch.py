@@ -74,6 +74,8 @@ def _description_fields(env: KneeExoEnv) -> dict:
     out = {f.name: getattr(d, f.name) for f in dataclasses.fields(d) if f.name != "force_levels"}
     out["forces_n"] = d.force_levels.forces_n.tolist()
     out["commands"] = d.force_levels.commands.tolist()
+    gait = out.pop("gait")  # compared by value (a GaitCycle compares by identity)
+    out["gait"] = (gait.name, gait.t.tolist(), gait.hip.tolist(), gait.knee.tolist(), gait.ankle.tolist())
     return out
 
 
