@@ -73,10 +73,7 @@ def _cmd_fit_grf(args: argparse.Namespace) -> int:
     from exo_env.plant import contact_fit
 
     check_output_file(args.out)  # before the fit
-    argv = ["--gait", args.gait, "--out", args.out]
-    if args.leg:
-        argv += ["--leg", args.leg]
-    return contact_fit.main(argv)
+    return contact_fit.run_fit(args)
 
 
 def _cmd_gait(args: argparse.Namespace) -> int:
@@ -169,10 +166,13 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--json", help="also write the figures to this JSON file")
     b.set_defaults(func=_cmd_bench)
 
-    f = sub.add_parser("fit-grf", help="identify the ground-contact model from a gait's measured GRF")
-    f.add_argument("--gait", default="opensim_subject01")
-    f.add_argument("--leg", default=None, help="leg parameter set (default: the gait's)")
-    f.add_argument("--out", required=True, help="YAML file to write")
+    from exo_env.plant.contact_fit import add_fit_arguments
+
+    f = sub.add_parser("fit-grf", help="identify the ground-contact model from a gait's measured GRF",
+                       description="Identify the ground-contact (GRF) model constants from a gait cycle's measured "
+                       "GRF; reports e_MGRF and the vertical and fore-aft force errors as % of the data's rms.")
+    add_fit_arguments(f)
+    f.add_argument("--out", required=True, help="YAML file to write (e.g. configs/contact/NAME.yaml)")
     f.set_defaults(func=_cmd_fit_grf)
 
     g = sub.add_parser("gait", help="gait data: list shipped cycles, check a CSV, rebuild the default")

@@ -100,6 +100,9 @@ class GaitCycle:
     source: str
     license: str
     meta: dict = dataclasses.field(default_factory=dict)
+    # folder of the sidecar the cycle was read from (None: built in memory); relative paths in
+    # the sidecar (``leg_params``) resolve against it, not against the current directory
+    folder: Path | None = None
 
     def __post_init__(self) -> None:
         t = np.array(self.t, dtype=np.float64)
@@ -292,6 +295,7 @@ def load_gait(name_or_path: str | Path) -> GaitCycle:
         source=meta.pop("source"),
         license=meta.pop("license"),
         meta=meta,
+        folder=path.resolve().parent,
     )
     cycle.validate(where=str(path))
     return cycle

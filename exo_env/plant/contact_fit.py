@@ -24,11 +24,14 @@ to 1 and the others to 0, and only the four nonlinear constants (toe and ankle t
 a2) are searched (differential evolution, then a Nelder–Mead polish). The ground height is the
 median height of the data's centre of pressure during stance.
 
-Swing clearance: the thresholds are kept ``swing_clearance_m`` (default 1 cm) below the lowest
-mid-swing heights of their points (:func:`swing_heights`). Without that margin the best fit on real data puts the toe
-threshold just under the toe joint's mid-swing dip (the model then uses the whole threshold
-height to represent the roll onto the toes at push-off), and a simulated shank a fraction of a
-degree off its reference would strike the ground in mid-swing.
+Swing clearance: each threshold is kept a margin below the lowest mid-swing height of its point
+(:func:`swing_heights`). Without that margin the best fit on real data puts the toe threshold
+just under the toe joint's mid-swing dip (the model then uses the whole threshold height to
+represent the roll onto the toes at push-off), and a simulated shank a fraction of a degree off
+its reference would strike the ground in mid-swing. The margin is chosen from the data
+(:func:`data_swing_clearance`): 1 cm (:data:`DEFAULT_SWING_CLEARANCE_M`), but at most half the
+height the point rises from its lowest (stance) height to its mid-swing dip, so a walker who
+lifts the foot little in swing still leaves the threshold the lower half of that range.
 
 Steady state: the contact memory of a periodic gait is evaluated by running ``warmup_cycles``
 cycles back to back before the cycle that enters the residual, so a contact that starts before
@@ -72,6 +75,12 @@ STANCE_FRACTION = 0.02
 # that tracks its reference within ~2.5 deg in swing off the ground; a smaller margin buys a
 # slightly better fit of the data at the price of spurious swing contacts.
 DEFAULT_SWING_CLEARANCE_M = 0.01
+# Largest fraction of a point's rise from its lowest height to its mid-swing dip that the
+# automatic clearance may take (the threshold keeps the rest as its search range).
+SWING_CLEARANCE_FRACTION = 0.5
+# Below this rise [m] the point is as low in swing as in stance (a scuffing foot or a wrong leg
+# length): no threshold separates the two and the fit stops with an error.
+MIN_SWING_RISE_M = 1e-3
 
 
 @dataclasses.dataclass(frozen=True)
@@ -170,15 +179,36 @@ class FitReport:
     model_contact_point: np.ndarray  # (n, 2) m
     data_force: np.ndarray  # (n, 2) N
     data_moment: np.ndarray  # (n,) N·m
+    required_clearance_m: tuple[float, float] = (math.nan, math.nan)  # toe, ankle margins the search kept
+
+    @property
+    def fx_error_percent(self) -> float:
+        """e_Fx,rms as a percentage of the data's F_x RMS."""
+        return 100.0 * self.e_fx_rms_n / self.data_fx_rms_n
+
+    @property
+    def fy_error_percent(self) -> float:
+        """e_Fy,rms as a percentage of the data's F_y RMS."""
+        return 100.0 * self.e_fy_rms_n / self.data_fy_rms_n
+
+    @property
+    def mgrf_error_percent(self) -> float:
+        """e_MGRF,rms as a percentage of the data's M_GRF RMS."""
+        return 100.0 * self.e_mgrf_rms_nm / self.data_mgrf_rms_nm
 
     def summary(self) -> str:
+        toe_req, ankle_req = self.required_clearance_m
         return (
             f"contact fit on gait '{self.source}' (leg '{self.leg}'):\n"
-            f"  e_MGRF,rms = {self.e_mgrf_rms_nm:.3f} N·m   (data M_GRF rms {self.data_mgrf_rms_nm:.2f} N·m)\n"
-            f"  e_Fx,rms   = {self.e_fx_rms_n:.3f} N     (data F_x rms {self.data_fx_rms_n:.2f} N)\n"
-            f"  e_Fy,rms   = {self.e_fy_rms_n:.3f} N     (data F_y rms {self.data_fy_rms_n:.2f} N)\n"
+            f"  e_MGRF,rms = {self.e_mgrf_rms_nm:.3f} N·m = {self.mgrf_error_percent:.1f} % of the data's M_GRF rms "
+            f"({self.data_mgrf_rms_nm:.2f} N·m)\n"
+            f"  e_Fy,rms   = {self.e_fy_rms_n:.2f} N = {self.fy_error_percent:.1f} % of the data's vertical force rms "
+            f"({self.data_fy_rms_n:.2f} N)\n"
+            f"  e_Fx,rms   = {self.e_fx_rms_n:.2f} N = {self.fx_error_percent:.1f} % of the data's fore-aft force rms "
+            f"({self.data_fx_rms_n:.2f} N)\n"
             f"  swing clearance above the thresholds: toe {1e3 * self.toe_swing_clearance_m:.1f} mm, "
-            f"ankle {1e3 * self.ankle_swing_clearance_m:.1f} mm\n"
+            f"ankle {1e3 * self.ankle_swing_clearance_m:.1f} mm (required: toe {1e3 * toe_req:.1f} mm, "
+            f"ankle {1e3 * ankle_req:.1f} mm)\n"
             f"  weights F_x/F_y/M = {self.weights.force_x:g}/{self.weights.force_y:g}/{self.weights.moment:g}, "
             f"warm-up cycles {self.warmup_cycles}, {self.n_evaluations} outer evaluations"
         )
@@ -269,6 +299,26 @@ def swing_heights(kin: ContactKinematics, grf: np.ndarray) -> tuple[float, float
     return lowest_dip(kin.toe[:, 1]), lowest_dip(kin.ankle[:, 1])
 
 
+def data_swing_clearance(kin: ContactKinematics, grf: np.ndarray) -> tuple[float, float]:
+    """Swing clearances [m] of the toe and ankle thresholds chosen from the recorded heights:
+    :data:`DEFAULT_SWING_CLEARANCE_M`, but at most :data:`SWING_CLEARANCE_FRACTION` of the rise
+    of the point from its lowest height over the cycle (in stance) to its lowest mid-swing dip.
+    A point without a mid-swing dip gets the default. ``ValueError`` if a point rises less than
+    :data:`MIN_SWING_RISE_M` (its swing is as low as its stance: no threshold separates them)."""
+    grf = np.asarray(grf, dtype=float)
+    out = []
+    for label, y, dip in zip(("toe", "ankle"), (kin.toe[:, 1], kin.ankle[:, 1]), swing_heights(kin, grf)):
+        rise = dip - float(y.min())
+        if rise < MIN_SWING_RISE_M:
+            raise ValueError(
+                f"contact fit: the {label} joint of the leg's rigid chain dips in mid-swing to {1e3 * dip:.1f} mm, "
+                f"within {1e3 * max(rise, 0.0):.1f} mm of its lowest stance height: no contact threshold separates "
+                "swing from stance; check the gait's foot heights and the leg's foot and shank lengths"
+            )
+        out.append(min(DEFAULT_SWING_CLEARANCE_M, SWING_CLEARANCE_FRACTION * rise))
+    return out[0], out[1]
+
+
 def initial_guess(kin: ContactKinematics, grf: np.ndarray) -> np.ndarray:
     """Thesis §3.2.4: the ankle threshold is the ankle height when the GRF appears, the toe
     threshold the toe height when it vanishes; a1, a2 = the thesis's 10 1/m, 0.1 m."""
@@ -291,7 +341,7 @@ def fit_contact_kinematics(
     ground_y: float | None = None,
     weights: FitWeights = FitWeights(),
     warmup_cycles: int = 1,
-    swing_clearance_m: float = DEFAULT_SWING_CLEARANCE_M,
+    swing_clearance_m: float | None = None,
     bounds: Sequence[tuple[float, float]] | None = None,
     seed: int = 0,
     maxiter: int = 60,
@@ -301,7 +351,8 @@ def fit_contact_kinematics(
 
     ``swing_clearance_m``: each threshold stays at least this far below its point's lowest
     mid-swing height (:func:`swing_heights`), so a simulated leg that deviates a little from the
-    reference does not touch the ground in swing (see :data:`DEFAULT_SWING_CLEARANCE_M`).
+    reference does not touch the ground in swing; default (None) from the data, per point
+    (:func:`data_swing_clearance`).
     ``bounds``: search box for (toe threshold, ankle threshold, a1, a2); default: each threshold
     between its point's lowest height and the swing limit above (at most 0.15 m higher), a1 in
     [1, 200] 1/m, a2 in [-0.4, 0.4] m.
@@ -328,19 +379,29 @@ def fit_contact_kinematics(
 
     x0 = initial_guess(kin, grf)
     toe_swing, ankle_swing = swing_heights(kin, grf)
+    toe_lo, ankle_lo = float(kin.toe[:, 1].min()), float(kin.ankle[:, 1].min())
+    if swing_clearance_m is None:
+        toe_clear, ankle_clear = data_swing_clearance(kin, grf)
+    else:
+        toe_clear = ankle_clear = float(swing_clearance_m)
+        if not (math.isfinite(toe_clear) and toe_clear >= 0.0):
+            raise ValueError(f"contact fit: swing clearance must be a finite length >= 0 m, got {swing_clearance_m}")
     if bounds is None:
-        toe_lo, ankle_lo = kin.toe[:, 1].min(), kin.ankle[:, 1].min()
         bounds = [
-            (toe_lo, min(toe_lo + 0.15, toe_swing - swing_clearance_m)),
-            (ankle_lo, min(ankle_lo + 0.15, ankle_swing - swing_clearance_m)),
+            (toe_lo, min(toe_lo + 0.15, toe_swing - toe_clear)),
+            (ankle_lo, min(ankle_lo + 0.15, ankle_swing - ankle_clear)),
             (1.0, 200.0), (-0.4, 0.4),
         ]
     bounds = [tuple(map(float, b)) for b in bounds]
+    if len(bounds) != 4:
+        raise ValueError(f"contact fit: bounds must be 4 (low, high) pairs (toe, ankle threshold, a1, a2): {bounds}")
     lo, hi = np.array(bounds).T
     if np.any(hi <= lo):
         raise ValueError(
-            f"contact fit: empty search box {bounds} (a swing clearance of {swing_clearance_m} m "
-            "leaves no room between the lowest stance and swing heights?)"
+            f"contact fit: empty search box {bounds}: a swing clearance of toe {1e3 * toe_clear:.1f} mm / "
+            f"ankle {1e3 * ankle_clear:.1f} mm leaves no room between the lowest heights (toe {1e3 * toe_lo:.1f}, "
+            f"ankle {1e3 * ankle_lo:.1f} mm) and the mid-swing dips (toe {1e3 * toe_swing:.1f}, ankle "
+            f"{1e3 * ankle_swing:.1f} mm); use the automatic clearance or a smaller --swing-clearance"
         )
     x0 = lo + (hi - lo) * np.clip((x0 - lo) / (hi - lo), 1e-6, 1 - 1e-6)  # strictly inside
     de = optimize.differential_evolution(
@@ -370,6 +431,7 @@ def fit_contact_kinematics(
         ankle_swing_clearance_m=ankle_swing - params.ankle_threshold_y_m,
         n_evaluations=problem.n_evaluations, t=kin.t.copy(), model_force=force, model_moment=moment,
         model_contact_point=point, data_force=grf.copy(), data_moment=problem.data_moment,
+        required_clearance_m=(toe_clear, ankle_clear),
     )
     return params, report
 
@@ -410,7 +472,8 @@ def write_contact_config(params: ContactParams, report: FitReport, path: str | P
         f"# objective: F_x, F_y, M_GRF residuals / data RMS, weights {w.force_x:g}/{w.force_y:g}/{w.moment:g}; "
         f"{report.warmup_cycles} warm-up cycle(s)",
         f"# e_MGRF,rms = {report.e_mgrf_rms_nm:.3f} N·m (data M_GRF rms {report.data_mgrf_rms_nm:.2f} N·m); "
-        f"e_Fx,rms = {report.e_fx_rms_n:.2f} N; e_Fy,rms = {report.e_fy_rms_n:.2f} N",
+        f"e_Fx,rms = {report.e_fx_rms_n:.2f} N ({report.fx_error_percent:.1f} % of the data's rms); "
+        f"e_Fy,rms = {report.e_fy_rms_n:.2f} N ({report.fy_error_percent:.1f} % of the data's rms)",
         f"# swing clearance above the thresholds: toe {1e3 * report.toe_swing_clearance_m:.1f} mm, "
         f"ankle {1e3 * report.ankle_swing_clearance_m:.1f} mm",
     ]
@@ -420,35 +483,69 @@ def write_contact_config(params: ContactParams, report: FitReport, path: str | P
     return path
 
 
-def main(argv: Sequence[str] | None = None) -> int:
-    """``python -m exo_env.plant.contact_fit --gait NAME --leg NAME [--out FILE]``."""
-    parser = argparse.ArgumentParser(
-        prog="python -m exo_env.plant.contact_fit",
-        description="Identify the ground-contact model constants from a gait cycle's measured GRF.",
-    )
+def _length_or_auto(text: str) -> float | None:
+    if text.strip().lower() == "auto":
+        return None
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected 'auto' or a length in metres, got {text!r}") from None
+    if not (math.isfinite(value) and 0.0 <= value <= 0.1):
+        raise argparse.ArgumentTypeError(f"swing clearance must be 'auto' or in [0, 0.1] m, got {text!r}")
+    return value
+
+
+def add_fit_arguments(parser: argparse.ArgumentParser) -> None:
+    """The fit's options (shared by ``exo fit-grf`` and ``python -m exo_env.plant.contact_fit``)."""
     parser.add_argument("--gait", default="opensim_subject01", help="gait cycle name or CSV path")
     parser.add_argument("--leg", default=None,
-                        help="leg parameter set name or YAML path (default: the gait's 'leg_params' entry, else --gait)")
-    parser.add_argument("--out", default=None, help="write the fitted constants to this YAML file")
-    parser.add_argument("--weight-force-x", type=float, default=FitWeights.force_x)
-    parser.add_argument("--weight-force-y", type=float, default=FitWeights.force_y)
-    parser.add_argument("--weight-moment", type=float, default=FitWeights.moment)
-    parser.add_argument("--swing-clearance", type=float, default=DEFAULT_SWING_CLEARANCE_M,
-                        help="margin [m] between each threshold and its point's lowest swing height")
-    parser.add_argument("--warmup-cycles", type=int, default=1)
-    parser.add_argument("--seed", type=int, default=0)
-    args = parser.parse_args(argv)
+                        help="leg parameter set name or YAML path (default: the gait sidecar's 'leg_params', "
+                        "relative to the sidecar's folder; without one the environment's default leg)")
+    parser.add_argument("--swing-clearance", type=_length_or_auto, default=None, metavar="auto|METRES",
+                        help="margin [m] between each contact threshold and its point's lowest mid-swing height "
+                        f"(default auto: {DEFAULT_SWING_CLEARANCE_M:g} m, at most {SWING_CLEARANCE_FRACTION:g} of the "
+                        "point's rise from stance to mid-swing, per point)")
+    parser.add_argument("--weight-force-x", type=float, default=FitWeights.force_x,
+                        help="weight of the fore-aft force residual (each channel divided by its data rms)")
+    parser.add_argument("--weight-force-y", type=float, default=FitWeights.force_y,
+                        help="weight of the vertical force residual")
+    parser.add_argument("--weight-moment", type=float, default=FitWeights.moment, help="weight of the M_GRF residual")
+    parser.add_argument("--warmup-cycles", type=int, default=1,
+                        help="cycles run before the evaluated one (steady-state contact memory)")
+    parser.add_argument("--ground-y", type=float, default=None,
+                        help="ground height [m] (default: median centre-of-pressure height in stance)")
+    parser.add_argument("--bounds", type=float, nargs=8, default=None,
+                        metavar=("TOE_LO", "TOE_HI", "ANKLE_LO", "ANKLE_HI", "A1_LO", "A1_HI", "A2_LO", "A2_HI"),
+                        help="search box of the nonlinear constants: thresholds [m], a1 [1/m], a2 [m] "
+                        "(default: from the heights and the swing clearance)")
+    parser.add_argument("--maxiter", type=int, default=60, help="differential-evolution generations")
+    parser.add_argument("--popsize", type=int, default=12, help="differential-evolution population per constant")
+    parser.add_argument("--seed", type=int, default=0, help="seed of the differential evolution")
 
+
+def run_fit(args: argparse.Namespace) -> int:
+    """Fit, print the report (which leg, errors as % of the data) and write ``args.out`` if given."""
     from exo_env.gait import load_gait
+    from exo_env.plant.leg import resolve_gait_leg
 
     try:
+        for name in ("warmup_cycles", "maxiter", "popsize"):
+            if getattr(args, name) < (0 if name == "warmup_cycles" else 1):
+                raise ValueError(f"--{name.replace('_', '-')} must be >= {0 if name == 'warmup_cycles' else 1}")
         gait = load_gait(args.gait)
-        leg_name = args.leg or str(gait.meta.get("leg_params", args.gait))
-        leg = LegParams.load(leg_name)
+        if args.leg:
+            leg, leg_name = LegParams.load(args.leg), Path(str(args.leg)).stem
+            leg_note = f"leg '{args.leg}' (--leg)"
+        else:
+            leg, leg_note = resolve_gait_leg(gait)
+            leg_name = Path(str(gait.meta.get("leg_params", "thesis_humod"))).stem
+        print(f"gait '{gait.name}', {leg_note}", flush=True)
         weights = FitWeights(args.weight_force_x, args.weight_force_y, args.weight_moment)
+        bounds = None if args.bounds is None else list(zip(args.bounds[0::2], args.bounds[1::2]))
         params, report = fit_contact_model(
-            gait, leg, source=Path(str(args.gait)).stem, leg=Path(str(leg_name)).stem, weights=weights,
-            warmup_cycles=args.warmup_cycles, seed=args.seed, swing_clearance_m=args.swing_clearance,
+            gait, leg, source=gait.name, leg=leg_name, weights=weights, warmup_cycles=args.warmup_cycles,
+            seed=args.seed, swing_clearance_m=args.swing_clearance, ground_y=args.ground_y, bounds=bounds,
+            maxiter=args.maxiter, popsize=args.popsize,
         )
     except (ConfigError, ValueError, FileNotFoundError) as exc:
         print(f"error: {exc}", file=sys.stderr)
@@ -459,6 +556,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.out:
         print(f"wrote {write_contact_config(params, report, args.out)}")
     return 0
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """``python -m exo_env.plant.contact_fit --gait NAME [--leg NAME] [--out FILE] [options]``."""
+    parser = argparse.ArgumentParser(
+        prog="python -m exo_env.plant.contact_fit",
+        description="Identify the ground-contact model constants from a gait cycle's measured GRF.",
+    )
+    add_fit_arguments(parser)
+    parser.add_argument("--out", default=None, help="write the fitted constants to this YAML file")
+    return run_fit(parser.parse_args(argv))
 
 
 if __name__ == "__main__":

@@ -67,6 +67,7 @@ import numba
 import numpy as np
 
 from exo_env.params import ConfigError, ParamGroup, as_array, config_path, load_yaml_mapping, param
+from exo_env.paths import CONFIG_DIR
 
 __all__ = [
     "LEG_ARRAY_FIELDS",
@@ -82,6 +83,8 @@ __all__ = [
     "inverse_dynamics",
     "knee_moment_of_grf",
     "leg_params_of_gait",
+    "resolve_gait_leg",
+    "DEFAULT_GAIT_LEG",
     "linear_knee_gain",
     "mass_matrix",
     "shank_dynamics",
@@ -179,18 +182,41 @@ class LegParams(ParamGroup):
         return as_array(self, LEG_ARRAY_FIELDS)
 
 
-def leg_params_of_gait(cycle: Any) -> LegParams:
-    """The leg parameters a gait cycle's sidecar names (key ``leg_params``, a name in
-    ``configs/leg/`` or a YAML path; default ``thesis_humod``). One check for the environment
-    and ``exo gait check``: errors name the sidecar and the key."""
-    name = cycle.meta.get("leg_params", "thesis_humod")
+# The leg of a gait whose sidecar names none: the thesis's HuMoD subject (its segment lengths
+# and inertias are those the thesis's plant was built with).
+DEFAULT_GAIT_LEG = "thesis_humod"
+
+
+def resolve_gait_leg(cycle: Any) -> tuple[LegParams, str]:
+    """The leg parameters of a gait cycle and a one-line statement of where they come from.
+
+    The sidecar key ``leg_params`` names a set in ``configs/leg/`` or a YAML file; a relative
+    path resolves against the sidecar's folder (``cycle.folder``), so a gait folder can be moved
+    or used from any current directory. Without the key: :data:`DEFAULT_GAIT_LEG`. The one
+    resolution for the environment, ``exo fit-grf`` and ``exo gait check``; errors name the
+    sidecar and the key."""
+    name = cycle.meta.get("leg_params")
+    if name is None:
+        leg = LegParams.load(DEFAULT_GAIT_LEG)
+        return leg, f"leg '{DEFAULT_GAIT_LEG}' (default: the sidecar of '{cycle.name}' has no 'leg_params')"
     where = f"{cycle.name}.json: sidecar key 'leg_params'"
     if not isinstance(name, str) or not name.strip():
         raise ConfigError(f"{where} must be a configuration name (configs/leg/) or a path to a YAML file, got {name!r}")
+    target: str | Path = name
+    folder = getattr(cycle, "folder", None)
+    if not (CONFIG_DIR / "leg" / f"{name}.yaml").is_file() and folder is not None and not Path(name).is_absolute():
+        target = Path(folder) / name
     try:
-        return LegParams.load(name)
+        leg = LegParams.load(target)
     except ConfigError as exc:
         raise ConfigError(f"{where}: {exc}") from None
+    return leg, f"leg '{name}' (sidecar 'leg_params' of '{cycle.name}'" + (
+        f", {target})" if isinstance(target, Path) else ")")
+
+
+def leg_params_of_gait(cycle: Any) -> LegParams:
+    """The leg parameters of a gait cycle (:func:`resolve_gait_leg`, without the statement)."""
+    return resolve_gait_leg(cycle)[0]
 
 
 LEG_ARRAY_FIELDS: tuple[str, ...] = (*_SEGMENT_KEYS, "knee_friction_nms", "gravity_m_s2")
