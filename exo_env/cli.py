@@ -89,11 +89,11 @@ def _cmd_gait(args: argparse.Namespace) -> int:
         if not args.path:
             raise SystemExit("exo gait check: give the path of a gait CSV")
         from exo_env.params import ConfigError
-        from exo_env.plant.leg import leg_params_of_gait
+        from exo_env.plant.leg import resolve_gait_leg
 
         try:
             g = load_gait(args.path)
-            leg_params_of_gait(g)  # the sidecar's leg parameters, checked as the environment checks them
+            _, leg_note = resolve_gait_leg(g)  # the sidecar's leg parameters, checked as the environment checks them
         except (GaitDataError, ConfigError) as exc:
             print(f"invalid: {exc}", file=sys.stderr)
             return 1
@@ -101,7 +101,7 @@ def _cmd_gait(args: argparse.Namespace) -> int:
         import numpy as np
 
         print(f"ok: {g.name}: {g.n_samples} samples at {1 / g.dt_s:.0f} Hz, period {g.period_s:.3f} s, "
-              f"knee angle {np.degrees(ang['psi'].min()):.1f}–{np.degrees(ang['psi'].max()):.1f} deg")
+              f"knee angle {np.degrees(ang['psi'].min()):.1f}–{np.degrees(ang['psi'].max()):.1f} deg; {leg_note}")
         return 0
     if args.action == "build-default":
         from exo_env.gait import build_default

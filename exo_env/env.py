@@ -18,7 +18,7 @@ from exo_env.checks import integer_in, is_real, real_in
 from exo_env.gait import GaitCycle, load_gait
 from exo_env.paths import CONFIG_DIR
 from exo_env.plant import kernel as K
-from exo_env.plant.contact import ContactParams
+from exo_env.plant.contact import ContactParams, gait_contact_config
 from exo_env.plant.hydraulics import ForceLevels, HydraulicParams
 from exo_env.plant.leg import LegParams, leg_params_of_gait
 from exo_env.plant.plant import GRF_MODES, IntegratorSettings, Plant
@@ -294,14 +294,7 @@ class KneeExoEnv(gym.Env):
             return contact
         if contact is not None:
             return ContactParams.load(contact)
-        path = CONFIG_DIR / "contact" / f"{self.gait_cycle.name}.yaml"
-        if not path.exists():
-            raise ValueError(
-                f"grf='model' needs a contact model fitted to gait '{self.gait_cycle.name}' "
-                f"(expected {path.name} in configs/contact/): run `exo fit-grf --gait ...`, pass "
-                "contact=NAME_OR_PATH, or use grf='data'"
-            )
-        return ContactParams.load(path)
+        return ContactParams.load(gait_contact_config(self.gait_cycle))
 
     def _build_plant(
         self, time_scale: float, leg: LegParams, hydraulics: HydraulicParams | None = None,

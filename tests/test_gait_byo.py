@@ -145,3 +145,21 @@ def test_a_relative_leg_params_path_resolves_against_the_sidecar_folder(tmp_path
     csv2 = gv.write(dataclasses.replace(g, name="walker2"), folder, meta={"leg_params": "legs/none.yaml"})
     with pytest.raises(Exception, match="walker2.json: sidecar key 'leg_params'.*legs/none.yaml"):
         resolve_gait_leg(load_gait(csv2))
+
+
+def test_a_sidecar_contact_params_path_is_the_gaits_default_contact_model(tmp_path, monkeypatch):
+    from exo_env.env import KneeExoEnv
+    from exo_env.plant.contact import ContactParams
+
+    folder = tmp_path / "walker"
+    folder.mkdir()
+    own = ContactParams.load("opensim_subject01").replace(toe_stiffness_y_n_m=12345.0)
+    (folder / "contact.yaml").write_text("".join(f"{k}: {v!r}\n" for k, v in own.to_dict().items()))
+    g = load_gait("opensim_subject01")
+    csv = gv.write(dataclasses.replace(g, name="walker"), folder, meta={"contact_params": "contact.yaml"})
+    monkeypatch.chdir(tmp_path)
+    assert KneeExoEnv(gait=str(csv)).contact.toe_stiffness_y_n_m == 12345.0
+    # without the key a user's gait has no fitted model: the error says how to get one
+    bare = gv.write(dataclasses.replace(g, name="bare"), folder)
+    with pytest.raises(ValueError, match="contact_params"):
+        KneeExoEnv(gait=str(bare))

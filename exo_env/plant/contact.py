@@ -297,3 +297,23 @@ def knee_moment_series(force: np.ndarray, contact_point: np.ndarray, knee: np.nd
     _moment_series(_as_points("force", force, n), _as_points("contact_point", contact_point, n),
                    _as_points("knee", knee, n), out)
     return out
+
+
+def gait_contact_config(cycle) -> str | Path:
+    """The contact model of a gait cycle when none is given: the sidecar key ``contact_params``
+    (a name in ``configs/contact/`` or a YAML path, relative to the sidecar's folder), else the
+    shipped fit ``configs/contact/NAME.yaml``. ``ValueError`` naming both places when neither exists."""
+    from exo_env.gait.sidecar import sidecar_config  # the gait package imports the plant
+    from exo_env.paths import CONFIG_DIR
+
+    named = sidecar_config(cycle, "contact_params", "contact")
+    if named is not None:
+        return named
+    path = CONFIG_DIR / "contact" / f"{cycle.name}.yaml"
+    if not path.exists():
+        raise ValueError(
+            f"grf='model' needs a contact model fitted to gait '{cycle.name}' (a sidecar key 'contact_params', or "
+            f"{path.name} in configs/contact/): run `exo fit-grf --gait ... --out DIR/contact.yaml` and add "
+            "\"contact_params\": \"contact.yaml\" to the sidecar, pass contact=NAME_OR_PATH, or use grf='data'"
+        )
+    return path

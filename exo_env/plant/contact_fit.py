@@ -43,6 +43,7 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import math
+import os
 import sys
 from pathlib import Path
 from typing import Any, Sequence
@@ -555,6 +556,9 @@ def run_fit(args: argparse.Namespace) -> int:
         print(f"  {name:24s} {value:.6g}")
     if args.out:
         print(f"wrote {write_contact_config(params, report, args.out)}")
+        if "contact_params" not in gait.meta and gait.folder is not None:
+            print("  to use it with this gait by default (env, exo compare --gaits), add to its sidecar: "
+                  f"\"contact_params\": \"{os.path.relpath(Path(args.out).resolve(), gait.folder)}\"")
     return 0
 
 

@@ -67,7 +67,6 @@ import numba
 import numpy as np
 
 from exo_env.params import ConfigError, ParamGroup, as_array, config_path, load_yaml_mapping, param
-from exo_env.paths import CONFIG_DIR
 
 __all__ = [
     "LEG_ARRAY_FIELDS",
@@ -191,25 +190,20 @@ def resolve_gait_leg(cycle: Any) -> tuple[LegParams, str]:
     """The leg parameters of a gait cycle and a one-line statement of where they come from.
 
     The sidecar key ``leg_params`` names a set in ``configs/leg/`` or a YAML file; a relative
-    path resolves against the sidecar's folder (``cycle.folder``), so a gait folder can be moved
-    or used from any current directory. Without the key: :data:`DEFAULT_GAIT_LEG`. The one
-    resolution for the environment, ``exo fit-grf`` and ``exo gait check``; errors name the
-    sidecar and the key."""
-    name = cycle.meta.get("leg_params")
-    if name is None:
+    path resolves against the sidecar's folder (:func:`exo_env.gait.sidecar.sidecar_config`).
+    Without the key: :data:`DEFAULT_GAIT_LEG`. The one resolution for the environment,
+    ``exo fit-grf`` and ``exo gait check``; errors name the sidecar and the key."""
+    from exo_env.gait.sidecar import sidecar_config  # the gait package imports the plant
+
+    target = sidecar_config(cycle, "leg_params", "leg")
+    if target is None:
         leg = LegParams.load(DEFAULT_GAIT_LEG)
         return leg, f"leg '{DEFAULT_GAIT_LEG}' (default: the sidecar of '{cycle.name}' has no 'leg_params')"
-    where = f"{cycle.name}.json: sidecar key 'leg_params'"
-    if not isinstance(name, str) or not name.strip():
-        raise ConfigError(f"{where} must be a configuration name (configs/leg/) or a path to a YAML file, got {name!r}")
-    target: str | Path = name
-    folder = getattr(cycle, "folder", None)
-    if not (CONFIG_DIR / "leg" / f"{name}.yaml").is_file() and folder is not None and not Path(name).is_absolute():
-        target = Path(folder) / name
     try:
         leg = LegParams.load(target)
     except ConfigError as exc:
-        raise ConfigError(f"{where}: {exc}") from None
+        raise ConfigError(f"{cycle.name}.json: sidecar key 'leg_params': {exc}") from None
+    name = cycle.meta["leg_params"]
     return leg, f"leg '{name}' (sidecar 'leg_params' of '{cycle.name}'" + (
         f", {target})" if isinstance(target, Path) else ")")
 
