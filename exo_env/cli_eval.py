@@ -71,17 +71,43 @@ def _cmd_compare(args: argparse.Namespace) -> int:
                   f"{args.policy}", file=sys.stderr)
             return 2
         controller_params = {"ppo": {"policy_dir": str(args.policy)}}
-    n = len(controllers) * len(scenarios) * seeds
+    gaits = None
+    if args.gaits:
+        from exo_env.compare_gaits import expand_gaits
+
+        if args.gait != DEFAULT_GAIT or args.oracle is not None:
+            print("exo compare: --gaits replaces --gait, and --oracle is for one gait: drop one", file=sys.stderr)
+            return 2
+        try:
+            gaits = expand_gaits(_names(args.gaits) or [])
+        except ValueError as exc:
+            print(f"exo compare: {exc}", file=sys.stderr)
+            return 2
+    elif args.contact is not None and len(args.contact) != 1:
+        print("exo compare: --contact takes one model per gait (one gait: --gait)", file=sys.stderr)
+        return 2
+    n = len(controllers) * len(scenarios) * seeds * (len(gaits) if gaits else 1)
+    where = f"{len(gaits)} gait(s) {', '.join(gaits)}" if gaits else f"gait '{args.gait}'"
     print(f"exo compare: {len(controllers)} controller(s) × {len(scenarios)} scenario(s) × {seeds} seed(s) = {n} runs "
-          f"on gait '{args.gait}' -> {args.out}", flush=True)
+          f"on {where} -> {args.out}", flush=True)
     try:
         with _terminate_cleanly():
-            res = run_compare(
-                args.out, controllers=controllers, scenarios=scenarios, gait=args.gait, seeds=seeds,
-                n_cycles=args.cycles, contact=args.contact, jobs=args.jobs, overwrite=args.overwrite,
-                figures=not args.no_figures, figure_scenarios=figure_scenarios, command=_command_line(),
-                controller_params=controller_params, oracle=args.oracle,
-            )
+            if gaits:
+                from exo_env.compare_gaits import run_compare_gaits
+
+                res = run_compare_gaits(
+                    args.out, gaits, controllers=controllers, scenarios=scenarios, seeds=seeds,
+                    n_cycles=args.cycles, contact=args.contact, jobs=args.jobs, overwrite=args.overwrite,
+                    figures=not args.no_figures, figure_scenarios=figure_scenarios, command=_command_line(),
+                    controller_params=controller_params,
+                )
+            else:
+                res = run_compare(
+                    args.out, controllers=controllers, scenarios=scenarios, gait=args.gait, seeds=seeds,
+                    n_cycles=args.cycles, contact=args.contact[0] if args.contact else None, jobs=args.jobs,
+                    overwrite=args.overwrite, figures=not args.no_figures, figure_scenarios=figure_scenarios,
+                    command=_command_line(), controller_params=controller_params, oracle=args.oracle,
+                )
     except RunError as exc:
         print(f"exo compare: {exc}", file=sys.stderr)
         return 2
@@ -90,6 +116,11 @@ def _cmd_compare(args: argparse.Namespace) -> int:
             raise
         print(f"exo compare: --oracle: {exc}", file=sys.stderr)
         return 2
+    if gaits and len(gaits) > 1:
+        print(f"wrote {Path(args.out) / 'summary.md'} (per gait and over gaits), summary.csv, summary.json, "
+              "aggregate.json, " + ("" if args.no_figures else "figures/compare__gaits__*.png, ")
+              + f"and per gait the single-gait layout in {Path(args.out)}/GAIT/ in {res.wall_time_s:.1f} s")
+        return 0
     print(f"wrote {Path(args.out) / 'summary.md'}, summary.csv, summary.json, aggregate.json, traces/"
           + ("" if args.no_figures else ", figures/") + f" in {res.wall_time_s:.1f} s")
     return 0
@@ -173,8 +204,13 @@ def add_subcommands(subparsers: argparse._SubParsersAction) -> None:
     c.add_argument("--gait", default=DEFAULT_GAIT, help="shipped gait name or path to a gait CSV")
     c.add_argument("--seeds", type=int, default=None, help="number of seeds, 0 … N-1 (default 5; --quick: 1)")
     c.add_argument("--cycles", type=int, default=None, help="gait cycles per run (default 1)")
-    c.add_argument("--contact", default=None, metavar="NAME_OR_YAML",
-                   help="ground-contact model for the GRF-model scenarios (default: the one fitted to the gait)")
+    c.add_argument("--gaits", nargs="+", metavar="NAME|PATH",
+                   help="compare on several gaits (shipped names, CSV paths, or 'all' = every shipped gait; "
+                        "'train'/'test' come with the gait library's split): runs in parallel, tables and a figure "
+                        "per gait and over gaits, the single-gait layout per gait in DIR/GAIT/")
+    c.add_argument("--contact", nargs="+", default=None, metavar="NAME_OR_YAML",
+                   help="ground-contact model for the GRF-model scenarios, one per gait (default: each gait's own: "
+                        "its sidecar's 'contact_params', else configs/contact/GAIT.yaml)")
     c.add_argument("--jobs", type=int, default=None, help="worker processes (default: the CPU count)")
     c.add_argument("--policy", default=None, metavar="DIR",
                    help="evaluate this policy as 'ppo' (a run directory of exo train ppo; default: the shipped one; "

@@ -194,25 +194,36 @@ def run_compare(
             write_trace(staging / "traces" / f"{outcome.spec.tag}.csv", outcome.trace)
 
         outcomes = run_many(specs, jobs=jobs, progress=progress, on_result=save_trace)
-        records = [o.record for o in outcomes]
-        aggregates = aggregate(records)
-        if figures:
-            wanted = set(figure_scenarios) if figure_scenarios else set(scenarios)
-            write_figures(staging / "figures", outcomes, aggregates, wanted)
-        wall = time.perf_counter() - t0
         settings = {"controllers": controllers, "scenarios": scenarios, "seeds": list(seeds), "gait": str(gait),
-                    "n_cycles": n_cycles or 1, "contact": contact, "wall_time_s": wall, "command": command,
+                    "n_cycles": n_cycles or 1, "contact": contact, "wall_time_s": 0.0, "command": command,
                     "controller_params": {k: dict(v) for k, v in (controller_params or {}).items()},
                     "oracle": None if oracle_doc is None else oracle_summary(oracle_doc, str(oracle))}
-        # the summaries last: their presence marks a complete directory
-        write_text_atomic(staging / "aggregate.json",
-                          json.dumps({"units": METRIC_UNITS, "settings": settings, "groups": aggregates}, indent=2,
-                                     allow_nan=False) + "\n")
-        header, rows = summary_table_rows(aggregates, controllers)
-        write_csv_atomic(staging / "summary.csv", header, rows)
-        write_text_atomic(staging / "summary.md", summary_markdown(aggregates, controllers, settings))
-        write_text_atomic(staging / "summary.json", json.dumps(records, indent=2, allow_nan=False) + "\n")
+        records, aggregates = write_compare_dir(staging, outcomes, controllers, settings, figures,
+                                                figure_scenarios, t0)
     return CompareResult(out, records, aggregates, time.perf_counter() - t0)
+
+
+def write_compare_dir(
+    staging: Path, outcomes: Sequence[RunOutcome], controllers: Sequence[str], settings: dict[str, Any],
+    figures: bool, figure_scenarios: Sequence[str] | None, t0: float,
+) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
+    """The files of one gait's comparison (all but the traces, written as the runs finish) into
+    ``staging``: figures, then the summaries (their presence marks a complete directory).
+    ``settings["wall_time_s"]`` is set to the time since ``t0``. Returns (records, aggregates)."""
+    records = [o.record for o in outcomes]
+    aggregates = aggregate(records)
+    if figures:
+        wanted = set(figure_scenarios) if figure_scenarios else set(settings["scenarios"])
+        write_figures(staging / "figures", outcomes, aggregates, wanted)
+    settings["wall_time_s"] = time.perf_counter() - t0
+    write_text_atomic(staging / "aggregate.json",
+                      json.dumps({"units": METRIC_UNITS, "settings": settings, "groups": aggregates}, indent=2,
+                                 allow_nan=False) + "\n")
+    header, rows = summary_table_rows(aggregates, controllers)
+    write_csv_atomic(staging / "summary.csv", header, rows)
+    write_text_atomic(staging / "summary.md", summary_markdown(aggregates, controllers, settings))
+    write_text_atomic(staging / "summary.json", json.dumps(records, indent=2, allow_nan=False) + "\n")
+    return records, aggregates
 
 
 def write_trace(path: Path, trace: Mapping[str, np.ndarray]) -> Path:
@@ -308,7 +319,6 @@ def summary_markdown(
 ) -> str:
     """The tables in the thesis's layout (parameter, unit, one column per controller, then the
     thesis's PD and MPC columns) as Markdown."""
-    by = _groups_by(aggregates)
     n_seeds = len(settings["seeds"])
     buf = io.StringIO()
     w = buf.write
@@ -324,10 +334,21 @@ def summary_markdown(
       "the brute-force FCS-MPC (decision time ≈ 0.35 ms, Fig. 4.21). The design specification "
       f"on the position error is ±{SPEC_MAX_POS_ERR_DEG:g}°. Rows below the rule are not in the "
       "thesis's tables.\n")
+    w(tables_markdown(aggregates, controllers))
+    if settings.get("oracle"):
+        w(oracle_markdown(settings["oracle"], aggregates, controllers))
+    return buf.getvalue()
+
+
+def tables_markdown(aggregates: Sequence[Mapping[str, Any]], controllers: Sequence[str], heading: str = "##") -> str:
+    """The thesis-layout tables of ``aggregates`` (one gait), each under a ``heading`` title."""
+    buf = io.StringIO()
+    w = buf.write
+    by = _groups_by(aggregates)
     current = None
     for name, caption, side, scenario, with_thesis in _table_parts(aggregates):
         if name != current:
-            w(f"\n## {name}: {caption}\n")
+            w(f"\n{heading} {name}: {caption}\n")
             current = name
         w(f"\n**{side + ' — ' if side else ''}scenario `{scenario}`** ({get_scenario(scenario).description})\n\n")
         cols = ["Parameter", "Unit"] + [f"`{c}`" for c in controllers]
@@ -345,8 +366,6 @@ def summary_markdown(
                     v = _metric(thesis.get(f), key)
                     cells.append("" if v is None else ("≈" if key.startswith("decision") else "") + _fmt(v, key))
             w("| " + " | ".join(cells) + " |\n")
-    if settings.get("oracle"):
-        w(oracle_markdown(settings["oracle"], aggregates, controllers))
     return buf.getvalue()
 
 

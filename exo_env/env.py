@@ -16,7 +16,6 @@ from gymnasium import spaces
 from exo_env import env_kernel as EK
 from exo_env.checks import integer_in, is_real, real_in
 from exo_env.gait import GaitCycle, load_gait
-from exo_env.paths import CONFIG_DIR
 from exo_env.plant import kernel as K
 from exo_env.plant.contact import ContactParams, gait_contact_config
 from exo_env.plant.hydraulics import ForceLevels, HydraulicParams

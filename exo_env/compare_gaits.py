@@ -1,0 +1,253 @@
+"""``exo compare --gaits``: the comparison on several gait cycles at once.
+
+All runs (controllers × scenarios × seeds × gaits) go to one process pool
+(:func:`exo_env.harness.run_many`). Output directory:
+
+* ``GAIT/``: per gait the single-gait layout of :mod:`exo_env.compare` (summary.md, .csv, .json,
+  aggregate.json, traces/, figures/);
+* ``summary.md``: one block of tables per gait, then an "over gaits" block whose cells are the
+  mean over the gaits of the per-gait means (± the sample std of those means over the gaits;
+  worst run over all gaits in brackets);
+* ``summary.csv`` (the tables with a leading ``gait`` column, ``over gaits`` for the last block),
+  ``summary.json`` (every run), ``aggregate.json`` (per gait and over gaits);
+* ``figures/compare__gaits__SCENARIO.png``: per metric one panel, one bar group per gait (and one
+  for the mean over gaits), one bar per controller.
+
+Each gait uses its own contact model (the one its sidecar names, ``contact_params``, or the
+shipped fit ``configs/contact/NAME.yaml``), unless one is given per gait.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import time
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from exo_env import compare as C
+from exo_env.figures import pyplot, save_figure
+from exo_env.gait import list_shipped_gaits, load_gait
+from exo_env.harness import RunOutcome, get_scenario, make_specs, print_progress, run_many
+from exo_env.metrics import METRIC_UNITS
+from exo_env.outdir import atomic_output_dir
+from exo_env.trace import write_csv_atomic, write_text_atomic
+
+OVER_GAITS = "over gaits"
+# Named sets of gaits. The gait library's train/test split will add "train" and "test" here.
+GAIT_SETS: dict[str, Callable[[], list[str]]] = {"all": list_shipped_gaits}
+PENDING_GAIT_SETS = ("train", "test")
+FIGURE_METRICS = ("e_pos_rms_deg", "max_abs_pos_err_deg", "e_vel_rms_rad_s", "e_mgrf_rms_nm", "energy_in_j",
+                  "n_force_switches")
+
+
+def expand_gaits(names: Sequence[str]) -> list[str]:
+    """Gait arguments -> gait names or CSV paths: a set name (``all`` = every shipped gait), a
+    shipped gait name or a path; duplicates (same file name) are an error."""
+    out: list[str] = []
+    for name in names:
+        if name in GAIT_SETS:
+            out += GAIT_SETS[name]()
+        elif name in PENDING_GAIT_SETS:
+            raise ValueError(f"--gaits {name}: the '{name}' split needs the gait library's train/test split, which "
+                             "is not shipped yet; name the gaits (shipped names or CSV paths) or use 'all'")
+        else:
+            out.append(name)
+    stems = [Path(g).stem for g in out]
+    dupes = sorted({s for s in stems if stems.count(s) > 1})
+    if dupes:
+        raise ValueError(f"--gaits: several gaits named {', '.join(dupes)} (a gait is named by its file name; "
+                         "the per-gait folders and tables need distinct names)")
+    if not out:
+        raise ValueError("--gaits: no gaits given")
+    return out
+
+
+def gait_contacts(gaits: Sequence[str], contact: str | Sequence[str] | None, scenarios: Sequence[str]
+                  ) -> list[str | None]:
+    """The contact model of each gait: ``contact`` one per gait, else each gait's own (checked
+    here, before any run, when a scenario uses the GRF model)."""
+    if contact is not None:
+        contacts = [contact] if isinstance(contact, str) else list(contact)
+        if len(contacts) != len(gaits):
+            raise ValueError(f"--contact: give one contact model per gait ({len(gaits)}), got {len(contacts)}; "
+                             "without --contact each gait uses its own fitted model")
+        return [str(c) for c in contacts]
+    from exo_env.plant.contact import gait_contact_config
+
+    if any(get_scenario(s).env_kwargs().get("grf", "model") == "model" for s in scenarios):
+        for g in gaits:
+            gait_contact_config(load_gait(g))  # a clear error now rather than in a worker
+    return [None] * len(gaits)
+
+
+def over_gaits(aggregates: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
+    """Per (controller, scenario): the mean over the gaits of the per-gait means, the sample std
+    of those means over the gaits (None for one gait), the worst run over all gaits."""
+    groups: dict[tuple[str, str], list[Mapping[str, Any]]] = {}
+    for g in aggregates:
+        groups.setdefault((g["controller"], g["scenario"]), []).append(g)
+    result = []
+    for (controller, scenario), gs in groups.items():
+        entry: dict[str, Any] = {"controller": controller, "scenario": scenario, "gait": OVER_GAITS,
+                                 "gaits": [g["gait"] for g in gs], "n_gaits": len(gs),
+                                 "n_runs": sum(g["n_runs"] for g in gs),
+                                 "n_terminated": sum(g["n_terminated"] for g in gs),
+                                 "mean": {}, "std": {}, "worst": {}}
+        for m in gs[0]["mean"]:
+            means = [g["mean"].get(m) for g in gs]
+            worsts = [g["worst"].get(m) for g in gs]
+            if any(v is None for v in means):
+                entry["mean"][m] = entry["std"][m] = entry["worst"][m] = None
+                continue
+            arr = np.asarray(means, dtype=float)
+            worst = np.asarray(worsts, dtype=float).max(axis=0)
+
+            def plain(x: Any) -> Any:
+                return [float(v) for v in x] if np.ndim(x) else float(x)
+
+            entry["mean"][m] = plain(arr.mean(axis=0))
+            entry["std"][m] = plain(arr.std(axis=0, ddof=1)) if len(gs) > 1 else None
+            entry["worst"][m] = plain(worst)
+        result.append(entry)
+    return result
+
+
+def run_compare_gaits(
+    out: str | Path,
+    gaits: Sequence[str],
+    controllers: Sequence[str] | None = None,
+    scenarios: Sequence[str] | None = None,
+    seeds: int | Sequence[int] = C.DEFAULT_SEEDS,
+    n_cycles: int | None = None,
+    contact: str | Sequence[str] | None = None,
+    jobs: int | None = None,
+    overwrite: bool = False,
+    figures: bool = True,
+    figure_scenarios: Sequence[str] | None = None,
+    progress: Callable[..., None] | None = print_progress,
+    command: str = "",
+    controller_params: Mapping[str, Mapping[str, Any]] | None = None,
+) -> C.CompareResult:
+    """:func:`exo_env.compare.run_compare` on every gait of ``gaits`` (see :func:`expand_gaits`),
+    in one process pool; the layout of the module docstring. One gait: the single-gait layout."""
+    gaits = expand_gaits(gaits)
+    if len(gaits) == 1:
+        one = None if contact is None else gait_contacts(gaits, contact, [])[0]
+        return C.run_compare(out, controllers, scenarios, gait=gaits[0], seeds=seeds, n_cycles=n_cycles,
+                             contact=one, jobs=jobs, overwrite=overwrite, figures=figures,
+                             figure_scenarios=figure_scenarios, progress=progress, command=command,
+                             controller_params=controller_params)
+    t0 = time.perf_counter()
+    out = Path(out)
+    controllers = list(controllers) if controllers else C.registered_controllers()
+    if not controllers:
+        raise ValueError("no controllers registered (baselines.registry is missing); name some with --controllers")
+    scenarios = list(scenarios) if scenarios else list(C.THESIS_SCENARIOS)
+    for s in scenarios:
+        get_scenario(s)
+    if isinstance(seeds, (int, np.integer)):
+        if seeds < 1:
+            raise ValueError(f"seeds must be >= 1, got {seeds}")
+        seeds = list(range(int(seeds)))
+    names = [load_gait(g).name for g in gaits]
+    contacts = gait_contacts(gaits, contact, scenarios)
+    specs = []
+    for g, c in zip(gaits, contacts):
+        specs += make_specs(controllers, scenarios, list(seeds), gait=g, n_cycles=n_cycles,
+                            env_overrides={"contact": c} if c else None, controller_params=controller_params)
+    folder_of = dict(zip(gaits, names))
+    with atomic_output_dir(out, overwrite) as staging:
+        def save_trace(outcome: RunOutcome) -> None:
+            C.write_trace(staging / folder_of[outcome.spec.gait] / "traces" / f"{outcome.spec.tag}.csv",
+                          outcome.trace)
+
+        outcomes = run_many(specs, jobs=jobs, progress=progress, on_result=save_trace)
+        per_gait: list[dict[str, Any]] = []
+        settings_of: dict[str, dict[str, Any]] = {}
+        for g, name, c in zip(gaits, names, contacts):
+            mine = [o for o in outcomes if o.spec.gait == g]
+            settings = {"controllers": controllers, "scenarios": scenarios, "seeds": list(seeds), "gait": str(g),
+                        "n_cycles": n_cycles or 1, "contact": c or "the gait's own", "wall_time_s": 0.0,
+                        "command": command,
+                        "controller_params": {k: dict(v) for k, v in (controller_params or {}).items()},
+                        "oracle": None}
+            _, aggs = C.write_compare_dir(staging / name, mine, controllers, settings, figures, figure_scenarios, t0)
+            per_gait += aggs
+            settings_of[name] = settings
+        pooled = over_gaits(per_gait)
+        records = [o.record for o in outcomes]
+        wall = time.perf_counter() - t0
+        settings = {"controllers": controllers, "scenarios": scenarios, "seeds": list(seeds), "gaits": gaits,
+                    "gait_names": names, "contacts": [c or "the gait's own" for c in contacts],
+                    "n_cycles": n_cycles or 1, "wall_time_s": wall, "command": command}
+        if figures:
+            for scenario in scenarios:
+                plot_over_gaits(per_gait, pooled, controllers, names, scenario,
+                                staging / "figures" / f"compare__gaits__{scenario}.png")
+        write_text_atomic(staging / "aggregate.json", json.dumps(
+            {"units": METRIC_UNITS, "settings": settings, "groups": per_gait, "over_gaits": pooled}, indent=2,
+            allow_nan=False) + "\n")
+        header, rows = [], []
+        for name in [*names, OVER_GAITS]:
+            aggs = pooled if name == OVER_GAITS else [a for a in per_gait if a["gait"] == name]
+            h, r = C.summary_table_rows(aggs, controllers)
+            header = ["gait", *h]
+            rows += [[name, *row] for row in r]
+        write_csv_atomic(staging / "summary.csv", header, rows)
+        write_text_atomic(staging / "summary.md", summary_markdown(per_gait, pooled, controllers, names, settings))
+        write_text_atomic(staging / "summary.json", json.dumps(records, indent=2, allow_nan=False) + "\n")
+    return C.CompareResult(out, records, per_gait + pooled, time.perf_counter() - t0)
+
+
+def summary_markdown(per_gait: Sequence[Mapping[str, Any]], pooled: Sequence[Mapping[str, Any]],
+                     controllers: Sequence[str], names: Sequence[str], settings: Mapping[str, Any]) -> str:
+    buf = io.StringIO()
+    w = buf.write
+    w(f"# Controller comparison over {len(names)} gaits\n\n")
+    w(f"Gaits {', '.join(f'`{n}`' for n in names)}; {settings['n_cycles']} gait cycle(s) per run, seeds "
+      f"{C._seed_list(settings['seeds'])}; controllers {', '.join(f'`{c}`' for c in controllers)}.\n")
+    if settings.get("command"):
+        w(f"Command: `{settings['command']}` ({settings['wall_time_s']:.0f} s).\n")
+    w("\nOne block per gait (cells as in a single-gait comparison: mean ± sample std over the seeds (worst case); "
+      "the per-gait folders hold the traces and run figures), then the block **over gaits**: the mean over the "
+      "gaits of the per-gait means ± the sample std of those means over the gaits (the worst run over all gaits). "
+      "† = at least one run ended early. Contact model per gait: "
+      + ", ".join(f"`{n}`: {c}" for n, c in zip(names, settings["contacts"])) + ". The thesis's columns are its "
+      "HuMoD results, for reference.\n")
+    for name in names:
+        w(f"\n## Gait `{name}`\n")
+        w(C.tables_markdown([a for a in per_gait if a["gait"] == name], controllers, heading="###"))
+    w(f"\n## Over gaits ({len(names)} gaits: mean of the per-gait means)\n")
+    w(C.tables_markdown(pooled, controllers, heading="###"))
+    return buf.getvalue()
+
+
+def plot_over_gaits(per_gait: Sequence[Mapping[str, Any]], pooled: Sequence[Mapping[str, Any]],
+                    controllers: Sequence[str], names: Sequence[str], scenario: str, path: Path) -> Path:
+    """Per metric one panel; one bar group per gait and one for the mean over gaits; a bar per
+    controller (mean over seeds, error bar = std over seeds; over gaits: std over the gaits)."""
+    plt = pyplot()
+    labels = {k: f"{p} [{u}]" for k, p, u in C.ROWS}
+    by = {(a["controller"], a["gait"]): a for a in [*per_gait, *pooled] if a["scenario"] == scenario}
+    groups = [*names, OVER_GAITS]
+    fig, axes = plt.subplots(2, 3, figsize=(4 + 2.2 * len(groups), 7))
+    width = 0.8 / max(1, len(controllers))
+    x = np.arange(len(groups))
+    for ax, key in zip(axes.ravel(), FIGURE_METRICS):
+        for j, c in enumerate(controllers):
+            m = [by[(c, g)]["mean"].get(key) if (c, g) in by else None for g in groups]
+            e = [by[(c, g)]["std"].get(key) if (c, g) in by else None for g in groups]
+            ax.bar(x - 0.4 + width * (j + 0.5), [np.nan if v is None else v for v in m], width,
+                   yerr=[0.0 if v is None else v for v in e], capsize=2, label=c)
+        if key == "max_abs_pos_err_deg":
+            ax.axhline(C.SPEC_MAX_POS_ERR_DEG, color="0.4", ls=":", lw=1)
+        ax.set_title(labels[key], fontsize=9)
+        ax.set_xticks(x, groups, fontsize=8, rotation=15)
+    axes.ravel()[0].legend(fontsize=8)
+    fig.suptitle(f"scenario {scenario}: per gait and over gaits")
+    fig.tight_layout()
+    return save_figure(fig, path)

@@ -1,0 +1,98 @@
+"""``exo compare --gaits``: several gaits in one comparison, per gait and over gaits."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+import gait_variants as gv
+from exo_env.compare_gaits import OVER_GAITS, expand_gaits, over_gaits, plot_over_gaits, run_compare_gaits
+
+SETTINGS = dict(controllers=["nearest-level"], scenarios=["nominal"], seeds=2, jobs=2, progress=None)
+
+
+@pytest.fixture(scope="module")
+def two_gaits(tmp_path_factory):
+    folder = tmp_path_factory.mktemp("gaits")
+    # a slower copy of the shipped gait; its sidecar names the shipped contact model
+    slow = gv.write(gv.time_scaled(1.2), folder, meta={"contact_params": "opensim_subject01"})
+    out = folder / "cmp"
+    # figures: the per-gait run figures are the single-gait ones (tested there); the over-gaits one below
+    res = run_compare_gaits(out, ["opensim_subject01", str(slow)], figures=False, **SETTINGS)
+    return out, res, slow
+
+
+def test_per_gait_folders_have_the_single_gait_layout(two_gaits):
+    out, _, slow = two_gaits
+    for name in ("opensim_subject01", slow.stem):
+        files = {p.name for p in (out / name).iterdir()}
+        assert {"summary.md", "summary.csv", "summary.json", "aggregate.json", "traces"} <= files
+        assert len(list((out / name / "traces").glob("*.csv"))) == 2  # 1 controller x 1 scenario x 2 seeds
+        assert json.loads((out / name / "summary.json").read_text())[0]["gait"] == name
+    doc = json.loads((out / "aggregate.json").read_text())
+    png = plot_over_gaits(doc["groups"], doc["over_gaits"], ["nearest-level"], doc["settings"]["gait_names"],
+                          "nominal", out.parent / "gaits.png")
+    assert png.stat().st_size > 10_000
+
+
+def test_over_gaits_is_the_mean_of_the_per_gait_means(two_gaits):
+    out, _, slow = two_gaits
+    records = json.loads((out / "summary.json").read_text())
+    assert len(records) == 4
+    by_gait: dict[str, list[float]] = {}
+    for r in records:
+        by_gait.setdefault(r["gait"], []).append(r["metrics"]["e_pos_rms_deg"])
+    assert set(by_gait) == {"opensim_subject01", slow.stem}
+    # the slower gait has 1.2x the steps
+    steps = {r["gait"]: r["n_steps"] for r in records}
+    assert steps[slow.stem] == pytest.approx(1.2 * steps["opensim_subject01"], abs=1)
+    per_gait_means = [sum(v) / len(v) for v in by_gait.values()]
+    doc = json.loads((out / "aggregate.json").read_text())
+    pooled = {(g["controller"], g["scenario"]): g for g in doc["over_gaits"]}[("nearest-level", "nominal")]
+    assert pooled["mean"]["e_pos_rms_deg"] == pytest.approx(sum(per_gait_means) / 2, rel=1e-12)
+    assert pooled["worst"]["e_pos_rms_deg"] == pytest.approx(max(max(v) for v in by_gait.values()), rel=1e-12)
+    d = per_gait_means[0] - per_gait_means[1]
+    assert pooled["std"]["e_pos_rms_deg"] == pytest.approx(abs(d) / np.sqrt(2), rel=1e-9)  # sample std of two
+    assert pooled["n_runs"] == 4 and pooled["n_gaits"] == 2
+    md = (out / "summary.md").read_text()
+    assert md.startswith("# Controller comparison over 2 gaits")
+    assert f"## Gait `{slow.stem}`" in md and "## Over gaits" in md
+    assert f"{pooled['mean']['e_pos_rms_deg']:.2f}" in md.split("## Over gaits")[1]
+    csv = (out / "summary.csv").read_text().splitlines()
+    assert csv[0].startswith("gait,table,") and any(line.startswith(OVER_GAITS + ",") for line in csv)
+
+
+def test_one_gait_keeps_the_single_gait_layout(tmp_path):
+    res = run_compare_gaits(tmp_path / "one", ["opensim_subject01"], figures=False,
+                            **{**SETTINGS, "seeds": 1, "jobs": 1, "scenarios": ["no-grf"]})
+    assert (res.out / "traces").is_dir() and not (res.out / "opensim_subject01").exists()
+    assert (res.out / "summary.md").read_text().startswith("# Controller comparison\n")
+
+
+def test_gait_lists_and_contact_models_are_checked(tmp_path):
+    assert expand_gaits(["all"]) == ["opensim_subject01"]
+    with pytest.raises(ValueError, match="train/test split"):
+        expand_gaits(["train"])
+    with pytest.raises(ValueError, match="several gaits named"):
+        expand_gaits(["opensim_subject01", "x/opensim_subject01.csv"])
+    bare = gv.write(gv.time_scaled(0.85), tmp_path)  # no contact model of its own
+    with pytest.raises(ValueError, match="contact_params"):
+        run_compare_gaits(tmp_path / "c", ["opensim_subject01", str(bare)], **SETTINGS)
+    with pytest.raises(ValueError, match="one contact model per gait"):
+        run_compare_gaits(tmp_path / "c", ["opensim_subject01", str(bare)], contact=["opensim_subject01"], **SETTINGS)
+    assert over_gaits([]) == []
+
+
+def test_cli_compare_gaits(tmp_path, capsys):
+    from exo_env.cli import main
+
+    slow = gv.write(gv.time_scaled(1.2), tmp_path, meta={"contact_params": "opensim_subject01"})
+    argv = ["compare", "--controllers", "nearest-level", "--scenarios", "no-grf", "--seeds", "1", "--jobs", "2",
+            "--no-figures", "--gaits", "opensim_subject01", str(slow), "--out", str(tmp_path / "o")]
+    assert main(argv) == 0
+    assert "per gait and over gaits" in capsys.readouterr().out
+    assert (tmp_path / "o" / slow.stem / "summary.md").is_file()
+    assert main(["compare", "--gaits", "test", "--out", str(tmp_path / "p")]) == 2
+    assert "train/test split" in capsys.readouterr().err
