@@ -67,21 +67,27 @@ def expand_gaits(names: Sequence[str]) -> list[str]:
 
 
 def gait_contacts(gaits: Sequence[str], contact: str | Sequence[str] | None, scenarios: Sequence[str]
-                  ) -> list[str | None]:
-    """The contact model of each gait: ``contact`` one per gait, else each gait's own (checked
-    here, before any run, when a scenario uses the GRF model)."""
+                  ) -> tuple[list[str | None], list[str]]:
+    """The contact model of each gait for the env (None: the gait's own) and its label for the
+    tables: ``contact`` one per gait, else each gait's own (resolved here, before any run, when
+    a scenario uses the GRF model, so that a gait without one is a clear error now)."""
     if contact is not None:
         contacts = [contact] if isinstance(contact, str) else list(contact)
         if len(contacts) != len(gaits):
             raise ValueError(f"--contact: give one contact model per gait ({len(gaits)}), got {len(contacts)}; "
                              "without --contact each gait uses its own fitted model")
-        return [str(c) for c in contacts]
+        return [str(c) for c in contacts], [f"{c} (--contact)" for c in contacts]
     from exo_env.plant.contact import gait_contact_config
 
-    if any(get_scenario(s).env_kwargs().get("grf", "model") == "model" for s in scenarios):
-        for g in gaits:
-            gait_contact_config(load_gait(g))  # a clear error now rather than in a worker
-    return [None] * len(gaits)
+    if not any(get_scenario(s).env_kwargs().get("grf", "model") == "model" for s in scenarios):
+        return [None] * len(gaits), ["not used (no GRF-model scenario)"] * len(gaits)
+    labels = []
+    for g in gaits:
+        cycle = load_gait(g)
+        own = gait_contact_config(cycle)
+        labels.append(f"{cycle.meta['contact_params']} (sidecar 'contact_params')" if "contact_params" in cycle.meta
+                      else f"configs/contact/{Path(own).name}")
+    return [None] * len(gaits), labels
 
 
 def over_gaits(aggregates: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
@@ -136,7 +142,7 @@ def run_compare_gaits(
     in one process pool; the layout of the module docstring. One gait: the single-gait layout."""
     gaits = expand_gaits(gaits)
     if len(gaits) == 1:
-        one = None if contact is None else gait_contacts(gaits, contact, [])[0]
+        one = None if contact is None else gait_contacts(gaits, contact, [])[0][0]
         return C.run_compare(out, controllers, scenarios, gait=gaits[0], seeds=seeds, n_cycles=n_cycles,
                              contact=one, jobs=jobs, overwrite=overwrite, figures=figures,
                              figure_scenarios=figure_scenarios, progress=progress, command=command,
@@ -154,7 +160,7 @@ def run_compare_gaits(
             raise ValueError(f"seeds must be >= 1, got {seeds}")
         seeds = list(range(int(seeds)))
     names = [load_gait(g).name for g in gaits]
-    contacts = gait_contacts(gaits, contact, scenarios)
+    contacts, contact_labels = gait_contacts(gaits, contact, scenarios)
     specs = []
     for g, c in zip(gaits, contacts):
         specs += make_specs(controllers, scenarios, list(seeds), gait=g, n_cycles=n_cycles,
@@ -168,10 +174,10 @@ def run_compare_gaits(
         outcomes = run_many(specs, jobs=jobs, progress=progress, on_result=save_trace)
         per_gait: list[dict[str, Any]] = []
         settings_of: dict[str, dict[str, Any]] = {}
-        for g, name, c in zip(gaits, names, contacts):
+        for g, name, c, label in zip(gaits, names, contacts, contact_labels):
             mine = [o for o in outcomes if o.spec.gait == g]
             settings = {"controllers": controllers, "scenarios": scenarios, "seeds": list(seeds), "gait": str(g),
-                        "n_cycles": n_cycles or 1, "contact": c or "the gait's own", "wall_time_s": 0.0,
+                        "n_cycles": n_cycles or 1, "contact": label, "wall_time_s": 0.0,
                         "command": command,
                         "controller_params": {k: dict(v) for k, v in (controller_params or {}).items()},
                         "oracle": None}
@@ -182,7 +188,7 @@ def run_compare_gaits(
         records = [o.record for o in outcomes]
         wall = time.perf_counter() - t0
         settings = {"controllers": controllers, "scenarios": scenarios, "seeds": list(seeds), "gaits": gaits,
-                    "gait_names": names, "contacts": [c or "the gait's own" for c in contacts],
+                    "gait_names": names, "contacts": contact_labels,
                     "n_cycles": n_cycles or 1, "wall_time_s": wall, "command": command}
         if figures:
             for scenario in scenarios:

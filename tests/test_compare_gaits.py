@@ -59,6 +59,9 @@ def test_over_gaits_is_the_mean_of_the_per_gait_means(two_gaits):
     md = (out / "summary.md").read_text()
     assert md.startswith("# Controller comparison over 2 gaits")
     assert f"## Gait `{slow.stem}`" in md and "## Over gaits" in md
+    # each gait's own contact model, named
+    assert "`opensim_subject01`: configs/contact/opensim_subject01.yaml" in md
+    assert f"`{slow.stem}`: opensim_subject01 (sidecar 'contact_params')" in md
     assert f"{pooled['mean']['e_pos_rms_deg']:.2f}" in md.split("## Over gaits")[1]
     csv = (out / "summary.csv").read_text().splitlines()
     assert csv[0].startswith("gait,table,") and any(line.startswith(OVER_GAITS + ",") for line in csv)

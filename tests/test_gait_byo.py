@@ -86,6 +86,7 @@ def test_command_line_fit_on_a_users_gait_reports_the_forces_and_the_leg(tmp_pat
     assert "leg 'opensim_subject01' (sidecar 'leg_params'" in printed
     assert "% of the data's vertical force rms" in printed and "% of the data's fore-aft force rms" in printed
     assert "% of the data's rms" in out.read_text()
+    assert "\"contact_params\": \"contact.yaml\"" in printed  # how to make it the gait's default
     # the old fixed margin, now a CLI option, reproduces the failure with a message naming the heights
     assert main(["fit-grf", "--gait", str(csv), "--out", str(tmp_path / "x.yaml"), "--swing-clearance", "0.01"]) == 2
     assert "empty search box" in capsys.readouterr().err
