@@ -49,7 +49,6 @@ from pathlib import Path
 from typing import Any, Sequence
 
 import numpy as np
-from scipy import optimize
 
 from exo_env.params import ConfigError
 from exo_env.plant.contact import (
@@ -265,6 +264,8 @@ class _Problem:
 
     def solve_linear(self, outer: np.ndarray) -> tuple[np.ndarray, float]:
         """Best non-negative stiffnesses/dampings for the given nonlinear constants, and the cost."""
+        from scipy import optimize  # here, not at import: the exo command line builds its parser from this module
+
         self.n_evaluations += 1
         A = self.regressor(outer)
         norms = np.linalg.norm(A, axis=0)
@@ -405,6 +406,8 @@ def fit_contact_kinematics(
             f"{1e3 * ankle_swing:.1f} mm); use the automatic clearance or a smaller --swing-clearance"
         )
     x0 = lo + (hi - lo) * np.clip((x0 - lo) / (hi - lo), 1e-6, 1 - 1e-6)  # strictly inside
+    from scipy import optimize
+
     de = optimize.differential_evolution(
         problem.cost, bounds, x0=x0, seed=seed, maxiter=maxiter, popsize=popsize, tol=1e-10,
         polish=False, init="sobol",
