@@ -87,10 +87,7 @@ def _cmd_fit_grf(args: argparse.Namespace) -> int:
     from exo_env.plant import contact_fit
 
     check_output_file(args.out)  # before the fit
-    argv = ["--gait", args.gait, "--out", args.out]
-    if args.leg:
-        argv += ["--leg", args.leg]
-    return contact_fit.main(argv)
+    return contact_fit.run_fit(args)
 
 
 def _cmd_fit_cgb(args: argparse.Namespace) -> int:
@@ -113,11 +110,11 @@ def _cmd_gait(args: argparse.Namespace) -> int:
         if not args.path:
             raise SystemExit("exo gait check: give the path of a gait CSV")
         from exo_env.params import ConfigError
-        from exo_env.plant.leg import leg_params_of_gait
+        from exo_env.plant.leg import resolve_gait_leg
 
         try:
             g = load_gait(args.path)
-            leg_params_of_gait(g)  # the sidecar's leg parameters, checked as the environment checks them
+            _, leg_note = resolve_gait_leg(g)  # the sidecar's leg parameters, checked as the environment checks them
         except (GaitDataError, ConfigError) as exc:
             print(f"invalid: {exc}", file=sys.stderr)
             return 1
@@ -125,7 +122,7 @@ def _cmd_gait(args: argparse.Namespace) -> int:
         import numpy as np
 
         print(f"ok: {g.name}: {g.n_samples} samples at {1 / g.dt_s:.0f} Hz, period {g.period_s:.3f} s, "
-              f"knee angle {np.degrees(ang['psi'].min()):.1f}–{np.degrees(ang['psi'].max()):.1f} deg")
+              f"knee angle {np.degrees(ang['psi'].min()):.1f}–{np.degrees(ang['psi'].max()):.1f} deg; {leg_note}")
         return 0
     if args.action == "build-default":
         from exo_env.gait import build_default
@@ -208,10 +205,13 @@ def build_parser() -> argparse.ArgumentParser:
     fc.add_argument("--out", default=None, help="write the fitted CGB parameters to this YAML file")
     fc.set_defaults(func=_cmd_fit_cgb)
 
-    f = sub.add_parser("fit-grf", help="identify the ground-contact model from a gait's measured GRF")
-    f.add_argument("--gait", default="opensim_subject01")
-    f.add_argument("--leg", default=None, help="leg parameter set (default: the gait's)")
-    f.add_argument("--out", required=True, help="YAML file to write")
+    from exo_env.plant.contact_fit import add_fit_arguments
+
+    f = sub.add_parser("fit-grf", help="identify the ground-contact model from a gait's measured GRF",
+                       description="Identify the ground-contact (GRF) model constants from a gait cycle's measured "
+                       "GRF; reports e_MGRF and the vertical and fore-aft force errors as % of the data's rms.")
+    add_fit_arguments(f)
+    f.add_argument("--out", required=True, help="YAML file to write (e.g. configs/contact/NAME.yaml)")
     f.set_defaults(func=_cmd_fit_grf)
 
     g = sub.add_parser("gait", help="gait data: list shipped cycles, check a CSV, rebuild the default")
