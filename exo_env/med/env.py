@@ -15,7 +15,9 @@ from gymnasium import spaces
 from exo_env.gait import GaitCycle, load_gait
 from exo_env.med import cgb as K
 from exo_env.med import env_kernel as EK
+from exo_env.med import gait_kernel as GK
 from exo_env.med.env_kernel import BASE_NAMES, CMG_NAMES
+from exo_env.med.gait_plant import MED_SEGMENTS, GaitPlant, gait_plant
 from exo_env.med.params import ActuatorParams, CgbParams, cgb_array, load_actuator, load_cgb, table1_bounds
 from exo_env.med.state_map import RecordedSwing, recorded_swing
 from exo_env.sensors import NoiseSpec
@@ -30,6 +32,7 @@ NOISE_PRESETS = {
     "small": NoiseSpec(angle_std_rad=math.radians(0.5), rate_std_rad_s=0.05),
 }
 DISTURBANCE_SEGMENTS = {"swing_leg": K.DIST_SWING_TORQUE, "stance_leg": K.DIST_STANCE_TORQUE, "hip": K.DIST_HIP_PUSH}
+GAIT_T_MAX = 2.5  # s; plant="gait": the prescribed-input table spans 3 s from toe-off
 RANDOMIZE_KEYS = ("initial_state", "z_ref_range", "params")
 INITIAL_STATE_STD = (0.01, 0.05)   # rad, rad/s (SPEC-MED §4.2)
 
@@ -209,6 +212,7 @@ class MedSwingEnv(gym.Env):
         randomize: Mapping[str, Any] | None = None,
         n_steps: int = 1,
         render_mode: str | None = None,
+        med_segment: str = "shank",
     ) -> None:
         super().__init__()
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -217,9 +221,11 @@ class MedSwingEnv(gym.Env):
         self._renderer = None
         if plant not in PLANTS:
             raise ValueError(f"plant must be one of {PLANTS}, got {plant!r}")
-        if plant == "gait":
-            raise NotImplementedError("plant='gait' (the gait-driven swing-leg plant) is not implemented yet")
+        if med_segment not in MED_SEGMENTS:
+            raise ValueError(f"med_segment must be one of {MED_SEGMENTS}, got {med_segment!r}")
         self.plant_kind = plant
+        self.med_segment = med_segment
+        self._gait = plant == "gait"
         self.cgb = load_cgb(cgb)
         self.actuator = load_actuator(actuator)
         self.gait_cycle = gait if isinstance(gait, GaitCycle) else load_gait(gait)
@@ -249,6 +255,12 @@ class MedSwingEnv(gym.Env):
         self.noise = self._parse_noise(noise)
         self.disturbance = self._parse_disturbance(disturbance)
         self.randomize = self._parse_randomize(randomize)
+        self.gait_plant: GaitPlant | None = None
+        if self._gait:
+            self._check_gait_plant_options()
+            shipped = isinstance(gait, str) and gait == self.gait_cycle.name
+            self.gait_plant = gait_plant(gait if shipped else self.gait_cycle)
+            self._G = self.gait_plant.g_array(self.med_segment, 0.0)
 
         act = self.actuator
         self.is_cmg = act.kind == "cmg"
@@ -271,6 +283,7 @@ class MedSwingEnv(gym.Env):
         # state, inputs, accumulators and episode scalars are views of one buffer, so that
         # ``info`` is built from a single ``tolist`` (a step costs microseconds; see BENCHMARKS)
         self._W = np.zeros(4 + K.A_SIZE + K.O_SIZE + EK.S_SIZE)
+        self._y = np.zeros(4)  # gait plant: leg state [φ3, φ2, φ̇3, φ̇2] (gait_kernel)
         self._bind_views()
         self._A[:] = K.new_inputs()
         self._start_cache: dict[float, np.ndarray] = {}
@@ -282,6 +295,27 @@ class MedSwingEnv(gym.Env):
         self._bind()
 
     # ------------------------------------------------------------------------------ arguments
+    def _check_gait_plant_options(self) -> None:
+        """The gait plant is a single right swing driven by a torque source: the options that need
+        the CGB's own dynamics (CMG gimbal state, multi-step walking, slope, CGB disturbances and
+        parameter draws) raise instead of being silently ignored."""
+        if self.actuator.kind != "torque":
+            raise ValueError("plant='gait' supports actuator='torque' only (the CMG model runs on the CGB plant)")
+        if self.n_steps != 1:
+            raise ValueError("plant='gait' is a single recorded swing: n_steps must be 1")
+        if self.slope_rad != 0.0:
+            raise ValueError("plant='gait' walks on the recorded (level) ground: slope_rad must be 0")
+        if self.disturbance is not None:
+            raise ValueError("plant='gait' has no disturbance model: disturbance must be None")
+        if "params" in self.randomize:
+            raise ValueError("plant='gait': randomize['params'] draws CGB parameters, which this plant does not use")
+        if self.t_max > GAIT_T_MAX:
+            raise ValueError(f"plant='gait': t_max must be at most {GAIT_T_MAX} s (the prescribed-input table), "
+                             f"got {self.t_max}")
+        if self.substeps * 0.001 < self.dt - 1e-12:
+            raise ValueError("plant='gait' integrates with substeps of at most 1 ms (its input table): "
+                             f"substeps must be >= dt / 1 ms = {math.ceil(self.dt / 0.001 - 1e-9)}")
+
     @staticmethod
     def _limits(torque_limits: Sequence[float]) -> tuple[float, float]:
         try:
@@ -394,10 +428,15 @@ class MedSwingEnv(gym.Env):
         self._i_time, self._i_out, self._i_s, self._i_gamma = 4 + K.A_TIME, a, o, 4 + K.A_GAMMA
 
     def _bind(self) -> None:
+        if self._gait:
+            gp = self.gait_plant
+            self._step = _entry_point(GK.env_step, (0.0, self._y, self._x, gp.P, self._G, gp.T, self._A, self._out,
+                                                    self._S, self._zero_normals, self._lo, self._hi, self._obs))
         self._observe = _entry_point(EK.observe, (self._x, 0.0, self._S, self._zero_normals, self._lo, self._hi,
                                                   self._obs))
-        self._step = _entry_point(EK.env_step, (0.0, self._x, self._P, self._A, self._out, self._S,
-                                                self._zero_normals, self._lo, self._hi, self._obs))
+        if not self._gait:
+            self._step = _entry_point(EK.env_step, (0.0, self._x, self._P, self._A, self._out, self._S,
+                                                    self._zero_normals, self._lo, self._hi, self._obs))
 
     def render(self):
         """``rgb_array``: the walker, the target distance and the MED torque (uint8, H × W × 3)."""
@@ -453,6 +492,10 @@ class MedSwingEnv(gym.Env):
         if "params" in rz:
             self.plant_cgb = self._draw_params(rng, rz["params"])
             self._P[:] = cgb_array(self.plant_cgb, self.slope_rad)
+        if self._gait:
+            if options.get("state") is not None:
+                raise ValueError("options['state'] (a CGB state) does not apply to plant='gait'; use start_phase")
+            return self._reset_gait(rng, phase, z_ref)
         if phase not in self._start_cache:
             if len(self._start_cache) > 64:
                 self._start_cache.clear()
@@ -495,6 +538,38 @@ class MedSwingEnv(gym.Env):
         self._gamma_rate = 0.0
         obs = np.empty(len(self.observation_names), dtype=np.float32)
         self._observe(self._x, float(A[K.A_GAMMA]), S, self._next_normals(), self._lo, self._hi, obs)
+        return obs, self._info(False)
+
+    def _reset_gait(self, rng: np.random.Generator, phase: float, z_ref: float):
+        gp = self.gait_plant
+        t0 = phase * self.swing.duration_s
+        y = gp.reference_state(t0)
+        if "initial_state" in self.randomize:
+            sa, sr = self.randomize["initial_state"]
+            y = y + rng.standard_normal(4) * np.array([sa, sa, sr, sr])
+        self._y[:] = y
+        self._G[:] = gp.g_array(self.med_segment, t0)
+        A = self._A
+        A[:] = 0.0
+        A[K.A_KIND] = K.KIND_TORQUE
+        self._out[:] = 0.0
+        if not GK.cgb_state(self._y, 0.0, gp.P, self._G, gp.T, self._x):
+            raise ValueError("the start state puts the swing ankle beyond the CGB leg length (Eqs. 4-5)")
+        S = self._S
+        S[:] = 0.0
+        S[EK.S_Z_REF], S[EK.S_T_SWING], S[EK.S_DURATION] = z_ref, t0, self.swing.duration_s
+        S[EK.S_XP], S[EK.S_L] = 1.0, self.swing.leg_length_m
+        S[EK.S_ANGLE_STD], S[EK.S_RATE_STD] = self.noise.angle_std_rad, self.noise.rate_std_rad_s
+        S[EK.S_QZ] = self.reward_scale * self.reward_weights[0]
+        S[EK.S_QU] = self.reward_scale * self.reward_weights[1]
+        S[EK.S_DT], S[EK.S_H], S[EK.S_NSTEPS], S[EK.S_TMAX] = self.dt, self.dt / self.substeps, 1, self.t_max
+        self._noisy = self.noise.angle_std_rad > 0 or self.noise.rate_std_rad_s > 0
+        self._k_normal = len(self._normals)
+        self._done = False
+        self._started = True
+        self._gamma_rate = 0.0
+        obs = np.empty(len(self.observation_names), dtype=np.float32)
+        self._observe(self._x, 0.0, S, self._next_normals(), self._lo, self._hi, obs)
         return obs, self._info(False)
 
     def _draw_params(self, rng: np.random.Generator, bounds: dict[str, tuple[float, float]]) -> CgbParams:
@@ -540,8 +615,13 @@ class MedSwingEnv(gym.Env):
             v = lo if v < lo else hi
         self._gamma_rate = v if self.is_cmg else 0.0
         obs = np.empty(len(self.observation_names), dtype=np.float32)
-        reason = self._step(v, self._x, self._P, self._A, self._out, self._S, self._next_normals(),
-                            self._lo, self._hi, obs)
+        if self._gait:
+            gp = self.gait_plant
+            reason = self._step(v, self._y, self._x, gp.P, self._G, gp.T, self._A, self._out, self._S,
+                                self._next_normals(), self._lo, self._hi, obs)
+        else:
+            reason = self._step(v, self._x, self._P, self._A, self._out, self._S, self._next_normals(),
+                                self._lo, self._hi, obs)
         S = self._S
         self._done = terminated = reason != EK.R_RUNNING
         return obs, float(S[EK.S_REWARD]), terminated, False, self._info(clipped)

@@ -2,7 +2,7 @@
 
 Leg state y = [φ3, φ2, φ̇3, φ̇2] (thigh knee->hip and shank ankle->knee directions, rad, rad/s;
 ``gait_leg_derive.py``). The prescribed inputs (hip acceleration, foot angle relative to the
-shank, reference trajectory, recorded inverse-dynamics torques, hip and stance-ankle x) come
+shank, thigh length, reference trajectory, recorded inverse-dynamics torques, hip and stance-ankle x) come
 from a table ``T`` sampled every ``G[G_TAB_DT]`` seconds from the recorded toe-off and are
 interpolated linearly. Joint torques (N·m)::
 
@@ -26,8 +26,8 @@ from exo_env.plant.jit import hot_njit
 
 # table columns
 (T_AXH, T_AYH, T_BETA, T_BETA_D, T_BETA_DD, T_P3, T_P2, T_P3_D, T_P2_D, T_TAU_H, T_TAU_K,
- T_XH, T_XH_D, T_YH, T_XL, T_XL_D) = range(16)
-T_COLS = 16
+ T_XH, T_XH_D, T_YH, T_XL, T_XL_D, T_L3, T_L3_D, T_L3_DD) = range(19)
+T_COLS = 19
 
 # gait-plant scalars ``G``
 (G_KH, G_DH, G_KK, G_DK, G_ON_SHANK, G_C_HIP, G_L, G_HEEL_E, G_HEEL_N, G_HEEL_Y_HS, G_ARM_T,
@@ -58,7 +58,8 @@ def accel(p3, p2, w3, w2, u, t, P, G, T):
     """(φ̈3, φ̈2), rad/s², at time t (s since the episode start) under the MED moment u (N·m)."""
     i, w = _row(T, G, t)
     m11, m12, m22, f1, f2 = dynamics(p3, p2, w3, w2, _col(T, i, w, T_AXH), _col(T, i, w, T_AYH),
-                                     _col(T, i, w, T_BETA), _col(T, i, w, T_BETA_D), _col(T, i, w, T_BETA_DD), P)
+                                     _col(T, i, w, T_BETA), _col(T, i, w, T_BETA_D), _col(T, i, w, T_BETA_DD),
+                                     _col(T, i, w, T_L3), _col(T, i, w, T_L3_D), _col(T, i, w, T_L3_DD), P)
     e3 = p3 - _col(T, i, w, T_P3)
     e3d = w3 - _col(T, i, w, T_P3_D)
     ek = p2 - _col(T, i, w, T_P2) - e3
@@ -91,7 +92,7 @@ def rk4(p3, p2, w3, w2, u, t, h, P, G, T):
 def heel_y(p3, p2, t, P, G, T):
     """Height of the heel point (m): ankle + heel offset in the foot frame (foot φ1 = φ2 + β)."""
     i, w = _row(T, G, t)
-    ay = _col(T, i, w, T_YH) - P[2] * math.sin(p3) - P[7] * math.sin(p2)
+    ay = _col(T, i, w, T_YH) - _col(T, i, w, T_L3) * math.sin(p3) - P[7] * math.sin(p2)
     p1 = p2 + _col(T, i, w, T_BETA)
     return ay + G[G_HEEL_E] * math.sin(p1) + G[G_HEEL_N] * math.cos(p1)
 
@@ -104,8 +105,9 @@ def cgb_state(y, t, P, G, T, x):
     xh = _col(T, i, w, T_XH) - G[G_C_HIP]
     xhd = _col(T, i, w, T_XH_D)
     s3, c3, s2, c2 = math.sin(y[0]), math.cos(y[0]), math.sin(y[1]), math.cos(y[1])
-    xa = _col(T, i, w, T_XH) - P[2] * c3 - P[7] * c2
-    xad = xhd + P[2] * y[2] * s3 + P[7] * y[3] * s2
+    l3 = _col(T, i, w, T_L3)
+    xa = _col(T, i, w, T_XH) - l3 * c3 - P[7] * c2
+    xad = xhd - _col(T, i, w, T_L3_D) * c3 + l3 * y[2] * s3 + P[7] * y[3] * s2
     r1 = (xh - _col(T, i, w, T_XL)) / L
     r2 = (xh - xa) / L
     if not (abs(r1) < 1.0 and abs(r2) < 1.0):

@@ -4,6 +4,8 @@ Planar thigh + shank + foot hanging from a prescribed hip H(t); the foot follows
 angle β(t) relative to the shank. Project frame (x forward, y up, angles counter-clockwise
 from +x, ``exo_env/plant/leg.py``):
 
+* the thigh length l3(t) is prescribed too: the recorded hip-knee distance, which OpenSim's
+  knee (a joint whose centre translates with its angle) varies by 14 mm over the swing;
 * q = [φ3, φ2]: φ3 thigh = direction knee K -> hip H, φ2 shank = direction ankle A -> knee K;
   foot φ1 = φ2 + β(t) (direction toe -> ankle); knee angle ψ = π + φ2 - φ3;
 * K = H - l3 e(φ3), A = K - l2 e(φ2), toe G1 = A - l1 e(φ1);
@@ -13,8 +15,8 @@ from +x, ``exo_env/plant/leg.py``):
 
 Lagrange's equations of T - V with the prescribed coordinates substituted give
 M(q, β) q̈ = f(q, q̇, Ḧ, β, β̇, β̈) + Q. The same Lagrangian in the extended coordinates
-(x_H, y_H, φ3, φ2, β) gives the forces that impose the prescribed motion (hip force and ankle
-torque); their power closes the energy balance dE/dt = Q·q̇ + P_prescribed (tests).
+(x_H, y_H, φ3, φ2, β, l3) gives the forces that impose the prescribed motion (hip force, ankle
+torque, knee-translation force); their power closes the energy balance dE/dt = Q·q̇ + P_prescribed (tests).
 
 Run ``python -m exo_env.med.gait_leg_derive`` to regenerate ``gait_leg_eqs.py`` (checked in;
 the tests re-derive and compare).
@@ -28,7 +30,7 @@ import sympy as sp
 from sympy.printing.pycode import PythonCodePrinter
 
 #: parameter array order of the generated functions
-P_NAMES = ("m3", "J3", "l3", "zeta3", "eta3", "m2", "J2", "l2", "zeta2", "eta2",
+P_NAMES = ("m3", "J3", "l3_hs", "zeta3", "eta3", "m2", "J2", "l2", "zeta2", "eta2",
            "m1", "J1", "l1", "zeta1", "eta1", "g")
 
 
@@ -43,8 +45,8 @@ def _R(a):
 def derive() -> dict[str, object]:
     """Symbolic model: mass matrix, right-hand side, energy and prescribed-motion power."""
     t = sp.Symbol("t")
-    m3, J3, l3, z3, e3, m2, J2, l2, z2, e2, m1, J1, l1, z1, e1, g = sp.symbols(" ".join(P_NAMES))
-    xH, yH, p3, p2, be = (sp.Function(n)(t) for n in ("xH", "yH", "p3", "p2", "beta"))
+    m3, J3, _l3_hs, z3, e3, m2, J2, l2, z2, e2, m1, J1, l1, z1, e1, g = sp.symbols(" ".join(P_NAMES))
+    xH, yH, p3, p2, be, l3 = (sp.Function(n)(t) for n in ("xH", "yH", "p3", "p2", "beta", "l3"))
     H = sp.Matrix([xH, yH])
     K = H - l3 * _e(p3)
     A = K - l2 * _e(p2)
@@ -57,14 +59,14 @@ def derive() -> dict[str, object]:
             for m, J, r, a in cms)
     V = sum(m * g * r[1] for m, _, r, _ in cms)
     Lag = T - V
-    coords = [xH, yH, p3, p2, be]
+    coords = [xH, yH, p3, p2, be, l3]
     # generalised "inertial minus potential" force of every coordinate: d/dt dL/dq̇ - dL/dq
     eul = [sp.diff(Lag.diff(c.diff(t)), t) - Lag.diff(c) for c in coords]
 
     # plain symbols for code generation
     names = {}
     sym = {}
-    for c, n in zip(coords, ("xH", "yH", "p3", "p2", "beta")):
+    for c, n in zip(coords, ("xH", "yH", "p3", "p2", "beta", "l3")):
         for k, suffix in ((2, "_dd"), (1, "_d"), (0, "")):
             s = sp.Symbol(n + suffix)
             names[n + suffix] = s
@@ -83,7 +85,7 @@ def derive() -> dict[str, object]:
     f = [-E_int[2 + i].subs({qdd[0]: 0, qdd[1]: 0}) for i in range(2)]
     E = sp.expand(plain(T + V))
     # power of the prescribed coordinates: the forces imposing x_H, y_H, β equal E_int there
-    p_presc = sum(E_int[i] * plain(coords[i].diff(t)) for i in (0, 1, 4))
+    p_presc = sum(E_int[i] * plain(coords[i].diff(t)) for i in (0, 1, 4, 5))
     return {"M": M, "f": f, "E": E, "p_presc": p_presc, "E_int": E_int, "names": names,
             "params": sp.symbols(" ".join(P_NAMES))}
 
@@ -103,7 +105,8 @@ P_NAMES = {p_names!r}
 def _function(name: str, args: list[str], outputs: list[sp.Expr], params) -> str:
     reps, exprs = sp.cse(outputs, symbols=sp.numbered_symbols("c"))
     lines = ["", "", "@hot_njit", f"def {name}({', '.join(args)}, P):"]
-    lines += [f"    {p} = P[{i}]" for i, p in enumerate(params)]
+    used = {str(x) for e in outputs for x in e.free_symbols}
+    lines += [f"    {p} = P[{i}]" for i, p in enumerate(params) if p in used]
     printer = PythonCodePrinter({"standard": "python3"})
     for s, e in reps:
         lines.append(f"    {s} = {printer.doprint(e).replace('math.', '')}")
@@ -117,12 +120,13 @@ def generate() -> str:
     params = [str(p) for p in d["params"]]
     M, f = d["M"], d["f"]
     text = HEADER.format(p_names=tuple(params))
-    text += _function("dynamics", ["p3", "p2", "p3_d", "p2_d", "xH_dd", "yH_dd", "beta", "beta_d", "beta_dd"],
+    text += _function("dynamics", ["p3", "p2", "p3_d", "p2_d", "xH_dd", "yH_dd", "beta", "beta_d", "beta_dd",
+                                   "l3", "l3_d", "l3_dd"],
                       [M[0, 0], M[0, 1], M[1, 1], f[0], f[1]], params)
-    text += _function("energy", ["p3", "p2", "p3_d", "p2_d", "xH_d", "yH_d", "yH", "beta", "beta_d"],
+    text += _function("energy", ["p3", "p2", "p3_d", "p2_d", "xH_d", "yH_d", "yH", "beta", "beta_d", "l3", "l3_d"],
                       [d["E"]], params)
     text += _function("prescribed_power", ["p3", "p2", "p3_d", "p2_d", "p3_dd", "p2_dd", "xH_d", "yH_d",
-                                           "xH_dd", "yH_dd", "beta", "beta_d", "beta_dd"],
+                                           "xH_dd", "yH_dd", "beta", "beta_d", "beta_dd", "l3", "l3_d", "l3_dd"],
                       [d["p_presc"]], params)
     return text + "\n"
 

@@ -1,7 +1,7 @@
 """The gait-driven swing leg (``plant="gait"``): parameters, the recorded reference, calibration.
 
 Segments: thigh from the OpenSim model (``femur_r`` of ``subject01.osim``: mass, mass centre,
-sagittal inertia; length = mean hip-knee distance of the recorded swing), shank and foot from the
+sagittal inertia; length = the recorded hip-knee distance, prescribed in time), shank and foot from the
 gait's leg parameters (``configs/leg/``). The recorded gait gives, as periodic cubic splines over
 the cycle: the hip path, the thigh and shank angles (the reference), the foot angle relative to
 the shank, and the stance (left) ankle x (the right ankle half a cycle later, SPEC-MED §2.4).
@@ -144,9 +144,8 @@ def build_gait_plant(cycle: GaitCycle, config: GaitPlantConfig | None = None, le
     ang = cycle.segment_angles()
     hk = np.linalg.norm(cycle.hip - cycle.knee, axis=1)
     to = swing.toe_off_index
-    # thigh length: the hip-knee distance at the recorded heel strike (OpenSim's knee translates
-    # with its angle, 0.454-0.468 m over the swing), so that the plant's ankle and heel coincide
-    # with the recorded ones at the heel strike and z_hs replays exactly
+    # thigh length: prescribed, the recorded hip-knee distance (OpenSim's knee centre translates
+    # with the knee angle, 0.454-0.468 m over the swing); P holds its heel-strike value
     l3 = float(hk[0])
     # thigh frame of the derivation: at the knee, ζ toward the hip, η = ζ rotated +90°
     P = np.array([m3, J3, l3, l3 - c3, -n3,
@@ -159,7 +158,7 @@ def build_gait_plant(cycle: GaitCycle, config: GaitPlantConfig | None = None, le
         "xH": _periodic(t, cycle.hip[:, 0], per), "yH": _periodic(t, cycle.hip[:, 1], per),
         "p3": _periodic(t, ang["phi3"], per), "p2": _periodic(t, ang["phi2"], per),
         "beta": _periodic(t, ang["phi1"] - ang["phi2"], per),
-        "xA": _periodic(t, ankle_left_x, per),
+        "xA": _periodic(t, ankle_left_x, per), "l3": _periodic(t, hk, per),
     }
     t_to = float(t[to])
     tab_dt = 0.5 * h
@@ -173,6 +172,7 @@ def build_gait_plant(cycle: GaitCycle, config: GaitPlantConfig | None = None, le
     T[:, GK.T_XH], T[:, GK.T_XH_D], T[:, GK.T_YH] = spl["xH"](tc), spl["xH"](tc, 1), spl["yH"](tc)
     # stance (left) ankle: the right ankle half a cycle later
     T[:, GK.T_XL], T[:, GK.T_XL_D] = spl["xA"](tc + 0.5 * per), spl["xA"](tc + 0.5 * per, 1)
+    T[:, GK.T_L3], T[:, GK.T_L3_D], T[:, GK.T_L3_DD] = spl["l3"](tc), spl["l3"](tc, 1), spl["l3"](tc, 2)
     tau_h, tau_k = inverse_dynamics(P, spl, tc)
     T[:, GK.T_TAU_H], T[:, GK.T_TAU_K] = tau_h, tau_k
     plant = GaitPlant(P=P, T=T, tab_dt=tab_dt, swing=swing, heel_y_hs=0.0, config=config, splines=spl,
@@ -190,7 +190,7 @@ def inverse_dynamics(P: np.ndarray, spl: dict, tc: np.ndarray) -> tuple[np.ndarr
     tau_h = np.empty(tc.size)
     tau_k = np.empty(tc.size)
     cols = [spl["p3"](tc), spl["p2"](tc), spl["p3"](tc, 1), spl["p2"](tc, 1), spl["xH"](tc, 2), spl["yH"](tc, 2),
-            spl["beta"](tc), spl["beta"](tc, 1), spl["beta"](tc, 2)]
+            spl["beta"](tc), spl["beta"](tc, 1), spl["beta"](tc, 2), spl["l3"](tc), spl["l3"](tc, 1), spl["l3"](tc, 2)]
     a3, a2 = spl["p3"](tc, 2), spl["p2"](tc, 2)
     for i in range(tc.size):
         m11, m12, m22, f1, f2 = dynamics(*(float(c[i]) for c in cols), P)

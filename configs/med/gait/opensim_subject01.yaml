@@ -9,6 +9,6 @@ hip_stiffness_nm_rad: 1.0
 hip_damping_nms_rad: 0.1
 knee_stiffness_nm_rad: 1.0
 knee_damping_nms_rad: 0.1
-# calibration: target unattainable (opensim_subject01: no impedance scale reaches the ratio 1.3436; the largest is 1.0600 at kappa = 276.4 (landing-window edge)); kappa = 1.25 x landing-edge kappa 276.388
-kappa: 345.485
-calibration_ratio: 1.050180  # z_hs(5 N·m on the shank)/z_hs(0) with this kappa
+# calibration: target unattainable (opensim_subject01: no impedance scale reaches the ratio 1.3436; the largest is 1.0654 at kappa = 238.6 (landing-window edge)); kappa = 1.25 x landing-edge kappa 238.585
+kappa: 298.231
+calibration_ratio: 1.056427  # z_hs(5 N·m on the shank)/z_hs(0) with this kappa
