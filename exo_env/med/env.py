@@ -153,7 +153,10 @@ class MedSwingEnv(gym.Env):
 
     ``gymnasium.make("exo_env/MedSwing-v0", ...)``:
 
-    * ``plant``: ``"cgb"`` (default; ``"gait"``, the gait-driven swing leg, is not available yet);
+    * ``plant``: ``"cgb"`` (default) or ``"gait"``: a thigh-shank-foot swing leg on the recorded
+      hip path, driven by the recorded inverse-dynamics torques plus a joint impedance, heel strike
+      at the recorded heel height (torque actuator, single swing, level ground; docs/MODEL-MED.md);
+    * ``med_segment``: ``"shank"`` (default) or ``"thigh"``, the segment the MED acts on (gait plant);
     * ``cgb``: CGB preset in ``configs/med/cgb/`` or a YAML path (default ``"kreuk2021_table2"``);
     * ``gait``: shipped gait name or gait CSV path, for the start state (default ``"opensim_subject01"``);
     * ``z_ref`` (m, default 0.7), ``start_phase`` in [0, 1) (default 0, toe-off; 0.5 the thesis's "50 %");
@@ -187,7 +190,7 @@ class MedSwingEnv(gym.Env):
 
     ## Version History
 
-    * v0: initial release (CGB plant).
+    * v0: initial release (CGB plant; gait-driven swing-leg plant ``plant="gait"``).
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["rgb_array"], "render_fps": 100}
