@@ -115,15 +115,11 @@ def test_actions_clipped_and_reported_non_finite_rejected():
     ({"randomize": {"mass": 1}}, "randomize"), ({"reward_weights": (1,)}, "reward_weights"),
     ({"n_steps": 0}, "n_steps"), ({"slope_rad": 1.0}, "slope_rad"), ({"cgb": "unknown"}, "cgb preset"),
     ({"actuator": "cmg", "torque_limits": (0, 5)}, "torque_limits"), ({"start_phase": 1.0}, "start_phase"),
+    ({"med_segment": "hip"}, "med_segment"),
 ])
 def test_invalid_arguments_name_the_argument(kwargs, match):
     with pytest.raises(ValueError, match=match):
         MedSwingEnv(**kwargs)
-
-
-def test_gait_plant_not_available_yet():
-    with pytest.raises(NotImplementedError, match="gait"):
-        MedSwingEnv(plant="gait")
 
 
 def test_reproducible_by_seed_with_noise_and_randomisation():

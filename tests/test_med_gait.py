@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-import exo_env  # noqa: F401  (registers the environments)
+import exo_env  # registers the environments; its path locates configs/
 from exo_env.gait import load_gait
 from exo_env.med import gait_kernel as GK
 from exo_env.med import gait_leg_eqs as EQ
@@ -35,7 +35,7 @@ def _episode(env, torque, seed=0):
     obs, info = env.reset(seed=seed)
     out = [(obs, info)]
     while True:
-        obs, r, term, trunc, info = env.step(np.array([torque], np.float32))
+        obs, _, term, trunc, info = env.step(np.array([torque], np.float32))
         out.append((obs, info))
         if term or trunc:
             return out
@@ -57,7 +57,7 @@ def test_thigh_pendulum_closed_form():
     P[7], P[12], P[15] = 0.42, 0.14, g
     for _ in range(5):
         p3, p2, w3, w2, ax, ay, b, bd, bdd = RNG.uniform(-2, 2, 9)
-        m11, m12, m22, f1, f2 = EQ.dynamics(p3, p2, w3, w2, ax, ay, b, bd, bdd, l3, 0.0, 0.0, P)
+        m11, m12, m22, f1, _ = EQ.dynamics(p3, p2, w3, w2, ax, ay, b, bd, bdd, l3, 0.0, 0.0, P)
         assert m11 == pytest.approx(J3 + m3 * c * c, rel=1e-12)
         assert m12 == pytest.approx(0.0, abs=1e-12) and m22 == pytest.approx(0.0, abs=1e-12)
         assert f1 == pytest.approx(m3 * c * ((g + ay) * math.cos(p3) - ax * math.sin(p3)), rel=1e-10, abs=1e-10)
@@ -220,7 +220,7 @@ def test_random_actions_stay_finite():
     env.reset(seed=1)
     rng = np.random.default_rng(1)
     for _ in range(3000):
-        obs, r, term, _, info = env.step(rng.uniform(-5, 5, 1).astype(np.float32))
+        obs, r, term, _, _info = env.step(rng.uniform(-5, 5, 1).astype(np.float32))
         assert np.all(np.isfinite(obs)) and math.isfinite(r) and env.observation_space.contains(obs)
         if term:
             env.reset()

@@ -41,10 +41,7 @@ def _row(T, G, t):
     s = (t + G[G_T0]) / G[G_TAB_DT]
     i = int(s)
     n = T.shape[0] - 2
-    if i > n:
-        i = n
-    if i < 0:
-        i = 0
+    i = max(min(i, n), 0)
     return i, s - i
 
 

@@ -111,7 +111,7 @@ def _function(name: str, args: list[str], outputs: list[sp.Expr], params) -> str
     for s, e in reps:
         lines.append(f"    {s} = {printer.doprint(e).replace('math.', '')}")
     out = ", ".join(printer.doprint(e).replace("math.", "") for e in exprs)
-    lines.append(f"    return {out}" if len(exprs) > 1 else f"    return {out}")
+    lines.append(f"    return {out}")
     return "\n".join(lines)
 
 

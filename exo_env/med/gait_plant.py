@@ -59,7 +59,7 @@ class GaitPlantConfig:
     osim: str
 
     @classmethod
-    def load(cls, gait_name: str) -> "GaitPlantConfig":
+    def load(cls, gait_name: str) -> GaitPlantConfig:
         path = GAIT_CONFIG_DIR / f"{gait_name}.yaml"
         if not path.is_file():
             raise ConfigError(f"{path.name}: no gait-plant configuration for gait {gait_name!r} "
@@ -123,7 +123,7 @@ class GaitPlant:
         s = self.splines
         return np.array([s["p3"](tc), s["p2"](tc), s["p3"](tc, 1), s["p2"](tc, 1)])
 
-    def with_config(self, config: GaitPlantConfig) -> "GaitPlant":
+    def with_config(self, config: GaitPlantConfig) -> GaitPlant:
         return dataclasses.replace(self, config=config)
 
 
@@ -162,7 +162,7 @@ def build_gait_plant(cycle: GaitCycle, config: GaitPlantConfig | None = None, le
     }
     t_to = float(t[to])
     tab_dt = 0.5 * h
-    tr = np.arange(int(round(horizon_s / tab_dt)) + 2) * tab_dt
+    tr = np.arange(round(horizon_s / tab_dt) + 2) * tab_dt
     tc = t_to + tr
     T = np.zeros((tr.size, GK.T_COLS))
     T[:, GK.T_AXH], T[:, GK.T_AYH] = spl["xH"](tc, 2), spl["yH"](tc, 2)
@@ -251,7 +251,7 @@ def calibrate_kappa(plant: GaitPlant, target: float = TARGET_RATIO, bracket: tup
     """κ with z_hs(5 N·m over the full swing) / z_hs(0) = target (Brent's method on the
     bracket). Raises ValueError with the largest attainable ratio when no κ reaches the target
     (the case of ``opensim_subject01``: a prescribed hip bounds the step length, docs/MODEL-MED.md)."""
-    lo, hi = bracket
+    hi = bracket[1]
     k_edge = landing_edge_kappa(plant, bracket, med_segment)
     best = landing_ratio(plant, k_edge, med_segment=med_segment)
     if best < target:
@@ -300,7 +300,6 @@ def main(argv: list[str] | None = None) -> None:
     args = sys.argv[1:] if argv is None else argv
     name = args[0] if args else "opensim_subject01"
     plant = gait_plant(name)
-    c = plant.config
     try:
         kappa = calibrate_kappa(plant)
         note = "calibrated to the target ratio"
