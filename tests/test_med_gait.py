@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-import exo_env  # registers the environments; its path locates configs/
+import exo_env  # noqa: F401  (registers the environments)
 from exo_env.gait import load_gait
 from exo_env.med import gait_kernel as GK
 from exo_env.med import gait_leg_eqs as EQ
@@ -21,6 +21,7 @@ from exo_env.med.env import MedSwingEnv
 from exo_env.med.gait_plant import GaitPlantConfig, calibrate_kappa, gait_plant, landing_ratio
 from exo_env.med.state_map import recorded_swing
 from exo_env.params import load_yaml_mapping
+from exo_env.paths import CONFIG_DIR
 
 ENV_ID = "exo_env/MedSwing-v0"
 RNG = np.random.default_rng(7)
@@ -170,7 +171,7 @@ def test_energy_balance_scipy_reference(plant):
 
 # ---------------------------------------------------------------------------- calibration
 def test_shipped_kappa_reproduces_its_ratio(plant):
-    data = load_yaml_mapping(Path(exo_env.__file__).parents[1] / "configs/med/gait/opensim_subject01.yaml")
+    data = load_yaml_mapping(CONFIG_DIR / "med" / "gait" / "opensim_subject01.yaml")
     assert plant.config.kappa == data["kappa"]
     assert landing_ratio(plant, data["kappa"]) == pytest.approx(data["calibration_ratio"], rel=1e-3)
 

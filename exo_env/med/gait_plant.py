@@ -35,10 +35,10 @@ from exo_env.med import gait_kernel as GK
 from exo_env.med.gait_leg_eqs import dynamics
 from exo_env.med.state_map import RecordedSwing, recorded_swing
 from exo_env.params import CONFIG_DIR, ConfigError, load_yaml_mapping
+from exo_env.paths import DATA_DIR
 from exo_env.plant.leg import leg_params_of_gait
 
 GAIT_CONFIG_DIR = CONFIG_DIR / "med" / "gait"
-DATA_DIR = Path(__file__).resolve().parents[2] / "data"
 #: heel point (the OpenSim ``R.Heel`` marker) in the foot frame: along toe->ankle, and normal (+90°), m
 HEEL_OFFSET_M = (0.0596022, 0.0539547)
 #: the NMS model's ratio z_hs(5 N·m) / z_hs(0) = 0.7903 / 0.5882 (SPEC-MED H5-H6)
