@@ -1,6 +1,6 @@
 # Two commands for a fresh machine:
 #   make demo   sets up .venv and compares every controller on the embedded gait (results/demo/)
-#   make test   sets up .venv (with the test extras) and runs the test suite
+#   make test   sets up .venv (with the test extras), lints (ruff check + format check) and runs the test suite
 # TORCH selects the PyTorch build the test extras use (stable-baselines3 needs it); on a
 # CPU-only machine a CPU wheel is much smaller than the default one.
 PYTHON ?= python3
@@ -9,7 +9,7 @@ TORCH  ?= torch>=2.2,<3
 
 BIN := $(VENV)/bin
 
-.PHONY: demo test bench clean
+.PHONY: demo test lint bench clean
 
 $(BIN)/python:
 	$(PYTHON) -m venv $(VENV)
@@ -27,8 +27,12 @@ $(VENV)/.installed-test: $(BIN)/python pyproject.toml setup.py
 demo: $(VENV)/.installed-base
 	$(BIN)/exo compare --quick --out results/demo --overwrite
 
-test: $(VENV)/.installed-test
+test: $(VENV)/.installed-test lint
 	$(BIN)/python -m pytest
+
+lint: $(VENV)/.installed-test
+	$(BIN)/ruff check .
+	$(BIN)/ruff format --check .
 
 bench: $(VENV)/.installed-test
 	$(BIN)/exo bench env

@@ -75,8 +75,10 @@ def zip_activation(zip_path: str | Path) -> str:
         raise ValueError(f"{zip_path}: no readable SB3 'data' entry ({str(exc).splitlines()[0]})") from None
     if not isinstance(kwargs, dict) or ":serialized:" in kwargs or "activation_fn" in kwargs:
         keys = sorted(kwargs) if isinstance(kwargs, dict) else type(kwargs).__name__
-        raise ValueError(f"{zip_path}: policy_kwargs {keys} may set another activation than SB3's default tanh; "
-                         "only tanh actors are exported")
+        raise ValueError(
+            f"{zip_path}: policy_kwargs {keys} may set another activation than SB3's default tanh; "
+            "only tanh actors are exported"
+        )
     return "tanh"
 
 
@@ -115,20 +117,28 @@ class MLPPolicy:
     ``MultiDiscrete`` (one index per sub-space, each the argmax of its own slice of logits).
     """
 
-    def __init__(self, layers: list[tuple[np.ndarray, np.ndarray]], sizes: list[int] | None,
-                 activation: str = "tanh", where: str = "policy") -> None:
+    def __init__(
+        self,
+        layers: list[tuple[np.ndarray, np.ndarray]],
+        sizes: list[int] | None,
+        activation: str = "tanh",
+        where: str = "policy",
+    ) -> None:
         if activation not in ACTIVATIONS:
             raise ValueError(f"{where}: activation {activation!r} unknown (known: {', '.join(ACTIVATIONS)})")
         self.activation = activation
         self._act = ACTIVATIONS[activation]
-        self.layers = [(np.ascontiguousarray(w, dtype=np.float32), np.ascontiguousarray(b, dtype=np.float32))
-                       for w, b in layers]
+        self.layers = [
+            (np.ascontiguousarray(w, dtype=np.float32), np.ascontiguousarray(b, dtype=np.float32)) for w, b in layers
+        ]
         for k, (w, b) in enumerate(self.layers):
             if w.ndim != 2 or b.shape != (w.shape[0],):
                 raise ValueError(f"{where}: layer {k} has weight {w.shape} and bias {b.shape}")
             if k and w.shape[1] != self.layers[k - 1][0].shape[0]:
-                raise ValueError(f"{where}: layer {k} takes {w.shape[1]} inputs, layer {k - 1} gives "
-                                 f"{self.layers[k - 1][0].shape[0]}")
+                raise ValueError(
+                    f"{where}: layer {k} takes {w.shape[1]} inputs, layer {k - 1} gives "
+                    f"{self.layers[k - 1][0].shape[0]}"
+                )
             if not (np.all(np.isfinite(w)) and np.all(np.isfinite(b))):
                 raise ValueError(f"{where}: layer {k} holds non-finite weights")
         self.sizes = None if sizes is None else [int(s) for s in sizes]
@@ -155,8 +165,9 @@ class MLPPolicy:
             if key not in data:
                 raise ValueError(f"{path}: missing array '{key}'")
         if int(data["format_version"]) != WEIGHTS_FORMAT:
-            raise ValueError(f"{path}: format_version {int(data['format_version'])}, this version reads "
-                             f"{WEIGHTS_FORMAT}")
+            raise ValueError(
+                f"{path}: format_version {int(data['format_version'])}, this version reads {WEIGHTS_FORMAT}"
+            )
         n_hidden = sum(1 for k in data if k.startswith("hidden_") and k.endswith("_weight"))
         try:
             layers = [(data[f"hidden_{k}_weight"], data[f"hidden_{k}_bias"]) for k in range(n_hidden)]
@@ -205,8 +216,10 @@ class MLPPolicy:
     def sample(self, x: np.ndarray, rng: np.random.Generator) -> Any:
         """An action drawn from the policy's distribution (as PPO acts while it trains) with the
         numpy generator ``rng`` (one uniform draw per sub-space: reproducible for a seed)."""
-        draws = [int(min(np.searchsorted(np.cumsum(p), rng.random(), side="right"), len(p) - 1))
-                 for p in self.probabilities(x)]
+        draws = [
+            int(min(np.searchsorted(np.cumsum(p), rng.random(), side="right"), len(p) - 1))
+            for p in self.probabilities(x)
+        ]
         return draws[0] if self.sizes is None else np.array(draws, dtype=np.int64)
 
 
@@ -215,8 +228,10 @@ def main(argv: list[str] | None = None) -> int:
     import argparse
     import json
 
-    p = argparse.ArgumentParser(prog="python -m agents.mlp_policy",
-                                description="Export a PPO policy's actor to policy_weights.npz (needs torch).")
+    p = argparse.ArgumentParser(
+        prog="python -m agents.mlp_policy",
+        description="Export a PPO policy's actor to policy_weights.npz (needs torch).",
+    )
     p.add_argument("policy_dir", help="directory with policy.zip and policy.json (exo train ppo's output)")
     args = p.parse_args(argv)
     d = Path(args.policy_dir)

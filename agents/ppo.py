@@ -37,8 +37,9 @@ import shutil
 import sys
 import time
 import warnings
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -112,8 +113,10 @@ def save_checkpoint(model: Any, venv: Any, ckpt_dir: Path, wall_time_s: float = 
     _atomic(ckpt_dir / f"{stem}.pkl", lambda p: venv.save(p))
     # signed hashes of what resume will unpickle, before the JSON that marks the checkpoint complete
     write_manifest(manifest_path(ckpt_dir / stem), [ckpt_dir / f"{stem}.zip", ckpt_dir / f"{stem}.pkl"])
-    _write_json(ckpt_dir / f"{stem}.json", {"num_timesteps": int(model.num_timesteps),
-                                            "wall_time_s": float(wall_time_s), "time": time.time()})
+    _write_json(
+        ckpt_dir / f"{stem}.json",
+        {"num_timesteps": int(model.num_timesteps), "wall_time_s": float(wall_time_s), "time": time.time()},
+    )
     return ckpt_dir / f"{stem}.zip"
 
 
@@ -122,7 +125,7 @@ def latest_checkpoint(out_dir: Path) -> tuple[Path, Path, int] | None:
     Its JSON (same stem) also holds the run's wall time so far."""
     best = None
     for js in (out_dir / "checkpoints").glob("step_*.json"):
-        if not js.stem[len("step_"):].isdigit():  # step_N.manifest.json
+        if not js.stem[len("step_") :].isdigit():  # step_N.manifest.json
             continue
         try:
             steps = int(json.loads(js.read_text())["num_timesteps"])
@@ -152,8 +155,9 @@ def _load_checkpoint(zip_path: Path, pkl_path: Path, base: Any) -> tuple[Any, An
 
 
 # ------------------------------------------------------------------------------ callbacks
-def _callbacks(cfg: PPOConfig, venv: Any, out_dir: Path, total: int, progress: bool,
-               wall: Callable[[], float]) -> list[Any]:
+def _callbacks(
+    cfg: PPOConfig, venv: Any, out_dir: Path, total: int, progress: bool, wall: Callable[[], float]
+) -> list[Any]:
     """Periodic checkpoints (and the simple progress printer); ``wall()``: the run's training time [s]."""
     from stable_baselines3.common.callbacks import BaseCallback
 
@@ -181,8 +185,9 @@ def _callbacks(cfg: PPOConfig, venv: Any, out_dir: Path, total: int, progress: b
             frac = self.num_timesteps / total
             if frac >= self.next or self.num_timesteps >= total:
                 elapsed = time.perf_counter() - self.t0
-                print(f"  {100 * min(frac, 1):5.1f} %  {self.num_timesteps}/{total} steps  ({elapsed:.0f} s)",
-                      flush=True)
+                print(
+                    f"  {100 * min(frac, 1):5.1f} %  {self.num_timesteps}/{total} steps  ({elapsed:.0f} s)", flush=True
+                )
                 while self.next <= frac:
                     self.next += 0.05
             return True
@@ -259,16 +264,21 @@ def train(config_path: str | Path, out_dir: str | Path, resume: bool = False, pr
         if saved_cfg.is_file():
             changed = _changed_keys(load_config(saved_cfg), cfg)
             if changed:
-                raise ValueError(f"{config_path}: {', '.join(changed)} differ(s) from the run's configuration "
-                                 f"{saved_cfg}; a resumed run must use the same configuration (only "
-                                 f"{', '.join(RESUMABLE_KEYS)} may change)")
+                raise ValueError(
+                    f"{config_path}: {', '.join(changed)} differ(s) from the run's configuration "
+                    f"{saved_cfg}; a resumed run must use the same configuration (only "
+                    f"{', '.join(RESUMABLE_KEYS)} may change)"
+                )
     elif ckpt is not None:
         raise FileExistsError(f"{out}: already holds checkpoints; resume the run or choose another directory")
     out.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(config_path, saved_cfg)  # the exact configuration of the latest part of the run
     with open(out / "command.txt", "a") as f:
-        f.write(shlex.join(sys.argv) + (f"   # resume=True, config {config_path}" if resume else
-                                        f"   # config {config_path}") + "\n")
+        f.write(
+            shlex.join(sys.argv)
+            + (f"   # resume=True, config {config_path}" if resume else f"   # config {config_path}")
+            + "\n"
+        )
 
     start = ckpt[2] if resume and ckpt else 0
     set_random_seed(cfg.seed + start)
@@ -276,12 +286,19 @@ def train(config_path: str | Path, out_dir: str | Path, resume: bool = False, pr
     if resume:
         venv, model = _load_checkpoint(ckpt[0], ckpt[1], base)
     else:
-        venv = VecNormalize(base, norm_obs=True, norm_reward=True, gamma=cfg.ppo["gamma"],
-                            clip_obs=cfg.normalize["clip_obs"], clip_reward=cfg.normalize["clip_reward"])
+        venv = VecNormalize(
+            base,
+            norm_obs=True,
+            norm_reward=True,
+            gamma=cfg.ppo["gamma"],
+            clip_obs=cfg.normalize["clip_obs"],
+            clip_reward=cfg.normalize["clip_reward"],
+        )
         p = dict(cfg.ppo)
         arch = p.pop("net_arch")
-        model = PPO("MlpPolicy", venv, seed=cfg.seed, device="cpu", policy_kwargs={"net_arch": list(arch)},
-                    verbose=0, **p)
+        model = PPO(
+            "MlpPolicy", venv, seed=cfg.seed, device="cpu", policy_kwargs={"net_arch": list(arch)}, verbose=0, **p
+        )
 
     # keep earlier CSV logs of the run (SB3's CSV logger overwrites progress.csv)
     if (out / "progress.csv").is_file():
@@ -300,8 +317,12 @@ def train(config_path: str | Path, out_dir: str | Path, resume: bool = False, pr
         try:
             with warnings.catch_warnings():
                 warnings.filterwarnings("ignore", message="rich is experimental")  # tqdm's note on its rich bar
-                model.learn(remaining, callback=_callbacks(cfg, venv, out, cfg.total_timesteps, progress, wall),
-                            reset_num_timesteps=not resume, progress_bar=rich)
+                model.learn(
+                    remaining,
+                    callback=_callbacks(cfg, venv, out, cfg.total_timesteps, progress, wall),
+                    reset_num_timesteps=not resume,
+                    progress_bar=rich,
+                )
         except KeyboardInterrupt:
             path = save_checkpoint(model, venv, out / "checkpoints", wall())
             print(f"interrupted: checkpoint {path} written; continue with resume=True", file=sys.stderr)
@@ -458,8 +479,10 @@ def _n_logits(meta: dict[str, Any]) -> int:
 
 
 def _wrong_weights(path: Path, n_obs: int, meta: dict[str, Any], detail: str) -> ValueError:
-    return ValueError(f"{path}: not the weights of a {meta['net_arch']} policy over {n_obs} observations and "
-                      f"{meta['action_space']} actions as policy.json describes ({detail})")
+    return ValueError(
+        f"{path}: not the weights of a {meta['net_arch']} policy over {n_obs} observations and "
+        f"{meta['action_space']} actions as policy.json describes ({detail})"
+    )
 
 
 def load_actor(policy_dir: Path, n_obs: int, meta: dict[str, Any]) -> MLPPolicy:
@@ -473,19 +496,27 @@ def load_actor(policy_dir: Path, n_obs: int, meta: dict[str, Any]) -> MLPPolicy:
         source = npz
         actor = MLPPolicy.load(npz, sizes)
         if zip_path.is_file() and actor.source_sha256 and actor.source_sha256 != file_sha256(zip_path):
-            raise ValueError(f"{npz}: exported from another policy.zip than {zip_path} (SHA-256 differs); "
-                             f"export it again: python -m agents.mlp_policy {policy_dir}")
+            raise ValueError(
+                f"{npz}: exported from another policy.zip than {zip_path} (SHA-256 differs); "
+                f"export it again: python -m agents.mlp_policy {policy_dir}"
+            )
     else:
         source = zip_path
         try:
             import torch  # noqa: F401
         except ImportError:
-            raise ImportError(f"{policy_dir} has no {WEIGHTS_FILE}, and reading policy.zip needs torch (the RL "
-                              f"extras); or export it where torch is installed: python -m agents.mlp_policy "
-                              f"{policy_dir}") from None
+            raise ImportError(
+                f"{policy_dir} has no {WEIGHTS_FILE}, and reading policy.zip needs torch (the RL "
+                f"extras); or export it where torch is installed: python -m agents.mlp_policy "
+                f"{policy_dir}"
+            ) from None
         try:
-            actor = MLPPolicy(actor_layers(zip_state_dict(zip_path), len(meta["net_arch"])), sizes,
-                              zip_activation(zip_path), where=str(zip_path))
+            actor = MLPPolicy(
+                actor_layers(zip_state_dict(zip_path), len(meta["net_arch"])),
+                sizes,
+                zip_activation(zip_path),
+                where=str(zip_path),
+            )
         except (KeyError, ValueError) as exc:
             raise _wrong_weights(zip_path, n_obs, meta, str(exc).splitlines()[0]) from None
     want = ([int(k) for k in meta["net_arch"]], n_obs, _n_logits(meta))
@@ -507,8 +538,9 @@ def _load_policy_network(zip_path: Path, n_obs: int, meta: dict[str, Any]) -> An
     sizes = _action_sizes(meta, zip_path.parent / "policy.json")
     action_space: Any = spaces.Discrete(_n_logits(meta)) if sizes is None else spaces.MultiDiscrete(sizes)
     obs_space = spaces.Box(-np.inf, np.inf, shape=(n_obs,), dtype=np.float32)
-    policy = ActorCriticPolicy(obs_space, action_space, lr_schedule=lambda _: 0.0,
-                               net_arch=[int(k) for k in meta["net_arch"]])
+    policy = ActorCriticPolicy(
+        obs_space, action_space, lr_schedule=lambda _: 0.0, net_arch=[int(k) for k in meta["net_arch"]]
+    )
     state = {k: torch.as_tensor(v) for k, v in zip_state_dict(zip_path).items()}
     try:
         policy.load_state_dict(state)
@@ -557,8 +589,14 @@ class PPOController:
             self._obs_std = np.sqrt(np.asarray(stats["obs_var"], dtype=np.float64) + float(stats["epsilon"]))
             self._clip = float(stats["clip_obs"])
         except (KeyError, TypeError, ValueError) as exc:
-            raise ValueError(f"{d / 'normalization.json'}: needs obs_mean, obs_var, epsilon, clip_obs ({exc})") from None
-        if self._obs_mean.shape != (n_obs,) or self._obs_std.shape != (n_obs,) or not np.all(np.isfinite(self._obs_std)):
+            raise ValueError(
+                f"{d / 'normalization.json'}: needs obs_mean, obs_var, epsilon, clip_obs ({exc})"
+            ) from None
+        if (
+            self._obs_mean.shape != (n_obs,)
+            or self._obs_std.shape != (n_obs,)
+            or not np.all(np.isfinite(self._obs_std))
+        ):
             raise ValueError(f"{d / 'normalization.json'}: statistics of {n_obs} observations expected")
         self.actor = load_actor(d, n_obs, self.meta)
         # the harness builds the environment with at least this reference preview
@@ -578,11 +616,15 @@ class PPOController:
                 f"{'' if extra or lacking else ', different order'})"
             )
         if int(description.n_rails) != int(self.meta["n_rails"]):
-            raise ValueError(f"PPO policy {self.policy_dir}: n_rails {self.meta['n_rails']} was trained, the "
-                             f"environment has {description.n_rails}")
+            raise ValueError(
+                f"PPO policy {self.policy_dir}: n_rails {self.meta['n_rails']} was trained, the "
+                f"environment has {description.n_rails}"
+            )
         if self._force_levels and not np.array_equal(description.force_levels.commands, self._commands):
-            raise ValueError(f"PPO policy {self.policy_dir}: the environment's force levels differ from the "
-                             "force_level_commands the policy was trained with")
+            raise ValueError(
+                f"PPO policy {self.policy_dir}: the environment's force levels differ from the "
+                "force_level_commands the policy was trained with"
+            )
 
     def normalize(self, obs: np.ndarray) -> np.ndarray:
         """The observation as the policy saw it in training (VecNormalize, frozen statistics)."""
@@ -600,7 +642,9 @@ class PPOController:
             return self._command(self.actor.sample(x, generator))
         import torch
 
-        draws = [int(torch.multinomial(torch.as_tensor(p), 1, generator=generator)) for p in self.actor.probabilities(x)]
+        draws = [
+            int(torch.multinomial(torch.as_tensor(p), 1, generator=generator)) for p in self.actor.probabilities(x)
+        ]
         return self._command(draws[0] if self._sizes is None else np.array(draws, dtype=np.int64))
 
     def _command(self, action: Any) -> np.ndarray:
@@ -621,8 +665,10 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--quiet", action="store_true", help="no progress output")
     args = p.parse_args(argv)
     out = train(args.config, args.out, resume=args.resume, progress=not args.quiet)
-    print(f"wrote {out / 'policy.zip'}, {WEIGHTS_FILE}, normalization.json, policy.json, vecnormalize.pkl; "
-          f"evaluate with PPOController(policy_dir={str(out)!r})")
+    print(
+        f"wrote {out / 'policy.zip'}, {WEIGHTS_FILE}, normalization.json, policy.json, vecnormalize.pkl; "
+        f"evaluate with PPOController(policy_dir={str(out)!r})"
+    )
     return 0
 
 

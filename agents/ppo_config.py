@@ -10,19 +10,35 @@ import dataclasses
 import hashlib
 import inspect
 import math
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping
-
+from typing import Any
 
 ACTION_SPACES = ("multidiscrete", "force-levels")
 
 # the valid keys of each section, with their defaults (None in REQUIRED_TOP: must be given)
-TOP_KEYS = {"seed", "n_envs", "n_threads", "action_space", "total_timesteps", "checkpoint_every", "env",
-            "normalize", "ppo"}
+TOP_KEYS = {
+    "seed",
+    "n_envs",
+    "n_threads",
+    "action_space",
+    "total_timesteps",
+    "checkpoint_every",
+    "env",
+    "normalize",
+    "ppo",
+}
 NORMALIZE_DEFAULTS = {"clip_obs": 10.0, "clip_reward": 10.0}
 PPO_DEFAULTS: dict[str, Any] = {
-    "n_steps": 256, "batch_size": 512, "n_epochs": 10, "gamma": 0.99, "gae_lambda": 0.95,
-    "learning_rate": 3e-4, "clip_range": 0.2, "ent_coef": 0.01, "net_arch": [64, 64],
+    "n_steps": 256,
+    "batch_size": 512,
+    "n_epochs": 10,
+    "gamma": 0.99,
+    "gae_lambda": 0.95,
+    "learning_rate": 3e-4,
+    "clip_range": 0.2,
+    "ent_coef": 0.01,
+    "net_arch": [64, 64],
 }
 # KneeExoEnv arguments that a training config may not set (not plain data / not for training)
 _ENV_EXCLUDED = {"render_mode"}
@@ -125,21 +141,36 @@ def parse_config(raw: Any, source: str = "", path: str = "<config>") -> PPOConfi
         raise ValueError(f"{w}n_steps * n_envs must be >= 2 (advantage normalisation), got {ppo['n_steps'] * n_envs}")
     rollout = ppo["n_steps"] * n_envs
     if ppo["batch_size"] > rollout:
-        raise ValueError(f"{w}batch_size = {ppo['batch_size']} is larger than the rollout n_steps * n_envs = "
-                         f"{ppo['n_steps']} * {n_envs} = {rollout}: a minibatch cannot exceed the data it is "
-                         "drawn from")
+        raise ValueError(
+            f"{w}batch_size = {ppo['batch_size']} is larger than the rollout n_steps * n_envs = "
+            f"{ppo['n_steps']} * {n_envs} = {rollout}: a minibatch cannot exceed the data it is "
+            "drawn from"
+        )
     for key in ("gamma", "gae_lambda"):
         ppo[key] = _number(w + key, ppo[key], 0.0, 1.0)
     ppo["learning_rate"] = _number(w + "learning_rate", ppo["learning_rate"], 0.0, 1.0, lo_open=True)
     ppo["clip_range"] = _number(w + "clip_range", ppo["clip_range"], 0.0, 10.0, lo_open=True)
     ppo["ent_coef"] = _number(w + "ent_coef", ppo["ent_coef"], 0.0, 10.0)
     arch = ppo["net_arch"]
-    if not isinstance(arch, list) or not arch or not all(isinstance(k, int) and not isinstance(k, bool) and k >= 1
-                                                         for k in arch):
+    if (
+        not isinstance(arch, list)
+        or not arch
+        or not all(isinstance(k, int) and not isinstance(k, bool) and k >= 1 for k in arch)
+    ):
         raise ValueError(f"{w}net_arch must be a non-empty list of positive integers, got {arch!r}")
-    return PPOConfig(seed=seed, n_envs=n_envs, n_threads=n_threads, action_space=action_space,
-                     total_timesteps=total, checkpoint_every=every, env=env, normalize=normalize, ppo=ppo,
-                     source=source, path=path)
+    return PPOConfig(
+        seed=seed,
+        n_envs=n_envs,
+        n_threads=n_threads,
+        action_space=action_space,
+        total_timesteps=total,
+        checkpoint_every=every,
+        env=env,
+        normalize=normalize,
+        ppo=ppo,
+        source=source,
+        path=path,
+    )
 
 
 def load_config(path: str | Path) -> PPOConfig:

@@ -100,19 +100,21 @@ def bench_mpc(n_calls: int = 5000, seed: int = 0, de_iterations: int = 1000, lon
     }
     res["de_over_brute"] = res["de_median_us"] / res["brute_median_us"]
     res["brute_meets_limit"] = res["brute_median_us"] <= BRUTE_MEDIAN_LIMIT_US
-    res.update({
-        "long_horizon": long_horizon,
-        "long_node_cap": long.node_cap,
-        "long_median_us": float(np.median(times["long"])),
-        "long_max_us": float(np.max(times["long"])),
-        "long_cpu_median_us": float(np.median(long_cpu)),
-        "long_cpu_max_us": float(np.max(long_cpu)),
-        "long_cpu_p99_us": float(np.percentile(long_cpu, 99)),
-        "long_nodes_median": float(np.median(long_nodes)),
-        "long_nodes_p99": float(np.percentile(long_nodes, 99)),
-        "long_nodes_max": int(np.max(long_nodes)),
-        "long_capped_fraction": float(np.mean(long_nodes >= long.node_cap)),
-    })
+    res.update(
+        {
+            "long_horizon": long_horizon,
+            "long_node_cap": long.node_cap,
+            "long_median_us": float(np.median(times["long"])),
+            "long_max_us": float(np.max(times["long"])),
+            "long_cpu_median_us": float(np.median(long_cpu)),
+            "long_cpu_max_us": float(np.max(long_cpu)),
+            "long_cpu_p99_us": float(np.percentile(long_cpu, 99)),
+            "long_nodes_median": float(np.median(long_nodes)),
+            "long_nodes_p99": float(np.percentile(long_nodes, 99)),
+            "long_nodes_max": int(np.max(long_nodes)),
+            "long_capped_fraction": float(np.mean(long_nodes >= long.node_cap)),
+        }
+    )
     res["long_meets_limits"] = (
         res["long_median_us"] <= LONG_MEDIAN_LIMIT_US and res["long_cpu_max_us"] <= LONG_CPU_MAX_LIMIT_US
     )
@@ -123,19 +125,27 @@ def bench_mpc(n_calls: int = 5000, seed: int = 0, de_iterations: int = 1000, lon
 def print_mpc_report(res: dict) -> None:
     ok = "meets" if res["brute_meets_limit"] else "ABOVE"
     print(f"MPC decision time per call, {res['n_calls']} calls each on {res['n_observations']} recorded observations:")
-    print(f"  brute force NH=2    : median {res['brute_median_us']:8.1f} us   max {res['brute_max_us']:9.1f} us"
-          f"  ({ok} the {BRUTE_MEDIAN_LIMIT_US:.0f} us median requirement)")
-    print(f"  DE {res['de_iterations']:5d} iterations: median {res['de_median_us']:8.1f} us   "
-          f"max {res['de_max_us']:9.1f} us"
-          f"  ({res['de_over_brute']:.0f}x brute force)")
+    print(
+        f"  brute force NH=2    : median {res['brute_median_us']:8.1f} us   max {res['brute_max_us']:9.1f} us"
+        f"  ({ok} the {BRUTE_MEDIAN_LIMIT_US:.0f} us median requirement)"
+    )
+    print(
+        f"  DE {res['de_iterations']:5d} iterations: median {res['de_median_us']:8.1f} us   "
+        f"max {res['de_max_us']:9.1f} us"
+        f"  ({res['de_over_brute']:.0f}x brute force)"
+    )
     ok = "meets" if res["long_meets_limits"] else "MISSES"
-    print(f"  mpc-long NH={res['long_horizon']:<2d}     : median {res['long_median_us']:8.1f} us   "
-          f"max {res['long_max_us']:9.1f} us; CPU median {res['long_cpu_median_us']:.1f} us, "
-          f"p99 {res['long_cpu_p99_us']:.1f} us, max {res['long_cpu_max_us']:.1f} us  ({ok} the "
-          f"{LONG_MEDIAN_LIMIT_US:.0f} us median / {LONG_CPU_MAX_LIMIT_US:.0f} us CPU max requirement)")
-    print(f"    search nodes per decision: median {res['long_nodes_median']:.0f}, p99 {res['long_nodes_p99']:.0f}, "
-          f"max {res['long_nodes_max']} (cap {res['long_node_cap']}, reached in "
-          f"{100 * res['long_capped_fraction']:.2f} % of the decisions)")
+    print(
+        f"  mpc-long NH={res['long_horizon']:<2d}     : median {res['long_median_us']:8.1f} us   "
+        f"max {res['long_max_us']:9.1f} us; CPU median {res['long_cpu_median_us']:.1f} us, "
+        f"p99 {res['long_cpu_p99_us']:.1f} us, max {res['long_cpu_max_us']:.1f} us  ({ok} the "
+        f"{LONG_MEDIAN_LIMIT_US:.0f} us median / {LONG_CPU_MAX_LIMIT_US:.0f} us CPU max requirement)"
+    )
+    print(
+        f"    search nodes per decision: median {res['long_nodes_median']:.0f}, p99 {res['long_nodes_p99']:.0f}, "
+        f"max {res['long_nodes_max']} (cap {res['long_node_cap']}, reached in "
+        f"{100 * res['long_capped_fraction']:.2f} % of the decisions)"
+    )
 
 
 if __name__ == "__main__":

@@ -54,7 +54,11 @@ def chamber_volumes_at_knee(psi: float, T: np.ndarray, H: np.ndarray, out: np.nd
 
 @numba.njit(cache=True)
 def switching_energies(
-    k_prev: int, commands: np.ndarray, rails_pa: np.ndarray, volumes_m3: np.ndarray, beta0_pa: float,
+    k_prev: int,
+    commands: np.ndarray,
+    rails_pa: np.ndarray,
+    volumes_m3: np.ndarray,
+    beta0_pa: float,
     out: np.ndarray,
 ) -> None:
     """``out[k]`` = E_sh(k_prev → k) [J] for every level k (Eq. 4.17, β = β0 [Pa])."""
@@ -117,8 +121,10 @@ def fsa2(f_ref: float, forces: np.ndarray, k_prev: int, band_n: float, e_sh: np.
         if f_ref - band_n < f < f_ref and k != k_near:
             if e_sh[k] < e_sh[k_minus] or (
                 e_sh[k] == e_sh[k_minus]
-                and (abs(f_ref - f) < abs(f_ref - forces[k_minus])
-                     or (abs(f_ref - f) == abs(f_ref - forces[k_minus]) and k < k_minus))
+                and (
+                    abs(f_ref - f) < abs(f_ref - forces[k_minus])
+                    or (abs(f_ref - f) == abs(f_ref - forces[k_minus]) and k < k_minus)
+                )
             ):
                 k_minus = k
     # k+: least switching energy among the levels in the band above F* (previous level if none)
@@ -126,10 +132,16 @@ def fsa2(f_ref: float, forces: np.ndarray, k_prev: int, band_n: float, e_sh: np.
     for k in range(n):
         f = forces[k]
         if f_ref < f < f_ref + band_n:
-            if k_plus < 0 or e_sh[k] < e_sh[k_plus] or (
-                e_sh[k] == e_sh[k_plus]
-                and (abs(f_ref - f) < abs(f_ref - forces[k_plus])
-                     or (abs(f_ref - f) == abs(f_ref - forces[k_plus]) and k < k_plus))
+            if (
+                k_plus < 0
+                or e_sh[k] < e_sh[k_plus]
+                or (
+                    e_sh[k] == e_sh[k_plus]
+                    and (
+                        abs(f_ref - f) < abs(f_ref - forces[k_plus])
+                        or (abs(f_ref - f) == abs(f_ref - forces[k_plus]) and k < k_plus)
+                    )
+                )
             ):
                 k_plus = k
     if k_plus < 0:
@@ -167,5 +179,14 @@ def model_arrays(d: EnvDescription) -> tuple:
     forces = np.ascontiguousarray(d.force_levels.forces_n, dtype=np.float64)
     commands = np.ascontiguousarray(d.force_levels.commands, dtype=np.int64)
     n_rails = int(d.n_rails)
-    return (d.leg.to_array(), d.transmission.to_array(d.hydraulics.stroke_ab_m), H, forces, commands, rails, beta0,
-            n_rails, level_code_table(commands, n_rails))
+    return (
+        d.leg.to_array(),
+        d.transmission.to_array(d.hydraulics.stroke_ab_m),
+        H,
+        forces,
+        commands,
+        rails,
+        beta0,
+        n_rails,
+        level_code_table(commands, n_rails),
+    )

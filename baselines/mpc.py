@@ -79,8 +79,16 @@ import numpy as np
 from baselines.base import check_choices
 from baselines.fsa import chamber_volumes_at_knee, model_arrays, switching_energies
 from baselines.pd_fsa import (
-    NO_SENSOR_MODES, OB_ANGLE, OB_KNEE_ANGLE, OB_PREVIEW, OB_RATE, OB_RATIO, external_torque, knee_inertia,
-    observation_layout, previous_level,
+    NO_SENSOR_MODES,
+    OB_ANGLE,
+    OB_KNEE_ANGLE,
+    OB_PREVIEW,
+    OB_RATE,
+    OB_RATIO,
+    external_torque,
+    knee_inertia,
+    observation_layout,
+    previous_level,
 )
 from exo_env.env import EnvDescription
 
@@ -100,8 +108,14 @@ Q_SIZE = 16
 # ---------------------------------------------------------------------------------------------
 @numba.njit(cache=True)
 def stage_accelerations(
-    k_hyd: float, ratio: float, m_ext: float, hold_ext: bool, forces: np.ndarray, acc_first: np.ndarray,
-    acc_later: np.ndarray, acc_bias: float = 0.0,
+    k_hyd: float,
+    ratio: float,
+    m_ext: float,
+    hold_ext: bool,
+    forces: np.ndarray,
+    acc_first: np.ndarray,
+    acc_later: np.ndarray,
+    acc_bias: float = 0.0,
 ) -> None:
     """Predicted φ̈2 [rad/s²] per level: ``acc_first`` for the first prediction step (with M_ext),
     ``acc_later`` for the later ones (with M_ext only if ``hold_ext``); ``acc_bias`` is the
@@ -115,9 +129,19 @@ def stage_accelerations(
 
 @numba.njit(cache=True)
 def sequence_cost(
-    seq: np.ndarray, phi: float, dphi: float, acc_first: np.ndarray, acc_later: np.ndarray,
-    ref_phi: np.ndarray, ref_dphi: np.ndarray, switch_cost: np.ndarray, k_prev: int, all_moves: bool,
-    w1_rad: float, w2: float, ts: float,
+    seq: np.ndarray,
+    phi: float,
+    dphi: float,
+    acc_first: np.ndarray,
+    acc_later: np.ndarray,
+    ref_phi: np.ndarray,
+    ref_dphi: np.ndarray,
+    switch_cost: np.ndarray,
+    k_prev: int,
+    all_moves: bool,
+    w1_rad: float,
+    w2: float,
+    ts: float,
 ) -> float:
     """Cost S (Eq. 4.27) of the level sequence ``seq``; ``w1_rad`` = W1 in 1/rad² (W1 · (180/π)²),
     ``switch_cost[x, y]`` = W3 E_sh(x → y), charged for the first move k_prev → s_0 and, if
@@ -136,9 +160,19 @@ def sequence_cost(
 
 @numba.njit(cache=True)
 def brute_force(
-    phi: float, dphi: float, acc_first: np.ndarray, acc_later: np.ndarray, ref_phi: np.ndarray,
-    ref_dphi: np.ndarray, switch_cost: np.ndarray, k_prev: int, all_moves: bool, w1_rad: float, w2: float,
-    ts: float, best_seq: np.ndarray,
+    phi: float,
+    dphi: float,
+    acc_first: np.ndarray,
+    acc_later: np.ndarray,
+    ref_phi: np.ndarray,
+    ref_dphi: np.ndarray,
+    switch_cost: np.ndarray,
+    k_prev: int,
+    all_moves: bool,
+    w1_rad: float,
+    w2: float,
+    ts: float,
+    best_seq: np.ndarray,
 ) -> float:
     """Exact minimiser of S over all N_F^NH sequences (NH = ``best_seq.shape[0]``), written into
     ``best_seq``; returns its cost. Depth-first: a prefix's state and cost are computed once."""
@@ -208,9 +242,24 @@ def _randint(rng: np.ndarray, n: int) -> int:
 
 @numba.njit(cache=True)
 def differential_evolution(
-    phi: float, dphi: float, acc_first: np.ndarray, acc_later: np.ndarray, ref_phi: np.ndarray,
-    ref_dphi: np.ndarray, switch_cost: np.ndarray, k_prev: int, all_moves: bool, w1_rad: float, w2: float,
-    ts: float, warm: np.ndarray, n_pop: int, f_mut: float, cr: float, n_iter: int, rng: np.ndarray,
+    phi: float,
+    dphi: float,
+    acc_first: np.ndarray,
+    acc_later: np.ndarray,
+    ref_phi: np.ndarray,
+    ref_dphi: np.ndarray,
+    switch_cost: np.ndarray,
+    k_prev: int,
+    all_moves: bool,
+    w1_rad: float,
+    w2: float,
+    ts: float,
+    warm: np.ndarray,
+    n_pop: int,
+    f_mut: float,
+    cr: float,
+    n_iter: int,
+    rng: np.ndarray,
     best_seq: np.ndarray,
 ) -> float:
     """The thesis's DE (Fig. 4.13) over level sequences of length NH = ``warm.shape[0]``.
@@ -269,8 +318,19 @@ def differential_evolution(
                 else:
                     trial[i, j] = pop[i, j]
             cost_trial[i] = sequence_cost(
-                trial[i], phi, dphi, acc_first, acc_later, ref_phi, ref_dphi, switch_cost, k_prev, all_moves,
-                w1_rad, w2, ts,
+                trial[i],
+                phi,
+                dphi,
+                acc_first,
+                acc_later,
+                ref_phi,
+                ref_dphi,
+                switch_cost,
+                k_prev,
+                all_moves,
+                w1_rad,
+                w2,
+                ts,
             )
         for i in range(n_pop):
             if cost_trial[i] < cost[i]:
@@ -288,19 +348,31 @@ def differential_evolution(
 # ---------------------------------------------------------------------------------------------
 @numba.njit(cache=True)
 def mpc_problem(
-    obs: np.ndarray, ix: np.ndarray, Q: np.ndarray, L: np.ndarray, T: np.ndarray, H: np.ndarray,
-    forces: np.ndarray, commands: np.ndarray, rails: np.ndarray, beta0: float, n_rails: int,
-    level_of_code: np.ndarray, vol: np.ndarray, acc_first: np.ndarray, acc_later: np.ndarray,
-    ref_phi: np.ndarray, ref_dphi: np.ndarray, switch_cost: np.ndarray,
+    obs: np.ndarray,
+    ix: np.ndarray,
+    Q: np.ndarray,
+    L: np.ndarray,
+    T: np.ndarray,
+    H: np.ndarray,
+    forces: np.ndarray,
+    commands: np.ndarray,
+    rails: np.ndarray,
+    beta0: float,
+    n_rails: int,
+    level_of_code: np.ndarray,
+    vol: np.ndarray,
+    acc_first: np.ndarray,
+    acc_later: np.ndarray,
+    ref_phi: np.ndarray,
+    ref_dphi: np.ndarray,
+    switch_cost: np.ndarray,
 ) -> int:
     """Fill the prediction model, the references and the switching costs ``switch_cost[x, y]`` =
     W3 E_sh(x → y) (row k_prev only, unless every move is charged) for observation ``obs``;
     returns k_prev, the level of the previous valve command."""
     j_eff = knee_inertia(obs, ix, L, Q[Q_GAIN])
     m_ext = external_torque(obs, ix, j_eff, Q[Q_BETA], int(Q[Q_NOSENSOR]))
-    stage_accelerations(
-        1.0 / j_eff, obs[ix[OB_RATIO]], m_ext, Q[Q_HOLD] > 0.5, forces, acc_first, acc_later, Q[Q_DIST]
-    )
+    stage_accelerations(1.0 / j_eff, obs[ix[OB_RATIO]], m_ext, Q[Q_HOLD] > 0.5, forces, acc_first, acc_later, Q[Q_DIST])
     for n in range(ref_phi.shape[0]):
         ref_phi[n] = obs[ix[OB_PREVIEW + 2 * n]]
         ref_dphi[n] = obs[ix[OB_PREVIEW + 2 * n + 1]]
@@ -319,10 +391,24 @@ def mpc_problem(
 
 @numba.njit(cache=True)
 def mpc_step(
-    obs: np.ndarray, ix: np.ndarray, Q: np.ndarray, L: np.ndarray, T: np.ndarray, H: np.ndarray,
-    forces: np.ndarray, commands: np.ndarray, rails: np.ndarray, beta0: float, n_rails: int,
-    level_of_code: np.ndarray, work: np.ndarray, switch_cost: np.ndarray, warm: np.ndarray, rng: np.ndarray,
-    best_seq: np.ndarray, started: np.ndarray,
+    obs: np.ndarray,
+    ix: np.ndarray,
+    Q: np.ndarray,
+    L: np.ndarray,
+    T: np.ndarray,
+    H: np.ndarray,
+    forces: np.ndarray,
+    commands: np.ndarray,
+    rails: np.ndarray,
+    beta0: float,
+    n_rails: int,
+    level_of_code: np.ndarray,
+    work: np.ndarray,
+    switch_cost: np.ndarray,
+    warm: np.ndarray,
+    rng: np.ndarray,
+    best_seq: np.ndarray,
+    started: np.ndarray,
 ) -> float:
     """One MPC decision: builds the problem and solves it; the sequence lands in ``best_seq``
     (``best_seq[0]`` is the level to apply) and its cost is returned. ``work`` is scratch
@@ -335,23 +421,67 @@ def mpc_step(
     ref_phi, ref_dphi = work[2 * n : 2 * n + nh], work[2 * n + nh : 2 * n + 2 * nh]
     vol = work[2 * n + 2 * nh : 2 * n + 2 * nh + 4]
     k_prev = mpc_problem(
-        obs, ix, Q, L, T, H, forces, commands, rails, beta0, n_rails, level_of_code, vol, acc_first, acc_later,
-        ref_phi, ref_dphi, switch_cost,
+        obs,
+        ix,
+        Q,
+        L,
+        T,
+        H,
+        forces,
+        commands,
+        rails,
+        beta0,
+        n_rails,
+        level_of_code,
+        vol,
+        acc_first,
+        acc_later,
+        ref_phi,
+        ref_dphi,
+        switch_cost,
     )
     phi, dphi = float(obs[ix[OB_ANGLE]]), float(obs[ix[OB_RATE]])
     w1_rad, w2, ts = Q[Q_W1] * DEG2_PER_RAD2, Q[Q_W2], Q[Q_TS]
     all_moves = Q[Q_ALLMOVES] > 0.5
     if Q[Q_OPT] < 0.5:
         return brute_force(
-            phi, dphi, acc_first, acc_later, ref_phi, ref_dphi, switch_cost, k_prev, all_moves, w1_rad, w2, ts,
+            phi,
+            dphi,
+            acc_first,
+            acc_later,
+            ref_phi,
+            ref_dphi,
+            switch_cost,
+            k_prev,
+            all_moves,
+            w1_rad,
+            w2,
+            ts,
             best_seq,
         )
     if started[0] == 0:
         warm[:] = k_prev
         started[0] = 1
     cost = differential_evolution(
-        phi, dphi, acc_first, acc_later, ref_phi, ref_dphi, switch_cost, k_prev, all_moves, w1_rad, w2, ts, warm,
-        int(Q[Q_NP]), Q[Q_F], Q[Q_CR], int(Q[Q_ITER]), rng, best_seq,
+        phi,
+        dphi,
+        acc_first,
+        acc_later,
+        ref_phi,
+        ref_dphi,
+        switch_cost,
+        k_prev,
+        all_moves,
+        w1_rad,
+        w2,
+        ts,
+        warm,
+        int(Q[Q_NP]),
+        Q[Q_F],
+        Q[Q_CR],
+        int(Q[Q_ITER]),
+        rng,
+        best_seq,
     )
     warm[:] = best_seq
     return cost
@@ -396,14 +526,20 @@ class MPCController:
         disturbance_gain: float = 0.0,
     ) -> None:
         check_choices(
-            optimizer=(optimizer, OPTIMIZERS), ext_torque_model=(ext_torque_model, EXT_TORQUE_MODELS),
+            optimizer=(optimizer, OPTIMIZERS),
+            ext_torque_model=(ext_torque_model, EXT_TORQUE_MODELS),
             no_sensor_ext_torque=(no_sensor_ext_torque, NO_SENSOR_MODES),
             switch_cost_moves=(switch_cost_moves, SWITCH_COST_MOVES),
         )
         if not isinstance(horizon, (int, np.integer)) or not 1 <= horizon <= 8:
             raise ValueError(f"horizon must be an integer in [1, 8], got {horizon!r}")
-        for name, v in (("w_angle", w_angle), ("w_rate", w_rate), ("w_switch", w_switch),
-                        ("de_mutation", de_mutation), ("de_crossover", de_crossover)):
+        for name, v in (
+            ("w_angle", w_angle),
+            ("w_rate", w_rate),
+            ("w_switch", w_switch),
+            ("de_mutation", de_mutation),
+            ("de_crossover", de_crossover),
+        ):
             if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
         if not isinstance(de_population, (int, np.integer)) or de_population < 4:
@@ -452,8 +588,17 @@ class MPCController:
         Q[Q_NP], Q[Q_F] = self.de_population, self.de_mutation
         Q[Q_CR], Q[Q_ITER] = self.de_crossover, self.de_iterations
         self._Q = Q
-        (self._L, self._T, self._H, self._forces, self._commands, self._rails, self._beta0, self._n_rails,
-         self._level_of_code) = model_arrays(d)
+        (
+            self._L,
+            self._T,
+            self._H,
+            self._forces,
+            self._commands,
+            self._rails,
+            self._beta0,
+            self._n_rails,
+            self._level_of_code,
+        ) = model_arrays(d)
         n = len(self._forces)
         self._work = np.zeros(2 * n + 2 * self.horizon + 4)
         self._switch = np.zeros((n, n))
@@ -484,9 +629,24 @@ class MPCController:
                 self._Q[Q_DIST] += gain * (missed - self._Q[Q_DIST])
             self._prev_rate = rate
         self.last_cost = mpc_step(
-            obs, self._ix, self._Q, self._L, self._T, self._H, self._forces, self._commands, self._rails,
-            self._beta0, self._n_rails, self._level_of_code, self._work, self._switch, self._warm, self._rng,
-            self._best, self._started,
+            obs,
+            self._ix,
+            self._Q,
+            self._L,
+            self._T,
+            self._H,
+            self._forces,
+            self._commands,
+            self._rails,
+            self._beta0,
+            self._n_rails,
+            self._level_of_code,
+            self._work,
+            self._switch,
+            self._warm,
+            self._rng,
+            self._best,
+            self._started,
         )
         if gain > 0.0:
             self._prev_model_acc = self._work[self._best[0]] - self._Q[Q_DIST]

@@ -83,8 +83,19 @@ MAX_HORIZON = 20
 OB_ANGLE, OB_RATE, OB_ANGLE_REF, OB_RATE_REF, OB_KNEE, OB_EXT, OB_SENSOR, OB_VALVE = 0, 1, 2, 3, 4, 5, 6, 7
 OB_SIN, OB_COS = 11, 12
 _NAMES = (
-    "shank_angle", "shank_rate", "shank_angle_ref", "shank_rate_ref", "knee_angle", "ext_torque", "torque_sensor",
-    "valve_a", "valve_b", "valve_c", "valve_d", "phase_sin", "phase_cos",
+    "shank_angle",
+    "shank_rate",
+    "shank_angle_ref",
+    "shank_rate_ref",
+    "knee_angle",
+    "ext_torque",
+    "torque_sensor",
+    "valve_a",
+    "valve_b",
+    "valve_c",
+    "valve_d",
+    "phase_sin",
+    "phase_cos",
 )
 
 # parameter array Q
@@ -119,10 +130,27 @@ def _interp_row(table: np.ndarray, j: int, fr: float, out: np.ndarray) -> None:
 
 @numba.njit(cache=True)
 def mpc_long_step(
-    obs: np.ndarray, ix: np.ndarray, Q: np.ndarray, X: np.ndarray, points: np.ndarray, steps: np.ndarray,
-    est_steps: np.ndarray, forces: np.ndarray, p_lev: np.ndarray, level_of_code: np.ndarray, n_rails: int,
-    T: np.ndarray,    Hh: np.ndarray, prev_seq: np.ndarray, best_seq: np.ndarray, model: np.ndarray, x0: np.ndarray,
-    lev_cost: np.ndarray, f_eff: np.ndarray, f_sorted: np.ndarray, l_sorted: np.ndarray,
+    obs: np.ndarray,
+    ix: np.ndarray,
+    Q: np.ndarray,
+    X: np.ndarray,
+    points: np.ndarray,
+    steps: np.ndarray,
+    est_steps: np.ndarray,
+    forces: np.ndarray,
+    p_lev: np.ndarray,
+    level_of_code: np.ndarray,
+    n_rails: int,
+    T: np.ndarray,
+    Hh: np.ndarray,
+    prev_seq: np.ndarray,
+    best_seq: np.ndarray,
+    model: np.ndarray,
+    x0: np.ndarray,
+    lev_cost: np.ndarray,
+    f_eff: np.ndarray,
+    f_sorted: np.ndarray,
+    l_sorted: np.ndarray,
 ) -> int:
     """One decision; returns the level to apply (``best_seq[0]``). ``X`` is the controller's
     state (``X_*``, updated), ``prev_seq`` the previous solution (updated), ``model`` (NH ×
@@ -149,9 +177,7 @@ def mpc_long_step(
     if Q[Q_EST] > 1.5:
         if X[X_STARTED] < 0.5:
             X[X_E], X[X_DE], X[X_P00] = 0.0, de_m, 0.0
-        e, de, X[X_P00] = rate_filter(
-            X[X_E], X[X_DE], X[X_P00], e_m, de_m, Q[Q_TS], Q[Q_QACC], Q[Q_RANG], Q[Q_RRATE]
-        )
+        e, de, X[X_P00] = rate_filter(X[X_E], X[X_DE], X[X_P00], e_m, de_m, Q[Q_TS], Q[Q_QACC], Q[Q_RANG], Q[Q_RRATE])
     elif Q[Q_EST] > 0.5:
         e, de = e_m, de_m
     else:
@@ -175,8 +201,15 @@ def mpc_long_step(
         # process noise: the rate's (σ_r² per period) enters the trapezoidal angle by Ts/2
         half = 0.5 * Q[Q_TS]
         qr = Q[Q_QRATE]
-        kalman2(xs, P, phi, u, np.array([e_m, de_m]), np.array([Q[Q_QACC] + half * half * qr, half * qr, qr]),
-                np.array([Q[Q_RANG], Q[Q_RRATE]]))
+        kalman2(
+            xs,
+            P,
+            phi,
+            u,
+            np.array([e_m, de_m]),
+            np.array([Q[Q_QACC] + half * half * qr, half * qr, qr]),
+            np.array([Q[Q_RANG], Q[Q_RRATE]]),
+        )
         e, de = xs[0], xs[1]
         X[X_P00], X[X_P01], X[X_P11] = P[0], P[1], P[2]
     X[X_E], X[X_DE] = e, de
@@ -357,10 +390,16 @@ class MPCLongController:
         check_choices(estimator=(estimator, ESTIMATORS + ("auto",)))
         if isinstance(horizon, bool) or not isinstance(horizon, (int, np.integer)) or not 1 <= horizon <= MAX_HORIZON:
             raise ValueError(f"horizon must be an integer in [1, {MAX_HORIZON}], got {horizon!r}")
-        for name, v in (("w_angle", w_angle), ("w_rate", w_rate), ("w_switch", w_switch), ("w_energy", w_energy),
-                        ("w_fill", w_fill),
-                        ("angle_process_std_rad", angle_process_std_rad),
-                        ("rate_process_std_rad_s", rate_process_std_rad_s), ("dead_time_s", dead_time_s)):
+        for name, v in (
+            ("w_angle", w_angle),
+            ("w_rate", w_rate),
+            ("w_switch", w_switch),
+            ("w_energy", w_energy),
+            ("w_fill", w_fill),
+            ("angle_process_std_rad", angle_process_std_rad),
+            ("rate_process_std_rad_s", rate_process_std_rad_s),
+            ("dead_time_s", dead_time_s),
+        ):
             if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
         if w_angle + w_rate <= 0:
@@ -408,8 +447,9 @@ class MPCLongController:
             self.estimator_tables = build_preview_tables(d, 1, self.grid_s, min(lag, 0.9 * d.dt))
             self._tables_key = key
         tb = self.tables
-        (_, self._T, self._H, self._forces, commands, rails, beta0, self._n_rails,
-         self._level_of_code) = model_arrays(d)
+        (_, self._T, self._H, self._forces, commands, rails, beta0, self._n_rails, self._level_of_code) = model_arrays(
+            d
+        )
         self._commands = commands
         self._p_lev = np.ascontiguousarray(rails[commands], dtype=np.float64)  # rail pressure per level, chamber
         Q = np.zeros(Q_SIZE)
@@ -483,13 +523,24 @@ class MPCLongController:
         ``sw_w`` (W3 V_i / 2β0) and the level table; for tests and figures."""
         m = self._model
         return {
-            "phi": m[:, T_PHI : T_PHI + 4].copy(), "a": m[:, T_A : T_A + 2].copy(), "b": m[:, T_B : T_B + 2].copy(),
-            "w": m[:, T_C : T_C + 2].copy(), "x0": self._x0.copy(), "f_prev": float(self._X[X_FQP]),
-            "w1": float(self._Q[Q_W1]), "w2": float(self._Q[Q_W2]), "forces": self._forces.copy(),
-            "p_lev": self._p_lev.copy(), "forces_by_period": self._f_eff.copy(), "sequence": self._best.copy(),
+            "phi": m[:, T_PHI : T_PHI + 4].copy(),
+            "a": m[:, T_A : T_A + 2].copy(),
+            "b": m[:, T_B : T_B + 2].copy(),
+            "w": m[:, T_C : T_C + 2].copy(),
+            "x0": self._x0.copy(),
+            "f_prev": float(self._X[X_FQP]),
+            "w1": float(self._Q[Q_W1]),
+            "w2": float(self._Q[Q_W2]),
+            "forces": self._forces.copy(),
+            "p_lev": self._p_lev.copy(),
+            "forces_by_period": self._f_eff.copy(),
+            "sequence": self._best.copy(),
             "cost": self.last_cost,
-            "nodes": self.last_nodes, "k_prev": int(self._X[X_KPREV]), "lev_cost": self._lev_cost.copy(),
-            "lev_const": float(self._X[X_LEVC]), "sw_w": self.last_switch_weights(),
+            "nodes": self.last_nodes,
+            "k_prev": int(self._X[X_KPREV]),
+            "lev_cost": self._lev_cost.copy(),
+            "lev_const": float(self._X[X_LEVC]),
+            "sw_w": self.last_switch_weights(),
         }
 
     def last_switch_weights(self) -> np.ndarray:
@@ -518,9 +569,26 @@ class MPCLongController:
             raise RuntimeError(f"{self.name}: call reset(seed, description) before act()")
         self._last_obs = obs
         level = mpc_long_step(
-            obs, self._ix, self._Q, self._X, self.tables.points, self.tables.steps, self.estimator_tables.steps,
-            self._forces, self._p_lev,
-            self._level_of_code, self._n_rails, self._T, self._H, self._prev, self._best, self._model, self._x0,
-            self._lev_cost, self._f_eff, self._f_sorted, self._l_sorted,
+            obs,
+            self._ix,
+            self._Q,
+            self._X,
+            self.tables.points,
+            self.tables.steps,
+            self.estimator_tables.steps,
+            self._forces,
+            self._p_lev,
+            self._level_of_code,
+            self._n_rails,
+            self._T,
+            self._H,
+            self._prev,
+            self._best,
+            self._model,
+            self._x0,
+            self._lev_cost,
+            self._f_eff,
+            self._f_sorted,
+            self._l_sorted,
         )
         return self._commands[level].copy()

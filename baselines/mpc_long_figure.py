@@ -37,12 +37,17 @@ def record_predictions(scenario: str = "nominal", seed: int = 0, **params: Any) 
         de.append(info["shank_rate"] - info["shank_rate_ref"])
         if term or trunc:
             break
-    return {"t": np.array(t), "e_deg": np.array(e), "de_rad_s": np.array(de), "e_est_deg": np.array(e_est),
-            "predicted": np.array(pred), "dt": np.array(env.dt)}
+    return {
+        "t": np.array(t),
+        "e_deg": np.array(e),
+        "de_rad_s": np.array(de),
+        "e_est_deg": np.array(e_est),
+        "predicted": np.array(pred),
+        "dt": np.array(env.dt),
+    }
 
 
-def plot_predictions(path: str | Path, scenario: str = "nominal", seed: int = 0, every: int = 5,
-                     **params: Any) -> Path:
+def plot_predictions(path: str | Path, scenario: str = "nominal", seed: int = 0, every: int = 5, **params: Any) -> Path:
     """Write the figure to ``path`` (PNG)."""
     r = record_predictions(scenario, seed, **params)
     plt = pyplot()

@@ -84,8 +84,16 @@ class PreviewTables:
 
 @numba.njit(cache=True)
 def _external_torque(
-    S: np.ndarray, t: float, phi: float, dphi: float, row: np.ndarray, belt: float, L: np.ndarray,
-    C: np.ndarray, grf_mode: int, commit: bool,
+    S: np.ndarray,
+    t: float,
+    phi: float,
+    dphi: float,
+    row: np.ndarray,
+    belt: float,
+    L: np.ndarray,
+    C: np.ndarray,
+    grf_mode: int,
+    commit: bool,
 ) -> tuple[float, float]:
     """(M_ext [N·m], J_eff [kg·m²]) of the nominal plant at shank state (φ2, φ̇2) and time t."""
     S[K.S_T], S[K.S_PHI2], S[K.S_DPHI2] = t, phi, dphi
@@ -128,8 +136,16 @@ def valve_loss_forces(z_rate: float, p_lev: np.ndarray, H: np.ndarray, out: np.n
 
 @numba.njit(cache=True)
 def tabulate_reference(
-    G: np.ndarray, period: float, belt: float, L: np.ndarray, T: np.ndarray, C: np.ndarray, grf_mode: int,
-    state_size: int, h: float, out: np.ndarray,
+    G: np.ndarray,
+    period: float,
+    belt: float,
+    L: np.ndarray,
+    T: np.ndarray,
+    C: np.ndarray,
+    grf_mode: int,
+    state_size: int,
+    h: float,
+    out: np.ndarray,
 ) -> None:
     """Fill ``out[i]`` (``P_*`` columns) at t = i·h along perfect tracking, the contact memory
     committed at every sample in time order (warmed over the preceding cycle first)."""
@@ -291,8 +307,16 @@ def build_preview_tables(
     n_grid = math.ceil(table.period_s / h) + (horizon + 2) * m + 2
     fine = np.empty((2 * n_grid + 1, P_SIZE))  # grid points and interval midpoints
     tabulate_reference(
-        table.table, table.period_s, table.belt_speed_m_s, d.leg.to_array(), T, contact.to_array(), grf_mode,
-        K.state_size(d.n_rails), 0.5 * h, fine,
+        table.table,
+        table.period_s,
+        table.belt_speed_m_s,
+        d.leg.to_array(),
+        T,
+        contact.to_array(),
+        grf_mode,
+        K.state_size(d.n_rails),
+        0.5 * h,
+        fine,
     )
     points = np.ascontiguousarray(fine[0::2])
     mid = fine[1::2]
@@ -300,6 +324,11 @@ def build_preview_tables(
     if not (np.all(np.isfinite(points)) and np.all(np.isfinite(steps))):
         raise ValueError("mpc-long: the nominal model along the reference is not finite")
     return PreviewTables(
-        grid_s=h, dt=d.dt, steps_per_period=m, dead_steps=dead, period_s=table.period_s, points=points,
+        grid_s=h,
+        dt=d.dt,
+        steps_per_period=m,
+        dead_steps=dead,
+        period_s=table.period_s,
+        points=points,
         steps=np.ascontiguousarray(steps),
     )

@@ -55,7 +55,12 @@ import numpy as np
 
 from baselines.base import ObservationIndex, check_choices
 from baselines.fsa import (
-    FSA_KINDS, chamber_volumes_at_knee, fsa1, fsa2, model_arrays, switching_energies,
+    FSA_KINDS,
+    chamber_volumes_at_knee,
+    fsa1,
+    fsa2,
+    model_arrays,
+    switching_energies,
 )
 from exo_env.env import EnvDescription
 from exo_env.plant.leg import mass_matrix
@@ -66,9 +71,22 @@ OB_TORQUE_REF, OB_KNEE_ANGLE, OB_KNEE_RATE_REF, OB_FOOT, OB_RATIO, OB_EXT, OB_SE
 OB_VALVE = 12  # 4 entries: valve_a .. valve_d
 OB_PREVIEW = 16  # then (shank_angle_ref_pK, shank_rate_ref_pK) for K = 1 .. n_preview
 _BASE_NAMES = (
-    "shank_angle", "shank_rate", "shank_angle_ref", "shank_rate_ref", "shank_accel_ref", "knee_torque_ref",
-    "knee_angle", "knee_rate_ref", "foot_angle", "transmission_ratio", "ext_torque", "torque_sensor",
-    "valve_a", "valve_b", "valve_c", "valve_d",
+    "shank_angle",
+    "shank_rate",
+    "shank_angle_ref",
+    "shank_rate_ref",
+    "shank_accel_ref",
+    "knee_torque_ref",
+    "knee_angle",
+    "knee_rate_ref",
+    "foot_angle",
+    "transmission_ratio",
+    "ext_torque",
+    "torque_sensor",
+    "valve_a",
+    "valve_b",
+    "valve_c",
+    "valve_d",
 )
 NO_SENSOR_MODES = ("reference", "zero")
 PD_DOMAINS = ("force", "torque")
@@ -129,9 +147,21 @@ ST_SIZE = 4
 
 @numba.njit(cache=True)
 def pd_fsa_step(
-    obs: np.ndarray, ix: np.ndarray, P: np.ndarray, L: np.ndarray, T: np.ndarray, H: np.ndarray,
-    forces: np.ndarray, commands: np.ndarray, rails: np.ndarray, beta0: float, n_rails: int,
-    level_of_code: np.ndarray, state: np.ndarray, vol: np.ndarray, e_sh: np.ndarray,
+    obs: np.ndarray,
+    ix: np.ndarray,
+    P: np.ndarray,
+    L: np.ndarray,
+    T: np.ndarray,
+    H: np.ndarray,
+    forces: np.ndarray,
+    commands: np.ndarray,
+    rails: np.ndarray,
+    beta0: float,
+    n_rails: int,
+    level_of_code: np.ndarray,
+    state: np.ndarray,
+    vol: np.ndarray,
+    e_sh: np.ndarray,
 ) -> int:
     """One decision of PD + FSA; returns the force level (updates ``state``)."""
     e = obs[ix[OB_ANGLE_REF]] - obs[ix[OB_ANGLE]]  # φ2* - φ2 [rad]
@@ -197,11 +227,17 @@ class PDFSAController:
         no_sensor_ext_torque: str = "zero",
     ) -> None:
         check_choices(
-            fsa=(fsa, FSA_KINDS), pd_domain=(pd_domain, PD_DOMAINS),
+            fsa=(fsa, FSA_KINDS),
+            pd_domain=(pd_domain, PD_DOMAINS),
             no_sensor_ext_torque=(no_sensor_ext_torque, NO_SENSOR_MODES),
         )
-        for name, v in (("kp", kp), ("kd", kd), ("lowpass_tau_s", lowpass_tau_s),
-                        ("fsa1_weight_n", fsa1_weight_n), ("force_band_n", force_band_n)):
+        for name, v in (
+            ("kp", kp),
+            ("kd", kd),
+            ("lowpass_tau_s", lowpass_tau_s),
+            ("fsa1_weight_n", fsa1_weight_n),
+            ("force_band_n", force_band_n),
+        ):
             if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
         valid_gain = isinstance(knee_gain, (int, float)) and math.isfinite(knee_gain) and knee_gain > 0
@@ -231,8 +267,17 @@ class PDFSAController:
         P[P_COMP], P[P_FF] = float(self.torque_compensation), float(self.accel_feedforward)
         P[P_PDFORCE] = float(self.pd_domain == "force")
         self._P = P
-        (self._L, self._T, self._H, self._forces, self._commands, self._rails, self._beta0, self._n_rails,
-         self._level_of_code) = model_arrays(d)
+        (
+            self._L,
+            self._T,
+            self._H,
+            self._forces,
+            self._commands,
+            self._rails,
+            self._beta0,
+            self._n_rails,
+            self._level_of_code,
+        ) = model_arrays(d)
         self._state = np.zeros(ST_SIZE)
         self._vol = np.zeros(4)
         self._esh = np.zeros(len(self._forces))
@@ -252,7 +297,20 @@ class PDFSAController:
         if not self._ready:
             raise RuntimeError(f"{self.name}: call reset(seed, description) before act()")
         k = pd_fsa_step(
-            obs, self._ix, self._P, self._L, self._T, self._H, self._forces, self._commands, self._rails,
-            self._beta0, self._n_rails, self._level_of_code, self._state, self._vol, self._esh,
+            obs,
+            self._ix,
+            self._P,
+            self._L,
+            self._T,
+            self._H,
+            self._forces,
+            self._commands,
+            self._rails,
+            self._beta0,
+            self._n_rails,
+            self._level_of_code,
+            self._state,
+            self._vol,
+            self._esh,
         )
         return self._commands[k].copy()

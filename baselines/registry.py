@@ -17,8 +17,9 @@ install runs it too.
 from __future__ import annotations
 
 import importlib.util
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from baselines.base import Controller
 
@@ -80,6 +81,7 @@ CONTROLLERS: dict[str, Callable[..., Controller]] = {
     "mpc-de": _mpc_de,
     "mpc-long": _mpc_long,
 }
+
 
 def _ppo_available() -> bool:
     """A shipped policy that can decide here: its exported arrays (numpy only, the base install),

@@ -46,8 +46,16 @@ import numpy as np
 
 @numba.njit(cache=True)
 def prediction_qp(
-    Phi: np.ndarray, a: np.ndarray, b: np.ndarray, w: np.ndarray, x0: np.ndarray, f_prev: float, w1: float,
-    w2: float, H: np.ndarray, f: np.ndarray,
+    Phi: np.ndarray,
+    a: np.ndarray,
+    b: np.ndarray,
+    w: np.ndarray,
+    x0: np.ndarray,
+    f_prev: float,
+    w1: float,
+    w2: float,
+    H: np.ndarray,
+    f: np.ndarray,
 ) -> float:
     """Fill ``H`` (NH × NH) and ``f`` (NH) of the tracking cost FᵀHF + 2fᵀF + c; returns c.
 
@@ -150,8 +158,14 @@ def switch_cost(x: int, y: int, p_lev: np.ndarray, sw_w: np.ndarray) -> float:
 
 @numba.njit(cache=True)
 def sequence_value(
-    seq: np.ndarray, L: np.ndarray, Fu: np.ndarray, forces: np.ndarray, p_lev: np.ndarray, sw_w: np.ndarray,
-    k_prev: int, lev_cost: np.ndarray,
+    seq: np.ndarray,
+    L: np.ndarray,
+    Fu: np.ndarray,
+    forces: np.ndarray,
+    p_lev: np.ndarray,
+    sw_w: np.ndarray,
+    k_prev: int,
+    lev_cost: np.ndarray,
 ) -> float:
     """(``forces[n, s]``: force of level s in period n.)"""
     """‖L(F[seq] - F_u)‖² + Σ W3 E_sh + Σ c_n(s_n) of ``seq`` (the cost without the constant c0)."""
@@ -169,8 +183,17 @@ def sequence_value(
 
 @numba.njit(cache=True)
 def sphere_decode(
-    L: np.ndarray, Fu: np.ndarray, forces: np.ndarray, sorted_forces: np.ndarray, sorted_levels: np.ndarray,
-    p_lev: np.ndarray, sw_w: np.ndarray, k_prev: int, lev_cost: np.ndarray, guess: np.ndarray, node_cap: int,
+    L: np.ndarray,
+    Fu: np.ndarray,
+    forces: np.ndarray,
+    sorted_forces: np.ndarray,
+    sorted_levels: np.ndarray,
+    p_lev: np.ndarray,
+    sw_w: np.ndarray,
+    k_prev: int,
+    lev_cost: np.ndarray,
+    guess: np.ndarray,
+    node_cap: int,
     best_seq: np.ndarray,
 ) -> tuple[float, int]:
     """Exact minimiser of ‖L(F[s] - F_u)‖² + Σ W3 E_sh + Σ c_n(s_n) over level sequences s

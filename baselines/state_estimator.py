@@ -19,8 +19,15 @@ import numpy as np
 
 @numba.njit(cache=True)
 def rate_filter(
-    e_prev: float, de_prev: float, p_prev: float, e_meas: float, de_meas: float, ts: float, q_angle: float,
-    r_angle: float, r_rate: float,
+    e_prev: float,
+    de_prev: float,
+    p_prev: float,
+    e_meas: float,
+    de_meas: float,
+    ts: float,
+    q_angle: float,
+    r_angle: float,
+    r_rate: float,
 ) -> tuple[float, float, float]:
     """One period of the scalar filter; returns (ê, ê̇, P) [rad, rad/s, rad²]. ``q_angle`` is
     the angle's process variance per period [rad²], ``r_angle``, ``r_rate`` the measurement
@@ -33,7 +40,13 @@ def rate_filter(
 
 @numba.njit(cache=True)
 def kalman2(
-    x: np.ndarray, P: np.ndarray, phi: np.ndarray, u: np.ndarray, y: np.ndarray, q: np.ndarray, r: np.ndarray,
+    x: np.ndarray,
+    P: np.ndarray,
+    phi: np.ndarray,
+    u: np.ndarray,
+    y: np.ndarray,
+    q: np.ndarray,
+    r: np.ndarray,
 ) -> None:
     """One predict + correct step of the two-state filter, in place.
 

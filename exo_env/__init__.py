@@ -27,6 +27,7 @@ def _set_numba_cache_dir() -> None:
 
 _set_numba_cache_dir()
 
+
 def register_envs() -> None:
     """Register ``exo_env/KneeExo-v0`` (called by Gymnasium through the entry point)."""
     from gymnasium.envs.registration import register, registry
@@ -41,7 +42,6 @@ def register_envs() -> None:
         )
     if "exo_env/MedSwing-v0" not in registry:
         register(id="exo_env/MedSwing-v0", entry_point="exo_env.med.env:MedSwingEnv")
-
 
 
 register_envs()

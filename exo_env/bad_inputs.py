@@ -10,8 +10,9 @@ from __future__ import annotations
 import json
 import shutil
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 from exo_env.env import DEFAULT_GAIT, KneeExoEnv
 from exo_env.gait.cycle import GAIT_DIR
@@ -28,11 +29,16 @@ def _yaml(text: str | bytes, **extra: Any) -> Callable[[Path], Any]:
         path = tmp / "hydraulics.yaml"
         path.write_bytes(text if isinstance(text, bytes) else text.encode())
         return KneeExoEnv(hydraulics=str(path), **extra)
+
     return run
 
 
-def _gait(csv: bytes | None = None, sidecar: bytes | None = None, meta: dict[str, Any] | None = None,
-          drop_sidecar: bool = False) -> Callable[[Path], Any]:
+def _gait(
+    csv: bytes | None = None,
+    sidecar: bytes | None = None,
+    meta: dict[str, Any] | None = None,
+    drop_sidecar: bool = False,
+) -> Callable[[Path], Any]:
     def run(tmp: Path) -> Any:
         path = tmp / "g.csv"
         shutil.copyfile(GAIT_DIR / f"{DEFAULT_GAIT}.csv", path)
@@ -47,6 +53,7 @@ def _gait(csv: bytes | None = None, sidecar: bytes | None = None, meta: dict[str
         if drop_sidecar:
             side.unlink()
         return KneeExoEnv(gait=str(path), grf="data")
+
     return run
 
 
@@ -55,6 +62,7 @@ def _step(action: Any) -> Callable[[Path], Any]:
         env = KneeExoEnv(noise="none")
         env.reset(seed=0)
         return env.step(action)
+
     return run
 
 
@@ -65,6 +73,7 @@ def _vector_step(action: Any) -> Callable[[Path], Any]:
         venv = KneeExoVectorEnv(2, noise="none", n_threads=1)
         venv.reset(seed=0)
         return venv.step([[0, 1, 1, 0], action])
+
     return run
 
 
@@ -95,8 +104,12 @@ CASES: list[Case] = [
     ("argument range", "pressure_rails=1", _env(pressure_rails=1), "pressure_rails"),
     ("argument range", "pressure_rails=7 (or 100)", _env(pressure_rails=100), "pressure_rails"),
     ("argument range", "reward_weights=(1e300, 1, 1)", _env(reward_weights=(1e300, 1, 1)), "reward_weights"),
-    ("argument range", "reward_weights=(1, 2, -3) or 2 or 5 weights", _env(reward_weights=(1, 2, -3)),
-     "reward_weights"),
+    (
+        "argument range",
+        "reward_weights=(1, 2, -3) or 2 or 5 weights",
+        _env(reward_weights=(1, 2, -3)),
+        "reward_weights",
+    ),
     ("argument range", "max_angle_error_deg=0", _env(max_angle_error_deg=0), "max_angle_error_deg"),
     ("argument range", "preview_steps=-1", _env(preview_steps=-1), "preview_steps"),
     ("argument range", 'integrator={"mech_step_s": 0}', _env(integrator={"mech_step_s": 0}), "mech_step_s"),
@@ -113,8 +126,7 @@ CASES: list[Case] = [
     ("argument conflict", 'grf="data", contact="thesis_humod"', _env(grf="data", contact="thesis_humod"), "contact"),
     ("configuration file", "empty YAML (or comments only)", _yaml("# nothing\n"), "hydraulics.yaml"),
     ("configuration file", "duplicate key", _yaml("stroke_ab_m: 0.09\nstroke_ab_m: 0.08\n"), "stroke_ab_m"),
-    ("configuration file", "latin-1 text", _yaml("stroke_ab_m: 0.09 # caf\xe9\n".encode("latin-1")),
-     "hydraulics.yaml"),
+    ("configuration file", "latin-1 text", _yaml("stroke_ab_m: 0.09 # caf\xe9\n".encode("latin-1")), "hydraulics.yaml"),
     ("configuration file", "binary file", _yaml(b"\x89PNG\r\n\x1a\n\x00\x00"), "hydraulics.yaml"),
     ("configuration file", "not a mapping", _yaml("- a list\n"), "hydraulics.yaml"),
     ("configuration file", "unknown key", _yaml("bogus_key: 1\n"), "bogus_key"),
@@ -122,10 +134,13 @@ CASES: list[Case] = [
     ("configuration file", "area_a_m2: 1.0", _yaml("area_a_m2: 1.0\n"), "area_a_m2"),
     ("configuration file", 'stroke_ab_m: "0.09" (a string)', _yaml('stroke_ab_m: "0.09"\n'), "stroke_ab_m"),
     ("configuration file", "rails decreasing", _yaml("rail_pressures_bar: [200.0, 1.0]\n"), "rail_pressures_bar"),
-    ("configuration file", "8 rails", _yaml("rail_pressures_bar: [1, 2, 3, 4, 5, 6, 7, 8]\n"),
-     "rail_pressures_bar"),
-    ("configuration file", "missing file", lambda tmp: KneeExoEnv(hydraulics=str(tmp / "missing.yaml")),
-     "missing.yaml"),
+    ("configuration file", "8 rails", _yaml("rail_pressures_bar: [1, 2, 3, 4, 5, 6, 7, 8]\n"), "rail_pressures_bar"),
+    (
+        "configuration file",
+        "missing file",
+        lambda tmp: KneeExoEnv(hydraulics=str(tmp / "missing.yaml")),
+        "missing.yaml",
+    ),
     ("gait files", "binary CSV", _gait(csv=b"\xff\xfe\x00\x01binary\x00"), "g.csv"),
     ("gait files", "latin-1 CSV", _gait(csv="t,hip_x\n0,caf\xe9\n".encode("latin-1")), "g.csv"),
     ("gait files", "binary JSON sidecar", _gait(sidecar=b"\xff\xfe\x00\x01"), "g.json"),

@@ -63,8 +63,11 @@ def bench_env(n_steps: int = 20000, rounds: int = 3, n_instances: int = 100, see
             knee_t.append(tk)
             cart_t.append(tc)
             ratios.append(tc / tk)
-        print(f"  round {r + 1}/{rounds}: KneeExo-v0 {chunk / np.median(knee_t):9.0f} steps/s   "
-              f"CartPole-v1 {chunk / np.median(cart_t):9.0f} steps/s   ratio {np.median(ratios):.3f}", flush=True)
+        print(
+            f"  round {r + 1}/{rounds}: KneeExo-v0 {chunk / np.median(knee_t):9.0f} steps/s   "
+            f"CartPole-v1 {chunk / np.median(cart_t):9.0f} steps/s   ratio {np.median(ratios):.3f}",
+            flush=True,
+        )
     knee.env.close()
     cart.env.close()
 
@@ -99,5 +102,7 @@ def print_env_report(res: dict) -> None:
     q1, q3 = res["ratio_quartiles"]
     print(f"ratio      : {res['ratio']:.3f} x CartPole-v1 (quartiles {q1:.3f}-{q3:.3f}; {ok} the 0.2x requirement)")
     ok = "meets" if res["memory_per_instance_mb"] <= 10 else "ABOVE"
-    print(f"memory     : {res['memory_per_instance_mb']:.2f} MB per additional instance "
-          f"(over {res['n_instances']}; {ok} the 10 MB requirement)")
+    print(
+        f"memory     : {res['memory_per_instance_mb']:.2f} MB per additional instance "
+        f"(over {res['n_instances']}; {ok} the 10 MB requirement)"
+    )

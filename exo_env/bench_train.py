@@ -54,11 +54,11 @@ class _VecStepper:
 
 WORKLOADS = {
     "random": "uniform random valve commands (every chamber switches with probability 1/2 each period: "
-              "the plant's most expensive steps, and what PPO sends early in training)",
+    "the plant's most expensive steps, and what PPO sends early in training)",
     "controller": "PD + FSA2's commands, recorded in closed loop on each sub-environment and replayed "
-                  "(about 20 force switches per gait cycle)",
+    "(about 20 force switches per gait cycle)",
     "policy": "the shipped PPO policy's sampled (stochastic, as in training) commands, recorded in closed "
-              "loop and replayed: what training sends once the policy has learnt",
+    "loop and replayed: what training sends once the policy has learnt",
 }
 
 
@@ -123,7 +123,12 @@ def _shipped_policy_available() -> bool:
 
 
 def _time_candidates(
-    candidates: dict[str, tuple[Any, bool]], actions: np.ndarray, seed: int, n_chunks: int, rounds: int, chunk: int,
+    candidates: dict[str, tuple[Any, bool]],
+    actions: np.ndarray,
+    seed: int,
+    n_chunks: int,
+    rounds: int,
+    chunk: int,
     label: str,
 ) -> dict[str, dict[str, Any]]:
     """Interleaved chunk timings of the candidates on one action sequence; ratios to DummyVecEnv."""
@@ -138,8 +143,12 @@ def _time_candidates(
             for name in names:
                 times[name].append(steppers[name].run(chunk))
         rate = {name: chunk * n_envs / np.median(t) for name, t in times.items()}
-        print(f"  {label}, round {r + 1}/{rounds}: " + "   ".join(f"{name} {rate[name]:8.0f}" for name in names)
-              + "  steps/s", flush=True)
+        print(
+            f"  {label}, round {r + 1}/{rounds}: "
+            + "   ".join(f"{name} {rate[name]:8.0f}" for name in names)
+            + "  steps/s",
+            flush=True,
+        )
     t_dummy = np.array(times["DummyVecEnv"])
     table = {}
     for name in names:
@@ -153,15 +162,22 @@ def _time_candidates(
 
 
 def bench_train(
-    n_envs: int = 16, n_steps: int = 20000, rounds: int = 3, seed: int = 0, chunk: int = 25,
-    subproc: bool = True, ppo_calls: int = 3000, workloads: tuple[str, ...] = tuple(WORKLOADS),
+    n_envs: int = 16,
+    n_steps: int = 20000,
+    rounds: int = 3,
+    seed: int = 0,
+    chunk: int = 25,
+    subproc: bool = True,
+    ppo_calls: int = 3000,
+    workloads: tuple[str, ...] = tuple(WORKLOADS),
 ) -> dict[str, Any]:
     """Sub-environment steps per second of N = ``n_envs`` KneeExo-v0 plants under each of
     ``workloads`` (``WORKLOADS``; "policy" only when a policy ships and torch is installed):
     ``KneeExoVecEnv`` (numba's thread count, also without the physics infos, and one thread),
     ``KneeExoVectorEnv`` (Gymnasium API), ``DummyVecEnv`` and ``SubprocVecEnv`` (fork; random
-    actions only) of ``KneeExoEnv``; ratios to ``DummyVecEnv``; and the PPO decision time (``ppo_decision_time``). ``n_steps`` sub-environment steps per
-    candidate, workload and round, in chunks of ``chunk`` vector steps."""
+    actions only) of ``KneeExoEnv``; ratios to ``DummyVecEnv``; and the PPO decision time
+    (``ppo_decision_time``). ``n_steps`` sub-environment steps per candidate, workload and round,
+    in chunks of ``chunk`` vector steps."""
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
     from exo_env.vector import KneeExoVecEnv, KneeExoVectorEnv
@@ -205,12 +221,22 @@ def bench_train(
         table = _time_candidates(candidates, action_sets[workload](), seed, n_chunks, rounds, chunk, workload)
         for v, _ in candidates.values():
             v.close()
-        results[workload] = {"description": WORKLOADS[workload], "table": table,
-                             "ratio": table[train]["ratio_to_dummy"],
-                             "ratio_full_info": table[main]["ratio_to_dummy"]}
+        results[workload] = {
+            "description": WORKLOADS[workload],
+            "table": table,
+            "ratio": table[train]["ratio_to_dummy"],
+            "ratio_full_info": table[main]["ratio_to_dummy"],
+        }
     return {
-        "n_envs": n_envs, "n_steps": n_steps, "rounds": rounds, "chunk_vector_steps": chunk,
-        "threads": threads, "main": main, "train": train, "workloads": results, "required_ratio": REQUIRED_RATIO,
+        "n_envs": n_envs,
+        "n_steps": n_steps,
+        "rounds": rounds,
+        "chunk_vector_steps": chunk,
+        "threads": threads,
+        "main": main,
+        "train": train,
+        "workloads": results,
+        "required_ratio": REQUIRED_RATIO,
         "ppo": ppo_decision_time(n_calls=ppo_calls, seed=seed) if ppo_calls > 0 else None,
     }
 
@@ -284,8 +310,16 @@ def ppo_decision_time(n_calls: int = 3000, seed: int = 0, net_arch: tuple[int, .
             obs, _ = probe.reset()
     out: dict[str, Any] = {"net_arch": list(net_arch), "n_calls": n_calls}
     for label, env in (("force_levels", ForceLevelActions(KneeExoEnv())), ("valves", KneeExoEnv())):
-        model = PPO("MlpPolicy", env, seed=seed, device="cpu", n_steps=64, batch_size=64,
-                    policy_kwargs={"net_arch": list(net_arch)})
+        model = PPO(
+            "MlpPolicy",
+            env,
+            seed=seed,
+            device="cpu",
+            n_steps=64,
+            batch_size=64,
+            policy_kwargs={"net_arch": list(net_arch)},
+        )
+
         def predict(o: np.ndarray, model: Any = model) -> Any:
             return model.predict(o, deterministic=True)
 
@@ -348,25 +382,37 @@ def print_train_report(res: dict[str, Any]) -> None:
     print(f"{res['train']} (the training configuration) vs DummyVecEnv, {need:.0f}x required:")
     for workload, w in res["workloads"].items():
         ok = "meets" if w["ratio"] >= need else "BELOW"
-        print(f"  {workload + ' actions':20s} {w['ratio']:5.2f}x ({ok} the requirement; "
-              f"{w['ratio_full_info']:.2f}x with full infos)")
+        print(
+            f"  {workload + ' actions':20s} {w['ratio']:5.2f}x ({ok} the requirement; "
+            f"{w['ratio_full_info']:.2f}x with full infos)"
+        )
     ppo = res.get("ppo")
     if ppo:
         arch = "x".join(str(k) for k in ppo["net_arch"])
         print(f"PPO MlpPolicy ({arch}) predict(obs, deterministic=True), one observation, median (p10-p90) µs:")
         for label, title in (("force_levels", "force levels, Discrete(16)"), ("valves", "valves, MultiDiscrete")):
-            for kind, note in (("default", "predict, torch defaults"), ("tuned", "predict, 1 thread, no validation"),
-                               ("actor", "actor modules + argmax, same settings")):
+            for kind, note in (
+                ("default", "predict, torch defaults"),
+                ("tuned", "predict, 1 thread, no validation"),
+                ("actor", "actor modules + argmax, same settings"),
+            ):
                 m = ppo[f"{label}_{kind}"]
                 print(f"  {title:28s} {note:38s} {m['median_us']:7.1f} ({m['p10_us']:.0f}-{m['p90_us']:.0f})")
         if "shipped_controller" in ppo:
-            for key, note in (("shipped_torch", "same decision, torch actor modules"),
-                              ("shipped_controller", "PPOController.act, numpy (exo compare)")):
+            for key, note in (
+                ("shipped_torch", "same decision, torch actor modules"),
+                ("shipped_controller", "PPOController.act, numpy (exo compare)"),
+            ):
                 m = ppo[key]
-                print(f"  {'shipped policy (' + ppo['shipped_action_space'] + ')':28s} "
-                      f"{note:38s} {m['median_us']:7.1f} ({m['p10_us']:.0f}-{m['p90_us']:.0f})")
-        what = "the shipped policy's PPOController.act, numpy" if ppo["headline"] == "shipped_controller" else \
-            "force levels, actor modules + argmax"
+                print(
+                    f"  {'shipped policy (' + ppo['shipped_action_space'] + ')':28s} "
+                    f"{note:38s} {m['median_us']:7.1f} ({m['p10_us']:.0f}-{m['p90_us']:.0f})"
+                )
+        what = (
+            "the shipped policy's PPOController.act, numpy"
+            if ppo["headline"] == "shipped_controller"
+            else "force levels, actor modules + argmax"
+        )
         ok = "meets" if ppo["median_us"] <= ppo["required_us"] else "ABOVE"
         print(f"decision time {ppo['median_us']:.1f} µs ({what}; {ok} the {ppo['required_us']:.0f} µs requirement)")
 
@@ -382,14 +428,26 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--rounds", type=int, default=3)
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--no-subproc", action="store_true", help="leave out SubprocVecEnv")
-    p.add_argument("--workloads", nargs="+", choices=list(WORKLOADS), default=list(WORKLOADS),
-                   help="action sequences to time (default: all)")
+    p.add_argument(
+        "--workloads",
+        nargs="+",
+        choices=list(WORKLOADS),
+        default=list(WORKLOADS),
+        help="action sequences to time (default: all)",
+    )
     p.add_argument("--ppo-calls", type=int, default=3000, help="timed PPO decisions per setting (0: skip)")
     p.add_argument("--json", help="also write the figures to this JSON file")
     args = p.parse_args(argv)
     print(f"vectorised KneeExo-v0 (N = {args.envs}) vs SB3 DummyVecEnv / SubprocVecEnv, same process ...", flush=True)
-    res = bench_train(n_envs=args.envs, n_steps=args.steps, rounds=args.rounds, seed=args.seed,
-                      subproc=not args.no_subproc, ppo_calls=args.ppo_calls, workloads=tuple(args.workloads))
+    res = bench_train(
+        n_envs=args.envs,
+        n_steps=args.steps,
+        rounds=args.rounds,
+        seed=args.seed,
+        subproc=not args.no_subproc,
+        ppo_calls=args.ppo_calls,
+        workloads=tuple(args.workloads),
+    )
     print_train_report(res)
     if args.json:
         Path(args.json).write_text(json.dumps(res, indent=2) + "\n")

@@ -27,7 +27,13 @@ def is_integer(value: Any) -> bool:
 
 
 def real_in(
-    name: str, value: Any, low: float, high: float, *, low_open: bool = False, unit: str = "",
+    name: str,
+    value: Any,
+    low: float,
+    high: float,
+    *,
+    low_open: bool = False,
+    unit: str = "",
 ) -> float:
     """``value`` as a float if it is a finite real number in [low, high] (or (low, high]);
     otherwise ``ValueError`` naming ``name``, the range and the value."""

@@ -8,12 +8,16 @@ import sys
 from pathlib import Path
 
 # what ``exo train ppo`` loads and whether a file from elsewhere is safe (agents/manifest.py)
-SAFETY_NOTE = ("Safe to load from anywhere: a policy directory (exo compare --policy DIR reads JSON and tensors, "
-               "no pickle). Not safe: checkpoints unpickle, so --resume loads only checkpoints whose signed "
-               "SHA-256 manifest this user account wrote (key: ~/.config/exo-env/checkpoint.key or "
-               "$EXO_CHECKPOINT_KEY); never PPO.load or unpickle files from elsewhere.")
-RESUME_HELP = ("continue the run in --out from its latest checkpoint (only a checkpoint this user account wrote: "
-               "its files must match their signed manifest)")
+SAFETY_NOTE = (
+    "Safe to load from anywhere: a policy directory (exo compare --policy DIR reads JSON and tensors, "
+    "no pickle). Not safe: checkpoints unpickle, so --resume loads only checkpoints whose signed "
+    "SHA-256 manifest this user account wrote (key: ~/.config/exo-env/checkpoint.key or "
+    "$EXO_CHECKPOINT_KEY); never PPO.load or unpickle files from elsewhere."
+)
+RESUME_HELP = (
+    "continue the run in --out from its latest checkpoint (only a checkpoint this user account wrote: "
+    "its files must match their signed manifest)"
+)
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
@@ -22,10 +26,16 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
     check_output_dir(Path(args.out), args.overwrite)
 
-    env_kwargs = {"gait": args.gait, "noise": args.noise, "grf": args.grf, "n_cycles": args.cycles,
-                  "torque_sensor": not args.no_torque_sensor}
-    print(f"simulating {args.cycles} gait cycle(s) of '{args.gait}' (noise {args.noise}, GRF {args.grf}) ...",
-          flush=True)
+    env_kwargs = {
+        "gait": args.gait,
+        "noise": args.noise,
+        "grf": args.grf,
+        "n_cycles": args.cycles,
+        "torque_sensor": not args.no_torque_sensor,
+    }
+    print(
+        f"simulating {args.cycles} gait cycle(s) of '{args.gait}' (noise {args.noise}, GRF {args.grf}) ...", flush=True
+    )
     res = simulate_to_dir(args.out, env_kwargs, seed=args.seed, overwrite=args.overwrite)
     m = res.metrics
     print(f"  shank angle error  RMS {m['e_pos_rms_deg']:.3f} deg   max {m['max_abs_pos_err_deg']:.3f} deg")
@@ -62,9 +72,11 @@ def _cmd_bench(args: argparse.Namespace) -> int:
     elif args.what == "mpc":
         from baselines.bench_mpc import bench_mpc
 
-        print("FCS-MPC decision time per call, brute force (NH = 2), DE (1000 iterations) and mpc-long "
-              "(NH = 10), same run ...",
-              flush=True)
+        print(
+            "FCS-MPC decision time per call, brute force (NH = 2), DE (1000 iterations) and mpc-long "
+            "(NH = 10), same run ...",
+            flush=True,
+        )
         res = bench_mpc()  # prints its report
     else:
         raise SystemExit(f"unknown benchmark {args.what!r}")
@@ -103,8 +115,10 @@ def _cmd_gait(args: argparse.Namespace) -> int:
     if args.action == "list":
         for name in list_shipped_gaits():
             g = load_gait(name)
-            print(f"{name:24s} {g.n_samples:5d} samples  period {g.period_s:.3f} s  belt {g.belt_speed_m_s:.3f} m/s  "
-                  f"{g.subject_mass_kg:.1f} kg")
+            print(
+                f"{name:24s} {g.n_samples:5d} samples  period {g.period_s:.3f} s  belt {g.belt_speed_m_s:.3f} m/s  "
+                f"{g.subject_mass_kg:.1f} kg"
+            )
         return 0
     if args.action == "check":
         if not args.path:
@@ -121,8 +135,10 @@ def _cmd_gait(args: argparse.Namespace) -> int:
         ang = g.segment_angles()
         import numpy as np
 
-        print(f"ok: {g.name}: {g.n_samples} samples at {1 / g.dt_s:.0f} Hz, period {g.period_s:.3f} s, "
-              f"knee angle {np.degrees(ang['psi'].min()):.1f}–{np.degrees(ang['psi'].max()):.1f} deg; {leg_note}")
+        print(
+            f"ok: {g.name}: {g.n_samples} samples at {1 / g.dt_s:.0f} Hz, period {g.period_s:.3f} s, "
+            f"knee angle {np.degrees(ang['psi'].min()):.1f}–{np.degrees(ang['psi'].max()):.1f} deg; {leg_note}"
+        )
         return 0
     if args.action == "build-default":
         from exo_env.gait import build_default
@@ -167,7 +183,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = argparse.ArgumentParser(prog="exo", description="Digital-hydraulic knee exoskeleton benchmark")
     sub = p.add_subparsers(dest="command", required=True)
 
-    s = sub.add_parser("simulate", help="simulate gait cycles with the feed-forward + PD baseline; trace, summary, plot")
+    s = sub.add_parser(
+        "simulate", help="simulate gait cycles with the feed-forward + PD baseline; trace, summary, plot"
+    )
     s.add_argument("--gait", default="opensim_subject01", help="shipped gait name or path to a gait CSV")
     s.add_argument("--noise", default="small", choices=["none", "small", "large"])
     s.add_argument("--grf", default="model", choices=["model", "data", "none"])
@@ -194,22 +212,30 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--envs", type=int, default=16, help="train: sub-environments of the vectorised env")
     b.add_argument("--json", help="also write the figures to this JSON file")
     b.add_argument("--env", default="knee-exo", choices=["knee-exo", "med-swing"], help="env: which environment")
-    b.add_argument("--rollout-steps", type=int, default=100_000,
-                   help="env --env med-swing: random steps per non-finite check")
+    b.add_argument(
+        "--rollout-steps", type=int, default=100_000, help="env --env med-swing: random steps per non-finite check"
+    )
     b.set_defaults(func=_cmd_bench)
 
     fc = sub.add_parser("fit-cgb", help="grey-box estimation of the MedSwing compass-gait biped from a gait's swing")
     fc.add_argument("--gait", default="opensim_subject01")
-    fc.add_argument("--criterion", default="angles", choices=["angles", "angles+landing"],
-                    help="Eq. 7 NRMSE of the angles (the thesis), or with the heel-strike time and z_hs added")
+    fc.add_argument(
+        "--criterion",
+        default="angles",
+        choices=["angles", "angles+landing"],
+        help="Eq. 7 NRMSE of the angles (the thesis), or with the heel-strike time and z_hs added",
+    )
     fc.add_argument("--out", default=None, help="write the fitted CGB parameters to this YAML file")
     fc.set_defaults(func=_cmd_fit_cgb)
 
     from exo_env.plant.contact_fit import add_fit_arguments
 
-    f = sub.add_parser("fit-grf", help="identify the ground-contact model from a gait's measured GRF",
-                       description="Identify the ground-contact (GRF) model constants from a gait cycle's measured "
-                       "GRF; reports e_MGRF and the vertical and fore-aft force errors as % of the data's rms.")
+    f = sub.add_parser(
+        "fit-grf",
+        help="identify the ground-contact model from a gait's measured GRF",
+        description="Identify the ground-contact (GRF) model constants from a gait cycle's measured "
+        "GRF; reports e_MGRF and the vertical and fore-aft force errors as % of the data's rms.",
+    )
     add_fit_arguments(f)
     f.add_argument("--out", required=True, help="YAML file to write (e.g. configs/contact/NAME.yaml)")
     f.set_defaults(func=_cmd_fit_grf)
@@ -219,8 +245,11 @@ def build_parser() -> argparse.ArgumentParser:
     g.add_argument("path", nargs="?")
     g.set_defaults(func=_cmd_gait)
 
-    t = sub.add_parser("train", help="train a learned controller (PPO): checkpoints, logs, final policy",
-                       description="Train a learned controller (PPO). " + SAFETY_NOTE)
+    t = sub.add_parser(
+        "train",
+        help="train a learned controller (PPO): checkpoints, logs, final policy",
+        description="Train a learned controller (PPO). " + SAFETY_NOTE,
+    )
     t.add_argument("algo", choices=["ppo"])
     t.add_argument("--config", default="configs/ppo.yaml", help="training configuration (YAML)")
     t.add_argument("--out", required=True, help="run directory (checkpoints, logs, final policy)")
@@ -232,16 +261,22 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_subcommands(sub)
 
-    z = sub.add_parser("fuzz", help="random configurations and adversarial action streams: count NaN/inf, "
-                       "out-of-space observations, exceptions, pressure and stroke extremes")
+    z = sub.add_parser(
+        "fuzz",
+        help="random configurations and adversarial action streams: count NaN/inf, "
+        "out-of-space observations, exceptions, pressure and stroke extremes",
+    )
     z.add_argument("--steps", type=int, default=100_000, help="environment steps in all (single + vector)")
     z.add_argument("--seed", type=int, default=0)
     z.add_argument("--steps-per-config", type=int, default=5000, help="steps per random configuration")
     z.add_argument("--nominal", action="store_true", help="the default configuration only (random seeds, all streams)")
     z.add_argument("--json", help="also write the tally to this JSON file")
     z.add_argument("--quiet", action="store_true", help="no progress lines")
-    z.add_argument("--bad-inputs", action="store_true",
-                   help="instead: try every class of bad input and print the table of the errors they get")
+    z.add_argument(
+        "--bad-inputs",
+        action="store_true",
+        help="instead: try every class of bad input and print the table of the errors they get",
+    )
     z.set_defaults(func=_cmd_fuzz)
 
     d = sub.add_parser("describe", help="print the environment's spaces and force levels")

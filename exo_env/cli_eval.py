@@ -48,7 +48,7 @@ def _command_line(argv0: str = "exo") -> str:
 
 def _cmd_compare(args: argparse.Namespace) -> int:
     from exo_env.compare import DEFAULT_SEEDS, QUICK, run_compare
-    from exo_env.harness import RunError, THESIS_SCENARIOS, registered_controllers
+    from exo_env.harness import THESIS_SCENARIOS, RunError, registered_controllers
 
     seeds = args.seeds if args.seeds is not None else (QUICK["seeds"] if args.quick else DEFAULT_SEEDS)
     controllers = _names(args.controllers) or registered_controllers()
@@ -57,18 +57,26 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     controller_params = None
     if args.policy is not None:
         if "ppo" not in controllers:
-            print("exo compare: --policy sets the policy of the 'ppo' controller, which is not among "
-                  f"{controllers} (add it with --controllers; it is registered when agents/policies/ppo holds a "
-                  "policy)", file=sys.stderr)
+            print(
+                "exo compare: --policy sets the policy of the 'ppo' controller, which is not among "
+                f"{controllers} (add it with --controllers; it is registered when agents/policies/ppo holds a "
+                "policy)",
+                file=sys.stderr,
+            )
             return 2
         if not (Path(args.policy) / "policy.json").is_file():
-            print(f"exo compare: --policy {args.policy}: no policy.json there (a run directory of exo train ppo)",
-                  file=sys.stderr)
+            print(
+                f"exo compare: --policy {args.policy}: no policy.json there (a run directory of exo train ppo)",
+                file=sys.stderr,
+            )
             return 2
         if not (Path(args.policy) / "policy_weights.npz").is_file() and importlib.util.find_spec("torch") is None:
-            print(f"exo compare: --policy {args.policy}: no policy_weights.npz there, and reading its policy.zip "
-                  "needs torch (the RL extras); export it where torch is installed: python -m agents.mlp_policy "
-                  f"{args.policy}", file=sys.stderr)
+            print(
+                f"exo compare: --policy {args.policy}: no policy_weights.npz there, and reading its policy.zip "
+                "needs torch (the RL extras); export it where torch is installed: python -m agents.mlp_policy "
+                f"{args.policy}",
+                file=sys.stderr,
+            )
             return 2
         controller_params = {"ppo": {"policy_dir": str(args.policy)}}
     gaits = None
@@ -88,25 +96,47 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         return 2
     n = len(controllers) * len(scenarios) * seeds * (len(gaits) if gaits else 1)
     where = f"{len(gaits)} gait(s) {', '.join(gaits)}" if gaits else f"gait '{args.gait}'"
-    print(f"exo compare: {len(controllers)} controller(s) × {len(scenarios)} scenario(s) × {seeds} seed(s) = {n} runs "
-          f"on {where} -> {args.out}", flush=True)
+    print(
+        f"exo compare: {len(controllers)} controller(s) × {len(scenarios)} scenario(s) × {seeds} seed(s) = {n} runs "
+        f"on {where} -> {args.out}",
+        flush=True,
+    )
     try:
         with _terminate_cleanly():
             if gaits:
                 from exo_env.compare_gaits import run_compare_gaits
 
                 res = run_compare_gaits(
-                    args.out, gaits, controllers=controllers, scenarios=scenarios, seeds=seeds,
-                    n_cycles=args.cycles, contact=args.contact, jobs=args.jobs, overwrite=args.overwrite,
-                    figures=not args.no_figures, figure_scenarios=figure_scenarios, command=_command_line(),
+                    args.out,
+                    gaits,
+                    controllers=controllers,
+                    scenarios=scenarios,
+                    seeds=seeds,
+                    n_cycles=args.cycles,
+                    contact=args.contact,
+                    jobs=args.jobs,
+                    overwrite=args.overwrite,
+                    figures=not args.no_figures,
+                    figure_scenarios=figure_scenarios,
+                    command=_command_line(),
                     controller_params=controller_params,
                 )
             else:
                 res = run_compare(
-                    args.out, controllers=controllers, scenarios=scenarios, gait=args.gait, seeds=seeds,
-                    n_cycles=args.cycles, contact=args.contact[0] if args.contact else None, jobs=args.jobs,
-                    overwrite=args.overwrite, figures=not args.no_figures, figure_scenarios=figure_scenarios,
-                    command=_command_line(), controller_params=controller_params, oracle=args.oracle,
+                    args.out,
+                    controllers=controllers,
+                    scenarios=scenarios,
+                    gait=args.gait,
+                    seeds=seeds,
+                    n_cycles=args.cycles,
+                    contact=args.contact[0] if args.contact else None,
+                    jobs=args.jobs,
+                    overwrite=args.overwrite,
+                    figures=not args.no_figures,
+                    figure_scenarios=figure_scenarios,
+                    command=_command_line(),
+                    controller_params=controller_params,
+                    oracle=args.oracle,
                 )
     except RunError as exc:
         print(f"exo compare: {exc}", file=sys.stderr)
@@ -117,12 +147,18 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         print(f"exo compare: --oracle: {exc}", file=sys.stderr)
         return 2
     if gaits and len(gaits) > 1:
-        print(f"wrote {Path(args.out) / 'summary.md'} (per gait and over gaits), summary.csv, summary.json, "
-              "aggregate.json, " + ("" if args.no_figures else "figures/compare__gaits__*.png, ")
-              + f"and per gait the single-gait layout in {Path(args.out)}/GAIT/ in {res.wall_time_s:.1f} s")
+        print(
+            f"wrote {Path(args.out) / 'summary.md'} (per gait and over gaits), summary.csv, summary.json, "
+            "aggregate.json, "
+            + ("" if args.no_figures else "figures/compare__gaits__*.png, ")
+            + f"and per gait the single-gait layout in {Path(args.out)}/GAIT/ in {res.wall_time_s:.1f} s"
+        )
         return 0
-    print(f"wrote {Path(args.out) / 'summary.md'}, summary.csv, summary.json, aggregate.json, traces/"
-          + ("" if args.no_figures else ", figures/") + f" in {res.wall_time_s:.1f} s")
+    print(
+        f"wrote {Path(args.out) / 'summary.md'}, summary.csv, summary.json, aggregate.json, traces/"
+        + ("" if args.no_figures else ", figures/")
+        + f" in {res.wall_time_s:.1f} s"
+    )
     return 0
 
 
@@ -139,32 +175,55 @@ def _cmd_oracle(args: argparse.Namespace) -> int:
     beam = args.beam or quick.get("beam", O.DEFAULT_BEAM)
     per_level = args.per_level or quick.get("per_level", O.DEFAULT_PER_LEVEL)
     sw = args.switch_weights or quick.get("switch_weights", O.DEFAULT_SWITCH_WEIGHTS)
-    ew = args.energy_weights if args.energy_weights is not None else quick.get("energy_weights",
-                                                                              O.DEFAULT_ENERGY_WEIGHTS)
+    ew = (
+        args.energy_weights
+        if args.energy_weights is not None
+        else quick.get("energy_weights", O.DEFAULT_ENERGY_WEIGHTS)
+    )
     esw = O.ENERGY_FRONT_SWITCH_WEIGHT if args.energy_front_switch_weight is None else args.energy_front_switch_weight
     env_kwargs = {} if args.rails is None else {"pressure_rails": args.rails}
     n = len(O.weight_grid(sw, ew, esw))
-    print(f"exo oracle: gait '{args.gait}', {n} weight pairs, beam {beam} (≤ {per_level} per force level) "
-          f"-> {out}", flush=True)
+    print(
+        f"exo oracle: gait '{args.gait}', {n} weight pairs, beam {beam} (≤ {per_level} per force level) -> {out}",
+        flush=True,
+    )
 
     def progress(done: int, total: int, p, elapsed: float) -> None:
         m = p["metrics"]
-        print(f"[{done}/{total}] w_sw {p['switch_weight']:g}, w_E {p['energy_weight']:g}: e_φ2 {m['e_pos_rms_deg']:.3f}°, "
-              f"{m['n_force_switches']} switches, E_in {m['energy_in_j']:.1f} J  ({p['search_time_s']:.1f} s; "
-              f"{elapsed:.0f} s elapsed)", flush=True)
+        print(
+            f"[{done}/{total}] w_sw {p['switch_weight']:g}, w_E {p['energy_weight']:g}: "
+            f"e_φ2 {m['e_pos_rms_deg']:.3f}°, "
+            f"{m['n_force_switches']} switches, E_in {m['energy_in_j']:.1f} J  ({p['search_time_s']:.1f} s; "
+            f"{elapsed:.0f} s elapsed)",
+            flush=True,
+        )
 
     try:
         with _terminate_cleanly():
-            doc = O.run_oracle(args.gait, sw, ew, beam=beam, per_level=per_level, n_steps=args.steps,
-                               env_kwargs=env_kwargs, jobs=args.jobs, progress=progress, energy_switch_weight=esw)
+            doc = O.run_oracle(
+                args.gait,
+                sw,
+                ew,
+                beam=beam,
+                per_level=per_level,
+                n_steps=args.steps,
+                env_kwargs=env_kwargs,
+                jobs=args.jobs,
+                progress=progress,
+                energy_switch_weight=esw,
+            )
             doc["command"] = _command_line()
             paths = O.write_oracle(doc, out, figure=not args.no_figures)
     except ValueError as exc:
         print(f"exo oracle: {exc}", file=sys.stderr)
         return 2
-    print("switches front: " + ", ".join(
-        f"{doc['points'][i]['metrics']['n_force_switches']} sw {doc['points'][i]['metrics']['e_pos_rms_deg']:.3f}°"
-        for i in doc["front_switches"]))
+    print(
+        "switches front: "
+        + ", ".join(
+            f"{doc['points'][i]['metrics']['n_force_switches']} sw {doc['points'][i]['metrics']['e_pos_rms_deg']:.3f}°"
+            for i in doc["front_switches"]
+        )
+    )
     print(f"wrote {', '.join(str(p) for p in paths)} in {doc['wall_time_s']:.1f} s ({doc['jobs']} process(es))")
     return 0
 
@@ -176,13 +235,23 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     seeds = args.seeds if args.seeds is not None else (1 if args.quick else 3)
     try:
         with _terminate_cleanly():
-            res = run_sweep(args.out, studies=_names(args.studies), seeds=seeds, gait=args.gait, jobs=args.jobs,
-                            overwrite=args.overwrite, quick=args.quick, command=_command_line())
+            res = run_sweep(
+                args.out,
+                studies=_names(args.studies),
+                seeds=seeds,
+                gait=args.gait,
+                jobs=args.jobs,
+                overwrite=args.overwrite,
+                quick=args.quick,
+                command=_command_line(),
+            )
     except RunError as exc:
         print(f"exo sweep: {exc}", file=sys.stderr)
         return 2
-    print(f"wrote {', '.join(f'{n}.csv/.png' for n in res.outcomes)} and sweep.json into {args.out} "
-          f"in {res.wall_time_s:.1f} s")
+    print(
+        f"wrote {', '.join(f'{n}.csv/.png' for n in res.outcomes)} and sweep.json into {args.out} "
+        f"in {res.wall_time_s:.1f} s"
+    )
     return 0
 
 
@@ -192,59 +261,106 @@ def add_subcommands(subparsers: argparse._SubParsersAction) -> None:
     from exo_env.sweep import STUDY_NAMES
 
     c = subparsers.add_parser(
-        "compare", help="run controllers × scenarios × seeds; thesis-style tables, traces and figures",
+        "compare",
+        help="run controllers × scenarios × seeds; thesis-style tables, traces and figures",
         description="Run every controller on the thesis's scenarios and write DIR/summary.json, summary.md, "
-                    "summary.csv (the layout of the thesis's Tables 5.1, 6.1, 6.2 with its numbers beside ours), "
-                    "aggregate.json, traces/CONTROLLER__SCENARIO__SEED.csv and figures/*.png.",
+        "summary.csv (the layout of the thesis's Tables 5.1, 6.1, 6.2 with its numbers beside ours), "
+        "aggregate.json, traces/CONTROLLER__SCENARIO__SEED.csv and figures/*.png.",
     )
-    c.add_argument("--controllers", nargs="+", metavar="NAME",
-                   help="controller names (default: every registered controller)")
-    c.add_argument("--scenarios", nargs="+", metavar="NAME",
-                   help=f"scenarios: {', '.join(SCENARIOS)} (default: {' '.join(THESIS_SCENARIOS)})")
+    c.add_argument(
+        "--controllers", nargs="+", metavar="NAME", help="controller names (default: every registered controller)"
+    )
+    c.add_argument(
+        "--scenarios",
+        nargs="+",
+        metavar="NAME",
+        help=f"scenarios: {', '.join(SCENARIOS)} (default: {' '.join(THESIS_SCENARIOS)})",
+    )
     c.add_argument("--gait", default=DEFAULT_GAIT, help="shipped gait name or path to a gait CSV")
     c.add_argument("--seeds", type=int, default=None, help="number of seeds, 0 … N-1 (default 5; --quick: 1)")
     c.add_argument("--cycles", type=int, default=None, help="gait cycles per run (default 1)")
-    c.add_argument("--gaits", nargs="+", metavar="NAME|PATH",
-                   help="compare on several gaits (shipped names, CSV paths, or 'all' = every shipped gait; "
-                        "'train'/'test' come with the gait library's split): runs in parallel, tables and a figure "
-                        "per gait and over gaits, the single-gait layout per gait in DIR/GAIT/")
-    c.add_argument("--contact", nargs="+", default=None, metavar="NAME_OR_YAML",
-                   help="ground-contact model for the GRF-model scenarios, one per gait (default: each gait's own: "
-                        "its sidecar's 'contact_params', else configs/contact/GAIT.yaml)")
+    c.add_argument(
+        "--gaits",
+        nargs="+",
+        metavar="NAME|PATH",
+        help="compare on several gaits (shipped names, CSV paths, or 'all' = every shipped gait; "
+        "'train'/'test' come with the gait library's split): runs in parallel, tables and a figure "
+        "per gait and over gaits, the single-gait layout per gait in DIR/GAIT/",
+    )
+    c.add_argument(
+        "--contact",
+        nargs="+",
+        default=None,
+        metavar="NAME_OR_YAML",
+        help="ground-contact model for the GRF-model scenarios, one per gait (default: each gait's own: "
+        "its sidecar's 'contact_params', else configs/contact/GAIT.yaml)",
+    )
     c.add_argument("--jobs", type=int, default=None, help="worker processes (default: the CPU count)")
-    c.add_argument("--policy", default=None, metavar="DIR",
-                   help="evaluate this policy as 'ppo' (a run directory of exo train ppo; default: the shipped one; "
-                        "read as JSON and tensors, no pickle: safe to load from elsewhere)")
-    c.add_argument("--quick", action="store_true",
-                   help="demo size: one seed, run figures for the nominal scenario only")
+    c.add_argument(
+        "--policy",
+        default=None,
+        metavar="DIR",
+        help="evaluate this policy as 'ppo' (a run directory of exo train ppo; default: the shipped one; "
+        "read as JSON and tensors, no pickle: safe to load from elsewhere)",
+    )
+    c.add_argument(
+        "--quick", action="store_true", help="demo size: one seed, run figures for the nominal scenario only"
+    )
     c.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
-    c.add_argument("--oracle", default=None, metavar="ORACLE_JSON",
-                   help="an oracle.json of `exo oracle` on the same gait: show its achievable bound in summary.md")
+    c.add_argument(
+        "--oracle",
+        default=None,
+        metavar="ORACLE_JSON",
+        help="an oracle.json of `exo oracle` on the same gait: show its achievable bound in summary.md",
+    )
     c.add_argument("--out", required=True, help="output directory")
     c.add_argument("--overwrite", action="store_true", help="replace a non-empty output directory")
     c.set_defaults(func=_cmd_compare)
 
     o = subparsers.add_parser(
-        "oracle", help="the best achievable tracking on a gait: search over the true simulator, replayed fronts",
+        "oracle",
+        help="the best achievable tracking on a gait: search over the true simulator, replayed fronts",
         description="Beam search over valve sequences on the true simulator (noise none) for a grid of switching "
-                    "and energy weights; every best sequence is replayed through env.step and scored with the "
-                    "harness's metrics. Writes DIR/oracle.json, oracle.csv and oracle.png (e_φ2,rms against "
-                    "force switches and against supply energy).",
+        "and energy weights; every best sequence is replayed through env.step and scored with the "
+        "harness's metrics. Writes DIR/oracle.json, oracle.csv and oracle.png (e_φ2,rms against "
+        "force switches and against supply energy).",
     )
     o.add_argument("--gait", default=DEFAULT_GAIT, help="shipped gait name or path to a gait CSV")
     o.add_argument("--rails", type=int, default=None, help="pressure rails (default: the configuration's, 2)")
     o.add_argument("--beam", type=int, default=None, help="sequences kept per step (default 256; --quick 16)")
-    o.add_argument("--per-level", type=int, default=None,
-                   help="at most this many kept sequences ending on one force level (default 24; --quick 4)")
-    o.add_argument("--switch-weights", type=float, nargs="+", default=None, metavar="W",
-                   help="switching weights w_sw [deg² per force switch] of the switches front")
-    o.add_argument("--energy-weights", type=float, nargs="*", default=None, metavar="W",
-                   help="energy weights w_E [deg² per J] of the energy front (at the switching weight "
-                        "--energy-front-switch-weight; none given: no energy front)")
-    o.add_argument("--energy-front-switch-weight", type=float, default=None, metavar="W",
-                   help="the switching weight of the energy front's points (default 0.2)")
-    o.add_argument("--steps", type=int, default=None,
-                   help="search only the first N control steps (default: the episode)")
+    o.add_argument(
+        "--per-level",
+        type=int,
+        default=None,
+        help="at most this many kept sequences ending on one force level (default 24; --quick 4)",
+    )
+    o.add_argument(
+        "--switch-weights",
+        type=float,
+        nargs="+",
+        default=None,
+        metavar="W",
+        help="switching weights w_sw [deg² per force switch] of the switches front",
+    )
+    o.add_argument(
+        "--energy-weights",
+        type=float,
+        nargs="*",
+        default=None,
+        metavar="W",
+        help="energy weights w_E [deg² per J] of the energy front (at the switching weight "
+        "--energy-front-switch-weight; none given: no energy front)",
+    )
+    o.add_argument(
+        "--energy-front-switch-weight",
+        type=float,
+        default=None,
+        metavar="W",
+        help="the switching weight of the energy front's points (default 0.2)",
+    )
+    o.add_argument(
+        "--steps", type=int, default=None, help="search only the first N control steps (default: the episode)"
+    )
     o.add_argument("--jobs", type=int, default=None, help="worker processes over the weight grid (default: CPU count)")
     o.add_argument("--quick", action="store_true", help="a short run: small beam, four weight pairs")
     o.add_argument("--no-figures", action="store_true", help="skip oracle.png")
@@ -253,11 +369,15 @@ def add_subcommands(subparsers: argparse._SubParsersAction) -> None:
     o.set_defaults(func=_cmd_oracle)
 
     s = subparsers.add_parser(
-        "sweep", help="the thesis's tuning studies (Figs. 4.7–4.10, 4.15–4.21) as CSV + PNG",
+        "sweep",
+        help="the thesis's tuning studies (Figs. 4.7–4.10, 4.15–4.21) as CSV + PNG",
         description="Tuning studies on the no-grf scenario (the long-* studies of mpc-long: nominal): "
-        + ", ".join(STUDY_NAMES) + ".",
+        + ", ".join(STUDY_NAMES)
+        + ".",
     )
-    s.add_argument("studies", nargs="*", metavar="STUDY", help=f"studies to run (default: all): {', '.join(STUDY_NAMES)}")
+    s.add_argument(
+        "studies", nargs="*", metavar="STUDY", help=f"studies to run (default: all): {', '.join(STUDY_NAMES)}"
+    )
     s.add_argument("--seeds", type=int, default=None, help="number of seeds, 0 … N-1 (default 3; --quick: 1)")
     s.add_argument("--gait", default=DEFAULT_GAIT, help="shipped gait name or path to a gait CSV")
     s.add_argument("--jobs", type=int, default=None, help="worker processes (default: the CPU count)")

@@ -21,8 +21,9 @@ import dataclasses
 import io
 import json
 import time
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -30,7 +31,13 @@ from exo_env.env import DEFAULT_GAIT
 from exo_env.figures import finish_figure, pyplot, save_figure
 from exo_env.gait import load_gait
 from exo_env.harness import (
-    THESIS_SCENARIOS, RunOutcome, get_scenario, make_specs, print_progress, registered_controllers, run_many,
+    THESIS_SCENARIOS,
+    RunOutcome,
+    get_scenario,
+    make_specs,
+    print_progress,
+    registered_controllers,
+    run_many,
 )
 from exo_env.metrics import METRIC_UNITS, aggregate
 from exo_env.outdir import atomic_output_dir
@@ -41,22 +48,55 @@ from exo_env.trace import write_csv_atomic, write_text_atomic
 # Keys: scenario -> controller family ("PD" = PD + FSA2, "MPC" = brute-force FCS-MPC) -> metric.
 THESIS_RESULTS: dict[str, dict[str, dict[str, float]]] = {
     "nominal": {  # Table 5.1 (and the left halves of Tables 6.1, 6.2); max error: Figs. 5.2, 5.8
-        "PD": {"e_pos_rms_deg": 1.32, "e_vel_rms_rad_s": 0.46, "e_mgrf_rms_nm": 18.89, "energy_in_j": 14.46,
-               "n_force_switches": 52, "max_abs_pos_err_deg": 2.6},
-        "MPC": {"e_pos_rms_deg": 0.63, "e_vel_rms_rad_s": 0.19, "e_mgrf_rms_nm": 11.76, "energy_in_j": 11.97,
-                "n_force_switches": 33, "max_abs_pos_err_deg": 1.4, "decision_time_us_median": 350.0},
+        "PD": {
+            "e_pos_rms_deg": 1.32,
+            "e_vel_rms_rad_s": 0.46,
+            "e_mgrf_rms_nm": 18.89,
+            "energy_in_j": 14.46,
+            "n_force_switches": 52,
+            "max_abs_pos_err_deg": 2.6,
+        },
+        "MPC": {
+            "e_pos_rms_deg": 0.63,
+            "e_vel_rms_rad_s": 0.19,
+            "e_mgrf_rms_nm": 11.76,
+            "energy_in_j": 11.97,
+            "n_force_switches": 33,
+            "max_abs_pos_err_deg": 1.4,
+            "decision_time_us_median": 350.0,
+        },
     },
     "no-torque-sensor": {  # Table 6.1, right
-        "PD": {"e_pos_rms_deg": 3.25, "e_vel_rms_rad_s": 0.75, "e_mgrf_rms_nm": 34.95, "energy_in_j": 45.34,
-               "n_force_switches": 57},
-        "MPC": {"e_pos_rms_deg": 3.21, "e_vel_rms_rad_s": 0.34, "e_mgrf_rms_nm": 35.25, "energy_in_j": 21.94,
-                "n_force_switches": 39},
+        "PD": {
+            "e_pos_rms_deg": 3.25,
+            "e_vel_rms_rad_s": 0.75,
+            "e_mgrf_rms_nm": 34.95,
+            "energy_in_j": 45.34,
+            "n_force_switches": 57,
+        },
+        "MPC": {
+            "e_pos_rms_deg": 3.21,
+            "e_vel_rms_rad_s": 0.34,
+            "e_mgrf_rms_nm": 35.25,
+            "energy_in_j": 21.94,
+            "n_force_switches": 39,
+        },
     },
     "large-noise": {  # Table 6.2, right
-        "PD": {"e_pos_rms_deg": 2.01, "e_vel_rms_rad_s": 0.83, "e_mgrf_rms_nm": 39.14, "energy_in_j": 44.22,
-               "n_force_switches": 81},
-        "MPC": {"e_pos_rms_deg": 1.57, "e_vel_rms_rad_s": 0.32, "e_mgrf_rms_nm": 29.94, "energy_in_j": 37.92,
-                "n_force_switches": 64},
+        "PD": {
+            "e_pos_rms_deg": 2.01,
+            "e_vel_rms_rad_s": 0.83,
+            "e_mgrf_rms_nm": 39.14,
+            "energy_in_j": 44.22,
+            "n_force_switches": 81,
+        },
+        "MPC": {
+            "e_pos_rms_deg": 1.57,
+            "e_vel_rms_rad_s": 0.32,
+            "e_mgrf_rms_nm": 29.94,
+            "energy_in_j": 37.92,
+            "n_force_switches": 64,
+        },
     },
 }
 THESIS_FAMILIES = ("PD", "MPC")
@@ -74,12 +114,19 @@ class TableSpec:
 
 
 TABLES: tuple[TableSpec, ...] = (
-    TableSpec("Table 5.1", "Comparison of the controller performance (torque compensation, small noise)",
-              (("", "nominal"),)),
-    TableSpec("Table 6.1", "Results with (left) and without (right) torque compensation",
-              (("left: with torque compensation", "nominal"), ("right: without torque compensation", "no-torque-sensor"))),
-    TableSpec("Table 6.2", "Results with small (left) and large (right) measurement noise",
-              (("left: small noise", "nominal"), ("right: large noise", "large-noise"))),
+    TableSpec(
+        "Table 5.1", "Comparison of the controller performance (torque compensation, small noise)", (("", "nominal"),)
+    ),
+    TableSpec(
+        "Table 6.1",
+        "Results with (left) and without (right) torque compensation",
+        (("left: with torque compensation", "nominal"), ("right: without torque compensation", "no-torque-sensor")),
+    ),
+    TableSpec(
+        "Table 6.2",
+        "Results with small (left) and large (right) measurement noise",
+        (("left: small noise", "nominal"), ("right: large noise", "large-noise")),
+    ),
 )
 
 # Table rows: (metric key, parameter as the thesis writes it, unit); the first five are the
@@ -177,9 +224,15 @@ def run_compare(
         if seeds < 1:
             raise ValueError(f"seeds must be >= 1, got {seeds}")
         seeds = list(range(int(seeds)))
-    specs = make_specs(controllers, scenarios, list(seeds), gait=gait, n_cycles=n_cycles,
-                       env_overrides={"contact": str(contact)} if contact else None,
-                       controller_params=controller_params)
+    specs = make_specs(
+        controllers,
+        scenarios,
+        list(seeds),
+        gait=gait,
+        n_cycles=n_cycles,
+        env_overrides={"contact": str(contact)} if contact else None,
+        controller_params=controller_params,
+    )
     oracle_doc = None
     if oracle is not None:
         from exo_env.oracle import load_oracle
@@ -187,25 +240,40 @@ def run_compare(
         oracle_doc = load_oracle(oracle)
         gait_name = load_gait(gait).name
         if oracle_doc["gait"] != gait_name:
-            raise ValueError(f"{oracle}: the oracle was computed on gait {oracle_doc['gait']!r}, "
-                             f"not on the compared gait {gait_name!r}")
+            raise ValueError(
+                f"{oracle}: the oracle was computed on gait {oracle_doc['gait']!r}, "
+                f"not on the compared gait {gait_name!r}"
+            )
     with atomic_output_dir(out, overwrite) as staging:  # checked before any run
+
         def save_trace(outcome: RunOutcome) -> None:
             write_trace(staging / "traces" / f"{outcome.spec.tag}.csv", outcome.trace)
 
         outcomes = run_many(specs, jobs=jobs, progress=progress, on_result=save_trace)
-        settings = {"controllers": controllers, "scenarios": scenarios, "seeds": list(seeds), "gait": str(gait),
-                    "n_cycles": n_cycles or 1, "contact": contact, "wall_time_s": 0.0, "command": command,
-                    "controller_params": {k: dict(v) for k, v in (controller_params or {}).items()},
-                    "oracle": None if oracle_doc is None else oracle_summary(oracle_doc, str(oracle))}
-        records, aggregates = write_compare_dir(staging, outcomes, controllers, settings, figures,
-                                                figure_scenarios, t0)
+        settings = {
+            "controllers": controllers,
+            "scenarios": scenarios,
+            "seeds": list(seeds),
+            "gait": str(gait),
+            "n_cycles": n_cycles or 1,
+            "contact": contact,
+            "wall_time_s": 0.0,
+            "command": command,
+            "controller_params": {k: dict(v) for k, v in (controller_params or {}).items()},
+            "oracle": None if oracle_doc is None else oracle_summary(oracle_doc, str(oracle)),
+        }
+        records, aggregates = write_compare_dir(staging, outcomes, controllers, settings, figures, figure_scenarios, t0)
     return CompareResult(out, records, aggregates, time.perf_counter() - t0)
 
 
 def write_compare_dir(
-    staging: Path, outcomes: Sequence[RunOutcome], controllers: Sequence[str], settings: dict[str, Any],
-    figures: bool, figure_scenarios: Sequence[str] | None, t0: float,
+    staging: Path,
+    outcomes: Sequence[RunOutcome],
+    controllers: Sequence[str],
+    settings: dict[str, Any],
+    figures: bool,
+    figure_scenarios: Sequence[str] | None,
+    t0: float,
 ) -> tuple[list[dict[str, Any]], list[dict[str, Any]]]:
     """The files of one gait's comparison (all but the traces, written as the runs finish) into
     ``staging``: figures, then the summaries (their presence marks a complete directory).
@@ -216,9 +284,11 @@ def write_compare_dir(
         wanted = set(figure_scenarios) if figure_scenarios else set(settings["scenarios"])
         write_figures(staging / "figures", outcomes, aggregates, wanted)
     settings["wall_time_s"] = time.perf_counter() - t0
-    write_text_atomic(staging / "aggregate.json",
-                      json.dumps({"units": METRIC_UNITS, "settings": settings, "groups": aggregates}, indent=2,
-                                 allow_nan=False) + "\n")
+    write_text_atomic(
+        staging / "aggregate.json",
+        json.dumps({"units": METRIC_UNITS, "settings": settings, "groups": aggregates}, indent=2, allow_nan=False)
+        + "\n",
+    )
     header, rows = summary_table_rows(aggregates, controllers)
     write_csv_atomic(staging / "summary.csv", header, rows)
     write_text_atomic(staging / "summary.md", summary_markdown(aggregates, controllers, settings))
@@ -231,10 +301,19 @@ def write_trace(path: Path, trace: Mapping[str, np.ndarray]) -> Path:
     (round-trip) form, so that the metrics recomputed from the file are the reported ones;
     counters and valve commands as integers; ``nan`` where a row has no value."""
     names = list(trace)
-    integer = {n for n in names if np.all(np.isfinite(trace[n])) and np.all(trace[n] == np.round(trace[n]))
-               and (n.startswith(("valve_", "n_force", "force_level")))}
-    cols = [[str(v) for v in trace[n].astype(np.int64).tolist()] if n in integer
-            else [repr(v) for v in np.asarray(trace[n], dtype=float).tolist()] for n in names]
+    integer = {
+        n
+        for n in names
+        if np.all(np.isfinite(trace[n]))
+        and np.all(trace[n] == np.round(trace[n]))
+        and (n.startswith(("valve_", "n_force", "force_level")))
+    }
+    cols = [
+        [str(v) for v in trace[n].astype(np.int64).tolist()]
+        if n in integer
+        else [repr(v) for v in np.asarray(trace[n], dtype=float).tolist()]
+        for n in names
+    ]
     return write_csv_atomic(path, names, zip(*cols))
 
 
@@ -308,8 +387,10 @@ def summary_table_rows(
                 vals = [_metric(g[s], key) for s in ("mean", "std", "worst")]
                 row += ["" if v is None else v for v in vals] + [g["n_runs"], g["n_terminated"]]
             thesis = THESIS_RESULTS.get(scenario, {}) if with_thesis else {}
-            row += [_metric(thesis.get(f), key) if thesis.get(f) and _metric(thesis.get(f), key) is not None else ""
-                    for f in THESIS_FAMILIES]
+            row += [
+                _metric(thesis.get(f), key) if thesis.get(f) and _metric(thesis.get(f), key) is not None else ""
+                for f in THESIS_FAMILIES
+            ]
             rows.append(row)
     return header, rows
 
@@ -323,17 +404,22 @@ def summary_markdown(
     buf = io.StringIO()
     w = buf.write
     w("# Controller comparison\n\n")
-    w(f"Gait `{settings['gait']}`, {settings['n_cycles']} gait cycle(s) per run, seeds "
-      f"{_seed_list(settings['seeds'])}; controllers {', '.join(f'`{c}`' for c in controllers)}.\n")
+    w(
+        f"Gait `{settings['gait']}`, {settings['n_cycles']} gait cycle(s) per run, seeds "
+        f"{_seed_list(settings['seeds'])}; controllers {', '.join(f'`{c}`' for c in controllers)}.\n"
+    )
     if settings.get("command"):
         w(f"Command: `{settings['command']}` ({settings['wall_time_s']:.0f} s).\n")
-    w("\nCells: " + ("mean ± sample standard deviation over the seeds (worst case)" if n_seeds > 1 else "one seed")
-      + "; † = at least one run ended early (see `summary.json`, `terminated_by`). "
-      "The thesis's numbers come from HuMoD data and its own transmission curve; they are "
-      "given for reference and are not expected to match. Its PD column is PD + FSA2, its MPC "
-      "the brute-force FCS-MPC (decision time ≈ 0.35 ms, Fig. 4.21). The design specification "
-      f"on the position error is ±{SPEC_MAX_POS_ERR_DEG:g}°. Rows below the rule are not in the "
-      "thesis's tables.\n")
+    w(
+        "\nCells: "
+        + ("mean ± sample standard deviation over the seeds (worst case)" if n_seeds > 1 else "one seed")
+        + "; † = at least one run ended early (see `summary.json`, `terminated_by`). "
+        "The thesis's numbers come from HuMoD data and its own transmission curve; they are "
+        "given for reference and are not expected to match. Its PD column is PD + FSA2, its MPC "
+        "the brute-force FCS-MPC (decision time ≈ 0.35 ms, Fig. 4.21). The design specification "
+        f"on the position error is ±{SPEC_MAX_POS_ERR_DEG:g}°. Rows below the rule are not in the "
+        "thesis's tables.\n"
+    )
     w(tables_markdown(aggregates, controllers))
     if settings.get("oracle"):
         w(oracle_markdown(settings["oracle"], aggregates, controllers))
@@ -375,17 +461,35 @@ ORACLE_LABEL = "oracle (search on the true simulator, noise none; not a controll
 
 def oracle_summary(doc: Mapping[str, Any], source: str) -> dict[str, Any]:
     """What the comparison keeps of an oracle file: its settings and its fronts' points."""
-    keys = ("e_pos_rms_deg", "e_vel_rms_rad_s", "e_mgrf_rms_nm", "energy_in_j", "n_force_switches",
-            "max_abs_pos_err_deg")
+    keys = (
+        "e_pos_rms_deg",
+        "e_vel_rms_rad_s",
+        "e_mgrf_rms_nm",
+        "energy_in_j",
+        "n_force_switches",
+        "max_abs_pos_err_deg",
+    )
     pts = doc["points"]
 
     def pick(idx: Sequence[int]) -> list[dict[str, Any]]:
-        return [{"switch_weight": pts[i]["switch_weight"], "energy_weight": pts[i]["energy_weight"],
-                 **{k: pts[i]["metrics"][k] for k in keys}} for i in idx]
+        return [
+            {
+                "switch_weight": pts[i]["switch_weight"],
+                "energy_weight": pts[i]["energy_weight"],
+                **{k: pts[i]["metrics"][k] for k in keys},
+            }
+            for i in idx
+        ]
 
-    return {"source": source, "label": ORACLE_LABEL, "gait": doc["gait"], "search": doc.get("search", {}),
-            "all_points": pick(range(len(pts))), "front_switches": pick(doc["front_switches"]),
-            "front_energy": pick(doc["front_energy"])}
+    return {
+        "source": source,
+        "label": ORACLE_LABEL,
+        "gait": doc["gait"],
+        "search": doc.get("search", {}),
+        "all_points": pick(range(len(pts))),
+        "front_switches": pick(doc["front_switches"]),
+        "front_energy": pick(doc["front_energy"]),
+    }
 
 
 def oracle_at_switches(oracle: Mapping[str, Any], n_switches: float) -> dict[str, Any] | None:
@@ -394,23 +498,28 @@ def oracle_at_switches(oracle: Mapping[str, Any], n_switches: float) -> dict[str
     return min(ok, key=lambda p: p["e_pos_rms_deg"]) if ok else None
 
 
-def oracle_markdown(oracle: Mapping[str, Any], aggregates: Sequence[Mapping[str, Any]],
-                    controllers: Sequence[str]) -> str:
+def oracle_markdown(
+    oracle: Mapping[str, Any], aggregates: Sequence[Mapping[str, Any]], controllers: Sequence[str]
+) -> str:
     """The oracle section of ``summary.md``: both fronts, and each controller against the best
     achievable angle error at no more force switches than it used."""
     buf = io.StringIO()
     w = buf.write
     w(f"\n## Oracle bound: {oracle['label']}\n\n")
-    w(f"From `{oracle['source']}` (gait `{oracle['gait']}`, beam {oracle['search'].get('beam', '?')}). Each point "
-      "is a valve sequence found by search over the simulator itself and replayed through `env.step`: "
-      "achievable, so the true optimum is at least this good. No controller can know what the search "
-      "knows (the true state, the future, no noise).\n\n")
+    w(
+        f"From `{oracle['source']}` (gait `{oracle['gait']}`, beam {oracle['search'].get('beam', '?')}). Each point "
+        "is a valve sequence found by search over the simulator itself and replayed through `env.step`: "
+        "achievable, so the true optimum is at least this good. No controller can know what the search "
+        "knows (the true state, the future, no noise).\n\n"
+    )
     w("| front | n_F,sw | e_φ2,rms [°] | e_φ̇2,rms [rad/s] | e_MGRF,rms [N·m] | E_in [J] | max \\|e_φ2\\| [°] |\n")
     w("|---|---:|---:|---:|---:|---:|---:|\n")
     for name, key in (("switches", "front_switches"), ("energy", "front_energy")):
         for p in oracle[key]:
-            w(f"| oracle, {name} | {p['n_force_switches']} | {p['e_pos_rms_deg']:.3f} | {p['e_vel_rms_rad_s']:.3f} | "
-              f"{p['e_mgrf_rms_nm']:.2f} | {p['energy_in_j']:.1f} | {p['max_abs_pos_err_deg']:.2f} |\n")
+            w(
+                f"| oracle, {name} | {p['n_force_switches']} | {p['e_pos_rms_deg']:.3f} | {p['e_vel_rms_rad_s']:.3f} | "
+                f"{p['e_mgrf_rms_nm']:.2f} | {p['energy_in_j']:.1f} | {p['max_abs_pos_err_deg']:.2f} |\n"
+            )
     by = _groups_by(aggregates)
     rows = []
     for scenario in dict.fromkeys(g["scenario"] for g in aggregates):
@@ -423,9 +532,11 @@ def oracle_markdown(oracle: Mapping[str, Any], aggregates: Sequence[Mapping[str,
             bound = "– | –" if best is None else f"{best['e_pos_rms_deg']:.3f} | {e / best['e_pos_rms_deg']:.1f}×"
             rows.append(f"| `{c}` | `{scenario}` | {n_sw:.1f} | {e:.3f} | {bound} |\n")
     if rows:
-        w("\nEach controller (mean over its seeds) against the oracle's best e_φ2,rms with at most as many "
-          "force switches (the oracle ran without noise: compare with the `no-noise` scenario for a like-for-like "
-          "ratio):\n\n")
+        w(
+            "\nEach controller (mean over its seeds) against the oracle's best e_φ2,rms with at most as many "
+            "force switches (the oracle ran without noise: compare with the `no-noise` scenario for a like-for-like "
+            "ratio):\n\n"
+        )
         w("| controller | scenario | n_F,sw | e_φ2,rms [°] | oracle e_φ2,rms at ≤ n_F,sw [°] | ratio |\n")
         w("|---|---|---:|---:|---:|---:|\n")
         for r in rows:
@@ -528,8 +639,11 @@ def plot_grf(trace: Mapping[str, np.ndarray], path: Path, title: str) -> Path:
 
 
 RUN_PLOTS: dict[str, Callable[[Mapping[str, np.ndarray], Path, str], Path]] = {
-    "tracking": plot_tracking, "energy_switching": plot_energy_switching, "pressures": plot_pressures,
-    "torque_level": plot_torque_level, "grf": plot_grf,
+    "tracking": plot_tracking,
+    "energy_switching": plot_energy_switching,
+    "pressures": plot_pressures,
+    "torque_level": plot_torque_level,
+    "grf": plot_grf,
 }
 
 
@@ -558,8 +672,15 @@ def plot_compare_metrics(aggregates: Sequence[Mapping[str, Any]], controllers: S
     """Bar charts of the table metrics (mean, error bar = sample std, dot = worst case) per
     scenario and controller, with the thesis's values as black markers."""
     plt = pyplot()
-    keys = ["e_pos_rms_deg", "e_vel_rms_rad_s", "e_mgrf_rms_nm", "energy_in_j", "n_force_switches",
-            "max_abs_pos_err_deg", "decision_time_us_median"]
+    keys = [
+        "e_pos_rms_deg",
+        "e_vel_rms_rad_s",
+        "e_mgrf_rms_nm",
+        "energy_in_j",
+        "n_force_switches",
+        "max_abs_pos_err_deg",
+        "decision_time_us_median",
+    ]
     labels = {k: f"{p} [{u}]" for k, p, u in ROWS}
     by = _groups_by(aggregates)
     scenarios = list(dict.fromkeys(g["scenario"] for g in aggregates))
@@ -582,8 +703,13 @@ def plot_compare_metrics(aggregates: Sequence[Mapping[str, Any]], controllers: S
                 v = _metric(THESIS_RESULTS.get(s, {}).get(fam), key) if fam else None
                 if v is not None:
                     ax.plot([xi], [v], "kx", ms=7, mew=1.5)
-        finite = [v for bars in ax.containers if hasattr(bars, "datavalues")
-                  for v in bars.datavalues if np.isfinite(v) and v > 0]
+        finite = [
+            v
+            for bars in ax.containers
+            if hasattr(bars, "datavalues")
+            for v in bars.datavalues
+            if np.isfinite(v) and v > 0
+        ]
         if key == "decision_time_us_median" and finite and max(finite) > 20 * min(finite):
             ax.set_yscale("log")
         ax.set_title(labels[key], fontsize=9)
@@ -616,7 +742,10 @@ def write_figures(
             continue
         traces = {c: first[(c, scenario)].trace for c in controllers if (c, scenario) in first}
         seed = next(iter(first[(c, scenario)].spec.seed for c in controllers if (c, scenario) in first))
-        paths.append(plot_compare_traces(traces, fig_dir / f"compare__{scenario}.png",
-                                         f"all controllers — {scenario} (seed {seed})"))
+        paths.append(
+            plot_compare_traces(
+                traces, fig_dir / f"compare__{scenario}.png", f"all controllers — {scenario} (seed {seed})"
+            )
+        )
     paths.append(plot_compare_metrics(aggregates, controllers, fig_dir / "compare__metrics.png"))
     return paths

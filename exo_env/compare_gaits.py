@@ -40,8 +40,14 @@ OVER_GAITS = "over gaits"
 # Named sets of gaits. The gait library's train/test split will add "train" and "test" here.
 GAIT_SETS: dict[str, Callable[[], list[str]]] = {"all": list_shipped_gaits}
 PENDING_GAIT_SETS = ("train", "test")
-FIGURE_METRICS = ("e_pos_rms_deg", "max_abs_pos_err_deg", "e_vel_rms_rad_s", "e_mgrf_rms_nm", "energy_in_j",
-                  "n_force_switches")
+FIGURE_METRICS = (
+    "e_pos_rms_deg",
+    "max_abs_pos_err_deg",
+    "e_vel_rms_rad_s",
+    "e_mgrf_rms_nm",
+    "energy_in_j",
+    "n_force_switches",
+)
 
 
 def expand_gaits(names: Sequence[str]) -> list[str]:
@@ -52,30 +58,37 @@ def expand_gaits(names: Sequence[str]) -> list[str]:
         if name in GAIT_SETS:
             out += GAIT_SETS[name]()
         elif name in PENDING_GAIT_SETS:
-            raise ValueError(f"--gaits {name}: the '{name}' split needs the gait library's train/test split, which "
-                             "is not shipped yet; name the gaits (shipped names or CSV paths) or use 'all'")
+            raise ValueError(
+                f"--gaits {name}: the '{name}' split needs the gait library's train/test split, which "
+                "is not shipped yet; name the gaits (shipped names or CSV paths) or use 'all'"
+            )
         else:
             out.append(name)
     stems = [Path(g).stem for g in out]
     dupes = sorted({s for s in stems if stems.count(s) > 1})
     if dupes:
-        raise ValueError(f"--gaits: several gaits named {', '.join(dupes)} (a gait is named by its file name; "
-                         "the per-gait folders and tables need distinct names)")
+        raise ValueError(
+            f"--gaits: several gaits named {', '.join(dupes)} (a gait is named by its file name; "
+            "the per-gait folders and tables need distinct names)"
+        )
     if not out:
         raise ValueError("--gaits: no gaits given")
     return out
 
 
-def gait_contacts(gaits: Sequence[str], contact: str | Sequence[str] | None, scenarios: Sequence[str]
-                  ) -> tuple[list[str | None], list[str]]:
+def gait_contacts(
+    gaits: Sequence[str], contact: str | Sequence[str] | None, scenarios: Sequence[str]
+) -> tuple[list[str | None], list[str]]:
     """The contact model of each gait for the env (None: the gait's own) and its label for the
     tables: ``contact`` one per gait, else each gait's own (resolved here, before any run, when
     a scenario uses the GRF model, so that a gait without one is a clear error now)."""
     if contact is not None:
         contacts = [contact] if isinstance(contact, str) else list(contact)
         if len(contacts) != len(gaits):
-            raise ValueError(f"--contact: give one contact model per gait ({len(gaits)}), got {len(contacts)}; "
-                             "without --contact each gait uses its own fitted model")
+            raise ValueError(
+                f"--contact: give one contact model per gait ({len(gaits)}), got {len(contacts)}; "
+                "without --contact each gait uses its own fitted model"
+            )
         return [str(c) for c in contacts], [f"{c} (--contact)" for c in contacts]
     from exo_env.plant.contact import gait_contact_config
 
@@ -85,8 +98,11 @@ def gait_contacts(gaits: Sequence[str], contact: str | Sequence[str] | None, sce
     for g in gaits:
         cycle = load_gait(g)
         own = gait_contact_config(cycle)
-        labels.append(f"{cycle.meta['contact_params']} (sidecar 'contact_params')" if "contact_params" in cycle.meta
-                      else f"configs/contact/{Path(own).name}")
+        labels.append(
+            f"{cycle.meta['contact_params']} (sidecar 'contact_params')"
+            if "contact_params" in cycle.meta
+            else f"configs/contact/{Path(own).name}"
+        )
     return [None] * len(gaits), labels
 
 
@@ -98,11 +114,18 @@ def over_gaits(aggregates: Sequence[Mapping[str, Any]]) -> list[dict[str, Any]]:
         groups.setdefault((g["controller"], g["scenario"]), []).append(g)
     result = []
     for (controller, scenario), gs in groups.items():
-        entry: dict[str, Any] = {"controller": controller, "scenario": scenario, "gait": OVER_GAITS,
-                                 "gaits": [g["gait"] for g in gs], "n_gaits": len(gs),
-                                 "n_runs": sum(g["n_runs"] for g in gs),
-                                 "n_terminated": sum(g["n_terminated"] for g in gs),
-                                 "mean": {}, "std": {}, "worst": {}}
+        entry: dict[str, Any] = {
+            "controller": controller,
+            "scenario": scenario,
+            "gait": OVER_GAITS,
+            "gaits": [g["gait"] for g in gs],
+            "n_gaits": len(gs),
+            "n_runs": sum(g["n_runs"] for g in gs),
+            "n_terminated": sum(g["n_terminated"] for g in gs),
+            "mean": {},
+            "std": {},
+            "worst": {},
+        }
         for m in gs[0]["mean"]:
             means = [g["mean"].get(m) for g in gs]
             worsts = [g["worst"].get(m) for g in gs]
@@ -143,10 +166,22 @@ def run_compare_gaits(
     gaits = expand_gaits(gaits)
     if len(gaits) == 1:
         one = None if contact is None else gait_contacts(gaits, contact, [])[0][0]
-        return C.run_compare(out, controllers, scenarios, gait=gaits[0], seeds=seeds, n_cycles=n_cycles,
-                             contact=one, jobs=jobs, overwrite=overwrite, figures=figures,
-                             figure_scenarios=figure_scenarios, progress=progress, command=command,
-                             controller_params=controller_params)
+        return C.run_compare(
+            out,
+            controllers,
+            scenarios,
+            gait=gaits[0],
+            seeds=seeds,
+            n_cycles=n_cycles,
+            contact=one,
+            jobs=jobs,
+            overwrite=overwrite,
+            figures=figures,
+            figure_scenarios=figure_scenarios,
+            progress=progress,
+            command=command,
+            controller_params=controller_params,
+        )
     t0 = time.perf_counter()
     out = Path(out)
     controllers = list(controllers) if controllers else C.registered_controllers()
@@ -163,40 +198,74 @@ def run_compare_gaits(
     contacts, contact_labels = gait_contacts(gaits, contact, scenarios)
     specs = []
     for g, c in zip(gaits, contacts):
-        specs += make_specs(controllers, scenarios, list(seeds), gait=g, n_cycles=n_cycles,
-                            env_overrides={"contact": c} if c else None, controller_params=controller_params)
+        specs += make_specs(
+            controllers,
+            scenarios,
+            list(seeds),
+            gait=g,
+            n_cycles=n_cycles,
+            env_overrides={"contact": c} if c else None,
+            controller_params=controller_params,
+        )
     folder_of = dict(zip(gaits, names))
     with atomic_output_dir(out, overwrite) as staging:
+
         def save_trace(outcome: RunOutcome) -> None:
-            C.write_trace(staging / folder_of[outcome.spec.gait] / "traces" / f"{outcome.spec.tag}.csv",
-                          outcome.trace)
+            C.write_trace(staging / folder_of[outcome.spec.gait] / "traces" / f"{outcome.spec.tag}.csv", outcome.trace)
 
         outcomes = run_many(specs, jobs=jobs, progress=progress, on_result=save_trace)
         per_gait: list[dict[str, Any]] = []
         settings_of: dict[str, dict[str, Any]] = {}
-        for g, name, c, label in zip(gaits, names, contacts, contact_labels):
+        for g, name, label in zip(gaits, names, contact_labels):
             mine = [o for o in outcomes if o.spec.gait == g]
-            settings = {"controllers": controllers, "scenarios": scenarios, "seeds": list(seeds), "gait": str(g),
-                        "n_cycles": n_cycles or 1, "contact": label, "wall_time_s": 0.0,
-                        "command": command,
-                        "controller_params": {k: dict(v) for k, v in (controller_params or {}).items()},
-                        "oracle": None}
+            settings = {
+                "controllers": controllers,
+                "scenarios": scenarios,
+                "seeds": list(seeds),
+                "gait": str(g),
+                "n_cycles": n_cycles or 1,
+                "contact": label,
+                "wall_time_s": 0.0,
+                "command": command,
+                "controller_params": {k: dict(v) for k, v in (controller_params or {}).items()},
+                "oracle": None,
+            }
             _, aggs = C.write_compare_dir(staging / name, mine, controllers, settings, figures, figure_scenarios, t0)
             per_gait += aggs
             settings_of[name] = settings
         pooled = over_gaits(per_gait)
         records = [o.record for o in outcomes]
         wall = time.perf_counter() - t0
-        settings = {"controllers": controllers, "scenarios": scenarios, "seeds": list(seeds), "gaits": gaits,
-                    "gait_names": names, "contacts": contact_labels,
-                    "n_cycles": n_cycles or 1, "wall_time_s": wall, "command": command}
+        settings = {
+            "controllers": controllers,
+            "scenarios": scenarios,
+            "seeds": list(seeds),
+            "gaits": gaits,
+            "gait_names": names,
+            "contacts": contact_labels,
+            "n_cycles": n_cycles or 1,
+            "wall_time_s": wall,
+            "command": command,
+        }
         if figures:
             for scenario in scenarios:
-                plot_over_gaits(per_gait, pooled, controllers, names, scenario,
-                                staging / "figures" / f"compare__gaits__{scenario}.png")
-        write_text_atomic(staging / "aggregate.json", json.dumps(
-            {"units": METRIC_UNITS, "settings": settings, "groups": per_gait, "over_gaits": pooled}, indent=2,
-            allow_nan=False) + "\n")
+                plot_over_gaits(
+                    per_gait,
+                    pooled,
+                    controllers,
+                    names,
+                    scenario,
+                    staging / "figures" / f"compare__gaits__{scenario}.png",
+                )
+        write_text_atomic(
+            staging / "aggregate.json",
+            json.dumps(
+                {"units": METRIC_UNITS, "settings": settings, "groups": per_gait, "over_gaits": pooled},
+                indent=2,
+                allow_nan=False,
+            )
+            + "\n",
+        )
         header, rows = [], []
         for name in [*names, OVER_GAITS]:
             aggs = pooled if name == OVER_GAITS else [a for a in per_gait if a["gait"] == name]
@@ -209,21 +278,31 @@ def run_compare_gaits(
     return C.CompareResult(out, records, per_gait + pooled, time.perf_counter() - t0)
 
 
-def summary_markdown(per_gait: Sequence[Mapping[str, Any]], pooled: Sequence[Mapping[str, Any]],
-                     controllers: Sequence[str], names: Sequence[str], settings: Mapping[str, Any]) -> str:
+def summary_markdown(
+    per_gait: Sequence[Mapping[str, Any]],
+    pooled: Sequence[Mapping[str, Any]],
+    controllers: Sequence[str],
+    names: Sequence[str],
+    settings: Mapping[str, Any],
+) -> str:
     buf = io.StringIO()
     w = buf.write
     w(f"# Controller comparison over {len(names)} gaits\n\n")
-    w(f"Gaits {', '.join(f'`{n}`' for n in names)}; {settings['n_cycles']} gait cycle(s) per run, seeds "
-      f"{C._seed_list(settings['seeds'])}; controllers {', '.join(f'`{c}`' for c in controllers)}.\n")
+    w(
+        f"Gaits {', '.join(f'`{n}`' for n in names)}; {settings['n_cycles']} gait cycle(s) per run, seeds "
+        f"{C._seed_list(settings['seeds'])}; controllers {', '.join(f'`{c}`' for c in controllers)}.\n"
+    )
     if settings.get("command"):
         w(f"Command: `{settings['command']}` ({settings['wall_time_s']:.0f} s).\n")
-    w("\nOne block per gait (cells as in a single-gait comparison: mean ± sample std over the seeds (worst case); "
-      "the per-gait folders hold the traces and run figures), then the block **over gaits**: the mean over the "
-      "gaits of the per-gait means ± the sample std of those means over the gaits (the worst run over all gaits). "
-      "† = at least one run ended early. Contact model per gait: "
-      + ", ".join(f"`{n}`: {c}" for n, c in zip(names, settings["contacts"])) + ". The thesis's columns are its "
-      "HuMoD results, for reference.\n")
+    w(
+        "\nOne block per gait (cells as in a single-gait comparison: mean ± sample std over the seeds (worst case); "
+        "the per-gait folders hold the traces and run figures), then the block **over gaits**: the mean over the "
+        "gaits of the per-gait means ± the sample std of those means over the gaits (the worst run over all gaits). "
+        "† = at least one run ended early. Contact model per gait: "
+        + ", ".join(f"`{n}`: {c}" for n, c in zip(names, settings["contacts"]))
+        + ". The thesis's columns are its "
+        "HuMoD results, for reference.\n"
+    )
     for name in names:
         w(f"\n## Gait `{name}`\n")
         w(C.tables_markdown([a for a in per_gait if a["gait"] == name], controllers, heading="###"))
@@ -232,8 +311,14 @@ def summary_markdown(per_gait: Sequence[Mapping[str, Any]], pooled: Sequence[Map
     return buf.getvalue()
 
 
-def plot_over_gaits(per_gait: Sequence[Mapping[str, Any]], pooled: Sequence[Mapping[str, Any]],
-                    controllers: Sequence[str], names: Sequence[str], scenario: str, path: Path) -> Path:
+def plot_over_gaits(
+    per_gait: Sequence[Mapping[str, Any]],
+    pooled: Sequence[Mapping[str, Any]],
+    controllers: Sequence[str],
+    names: Sequence[str],
+    scenario: str,
+    path: Path,
+) -> Path:
     """Per metric one panel; one bar group per gait and one for the mean over gaits; a bar per
     controller (mean over seeds, error bar = std over seeds; over gaits: std over the gaits)."""
     plt = pyplot()
@@ -247,8 +332,14 @@ def plot_over_gaits(per_gait: Sequence[Mapping[str, Any]], pooled: Sequence[Mapp
         for j, c in enumerate(controllers):
             m = [by[(c, g)]["mean"].get(key) if (c, g) in by else None for g in groups]
             e = [by[(c, g)]["std"].get(key) if (c, g) in by else None for g in groups]
-            ax.bar(x - 0.4 + width * (j + 0.5), [np.nan if v is None else v for v in m], width,
-                   yerr=[0.0 if v is None else v for v in e], capsize=2, label=c)
+            ax.bar(
+                x - 0.4 + width * (j + 0.5),
+                [np.nan if v is None else v for v in m],
+                width,
+                yerr=[0.0 if v is None else v for v in e],
+                capsize=2,
+                label=c,
+            )
         if key == "max_abs_pos_err_deg":
             ax.axhline(C.SPEC_MAX_POS_ERR_DEG, color="0.4", ls=":", lw=1)
         ax.set_title(labels[key], fontsize=9)

@@ -6,8 +6,9 @@ import copy
 import dataclasses
 import hashlib
 import math
+from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any
 
 import gymnasium as gym
 import numpy as np
@@ -39,8 +40,10 @@ def _reward_weights(weights: Any) -> tuple[float, ...]:
     [0, MAX_REWARD_WEIGHT] (a string is not a sequence of numbers) is an error."""
     ok = isinstance(weights, (Sequence, np.ndarray)) and not isinstance(weights, (str, bytes))
     items = list(weights) if ok else []
-    if not ok or len(items) not in (3, 4) or not all(
-        is_real(x) and math.isfinite(float(x)) and 0.0 <= float(x) <= MAX_REWARD_WEIGHT for x in items
+    if (
+        not ok
+        or len(items) not in (3, 4)
+        or not all(is_real(x) and math.isfinite(float(x)) and 0.0 <= float(x) <= MAX_REWARD_WEIGHT for x in items)
     ):
         raise ValueError(
             f"reward_weights must be three or four numbers in [0, {MAX_REWARD_WEIGHT:g}] (W1, W2, W3[, W4]), "
@@ -293,8 +296,10 @@ class KneeExoEnv(gym.Env):
         self.transmission = (
             transmission if isinstance(transmission, TransmissionParams) else TransmissionParams.load(transmission)
         )
-        self.nominal_leg = leg if isinstance(leg, LegParams) else (
-            LegParams.load(leg) if leg is not None else leg_params_of_gait(self.gait_cycle)
+        self.nominal_leg = (
+            leg
+            if isinstance(leg, LegParams)
+            else (LegParams.load(leg) if leg is not None else leg_params_of_gait(self.gait_cycle))
         )
         self.contact = self._resolve_contact(contact) if grf == "model" else None
         self._build_plant(1.0, self.nominal_leg)
@@ -320,7 +325,10 @@ class KneeExoEnv(gym.Env):
         return ContactParams.load(gait_contact_config(self.gait_cycle))
 
     def _build_plant(
-        self, time_scale: float, leg: LegParams, hydraulics: HydraulicParams | None = None,
+        self,
+        time_scale: float,
+        leg: LegParams,
+        hydraulics: HydraulicParams | None = None,
         contact: ContactParams | None = None,
     ) -> None:
         """The episode's plant: the nominal one, or one with other leg, hydraulic or contact
@@ -330,7 +338,14 @@ class KneeExoEnv(gym.Env):
         contact = self.contact if contact is None else contact
         table = build_gait_table(self.gait_cycle, leg, time_scale)
         self.plant = Plant(
-            table, hydraulics, self.transmission, leg, contact, self.grf, self.dt, self.integrator,
+            table,
+            hydraulics,
+            self.transmission,
+            leg,
+            contact,
+            self.grf,
+            self.dt,
+            self.integrator,
         )
         self._packed = EK.pack_plant(self.plant)
         self.leg = leg
@@ -351,12 +366,19 @@ class KneeExoEnv(gym.Env):
         """Generous physical bounds; observations are clipped into them."""
         top = self.hydraulics.n_rails - 1
         by_name = {
-            "shank_angle": (-2 * math.pi, 2 * math.pi), "shank_rate": (-100.0, 100.0),
-            "shank_accel_ref": (-5000.0, 5000.0), "knee_torque_ref": (-2000.0, 2000.0),
-            "knee_angle": (0.0, 2 * math.pi), "knee_rate": (-100.0, 100.0), "knee_rate_ref": (-100.0, 100.0),
+            "shank_angle": (-2 * math.pi, 2 * math.pi),
+            "shank_rate": (-100.0, 100.0),
+            "shank_accel_ref": (-5000.0, 5000.0),
+            "knee_torque_ref": (-2000.0, 2000.0),
+            "knee_angle": (0.0, 2 * math.pi),
+            "knee_rate": (-100.0, 100.0),
+            "knee_rate_ref": (-100.0, 100.0),
             "foot_angle": (-2 * math.pi, 2 * math.pi),
-            "transmission_ratio": (0.0, 1.0), "ext_torque": (-5000.0, 5000.0),
-            "torque_sensor": (0.0, 1.0), "phase_sin": (-1.0, 1.0), "phase_cos": (-1.0, 1.0),
+            "transmission_ratio": (0.0, 1.0),
+            "ext_torque": (-5000.0, 5000.0),
+            "torque_sensor": (0.0, 1.0),
+            "phase_sin": (-1.0, 1.0),
+            "phase_cos": (-1.0, 1.0),
             **{f"valve_{c}": (0.0, float(top)) for c in "abcd"},
         }
         kind = {"angle": "shank_angle", "rate": "shank_rate"}
@@ -371,11 +393,20 @@ class KneeExoEnv(gym.Env):
     def describe(self) -> EnvDescription:
         """The description a controller receives at reset (nominal model, no state)."""
         return EnvDescription(
-            observation_names=self.observation_names, dt=self.dt, n_rails=self.hydraulics.n_rails,
-            force_levels=self.nominal_levels, hydraulics=self.hydraulics, transmission=self.transmission,
-            leg=self.nominal_leg, torque_sensor=self._torque_sensor_now(), noise=self._noise_now(),
-            reward_weights=self.reward_weights, preview_steps=self.preview_steps,
-            gait=self.gait_cycle, grf=self.grf, contact=self.contact,
+            observation_names=self.observation_names,
+            dt=self.dt,
+            n_rails=self.hydraulics.n_rails,
+            force_levels=self.nominal_levels,
+            hydraulics=self.hydraulics,
+            transmission=self.transmission,
+            leg=self.nominal_leg,
+            torque_sensor=self._torque_sensor_now(),
+            noise=self._noise_now(),
+            reward_weights=self.reward_weights,
+            preview_steps=self.preview_steps,
+            gait=self.gait_cycle,
+            grf=self.grf,
+            contact=self.contact,
         )
 
     def _torque_sensor_now(self) -> bool:
@@ -399,7 +430,9 @@ class KneeExoEnv(gym.Env):
         if options and "phase" in options:
             phase = options["phase"]
             if not (is_real(phase) and 0.0 <= float(phase) < 1.0):  # NaN fails the comparison too
-                raise ValueError(f"options['phase'] must be a number in [0, 1) (a fraction of the cycle), got {phase!r}")
+                raise ValueError(
+                    f"options['phase'] must be a number in [0, 1) (a fraction of the cycle), got {phase!r}"
+                )
             phase = float(phase)
             t0 = phase * period
         self._t0 = t0
@@ -414,7 +447,9 @@ class KneeExoEnv(gym.Env):
         noise = self._noise_now()
         E = self._E
         E[EK.E_ANGLE_STD], E[EK.E_RATE_STD], E[EK.E_TORQUE_STD] = (
-            noise.angle_std_rad, noise.rate_std_rad_s, noise.torque_std_nm
+            noise.angle_std_rad,
+            noise.rate_std_rad_s,
+            noise.torque_std_nm,
         )
         E[EK.E_TORQUE_SENSOR] = float(self._torque_sensor_now())
         E[EK.E_W1], E[EK.E_W2], E[EK.E_W3] = self.reward_weights[:3]
@@ -430,8 +465,18 @@ class KneeExoEnv(gym.Env):
         p = self.plant
         K.gait_sample(p.gait.table, t0, p.gait.period_s, self._row)
         EK.fill_observation(
-            self._S, p.gait.table, p.gait.period_s, self.dt, self._row, self._out,
-            self._command, self._E, self._R, self._bounds[0], self._bounds[1], self._obs,
+            self._S,
+            p.gait.table,
+            p.gait.period_s,
+            self.dt,
+            self._row,
+            self._out,
+            self._command,
+            self._E,
+            self._R,
+            self._bounds[0],
+            self._bounds[1],
+            self._obs,
             self._W[EK.W_AHEAD : EK.W_PLANT],
         )
         EK.fill_info(self._S, self._row, self._out, self._R, t0, self._info_buf)
@@ -446,8 +491,11 @@ class KneeExoEnv(gym.Env):
         self._W = np.zeros(EK.work_size(self.plant.n_rails))
         self._E = np.zeros(EK.E_SIZE)
         # in the space from the start: an entry that would be NaN keeps its last value
-        self._obs = np.clip(np.zeros(len(self.observation_names), dtype=np.float32),
-                            self.observation_space.low, self.observation_space.high)
+        self._obs = np.clip(
+            np.zeros(len(self.observation_names), dtype=np.float32),
+            self.observation_space.low,
+            self.observation_space.high,
+        )
         self._bounds = np.stack([self.observation_space.low, self.observation_space.high])
         self._normals = np.empty((128, 3))
         self._bind_work_arrays()
@@ -463,36 +511,40 @@ class KneeExoEnv(gym.Env):
         return fp
 
     def _compute_config_fingerprint(self) -> tuple[tuple[str, Any], ...]:
-        return freeze({
-            "gait": [self.gait_cycle.name, self._gait_digest],
-            "dt": self.dt,
-            "rail_pressures_bar": list(self.hydraulics.rail_pressures_bar),
-            "hydraulics": self.hydraulics.to_dict(),
-            "transmission": self.transmission.to_dict(),
-            "leg": self.nominal_leg.to_dict(),
-            "contact": None if self.contact is None else self.contact.to_dict(),
-            "grf": self.grf,
-            "integrator": dataclasses.asdict(self.integrator),
-            "n_cycles": self.n_cycles,
-            "preview_steps": self.preview_steps,
-            "reward_weights": list(self.reward_weights),
-            "max_angle_error_deg": self.max_angle_error_deg,
-            "noise": dataclasses.asdict(self.noise),
-            "torque_sensor": self.torque_sensor,
-            "randomize": dataclasses.asdict(self.randomize),
-        })
+        return freeze(
+            {
+                "gait": [self.gait_cycle.name, self._gait_digest],
+                "dt": self.dt,
+                "rail_pressures_bar": list(self.hydraulics.rail_pressures_bar),
+                "hydraulics": self.hydraulics.to_dict(),
+                "transmission": self.transmission.to_dict(),
+                "leg": self.nominal_leg.to_dict(),
+                "contact": None if self.contact is None else self.contact.to_dict(),
+                "grf": self.grf,
+                "integrator": dataclasses.asdict(self.integrator),
+                "n_cycles": self.n_cycles,
+                "preview_steps": self.preview_steps,
+                "reward_weights": list(self.reward_weights),
+                "max_angle_error_deg": self.max_angle_error_deg,
+                "noise": dataclasses.asdict(self.noise),
+                "torque_sensor": self.torque_sensor,
+                "randomize": dataclasses.asdict(self.randomize),
+            }
+        )
 
     def _plant_fingerprint(self) -> tuple[tuple[str, Any], ...]:
         """The episode plant's parameters (randomisation and model mismatch change them)."""
         cached = self.__dict__.get("_plant_fp")
         if cached is not None and cached[0] is self.plant:
             return cached[1]
-        fp = freeze({
-            "time_scale": self.time_scale,
-            "leg": self.plant.leg.to_dict(),
-            "hydraulics": self.plant.hydraulics.to_dict(),
-            "contact": None if self.grf != "model" else self.plant.contact.to_dict(),
-        })
+        fp = freeze(
+            {
+                "time_scale": self.time_scale,
+                "leg": self.plant.leg.to_dict(),
+                "hydraulics": self.plant.hydraulics.to_dict(),
+                "contact": None if self.grf != "model" else self.plant.contact.to_dict(),
+            }
+        )
         self._plant_fp = (self.plant, fp)
         return fp
 
@@ -504,9 +556,17 @@ class KneeExoEnv(gym.Env):
             raise RuntimeError("get_state: call reset() before taking a snapshot")
         noise = self._noise_now()
         return EnvState(
-            config=self._config_fingerprint(), plant=self._plant_fingerprint(),
-            S=self._S.copy(), hist=self._hist.copy(), Z=self._Z.copy(), W=self._W.copy(), E=self._E.copy(),
-            obs=self._obs.copy(), normals=self._normals.copy(), k_normal=int(self._k_normal), t0=float(self._t0),
+            config=self._config_fingerprint(),
+            plant=self._plant_fingerprint(),
+            S=self._S.copy(),
+            hist=self._hist.copy(),
+            Z=self._Z.copy(),
+            W=self._W.copy(),
+            E=self._E.copy(),
+            obs=self._obs.copy(),
+            normals=self._normals.copy(),
+            k_normal=int(self._k_normal),
+            t0=float(self._t0),
             rng_state=copy.deepcopy(self.np_random.bit_generator.state),
             episode_noise=(noise.angle_std_rad, noise.rate_std_rad_s, noise.torque_std_nm),
             episode_torque_sensor=bool(self._torque_sensor_now()),
@@ -523,11 +583,25 @@ class KneeExoEnv(gym.Env):
         if self._S is None or state.plant != self._plant_fingerprint():
             leg = LegParams.from_mapping(dict(plant["leg"]), source="snapshot leg")
             hyd = HydraulicParams.from_mapping(dict(plant["hydraulics"]), source="snapshot hydraulics")
-            contact = None if plant["contact"] is None else ContactParams.from_mapping(
-                dict(plant["contact"]), source="snapshot contact")
+            contact = (
+                None
+                if plant["contact"] is None
+                else ContactParams.from_mapping(dict(plant["contact"]), source="snapshot contact")
+            )
             self._build_plant(float(plant["time_scale"]), leg, hyd, contact)
-        shapes = {"S": self._S, "hist": self._hist, "Z": self._Z, "W": self._W, "E": self._E, "obs": self._obs,
-                  "normals": self._normals} if self._bound_plant is self.plant else None
+        shapes = (
+            {
+                "S": self._S,
+                "hist": self._hist,
+                "Z": self._Z,
+                "W": self._W,
+                "E": self._E,
+                "obs": self._obs,
+                "normals": self._normals,
+            }
+            if self._bound_plant is self.plant
+            else None
+        )
         if shapes is None or any(getattr(state, k).shape != a.shape for k, a in shapes.items()):
             self._allocate_work_arrays(state.S, state.hist)
         # in place: the compiled step's argument tuple (and a vector env's rows) keep their arrays
@@ -558,7 +632,16 @@ class KneeExoEnv(gym.Env):
         self._info_buf = W[EK.W_INFO : EK.W_INFO + EK.INFO_SIZE]
         # everything the compiled step needs after (action, normals, k, t0), in its order
         self._step_args = (
-            self._S, self._hist, Z, W, self._packed, self._E, p.gait.table, p.code_table, self._bounds, self._obs,
+            self._S,
+            self._hist,
+            Z,
+            W,
+            self._packed,
+            self._E,
+            p.gait.table,
+            p.code_table,
+            self._bounds,
+            self._obs,
         )
         self._compiled_step = _entry_point(
             EK.env_step, (np.zeros(4, dtype=np.int64), self._normals, 1, 0.0, *self._step_args)

@@ -39,10 +39,27 @@ RUNAWAY_PRESSURE_PA = FLUID_TABLE_P_MAX
 
 # --- info scalars (float64 array, in this order), then pressures (4) and GRF force (2) ----------
 INFO_SCALARS = (
-    "t", "shank_angle", "shank_angle_ref", "shank_rate", "shank_rate_ref", "knee_angle", "knee_angle_ref",
-    "actuator_force", "actuator_torque", "grf_torque", "grf_torque_ref", "knee_torque_ref", "ext_torque",
-    "transmission_ratio", "piston_position", "switching_energy", "energy_in", "energy_drawn",
-    "energy_throttle", "energy_returned", "work_on_knee",
+    "t",
+    "shank_angle",
+    "shank_angle_ref",
+    "shank_rate",
+    "shank_rate_ref",
+    "knee_angle",
+    "knee_angle_ref",
+    "actuator_force",
+    "actuator_torque",
+    "grf_torque",
+    "grf_torque_ref",
+    "knee_torque_ref",
+    "ext_torque",
+    "transmission_ratio",
+    "piston_position",
+    "switching_energy",
+    "energy_in",
+    "energy_drawn",
+    "energy_throttle",
+    "energy_returned",
+    "work_on_knee",
 )
 INFO_SIZE = len(INFO_SCALARS) + 6
 
@@ -77,8 +94,18 @@ def _keep_finite(buf: np.ndarray, i: int, value: float) -> None:
 
 @hot_njit
 def fill_observation(
-    S: np.ndarray, G: np.ndarray, period: float, dt: float, row: np.ndarray, out: np.ndarray,
-    cmd: np.ndarray, E: np.ndarray, R: np.ndarray, low: np.ndarray, high: np.ndarray, obs: np.ndarray,
+    S: np.ndarray,
+    G: np.ndarray,
+    period: float,
+    dt: float,
+    row: np.ndarray,
+    out: np.ndarray,
+    cmd: np.ndarray,
+    E: np.ndarray,
+    R: np.ndarray,
+    low: np.ndarray,
+    high: np.ndarray,
+    obs: np.ndarray,
     ahead: np.ndarray,
 ) -> None:
     """Write the observation (layout: ``KneeExoEnv.observation_names``) into ``obs``, clipped
@@ -187,9 +214,20 @@ def pack_plant(plant) -> np.ndarray:
 
 @hot_njit
 def env_step(
-    cmd: np.ndarray, normals: np.ndarray, k_normal: int, t0: float, S: np.ndarray, hist: np.ndarray,
-    Z: np.ndarray, W: np.ndarray, PK: np.ndarray, E: np.ndarray, G: np.ndarray, code_table: np.ndarray,
-    bounds: np.ndarray, obs: np.ndarray,
+    cmd: np.ndarray,
+    normals: np.ndarray,
+    k_normal: int,
+    t0: float,
+    S: np.ndarray,
+    hist: np.ndarray,
+    Z: np.ndarray,
+    W: np.ndarray,
+    PK: np.ndarray,
+    E: np.ndarray,
+    G: np.ndarray,
+    code_table: np.ndarray,
+    bounds: np.ndarray,
+    obs: np.ndarray,
 ) -> bool:
     """One environment step; returns False (and changes nothing) if ``cmd`` is not a valid
     valve command. ``normals[k_normal]`` are this step's three standard-normal draws, ``t0`` the
@@ -267,6 +305,6 @@ def env_step(
     R[R_ERR_DEG] = err_deg
     R[R_TERMINATED] = 1.0 if reason > 0 else 0.0
     R[R_REASON] = reason
-    fill_observation(S, G, period, I[K.I_DT], row, out, cmd, E, R, bounds[0], bounds[1], obs, W[W_AHEAD : W_PLANT])
+    fill_observation(S, G, period, I[K.I_DT], row, out, cmd, E, R, bounds[0], bounds[1], obs, W[W_AHEAD:W_PLANT])
     fill_info(S, row, out, R, t0, info)
     return True

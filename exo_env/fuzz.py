@@ -30,8 +30,9 @@ import math
 import sys
 import time
 from collections import Counter
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numpy as np
 
@@ -116,11 +117,21 @@ def random_config(rng: np.random.Generator, nominal: bool = False) -> dict[str, 
         kw["contact"] = random_group(rng, ContactParams, ContactParams.load(kw["gait"]), wild)
     if rng.random() < 0.2:
         mech = float(math.exp(rng.uniform(math.log(1e-3), math.log(4e-3))))
-        kw["integrator"] = {"mech_step_s": mech, "chamber_step_s": mech / 2, "valve_step_s": mech / 8,
-                            "settle_step_s": mech / 6, "settle_window_s": float(rng.uniform(0.0, 0.01))}
+        kw["integrator"] = {
+            "mech_step_s": mech,
+            "chamber_step_s": mech / 2,
+            "valve_step_s": mech / 8,
+            "settle_step_s": mech / 6,
+            "settle_window_s": float(rng.uniform(0.0, 0.01)),
+        }
     if rng.random() < 0.15:
-        kw["randomize"] = {"noise_level": (0.0, 1.0), "random_phase": True, "mass_spread": 0.2,
-                           "friction_spread": 0.5, "cadence": (0.8, 1.2)}
+        kw["randomize"] = {
+            "noise_level": (0.0, 1.0),
+            "random_phase": True,
+            "mass_spread": 0.2,
+            "friction_spread": 0.5,
+            "cadence": (0.8, 1.2),
+        }
     elif rng.random() < 0.3:
         kw["randomize"] = {"random_phase": True}
     return kw
@@ -199,8 +210,13 @@ class Tally:
     @property
     def bad(self) -> int:
         """Events that must never happen."""
-        return self.non_finite_obs + self.non_finite_reward + self.non_finite_info + self.out_of_space_obs + \
-            self.exceptions
+        return (
+            self.non_finite_obs
+            + self.non_finite_reward
+            + self.non_finite_info
+            + self.out_of_space_obs
+            + self.exceptions
+        )
 
     def to_dict(self) -> dict[str, Any]:
         d = dataclasses.asdict(self)
@@ -211,12 +227,27 @@ class Tally:
     def exception(self, where: str, exc: BaseException, config: dict[str, Any]) -> None:
         self.exceptions += 1
         if len(self.exception_samples) < 10:
-            self.exception_samples.append({"where": where, "type": type(exc).__name__, "message": str(exc)[:500],
-                                           "config": describe_config(config)})
+            self.exception_samples.append(
+                {
+                    "where": where,
+                    "type": type(exc).__name__,
+                    "message": str(exc)[:500],
+                    "config": describe_config(config),
+                }
+            )
 
 
-def _check_step(t: Tally, space, obs: np.ndarray, reward: float, info: dict[str, Any] | None,
-                hp: HydraulicParams, nominal_hyd: bool, terminal: bool = False, stream: str = "") -> None:
+def _check_step(
+    t: Tally,
+    space,
+    obs: np.ndarray,
+    reward: float,
+    info: dict[str, Any] | None,
+    hp: HydraulicParams,
+    nominal_hyd: bool,
+    terminal: bool = False,
+    stream: str = "",
+) -> None:
     """Count what must never happen; the pressure and piston extremes come from the steps that
     continue an episode (``terminal`` for the others: a terminating step's state may have run
     away, which is why it ends, and a reset state is the configuration's, not a response)."""
@@ -230,7 +261,7 @@ def _check_step(t: Tally, space, obs: np.ndarray, reward: float, info: dict[str,
         t.max_abs_reward = max(t.max_abs_reward, abs(reward))
     if info is None or terminal:
         return
-    for key, value in info.items():
+    for _key, value in info.items():
         if isinstance(value, float):
             ok = math.isfinite(value)
         elif isinstance(value, np.ndarray):
@@ -306,8 +337,9 @@ def _run_vector(kw: dict[str, Any], n_substeps: int, rng: np.random.Generator, t
                     t.episodes += 1
                     continue
                 row_info = {"pressures": infos["pressures"][i], "piston_position": infos["piston_position"][i]}
-                _check_step(t, space, obs[i], float(rewards[i]), row_info, hp, nominal_hyd, bool(terminated[i]),
-                            streams[i].kind)
+                _check_step(
+                    t, space, obs[i], float(rewards[i]), row_info, hp, nominal_hyd, bool(terminated[i]), streams[i].kind
+                )
                 if terminated[i] or truncated[i]:
                     t.terminations[str(infos["terminated_by"][i]) or "truncated"] += 1
             done_prev = terminated | truncated
@@ -316,8 +348,11 @@ def _run_vector(kw: dict[str, Any], n_substeps: int, rng: np.random.Generator, t
 
 
 def fuzz(
-    n_steps: int, seed: int = 0, progress: Callable[[Tally, float], None] | None = None,
-    steps_per_config: int = STEPS_PER_CONFIG, nominal: bool = False,
+    n_steps: int,
+    seed: int = 0,
+    progress: Callable[[Tally, float], None] | None = None,
+    steps_per_config: int = STEPS_PER_CONFIG,
+    nominal: bool = False,
 ) -> Tally:
     """Run about ``n_steps`` environment steps (single-env steps plus vector sub-steps) over
     random configurations (``nominal``: the default one only); ``progress(tally, elapsed_s)`` is
@@ -352,8 +387,12 @@ def fuzz(
 
 def _print_progress(t: Tally, elapsed: float, total: int) -> None:
     rate = t.steps / elapsed if elapsed > 0 else 0.0
-    print(f"  {t.steps:>9d}/{total} steps  {t.configs} configs  {t.episodes} episodes  bad {t.bad}  "
-          f"({rate:,.0f} steps/s, {elapsed:.0f} s)", file=sys.stderr, flush=True)
+    print(
+        f"  {t.steps:>9d}/{total} steps  {t.configs} configs  {t.episodes} episodes  bad {t.bad}  "
+        f"({rate:,.0f} steps/s, {elapsed:.0f} s)",
+        file=sys.stderr,
+        flush=True,
+    )
 
 
 def report(t: Tally) -> str:
@@ -376,8 +415,11 @@ def report(t: Tally) -> str:
     ]
     for e in t.exception_samples:
         lines.append(f"  exception in {e['where']}: {e['type']}: {e['message']}")
-    lines.append("OK: nothing non-finite, nothing outside the space, no exception" if t.bad == 0 else
-                 f"FAILED: {t.bad} bad events")
+    lines.append(
+        "OK: nothing non-finite, nothing outside the space, no exception"
+        if t.bad == 0
+        else f"FAILED: {t.bad} bad events"
+    )
     return "\n".join(lines)
 
 
@@ -400,8 +442,9 @@ def main(argv: list[str] | None = None) -> int:
     print(f"fuzzing KneeExo-v0: {args.steps} steps, seed {args.seed} ...", file=sys.stderr, flush=True)
     progress = None if args.quiet else (lambda t, s: _print_progress(t, s, args.steps))
     t0 = time.perf_counter()
-    t = fuzz(args.steps, seed=args.seed, progress=progress, steps_per_config=args.steps_per_config,
-             nominal=args.nominal)
+    t = fuzz(
+        args.steps, seed=args.seed, progress=progress, steps_per_config=args.steps_per_config, nominal=args.nominal
+    )
     wall = time.perf_counter() - t0
     print(report(t))
     print(f"({wall:.0f} s)")

@@ -28,7 +28,8 @@ import multiprocessing
 import os
 import sys
 import time
-from typing import Any, Callable, Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -59,7 +60,7 @@ class Scenario:
             kwargs["randomize"] = dict(self.randomize)
         return kwargs
 
-    def with_cycles(self, n_cycles: int) -> "Scenario":
+    def with_cycles(self, n_cycles: int) -> Scenario:
         return dataclasses.replace(self, n_cycles=int(n_cycles))
 
 
@@ -81,14 +82,22 @@ SCENARIOS: dict[str, Scenario] = {
     s.name: s
     for s in (
         Scenario("nominal", "small noise, torque sensor, GRF contact model (thesis Table 5.1)"),
-        Scenario("no-torque-sensor", "small noise, no torque sensor, GRF model (thesis Table 6.1, right)",
-                 torque_sensor=False),
+        Scenario(
+            "no-torque-sensor",
+            "small noise, no torque sensor, GRF model (thesis Table 6.1, right)",
+            torque_sensor=False,
+        ),
         Scenario("large-noise", "large noise, torque sensor, GRF model (thesis Table 6.2, right)", noise="large"),
         Scenario("no-noise", "no measurement noise, torque sensor, GRF model", noise="none"),
-        Scenario("no-grf", "small noise, torque sensor, no ground reaction (the thesis's tuning runs, §4.1-4.2)",
-                 grf="none"),
-        Scenario("model-mismatch", "nominal conditions, but the plant's masses, friction, contact, dead volume and "
-                 "valve timing perturbed per seed; controllers keep the nominal model", randomize=MISMATCH_SPREADS),
+        Scenario(
+            "no-grf", "small noise, torque sensor, no ground reaction (the thesis's tuning runs, §4.1-4.2)", grf="none"
+        ),
+        Scenario(
+            "model-mismatch",
+            "nominal conditions, but the plant's masses, friction, contact, dead volume and "
+            "valve timing perturbed per seed; controllers keep the nominal model",
+            randomize=MISMATCH_SPREADS,
+        ),
     )
 }
 
@@ -152,8 +161,10 @@ def required_preview_steps(controller: Any) -> int:
     ``required_preview_steps``; an MPC with horizon NH needs NH)."""
     n = getattr(controller, "required_preview_steps", 0)
     if not isinstance(n, (int, np.integer)) or isinstance(n, bool) or n < 0:
-        raise ValueError(f"controller {getattr(controller, 'name', controller)!r}: required_preview_steps must be "
-                         f"an integer >= 0, got {n!r}")
+        raise ValueError(
+            f"controller {getattr(controller, 'name', controller)!r}: required_preview_steps must be "
+            f"an integer >= 0, got {n!r}"
+        )
     return int(n)
 
 
@@ -346,14 +357,20 @@ def _run_one(spec: RunSpec) -> RunOutcome:
         "seed": int(spec.seed),
         "gait": env.gait_cycle.name,
         "metrics": _jsonable(metrics),  # JSON: a non-finite value becomes null
-        "config": _jsonable({
-            "env": {**kwargs, "noise_std": dataclasses.asdict(noise), "n_rails": n_rails,
-                    "n_steps_max": env.n_steps},
-            "controller_params": dict(spec.controller_params),
-            "scenario": dataclasses.asdict(spec.scenario),
-            "label": spec.label,
-            "warmup_acts": spec.warmup_acts,
-        }),
+        "config": _jsonable(
+            {
+                "env": {
+                    **kwargs,
+                    "noise_std": dataclasses.asdict(noise),
+                    "n_rails": n_rails,
+                    "n_steps_max": env.n_steps,
+                },
+                "controller_params": dict(spec.controller_params),
+                "scenario": dataclasses.asdict(spec.scenario),
+                "label": spec.label,
+                "warmup_acts": spec.warmup_acts,
+            }
+        ),
         "n_steps": step,
         "terminated_by": info.get("terminated_by", ""),
         "wall_time_s": time.perf_counter() - wall0,
@@ -374,9 +391,13 @@ def print_progress(done: int, total: int, outcome: RunOutcome, elapsed_s: float,
     eta = elapsed_s / done * (total - done)
     status = f"  TERMINATED ({outcome.record['terminated_by']})" if outcome.record["terminated_by"] else ""
     width = len(str(total))
-    print(f"[{done:{width}d}/{total}] {outcome.spec.tag}: e_pos {m['e_pos_rms_deg']:.2f} deg, "
-          f"E_in {m['energy_in_j']:.1f} J, {m['n_force_switches']} switches{status}  "
-          f"(elapsed {elapsed_s:.0f} s, ETA {eta:.0f} s)", file=stream, flush=True)
+    print(
+        f"[{done:{width}d}/{total}] {outcome.spec.tag}: e_pos {m['e_pos_rms_deg']:.2f} deg, "
+        f"E_in {m['energy_in_j']:.1f} J, {m['n_force_switches']} switches{status}  "
+        f"(elapsed {elapsed_s:.0f} s, ETA {eta:.0f} s)",
+        file=stream,
+        flush=True,
+    )
 
 
 def default_jobs() -> int:
@@ -394,8 +415,9 @@ def prepare(specs: Sequence[RunSpec]) -> None:
     worker processes inherit or load the compiled code instead of compiling it each."""
     checked: set[str] = set()
     for spec in specs:
-        key = json.dumps([spec.controller, _jsonable(dict(spec.controller_params)), spec.env_kwargs()],
-                         sort_keys=True, default=str)
+        key = json.dumps(
+            [spec.controller, _jsonable(dict(spec.controller_params)), spec.env_kwargs()], sort_keys=True, default=str
+        )
         if key in checked:
             continue
         checked.add(key)
@@ -507,7 +529,16 @@ def make_specs(
             raise ValueError(f"n_cycles must be an integer >= 1, got {n_cycles!r}")
         resolved = [s.with_cycles(n_cycles) for s in resolved]
     return [
-        RunSpec(controller=c, scenario=s, seed=int(seed), gait=str(gait), keep_trace=keep_trace,
-                env_overrides=dict(env_overrides or {}), controller_params=dict(params.get(c, {})))
-        for c in controllers for s in resolved for seed in seeds
+        RunSpec(
+            controller=c,
+            scenario=s,
+            seed=int(seed),
+            gait=str(gait),
+            keep_trace=keep_trace,
+            env_overrides=dict(env_overrides or {}),
+            controller_params=dict(params.get(c, {})),
+        )
+        for c in controllers
+        for s in resolved
+        for seed in seeds
     ]

@@ -30,8 +30,9 @@ import multiprocessing
 import os
 import sys
 import time
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any
 
 import numba
 import numpy as np
@@ -54,11 +55,28 @@ QUICK = {"beam": 16, "per_level": 4, "switch_weights": (0.0, 0.3, 2.0), "energy_
 # ------------------------------------------------------------------------------ compiled expansion
 @numba.njit(cache=True, error_model="numpy")
 def expand(
-    S: np.ndarray, hist: np.ndarray, Z: np.ndarray, W: np.ndarray, n_parents: int, commands: np.ndarray,
-    normals: np.ndarray, t0: float, PK: np.ndarray, E: np.ndarray, G: np.ndarray, code_table: np.ndarray,
-    bounds: np.ndarray, obs: np.ndarray,
-    cS: np.ndarray, chist: np.ndarray, cZ: np.ndarray, cW: np.ndarray, err_deg: np.ndarray, d_energy: np.ndarray,
-    d_switch: np.ndarray, terminated: np.ndarray,
+    S: np.ndarray,
+    hist: np.ndarray,
+    Z: np.ndarray,
+    W: np.ndarray,
+    n_parents: int,
+    commands: np.ndarray,
+    normals: np.ndarray,
+    t0: float,
+    PK: np.ndarray,
+    E: np.ndarray,
+    G: np.ndarray,
+    code_table: np.ndarray,
+    bounds: np.ndarray,
+    obs: np.ndarray,
+    cS: np.ndarray,
+    chist: np.ndarray,
+    cZ: np.ndarray,
+    cW: np.ndarray,
+    err_deg: np.ndarray,
+    d_energy: np.ndarray,
+    d_switch: np.ndarray,
+    terminated: np.ndarray,
 ) -> None:
     """Child ``b * C + c`` = parent b stepped under ``commands[c]``: copies the parent's arrays
     into the child's and runs the environment's compiled step on them. Records the child's
@@ -158,12 +176,35 @@ def beam_search(
     seed_slot_alive = seed_idx is not None
     n_expanded = 0
     for k in range(n_steps):
-        expand(S, hist, Z, W, n_parents, commands, normals, root.t0, env._packed, root.E, plant.gait.table,
-               plant.code_table, env._bounds, obs, cS, chist, cZ, cW, err, d_e, d_sw, term)
+        expand(
+            S,
+            hist,
+            Z,
+            W,
+            n_parents,
+            commands,
+            normals,
+            root.t0,
+            env._packed,
+            root.E,
+            plant.gait.table,
+            plant.code_table,
+            env._bounds,
+            obs,
+            cS,
+            chist,
+            cZ,
+            cW,
+            err,
+            d_e,
+            d_sw,
+            term,
+        )
         n = n_parents * n_cmd
         n_expanded += n
-        child_cost = np.repeat(cost[:n_parents], n_cmd) + err[:n] ** 2 + switch_weight * d_sw[:n] \
-            + energy_weight * d_e[:n]
+        child_cost = (
+            np.repeat(cost[:n_parents], n_cmd) + err[:n] ** 2 + switch_weight * d_sw[:n] + energy_weight * d_e[:n]
+        )
         child_cost[term[:n]] = np.inf
         keep: list[int] = []
         if seed_slot_alive:  # the seed sequence's child of slot 0 takes slot 0 again
@@ -198,8 +239,9 @@ def beam_search(
     for k in range(n_steps - 1, -1, -1):
         seq[k] = chosen[k, slot]
         slot = parents[k, slot]
-    return SearchResult(commands=commands[seq], cost=float(cost[best]), n_expanded=n_expanded,
-                        wall_time_s=time.perf_counter() - t_start)
+    return SearchResult(
+        commands=commands[seq], cost=float(cost[best]), n_expanded=n_expanded, wall_time_s=time.perf_counter() - t_start
+    )
 
 
 # ------------------------------------------------------------------------------ replay and score
@@ -225,8 +267,9 @@ def replay(env: KneeExoEnv, commands: np.ndarray) -> tuple[dict[str, Any], dict[
 def sequence_cost(trace: Mapping[str, np.ndarray], switch_weight: float, energy_weight: float) -> float:
     """The search's objective recomputed from a replayed trace: Σ e_φ2² [deg²] + w_sw n_F,sw + w_E E_in."""
     e = np.degrees(np.asarray(trace["shank_angle"]) - np.asarray(trace["shank_angle_ref"]))
-    return float(np.sum(e[1:] ** 2) + switch_weight * trace["n_force_switches"][-1]
-                 + energy_weight * trace["energy_in"][-1])
+    return float(
+        np.sum(e[1:] ** 2) + switch_weight * trace["n_force_switches"][-1] + energy_weight * trace["energy_in"][-1]
+    )
 
 
 @dataclasses.dataclass(frozen=True)
@@ -249,10 +292,14 @@ def run_task(task: OracleTask) -> dict[str, Any]:
     metrics, trace, reason = replay(env, res.commands)
     replay_cost = sequence_cost(trace, task.switch_weight, task.energy_weight)
     return {
-        "switch_weight": task.switch_weight, "energy_weight": task.energy_weight,
+        "switch_weight": task.switch_weight,
+        "energy_weight": task.energy_weight,
         "metrics": {k: v for k, v in metrics.items() if not k.startswith("decision_")},
-        "terminated_by": reason, "search_cost": res.cost, "replay_cost": replay_cost,
-        "n_expanded": res.n_expanded, "search_time_s": res.wall_time_s,
+        "terminated_by": reason,
+        "search_cost": res.cost,
+        "replay_cost": replay_cost,
+        "n_expanded": res.n_expanded,
+        "search_time_s": res.wall_time_s,
         "commands": res.commands.tolist(),
     }
 
@@ -269,8 +316,11 @@ def pareto(points: Sequence[Mapping[str, Any]], x_key: str, y_key: str = "e_pos_
     return front
 
 
-def weight_grid(switch_weights: Sequence[float], energy_weights: Sequence[float],
-                energy_switch_weight: float = ENERGY_FRONT_SWITCH_WEIGHT) -> list[tuple[float, float]]:
+def weight_grid(
+    switch_weights: Sequence[float],
+    energy_weights: Sequence[float],
+    energy_switch_weight: float = ENERGY_FRONT_SWITCH_WEIGHT,
+) -> list[tuple[float, float]]:
     """(w_sw, 0) for each switching weight, then (energy_switch_weight, w_E) for each energy weight."""
     grid = [(float(w), 0.0) for w in switch_weights] + [(float(energy_switch_weight), float(w)) for w in energy_weights]
     return list(dict.fromkeys(grid))
@@ -296,8 +346,10 @@ def run_oracle(
     # bad arguments fail here, before any worker starts; and the search is compiled (and
     # cached) once here rather than in every worker at the same time
     beam_search(oracle_env(gait, **kwargs), 0.0, 0.0, beam=1, per_level=1, n_steps=1)
-    tasks = [OracleTask(ws, we, str(gait), tuple(sorted(kwargs.items())), int(beam), int(per_level), n_steps)
-             for ws, we in weight_grid(switch_weights, energy_weights, energy_switch_weight)]
+    tasks = [
+        OracleTask(ws, we, str(gait), tuple(sorted(kwargs.items())), int(beam), int(per_level), n_steps)
+        for ws, we in weight_grid(switch_weights, energy_weights, energy_switch_weight)
+    ]
     jobs = min(len(tasks), os.cpu_count() or 1) if jobs is None else max(1, int(jobs))
     points: list[dict[str, Any] | None] = [None] * len(tasks)
 
@@ -333,8 +385,19 @@ def run_oracle(
 
 
 # ------------------------------------------------------------------------------ files
-CSV_COLUMNS = ("switch_weight", "energy_weight", "e_pos_rms_deg", "e_vel_rms_rad_s", "e_mgrf_rms_nm", "energy_in_j",
-               "n_force_switches", "max_abs_pos_err_deg", "on_switch_front", "on_energy_front", "terminated_by")
+CSV_COLUMNS = (
+    "switch_weight",
+    "energy_weight",
+    "e_pos_rms_deg",
+    "e_vel_rms_rad_s",
+    "e_mgrf_rms_nm",
+    "energy_in_j",
+    "n_force_switches",
+    "max_abs_pos_err_deg",
+    "on_switch_front",
+    "on_energy_front",
+    "terminated_by",
+)
 
 
 def write_oracle(doc: Mapping[str, Any], out_dir: str | Path, figure: bool = True) -> list[Path]:
@@ -348,9 +411,21 @@ def write_oracle(doc: Mapping[str, Any], out_dir: str | Path, figure: bool = Tru
     rows = []
     for i, p in enumerate(doc["points"]):
         m = p["metrics"]
-        rows.append([p["switch_weight"], p["energy_weight"], m["e_pos_rms_deg"], m["e_vel_rms_rad_s"],
-                     m["e_mgrf_rms_nm"], m["energy_in_j"], m["n_force_switches"], m["max_abs_pos_err_deg"],
-                     int(i in fs), int(i in fe), p["terminated_by"]])
+        rows.append(
+            [
+                p["switch_weight"],
+                p["energy_weight"],
+                m["e_pos_rms_deg"],
+                m["e_vel_rms_rad_s"],
+                m["e_mgrf_rms_nm"],
+                m["energy_in_j"],
+                m["n_force_switches"],
+                m["max_abs_pos_err_deg"],
+                int(i in fs),
+                int(i in fe),
+                p["terminated_by"],
+            ]
+        )
     paths.append(write_csv_atomic(out / "oracle.csv", list(CSV_COLUMNS), rows))
     if figure:
         paths.append(plot_oracle(doc, out / "oracle.png"))
@@ -364,18 +439,33 @@ def plot_oracle(doc: Mapping[str, Any], path: str | Path) -> Path:
     plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
     pts = doc["points"]
-    for ax, key, front, label in ((axes[0], "n_force_switches", doc["front_switches"], "force switches n_F,sw"),
-                                  (axes[1], "energy_in_j", doc["front_energy"], "supply energy E_in [J]")):
-        ax.plot([p["metrics"][key] for p in pts], [p["metrics"]["e_pos_rms_deg"] for p in pts], "o", color="0.7",
-                ms=4, label="searched weights")
-        ax.plot([pts[i]["metrics"][key] for i in front], [pts[i]["metrics"]["e_pos_rms_deg"] for i in front], "o-",
-                color="C3", ms=5, label="achievable front (replayed)")
+    for ax, key, front, label in (
+        (axes[0], "n_force_switches", doc["front_switches"], "force switches n_F,sw"),
+        (axes[1], "energy_in_j", doc["front_energy"], "supply energy E_in [J]"),
+    ):
+        ax.plot(
+            [p["metrics"][key] for p in pts],
+            [p["metrics"]["e_pos_rms_deg"] for p in pts],
+            "o",
+            color="0.7",
+            ms=4,
+            label="searched weights",
+        )
+        ax.plot(
+            [pts[i]["metrics"][key] for i in front],
+            [pts[i]["metrics"]["e_pos_rms_deg"] for i in front],
+            "o-",
+            color="C3",
+            ms=5,
+            label="achievable front (replayed)",
+        )
         ax.set_xlabel(label)
         ax.set_ylabel("e_φ2,rms [deg]")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
-    return finish_figure(fig, path, f"Oracle bound on {doc['gait']} (true simulator, noise none, "
-                                    f"beam {doc['search']['beam']})")
+    return finish_figure(
+        fig, path, f"Oracle bound on {doc['gait']} (true simulator, noise none, beam {doc['search']['beam']})"
+    )
 
 
 def load_oracle(path: str | Path) -> dict[str, Any]:

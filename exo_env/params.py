@@ -10,8 +10,9 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
 from pathlib import Path
-from typing import Any, Mapping, TypeVar
+from typing import Any, TypeVar
 
 import numpy as np
 import yaml
@@ -20,7 +21,6 @@ from exo_env.checks import is_real
 from exo_env.paths import CONFIG_DIR
 
 T = TypeVar("T", bound="ParamGroup")
-
 
 
 class ConfigError(ValueError):
@@ -38,8 +38,13 @@ def param(
 ) -> Any:
     """Declare a parameter field with its unit, description and admissible range [low, high]."""
     kind = (
-        "bool" if isinstance(default, bool) else "str" if isinstance(default, str)
-        else "seq" if isinstance(default, tuple) else "num"
+        "bool"
+        if isinstance(default, bool)
+        else "str"
+        if isinstance(default, str)
+        else "seq"
+        if isinstance(default, tuple)
+        else "num"
     )
     return dataclasses.field(
         default=default,
@@ -55,7 +60,9 @@ def _check_value(name: str, value: Any, meta: Mapping[str, Any], source: str) ->
         return value
     if kind == "bool" or isinstance(value, bool):
         if not isinstance(value, bool) or kind != "bool":
-            raise ConfigError(f"{source}: '{name}' must be {'true or false' if kind == 'bool' else 'a number'}, got {value!r}")
+            raise ConfigError(
+                f"{source}: '{name}' must be {'true or false' if kind == 'bool' else 'a number'}, got {value!r}"
+            )
         return value
     if kind == "seq":
         if not isinstance(value, (list, tuple)):
@@ -117,8 +124,7 @@ class ParamGroup:
 
     def to_dict(self) -> dict[str, Any]:
         return {
-            f.name: list(v) if isinstance(v := getattr(self, f.name), tuple) else v
-            for f in dataclasses.fields(self)
+            f.name: list(v) if isinstance(v := getattr(self, f.name), tuple) else v for f in dataclasses.fields(self)
         }
 
     def replace(self: T, **changes: Any) -> T:
@@ -129,8 +135,7 @@ class ParamGroup:
     def describe(cls) -> list[tuple[str, Any, str, str]]:
         """(name, default, unit, description) of every field, for documentation."""
         return [
-            (f.name, f.default, f.metadata.get("unit", ""), f.metadata.get("doc", ""))
-            for f in dataclasses.fields(cls)
+            (f.name, f.default, f.metadata.get("unit", ""), f.metadata.get("doc", "")) for f in dataclasses.fields(cls)
         ]
 
 
@@ -147,9 +152,7 @@ class _UniqueKeyLoader(yaml.SafeLoader):
             except TypeError:  # an unhashable key: PyYAML reports it below
                 continue
             if duplicate:
-                raise yaml.constructor.ConstructorError(
-                    None, None, f"duplicate key {key!r}", key_node.start_mark
-                )
+                raise yaml.constructor.ConstructorError(None, None, f"duplicate key {key!r}", key_node.start_mark)
             seen.add(key)
         return super().construct_mapping(node, deep=deep)
 
@@ -161,7 +164,7 @@ def read_text_utf8(path: Path, what: str = "file", error: type[ValueError] = Con
         return path.read_bytes().decode("utf-8")
     except UnicodeDecodeError as exc:
         raise error(
-            f"{path}: {what} is not UTF-8 text (byte {exc.start}: {exc.object[exc.start:exc.start + 1]!r}); "
+            f"{path}: {what} is not UTF-8 text (byte {exc.start}: {exc.object[exc.start : exc.start + 1]!r}); "
             "save it as UTF-8"
         ) from None
     except OSError as exc:

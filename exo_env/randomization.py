@@ -4,14 +4,15 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
+from exo_env.checks import is_real
 from exo_env.plant.contact import ContactParams
 from exo_env.plant.hydraulics import HydraulicParams
 from exo_env.plant.leg import LegParams
-from exo_env.checks import is_real
 from exo_env.sensors import NOISE_PRESETS, NoiseSpec
 
 CONTACT_STIFFNESSES = ("toe_stiffness_x_n_m", "toe_stiffness_y_n_m", "ankle_stiffness_x_n_m", "ankle_stiffness_y_n_m")
@@ -20,7 +21,11 @@ CONTACT_DAMPINGS = ("toe_damping_x_ns_m", "toe_damping_y_ns_m", "ankle_damping_x
 
 # the relative spreads of plant parameters, in the order their factors are drawn
 PLANT_SPREADS = (
-    "mass_spread", "friction_spread", "contact_stiffness_spread", "contact_damping_spread", "dead_volume_spread",
+    "mass_spread",
+    "friction_spread",
+    "contact_stiffness_spread",
+    "contact_damping_spread",
+    "dead_volume_spread",
     "valve_timing_spread",
 )
 
@@ -91,7 +96,7 @@ class Randomization:
         object.__setattr__(self, "random_phase", bool(self.random_phase))
 
     @classmethod
-    def parse(cls, spec: "Randomization | Mapping[str, Any] | None") -> "Randomization":
+    def parse(cls, spec: Randomization | Mapping[str, Any] | None) -> Randomization:
         if spec is None:
             return cls()
         if isinstance(spec, cls):
@@ -126,7 +131,11 @@ class Randomization:
         return 1.0 if spread == 0 else float(rng.uniform(1.0 - spread, 1.0 + spread))
 
     def sample_plant(
-        self, rng: np.random.Generator, leg: LegParams, hydraulics: HydraulicParams, contact: ContactParams | None,
+        self,
+        rng: np.random.Generator,
+        leg: LegParams,
+        hydraulics: HydraulicParams,
+        contact: ContactParams | None,
     ) -> tuple[LegParams, HydraulicParams, ContactParams | None]:
         """The episode's leg, hydraulic and contact parameters: the nominal ones scaled by
         factors drawn uniformly within the spreads (a parameter without spread is unchanged)."""
@@ -134,8 +143,10 @@ class Randomization:
             fm = self.sample_factor(rng, self.mass_spread)
             ff = self.sample_factor(rng, self.friction_spread)
             leg = leg.replace(
-                foot_mass_kg=leg.foot_mass_kg * fm, shank_mass_kg=leg.shank_mass_kg * fm,
-                foot_inertia_kg_m2=leg.foot_inertia_kg_m2 * fm, shank_inertia_kg_m2=leg.shank_inertia_kg_m2 * fm,
+                foot_mass_kg=leg.foot_mass_kg * fm,
+                shank_mass_kg=leg.shank_mass_kg * fm,
+                foot_inertia_kg_m2=leg.foot_inertia_kg_m2 * fm,
+                shank_inertia_kg_m2=leg.shank_inertia_kg_m2 * fm,
                 knee_friction_nms=leg.knee_friction_nms * ff,
             )
         if contact is not None and (self.contact_stiffness_spread > 0 or self.contact_damping_spread > 0):

@@ -20,8 +20,8 @@ class Renderer:
     """Draws one frame per call with matplotlib's Agg backend (no display needed)."""
 
     def __init__(self, hydraulics: HydraulicParams, size_px: tuple[int, int] = (640, 400)) -> None:
-        from matplotlib.figure import Figure
         from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
 
         self.hydraulics = hydraulics
         dpi = 100
@@ -31,21 +31,29 @@ class Renderer:
         self.ax_cyl = self.fig.add_axes((0.60, 0.62, 0.38, 0.30))
         self.ax_p = self.fig.add_axes((0.64, 0.10, 0.33, 0.40))
 
-    def draw(self, env: "KneeExoEnv", S: np.ndarray, row: np.ndarray, out: np.ndarray) -> np.ndarray:
+    def draw(self, env: KneeExoEnv, S: np.ndarray, row: np.ndarray, out: np.ndarray) -> np.ndarray:
         ax = self.ax_leg
         ax.clear()
         xk, yk = row[K.G_XK], row[K.G_YK]
         thigh_len = 0.45  # drawn length only
         hip = (xk + thigh_len * math.cos(row[K.G_PHI3]), yk + thigh_len * math.sin(row[K.G_PHI3]))
-        for phi2, style, label in ((row[K.G_PHI2], dict(color="0.7", lw=4), "reference"),
-                                   (S[K.S_PHI2], dict(color="tab:blue", lw=4), "simulated")):
+        for phi2, style, label in (
+            (row[K.G_PHI2], dict(color="0.7", lw=4), "reference"),
+            (S[K.S_PHI2], dict(color="tab:blue", lw=4), "simulated"),
+        ):
             ax_, ay_, tx, ty = chain_points(xk, yk, row[K.G_PHI1], phi2, env.leg.to_array())
             ax.plot([hip[0], xk, ax_, tx], [hip[1], yk, ay_, ty], "-o", ms=4, label=label, **style)
         if env.grf in ("model", "data") and out[K.O_FY] > 1.0:  # ground force, at the foot
             ax_s, _, tx_s, _ = chain_points(xk, yk, row[K.G_PHI1], S[K.S_PHI2], env.leg.to_array())
             ground = self._ground(env)
-            ax.arrow(float(0.5 * (ax_s + tx_s)), ground, float(out[K.O_FX]) / 3000.0, float(out[K.O_FY]) / 3000.0,
-                     width=0.006, color="tab:green")
+            ax.arrow(
+                float(0.5 * (ax_s + tx_s)),
+                ground,
+                float(out[K.O_FX]) / 3000.0,
+                float(out[K.O_FY]) / 3000.0,
+                width=0.006,
+                color="tab:green",
+            )
         ax.axhline(self._ground(env), color="k", lw=1)
         ax.set_xlim(xk - 0.7, xk + 0.5)
         ax.set_ylim(-0.1, yk + 0.55)
@@ -97,7 +105,7 @@ class Renderer:
         ax.set_title(f"cylinders: z1 = {out[K.O_Z1] * 1e3:.1f} mm, M_hyd = {out[K.O_MHYD]:+.0f} N·m", fontsize=8)
 
     @staticmethod
-    def _ground(env: "KneeExoEnv") -> float:
+    def _ground(env: KneeExoEnv) -> float:
         return float(env.contact.ground_y_m) if env.contact is not None else 0.0
 
     def close(self) -> None:

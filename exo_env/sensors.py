@@ -9,10 +9,10 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Any, Mapping
+from collections.abc import Mapping
+from typing import Any
 
 from exo_env.checks import real_in
-
 
 # Largest standard deviations: ten times the thesis's "large" noise on the angle (0.032 rad)
 # and the rate (0.32 rad/s); a torque error beyond the knee's peak walking torque (~100 N·m)
@@ -34,7 +34,7 @@ class NoiseSpec:
             v = real_in(name, getattr(self, f.name), 0.0, high, unit=f.metadata["unit"])
             object.__setattr__(self, f.name, v)
 
-    def scaled(self, factor: float) -> "NoiseSpec":
+    def scaled(self, factor: float) -> NoiseSpec:
         return NoiseSpec(*(factor * getattr(self, f.name) for f in dataclasses.fields(self)))
 
 

@@ -4,9 +4,10 @@ from __future__ import annotations
 
 import json
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
 import numpy as np
 
@@ -42,7 +43,9 @@ def run_episode(env: KneeExoEnv, controller: Any, seed: int) -> RunResult:
     return RunResult(trace, metrics, info["terminated_by"], time.perf_counter() - t0)
 
 
-def simulate_to_dir(out: str | Path, env_kwargs: Mapping[str, Any], seed: int = 0, overwrite: bool = False) -> RunResult:
+def simulate_to_dir(
+    out: str | Path, env_kwargs: Mapping[str, Any], seed: int = 0, overwrite: bool = False
+) -> RunResult:
     """Simulate the feed-forward + PD nearest-level controller and write ``trace.csv``,
     ``summary.json`` and ``run.png`` into ``out`` (atomically, as ``exo compare``: a staging
     directory beside ``out`` renamed onto it when complete; ``out`` is checked first)."""
@@ -61,8 +64,9 @@ def simulate_to_dir(out: str | Path, env_kwargs: Mapping[str, Any], seed: int = 
             "controller": "nearest-level-pd",
             "gait": env.gait_cycle.name,
             "seed": seed,
-            "env": {k: (v if isinstance(v, (int, float, str, bool)) or v is None else str(v))
-                    for k, v in env_kwargs.items()},
+            "env": {
+                k: (v if isinstance(v, (int, float, str, bool)) or v is None else str(v)) for k, v in env_kwargs.items()
+            },
             "steps": int(len(res.trace["t"]) - 1),
             "terminated_by": res.terminated_by,
             "metrics": res.metrics,

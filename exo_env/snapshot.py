@@ -42,10 +42,13 @@ class EnvState:
     episode_noise: tuple[float, float, float]  # angle [rad], rate [rad/s], torque [N·m] standard deviations
     episode_torque_sensor: bool
 
-    def copy(self) -> "EnvState":
+    def copy(self) -> EnvState:
         """A deep copy (the arrays and the generator state are copied)."""
-        arrays = {f.name: getattr(self, f.name).copy() for f in dataclasses.fields(self)
-                  if isinstance(getattr(self, f.name), np.ndarray)}
+        arrays = {
+            f.name: getattr(self, f.name).copy()
+            for f in dataclasses.fields(self)
+            if isinstance(getattr(self, f.name), np.ndarray)
+        }
         return dataclasses.replace(self, rng_state=_copy_nested(self.rng_state), **arrays)
 
 
@@ -75,8 +78,9 @@ def check_config(theirs: tuple[tuple[str, Any], ...], ours: tuple[tuple[str, Any
     a, b = dict(theirs), dict(ours)
     differ = [k for k in sorted(set(a) | set(b)) if a.get(k, "<absent>") != b.get(k, "<absent>")]
     if differ:
-        details = "; ".join(f"{k}: snapshot {a.get(k, '<absent>')!r:.80} vs environment {b.get(k, '<absent>')!r:.80}"
-                            for k in differ)
+        details = "; ".join(
+            f"{k}: snapshot {a.get(k, '<absent>')!r:.80} vs environment {b.get(k, '<absent>')!r:.80}" for k in differ
+        )
         raise SnapshotMismatchError(
             f"set_state: the snapshot comes from an environment with another configuration ({details})"
         )

@@ -31,8 +31,9 @@ from __future__ import annotations
 import dataclasses
 import json
 import time
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -95,10 +96,14 @@ def build_studies(quick: bool = False) -> dict[str, Study]:
     horizons_de = _values([1, 2, 3, 4, 5], quick, keep=[2])
     horizons_bf = [h for h in _values([1, 2, 3, 4], quick, keep=[2])]
     horizon = tuple(
-        [SweepPoint("brute force", "mpc-brute", h, {"horizon": h, **_TRACKING_ONLY}, {"preview_steps": h})
-         for h in horizons_bf]
-        + [SweepPoint("differential evolution", "mpc-de", h, {"horizon": h, **_TRACKING_ONLY}, {"preview_steps": h})
-           for h in horizons_de]
+        [
+            SweepPoint("brute force", "mpc-brute", h, {"horizon": h, **_TRACKING_ONLY}, {"preview_steps": h})
+            for h in horizons_bf
+        ]
+        + [
+            SweepPoint("differential evolution", "mpc-de", h, {"horizon": h, **_TRACKING_ONLY}, {"preview_steps": h})
+            for h in horizons_de
+        ]
     )
     ts_ms = _values([5, 10, 15, 20, 30, 40], quick, keep=[10])
     sample_time = tuple(
@@ -111,9 +116,7 @@ def build_studies(quick: bool = False) -> dict[str, Study]:
         for r in ratios
     )
     w3s = _values([0, 0.1, 0.25, 0.5, 0.75, 1, 1.5, 2, 3, 5], quick, keep=[0.75])
-    switch_weight = tuple(
-        SweepPoint("brute force", "mpc-brute", w, {**_CHOSEN, "w_switch": float(w)}) for w in w3s
-    )
+    switch_weight = tuple(SweepPoint("brute force", "mpc-brute", w, {**_CHOSEN, "w_switch": float(w)}) for w in w3s)
     iters = _values([1, 2, 5, 10, 20, 50, 100, 200, 500, 1000], quick, keep=[100])
     de_iterations = tuple(
         [SweepPoint("differential evolution", "mpc-de", n, {**_CHOSEN, "de_iterations": int(n)}) for n in iters]
@@ -129,40 +132,108 @@ def build_studies(quick: bool = False) -> dict[str, Study]:
         for w in _values([0, 3, 6, 9.5, 16, 24, 48], quick, keep=[9.5])
     )
     long_w2 = tuple(
-        SweepPoint("mpc-long", "mpc-long", w, {"w_rate": float(w)})
-        for w in _values([0, 1, 3, 10, 30], quick, keep=[3])
+        SweepPoint("mpc-long", "mpc-long", w, {"w_rate": float(w)}) for w in _values([0, 1, 3, 10, 30], quick, keep=[3])
     )
-    long_panels = ("e_pos_rms_deg", "e_vel_rms_rad_s", "e_mgrf_rms_nm", "energy_in_j", "n_force_switches",
-                   "max_abs_pos_err_deg")
+    long_panels = (
+        "e_pos_rms_deg",
+        "e_vel_rms_rad_s",
+        "e_mgrf_rms_nm",
+        "energy_in_j",
+        "n_force_switches",
+        "max_abs_pos_err_deg",
+    )
 
     track = ("e_pos_rms_deg", "e_vel_rms_rad_s")
     studies = [
-        Study("fsa", "4.7–4.10", "FSA1 penalty W and FSA2 force band F_b (PD, no GRF)", "W, F_b [N]", fsa,
-              ("energy_in_j", "n_force_switches", "valve_switches", *track)),
-        Study("horizon", "4.15", "MPC prediction horizon (Ts = 10 ms, W1 = W2 = 1, W3 = 0, no GRF)",
-              "prediction horizon NH [-]", horizon, (*track, "energy_in_j", "decision_time_us_median"),
-              timing=False),
-        Study("sample-time", "4.16", "MPC sample time (NH = 2, W1 = W2 = 1, W3 = 0, no GRF)", "Ts [ms]",
-              sample_time, (*track, "energy_in_j")),
-        Study("weight-ratio", "4.17", "MPC weight ratio W1/W2 (NH = 2, Ts = 10 ms, W2 = 1, W3 = 0, no GRF)",
-              "W1/W2 [-]", weight_ratio, (*track, "energy_in_j"), x_log=True),
-        Study("switch-weight", "4.18–4.19", "MPC switching weight W3 (NH = 2, Ts = 10 ms, W1 = 10, W2 = 1, no GRF)",
-              "W3 [1/J]", switch_weight, (*track, "energy_in_j", "n_force_switches", "valve_switches")),
-        Study("de-iterations", "4.20", "DE iterations (NH = 2, Ts = 10 ms, W = 10, 1, 0.75, no GRF)",
-              "DE iterations [-]", de_iterations,
-              ("e_pos_rms_deg", "decision_time_us_median", "decision_time_us_max", "decision_cpu_us_max"), x_log=True,
-              timing=True),
-        Study("brute-time", "4.21", "Brute-force MPC, the same simulation repeated (seed 0, no GRF)",
-              "run [-]", brute_time,
-              ("e_pos_rms_deg", "decision_time_us_median", "decision_time_us_max", "decision_cpu_us_max"),
-              timing=True, repeat_seed=0),
-        Study("long-horizon", "-", "Long-horizon MPC: prediction horizon (W = 1.5, 3, 9.5, W_fill = 5; nominal)",
-              "prediction horizon NH [-]", long_horizon, (*long_panels, "decision_cpu_us_median"),
-              scenario="nominal"),
-        Study("long-switch-weight", "-", "Long-horizon MPC: switching weight W3 (NH = 10, W1 = 1.5, W2 = 3, W_fill = 5; nominal)",
-              "W3 [1/J]", long_w3, long_panels, scenario="nominal"),
-        Study("long-rate-weight", "-", "Long-horizon MPC: rate weight W2 (NH = 10, W1 = 1.5, W3 = 9.5, W_fill = 5; nominal)",
-              "W2 [1/(rad/s)²]", long_w2, long_panels, scenario="nominal"),
+        Study(
+            "fsa",
+            "4.7–4.10",
+            "FSA1 penalty W and FSA2 force band F_b (PD, no GRF)",
+            "W, F_b [N]",
+            fsa,
+            ("energy_in_j", "n_force_switches", "valve_switches", *track),
+        ),
+        Study(
+            "horizon",
+            "4.15",
+            "MPC prediction horizon (Ts = 10 ms, W1 = W2 = 1, W3 = 0, no GRF)",
+            "prediction horizon NH [-]",
+            horizon,
+            (*track, "energy_in_j", "decision_time_us_median"),
+            timing=False,
+        ),
+        Study(
+            "sample-time",
+            "4.16",
+            "MPC sample time (NH = 2, W1 = W2 = 1, W3 = 0, no GRF)",
+            "Ts [ms]",
+            sample_time,
+            (*track, "energy_in_j"),
+        ),
+        Study(
+            "weight-ratio",
+            "4.17",
+            "MPC weight ratio W1/W2 (NH = 2, Ts = 10 ms, W2 = 1, W3 = 0, no GRF)",
+            "W1/W2 [-]",
+            weight_ratio,
+            (*track, "energy_in_j"),
+            x_log=True,
+        ),
+        Study(
+            "switch-weight",
+            "4.18–4.19",
+            "MPC switching weight W3 (NH = 2, Ts = 10 ms, W1 = 10, W2 = 1, no GRF)",
+            "W3 [1/J]",
+            switch_weight,
+            (*track, "energy_in_j", "n_force_switches", "valve_switches"),
+        ),
+        Study(
+            "de-iterations",
+            "4.20",
+            "DE iterations (NH = 2, Ts = 10 ms, W = 10, 1, 0.75, no GRF)",
+            "DE iterations [-]",
+            de_iterations,
+            ("e_pos_rms_deg", "decision_time_us_median", "decision_time_us_max", "decision_cpu_us_max"),
+            x_log=True,
+            timing=True,
+        ),
+        Study(
+            "brute-time",
+            "4.21",
+            "Brute-force MPC, the same simulation repeated (seed 0, no GRF)",
+            "run [-]",
+            brute_time,
+            ("e_pos_rms_deg", "decision_time_us_median", "decision_time_us_max", "decision_cpu_us_max"),
+            timing=True,
+            repeat_seed=0,
+        ),
+        Study(
+            "long-horizon",
+            "-",
+            "Long-horizon MPC: prediction horizon (W = 1.5, 3, 9.5, W_fill = 5; nominal)",
+            "prediction horizon NH [-]",
+            long_horizon,
+            (*long_panels, "decision_cpu_us_median"),
+            scenario="nominal",
+        ),
+        Study(
+            "long-switch-weight",
+            "-",
+            "Long-horizon MPC: switching weight W3 (NH = 10, W1 = 1.5, W2 = 3, W_fill = 5; nominal)",
+            "W3 [1/J]",
+            long_w3,
+            long_panels,
+            scenario="nominal",
+        ),
+        Study(
+            "long-rate-weight",
+            "-",
+            "Long-horizon MPC: rate weight W2 (NH = 10, W1 = 1.5, W3 = 9.5, W_fill = 5; nominal)",
+            "W2 [1/(rad/s)²]",
+            long_w2,
+            long_panels,
+            scenario="nominal",
+        ),
     ]
     return {s.name: s for s in studies}
 
@@ -175,19 +246,26 @@ def study_specs(study: Study, seeds: Sequence[int], gait: str) -> list[RunSpec]:
     scenario = get_scenario(study.scenario)
     specs = []
     for i, p in enumerate(study.points):
-        for seed in ([study.repeat_seed] if study.repeat_seed is not None else seeds):
-            specs.append(RunSpec(
-                controller=p.controller, scenario=scenario, seed=int(seed), gait=gait,
-                controller_params=dict(p.params), env_overrides=dict(p.env),
-                label=f"{study.name}-{i:02d}", keep_trace=False,
-            ))
+        for seed in [study.repeat_seed] if study.repeat_seed is not None else seeds:
+            specs.append(
+                RunSpec(
+                    controller=p.controller,
+                    scenario=scenario,
+                    seed=int(seed),
+                    gait=gait,
+                    controller_params=dict(p.params),
+                    env_overrides=dict(p.env),
+                    label=f"{study.name}-{i:02d}",
+                    keep_trace=False,
+                )
+            )
     return specs
 
 
 # ------------------------------------------------------------------------------ outputs
 def _csv_metric_columns() -> list[str]:
     cols = []
-    for key, unit in METRIC_UNITS.items():
+    for key, _unit in METRIC_UNITS.items():
         if key == "valve_switches":
             cols += [f"valve_switches_{c}" for c in "ABCD"]
         else:
@@ -197,16 +275,35 @@ def _csv_metric_columns() -> list[str]:
 
 def study_rows(study: Study, outcomes: Sequence[RunOutcome]) -> tuple[list[str], list[list[Any]]]:
     """One CSV row per run of ``study``: series, controller, x, parameters, seed, metrics."""
-    header = ["study", "thesis_figure", "series", "controller", "x", "x_label", "params", "env_overrides", "seed",
-              "terminated_by"] + _csv_metric_columns()
+    header = [
+        "study",
+        "thesis_figure",
+        "series",
+        "controller",
+        "x",
+        "x_label",
+        "params",
+        "env_overrides",
+        "seed",
+        "terminated_by",
+    ] + _csv_metric_columns()
     by_label = {f"{study.name}-{i:02d}": p for i, p in enumerate(study.points)}
     rows = []
     for o in outcomes:
         p = by_label[o.spec.label]
         m = o.record["metrics"]
-        row = [study.name, study.figures, p.series, p.controller, "" if p.x is None else p.x, study.x_label,
-               json.dumps(dict(p.params), sort_keys=True), json.dumps(dict(p.env), sort_keys=True),
-               o.spec.seed, o.record["terminated_by"]]
+        row = [
+            study.name,
+            study.figures,
+            p.series,
+            p.controller,
+            "" if p.x is None else p.x,
+            study.x_label,
+            json.dumps(dict(p.params), sort_keys=True),
+            json.dumps(dict(p.env), sort_keys=True),
+            o.spec.seed,
+            o.record["terminated_by"],
+        ]
         for key in METRIC_UNITS:
             v = m.get(key)
             if key == "valve_switches":
@@ -218,11 +315,16 @@ def study_rows(study: Study, outcomes: Sequence[RunOutcome]) -> tuple[list[str],
 
 
 _PANEL_LABELS = {
-    "e_pos_rms_deg": "position RMS error [deg]", "e_vel_rms_rad_s": "speed RMS error [rad/s]",
-    "e_mgrf_rms_nm": "GRF torque RMS error [N·m]", "energy_in_j": "input energy E_in(end) [J]",
-    "n_force_switches": "force-level switches [-]", "max_abs_pos_err_deg": "max |position error| [deg]",
-    "decision_time_us_median": "decision time, median [µs]", "decision_time_us_max": "decision time, max [µs]",
-    "decision_cpu_us_median": "decision CPU time, median [µs]", "decision_cpu_us_max": "decision CPU time, max [µs]",
+    "e_pos_rms_deg": "position RMS error [deg]",
+    "e_vel_rms_rad_s": "speed RMS error [rad/s]",
+    "e_mgrf_rms_nm": "GRF torque RMS error [N·m]",
+    "energy_in_j": "input energy E_in(end) [J]",
+    "n_force_switches": "force-level switches [-]",
+    "max_abs_pos_err_deg": "max |position error| [deg]",
+    "decision_time_us_median": "decision time, median [µs]",
+    "decision_time_us_max": "decision time, max [µs]",
+    "decision_cpu_us_median": "decision CPU time, median [µs]",
+    "decision_cpu_us_max": "decision CPU time, max [µs]",
 }
 
 
@@ -272,8 +374,9 @@ def plot_study(study: Study, outcomes: Sequence[RunOutcome], path: Path) -> Path
                 std = np.array([np.std(v, ddof=1) if len(v) > 1 else 0.0 for v in vals])
                 drawn.extend(mean[np.isfinite(mean)])
                 # the lower bar stops short of zero (the timing panels may be logarithmic)
-                ax.errorbar(xs, mean, yerr=[np.minimum(std, 0.9 * np.abs(mean)), std], fmt="o-", ms=3, capsize=2,
-                            label=s)
+                ax.errorbar(
+                    xs, mean, yerr=[np.minimum(std, 0.9 * np.abs(mean)), std], fmt="o-", ms=3, capsize=2, label=s
+                )
             ax.set_title(_PANEL_LABELS.get(key, key), fontsize=9)
             positive = [v for v in drawn if v > 0]
             if key.startswith("decision_") and positive and max(positive) > 20 * min(positive):
@@ -327,8 +430,9 @@ def run_sweep(
         for name in sorted(names, key=lambda n: table[n].timing):
             study = table[name]
             if progress is not None:
-                print(f"study {name} (thesis Fig. {study.figures}, scenario {study.scenario}): {study.title}",
-                      flush=True)
+                print(
+                    f"study {name} (thesis Fig. {study.figures}, scenario {study.scenario}): {study.title}", flush=True
+                )
             specs = study_specs(study, seeds, str(gait))
             outcomes = run_many(specs, jobs=1 if study.timing else jobs, progress=progress)
             results[name] = outcomes
@@ -337,9 +441,16 @@ def run_sweep(
             plot_study(study, outcomes, staging / f"{name}.png")
         wall = time.perf_counter() - t0
         summary = {
-            "settings": {"studies": names, "seeds": list(seeds), "gait": str(gait), "quick": quick,
-                         "scenario": TUNING_SCENARIO, "study_scenarios": {n: table[n].scenario for n in names},
-                         "wall_time_s": wall, "command": command},
+            "settings": {
+                "studies": names,
+                "seeds": list(seeds),
+                "gait": str(gait),
+                "quick": quick,
+                "scenario": TUNING_SCENARIO,
+                "study_scenarios": {n: table[n].scenario for n in names},
+                "wall_time_s": wall,
+                "command": command,
+            },
             "units": METRIC_UNITS,
             "runs": {n: [o.record for o in results[n]] for n in names},
         }

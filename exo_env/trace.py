@@ -6,8 +6,8 @@ import contextlib
 import csv
 import os
 import tempfile
-from pathlib import Path
 from collections.abc import Iterable, Iterator
+from pathlib import Path
 from typing import Any, TextIO
 
 import numpy as np

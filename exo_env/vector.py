@@ -59,7 +59,13 @@ _REASONS = np.array(EK.REASONS, dtype=object)
 _Indices = int | Iterable[int] | None  # which sub-environments (SB3's VecEnvIndices)
 # the keys of KneeExoEnv.step's info, in its order
 _INFO_KEYS = EK.INFO_SCALARS + (
-    "pressures", "grf_force", "valve_command", "force_level", "n_force_switches", "valve_switches", "terminated_by",
+    "pressures",
+    "grf_force",
+    "valve_command",
+    "force_level",
+    "n_force_switches",
+    "valve_switches",
+    "terminated_by",
 )
 
 
@@ -77,10 +83,25 @@ def first_invalid_action(active: np.ndarray, actions: np.ndarray, n_rails: int) 
 
 @hot_njit
 def _step_row(
-    i: int, active: np.ndarray, actions: np.ndarray, normals: np.ndarray, k_normal: np.ndarray, t0: np.ndarray,
-    S: np.ndarray, hist: np.ndarray, Z: np.ndarray, W: np.ndarray, PK: np.ndarray, E: np.ndarray, G: np.ndarray,
-    code_table: np.ndarray, bounds: np.ndarray, obs: np.ndarray, rewards: np.ndarray,
-    terminated: np.ndarray, truncated: np.ndarray,
+    i: int,
+    active: np.ndarray,
+    actions: np.ndarray,
+    normals: np.ndarray,
+    k_normal: np.ndarray,
+    t0: np.ndarray,
+    S: np.ndarray,
+    hist: np.ndarray,
+    Z: np.ndarray,
+    W: np.ndarray,
+    PK: np.ndarray,
+    E: np.ndarray,
+    G: np.ndarray,
+    code_table: np.ndarray,
+    bounds: np.ndarray,
+    obs: np.ndarray,
+    rewards: np.ndarray,
+    terminated: np.ndarray,
+    truncated: np.ndarray,
 ) -> None:
     """Row i of ``step_batch``: one ``env_step``; an inactive row gets reward 0, not done."""
     if not active[i]:
@@ -89,8 +110,20 @@ def _step_row(
         truncated[i] = False
         return
     EK.env_step(
-        actions[i], normals[i], k_normal[i], t0[i], S[i], hist[i], Z[i], W[i], PK[i], E[i], G[i],
-        code_table, bounds, obs[i],
+        actions[i],
+        normals[i],
+        k_normal[i],
+        t0[i],
+        S[i],
+        hist[i],
+        Z[i],
+        W[i],
+        PK[i],
+        E[i],
+        G[i],
+        code_table,
+        bounds,
+        obs[i],
     )
     k_normal[i] += 1
     term = W[i, _I_TERMINATED] > 0.5
@@ -102,10 +135,24 @@ def _step_row(
 
 @hot_njit
 def step_batch(
-    active: np.ndarray, actions: np.ndarray, normals: np.ndarray, k_normal: np.ndarray, t0: np.ndarray,
-    S: np.ndarray, hist: np.ndarray, Z: np.ndarray, W: np.ndarray, PK: np.ndarray, E: np.ndarray, G: np.ndarray,
-    code_table: np.ndarray, bounds: np.ndarray, obs: np.ndarray, rewards: np.ndarray,
-    terminated: np.ndarray, truncated: np.ndarray,
+    active: np.ndarray,
+    actions: np.ndarray,
+    normals: np.ndarray,
+    k_normal: np.ndarray,
+    t0: np.ndarray,
+    S: np.ndarray,
+    hist: np.ndarray,
+    Z: np.ndarray,
+    W: np.ndarray,
+    PK: np.ndarray,
+    E: np.ndarray,
+    G: np.ndarray,
+    code_table: np.ndarray,
+    bounds: np.ndarray,
+    obs: np.ndarray,
+    rewards: np.ndarray,
+    terminated: np.ndarray,
+    truncated: np.ndarray,
 ) -> int:
     """Step every active row (one thread). Arrays are stacked per row: ``actions`` (N, 4) int64,
     ``normals`` (N, n_block, 3), ``k_normal`` (N,) the next noise row, ``t0`` (N,) episode start
@@ -116,25 +163,77 @@ def step_batch(
     if bad >= 0:
         return bad
     for i in range(S.shape[0]):
-        _step_row(i, active, actions, normals, k_normal, t0, S, hist, Z, W, PK, E, G, code_table, bounds, obs,
-                  rewards, terminated, truncated)
+        _step_row(
+            i,
+            active,
+            actions,
+            normals,
+            k_normal,
+            t0,
+            S,
+            hist,
+            Z,
+            W,
+            PK,
+            E,
+            G,
+            code_table,
+            bounds,
+            obs,
+            rewards,
+            terminated,
+            truncated,
+        )
     return -1
 
 
 @numba.njit(cache=True, parallel=True, error_model="numpy")
 def step_batch_parallel(
-    active: np.ndarray, actions: np.ndarray, normals: np.ndarray, k_normal: np.ndarray, t0: np.ndarray,
-    S: np.ndarray, hist: np.ndarray, Z: np.ndarray, W: np.ndarray, PK: np.ndarray, E: np.ndarray, G: np.ndarray,
-    code_table: np.ndarray, bounds: np.ndarray, obs: np.ndarray, rewards: np.ndarray,
-    terminated: np.ndarray, truncated: np.ndarray,
+    active: np.ndarray,
+    actions: np.ndarray,
+    normals: np.ndarray,
+    k_normal: np.ndarray,
+    t0: np.ndarray,
+    S: np.ndarray,
+    hist: np.ndarray,
+    Z: np.ndarray,
+    W: np.ndarray,
+    PK: np.ndarray,
+    E: np.ndarray,
+    G: np.ndarray,
+    code_table: np.ndarray,
+    bounds: np.ndarray,
+    obs: np.ndarray,
+    rewards: np.ndarray,
+    terminated: np.ndarray,
+    truncated: np.ndarray,
 ) -> int:
     """``step_batch`` with the rows shared among numba's threads (rows are independent)."""
     bad = first_invalid_action(active, actions, PK.shape[1] - EK.PK_RAILS)
     if bad >= 0:
         return bad
     for i in numba.prange(S.shape[0]):
-        _step_row(i, active, actions, normals, k_normal, t0, S, hist, Z, W, PK, E, G, code_table, bounds, obs,
-                  rewards, terminated, truncated)
+        _step_row(
+            i,
+            active,
+            actions,
+            normals,
+            k_normal,
+            t0,
+            S,
+            hist,
+            Z,
+            W,
+            PK,
+            E,
+            G,
+            code_table,
+            bounds,
+            obs,
+            rewards,
+            terminated,
+            truncated,
+        )
     return -1
 
 
@@ -148,8 +247,10 @@ def _check_num_envs(num_envs: Any) -> int:
 def _check_max_steps(max_episode_steps: Any) -> int | None:
     if max_episode_steps is None:
         return None
-    if isinstance(max_episode_steps, (bool, np.bool_)) or not isinstance(max_episode_steps, (int, np.integer)) or (
-        max_episode_steps < 1
+    if (
+        isinstance(max_episode_steps, (bool, np.bool_))
+        or not isinstance(max_episode_steps, (int, np.integer))
+        or (max_episode_steps < 1)
     ):
         raise ValueError(f"max_episode_steps must be None or an integer >= 1, got {max_episode_steps!r}")
     return int(max_episode_steps)
@@ -159,8 +260,10 @@ def _check_threads(n_threads: Any, num_envs: int) -> int:
     top = int(numba.config.NUMBA_NUM_THREADS)
     if n_threads is None:
         return max(1, min(top, num_envs))
-    if isinstance(n_threads, (bool, np.bool_)) or not isinstance(n_threads, (int, np.integer)) or not (
-        1 <= n_threads <= top
+    if (
+        isinstance(n_threads, (bool, np.bool_))
+        or not isinstance(n_threads, (int, np.integer))
+        or not (1 <= n_threads <= top)
     ):
         raise ValueError(
             f"n_threads must be None or an integer in [1, {top}] (numba's thread count), got {n_threads!r}"
@@ -177,7 +280,11 @@ class _Batch:
     """
 
     def __init__(
-        self, num_envs: Any, env_kwargs: Mapping[str, Any], n_threads: Any, max_episode_steps: Any = None,
+        self,
+        num_envs: Any,
+        env_kwargs: Mapping[str, Any],
+        n_threads: Any,
+        max_episode_steps: Any = None,
         full_info: Any = True,
     ) -> None:
         self.n = _check_num_envs(num_envs)
@@ -208,8 +315,9 @@ class _Batch:
     # -------------------------------------------------------------------------- buffers
     def _allocate(self, env: KneeExoEnv) -> None:
         n = self.n
-        self._buf = {name: np.zeros((n, *getattr(env, name).shape), dtype=getattr(env, name).dtype)
-                     for name in _ROW_ARRAYS}
+        self._buf = {
+            name: np.zeros((n, *getattr(env, name).shape), dtype=getattr(env, name).dtype) for name in _ROW_ARRAYS
+        }
         self._rows = {name: [buf[i] for i in range(n)] for name, buf in self._buf.items()}
         self.PK = np.zeros((n, *env._packed.shape))
         self.G = np.zeros((n, *env.plant.gait.table.shape))
@@ -220,8 +328,23 @@ class _Batch:
         self.S, self.Z, self.W, self.E = b["_S"], b["_Z"], b["_W"], b["_E"]
         self.n_normals = b["_normals"].shape[1]
         self._args = (
-            self.active, self.actions, b["_normals"], self.k_normal, self.t0, b["_S"], b["_hist"], b["_Z"], b["_W"],
-            self.PK, b["_E"], self.G, self.code_table, self.bounds, b["_obs"], self.rewards, self.terminated,
+            self.active,
+            self.actions,
+            b["_normals"],
+            self.k_normal,
+            self.t0,
+            b["_S"],
+            b["_hist"],
+            b["_Z"],
+            b["_W"],
+            self.PK,
+            b["_E"],
+            self.G,
+            self.code_table,
+            self.bounds,
+            b["_obs"],
+            self.rewards,
+            self.terminated,
             self.truncated,
         )
         kernel = step_batch_parallel if self.n_threads > 1 else step_batch
@@ -377,8 +500,12 @@ class _Batch:
         z = Z.copy()
         # iterating over a 2-D array yields its row views (cheaper than indexing row by row)
         columns = [
-            list(vectors[:, :4]), list(vectors[:, 4:6]), list(z[:, EK.Z_CMD : EK.Z_CMD + 4]),
-            z[:, _I_LEVEL].tolist(), z[:, _I_FSW].tolist(), list(z[:, _I_VALVE : _I_VALVE + 4]),
+            list(vectors[:, :4]),
+            list(vectors[:, 4:6]),
+            list(z[:, EK.Z_CMD : EK.Z_CMD + 4]),
+            z[:, _I_LEVEL].tolist(),
+            z[:, _I_FSW].tolist(),
+            list(z[:, _I_VALVE : _I_VALVE + 4]),
             [EK.REASONS[int(r)] for r in W[:, _I_REASON].tolist()],
         ]
         keys = _INFO_KEYS
@@ -399,10 +526,14 @@ class _Batch:
         if self.full_info:
             scalars = W[:, _I_INFO : _I_INFO + _N_SCALARS].T.copy()
             o = _I_INFO + _N_SCALARS
-            vectors = {"pressures": W[:, o : o + 4].copy(), "grf_force": W[:, o + 4 : o + 6].copy(),
-                       "valve_command": Z[:, EK.Z_CMD : EK.Z_CMD + 4].copy(), "force_level": Z[:, _I_LEVEL].copy(),
-                       "n_force_switches": Z[:, _I_FSW].copy(),
-                       "valve_switches": Z[:, _I_VALVE : _I_VALVE + 4].copy()}
+            vectors = {
+                "pressures": W[:, o : o + 4].copy(),
+                "grf_force": W[:, o + 4 : o + 6].copy(),
+                "valve_command": Z[:, EK.Z_CMD : EK.Z_CMD + 4].copy(),
+                "force_level": Z[:, _I_LEVEL].copy(),
+                "n_force_switches": Z[:, _I_FSW].copy(),
+                "valve_switches": Z[:, _I_VALVE : _I_VALVE + 4].copy(),
+            }
             off = ~mask
             if off.any():
                 scalars[:, off] = 0.0
@@ -436,7 +567,7 @@ def _indices(indices: _Indices, n: int) -> list[int]:
 class _BatchAccess:
     """What both front ends expose of their batch (``self._batch``)."""
 
-    _batch: "_Batch"
+    _batch: _Batch
 
     @property
     def envs(self) -> list[KneeExoEnv]:
@@ -469,8 +600,12 @@ class KneeExoVecEnv(_BatchAccess, _VecEnvBase or object):  # type: ignore[misc]
     """
 
     def __init__(
-        self, num_envs: int, n_threads: int | None = None, max_episode_steps: int | None = None,
-        full_info: bool = True, **env_kwargs: Any,
+        self,
+        num_envs: int,
+        n_threads: int | None = None,
+        max_episode_steps: int | None = None,
+        full_info: bool = True,
+        **env_kwargs: Any,
     ) -> None:
         if _VecEnvBase is None:
             raise ImportError("KneeExoVecEnv needs stable-baselines3: pip install 'exo-env[rl]'")
@@ -541,7 +676,8 @@ class KneeExoVecEnv(_BatchAccess, _VecEnvBase or object):  # type: ignore[misc]
     def get_images(self) -> Sequence[np.ndarray | None]:
         if self.render_mode != "rgb_array":
             warnings.warn(
-                f"The render mode is {self.render_mode}, but this method assumes it is `rgb_array` to obtain images."
+                f"The render mode is {self.render_mode}, but this method assumes it is `rgb_array` to obtain images.",
+                stacklevel=2,
             )
             return [None for _ in range(self.num_envs)]
         return [env.render() for env in self._batch.envs]
@@ -609,7 +745,10 @@ class KneeExoVectorEnv(_BatchAccess, VectorEnv):
         return self.get_attr("np_random")
 
     def reset(
-        self, *, seed: int | Sequence[int | None] | None = None, options: dict[str, Any] | None = None,
+        self,
+        *,
+        seed: int | Sequence[int | None] | None = None,
+        options: dict[str, Any] | None = None,
     ) -> tuple[np.ndarray, dict[str, Any]]:
         n, b = self.num_envs, self._batch
         if seed is None:
@@ -625,9 +764,7 @@ class KneeExoVectorEnv(_BatchAccess, VectorEnv):
             options = dict(options)
             mask = options.pop("reset_mask")
             if not isinstance(mask, np.ndarray) or mask.shape != (n,) or mask.dtype != np.bool_:
-                raise ValueError(
-                    f"options['reset_mask'] must be a numpy bool array of shape ({n},), got {mask!r}"
-                )
+                raise ValueError(f"options['reset_mask'] must be a numpy bool array of shape ({n},), got {mask!r}")
             if not mask.any():
                 raise ValueError("options['reset_mask'] must select at least one sub-environment")
         for i in np.flatnonzero(mask):

@@ -36,7 +36,8 @@ def swing_lowered(drop_m: float, base: GaitCycle | None = None) -> GaitCycle:
     window[k] = 0.5 * (1.0 - np.cos(2.0 * np.pi * (k - start) / (stop - start)))
     offset = np.column_stack([np.zeros(g.n_samples), -drop_m * window])
     return dataclasses.replace(
-        g, name=f"{g.name}_drop{1e3 * drop_m:g}mm",
+        g,
+        name=f"{g.name}_drop{1e3 * drop_m:g}mm",
         **{p: np.asarray(getattr(g, p)) + offset for p in ("hip", "knee", "ankle", "toe")},
     )
 
@@ -44,8 +45,9 @@ def swing_lowered(drop_m: float, base: GaitCycle | None = None) -> GaitCycle:
 def mass_scaled(mass_kg: float, base: GaitCycle | None = None) -> GaitCycle:
     """Another body mass: the GRF scaled by mass_kg / original mass (kinematics unchanged)."""
     g = base or load_gait(SHIPPED)
-    return dataclasses.replace(g, name=f"{g.name}_m{mass_kg:g}", grf=np.asarray(g.grf) * (mass_kg / g.subject_mass_kg),
-                               subject_mass_kg=mass_kg)
+    return dataclasses.replace(
+        g, name=f"{g.name}_m{mass_kg:g}", grf=np.asarray(g.grf) * (mass_kg / g.subject_mass_kg), subject_mass_kg=mass_kg
+    )
 
 
 def write(gait: GaitCycle, folder: Path, meta: dict | None = None) -> Path:

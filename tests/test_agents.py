@@ -91,8 +91,15 @@ def trained(tmp_path_factory):
 
 def test_train_checkpoints_and_resume(trained):
     tmp, cfg, out = trained
-    for name in ("policy.zip", "normalization.json", "vecnormalize.pkl", "policy.json", "config.yaml", "command.txt",
-                 "progress.csv"):
+    for name in (
+        "policy.zip",
+        "normalization.json",
+        "vecnormalize.pkl",
+        "policy.json",
+        "config.yaml",
+        "command.txt",
+        "progress.csv",
+    ):
         assert (out / name).is_file(), name
     assert (out / "config.yaml").read_text() == cfg.read_text()
     first = latest_checkpoint(out)
@@ -152,8 +159,10 @@ def test_resume_refuses_checkpoint_files_it_did_not_write(tmp_path, trained):
     # the final policy's files are listed in a signed manifest too (for whoever unpickles them)
     from agents.manifest import verify_manifest
 
-    verify_manifest(run / "policy.manifest.json",
-                    [run / n for n in ("policy.zip", "policy_weights.npz", "vecnormalize.pkl", "policy.json")])
+    verify_manifest(
+        run / "policy.manifest.json",
+        [run / n for n in ("policy.zip", "policy_weights.npz", "vecnormalize.pkl", "policy.json")],
+    )
 
 
 @pytest.mark.parametrize("action_space", ["multidiscrete", "force-levels"])
@@ -239,8 +248,9 @@ def test_controller_loads_no_pickle(tmp_path, trained):
     import torch
 
     out = tmp_path / "policy"
-    shutil.copytree(trained[2], out,
-                    ignore=shutil.ignore_patterns("checkpoints", "vecnormalize.pkl", "policy_weights.npz"))
+    shutil.copytree(
+        trained[2], out, ignore=shutil.ignore_patterns("checkpoints", "vecnormalize.pkl", "policy_weights.npz")
+    )
     env = KneeExoEnv()
     obs, _ = env.reset(seed=0)
     ctrl = PPOController(out)
@@ -355,8 +365,22 @@ def test_exo_compare_evaluates_a_trained_policy(tmp_path, trained, capsys):
 
     _, _, run = trained
     out = tmp_path / "cmp"
-    argv = ["compare", "--controllers", "ppo", "--scenarios", "no-grf", "--seeds", "1", "--jobs", "1",
-            "--no-figures", "--policy", str(run), "--out", str(out)]
+    argv = [
+        "compare",
+        "--controllers",
+        "ppo",
+        "--scenarios",
+        "no-grf",
+        "--seeds",
+        "1",
+        "--jobs",
+        "1",
+        "--no-figures",
+        "--policy",
+        str(run),
+        "--out",
+        str(out),
+    ]
     assert cli.main(argv) == 0
     summary = json.loads((out / "aggregate.json").read_text())
     assert summary["settings"]["controller_params"] == {"ppo": {"policy_dir": str(run)}}
@@ -422,7 +446,7 @@ def test_shipped_policy_reproduces_its_documented_results():
     from exo_env.harness import SCENARIOS, RunSpec, run_many
 
     text = (DEFAULT_POLICY_DIR / "results.md").read_text()
-    table = text[text.index("**scenario `nominal`**"):]
+    table = text[text.index("**scenario `nominal`**") :]
     header = next(line for line in table.splitlines() if line.startswith("| Parameter"))
     col = [c.strip() for c in header.split("|")].index("`ppo`")
 
@@ -430,8 +454,9 @@ def test_shipped_policy_reproduces_its_documented_results():
         line = next(line for line in table.splitlines() if line.startswith(f"| {row} |"))
         return float(re.match(r"\s*([-\d.]+)", line.split("|")[col]).group(1))
 
-    outcomes = run_many([RunSpec("ppo", SCENARIOS["nominal"], s, keep_trace=False) for s in range(5)], jobs=1,
-                        progress=None)
+    outcomes = run_many(
+        [RunSpec("ppo", SCENARIOS["nominal"], s, keep_trace=False) for s in range(5)], jobs=1, progress=None
+    )
     metrics = [o.record["metrics"] for o in outcomes]
     assert np.mean([m["e_pos_rms_deg"] for m in metrics]) == pytest.approx(documented("e_φ2,rms"), abs=0.006)
     assert np.mean([m["energy_in_j"] for m in metrics]) == pytest.approx(documented("E_in(end)"), abs=0.006)

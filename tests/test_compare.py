@@ -9,8 +9,8 @@ import json
 import numpy as np
 import pytest
 
-from exo_env import compare as C
 from exo_env import cli, cli_eval
+from exo_env import compare as C
 from exo_env import sweep as SW
 from exo_env.harness import SCENARIOS
 from exo_env.metrics import METRIC_UNITS, run_metrics
@@ -20,20 +20,36 @@ from exo_env.trace import read_trace_csv
 @pytest.fixture(scope="module")
 def compared(tmp_path_factory):
     out = tmp_path_factory.mktemp("cmp") / "result"
-    res = C.run_compare(out, controllers=["nearest-level"], scenarios=["nominal", "no-grf"], seeds=2, jobs=1,
-                        figure_scenarios=["nominal"], progress=None)
+    res = C.run_compare(
+        out,
+        controllers=["nearest-level"],
+        scenarios=["nominal", "no-grf"],
+        seeds=2,
+        jobs=1,
+        figure_scenarios=["nominal"],
+        progress=None,
+    )
     return out, res
 
 
 def test_compare_writes_the_documented_files(compared):
     out, res = compared
-    assert {p.name for p in out.iterdir()} == {"summary.json", "summary.md", "summary.csv", "aggregate.json",
-                                               "traces", "figures"}
+    assert {p.name for p in out.iterdir()} == {
+        "summary.json",
+        "summary.md",
+        "summary.csv",
+        "aggregate.json",
+        "traces",
+        "figures",
+    }
     records = json.loads((out / "summary.json").read_text())
     assert isinstance(records, list) and len(records) == 4
     assert [(r["controller"], r["scenario"], r["seed"]) for r in records] == [
-        ("nearest-level", "nominal", 0), ("nearest-level", "nominal", 1),
-        ("nearest-level", "no-grf", 0), ("nearest-level", "no-grf", 1)]
+        ("nearest-level", "nominal", 0),
+        ("nearest-level", "nominal", 1),
+        ("nearest-level", "no-grf", 0),
+        ("nearest-level", "no-grf", 1),
+    ]
     for r in records:
         assert {"controller", "scenario", "seed", "gait", "metrics", "config"} <= set(r)
         assert set(r["metrics"]) == set(METRIC_UNITS)
@@ -68,16 +84,36 @@ def test_trace_columns_are_the_info_keys(compared):
     with open(out / "traces" / "nearest-level__nominal__0.csv") as f:
         header = next(csv.reader(f))
     assert header[:3] == ["t", "shank_angle", "shank_angle_ref"]
-    for name in ("pressures_0", "pressures_3", "grf_force_0", "valve_command_3", "valve_switches_0",
-                 "force_level", "n_force_switches", "energy_in", "decision_time_us", "decision_cpu_us"):
+    for name in (
+        "pressures_0",
+        "pressures_3",
+        "grf_force_0",
+        "valve_command_3",
+        "valve_switches_0",
+        "force_level",
+        "n_force_switches",
+        "energy_in",
+        "decision_time_us",
+        "decision_cpu_us",
+    ):
         assert name in header
 
 
 def test_tables_follow_the_thesis_layout_with_its_numbers(compared):
     out, res = compared
     md = (out / "summary.md").read_text()
-    for text in ("## Table 5.1", "## Table 6.1", "## Table 6.2", "## Scenario no-grf", "thesis PD+FSA2",
-                 "thesis MPC", "| e_φ2,rms | ° |", "| E_in(end) | J |", "| n_F,sw(end) | - |", "max \\|e_φ2\\|"):
+    for text in (
+        "## Table 5.1",
+        "## Table 6.1",
+        "## Table 6.2",
+        "## Scenario no-grf",
+        "thesis PD+FSA2",
+        "thesis MPC",
+        "| e_φ2,rms | ° |",
+        "| E_in(end) | J |",
+        "| n_F,sw(end) | - |",
+        "max \\|e_φ2\\|",
+    ):
         assert text in md, text
     # the thesis's Table 5.1 numbers sit beside ours
     row = next(line for line in md.splitlines() if line.startswith("| e_φ2,rms"))
@@ -101,18 +137,25 @@ def test_tables_follow_the_thesis_layout_with_its_numbers(compared):
 
 def test_thesis_numbers_are_the_published_ones():
     T = C.THESIS_RESULTS
-    assert [T["nominal"]["PD"][k] for k in ("e_pos_rms_deg", "e_vel_rms_rad_s", "e_mgrf_rms_nm", "energy_in_j",
-                                            "n_force_switches")] == [1.32, 0.46, 18.89, 14.46, 52]
-    assert [T["nominal"]["MPC"][k] for k in ("e_pos_rms_deg", "e_vel_rms_rad_s", "e_mgrf_rms_nm", "energy_in_j",
-                                             "n_force_switches")] == [0.63, 0.19, 11.76, 11.97, 33]
-    assert T["no-torque-sensor"]["PD"]["energy_in_j"] == 45.34 and T["no-torque-sensor"]["MPC"]["n_force_switches"] == 39
+    assert [
+        T["nominal"]["PD"][k]
+        for k in ("e_pos_rms_deg", "e_vel_rms_rad_s", "e_mgrf_rms_nm", "energy_in_j", "n_force_switches")
+    ] == [1.32, 0.46, 18.89, 14.46, 52]
+    assert [
+        T["nominal"]["MPC"][k]
+        for k in ("e_pos_rms_deg", "e_vel_rms_rad_s", "e_mgrf_rms_nm", "energy_in_j", "n_force_switches")
+    ] == [0.63, 0.19, 11.76, 11.97, 33]
+    assert (
+        T["no-torque-sensor"]["PD"]["energy_in_j"] == 45.34 and T["no-torque-sensor"]["MPC"]["n_force_switches"] == 39
+    )
     assert T["large-noise"]["PD"]["n_force_switches"] == 81 and T["large-noise"]["MPC"]["e_mgrf_rms_nm"] == 29.94
     assert C.thesis_family("pd-fsa2") == "PD" and C.thesis_family("mpc-de") == "MPC" and C.thesis_family("ppo") is None
 
 
 def _small(out, **kw):
-    return C.run_compare(out, controllers=["nearest-level"], scenarios=["no-grf"], seeds=1, jobs=1, figures=False,
-                         progress=None, **kw)
+    return C.run_compare(
+        out, controllers=["nearest-level"], scenarios=["no-grf"], seeds=1, jobs=1, figures=False, progress=None, **kw
+    )
 
 
 def test_refuses_a_non_empty_directory_unless_overwrite(tmp_path):
@@ -157,18 +200,40 @@ def test_bad_arguments_fail_before_running(tmp_path):
     with pytest.raises(ValueError, match="no shipped gait"):
         C.run_compare(tmp_path / "a", controllers=["nearest-level"], gait="nowhere", seeds=1, progress=None)
     with pytest.raises(ValueError, match="parameters given for controller 'pd-fsa2'"):
-        C.run_compare(tmp_path / "a", controllers=["nearest-level"], seeds=1, progress=None,
-                      controller_params={"pd-fsa2": {"kp": 1.0}})
+        C.run_compare(
+            tmp_path / "a",
+            controllers=["nearest-level"],
+            seeds=1,
+            progress=None,
+            controller_params={"pd-fsa2": {"kp": 1.0}},
+        )
     with pytest.raises(ValueError, match="parameters of controller 'nearest-level' must be a mapping"):
-        C.run_compare(tmp_path / "a", controllers=["nearest-level"], seeds=1, progress=None,
-                      controller_params={"nearest-level": 3})
+        C.run_compare(
+            tmp_path / "a",
+            controllers=["nearest-level"],
+            seeds=1,
+            progress=None,
+            controller_params={"nearest-level": 3},
+        )
     assert not (tmp_path / "a").exists()
 
 
 def test_cli_compare_and_its_errors(tmp_path, capsys):
     out = tmp_path / "c"
-    argv = ["compare", "--controllers", "nearest-level", "--scenarios", "no-grf", "--seeds", "1", "--jobs", "1",
-            "--no-figures", "--out", str(out)]
+    argv = [
+        "compare",
+        "--controllers",
+        "nearest-level",
+        "--scenarios",
+        "no-grf",
+        "--seeds",
+        "1",
+        "--jobs",
+        "1",
+        "--no-figures",
+        "--out",
+        str(out),
+    ]
     assert cli.main(argv) == 0
     assert "wrote" in capsys.readouterr().out
     assert cli.main(argv) == 2
@@ -193,8 +258,18 @@ def test_add_subcommands_registers_compare_and_sweep():
 # ------------------------------------------------------------------------------ sweeps
 def test_studies_cover_the_thesis_figures_with_valid_parameters():
     studies = SW.build_studies()
-    assert set(studies) == {"fsa", "horizon", "sample-time", "weight-ratio", "switch-weight", "de-iterations",
-                            "brute-time", "long-horizon", "long-switch-weight", "long-rate-weight"}
+    assert set(studies) == {
+        "fsa",
+        "horizon",
+        "sample-time",
+        "weight-ratio",
+        "switch-weight",
+        "de-iterations",
+        "brute-time",
+        "long-horizon",
+        "long-switch-weight",
+        "long-rate-weight",
+    }
     assert {studies[n].scenario for n in studies if n.startswith("long-")} == {"nominal"}
     assert {studies[n].scenario for n in studies if not n.startswith("long-")} == {SW.TUNING_SCENARIO}
     from exo_env.harness import make_controller
@@ -214,9 +289,14 @@ def test_studies_cover_the_thesis_figures_with_valid_parameters():
 
 
 def test_sweep_writes_csv_png_and_json(tmp_path, monkeypatch):
-    tiny = SW.Study("kp", "-", "PD gain (test)", "K_P [N·m/rad]",
-                    tuple(SW.SweepPoint("nearest-level", "nearest-level", kp, {"kp_nm_rad": kp}) for kp in (50.0, 150.0)),
-                    ("e_pos_rms_deg", "energy_in_j", "valve_switches"))
+    tiny = SW.Study(
+        "kp",
+        "-",
+        "PD gain (test)",
+        "K_P [N·m/rad]",
+        tuple(SW.SweepPoint("nearest-level", "nearest-level", kp, {"kp_nm_rad": kp}) for kp in (50.0, 150.0)),
+        ("e_pos_rms_deg", "energy_in_j", "valve_switches"),
+    )
     monkeypatch.setattr(SW, "build_studies", lambda quick=False: {"kp": tiny})
     out = tmp_path / "s"
     res = SW.run_sweep(out, seeds=2, jobs=1, progress=None)

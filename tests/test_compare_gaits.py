@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import json
 
+import gait_variants as gv
 import numpy as np
 import pytest
 
-import gait_variants as gv
 from exo_env.compare_gaits import OVER_GAITS, expand_gaits, over_gaits, plot_over_gaits, run_compare_gaits
 
 SETTINGS = dict(controllers=["nearest-level"], scenarios=["nominal"], seeds=2, jobs=2, progress=None)
@@ -32,8 +32,14 @@ def test_per_gait_folders_have_the_single_gait_layout(two_gaits):
         assert len(list((out / name / "traces").glob("*.csv"))) == 2  # 1 controller x 1 scenario x 2 seeds
         assert json.loads((out / name / "summary.json").read_text())[0]["gait"] == name
     doc = json.loads((out / "aggregate.json").read_text())
-    png = plot_over_gaits(doc["groups"], doc["over_gaits"], ["nearest-level"], doc["settings"]["gait_names"],
-                          "nominal", out.parent / "gaits.png")
+    png = plot_over_gaits(
+        doc["groups"],
+        doc["over_gaits"],
+        ["nearest-level"],
+        doc["settings"]["gait_names"],
+        "nominal",
+        out.parent / "gaits.png",
+    )
     assert png.stat().st_size > 10_000
 
 
@@ -68,8 +74,12 @@ def test_over_gaits_is_the_mean_of_the_per_gait_means(two_gaits):
 
 
 def test_one_gait_keeps_the_single_gait_layout(tmp_path):
-    res = run_compare_gaits(tmp_path / "one", ["opensim_subject01"], figures=False,
-                            **{**SETTINGS, "seeds": 1, "jobs": 1, "scenarios": ["no-grf"]})
+    res = run_compare_gaits(
+        tmp_path / "one",
+        ["opensim_subject01"],
+        figures=False,
+        **{**SETTINGS, "seeds": 1, "jobs": 1, "scenarios": ["no-grf"]},
+    )
     assert (res.out / "traces").is_dir() and not (res.out / "opensim_subject01").exists()
     assert (res.out / "summary.md").read_text().startswith("# Controller comparison\n")
 
@@ -92,8 +102,23 @@ def test_cli_compare_gaits(tmp_path, capsys):
     from exo_env.cli import main
 
     slow = gv.write(gv.time_scaled(1.2), tmp_path, meta={"contact_params": "opensim_subject01"})
-    argv = ["compare", "--controllers", "nearest-level", "--scenarios", "no-grf", "--seeds", "1", "--jobs", "2",
-            "--no-figures", "--gaits", "opensim_subject01", str(slow), "--out", str(tmp_path / "o")]
+    argv = [
+        "compare",
+        "--controllers",
+        "nearest-level",
+        "--scenarios",
+        "no-grf",
+        "--seeds",
+        "1",
+        "--jobs",
+        "2",
+        "--no-figures",
+        "--gaits",
+        "opensim_subject01",
+        str(slow),
+        "--out",
+        str(tmp_path / "o"),
+    ]
     assert main(argv) == 0
     assert "per gait and over gaits" in capsys.readouterr().out
     assert (tmp_path / "o" / slow.stem / "summary.md").is_file()

@@ -9,20 +9,36 @@ import pytest
 
 from exo_env.params import ConfigError
 from exo_env.plant.contact import (
-    C_A1, C_A2, C_TOE_CY, CONTACT_ARRAY_FIELDS, ContactParams, contact_force, evaluate_contact,
-    TOUCHDOWN_LOOKBACK_S, knee_moment, knee_moment_series, new_contact_memory,
+    C_A1,
+    C_A2,
+    C_TOE_CY,
+    CONTACT_ARRAY_FIELDS,
+    TOUCHDOWN_LOOKBACK_S,
+    ContactParams,
+    contact_force,
+    evaluate_contact,
+    knee_moment,
+    knee_moment_series,
+    new_contact_memory,
 )
 
 BELT = 1.2  # m/s
 
 # Constants with distinct, round values so hand calculations are easy to follow.
 P = ContactParams(
-    toe_threshold_y_m=0.03, ankle_threshold_y_m=0.10,
-    toe_stiffness_x_n_m=1000.0, toe_stiffness_y_n_m=20000.0,
-    ankle_stiffness_x_n_m=3000.0, ankle_stiffness_y_n_m=50000.0,
-    toe_damping_x_ns_m=10.0, toe_damping_y_ns_m=200.0,
-    ankle_damping_x_ns_m=30.0, ankle_damping_y_ns_m=500.0,
-    blend_gain_1_m=10.0, blend_offset_m=0.1, ground_y_m=0.005,
+    toe_threshold_y_m=0.03,
+    ankle_threshold_y_m=0.10,
+    toe_stiffness_x_n_m=1000.0,
+    toe_stiffness_y_n_m=20000.0,
+    ankle_stiffness_x_n_m=3000.0,
+    ankle_stiffness_y_n_m=50000.0,
+    toe_damping_x_ns_m=10.0,
+    toe_damping_y_ns_m=200.0,
+    ankle_damping_x_ns_m=30.0,
+    ankle_damping_y_ns_m=500.0,
+    blend_gain_1_m=10.0,
+    blend_offset_m=0.1,
+    ground_y_m=0.005,
 )
 C = P.to_array()
 HIGH = 1.0  # m: far above both thresholds
@@ -127,7 +143,9 @@ def test_vertical_force_is_clipped_at_zero():
     Cbad = C.copy()
     Cbad[C_TOE_CY] = -1.0e5
     Cbad[C_A1], Cbad[C_A2] = 1000.0, 0.0
-    fy = force(0.0, (0.1, 0.029), (-BELT, -1.0), (-0.2, HIGH), (0, 0), hip_x=0.0, memory=new_contact_memory(), C=Cbad)[1]
+    fy = force(0.0, (0.1, 0.029), (-BELT, -1.0), (-0.2, HIGH), (0, 0), hip_x=0.0, memory=new_contact_memory(), C=Cbad)[
+        1
+    ]
     assert fy == 0.0
 
 
@@ -152,7 +170,9 @@ def test_knee_moment_cross_product():
     # 0.5 m below the knee pushing forward: +F*0.5
     assert knee_moment(0.0, 800.0, 0.1, 0.0, 0.0, 0.5) == pytest.approx(80.0)
     assert knee_moment(100.0, 0.0, 0.0, 0.0, 0.0, 0.5) == pytest.approx(50.0)
-    series = knee_moment_series(np.array([[0.0, 800.0], [100.0, 0.0]]), np.zeros((2, 2)) + [0.1, 0.0], np.array([[0.0, 0.5], [0.1, 0.5]]))
+    series = knee_moment_series(
+        np.array([[0.0, 800.0], [100.0, 0.0]]), np.zeros((2, 2)) + [0.1, 0.0], np.array([[0.0, 0.5], [0.1, 0.5]])
+    )
     assert series == pytest.approx([80.0, 50.0])
 
 
@@ -160,10 +180,24 @@ def test_knee_moment_cross_product():
 def reference_model(t, toe, toe_v, ankle, ankle_v, hip_x, belt, p: ContactParams):
     """Straight transcription of the model with a dictionary memory (independent of the kernel)."""
     points = {
-        "toe": (toe, toe_v, p.toe_threshold_y_m, p.toe_stiffness_x_n_m, p.toe_stiffness_y_n_m,
-                p.toe_damping_x_ns_m, p.toe_damping_y_ns_m),
-        "ankle": (ankle, ankle_v, p.ankle_threshold_y_m, p.ankle_stiffness_x_n_m, p.ankle_stiffness_y_n_m,
-                  p.ankle_damping_x_ns_m, p.ankle_damping_y_ns_m),
+        "toe": (
+            toe,
+            toe_v,
+            p.toe_threshold_y_m,
+            p.toe_stiffness_x_n_m,
+            p.toe_stiffness_y_n_m,
+            p.toe_damping_x_ns_m,
+            p.toe_damping_y_ns_m,
+        ),
+        "ankle": (
+            ankle,
+            ankle_v,
+            p.ankle_threshold_y_m,
+            p.ankle_stiffness_x_n_m,
+            p.ankle_stiffness_y_n_m,
+            p.ankle_damping_x_ns_m,
+            p.ankle_damping_y_ns_m,
+        ),
     }
     first_contact: dict[str, tuple[float, float] | None] = {"toe": None, "ankle": None}
     out = np.zeros((t.size, 4))
@@ -221,8 +255,9 @@ def test_trajectory_evaluation_continues_from_a_given_memory_without_modifying_i
     whole = evaluate_contact(t, toe, toe_v, ankle, ankle_v, hip_x, BELT, P)
     first = evaluate_contact(t[:half], toe[:half], toe_v[:half], ankle[:half], ankle_v[:half], hip_x[:half], BELT, P)
     saved = first.memory.copy()
-    second = evaluate_contact(t[half:], toe[half:], toe_v[half:], ankle[half:], ankle_v[half:], hip_x[half:], BELT, P,
-                              memory=first.memory)
+    second = evaluate_contact(
+        t[half:], toe[half:], toe_v[half:], ankle[half:], ankle_v[half:], hip_x[half:], BELT, P, memory=first.memory
+    )
     np.testing.assert_array_equal(first.memory, saved)
     np.testing.assert_allclose(np.vstack([first.force, second.force]), whole.force, rtol=0, atol=0)
 
@@ -271,8 +306,14 @@ def test_unknown_key_is_rejected_with_its_name(tmp_path):
 
 @pytest.mark.parametrize(
     "key, value",
-    [("ankle_stiffness_y_n_m", -1.0), ("toe_damping_y_ns_m", -0.1), ("blend_gain_1_m", 0.0),
-     ("blend_offset_m", 3.0), ("ground_y_m", float("nan")), ("toe_threshold_y_m", "low")],
+    [
+        ("ankle_stiffness_y_n_m", -1.0),
+        ("toe_damping_y_ns_m", -0.1),
+        ("blend_gain_1_m", 0.0),
+        ("blend_offset_m", 3.0),
+        ("ground_y_m", float("nan")),
+        ("toe_threshold_y_m", "low"),
+    ],
 )
 def test_out_of_range_values_are_rejected_with_the_key(tmp_path, key, value):
     with pytest.raises(ConfigError, match=key):

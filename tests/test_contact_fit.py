@@ -8,8 +8,14 @@ import pytest
 from exo_env.paths import CONFIG_DIR
 from exo_env.plant.contact import LINEAR_FIELDS, ContactParams
 from exo_env.plant.contact_fit import (
-    DEFAULT_SWING_CLEARANCE_M, ContactKinematics, FitWeights, chain_kinematics, evaluate_fit,
-    fit_contact_model, swing_heights, write_contact_config,
+    DEFAULT_SWING_CLEARANCE_M,
+    ContactKinematics,
+    FitWeights,
+    chain_kinematics,
+    evaluate_fit,
+    fit_contact_model,
+    swing_heights,
+    write_contact_config,
 )
 from exo_env.plant.leg import LegParams
 
@@ -21,12 +27,19 @@ except ImportError:  # the package's public names; the class itself lives in cyc
 BELT, PERIOD, N = 1.2, 1.1, 220
 LEG = LegParams().replace(foot_length_m=0.14, shank_length_m=0.43)
 TRUE = ContactParams(
-    toe_threshold_y_m=0.03, ankle_threshold_y_m=0.09,
-    toe_stiffness_x_n_m=4000.0, toe_stiffness_y_n_m=40000.0,
-    ankle_stiffness_x_n_m=6000.0, ankle_stiffness_y_n_m=50000.0,
-    toe_damping_x_ns_m=150.0, toe_damping_y_ns_m=800.0,
-    ankle_damping_x_ns_m=200.0, ankle_damping_y_ns_m=1500.0,
-    blend_gain_1_m=12.0, blend_offset_m=0.05, ground_y_m=0.0,
+    toe_threshold_y_m=0.03,
+    ankle_threshold_y_m=0.09,
+    toe_stiffness_x_n_m=4000.0,
+    toe_stiffness_y_n_m=40000.0,
+    ankle_stiffness_x_n_m=6000.0,
+    ankle_stiffness_y_n_m=50000.0,
+    toe_damping_x_ns_m=150.0,
+    toe_damping_y_ns_m=800.0,
+    ankle_damping_x_ns_m=200.0,
+    ankle_damping_y_ns_m=1500.0,
+    blend_gain_1_m=12.0,
+    blend_offset_m=0.05,
+    ground_y_m=0.0,
 )
 FAST = dict(maxiter=25, popsize=10)  # enough for these well-posed synthetic problems
 
@@ -63,9 +76,18 @@ def synthetic_gait(grf=None, cop=None, n=N) -> GaitCycle:
     hip = knee + 0.45 * np.column_stack([np.cos(phi3), np.sin(phi3)])
     zero = np.zeros((n, 2))
     return GaitCycle(
-        name="synthetic", t=s * PERIOD, hip=hip, knee=knee, ankle=ankle, toe=toe,
-        grf=zero if grf is None else grf, cop=zero if cop is None else cop,
-        belt_speed_m_s=BELT, subject_mass_kg=70.0, source="synthetic", license="CC0-1.0",
+        name="synthetic",
+        t=s * PERIOD,
+        hip=hip,
+        knee=knee,
+        ankle=ankle,
+        toe=toe,
+        grf=zero if grf is None else grf,
+        cop=zero if cop is None else cop,
+        belt_speed_m_s=BELT,
+        subject_mass_kg=70.0,
+        source="synthetic",
+        license="CC0-1.0",
     )
 
 
@@ -79,7 +101,8 @@ def model_gait(params: ContactParams = TRUE, n: int = N) -> GaitCycle:
 def relative_errors(fitted: ContactParams, true: ContactParams) -> dict[str, float]:
     return {
         k: abs(v - getattr(true, k)) / abs(getattr(true, k))
-        for k, v in fitted.to_dict().items() if getattr(true, k) != 0
+        for k, v in fitted.to_dict().items()
+        if getattr(true, k) != 0
     }
 
 

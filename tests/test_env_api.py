@@ -102,7 +102,12 @@ def _fresh_python(code: str, extra_env: dict[str, str] | None = None, cwd: Path 
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
     env.update(extra_env or {})
     return subprocess.run(
-        [sys.executable, "-c", code], capture_output=True, text=True, timeout=120, env=env, cwd=cwd,
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=env,
+        cwd=cwd,
     )
 
 
@@ -282,10 +287,12 @@ def test_measurement_noise_statistics(tracked_actions):
     errors = []
     for seed in range(8):
         for obs, _, _, _, info in _rollout(env, seed, tracked_actions):
-            errors.append((
-                obs_value(env, obs, "shank_angle") - info["shank_angle"],
-                obs_value(env, obs, "shank_rate") - info["shank_rate"],
-            ))
+            errors.append(
+                (
+                    obs_value(env, obs, "shank_angle") - info["shank_angle"],
+                    obs_value(env, obs, "shank_rate") - info["shank_rate"],
+                )
+            )
     errors = np.array(errors)
     assert len(errors) > 900
     np.testing.assert_allclose(errors.std(axis=0), [math.sqrt(1e-3), math.sqrt(0.1)], rtol=0.08)
@@ -293,8 +300,12 @@ def test_measurement_noise_statistics(tracked_actions):
 
 
 RANDOMIZE = {
-    "random_phase": True, "cadence": (0.9, 1.1), "mass_spread": 0.1, "friction_spread": 0.2,
-    "noise_level": (0, 1), "torque_sensor_probability": 0.5,
+    "random_phase": True,
+    "cadence": (0.9, 1.1),
+    "mass_spread": 0.1,
+    "friction_spread": 0.2,
+    "noise_level": (0, 1),
+    "torque_sensor_probability": 0.5,
 }
 
 
@@ -368,7 +379,11 @@ def test_copy_mid_episode_continues_identically(tracked_actions, make_copy):
 @pytest.mark.parametrize("mode", ["sync", "async"])
 def test_vector_env_runs_and_autoresets(mode):
     vec = gym.make_vec(
-        ENV_ID, num_envs=2, vectorization_mode=mode, noise="none", max_angle_error_deg=5.0,
+        ENV_ID,
+        num_envs=2,
+        vectorization_mode=mode,
+        noise="none",
+        max_angle_error_deg=5.0,
     )
     try:
         lowest = KneeExoEnv().plant.levels.commands[0]
@@ -410,7 +425,7 @@ def test_sb3_dummy_vec_env():
     venv = DummyVecEnv([lambda: gym.make(ENV_ID, noise="none", max_angle_error_deg=5.0) for _ in range(2)])
     lowest = KneeExoEnv().plant.levels.commands[0]
     first = venv.reset()
-    for k in range(1, 10):
+    for k in range(1, 10):  # noqa: B007 (k is checked after the loop)
         obs, reward, done, infos = venv.step(np.stack([lowest, lowest]))
         if done.all():
             break
@@ -460,7 +475,10 @@ def test_observation_content_matches_info(tracked_actions):
     period = gait_period_from_csv()
     run = _rollout(env, 0, tracked_actions)
     for k, (obs, _, _, _, info) in enumerate(run):
-        v = lambda n: obs_value(env, obs, n)  # noqa: E731
+
+        def v(name: str, obs: np.ndarray = obs) -> float:
+            return obs_value(env, obs, name)
+
         assert v("shank_angle") == np.float32(info["shank_angle"])
         assert v("shank_angle_ref") == np.float32(info["shank_angle_ref"])
         assert v("shank_rate_ref") == np.float32(info["shank_rate_ref"])
@@ -637,12 +655,14 @@ def switching_energy_reference(hp: HydraulicParams, z1: float, cmd_from, cmd_to)
     """Eq. 4.17 with β = β0: E_sh = ½ Σ_i V_i/β0 Δp_i², volumes from the cylinder geometry
     (z2 = z1/2, V0 dead volume per chamber) written out here."""
     z2 = z1 / 2
-    volumes = np.array([
-        hp.dead_volume_m3 + hp.area_a_m2 * z1,
-        hp.dead_volume_m3 + hp.area_b_m2 * (hp.stroke_ab_m - z1),
-        hp.dead_volume_m3 + hp.area_c_m2 * z2,
-        hp.dead_volume_m3 + hp.area_d_m2 * (hp.stroke_cd_m - z2),
-    ])
+    volumes = np.array(
+        [
+            hp.dead_volume_m3 + hp.area_a_m2 * z1,
+            hp.dead_volume_m3 + hp.area_b_m2 * (hp.stroke_ab_m - z1),
+            hp.dead_volume_m3 + hp.area_c_m2 * z2,
+            hp.dead_volume_m3 + hp.area_d_m2 * (hp.stroke_cd_m - z2),
+        ]
+    )
     check = np.empty(4)
     chamber_volumes(z1, hp.to_array(), check)
     np.testing.assert_allclose(check, volumes, rtol=1e-12)
@@ -659,7 +679,7 @@ def test_switching_energy_and_reward_recomputed_from_info(n_rails, w):
     assert steps[-1][4], "the tracking controller should run the whole episode"
     prev_info = info0
     n_switching = 0
-    for action, _, reward, terminated, _, info in steps:
+    for action, _, reward, _terminated, _, info in steps:
         e_sh = switching_energy_reference(
             env.hydraulics, prev_info["piston_position"], prev_info["valve_command"], action
         )
@@ -686,7 +706,7 @@ def test_grf_modes_against_data():
     col = {name: i for i, name in enumerate(header)}
     env = KneeExoEnv(grf="data", noise="none", max_angle_error_deg=180.0)
     _, info = env.reset(seed=0)
-    for k in range(30):
+    for _k in range(30):
         j = round(info["t"] / 0.005)
         row = data[j]
         fx, fy = row[col["grf_x"]], row[col["grf_y"]]

@@ -123,8 +123,16 @@ def test_random_actions_stay_physical(noise, torque_sensor, grf):
         {"pressure_rails": 4, "grf": "data"},
         # a loose angle bound lets random commands push the pistons to their stroke ends
         {"max_angle_error_deg": 180.0, "noise": "none"},
-        {"randomize": {"random_phase": True, "cadence": (0.9, 1.1), "mass_spread": 0.1,
-                       "friction_spread": 0.2, "noise_level": (0, 1), "torque_sensor_probability": 0.5}},
+        {
+            "randomize": {
+                "random_phase": True,
+                "cadence": (0.9, 1.1),
+                "mass_spread": 0.1,
+                "friction_spread": 0.2,
+                "noise_level": (0, 1),
+                "torque_sensor_probability": 0.5,
+            }
+        },
         {"dt": 0.005, "pressure_rails": 3},
     ],
     ids=["rails3", "rails4-data", "loose-bound", "randomized", "dt5ms-rails3"],

@@ -13,7 +13,13 @@ import numpy as np
 import pytest
 
 from baselines.fsa import (
-    chamber_volumes_at_knee, fsa1, fsa2, hydraulic_arrays, level_code_table, nearest_level, switching_energies,
+    chamber_volumes_at_knee,
+    fsa1,
+    fsa2,
+    hydraulic_arrays,
+    level_code_table,
+    nearest_level,
+    switching_energies,
 )
 from exo_env.plant.hydraulics import HydraulicParams, force_levels, switching_energy
 from exo_env.plant.transmission import TransmissionParams, transmission_np
@@ -146,8 +152,10 @@ def test_switching_energies_match_eq_4_17_and_the_environment():
         z1 = float(transmission_np(np.array([psi]), T)[0][0])
         v0 = hp.dead_volume_m3
         expected_vol = [
-            v0 + hp.area_a_m2 * z1, v0 + hp.area_b_m2 * (hp.stroke_ab_m - z1),
-            v0 + hp.area_c_m2 * z1 / 2, v0 + hp.area_d_m2 * (hp.stroke_cd_m - z1 / 2),
+            v0 + hp.area_a_m2 * z1,
+            v0 + hp.area_b_m2 * (hp.stroke_ab_m - z1),
+            v0 + hp.area_c_m2 * z1 / 2,
+            v0 + hp.area_d_m2 * (hp.stroke_cd_m - z1 / 2),
         ]
         np.testing.assert_allclose(vol, expected_vol, rtol=1e-12)
         for k_prev in (0, 6, 15):

@@ -14,8 +14,10 @@ from exo_env.plant.hydraulics import HydraulicParams
 
 def test_short_fuzz_run_is_clean_and_reproducible(tmp_path, capsys):
     out = tmp_path / "fuzz.json"
-    assert main(["fuzz", "--steps", "2000", "--steps-per-config", "400", "--seed", "3", "--json", str(out),
-                 "--quiet"]) == 0
+    assert (
+        main(["fuzz", "--steps", "2000", "--steps-per-config", "400", "--seed", "3", "--json", str(out), "--quiet"])
+        == 0
+    )
     tally = json.loads(out.read_text())
     assert tally["steps"] >= 2000 and tally["configs"] >= 5
     assert tally["single_steps"] > 0 and tally["vector_substeps"] > 0  # both front ends ran

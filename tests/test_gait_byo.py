@@ -4,10 +4,10 @@ from __future__ import annotations
 
 import dataclasses
 
+import gait_variants as gv
 import numpy as np
 import pytest
 
-import gait_variants as gv
 from exo_env.gait import load_gait
 from exo_env.plant.contact_fit import chain_kinematics, fit_contact_model
 from exo_env.plant.leg import LegParams, resolve_gait_leg
@@ -86,7 +86,7 @@ def test_command_line_fit_on_a_users_gait_reports_the_forces_and_the_leg(tmp_pat
     assert "leg 'opensim_subject01' (sidecar 'leg_params'" in printed
     assert "% of the data's vertical force rms" in printed and "% of the data's fore-aft force rms" in printed
     assert "% of the data's rms" in out.read_text()
-    assert "\"contact_params\": \"contact.yaml\"" in printed  # how to make it the gait's default
+    assert '"contact_params": "contact.yaml"' in printed  # how to make it the gait's default
     # the old fixed margin, now a CLI option, reproduces the failure with a message naming the heights
     assert main(["fit-grf", "--gait", str(csv), "--out", str(tmp_path / "x.yaml"), "--swing-clearance", "0.01"]) == 2
     assert "empty search box" in capsys.readouterr().err
@@ -98,8 +98,17 @@ def test_fit_grf_help_lists_the_fit_options(capsys):
     with pytest.raises(SystemExit):
         main(["fit-grf", "--help"])
     text = capsys.readouterr().out
-    for option in ("--swing-clearance", "--weight-moment", "--warmup-cycles", "--ground-y", "--bounds", "--maxiter",
-                   "--popsize", "--seed", "--leg"):
+    for option in (
+        "--swing-clearance",
+        "--weight-moment",
+        "--warmup-cycles",
+        "--ground-y",
+        "--bounds",
+        "--maxiter",
+        "--popsize",
+        "--seed",
+        "--leg",
+    ):
         assert option in text
 
 

@@ -24,9 +24,15 @@ def edit_csv(path: Path, edit) -> None:
 def replaced(cycle: GaitCycle, **changes) -> GaitCycle:
     fields = {f: getattr(cycle, f) for f in ("t", "hip", "knee", "ankle", "toe", "grf", "cop")}
     fields.update(changes)
-    return GaitCycle(name=cycle.name, belt_speed_m_s=cycle.belt_speed_m_s,
-                     subject_mass_kg=cycle.subject_mass_kg, source=cycle.source,
-                     license=cycle.license, meta=cycle.meta, **fields)
+    return GaitCycle(
+        name=cycle.name,
+        belt_speed_m_s=cycle.belt_speed_m_s,
+        subject_mass_kg=cycle.subject_mass_kg,
+        source=cycle.source,
+        license=cycle.license,
+        meta=cycle.meta,
+        **fields,
+    )
 
 
 def expect_error(path: Path, *words: str) -> None:
@@ -74,9 +80,8 @@ def test_derivative_against_analytic_harmonics():
     w = 2 * np.pi * 3.0  # 3 Hz harmonic
     f = np.sin(w * cycle.t)
     np.testing.assert_allclose(cycle.derivative(f), w * np.cos(w * cycle.t), atol=2e-4 * w)
-    np.testing.assert_allclose(cycle.derivative(f, 2), -w**2 * f, atol=2e-4 * w**2)
-    np.testing.assert_allclose(cycle.derivative(f, 3), -w**3 * np.cos(w * cycle.t),
-                               atol=1e-3 * w**3)
+    np.testing.assert_allclose(cycle.derivative(f, 2), -(w**2) * f, atol=2e-4 * w**2)
+    np.testing.assert_allclose(cycle.derivative(f, 3), -(w**3) * np.cos(w * cycle.t), atol=1e-3 * w**3)
     np.testing.assert_array_equal(cycle.derivative(f, 0), f)
     # along axis 0 of a 2-D array
     both = cycle.derivative(np.column_stack([f, 2 * f]))
@@ -102,9 +107,20 @@ def test_standing_straight_is_pi_over_two():
     t = np.arange(n) * 0.01
     col = lambda x, y: np.column_stack([np.full(n, x), np.full(n, y)])  # noqa: E731
     grf = np.column_stack([np.zeros(n), np.where(t < 0.6, 700.0, 0.0)])
-    cycle = GaitCycle(name="stand", t=t, hip=col(0, 0.9), knee=col(0, 0.45), ankle=col(0, 0.05),
-                      toe=col(0.13, 0.0), grf=grf, cop=col(0.05, 0), belt_speed_m_s=0,
-                      subject_mass_kg=70, source="s", license="l")
+    cycle = GaitCycle(
+        name="stand",
+        t=t,
+        hip=col(0, 0.9),
+        knee=col(0, 0.45),
+        ankle=col(0, 0.05),
+        toe=col(0.13, 0.0),
+        grf=grf,
+        cop=col(0.05, 0),
+        belt_speed_m_s=0,
+        subject_mass_kg=70,
+        source="s",
+        license="l",
+    )
     a = cycle.segment_angles()
     np.testing.assert_allclose(a["phi2"], np.pi / 2)
     np.testing.assert_allclose(a["phi3"], np.pi / 2)
@@ -138,8 +154,7 @@ def test_missing_file(tmp_path):
 @pytest.mark.parametrize(
     "edit, words",
     [
-        (lambda L: [L[0].replace(",cop_y", "")] + [r.rsplit(",", 1)[0] for r in L[1:]],
-         ("missing column", "cop_y")),
+        (lambda L: [L[0].replace(",cop_y", "")] + [r.rsplit(",", 1)[0] for r in L[1:]], ("missing column", "cop_y")),
         (lambda L: [L[0] + ",extra"] + [r + ",1" for r in L[1:]], ("unexpected column", "extra")),
         (lambda L: [L[0].replace("hip_x", "hipx")] + L[1:], ("missing column", "hipx")),
         (lambda L: [L[0].replace("cop_y", "cop_x")] + L[1:], ("duplicated",)),
@@ -150,8 +165,18 @@ def test_missing_file(tmp_path):
         (lambda L: L[:41], ("too few rows",)),
         (lambda L: [L[0]], ("too few rows",)),
     ],
-    ids=["missing", "extra", "misnamed", "duplicated", "non-numeric", "nan", "inf", "row-length",
-         "few-rows", "no-rows"],
+    ids=[
+        "missing",
+        "extra",
+        "misnamed",
+        "duplicated",
+        "non-numeric",
+        "nan",
+        "inf",
+        "row-length",
+        "few-rows",
+        "no-rows",
+    ],
 )
 def test_malformed_csv(tmp_path, edit, words):
     path = write(tmp_path)
@@ -169,25 +194,41 @@ def test_empty_file(tmp_path):
     "change, words",
     [
         (lambda c: {"t": c.t[[0, 2, 1] + list(range(3, c.n_samples))]}, ("non-monotone",)),
-        (lambda c: {"t": c.t + np.where(np.arange(c.n_samples) == 50, 1e-4, 0)},
-         ("non-uniform",)),
+        (lambda c: {"t": c.t + np.where(np.arange(c.n_samples) == 50, 1e-4, 0)}, ("non-uniform",)),
         (lambda c: {"t": c.t + 0.01}, ("t[0]",)),
-        (lambda c: {k: getattr(c, k) * 1000 for k in ("hip", "knee", "ankle", "toe", "cop")},
-         ("millimetres",)),
+        (lambda c: {k: getattr(c, k) * 1000 for k in ("hip", "knee", "ankle", "toe", "cop")}, ("millimetres",)),
         (lambda c: {"grf": c.grf / 1000}, ("kn",)),
         (lambda c: {"grf": c.grf * 0.2}, ("kn",)),
         (lambda c: {"grf": c.grf * 0.0}, ("no stance",)),
         (lambda c: {"grf": c.grf + np.array([0.0, 300.0])}, ("no swing",)),
-        (lambda c: {"ankle": c.knee + 0.3 * (c.ankle - c.knee),
-                    "toe": c.knee + 0.3 * (c.ankle - c.knee) + (c.toe - c.ankle)},
-         ("implausible", "knee-ankle")),
+        (
+            lambda c: {
+                "ankle": c.knee + 0.3 * (c.ankle - c.knee),
+                "toe": c.knee + 0.3 * (c.ankle - c.knee) + (c.toe - c.ankle),
+            },
+            ("implausible", "knee-ankle"),
+        ),
         (lambda c: {"hip": c.knee + 1.8 * (c.hip - c.knee)}, ("implausible", "hip-knee")),
-        (lambda c: {k: getattr(c, k) + np.column_stack([1.2 * c.t, 0 * c.t])
-                    for k in ("hip", "knee", "ankle", "toe", "cop")},
-         ("not periodic", "periodic_blend")),
+        (
+            lambda c: {
+                k: getattr(c, k) + np.column_stack([1.2 * c.t, 0 * c.t]) for k in ("hip", "knee", "ankle", "toe", "cop")
+            },
+            ("not periodic", "periodic_blend"),
+        ),
     ],
-    ids=["non-monotone", "non-uniform", "t0", "mm", "kN", "low-peak", "no-stance", "no-swing",
-         "short-shank", "long-thigh", "non-periodic"],
+    ids=[
+        "non-monotone",
+        "non-uniform",
+        "t0",
+        "mm",
+        "kN",
+        "low-peak",
+        "no-stance",
+        "no-swing",
+        "short-shank",
+        "long-thigh",
+        "non-periodic",
+    ],
 )
 def test_invalid_cycles(tmp_path, change, words):
     cycle = synthetic_cycle()
@@ -226,8 +267,7 @@ def test_missing_sidecar(tmp_path):
         (lambda m: m.update(source=3), ("source", "string")),
         (lambda m: m.update(license=""), ("license", "string")),
     ],
-    ids=["no-belt", "no-license", "neg-belt", "light", "heavy", "mass-str", "source-int",
-         "license-empty"],
+    ids=["no-belt", "no-license", "neg-belt", "light", "heavy", "mass-str", "source-int", "license-empty"],
 )
 def test_invalid_sidecar(tmp_path, change, words):
     path = write(tmp_path)

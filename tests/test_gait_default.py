@@ -47,7 +47,7 @@ def test_one_stance_of_about_64_percent(cycle):
     assert list(rises) == [0]  # exactly one stance, beginning at t = 0
     assert 0.60 <= contact.mean() <= 0.66
     # swing is exactly force-free
-    swing = cycle.grf[int(0.7 * cycle.n_samples): int(0.95 * cycle.n_samples)]
+    swing = cycle.grf[int(0.7 * cycle.n_samples) : int(0.95 * cycle.n_samples)]
     assert np.all(swing == 0.0)
     assert np.all(cycle.grf[:, 1] >= 0.0)
 
@@ -56,7 +56,7 @@ def test_belt_speed(cycle):
     assert 1.0 <= cycle.belt_speed_m_s <= 1.4
     # independent estimate: median backward velocity of the toe joint in mid-stance
     contact = np.flatnonzero(cycle.grf[:, 1] > proc.HEEL_STRIKE_THRESHOLD_N)
-    mid = contact[int(0.3 * contact.size): int(0.7 * contact.size)]
+    mid = contact[int(0.3 * contact.size) : int(0.7 * contact.size)]
     toe_vx = cycle.derivative(cycle.toe)[:, 0]
     assert -np.median(toe_vx[mid]) == pytest.approx(cycle.belt_speed_m_s, rel=0.03)
 
@@ -126,7 +126,8 @@ def test_csv_round_trip_exact(cycle, tmp_path):
     out = cycle.to_csv(tmp_path / f"{DEFAULT_GAIT}.csv")
     assert out.read_text() == (GAIT_DIR / f"{DEFAULT_GAIT}.csv").read_text()
     assert json.loads(out.with_suffix(".json").read_text()) == json.loads(
-        (GAIT_DIR / f"{DEFAULT_GAIT}.json").read_text())
+        (GAIT_DIR / f"{DEFAULT_GAIT}.json").read_text()
+    )
     again = load_gait(out)
     for field in ("t", "hip", "knee", "ankle", "toe", "grf", "cop"):
         assert np.array_equal(getattr(again, field), getattr(cycle, field)), field

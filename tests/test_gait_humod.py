@@ -53,19 +53,25 @@ def humod_content(cycle: GaitCycle, strides: int = 4) -> dict:
     cop[swing] = np.nan  # HuMoD leaves the COP undefined in swing
     return {
         "motion": {
-            "frameRate": 500.0, "frames": t_m.size,
-            "jointX": {"estimated": joint_x}, "jointY": {"estimated": joint_y},
+            "frameRate": 500.0,
+            "frames": t_m.size,
+            "jointX": {"estimated": joint_x},
+            "jointY": {"estimated": joint_y},
             "jointZ": {"estimated": np.zeros_like(joint_x)},
             "jointLabels": {"estimated": np.array(LABELS, dtype=object)},
         },
         "force": {
-            "frameRate": 1000.0, "frames": t_f.size,
-            "grfX_R": -grf[:, 0], "grfY_R": grf[:, 1], "grfZ_R": np.zeros(t_f.size),
-            "copX_R": -cop[:, 0], "copY_R": cop[:, 1], "copZ_R": np.zeros(t_f.size),
+            "frameRate": 1000.0,
+            "frames": t_f.size,
+            "grfX_R": -grf[:, 0],
+            "grfY_R": grf[:, 1],
+            "grfZ_R": np.zeros(t_f.size),
+            "copX_R": -cop[:, 0],
+            "copY_R": cop[:, 1],
+            "copZ_R": np.zeros(t_f.size),
             "treadmillVelocity": np.full(t_f.size, cycle.belt_speed_m_s),
         },
-        "meta": {"subject": "X", "experiment": "1.1 synthetic",
-                 "license": "test data, no restrictions"},
+        "meta": {"subject": "X", "experiment": "1.1 synthetic", "license": "test data, no restrictions"},
     }
 
 
@@ -82,15 +88,13 @@ def test_recovers_the_cycle_it_was_made_from(tmp_path, cycle):
     assert got.meta["trial_window_s"][0] == pytest.approx(LEAD_S, abs=0.002)
     for name in ("hip", "knee", "ankle", "toe"):
         # < 3 mm: the heel strike is re-detected from the force (sub-millisecond shift)
-        np.testing.assert_allclose(getattr(got, name), getattr(cycle, name), atol=3e-3,
-                                   err_msg=name)
+        np.testing.assert_allclose(getattr(got, name), getattr(cycle, name), atol=3e-3, err_msg=name)
     assert np.abs(got.grf - cycle.grf).max() < 10.0
     assert np.sqrt(np.mean((got.grf - cycle.grf) ** 2)) < 3.0
     stance = cycle.grf[:, 1] > 50
     np.testing.assert_allclose(got.cop[stance], cycle.cop[stance], atol=3e-3)
     assert got.belt_speed_m_s == pytest.approx(cycle.belt_speed_m_s, abs=1e-3)
-    assert got.meta["belt_speed_foot_estimate_m_s"] == pytest.approx(cycle.belt_speed_m_s,
-                                                                    rel=0.03)
+    assert got.meta["belt_speed_foot_estimate_m_s"] == pytest.approx(cycle.belt_speed_m_s, rel=0.03)
     assert got.subject_mass_kg == 72.6
     assert "HuMoD" in got.source and got.license == "test data, no restrictions"
 
@@ -122,17 +126,21 @@ def drop(content: dict, group: str, field: str) -> dict:
         (lambda c: drop(c, "force", "copX_R"), ("missing field", "force.copX_R")),
         (lambda c: drop(c, "motion", "frameRate"), ("missing field", "motion.frameRate")),
         (lambda c: {k: v for k, v in c.items() if k != "motion"}, ("missing field", "motion")),
-        (lambda c: c["motion"].update(jointLabels={"estimated": np.array(
-            ["LNJ", "HJ_L", "HJ_R", "XX", "AJ_R", "TJ_R"], dtype=object)}), ("KJ_R",)),
-        (lambda c: c["motion"].update(jointX={"smoothed": c["motion"]["jointX"]["estimated"]}),
-         ("motion.jointX.estimated",)),
-        (lambda c: c["force"].update(copX_R=np.full(c["force"]["copX_R"].size, np.nan)),
-         ("copX_R", "NaN")),
+        (
+            lambda c: c["motion"].update(
+                jointLabels={"estimated": np.array(["LNJ", "HJ_L", "HJ_R", "XX", "AJ_R", "TJ_R"], dtype=object)}
+            ),
+            ("KJ_R",),
+        ),
+        (
+            lambda c: c["motion"].update(jointX={"smoothed": c["motion"]["jointX"]["estimated"]}),
+            ("motion.jointX.estimated",),
+        ),
+        (lambda c: c["force"].update(copX_R=np.full(c["force"]["copX_R"].size, np.nan)), ("copX_R", "NaN")),
         (lambda c: c["force"].update(grfY_R=c["force"]["grfY_R"][:-10]), ("different lengths",)),
         (lambda c: c["force"].update(frameRate=-1.0), ("force.frameRate", "positive")),
     ],
-    ids=["no-grfY", "no-copX", "no-rate", "no-motion", "no-knee", "no-set", "nan-cop",
-         "lengths", "rate"],
+    ids=["no-grfY", "no-copX", "no-rate", "no-motion", "no-knee", "no-set", "nan-cop", "lengths", "rate"],
 )
 def test_malformed_files(tmp_path, cycle, change, words):
     content = humod_content(cycle)

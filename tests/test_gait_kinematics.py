@@ -34,8 +34,7 @@ def rot(angle: float, v) -> np.ndarray:
 
 
 def coords(**values):
-    base = {k: 0.0 for k in ("pelvis_tilt", "pelvis_tx", "pelvis_ty", "hip_flexion_r",
-                              "knee_angle_r", "ankle_angle_r")}
+    base = {k: 0.0 for k in ("pelvis_tilt", "pelvis_tx", "pelvis_ty", "hip_flexion_r", "knee_angle_r", "ankle_angle_r")}
     base.update(values)
     return {k: np.array([v]) for k, v in base.items()}
 
@@ -45,9 +44,18 @@ def test_fk_against_hand_computation(model):
     knot of both knee splines, so the spline values are the tabulated knot values."""
     tilt, hip_q, knee_q, ankle_q = 0.1, 0.3, -0.174533, 0.2
     pelvis = np.array([0.5, 1.0])
-    pts = right_leg_points(model, coords(pelvis_tilt=tilt, pelvis_tx=0.5, pelvis_ty=1.0,
-                                         hip_flexion_r=hip_q, knee_angle_r=knee_q,
-                                         ankle_angle_r=ankle_q), np.zeros(1))
+    pts = right_leg_points(
+        model,
+        coords(
+            pelvis_tilt=tilt,
+            pelvis_tx=0.5,
+            pelvis_ty=1.0,
+            hip_flexion_r=hip_q,
+            knee_angle_r=knee_q,
+            ankle_angle_r=ankle_q,
+        ),
+        np.zeros(1),
+    )
     hip = pelvis + rot(tilt, [-0.0724378, -0.0677247])
     femur = tilt + hip_q
     knee = hip + rot(femur, 1.14724 * np.array([-0.0031, -0.3966]))
@@ -63,8 +71,9 @@ def test_fk_against_hand_computation(model):
 
 
 def test_fk_matches_markers_within_2cm(model):
-    rms = validate_against_markers(model, read_mot(TRIAL / "subject01_walk_IK.mot"),
-                                   read_trc(TRIAL / "subject01_walk.trc"))
+    rms = validate_against_markers(
+        model, read_mot(TRIAL / "subject01_walk_IK.mot"), read_trc(TRIAL / "subject01_walk.trc")
+    )
     # measured: R.Heel 9.6 mm, R.Toe.Tip 6.9 mm
     assert rms["R.Heel"] <= 0.02
     assert rms["R.Toe.Tip"] <= 0.02
@@ -75,8 +84,7 @@ def test_fk_detects_a_wrong_frame(model):
     """Mirroring the knee angle (wrong sign convention) must spoil the marker agreement."""
     ik = read_mot(TRIAL / "subject01_walk_IK.mot")
     trc = read_trc(TRIAL / "subject01_walk.trc")
-    flipped = dataclasses.replace(
-        ik, columns={**ik.columns, "knee_angle_r": -ik.columns["knee_angle_r"]})
+    flipped = dataclasses.replace(ik, columns={**ik.columns, "knee_angle_r": -ik.columns["knee_angle_r"]})
     assert validate_against_markers(model, flipped, trc)["R.Heel"] > 0.05
 
 
@@ -108,9 +116,9 @@ def test_missing_coordinate_is_named(model):
 
 def test_non_planar_model_is_rejected(model):
     joint = model.joints["ankle_r"]
-    tilted = dataclasses.replace(joint, parent=OffsetFrame(joint.parent.body,
-                                                           joint.parent.translation,
-                                                           np.array([0.2, 0.0, 0.0])))
+    tilted = dataclasses.replace(
+        joint, parent=OffsetFrame(joint.parent.body, joint.parent.translation, np.array([0.2, 0.0, 0.0]))
+    )
     bad = dataclasses.replace(model, joints={**model.joints, "ankle_r": tilted})
     with pytest.raises(GaitDataError, match="not planar"):
         body_poses(bad, coords())
@@ -124,8 +132,7 @@ def test_segment_parameters_by_hand(model):
     # foot bodies share the talus orientation; positions in the talus frame (ankle at 0)
     calcn = np.array([-0.0543288, -0.0467315])
     toe = calcn + [0.183642, -0.00205416]
-    cms = np.array([[0.0, 0.0], calcn + [0.102708, 0.0308124],
-                    calcn + toe - calcn + [0.035537, 0.00616248]])
+    cms = np.array([[0.0, 0.0], calcn + [0.102708, 0.0308124], calcn + toe - calcn + [0.035537, 0.00616248]])
     cm = masses @ cms / masses.sum()
     zeta = -toe / np.linalg.norm(toe)
     eta = np.array([-zeta[1], zeta[0]])

@@ -14,29 +14,38 @@ from exo_env.gait.opensim import SimmSpline, read_mot, read_osim, read_sto, read
 TRIAL = DATA_DIR / "opensim-gait10dof18musc"
 
 
-def trc_text(units: str = "mm", rows: list[str] | None = None, n_markers: int = 2,
-             names: str = "A\t\t\tB\t\t") -> str:
-    rows = rows if rows is not None else [
-        "1\t0.000\t1000.0\t500.0\t10.0\t2000.0\t100.0\t-5.0",
-        "2\t0.010\t1010.0\t501.0\t11.0\t2010.0\t101.0\t-5.5",
-        "3\t0.020\t1020.0\t502.0\t12.0\t2020.0\t102.0\t-6.0",
-    ]
-    return "\n".join([
-        "PathFileType\t4\t(X/Y/Z)\tsmall.trc",
-        "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame"
-        "\tOrigNumFrames",
-        f"100.00\t100.00\t3\t{n_markers}\t{units}\t100.00\t1\t3",
-        f"Frame#\tTime\t{names}",
-        "\t\tX1\tY1\tZ1\tX2\tY2\tZ2",
-        "",
-        *rows,
-    ]) + "\n"
+def trc_text(units: str = "mm", rows: list[str] | None = None, n_markers: int = 2, names: str = "A\t\t\tB\t\t") -> str:
+    rows = (
+        rows
+        if rows is not None
+        else [
+            "1\t0.000\t1000.0\t500.0\t10.0\t2000.0\t100.0\t-5.0",
+            "2\t0.010\t1010.0\t501.0\t11.0\t2010.0\t101.0\t-5.5",
+            "3\t0.020\t1020.0\t502.0\t12.0\t2020.0\t102.0\t-6.0",
+        ]
+    )
+    return (
+        "\n".join(
+            [
+                "PathFileType\t4\t(X/Y/Z)\tsmall.trc",
+                "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames",
+                f"100.00\t100.00\t3\t{n_markers}\t{units}\t100.00\t1\t3",
+                f"Frame#\tTime\t{names}",
+                "\t\tX1\tY1\tZ1\tX2\tY2\tZ2",
+                "",
+                *rows,
+            ]
+        )
+        + "\n"
+    )
 
 
-def mot_text(header: str = "nRows=3\nnColumns=3\ninDegrees=yes", rows: list[str] | None = None,
-             columns: str = "time\tknee_angle_r\tpelvis_tx") -> str:
-    rows = rows if rows is not None else ["0.00\t-10.0\t0.5", "0.01\t-12.0\t0.51",
-                                          "0.02\t-14.0\t0.52"]
+def mot_text(
+    header: str = "nRows=3\nnColumns=3\ninDegrees=yes",
+    rows: list[str] | None = None,
+    columns: str = "time\tknee_angle_r\tpelvis_tx",
+) -> str:
+    rows = rows if rows is not None else ["0.00\t-10.0\t0.5", "0.01\t-12.0\t0.51", "0.02\t-14.0\t0.52"]
     return "\n".join(["Coordinates", "version=1", header, "endheader", columns, *rows]) + "\n"
 
 
@@ -76,8 +85,7 @@ def test_trc_in_metres_is_not_rescaled(tmp_path):
         (trc_text(units="furlong"), ("unit",)),
         (trc_text(rows=["1\t0.000\t1000.0\tx\t10.0\t2000.0\t100.0\t-5.0"]), ("non-numeric",)),
         (trc_text(rows=["1\t0.000\t1000.0\t\t10.0\t2000.0\t100.0\t-5.0"]), ("gap",)),
-        (trc_text(rows=["1\t0.02\t1\t1\t1\t1\t1\t1", "2\t0.01\t1\t1\t1\t1\t1\t1"]),
-         ("not increasing",)),
+        (trc_text(rows=["1\t0.02\t1\t1\t1\t1\t1\t1", "2\t0.01\t1\t1\t1\t1\t1\t1"]), ("not increasing",)),
         (trc_text(rows=[]), ("no data rows",)),
         (trc_text(names="A\t\t\tA\t\t"), ("duplicated",)),
     ],
@@ -91,8 +99,7 @@ def test_trc_malformed(tmp_path, text, words):
 
 
 def test_trc_gaps_allowed_on_request(tmp_path):
-    path = write(tmp_path, "gap.trc",
-                 trc_text(rows=["1\t0.000\t1000.0\t\t10.0\t2000.0\t100.0\t-5.0"]))
+    path = write(tmp_path, "gap.trc", trc_text(rows=["1\t0.000\t1000.0\t\t10.0\t2000.0\t100.0\t-5.0"]))
     data = read_trc(path, allow_gaps=True)
     assert np.isnan(data.markers["A"][0, 1])
 
@@ -126,8 +133,7 @@ def test_mot_reads_columns_and_flag(tmp_path):
         (mot_text(header="", rows=["0.01\t1\t2", "0.0\t1\t2"]), ("not increasing",)),
         (mot_text(header="", rows=[]), ("no data rows",)),
     ],
-    ids=["no-endheader", "nrows", "ncolumns", "non-numeric", "row-length", "nan", "no-time",
-         "time-order", "empty"],
+    ids=["no-endheader", "nrows", "ncolumns", "non-numeric", "row-length", "nan", "no-time", "time-order", "empty"],
 )
 def test_mot_malformed(tmp_path, text, words):
     path = write(tmp_path, "bad.mot", text)
@@ -209,8 +215,7 @@ def test_osim_tiny_model(tmp_path):
     translation = next(a for a in joint.axes if a.name == "translation1")
     assert translation.kind == "translation" and translation.coordinates == ("q",)
     # the MultiplierFunction scale multiplies the spline, which interpolates its knots
-    np.testing.assert_allclose(translation.function(np.array([-1, 0, 1, 2.0])),
-                               2 * np.array([0, 0.5, 0.25, 1]))
+    np.testing.assert_allclose(translation.function(np.array([-1, 0, 1, 2.0])), 2 * np.array([0, 0.5, 0.25, 1]))
     assert model.markers["M"].body == "shank"
     assert model.joint_to_child("shank") is joint
 
@@ -223,10 +228,13 @@ def test_osim_tiny_model(tmp_path):
         (OSIM.format(mass="heavy", function=SPLINE), ("mass", "not numeric")),
         (OSIM.format(mass=-1, function=SPLINE), ("negative mass",)),
         (OSIM.format(mass=1, function="<PiecewiseLinearFunction/>"), ("unsupported",)),
-        (OSIM.format(mass=1, function="<SimmSpline><x>0 1 2</x><y>0 1</y></SimmSpline>"),
-         ("3 numbers",)),
-        (OSIM.format(mass=1, function=SPLINE).replace("<JointSet", "<JointSetX")
-         .replace("</JointSet>", "</JointSetX>"), ("opensim 3",)),
+        (OSIM.format(mass=1, function="<SimmSpline><x>0 1 2</x><y>0 1</y></SimmSpline>"), ("3 numbers",)),
+        (
+            OSIM.format(mass=1, function=SPLINE)
+            .replace("<JointSet", "<JointSetX")
+            .replace("</JointSet>", "</JointSetX>"),
+            ("opensim 3",),
+        ),
     ],
     ids=["xml", "no-model", "mass-text", "mass-negative", "function", "knots", "no-jointset"],
 )

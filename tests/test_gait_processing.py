@@ -41,8 +41,7 @@ def test_heel_strikes_interpolate_the_threshold_crossing():
     expected = 0.2 + np.arcsin(20 / 800) * 1.2 / (2 * np.pi) + np.array([0, 1.2, 2.4])
     np.testing.assert_allclose(strikes, expected, atol=2e-5)
     offs = proc.toe_offs(t, fy, 20.0)
-    np.testing.assert_allclose(offs[0], 0.2 + 0.6 - np.arcsin(20 / 800) * 1.2 / (2 * np.pi),
-                               atol=2e-5)
+    np.testing.assert_allclose(offs[0], 0.2 + 0.6 - np.arcsin(20 / 800) * 1.2 / (2 * np.pi), atol=2e-5)
 
 
 def test_cycle_window_grid():
@@ -62,15 +61,24 @@ def test_periodic_blend_is_c2_and_leaves_the_rest_alone():
     window = proc.CycleWindow(start_s=1.3, stride_s=stride, n=220, dt_s=0.005)
     out = proc.periodic_blend(t, v, window, fraction=0.1)
     s = window.t
+
     def v_at(x):
         return (1 + 0.1 * x) * np.sin(2 * np.pi * x / stride) + 0.05 * x**2
 
     raw = v_at(window.start_s + s)
     untouched = s < 0.9 * window.period_s
     np.testing.assert_allclose(out[untouched], raw[untouched], atol=1e-6)
+
     # the raw cycle does not close; the blended one closes with matching derivatives
-    closing = lambda x: np.array([x[0] - x[-1], (x[1] - x[-1]) - (x[0] - x[-2]),  # noqa: E731
-                                  (x[1] - 2 * x[0] + x[-1]) - (x[0] - 2 * x[-1] + x[-2])])
+    def closing(x: np.ndarray) -> np.ndarray:
+        return np.array(
+            [
+                x[0] - x[-1],
+                (x[1] - x[-1]) - (x[0] - x[-2]),
+                (x[1] - 2 * x[0] + x[-1]) - (x[0] - 2 * x[-1] + x[-2]),
+            ]
+        )
+
     assert abs(closing(raw)[0]) > 0.1
     typical = [np.abs(np.diff(out, k)).max() for k in (1, 2, 3)]
     c = np.abs(closing(out))
@@ -104,8 +112,7 @@ def test_overground_to_treadmill_removes_walking_speed():
     toe = speed * t + 0.3 * np.sin(2 * np.pi * t / period + 1)
     shifted, v = proc.overground_to_treadmill(t, {"hip": hip, "toe": toe}, hip, 0.4, period)
     assert v == pytest.approx(speed, rel=1e-6)
-    np.testing.assert_allclose(shifted["hip"], 0.4 * speed + 0.03 * np.sin(2 * np.pi * t / period),
-                               atol=1e-6)
+    np.testing.assert_allclose(shifted["hip"], 0.4 * speed + 0.03 * np.sin(2 * np.pi * t / period), atol=1e-6)
 
 
 def test_zero_swing_and_stance_fraction():

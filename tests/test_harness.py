@@ -90,22 +90,29 @@ def test_spec_validation():
     with pytest.raises(ValueError, match="no seeds"):
         H.make_specs(["nearest-level"], ["nominal"], [])
     specs = H.make_specs(["nearest-level"], ["nominal", "no-grf"], [0, 1], n_cycles=2)
-    assert [s.tag for s in specs] == ["nearest-level__nominal__0", "nearest-level__nominal__1",
-                                      "nearest-level__no-grf__0", "nearest-level__no-grf__1"]
+    assert [s.tag for s in specs] == [
+        "nearest-level__nominal__0",
+        "nearest-level__nominal__1",
+        "nearest-level__no-grf__0",
+        "nearest-level__no-grf__1",
+    ]
     assert all(s.scenario.n_cycles == 2 for s in specs)
 
 
 # ------------------------------------------------------------------------------ actions
-@pytest.mark.parametrize("bad, why", [
-    ([0, 0, 0, 2], "out of range"),
-    ([0, 0, -1, 0], "out of range"),
-    ([0, 0, 0], "shape"),
-    ([[0, 0, 0, 0]], "shape"),
-    ([0, 0.5, 0, 0], "non-integer"),
-    ([0, np.nan, 0, 0], "non-integer"),
-    (None, "shape"),
-    (["a", "b", "c", "d"], "dtype"),
-])
+@pytest.mark.parametrize(
+    "bad, why",
+    [
+        ([0, 0, 0, 2], "out of range"),
+        ([0, 0, -1, 0], "out of range"),
+        ([0, 0, 0], "shape"),
+        ([[0, 0, 0, 0]], "shape"),
+        ([0, 0.5, 0, 0], "non-integer"),
+        ([0, np.nan, 0, 0], "non-integer"),
+        (None, "shape"),
+        (["a", "b", "c", "d"], "dtype"),
+    ],
+)
 def test_check_action_rejects(bad, why):
     with pytest.raises(H.InvalidActionError, match=why):
         H.check_action(bad, 2, "here")

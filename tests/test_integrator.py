@@ -55,7 +55,9 @@ def replay(plant: Plant, S0: np.ndarray, commands: np.ndarray) -> tuple[np.ndarr
 
 
 def with_integrator(plant: Plant, settings: dict | None) -> Plant:
-    return Plant(plant.gait, plant.hydraulics, plant.transmission, plant.leg, plant.contact, plant.grf, plant.dt, settings)
+    return Plant(
+        plant.gait, plant.hydraulics, plant.transmission, plant.leg, plant.contact, plant.grf, plant.dt, settings
+    )
 
 
 @pytest.fixture(scope="module")
@@ -107,8 +109,7 @@ def test_energy_balance(grf: str) -> None:
     drawn = S[K.S_E_GROSS]
     assert drawn > 10.0 and S[K.S_E_THROTTLE] > 0
     balance = (
-        stored_energy(S, env.plant) - stored_energy(S0, env.plant)
-        + S[K.S_W_MECH] + S[K.S_E_THROTTLE] + S[K.S_E_RETURN]
+        stored_energy(S, env.plant) - stored_energy(S0, env.plant) + S[K.S_W_MECH] + S[K.S_E_THROTTLE] + S[K.S_E_RETURN]
     )
     assert abs(S[K.S_E_IN] - balance) <= 0.01 * drawn, (S[K.S_E_IN], balance, drawn)
     # recuperation is real: the net supply energy is below the gross draw

@@ -26,11 +26,11 @@ import pytest
 from scipy.interpolate import CubicSpline
 
 from exo_env.gait import load_gait
+from exo_env.gait import processing as proc
 from exo_env.gait.build_default import COORDINATES
 from exo_env.gait.cycle import DATA_DIR, GAIT_DIR
 from exo_env.gait.kinematics import coordinates_si, right_leg_points
 from exo_env.gait.opensim import read_mot, read_osim, read_sto
-from exo_env.gait import processing as proc
 from exo_env.plant import kernel as K
 from exo_env.plant.leg import LegParams
 from exo_env.plant.trajectory import build_gait_table

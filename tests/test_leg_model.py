@@ -48,17 +48,24 @@ def _symbolic_model():
     force = sp.Matrix([fx, fy])
     psi_rel_ankle = p1 - p2
     q_gen = [
-        force.dot(contact.diff(q)) + m_ankle * psi_rel_ankle.diff(q) + m_knee * (sp.pi + p2).diff(q)
-        for q in (p1, p2)
+        force.dot(contact.diff(q)) + m_ankle * psi_rel_ankle.diff(q) + m_knee * (sp.pi + p2).diff(q) for q in (p1, p2)
     ]
 
     # Replace time functions by plain symbols (highest derivatives first).
     s = sp.symbols("p1 p2 dp1 dp2 ddp1 ddp2 xk yk dxk dyk ddxk ddyk", real=True)
     subs = [
-        (p1.diff(t, 2), s[4]), (p2.diff(t, 2), s[5]),
-        (xk.diff(t, 2), s[10]), (yk.diff(t, 2), s[11]),
-        (p1.diff(t), s[2]), (p2.diff(t), s[3]), (xk.diff(t), s[8]), (yk.diff(t), s[9]),
-        (p1, s[0]), (p2, s[1]), (xk, s[6]), (yk, s[7]),
+        (p1.diff(t, 2), s[4]),
+        (p2.diff(t, 2), s[5]),
+        (xk.diff(t, 2), s[10]),
+        (yk.diff(t, 2), s[11]),
+        (p1.diff(t), s[2]),
+        (p2.diff(t), s[3]),
+        (xk.diff(t), s[8]),
+        (yk.diff(t), s[9]),
+        (p1, s[0]),
+        (p2, s[1]),
+        (xk, s[6]),
+        (yk, s[7]),
     ]
     el = sp.Matrix([e.subs(subs) for e in el])
     q_gen = sp.Matrix([q.subs(subs) for q in q_gen])
@@ -83,21 +90,36 @@ def sym():
 def _random_params() -> np.ndarray:
     """A random but physical parameter array in LEG_ARRAY_FIELDS order (beta unused here)."""
     l1, l2 = RNG.uniform(0.1, 0.3), RNG.uniform(0.3, 0.5)
-    return np.array([
-        RNG.uniform(0.5, 3.0), RNG.uniform(2.0, 6.0), l1, l2,
-        RNG.uniform(0.002, 0.02), RNG.uniform(0.02, 0.1),
-        RNG.uniform(0.0, l1), RNG.uniform(-0.05, 0.05),
-        RNG.uniform(0.0, l2), RNG.uniform(-0.05, 0.05),
-        1.0, RNG.uniform(5.0, 15.0),
-    ])
+    return np.array(
+        [
+            RNG.uniform(0.5, 3.0),
+            RNG.uniform(2.0, 6.0),
+            l1,
+            l2,
+            RNG.uniform(0.002, 0.02),
+            RNG.uniform(0.02, 0.1),
+            RNG.uniform(0.0, l1),
+            RNG.uniform(-0.05, 0.05),
+            RNG.uniform(0.0, l2),
+            RNG.uniform(-0.05, 0.05),
+            1.0,
+            RNG.uniform(5.0, 15.0),
+        ]
+    )
 
 
 def _random_state() -> np.ndarray:
     """p1 p2 dp1 dp2 ddp1 ddp2 xk yk dxk dyk ddxk ddyk."""
-    return np.concatenate([
-        RNG.uniform(-np.pi, np.pi, 2), RNG.uniform(-10, 10, 2), RNG.uniform(-50, 50, 2),
-        RNG.uniform(-1, 1, 2), RNG.uniform(-2, 2, 2), RNG.uniform(-30, 30, 2),
-    ])
+    return np.concatenate(
+        [
+            RNG.uniform(-np.pi, np.pi, 2),
+            RNG.uniform(-10, 10, 2),
+            RNG.uniform(-50, 50, 2),
+            RNG.uniform(-1, 1, 2),
+            RNG.uniform(-2, 2, 2),
+            RNG.uniform(-30, 30, 2),
+        ]
+    )
 
 
 def _sym_params(P: np.ndarray) -> list[float]:
@@ -114,9 +136,7 @@ def test_full_and_reduced_dynamics_match_symbolic_lagrangian(sym):
         p1, p2, dp1, dp2, ddp1, ddp2, _, _, _, _, ddxk, ddyk = x
         m11, m12, m22, b1, b2 = leg.full_dynamics(p1, dp1, p2, dp2, ddxk, ddyk, P)
         scale = np.max(np.abs(bias_ref)) + np.max(np.abs(mass_ref))
-        np.testing.assert_allclose(
-            [[m11, m12], [m12, m22]], mass_ref, rtol=1e-9, atol=1e-12 * scale
-        )
+        np.testing.assert_allclose([[m11, m12], [m12, m22]], mass_ref, rtol=1e-9, atol=1e-12 * scale)
         np.testing.assert_allclose([b1, b2], bias_ref, rtol=1e-9, atol=1e-12 * scale)
         # Reduced (row-sum) equation with phi1_dd prescribed.
         j_eff, m_passive = leg.shank_dynamics(p1, dp1, ddp1, p2, dp2, ddxk, ddyk, P)
@@ -163,12 +183,15 @@ def test_chain_points_and_velocities():
     np.testing.assert_allclose(np.arctan2(ay - ty, ax - tx), wrap(phi1), atol=1e-12)
     # Standing straight with the foot horizontal: ankle below the knee, toe in front of the ankle.
     ax0, ay0, tx0, ty0 = leg.chain_points(0.0, 1.0, np.pi, np.pi / 2, P)
-    np.testing.assert_allclose(
-        [ax0, ay0, tx0, ty0], [0.0, 1.0 - P[3], P[2], 1.0 - P[3]], atol=1e-15
-    )
+    np.testing.assert_allclose([ax0, ay0, tx0, ty0], [0.0, 1.0 - P[3], P[2], 1.0 - P[3]], atol=1e-15)
     vel = leg.chain_velocities_np(
-        np.gradient(xk, t), np.gradient(yk, t),
-        phi1, np.gradient(phi1, t), phi2, np.gradient(phi2, t), P,
+        np.gradient(xk, t),
+        np.gradient(yk, t),
+        phi1,
+        np.gradient(phi1, t),
+        phi2,
+        np.gradient(phi2, t),
+        P,
     )
     for v, pos in zip(vel, (ax, ay, tx, ty)):
         np.testing.assert_allclose(v[5:-5], np.gradient(pos, t)[5:-5], atol=1e-5)

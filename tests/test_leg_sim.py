@@ -54,9 +54,7 @@ def _hang(P: np.ndarray, phi1: float, phi2_0: float, t_end: float):
         j_eff, m_passive = leg.shank_dynamics(phi1, 0.0, 0.0, y[0], y[1], 0.0, 0.0, P)
         return [y[1], (m_passive + leg.friction_torque(y[1], 0.0, P)) / j_eff]
 
-    return solve_ivp(
-        rhs, (0.0, t_end), [phi2_0, 0.0], method="DOP853", rtol=1e-10, atol=1e-12, dense_output=True
-    )
+    return solve_ivp(rhs, (0.0, t_end), [phi2_0, 0.0], method="DOP853", rtol=1e-10, atol=1e-12, dense_output=True)
 
 
 def _combined_cm_x(phi1: float, phi2: float, P: np.ndarray) -> float:
@@ -121,10 +119,17 @@ def test_massless_foot_gives_compound_pendulum_frequency():
     P[LEG_ARRAY_FIELDS.index("foot_mass_kg")] = 0.0
     P[LEG_ARRAY_FIELDS.index("foot_inertia_kg_m2")] = 0.0
     P[LEG_ARRAY_FIELDS.index("knee_friction_nms")] = 0.0
-    m2, l2, J2, z2, e2, g = (P[LEG_ARRAY_FIELDS.index(n)] for n in (
-        "shank_mass_kg", "shank_length_m", "shank_inertia_kg_m2",
-        "shank_cm_along_m", "shank_cm_normal_m", "gravity_m_s2",
-    ))
+    m2, l2, J2, z2, e2, g = (
+        P[LEG_ARRAY_FIELDS.index(n)]
+        for n in (
+            "shank_mass_kg",
+            "shank_length_m",
+            "shank_inertia_kg_m2",
+            "shank_cm_along_m",
+            "shank_cm_normal_m",
+            "gravity_m_s2",
+        )
+    )
     d = np.hypot(l2 - z2, e2)
     omega = np.sqrt(m2 * g * d / (J2 + m2 * d**2))
     eq = leg.hanging_equilibrium(1.0, P)  # any foot angle: the foot has no mass
@@ -183,8 +188,7 @@ def test_inverse_dynamics_recovers_knee_torque_of_full_2dof_simulation():
         acc = np.linalg.solve([[m11, m12], [m12, m22]], [q1, q2])
         return [y[2], y[3], acc[0], acc[1]]
 
-    sol = solve_ivp(rhs, (0.0, 1.5), [3.1, 1.7, 0.5, -1.0], method="DOP853", rtol=1e-11, atol=1e-12,
-                    dense_output=True)
+    sol = solve_ivp(rhs, (0.0, 1.5), [3.1, 1.7, 0.5, -1.0], method="DOP853", rtol=1e-11, atol=1e-12, dense_output=True)
     assert sol.success
     t = np.linspace(0.2, 1.3, 56)
     h = 1e-4

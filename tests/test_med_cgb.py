@@ -23,10 +23,8 @@ TABLE2 = load_cgb("kreuk2021_table2")
 # ------------------------------------------------------------------ the thesis's equations, transcribed
 def thesis_matrices(t1, t2, w1, w2, m, mh, a, b, L, g0, cos=sp.cos, sin=sp.sin):
     """M, C, g of Eqs. 23-25 as printed (with l = L)."""
-    M = [[mh * L**2 + m * a**2 + m * L**2, -m * b * L * cos(t1 - t2)],
-         [-m * b * L * cos(t1 - t2), m * b**2]]
-    C = [[0, -m * b * L * sin(t1 - t2) * w2],
-         [m * b * L * sin(t1 - t2) * w1, 0]]
+    M = [[mh * L**2 + m * a**2 + m * L**2, -m * b * L * cos(t1 - t2)], [-m * b * L * cos(t1 - t2), m * b**2]]
+    C = [[0, -m * b * L * sin(t1 - t2) * w2], [m * b * L * sin(t1 - t2) * w1, 0]]
     g = [-(mh * L + m * a + m * L) * sin(t1) * g0, m * b * sin(t2) * g0]
     return M, C, g
 
@@ -169,17 +167,24 @@ def _momenta(p: CgbParams, x, pre: bool) -> tuple[float, float]:
         hip = np.array([L * math.sin(t1), L * math.cos(t1)])
         vhip = L * w1 * np.array([math.cos(t1), -math.sin(t1)])
         trail = (a * np.array([math.sin(t1), math.cos(t1)]), a * w1 * np.array([math.cos(t1), -math.sin(t1)]))
-        lead = (hip - b * np.array([math.sin(t2), math.cos(t2)]),
-                vhip - b * w2 * np.array([math.cos(t2), -math.sin(t2)]))
+        lead = (
+            hip - b * np.array([math.sin(t2), math.cos(t2)]),
+            vhip - b * w2 * np.array([math.cos(t2), -math.sin(t2)]),
+        )
         foot = hip - L * np.array([math.sin(t2), math.cos(t2)])
     else:  # new stance foot at the origin; new stance = θ1, trailing leg = new swing leg θ2
         hip = np.array([L * math.sin(t1), L * math.cos(t1)])
         vhip = L * w1 * np.array([math.cos(t1), -math.sin(t1)])
         lead = (a * np.array([math.sin(t1), math.cos(t1)]), a * w1 * np.array([math.cos(t1), -math.sin(t1)]))
-        trail = (hip - b * np.array([math.sin(t2), math.cos(t2)]),
-                 vhip - b * w2 * np.array([math.cos(t2), -math.sin(t2)]))
+        trail = (
+            hip - b * np.array([math.sin(t2), math.cos(t2)]),
+            vhip - b * w2 * np.array([math.cos(t2), -math.sin(t2)]),
+        )
         foot = np.zeros(2)
-    cross = lambda r, v: r[0] * v[1] - r[1] * v[0]
+
+    def cross(r: np.ndarray, v: np.ndarray) -> float:
+        return r[0] * v[1] - r[1] * v[0]
+
     total = mh * cross(hip - foot, vhip) + m * cross(trail[0] - foot, trail[1]) + m * cross(lead[0] - foot, lead[1])
     # about the (moving) hip with absolute velocities: the joint impulse passes through the hip
     about_hip = m * cross(trail[0] - hip, trail[1])
@@ -204,8 +209,13 @@ def test_a3_impact_map_conserves_both_angular_momenta():
 
 def test_a4_table1_bounds():
     b = table1_bounds(load_cgb("kreuk2021_initial_guess"))
-    printed = {"leg_mass_kg": (9.28, 17.23), "hip_mass_kg": (37.45, 69.55), "a_m": (0.38, 0.71),
-               "phi1_rad": (0.052, 0.44), "phi2_rad": (0.052, 0.44)}
+    printed = {
+        "leg_mass_kg": (9.28, 17.23),
+        "hip_mass_kg": (37.45, 69.55),
+        "a_m": (0.38, 0.71),
+        "phi1_rad": (0.052, 0.44),
+        "phi2_rad": (0.052, 0.44),
+    }
     for k, (lo, hi) in printed.items():  # to the table's rounding (half a unit of its last digit)
         assert abs(b[k][0] - lo) <= (0.0005 if lo < 0.1 else 0.005) + 1e-12, k
         assert abs(b[k][1] - hi) <= 0.005 + 1e-12, k
@@ -256,7 +266,7 @@ def test_toe_off_state_of_the_shipped_gait():
     assert r.c_hip_m == pytest.approx(-0.0088, abs=1e-4)
     assert r.duration_s == pytest.approx(0.44)
     assert r.z_hs_m == pytest.approx(0.6383, abs=1e-4)
-    assert abs(r.x[-1, 0] + r.x[-1, 1]) < 1e-12           # c_hip makes θ1 + θ2 = 0 at heel strike
+    assert abs(r.x[-1, 0] + r.x[-1, 1]) < 1e-12  # c_hip makes θ1 + θ2 = 0 at heel strike
     s = r.x[:, 0] + r.x[:, 1]
     n = len(s) - 1
     assert s[0] == pytest.approx(0.25, abs=0.01) and s[n // 2] == pytest.approx(0.10, abs=0.01)

@@ -15,7 +15,7 @@ from exo_env.med.env import MedSwingEnv
 from exo_env.med.wrappers import CmgTorqueCommand, NormalizedAction
 
 ENV_ID = "exo_env/MedSwing-v0"
-RECOMMENDATION = ("symmetric and normalized",)           # the checkers' advice for a [0, 5] N·m Box
+RECOMMENDATION = ("symmetric and normalized",)  # the checkers' advice for a [0, 5] N·m Box
 WRAPPER_NOTES = ("different from the unwrapped", "Not able to test alternative render modes")
 
 
@@ -43,8 +43,14 @@ def _checked(env, allowed):
     return [str(w.message) for w in caught if not any(a in str(w.message) for a in allowed)]
 
 
-@pytest.mark.parametrize("kwargs", [{}, {"actuator": "cmg", "noise": "small"},
-                                    {"randomize": {"initial_state": True, "z_ref_range": (0.5, 0.9), "params": True}}])
+@pytest.mark.parametrize(
+    "kwargs",
+    [
+        {},
+        {"actuator": "cmg", "noise": "small"},
+        {"randomize": {"initial_state": True, "z_ref_range": (0.5, 0.9), "params": True}},
+    ],
+)
 def test_checkers(kwargs):
     env = gym.make(ENV_ID, **kwargs).unwrapped
     assert _checked(env, RECOMMENDATION) == []
@@ -108,15 +114,28 @@ def test_actions_clipped_and_reported_non_finite_rejected():
         env.step(np.array([1.0, 2.0]))
 
 
-@pytest.mark.parametrize("kwargs, match", [
-    ({"plant": "nms"}, "plant"), ({"z_ref": -1}, "z_ref"), ({"dt": 0}, "dt"), ({"substeps": 0}, "substeps"),
-    ({"noise": "huge"}, "noise"), ({"noise": {"angle_std": 1}}, "noise"), ({"torque_limits": (3, 1)}, "torque_limits"),
-    ({"disturbance": {"segment": "arm"}}, "segment"), ({"disturbance": {"onset_s": 0.0005}}, "onset_s"),
-    ({"randomize": {"mass": 1}}, "randomize"), ({"reward_weights": (1,)}, "reward_weights"),
-    ({"n_steps": 0}, "n_steps"), ({"slope_rad": 1.0}, "slope_rad"), ({"cgb": "unknown"}, "cgb preset"),
-    ({"actuator": "cmg", "torque_limits": (0, 5)}, "torque_limits"), ({"start_phase": 1.0}, "start_phase"),
-    ({"med_segment": "hip"}, "med_segment"),
-])
+@pytest.mark.parametrize(
+    "kwargs, match",
+    [
+        ({"plant": "nms"}, "plant"),
+        ({"z_ref": -1}, "z_ref"),
+        ({"dt": 0}, "dt"),
+        ({"substeps": 0}, "substeps"),
+        ({"noise": "huge"}, "noise"),
+        ({"noise": {"angle_std": 1}}, "noise"),
+        ({"torque_limits": (3, 1)}, "torque_limits"),
+        ({"disturbance": {"segment": "arm"}}, "segment"),
+        ({"disturbance": {"onset_s": 0.0005}}, "onset_s"),
+        ({"randomize": {"mass": 1}}, "randomize"),
+        ({"reward_weights": (1,)}, "reward_weights"),
+        ({"n_steps": 0}, "n_steps"),
+        ({"slope_rad": 1.0}, "slope_rad"),
+        ({"cgb": "unknown"}, "cgb preset"),
+        ({"actuator": "cmg", "torque_limits": (0, 5)}, "torque_limits"),
+        ({"start_phase": 1.0}, "start_phase"),
+        ({"med_segment": "hip"}, "med_segment"),
+    ],
+)
 def test_invalid_arguments_name_the_argument(kwargs, match):
     with pytest.raises(ValueError, match=match):
         MedSwingEnv(**kwargs)
@@ -157,10 +176,14 @@ def test_pickles_mid_episode():
 def test_random_steps_stay_finite():
     """A short version of the 1e5-step check of ``exo bench env --env med-swing``: random actions
     over all options, disturbances that knock the walker over, no non-finite value anywhere."""
-    configs = [{}, {"actuator": "cmg"}, {"noise": "small", "slope_rad": 0.1},
-               {"disturbance": {"segment": "stance_leg", "amplitude": -400.0}},
-               {"disturbance": {"segment": "hip", "amplitude": 500.0, "duration_s": 0.05}},
-               {"torque_limits": (-5.0, 5.0), "randomize": {"params": True, "initial_state": (0.2, 2.0)}}]
+    configs = [
+        {},
+        {"actuator": "cmg"},
+        {"noise": "small", "slope_rad": 0.1},
+        {"disturbance": {"segment": "stance_leg", "amplitude": -400.0}},
+        {"disturbance": {"segment": "hip", "amplitude": 500.0, "duration_s": 0.05}},
+        {"torque_limits": (-5.0, 5.0), "randomize": {"params": True, "initial_state": (0.2, 2.0)}},
+    ]
     reasons = set()
     for kw in configs:
         env = gym.make(ENV_ID, **kw)

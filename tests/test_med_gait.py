@@ -83,7 +83,7 @@ def test_replay_identity_u0(plant):
     worst_leg = worst_cgb = 0.0
     for k in range(1, 44):
         env2.step(np.array([0.0], np.float32))
-        i = (to + 2 * k) % cycle.n_samples               # 10 ms = two 200 Hz samples
+        i = (to + 2 * k) % cycle.n_samples  # 10 ms = two 200 Hz samples
         p3, p2 = env2._y[0], env2._y[1]
         worst_leg = max(worst_leg, abs(p3 - ang["phi3"][i]), abs((math.pi + p2 - p3) - ang["psi"][i]))
         worst_cgb = max(worst_cgb, *np.abs(env2._x[:2] - sw.x[2 * k, :2]))
@@ -97,7 +97,7 @@ def test_observation_layout_is_the_cgb_plants():
     assert a.observation_space == b.observation_space and a.action_space == b.action_space
     oa, _ = a.reset(seed=0)
     ob, _ = b.reset(seed=0)
-    assert ob[:4] == pytest.approx(oa[:4], abs=2e-2)    # the same toe-off (spline vs central-difference rates)
+    assert ob[:4] == pytest.approx(oa[:4], abs=2e-2)  # the same toe-off (spline vs central-difference rates)
 
 
 # ---------------------------------------------------------------------------- energy balance
@@ -138,23 +138,49 @@ def test_energy_balance_scipy_reference(plant):
         y = s[:4]
         v, tau_h, m_k, qdd = accel(t, y)
         p_joint = tau_h * y[2] + m_k * (y[3] - y[2]) + u * y[3]
-        p_pres = EQ.prescribed_power(y[0], y[1], y[2], y[3], qdd[0], qdd[1], v["xH"][1], v["yH"][1], v["xH"][2],
-                                     v["yH"][2], *v["beta"], *v["l3"], P)
+        p_pres = EQ.prescribed_power(
+            y[0],
+            y[1],
+            y[2],
+            y[3],
+            qdd[0],
+            qdd[1],
+            v["xH"][1],
+            v["yH"][1],
+            v["xH"][2],
+            v["yH"][2],
+            *v["beta"],
+            *v["l3"],
+            P,
+        )
         return [y[2], y[3], qdd[0], qdd[1], p_joint + p_pres]
 
     def energy(t, y):
         v = inputs(t)
-        return EQ.energy(y[0], y[1], y[2], y[3], v["xH"][1], v["yH"][1], v["yH"][0], v["beta"][0], v["beta"][1],
-                         v["l3"][0], v["l3"][1], P)
+        return EQ.energy(
+            y[0],
+            y[1],
+            y[2],
+            y[3],
+            v["xH"][1],
+            v["yH"][1],
+            v["yH"][0],
+            v["beta"][0],
+            v["beta"][1],
+            v["l3"][0],
+            v["l3"][1],
+            P,
+        )
 
     y0 = plant.reference_state(0.0)
     t_end = 0.4
-    sol = solve_ivp(rhs, (0.0, t_end), [*y0, 0.0], method="DOP853", rtol=1e-11, atol=1e-12,
-                    t_eval=np.linspace(0, t_end, 9))
+    sol = solve_ivp(
+        rhs, (0.0, t_end), [*y0, 0.0], method="DOP853", rtol=1e-11, atol=1e-12, t_eval=np.linspace(0, t_end, 9)
+    )
     assert sol.success
     e = np.array([energy(t, s[:4]) for t, s in zip(sol.t, sol.y.T)])
     scale = np.abs(np.diff(e)).max()
-    assert scale > 0.5                                   # J: the balance is not trivially zero
+    assert scale > 0.5  # J: the balance is not trivially zero
     assert np.abs(e - e[0] - sol.y[4]).max() < 1e-7 * max(scale, np.abs(e).max())
 
     # the compiled RK4 on its 0.5 ms input table, against the reference
@@ -162,7 +188,7 @@ def test_energy_balance_scipy_reference(plant):
 
     y = y0.copy()
     G = plant.g_array("shank", 0.0)
-    G[GK.G_ARM_T] = 1e9                                  # no heel event inside this check
+    G[GK.G_ARM_T] = 1e9  # no heel event inside this check
     A = K.new_inputs()
     A[K.A_COMMAND] = u
     GK.advance(y, P, G, plant.T, A, t_end, 1e-3, np.zeros(K.O_SIZE))
@@ -227,11 +253,19 @@ def test_random_actions_stay_finite():
             env.reset()
 
 
-@pytest.mark.parametrize("kwargs, field", [
-    ({"actuator": "cmg"}, "actuator"), ({"n_steps": 2}, "n_steps"), ({"slope_rad": 0.05}, "slope_rad"),
-    ({"disturbance": {"amplitude": 1.0}}, "disturbance"), ({"randomize": {"params": True}}, "params"),
-    ({"t_max": 3.0}, "t_max"), ({"substeps": 5}, "substeps"), ({"med_segment": "foot"}, "med_segment"),
-])
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [
+        ({"actuator": "cmg"}, "actuator"),
+        ({"n_steps": 2}, "n_steps"),
+        ({"slope_rad": 0.05}, "slope_rad"),
+        ({"disturbance": {"amplitude": 1.0}}, "disturbance"),
+        ({"randomize": {"params": True}}, "params"),
+        ({"t_max": 3.0}, "t_max"),
+        ({"substeps": 5}, "substeps"),
+        ({"med_segment": "foot"}, "med_segment"),
+    ],
+)
 def test_invalid_options_name_the_argument(kwargs, field):
     with pytest.raises(ValueError, match=field):
         MedSwingEnv(plant="gait", **kwargs)

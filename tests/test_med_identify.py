@@ -66,11 +66,14 @@ def test_linearisation_equals_the_symbolic_jacobian_of_eq27():
     p = load_cgb("kreuk2021_table2")
     m, mh, a, b, L, g0 = p.leg_mass_kg, p.hip_mass_kg, p.a_m, p.b_m, p.leg_length_m, p.gravity_m_s2
     t1, t2, w1, w2, u = sp.symbols("t1 t2 w1 w2 u")
-    M = sp.Matrix([[mh * L**2 + m * a**2 + m * L**2, -m * b * L * sp.cos(t1 - t2)],
-                   [-m * b * L * sp.cos(t1 - t2), m * b**2]])
+    M = sp.Matrix(
+        [[mh * L**2 + m * a**2 + m * L**2, -m * b * L * sp.cos(t1 - t2)], [-m * b * L * sp.cos(t1 - t2), m * b**2]]
+    )
     C = sp.Matrix([[0, -m * b * L * sp.sin(t1 - t2) * w2], [m * b * L * sp.sin(t1 - t2) * w1, 0]])
     g = sp.Matrix([-(mh * L + m * a + m * L) * sp.sin(t1) * g0, m * b * sp.sin(t2) * g0])
-    u_ank = (mh * L + m * L + m * a) * g0 * sp.cos(t1) * sp.tan(p.phi1_rad) - m * b * g0 * sp.cos(t2) * sp.tan(p.phi2_rad)
+    u_ank = (mh * L + m * L + m * a) * g0 * sp.cos(t1) * sp.tan(p.phi1_rad) - m * b * g0 * sp.cos(t2) * sp.tan(
+        p.phi2_rad
+    )
     u_hip = m * b * g0 * sp.cos(t2) * sp.tan(p.phi2_rad)
     su = sp.Matrix([[1, 1, 0], [0, -1, -1]]) * sp.Matrix([u_ank, u_hip, u])
     f = sp.Matrix([w1, w2, *(M.inv() * (su - C * sp.Matrix([w1, w2]) - g))])

@@ -65,7 +65,10 @@ def test_decision_time_without_a_column_or_a_decision_is_none():
     m = run_metrics(trace)
     assert m["decision_time_us_median"] is None and m["decision_cpu_us_max"] is None
     assert decision_time_metrics([np.nan, np.nan]) == {"decision_time_us_median": None, "decision_time_us_max": None}
-    assert decision_time_metrics([5.0, 1.0, 3.0, 100.0]) == {"decision_time_us_median": 4.0, "decision_time_us_max": 100.0}
+    assert decision_time_metrics([5.0, 1.0, 3.0, 100.0]) == {
+        "decision_time_us_median": 4.0,
+        "decision_time_us_max": 100.0,
+    }
 
 
 def test_negative_decision_time_is_rejected():
@@ -81,9 +84,17 @@ def test_empty_trace_is_rejected():
 
 def _record(controller, scenario, seed, e_pos, switches, valves, t_max=None, terminated=""):
     return {
-        "controller": controller, "scenario": scenario, "seed": seed, "gait": "g", "terminated_by": terminated,
-        "metrics": {"e_pos_rms_deg": e_pos, "n_force_switches": switches, "valve_switches": valves,
-                    "decision_time_us_max": t_max},
+        "controller": controller,
+        "scenario": scenario,
+        "seed": seed,
+        "gait": "g",
+        "terminated_by": terminated,
+        "metrics": {
+            "e_pos_rms_deg": e_pos,
+            "n_force_switches": switches,
+            "valve_switches": valves,
+            "decision_time_us_max": t_max,
+        },
     }
 
 

@@ -22,9 +22,12 @@ def _mismatch_env() -> KneeExoEnv:
 def _plant_values(env: KneeExoEnv) -> dict[str, float]:
     p = env.plant
     values = {
-        "shank_mass_kg": p.leg.shank_mass_kg, "foot_inertia_kg_m2": p.leg.foot_inertia_kg_m2,
-        "knee_friction_nms": p.leg.knee_friction_nms, "dead_volume_m3": p.hydraulics.dead_volume_m3,
-        "valve_dead_time_s": p.hydraulics.valve_dead_time_s, "valve_ramp_time_s": p.hydraulics.valve_ramp_time_s,
+        "shank_mass_kg": p.leg.shank_mass_kg,
+        "foot_inertia_kg_m2": p.leg.foot_inertia_kg_m2,
+        "knee_friction_nms": p.leg.knee_friction_nms,
+        "dead_volume_m3": p.hydraulics.dead_volume_m3,
+        "valve_dead_time_s": p.hydraulics.valve_dead_time_s,
+        "valve_ramp_time_s": p.hydraulics.valve_ramp_time_s,
     }
     values.update({n: getattr(p.contact, n) for n in CONTACT_STIFFNESSES + CONTACT_DAMPINGS})
     return values
@@ -39,8 +42,14 @@ def test_perturbation_is_deterministic_per_seed_and_differs_across_seeds():
     for seed in range(4):
         a.reset(seed=seed)
         seen.append(_plant_values(a))
-    for key in ("shank_mass_kg", "knee_friction_nms", "dead_volume_m3", "valve_dead_time_s", "toe_stiffness_y_n_m",
-                "ankle_damping_x_ns_m"):
+    for key in (
+        "shank_mass_kg",
+        "knee_friction_nms",
+        "dead_volume_m3",
+        "valve_dead_time_s",
+        "toe_stiffness_y_n_m",
+        "ankle_damping_x_ns_m",
+    ):
         assert len({v[key] for v in seen}) == 4, key  # every group varies from seed to seed
     a.reset(seed=4)
     assert _plant_values(a) == _plant_values(b)  # and comes back with its seed
@@ -55,7 +64,8 @@ def test_perturbations_lie_within_their_ranges_and_move_together():
         v = _plant_values(env)
         ratio = {k: v[k] / ref[k] for k in ref if ref[k] != 0}
         groups = {
-            "mass_spread": ("shank_mass_kg", "foot_inertia_kg_m2"), "friction_spread": ("knee_friction_nms",),
+            "mass_spread": ("shank_mass_kg", "foot_inertia_kg_m2"),
+            "friction_spread": ("knee_friction_nms",),
             "dead_volume_spread": ("dead_volume_m3",),
             "valve_timing_spread": ("valve_dead_time_s", "valve_ramp_time_s"),
             "contact_stiffness_spread": CONTACT_STIFFNESSES,

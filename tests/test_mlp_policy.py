@@ -198,7 +198,9 @@ for _ in range(120):
     obs, _, terminated, truncated, _ = env.step(action)
     if terminated or truncated:
         break
-loaded = sorted(m for m, v in sys.modules.items() if v is not None and m.split(".")[0] in ("torch", "stable_baselines3"))
+loaded = sorted(
+    m for m, v in sys.modules.items() if v is not None and m.split(".")[0] in ("torch", "stable_baselines3")
+)
 print(json.dumps({"observations": observations, "actions": actions, "loaded": loaded}))
 """
 
@@ -213,8 +215,9 @@ def test_ppo_runs_without_torch():
 
     seed = 3
     code = textwrap.dedent(NO_TORCH).replace("SEED", str(seed))
-    res = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120,
-                         check=False)
+    res = subprocess.run(
+        [sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, timeout=120, check=False
+    )
     assert res.returncode == 0, res.stderr
     data = json.loads(res.stdout.strip().splitlines()[-1])
     assert data["loaded"] == [] and len(data["actions"]) >= 100
@@ -231,8 +234,20 @@ def test_compare_policy_without_weights_and_torch_says_how_to_export(tmp_path, m
 
     d = _copy_policy(tmp_path, "policy.json", "normalization.json", "policy.zip")
     monkeypatch.setitem(sys.modules, "torch", None)  # find_spec("torch") is None, as in a base install
-    argv = ["compare", "--controllers", "ppo", "--scenarios", "nominal", "--seeds", "1", "--no-figures",
-            "--policy", str(d), "--out", str(tmp_path / "out")]
+    argv = [
+        "compare",
+        "--controllers",
+        "ppo",
+        "--scenarios",
+        "nominal",
+        "--seeds",
+        "1",
+        "--no-figures",
+        "--policy",
+        str(d),
+        "--out",
+        str(tmp_path / "out"),
+    ]
     assert cli.main(argv) == 2
     assert f"python -m agents.mlp_policy {d}" in capsys.readouterr().err
     assert not (tmp_path / "out").exists()
@@ -246,8 +261,10 @@ def test_export_refuses_another_activation(tmp_path):
     pytest.importorskip("torch")
     src = zipfile.ZipFile(DEFAULT_POLICY_DIR / "policy.zip")
     data = json.loads(src.read("data"))
-    for kwargs in ({"net_arch": [64, 64], "activation_fn": {":type:": "<class 'abc.ABCMeta'>"}},
-                   {":type:": "<class 'dict'>", ":serialized:": "gAWV"}):
+    for kwargs in (
+        {"net_arch": [64, 64], "activation_fn": {":type:": "<class 'abc.ABCMeta'>"}},
+        {":type:": "<class 'dict'>", ":serialized:": "gAWV"},
+    ):
         data["policy_kwargs"] = kwargs
         z = tmp_path / "policy.zip"
         with zipfile.ZipFile(z, "w") as out:

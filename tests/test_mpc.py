@@ -15,7 +15,12 @@ import pytest
 
 from baselines.fsa import chamber_volumes_at_knee, hydraulic_arrays
 from baselines.mpc import (
-    DEG2_PER_RAD2, MPCController, brute_force, differential_evolution, mpc_problem, sequence_cost,
+    DEG2_PER_RAD2,
+    MPCController,
+    brute_force,
+    differential_evolution,
+    mpc_problem,
+    sequence_cost,
     stage_accelerations,
 )
 from baselines.pd_fsa import observation_layout
@@ -44,8 +49,21 @@ def random_problem(rng, n_levels=16, nh=2, hold=False):
     switch[:] = rng.uniform(0.0, 1.0, (n_levels, n_levels))
     np.fill_diagonal(switch, 0.0)
     w1, w2 = 10 ** rng.uniform(-2, 1), 10 ** rng.uniform(-1, 1)
-    return dict(forces=forces, k_hyd=k_hyd, ratio=ratio, m_ext=m_ext, phi=phi, dphi=dphi, ref_phi=ref_phi,
-                ref_dphi=ref_dphi, k_prev=k_prev, switch=switch, w1=w1, w2=w2, hold=hold)
+    return dict(
+        forces=forces,
+        k_hyd=k_hyd,
+        ratio=ratio,
+        m_ext=m_ext,
+        phi=phi,
+        dphi=dphi,
+        ref_phi=ref_phi,
+        ref_dphi=ref_dphi,
+        k_prev=k_prev,
+        switch=switch,
+        w1=w1,
+        w2=w2,
+        hold=hold,
+    )
 
 
 def enumerate_costs(p, all_moves=False):
@@ -84,9 +102,21 @@ def test_sequence_cost_matches_the_state_space_model():
             acc_first, acc_later = compiled_inputs(p)
             costs = enumerate_costs(p, all_moves=True)
             for seq in list(costs)[:: max(1, len(costs) // 50)]:
-                c = sequence_cost(np.array(seq), p["phi"], p["dphi"], acc_first, acc_later, p["ref_phi"],
-                                  p["ref_dphi"], p["switch"], p["k_prev"], True, p["w1"] * DEG2_PER_RAD2,
-                                  p["w2"], TS)
+                c = sequence_cost(
+                    np.array(seq),
+                    p["phi"],
+                    p["dphi"],
+                    acc_first,
+                    acc_later,
+                    p["ref_phi"],
+                    p["ref_dphi"],
+                    p["switch"],
+                    p["k_prev"],
+                    True,
+                    p["w1"] * DEG2_PER_RAD2,
+                    p["w2"],
+                    TS,
+                )
                 assert c == pytest.approx(costs[seq], rel=1e-10, abs=1e-12)
 
 
@@ -95,8 +125,21 @@ def test_weights_are_per_degree_squared_and_per_rad_s_squared():
     acc = np.zeros(1)
     switch = np.zeros((1, 1))
     seq = np.zeros(1, dtype=np.int64)
-    c = sequence_cost(seq, 1.0, 0.0, acc, acc, np.array([1.0 + math.radians(1.0)]), np.array([0.0]), switch, 0,
-                      False, 10.0 * DEG2_PER_RAD2, 1.0, TS)
+    c = sequence_cost(
+        seq,
+        1.0,
+        0.0,
+        acc,
+        acc,
+        np.array([1.0 + math.radians(1.0)]),
+        np.array([0.0]),
+        switch,
+        0,
+        False,
+        10.0 * DEG2_PER_RAD2,
+        1.0,
+        TS,
+    )
     assert c == pytest.approx(10.0)
     c = sequence_cost(seq, 1.0, 0.0, acc, acc, np.array([1.0]), np.array([1.0]), switch, 0, False, 0.0, 3.0, TS)
     assert c == pytest.approx(3.0)
@@ -114,8 +157,21 @@ def test_brute_force_on_a_two_level_case_by_hand(switch_cost, expected, cost):
     acc = np.array([-100.0, 100.0])
     switch = np.array([[0.0, switch_cost], [switch_cost, 0.0]])
     best = np.zeros(2, dtype=np.int64)
-    c = brute_force(1.0, 0.0, acc, acc, np.array([1.0, 1.01]), np.array([1.0, 1.5]), switch, 0, False,
-                    1.0 * DEG2_PER_RAD2, 1.0, TS, best)
+    c = brute_force(
+        1.0,
+        0.0,
+        acc,
+        acc,
+        np.array([1.0, 1.01]),
+        np.array([1.0, 1.5]),
+        switch,
+        0,
+        False,
+        1.0 * DEG2_PER_RAD2,
+        1.0,
+        TS,
+        best,
+    )
     assert tuple(best) == expected
     assert c == pytest.approx(cost, abs=1e-4)
 
@@ -130,8 +186,21 @@ def test_brute_force_returns_the_exact_minimiser(nh, all_moves):
         p = random_problem(rng, nh=nh, hold=bool(rng.integers(2)))
         acc_first, acc_later = compiled_inputs(p)
         best = np.zeros(nh, dtype=np.int64)
-        cost = brute_force(p["phi"], p["dphi"], acc_first, acc_later, p["ref_phi"], p["ref_dphi"], p["switch"],
-                           p["k_prev"], all_moves, p["w1"] * DEG2_PER_RAD2, p["w2"], TS, best)
+        cost = brute_force(
+            p["phi"],
+            p["dphi"],
+            acc_first,
+            acc_later,
+            p["ref_phi"],
+            p["ref_dphi"],
+            p["switch"],
+            p["k_prev"],
+            all_moves,
+            p["w1"] * DEG2_PER_RAD2,
+            p["w2"],
+            TS,
+            best,
+        )
         costs = enumerate_costs(p, all_moves)
         expected = min(costs, key=lambda s: (costs[s], s))  # ties: the lexicographically first
         assert cost == pytest.approx(costs[expected], rel=1e-10)
@@ -144,8 +213,20 @@ def test_de_never_beats_brute_force_on_random_states():
     for _ in range(300):
         p = random_problem(rng, nh=2)
         acc_first, acc_later = compiled_inputs(p)
-        args = (p["phi"], p["dphi"], acc_first, acc_later, p["ref_phi"], p["ref_dphi"], p["switch"], p["k_prev"],
-                False, p["w1"] * DEG2_PER_RAD2, p["w2"], TS)
+        args = (
+            p["phi"],
+            p["dphi"],
+            acc_first,
+            acc_later,
+            p["ref_phi"],
+            p["ref_dphi"],
+            p["switch"],
+            p["k_prev"],
+            False,
+            p["w1"] * DEG2_PER_RAD2,
+            p["w2"],
+            TS,
+        )
         best_bf = np.zeros(2, dtype=np.int64)
         c_bf = brute_force(*args, best_bf)
         best_de = np.zeros(2, dtype=np.int64)
@@ -183,9 +264,27 @@ def test_de_population_keeps_levels_in_range_with_three_rails():
         p = random_problem(rng, n_levels=81, nh=3)
         acc_first, acc_later = compiled_inputs(p)
         best = np.zeros(3, dtype=np.int64)
-        differential_evolution(p["phi"], p["dphi"], acc_first, acc_later, p["ref_phi"], p["ref_dphi"], p["switch"],
-                               p["k_prev"], False, p["w1"] * DEG2_PER_RAD2, p["w2"], TS,
-                               np.full(3, p["k_prev"], dtype=np.int64), 6, 0.7, 0.9, 200, state, best)
+        differential_evolution(
+            p["phi"],
+            p["dphi"],
+            acc_first,
+            acc_later,
+            p["ref_phi"],
+            p["ref_dphi"],
+            p["switch"],
+            p["k_prev"],
+            False,
+            p["w1"] * DEG2_PER_RAD2,
+            p["w2"],
+            TS,
+            np.full(3, p["k_prev"], dtype=np.int64),
+            6,
+            0.7,
+            0.9,
+            200,
+            state,
+            best,
+        )
         assert np.all((best >= 0) & (best < 81))
 
 
@@ -207,8 +306,26 @@ def test_problem_from_observation_uses_the_leg_model_and_measurements(env):
     acc_first, acc_later, vol = np.empty(n_lv), np.empty(n_lv), np.empty(4)
     ref_phi, ref_dphi, switch = np.empty(2), np.empty(2), np.zeros((n_lv, n_lv))
     H, rails, beta0 = hydraulic_arrays(d.hydraulics)
-    k_prev = mpc_problem(obs, ix, ctl._Q, ctl._L, ctl._T, H, ctl._forces, ctl._commands, rails, beta0, 2,
-                         ctl._level_of_code, vol, acc_first, acc_later, ref_phi, ref_dphi, switch)
+    k_prev = mpc_problem(
+        obs,
+        ix,
+        ctl._Q,
+        ctl._L,
+        ctl._T,
+        H,
+        ctl._forces,
+        ctl._commands,
+        rails,
+        beta0,
+        2,
+        ctl._level_of_code,
+        vol,
+        acc_first,
+        acc_later,
+        ref_phi,
+        ref_dphi,
+        switch,
+    )
     k_hyd = linear_knee_gain(g("foot_angle"), g("shank_angle"), d.leg)
     expected = k_hyd * (g("transmission_ratio") * d.force_levels.forces_n + g("ext_torque"))
     np.testing.assert_allclose(acc_first, expected, rtol=1e-5)
@@ -253,10 +370,21 @@ def test_controller_decision_matches_brute_force_on_the_observation(env):
     switch = np.zeros((16, 16))
     k_prev = d.force_levels.index_of(prev_cmd)
     switch[k_prev] = [0.5 * switching_energy(prev_cmd, c, vol, d.hydraulics) for c in d.force_levels.commands]
-    p = dict(forces=d.force_levels.forces_n, k_hyd=k_hyd, ratio=g("transmission_ratio"), m_ext=g("ext_torque"),
-             phi=g("shank_angle"), dphi=g("shank_rate"), ref_phi=[g("shank_angle_ref_p1"), g("shank_angle_ref_p2")],
-             ref_dphi=[g("shank_rate_ref_p1"), g("shank_rate_ref_p2")], k_prev=k_prev, switch=switch, w1=0.2,
-             w2=2.0, hold=False)
+    p = dict(
+        forces=d.force_levels.forces_n,
+        k_hyd=k_hyd,
+        ratio=g("transmission_ratio"),
+        m_ext=g("ext_torque"),
+        phi=g("shank_angle"),
+        dphi=g("shank_rate"),
+        ref_phi=[g("shank_angle_ref_p1"), g("shank_angle_ref_p2")],
+        ref_dphi=[g("shank_rate_ref_p1"), g("shank_rate_ref_p2")],
+        k_prev=k_prev,
+        switch=switch,
+        w1=0.2,
+        w2=2.0,
+        hold=False,
+    )
     costs = enumerate_costs(p)
     best = min(costs, key=costs.get)
     assert costs[tuple(seq)] == pytest.approx(costs[best], rel=1e-5)
@@ -281,9 +409,15 @@ def test_horizon_needs_preview_steps():
 
 @pytest.mark.parametrize(
     "kwargs, match",
-    [(dict(optimizer="newton"), "optimizer"), (dict(horizon=0), "horizon"), (dict(w_angle=-1.0), "w_angle"),
-     (dict(de_population=3), "de_population"), (dict(ext_torque_model="x"), "ext_torque_model"),
-     (dict(knee_gain=0.0), "knee_gain"), (dict(horizon=5), "brute force")],
+    [
+        (dict(optimizer="newton"), "optimizer"),
+        (dict(horizon=0), "horizon"),
+        (dict(w_angle=-1.0), "w_angle"),
+        (dict(de_population=3), "de_population"),
+        (dict(ext_torque_model="x"), "ext_torque_model"),
+        (dict(knee_gain=0.0), "knee_gain"),
+        (dict(horizon=5), "brute force"),
+    ],
 )
 def test_bad_parameters_are_rejected(kwargs, match):
     with pytest.raises(ValueError, match=match):
@@ -297,8 +431,11 @@ def test_act_before_reset_is_an_error():
 
 # ------------------------------------------------------------------------------------- registry
 def test_registry_names_and_errors():
-    assert {"pd-fsa1", "pd-fsa2", "mpc-brute", "mpc-de", "mpc-long"} <= set(CONTROLLERS) <= {
-        "pd-fsa1", "pd-fsa2", "mpc-brute", "mpc-de", "mpc-long", "ppo"}  # ppo: with a shipped policy and the RL extras
+    assert (
+        {"pd-fsa1", "pd-fsa2", "mpc-brute", "mpc-de", "mpc-long"}
+        <= set(CONTROLLERS)
+        <= {"pd-fsa1", "pd-fsa2", "mpc-brute", "mpc-de", "mpc-long", "ppo"}
+    )  # ppo: with a shipped policy and the RL extras
     for name in CONTROLLERS:
         ctl = make_controller(name)
         assert ctl.name == name

@@ -50,7 +50,8 @@ def _enumerate(p: dict) -> tuple[float, np.ndarray]:
     for n in range(nh):
         # every prefix (rows) times every level of step n (columns), flattened prefix-major
         x = (x @ p["phi"][n].reshape(2, 2).T + np.outer(f_old, p["a"][n]) + p["w"][n])[:, None, :] + (
-            forces_n[n][None, :, None] * p["b"][n][None, None, :])
+            forces_n[n][None, :, None] * p["b"][n][None, None, :]
+        )
         x = x.reshape(-1, 2)
         dp = p_lev[None, :, :] - p_lev[prev][:, None, :]
         step = (dp * dp) @ sw_w[0] + (np.maximum(dp, 0.0) * p_lev[None, :, :]) @ sw_w[1] + p["lev_cost"][n][None, :]
@@ -114,10 +115,12 @@ def _closed_form(k: float, d: float, j: float, ts: float) -> tuple[np.ndarray, n
     wd = w * math.sqrt(1 - z * z)
     ex = math.exp(-z * w * ts)
     c, s = math.cos(wd * ts), math.sin(wd * ts)
-    phi = np.array([
-        [ex * (c + z * w / wd * s), ex * s / wd],
-        [-ex * w * w / wd * s, ex * (c - z * w / wd * s)],
-    ])
+    phi = np.array(
+        [
+            [ex * (c + z * w / wd * s), ex * s / wd],
+            [-ex * w * w / wd * s, ex * (c - z * w / wd * s)],
+        ]
+    )
     # unit step of u: e(t) = (1 - ex (c + zw/wd s)) / w², ė = ex s / wd
     step = np.array([(1 - ex * (c + z * w / wd * s)) / (w * w), ex * s / wd])
     return phi, step

@@ -50,8 +50,13 @@ def test_full_beam_equals_exhaustive_enumeration():
             for c3 in commands:
                 env.set_state(s2)
                 i3 = env.step(c3)[4]
-                cost = (_step_cost(i1) + _step_cost(i2) + _step_cost(i3) + W_SW * i3["n_force_switches"]
-                        + W_E * i3["energy_in"])
+                cost = (
+                    _step_cost(i1)
+                    + _step_cost(i2)
+                    + _step_cost(i3)
+                    + W_SW * i3["n_force_switches"]
+                    + W_E * i3["energy_in"]
+                )
                 if cost < best:
                     best, best_seq = cost, (c1, c2, c3)
     res = beam_search(env, W_SW, W_E, beam=256, per_level=256, n_steps=3)
@@ -94,8 +99,10 @@ def test_oracle_run_files_and_fronts(tmp_path):
     for p in doc["points"]:
         # the reported metrics are the replay's: recompute the RMS error from env.step here
         env.reset(seed=0)
-        errs = [0.0] + [math.degrees(i["shank_angle"] - i["shank_angle_ref"])
-                        for i in (env.step(np.asarray(c))[4] for c in p["commands"])]
+        errs = [0.0] + [
+            math.degrees(i["shank_angle"] - i["shank_angle_ref"])
+            for i in (env.step(np.asarray(c))[4] for c in p["commands"])
+        ]
         assert p["metrics"]["e_pos_rms_deg"] == pytest.approx(math.sqrt(np.mean(np.square(errs))), rel=1e-12)
         assert p["search_cost"] == pytest.approx(p["replay_cost"], rel=1e-12)
     paths = write_oracle(doc, tmp_path, figure=False)
@@ -125,16 +132,51 @@ def test_cli_oracle_then_compare_shows_the_bound(tmp_path, capsys):
     from exo_env import cli
 
     odir = tmp_path / "o"
-    argv = ["oracle", "--switch-weights", "0", "3", "--energy-weights", "--beam", "4", "--per-level", "2",
-            "--steps", "6", "--jobs", "1", "--no-figures", "--out", str(odir)]
+    argv = [
+        "oracle",
+        "--switch-weights",
+        "0",
+        "3",
+        "--energy-weights",
+        "--beam",
+        "4",
+        "--per-level",
+        "2",
+        "--steps",
+        "6",
+        "--jobs",
+        "1",
+        "--no-figures",
+        "--out",
+        str(odir),
+    ]
     assert cli.main(argv) == 0
     out = capsys.readouterr().out
     assert "[2/2]" in out and "switches front" in out
     assert cli.main(argv) == 2  # refuses to overwrite without --overwrite
     capsys.readouterr()
     cdir = tmp_path / "c"
-    assert cli.main(["compare", "--controllers", "nearest-level", "--scenarios", "no-noise", "--seeds", "1",
-                     "--jobs", "1", "--no-figures", "--oracle", str(odir / "oracle.json"), "--out", str(cdir)]) == 0
+    assert (
+        cli.main(
+            [
+                "compare",
+                "--controllers",
+                "nearest-level",
+                "--scenarios",
+                "no-noise",
+                "--seeds",
+                "1",
+                "--jobs",
+                "1",
+                "--no-figures",
+                "--oracle",
+                str(odir / "oracle.json"),
+                "--out",
+                str(cdir),
+            ]
+        )
+        == 0
+    )
     md = (cdir / "summary.md").read_text()
     assert "## Oracle bound" in md and "not a controller" in md and "`nearest-level` | `no-noise`" in md
     agg = json.loads((cdir / "aggregate.json").read_text())
@@ -144,7 +186,25 @@ def test_cli_oracle_then_compare_shows_the_bound(tmp_path, capsys):
     doc["gait"] = "another_gait"
     (tmp_path / "other.json").write_text(json.dumps(doc))
     capsys.readouterr()
-    assert cli.main(["compare", "--controllers", "nearest-level", "--scenarios", "no-noise", "--seeds", "1",
-                     "--jobs", "1", "--no-figures", "--oracle", str(tmp_path / "other.json"),
-                     "--out", str(tmp_path / "c2")]) == 2
+    assert (
+        cli.main(
+            [
+                "compare",
+                "--controllers",
+                "nearest-level",
+                "--scenarios",
+                "no-noise",
+                "--seeds",
+                "1",
+                "--jobs",
+                "1",
+                "--no-figures",
+                "--oracle",
+                str(tmp_path / "other.json"),
+                "--out",
+                str(tmp_path / "c2"),
+            ]
+        )
+        == 2
+    )
     assert "another_gait" in capsys.readouterr().err

@@ -29,10 +29,25 @@ def env():
 
 def synthetic_obs(description, **values):
     """An observation vector with the named measurements set (others: plausible defaults)."""
-    base = dict(shank_angle=1.45, shank_rate=0.3, shank_angle_ref=1.46, shank_rate_ref=0.25, shank_accel_ref=-4.0,
-                knee_torque_ref=12.0, knee_angle=math.radians(170), knee_rate=0.1, knee_rate_ref=0.2,
-                foot_angle=0.4, transmission_ratio=0.085, ext_torque=-20.0, torque_sensor=1.0,
-                valve_a=0, valve_b=0, valve_c=0, valve_d=0)
+    base = dict(
+        shank_angle=1.45,
+        shank_rate=0.3,
+        shank_angle_ref=1.46,
+        shank_rate_ref=0.25,
+        shank_accel_ref=-4.0,
+        knee_torque_ref=12.0,
+        knee_angle=math.radians(170),
+        knee_rate=0.1,
+        knee_rate_ref=0.2,
+        foot_angle=0.4,
+        transmission_ratio=0.085,
+        ext_torque=-20.0,
+        torque_sensor=1.0,
+        valve_a=0,
+        valve_b=0,
+        valve_c=0,
+        valve_d=0,
+    )
     base.update(values)
     names = description.observation_names
     obs = np.zeros(len(names), dtype=np.float32)
@@ -85,8 +100,9 @@ def test_no_sensor_reference_mode_is_reference_torque_plus_friction(env):
 def test_lowpass_filters_the_pd_at_the_control_period(env):
     d = env.describe()
     tau = 0.0458
-    ctl = PDFSAController("fsa1", kp=500.0, kd=0.0, lowpass_tau_s=tau, accel_feedforward=False,
-                          torque_compensation=False)
+    ctl = PDFSAController(
+        "fsa1", kp=500.0, kd=0.0, lowpass_tau_s=tau, accel_feedforward=False, torque_compensation=False
+    )
     ctl.reset(0, d)
     a = math.exp(-d.dt / tau)
     errors = [0.0, 0.02, 0.02, 0.02, -0.01]
@@ -104,11 +120,22 @@ def test_force_reference_by_hand(env):
     (first call: the low-pass starts at its input). With K_hyd = 2 kg⁻¹m⁻² fixed, φ̈2* = -4 rad/s²
     and a measured M_ext = -20 N·m at dz1/dψ = 0.085 m/rad: (-4/2 + 20)/0.085 = 211.76 N more."""
     d = env.describe()
-    obs = synthetic_obs(d, shank_angle=1.4, shank_angle_ref=1.5, shank_rate=0.25, shank_rate_ref=0.75,
-                        shank_accel_ref=-4.0, ext_torque=-20.0, transmission_ratio=0.085, torque_sensor=1.0)
-    cases = [({"torque_compensation": False, "accel_feedforward": False}, 100.0),
-             ({"torque_compensation": False, "accel_feedforward": False, "pd_domain": "torque"}, 100.0 / 0.085),
-             ({"knee_gain": 2.0}, 100.0 + 18.0 / 0.085)]
+    obs = synthetic_obs(
+        d,
+        shank_angle=1.4,
+        shank_angle_ref=1.5,
+        shank_rate=0.25,
+        shank_rate_ref=0.75,
+        shank_accel_ref=-4.0,
+        ext_torque=-20.0,
+        transmission_ratio=0.085,
+        torque_sensor=1.0,
+    )
+    cases = [
+        ({"torque_compensation": False, "accel_feedforward": False}, 100.0),
+        ({"torque_compensation": False, "accel_feedforward": False, "pd_domain": "torque"}, 100.0 / 0.085),
+        ({"knee_gain": 2.0}, 100.0 + 18.0 / 0.085),
+    ]
     for kwargs, expected in cases:
         ctl = PDFSAController("fsa1", kp=800.0, kd=40.0, **kwargs)
         ctl.reset(0, d)
@@ -118,8 +145,16 @@ def test_force_reference_by_hand(env):
 
 # The default 2-rail table (Table 3.1 areas, 1.01325 / 200 bar), by hand: F = Σ ± p A per command
 # (A, B, C, D), e.g. (1,0,0,0): 200e5·5.03e-5 - 101325·2.2e-5 + ½·101325·(2.2e-5 - 5.03e-5) = 1002.34 N.
-LEVELS_BY_HAND = {(0, 1, 1, 0): -217.45, (0, 0, 0, 0): 1.43, (1, 1, 0, 1): 64.11, (0, 0, 1, 0): 220.32,
-                  (1, 1, 1, 1): 283.00, (1, 1, 1, 0): 783.45, (1, 0, 0, 0): 1002.34, (1, 0, 1, 0): 1221.22}
+LEVELS_BY_HAND = {
+    (0, 1, 1, 0): -217.45,
+    (0, 0, 0, 0): 1.43,
+    (1, 1, 0, 1): 64.11,
+    (0, 0, 1, 0): 220.32,
+    (1, 1, 1, 1): 283.00,
+    (1, 1, 1, 0): 783.45,
+    (1, 0, 0, 0): 1002.34,
+    (1, 0, 1, 0): 1221.22,
+}
 
 
 def test_hand_level_table_is_the_environments(env):
@@ -135,8 +170,9 @@ def test_fsa1_penalty_decision_by_hand(env):
     d = env.describe()
     obs = synthetic_obs(d, shank_angle=1.4, shank_angle_ref=1.5, shank_rate=0.5, shank_rate_ref=0.5, valve_a=1)
     for w, expected in ((80.0, (1, 1, 1, 0)), (90.0, (1, 0, 0, 0))):
-        ctl = PDFSAController("fsa1", kp=8500.0, kd=0.0, fsa1_weight_n=w, torque_compensation=False,
-                              accel_feedforward=False)
+        ctl = PDFSAController(
+            "fsa1", kp=8500.0, kd=0.0, fsa1_weight_n=w, torque_compensation=False, accel_feedforward=False
+        )
         ctl.reset(0, d)
         assert tuple(ctl.act(obs)) == expected, w
         assert ctl.last_force_reference_n == pytest.approx(850.0, rel=1e-6)
@@ -152,10 +188,19 @@ def test_fsa2_decision_by_hand_uses_the_switching_energy_at_the_measured_knee_an
     Of (previous, k-, k+) the smallest force error is k- (98.6 N against 317.5 N and 120.3 N), though
     the nearest level is (1,1,0,1): FSA2 trades 63 N of force error for 0.48 J."""
     d = env.describe()
-    obs = synthetic_obs(d, shank_angle=1.4, shank_angle_ref=1.5, shank_rate=0.25, shank_rate_ref=0.75,
-                        knee_angle=math.radians(160.0), valve_b=1, valve_c=1)
-    ctl = PDFSAController("fsa2", kp=800.0, kd=40.0, force_band_n=250.0, torque_compensation=False,
-                          accel_feedforward=False)
+    obs = synthetic_obs(
+        d,
+        shank_angle=1.4,
+        shank_angle_ref=1.5,
+        shank_rate=0.25,
+        shank_rate_ref=0.75,
+        knee_angle=math.radians(160.0),
+        valve_b=1,
+        valve_c=1,
+    )
+    ctl = PDFSAController(
+        "fsa2", kp=800.0, kd=40.0, force_band_n=250.0, torque_compensation=False, accel_feedforward=False
+    )
     ctl.reset(0, d)
     assert tuple(ctl.act(obs)) == (0, 0, 0, 0)
     assert ctl.last_force_reference_n == pytest.approx(100.0, rel=1e-6)
@@ -165,8 +210,9 @@ def test_fsa2_decision_by_hand_uses_the_switching_energy_at_the_measured_knee_an
     for cmd, e_sh in (((0, 0, 0, 0), 0.4919), ((1, 1, 0, 1), 0.9719), ((0, 0, 1, 0), 0.2808), ((1, 1, 1, 1), 0.7608)):
         assert ctl._esh[levels.index_of(np.array(cmd))] == pytest.approx(e_sh, abs=1e-4)
     # a band too narrow to reach (0,0,0,0) (below 100 - 98.57 N) leaves the nearest level
-    ctl = PDFSAController("fsa2", kp=800.0, kd=40.0, force_band_n=90.0, torque_compensation=False,
-                          accel_feedforward=False)
+    ctl = PDFSAController(
+        "fsa2", kp=800.0, kd=40.0, force_band_n=90.0, torque_compensation=False, accel_feedforward=False
+    )
     ctl.reset(0, d)
     assert tuple(ctl.act(obs)) == (1, 1, 0, 1)
 
@@ -219,9 +265,14 @@ def test_thesis_table_4_2_follows_from_force_domain_gains():
 
 @pytest.mark.parametrize(
     "kwargs, match",
-    [(dict(fsa="fsa3"), "fsa"), (dict(kp=-1.0), "kp"), (dict(force_band_n=math.nan), "force_band_n"),
-     (dict(pd_domain="x"), "pd_domain"), (dict(no_sensor_ext_torque="x"), "no_sensor_ext_torque"),
-     (dict(knee_gain=-2.0), "knee_gain")],
+    [
+        (dict(fsa="fsa3"), "fsa"),
+        (dict(kp=-1.0), "kp"),
+        (dict(force_band_n=math.nan), "force_band_n"),
+        (dict(pd_domain="x"), "pd_domain"),
+        (dict(no_sensor_ext_torque="x"), "no_sensor_ext_torque"),
+        (dict(knee_gain=-2.0), "knee_gain"),
+    ],
 )
 def test_bad_parameters_are_rejected(kwargs, match):
     with pytest.raises(ValueError, match=match):

@@ -40,8 +40,7 @@ def _chamber_energies(p_chamber: float, rail: int, duration_s: float = 1e-3, n: 
     flows, work, y_mean = np.zeros(3), np.zeros(3), np.zeros(3)
     K._chamber_interval(S, i, y, 1.0, 1.0, n, duration_s / n, 0.0, 0.01, hist, rails, H, flows, y_mean, work)
     assert abs(S[K.S_P + i] - p_chamber) < 1e-4 * p_chamber  # the pressure (and so the flow) held
-    return {"in": S[K.S_E_IN], "drawn": S[K.S_E_GROSS], "returned": S[K.S_E_RETURN],
-            "throttle": S[K.S_E_THROTTLE]}
+    return {"in": S[K.S_E_IN], "drawn": S[K.S_E_GROSS], "returned": S[K.S_E_RETURN], "throttle": S[K.S_E_THROTTLE]}
 
 
 @pytest.mark.parametrize(
@@ -89,8 +88,9 @@ def test_force_classes_count_distinct_forces_exactly():
     areas = [Fraction("5.03e-5"), Fraction("2.20e-5"), Fraction("2.20e-5"), Fraction("5.03e-5")]
     signs = [Fraction(1), Fraction(-1), Fraction(1, 2), Fraction(-1, 2)]
     rails = [Fraction("1.01325"), (Fraction("1.01325") + 200) / 2, Fraction(200)]
-    forces = {sum(s * a * rails[k] for s, a, k in zip(signs, areas, cmd))
-              for cmd in itertools.product(range(3), repeat=4)}
+    forces = {
+        sum(s * a * rails[k] for s, a, k in zip(signs, areas, cmd)) for cmd in itertools.product(range(3), repeat=4)
+    }
     assert len(forces) == 49
     env = KneeExoEnv(pressure_rails=3)
     assert env.plant.levels.n_levels == 81 and env.plant.n_force_classes == 49
@@ -139,8 +139,9 @@ def test_three_rail_energy_balance_closes():
         if truncated:
             break
     S = env._S
-    balance = (stored_energy(S, env.plant) - stored_energy(S0, env.plant) + S[K.S_W_MECH] + S[K.S_E_THROTTLE]
-               + S[K.S_E_RETURN])
+    balance = (
+        stored_energy(S, env.plant) - stored_energy(S0, env.plant) + S[K.S_W_MECH] + S[K.S_E_THROTTLE] + S[K.S_E_RETURN]
+    )
     assert S[K.S_E_GROSS] > 10.0
     assert abs(S[K.S_E_IN] - balance) <= 0.01 * S[K.S_E_GROSS], (S[K.S_E_IN], balance, S[K.S_E_GROSS])
     assert abs(S[K.S_E_RETURN]) < 0.02 * S[K.S_E_GROSS]  # 1 atm × the oil volume sent to the tank

@@ -171,8 +171,9 @@ def test_duplicate_yaml_key_is_an_error(tmp_path):
         HydraulicParams.load(str(path))
 
 
-@pytest.mark.parametrize("kwargs", [{"contact": "no_such_contact"}, {"leg": "no_such_leg"},
-                                    {"transmission": "no_such_transmission"}])
+@pytest.mark.parametrize(
+    "kwargs", [{"contact": "no_such_contact"}, {"leg": "no_such_leg"}, {"transmission": "no_such_transmission"}]
+)
 def test_missing_configuration_file_is_an_error(kwargs):
     name = next(iter(kwargs.values()))
     with pytest.raises(ConfigError, match=name):
@@ -263,8 +264,15 @@ def test_numpy_scalars_accepted_like_python_numbers(kwargs):
 
 @pytest.mark.parametrize(
     "action",
-    [[2**70, 0, 0, 0], np.array([2**70, 0, 0, 0], dtype=object), ["a", "b", "c", "d"], "0000",
-     [1 + 0j, 0, 0, 0], np.array([0, 1, 1, 0], dtype=complex), [None, 0, 0, 0]],
+    [
+        [2**70, 0, 0, 0],
+        np.array([2**70, 0, 0, 0], dtype=object),
+        ["a", "b", "c", "d"],
+        "0000",
+        [1 + 0j, 0, 0, 0],
+        np.array([0, 1, 1, 0], dtype=complex),
+        [None, 0, 0, 0],
+    ],
     ids=repr,
 )
 def test_bad_actions_name_the_action(env, action):
@@ -311,8 +319,12 @@ def test_gait_check_rejects_leg_params_the_env_rejects(tmp_path, capsys):
 
 def test_yaml_numbers_in_configs_directory_all_load():
     # the shipped configuration files stay within the ranges
-    for sub, group in (("hydraulics", HydraulicParams), ("transmission", TransmissionParams),
-                       ("leg", LegParams), ("contact", ContactParams)):
+    for sub, group in (
+        ("hydraulics", HydraulicParams),
+        ("transmission", TransmissionParams),
+        ("leg", LegParams),
+        ("contact", ContactParams),
+    ):
         for path in sorted((CONFIG_DIR / sub).glob("*.yaml")):
             group.load(str(path))
 

@@ -19,8 +19,11 @@ from exo_env.trace import flatten_info
 def _tracking(env: KneeExoEnv, obs: np.ndarray) -> np.ndarray:
     """Reference knee torque plus PD on the measured shank angle, on the nearest force level."""
     g = lambda name: float(obs[env.observation_names.index(name)])  # noqa: E731
-    torque = g("knee_torque_ref") + 500.0 * (g("shank_angle_ref") - g("shank_angle")) + 20.0 * (
-        g("shank_rate_ref") - g("shank_rate"))
+    torque = (
+        g("knee_torque_ref")
+        + 500.0 * (g("shank_angle_ref") - g("shank_angle"))
+        + 20.0 * (g("shank_rate_ref") - g("shank_rate"))
+    )
     levels = env.plant.levels
     return levels.commands[int(np.argmin(np.abs(levels.forces_n - torque / max(g("transmission_ratio"), 1e-3))))]
 
@@ -89,10 +92,13 @@ def test_pickled_snapshot_restores_into_a_fresh_environment():
     _assert_same(first, _run(fresh, 65))
 
 
-@pytest.mark.parametrize("randomize", [
-    {"mass_spread": 0.2, "friction_spread": 0.3, "cadence": (0.9, 1.1)},
-    dict(MISMATCH_SPREADS),  # hydraulics and contact rebuilt too
-])
+@pytest.mark.parametrize(
+    "randomize",
+    [
+        {"mass_spread": 0.2, "friction_spread": 0.3, "cadence": (0.9, 1.1)},
+        dict(MISMATCH_SPREADS),  # hydraulics and contact rebuilt too
+    ],
+)
 def test_restore_rebuilds_a_randomised_plant(randomize):
     kw = {"randomize": randomize}
     env = KneeExoEnv(**kw)
@@ -109,8 +115,10 @@ def test_restore_rebuilds_a_randomised_plant(randomize):
     _assert_same(first, _run(other, 50))
 
 
-@pytest.mark.parametrize("kwargs, field", [({"dt": 0.005}, "dt"), ({"pressure_rails": 3}, "rail_pressures_bar"),
-                                          ({"noise": "none"}, "noise")])
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [({"dt": 0.005}, "dt"), ({"pressure_rails": 3}, "rail_pressures_bar"), ({"noise": "none"}, "noise")],
+)
 def test_a_snapshot_of_another_configuration_is_refused(kwargs, field):
     env = KneeExoEnv()
     env.reset(seed=0)

@@ -131,8 +131,16 @@ def test_ratio_equals_low_and_high_values_far_from_the_transition() -> None:
 
 @pytest.mark.parametrize(
     "params",
-    [PARAMS, TransmissionParams(ratio_low_m_rad=0.03, ratio_high_m_rad=0.1, transition_knee_angle_deg=150.0,
-                                transition_width_deg=10.0, mid_stroke_knee_angle_deg=140.0)],
+    [
+        PARAMS,
+        TransmissionParams(
+            ratio_low_m_rad=0.03,
+            ratio_high_m_rad=0.1,
+            transition_knee_angle_deg=150.0,
+            transition_width_deg=10.0,
+            mid_stroke_knee_angle_deg=140.0,
+        ),
+    ],
     ids=["default", "wide-step"],
 )
 def test_z1_is_the_integral_of_the_ratio(params: TransmissionParams) -> None:
@@ -145,8 +153,15 @@ def test_z1_is_the_integral_of_the_ratio(params: TransmissionParams) -> None:
 
     for deg in (80.0, 110.0, 150.0, 154.0, 156.0, 170.0, 185.0, 200.0):
         psi = math.radians(deg)
-        integral, _ = quad(ratio, psi_c, psi, epsabs=1e-13, epsrel=1e-12, limit=200,
-                           points=[math.radians(params.transition_knee_angle_deg)])
+        integral, _ = quad(
+            ratio,
+            psi_c,
+            psi,
+            epsabs=1e-13,
+            epsrel=1e-12,
+            limit=200,
+            points=[math.radians(params.transition_knee_angle_deg)],
+        )
         assert transmission(psi, T)[0] == pytest.approx(0.5 * STROKE + integral, abs=1e-10)
 
 

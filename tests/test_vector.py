@@ -27,8 +27,12 @@ N = 3
 SEED = 11
 N_STEPS = 300
 RANDOMIZED = {
-    "noise_level": (0.0, 1.0), "torque_sensor_probability": 0.5, "cadence": (0.85, 1.15),
-    "mass_spread": 0.1, "friction_spread": 0.2, "random_phase": True,
+    "noise_level": (0.0, 1.0),
+    "torque_sensor_probability": 0.5,
+    "cadence": (0.85, 1.15),
+    "mass_spread": 0.1,
+    "friction_spread": 0.2,
+    "random_phase": True,
 }
 CONFIGS = {
     "default": {},
@@ -46,11 +50,15 @@ LEVELS = _REF.plant.levels
 def tracking_command(obs: np.ndarray) -> np.ndarray:
     """Feed-forward of the reference knee torque plus PD on the shank angle, nearest force level
     (tracks the gait through whole episodes, so they end by truncation)."""
+
     def g(name: str) -> float:
         return float(obs[NAMES.index(name)])
 
-    torque = (g("knee_torque_ref") + 500.0 * (g("shank_angle_ref") - g("shank_angle"))
-              + 20.0 * (g("shank_rate_ref") - g("shank_rate")))
+    torque = (
+        g("knee_torque_ref")
+        + 500.0 * (g("shank_angle_ref") - g("shank_angle"))
+        + 20.0 * (g("shank_rate_ref") - g("shank_rate"))
+    )
     force = torque / max(g("transmission_ratio"), 1e-3)
     return LEVELS.commands[int(np.argmin(np.abs(LEVELS.forces_n - force)))].astype(np.int64)
 
@@ -147,7 +155,7 @@ def test_env_method_reset_and_step_keep_rows_consistent():
     [step] = venv.env_method("step", a, indices=1)
     np.testing.assert_array_equal(step[0], ref.step(a)[0])
     rng = np.random.default_rng(1)
-    for t in range(40):
+    for _t in range(40):
         actions = rng.integers(0, 2, size=(N, 4))
         obs, rewards, _, _ = venv.step(actions)
         o, r, term, trunc, _ = ref.step(actions[1])
@@ -168,7 +176,7 @@ def test_lean_infos_same_trajectory(cls):
         np.testing.assert_array_equal(obs, obs_lean)
         assert info_lean == {}
     rng = np.random.default_rng(0)
-    for t in range(80):
+    for _t in range(80):
         actions = rng.integers(0, 2, size=(N, 4))
         a, b = full.step(actions), lean.step(actions)
         for x, y in zip(a[:-1], b[:-1]):
@@ -216,7 +224,7 @@ def test_max_episode_steps_truncates_like_time_limit():
     venv.seed(0)
     hold = np.tile(tracking_command(venv.reset()[0]), (2, 1))
     ref.reset(seed=0)
-    for k in range(1, 8):
+    for _k in range(1, 8):
         _, _, dones, infos = venv.step(hold)
         _, _, term, trunc, _ = ref.step(hold[0])
         assert dones[0] == (term or trunc)
@@ -259,8 +267,12 @@ def test_usable_as_vector_entry_point_of_make_vec():
     time limit) and it runs like the "sync" vectorisation of the same id."""
     env_id = "exo_env_test/KneeExoVectorised-v0"
     if env_id not in gym.registry:
-        gym.register(id=env_id, entry_point="exo_env.env:KneeExoEnv",
-                     vector_entry_point="exo_env.vector:KneeExoVectorEnv", max_episode_steps=40)
+        gym.register(
+            id=env_id,
+            entry_point="exo_env.env:KneeExoEnv",
+            vector_entry_point="exo_env.vector:KneeExoVectorEnv",
+            max_episode_steps=40,
+        )
     venv = gym.make_vec(env_id, num_envs=2, noise="none")
     sync = gym.make_vec(env_id, num_envs=2, vectorization_mode="sync", noise="none")
     assert isinstance(venv.unwrapped, KneeExoVectorEnv) and venv.unwrapped._batch.max_episode_steps == 40
@@ -285,8 +297,9 @@ def test_usable_as_vector_entry_point_of_make_vec():
 def test_gymnasium_disabled_autoreset_with_reset_mask():
     kwargs = {"noise": "none", "max_angle_error_deg": 5.0}
     venv = KneeExoVectorEnv(2, autoreset_mode="Disabled", **kwargs)
-    sync = gym.vector.SyncVectorEnv([lambda: KneeExoEnv(**kwargs) for _ in range(2)],
-                                    autoreset_mode=AutoresetMode.DISABLED)
+    sync = gym.vector.SyncVectorEnv(
+        [lambda: KneeExoEnv(**kwargs) for _ in range(2)], autoreset_mode=AutoresetMode.DISABLED
+    )
     assert venv.metadata["autoreset_mode"] is AutoresetMode.DISABLED
     venv.reset(seed=3)
     sync.reset(seed=3)
@@ -331,7 +344,7 @@ def test_gymnasium_api_shapes_spaces_and_next_step_autoreset():
     assert venv.np_random_seed == (5, 6, 7)
     first = obs.copy()
     lowest = np.tile(LEVELS.commands[0], (N, 1))
-    for k in range(1, 20):
+    for _k in range(1, 20):
         obs, rewards, term, trunc, infos = venv.step(lowest)
         assert obs.shape == (N, n_obs) and rewards.shape == term.shape == trunc.shape == (N,)
         assert obs in venv.observation_space
@@ -344,7 +357,7 @@ def test_gymnasium_api_shapes_spaces_and_next_step_autoreset():
     assert not (term | trunc).any() and (rewards == 0).all()
     np.testing.assert_array_equal(infos["t"], np.zeros(N))
     assert "terminated_by" not in infos
-    obs, *_ , infos = venv.step(lowest)
+    obs, *_, infos = venv.step(lowest)
     np.testing.assert_allclose(infos["t"], 0.01)
     assert list(infos["terminated_by"]) == [""] * N
     assert venv.get_attr("n_steps") == tuple(env.n_steps for env in venv.envs)
@@ -512,6 +525,9 @@ def test_sampled_policy_actions_are_reproducible():
 
     if not _shipped_policy_available():
         pytest.skip("needs torch and the shipped PPO policy")
-    a, b = controller_actions(1, seed=3, controller="ppo-sampled"), controller_actions(1, seed=3, controller="ppo-sampled")
+    a, b = (
+        controller_actions(1, seed=3, controller="ppo-sampled"),
+        controller_actions(1, seed=3, controller="ppo-sampled"),
+    )
     assert np.array_equal(a, b) and a.shape[0] == KneeExoEnv().n_steps
     assert not np.array_equal(a, controller_actions(1, seed=4, controller="ppo-sampled"))

@@ -53,15 +53,18 @@ NAME = "opensim_subject01"
 SOURCE_DIR = DATA_DIR / "opensim-gait10dof18musc"
 CONFIG_PATH = DATA_DIR.parent / "configs" / "leg" / f"{NAME}.yaml"
 SIGNIFICANT_DIGITS = 7
-COORDINATES = ("pelvis_tilt", "pelvis_tx", "pelvis_ty", "hip_flexion_r", "knee_angle_r",
-               "ankle_angle_r")
+COORDINATES = ("pelvis_tilt", "pelvis_tx", "pelvis_ty", "hip_flexion_r", "knee_angle_r", "ankle_angle_r")
 GRF_COLUMNS = ("ground_force_vx", "ground_force_vy", "ground_force_px", "ground_force_py")
-SOURCE = ("OpenSim Gait10dof18musc example walking trial 'subject01_walk' and scaled model "
-          "subject01.osim (opensim-org/opensim-models, Pipelines/Gait10dof18musc); "
-          "split-belt instrumented treadmill")
-LICENSE = ("CC BY 3.0 (https://creativecommons.org/licenses/by/3.0/). Credit: Delp et al. "
-           "(1990); A. Seth, F. C. Anderson, D. G. Thelen, S. L. Delp, Stanford University / "
-           "OpenSim. Processed (filtered, resampled, one periodic cycle) for this project.")
+SOURCE = (
+    "OpenSim Gait10dof18musc example walking trial 'subject01_walk' and scaled model "
+    "subject01.osim (opensim-org/opensim-models, Pipelines/Gait10dof18musc); "
+    "split-belt instrumented treadmill"
+)
+LICENSE = (
+    "CC BY 3.0 (https://creativecommons.org/licenses/by/3.0/). Credit: Delp et al. "
+    "(1990); A. Seth, F. C. Anderson, D. G. Thelen, S. L. Delp, Stanford University / "
+    "OpenSim. Processed (filtered, resampled, one periodic cycle) for this project."
+)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -74,8 +77,7 @@ class BuildResult:
 
 def _round(values: np.ndarray, digits: int = SIGNIFICANT_DIGITS) -> np.ndarray:
     """Round to ``digits`` significant digits (keeps the CSV small)."""
-    return np.array([float(f"{v:.{digits - 1}e}") for v in np.ravel(values)]).reshape(
-        np.shape(values))
+    return np.array([float(f"{v:.{digits - 1}e}") for v in np.ravel(values)]).reshape(np.shape(values))
 
 
 def build_cycle(source_dir: Path = SOURCE_DIR) -> BuildResult:
@@ -90,8 +92,7 @@ def build_cycle(source_dir: Path = SOURCE_DIR) -> BuildResult:
     coords = coordinates_si(model, ik)
     t_ik = ik.time
     rate_ik = 1.0 / np.mean(np.diff(t_ik))
-    q = proc.lowpass(np.column_stack([coords[c] for c in COORDINATES]), rate_ik,
-                     proc.KINEMATICS_LOWPASS_HZ)
+    q = proc.lowpass(np.column_stack([coords[c] for c in COORDINATES]), rate_ik, proc.KINEMATICS_LOWPASS_HZ)
 
     # 3. ground reaction force on the right foot and its centre of pressure
     t_grf = grf.time
@@ -107,7 +108,8 @@ def build_cycle(source_dir: Path = SOURCE_DIR) -> BuildResult:
     # 5. treadmill frame: remove the pelvis drift from every x position
     i_tx = COORDINATES.index("pelvis_tx")
     shifted, drift = proc.overground_to_treadmill(
-        t_ik, {"pelvis_tx": q[:, i_tx]}, q[:, i_tx], window.start_s, window.period_s)
+        t_ik, {"pelvis_tx": q[:, i_tx]}, q[:, i_tx], window.start_s, window.period_s
+    )
     q[:, i_tx] = shifted["pelvis_tx"]
     forces[:, 2] -= drift * (t_grf - window.start_s)
 
@@ -121,20 +123,19 @@ def build_cycle(source_dir: Path = SOURCE_DIR) -> BuildResult:
     t = window.t
     legs = right_leg_points(model, dict(zip(COORDINATES, qc.T)), t)
     belt = proc.belt_speed_from_foot(t, legs.toe[:, 0], grf_xy[:, 1])
-    belt_heel = proc.belt_speed_from_foot(t, legs.markers["R.Heel"][:, 0], grf_xy[:, 1],
-                                          window=(0.15, 0.35))
+    belt_heel = proc.belt_speed_from_foot(t, legs.markers["R.Heel"][:, 0], grf_xy[:, 1], window=(0.15, 0.35))
 
     mass = model.total_mass
     meta = {
         "description": "One right-leg gait cycle (heel strike to heel strike) of treadmill "
-                       "walking, from the OpenSim Gait10dof18musc example trial: forward "
-                       "kinematics of the inverse-kinematics angles with the scaled model, "
-                       "right-foot ground reaction force and centre of pressure.",
+        "walking, from the OpenSim Gait10dof18musc example trial: forward "
+        "kinematics of the inverse-kinematics angles with the scaled model, "
+        "right-foot ground reaction force and centre of pressure.",
         "leg_params": NAME,
         "lowpass_hz": proc.KINEMATICS_LOWPASS_HZ,
         "grf_lowpass_hz": proc.GRF_LOWPASS_HZ,
         "filter": "Butterworth 2nd order run forward and backward (zero lag, effective 4th "
-                  "order); cut-offs are the -3 dB frequencies of the combined filter",
+        "order); cut-offs are the -3 dB frequencies of the combined filter",
         "sampling_hz": proc.DEFAULT_RATE_HZ,
         "trial_window_s": [round(window.start_s, 6), round(window.start_s + window.period_s, 6)],
         "trial_stride_s": round(window.stride_s, 6),
@@ -142,19 +143,23 @@ def build_cycle(source_dir: Path = SOURCE_DIR) -> BuildResult:
         "periodic_blend_fraction": proc.BLEND_FRACTION,
         "pelvis_drift_removed_m_s": round(drift, 6),
         "belt_speed_method": "mean backward velocity of the toe (MTP) joint over 25-75 % of "
-                             "stance in the treadmill frame",
+        "stance in the treadmill frame",
         "belt_speed_heel_check_m_s": round(belt_heel, 4),
         "stance_fraction": round(proc.stance_fraction(grf_xy[:, 1]), 4),
         "ground_height_m": round(float(np.median(cop_xy[in_contact, 1])), 6),
         "fk_validation_rms_m": {k: round(v, 5) for k, v in fk_rms.items()},
         "frame": "x walking direction, y up (OpenSim ground frame, viewed from the right); "
-                 "treadmill frame; force of the ground on the right foot",
+        "treadmill frame; force of the ground on the right foot",
     }
     cycle = GaitCycle(
         name=NAME,
         t=_round(t),
-        hip=_round(legs.hip), knee=_round(legs.knee), ankle=_round(legs.ankle),
-        toe=_round(legs.toe), grf=_round(grf_xy), cop=_round(cop_xy),
+        hip=_round(legs.hip),
+        knee=_round(legs.knee),
+        ankle=_round(legs.ankle),
+        toe=_round(legs.toe),
+        grf=_round(grf_xy),
+        cop=_round(cop_xy),
         belt_speed_m_s=round(belt, 4),
         subject_mass_kg=round(mass, 4),
         source=SOURCE,
@@ -185,8 +190,7 @@ def leg_yaml(leg: dict[str, float], source_dir_name: str = SOURCE_DIR.name) -> s
     return "\n".join(lines) + "\n"
 
 
-def write_outputs(result: BuildResult, out_dir: Path = GAIT_DIR,
-                  config_path: Path = CONFIG_PATH) -> Path:
+def write_outputs(result: BuildResult, out_dir: Path = GAIT_DIR, config_path: Path = CONFIG_PATH) -> Path:
     """Write the cycle (CSV + JSON) and the leg YAML; check the CSV reads back exactly."""
     out_dir.mkdir(parents=True, exist_ok=True)
     path = result.cycle.to_csv(out_dir / f"{NAME}.csv")
@@ -213,10 +217,8 @@ def summary(result: BuildResult) -> str:
         f"belt speed {c.belt_speed_m_s:.4f} m/s (toe joint), heel check "
         f"{result.belt_speed_heel_m_s:.4f} m/s; pelvis drift removed "
         f"{c.meta['pelvis_drift_removed_m_s']:.4f} m/s",
-        f"psi range {psi.min():.1f}-{psi.max():.1f} deg; "
-        f"mean hip x velocity {hip_v.mean():.2e} m/s",
-        "FK vs markers RMS: " + ", ".join(f"{k} {v * 1000:.1f} mm"
-                                          for k, v in result.fk_rms_m.items()),
+        f"psi range {psi.min():.1f}-{psi.max():.1f} deg; mean hip x velocity {hip_v.mean():.2e} m/s",
+        "FK vs markers RMS: " + ", ".join(f"{k} {v * 1000:.1f} mm" for k, v in result.fk_rms_m.items()),
         "leg: " + ", ".join(f"{k}={v:.5g}" for k, v in result.leg.items()),
     ]
     return "\n".join(lines)
@@ -225,8 +227,10 @@ def summary(result: BuildResult) -> str:
 def main() -> None:
     result = build_cycle()
     path = write_outputs(result)
-    print(f"wrote {path.relative_to(DATA_DIR.parent)}, {path.with_suffix('.json').name}, "
-          f"{CONFIG_PATH.relative_to(DATA_DIR.parent)}")
+    print(
+        f"wrote {path.relative_to(DATA_DIR.parent)}, {path.with_suffix('.json').name}, "
+        f"{CONFIG_PATH.relative_to(DATA_DIR.parent)}"
+    )
     print(summary(result))
     print(json.dumps(result.cycle.meta["fk_validation_rms_m"]))
 

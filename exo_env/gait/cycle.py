@@ -42,37 +42,43 @@ GAIT_DIR = DATA_DIR / "gait"
 
 COLUMNS: tuple[str, ...] = (
     "t",
-    "hip_x", "hip_y",
-    "knee_x", "knee_y",
-    "ankle_x", "ankle_y",
-    "toe_x", "toe_y",
-    "grf_x", "grf_y",
-    "cop_x", "cop_y",
+    "hip_x",
+    "hip_y",
+    "knee_x",
+    "knee_y",
+    "ankle_x",
+    "ankle_y",
+    "toe_x",
+    "toe_y",
+    "grf_x",
+    "grf_y",
+    "cop_x",
+    "cop_y",
 )
 POINTS: tuple[str, ...] = ("hip", "knee", "ankle", "toe", "grf", "cop")
 REQUIRED_META: tuple[str, ...] = ("belt_speed_m_s", "subject_mass_kg", "source", "license")
 
 MIN_ROWS = 50
 MIN_RATE_HZ = 100.0
-TIME_TOL_REL = 1e-6          # tolerated deviation of t from i*dt, relative to the period
-MAX_COORD_M = 3.0            # larger |coordinate| or segment length: probably millimetres
+TIME_TOL_REL = 1e-6  # tolerated deviation of t from i*dt, relative to the period
+MAX_COORD_M = 3.0  # larger |coordinate| or segment length: probably millimetres
 SEGMENT_RANGE_M = (0.2, 0.7)  # plausible knee-ankle and hip-knee distances (adults)
-STANCE_FRACTION_BW = 0.05    # stance: grf_y exceeds 5 % of body weight somewhere
-MIN_PEAK_FRACTION_BW = 0.3   # walking peaks near 1.0-1.2 body weights; < 0.3 means kN or wrong mass
-PERIODIC_FACTOR = 3.0        # allowed wrap-around jump, in units of the largest step
-GRAVITY = 9.80665            # m/s^2, for body weight
+STANCE_FRACTION_BW = 0.05  # stance: grf_y exceeds 5 % of body weight somewhere
+MIN_PEAK_FRACTION_BW = 0.3  # walking peaks near 1.0-1.2 body weights; < 0.3 means kN or wrong mass
+PERIODIC_FACTOR = 3.0  # allowed wrap-around jump, in units of the largest step
+GRAVITY = 9.80665  # m/s^2, for body weight
 # Plausibility of a walking cycle (docs in data/gait/README.md "Plausibility checks"; the shipped
 # gait's values in brackets). Accelerations scale with cadence squared and jerks with its cube,
 # so the limits admit the shipped gait at 1.7 x its cadence for the accelerations and at
 # 2 x for the jerks, while data that was upsampled by linear interpolation or carries
 # millimetres of position noise exceed them many times over.
 KNEE_ANGLE_RANGE_DEG = (70.0, 200.0)  # psi: flexion <= 110 deg, hyperextension <= 20 deg [110-185]
-MAX_ANGULAR_ACC_RAD_S2 = 300.0       # shank, thigh and knee angle [77, 37, 104]
-MAX_ANGULAR_JERK_RAD_S3 = 20000.0    # shank, thigh and knee angle [1936, 965, 2477]
-MAX_GRF_Y_BW = 2.5                   # walking peaks 1.0-1.5 body weights, running 2-3 [1.08]
-MAX_BELT_SPEED_M_S = 3.0             # walking: the walk-run transition is near 2 m/s [1.13]
-STANCE_SPEED_TOL = (0.3, 0.15)       # |foot speed in stance - belt| <= 30 % of the belt + 0.15 m/s [2 %]
-FOOT_FLAT_FRACTION_BW = 0.5          # stance samples for the foot speed: grf_y above half body weight
+MAX_ANGULAR_ACC_RAD_S2 = 300.0  # shank, thigh and knee angle [77, 37, 104]
+MAX_ANGULAR_JERK_RAD_S3 = 20000.0  # shank, thigh and knee angle [1936, 965, 2477]
+MAX_GRF_Y_BW = 2.5  # walking peaks 1.0-1.5 body weights, running 2-3 [1.08]
+MAX_BELT_SPEED_M_S = 3.0  # walking: the walk-run transition is near 2 m/s [1.13]
+STANCE_SPEED_TOL = (0.3, 0.15)  # |foot speed in stance - belt| <= 30 % of the belt + 0.15 m/s [2 %]
+FOOT_FLAT_FRACTION_BW = 0.5  # stance samples for the foot speed: grf_y above half body weight
 
 
 class GaitDataError(ValueError):
@@ -88,15 +94,15 @@ class GaitCycle:
     """
 
     name: str
-    t: np.ndarray              # s, (n,)
-    hip: np.ndarray            # m, hip joint centre H
-    knee: np.ndarray           # m, knee joint G3
-    ankle: np.ndarray          # m, ankle joint G2
-    toe: np.ndarray            # m, toe (MTP) joint G1
-    grf: np.ndarray            # N, force of the ground on the right foot
-    cop: np.ndarray            # m, centre of pressure
-    belt_speed_m_s: float      # m/s, speed of the belt (ground) moving in -x
-    subject_mass_kg: float     # kg
+    t: np.ndarray  # s, (n,)
+    hip: np.ndarray  # m, hip joint centre H
+    knee: np.ndarray  # m, knee joint G3
+    ankle: np.ndarray  # m, ankle joint G2
+    toe: np.ndarray  # m, toe (MTP) joint G1
+    grf: np.ndarray  # N, force of the ground on the right foot
+    cop: np.ndarray  # m, centre of pressure
+    belt_speed_m_s: float  # m/s, speed of the belt (ground) moving in -x
+    subject_mass_kg: float  # kg
     source: str
     license: str
     meta: dict = dataclasses.field(default_factory=dict)
@@ -113,9 +119,7 @@ class GaitCycle:
         for field in POINTS:
             a = np.array(getattr(self, field), dtype=np.float64)
             if a.shape != (t.size, 2):
-                raise GaitDataError(
-                    f"{self.name}: '{field}' must have shape ({t.size}, 2), got {a.shape}"
-                )
+                raise GaitDataError(f"{self.name}: '{field}' must have shape ({t.size}, 2), got {a.shape}")
             a.setflags(write=False)
             object.__setattr__(self, field, a)
         object.__setattr__(self, "belt_speed_m_s", float(self.belt_speed_m_s))
@@ -155,19 +159,19 @@ class GaitCycle:
             raise ValueError(f"{self.name}: derivative order must be >= 0, got {order}")
         f = np.asarray(values, dtype=np.float64)
         if f.shape[:1] != (self.n_samples,):
-            raise ValueError(
-                f"{self.name}: values must have {self.n_samples} rows (axis 0), got {f.shape}"
-            )
+            raise ValueError(f"{self.name}: values must have {self.n_samples} rows (axis 0), got {f.shape}")
         h = self.dt_s
         for _ in range(order // 2):
             f = (
-                -np.roll(f, -2, axis=0) + 16 * np.roll(f, -1, axis=0) - 30 * f
-                + 16 * np.roll(f, 1, axis=0) - np.roll(f, 2, axis=0)
+                -np.roll(f, -2, axis=0)
+                + 16 * np.roll(f, -1, axis=0)
+                - 30 * f
+                + 16 * np.roll(f, 1, axis=0)
+                - np.roll(f, 2, axis=0)
             ) / (12 * h * h)
         if order % 2:
             f = (
-                -np.roll(f, -2, axis=0) + 8 * np.roll(f, -1, axis=0)
-                - 8 * np.roll(f, 1, axis=0) + np.roll(f, 2, axis=0)
+                -np.roll(f, -2, axis=0) + 8 * np.roll(f, -1, axis=0) - 8 * np.roll(f, 1, axis=0) + np.roll(f, 2, axis=0)
             ) / (12 * h)
         return f
 
@@ -181,6 +185,7 @@ class GaitCycle:
         ``phi3`` thigh: knee G3 -> hip H; ``psi`` knee angle = pi + phi2 - phi3
         (pi = full extension, smaller = flexion).
         """
+
         def direction(a: np.ndarray, b: np.ndarray) -> np.ndarray:
             d = b - a
             angle = np.unwrap(np.arctan2(d[:, 1], d[:, 0]))
@@ -218,8 +223,7 @@ class GaitCycle:
         """
         where = where or self.name
         _check_time(where, self.t)
-        _check_meta_values(where, self.belt_speed_m_s, self.subject_mass_kg, self.source,
-                           self.license)
+        _check_meta_values(where, self.belt_speed_m_s, self.subject_mass_kg, self.source, self.license)
         _check_units_and_lengths(where, self)
         _check_phases(where, self.grf[:, 1], self.subject_mass_kg)
         _check_force_units(where, self.grf[:, 1], self.subject_mass_kg)
@@ -247,8 +251,7 @@ class GaitCycle:
             "license": self.license,
             **{k: v for k, v in self.meta.items() if k not in REQUIRED_META},
         }
-        path.with_suffix(".json").write_text(json.dumps(sidecar, indent=2, default=_jsonable)
-                                             + "\n")
+        path.with_suffix(".json").write_text(json.dumps(sidecar, indent=2, default=_jsonable) + "\n")
         return path
 
 
@@ -318,23 +321,17 @@ def _read_csv_columns(path: Path) -> dict[str, np.ndarray]:
             parts.append("unexpected column(s) " + ", ".join(repr(c) for c in extra))
         if duplicated:
             parts.append("duplicated column(s) " + ", ".join(repr(c) for c in duplicated))
-        raise GaitDataError(
-            f"{path}: {'; '.join(parts)}; the header must be exactly: {','.join(COLUMNS)}"
-        )
+        raise GaitDataError(f"{path}: {'; '.join(parts)}; the header must be exactly: {','.join(COLUMNS)}")
     data = np.empty((len(rows) - 1, len(header)))
     for i, row in enumerate(rows[1:]):
         line = i + 2
         if len(row) != len(header):
-            raise GaitDataError(
-                f"{path}: line {line} has {len(row)} fields, the header has {len(header)}"
-            )
+            raise GaitDataError(f"{path}: line {line} has {len(row)} fields, the header has {len(header)}")
         for j, cell in enumerate(row):
             try:
                 value = float(cell)
             except ValueError:
-                raise GaitDataError(
-                    f"{path}: line {line}, column '{header[j]}': non-numeric value {cell!r}"
-                ) from None
+                raise GaitDataError(f"{path}: line {line}, column '{header[j]}': non-numeric value {cell!r}") from None
             if not math.isfinite(value):
                 raise GaitDataError(
                     f"{path}: line {line}, column '{header[j]}': value {cell.strip()} is "
@@ -342,19 +339,14 @@ def _read_csv_columns(path: Path) -> dict[str, np.ndarray]:
                 )
             data[i, j] = value
     if data.shape[0] < MIN_ROWS:
-        raise GaitDataError(
-            f"{path}: too few rows ({data.shape[0]}); a cycle needs at least {MIN_ROWS} samples"
-        )
+        raise GaitDataError(f"{path}: too few rows ({data.shape[0]}); a cycle needs at least {MIN_ROWS} samples")
     return {name: data[:, header.index(name)] for name in COLUMNS}
 
 
 def _read_sidecar(csv_path: Path) -> dict[str, Any]:
     path = csv_path.with_suffix(".json")
     if not path.is_file():
-        raise GaitDataError(
-            f"{path}: missing JSON sidecar for {csv_path.name} (needs keys "
-            f"{', '.join(REQUIRED_META)})"
-        )
+        raise GaitDataError(f"{path}: missing JSON sidecar for {csv_path.name} (needs keys {', '.join(REQUIRED_META)})")
     try:
         meta = json.loads(read_text_utf8(path, "sidecar", GaitDataError))
     except json.JSONDecodeError as exc:
@@ -368,8 +360,7 @@ def _read_sidecar(csv_path: Path) -> dict[str, Any]:
         value = meta[key]
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise GaitDataError(f"{path}: sidecar key '{key}' must be a number, got {value!r}")
-    _check_meta_values(str(path), meta["belt_speed_m_s"], meta["subject_mass_kg"],
-                       meta["source"], meta["license"])
+    _check_meta_values(str(path), meta["belt_speed_m_s"], meta["subject_mass_kg"], meta["source"], meta["license"])
     return meta
 
 
@@ -391,15 +382,12 @@ def _check_time(where: str, t: np.ndarray) -> None:
     if not np.all(np.isfinite(t)):
         raise GaitDataError(f"{where}: time column 't' contains NaN/inf")
     if t[0] != 0.0:
-        raise GaitDataError(
-            f"{where}: time must start at t[0] = 0 (heel strike), got t[0] = {t[0]:g} s"
-        )
+        raise GaitDataError(f"{where}: time must start at t[0] = 0 (heel strike), got t[0] = {t[0]:g} s")
     steps = np.diff(t)
     if np.any(steps <= 0):
         i = int(np.argmax(steps <= 0))
         raise GaitDataError(
-            f"{where}: time is not increasing (non-monotone) at row {i + 2}: "
-            f"t = {t[i]:g} s then {t[i + 1]:g} s"
+            f"{where}: time is not increasing (non-monotone) at row {i + 2}: t = {t[i]:g} s then {t[i + 1]:g} s"
         )
     dt = (t[-1] - t[0]) / (n - 1)
     deviation = np.abs(t - dt * np.arange(n))
@@ -410,9 +398,7 @@ def _check_time(where: str, t: np.ndarray) -> None:
             f"by {deviation[i]:.3g} s from the uniform grid dt = {dt:.6g} s"
         )
     if dt > 1.0 / MIN_RATE_HZ * (1 + 1e-9):
-        raise GaitDataError(
-            f"{where}: sampling rate {1 / dt:.4g} Hz is too low (needs >= {MIN_RATE_HZ:g} Hz)"
-        )
+        raise GaitDataError(f"{where}: sampling rate {1 / dt:.4g} Hz is too low (needs >= {MIN_RATE_HZ:g} Hz)")
 
 
 def _check_units_and_lengths(where: str, c: GaitCycle) -> None:
@@ -509,9 +495,11 @@ def check_plausible(where: str, c: GaitCycle) -> None:
         acc = float(np.abs(c.derivative(angles[key], 2)).max())
         jerk = float(np.abs(c.derivative(angles[key], 3)).max())
         if acc > MAX_ANGULAR_ACC_RAD_S2 or jerk > MAX_ANGULAR_JERK_RAD_S3:
-            what, value, limit, unit = (("acceleration", acc, MAX_ANGULAR_ACC_RAD_S2, "rad/s^2")
-                                        if acc > MAX_ANGULAR_ACC_RAD_S2 else
-                                        ("jerk", jerk, MAX_ANGULAR_JERK_RAD_S3, "rad/s^3"))
+            what, value, limit, unit = (
+                ("acceleration", acc, MAX_ANGULAR_ACC_RAD_S2, "rad/s^2")
+                if acc > MAX_ANGULAR_ACC_RAD_S2
+                else ("jerk", jerk, MAX_ANGULAR_JERK_RAD_S3, "rad/s^3")
+            )
             raise GaitDataError(
                 f"{where}: the {label} has an angular {what} of {value:.4g} {unit} (walking stays below "
                 f"{limit:.4g}): positions with noise, or upsampled by linear interpolation (at "

@@ -30,17 +30,14 @@ from exo_env.gait import processing as proc
 from exo_env.gait.cycle import GaitCycle, GaitDataError
 
 JOINTS = {"hip": "HJ_R", "knee": "KJ_R", "ankle": "AJ_R", "toe": "TJ_R"}
-HUMOD_LICENSE = ("HuMoD Database: Open Database License (ODbL v1.0); contents: Database "
-                 "Contents License (DbCL v1.0)")
+HUMOD_LICENSE = "HuMoD Database: Open Database License (ODbL v1.0); contents: Database Contents License (DbCL v1.0)"
 MM = 1e-3
 
 
 def _field(path: Path, struct: Any, name: str, where: str) -> Any:
     if not isinstance(struct, dict) or name not in struct:
         available = ", ".join(sorted(struct)) if isinstance(struct, dict) else "none"
-        raise GaitDataError(
-            f"{path}: missing field '{where}.{name}' (available in {where}: {available})"
-        )
+        raise GaitDataError(f"{path}: missing field '{where}.{name}' (available in {where}: {available})")
     return struct[name]
 
 
@@ -76,18 +73,22 @@ def _joint_table(path: Path, motion: dict, joint_set: str) -> tuple[np.ndarray, 
     y = _array(path, y, f"motion.jointY{where}", 2)
     if x.shape != y.shape or x.shape[0] != len(labels):
         raise GaitDataError(
-            f"{path}: motion.jointX/jointY{where} ({x.shape}, {y.shape}) do not match "
-            f"{len(labels)} joint labels"
+            f"{path}: motion.jointX/jointY{where} ({x.shape}, {y.shape}) do not match {len(labels)} joint labels"
         )
     return x, y, labels
 
 
-def load_humod(path: str | Path, subject_mass_kg: float | None = None, cycle: int = 0,
-               joint_set: str = "estimated", mirror_x: bool = True,
-               rate_hz: float = proc.DEFAULT_RATE_HZ,
-               lowpass_hz: float | None = proc.KINEMATICS_LOWPASS_HZ,
-               grf_lowpass_hz: float | None = proc.GRF_LOWPASS_HZ,
-               name: str | None = None) -> GaitCycle:
+def load_humod(
+    path: str | Path,
+    subject_mass_kg: float | None = None,
+    cycle: int = 0,
+    joint_set: str = "estimated",
+    mirror_x: bool = True,
+    rate_hz: float = proc.DEFAULT_RATE_HZ,
+    lowpass_hz: float | None = proc.KINEMATICS_LOWPASS_HZ,
+    grf_lowpass_hz: float | None = proc.GRF_LOWPASS_HZ,
+    name: str | None = None,
+) -> GaitCycle:
     """One periodic right-leg cycle from a HuMoD trial file.
 
     ``cycle`` counts the complete right strides (heel strike to heel strike) that have enough
@@ -112,10 +113,7 @@ def load_humod(path: str | Path, subject_mass_kg: float | None = None, cycle: in
         if isinstance(parameters, dict) and "bodyMass" in parameters:
             mass = _scalar(path, parameters["bodyMass"], "parameters.bodyMass")
         else:
-            raise GaitDataError(
-                f"{path}: no subject mass in the file (parameters.bodyMass); pass "
-                "subject_mass_kg"
-            )
+            raise GaitDataError(f"{path}: no subject mass in the file (parameters.bodyMass); pass subject_mass_kg")
     sign = -1.0 if mirror_x else 1.0
 
     # joint centres (mm -> m), mirrored into the project frame
@@ -125,9 +123,7 @@ def load_humod(path: str | Path, subject_mass_kg: float | None = None, cycle: in
     points = {}
     for key, label in JOINTS.items():
         if label not in labels:
-            raise GaitDataError(
-                f"{path}: joint '{label}' not in motion.jointLabels (has {', '.join(labels)})"
-            )
+            raise GaitDataError(f"{path}: joint '{label}' not in motion.jointLabels (has {', '.join(labels)})")
         k = labels.index(label)
         xy = np.column_stack([sign * jx[k] * MM, jy[k] * MM])
         if not np.all(np.isfinite(xy)):
@@ -166,9 +162,12 @@ def load_humod(path: str | Path, subject_mass_kg: float | None = None, cycle: in
 
     # the cycle
     strikes = proc.heel_strikes(t_f, fy_raw)
-    usable = [i for i in range(len(strikes) - 1)
-              if strikes[i] - proc.BLEND_FRACTION * (strikes[i + 1] - strikes[i]) - 0.01 >= t_m[0]
-              and strikes[i + 1] + 0.01 <= min(t_m[-1], t_f[-1])]
+    usable = [
+        i
+        for i in range(len(strikes) - 1)
+        if strikes[i] - proc.BLEND_FRACTION * (strikes[i + 1] - strikes[i]) - 0.01 >= t_m[0]
+        and strikes[i + 1] + 0.01 <= min(t_m[-1], t_f[-1])
+    ]
     if cycle < 0 or cycle >= len(usable):
         raise GaitDataError(
             f"{path}: right cycle {cycle} not available: {len(usable)} complete right "
@@ -180,7 +179,8 @@ def load_humod(path: str | Path, subject_mass_kg: float | None = None, cycle: in
     hip_column = 0
     x_columns = {f"p{j}": stacked[:, 2 * j] for j in range(len(JOINTS))}
     shifted, drift = proc.overground_to_treadmill(
-        t_m, x_columns, stacked[:, hip_column], window.start_s, window.period_s)
+        t_m, x_columns, stacked[:, hip_column], window.start_s, window.period_s
+    )
     for j in range(len(JOINTS)):
         stacked[:, 2 * j] = shifted[f"p{j}"]
     forces[:, 2] -= drift * (t_f - window.start_s)
@@ -211,7 +211,7 @@ def load_humod(path: str | Path, subject_mass_kg: float | None = None, cycle: in
     result = GaitCycle(
         name=name or path.stem,
         t=window.t,
-        **{key: pc[:, 2 * j: 2 * j + 2] for j, key in enumerate(JOINTS)},
+        **{key: pc[:, 2 * j : 2 * j + 2] for j, key in enumerate(JOINTS)},
         grf=grf,
         cop=fc[:, 2:],
         belt_speed_m_s=max(belt, 0.0),

@@ -20,7 +20,7 @@ makes the model non-planar and is rejected.
 from __future__ import annotations
 
 import dataclasses
-from typing import Mapping
+from collections.abc import Mapping
 
 import numpy as np
 
@@ -59,8 +59,9 @@ def _planar_offset(model: OsimModel, joint: Joint, frame: OffsetFrame) -> tuple[
     return frame.translation[:2], float(frame.orientation[2])
 
 
-def _joint_motion(model: OsimModel, joint: Joint, coords: Mapping[str, np.ndarray],
-                  n: int) -> tuple[np.ndarray, np.ndarray]:
+def _joint_motion(
+    model: OsimModel, joint: Joint, coords: Mapping[str, np.ndarray], n: int
+) -> tuple[np.ndarray, np.ndarray]:
     """Translation (n, 2) in F and rotation angle (n,) of M relative to F."""
     translation = np.zeros((n, 2))
     angle = np.zeros(n)
@@ -74,11 +75,9 @@ def _joint_motion(model: OsimModel, joint: Joint, coords: Mapping[str, np.ndarra
     for axis in joint.axes:
         if len(axis.coordinates) > 1:
             raise GaitDataError(
-                f"{model.path}: joint '{joint.name}' axis '{axis.name}' couples several "
-                "coordinates; not supported"
+                f"{model.path}: joint '{joint.name}' axis '{axis.name}' couples several coordinates; not supported"
             )
-        q = _coordinate(model, coords, axis.coordinates[0], n) if axis.coordinates \
-            else np.zeros(n)
+        q = _coordinate(model, coords, axis.coordinates[0], n) if axis.coordinates else np.zeros(n)
         value = axis.function(q)
         if axis.kind == "rotation":
             if np.any(value != 0) and (abs(axis.axis[0]) > 1e-12 or abs(axis.axis[1]) > 1e-12):
@@ -92,16 +91,16 @@ def _joint_motion(model: OsimModel, joint: Joint, coords: Mapping[str, np.ndarra
     return translation, angle
 
 
-def _coordinate(model: OsimModel, coords: Mapping[str, np.ndarray], name: str,
-                n: int) -> np.ndarray:
+def _coordinate(model: OsimModel, coords: Mapping[str, np.ndarray], name: str, n: int) -> np.ndarray:
     if name not in coords:
         raise GaitDataError(f"{model.path}: no values given for coordinate '{name}'")
     q = np.asarray(coords[name], dtype=float)
     return np.broadcast_to(q, (n,)) if q.ndim == 0 else q
 
 
-def body_poses(model: OsimModel, coords: Mapping[str, np.ndarray],
-               bodies: tuple[str, ...] = RIGHT_LEG_BODIES) -> dict[str, Pose2D]:
+def body_poses(
+    model: OsimModel, coords: Mapping[str, np.ndarray], bodies: tuple[str, ...] = RIGHT_LEG_BODIES
+) -> dict[str, Pose2D]:
     """Ground poses of ``bodies`` (a chain from the ground, each the child of the previous or of
     an earlier one) for coordinate values ``coords`` (rad for rotations, m for translations;
     arrays of one length n, or scalars)."""
@@ -114,8 +113,7 @@ def body_poses(model: OsimModel, coords: Mapping[str, np.ndarray],
         joint = model.joint_to_child(body)
         if joint.parent.body not in poses:
             raise GaitDataError(
-                f"{model.path}: body '{body}' hangs from '{joint.parent.body}', which is not "
-                "earlier in the chain"
+                f"{model.path}: body '{body}' hangs from '{joint.parent.body}', which is not earlier in the chain"
             )
         p_trans, p_angle = _planar_offset(model, joint, joint.parent)
         c_trans, c_angle = _planar_offset(model, joint, joint.child)
@@ -135,9 +133,7 @@ def body_poses(model: OsimModel, coords: Mapping[str, np.ndarray],
 def _apply(frame: Pose2D, local: np.ndarray) -> np.ndarray:
     """Ground positions of per-sample local offsets ``local`` (n, 2) in ``frame``."""
     c, s = np.cos(frame.angle), np.sin(frame.angle)
-    return frame.origin + np.column_stack(
-        [c * local[:, 0] - s * local[:, 1], s * local[:, 0] + c * local[:, 1]]
-    )
+    return frame.origin + np.column_stack([c * local[:, 0] - s * local[:, 1], s * local[:, 0] + c * local[:, 1]])
 
 
 def joint_centre(model: OsimModel, poses: Mapping[str, Pose2D], child_body: str) -> np.ndarray:
@@ -175,8 +171,9 @@ class LegPoints:
     markers: dict[str, np.ndarray]
 
 
-def right_leg_points(model: OsimModel, coords: Mapping[str, np.ndarray], t: np.ndarray,
-                     markers: tuple[str, ...] = VALIDATION_MARKERS) -> LegPoints:
+def right_leg_points(
+    model: OsimModel, coords: Mapping[str, np.ndarray], t: np.ndarray, markers: tuple[str, ...] = VALIDATION_MARKERS
+) -> LegPoints:
     """Hip, knee, ankle and toe (MTP) joint centres and the model markers ``markers`` (located
     by the model's MarkerSet on their bodies) for coordinates in SI units."""
     poses = body_poses(model, coords)
@@ -185,15 +182,14 @@ def right_leg_points(model: OsimModel, coords: Mapping[str, np.ndarray], t: np.n
     for name in markers:
         marker = model.marker(name)
         if marker.body not in poses:
-            raise GaitDataError(
-                f"{model.path}: marker '{name}' is on body '{marker.body}', not on the right leg"
-            )
+            raise GaitDataError(f"{model.path}: marker '{name}' is on body '{marker.body}', not on the right leg")
         points[name] = poses[marker.body].point(marker.location)
     return LegPoints(t=np.asarray(t, dtype=float), markers=points, **joints)
 
 
-def validate_against_markers(model: OsimModel, ik: TableData, markers: MarkerData,
-                             names: tuple[str, ...] = VALIDATION_MARKERS) -> dict[str, float]:
+def validate_against_markers(
+    model: OsimModel, ik: TableData, markers: MarkerData, names: tuple[str, ...] = VALIDATION_MARKERS
+) -> dict[str, float]:
     """RMS sagittal distance, m, between the model markers ``names`` placed by forward
     kinematics of the (unfiltered) IK coordinates and the measured markers of the trial."""
     points = right_leg_points(model, coordinates_si(model, ik), ik.time, markers=names)
@@ -208,9 +204,7 @@ def marker_rms(points: np.ndarray, t_points: np.ndarray, data: MarkerData, name:
         raise GaitDataError(f"{data.path}: no marker '{name}'")
     measured = data.markers[name][:, :2]
     index = np.clip(np.searchsorted(t_points, data.time), 1, len(t_points) - 1)
-    nearest = np.where(np.abs(t_points[index - 1] - data.time) <= np.abs(t_points[index]
-                                                                         - data.time),
-                       index - 1, index)
+    nearest = np.where(np.abs(t_points[index - 1] - data.time) <= np.abs(t_points[index] - data.time), index - 1, index)
     matched = np.abs(t_points[nearest] - data.time) <= 0.5 / data.rate_hz
     if not np.any(matched):
         raise GaitDataError(f"{data.path}: no marker frame matches the model time base")

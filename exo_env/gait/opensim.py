@@ -57,9 +57,7 @@ class TableData:
     def column(self, name: str) -> np.ndarray:
         """The named column; a missing name raises :class:`GaitDataError` naming the file."""
         if name not in self.columns:
-            raise GaitDataError(
-                f"{self.path}: missing column '{name}' (columns: {', '.join(self.columns)})"
-            )
+            raise GaitDataError(f"{self.path}: missing column '{name}' (columns: {', '.join(self.columns)})")
         return self.columns[name]
 
 
@@ -108,9 +106,7 @@ def read_trc(path: str | Path, allow_gaps: bool = False) -> MarkerData:
         raise GaitDataError(f"{path}: line 4 must start with 'Frame#' and 'Time' columns")
     names = [c.strip() for c in names_row[2:] if c.strip()]
     if len(names) != n_markers:
-        raise GaitDataError(
-            f"{path}: header says {n_markers} markers, line 4 names {len(names)}"
-        )
+        raise GaitDataError(f"{path}: header says {n_markers} markers, line 4 names {len(names)}")
     if len(set(names)) != len(names):
         raise GaitDataError(f"{path}: duplicated marker names on line 4")
     rows = []
@@ -127,17 +123,14 @@ def read_trc(path: str | Path, allow_gaps: bool = False) -> MarkerData:
             raise GaitDataError(f"{path}: line {line_no}: missing Time value")
         if not allow_gaps and any(math.isnan(v) for v in row[2:]):
             raise GaitDataError(
-                f"{path}: line {line_no}: blank marker coordinate (gap); fill gaps first or "
-                "pass allow_gaps=True"
+                f"{path}: line {line_no}: blank marker coordinate (gap); fill gaps first or pass allow_gaps=True"
             )
         rows.append(row)
     if not rows:
         raise GaitDataError(f"{path}: no data rows")
     data = np.array(rows)
     scale = _LENGTH_TO_M[units]
-    markers = {
-        name: data[:, 2 + 3 * k: 5 + 3 * k] * scale for k, name in enumerate(names)
-    }
+    markers = {name: data[:, 2 + 3 * k : 5 + 3 * k] * scale for k, name in enumerate(names)}
     time = data[:, 1]
     if np.any(np.diff(time) <= 0):
         raise GaitDataError(f"{path}: Time column is not increasing")
@@ -160,7 +153,7 @@ def read_mot(path: str | Path) -> TableData:
         if "=" in line:
             key, _, value = line.partition("=")
             header[key.strip()] = value.strip()
-    body = [(i + 1, line) for i, line in enumerate(lines[end + 1:], start=end + 1) if line.strip()]
+    body = [(i + 1, line) for i, line in enumerate(lines[end + 1 :], start=end + 1) if line.strip()]
     if not body:
         raise GaitDataError(f"{path}: no column names after 'endheader'")
     names = body[0][1].split()
@@ -172,9 +165,7 @@ def read_mot(path: str | Path) -> TableData:
     for line_no, line in body[1:]:
         cells = line.split()
         if len(cells) != len(names):
-            raise GaitDataError(
-                f"{path}: line {line_no} has {len(cells)} values, expected {len(names)}"
-            )
+            raise GaitDataError(f"{path}: line {line_no} has {len(cells)} values, expected {len(names)}")
         row = _parse_floats(path, line_no, cells, allow_blank=False)
         if not all(math.isfinite(v) for v in row):
             raise GaitDataError(f"{path}: line {line_no}: NaN/inf value")
@@ -187,8 +178,7 @@ def read_mot(path: str | Path) -> TableData:
             try:
                 stated = int(header[key])
             except ValueError:
-                raise GaitDataError(f"{path}: header {key}={header[key]!r} is not an integer") \
-                    from None
+                raise GaitDataError(f"{path}: header {key}={header[key]!r} is not an integer") from None
             if stated != actual:
                 raise GaitDataError(f"{path}: header says {key}={stated}, file has {actual}")
     time = data[:, 0]
@@ -399,8 +389,7 @@ def _parse_function(path: Path, element: ET.Element, where: str) -> Function1D:
         if inner is None or len(inner) != 1:
             raise GaitDataError(f"{path}: {where}: MultiplierFunction without one <function>")
         scale_el = element.find("scale")
-        scale = float(_floats(path, scale_el, f"{where}/scale", 1)[0]) if scale_el is not None \
-            else 1.0
+        scale = float(_floats(path, scale_el, f"{where}/scale", 1)[0]) if scale_el is not None else 1.0
         base = _parse_function(path, inner[0], where)
         return dataclasses.replace(base, scale=base.scale * scale)
     if kind == "LinearFunction":
@@ -465,7 +454,7 @@ def read_osim(path: str | Path) -> OsimModel:
 
     joints: dict[str, Joint] = {}
     joint_list = model.find(".//JointSet/objects")
-    for el in (list(joint_list) if joint_list is not None else []):
+    for el in list(joint_list) if joint_list is not None else []:
         name = el.get("name", "")
         where = f"joint '{name}'"
         frames = {}
@@ -492,15 +481,18 @@ def read_osim(path: str | Path) -> OsimModel:
             func_el = next((c for c in ax if c.tag not in ("coordinates", "axis")), None)
             if func_el is None:
                 raise GaitDataError(f"{path}: {ax_where}: no function")
-            axes.append(TransformAxis(
-                name=ax_name,
-                kind="rotation" if ax_name.startswith("rotation") else "translation",
-                axis=_floats(path, ax.find("axis"), f"{ax_where}/axis", 3),
-                coordinates=tuple((ax.findtext("coordinates") or "").split()),
-                function=_parse_function(path, func_el, ax_where),
-            ))
-        joints[name] = Joint(name=name, kind=el.tag, parent=sides[0], child=sides[1],
-                             coordinates=coords, axes=tuple(axes))
+            axes.append(
+                TransformAxis(
+                    name=ax_name,
+                    kind="rotation" if ax_name.startswith("rotation") else "translation",
+                    axis=_floats(path, ax.find("axis"), f"{ax_where}/axis", 3),
+                    coordinates=tuple((ax.findtext("coordinates") or "").split()),
+                    function=_parse_function(path, func_el, ax_where),
+                )
+            )
+        joints[name] = Joint(
+            name=name, kind=el.tag, parent=sides[0], child=sides[1], coordinates=coords, axes=tuple(axes)
+        )
 
     markers: dict[str, Marker] = {}
     for el in model.iterfind("./MarkerSet/objects/Marker"):
@@ -511,7 +503,13 @@ def read_osim(path: str | Path) -> OsimModel:
             location=_floats(path, el.find("location"), f"marker '{name}'/location", 3),
         )
     gravity_el = model.find("gravity")
-    gravity = _floats(path, gravity_el, "gravity", 3) if gravity_el is not None \
-        else np.array([0.0, -9.80665, 0.0])
-    return OsimModel(path=path, name=model.get("name", path.stem), bodies=bodies, joints=joints,
-                     markers=markers, gravity=gravity, credits=(model.findtext("credits") or ""))
+    gravity = _floats(path, gravity_el, "gravity", 3) if gravity_el is not None else np.array([0.0, -9.80665, 0.0])
+    return OsimModel(
+        path=path,
+        name=model.get("name", path.stem),
+        bodies=bodies,
+        joints=joints,
+        markers=markers,
+        gravity=gravity,
+        credits=(model.findtext("credits") or ""),
+    )

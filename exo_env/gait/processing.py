@@ -31,12 +31,11 @@ DEFAULT_RATE_HZ = 200.0
 HEEL_STRIKE_THRESHOLD_N = 20.0
 KINEMATICS_LOWPASS_HZ = 6.0
 GRF_LOWPASS_HZ = 20.0
-CONTACT_THRESHOLD_N = 1.0    # below this the plate reports no contact (swing force set to 0)
+CONTACT_THRESHOLD_N = 1.0  # below this the plate reports no contact (swing force set to 0)
 BLEND_FRACTION = 0.1
 
 
-def lowpass(values: np.ndarray, rate_hz: float, cutoff_hz: float, order: int = 2,
-            axis: int = 0) -> np.ndarray:
+def lowpass(values: np.ndarray, rate_hz: float, cutoff_hz: float, order: int = 2, axis: int = 0) -> np.ndarray:
     """Zero-lag low-pass: an ``order``-th order Butterworth run forward and backward
     (``scipy.signal.filtfilt``), i.e. effective order ``2 * order`` with no phase lag.
 
@@ -48,15 +47,13 @@ def lowpass(values: np.ndarray, rate_hz: float, cutoff_hz: float, order: int = 2
     design = cutoff_hz / correction
     if not 0 < design < 0.5 * rate_hz:
         raise ValueError(
-            f"cut-off {cutoff_hz} Hz (design {design:.3g} Hz) must be below Nyquist "
-            f"({0.5 * rate_hz:g} Hz)"
+            f"cut-off {cutoff_hz} Hz (design {design:.3g} Hz) must be below Nyquist ({0.5 * rate_hz:g} Hz)"
         )
     b, a = butter(order, design / (0.5 * rate_hz))
     return filtfilt(b, a, values, axis=axis)
 
 
-def heel_strikes(t: np.ndarray, force_y: np.ndarray,
-                 threshold_n: float = HEEL_STRIKE_THRESHOLD_N) -> np.ndarray:
+def heel_strikes(t: np.ndarray, force_y: np.ndarray, threshold_n: float = HEEL_STRIKE_THRESHOLD_N) -> np.ndarray:
     """Times, s, at which ``force_y`` (N) rises through ``threshold_n`` (linear interpolation)."""
     above = force_y > threshold_n
     i = np.flatnonzero(~above[:-1] & above[1:])
@@ -64,8 +61,7 @@ def heel_strikes(t: np.ndarray, force_y: np.ndarray,
     return t[i] + frac * (t[i + 1] - t[i])
 
 
-def toe_offs(t: np.ndarray, force_y: np.ndarray,
-             threshold_n: float = HEEL_STRIKE_THRESHOLD_N) -> np.ndarray:
+def toe_offs(t: np.ndarray, force_y: np.ndarray, threshold_n: float = HEEL_STRIKE_THRESHOLD_N) -> np.ndarray:
     """Times, s, at which ``force_y`` (N) falls through ``threshold_n`` (linear interpolation)."""
     return heel_strikes(t, -force_y, -threshold_n)
 
@@ -98,29 +94,27 @@ class CycleWindow:
         return self.start_s + self.t
 
 
-def cycle_window(strikes: np.ndarray, index: int = 0,
-                 rate_hz: float = DEFAULT_RATE_HZ) -> CycleWindow:
+def cycle_window(strikes: np.ndarray, index: int = 0, rate_hz: float = DEFAULT_RATE_HZ) -> CycleWindow:
     """The cycle from heel strike ``strikes[index]`` to ``strikes[index + 1]`` on a uniform
     grid of ``1 / rate_hz`` (the period ``n / rate_hz`` is within half a sample of the stride)."""
     if index < 0 or index + 1 >= len(strikes):
         raise GaitDataError(
-            f"cycle {index} needs heel strikes {index} and {index + 1}; found {len(strikes)} "
-            "heel strike(s)"
+            f"cycle {index} needs heel strikes {index} and {index + 1}; found {len(strikes)} heel strike(s)"
         )
     dt = 1.0 / rate_hz
     stride = float(strikes[index + 1] - strikes[index])
-    return CycleWindow(start_s=float(strikes[index]), stride_s=stride,
-                       n=int(round(stride / dt)), dt_s=dt)
+    return CycleWindow(start_s=float(strikes[index]), stride_s=stride, n=int(round(stride / dt)), dt_s=dt)
 
 
 def smoothstep(s: np.ndarray) -> np.ndarray:
     """Quintic step 0 -> 1 on s in [0, 1] with zero 1st and 2nd derivatives at both ends."""
     s = np.clip(s, 0.0, 1.0)
-    return s ** 3 * (10.0 - 15.0 * s + 6.0 * s ** 2)
+    return s**3 * (10.0 - 15.0 * s + 6.0 * s**2)
 
 
-def periodic_blend(t: np.ndarray, values: np.ndarray, window: CycleWindow,
-                   fraction: float = BLEND_FRACTION, kind: str = "cubic") -> np.ndarray:
+def periodic_blend(
+    t: np.ndarray, values: np.ndarray, window: CycleWindow, fraction: float = BLEND_FRACTION, kind: str = "cubic"
+) -> np.ndarray:
     """Values of the cycle ``window`` (n, ...) made periodic.
 
     ``values`` (m, ...) are samples of a smooth (filtered) signal at trial times ``t`` (s),
@@ -141,6 +135,7 @@ def periodic_blend(t: np.ndarray, values: np.ndarray, window: CycleWindow,
     if kind == "cubic":
         spline = CubicSpline(t, values, axis=0)
     elif kind == "linear":
+
         def spline(x: np.ndarray) -> np.ndarray:
             flat = np.reshape(values, (len(t), -1))
             out = np.column_stack([np.interp(x, t, col) for col in flat.T])
@@ -165,8 +160,9 @@ def remove_linear_drift(values: np.ndarray, end_value: np.ndarray) -> np.ndarray
     return values - ramp * (np.asarray(end_value) - values[0])
 
 
-def overground_to_treadmill(t: np.ndarray, x: dict[str, np.ndarray], reference_x: np.ndarray,
-                            t_start: float, period_s: float) -> tuple[dict[str, np.ndarray], float]:
+def overground_to_treadmill(
+    t: np.ndarray, x: dict[str, np.ndarray], reference_x: np.ndarray, t_start: float, period_s: float
+) -> tuple[dict[str, np.ndarray], float]:
     """Remove the mean forward progression: ``x - v (t - t_start)`` for every array in ``x``.
 
     ``v = (x_ref(t_start + T) - x_ref(t_start)) / T`` is the mean velocity, m/s, of the
@@ -193,9 +189,13 @@ def stance_fraction(force_y: np.ndarray, threshold_n: float = HEEL_STRIKE_THRESH
     return float(np.mean(force_y > threshold_n))
 
 
-def belt_speed_from_foot(t: np.ndarray, x: np.ndarray, force_y: np.ndarray,
-                         window: tuple[float, float] = (0.25, 0.75),
-                         threshold_n: float = HEEL_STRIKE_THRESHOLD_N) -> float:
+def belt_speed_from_foot(
+    t: np.ndarray,
+    x: np.ndarray,
+    force_y: np.ndarray,
+    window: tuple[float, float] = (0.25, 0.75),
+    threshold_n: float = HEEL_STRIKE_THRESHOLD_N,
+) -> float:
     """Belt speed, m/s, estimated as the mean backward velocity of a foot point (x, m, in the
     treadmill frame) over the middle of the stance phase.
 

@@ -31,21 +31,20 @@ class SegmentParameters:
 
     foot_mass_kg: float
     shank_mass_kg: float
-    foot_length_m: float          # l1: toe joint G1 -> ankle G2
-    shank_length_m: float         # l2: ankle G2 -> knee G3
-    foot_inertia_kg_m2: float     # J1 about CM1, sagittal axis
-    shank_inertia_kg_m2: float    # J2 about CM2, sagittal axis
-    foot_cm_along_m: float        # zeta_cm1
-    foot_cm_normal_m: float       # eta_cm1
-    shank_cm_along_m: float       # zeta_cm2
-    shank_cm_normal_m: float      # eta_cm2
+    foot_length_m: float  # l1: toe joint G1 -> ankle G2
+    shank_length_m: float  # l2: ankle G2 -> knee G3
+    foot_inertia_kg_m2: float  # J1 about CM1, sagittal axis
+    shank_inertia_kg_m2: float  # J2 about CM2, sagittal axis
+    foot_cm_along_m: float  # zeta_cm1
+    foot_cm_normal_m: float  # eta_cm1
+    shank_cm_along_m: float  # zeta_cm2
+    shank_cm_normal_m: float  # eta_cm2
 
     def to_dict(self) -> dict[str, float]:
         return dataclasses.asdict(self)
 
 
-def _combined(model: OsimModel, poses: dict[str, Pose2D],
-              bodies: tuple[str, ...]) -> tuple[float, np.ndarray, float]:
+def _combined(model: OsimModel, poses: dict[str, Pose2D], bodies: tuple[str, ...]) -> tuple[float, np.ndarray, float]:
     """Total mass, kg; CM (2,) in ground, m; sagittal inertia about that CM, kg m^2."""
     masses = np.array([model.bodies[b].mass for b in bodies])
     centres = np.array([poses[b].point(model.bodies[b].mass_center)[0] for b in bodies])
@@ -57,8 +56,7 @@ def _combined(model: OsimModel, poses: dict[str, Pose2D],
     return mass, cm, inertia
 
 
-def _limb_coordinates(origin: np.ndarray, toward: np.ndarray,
-                      point: np.ndarray) -> tuple[float, float, float]:
+def _limb_coordinates(origin: np.ndarray, toward: np.ndarray, point: np.ndarray) -> tuple[float, float, float]:
     """(length |toward - origin|, zeta, eta) of ``point`` in the limb frame at ``origin``."""
     axis = toward - origin
     length = float(np.hypot(*axis))
@@ -68,8 +66,9 @@ def _limb_coordinates(origin: np.ndarray, toward: np.ndarray,
     return length, float(rel @ zeta_dir), float(rel @ eta_dir)
 
 
-def segment_parameters(model: OsimModel, shank_length_m: float | None = None,
-                       posture: dict[str, float] | None = None) -> SegmentParameters:
+def segment_parameters(
+    model: OsimModel, shank_length_m: float | None = None, posture: dict[str, float] | None = None
+) -> SegmentParameters:
     """Foot and shank parameters of the right leg of ``model`` at ``posture`` (coordinate
     values, default all zero = neutral). ``shank_length_m`` overrides the knee-ankle distance
     (e.g. with its mean over a gait cycle when the knee centre moves along the tibia)."""

@@ -19,10 +19,10 @@ STANCE_FRACTION = 0.6
 def synthetic_angles(t: np.ndarray, period_s: float) -> dict[str, np.ndarray]:
     """phi1, phi2, phi3, psi (rad) of the synthetic cycle at times ``t`` (s)."""
     w = 2 * np.pi / period_s
-    phi3 = np.pi / 2 + 0.3 * np.sin(w * t)                 # thigh
-    psi = np.pi - 0.3 * (1 - np.cos(w * t + 1.0))           # knee, pi = extended
-    phi2 = psi - np.pi + phi3                                # shank
-    phi1 = 2.7 + 0.2 * np.sin(w * t)                         # foot
+    phi3 = np.pi / 2 + 0.3 * np.sin(w * t)  # thigh
+    psi = np.pi - 0.3 * (1 - np.cos(w * t + 1.0))  # knee, pi = extended
+    phi2 = psi - np.pi + phi3  # shank
+    phi1 = 2.7 + 0.2 * np.sin(w * t)  # foot
     return {"phi1": phi1, "phi2": phi2, "phi3": phi3, "psi": psi}
 
 
@@ -41,8 +41,9 @@ def synthetic_points(t: np.ndarray, period_s: float) -> dict[str, np.ndarray]:
     return {"hip": hip, "knee": knee, "ankle": ankle, "toe": toe}
 
 
-def synthetic_cycle(n: int = 200, period_s: float = 1.0, mass_kg: float = 70.0,
-                    belt_speed_m_s: float = 1.0, name: str = "synthetic") -> GaitCycle:
+def synthetic_cycle(
+    n: int = 200, period_s: float = 1.0, mass_kg: float = 70.0, belt_speed_m_s: float = 1.0, name: str = "synthetic"
+) -> GaitCycle:
     """The synthetic cycle on ``n`` uniform samples over ``period_s``: stance (a half-sine
     vertical force peaking at 1.1 body weights, braking then propulsion) over the first 60 %."""
     t = np.arange(n) * (period_s / n)
@@ -55,10 +56,14 @@ def synthetic_cycle(n: int = 200, period_s: float = 1.0, mass_kg: float = 70.0,
     swing = (t - stance_s) / (period_s - stance_s)
     cop_x = np.where(in_stance, 0.1 - 0.3 * s, -0.2 + 0.3 * swing)
     return GaitCycle(
-        name=name, t=t, **points,
+        name=name,
+        t=t,
+        **points,
         grf=np.column_stack([fx, fy]),
         cop=np.column_stack([cop_x, np.zeros(n)]),
-        belt_speed_m_s=belt_speed_m_s, subject_mass_kg=mass_kg,
-        source="synthetic analytic cycle (exo_env.gait.synthetic)", license="CC0-1.0",
+        belt_speed_m_s=belt_speed_m_s,
+        subject_mass_kg=mass_kg,
+        source="synthetic analytic cycle (exo_env.gait.synthetic)",
+        license="CC0-1.0",
         meta={"description": "analytic test cycle, not measured data"},
     )

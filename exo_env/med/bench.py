@@ -30,8 +30,11 @@ def bench_med_env(n_steps: int = 20000, rounds: int = 5, seed: int = 0) -> dict:
             med_t.append(med.run(chunk) / chunk)
             cart_t.append(cart.run(chunk) / chunk)
             ratios.append(med_t[-1] / cart_t[-1])
-        print(f"  round {r + 1}/{rounds}: MedSwing-v0 {1e6 * np.median(med_t):6.2f} µs/step   "
-              f"CartPole-v1 {1e6 * np.median(cart_t):6.2f} µs/step", flush=True)
+        print(
+            f"  round {r + 1}/{rounds}: MedSwing-v0 {1e6 * np.median(med_t):6.2f} µs/step   "
+            f"CartPole-v1 {1e6 * np.median(cart_t):6.2f} µs/step",
+            flush=True,
+        )
     med.env.close()
     cart.env.close()
     med_us = 1e6 * float(np.median(med_t))
@@ -74,24 +77,36 @@ def random_rollout(n_steps: int = 100_000, seed: int = 0, **env_kwargs) -> dict:
 def print_med_report(res: dict, rollouts: list[dict]) -> None:
     q1, q3 = res["medswing_us_quartiles"]
     ok = "meets" if res["medswing_us_per_step"] <= 10.0 else "ABOVE"
-    print(f"MedSwing-v0: {res['medswing_us_per_step']:7.2f} µs/step median (quartiles {q1:.2f}-{q3:.2f}; "
-          f"{ok} the 10 µs target)")
-    print(f"CartPole-v1: {res['cartpole_us_per_step']:7.2f} µs/step median, same run "
-          f"(MedSwing-v0 / CartPole-v1 time, median over adjacent chunks = {res['ratio_to_cartpole']:.2f})")
-    print(f"best chunk : MedSwing-v0 {res['medswing_us_best_chunk']:.2f} µs/step, "
-          f"CartPole-v1 {res['cartpole_us_best_chunk']:.2f} µs/step (least contended)")
+    print(
+        f"MedSwing-v0: {res['medswing_us_per_step']:7.2f} µs/step median (quartiles {q1:.2f}-{q3:.2f}; "
+        f"{ok} the 10 µs target)"
+    )
+    print(
+        f"CartPole-v1: {res['cartpole_us_per_step']:7.2f} µs/step median, same run "
+        f"(MedSwing-v0 / CartPole-v1 time, median over adjacent chunks = {res['ratio_to_cartpole']:.2f})"
+    )
+    print(
+        f"best chunk : MedSwing-v0 {res['medswing_us_best_chunk']:.2f} µs/step, "
+        f"CartPole-v1 {res['cartpole_us_best_chunk']:.2f} µs/step (least contended)"
+    )
     for ro in rollouts:
-        print(f"random rollout {ro['env_kwargs'] or 'default'}: {ro['n_steps']} steps, "
-              f"{ro['non_finite_values']} non-finite values; episode ends {ro['episode_ends']}")
+        print(
+            f"random rollout {ro['env_kwargs'] or 'default'}: {ro['n_steps']} steps, "
+            f"{ro['non_finite_values']} non-finite values; episode ends {ro['episode_ends']}"
+        )
 
 
 def run(n_steps: int, rounds: int, rollout_steps: int = 100_000) -> dict:
     print("MedSwing-v0 vs CartPole-v1 through gymnasium.make, random actions, same process ...", flush=True)
     t0 = time.perf_counter()
     res = bench_med_env(n_steps=n_steps, rounds=rounds)
-    rollouts = [random_rollout(rollout_steps), random_rollout(rollout_steps, actuator="cmg", noise="small"),
-                random_rollout(rollout_steps, torque_limits=(-5.0, 5.0),
-                               randomize={"initial_state": (0.2, 2.0), "params": True})]
+    rollouts = [
+        random_rollout(rollout_steps),
+        random_rollout(rollout_steps, actuator="cmg", noise="small"),
+        random_rollout(
+            rollout_steps, torque_limits=(-5.0, 5.0), randomize={"initial_state": (0.2, 2.0), "params": True}
+        ),
+    ]
     print_med_report(res, rollouts)
     res["random_rollouts"] = rollouts
     res["wall_time_s"] = time.perf_counter() - t0

@@ -244,8 +244,14 @@ def new_inputs() -> np.ndarray:
     return A
 
 
-def swing(x0: np.ndarray, P: np.ndarray, torque_nm: float = 0.0, t_max: float = 2.0, h: float = 1e-3,
-          s_negative: bool | None = None) -> tuple[int, np.ndarray, float]:
+def swing(
+    x0: np.ndarray,
+    P: np.ndarray,
+    torque_nm: float = 0.0,
+    t_max: float = 2.0,
+    h: float = 1e-3,
+    s_negative: bool | None = None,
+) -> tuple[int, np.ndarray, float]:
     """Simulate one swing with a constant MED torque on the swing leg until heel strike, failure
     or ``t_max`` (s). Returns (status, state at the end, time of the end). ``s_negative``: whether
     s = θ1 + θ2 counts as already negative (default: s(x0) < 0)."""

@@ -34,7 +34,7 @@ NOISE_PRESETS = {
 DISTURBANCE_SEGMENTS = {"swing_leg": K.DIST_SWING_TORQUE, "stance_leg": K.DIST_STANCE_TORQUE, "hip": K.DIST_HIP_PUSH}
 GAIT_T_MAX = 2.5  # s; plant="gait": the prescribed-input table spans 3 s from toe-off
 RANDOMIZE_KEYS = ("initial_state", "z_ref_range", "params")
-INITIAL_STATE_STD = (0.01, 0.05)   # rad, rad/s (SPEC-MED §4.2)
+INITIAL_STATE_STD = (0.01, 0.05)  # rad, rad/s (SPEC-MED §4.2)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -276,8 +276,9 @@ class MedSwingEnv(gym.Env):
             lo, hi = (act.torque_min_nm, act.torque_max_nm) if torque_limits is None else self._limits(torque_limits)
             self.action_limits = (lo, hi)
         self.torque_limits = (act.torque_min_nm, act.torque_max_nm) if self.is_cmg else self.action_limits
-        self.action_space = spaces.Box(np.float32([self.action_limits[0]]), np.float32([self.action_limits[1]]),
-                                       dtype=np.float32)
+        self.action_space = spaces.Box(
+            np.float32([self.action_limits[0]]), np.float32([self.action_limits[1]]), dtype=np.float32
+        )
         self.observation_names = BASE_NAMES + (CMG_NAMES if self.is_cmg else ())
         lo, hi = self._observation_bounds()
         self.observation_space = spaces.Box(lo, hi, dtype=np.float32)
@@ -313,11 +314,14 @@ class MedSwingEnv(gym.Env):
         if "params" in self.randomize:
             raise ValueError("plant='gait': randomize['params'] draws CGB parameters, which this plant does not use")
         if self.t_max > GAIT_T_MAX:
-            raise ValueError(f"plant='gait': t_max must be at most {GAIT_T_MAX} s (the prescribed-input table), "
-                             f"got {self.t_max}")
+            raise ValueError(
+                f"plant='gait': t_max must be at most {GAIT_T_MAX} s (the prescribed-input table), got {self.t_max}"
+            )
         if self.substeps * 0.001 < self.dt - 1e-12:
-            raise ValueError("plant='gait' integrates with substeps of at most 1 ms (its input table): "
-                             f"substeps must be >= dt / 1 ms = {math.ceil(self.dt / 0.001 - 1e-9)}")
+            raise ValueError(
+                "plant='gait' integrates with substeps of at most 1 ms (its input table): "
+                f"substeps must be >= dt / 1 ms = {math.ceil(self.dt / 0.001 - 1e-9)}"
+            )
 
     @staticmethod
     def _limits(torque_limits: Sequence[float]) -> tuple[float, float]:
@@ -385,16 +389,22 @@ class MedSwingEnv(gym.Env):
                 sa, sr = (float(v) for v in init)
             except (TypeError, ValueError):
                 raise ValueError(f"randomize['initial_state'] must be a bool or (σ_θ, σ_θ̇), got {init!r}") from None
-            out["initial_state"] = (_number("randomize['initial_state'][0]", sa, 0.0, 0.5),
-                                    _number("randomize['initial_state'][1]", sr, 0.0, 5.0))
+            out["initial_state"] = (
+                _number("randomize['initial_state'][0]", sa, 0.0, 0.5),
+                _number("randomize['initial_state'][1]", sr, 0.0, 5.0),
+            )
         if r.get("z_ref_range") is not None:
             try:
                 lo, hi = (float(v) for v in r["z_ref_range"])
             except (TypeError, ValueError):
-                raise ValueError(f"randomize['z_ref_range'] must be (low, high) in m, got {r['z_ref_range']!r}") from None
+                raise ValueError(
+                    f"randomize['z_ref_range'] must be (low, high) in m, got {r['z_ref_range']!r}"
+                ) from None
             L2 = 2.0 * self.cgb.leg_length_m
             if not (0.0 < lo <= hi <= L2):
-                raise ValueError(f"randomize['z_ref_range'] must satisfy 0 < low <= high <= 2L, got {r['z_ref_range']!r}")
+                raise ValueError(
+                    f"randomize['z_ref_range'] must satisfy 0 < low <= high <= 2L, got {r['z_ref_range']!r}"
+                )
             out["z_ref_range"] = (lo, hi)
         params = r.get("params", False)
         if not isinstance(params, bool):
@@ -407,9 +417,30 @@ class MedSwingEnv(gym.Env):
         L = self.cgb.leg_length_m
         t_hi = self.t_max * self.n_steps + self.dt
         tl_lo, tl_hi = self.torque_limits
-        lo = [-math.pi, -math.pi, -200.0, -200.0, -2 * L, 0.0, 0.0, 0.0, 0.0, min(tl_lo, -50.0 if self.is_cmg else tl_lo)]
-        hi = [math.pi, math.pi, 200.0, 200.0, 2 * L, 2 * L, t_hi, t_hi / self.swing.duration_s, 1.0,
-              max(tl_hi, 50.0 if self.is_cmg else tl_hi)]
+        lo = [
+            -math.pi,
+            -math.pi,
+            -200.0,
+            -200.0,
+            -2 * L,
+            0.0,
+            0.0,
+            0.0,
+            0.0,
+            min(tl_lo, -50.0 if self.is_cmg else tl_lo),
+        ]
+        hi = [
+            math.pi,
+            math.pi,
+            200.0,
+            200.0,
+            2 * L,
+            2 * L,
+            t_hi,
+            t_hi / self.swing.duration_s,
+            1.0,
+            max(tl_hi, 50.0 if self.is_cmg else tl_hi),
+        ]
         if self.is_cmg:
             lo += [-1000.0, 0.0]
             hi += [1000.0, 2.0 * self.actuator.h_max]
@@ -418,10 +449,18 @@ class MedSwingEnv(gym.Env):
     def describe(self) -> MedEnvDescription:
         """The environment's description for controllers (nominal model, no simulator state)."""
         return MedEnvDescription(
-            observation_names=self.observation_names, dt=self.dt, torque_limits=self.torque_limits,
-            actuator=self.actuator, cgb=self.cgb, z_ref=float(self._S[EK.S_Z_REF]) if self._started else self.z_ref,
-            c_hip_m=self.swing.c_hip_m, gait=self.swing.gait, swing_duration_s=self.swing.duration_s,
-            reward_weights=self.reward_weights, reward_scale=self.reward_scale, noise=self.noise,
+            observation_names=self.observation_names,
+            dt=self.dt,
+            torque_limits=self.torque_limits,
+            actuator=self.actuator,
+            cgb=self.cgb,
+            z_ref=float(self._S[EK.S_Z_REF]) if self._started else self.z_ref,
+            c_hip_m=self.swing.c_hip_m,
+            gait=self.swing.gait,
+            swing_duration_s=self.swing.duration_s,
+            reward_weights=self.reward_weights,
+            reward_scale=self.reward_scale,
+            noise=self.noise,
         )
 
     # ------------------------------------------------------------------------------ compiled calls
@@ -433,13 +472,32 @@ class MedSwingEnv(gym.Env):
     def _bind(self) -> None:
         if self._gait:
             gp = self.gait_plant
-            self._step = _entry_point(GK.env_step, (0.0, self._y, self._x, gp.P, self._G, gp.T, self._A, self._out,
-                                                    self._S, self._zero_normals, self._lo, self._hi, self._obs))
-        self._observe = _entry_point(EK.observe, (self._x, 0.0, self._S, self._zero_normals, self._lo, self._hi,
-                                                  self._obs))
+            self._step = _entry_point(
+                GK.env_step,
+                (
+                    0.0,
+                    self._y,
+                    self._x,
+                    gp.P,
+                    self._G,
+                    gp.T,
+                    self._A,
+                    self._out,
+                    self._S,
+                    self._zero_normals,
+                    self._lo,
+                    self._hi,
+                    self._obs,
+                ),
+            )
+        self._observe = _entry_point(
+            EK.observe, (self._x, 0.0, self._S, self._zero_normals, self._lo, self._hi, self._obs)
+        )
         if not self._gait:
-            self._step = _entry_point(EK.env_step, (0.0, self._x, self._P, self._A, self._out, self._S,
-                                                    self._zero_normals, self._lo, self._hi, self._obs))
+            self._step = _entry_point(
+                EK.env_step,
+                (0.0, self._x, self._P, self._A, self._out, self._S, self._zero_normals, self._lo, self._hi, self._obs),
+            )
 
     def render(self):
         """``rgb_array``: the walker, the target distance and the MED torque (uint8, H × W × 3)."""
@@ -452,9 +510,16 @@ class MedSwingEnv(gym.Env):
         if self._renderer is None:
             self._renderer = MedRenderer()
         S = self._S
-        return self._renderer.draw(self._x, float(S[EK.S_L]), self.plant_cgb.a_m, float(S[EK.S_Z_REF]),
-                                   float(S[EK.S_U]), max(abs(v) for v in self.torque_limits),
-                                   float(self._A[K.A_TIME]), bool(S[EK.S_XP] > 0.5))
+        return self._renderer.draw(
+            self._x,
+            float(S[EK.S_L]),
+            self.plant_cgb.a_m,
+            float(S[EK.S_Z_REF]),
+            float(S[EK.S_U]),
+            max(abs(v) for v in self.torque_limits),
+            float(self._A[K.A_TIME]),
+            bool(S[EK.S_XP] > 0.5),
+        )
 
     def close(self) -> None:
         if self._renderer is not None:
@@ -506,10 +571,16 @@ class MedSwingEnv(gym.Env):
         x = self._start_cache[phase]
         if options.get("state") is not None:
             x = np.array(options["state"], dtype=np.float64).reshape(-1)
-            if x.shape != (4,) or not np.all(np.isfinite(x)) or np.any(np.abs(x[:2]) >= math.pi / 2) \
-                    or np.any(np.abs(x[2:]) > K.MAX_RATE):
-                raise ValueError("options['state'] must be a finite CGB state [θ1, θ2, θ̇1, θ̇2] with |θ| < π/2 rad "
-                                 f"and |θ̇| <= {K.MAX_RATE} rad/s, got {options['state']!r}")
+            if (
+                x.shape != (4,)
+                or not np.all(np.isfinite(x))
+                or np.any(np.abs(x[:2]) >= math.pi / 2)
+                or np.any(np.abs(x[2:]) > K.MAX_RATE)
+            ):
+                raise ValueError(
+                    "options['state'] must be a finite CGB state [θ1, θ2, θ̇1, θ̇2] with |θ| < π/2 rad "
+                    f"and |θ̇| <= {K.MAX_RATE} rad/s, got {options['state']!r}"
+                )
         if "initial_state" in rz:
             sa, sr = rz["initial_state"]
             x = x + rng.standard_normal(4) * np.array([sa, sa, sr, sr])
@@ -585,8 +656,13 @@ class MedSwingEnv(gym.Env):
         m = total / (2.0 + ratio)
         a = rng.uniform(*bounds["a_m"])
         a = min(a, 0.95 * self.cgb.leg_length_m)
-        return self.cgb.replace(leg_mass_kg=m, hip_mass_kg=total - 2.0 * m, a_m=a,
-                                phi1_rad=rng.uniform(*bounds["phi1_rad"]), phi2_rad=rng.uniform(*bounds["phi2_rad"]))
+        return self.cgb.replace(
+            leg_mass_kg=m,
+            hip_mass_kg=total - 2.0 * m,
+            a_m=a,
+            phi1_rad=rng.uniform(*bounds["phi1_rad"]),
+            phi2_rad=rng.uniform(*bounds["phi2_rad"]),
+        )
 
     def _next_normals(self) -> np.ndarray:
         if not self._noisy:
@@ -600,15 +676,17 @@ class MedSwingEnv(gym.Env):
 
     def step(self, action):
         if self._done or not self._started:
-            raise RuntimeError("call reset() before step()" if not self._started else
-                               "the episode has ended; call reset()")
+            raise RuntimeError(
+                "call reset() before step()" if not self._started else "the episode has ended; call reset()"
+            )
         if type(action) is np.ndarray and action.shape == (1,):
             v = float(action[0])
         else:
             a = np.asarray(action, dtype=np.float64)
             if a.size != 1:
-                raise ValueError(f"action must hold one number (MED {'gimbal rate' if self.is_cmg else 'torque'}), "
-                                 f"got {action!r}")
+                raise ValueError(
+                    f"action must hold one number (MED {'gimbal rate' if self.is_cmg else 'torque'}), got {action!r}"
+                )
             v = float(a.reshape(-1)[0])
         if not math.isfinite(v):
             raise ValueError(f"action must be finite, got {action!r}")
@@ -620,11 +698,25 @@ class MedSwingEnv(gym.Env):
         obs = np.empty(len(self.observation_names), dtype=np.float32)
         if self._gait:
             gp = self.gait_plant
-            reason = self._step(v, self._y, self._x, gp.P, self._G, gp.T, self._A, self._out, self._S,
-                                self._next_normals(), self._lo, self._hi, obs)
+            reason = self._step(
+                v,
+                self._y,
+                self._x,
+                gp.P,
+                self._G,
+                gp.T,
+                self._A,
+                self._out,
+                self._S,
+                self._next_normals(),
+                self._lo,
+                self._hi,
+                obs,
+            )
         else:
-            reason = self._step(v, self._x, self._P, self._A, self._out, self._S, self._next_normals(),
-                                self._lo, self._hi, obs)
+            reason = self._step(
+                v, self._x, self._P, self._A, self._out, self._S, self._next_normals(), self._lo, self._hi, obs
+            )
         S = self._S
         self._done = terminated = reason != EK.R_RUNNING
         return obs, float(S[EK.S_REWARD]), terminated, False, self._info(clipped)

@@ -10,16 +10,49 @@ from exo_env.med import cgb as K
 from exo_env.plant.jit import hot_njit
 
 # Episode scalars ``S`` (float64): configuration written by reset, results written by the step.
-(S_Z_REF, S_T_SWING, S_DURATION, S_XP, S_TORQUE_PREV, S_HMAX, S_ANGLE_STD, S_RATE_STD, S_CMG, S_L,
- S_QZ, S_QU, S_DT, S_H, S_NSTEPS, S_TMAX, S_NSTRIKES, S_ZHS, S_THS, S_REWARD, S_REASON, S_HS, S_U) = range(23)
+(
+    S_Z_REF,
+    S_T_SWING,
+    S_DURATION,
+    S_XP,
+    S_TORQUE_PREV,
+    S_HMAX,
+    S_ANGLE_STD,
+    S_RATE_STD,
+    S_CMG,
+    S_L,
+    S_QZ,
+    S_QU,
+    S_DT,
+    S_H,
+    S_NSTEPS,
+    S_TMAX,
+    S_NSTRIKES,
+    S_ZHS,
+    S_THS,
+    S_REWARD,
+    S_REASON,
+    S_HS,
+    S_U,
+) = range(23)
 S_SIZE = 23
 
 #: termination reasons (``S[S_REASON]``); 0 = running
 REASONS = (None, "heel_strike", "leg_angle", "leg_rate", "non_finite_state", "no_heel_strike")
 R_RUNNING, R_HEEL_STRIKE, R_ANGLE, R_RATE, R_NONFINITE, R_NO_HS = range(6)
 
-BASE_NAMES = ("theta1", "theta2", "theta1_rate", "theta2_rate", "z", "z_ref", "t_swing", "swing_phase",
-              "prosthetic_swing", "torque_prev")
+BASE_NAMES = (
+    "theta1",
+    "theta2",
+    "theta1_rate",
+    "theta2_rate",
+    "z",
+    "z_ref",
+    "t_swing",
+    "swing_phase",
+    "prosthetic_swing",
+    "torque_prev",
+)
 CMG_NAMES = ("gimbal_angle", "momentum_remaining")
 
 

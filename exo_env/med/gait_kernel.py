@@ -25,13 +25,31 @@ from exo_env.med.gait_leg_eqs import dynamics
 from exo_env.plant.jit import hot_njit
 
 # table columns
-(T_AXH, T_AYH, T_BETA, T_BETA_D, T_BETA_DD, T_P3, T_P2, T_P3_D, T_P2_D, T_TAU_H, T_TAU_K,
- T_XH, T_XH_D, T_YH, T_XL, T_XL_D, T_L3, T_L3_D, T_L3_DD) = range(19)
+(
+    T_AXH,
+    T_AYH,
+    T_BETA,
+    T_BETA_D,
+    T_BETA_DD,
+    T_P3,
+    T_P2,
+    T_P3_D,
+    T_P2_D,
+    T_TAU_H,
+    T_TAU_K,
+    T_XH,
+    T_XH_D,
+    T_YH,
+    T_XL,
+    T_XL_D,
+    T_L3,
+    T_L3_D,
+    T_L3_DD,
+) = range(19)
 T_COLS = 19
 
 # gait-plant scalars ``G``
-(G_KH, G_DH, G_KK, G_DK, G_ON_SHANK, G_C_HIP, G_L, G_HEEL_E, G_HEEL_N, G_HEEL_Y_HS, G_ARM_T,
- G_TAB_DT, G_T0) = range(13)
+(G_KH, G_DH, G_KK, G_DK, G_ON_SHANK, G_C_HIP, G_L, G_HEEL_E, G_HEEL_N, G_HEEL_Y_HS, G_ARM_T, G_TAB_DT, G_T0) = range(13)
 G_SIZE = 13
 
 
@@ -54,9 +72,21 @@ def _col(T, i, w, c):
 def accel(p3, p2, w3, w2, u, t, P, G, T):
     """(φ̈3, φ̈2), rad/s², at time t (s since the episode start) under the MED moment u (N·m)."""
     i, w = _row(T, G, t)
-    m11, m12, m22, f1, f2 = dynamics(p3, p2, w3, w2, _col(T, i, w, T_AXH), _col(T, i, w, T_AYH),
-                                     _col(T, i, w, T_BETA), _col(T, i, w, T_BETA_D), _col(T, i, w, T_BETA_DD),
-                                     _col(T, i, w, T_L3), _col(T, i, w, T_L3_D), _col(T, i, w, T_L3_DD), P)
+    m11, m12, m22, f1, f2 = dynamics(
+        p3,
+        p2,
+        w3,
+        w2,
+        _col(T, i, w, T_AXH),
+        _col(T, i, w, T_AYH),
+        _col(T, i, w, T_BETA),
+        _col(T, i, w, T_BETA_D),
+        _col(T, i, w, T_BETA_DD),
+        _col(T, i, w, T_L3),
+        _col(T, i, w, T_L3_D),
+        _col(T, i, w, T_L3_DD),
+        P,
+    )
     e3 = p3 - _col(T, i, w, T_P3)
     e3d = w3 - _col(T, i, w, T_P3_D)
     ek = p2 - _col(T, i, w, T_P2) - e3
@@ -81,8 +111,12 @@ def rk4(p3, p2, w3, w2, u, t, h, P, G, T):
     z3, z2 = w3 + h * a3, w2 + h * b3
     a4, b4 = accel(p3 + h * y3, p2 + h * y2, z3, z2, u, t + h, P, G, T)
     h6 = h / 6.0
-    return (p3 + h6 * (w3 + 2.0 * v3 + 2.0 * y3 + z3), p2 + h6 * (w2 + 2.0 * v2 + 2.0 * y2 + z2),
-            w3 + h6 * (a1 + 2.0 * a2 + 2.0 * a3 + a4), w2 + h6 * (b1 + 2.0 * b2 + 2.0 * b3 + b4))
+    return (
+        p3 + h6 * (w3 + 2.0 * v3 + 2.0 * y3 + z3),
+        p2 + h6 * (w2 + 2.0 * v2 + 2.0 * y2 + z2),
+        w3 + h6 * (a1 + 2.0 * a2 + 2.0 * a3 + a4),
+        w2 + h6 * (b1 + 2.0 * b2 + 2.0 * b3 + b4),
+    )
 
 
 @hot_njit

@@ -62,11 +62,19 @@ class GaitPlantConfig:
     def load(cls, gait_name: str) -> GaitPlantConfig:
         path = GAIT_CONFIG_DIR / f"{gait_name}.yaml"
         if not path.is_file():
-            raise ConfigError(f"{path.name}: no gait-plant configuration for gait {gait_name!r} "
-                              f"(configs/med/gait/; compute one with python -m exo_env.med.gait_plant {gait_name})")
+            raise ConfigError(
+                f"{path.name}: no gait-plant configuration for gait {gait_name!r} "
+                f"(configs/med/gait/; compute one with python -m exo_env.med.gait_plant {gait_name})"
+            )
         d = load_yaml_mapping(path)
-        keys = ("kappa", "hip_stiffness_nm_rad", "hip_damping_nms_rad", "knee_stiffness_nm_rad",
-                "knee_damping_nms_rad", "osim")
+        keys = (
+            "kappa",
+            "hip_stiffness_nm_rad",
+            "hip_damping_nms_rad",
+            "knee_stiffness_nm_rad",
+            "knee_damping_nms_rad",
+            "osim",
+        )
         missing = [k for k in keys if k not in d]
         if missing:
             raise ConfigError(f"{path.name}: missing key(s) {missing}")
@@ -94,14 +102,14 @@ def thigh_params(osim: str | Path) -> tuple[float, float, float, float]:
 class GaitPlant:
     """Everything the compiled gait-plant step needs, built once per gait."""
 
-    P: np.ndarray          # segment parameters (gait_leg_eqs.P_NAMES)
-    T: np.ndarray          # prescribed-input table (gait_kernel.T_*), from toe-off
-    tab_dt: float          # s
+    P: np.ndarray  # segment parameters (gait_leg_eqs.P_NAMES)
+    T: np.ndarray  # prescribed-input table (gait_kernel.T_*), from toe-off
+    tab_dt: float  # s
     swing: RecordedSwing
-    heel_y_hs: float       # m
+    heel_y_hs: float  # m
     config: GaitPlantConfig
-    splines: dict          # name -> CubicSpline over the cycle (time from the cycle's heel strike)
-    t_toe_off: float       # s, in the cycle's time
+    splines: dict  # name -> CubicSpline over the cycle (time from the cycle's heel strike)
+    t_toe_off: float  # s, in the cycle's time
 
     def g_array(self, med_segment: str, phase_offset_s: float) -> np.ndarray:
         c = self.config
@@ -131,8 +139,13 @@ def _periodic(t: np.ndarray, v: np.ndarray, period: float) -> CubicSpline:
     return CubicSpline(np.r_[t, period], np.r_[v, v[0]], bc_type="periodic")
 
 
-def build_gait_plant(cycle: GaitCycle, config: GaitPlantConfig | None = None, leg_length_m: float = 1.0,
-                     h: float = 1e-3, horizon_s: float = 3.0) -> GaitPlant:
+def build_gait_plant(
+    cycle: GaitCycle,
+    config: GaitPlantConfig | None = None,
+    leg_length_m: float = 1.0,
+    h: float = 1e-3,
+    horizon_s: float = 3.0,
+) -> GaitPlant:
     """Splines of the recording, segment parameters and the table sampled every h/2 from toe-off
     over ``horizon_s`` (the cycle repeats periodically)."""
     config = config or GaitPlantConfig.load(cycle.name)
@@ -148,17 +161,35 @@ def build_gait_plant(cycle: GaitCycle, config: GaitPlantConfig | None = None, le
     # with the knee angle, 0.454-0.468 m over the swing); P holds its heel-strike value
     l3 = float(hk[0])
     # thigh frame of the derivation: at the knee, ζ toward the hip, η = ζ rotated +90°
-    P = np.array([m3, J3, l3, l3 - c3, -n3,
-                  leg.shank_mass_kg, leg.shank_inertia_kg_m2, leg.shank_length_m, leg.shank_cm_along_m,
-                  leg.shank_cm_normal_m,
-                  leg.foot_mass_kg, leg.foot_inertia_kg_m2, leg.foot_length_m, leg.foot_cm_along_m,
-                  leg.foot_cm_normal_m, leg.gravity_m_s2])
+    P = np.array(
+        [
+            m3,
+            J3,
+            l3,
+            l3 - c3,
+            -n3,
+            leg.shank_mass_kg,
+            leg.shank_inertia_kg_m2,
+            leg.shank_length_m,
+            leg.shank_cm_along_m,
+            leg.shank_cm_normal_m,
+            leg.foot_mass_kg,
+            leg.foot_inertia_kg_m2,
+            leg.foot_length_m,
+            leg.foot_cm_along_m,
+            leg.foot_cm_normal_m,
+            leg.gravity_m_s2,
+        ]
+    )
     ankle_left_x = cycle.ankle[:, 0]
     spl = {
-        "xH": _periodic(t, cycle.hip[:, 0], per), "yH": _periodic(t, cycle.hip[:, 1], per),
-        "p3": _periodic(t, ang["phi3"], per), "p2": _periodic(t, ang["phi2"], per),
+        "xH": _periodic(t, cycle.hip[:, 0], per),
+        "yH": _periodic(t, cycle.hip[:, 1], per),
+        "p3": _periodic(t, ang["phi3"], per),
+        "p2": _periodic(t, ang["phi2"], per),
         "beta": _periodic(t, ang["phi1"] - ang["phi2"], per),
-        "xA": _periodic(t, ankle_left_x, per), "l3": _periodic(t, hk, per),
+        "xA": _periodic(t, ankle_left_x, per),
+        "l3": _periodic(t, hk, per),
     }
     t_to = float(t[to])
     tab_dt = 0.5 * h
@@ -175,8 +206,7 @@ def build_gait_plant(cycle: GaitCycle, config: GaitPlantConfig | None = None, le
     T[:, GK.T_L3], T[:, GK.T_L3_D], T[:, GK.T_L3_DD] = spl["l3"](tc), spl["l3"](tc, 1), spl["l3"](tc, 2)
     tau_h, tau_k = inverse_dynamics(P, spl, tc)
     T[:, GK.T_TAU_H], T[:, GK.T_TAU_K] = tau_h, tau_k
-    plant = GaitPlant(P=P, T=T, tab_dt=tab_dt, swing=swing, heel_y_hs=0.0, config=config, splines=spl,
-                      t_toe_off=t_to)
+    plant = GaitPlant(P=P, T=T, tab_dt=tab_dt, swing=swing, heel_y_hs=0.0, config=config, splines=spl, t_toe_off=t_to)
     # threshold: the plant's heel on the reference at the recorded heel strike
     y_hs = plant.reference_state(swing.duration_s)
     G = plant.g_array("shank", 0.0)
@@ -189,8 +219,20 @@ def inverse_dynamics(P: np.ndarray, spl: dict, tc: np.ndarray) -> tuple[np.ndarr
     Q = M q̈ - f, with Q = [τ_h - M_k, M_k]."""
     tau_h = np.empty(tc.size)
     tau_k = np.empty(tc.size)
-    cols = [spl["p3"](tc), spl["p2"](tc), spl["p3"](tc, 1), spl["p2"](tc, 1), spl["xH"](tc, 2), spl["yH"](tc, 2),
-            spl["beta"](tc), spl["beta"](tc, 1), spl["beta"](tc, 2), spl["l3"](tc), spl["l3"](tc, 1), spl["l3"](tc, 2)]
+    cols = [
+        spl["p3"](tc),
+        spl["p2"](tc),
+        spl["p3"](tc, 1),
+        spl["p2"](tc, 1),
+        spl["xH"](tc, 2),
+        spl["yH"](tc, 2),
+        spl["beta"](tc),
+        spl["beta"](tc, 1),
+        spl["beta"](tc, 2),
+        spl["l3"](tc),
+        spl["l3"](tc, 1),
+        spl["l3"](tc, 2),
+    ]
     a3, a2 = spl["p3"](tc, 2), spl["p2"](tc, 2)
     for i in range(tc.size):
         m11, m12, m22, f1, f2 = dynamics(*(float(c[i]) for c in cols), P)
@@ -211,8 +253,14 @@ def gait_plant(gait: str | GaitCycle) -> GaitPlant:
     return _plant_of(gait) if isinstance(gait, str) else build_gait_plant(gait)
 
 
-def simulate(plant: GaitPlant, torque_nm: float = 0.0, med_segment: str = "shank", t_max: float = 1.0,
-             h: float = 1e-3, dt: float = 0.01) -> dict:
+def simulate(
+    plant: GaitPlant,
+    torque_nm: float = 0.0,
+    med_segment: str = "shank",
+    t_max: float = 1.0,
+    h: float = 1e-3,
+    dt: float = 0.01,
+) -> dict:
     """Swing from the recorded toe-off with a constant MED torque; heel-strike results and the
     CGB-angle trajectory at the control instants."""
     y = plant.reference_state(0.0)
@@ -236,8 +284,9 @@ def simulate(plant: GaitPlant, torque_nm: float = 0.0, med_segment: str = "shank
     return res
 
 
-def landing_ratio(plant: GaitPlant, kappa: float, torque_nm: float = CALIBRATION_TORQUE_NM,
-                  med_segment: str = "shank") -> float:
+def landing_ratio(
+    plant: GaitPlant, kappa: float, torque_nm: float = CALIBRATION_TORQUE_NM, med_segment: str = "shank"
+) -> float:
     """z_hs(torque for the full swing) / z_hs(0) with impedance scale κ."""
     p = plant.with_config(dataclasses.replace(plant.config, kappa=kappa))
     z0, z1 = simulate(p, 0.0, med_segment), simulate(p, torque_nm, med_segment)
@@ -246,8 +295,12 @@ def landing_ratio(plant: GaitPlant, kappa: float, torque_nm: float = CALIBRATION
     return z1["z_hs"] / z0["z_hs"]
 
 
-def calibrate_kappa(plant: GaitPlant, target: float = TARGET_RATIO, bracket: tuple[float, float] = (50.0, 2000.0),
-                    med_segment: str = "shank") -> float:
+def calibrate_kappa(
+    plant: GaitPlant,
+    target: float = TARGET_RATIO,
+    bracket: tuple[float, float] = (50.0, 2000.0),
+    med_segment: str = "shank",
+) -> float:
     """κ with z_hs(5 N·m over the full swing) / z_hs(0) = target (Brent's method on the
     bracket). Raises ValueError with the largest attainable ratio when no κ reaches the target
     (the case of ``opensim_subject01``: a prescribed hip bounds the step length, docs/MODEL-MED.md)."""
@@ -255,21 +308,29 @@ def calibrate_kappa(plant: GaitPlant, target: float = TARGET_RATIO, bracket: tup
     k_edge = landing_edge_kappa(plant, bracket, med_segment)
     best = landing_ratio(plant, k_edge, med_segment=med_segment)
     if best < target:
-        raise ValueError(f"{plant.swing.gait}: no impedance scale reaches the ratio {target:.4f}; the largest is "
-                         f"{best:.4f} at kappa = {k_edge:.4g} (landing-window edge)")
+        raise ValueError(
+            f"{plant.swing.gait}: no impedance scale reaches the ratio {target:.4f}; the largest is "
+            f"{best:.4f} at kappa = {k_edge:.4g} (landing-window edge)"
+        )
     return float(brentq(lambda k: landing_ratio(plant, k, med_segment=med_segment) - target, k_edge, hi, xtol=1e-6))
 
 
-def lands_in_window(plant: GaitPlant, kappa: float, med_segment: str = "shank",
-                    torque_nm: float = CALIBRATION_TORQUE_NM, window: float = 1.25) -> bool:
+def lands_in_window(
+    plant: GaitPlant,
+    kappa: float,
+    med_segment: str = "shank",
+    torque_nm: float = CALIBRATION_TORQUE_NM,
+    window: float = 1.25,
+) -> bool:
     """Whether the full-swing torque still lands within ``window`` × the recorded swing duration."""
     p = plant.with_config(dataclasses.replace(plant.config, kappa=kappa))
     r = simulate(p, torque_nm, med_segment)
     return "t_hs" in r and r["t_hs"] <= window * plant.swing.duration_s
 
 
-def landing_edge_kappa(plant: GaitPlant, bracket: tuple[float, float] = (50.0, 2000.0),
-                       med_segment: str = "shank", rtol: float = 1e-4) -> float:
+def landing_edge_kappa(
+    plant: GaitPlant, bracket: tuple[float, float] = (50.0, 2000.0), med_segment: str = "shank", rtol: float = 1e-4
+) -> float:
     """Smallest κ (bisection) for which 5 N·m over the full swing still lands in the first landing
     window; below it the heel passes over its heel-strike height, lands late and short."""
     lo, hi = bracket

@@ -119,12 +119,12 @@ def landing_bounds(initial: CgbParams) -> tuple[np.ndarray, np.ndarray]:
 @dataclasses.dataclass(frozen=True)
 class FitResult:
     params: CgbParams
-    vector: np.ndarray            # (m_H/m, a, φ1, φ2)
-    nrmse_theta1: float           # from 0 %, on the fitted samples
+    vector: np.ndarray  # (m_H/m, a, φ1, φ2)
+    nrmse_theta1: float  # from 0 %, on the fitted samples
     nrmse_theta2: float
     criterion: str
     n_evaluations: int
-    t_hs_s: float | None          # nonlinear landing of the fitted model from the first sample
+    t_hs_s: float | None  # nonlinear landing of the fitted model from the first sample
     z_hs_m: float | None
 
 
@@ -135,9 +135,15 @@ def _landing(x0: np.ndarray, P: np.ndarray) -> tuple[float | None, float | None]
     return t, math.sin(x[0]) - math.sin(x[1])
 
 
-def fit_cgb(t: np.ndarray, x: np.ndarray, total_mass_kg: float, initial: CgbParams | None = None,
-            criterion: str = "angles", z_hs_m: float | None = None,
-            bounds: tuple[np.ndarray, np.ndarray] | None = None) -> FitResult:
+def fit_cgb(
+    t: np.ndarray,
+    x: np.ndarray,
+    total_mass_kg: float,
+    initial: CgbParams | None = None,
+    criterion: str = "angles",
+    z_hs_m: float | None = None,
+    bounds: tuple[np.ndarray, np.ndarray] | None = None,
+) -> FitResult:
     """Fit (m_H/m, a, φ1, φ2) to a swing: ``t`` (s, uniform, from 0), ``x`` (n, 4) CGB states
     (only the angles are fitted; the first state starts the simulation).
 
@@ -169,15 +175,30 @@ def fit_cgb(t: np.ndarray, x: np.ndarray, total_mass_kg: float, initial: CgbPara
         return r
 
     v0 = np.clip([initial.hip_mass_kg / initial.leg_mass_kg, initial.a_m, initial.phi1_rad, initial.phi2_rad], lo, hi)
-    sol = least_squares(residuals, v0, bounds=(lo, hi), x_scale=np.maximum(hi - lo, 1e-6), max_nfev=400,
-                        xtol=1e-12, ftol=1e-12, gtol=1e-12)
+    sol = least_squares(
+        residuals,
+        v0,
+        bounds=(lo, hi),
+        x_scale=np.maximum(hi - lo, 1e-6),
+        max_nfev=400,
+        xtol=1e-12,
+        ftol=1e-12,
+        gtol=1e-12,
+    )
     params = params_from_vector(sol.x, initial, total_mass_kg)
     P = cgb_array(params)
     y = predict_nonlinear(x[0], P, n, dt)
     th, zh = _landing(x[0], P)
-    return FitResult(params=params, vector=sol.x, nrmse_theta1=nrmse(y[:, 0], x[:, 0]),
-                     nrmse_theta2=nrmse(y[:, 1], x[:, 1]), criterion=criterion, n_evaluations=int(sol.nfev),
-                     t_hs_s=th, z_hs_m=zh)
+    return FitResult(
+        params=params,
+        vector=sol.x,
+        nrmse_theta1=nrmse(y[:, 0], x[:, 0]),
+        nrmse_theta2=nrmse(y[:, 1], x[:, 1]),
+        criterion=criterion,
+        n_evaluations=int(sol.nfev),
+        t_hs_s=th,
+        z_hs_m=zh,
+    )
 
 
 def table3(swing: RecordedSwing, params: CgbParams, dt: float = 0.01) -> dict[str, dict[str, float]]:
@@ -188,9 +209,11 @@ def table3(swing: RecordedSwing, params: CgbParams, dt: float = 0.01) -> dict[st
     t_grid = np.arange(0.0, swing.duration_s + 1e-9, dt)
     data = np.column_stack([np.interp(t_grid, swing.t, swing.x[:, j]) for j in range(4)])
     out: dict[str, dict[str, float]] = {}
-    for name, fn in (("lin λ=0", lambda x0, n: predict_linear(x0, P, n, dt, 0.0)),
-                     ("lin λ=0.5", lambda x0, n: predict_linear(x0, P, n, dt, 0.5)),
-                     ("nonlin", lambda x0, n: predict_nonlinear(x0, P, n, dt))):
+    for name, fn in (
+        ("lin λ=0", lambda x0, n: predict_linear(x0, P, n, dt, 0.0)),
+        ("lin λ=0.5", lambda x0, n: predict_linear(x0, P, n, dt, 0.5)),
+        ("nonlin", lambda x0, n: predict_nonlinear(x0, P, n, dt)),
+    ):
         row = {}
         for pct, k0 in (("0", 0), ("50", round(0.5 * (len(t_grid) - 1)))):
             ref = data[k0:]
@@ -201,8 +224,9 @@ def table3(swing: RecordedSwing, params: CgbParams, dt: float = 0.01) -> dict[st
     return out
 
 
-def lambda_opt(x0: np.ndarray, P: np.ndarray, dt: float = 0.01,
-               grid: np.ndarray | None = None) -> tuple[float, np.ndarray]:
+def lambda_opt(
+    x0: np.ndarray, P: np.ndarray, dt: float = 0.01, grid: np.ndarray | None = None
+) -> tuple[float, np.ndarray]:
     """Appendix C: the λ maximising NRMSE θ1 + NRMSE θ2 (J3, Eq. 33 with the sign of a
     maximisation) of the linear prediction against the nonlinear CGB from x0, up to the
     nonlinear model's heel strike. Returns (λ_opt, the criterion over the grid)."""
@@ -229,8 +253,9 @@ def lambda_opt(x0: np.ndarray, P: np.ndarray, dt: float = 0.01,
 def format_table3(title: str, table: dict[str, dict[str, float]]) -> str:
     lines = [title, "| model | θ1 at 0 % | θ1 at 50 % | θ2 at 0 % | θ2 at 50 % |", "|---|---:|---:|---:|---:|"]
     for name, r in table.items():
-        lines.append(f"| {name} | {r['theta1_0']:.2f} | {r['theta1_50']:.2f} | {r['theta2_0']:.2f} | "
-                     f"{r['theta2_50']:.2f} |")
+        lines.append(
+            f"| {name} | {r['theta1_0']:.2f} | {r['theta1_50']:.2f} | {r['theta2_0']:.2f} | {r['theta2_50']:.2f} |"
+        )
     return "\n".join(lines)
 
 
@@ -241,17 +266,20 @@ def main(argv: Sequence[str] | None = None) -> int:
     p.add_argument("--out", help="write the fitted parameters to this YAML file")
     args = p.parse_args(argv)
     swing = recorded_swing(load_gait(args.gait))
-    print(f"gait {swing.gait}: swing {swing.duration_s:.3f} s from toe-off, {len(swing.t)} samples; "
-          f"c_hip {swing.c_hip_m:+.4f} m; total mass fixed to {swing.subject_mass_kg:.1f} kg; criterion {args.criterion}")
+    print(
+        f"gait {swing.gait}: swing {swing.duration_s:.3f} s from toe-off, {len(swing.t)} samples; "
+        f"c_hip {swing.c_hip_m:+.4f} m; total mass fixed to {swing.subject_mass_kg:.1f} kg; criterion {args.criterion}"
+    )
     bounds = None
     if args.criterion == "angles+landing":
         bounds = landing_bounds(load_cgb("kreuk2021_initial_guess"))
         print("bounds relaxed for the landing fit: m_H/m in [1, 8], φ1, φ2 in [0, 0.5] rad (SPEC-MED §2.10)")
-    res = fit_cgb(swing.t, swing.x, swing.subject_mass_kg, criterion=args.criterion, z_hs_m=swing.z_hs_m,
-                  bounds=bounds)
+    res = fit_cgb(swing.t, swing.x, swing.subject_mass_kg, criterion=args.criterion, z_hs_m=swing.z_hs_m, bounds=bounds)
     q = res.params
-    print(f"fitted: m = {q.leg_mass_kg:.3f} kg, m_H = {q.hip_mass_kg:.3f} kg (m_H/m = {res.vector[0]:.3f}), "
-          f"a = {q.a_m:.4f} m, φ1 = {q.phi1_rad:.4f} rad, φ2 = {q.phi2_rad:.4f} rad ({res.n_evaluations} evaluations)")
+    print(
+        f"fitted: m = {q.leg_mass_kg:.3f} kg, m_H = {q.hip_mass_kg:.3f} kg (m_H/m = {res.vector[0]:.3f}), "
+        f"a = {q.a_m:.4f} m, φ1 = {q.phi1_rad:.4f} rad, φ2 = {q.phi2_rad:.4f} rad ({res.n_evaluations} evaluations)"
+    )
     lo, hi = bounds if bounds is not None else fit_bounds(load_cgb("kreuk2021_initial_guess"))
     at = [FIT_NAMES[i] for i in range(4) if min(res.vector[i] - lo[i], hi[i] - res.vector[i]) < 1e-6 * (hi[i] - lo[i])]
     if at:
@@ -261,14 +289,19 @@ def main(argv: Sequence[str] | None = None) -> int:
     print()
     print(format_table3(f"NRMSE (Eq. 7), fitted model, {swing.gait}:", table3(swing, q)))
     print()
-    print(format_table3(f"NRMSE (Eq. 7), Table II (kreuk2021_table2), {swing.gait}:",
-                        table3(swing, load_cgb("kreuk2021_table2"))))
+    print(
+        format_table3(
+            f"NRMSE (Eq. 7), Table II (kreuk2021_table2), {swing.gait}:", table3(swing, load_cgb("kreuk2021_table2"))
+        )
+    )
     if args.out:
         import yaml
 
-        header = (f"# CGB fitted to the swing of {swing.gait} by exo fit-cgb (criterion {args.criterion}, Eq. 7,\n"
-                  f"# total mass fixed to {swing.subject_mass_kg} kg); NRMSE θ1/θ2 from 0 %: "
-                  f"{res.nrmse_theta1:.3f}/{res.nrmse_theta2:.3f}\n")
+        header = (
+            f"# CGB fitted to the swing of {swing.gait} by exo fit-cgb (criterion {args.criterion}, Eq. 7,\n"
+            f"# total mass fixed to {swing.subject_mass_kg} kg); NRMSE θ1/θ2 from 0 %: "
+            f"{res.nrmse_theta1:.3f}/{res.nrmse_theta2:.3f}\n"
+        )
         Path(args.out).write_text(header + yaml.safe_dump(q.to_dict(), sort_keys=False))
         print(f"wrote {args.out}")
     return 0

@@ -31,8 +31,9 @@ class CgbParams(ParamGroup):
     leg_mass_kg: float = param(9.28, unit="kg", doc="leg point mass m", low=0.1, high=100.0, low_open=True)
     hip_mass_kg: float = param(37.7, unit="kg", doc="hip point mass m_H", low=0.1, high=500.0, low_open=True)
     a_m: float = param(0.68, unit="m", doc="foot to leg mass distance a", low=0.01, high=2.0)
-    leg_length_m: float = param(1.0, unit="m", doc="leg length L = a + b (thesis: l, undefined; §9 item 1)",
-                                low=0.3, high=2.0)
+    leg_length_m: float = param(
+        1.0, unit="m", doc="leg length L = a + b (thesis: l, undefined; §9 item 1)", low=0.3, high=2.0
+    )
     phi1_rad: float = param(0.098, unit="rad", doc="virtual-gravity angle of the θ1 terms", low=-0.6, high=0.6)
     phi2_rad: float = param(0.0524, unit="rad", doc="virtual-gravity angle of the swing leg", low=-0.6, high=0.6)
     gravity_m_s2: float = param(9.81, unit="m/s^2", doc="gravity g0 (thesis code: 9.81)", low=1.0, high=20.0)
@@ -82,8 +83,18 @@ def cgb_array(p: CgbParams, slope_rad: float = 0.0) -> np.ndarray:
     """
     g0 = p.gravity_m_s2
     return np.array(
-        [p.leg_mass_kg, p.hip_mass_kg, p.a_m, p.b_m, p.leg_length_m, g0,
-         math.tan(p.phi1_rad), math.tan(p.phi2_rad), g0 * math.sin(slope_rad), -g0 * math.cos(slope_rad)],
+        [
+            p.leg_mass_kg,
+            p.hip_mass_kg,
+            p.a_m,
+            p.b_m,
+            p.leg_length_m,
+            g0,
+            math.tan(p.phi1_rad),
+            math.tan(p.phi2_rad),
+            g0 * math.sin(slope_rad),
+            -g0 * math.cos(slope_rad),
+        ],
         dtype=np.float64,
     )
 
@@ -97,18 +108,22 @@ class ActuatorParams(ParamGroup):
 
     kind: str = param("torque", unit="-", doc="'torque' (u is the free moment) or 'cmg' (u is the gimbal rate)")
     torque_min_nm: float = param(0.0, unit="N·m", doc="lower torque bound (thesis 0)", low=-50.0, high=0.0)
-    torque_max_nm: float = param(5.0, unit="N·m", doc="upper torque bound (thesis 5)", low=0.0, high=50.0,
-                                 low_open=True)
-    flywheel_inertia_kg_m2: float = param(2.5e-3, unit="kg·m^2", doc="CMG flywheel spin inertia I_Ws (assumed)",
-                                          low=1e-6, high=1.0, low_open=True)
-    spin_rate_rad_s: float = param(500.0, unit="rad/s", doc="CMG flywheel spin rate Ω (assumed)",
-                                   low=1.0, high=5000.0)
-    gimbal_rate_max_rad_s: float = param(10.0, unit="rad/s", doc="CMG gimbal-rate limit (assumed)",
-                                         low=0.01, high=100.0)
-    gimbal_angle0_rad: float = param(0.0, unit="rad", doc="gimbal angle γ0 at swing start (assumed)",
-                                     low=-math.pi / 2, high=math.pi / 2)
-    singular_cos: float = param(0.05, unit="-", doc="|cos γ| below which the pair is reported singular",
-                                low=0.0, high=1.0)
+    torque_max_nm: float = param(
+        5.0, unit="N·m", doc="upper torque bound (thesis 5)", low=0.0, high=50.0, low_open=True
+    )
+    flywheel_inertia_kg_m2: float = param(
+        2.5e-3, unit="kg·m^2", doc="CMG flywheel spin inertia I_Ws (assumed)", low=1e-6, high=1.0, low_open=True
+    )
+    spin_rate_rad_s: float = param(500.0, unit="rad/s", doc="CMG flywheel spin rate Ω (assumed)", low=1.0, high=5000.0)
+    gimbal_rate_max_rad_s: float = param(
+        10.0, unit="rad/s", doc="CMG gimbal-rate limit (assumed)", low=0.01, high=100.0
+    )
+    gimbal_angle0_rad: float = param(
+        0.0, unit="rad", doc="gimbal angle γ0 at swing start (assumed)", low=-math.pi / 2, high=math.pi / 2
+    )
+    singular_cos: float = param(
+        0.05, unit="-", doc="|cos γ| below which the pair is reported singular", low=0.0, high=1.0
+    )
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -132,12 +147,17 @@ def load_actuator(spec: str | Path | ActuatorParams) -> ActuatorParams:
     return ActuatorParams.from_yaml(_resolve(spec, ACTUATOR_DIR, "actuator"))
 
 
-def table1_bounds(initial: CgbParams, spread: float = 0.3,
-                  phi_range_rad: tuple[float, float] = (math.radians(3.0), math.radians(25.0))) -> dict[str, tuple[float, float]]:
+def table1_bounds(
+    initial: CgbParams,
+    spread: float = 0.3,
+    phi_range_rad: tuple[float, float] = (math.radians(3.0), math.radians(25.0)),
+) -> dict[str, tuple[float, float]]:
     """Search bounds of the thesis's grey-box estimation (Table I): ±30 % of the initial guess for
     m, m_H and a (the thesis's code; its comment says 50 %, SPEC-MED §9 item 13) and φ1, φ2 in
     [3°, 25°]."""
-    out = {k: ((1 - spread) * getattr(initial, k), (1 + spread) * getattr(initial, k))
-           for k in ("leg_mass_kg", "hip_mass_kg", "a_m")}
+    out = {
+        k: ((1 - spread) * getattr(initial, k), (1 + spread) * getattr(initial, k))
+        for k in ("leg_mass_kg", "hip_mass_kg", "a_m")
+    }
     out["phi1_rad"] = out["phi2_rad"] = (float(phi_range_rad[0]), float(phi_range_rad[1]))
     return out

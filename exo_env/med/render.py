@@ -19,8 +19,17 @@ class MedRenderer:
         self.canvas = FigureCanvasAgg(self.fig)
         self.ax = self.fig.add_axes((0.02, 0.02, 0.96, 0.90))
 
-    def draw(self, x: np.ndarray, leg_length_m: float, a_m: float, z_ref: float, torque_nm: float,
-             torque_max_nm: float, t_s: float, med_is_swing: bool) -> np.ndarray:
+    def draw(
+        self,
+        x: np.ndarray,
+        leg_length_m: float,
+        a_m: float,
+        z_ref: float,
+        torque_nm: float,
+        torque_max_nm: float,
+        t_s: float,
+        med_is_swing: bool,
+    ) -> np.ndarray:
         """The frame for CGB state ``x`` (stance foot at the origin; thesis angle convention)."""
         ax = self.ax
         ax.clear()

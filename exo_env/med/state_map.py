@@ -28,8 +28,9 @@ from exo_env.gait.cycle import GaitDataError
 HEEL_STRIKE_THRESHOLD_N = 20.0  # N; the gait pipeline's contact threshold (gait.processing)
 
 
-def cgb_angles(hip_x: np.ndarray, ankle_left_x: np.ndarray, ankle_right_x: np.ndarray, c_hip: float,
-               leg_length_m: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
+def cgb_angles(
+    hip_x: np.ndarray, ankle_left_x: np.ndarray, ankle_right_x: np.ndarray, c_hip: float, leg_length_m: float = 1.0
+) -> tuple[np.ndarray, np.ndarray]:
     """(θ1, θ2), rad, from the hip and ankle x positions (m) by Eqs. 4-6 (hip_x is the mean of
     both hip joint centres). Raises ValueError when a leg would be longer than L horizontally."""
     ph = np.asarray(hip_x, dtype=np.float64) - c_hip
@@ -61,12 +62,12 @@ class RecordedSwing:
     """The right swing of a gait cycle in CGB coordinates (from right toe-off to heel strike)."""
 
     gait: str
-    t: np.ndarray               # s since toe-off, (k,), the last sample is the heel strike
-    x: np.ndarray               # (k, 4): θ1, θ2 (rad), θ̇1, θ̇2 (rad/s)
+    t: np.ndarray  # s since toe-off, (k,), the last sample is the heel strike
+    x: np.ndarray  # (k, 4): θ1, θ2 (rad), θ̇1, θ̇2 (rad/s)
     c_hip_m: float
-    toe_off_index: int          # sample of the cycle at toe-off (first sample without contact)
-    toe_off_fraction: float     # toe-off time / period
-    z_hs_m: float               # recorded ankle-to-ankle distance at heel strike
+    toe_off_index: int  # sample of the cycle at toe-off (first sample without contact)
+    toe_off_fraction: float  # toe-off time / period
+    z_hs_m: float  # recorded ankle-to-ankle distance at heel strike
     leg_length_m: float
     subject_mass_kg: float
 
@@ -83,8 +84,7 @@ class RecordedSwing:
         return np.array([np.interp(tq, self.t, self.x[:, j]) for j in range(4)])
 
 
-def recorded_swing(cycle: GaitCycle, leg_length_m: float = 1.0,
-                   threshold_n: float | None = None) -> RecordedSwing:
+def recorded_swing(cycle: GaitCycle, leg_length_m: float = 1.0, threshold_n: float | None = None) -> RecordedSwing:
     """The right swing of ``cycle`` mapped to the CGB (Eqs. 4-6, left ankle by half-cycle shift).
 
     Toe-off is the first sample after stance with the vertical GRF at or below the contact
@@ -92,8 +92,9 @@ def recorded_swing(cycle: GaitCycle, leg_length_m: float = 1.0,
     cycle's end, the next right heel strike (t = period). Rates are periodic central differences,
     (θ[i+1] - θ[i-1]) / (2 dt), as SPEC-MED §2.4 prescribes for 200 Hz data.
     """
-    thr = float(cycle.meta.get("heel_strike_threshold_n", HEEL_STRIKE_THRESHOLD_N) if threshold_n is None
-                else threshold_n)
+    thr = float(
+        cycle.meta.get("heel_strike_threshold_n", HEEL_STRIKE_THRESHOLD_N) if threshold_n is None else threshold_n
+    )
     fy = cycle.grf[:, 1]
     contact = fy > thr
     if not contact[0] or contact.all():
@@ -108,10 +109,18 @@ def recorded_swing(cycle: GaitCycle, leg_length_m: float = 1.0,
     th1, th2 = cgb_angles(hip, ank_l, ank_r, c_hip, leg_length_m)
     dt = cycle.dt_s
     w1, w2 = ((np.roll(v, -1) - np.roll(v, 1)) / (2.0 * dt) for v in (th1, th2))
-    idx = np.r_[np.arange(to, cycle.n_samples), 0]          # the heel strike is sample 0 of the next cycle
+    idx = np.r_[np.arange(to, cycle.n_samples), 0]  # the heel strike is sample 0 of the next cycle
     x = np.column_stack([th1[idx], th2[idx], w1[idx], w2[idx]])
     t = np.arange(idx.size) * dt
     z_hs = float(ank_r[0] - ank_l[0])
-    return RecordedSwing(gait=cycle.name, t=t, x=x, c_hip_m=c_hip, toe_off_index=to,
-                         toe_off_fraction=to * dt / cycle.period_s, z_hs_m=z_hs, leg_length_m=leg_length_m,
-                         subject_mass_kg=cycle.subject_mass_kg)
+    return RecordedSwing(
+        gait=cycle.name,
+        t=t,
+        x=x,
+        c_hip_m=c_hip,
+        toe_off_index=to,
+        toe_off_fraction=to * dt / cycle.period_s,
+        z_hs_m=z_hs,
+        leg_length_m=leg_length_m,
+        subject_mass_kg=cycle.subject_mass_kg,
+    )

@@ -20,8 +20,9 @@ class NormalizedAction(gym.ActionWrapper, gym.utils.RecordConstructorArgs):
         box = env.action_space
         self._low = box.low.astype(np.float64)
         self._half = 0.5 * (box.high.astype(np.float64) - self._low)
-        self.action_space = spaces.Box(-np.ones(box.shape, np.float32), np.ones(box.shape, np.float32),
-                                       dtype=np.float32)
+        self.action_space = spaces.Box(
+            -np.ones(box.shape, np.float32), np.ones(box.shape, np.float32), dtype=np.float32
+        )
 
     def action(self, action):
         a = np.asarray(action, dtype=np.float64)
@@ -65,4 +66,3 @@ class DiscreteTorque(gym.ActionWrapper, gym.utils.RecordConstructorArgs):
 
     def action(self, action):
         return self.values[int(action)].reshape(1)
-

@@ -69,18 +69,34 @@ class ContactParams(ParamGroup):
     (:func:`exo_env.plant.contact_fit.fit_contact_model`).
     """
 
-    toe_threshold_y_m: float = param(0.03, unit="m", doc="y_G1,thres: toe joint height below which the toe touches", **_Y_RANGE)
-    ankle_threshold_y_m: float = param(0.099, unit="m", doc="y_G2,thres: ankle joint height below which the heel touches", **_Y_RANGE)
+    toe_threshold_y_m: float = param(
+        0.03, unit="m", doc="y_G1,thres: toe joint height below which the toe touches", **_Y_RANGE
+    )
+    ankle_threshold_y_m: float = param(
+        0.099, unit="m", doc="y_G2,thres: ankle joint height below which the heel touches", **_Y_RANGE
+    )
     toe_stiffness_x_n_m: float = param(694.9, unit="N/m", doc="k_x,G1: toe horizontal stiffness", **_K_RANGE)
     toe_stiffness_y_n_m: float = param(13782.0, unit="N/m", doc="k_y,G1: toe vertical stiffness", **_K_RANGE)
     ankle_stiffness_x_n_m: float = param(8634.0, unit="N/m", doc="k_x,G2: ankle horizontal stiffness", **_K_RANGE)
     ankle_stiffness_y_n_m: float = param(64851.0, unit="N/m", doc="k_y,G2: ankle vertical stiffness", **_K_RANGE)
-    toe_damping_x_ns_m: float = param(1.021e-4, unit="N·s/m", doc="c_x,G1: toe horizontal damping (on the treadmill-frame velocity)", **_C_RANGE)
-    toe_damping_y_ns_m: float = param(997.1, unit="N·s/m", doc="c_y,G1: toe vertical damping (moving down only)", **_C_RANGE)
-    ankle_damping_x_ns_m: float = param(53.30, unit="N·s/m", doc="c_x,G2: ankle horizontal damping (on the treadmill-frame velocity)", **_C_RANGE)
-    ankle_damping_y_ns_m: float = param(1.044e-4, unit="N·s/m", doc="c_y,G2: ankle vertical damping (moving down only)", **_C_RANGE)
-    blend_gain_1_m: float = param(10.0, unit="1/m", doc="a1: steepness of the ankle->toe blend α", low=0.0, low_open=True, high=1000.0)
-    blend_offset_m: float = param(0.1, unit="m", doc="a2: ankle-ahead-of-hip distance x_G2 - x_H at which α = 0.5", low=-1.0, high=1.0)
+    toe_damping_x_ns_m: float = param(
+        1.021e-4, unit="N·s/m", doc="c_x,G1: toe horizontal damping (on the treadmill-frame velocity)", **_C_RANGE
+    )
+    toe_damping_y_ns_m: float = param(
+        997.1, unit="N·s/m", doc="c_y,G1: toe vertical damping (moving down only)", **_C_RANGE
+    )
+    ankle_damping_x_ns_m: float = param(
+        53.30, unit="N·s/m", doc="c_x,G2: ankle horizontal damping (on the treadmill-frame velocity)", **_C_RANGE
+    )
+    ankle_damping_y_ns_m: float = param(
+        1.044e-4, unit="N·s/m", doc="c_y,G2: ankle vertical damping (moving down only)", **_C_RANGE
+    )
+    blend_gain_1_m: float = param(
+        10.0, unit="1/m", doc="a1: steepness of the ankle->toe blend α", low=0.0, low_open=True, high=1000.0
+    )
+    blend_offset_m: float = param(
+        0.1, unit="m", doc="a2: ankle-ahead-of-hip distance x_G2 - x_H at which α = 0.5", low=-1.0, high=1.0
+    )
     ground_y_m: float = param(0.0, unit="m", doc="y_C: ground height (y of the centre of pressure)", **_Y_RANGE)
 
     def __post_init__(self) -> None:
@@ -94,7 +110,7 @@ class ContactParams(ParamGroup):
             object.__setattr__(self, f.name, float(getattr(self, f.name)))
 
     @classmethod
-    def from_mapping(cls, data, source: str = "") -> "ContactParams":
+    def from_mapping(cls, data, source: str = "") -> ContactParams:
         """As :meth:`ParamGroup.from_mapping`; errors raised by the checks above name ``source`` too."""
         try:
             return super().from_mapping(data, source)
@@ -104,7 +120,7 @@ class ContactParams(ParamGroup):
             raise
 
     @classmethod
-    def load(cls, name_or_path: str | Path = "thesis_humod") -> "ContactParams":
+    def load(cls, name_or_path: str | Path = "thesis_humod") -> ContactParams:
         """Load ``configs/contact/NAME.yaml`` or a path to such a file."""
         return cls.from_yaml(config_path("contact", name_or_path, "contact"))
 
@@ -116,10 +132,19 @@ class ContactParams(ParamGroup):
 CONTACT_ARRAY_FIELDS: tuple[str, ...] = tuple(f.name for f in dataclasses.fields(ContactParams))
 # Indices into the packed array (same order as the fields).
 (
-    C_TOE_THRES, C_ANKLE_THRES,
-    C_TOE_KX, C_TOE_KY, C_ANKLE_KX, C_ANKLE_KY,
-    C_TOE_CX, C_TOE_CY, C_ANKLE_CX, C_ANKLE_CY,
-    C_A1, C_A2, C_GROUND_Y,
+    C_TOE_THRES,
+    C_ANKLE_THRES,
+    C_TOE_KX,
+    C_TOE_KY,
+    C_ANKLE_KX,
+    C_ANKLE_KY,
+    C_TOE_CX,
+    C_TOE_CY,
+    C_ANKLE_CX,
+    C_ANKLE_CY,
+    C_A1,
+    C_A2,
+    C_GROUND_Y,
 ) = range(13)
 CONTACT_SIZE = 13
 assert len(CONTACT_ARRAY_FIELDS) == CONTACT_SIZE
@@ -144,9 +169,19 @@ def new_contact_memory() -> np.ndarray:
 # ---------------------------------------------------------------------------------------------
 @hot_njit
 def _point_force(
-    t: float, x: float, y: float, vx: float, vy: float, belt_speed: float,
-    threshold: float, kx: float, ky: float, cx: float, cy: float,
-    memory: np.ndarray, i_t0: int,
+    t: float,
+    x: float,
+    y: float,
+    vx: float,
+    vy: float,
+    belt_speed: float,
+    threshold: float,
+    kx: float,
+    ky: float,
+    cx: float,
+    cy: float,
+    memory: np.ndarray,
+    i_t0: int,
 ) -> tuple[float, float]:
     """(F_x,i, F_y,i) [N] of one contact point; updates its memory slots i_t0, i_t0 + 1."""
     if not y < threshold:  # out of contact (Eq. 3.68-3.69): forget the anchor
@@ -170,9 +205,18 @@ def _point_force(
 @hot_njit
 def contact_force(
     t: float,
-    toe_x: float, toe_y: float, toe_vx: float, toe_vy: float,
-    ankle_x: float, ankle_y: float, ankle_vx: float, ankle_vy: float,
-    hip_x: float, belt_speed: float, memory: np.ndarray, C: np.ndarray,
+    toe_x: float,
+    toe_y: float,
+    toe_vx: float,
+    toe_vy: float,
+    ankle_x: float,
+    ankle_y: float,
+    ankle_vx: float,
+    ankle_vy: float,
+    hip_x: float,
+    belt_speed: float,
+    memory: np.ndarray,
+    C: np.ndarray,
 ) -> tuple[float, float, float, float]:
     """Ground force on the foot and its point of application.
 
@@ -183,12 +227,34 @@ def contact_force(
     (centre of pressure) [m].
     """
     ftx, fty = _point_force(
-        t, toe_x, toe_y, toe_vx, toe_vy, belt_speed, C[C_TOE_THRES],
-        C[C_TOE_KX], C[C_TOE_KY], C[C_TOE_CX], C[C_TOE_CY], memory, M_TOE_T0,
+        t,
+        toe_x,
+        toe_y,
+        toe_vx,
+        toe_vy,
+        belt_speed,
+        C[C_TOE_THRES],
+        C[C_TOE_KX],
+        C[C_TOE_KY],
+        C[C_TOE_CX],
+        C[C_TOE_CY],
+        memory,
+        M_TOE_T0,
     )
     fax, fay = _point_force(
-        t, ankle_x, ankle_y, ankle_vx, ankle_vy, belt_speed, C[C_ANKLE_THRES],
-        C[C_ANKLE_KX], C[C_ANKLE_KY], C[C_ANKLE_CX], C[C_ANKLE_CY], memory, M_ANKLE_T0,
+        t,
+        ankle_x,
+        ankle_y,
+        ankle_vx,
+        ankle_vy,
+        belt_speed,
+        C[C_ANKLE_THRES],
+        C[C_ANKLE_KX],
+        C[C_ANKLE_KY],
+        C[C_ANKLE_CX],
+        C[C_ANKLE_CY],
+        memory,
+        M_ANKLE_T0,
     )
     # alpha: 0 = ankle carries the load, 1 = toe (Eq. 3.71 mirrored into the project frame)
     alpha = 0.5 + 0.5 * math.tanh(C[C_A1] * (hip_x - ankle_x + C[C_A2]))
@@ -208,9 +274,19 @@ def knee_moment(fx: float, fy: float, xc: float, yc: float, xk: float, yk: float
 def _evaluate(t, toe, toe_v, ankle, ankle_v, hip_x, knee, belt_speed, memory, C, out):
     for k in range(t.shape[0]):
         fx, fy, xc, yc = contact_force(
-            t[k], toe[k, 0], toe[k, 1], toe_v[k, 0], toe_v[k, 1],
-            ankle[k, 0], ankle[k, 1], ankle_v[k, 0], ankle_v[k, 1],
-            hip_x[k], belt_speed, memory, C,
+            t[k],
+            toe[k, 0],
+            toe[k, 1],
+            toe_v[k, 0],
+            toe_v[k, 1],
+            ankle[k, 0],
+            ankle[k, 1],
+            ankle_v[k, 0],
+            ankle_v[k, 1],
+            hip_x[k],
+            belt_speed,
+            memory,
+            C,
         )
         out[k, 0] = fx
         out[k, 1] = fy
@@ -247,9 +323,12 @@ class ContactEvaluation:
 
 def evaluate_contact(
     t: np.ndarray,
-    toe: np.ndarray, toe_v: np.ndarray,
-    ankle: np.ndarray, ankle_v: np.ndarray,
-    hip_x: np.ndarray, belt_speed: float,
+    toe: np.ndarray,
+    toe_v: np.ndarray,
+    ankle: np.ndarray,
+    ankle_v: np.ndarray,
+    hip_x: np.ndarray,
+    belt_speed: float,
     params: ContactParams | np.ndarray,
     memory: np.ndarray | None = None,
     knee: np.ndarray | None = None,
@@ -281,9 +360,17 @@ def evaluate_contact(
     knee_arr = np.zeros((n, 2)) if knee is None else _as_points("knee", knee, n)
     out = np.empty((n, 5))
     _evaluate(
-        t, _as_points("toe", toe, n), _as_points("toe_v", toe_v, n),
-        _as_points("ankle", ankle, n), _as_points("ankle_v", ankle_v, n),
-        hip, knee_arr, float(belt_speed), mem, C, out,
+        t,
+        _as_points("toe", toe, n),
+        _as_points("toe_v", toe_v, n),
+        _as_points("ankle", ankle, n),
+        _as_points("ankle_v", ankle_v, n),
+        hip,
+        knee_arr,
+        float(belt_speed),
+        mem,
+        C,
+        out,
     )
     moment = out[:, 4] if knee is not None else np.zeros(n)
     return ContactEvaluation(out[:, :2].copy(), out[:, 2:4].copy(), moment.copy(), mem)
@@ -294,8 +381,9 @@ def knee_moment_series(force: np.ndarray, contact_point: np.ndarray, knee: np.nd
     force = np.ascontiguousarray(force, dtype=np.float64)
     n = force.shape[0]
     out = np.empty(n)
-    _moment_series(_as_points("force", force, n), _as_points("contact_point", contact_point, n),
-                   _as_points("knee", knee, n), out)
+    _moment_series(
+        _as_points("force", force, n), _as_points("contact_point", contact_point, n), _as_points("knee", knee, n), out
+    )
     return out
 
 
@@ -314,6 +402,6 @@ def gait_contact_config(cycle) -> str | Path:
         raise ValueError(
             f"grf='model' needs a contact model fitted to gait '{cycle.name}' (a sidecar key 'contact_params', or "
             f"{path.name} in configs/contact/): run `exo fit-grf --gait ... --out DIR/contact.yaml` and add "
-            "\"contact_params\": \"contact.yaml\" to the sidecar, pass contact=NAME_OR_PATH, or use grf='data'"
+            '"contact_params": "contact.yaml" to the sidecar, pass contact=NAME_OR_PATH, or use grf=\'data\''
         )
     return path

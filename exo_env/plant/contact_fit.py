@@ -45,8 +45,9 @@ import dataclasses
 import math
 import os
 import sys
+from collections.abc import Sequence
 from pathlib import Path
-from typing import Any, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -106,7 +107,7 @@ class ContactKinematics:
     belt_speed: float  # m/s, belt moving in -x
     period: float  # s, = n * dt
 
-    def tiled(self, n_cycles: int, start_cycle: int = 0) -> "ContactKinematics":
+    def tiled(self, n_cycles: int, start_cycle: int = 0) -> ContactKinematics:
         """``n_cycles`` copies back to back, the first starting at ``start_cycle * period``."""
         k = np.arange(start_cycle, start_cycle + n_cycles)
         t = (self.t[None, :] + self.period * k[:, None]).ravel()
@@ -115,15 +116,30 @@ class ContactKinematics:
             return np.concatenate([a] * n_cycles, axis=0)
 
         return ContactKinematics(
-            t, rep(self.toe), rep(self.toe_v), rep(self.ankle), rep(self.ankle_v), rep(self.knee),
-            rep(self.hip_x), self.belt_speed, self.period,
+            t,
+            rep(self.toe),
+            rep(self.toe_v),
+            rep(self.ankle),
+            rep(self.ankle_v),
+            rep(self.knee),
+            rep(self.hip_x),
+            self.belt_speed,
+            self.period,
         )
 
     def evaluate(self, params: ContactParams | np.ndarray, memory: np.ndarray | None = None):
         """:func:`~exo_env.plant.contact.evaluate_contact` along this motion."""
         return evaluate_contact(
-            self.t, self.toe, self.toe_v, self.ankle, self.ankle_v, self.hip_x, self.belt_speed,
-            params, memory=memory, knee=self.knee,
+            self.t,
+            self.toe,
+            self.toe_v,
+            self.ankle,
+            self.ankle_v,
+            self.hip_x,
+            self.belt_speed,
+            params,
+            memory=memory,
+            knee=self.knee,
         )
 
 
@@ -149,9 +165,15 @@ def chain_kinematics(gait: Any, leg_params: LegParams) -> ContactKinematics:
     t = np.asarray(gait.t, dtype=float)
     period = float(t.size * (t[1] - t[0]))
     return ContactKinematics(
-        t - t[0], np.column_stack([tx, ty]), np.column_stack([tvx, tvy]),
-        np.column_stack([ax, ay]), np.column_stack([avx, avy]), knee,
-        np.asarray(gait.hip, dtype=float)[:, 0], float(gait.belt_speed_m_s), period,
+        t - t[0],
+        np.column_stack([tx, ty]),
+        np.column_stack([tvx, tvy]),
+        np.column_stack([ax, ay]),
+        np.column_stack([avx, avy]),
+        knee,
+        np.asarray(gait.hip, dtype=float)[:, 0],
+        float(gait.belt_speed_m_s),
+        period,
     )
 
 
@@ -222,8 +244,14 @@ class _Problem:
     """The separable least-squares problem on one steady-state cycle."""
 
     def __init__(
-        self, kin: ContactKinematics, grf: np.ndarray, cop: np.ndarray, ground_y: float,
-        weights: FitWeights, warmup_cycles: int, upper: np.ndarray,
+        self,
+        kin: ContactKinematics,
+        grf: np.ndarray,
+        cop: np.ndarray,
+        ground_y: float,
+        weights: FitWeights,
+        warmup_cycles: int,
+        upper: np.ndarray,
     ) -> None:
         self.kin, self.n = kin, kin.t.size
         self.warmup = int(warmup_cycles)
@@ -273,9 +301,7 @@ class _Problem:
         linear = np.zeros(A.shape[1])
         if np.any(active):
             As = A[:, active] / norms[active]
-            res = optimize.lsq_linear(
-                As, self.target, bounds=(0.0, self.upper[active] * norms[active]), method="bvls"
-            )
+            res = optimize.lsq_linear(As, self.target, bounds=(0.0, self.upper[active] * norms[active]), method="bvls")
             linear[active] = res.x / norms[active]
         r = A @ linear - self.target
         return linear, float(r @ r)
@@ -392,7 +418,8 @@ def fit_contact_kinematics(
         bounds = [
             (toe_lo, min(toe_lo + 0.15, toe_swing - toe_clear)),
             (ankle_lo, min(ankle_lo + 0.15, ankle_swing - ankle_clear)),
-            (1.0, 200.0), (-0.4, 0.4),
+            (1.0, 200.0),
+            (-0.4, 0.4),
         ]
     bounds = [tuple(map(float, b)) for b in bounds]
     if len(bounds) != 4:
@@ -409,11 +436,21 @@ def fit_contact_kinematics(
     from scipy import optimize
 
     de = optimize.differential_evolution(
-        problem.cost, bounds, x0=x0, seed=seed, maxiter=maxiter, popsize=popsize, tol=1e-10,
-        polish=False, init="sobol",
+        problem.cost,
+        bounds,
+        x0=x0,
+        seed=seed,
+        maxiter=maxiter,
+        popsize=popsize,
+        tol=1e-10,
+        polish=False,
+        init="sobol",
     )
     nm = optimize.minimize(
-        problem.cost, de.x, method="Nelder-Mead", bounds=bounds,
+        problem.cost,
+        de.x,
+        method="Nelder-Mead",
+        bounds=bounds,
         options=dict(xatol=1e-7, fatol=1e-12 * max(de.fun, 1e-12), maxiter=4000, adaptive=True),
     )
     outer = nm.x if nm.fun <= de.fun else de.x
@@ -424,17 +461,26 @@ def fit_contact_kinematics(
     )
     force, moment, point = problem.channels(params.to_array())
     report = FitReport(
-        source=source, leg=leg,
+        source=source,
+        leg=leg,
         e_mgrf_rms_nm=_rms(moment - problem.data_moment),
         e_fx_rms_n=_rms(force[:, 0] - grf[:, 0]),
         e_fy_rms_n=_rms(force[:, 1] - grf[:, 1]),
-        data_mgrf_rms_nm=float(problem.scale[2]), data_fx_rms_n=float(problem.scale[0]),
+        data_mgrf_rms_nm=float(problem.scale[2]),
+        data_fx_rms_n=float(problem.scale[0]),
         data_fy_rms_n=float(problem.scale[1]),
-        weights=weights, warmup_cycles=int(warmup_cycles), cost=cost,
+        weights=weights,
+        warmup_cycles=int(warmup_cycles),
+        cost=cost,
         toe_swing_clearance_m=toe_swing - params.toe_threshold_y_m,
         ankle_swing_clearance_m=ankle_swing - params.ankle_threshold_y_m,
-        n_evaluations=problem.n_evaluations, t=kin.t.copy(), model_force=force, model_moment=moment,
-        model_contact_point=point, data_force=grf.copy(), data_moment=problem.data_moment,
+        n_evaluations=problem.n_evaluations,
+        t=kin.t.copy(),
+        model_force=force,
+        model_moment=moment,
+        model_contact_point=point,
+        data_force=grf.copy(),
+        data_moment=problem.data_moment,
         required_clearance_m=(toe_clear, ankle_clear),
     )
     return params, report
@@ -450,7 +496,9 @@ def fit_contact_model(gait: Any, leg_params: LegParams, **options: Any) -> tuple
     return fit_contact_kinematics(kin, np.asarray(gait.grf), np.asarray(gait.cop), **options)
 
 
-def evaluate_fit(gait: Any, leg_params: LegParams, params: ContactParams, *, warmup_cycles: int = 1) -> dict[str, float]:
+def evaluate_fit(
+    gait: Any, leg_params: LegParams, params: ContactParams, *, warmup_cycles: int = 1
+) -> dict[str, float]:
     """RMS errors (N·m, N) of given constants on a gait cycle, measured like the fit's report."""
     kin = chain_kinematics(gait, leg_params)
     grf, cop = np.asarray(gait.grf, dtype=float), np.asarray(gait.cop, dtype=float)
@@ -502,26 +550,49 @@ def _length_or_auto(text: str) -> float | None:
 def add_fit_arguments(parser: argparse.ArgumentParser) -> None:
     """The fit's options (shared by ``exo fit-grf`` and ``python -m exo_env.plant.contact_fit``)."""
     parser.add_argument("--gait", default="opensim_subject01", help="gait cycle name or CSV path")
-    parser.add_argument("--leg", default=None,
-                        help="leg parameter set name or YAML path (default: the gait sidecar's 'leg_params', "
-                        "relative to the sidecar's folder; without one the environment's default leg)")
-    parser.add_argument("--swing-clearance", type=_length_or_auto, default=None, metavar="auto|METRES",
-                        help="margin [m] between each contact threshold and its point's lowest mid-swing height "
-                        f"(default auto: {DEFAULT_SWING_CLEARANCE_M:g} m, at most {SWING_CLEARANCE_FRACTION:g} of the "
-                        "point's rise from stance to mid-swing, per point)")
-    parser.add_argument("--weight-force-x", type=float, default=FitWeights.force_x,
-                        help="weight of the fore-aft force residual (each channel divided by its data rms)")
-    parser.add_argument("--weight-force-y", type=float, default=FitWeights.force_y,
-                        help="weight of the vertical force residual")
+    parser.add_argument(
+        "--leg",
+        default=None,
+        help="leg parameter set name or YAML path (default: the gait sidecar's 'leg_params', "
+        "relative to the sidecar's folder; without one the environment's default leg)",
+    )
+    parser.add_argument(
+        "--swing-clearance",
+        type=_length_or_auto,
+        default=None,
+        metavar="auto|METRES",
+        help="margin [m] between each contact threshold and its point's lowest mid-swing height "
+        f"(default auto: {DEFAULT_SWING_CLEARANCE_M:g} m, at most {SWING_CLEARANCE_FRACTION:g} of the "
+        "point's rise from stance to mid-swing, per point)",
+    )
+    parser.add_argument(
+        "--weight-force-x",
+        type=float,
+        default=FitWeights.force_x,
+        help="weight of the fore-aft force residual (each channel divided by its data rms)",
+    )
+    parser.add_argument(
+        "--weight-force-y", type=float, default=FitWeights.force_y, help="weight of the vertical force residual"
+    )
     parser.add_argument("--weight-moment", type=float, default=FitWeights.moment, help="weight of the M_GRF residual")
-    parser.add_argument("--warmup-cycles", type=int, default=1,
-                        help="cycles run before the evaluated one (steady-state contact memory)")
-    parser.add_argument("--ground-y", type=float, default=None,
-                        help="ground height [m] (default: median centre-of-pressure height in stance)")
-    parser.add_argument("--bounds", type=float, nargs=8, default=None,
-                        metavar=("TOE_LO", "TOE_HI", "ANKLE_LO", "ANKLE_HI", "A1_LO", "A1_HI", "A2_LO", "A2_HI"),
-                        help="search box of the nonlinear constants: thresholds [m], a1 [1/m], a2 [m] "
-                        "(default: from the heights and the swing clearance)")
+    parser.add_argument(
+        "--warmup-cycles", type=int, default=1, help="cycles run before the evaluated one (steady-state contact memory)"
+    )
+    parser.add_argument(
+        "--ground-y",
+        type=float,
+        default=None,
+        help="ground height [m] (default: median centre-of-pressure height in stance)",
+    )
+    parser.add_argument(
+        "--bounds",
+        type=float,
+        nargs=8,
+        default=None,
+        metavar=("TOE_LO", "TOE_HI", "ANKLE_LO", "ANKLE_HI", "A1_LO", "A1_HI", "A2_LO", "A2_HI"),
+        help="search box of the nonlinear constants: thresholds [m], a1 [1/m], a2 [m] "
+        "(default: from the heights and the swing clearance)",
+    )
     parser.add_argument("--maxiter", type=int, default=60, help="differential-evolution generations")
     parser.add_argument("--popsize", type=int, default=12, help="differential-evolution population per constant")
     parser.add_argument("--seed", type=int, default=0, help="seed of the differential evolution")
@@ -547,9 +618,18 @@ def run_fit(args: argparse.Namespace) -> int:
         weights = FitWeights(args.weight_force_x, args.weight_force_y, args.weight_moment)
         bounds = None if args.bounds is None else list(zip(args.bounds[0::2], args.bounds[1::2]))
         params, report = fit_contact_model(
-            gait, leg, source=gait.name, leg=leg_name, weights=weights, warmup_cycles=args.warmup_cycles,
-            seed=args.seed, swing_clearance_m=args.swing_clearance, ground_y=args.ground_y, bounds=bounds,
-            maxiter=args.maxiter, popsize=args.popsize,
+            gait,
+            leg,
+            source=gait.name,
+            leg=leg_name,
+            weights=weights,
+            warmup_cycles=args.warmup_cycles,
+            seed=args.seed,
+            swing_clearance_m=args.swing_clearance,
+            ground_y=args.ground_y,
+            bounds=bounds,
+            maxiter=args.maxiter,
+            popsize=args.popsize,
         )
     except (ConfigError, ValueError, FileNotFoundError) as exc:
         print(f"error: {exc}", file=sys.stderr)
@@ -560,8 +640,10 @@ def run_fit(args: argparse.Namespace) -> int:
     if args.out:
         print(f"wrote {write_contact_config(params, report, args.out)}")
         if "contact_params" not in gait.meta and gait.folder is not None:
-            print("  to use it with this gait by default (env, exo compare --gaits), add to its sidecar: "
-                  f"\"contact_params\": \"{os.path.relpath(Path(args.out).resolve(), gait.folder)}\"")
+            print(
+                "  to use it with this gait by default (env, exo compare --gaits), add to its sidecar: "
+                f'"contact_params": "{os.path.relpath(Path(args.out).resolve(), gait.folder)}"'
+            )
     return 0
 
 

@@ -54,19 +54,38 @@ FORCE_SIGNS = np.array([1.0, -1.0, 0.5, -0.5])
 class HydraulicParams(ParamGroup):
     """Cylinders, valves, rails and fluid (defaults: thesis Tables 3.1–3.3)."""
 
-    stroke_ab_m: float = param(0.0896, unit="m", doc="z1,max: stroke of the AB cylinder", low=0.0, low_open=True, high=0.5)
-    stroke_cd_m: float = param(0.0448, unit="m", doc="z2,max: stroke of the CD cylinder", low=0.0, low_open=True, high=0.5)
-    area_a_m2: float = param(5.03e-5, unit="m²", doc="A_A: bore-side area of chamber A", low=0.0, low_open=True, high=1e-2)
-    area_b_m2: float = param(2.20e-5, unit="m²", doc="A_B: rod-side area of chamber B", low=0.0, low_open=True, high=1e-2)
-    area_c_m2: float = param(2.20e-5, unit="m²", doc="A_C: rod-side area of chamber C", low=0.0, low_open=True, high=1e-2)
-    area_d_m2: float = param(5.03e-5, unit="m²", doc="A_D: bore-side area of chamber D", low=0.0, low_open=True, high=1e-2)
+    stroke_ab_m: float = param(
+        0.0896, unit="m", doc="z1,max: stroke of the AB cylinder", low=0.0, low_open=True, high=0.5
+    )
+    stroke_cd_m: float = param(
+        0.0448, unit="m", doc="z2,max: stroke of the CD cylinder", low=0.0, low_open=True, high=0.5
+    )
+    area_a_m2: float = param(
+        5.03e-5, unit="m²", doc="A_A: bore-side area of chamber A", low=0.0, low_open=True, high=1e-2
+    )
+    area_b_m2: float = param(
+        2.20e-5, unit="m²", doc="A_B: rod-side area of chamber B", low=0.0, low_open=True, high=1e-2
+    )
+    area_c_m2: float = param(
+        2.20e-5, unit="m²", doc="A_C: rod-side area of chamber C", low=0.0, low_open=True, high=1e-2
+    )
+    area_d_m2: float = param(
+        5.03e-5, unit="m²", doc="A_D: bore-side area of chamber D", low=0.0, low_open=True, high=1e-2
+    )
     dead_volume_m3: float = param(
         1.0e-6, unit="m³", doc="V0: dead volume per chamber (hoses, valve block; assumed)", low=1e-8, high=1e-4
     )
     rail_pressures_bar: tuple = param(
-        (ATM_BAR, 200.0), unit="bar", doc="pressure rails, lowest first (p_LP … p_HP)", low=0.0, low_open=True, high=1000.0
+        (ATM_BAR, 200.0),
+        unit="bar",
+        doc="pressure rails, lowest first (p_LP … p_HP)",
+        low=0.0,
+        low_open=True,
+        high=1000.0,
     )
-    nominal_flow_l_min: float = param(1.5, unit="L/min", doc="Q_nom: nominal valve flow", low=0.0, low_open=True, high=100.0)
+    nominal_flow_l_min: float = param(
+        1.5, unit="L/min", doc="Q_nom: nominal valve flow", low=0.0, low_open=True, high=100.0
+    )
     nominal_pressure_drop_bar: float = param(
         35.0, unit="bar", doc="p_nom: nominal valve pressure drop", low=0.1, high=1000.0
     )
@@ -75,9 +94,13 @@ class HydraulicParams(ParamGroup):
     )
     air_content: float = param(0.002, unit="-", doc="α_oil: air volume fraction at p0", low=0.0, high=0.2)
     polytropic_exponent: float = param(1.4, unit="-", doc="κ: polytropic exponent of air", low=1.0, high=1.67)
-    bulk_modulus_slope: float = param(11.4, unit="-", doc="s_β: pressure slope of the oil bulk modulus", low=0.0, high=30.0)
+    bulk_modulus_slope: float = param(
+        11.4, unit="-", doc="s_β: pressure slope of the oil bulk modulus", low=0.0, high=30.0
+    )
     bulk_modulus_bar: float = param(14000.0, unit="bar", doc="β0: oil bulk modulus at p0", low=100.0, high=1e5)
-    reference_pressure_bar: float = param(1.0, unit="bar", doc="p0: reference pressure of the β model", low=0.01, high=10.0)
+    reference_pressure_bar: float = param(
+        1.0, unit="bar", doc="p0: reference pressure of the β model", low=0.01, high=10.0
+    )
     valve_dead_time_s: float = param(0.002, unit="s", doc="valve dead time after a command", low=0.0, high=0.05)
     valve_ramp_time_s: float = param(0.001, unit="s", doc="valve opening/closing ramp", low=1e-5, high=0.05)
     min_pressure_bar: float = param(
@@ -101,7 +124,7 @@ class HydraulicParams(ParamGroup):
         object.__setattr__(self, "rail_pressures_bar", rails)
 
     @classmethod
-    def load(cls, name_or_path: str = "default") -> "HydraulicParams":
+    def load(cls, name_or_path: str = "default") -> HydraulicParams:
         """Load ``configs/hydraulics/NAME.yaml`` or a path to such a file."""
         return cls.from_yaml(config_path("hydraulics", name_or_path, "hydraulics"))
 
@@ -117,7 +140,7 @@ class HydraulicParams(ParamGroup):
     def areas_m2(self) -> np.ndarray:
         return np.array([self.area_a_m2, self.area_b_m2, self.area_c_m2, self.area_d_m2])
 
-    def with_rails(self, n_rails: int) -> "HydraulicParams":
+    def with_rails(self, n_rails: int) -> HydraulicParams:
         """The same system with ``n_rails`` rails equally spaced between p_LP and p_HP."""
         if not is_integer(n_rails) or not 2 <= n_rails <= MAX_RAILS:
             raise ConfigError(
@@ -296,8 +319,17 @@ def chamber_volumes(z1: float, H: np.ndarray, out: np.ndarray) -> None:
 
 @hot_njit
 def chamber_pressure_step(
-    p: float, lv: float, inv_beta0: float, vol_new: float, dvol: float, y: np.ndarray, rails: np.ndarray,
-    h: float, H: np.ndarray, flows: np.ndarray, work: np.ndarray,
+    p: float,
+    lv: float,
+    inv_beta0: float,
+    vol_new: float,
+    dvol: float,
+    y: np.ndarray,
+    rails: np.ndarray,
+    h: float,
+    H: np.ndarray,
+    flows: np.ndarray,
+    work: np.ndarray,
 ) -> tuple[float, float, float]:
     """One implicit step of a chamber's pressure over ``h`` seconds.
 
@@ -411,8 +443,10 @@ def chamber_pressure_step(
 def hydraulic_force(p: np.ndarray, H: np.ndarray) -> float:
     """F_hyd [N] on the AB piston (Eq. 3.8)."""
     return (
-        p[0] * H[HYD_AREAS + 0] - p[1] * H[HYD_AREAS + 1]
-        + 0.5 * p[2] * H[HYD_AREAS + 2] - 0.5 * p[3] * H[HYD_AREAS + 3]
+        p[0] * H[HYD_AREAS + 0]
+        - p[1] * H[HYD_AREAS + 1]
+        + 0.5 * p[2] * H[HYD_AREAS + 2]
+        - 0.5 * p[3] * H[HYD_AREAS + 3]
     )
 
 

@@ -156,8 +156,20 @@ def _valve_target(hist: np.ndarray, i: int, tau: float, dt: float, t_dead: float
 
 @hot_njit
 def _chamber_interval(
-    S: np.ndarray, i: int, y: np.ndarray, vol0: float, vol1: float, n: int, h: float, tau0: float,
-    dt: float, hist: np.ndarray, rails: np.ndarray, H: np.ndarray, flows: np.ndarray, y_mean: np.ndarray,
+    S: np.ndarray,
+    i: int,
+    y: np.ndarray,
+    vol0: float,
+    vol1: float,
+    n: int,
+    h: float,
+    tau0: float,
+    dt: float,
+    hist: np.ndarray,
+    rails: np.ndarray,
+    H: np.ndarray,
+    flows: np.ndarray,
+    y_mean: np.ndarray,
     work: np.ndarray,
 ) -> tuple[float, float]:
     """Integrate chamber i's pressure over ``n`` implicit sub-steps of ``h`` from ``tau0``
@@ -233,8 +245,17 @@ def _valve_settled(y: np.ndarray, target: int) -> bool:
 
 @hot_njit
 def _shank_accel(
-    S: np.ndarray, phi2: float, dphi2: float, t: float, row: np.ndarray, m_hyd: float, belt: float,
-    L: np.ndarray, C: np.ndarray, grf_mode: int, commit: bool,
+    S: np.ndarray,
+    phi2: float,
+    dphi2: float,
+    t: float,
+    row: np.ndarray,
+    m_hyd: float,
+    belt: float,
+    L: np.ndarray,
+    C: np.ndarray,
+    grf_mode: int,
+    commit: bool,
 ) -> tuple[float, int]:
     """(φ̈2 [rad/s²], contacts) at (φ2, φ̇2, t) for the actuator torque m_hyd; ``commit``
     updates the contact memory (only a step's first stage does)."""
@@ -247,8 +268,17 @@ def _shank_accel(
 
 @hot_njit
 def _heun(
-    S: np.ndarray, t: float, h: float, f_mean: float, row_a: np.ndarray, row_b: np.ndarray,
-    T: np.ndarray, belt: float, L: np.ndarray, C: np.ndarray, grf_mode: int,
+    S: np.ndarray,
+    t: float,
+    h: float,
+    f_mean: float,
+    row_a: np.ndarray,
+    row_b: np.ndarray,
+    T: np.ndarray,
+    belt: float,
+    L: np.ndarray,
+    C: np.ndarray,
+    grf_mode: int,
 ) -> int:
     """One Heun step of the mechanics over [t, t+h] (gait samples ``row_a`` at t and ``row_b``
     at t+h) with the actuator force f_mean [N]. Updates φ2, φ̇2, φ̈2 in ``S``; returns the
@@ -273,8 +303,20 @@ def step_scratch_size(n_rails: int, n_gait_columns: int) -> int:
 
 @numba.njit(cache=True, error_model="numpy")
 def plant_step(
-    S: np.ndarray, hist: np.ndarray, cmd: np.ndarray, I: np.ndarray, G: np.ndarray, period: float, belt: float,
-    H: np.ndarray, rails: np.ndarray, T: np.ndarray, L: np.ndarray, C: np.ndarray, grf_mode: int, out: np.ndarray,
+    S: np.ndarray,
+    hist: np.ndarray,
+    cmd: np.ndarray,
+    I: np.ndarray,
+    G: np.ndarray,
+    period: float,
+    belt: float,
+    H: np.ndarray,
+    rails: np.ndarray,
+    T: np.ndarray,
+    L: np.ndarray,
+    C: np.ndarray,
+    grf_mode: int,
+    out: np.ndarray,
 ) -> None:
     """``plant_step_into`` with its work array allocated here."""
     scratch = np.empty(step_scratch_size(rails.shape[0], G.shape[1]))
@@ -398,8 +440,16 @@ def plant_step_into(
 
 @numba.njit(cache=True, error_model="numpy")
 def plant_outputs(
-    S: np.ndarray, G: np.ndarray, period: float, belt: float, H: np.ndarray, T: np.ndarray,
-    L: np.ndarray, C: np.ndarray, grf_mode: int, out: np.ndarray,
+    S: np.ndarray,
+    G: np.ndarray,
+    period: float,
+    belt: float,
+    H: np.ndarray,
+    T: np.ndarray,
+    L: np.ndarray,
+    C: np.ndarray,
+    grf_mode: int,
+    out: np.ndarray,
 ) -> None:
     """Evaluate the outputs (``O_*``) at the current state without advancing it."""
     plant_outputs_into(S, G, period, belt, H, T, L, C, grf_mode, out, np.empty(G.shape[1]))
@@ -407,8 +457,17 @@ def plant_outputs(
 
 @hot_njit
 def plant_outputs_into(
-    S: np.ndarray, G: np.ndarray, period: float, belt: float, H: np.ndarray, T: np.ndarray,
-    L: np.ndarray, C: np.ndarray, grf_mode: int, out: np.ndarray, row: np.ndarray,
+    S: np.ndarray,
+    G: np.ndarray,
+    period: float,
+    belt: float,
+    H: np.ndarray,
+    T: np.ndarray,
+    L: np.ndarray,
+    C: np.ndarray,
+    grf_mode: int,
+    out: np.ndarray,
+    row: np.ndarray,
 ) -> None:
     """``plant_outputs`` with a work row of ``G.shape[1]`` floats."""
     gait_sample(G, S[S_T], period, row)

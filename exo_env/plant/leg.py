@@ -60,8 +60,9 @@ broadcastable shape (and a :class:`LegParams` or an array) for whole trajectorie
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any
 
 import numba
 import numpy as np
@@ -114,45 +115,43 @@ class LegParams(ParamGroup):
     toe->ankle line), eta_CM2 = +0.0206 m (shank CM behind the ankle->knee line).
     """
 
-    foot_mass_kg: float = param(
-        1.0058, unit="kg", doc="m1: foot mass", low=0.0, high=10.0, low_open=True
-    )
-    shank_mass_kg: float = param(
-        4.0370, unit="kg", doc="m2: shank mass", low=0.0, high=20.0, low_open=True
-    )
+    foot_mass_kg: float = param(1.0058, unit="kg", doc="m1: foot mass", low=0.0, high=10.0, low_open=True)
+    shank_mass_kg: float = param(4.0370, unit="kg", doc="m2: shank mass", low=0.0, high=20.0, low_open=True)
     foot_length_m: float = param(
         0.1607, unit="m", doc="l1: toe joint G1 to ankle G2", low=0.02, high=1.0, low_open=True
     )
-    shank_length_m: float = param(
-        0.4344, unit="m", doc="l2: ankle G2 to knee G3", low=0.02, high=1.0, low_open=True
-    )
+    shank_length_m: float = param(0.4344, unit="m", doc="l2: ankle G2 to knee G3", low=0.02, high=1.0, low_open=True)
     foot_inertia_kg_m2: float = param(
         0.006, unit="kg m^2", doc="J1: foot inertia about its CM", low=0.0, high=1.0, low_open=True
     )
     shank_inertia_kg_m2: float = param(
-        0.0582, unit="kg m^2", doc="J2: shank inertia about its CM", low=0.0, high=1.0,
+        0.0582,
+        unit="kg m^2",
+        doc="J2: shank inertia about its CM",
+        low=0.0,
+        high=1.0,
         low_open=True,
     )
-    foot_cm_along_m: float = param(
-        0.0607, unit="m", doc="zeta_CM1: foot CM from G1 along G1->G2", low=-1.0, high=1.0
-    )
+    foot_cm_along_m: float = param(0.0607, unit="m", doc="zeta_CM1: foot CM from G1 along G1->G2", low=-1.0, high=1.0)
     foot_cm_normal_m: float = param(
-        0.032, unit="m", doc="eta_CM1: foot CM offset along the zeta axis rotated +90 deg",
-        low=-0.3, high=0.3,
+        0.032,
+        unit="m",
+        doc="eta_CM1: foot CM offset along the zeta axis rotated +90 deg",
+        low=-0.3,
+        high=0.3,
     )
-    shank_cm_along_m: float = param(
-        0.253, unit="m", doc="zeta_CM2: shank CM from G2 along G2->G3", low=-1.0, high=1.0
-    )
+    shank_cm_along_m: float = param(0.253, unit="m", doc="zeta_CM2: shank CM from G2 along G2->G3", low=-1.0, high=1.0)
     shank_cm_normal_m: float = param(
-        0.0206, unit="m", doc="eta_CM2: shank CM offset along the zeta axis rotated +90 deg",
-        low=-0.3, high=0.3,
+        0.0206,
+        unit="m",
+        doc="eta_CM2: shank CM offset along the zeta axis rotated +90 deg",
+        low=-0.3,
+        high=0.3,
     )
     knee_friction_nms: float = param(
         1.0, unit="N m s", doc="beta_eq: equivalent viscous knee friction", low=0.0, high=100.0
     )
-    gravity_m_s2: float = param(
-        9.81, unit="m/s^2", doc="g: gravitational acceleration", low=0.0, high=30.0
-    )
+    gravity_m_s2: float = param(9.81, unit="m/s^2", doc="g: gravitational acceleration", low=0.0, high=30.0)
 
     def __post_init__(self) -> None:
         super().__post_init__()
@@ -167,7 +166,7 @@ class LegParams(ParamGroup):
             )
 
     @classmethod
-    def load(cls, name_or_path: str | Path) -> "LegParams":
+    def load(cls, name_or_path: str | Path) -> LegParams:
         """Load ``configs/leg/NAME.yaml`` (or a YAML path); the ten segment keys are required."""
         path = config_path("leg", name_or_path, "leg")
         data = load_yaml_mapping(path)
@@ -205,7 +204,8 @@ def resolve_gait_leg(cycle: Any) -> tuple[LegParams, str]:
         raise ConfigError(f"{cycle.name}.json: sidecar key 'leg_params': {exc}") from None
     name = cycle.meta["leg_params"]
     return leg, f"leg '{name}' (sidecar 'leg_params' of '{cycle.name}'" + (
-        f", {target})" if isinstance(target, Path) else ")")
+        f", {target})" if isinstance(target, Path) else ")"
+    )
 
 
 def leg_params_of_gait(cycle: Any) -> LegParams:
@@ -309,15 +309,11 @@ def _param_array(P: LegParams | np.ndarray) -> np.ndarray:
         return P.to_array()
     arr = np.ascontiguousarray(P, dtype=np.float64)
     if arr.shape != (len(LEG_ARRAY_FIELDS),):
-        raise ValueError(
-            f"leg parameter array must have shape ({len(LEG_ARRAY_FIELDS)},), got {arr.shape}"
-        )
+        raise ValueError(f"leg parameter array must have shape ({len(LEG_ARRAY_FIELDS)},), got {arr.shape}")
     return arr
 
 
-def _apply(
-    kernel: Callable[..., Any], args: tuple[Any, ...], P: LegParams | np.ndarray
-) -> tuple[np.ndarray, ...]:
+def _apply(kernel: Callable[..., Any], args: tuple[Any, ...], P: LegParams | np.ndarray) -> tuple[np.ndarray, ...]:
     """Run a compiled kernel on flattened float64 copies of broadcast arguments."""
     arrays = np.broadcast_arrays(*(np.asarray(a, dtype=np.float64) for a in args))
     shape = arrays[0].shape

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from typing import Mapping
+from collections.abc import Mapping
 
 import numpy as np
 
@@ -47,7 +47,7 @@ class IntegratorSettings:
         object.__setattr__(self, "settle_window_s", window)
 
     @classmethod
-    def parse(cls, spec: "IntegratorSettings | Mapping[str, float] | None") -> "IntegratorSettings":
+    def parse(cls, spec: IntegratorSettings | Mapping[str, float] | None) -> IntegratorSettings:
         if spec is None or isinstance(spec, cls):
             return spec or cls()
         if not isinstance(spec, Mapping):
@@ -160,15 +160,35 @@ class Plant:
     def step(self, S: np.ndarray, hist: np.ndarray, command: np.ndarray, out: np.ndarray) -> None:
         """Advance ``S`` by one control period under ``command`` (int64, 4 rail indices)."""
         K.plant_step(
-            S, hist, command, self.I, self.gait.table, self.gait.period_s,
-            self.gait.belt_speed_m_s, self.H, self.rails, self.T, self.L, self.C, self.grf_mode, out,
+            S,
+            hist,
+            command,
+            self.I,
+            self.gait.table,
+            self.gait.period_s,
+            self.gait.belt_speed_m_s,
+            self.H,
+            self.rails,
+            self.T,
+            self.L,
+            self.C,
+            self.grf_mode,
+            out,
         )
 
     def outputs(self, S: np.ndarray, out: np.ndarray) -> None:
         """Evaluate the outputs (``kernel.O_*``) at state ``S`` without advancing it."""
         K.plant_outputs(
-            S, self.gait.table, self.gait.period_s, self.gait.belt_speed_m_s, self.H, self.T, self.L, self.C,
-            self.grf_mode, out,
+            S,
+            self.gait.table,
+            self.gait.period_s,
+            self.gait.belt_speed_m_s,
+            self.H,
+            self.T,
+            self.L,
+            self.C,
+            self.grf_mode,
+            out,
         )
 
     def volumes(self, z1: float) -> np.ndarray:

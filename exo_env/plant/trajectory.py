@@ -64,8 +64,16 @@ def build_gait_table(gait: GaitCycle, leg: LegParams, time_scale: float = 1.0) -
     m_grf = knee_moment_of_grf(gait.cop[:, 0], gait.cop[:, 1], knee[:, 0], knee[:, 1], gait.grf[:, 0], gait.grf[:, 1])
     G[:, K.G_MGRF] = m_grf
     G[:, K.G_MKNEE] = inverse_dynamics(
-        phi1, G[:, K.G_DPHI1], G[:, K.G_DDPHI1], phi2, G[:, K.G_DPHI2], G[:, K.G_DDPHI2],
-        G[:, K.G_DDXK], G[:, K.G_DDYK], m_grf, leg.to_array(),
+        phi1,
+        G[:, K.G_DPHI1],
+        G[:, K.G_DDPHI1],
+        phi2,
+        G[:, K.G_DPHI2],
+        G[:, K.G_DDPHI2],
+        G[:, K.G_DDXK],
+        G[:, K.G_DDYK],
+        m_grf,
+        leg.to_array(),
     )
     if not np.all(np.isfinite(G)):
         raise ValueError(f"gait '{gait.name}': the derived table contains non-finite values")

@@ -30,8 +30,12 @@ from exo_env.plant.jit import hot_njit
 class TransmissionParams(ParamGroup):
     """Shape of the guide-groove transmission curve dz1/dψ(ψ)."""
 
-    ratio_low_m_rad: float = param(0.04, unit="m/rad", doc="r_lo: dz1/dψ in deep flexion", low=0.0, low_open=True, high=0.5)
-    ratio_high_m_rad: float = param(0.09, unit="m/rad", doc="r_hi: dz1/dψ near full extension", low=0.0, low_open=True, high=0.5)
+    ratio_low_m_rad: float = param(
+        0.04, unit="m/rad", doc="r_lo: dz1/dψ in deep flexion", low=0.0, low_open=True, high=0.5
+    )
+    ratio_high_m_rad: float = param(
+        0.09, unit="m/rad", doc="r_hi: dz1/dψ near full extension", low=0.0, low_open=True, high=0.5
+    )
     transition_knee_angle_deg: float = param(
         155.0, unit="deg", doc="ψ_t: knee angle at the middle of the ratio step", low=60.0, high=200.0
     )
@@ -41,7 +45,7 @@ class TransmissionParams(ParamGroup):
     )
 
     @classmethod
-    def load(cls, name_or_path: str = "default") -> "TransmissionParams":
+    def load(cls, name_or_path: str = "default") -> TransmissionParams:
         """Load ``configs/transmission/NAME.yaml`` or a path to such a file."""
         return cls.from_yaml(config_path("transmission", name_or_path, "transmission"))
 
