@@ -71,6 +71,15 @@ def _cmd_compare(args: argparse.Namespace) -> int:
                   f"{args.policy}", file=sys.stderr)
             return 2
         controller_params = {"ppo": {"policy_dir": str(args.policy)}}
+    if args.rails is not None:
+        from exo_env.params import ConfigError
+        from exo_env.plant.hydraulics import HydraulicParams
+
+        try:
+            HydraulicParams().with_rails(args.rails)
+        except ConfigError as exc:
+            print(f"exo compare: --rails: {exc}", file=sys.stderr)
+            return 2
     n = len(controllers) * len(scenarios) * seeds
     print(f"exo compare: {len(controllers)} controller(s) × {len(scenarios)} scenario(s) × {seeds} seed(s) = {n} runs "
           f"on gait '{args.gait}' -> {args.out}", flush=True)
@@ -80,7 +89,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
                 args.out, controllers=controllers, scenarios=scenarios, gait=args.gait, seeds=seeds,
                 n_cycles=args.cycles, contact=args.contact, jobs=args.jobs, overwrite=args.overwrite,
                 figures=not args.no_figures, figure_scenarios=figure_scenarios, command=_command_line(),
-                controller_params=controller_params, oracle=args.oracle,
+                controller_params=controller_params, oracle=args.oracle, rails=args.rails,
             )
     except RunError as exc:
         print(f"exo compare: {exc}", file=sys.stderr)
@@ -175,6 +184,8 @@ def add_subcommands(subparsers: argparse._SubParsersAction) -> None:
     c.add_argument("--cycles", type=int, default=None, help="gait cycles per run (default 1)")
     c.add_argument("--contact", default=None, metavar="NAME_OR_YAML",
                    help="ground-contact model for the GRF-model scenarios (default: the one fitted to the gait)")
+    c.add_argument("--rails", type=int, default=None,
+                   help="pressure rails of every run (default: the configuration's, 2)")
     c.add_argument("--jobs", type=int, default=None, help="worker processes (default: the CPU count)")
     c.add_argument("--policy", default=None, metavar="DIR",
                    help="evaluate this policy as 'ppo' (a run directory of exo train ppo; default: the shipped one; "

@@ -153,6 +153,7 @@ def run_compare(
     command: str = "",
     controller_params: Mapping[str, Mapping[str, Any]] | None = None,
     oracle: str | Path | None = None,
+    rails: int | None = None,
 ) -> CompareResult:
     """Run ``controllers`` (default: every registered one) × ``scenarios`` (default: the
     thesis's) × ``seeds`` (an int N means seeds 0 … N-1) on ``gait`` and write ``out``.
@@ -164,6 +165,8 @@ def run_compare(
     ``ppo``: ``{"ppo": {"policy_dir": "runs/ppo"}}``).
     ``oracle``: an ``oracle.json`` of ``exo oracle`` (or its directory) on the same gait: its
     achievable front is shown beside the controllers in ``summary.md`` (labelled as an oracle).
+    ``rails``: the number of pressure rails of every run (``KneeExoEnv(pressure_rails=...)``;
+    default: the configuration's); controllers build their force levels from the description.
     """
     t0 = time.perf_counter()
     out = Path(out)
@@ -177,9 +180,14 @@ def run_compare(
         if seeds < 1:
             raise ValueError(f"seeds must be >= 1, got {seeds}")
         seeds = list(range(int(seeds)))
+    env_overrides: dict[str, Any] = {"contact": str(contact)} if contact else {}
+    if rails is not None:
+        from exo_env.plant.hydraulics import HydraulicParams
+
+        HydraulicParams().with_rails(rails)  # a bad rail count fails here, naming pressure_rails, before any run
+        env_overrides["pressure_rails"] = int(rails)
     specs = make_specs(controllers, scenarios, list(seeds), gait=gait, n_cycles=n_cycles,
-                       env_overrides={"contact": str(contact)} if contact else None,
-                       controller_params=controller_params)
+                       env_overrides=env_overrides or None, controller_params=controller_params)
     oracle_doc = None
     if oracle is not None:
         from exo_env.oracle import load_oracle
@@ -201,7 +209,7 @@ def run_compare(
             write_figures(staging / "figures", outcomes, aggregates, wanted)
         wall = time.perf_counter() - t0
         settings = {"controllers": controllers, "scenarios": scenarios, "seeds": list(seeds), "gait": str(gait),
-                    "n_cycles": n_cycles or 1, "contact": contact, "wall_time_s": wall, "command": command,
+                    "n_cycles": n_cycles or 1, "contact": contact, "pressure_rails": rails, "wall_time_s": wall, "command": command,
                     "controller_params": {k: dict(v) for k, v in (controller_params or {}).items()},
                     "oracle": None if oracle_doc is None else oracle_summary(oracle_doc, str(oracle))}
         # the summaries last: their presence marks a complete directory
@@ -314,7 +322,8 @@ def summary_markdown(
     w = buf.write
     w("# Controller comparison\n\n")
     w(f"Gait `{settings['gait']}`, {settings['n_cycles']} gait cycle(s) per run, seeds "
-      f"{_seed_list(settings['seeds'])}; controllers {', '.join(f'`{c}`' for c in controllers)}.\n")
+      f"{_seed_list(settings['seeds'])}; controllers {', '.join(f'`{c}`' for c in controllers)}"
+      + (f"; {settings['pressure_rails']} pressure rails" if settings.get("pressure_rails") else "") + ".\n")
     if settings.get("command"):
         w(f"Command: `{settings['command']}` ({settings['wall_time_s']:.0f} s).\n")
     w("\nCells: " + ("mean ± sample standard deviation over the seeds (worst case)" if n_seeds > 1 else "one seed")

@@ -236,3 +236,25 @@ def test_sweep_writes_csv_png_and_json(tmp_path, monkeypatch):
     assert json.loads((out / "sweep.json").read_text())["settings"]["scenario"] == "no-grf"
     with pytest.raises(ValueError, match="unknown sweep study 'nope'"):
         SW.run_sweep(tmp_path / "t", studies=["nope"], progress=None)
+
+
+def test_rails_reach_every_run_and_the_summary(tmp_path, capsys):
+    res = _small(tmp_path / "r3", rails=3)
+    rec = res.records[0]
+    assert rec["config"]["env"]["pressure_rails"] == 3 and rec["config"]["env"]["n_rails"] == 3
+    trace = read_trace_csv(tmp_path / "r3" / "traces" / "nearest-level__no-grf__0.csv")
+    valves = np.stack([trace[f"valve_command_{i}"] for i in range(4)])
+    assert valves.max() == 2  # rail index 2 exists only with three rails
+    # the chambers start at their commanded rails; the middle rail sits half-way between the 1 atm
+    # tank and the 200 bar supply (configs/hydraulics/default.yaml)
+    rails_pa = {0: 101325.0, 1: (101325.0 + 200e5) / 2, 2: 200e5}
+    assert [trace[f"pressures_{i}"][0] for i in range(4)] == pytest.approx([rails_pa[int(v)] for v in valves[:, 0]])
+    assert "3 pressure rails" in (tmp_path / "r3" / "summary.md").read_text()
+    agg = json.loads((tmp_path / "r3" / "aggregate.json").read_text())
+    assert agg["settings"]["pressure_rails"] == 3
+    assert "pressure rails" not in (_small(tmp_path / "r2").out / "summary.md").read_text()
+    argv = ["compare", "--controllers", "nearest-level", "--scenarios", "no-grf", "--seeds", "1", "--jobs", "1",
+            "--no-figures", "--rails", "9", "--out", str(tmp_path / "bad")]
+    assert cli.main(argv) == 2
+    assert "--rails: pressure_rails must be an integer in [2, 6], got 9" in capsys.readouterr().err
+    assert not (tmp_path / "bad").exists()
