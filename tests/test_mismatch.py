@@ -74,6 +74,9 @@ def _description_fields(env: KneeExoEnv) -> dict:
     out = {f.name: getattr(d, f.name) for f in dataclasses.fields(d) if f.name != "force_levels"}
     out["forces_n"] = d.force_levels.forces_n.tolist()
     out["commands"] = d.force_levels.commands.tolist()
+    # GaitCycle compares by identity (eq=False): compare its content
+    out["gait"] = {f.name: np.asarray(getattr(d.gait, f.name)).tolist() if isinstance(getattr(d.gait, f.name), np.ndarray)
+                   else getattr(d.gait, f.name) for f in dataclasses.fields(d.gait)}
     return out
 
 
