@@ -79,6 +79,18 @@ def _cmd_compare(args: argparse.Namespace) -> int:
             )
             return 2
         controller_params = {"ppo": {"policy_dir": str(args.policy)}}
+    if args.rails is not None:
+        from exo_env.params import ConfigError
+        from exo_env.plant.hydraulics import HydraulicParams
+
+        try:
+            HydraulicParams().with_rails(args.rails)
+        except ConfigError as exc:
+            print(f"exo compare: --rails: {exc}", file=sys.stderr)
+            return 2
+        if args.gaits:
+            print("exo compare: --rails is for a comparison on one gait (--gait)", file=sys.stderr)
+            return 2
     gaits = None
     if args.gaits:
         from exo_env.compare_gaits import expand_gaits
@@ -137,6 +149,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
                     command=_command_line(),
                     controller_params=controller_params,
                     oracle=args.oracle,
+                    rails=args.rails,
                 )
     except RunError as exc:
         print(f"exo compare: {exc}", file=sys.stderr)
@@ -294,6 +307,9 @@ def add_subcommands(subparsers: argparse._SubParsersAction) -> None:
         metavar="NAME_OR_YAML",
         help="ground-contact model for the GRF-model scenarios, one per gait (default: each gait's own: "
         "its sidecar's 'contact_params', else configs/contact/GAIT.yaml)",
+    )
+    c.add_argument(
+        "--rails", type=int, default=None, help="pressure rails of every run (default: the configuration's, 2)"
     )
     c.add_argument("--jobs", type=int, default=None, help="worker processes (default: the CPU count)")
     c.add_argument(

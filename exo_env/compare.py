@@ -200,6 +200,7 @@ def run_compare(
     command: str = "",
     controller_params: Mapping[str, Mapping[str, Any]] | None = None,
     oracle: str | Path | None = None,
+    rails: int | None = None,
 ) -> CompareResult:
     """Run ``controllers`` (default: every registered one) × ``scenarios`` (default: the
     thesis's) × ``seeds`` (an int N means seeds 0 … N-1) on ``gait`` and write ``out``.
@@ -211,6 +212,8 @@ def run_compare(
     ``ppo``: ``{"ppo": {"policy_dir": "runs/ppo"}}``).
     ``oracle``: an ``oracle.json`` of ``exo oracle`` (or its directory) on the same gait: its
     achievable front is shown beside the controllers in ``summary.md`` (labelled as an oracle).
+    ``rails``: the number of pressure rails of every run (``KneeExoEnv(pressure_rails=...)``;
+    default: the configuration's); controllers build their force levels from the description.
     """
     t0 = time.perf_counter()
     out = Path(out)
@@ -224,13 +227,19 @@ def run_compare(
         if seeds < 1:
             raise ValueError(f"seeds must be >= 1, got {seeds}")
         seeds = list(range(int(seeds)))
+    env_overrides: dict[str, Any] = {"contact": str(contact)} if contact else {}
+    if rails is not None:
+        from exo_env.plant.hydraulics import HydraulicParams
+
+        HydraulicParams().with_rails(rails)  # a bad rail count fails here, naming pressure_rails, before any run
+        env_overrides["pressure_rails"] = int(rails)
     specs = make_specs(
         controllers,
         scenarios,
         list(seeds),
         gait=gait,
         n_cycles=n_cycles,
-        env_overrides={"contact": str(contact)} if contact else None,
+        env_overrides=env_overrides or None,
         controller_params=controller_params,
     )
     oracle_doc = None
@@ -257,6 +266,7 @@ def run_compare(
             "gait": str(gait),
             "n_cycles": n_cycles or 1,
             "contact": contact,
+            "pressure_rails": rails,
             "wall_time_s": 0.0,
             "command": command,
             "controller_params": {k: dict(v) for k, v in (controller_params or {}).items()},
@@ -406,7 +416,9 @@ def summary_markdown(
     w("# Controller comparison\n\n")
     w(
         f"Gait `{settings['gait']}`, {settings['n_cycles']} gait cycle(s) per run, seeds "
-        f"{_seed_list(settings['seeds'])}; controllers {', '.join(f'`{c}`' for c in controllers)}.\n"
+        f"{_seed_list(settings['seeds'])}; controllers {', '.join(f'`{c}`' for c in controllers)}"
+        + (f"; {settings['pressure_rails']} pressure rails" if settings.get("pressure_rails") else "")
+        + ".\n"
     )
     if settings.get("command"):
         w(f"Command: `{settings['command']}` ({settings['wall_time_s']:.0f} s).\n")
