@@ -66,7 +66,7 @@ def test_parabolic_evaluations_B5():
     z0, z5 = landing_distance(TOE_OFF, P, 0.0, False), landing_distance(TOE_OFF, P, 5.0, False)
     assert 0.44 < z0 < 0.47 and 1.35 < z5 < 1.39
     counts = []
-    for z_ref in np.linspace(z0 + 0.02, z5 - 0.02, 9):
+    for z_ref in np.linspace(z0 + 0.02, z5 - 0.02, 20):
         u, j, n = parabolic_search(lambda u: (landing_distance(TOE_OFF, P, u, False) - z_ref) ** 2, 0.0, 5.0)
         assert j < 1e-8 and n <= 10, (z_ref, n)
         counts.append(n)

@@ -35,13 +35,20 @@ def landing_distance(x: np.ndarray, P: np.ndarray, u: float, s_negative: bool, t
 
 
 def parabolic_search(j2, u_lo: float, u_hi: float, start: tuple[float, float, float] | None = None,
-                     tol: float = J2_TOL, max_evaluations: int = MAX_EVALUATIONS) -> tuple[float, float, int]:
+                     tol: float = J2_TOL, max_evaluations: int = MAX_EVALUATIONS,
+                     points: str = "best") -> tuple[float, float, int]:
     """Algorithm 2 on a scalar cost ``j2(u)`` over [u_lo, u_hi]: returns (u, J2(u), evaluations).
 
     ``start``: the three first inputs (default: both bounds and the midpoint). A concave or
     degenerate parabola, or a vertex clipped onto a bound already evaluated, stops the search at
     the best point so far (then J2 stays above ``tol``: the target is unreachable). A vertex on an
-    interior input already evaluated is moved off it by 0.1 % of the range."""
+    interior input already evaluated is moved off it by 0.1 % of the range.
+
+    ``points``: ``"last"`` fits the last three evaluations (the thesis's wording), ``"best"``
+    the three with the lowest J2 (a standard safeguard: near the torque bounds, where z(u) bends
+    most, it saves up to 4 evaluations; measured in docs/RESULTS-MED.md)."""
+    if points not in ("last", "best"):
+        raise ValueError(f"points must be 'last' or 'best', got {points!r}")
     us = list(start) if start is not None else [u_lo, 0.5 * (u_lo + u_hi), u_hi]
     js = []
     for u in us:
@@ -49,7 +56,9 @@ def parabolic_search(j2, u_lo: float, u_hi: float, start: tuple[float, float, fl
         if js[-1] < tol:
             return u, js[-1], len(js)
     while len(js) < max_evaluations:
-        (u1, u2, u3), (j1, j2_, j3) = us[-3:], js[-3:]
+        pick = sorted(range(len(js)), key=js.__getitem__)[:3] if points == "best" else range(len(js) - 3, len(js))
+        su, sj = [us[i] for i in pick], [js[i] for i in pick]
+        (u1, u2, u3), (j1, j2_, j3) = su, sj
         # vertex of the parabola through three points (Brent's formula)
         num = (u2 - u1) ** 2 * (j2_ - j3) - (u2 - u3) ** 2 * (j2_ - j1)
         den = (u2 - u1) * (j2_ - j3) - (u2 - u3) * (j2_ - j1)
@@ -58,15 +67,15 @@ def parabolic_search(j2, u_lo: float, u_hi: float, start: tuple[float, float, fl
         if den == 0.0 or curvature <= 0.0:
             break
         u = min(u_hi, max(u_lo, u2 - 0.5 * num / den))
-        near = [v for v in us[-3:] if abs(u - v) < 1e-9 * (u_hi - u_lo)]
+        near = [v for v in su if abs(u - v) < 1e-9 * (u_hi - u_lo)]
         if near:
             # the vertex repeats an input whose J2 is not small (a symmetric fit around a
             # non-quadratic J2): step off it towards the lower of the outer points
             v = near[0]
-            outer = [(jj, uu) for uu, jj in zip(us[-3:], js[-3:]) if uu != v]
+            outer = [(jj, uu) for uu, jj in zip(su, sj) if uu != v]
             side = math.copysign(1.0, min(outer)[1] - v)
             u = min(u_hi, max(u_lo, v + side * 1e-3 * (u_hi - u_lo)))
-            if any(abs(u - w) < 1e-12 for w in us[-3:]):
+            if any(abs(u - w) < 1e-12 for w in su):
                 break
         us.append(u)
         js.append(j2(u))
