@@ -67,7 +67,7 @@ def test_parabolic_evaluations_B5():
     assert 0.44 < z0 < 0.47 and 1.35 < z5 < 1.39
     counts = []
     for z_ref in np.linspace(z0 + 0.02, z5 - 0.02, 20):
-        u, j, n = parabolic_search(lambda u: (landing_distance(TOE_OFF, P, u, False) - z_ref) ** 2, 0.0, 5.0)
+        _u, j, n = parabolic_search(lambda u, zr=z_ref: (landing_distance(TOE_OFF, P, u, False) - zr) ** 2, 0.0, 5.0)
         assert j < 1e-8 and n <= 10, (z_ref, n)
         counts.append(n)
     assert max(counts) <= 10
@@ -96,7 +96,101 @@ def test_pd_swing_rejects_bad_gains():
 
 def test_controllers_run_on_the_cmg_actuator():
     env = MedSwingEnv(actuator="cmg")
-    info, torques = closed_loop(MED_CONTROLLERS["parabolic"](), env=env)
+    info, _torques = closed_loop(MED_CONTROLLERS["parabolic"](), env=env)
     assert info["terminated_by"] == "heel_strike"
     assert info["z_hs"] > closed_loop(MED_CONTROLLERS["zero"](), env=env)[0]["z_hs"] + 0.05
     assert math.isfinite(info["z_hs"])
+
+
+# ------------------------------------------------------------------------------ hybrid MPC
+
+P_NOM = cgb_array(load_cgb("kreuk2021_table2"))
+
+
+def _mld(x, N, logic, lam=0.0, z_ref=0.7, s_negative=False):
+    from baselines.med.mld_mpc import build_problem
+
+    return build_problem(np.asarray(x, float), P_NOM, 0.01, N, z_ref, lam, logic, s_negative)
+
+
+def _state_after(t, u=0.0):
+    from exo_env.med import cgb as K
+
+    x = TOE_OFF.copy()
+    A = K.new_inputs()
+    A[K.A_COMMAND] = u
+    K.advance(x, P_NOM, A, t, 1e-3, np.zeros(K.O_SIZE))
+    return x, bool(A[K.A_SNEG] > 0.5)
+
+
+def test_mld_thesis_logic_switches_at_the_first_late_swing_step_C5():
+    from baselines.med.mld_enum import solve_enumeration
+
+    for lam in (0.0, 0.5):
+        prob, _ = _mld(TOE_OFF, 56, "thesis", lam)
+        sol = solve_enumeration(prob)
+        assert sol.switch == 15, lam
+        theta1 = prob.F[:, 0] + prob.G[:, 0] @ sol.u
+        s = theta1 + prob.F[:, 1] + prob.G[:, 1] @ sol.u
+        # the false heel strike: step 15 is the first with θ1 ≥ c while θ1 + θ2 is still ≥ 0
+        assert np.argmax(theta1 >= prob.c) == 15 and s[15] > 0.05
+        assert sol.u[0] == pytest.approx(5.0)
+
+
+@pytest.mark.parametrize("N", [1, 3, 10, 20, 50])
+def test_mld_optimum_equals_its_simulated_cost_and_beats_random_inputs_A5(N):
+    from baselines.med.mld_enum import solve_enumeration
+    from baselines.med.mld_model import simulate_mld
+
+    rng = np.random.default_rng(N)
+    for logic, x, s_neg in (("thesis", TOE_OFF, False), ("crossing", *_state_after(0.2)),
+                            ("crossing", *_state_after(0.28, 1.0))):
+        for lam in (0.0, 0.5):
+            prob, _ = _mld(x, N, logic, lam, s_negative=s_neg)
+            sol = solve_enumeration(prob)
+            cost, switch = simulate_mld(prob, sol.u)
+            assert cost == pytest.approx(sol.cost, rel=1e-6) and switch == sol.switch
+            # no sampled input sequence (box corners, uniform, constant) beats the optimum
+            trials = np.concatenate((rng.uniform(0, 5, (150, N)), 5.0 * rng.integers(0, 2, (50, N)),
+                                     np.linspace(0, 5, 26)[:, None] * np.ones(N)))
+            best = min(simulate_mld(prob, u)[0] for u in trials)
+            assert sol.cost <= best * (1 + 1e-9)
+
+
+def test_mld_enumeration_matches_scip_C1():
+    pytest.importorskip("pyscipopt")
+    from baselines.med.mld_enum import solve_enumeration
+    from baselines.med.mld_scip import solve_scip
+
+    cases = [(TOE_OFF, False, 20, "thesis", 0.0), (TOE_OFF, False, 18, "thesis", 0.5),
+             (*_state_after(0.18), 12, "crossing", 0.0), (*_state_after(0.25, 0.5), 10, "crossing", 0.5),
+             (*_state_after(0.3), 8, "crossing", 0.0), (*_state_after(0.12, 2.0), 10, "thesis", 0.0)]
+    for x, s_neg, N, logic, lam in cases:
+        prob, model = _mld(x, N, logic, lam, s_negative=s_neg)
+        e, s = solve_enumeration(prob), solve_scip(prob, *model)
+        assert e.cost == pytest.approx(s.cost, rel=1e-6), (N, logic, lam)
+        assert abs(e.u[0] - s.u[0]) <= 1e-4 and e.switch == s.switch
+
+
+@pytest.mark.parametrize(("name", "z_hs"), [("mld-l0", 0.6725), ("mld-l05", 0.6582)])
+def test_corrected_mld_lands_near_the_target_C4(name, z_hs):
+    info, torques = closed_loop(MED_CONTROLLERS[name]())
+    assert info["terminated_by"] == "heel_strike"
+    assert abs(info["z_hs"] - z_hs) <= 0.05 and abs(info["z_hs"] - 0.7) <= 0.05
+    assert np.all((torques >= 0) & (torques <= 5))
+
+
+def test_faithful_mld_overshoots_after_its_false_heel_strike():
+    for name in ("mld-thesis-l0", "mld-thesis-l05"):
+        info, torques = closed_loop(MED_CONTROLLERS[name]())
+        assert info["z_hs"] > 0.8  # SPEC-MED §4.6 prototype: 0.8590 m
+        assert torques[0] == 5.0
+
+
+def test_mld_rejects_bad_options():
+    from baselines.med.mld_mpc import MldMpc
+
+    with pytest.raises(ValueError, match="logic"):
+        MldMpc(logic="sampled")
+    with pytest.raises(ValueError, match="lam"):
+        MldMpc(lam=2.0)

@@ -15,3 +15,12 @@ MED_CONTROLLERS = {
     "pd-swing": PdSwing,
     "parabolic": Parabolic,
 }
+
+from baselines.med.mld_mpc import mld_l0, mld_l05, mld_thesis_l0, mld_thesis_l05
+
+MED_CONTROLLERS.update({
+    "mld-l0": mld_l0,
+    "mld-l05": mld_l05,
+    "mld-thesis-l0": mld_thesis_l0,
+    "mld-thesis-l05": mld_thesis_l05,
+})
