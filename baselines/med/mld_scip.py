@@ -21,7 +21,8 @@ from baselines.med.mld_model import MldProblem, simulate_mld
 EPIGRAPH_SCALE = 1e2
 
 
-def solve_scip(p: MldProblem, A: np.ndarray, B: np.ndarray, b: np.ndarray, gap: float = 1e-9) -> MldSolution:
+def solve_scip(p: MldProblem, A: np.ndarray, B: np.ndarray, b: np.ndarray, gap: float = 1e-9,
+               time_limit_s: float | None = None) -> MldSolution:
     """Solve the MLD MIQP with SCIP from x(0) = p.F[0] with the discrete model (A, B, b)."""
     import pyscipopt
 
@@ -29,6 +30,8 @@ def solve_scip(p: MldProblem, A: np.ndarray, B: np.ndarray, b: np.ndarray, gap: 
     m = pyscipopt.Model()
     m.hideOutput()
     m.setParam("limits/gap", gap)
+    if time_limit_s is not None:
+        m.setParam("limits/time", time_limit_s)
     th, rt = p.theta_max, p.rate_max
     lo_x = [-th, -th, -rt, -rt]
     hi_x = [th, th, rt, rt]
@@ -92,11 +95,14 @@ def solve_scip(p: MldProblem, A: np.ndarray, B: np.ndarray, b: np.ndarray, gap: 
     m.addCons(t >= EPIGRAPH_SCALE * (e * e + r * pyscipopt.quicksum(v * v for v in u)))
     m.setObjective(t, "minimize")
     m.optimize()
-    if m.getStatus() != "optimal":
-        raise RuntimeError(f"SCIP: MLD MIQP not solved to optimality (status {m.getStatus()})")
+    status = m.getStatus()
+    if status != "optimal" and not (status == "timelimit" and m.getNSols() > 0):
+        raise RuntimeError(f"SCIP: MLD MIQP not solved to optimality (status {status})")
     uu = np.array([m.getVal(v) for v in u])
     sw = [k for k in range(N) if m.getVal(d_sw[k]) > 0.5]
     switch = sw[0] if sw else None
     # the cost of SCIP's inputs through the MLD itself (the epigraph value carries SCIP's tolerance)
     cost, sim_switch = simulate_mld(p, uu)
-    return MldSolution(uu, cost, switch if switch == sim_switch else sim_switch, None, 0)
+    sol = MldSolution(uu, cost, switch if switch == sim_switch else sim_switch, None, 0)
+    sol.proven = status == "optimal"
+    return sol
