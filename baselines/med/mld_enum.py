@@ -17,7 +17,8 @@ with s = θ1 + θ2, 0 ≤ u ≤ 5 N·m and the MLD's state bounds (|θ| ≤ π/2
 over the whole box are dropped. Patterns are visited in the order of a cheap lower bound of their
 QP, and the search stops when the bound reaches the best cost found (branch and bound, one
 level). The thesis logic's decomposition assumes θ1 crosses c at most once along the optimal
-prediction; :attr:`MldSolution.monotone` reports whether θ1 rose monotonically on it (the SCIP backend is the check when it does not).
+prediction; :attr:`MldSolution.monotone` reports whether θ1 rose monotonically on it (the SCIP
+backend is the check when it does not).
 
 Each QP is solved by DAQP (an open dual active-set solver, MIT), scaled by 1/Q_z.
 """
