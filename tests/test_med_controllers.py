@@ -167,7 +167,7 @@ def test_mld_enumeration_matches_scip_C1():
              (*_state_after(0.3), 8, "crossing", 0.0), (*_state_after(0.12, 2.0), 10, "thesis", 0.0)]
     for x, s_neg, N, logic, lam in cases:
         prob, model = _mld(x, N, logic, lam, s_negative=s_neg)
-        e, s = solve_enumeration(prob), solve_scip(prob, *model)
+        e, s = solve_enumeration(prob), solve_scip(prob, *model, time_limit_s=30.0)
         assert e.cost == pytest.approx(s.cost, rel=1e-6), (N, logic, lam)
         assert abs(e.u[0] - s.u[0]) <= 1e-4 and e.switch == s.switch
 

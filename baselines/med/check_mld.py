@@ -47,7 +47,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--crossing-horizons", default="10,16,20",
                     help="horizons of the crossing-logic cases (SCIP is slow on its memory binaries: "
                          "N = 56 from toe-off takes minutes)")
-    ap.add_argument("--time-limit", type=float, default=120.0, help="SCIP time limit per case, s")
+    ap.add_argument("--time-limit", type=float, default=10.0, help="SCIP time limit per case, s")
     args = ap.parse_args(argv)
     horizons = [int(v) for v in args.horizons.split(",")]
     crossing = [int(v) for v in args.crossing_horizons.split(",")]

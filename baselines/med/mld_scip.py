@@ -5,8 +5,8 @@ Not condensed: the states x(k), x_p(k), the auxiliaries z1 = x·x_p, z2 = u·x_p
 δ_ls, δ_imp, δ_sw (thesis logic) are variables, tied by the MLD dynamics and the big-M rows of
 Eqs. 47-49. The crossing logic replaces δ_ls by a binary memory x_n ("s was ≤ −ε") with
 x_n(k+1) = x_n(k) ∨ ¬δ_imp(k) and fires on δ_imp ∧ x_n ∧ x_p. The quadratic objective goes
-through an epigraph variable: t ≥ S (e² + (Q_u/Q_z) Σ u²); the returned cost is that of SCIP's
-inputs run through :func:`baselines.med.mld_model.simulate_mld`.
+through two epigraph variables, in the units of J1; the returned cost is that of SCIP's inputs run
+through :func:`baselines.med.mld_model.simulate_mld`.
 """
 
 from __future__ import annotations
@@ -18,10 +18,8 @@ import numpy as np
 from baselines.med.mld_enum import MldSolution
 from baselines.med.mld_model import MldProblem, simulate_mld
 
-EPIGRAPH_SCALE = 1e2
 
-
-def solve_scip(p: MldProblem, A: np.ndarray, B: np.ndarray, b: np.ndarray, gap: float = 1e-9,
+def solve_scip(p: MldProblem, A: np.ndarray, B: np.ndarray, b: np.ndarray, gap: float = 1e-7,
                time_limit_s: float | None = None) -> MldSolution:
     """Solve the MLD MIQP with SCIP from x(0) = p.F[0] with the discrete model (A, B, b)."""
     import pyscipopt
@@ -88,15 +86,20 @@ def solve_scip(p: MldProblem, A: np.ndarray, B: np.ndarray, b: np.ndarray, gap: 
         m.addCons(-z2[k] <= -p.u_min * xp[k])
         m.addCons(z2[k] <= u[k] - p.u_min * (1 - xp[k]))
         m.addCons(-z2[k] <= -u[k] + p.u_max * (1 - xp[k]))
+    # J1 in its own units through two epigraphs: t_e ≥ (√Q_z e)², t_u ≥ Q_u Σ u² (SCIP's absolute
+    # feasibility tolerance then means 1e-6 of J1, whatever the size of the optimum)
+    t_e, t_u = m.addVar(lb=0.0, ub=None), m.addVar(lb=0.0, ub=None)
+    e = math.sqrt(p.q_z) * (p.L * (x[N][0] - x[N][1]) - p.z_ref_lin)
+    ev = m.addVar(lb=None, ub=None)
+    m.addCons(ev == e)
+    m.addCons(t_e >= ev * ev)
+    m.addCons(t_u >= p.q_u * pyscipopt.quicksum(v * v for v in u))
     t = m.addVar(lb=0.0, ub=None)
-    e = p.L * (x[N][0] - x[N][1]) - p.z_ref_lin
-    r = p.q_u / p.q_z
-    # scaled so that SCIP's absolute feasibility tolerance (1e-6) on t is 1e-8 m² of J1/Q_z (1e4 gives LP troubles)
-    m.addCons(t >= EPIGRAPH_SCALE * (e * e + r * pyscipopt.quicksum(v * v for v in u)))
+    m.addCons(t == t_e + t_u)
     m.setObjective(t, "minimize")
     m.optimize()
     status = m.getStatus()
-    if status != "optimal" and not (status == "timelimit" and m.getNSols() > 0):
+    if status not in ("optimal", "gaplimit") and not (status == "timelimit" and m.getNSols() > 0):
         raise RuntimeError(f"SCIP: MLD MIQP not solved to optimality (status {status})")
     uu = np.array([m.getVal(v) for v in u])
     sw = [k for k in range(N) if m.getVal(d_sw[k]) > 0.5]
@@ -104,5 +107,5 @@ def solve_scip(p: MldProblem, A: np.ndarray, B: np.ndarray, b: np.ndarray, gap: 
     # the cost of SCIP's inputs through the MLD itself (the epigraph value carries SCIP's tolerance)
     cost, sim_switch = simulate_mld(p, uu)
     sol = MldSolution(uu, cost, switch if switch == sim_switch else sim_switch, None, 0)
-    sol.proven = status == "optimal"
+    sol.proven = status in ("optimal", "gaplimit")
     return sol
