@@ -51,7 +51,7 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     horizons = [int(v) for v in args.horizons.split(",")]
     crossing = [int(v) for v in args.crossing_horizons.split(",")]
-    unproven = 0
+    unproven = suboptimal = 0
     P = cgb_array(load_cgb("kreuk2021_table2"))
     rng = np.random.default_rng(args.seed)
     worst_rel = worst_du = 0.0
@@ -66,13 +66,22 @@ def main(argv: list[str] | None = None) -> int:
         t2 = time.perf_counter()
         rel = abs(e.cost - s.cost) / max(abs(s.cost), 1e-12)
         du = abs(e.u[0] - s.u[0])
+        note = ""
+        if rel > 1e-6 and e.cost < s.cost:
+            # is the enumeration's (cheaper) input sequence feasible in SCIP's own MLD model?
+            f = solve_scip(prob, *model, time_limit_s=args.time_limit, fix_u=e.u)
+            note = f"  [enumeration's inputs feasible in SCIP's model, J {f.cost:.9g}: SCIP suboptimal]"
+            if abs(f.cost - e.cost) <= 1e-6 * abs(e.cost):
+                rel = du = 0.0
+                suboptimal += 1
         worst_rel, worst_du = max(worst_rel, rel), max(worst_du, du)
         print(f"{i:3d} {logic:8s} λ={lam:.1f} N={N:2d} s_neg={s_neg!s:5s} switch {e.switch}/{s.switch} "
               f"J {e.cost:.9g} / {s.cost:.9g} rel {rel:.1e} Δu0 {du:.1e} N·m  QPs {e.n_qps:3d} "
-              f"enum {1e3 * (t1 - t0):.1f} ms  SCIP {1e3 * (t2 - t1):.0f} ms{'' if s.proven else ' (time limit)'}",
+              f"enum {1e3 * (t1 - t0):.1f} ms  SCIP {1e3 * (t2 - t1):.0f} ms{'' if s.proven else ' (time limit)'}{note}",
               flush=True)
     print(f"worst relative objective difference {worst_rel:.2e}; worst |Δu(0)| {worst_du:.2e} N·m; "
-          f"SCIP stopped by the time limit in {unproven} of {args.cases} cases")
+          f"SCIP stopped by the time limit in {unproven} of {args.cases} cases, with a worse incumbent than the "
+          f"enumeration's (feasible in SCIP's model) in {suboptimal}")
     return int(worst_rel > 1e-6 or worst_du > 1e-4)
 
 

@@ -20,8 +20,9 @@ from baselines.med.mld_model import MldProblem, simulate_mld
 
 
 def solve_scip(p: MldProblem, A: np.ndarray, B: np.ndarray, b: np.ndarray, gap: float = 1e-7,
-               time_limit_s: float | None = None) -> MldSolution:
-    """Solve the MLD MIQP with SCIP from x(0) = p.F[0] with the discrete model (A, B, b)."""
+               time_limit_s: float | None = None, fix_u: np.ndarray | None = None) -> MldSolution:
+    """Solve the MLD MIQP with SCIP from x(0) = p.F[0] with the discrete model (A, B, b).
+    ``fix_u``: fix the inputs (a feasibility check of a given sequence in this model)."""
     import pyscipopt
 
     N = p.N
@@ -44,6 +45,9 @@ def solve_scip(p: MldProblem, A: np.ndarray, B: np.ndarray, b: np.ndarray, gap: 
     d_2 = [m.addVar(vtype="B") for _ in range(N)]  # δ_ls (thesis) or the memory x_n (crossing)
     for i in range(4):
         m.addCons(x[0][i] == float(p.F[0, i]))
+    if fix_u is not None:
+        for k in range(N):
+            m.addCons(u[k] == float(fix_u[k]))
     m.addCons(xp[0] == 1.0)
     eps, c = p.eps, p.c
     for k in range(N + 1):
