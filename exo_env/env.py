@@ -20,6 +20,7 @@ from exo_env.gait import GaitCycle, load_gait
 from exo_env.plant import kernel as K
 from exo_env.plant.contact import ContactParams, gait_contact_config
 from exo_env.plant.hydraulics import ForceLevels, HydraulicParams
+from exo_env.plant.jit import entry_point
 from exo_env.plant.leg import LegParams, leg_params_of_gait
 from exo_env.plant.plant import GRF_MODES, IntegratorSettings, Plant
 from exo_env.plant.trajectory import build_gait_table
@@ -95,19 +96,6 @@ class EnvDescription:
     def index(self, name: str) -> int:
         """Position of a named measurement in the observation vector."""
         return self.observation_names.index(name)
-
-
-def _entry_point(dispatcher, args: tuple):
-    """The compiled function of ``dispatcher`` for exactly these argument types, callable
-    without numba's per-call type resolution (which costs a tenth of a step). Falls back to the
-    dispatcher if it cannot be found. The caller guarantees the argument types stay the same."""
-    import numba
-
-    sig = tuple(numba.typeof(a) for a in args)
-    if sig not in dispatcher.overloads:
-        dispatcher.compile(sig)
-    cres = dispatcher.overloads.get(sig)
-    return cres.entry_point if cres is not None else dispatcher
 
 
 def _action_vector(action: Any, n_rails: int) -> np.ndarray:
@@ -643,7 +631,7 @@ class KneeExoEnv(gym.Env):
             self._bounds,
             self._obs,
         )
-        self._compiled_step = _entry_point(
+        self._compiled_step = entry_point(
             EK.env_step, (np.zeros(4, dtype=np.int64), self._normals, 1, 0.0, *self._step_args)
         )
 

@@ -39,8 +39,8 @@ from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from exo_env import env_kernel as EK
-from exo_env.env import KneeExoEnv, _entry_point
-from exo_env.plant.jit import hot_njit
+from exo_env.env import KneeExoEnv
+from exo_env.plant.jit import entry_point, hot_njit
 
 try:  # Stable-Baselines3 is optional: the Gymnasium front end works without it
     from stable_baselines3.common.vec_env.base_vec_env import VecEnv as _VecEnvBase
@@ -348,7 +348,7 @@ class _Batch:
             self.truncated,
         )
         kernel = step_batch_parallel if self.n_threads > 1 else step_batch
-        self._step = _entry_point(kernel, self._args)
+        self._step = entry_point(kernel, self._args)
 
     def adopt(self, i: int) -> None:
         """Bring row i in line with sub-environment i after anything that may have changed it

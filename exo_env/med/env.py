@@ -20,6 +20,7 @@ from exo_env.med.env_kernel import BASE_NAMES, CMG_NAMES
 from exo_env.med.gait_plant import MED_SEGMENTS, GaitPlant, gait_plant
 from exo_env.med.params import ActuatorParams, CgbParams, cgb_array, load_actuator, load_cgb, table1_bounds
 from exo_env.med.state_map import RecordedSwing, recorded_swing
+from exo_env.plant.jit import entry_point
 from exo_env.sensors import NoiseSpec
 
 DEFAULT_GAIT = "opensim_subject01"
@@ -58,18 +59,6 @@ class MedEnvDescription:
     def index(self, name: str) -> int:
         """Position of a named measurement in the observation vector."""
         return self.observation_names.index(name)
-
-
-def _entry_point(dispatcher, args: tuple):
-    """The compiled function of ``dispatcher`` for exactly these argument types (skips numba's
-    per-call type resolution); the caller keeps the argument types fixed."""
-    import numba
-
-    sig = tuple(numba.typeof(a) for a in args)
-    if sig not in dispatcher.overloads:
-        dispatcher.compile(sig)
-    cres = dispatcher.overloads.get(sig)
-    return cres.entry_point if cres is not None else dispatcher
 
 
 def _number(name: str, value: Any, low: float, high: float, *, low_open: bool = False) -> float:
@@ -472,7 +461,7 @@ class MedSwingEnv(gym.Env):
     def _bind(self) -> None:
         if self._gait:
             gp = self.gait_plant
-            self._step = _entry_point(
+            self._step = entry_point(
                 GK.env_step,
                 (
                     0.0,
@@ -490,11 +479,11 @@ class MedSwingEnv(gym.Env):
                     self._obs,
                 ),
             )
-        self._observe = _entry_point(
+        self._observe = entry_point(
             EK.observe, (self._x, 0.0, self._S, self._zero_normals, self._lo, self._hi, self._obs)
         )
         if not self._gait:
-            self._step = _entry_point(
+            self._step = entry_point(
                 EK.env_step,
                 (0.0, self._x, self._P, self._A, self._out, self._S, self._zero_normals, self._lo, self._hi, self._obs),
             )

@@ -1,4 +1,5 @@
-"""Compilation options shared by the plant's compiled functions."""
+"""Compilation options shared by the plant's compiled functions, and the direct entry point
+the environments call them through."""
 
 from __future__ import annotations
 
@@ -13,3 +14,14 @@ import numba
 #: arrays come from the caller (``env_kernel.work_size``, ``kernel.step_scratch_size``).
 #: Numba refuses to compile a violation ("NRT required but not enabled").
 hot_njit = numba.njit(cache=True, error_model="numpy", _nrt=False)
+
+
+def entry_point(dispatcher, args: tuple):
+    """The compiled function of ``dispatcher`` for exactly these argument types, callable
+    without numba's per-call type resolution (which costs a tenth of a step). Falls back to the
+    dispatcher if it cannot be found. The caller guarantees the argument types stay the same."""
+    sig = tuple(numba.typeof(a) for a in args)
+    if sig not in dispatcher.overloads:
+        dispatcher.compile(sig)
+    cres = dispatcher.overloads.get(sig)
+    return cres.entry_point if cres is not None else dispatcher
