@@ -13,7 +13,7 @@ import time
 import numpy as np
 
 
-class _Stepper:
+class EnvStepper:
     """Steps one environment with pre-drawn random actions, resetting at episode ends."""
 
     def __init__(self, env, n_actions: int, seed: int) -> None:
@@ -51,8 +51,8 @@ def bench_env(n_steps: int = 20000, rounds: int = 3, n_instances: int = 100, see
 
     # Short chunks of the two environments alternate, so that whatever else the machine does
     # slows both alike; the ratio is the median over chunks.
-    knee = _Stepper(gym.make("exo_env/KneeExo-v0"), 5000, seed)
-    cart = _Stepper(gym.make("CartPole-v1"), 5000, seed)
+    knee = EnvStepper(gym.make("exo_env/KneeExo-v0"), 5000, seed)
+    cart = EnvStepper(gym.make("CartPole-v1"), 5000, seed)
     knee.run(200), cart.run(200)  # warm-up (compilation, caches)
     chunk = 500
     n_chunks = max(1, n_steps // chunk)

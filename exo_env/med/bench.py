@@ -8,7 +8,7 @@ import time
 
 import numpy as np
 
-from exo_env.bench import _Stepper
+from exo_env.bench import EnvStepper
 
 
 def bench_med_env(n_steps: int = 20000, rounds: int = 5, seed: int = 0) -> dict:
@@ -19,8 +19,8 @@ def bench_med_env(n_steps: int = 20000, rounds: int = 5, seed: int = 0) -> dict:
 
     import exo_env  # noqa: F401  (registers the environments)
 
-    med = _Stepper(gym.make("exo_env/MedSwing-v0"), 5000, seed)
-    cart = _Stepper(gym.make("CartPole-v1"), 5000, seed)
+    med = EnvStepper(gym.make("exo_env/MedSwing-v0"), 5000, seed)
+    cart = EnvStepper(gym.make("CartPole-v1"), 5000, seed)
     med.run(500), cart.run(500)  # warm-up (compilation, caches)
     chunk = 500
     n_chunks = max(1, n_steps // chunk)
