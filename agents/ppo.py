@@ -393,7 +393,7 @@ def _reward_curve(run_dir: Path) -> tuple[list[int], list[float]]:
 
 def plot_training_curves(runs: dict[str, str | Path], path: str | Path, title: str = "PPO on KneeExo-v0") -> Path:
     """One PNG with the episode reward mean vs timesteps of each run (label -> run directory)."""
-    from exo_env.figures import pyplot, save_figure
+    from exo_harness.figures import pyplot, save_figure
 
     fig, ax = pyplot().subplots(figsize=(6, 3.5))
     for label, run_dir in runs.items():
@@ -656,7 +656,7 @@ def main(argv: list[str] | None = None) -> int:
     """``exo train ppo --config configs/ppo.yaml --out DIR [--resume] [--quiet]``."""
     import argparse
 
-    from exo_env.cli import RESUME_HELP, SAFETY_NOTE
+    from exo_harness.cli import RESUME_HELP, SAFETY_NOTE
 
     p = argparse.ArgumentParser(prog="exo train ppo", description="Train a PPO policy for KneeExo-v0. " + SAFETY_NOTE)
     p.add_argument("--config", default="configs/ppo.yaml", help="training configuration (YAML)")

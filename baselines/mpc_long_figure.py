@@ -16,8 +16,8 @@ import numpy as np
 
 from baselines.mpc_long import MPCLongController
 from exo_env.env import KneeExoEnv
-from exo_env.figures import finish_figure, pyplot
-from exo_env.harness import get_scenario
+from exo_harness.figures import finish_figure, pyplot
+from exo_harness.harness import get_scenario
 
 
 def record_predictions(scenario: str = "nominal", seed: int = 0, **params: Any) -> dict[str, np.ndarray]:

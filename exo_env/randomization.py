@@ -50,7 +50,7 @@ class Randomization:
 
     The plant parameters vary in the simulated plant only: ``KneeExoEnv.describe()`` (what a
     controller is told) keeps the nominal configuration, so a model-based controller meets a
-    plant that differs from its model (the ``model-mismatch`` scenario of ``exo_env.harness``).
+    plant that differs from its model (the ``model-mismatch`` scenario of ``exo_harness.harness``).
     Factors are drawn in the order of the fields above, each only when its spread is non-zero,
     so adding a range leaves the draws of the others unchanged.
     """

@@ -361,7 +361,7 @@ def test_exo_compare_evaluates_a_trained_policy(tmp_path, trained, capsys):
     """``exo compare --policy DIR`` runs that policy as ``ppo`` through the harness."""
     import json
 
-    from exo_env import cli
+    from exo_harness import cli
 
     _, _, run = trained
     out = tmp_path / "cmp"
@@ -443,7 +443,7 @@ def test_shipped_policy_reproduces_its_documented_results():
     import re
 
     from agents.ppo import DEFAULT_POLICY_DIR
-    from exo_env.harness import SCENARIOS, RunSpec, run_many
+    from exo_harness.harness import SCENARIOS, RunSpec, run_many
 
     text = (DEFAULT_POLICY_DIR / "results.md").read_text()
     table = text[text.index("**scenario `nominal`**") :]

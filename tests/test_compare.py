@@ -9,12 +9,12 @@ import json
 import numpy as np
 import pytest
 
-from exo_env import cli, cli_eval
-from exo_env import compare as C
-from exo_env import sweep as SW
-from exo_env.harness import SCENARIOS
-from exo_env.metrics import METRIC_UNITS, run_metrics
-from exo_env.trace import read_trace_csv
+from exo_harness import cli, cli_eval
+from exo_harness import compare as C
+from exo_harness import sweep as SW
+from exo_harness.harness import SCENARIOS
+from exo_harness.metrics import METRIC_UNITS, run_metrics
+from exo_harness.trace import read_trace_csv
 
 
 @pytest.fixture(scope="module")
@@ -272,7 +272,7 @@ def test_studies_cover_the_thesis_figures_with_valid_parameters():
     }
     assert {studies[n].scenario for n in studies if n.startswith("long-")} == {"nominal"}
     assert {studies[n].scenario for n in studies if not n.startswith("long-")} == {SW.TUNING_SCENARIO}
-    from exo_env.harness import make_controller
+    from exo_harness.harness import make_controller
 
     for study in studies.values():
         for p in study.points:

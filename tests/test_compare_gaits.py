@@ -8,7 +8,7 @@ import gait_variants as gv
 import numpy as np
 import pytest
 
-from exo_env.compare_gaits import OVER_GAITS, expand_gaits, over_gaits, plot_over_gaits, run_compare_gaits
+from exo_harness.compare_gaits import OVER_GAITS, expand_gaits, over_gaits, plot_over_gaits, run_compare_gaits
 
 SETTINGS = dict(controllers=["nearest-level"], scenarios=["nominal"], seeds=2, jobs=2, progress=None)
 
@@ -99,7 +99,7 @@ def test_gait_lists_and_contact_models_are_checked(tmp_path):
 
 
 def test_cli_compare_gaits(tmp_path, capsys):
-    from exo_env.cli import main
+    from exo_harness.cli import main
 
     slow = gv.write(gv.time_scaled(1.2), tmp_path, meta={"contact_params": "opensim_subject01"})
     argv = [

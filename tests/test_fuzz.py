@@ -8,8 +8,8 @@ import json
 import numpy as np
 
 from exo_env import fuzz as F
-from exo_env.cli import main
 from exo_env.plant.hydraulics import HydraulicParams
+from exo_harness.cli import main
 
 
 def test_short_fuzz_run_is_clean_and_reproducible(tmp_path, capsys):

@@ -77,7 +77,7 @@ def test_another_body_mass_scales_the_fit_exactly():
 
 
 def test_command_line_fit_on_a_users_gait_reports_the_forces_and_the_leg(tmp_path, capsys):
-    from exo_env.cli import main
+    from exo_harness.cli import main
 
     csv = gv.write(gv.swing_lowered(0.02), tmp_path)  # sidecar names the shipped leg 'opensim_subject01'
     out = tmp_path / "contact.yaml"
@@ -93,7 +93,7 @@ def test_command_line_fit_on_a_users_gait_reports_the_forces_and_the_leg(tmp_pat
 
 
 def test_fit_grf_help_lists_the_fit_options(capsys):
-    from exo_env.cli import main
+    from exo_harness.cli import main
 
     with pytest.raises(SystemExit):
         main(["fit-grf", "--help"])
@@ -120,8 +120,8 @@ def _without_leg(tmp_path):
 
 
 def test_a_gait_without_leg_params_uses_the_default_leg_everywhere(tmp_path, capsys):
-    from exo_env.cli import main
     from exo_env.env import KneeExoEnv
+    from exo_harness.cli import main
 
     csv = _without_leg(tmp_path)
     leg, note = resolve_gait_leg(load_gait(csv))

@@ -9,9 +9,9 @@ import dataclasses
 import numpy as np
 import pytest
 
-from exo_env.cli import main
 from exo_env.gait import GaitDataError, load_gait
 from exo_env.gait.cycle import POINTS, GaitCycle
+from exo_harness.cli import main
 
 SHIPPED = load_gait("opensim_subject01")
 

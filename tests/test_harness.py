@@ -9,8 +9,8 @@ import time
 import numpy as np
 import pytest
 
-from exo_env import harness as H
-from exo_env.trace import flatten_info
+from exo_harness import harness as H
+from exo_harness.trace import flatten_info
 
 
 class _Scripted:

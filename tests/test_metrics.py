@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 
-from exo_env.metrics import METRIC_UNITS, aggregate, decision_time_metrics, run_metrics
+from exo_harness.metrics import METRIC_UNITS, aggregate, decision_time_metrics, run_metrics
 
 
 def _synthetic_trace() -> dict[str, np.ndarray]:
@@ -162,7 +162,7 @@ def test_window_leaves_out_the_row_that_starts_the_next_cycle():
 def test_harness_window_is_one_gait_period_per_cycle(n_cycles, n_samples):
     """The reported RMS is over the samples with 0 <= t < n_cycles x 1.235 s (the shipped
     gait's period; dt = 10 ms): 124 samples for one cycle (t = 0 ... 1.23 s), 247 for two."""
-    from exo_env import harness as H
+    from exo_harness import harness as H
 
     spec = H.RunSpec("nearest-level", H.get_scenario("nominal"), seed=0, env_overrides={"n_cycles": n_cycles})
     out = H.run_one(spec)

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from exo_env.env import KneeExoEnv
-from exo_env.harness import MISMATCH_SPREADS, RunSpec, get_scenario, run_one
 from exo_env.randomization import CONTACT_DAMPINGS, CONTACT_STIFFNESSES
+from exo_harness.harness import MISMATCH_SPREADS, RunSpec, get_scenario, run_one
 
 SPREADS = dict(MISMATCH_SPREADS)
 

@@ -185,7 +185,7 @@ else:
     raise SystemExit("torch still importable")
 import numpy as np
 from exo_env.env import KneeExoEnv
-from exo_env.harness import make_controller, registered_controllers
+from exo_harness.harness import make_controller, registered_controllers
 
 assert "ppo" in registered_controllers(), registered_controllers()
 env, ctl = KneeExoEnv(), make_controller("ppo")
@@ -230,7 +230,7 @@ def test_ppo_runs_without_torch():
 
 
 def test_compare_policy_without_weights_and_torch_says_how_to_export(tmp_path, monkeypatch, capsys):
-    from exo_env import cli
+    from exo_harness import cli
 
     d = _copy_policy(tmp_path, "policy.json", "normalization.json", "policy.zip")
     monkeypatch.setitem(sys.modules, "torch", None)  # find_spec("torch") is None, as in a base install

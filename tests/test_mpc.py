@@ -28,7 +28,7 @@ from baselines.registry import CONTROLLERS, make_controller
 from exo_env.env import KneeExoEnv
 from exo_env.plant.hydraulics import HydraulicParams, force_levels, switching_energy
 from exo_env.plant.leg import linear_knee_gain
-from exo_env.simulate import run_episode
+from exo_harness.simulate import run_episode
 
 TS = 0.01
 LEVELS = force_levels(HydraulicParams())

@@ -13,7 +13,7 @@ from baselines.mpc_long_model import P_D, P_J, P_K, T_A, T_B, T_C, T_G, T_PHI, p
 from baselines.registry import make_controller
 from baselines.state_estimator import kalman2, rate_filter
 from exo_env.env import KneeExoEnv
-from exo_env.harness import SCENARIOS
+from exo_harness.harness import SCENARIOS
 
 
 # ---------------------------------------------------------------------------------------------

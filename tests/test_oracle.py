@@ -12,8 +12,8 @@ import math
 import numpy as np
 import pytest
 
-from exo_env.compare import oracle_markdown, oracle_summary
-from exo_env.oracle import beam_search, load_oracle, oracle_env, pareto, run_oracle, write_oracle
+from exo_harness.compare import oracle_markdown, oracle_summary
+from exo_harness.oracle import beam_search, load_oracle, oracle_env, pareto, run_oracle, write_oracle
 
 W_SW, W_E = 0.5, 0.05  # deg² per switch, deg² per J: every term of the cost matters
 
@@ -68,7 +68,7 @@ def test_full_beam_equals_exhaustive_enumeration():
 
 
 def test_search_is_no_worse_than_the_controller_it_is_seeded_with():
-    from exo_env.harness import make_controller
+    from exo_harness.harness import make_controller
 
     env = oracle_env()
     obs, _ = env.reset(seed=0)
@@ -129,7 +129,7 @@ def test_bad_oracle_files(tmp_path):
 
 
 def test_cli_oracle_then_compare_shows_the_bound(tmp_path, capsys):
-    from exo_env import cli
+    from exo_harness import cli
 
     odir = tmp_path / "o"
     argv = [

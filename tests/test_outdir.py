@@ -16,7 +16,7 @@ from pathlib import Path
 import pytest
 
 from exo_env import outdir as O
-from exo_env.cli import main
+from exo_harness.cli import main
 
 FAST_COMPARE = [
     "--controllers",
@@ -45,13 +45,13 @@ def _commands(out):
 
 
 def _forbid_work(monkeypatch):
-    import exo_env.compare
-    import exo_env.simulate
-    import exo_env.sweep
+    import exo_harness.compare
+    import exo_harness.simulate
+    import exo_harness.sweep
 
-    monkeypatch.setattr(exo_env.compare, "run_many", _no_work)
-    monkeypatch.setattr(exo_env.sweep, "run_many", _no_work)
-    monkeypatch.setattr(exo_env.simulate, "KneeExoEnv", _no_work)
+    monkeypatch.setattr(exo_harness.compare, "run_many", _no_work)
+    monkeypatch.setattr(exo_harness.sweep, "run_many", _no_work)
+    monkeypatch.setattr(exo_harness.simulate, "KneeExoEnv", _no_work)
 
 
 def _one_line_naming(err: str, path) -> None:
@@ -121,7 +121,7 @@ def test_file_outputs_are_checked_before_the_work(tmp_path, capsys):
 
 def test_results_that_cannot_replace_the_directory_are_kept(tmp_path, monkeypatch):
     """The finished staging directory survives a failed final rename, and the error says where."""
-    from exo_env.compare import run_compare
+    from exo_harness.compare import run_compare
 
     out = tmp_path / "cmp"
     out.mkdir()
@@ -199,7 +199,7 @@ def test_stale_staging_directories_of_killed_runs_are_removed(tmp_path):
 def test_simulate_is_atomic(tmp_path, monkeypatch):
     """An error after the trace is written leaves neither DIR nor a staging directory; a complete
     run leaves exactly trace.csv, summary.json and run.png."""
-    import exo_env.simulate as S
+    import exo_harness.simulate as S
 
     out = tmp_path / "sim"
     env_kwargs = {"gait": "opensim_subject01", "noise": "none", "grf": "none", "n_cycles": 1}
@@ -221,7 +221,7 @@ def test_simulate_is_atomic(tmp_path, monkeypatch):
 
 def test_atomic_files_get_the_permissions_of_a_plainly_created_file(tmp_path):
     # a temporary file from mkstemp is private (0600); the published file must not stay so
-    from exo_env.trace import write_csv_atomic, write_text_atomic
+    from exo_harness.trace import write_csv_atomic, write_text_atomic
 
     old = os.umask(0o022)
     try:

@@ -19,7 +19,7 @@ from baselines.pd_fsa import PDFSAController
 from baselines.registry import make_controller
 from exo_env.env import KneeExoEnv
 from exo_env.plant.leg import linear_knee_gain
-from exo_env.simulate import run_episode
+from exo_harness.simulate import run_episode
 
 
 @pytest.fixture(scope="module")

@@ -304,7 +304,7 @@ def test_phase_option_accepts_numpy_scalars(env):
 
 # ------------------------------------------------------------------ (9) one validation for gait check
 def test_gait_check_rejects_leg_params_the_env_rejects(tmp_path, capsys):
-    from exo_env.cli import main
+    from exo_harness.cli import main
 
     csv = _copy_gait(tmp_path)
     side = csv.with_suffix(".json")
@@ -343,7 +343,7 @@ def test_bad_input_table_cases_all_named():
 def test_run_wide_contact_model_skips_scenarios_without_it():
     """``exo compare --contact X`` over every scenario: the no-GRF scenario drops the contact
     model instead of passing an argument the environment now rejects."""
-    from exo_env.harness import make_specs, registered_controllers
+    from exo_harness.harness import make_specs, registered_controllers
 
     specs = make_specs(registered_controllers()[:1], ["nominal", "no-grf"], [0], env_overrides={"contact": GAIT})
     by_scenario = {s.scenario.name: s.env_kwargs() for s in specs}

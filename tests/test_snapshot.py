@@ -10,10 +10,10 @@ import pytest
 from info_checks import assert_info_equal
 
 from exo_env.env import KneeExoEnv
-from exo_env.harness import MISMATCH_SPREADS
-from exo_env.metrics import run_metrics
 from exo_env.snapshot import EnvState, SnapshotMismatchError
-from exo_env.trace import flatten_info
+from exo_harness.harness import MISMATCH_SPREADS
+from exo_harness.metrics import run_metrics
+from exo_harness.trace import flatten_info
 
 
 def _tracking(env: KneeExoEnv, obs: np.ndarray) -> np.ndarray:

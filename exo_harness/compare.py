@@ -28,9 +28,10 @@ from typing import Any
 import numpy as np
 
 from exo_env.env import DEFAULT_GAIT
-from exo_env.figures import finish_figure, pyplot, save_figure
 from exo_env.gait import load_gait
-from exo_env.harness import (
+from exo_env.outdir import atomic_output_dir
+from exo_harness.figures import finish_figure, pyplot, save_figure
+from exo_harness.harness import (
     THESIS_SCENARIOS,
     RunOutcome,
     get_scenario,
@@ -39,9 +40,8 @@ from exo_env.harness import (
     registered_controllers,
     run_many,
 )
-from exo_env.metrics import METRIC_UNITS, aggregate
-from exo_env.outdir import atomic_output_dir
-from exo_env.trace import write_csv_atomic, write_text_atomic
+from exo_harness.metrics import METRIC_UNITS, aggregate
+from exo_harness.trace import write_csv_atomic, write_text_atomic
 
 # ------------------------------------------------------------------------------ thesis numbers
 # The thesis's results (HuMoD data, its own transmission curve): for reference, not targets.
@@ -244,7 +244,7 @@ def run_compare(
     )
     oracle_doc = None
     if oracle is not None:
-        from exo_env.oracle import load_oracle
+        from exo_harness.oracle import load_oracle
 
         oracle_doc = load_oracle(oracle)
         gait_name = load_gait(gait).name

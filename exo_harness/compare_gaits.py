@@ -1,9 +1,9 @@
 """``exo compare --gaits``: the comparison on several gait cycles at once.
 
 All runs (controllers × scenarios × seeds × gaits) go to one process pool
-(:func:`exo_env.harness.run_many`). Output directory:
+(:func:`exo_harness.harness.run_many`). Output directory:
 
-* ``GAIT/``: per gait the single-gait layout of :mod:`exo_env.compare` (summary.md, .csv, .json,
+* ``GAIT/``: per gait the single-gait layout of :mod:`exo_harness.compare` (summary.md, .csv, .json,
   aggregate.json, traces/, figures/);
 * ``summary.md``: one block of tables per gait, then an "over gaits" block whose cells are the
   mean over the gaits of the per-gait means (± the sample std of those means over the gaits;
@@ -28,13 +28,13 @@ from typing import Any
 
 import numpy as np
 
-from exo_env import compare as C
-from exo_env.figures import pyplot, save_figure
 from exo_env.gait import list_shipped_gaits, load_gait
-from exo_env.harness import RunOutcome, get_scenario, make_specs, print_progress, run_many
-from exo_env.metrics import METRIC_UNITS
 from exo_env.outdir import atomic_output_dir
-from exo_env.trace import write_csv_atomic, write_text_atomic
+from exo_harness import compare as C
+from exo_harness.figures import pyplot, save_figure
+from exo_harness.harness import RunOutcome, get_scenario, make_specs, print_progress, run_many
+from exo_harness.metrics import METRIC_UNITS
+from exo_harness.trace import write_csv_atomic, write_text_atomic
 
 OVER_GAITS = "over gaits"
 # Named sets of gaits. The gait library's train/test split will add "train" and "test" here.
@@ -161,7 +161,7 @@ def run_compare_gaits(
     command: str = "",
     controller_params: Mapping[str, Mapping[str, Any]] | None = None,
 ) -> C.CompareResult:
-    """:func:`exo_env.compare.run_compare` on every gait of ``gaits`` (see :func:`expand_gaits`),
+    """:func:`exo_harness.compare.run_compare` on every gait of ``gaits`` (see :func:`expand_gaits`),
     in one process pool; the layout of the module docstring. One gait: the single-gait layout."""
     gaits = expand_gaits(gaits)
     if len(gaits) == 1:

@@ -12,10 +12,10 @@ from typing import Any
 import numpy as np
 
 from exo_env.env import KneeExoEnv
-from exo_env.figures import plot_run
-from exo_env.metrics import run_metrics
 from exo_env.outdir import atomic_output_dir, check_output_dir
-from exo_env.trace import TraceRecorder, write_text_atomic
+from exo_harness.figures import plot_run
+from exo_harness.metrics import run_metrics
+from exo_harness.trace import TraceRecorder, write_text_atomic
 
 
 @dataclass

@@ -22,7 +22,7 @@ RESUME_HELP = (
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
     from exo_env.outdir import check_output_dir
-    from exo_env.simulate import simulate_to_dir
+    from exo_harness.simulate import simulate_to_dir
 
     check_output_dir(Path(args.out), args.overwrite)
 
@@ -65,7 +65,7 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         res = bench_env(n_steps=args.steps, rounds=args.rounds, n_instances=args.instances)
         print_env_report(res)
     elif args.what == "train":
-        from exo_env.bench_train import main as bench_train_main
+        from exo_harness.bench_train import main as bench_train_main
 
         argv = ["--envs", str(args.envs), "--steps", str(args.steps), "--rounds", str(args.rounds)]
         return bench_train_main(argv + (["--json", args.json] if args.json else []))
@@ -257,7 +257,7 @@ def build_parser() -> argparse.ArgumentParser:
     t.add_argument("--quiet", action="store_true", help="no progress output")
     t.set_defaults(func=_cmd_train)
 
-    from exo_env.cli_eval import add_subcommands
+    from exo_harness.cli_eval import add_subcommands
 
     add_subcommands(sub)
 

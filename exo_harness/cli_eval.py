@@ -47,8 +47,8 @@ def _command_line(argv0: str = "exo") -> str:
 
 
 def _cmd_compare(args: argparse.Namespace) -> int:
-    from exo_env.compare import DEFAULT_SEEDS, QUICK, run_compare
-    from exo_env.harness import THESIS_SCENARIOS, RunError, registered_controllers
+    from exo_harness.compare import DEFAULT_SEEDS, QUICK, run_compare
+    from exo_harness.harness import THESIS_SCENARIOS, RunError, registered_controllers
 
     seeds = args.seeds if args.seeds is not None else (QUICK["seeds"] if args.quick else DEFAULT_SEEDS)
     controllers = _names(args.controllers) or registered_controllers()
@@ -93,7 +93,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
             return 2
     gaits = None
     if args.gaits:
-        from exo_env.compare_gaits import expand_gaits
+        from exo_harness.compare_gaits import expand_gaits
 
         if args.gait != DEFAULT_GAIT or args.oracle is not None:
             print("exo compare: --gaits replaces --gait, and --oracle is for one gait: drop one", file=sys.stderr)
@@ -116,7 +116,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     try:
         with _terminate_cleanly():
             if gaits:
-                from exo_env.compare_gaits import run_compare_gaits
+                from exo_harness.compare_gaits import run_compare_gaits
 
                 res = run_compare_gaits(
                     args.out,
@@ -176,8 +176,8 @@ def _cmd_compare(args: argparse.Namespace) -> int:
 
 
 def _cmd_oracle(args: argparse.Namespace) -> int:
-    from exo_env import oracle as O
     from exo_env.outdir import check_writable_dir
+    from exo_harness import oracle as O
 
     out = Path(args.out)
     if (out / "oracle.json").exists() and not args.overwrite:
@@ -242,8 +242,8 @@ def _cmd_oracle(args: argparse.Namespace) -> int:
 
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
-    from exo_env.harness import RunError
-    from exo_env.sweep import run_sweep
+    from exo_harness.harness import RunError
+    from exo_harness.sweep import run_sweep
 
     seeds = args.seeds if args.seeds is not None else (1 if args.quick else 3)
     try:
@@ -270,8 +270,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 def add_subcommands(subparsers: argparse._SubParsersAction) -> None:
     """Register ``exo compare`` and ``exo sweep``."""
-    from exo_env.harness import SCENARIOS, THESIS_SCENARIOS
-    from exo_env.sweep import STUDY_NAMES
+    from exo_harness.harness import SCENARIOS, THESIS_SCENARIOS
+    from exo_harness.sweep import STUDY_NAMES
 
     c = subparsers.add_parser(
         "compare",

@@ -7,7 +7,7 @@ one seed. :func:`run_one` measures the controller's own compute time around ever
 environment under its own name (vectors flattened as ``pressures_0 … pressures_3``), plus
 ``decision_time_us`` and ``decision_cpu_us`` (NaN in the initial row: no decision) and the
 controller's diagnostics as ``ctrl_NAME`` (see :func:`controller_diagnostics`). Every metric of
-:func:`exo_env.metrics.run_metrics` can be recomputed from that trace (with
+:func:`exo_harness.metrics.run_metrics` can be recomputed from that trace (with
 ``episode_steps`` = the record's ``config.env.n_steps_max``).
 
 Before the timed episode the controller is reset, called ``warmup_acts`` times (default once: a
@@ -34,9 +34,9 @@ from typing import Any
 import numpy as np
 
 from exo_env.env import DEFAULT_GAIT, KneeExoEnv
-from exo_env.metrics import DECISION_CPU_COLUMN, DECISION_TIME_COLUMN, run_metrics
 from exo_env.sensors import parse_noise
-from exo_env.trace import flatten_info
+from exo_harness.metrics import DECISION_CPU_COLUMN, DECISION_TIME_COLUMN, run_metrics
+from exo_harness.trace import flatten_info
 
 
 # ------------------------------------------------------------------------------ scenarios

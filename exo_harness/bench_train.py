@@ -91,7 +91,7 @@ def controller_actions(n_envs: int, seed: int = 0, controller: str = "pd-fsa2") 
 
     Measurement noise enters the observations only, so replaying a sub-environment's commands
     from the same initial state reproduces its closed-loop trajectory whatever noise it draws."""
-    from exo_env.harness import make_controller, required_preview_steps
+    from exo_harness.harness import make_controller, required_preview_steps
 
     ctl = _SampledPolicy() if controller == "ppo-sampled" else make_controller(controller)
     # a longer reference preview (the default is 2) changes the observation, not the plant

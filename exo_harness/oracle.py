@@ -8,7 +8,7 @@ environment's state (``KneeExoEnv.get_state``) minimises
 
 over one episode; each weight pair (w_sw, w_E) gives one sequence, which is then **replayed
 through ``env.step`` from ``reset``** and scored with the harness's metrics
-(``exo_env.metrics.run_metrics``): the replayed score is what is reported. A sequence found is
+(``exo_harness.metrics.run_metrics``): the replayed score is what is reported. A sequence found is
 achievable, so the true optimum is at least as good: the points bound from below what any
 controller can reach on that gait (``exo compare --oracle`` shows them beside the controllers).
 
@@ -39,8 +39,8 @@ import numpy as np
 
 from exo_env import env_kernel as EK
 from exo_env.env import DEFAULT_GAIT, KneeExoEnv
-from exo_env.metrics import run_metrics
 from exo_env.plant import kernel as K
+from exo_harness.metrics import run_metrics
 
 ORACLE_FORMAT = "exo-oracle/1"
 # the (w_sw [deg²], w_E [deg²/J]) grid of a full run: switching weights for the switches front,
@@ -248,7 +248,7 @@ def beam_search(
 def replay(env: KneeExoEnv, commands: np.ndarray) -> tuple[dict[str, Any], dict[str, np.ndarray], str]:
     """Run ``commands`` through ``env.step`` from ``env.reset(seed=0)`` and score the trace with
     the harness's metrics: (metrics, trace columns, terminated_by)."""
-    from exo_env.trace import TraceRecorder
+    from exo_harness.trace import TraceRecorder
 
     _, info = env.reset(seed=0)
     rec = TraceRecorder()
@@ -402,8 +402,8 @@ CSV_COLUMNS = (
 
 def write_oracle(doc: Mapping[str, Any], out_dir: str | Path, figure: bool = True) -> list[Path]:
     """``oracle.json`` (the document), ``oracle.csv`` (one row per point) and ``oracle.png``."""
-    from exo_env.harness import _jsonable
-    from exo_env.trace import write_csv_atomic, write_text_atomic
+    from exo_harness.harness import _jsonable
+    from exo_harness.trace import write_csv_atomic, write_text_atomic
 
     out = Path(out_dir)
     paths = [write_text_atomic(out / "oracle.json", json.dumps(_jsonable(doc), indent=1) + "\n")]
@@ -434,7 +434,7 @@ def write_oracle(doc: Mapping[str, Any], out_dir: str | Path, figure: bool = Tru
 
 def plot_oracle(doc: Mapping[str, Any], path: str | Path) -> Path:
     """The two achievable fronts: e_φ2,rms against n_F,sw and against E_in (all points grey)."""
-    from exo_env.figures import finish_figure, pyplot
+    from exo_harness.figures import finish_figure, pyplot
 
     plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))

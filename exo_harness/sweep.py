@@ -38,10 +38,10 @@ from typing import Any
 import numpy as np
 
 from exo_env.env import DEFAULT_GAIT
-from exo_env.harness import RunOutcome, RunSpec, get_scenario, print_progress, run_many
-from exo_env.metrics import METRIC_UNITS
 from exo_env.outdir import atomic_output_dir
-from exo_env.trace import write_csv_atomic, write_text_atomic
+from exo_harness.harness import RunOutcome, RunSpec, get_scenario, print_progress, run_many
+from exo_harness.metrics import METRIC_UNITS
+from exo_harness.trace import write_csv_atomic, write_text_atomic
 
 TUNING_SCENARIO = "no-grf"  # the thesis tunes without GRF (§4.1.3, §4.2.4, §4.2.5)
 
@@ -331,7 +331,7 @@ _PANEL_LABELS = {
 def plot_study(study: Study, outcomes: Sequence[RunOutcome], path: Path) -> Path:
     """One axes per panel metric, one curve per series (mean over seeds, error bar = sample std);
     ``valve_switches`` draws chambers A–D, one axes per series."""
-    from exo_env.figures import pyplot, save_figure
+    from exo_harness.figures import pyplot, save_figure
 
     plt = pyplot()
     by_label = {f"{study.name}-{i:02d}": p for i, p in enumerate(study.points)}
