@@ -108,3 +108,32 @@ def make_controller(name: str, **params: Any) -> Controller:
         valid = ", ".join(sorted(CONTROLLERS))
         raise ValueError(f"unknown controller {name!r}; valid names: {valid}") from None
     return factory(**params)
+
+
+# ------------------------------------------------------------------------------ harness registry
+KNEE_EXO = ("knee-exo",)
+
+
+def controller_entries() -> list[dict[str, Any]]:
+    """The knee-exo baselines for the harness's controller registry (``exo_harness.registry``;
+    entry point group ``exo_harness.controllers``). The factories are named by import path, so
+    listing them imports no controller. ``nearest-level`` runs on request only. The trained PPO
+    policy registers itself from ``agents.registry``."""
+    names = {
+        "pd-fsa1": "baselines.registry:_pd_fsa1",
+        "pd-fsa2": "baselines.registry:_pd_fsa2",
+        "mpc-brute": "baselines.registry:_mpc_brute",
+        "mpc-de": "baselines.registry:_mpc_de",
+        "mpc-long": "baselines.registry:_mpc_long",
+    }
+    entries = [{"name": n, "entry_point": ep, "envs": KNEE_EXO} for n, ep in names.items()]
+    entries.append(
+        {
+            "name": "nearest-level",
+            "entry_point": "baselines.nearest_level:NearestLevelController",
+            "envs": KNEE_EXO,
+            "default": False,
+            "description": "the force level nearest the ideal torque (a feed-forward reference)",
+        }
+    )
+    return entries

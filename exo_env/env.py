@@ -92,6 +92,8 @@ class EnvDescription:
     gait: GaitCycle | None = None
     grf: str = "model"
     contact: ContactParams | None = None
+    env_id: str = "exo_env/KneeExo-v0"  # which environment this describes
+    action_space: spaces.Space | None = None  # what act() returns: 4 valve commands (rail indices)
 
     def index(self, name: str) -> int:
         """Position of a named measurement in the observation vector."""
@@ -395,6 +397,7 @@ class KneeExoEnv(gym.Env):
             gait=self.gait_cycle,
             grf=self.grf,
             contact=self.contact,
+            action_space=self.action_space,
         )
 
     def _torque_sensor_now(self) -> bool:

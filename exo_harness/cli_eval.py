@@ -48,11 +48,33 @@ def _command_line(argv0: str = "exo") -> str:
 
 def _cmd_compare(args: argparse.Namespace) -> int:
     from exo_harness.compare import DEFAULT_SEEDS, QUICK, run_compare
-    from exo_harness.harness import THESIS_SCENARIOS, RunError, registered_controllers
+    from exo_harness.envs import profile
+    from exo_harness.harness import RunError, registered_controllers
 
+    env = args.env
+    prof = profile(env)
+    if env != "knee-exo":
+        given = {
+            "--gaits": args.gaits,
+            "--contact": args.contact,
+            "--rails": args.rails,
+            "--oracle": args.oracle,
+            "--cycles": args.cycles,
+            "--policy": args.policy,
+        }
+        knee_only = [k for k, v in given.items() if v is not None]
+        if knee_only:
+            print(f"exo compare: {', '.join(knee_only)}: knee-exo option(s), not for --env {env}", file=sys.stderr)
+            return 2
+    gait = args.gait if args.gait is not None else prof.default_gait
     seeds = args.seeds if args.seeds is not None else (QUICK["seeds"] if args.quick else DEFAULT_SEEDS)
-    controllers = _names(args.controllers) or registered_controllers()
-    scenarios = _names(args.scenarios) or list(THESIS_SCENARIOS)
+    controllers = _names(args.controllers) or registered_controllers(env)
+    scenarios = _names(args.scenarios) or list(prof.default_scenarios)
+    try:
+        points = sum(len(prof.expand(prof.get_scenario(s))) for s in scenarios)
+    except ValueError as exc:
+        print(f"exo compare: {exc}", file=sys.stderr)
+        return 2
     figure_scenarios = QUICK["figure_scenarios"] if args.quick else None
     controller_params = None
     if args.policy is not None:
@@ -95,7 +117,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     if args.gaits:
         from exo_harness.compare_gaits import expand_gaits
 
-        if args.gait != DEFAULT_GAIT or args.oracle is not None:
+        if args.gait not in (None, DEFAULT_GAIT) or args.oracle is not None:
             print("exo compare: --gaits replaces --gait, and --oracle is for one gait: drop one", file=sys.stderr)
             return 2
         try:
@@ -106,11 +128,12 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     elif args.contact is not None and len(args.contact) != 1:
         print("exo compare: --contact takes one model per gait (one gait: --gait)", file=sys.stderr)
         return 2
-    n = len(controllers) * len(scenarios) * seeds * (len(gaits) if gaits else 1)
-    where = f"{len(gaits)} gait(s) {', '.join(gaits)}" if gaits else f"gait '{args.gait}'"
+    n = len(controllers) * points * seeds * (len(gaits) if gaits else 1)
+    where = f"{len(gaits)} gait(s) {', '.join(gaits)}" if gaits else f"gait '{gait}'"
+    swept = f" ({points} parameter points)" if points != len(scenarios) else ""
     print(
-        f"exo compare: {len(controllers)} controller(s) × {len(scenarios)} scenario(s) × {seeds} seed(s) = {n} runs "
-        f"on {where} -> {args.out}",
+        f"exo compare: {env}, {len(controllers)} controller(s) × {len(scenarios)} scenario(s){swept} × {seeds} "
+        f"seed(s) = {n} runs on {where} -> {args.out}",
         flush=True,
     )
     try:
@@ -138,7 +161,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
                     args.out,
                     controllers=controllers,
                     scenarios=scenarios,
-                    gait=args.gait,
+                    gait=gait,
                     seeds=seeds,
                     n_cycles=args.cycles,
                     contact=args.contact[0] if args.contact else None,
@@ -150,6 +173,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
                     controller_params=controller_params,
                     oracle=args.oracle,
                     rails=args.rails,
+                    env=env,
                 )
     except RunError as exc:
         print(f"exo compare: {exc}", file=sys.stderr)
@@ -271,6 +295,8 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 def add_subcommands(subparsers: argparse._SubParsersAction) -> None:
     """Register ``exo compare`` and ``exo sweep``."""
     from exo_harness.harness import SCENARIOS, THESIS_SCENARIOS
+    from exo_harness.med_swing import MED_SCENARIOS
+    from exo_harness.registry import ENV_IDS
     from exo_harness.sweep import STUDY_NAMES
 
     c = subparsers.add_parser(
@@ -281,15 +307,28 @@ def add_subcommands(subparsers: argparse._SubParsersAction) -> None:
         "aggregate.json, traces/CONTROLLER__SCENARIO__SEED.csv and figures/*.png.",
     )
     c.add_argument(
-        "--controllers", nargs="+", metavar="NAME", help="controller names (default: every registered controller)"
+        "--env",
+        default="knee-exo",
+        choices=list(ENV_IDS),
+        help="the environment: knee-exo (KneeExo-v0, default) or med-swing (MedSwing-v0)",
+    )
+    c.add_argument(
+        "--controllers",
+        nargs="+",
+        metavar="NAME",
+        help="controller names registered for the environment (default: every default one), or "
+        "package.module:attribute for a controller class or factory of your own",
     )
     c.add_argument(
         "--scenarios",
         nargs="+",
         metavar="NAME",
-        help=f"scenarios: {', '.join(SCENARIOS)} (default: {' '.join(THESIS_SCENARIOS)})",
+        help=f"knee-exo scenarios: {', '.join(SCENARIOS)} (default: {' '.join(THESIS_SCENARIOS)}); med-swing "
+        f"scenarios: {', '.join(MED_SCENARIOS)} (default: all)",
     )
-    c.add_argument("--gait", default=DEFAULT_GAIT, help="shipped gait name or path to a gait CSV")
+    c.add_argument(
+        "--gait", default=None, help=f"shipped gait name or path to a gait CSV (default: knee-exo {DEFAULT_GAIT})"
+    )
     c.add_argument("--seeds", type=int, default=None, help="number of seeds, 0 … N-1 (default 5; --quick: 1)")
     c.add_argument("--cycles", type=int, default=None, help="gait cycles per run (default 1)")
     c.add_argument(

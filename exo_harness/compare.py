@@ -1,5 +1,9 @@
 """``exo compare``: every controller on the thesis's scenarios, with tables, traces and figures.
 
+The same for every environment (``env``: ``knee-exo``, the default, or ``med-swing``); what
+differs per environment (scenarios, metrics, table rows, the per-run figures) comes from its
+profile (:mod:`exo_harness.envs`). For the knee exoskeleton the tables follow the thesis's.
+
 Output directory layout (written into a hidden staging directory beside ``DIR`` and renamed
 into place at the end, so an interrupted run never leaves a summary that looks complete;
 :mod:`exo_env.outdir`):
@@ -27,12 +31,11 @@ from typing import Any
 
 import numpy as np
 
-from exo_env.env import DEFAULT_GAIT
 from exo_env.gait import load_gait
 from exo_env.outdir import atomic_output_dir
+from exo_harness import envs as E
 from exo_harness.figures import finish_figure, pyplot, save_figure
 from exo_harness.harness import (
-    THESIS_SCENARIOS,
     RunOutcome,
     get_scenario,
     make_specs,
@@ -40,7 +43,7 @@ from exo_harness.harness import (
     registered_controllers,
     run_many,
 )
-from exo_harness.metrics import METRIC_UNITS, aggregate
+from exo_harness.metrics import aggregate
 from exo_harness.trace import write_csv_atomic, write_text_atomic
 
 # ------------------------------------------------------------------------------ thesis numbers
@@ -188,7 +191,7 @@ def run_compare(
     out: str | Path,
     controllers: Sequence[str] | None = None,
     scenarios: Sequence[str] | None = None,
-    gait: str = DEFAULT_GAIT,
+    gait: str | None = None,
     seeds: int | Sequence[int] = DEFAULT_SEEDS,
     n_cycles: int | None = None,
     contact: str | None = None,
@@ -201,9 +204,11 @@ def run_compare(
     controller_params: Mapping[str, Mapping[str, Any]] | None = None,
     oracle: str | Path | None = None,
     rails: int | None = None,
+    env: str = "knee-exo",
 ) -> CompareResult:
-    """Run ``controllers`` (default: every registered one) × ``scenarios`` (default: the
-    thesis's) × ``seeds`` (an int N means seeds 0 … N-1) on ``gait`` and write ``out``.
+    """Run ``controllers`` (default: every one registered for ``env``) × ``scenarios`` (default:
+    the environment's; for the knee exoskeleton the thesis's) × ``seeds`` (an int N means seeds
+    0 … N-1) on ``gait`` (default: the environment's) and write ``out``.
 
     ``contact``: the ground-contact configuration (name in ``configs/contact/`` or YAML path) for
     the GRF-model scenarios (default: the one fitted to the gait, ``exo fit-grf``).
@@ -214,15 +219,23 @@ def run_compare(
     achievable front is shown beside the controllers in ``summary.md`` (labelled as an oracle).
     ``rails``: the number of pressure rails of every run (``KneeExoEnv(pressure_rails=...)``;
     default: the configuration's); controllers build their force levels from the description.
+    ``contact``, ``rails``, ``oracle`` and ``n_cycles`` are knee-exo options.
     """
     t0 = time.perf_counter()
     out = Path(out)
-    controllers = list(controllers) if controllers else registered_controllers()
+    prof = E.profile(env)
+    if env != "knee-exo":
+        given = {"contact": contact, "rails": rails, "oracle": oracle, "n_cycles": n_cycles}
+        knee_only = [k for k, v in given.items() if v is not None]
+        if knee_only:
+            raise ValueError(f"{', '.join(knee_only)}: knee-exo option(s), not for --env {env}")
+    gait = prof.default_gait if gait is None else gait
+    controllers = list(controllers) if controllers else registered_controllers(env)
     if not controllers:
-        raise ValueError("no controllers registered (baselines.registry is missing); name some with --controllers")
-    scenarios = list(scenarios) if scenarios else list(THESIS_SCENARIOS)
+        raise ValueError(f"no controllers registered for {env}; name some with --controllers")
+    scenarios = list(scenarios) if scenarios else list(prof.default_scenarios)
     for s in scenarios:
-        get_scenario(s)
+        get_scenario(s, env)
     if isinstance(seeds, (int, np.integer)):
         if seeds < 1:
             raise ValueError(f"seeds must be >= 1, got {seeds}")
@@ -241,6 +254,7 @@ def run_compare(
         n_cycles=n_cycles,
         env_overrides=env_overrides or None,
         controller_params=controller_params,
+        env=env,
     )
     oracle_doc = None
     if oracle is not None:
@@ -260,6 +274,7 @@ def run_compare(
 
         outcomes = run_many(specs, jobs=jobs, progress=progress, on_result=save_trace)
         settings = {
+            **({} if env == "knee-exo" else {"env": env}),
             "controllers": controllers,
             "scenarios": scenarios,
             "seeds": list(seeds),
@@ -288,20 +303,23 @@ def write_compare_dir(
     """The files of one gait's comparison (all but the traces, written as the runs finish) into
     ``staging``: figures, then the summaries (their presence marks a complete directory).
     ``settings["wall_time_s"]`` is set to the time since ``t0``. Returns (records, aggregates)."""
+    prof = E.profile(settings.get("env", "knee-exo"))
     records = [o.record for o in outcomes]
-    aggregates = aggregate(records)
+    aggregates = aggregate(records, metrics=tuple(prof.metric_units), worst_rule=prof.worst_rule)
     if figures:
         wanted = set(figure_scenarios) if figure_scenarios else set(settings["scenarios"])
-        write_figures(staging / "figures", outcomes, aggregates, wanted)
+        write_figures(staging / "figures", outcomes, aggregates, wanted, prof)
     settings["wall_time_s"] = time.perf_counter() - t0
     write_text_atomic(
         staging / "aggregate.json",
-        json.dumps({"units": METRIC_UNITS, "settings": settings, "groups": aggregates}, indent=2, allow_nan=False)
+        json.dumps(
+            {"units": dict(prof.metric_units), "settings": settings, "groups": aggregates}, indent=2, allow_nan=False
+        )
         + "\n",
     )
-    header, rows = summary_table_rows(aggregates, controllers)
+    header, rows = summary_table_rows(aggregates, controllers, prof)
     write_csv_atomic(staging / "summary.csv", header, rows)
-    write_text_atomic(staging / "summary.md", summary_markdown(aggregates, controllers, settings))
+    write_text_atomic(staging / "summary.md", summary_markdown(aggregates, controllers, settings, prof))
     write_text_atomic(staging / "summary.json", json.dumps(records, indent=2, allow_nan=False) + "\n")
     return records, aggregates
 
@@ -331,19 +349,24 @@ def write_trace(path: Path, trace: Mapping[str, np.ndarray]) -> Path:
 _COUNTS = ("n_force_switches", "valve_switches")
 
 
-def _fmt(x: Any, key: str, exact_count: bool = True) -> str:
+def _fmt(x: Any, key: str, exact_count: bool = True, unit: str = "") -> str:
     """A table number: counts as integers (``exact_count``; a mean of counts gets one decimal),
-    decision times in µs without decimals above 100 µs, everything else with two decimals."""
+    decision times in µs without decimals above 100 µs, lengths in metres to 0.1 mm, everything
+    else with two decimals."""
     if x is None:
         return "–"
     if key.startswith(_COUNTS):
         return f"{int(round(x))}" if exact_count and float(x) == int(x) else f"{x:.1f}"
     if key.startswith("decision_"):
         return f"{x:.0f}" if x >= 100 else f"{x:.1f}"
+    if unit == "m":
+        return f"{x:.4f}"
+    if unit in ("N·m·s", "N²·m²·s", "J", "-", "s"):
+        return f"{x:.3f}"
     return f"{x:.2f}"
 
 
-def _cell(group: Mapping[str, Any] | None, key: str) -> str:
+def _cell(group: Mapping[str, Any] | None, key: str, unit: str = "") -> str:
     """``mean ± std (worst)`` of a group's metric (just the value for a single seed)."""
     if group is None:
         return "n/a"
@@ -352,42 +375,50 @@ def _cell(group: Mapping[str, Any] | None, key: str) -> str:
     if mean is None:
         return "–" + mark
     if group["n_runs"] == 1 or std is None:
-        return _fmt(mean, key) + mark
-    return f"{_fmt(mean, key, False)} ± {_fmt(std, key, False)} ({_fmt(worst, key)}){mark}"
+        return _fmt(mean, key, unit=unit) + mark
+    return f"{_fmt(mean, key, False, unit)} ± {_fmt(std, key, False, unit)} ({_fmt(worst, key, unit=unit)}){mark}"
 
 
 def _groups_by(aggregates: Sequence[Mapping[str, Any]]) -> dict[tuple[str, str], Mapping[str, Any]]:
     return {(g["controller"], g["scenario"]): g for g in aggregates}
 
 
-def _table_parts(aggregates: Sequence[Mapping[str, Any]]) -> list[tuple[str, str, str, str, bool]]:
+def _table_parts(
+    aggregates: Sequence[Mapping[str, Any]], prof: E.EnvProfile | None = None
+) -> list[tuple[str, str, str, str, bool]]:
     """(table name, caption, side, scenario, with thesis numbers) for every scenario that ran:
-    the thesis's tables first, then one table per other scenario."""
+    for the knee exoskeleton the thesis's tables first, then one table per other scenario."""
+    prof = E.profile(prof or "knee-exo")
     ran = list(dict.fromkeys(g["scenario"] for g in aggregates))
     parts = []
-    for t in TABLES:
+    for t in TABLES if prof.key == "knee-exo" else ():
         for side, scenario in t.parts:
             if scenario in ran:
                 parts.append((t.name, t.caption, side, scenario, True))
+    in_tables = {s for t in TABLES for _, s in t.parts} if prof.key == "knee-exo" else set()
     for scenario in ran:
-        if scenario not in {s for t in TABLES for _, s in t.parts}:
-            parts.append((f"Scenario {scenario}", get_scenario(scenario).description, "", scenario, False))
+        if scenario not in in_tables:
+            parts.append((f"Scenario {scenario}", prof.get_scenario(scenario).description, "", scenario, False))
     return parts
 
 
 def summary_table_rows(
-    aggregates: Sequence[Mapping[str, Any]], controllers: Sequence[str]
+    aggregates: Sequence[Mapping[str, Any]], controllers: Sequence[str], prof: E.EnvProfile | None = None
 ) -> tuple[list[str], list[list[Any]]]:
     """The tables as one CSV: a row per (table, side, parameter); per controller the mean, the
-    sample std and the worst case over the seeds, then the thesis's PD and MPC values."""
+    sample std and the worst case over the seeds, then (knee exoskeleton) the thesis's PD and
+    MPC values."""
+    prof = E.profile(prof or "knee-exo")
+    knee = prof.key == "knee-exo"
     by = _groups_by(aggregates)
     header = ["table", "side", "scenario", "metric", "parameter", "unit"]
     for c in controllers:
         header += [f"{c}__mean", f"{c}__std", f"{c}__worst", f"{c}__n_runs", f"{c}__n_terminated"]
-    header += ["thesis_pd_fsa2", "thesis_mpc"]
+    if knee:
+        header += ["thesis_pd_fsa2", "thesis_mpc"]
     rows = []
-    for name, _, side, scenario, with_thesis in _table_parts(aggregates):
-        for key, param, unit in ROWS:
+    for name, _, side, scenario, with_thesis in _table_parts(aggregates, prof):
+        for key, param, unit in ROWS if knee else E.jsonable_rows(prof.table_rows):
             row: list[Any] = [name, side, scenario, key, param, unit]
             for c in controllers:
                 g = by.get((c, scenario))
@@ -396,6 +427,9 @@ def summary_table_rows(
                     continue
                 vals = [_metric(g[s], key) for s in ("mean", "std", "worst")]
                 row += ["" if v is None else v for v in vals] + [g["n_runs"], g["n_terminated"]]
+            if not knee:
+                rows.append(row)
+                continue
             thesis = THESIS_RESULTS.get(scenario, {}) if with_thesis else {}
             row += [
                 _metric(thesis.get(f), key) if thesis.get(f) and _metric(thesis.get(f), key) is not None else ""
@@ -406,10 +440,16 @@ def summary_table_rows(
 
 
 def summary_markdown(
-    aggregates: Sequence[Mapping[str, Any]], controllers: Sequence[str], settings: Mapping[str, Any]
+    aggregates: Sequence[Mapping[str, Any]],
+    controllers: Sequence[str],
+    settings: Mapping[str, Any],
+    prof: E.EnvProfile | None = None,
 ) -> str:
     """The tables in the thesis's layout (parameter, unit, one column per controller, then the
-    thesis's PD and MPC columns) as Markdown."""
+    thesis's PD and MPC columns) as Markdown; for another environment its own rows, per scenario."""
+    prof = E.profile(prof or "knee-exo")
+    if prof.key != "knee-exo":
+        return _summary_markdown_env(aggregates, controllers, settings, prof)
     n_seeds = len(settings["seeds"])
     buf = io.StringIO()
     w = buf.write
@@ -464,6 +504,41 @@ def tables_markdown(aggregates: Sequence[Mapping[str, Any]], controllers: Sequen
                     v = _metric(thesis.get(f), key)
                     cells.append("" if v is None else ("≈" if key.startswith("decision") else "") + _fmt(v, key))
             w("| " + " | ".join(cells) + " |\n")
+    return buf.getvalue()
+
+
+def _summary_markdown_env(
+    aggregates: Sequence[Mapping[str, Any]], controllers: Sequence[str], settings: Mapping[str, Any], prof: E.EnvProfile
+) -> str:
+    """``summary.md`` of an environment without thesis tables: one table per scenario."""
+    n_seeds = len(settings["seeds"])
+    buf = io.StringIO()
+    w = buf.write
+    w(f"# Controller comparison: {prof.title}\n\n")
+    w(
+        f"Gait `{settings['gait']}`, seeds {_seed_list(settings['seeds'])}; controllers "
+        f"{', '.join(f'`{c}`' for c in controllers)}.\n"
+    )
+    if settings.get("command"):
+        w(f"Command: `{settings['command']}` ({settings['wall_time_s']:.0f} s).\n")
+    w(
+        "\nCells: "
+        + ("mean ± sample standard deviation (worst case)" if n_seeds > 1 or len(aggregates) else "one run")
+        + " over the seeds and the scenario's parameter points (one run: its value); "
+        "† = at least one run ended without a heel strike (see `summary.json`, `terminated_by`). "
+        "The mean of `success` is the success rate.\n"
+    )
+    by = _groups_by(aggregates)
+    for _, caption, _, scenario, _ in _table_parts(aggregates, prof):
+        w(f"\n## Scenario `{scenario}`\n\n{caption}\n\n")
+        cols = ["Parameter", "Unit"] + [f"`{c}`" for c in controllers]
+        w("| " + " | ".join(cols) + " |\n")
+        w("|" + "|".join(["---", "---"] + ["---:"] * (len(cols) - 2)) + "|\n")
+        for row in prof.table_rows:
+            cells = [_cell(by.get((c, scenario)), row.key, row.unit) for c in controllers]
+            if all(c.startswith("–") or c == "n/a" for c in cells):
+                continue  # a metric this scenario does not have (the CMG's on the torque actuator)
+            w("| " + " | ".join([row.parameter.replace("|", "\\|"), row.unit] + cells) + " |\n")
     return buf.getvalue()
 
 
@@ -680,20 +755,18 @@ def plot_compare_traces(traces: Mapping[str, Mapping[str, np.ndarray]], path: Pa
     return finish_figure(fig, path, title, ax[1])
 
 
-def plot_compare_metrics(aggregates: Sequence[Mapping[str, Any]], controllers: Sequence[str], path: Path) -> Path:
+def plot_compare_metrics(
+    aggregates: Sequence[Mapping[str, Any]],
+    controllers: Sequence[str],
+    path: Path,
+    prof: E.EnvProfile | None = None,
+) -> Path:
     """Bar charts of the table metrics (mean, error bar = sample std, dot = worst case) per
-    scenario and controller, with the thesis's values as black markers."""
+    scenario and controller, with the thesis's values (knee exoskeleton) as black markers."""
     plt = pyplot()
-    keys = [
-        "e_pos_rms_deg",
-        "e_vel_rms_rad_s",
-        "e_mgrf_rms_nm",
-        "energy_in_j",
-        "n_force_switches",
-        "max_abs_pos_err_deg",
-        "decision_time_us_median",
-    ]
-    labels = {k: f"{p} [{u}]" for k, p, u in ROWS}
+    prof = E.profile(prof or "knee-exo")
+    keys = list(prof.bar_metrics)
+    labels = {k: f"{p} [{u}]" for k, p, u in E.jsonable_rows(prof.table_rows)}
     by = _groups_by(aggregates)
     scenarios = list(dict.fromkeys(g["scenario"] for g in aggregates))
     fig, axes = plt.subplots(2, 4, figsize=(16, 7))
@@ -711,8 +784,7 @@ def plot_compare_metrics(aggregates: Sequence[Mapping[str, Any]], controllers: S
             ax.bar(xs, m, width, yerr=e, capsize=2, label=c)
             ax.plot(xs, wv, "k.", ms=4)
             for xi, s in zip(xs, scenarios):
-                fam = thesis_family(c)
-                v = _metric(THESIS_RESULTS.get(s, {}).get(fam), key) if fam else None
+                v = prof.thesis_values(s, c, key)
                 if v is not None:
                     ax.plot([xi], [v], "kx", ms=7, mew=1.5)
         finite = [
@@ -722,22 +794,28 @@ def plot_compare_metrics(aggregates: Sequence[Mapping[str, Any]], controllers: S
             for v in bars.datavalues
             if np.isfinite(v) and v > 0
         ]
-        if key == "decision_time_us_median" and finite and max(finite) > 20 * min(finite):
+        if key.startswith("decision_time_us") and finite and max(finite) > 20 * min(finite):
             ax.set_yscale("log")
         ax.set_title(labels[key], fontsize=9)
         ax.set_xticks(x, scenarios, fontsize=8, rotation=15)
     axes.ravel()[-1].axis("off")
     handles, names = axes.ravel()[0].get_legend_handles_labels()
-    axes.ravel()[-1].legend(handles, names, loc="center", title="bars: mean ± std, dots: worst\n× : thesis")
+    title = "bars: mean ± std, dots: worst" + ("\n× : thesis" if prof.key == "knee-exo" else "")
+    axes.ravel()[-1].legend(handles, names, loc="center", title=title)
     fig.tight_layout()
     return save_figure(fig, path)
 
 
 def write_figures(
-    fig_dir: Path, outcomes: Sequence[RunOutcome], aggregates: Sequence[Mapping[str, Any]], scenarios: set[str]
+    fig_dir: Path,
+    outcomes: Sequence[RunOutcome],
+    aggregates: Sequence[Mapping[str, Any]],
+    scenarios: set[str],
+    prof: E.EnvProfile | None = None,
 ) -> list[Path]:
-    """Per controller and scenario (first seed) the thesis's run figures; per scenario the
-    side-by-side comparison; one bar chart of all the table metrics."""
+    """Per controller and scenario (first seed) the run figures (knee exoskeleton: the thesis's);
+    per scenario the side-by-side comparison; one bar chart of all the table metrics."""
+    prof = E.profile(prof or "knee-exo")
     paths = []
     first: dict[tuple[str, str], RunOutcome] = {}
     for o in outcomes:
@@ -746,7 +824,7 @@ def write_figures(
     for (controller, scenario), o in first.items():
         if scenario not in scenarios or o.trace is None:
             continue
-        for kind, plot in RUN_PLOTS.items():
+        for kind, plot in prof.run_plots().items():
             title = f"{controller} — {scenario} (seed {o.spec.seed})"
             paths.append(plot(o.trace, fig_dir / f"{o.spec.tag}__{kind}.png", title))
     for scenario in dict.fromkeys(o.spec.scenario.name for o in outcomes):
@@ -755,9 +833,9 @@ def write_figures(
         traces = {c: first[(c, scenario)].trace for c in controllers if (c, scenario) in first}
         seed = next(iter(first[(c, scenario)].spec.seed for c in controllers if (c, scenario) in first))
         paths.append(
-            plot_compare_traces(
+            prof.plot_compare_traces(
                 traces, fig_dir / f"compare__{scenario}.png", f"all controllers — {scenario} (seed {seed})"
             )
         )
-    paths.append(plot_compare_metrics(aggregates, controllers, fig_dir / "compare__metrics.png"))
+    paths.append(plot_compare_metrics(aggregates, controllers, fig_dir / "compare__metrics.png", prof))
     return paths

@@ -29,21 +29,25 @@ import os
 import sys
 import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
-from typing import Any
+from typing import Any, ClassVar
 
 import numpy as np
 
-from exo_env.env import DEFAULT_GAIT, KneeExoEnv
-from exo_env.sensors import parse_noise
-from exo_harness.metrics import DECISION_CPU_COLUMN, DECISION_TIME_COLUMN, run_metrics
+from exo_env.env import DEFAULT_GAIT
+from exo_harness import envs as E
+from exo_harness import registry as R
+from exo_harness.metrics import DECISION_CPU_COLUMN, DECISION_TIME_COLUMN
 from exo_harness.trace import flatten_info
 
 
 # ------------------------------------------------------------------------------ scenarios
 @dataclasses.dataclass(frozen=True)
 class Scenario:
-    """An environment configuration under a name (the conditions of one of the thesis's runs)."""
+    """A knee-exo environment configuration under a name (the conditions of one of the
+    thesis's runs). Other environments have their own scenario types with ``name``,
+    ``description``, ``env`` and ``env_kwargs()`` (:mod:`exo_harness.med_swing`)."""
 
+    env: ClassVar[str] = "knee-exo"
     name: str
     description: str
     noise: str = "small"  # measurement-noise preset: "none", "small", "large"
@@ -105,51 +109,46 @@ SCENARIOS: dict[str, Scenario] = {
 THESIS_SCENARIOS: tuple[str, ...] = ("nominal", "no-torque-sensor", "large-noise")
 
 
-def get_scenario(name: str | Scenario) -> Scenario:
-    """The scenario called ``name`` (a :class:`Scenario` is returned as is)."""
-    if isinstance(name, Scenario):
-        return name
-    try:
-        return SCENARIOS[name]
-    except KeyError:
-        raise ValueError(f"unknown scenario {name!r}; valid scenarios: {', '.join(SCENARIOS)}") from None
+def get_scenario(name: Any, env: str = "knee-exo") -> Any:
+    """The scenario called ``name`` of environment ``env`` (a scenario object is returned as is)."""
+    if env == "knee-exo":  # without building the profile: this module defines these scenarios
+        if isinstance(name, Scenario):
+            return name
+        try:
+            return SCENARIOS[name]
+        except KeyError:
+            raise ValueError(f"unknown scenario {name!r}; valid scenarios: {', '.join(SCENARIOS)}") from None
+    return E.profile(env).get_scenario(name)
 
 
 # ------------------------------------------------------------------------------ controllers
-def _nearest_level(**params: Any):
-    from baselines.nearest_level import NearestLevelController
-
-    return NearestLevelController(**params)
-
-
-# Controllers known to the harness besides the registry's (``baselines.registry.CONTROLLERS``).
-EXTRA_CONTROLLERS: dict[str, Callable[..., Any]] = {"nearest-level": _nearest_level}
+# Controllers of this process only (any environment), tried before the registry
+# (:mod:`exo_harness.registry`: entry points, ``module:attribute``); tests add theirs here.
+EXTRA_CONTROLLERS: dict[str, Callable[..., Any]] = {}
 
 
-def _registry() -> dict[str, Callable[..., Any]]:
-    try:
-        from baselines.registry import CONTROLLERS
-    except ImportError:  # a checkout without the baselines: only the harness's own controllers
-        return {}
-    return dict(CONTROLLERS)
+def registered_controllers(env: str = "knee-exo") -> list[str]:
+    """The names ``exo compare`` runs by default on ``env``: the registry's default controllers."""
+    return R.default_controllers(env)
 
 
-def registered_controllers() -> list[str]:
-    """The names ``exo compare`` runs by default: every controller in the registry."""
-    return list(_registry())
+def available_controllers(env: str = "knee-exo") -> list[str]:
+    """Every registered controller name for ``env`` (and this process's own)."""
+    names = R.controller_names(env)
+    return names + [n for n in EXTRA_CONTROLLERS if n not in names]
 
 
-def available_controllers() -> list[str]:
-    """Every controller name the harness can build (registry + the harness's own)."""
-    return list(_registry()) + [n for n in EXTRA_CONTROLLERS if n not in _registry()]
+def controller_factory(name: str, env: str = "knee-exo") -> Callable[..., Any]:
+    """The factory of ``name`` on ``env``: this process's own, a registered id or ``module:attribute``."""
+    if name in EXTRA_CONTROLLERS:
+        return EXTRA_CONTROLLERS[name]
+    return R.resolve(name, env)
 
 
-def make_controller(name: str, **params: Any) -> Any:
-    """Build the controller registered as ``name`` with keyword ``params``."""
-    factories = {**EXTRA_CONTROLLERS, **_registry()}
-    if name not in factories:
-        raise ValueError(f"unknown controller {name!r}; valid controllers: {', '.join(available_controllers())}")
-    controller = factories[name](**params)
+def make_controller(name: str, env: str = "knee-exo", **params: Any) -> Any:
+    """Build the controller ``name`` (registered for ``env``, or ``package.module:attribute``)
+    with keyword ``params``."""
+    controller = controller_factory(name, env)(**params)
     for method in ("reset", "act"):
         if not callable(getattr(controller, method, None)):
             raise TypeError(f"controller {name!r} ({type(controller).__name__}) has no {method}() method")
@@ -211,22 +210,23 @@ class RunSpec:
             raise ValueError(f"warmup_acts must be an integer >= 0, got {self.warmup_acts!r}")
 
     @property
+    def env(self) -> str:
+        """The harness key of the run's environment (its scenario's)."""
+        return E.env_of_scenario(self.scenario)
+
+    @property
     def tag(self) -> str:
         """``CONTROLLER__SCENARIO__SEED`` (with the label before the seed when set)."""
         parts = [self.controller, self.scenario.name] + ([self.label] if self.label else []) + [str(self.seed)]
         return "__".join(parts)
 
     def env_kwargs(self, preview_steps: int = 0) -> dict[str, Any]:
-        kwargs: dict[str, Any] = {"gait": str(self.gait), **self.scenario.env_kwargs(), **dict(self.env_overrides)}
-        if kwargs.get("grf", "model") != "model":
-            kwargs.pop("contact", None)  # a run-wide contact model applies to the contact-model scenarios only
-        base = int(kwargs.get("preview_steps", 2))
-        kwargs["preview_steps"] = max(base, preview_steps)
-        return kwargs
+        """The environment's constructor arguments for this run."""
+        return E.profile(self.env).env_kwargs(self, preview_steps)
 
 
 class InvalidActionError(ValueError):
-    """A controller returned something that is not a valid valve command."""
+    """A controller returned something that is not a valid action (valve command, torque ...)."""
 
 
 class RunError(RuntimeError):
@@ -267,10 +267,10 @@ class RunOutcome:
     trace: dict[str, np.ndarray] | None
 
 
-def _env_for(kwargs: Mapping[str, Any]) -> KneeExoEnv:
+def _env_for(kwargs: Mapping[str, Any], env: str = "knee-exo") -> Any:
     """A fresh environment for ``kwargs`` (about 10 ms): a run's result then depends on its spec
     alone, never on what the process ran before."""
-    return KneeExoEnv(**kwargs)
+    return E.profile(env).make_env(kwargs)
 
 
 def _jsonable(x: Any) -> Any:
@@ -315,10 +315,10 @@ def run_one(spec: RunSpec) -> RunOutcome:
 
 def _run_one(spec: RunSpec) -> RunOutcome:
     wall0 = time.perf_counter()
-    controller = make_controller(spec.controller, **dict(spec.controller_params))
+    prof = E.profile(spec.env)
+    controller = make_controller(spec.controller, spec.env, **dict(spec.controller_params))
     kwargs = spec.env_kwargs(required_preview_steps(controller))
-    env = _env_for(kwargs)
-    n_rails = env.hydraulics.n_rails
+    env = prof.make_env(kwargs)
 
     obs, info = env.reset(seed=int(spec.seed))
     description = env.describe()
@@ -338,7 +338,7 @@ def _run_one(spec: RunSpec) -> RunOutcome:
         elapsed_ns = time.perf_counter_ns() - t0
         cpu_ns = time.process_time_ns() - cpu0
         where = f"controller {spec.controller!r} in run {spec.tag}, step {step} (t = {info['t']:.3f} s)"
-        command = check_action(action, n_rails, where)
+        command = prof.check_action(action, env, where)
         obs, _, terminated, truncated, info = env.step(command)
         row = flatten_info(info)
         row[DECISION_TIME_COLUMN] = elapsed_ns / 1000.0  # µs
@@ -349,22 +349,16 @@ def _run_one(spec: RunSpec) -> RunOutcome:
         if terminated or truncated:
             break
     trace = _columns(rows)
-    metrics = run_metrics(trace, episode_steps=env.n_steps)  # one sample per control period
-    noise = parse_noise(kwargs["noise"])
+    metrics = prof.run_metrics(trace, env, spec)
     record = {
         "controller": spec.controller,
         "scenario": spec.scenario.name,
         "seed": int(spec.seed),
-        "gait": env.gait_cycle.name,
+        "gait": prof.gait_name(env),
         "metrics": _jsonable(metrics),  # JSON: a non-finite value becomes null
         "config": _jsonable(
             {
-                "env": {
-                    **kwargs,
-                    "noise_std": dataclasses.asdict(noise),
-                    "n_rails": n_rails,
-                    "n_steps_max": env.n_steps,
-                },
+                "env": prof.config_env(env, kwargs),
                 "controller_params": dict(spec.controller_params),
                 "scenario": dataclasses.asdict(spec.scenario),
                 "label": spec.label,
@@ -372,11 +366,13 @@ def _run_one(spec: RunSpec) -> RunOutcome:
             }
         ),
         "n_steps": step,
-        "terminated_by": info.get("terminated_by", ""),
+        "terminated_by": prof.abnormal_end(info),
         "wall_time_s": time.perf_counter() - wall0,
     }
     if spec.label:
         record["label"] = spec.label
+    if spec.env != "knee-exo":
+        record["env"] = spec.env
     return RunOutcome(spec, record, trace if spec.keep_trace else None)
 
 
@@ -391,9 +387,9 @@ def print_progress(done: int, total: int, outcome: RunOutcome, elapsed_s: float,
     eta = elapsed_s / done * (total - done)
     status = f"  TERMINATED ({outcome.record['terminated_by']})" if outcome.record["terminated_by"] else ""
     width = len(str(total))
+    headline = E.profile(outcome.spec.env).progress_text(m)
     print(
-        f"[{done:{width}d}/{total}] {outcome.spec.tag}: e_pos {m['e_pos_rms_deg']:.2f} deg, "
-        f"E_in {m['energy_in_j']:.1f} J, {m['n_force_switches']} switches{status}  "
+        f"[{done:{width}d}/{total}] {outcome.spec.tag}: {headline}{status}  "
         f"(elapsed {elapsed_s:.0f} s, ETA {eta:.0f} s)",
         file=stream,
         flush=True,
@@ -416,20 +412,23 @@ def prepare(specs: Sequence[RunSpec]) -> None:
     checked: set[str] = set()
     for spec in specs:
         key = json.dumps(
-            [spec.controller, _jsonable(dict(spec.controller_params)), spec.env_kwargs()], sort_keys=True, default=str
+            [spec.env, spec.controller, _jsonable(dict(spec.controller_params)), spec.env_kwargs()],
+            sort_keys=True,
+            default=str,
         )
         if key in checked:
             continue
         checked.add(key)
         # configuration errors (controller parameters, environment arguments, gait files) are
         # raised as they are: they name their cause
-        controller = make_controller(spec.controller, **dict(spec.controller_params))
-        env = _env_for(spec.env_kwargs(required_preview_steps(controller)))
+        prof = E.profile(spec.env)
+        controller = make_controller(spec.controller, spec.env, **dict(spec.controller_params))
+        env = prof.make_env(spec.env_kwargs(required_preview_steps(controller)))
         try:
             obs, _ = env.reset(seed=int(spec.seed))
             controller.reset(int(spec.seed), env.describe())
             where = f"controller {spec.controller!r} in run {spec.tag}, step 0"
-            env.step(check_action(controller.act(obs.copy()), env.hydraulics.n_rails, where))
+            env.step(prof.check_action(controller.act(obs.copy()), env, where))
         except (InvalidActionError, RunError):
             raise
         except Exception as exc:
@@ -498,16 +497,21 @@ def make_specs(
     controllers: Sequence[str],
     scenarios: Sequence[str | Scenario],
     seeds: Sequence[int],
-    gait: str = DEFAULT_GAIT,
+    gait: str | None = None,
     n_cycles: int | None = None,
     keep_trace: bool = True,
     env_overrides: Mapping[str, Any] | None = None,
     controller_params: Mapping[str, Mapping[str, Any]] | None = None,
+    env: str = "knee-exo",
 ) -> list[RunSpec]:
-    """Every controller × scenario × seed, in that (deterministic) order; ``env_overrides`` are
-    further KneeExoEnv arguments for every run (e.g. ``contact`` for a user's gait),
-    ``controller_params`` the constructor parameters of a controller by name (e.g.
-    ``{"ppo": {"policy_dir": "runs/ppo"}}``)."""
+    """Every controller × scenario (× the scenario's parameter points) × seed, in that
+    (deterministic) order, on environment ``env``; ``gait`` defaults to the environment's;
+    ``env_overrides`` are further environment arguments for every run (e.g. ``contact`` for a
+    user's gait), ``controller_params`` the constructor parameters of a controller by name (e.g.
+    ``{"ppo": {"policy_dir": "runs/ppo"}}``). A scenario that sweeps a parameter (MedSwing's
+    ``reference-sweep``) makes one run per point and seed, labelled with the point."""
+    prof = E.profile(env)
+    gait = prof.default_gait if gait is None else gait
     if not controllers:
         raise ValueError("no controllers given")
     if not scenarios:
@@ -515,18 +519,20 @@ def make_specs(
     if not seeds:
         raise ValueError("no seeds given")
     for name in controllers:
-        if name not in available_controllers():
-            raise ValueError(f"unknown controller {name!r}; valid controllers: {', '.join(available_controllers())}")
+        if name not in EXTRA_CONTROLLERS:
+            controller_factory(name, env)  # an unknown name or a failing import names itself here
     params = dict(controller_params or {})
     for name, p in params.items():
         if name not in controllers:
             raise ValueError(f"parameters given for controller {name!r}, which is not among those run: {controllers}")
         if not isinstance(p, Mapping):
             raise ValueError(f"parameters of controller {name!r} must be a mapping, got {type(p).__name__}")
-    resolved = [get_scenario(s) for s in scenarios]
+    resolved = [get_scenario(s, env) for s in scenarios]
     if n_cycles is not None:
         if not isinstance(n_cycles, int) or n_cycles < 1:
             raise ValueError(f"n_cycles must be an integer >= 1, got {n_cycles!r}")
+        if not all(hasattr(s, "with_cycles") for s in resolved):
+            raise ValueError(f"n_cycles applies to gait-cycle episodes; {env} has none")
         resolved = [s.with_cycles(n_cycles) for s in resolved]
     return [
         RunSpec(
@@ -535,10 +541,12 @@ def make_specs(
             seed=int(seed),
             gait=str(gait),
             keep_trace=keep_trace,
-            env_overrides=dict(env_overrides or {}),
+            env_overrides={**dict(env_overrides or {}), **point},
             controller_params=dict(params.get(c, {})),
+            label=label,
         )
         for c in controllers
         for s in resolved
+        for label, point in prof.expand(s)
         for seed in seeds
     ]

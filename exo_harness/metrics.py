@@ -94,15 +94,33 @@ def decision_time_metrics(
     return {f"{prefix}_median": float(np.median(t)), f"{prefix}_max": float(np.max(t))}
 
 
-def _stats(values: list[Any]) -> tuple[Any, Any, Any]:
-    """(mean, sample std, worst = max) of scalars or of equal-length vectors; std is None for a
-    single value; None entries make the statistic None (a metric that was not measured)."""
+WORST_RULES = ("max", "min", "absmax", "absdev1")
+
+
+def _worst(arr: np.ndarray, rule: str) -> np.ndarray:
+    """The worst of the values along axis 0: the largest ("max", lower is better), the smallest
+    ("min", higher is better), the one of largest magnitude ("absmax", a signed error) or the
+    one farthest from 1 ("absdev1", a ratio whose target is 1)."""
+    if rule == "max":
+        return arr.max(axis=0)
+    if rule == "min":
+        return arr.min(axis=0)
+    if rule in ("absmax", "absdev1"):
+        dev = np.abs(arr - (1.0 if rule == "absdev1" else 0.0))
+        return np.take_along_axis(arr, np.argmax(dev, axis=0)[None, ...], axis=0)[0]
+    raise ValueError(f"unknown worst-case rule {rule!r}; valid: {WORST_RULES}")
+
+
+def _stats(values: list[Any], rule: str = "max") -> tuple[Any, Any, Any]:
+    """(mean, sample std, worst) of scalars or of equal-length vectors (worst by ``rule``, see
+    :func:`_worst`); std is None for a single value; None entries make the statistic None (a
+    metric that was not measured)."""
     if any(v is None for v in values):
         return None, None, None
     arr = np.asarray(values, dtype=float)
     mean = arr.mean(axis=0)
     std = arr.std(axis=0, ddof=1) if len(arr) > 1 else None
-    worst = arr.max(axis=0)
+    worst = _worst(arr, rule)
 
     def out(x: Any) -> Any:
         if x is None:
@@ -113,11 +131,16 @@ def _stats(values: list[Any]) -> tuple[Any, Any, Any]:
 
 
 def aggregate(
-    records: Iterable[Mapping[str, Any]], by: Sequence[str] = ("controller", "scenario", "gait")
+    records: Iterable[Mapping[str, Any]],
+    by: Sequence[str] = ("controller", "scenario", "gait"),
+    metrics: Sequence[str] = AGGREGATED_METRICS,
+    worst_rule: Mapping[str, str] | None = None,
 ) -> list[dict[str, Any]]:
-    """Mean, sample standard deviation (ddof = 1; None for one seed) and worst case (the largest
-    value: every metric is lower-is-better) of each metric over the records sharing the keys
-    ``by``. ``valve_switches`` is aggregated per chamber.
+    """Mean, sample standard deviation (ddof = 1; None for one seed) and worst case of each of
+    ``metrics`` (default: the knee-exo set) over the records sharing the keys ``by``. The worst
+    case is the largest value (every knee-exo metric is lower-is-better) unless ``worst_rule``
+    names another rule for the metric (:data:`WORST_RULES`). ``valve_switches`` is aggregated
+    per chamber.
 
     Returns one dict per group, in order of first appearance:
     ``{**group keys, "n_runs", "seeds", "n_terminated", "mean": {...}, "std": {...}, "worst": {...}}``.
@@ -131,7 +154,7 @@ def aggregate(
         groups.setdefault(key, []).append(rec)
     result = []
     for key, recs in groups.items():
-        names = [m for m in AGGREGATED_METRICS if any(m in r["metrics"] for r in recs)]
+        names = [m for m in metrics if any(m in r["metrics"] for r in recs)]
         for r in recs:
             missing = [m for m in names if m not in r["metrics"]]
             if missing:
@@ -142,7 +165,7 @@ def aggregate(
         entry["n_terminated"] = sum(1 for r in recs if r.get("terminated_by"))
         entry["mean"], entry["std"], entry["worst"] = {}, {}, {}
         for m in names:
-            mean, std, worst = _stats([r["metrics"][m] for r in recs])
+            mean, std, worst = _stats([r["metrics"][m] for r in recs], (worst_rule or {}).get(m, "max"))
             entry["mean"][m], entry["std"][m], entry["worst"][m] = mean, std, worst
         result.append(entry)
     return result

@@ -55,6 +55,9 @@ class MedEnvDescription:
     reward_weights: tuple[float, float]
     reward_scale: float
     noise: NoiseSpec
+    env_id: str = "exo_env/MedSwing-v0"  # which environment this describes
+    action_space: spaces.Space | None = None  # what act() returns: the torque (N·m) or the CMG gimbal rate (rad/s)
+    plant: str = "cgb"  # "cgb" or "gait": the simulated plant (the model above is the CGB either way)
 
     def index(self, name: str) -> int:
         """Position of a named measurement in the observation vector."""
@@ -147,6 +150,8 @@ class MedSwingEnv(gym.Env):
       at the recorded heel height (torque actuator, single swing, level ground; docs/MODEL-MED.md);
     * ``med_segment``: ``"shank"`` (default) or ``"thigh"``, the segment the MED acts on (gait plant);
     * ``cgb``: CGB preset in ``configs/med/cgb/`` or a YAML path (default ``"kreuk2021_table2"``);
+    * ``model_cgb``: the CGB parameters the description gives controllers, when they differ from
+      the plant's ``cgb`` (a model fitted on another walker: model mismatch); default ``cgb``;
     * ``gait``: shipped gait name or gait CSV path, for the start state (default ``"opensim_subject01"``);
     * ``z_ref`` (m, default 0.7), ``start_phase`` in [0, 1) (default 0, toe-off; 0.5 the thesis's "50 %");
     * ``actuator``: ``"torque"``, ``"cmg"`` or a YAML path (``configs/med/actuator/``);
@@ -205,6 +210,7 @@ class MedSwingEnv(gym.Env):
         n_steps: int = 1,
         render_mode: str | None = None,
         med_segment: str = "shank",
+        model_cgb: str | Path | CgbParams | None = None,
     ) -> None:
         super().__init__()
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -219,6 +225,7 @@ class MedSwingEnv(gym.Env):
         self.med_segment = med_segment
         self._gait = plant == "gait"
         self.cgb = load_cgb(cgb)
+        self.model_cgb = self.cgb if model_cgb is None else load_cgb(model_cgb)
         self.actuator = load_actuator(actuator)
         self.gait_cycle = gait if isinstance(gait, GaitCycle) else load_gait(gait)
         self.swing: RecordedSwing = recorded_swing(self.gait_cycle, self.cgb.leg_length_m)
@@ -442,7 +449,7 @@ class MedSwingEnv(gym.Env):
             dt=self.dt,
             torque_limits=self.torque_limits,
             actuator=self.actuator,
-            cgb=self.cgb,
+            cgb=self.model_cgb,
             z_ref=float(self._S[EK.S_Z_REF]) if self._started else self.z_ref,
             c_hip_m=self.swing.c_hip_m,
             gait=self.swing.gait,
@@ -450,6 +457,8 @@ class MedSwingEnv(gym.Env):
             reward_weights=self.reward_weights,
             reward_scale=self.reward_scale,
             noise=self.noise,
+            action_space=self.action_space,
+            plant=self.plant_kind,
         )
 
     # ------------------------------------------------------------------------------ compiled calls

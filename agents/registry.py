@@ -1,0 +1,30 @@
+"""The trained agents for the harness's controller registry (``exo_harness.registry``).
+
+``ppo`` (:class:`agents.ppo.PPOController`, knee-exo) is listed once a policy is shipped in
+``agents/policies/ppo`` that can decide here: its exported arrays (numpy only, the base
+install), or its policy.zip with torch installed to read the weights from. Nothing is imported
+until it is built.
+"""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+from typing import Any
+
+SHIPPED_POLICY = Path(__file__).resolve().parent / "policies" / "ppo" / "policy.json"
+SHIPPED_WEIGHTS = SHIPPED_POLICY.with_name("policy_weights.npz")
+
+
+def ppo_available() -> bool:
+    if not SHIPPED_POLICY.is_file():
+        return False
+    if SHIPPED_WEIGHTS.is_file():
+        return True
+    return SHIPPED_POLICY.with_name("policy.zip").is_file() and importlib.util.find_spec("torch") is not None
+
+
+def controller_entries() -> list[dict[str, Any]]:
+    if not ppo_available():
+        return []
+    return [{"name": "ppo", "entry_point": "agents.ppo:PPOController", "envs": ("knee-exo",)}]

@@ -1,0 +1,139 @@
+"""What the harness knows per environment: its scenarios, how to build it, what a valid action
+is, its metric set, its tables and its figures (:class:`EnvProfile`).
+
+The run loop (:mod:`exo_harness.harness`), ``exo compare`` and the figures are shared; an
+environment plugs in by a profile registered in :data:`PROFILES` under its harness key
+(``knee-exo``, ``med-swing``; :data:`exo_harness.registry.ENV_IDS`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Callable, Mapping, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+RunPlot = Callable[[Mapping[str, np.ndarray], Path, str], Path]
+
+
+@dataclasses.dataclass(frozen=True)
+class TableRow:
+    """A row of the summary tables: metric key (``name`` or ``name[i]``), parameter, unit."""
+
+    key: str
+    parameter: str
+    unit: str
+
+
+class EnvProfile:
+    """The per-environment part of the harness. Subclasses set the attributes and implement
+    the methods; everything a profile returns is plain data (JSON-able records, arrays)."""
+
+    key: str = ""  # harness key (exo compare --env KEY)
+    gym_id: str = ""
+    title: str = ""  # for headings: "knee exoskeleton (KneeExo-v0)"
+    default_gait: str = ""
+    scenarios: Mapping[str, Any] = {}
+    default_scenarios: tuple[str, ...] = ()
+    metric_units: Mapping[str, str] = {}
+    # how "worst" over seeds is taken per metric: "max" (lower is better; the default), "min"
+    # (higher is better) or "absmax" (the largest magnitude; signed errors)
+    worst_rule: Mapping[str, str] = {}
+    table_rows: tuple[TableRow, ...] = ()
+    bar_metrics: tuple[str, ...] = ()  # the panels of figures/compare__metrics.png
+
+    # ---------------------------------------------------------------------------- scenarios
+    def get_scenario(self, name: Any) -> Any:
+        if not isinstance(name, str):
+            if getattr(name, "env", self.key) != self.key:
+                raise ValueError(f"scenario {name.name!r} is for {name.env!r}, not {self.key!r}")
+            return name
+        try:
+            return self.scenarios[name]
+        except KeyError:
+            raise ValueError(
+                f"unknown scenario {name!r} for {self.key}; valid scenarios: {', '.join(self.scenarios)}"
+            ) from None
+
+    def expand(self, scenario: Any) -> list[tuple[str, dict[str, Any]]]:
+        """(label, environment overrides) of the runs a scenario makes per seed (one unlabelled
+        run unless the scenario sweeps a parameter)."""
+        return [("", {})]
+
+    # ---------------------------------------------------------------------------- runs
+    def env_kwargs(self, spec: Any, preview_steps: int = 0) -> dict[str, Any]:
+        raise NotImplementedError
+
+    def make_env(self, kwargs: Mapping[str, Any]) -> Any:
+        raise NotImplementedError
+
+    def check_action(self, action: Any, env: Any, where: str) -> Any:
+        raise NotImplementedError
+
+    def run_metrics(self, trace: Mapping[str, np.ndarray], env: Any, spec: Any) -> dict[str, Any]:
+        raise NotImplementedError
+
+    def config_env(self, env: Any, kwargs: Mapping[str, Any]) -> dict[str, Any]:
+        """The record's ``config.env``: the arguments and what they resolved to."""
+        return dict(kwargs)
+
+    def abnormal_end(self, info: Mapping[str, Any]) -> str:
+        """``terminated_by`` of the record: empty when the episode ended as it should."""
+        return info.get("terminated_by", "") or ""
+
+    def progress_text(self, metrics: Mapping[str, Any]) -> str:
+        return ""
+
+    def gait_name(self, env: Any) -> str:
+        return env.gait_cycle.name
+
+    # ---------------------------------------------------------------------------- outputs
+    def run_plots(self) -> Mapping[str, RunPlot]:
+        return {}
+
+    def plot_compare_traces(self, traces: Mapping[str, Mapping[str, np.ndarray]], path: Path, title: str) -> Path:
+        raise NotImplementedError
+
+    def thesis_values(self, scenario: str, controller: str, key: str) -> Any:
+        """A reference value from the source thesis for the bar chart (None: none)."""
+        return None
+
+
+PROFILES: dict[str, Callable[[], EnvProfile]] = {}
+_made: dict[str, EnvProfile] = {}
+
+
+def profile(env: str | EnvProfile = "knee-exo") -> EnvProfile:
+    """The profile of harness environment ``env`` (built once)."""
+    if isinstance(env, EnvProfile):
+        return env
+    if env not in _made:
+        if env not in PROFILES:
+            raise ValueError(f"unknown environment {env!r}; valid: {', '.join(PROFILES)}")
+        _made[env] = PROFILES[env]()
+    return _made[env]
+
+
+def _knee() -> EnvProfile:
+    from exo_harness.knee_exo import KneeExoProfile
+
+    return KneeExoProfile()
+
+
+def _med() -> EnvProfile:
+    from exo_harness.med_swing import MedSwingProfile
+
+    return MedSwingProfile()
+
+
+PROFILES.update({"knee-exo": _knee, "med-swing": _med})
+
+
+def env_of_scenario(scenario: Any) -> str:
+    return getattr(scenario, "env", "knee-exo")
+
+
+def jsonable_rows(rows: Sequence[TableRow]) -> list[tuple[str, str, str]]:
+    return [(r.key, r.parameter, r.unit) for r in rows]

@@ -1,0 +1,86 @@
+"""The knee exoskeleton (``KneeExo-v0``) in the harness: the thesis's scenarios, valve-command
+actions, the tracking / energy / switching metrics, the thesis-layout tables and figures."""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from exo_env.env import DEFAULT_GAIT, KneeExoEnv
+from exo_env.sensors import parse_noise
+from exo_harness import harness as H
+from exo_harness.envs import EnvProfile, TableRow
+from exo_harness.metrics import METRIC_UNITS, run_metrics
+
+
+class KneeExoProfile(EnvProfile):
+    key = "knee-exo"
+    gym_id = "exo_env/KneeExo-v0"
+    title = "knee exoskeleton (KneeExo-v0)"
+    default_gait = DEFAULT_GAIT
+    scenarios = H.SCENARIOS
+    default_scenarios = H.THESIS_SCENARIOS
+    metric_units = METRIC_UNITS
+    bar_metrics = (
+        "e_pos_rms_deg",
+        "e_vel_rms_rad_s",
+        "e_mgrf_rms_nm",
+        "energy_in_j",
+        "n_force_switches",
+        "max_abs_pos_err_deg",
+        "decision_time_us_median",
+    )
+
+    @property
+    def table_rows(self) -> tuple[TableRow, ...]:  # type: ignore[override]
+        from exo_harness.compare import ROWS
+
+        return tuple(TableRow(*r) for r in ROWS)
+
+    def env_kwargs(self, spec: Any, preview_steps: int = 0) -> dict[str, Any]:
+        kwargs: dict[str, Any] = {"gait": str(spec.gait), **spec.scenario.env_kwargs(), **dict(spec.env_overrides)}
+        if kwargs.get("grf", "model") != "model":
+            kwargs.pop("contact", None)  # a run-wide contact model applies to the contact-model scenarios only
+        base = int(kwargs.get("preview_steps", 2))
+        kwargs["preview_steps"] = max(base, preview_steps)
+        return kwargs
+
+    def make_env(self, kwargs: Mapping[str, Any]) -> KneeExoEnv:
+        return KneeExoEnv(**kwargs)
+
+    def check_action(self, action: Any, env: KneeExoEnv, where: str) -> np.ndarray:
+        return H.check_action(action, env.hydraulics.n_rails, where)
+
+    def run_metrics(self, trace: Mapping[str, np.ndarray], env: KneeExoEnv, spec: Any) -> dict[str, Any]:
+        return run_metrics(trace, episode_steps=env.n_steps)  # one sample per control period
+
+    def config_env(self, env: KneeExoEnv, kwargs: Mapping[str, Any]) -> dict[str, Any]:
+        return {
+            **kwargs,
+            "noise_std": dataclasses.asdict(parse_noise(kwargs["noise"])),
+            "n_rails": env.hydraulics.n_rails,
+            "n_steps_max": env.n_steps,
+        }
+
+    def progress_text(self, m: Mapping[str, Any]) -> str:
+        return f"e_pos {m['e_pos_rms_deg']:.2f} deg, E_in {m['energy_in_j']:.1f} J, {m['n_force_switches']} switches"
+
+    def run_plots(self):
+        from exo_harness.compare import RUN_PLOTS
+
+        return RUN_PLOTS
+
+    def plot_compare_traces(self, traces, path: Path, title: str) -> Path:
+        from exo_harness.compare import plot_compare_traces
+
+        return plot_compare_traces(traces, path, title)
+
+    def thesis_values(self, scenario: str, controller: str, key: str) -> Any:
+        from exo_harness.compare import THESIS_RESULTS, _metric, thesis_family
+
+        fam = thesis_family(controller)
+        return _metric(THESIS_RESULTS.get(scenario, {}).get(fam), key) if fam else None

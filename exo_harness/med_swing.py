@@ -1,0 +1,387 @@
+"""The MED-actuated prosthetic swing (``MedSwing-v0``) in the harness: its scenarios, the
+torque (or gimbal-rate) action, the landing / effort / timing / CMG metrics, and its figures.
+
+Scenarios (after Kreuk 2021, transposed to the benchmark; docs/MODEL-MED.md):
+
+* ``nominal``: CGB plant with the Table II parameters, the controllers' model identical;
+* ``reference-sweep``: as nominal for z_ref = 0.5, 0.6, …, 1.3 m (one run per reference and seed);
+* ``mismatch-opensim``: the plant is the CGB fitted to ``opensim_subject01`` (angles + landing),
+  the controllers keep Table II; z_ref at 55.3 % of the plant's reachable range (the thesis's
+  situation: a model fitted on another walker);
+* ``mismatch-random``: plant parameters drawn per seed within the Table I bounds (total mass
+  fixed), the controllers keep Table II; z_ref = 0.7 m (a fixed target: many drawn plants fall,
+  |θ| > π/2, under any constant torque, so a reach-relative target is not defined for them);
+* ``noise``: σ_θ = 0.5°, σ_θ̇ = 0.05 rad/s on the measured angles and rates (assumed);
+* ``disturbance-torque``: a 10 ms torque pulse at swing start, ±25 and ±50 N·m, on the swing
+  and on the stance leg;
+* ``disturbance-push``: a 10 ms horizontal force on the hip mass at swing start, ±25 and ±50 N;
+* ``slope``: ground slope ±3° (the controllers' model is flat);
+* ``cmg``: the scissor-pair CMG actuator (saturation, singularity, momentum budget); the
+  controllers use the torque model and convert to gimbal rates;
+* ``gait``: the gait-driven thigh-shank-foot swing leg (the recorded walker as plant).
+
+"Reachable range" is [z_hs(u ≡ 0), z_hs(u ≡ u_max)] of the plant itself (two open-loop swings).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from collections.abc import Mapping
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, ClassVar
+
+import numpy as np
+
+from exo_harness.envs import EnvProfile, TableRow
+from exo_harness.figures import finish_figure, pyplot
+from exo_harness.metrics import DECISION_CPU_COLUMN, DECISION_TIME_COLUMN
+
+if TYPE_CHECKING:  # the environment module is imported when a run needs it (it loads scipy)
+    from exo_env.med.env import MedSwingEnv
+
+SUCCESS_TOLERANCE_M = 0.01  # a landing within 1 cm of z_ref is a success
+MISMATCH_Z_REF_FRACTION = 0.553  # the thesis's target within the plant's reachable range
+
+
+@dataclasses.dataclass(frozen=True)
+class MedScenario:
+    """A MedSwing-v0 configuration under a name: environment arguments (``kwargs``), optional
+    parameter points (one run per point and seed, labelled) and an optional target given as a
+    fraction of the plant's reachable range."""
+
+    env: ClassVar[str] = "med-swing"
+    name: str
+    description: str
+    kwargs: tuple[tuple[str, Any], ...] = ()
+    points: tuple[tuple[str, tuple[tuple[str, Any], ...]], ...] = ()
+    z_ref_fraction: float | None = None
+
+    def env_kwargs(self) -> dict[str, Any]:
+        return dict(self.kwargs)
+
+
+def _pulse(segment: str, amplitude: float) -> dict[str, Any]:
+    return {"segment": segment, "amplitude": amplitude, "onset_s": 0.0, "duration_s": 0.01}
+
+
+AMPLITUDES = (-50.0, -25.0, 25.0, 50.0)  # N·m on a leg, N on the hip
+SLOPE_RAD = math.radians(3.0)
+
+MED_SCENARIOS: dict[str, MedScenario] = {
+    s.name: s
+    for s in (
+        MedScenario("nominal", "CGB plant with the Table II parameters; the controllers' model is the plant"),
+        MedScenario(
+            "reference-sweep",
+            "as nominal, z_ref = 0.5, 0.6, ..., 1.3 m",
+            points=tuple((f"z_ref-{z:.2f}", (("z_ref", z),)) for z in np.round(np.arange(0.5, 1.31, 0.1), 2)),
+        ),
+        MedScenario(
+            "mismatch-opensim",
+            "plant: the CGB fitted to opensim_subject01; model: Table II; z_ref at 55.3 % of the plant's reach",
+            kwargs=(("cgb", "opensim_subject01_landing"), ("model_cgb", "kreuk2021_table2")),
+            z_ref_fraction=MISMATCH_Z_REF_FRACTION,
+        ),
+        MedScenario(
+            "mismatch-random",
+            "plant parameters drawn per seed in the Table I bounds (mass fixed); model: Table II; z_ref 0.7 m",
+            kwargs=(("randomize", {"params": True}),),
+        ),
+        MedScenario("noise", "nominal with 0.5° / 0.05 rad/s measurement noise", kwargs=(("noise", "small"),)),
+        MedScenario(
+            "disturbance-torque",
+            "nominal with a 10 ms torque pulse at swing start, ±25 / ±50 N·m on the swing or the stance leg",
+            points=tuple(
+                (f"{seg}{a:+.0f}", (("disturbance", _pulse(seg, a)),))
+                for seg in ("swing_leg", "stance_leg")
+                for a in AMPLITUDES
+            ),
+        ),
+        MedScenario(
+            "disturbance-push",
+            "nominal with a 10 ms horizontal push on the hip at swing start, ±25 / ±50 N",
+            points=tuple((f"hip{a:+.0f}", (("disturbance", _pulse("hip", a)),)) for a in AMPLITUDES),
+        ),
+        MedScenario(
+            "slope",
+            "ground slope ±3° (> 0 downhill); the controllers' model is flat",
+            points=tuple((f"slope{d:+.0f}deg", (("slope_rad", d * SLOPE_RAD / 3.0),)) for d in (-3, 3)),
+        ),
+        MedScenario(
+            "cmg", "nominal with the scissor-pair CMG actuator (action: gimbal rate)", kwargs=(("actuator", "cmg"),)
+        ),
+        MedScenario(
+            "gait",
+            "the gait-driven thigh-shank-foot swing leg as plant; the controllers' model is the Table II CGB",
+            kwargs=(("plant", "gait"),),
+        ),
+    )
+}
+
+MED_METRIC_UNITS: dict[str, str] = {
+    "abs_error_m": "m",
+    "error_m": "m",
+    "success": "-",
+    "reach_fraction": "-",
+    "z_hs_m": "m",
+    "z_hs_uncontrolled_m": "m",
+    "t_hs_s": "s",
+    "momentum_nms": "N·m·s",
+    "torque_sq_integral_n2m2s": "N²·m²·s",
+    "peak_torque_nm": "N·m",
+    "med_work_j": "J",
+    "decision_time_us_mean": "µs",
+    "decision_time_us_max": "µs",
+    "decision_time_us_first": "µs",
+    "decision_cpu_us_max": "µs",
+    "cmg_min_abs_cos_gimbal": "-",
+    "cmg_momentum_remaining_nms": "N·m·s",
+    "cmg_saturation_fraction": "-",
+}
+CMG_METRICS = ("cmg_min_abs_cos_gimbal", "cmg_momentum_remaining_nms", "cmg_saturation_fraction")
+
+ROWS = (
+    TableRow("abs_error_m", "|z_hs − z_ref|", "m"),
+    TableRow("error_m", "z_hs − z_ref", "m"),
+    TableRow("success", "success rate (|z_hs − z_ref| ≤ 1 cm)", "-"),
+    TableRow("reach_fraction", "reach fraction ρ", "-"),
+    TableRow("z_hs_m", "z_hs", "m"),
+    TableRow("z_hs_uncontrolled_m", "z_hs at u ≡ 0", "m"),
+    TableRow("t_hs_s", "t_hs", "s"),
+    TableRow("momentum_nms", "∫u dt", "N·m·s"),
+    TableRow("torque_sq_integral_n2m2s", "∫u² dt", "N²·m²·s"),
+    TableRow("peak_torque_nm", "peak |u|", "N·m"),
+    TableRow("med_work_j", "MED work", "J"),
+    TableRow("decision_time_us_mean", "t_decision, mean", "µs"),
+    TableRow("decision_time_us_max", "t_decision, max", "µs"),
+    TableRow("decision_time_us_first", "t_decision at swing start", "µs"),
+    TableRow("decision_cpu_us_max", "t_decision CPU, max", "µs"),
+    TableRow("cmg_min_abs_cos_gimbal", "CMG min |cos γ|", "-"),
+    TableRow("cmg_momentum_remaining_nms", "CMG H_rem at the end", "N·m·s"),
+    TableRow("cmg_saturation_fraction", "CMG time in saturation", "-"),
+)
+
+
+def _last(trace: Mapping[str, np.ndarray], name: str) -> float | None:
+    col = trace.get(name)
+    if col is None:
+        return None
+    v = np.asarray(col, dtype=float)
+    v = v[np.isfinite(v)]
+    return float(v[-1]) if v.size else None
+
+
+def med_metrics(
+    trace: Mapping[str, np.ndarray], z_uncontrolled: float | None, tolerance_m: float = SUCCESS_TOLERANCE_M
+) -> dict[str, Any]:
+    """The metrics of one MedSwing-v0 run from its trace (``info`` columns, one row per control
+    step plus the reset row) and the landing of the same plant without torque, ``z_uncontrolled``:
+
+    * ``z_hs_m``, ``error_m`` = z_hs − z_ref, ``abs_error_m``, ``success`` (1 if
+      |z_hs − z_ref| ≤ ``tolerance_m``, else 0; 0 without a heel strike) and the reach fraction
+      ``reach_fraction`` ρ = (z_hs − z_0)/(z_ref − z_0), z_0 the uncontrolled landing;
+    * ``t_hs_s``; ``momentum_nms`` ∫u dt; ``torque_sq_integral_n2m2s`` ∫u² dt; ``peak_torque_nm``
+      the largest |mean torque| of a step; ``med_work_j`` the MED's work on the leg;
+    * ``decision_time_us_mean``, ``_max`` and ``_first`` (the first decision, at swing start);
+      ``decision_cpu_us_max``;
+    * with the CMG: ``cmg_min_abs_cos_gimbal`` (distance to the singularity),
+      ``cmg_momentum_remaining_nms`` (H_rem at the end), ``cmg_saturation_fraction`` (fraction
+      of the steps whose gimbal-rate command was clipped to its limit).
+
+    Landing metrics are None when the swing ended without a heel strike.
+    """
+    z_ref = _last(trace, "z_ref")
+    z_hs = _last(trace, "z_hs")
+    m: dict[str, Any] = {}
+    if z_hs is None or z_ref is None:
+        m.update(abs_error_m=None, error_m=None, success=0, reach_fraction=None, z_hs_m=None, t_hs_s=None)
+    else:
+        err = z_hs - z_ref
+        reach = None
+        if z_uncontrolled is not None and abs(z_ref - z_uncontrolled) > 1e-9:
+            reach = (z_hs - z_uncontrolled) / (z_ref - z_uncontrolled)
+        m.update(
+            abs_error_m=abs(err),
+            error_m=err,
+            success=int(abs(err) <= tolerance_m),
+            reach_fraction=reach,
+            z_hs_m=z_hs,
+            t_hs_s=_last(trace, "t_hs"),
+        )
+    m["z_hs_uncontrolled_m"] = z_uncontrolled
+    torque = np.asarray(trace["torque"], dtype=float)
+    m["momentum_nms"] = _last(trace, "momentum_used")
+    m["torque_sq_integral_n2m2s"] = _last(trace, "torque_sq_integral")
+    m["peak_torque_nm"] = float(np.max(np.abs(torque))) if torque.size else None
+    m["med_work_j"] = _last(trace, "med_work")
+    t = np.asarray(trace.get(DECISION_TIME_COLUMN, []), dtype=float)
+    tf = t[np.isfinite(t)]
+    m["decision_time_us_mean"] = float(np.mean(tf)) if tf.size else None
+    m["decision_time_us_max"] = float(np.max(tf)) if tf.size else None
+    m["decision_time_us_first"] = float(tf[0]) if tf.size else None
+    c = np.asarray(trace.get(DECISION_CPU_COLUMN, []), dtype=float)
+    c = c[np.isfinite(c)]
+    m["decision_cpu_us_max"] = float(np.max(c)) if c.size else None
+    if "gimbal_angle" in trace:
+        gamma = np.asarray(trace["gimbal_angle"], dtype=float)
+        clipped = np.asarray(trace["action_clipped"], dtype=float)[1:]  # row 0: the reset, no command
+        m["cmg_min_abs_cos_gimbal"] = float(np.min(np.abs(np.cos(gamma))))
+        m["cmg_momentum_remaining_nms"] = _last(trace, "momentum_remaining")
+        m["cmg_saturation_fraction"] = float(np.mean(clipped)) if clipped.size else 0.0
+    return m
+
+
+def open_loop_landing(env: MedSwingEnv, seed: int, action: float) -> float | None:
+    """z_hs of one swing of ``env`` (reset with ``seed``) under a constant action; None
+    without a heel strike."""
+    env.reset(seed=int(seed))
+    a = np.array([action], dtype=np.float32)
+    while True:
+        _, _, terminated, truncated, info = env.step(a)
+        if terminated or truncated:
+            return info.get("z_hs") if info["terminated_by"] == "heel_strike" else None
+
+
+_reach_cache: dict[str, tuple[float, float]] = {}
+
+
+def reachable_range(kwargs: Mapping[str, Any], seed: int) -> tuple[float, float]:
+    """(z_hs at u ≡ 0, z_hs at u ≡ u_max) of the plant ``MedSwingEnv(**kwargs)`` reset with
+    ``seed``, with the direct torque actuator (the CMG's reach depends on its gimbal path)."""
+    plain = {k: v for k, v in kwargs.items() if k not in ("noise", "actuator")}
+    key = json.dumps([plain, int(seed)], sort_keys=True, default=str)
+    if key not in _reach_cache:
+        from exo_env.med.env import MedSwingEnv
+
+        env = MedSwingEnv(**plain)
+        lo, hi = env.action_limits
+        z0, z1 = open_loop_landing(env, seed, 0.0), open_loop_landing(env, seed, hi)
+        if z0 is None or z1 is None:
+            raise ValueError(f"MedSwing-v0 {plain}: no heel strike under a constant torque; no reachable range")
+        if len(_reach_cache) > 256:
+            _reach_cache.clear()
+        _reach_cache[key] = (z0, z1)
+    return _reach_cache[key]
+
+
+class MedSwingProfile(EnvProfile):
+    key = "med-swing"
+    gym_id = "exo_env/MedSwing-v0"
+    title = "MED-actuated prosthetic swing (MedSwing-v0)"
+    scenarios = MED_SCENARIOS
+    default_scenarios = tuple(MED_SCENARIOS)
+    metric_units = MED_METRIC_UNITS
+    worst_rule = {"success": "min", "error_m": "absmax", "reach_fraction": "absdev1"}
+    table_rows = ROWS
+    bar_metrics = (
+        "abs_error_m",
+        "success",
+        "reach_fraction",
+        "t_hs_s",
+        "momentum_nms",
+        "peak_torque_nm",
+        "decision_time_us_mean",
+    )
+
+    @property
+    def default_gait(self) -> str:  # type: ignore[override]
+        from exo_env.med.env import DEFAULT_GAIT
+
+        return DEFAULT_GAIT
+
+    def expand(self, scenario: MedScenario) -> list[tuple[str, dict[str, Any]]]:
+        if not scenario.points:
+            return [("", {})]
+        return [(label, dict(kw)) for label, kw in scenario.points]
+
+    def env_kwargs(self, spec: Any, preview_steps: int = 0) -> dict[str, Any]:
+        kwargs: dict[str, Any] = {"gait": str(spec.gait), **spec.scenario.env_kwargs(), **dict(spec.env_overrides)}
+        f = spec.scenario.z_ref_fraction
+        if f is not None and "z_ref" not in spec.env_overrides:
+            z0, z1 = reachable_range(kwargs, spec.seed)
+            kwargs["z_ref"] = z0 + f * (z1 - z0)
+        return kwargs
+
+    def make_env(self, kwargs: Mapping[str, Any]) -> MedSwingEnv:
+        from exo_env.med.env import MedSwingEnv
+
+        return MedSwingEnv(**kwargs)
+
+    def check_action(self, action: Any, env: MedSwingEnv, where: str) -> np.ndarray:
+        from exo_harness.harness import InvalidActionError
+
+        what = "gimbal rate [rad/s]" if env.is_cmg else "MED torque [N·m]"
+        try:
+            a = np.asarray(action, dtype=np.float64).reshape(-1)
+        except (TypeError, ValueError):
+            raise InvalidActionError(f"{where}: invalid action {action!r}: expected one number, the {what}") from None
+        if a.shape != (1,) or not np.isfinite(a[0]):
+            raise InvalidActionError(f"{where}: invalid action {action!r}: expected one finite number, the {what}")
+        return a.astype(np.float32)
+
+    def run_metrics(self, trace: Mapping[str, np.ndarray], env: MedSwingEnv, spec: Any) -> dict[str, Any]:
+        z0 = open_loop_landing(env, spec.seed, 0.0)  # the same plant (same seed) without torque
+        return med_metrics(trace, z0)
+
+    def config_env(self, env: MedSwingEnv, kwargs: Mapping[str, Any]) -> dict[str, Any]:
+        return {
+            **kwargs,
+            "noise_std": dataclasses.asdict(env.noise),
+            "action_limits": list(env.action_limits),
+            "torque_limits": list(env.torque_limits),
+            "z_ref_configured": env.z_ref,
+        }
+
+    def abnormal_end(self, info: Mapping[str, Any]) -> str:
+        reason = info.get("terminated_by") or ""
+        return "" if reason == "heel_strike" else reason
+
+    def progress_text(self, m: Mapping[str, Any]) -> str:
+        e = m.get("error_m")
+        err = "no heel strike" if e is None else f"z_hs - z_ref {1000 * e:+.1f} mm"
+        return f"{err}, ∫u dt {m['momentum_nms']:.3f} N·m·s"
+
+    def gait_name(self, env: MedSwingEnv) -> str:
+        return env.gait_cycle.name
+
+    def run_plots(self):
+        return {"swing": plot_swing}
+
+    def plot_compare_traces(self, traces, path: Path, title: str) -> Path:
+        plt = pyplot()
+        fig, ax = plt.subplots(1, 3, figsize=(14, 4))
+        for name, tr in traces.items():
+            t = tr["t"]
+            ax[0].plot(t, tr["z"], lw=1.2, label=name)
+            ax[1].plot(t, tr["torque"], lw=1.2, label=name)
+            ax[2].plot(t, tr["momentum_used"], lw=1.2, label=name)
+        first = next(iter(traces.values()))
+        ax[0].axhline(float(first["z_ref"][-1]), color="k", ls="--", lw=1, label="z_ref")
+        ax[0].set_ylabel("ankle distance z [m]")
+        ax[1].set_ylabel("MED torque u [N·m]")
+        ax[2].set_ylabel("∫u dt [N·m·s]")
+        ax[0].legend(fontsize=8)
+        return finish_figure(fig, path, title, ax)
+
+
+def plot_swing(trace: Mapping[str, np.ndarray], path: Path, title: str) -> Path:
+    """One swing: the leg angles, z against z_ref (and z_hs), the MED torque."""
+    plt = pyplot()
+    t = trace["t"]
+    fig, ax = plt.subplots(1, 3, figsize=(14, 4))
+    ax[0].plot(t, np.degrees(trace["x_0"]), lw=1.2, label="θ1 (stance)")
+    ax[0].plot(t, np.degrees(trace["x_1"]), lw=1.2, label="θ2 (swing)")
+    ax[0].set_ylabel("CGB leg angle [deg]")
+    ax[0].legend(fontsize=8)
+    ax[1].plot(t, trace["z"], lw=1.2, label="z")
+    ax[1].axhline(float(trace["z_ref"][-1]), color="k", ls="--", lw=1, label="z_ref")
+    z_hs = _last(trace, "z_hs")
+    if z_hs is not None:
+        ax[1].plot([_last(trace, "t_hs")], [z_hs], "ro", label="heel strike")
+    ax[1].set_ylabel("ankle distance z [m]")
+    ax[1].legend(fontsize=8)
+    ax[2].step(t, trace["torque"], where="pre", lw=1.2)
+    ax[2].set_ylabel("MED torque u [N·m]")
+    return finish_figure(fig, path, title, ax)
