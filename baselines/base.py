@@ -1,14 +1,23 @@
 """The controller interface every controller implements (baselines and trained agents alike).
 
 A controller sees only what a real one could: the environment's description before the run
-(:class:`exo_env.env.EnvDescription`: observation names, control period, force levels, the
-nominal model parameters, sensors) and one observation vector per step. It never reads the
-simulator's state.
+and one observation vector per step. It never reads the simulator's state. The interface is
+the same for every environment; what differs is the description and the action:
+
+* KneeExo-v0: :class:`exo_env.env.EnvDescription` (observation names, control period, force
+  levels, the nominal model parameters, sensors); the action is the valve command, 4 rail
+  indices (``description.action_space``);
+* MedSwing-v0: :class:`exo_env.med.env.MedEnvDescription` (observation names, dt, the nominal
+  CGB, actuator, z_ref); the action is the MED torque in N·m, or the gimbal rate in rad/s
+  with the CMG actuator.
+
+Every description carries ``env_id`` (the Gymnasium id) and ``action_space``, so a controller
+can check that it was given an environment it supports.
 """
 
 from __future__ import annotations
 
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
@@ -21,11 +30,12 @@ class Controller(Protocol):
 
     name: str
 
-    def reset(self, seed: int | None, description: EnvDescription) -> None:
+    def reset(self, seed: int | None, description: EnvDescription | Any) -> None:
         """Prepare for an episode on an environment described by ``description``."""
 
     def act(self, obs: np.ndarray) -> np.ndarray:
-        """The valve command (4 rail indices, int) for observation ``obs``."""
+        """The action for observation ``obs``, in ``description.action_space`` (a valve command
+        of 4 rail indices for KneeExo-v0, a torque or gimbal rate for MedSwing-v0)."""
 
 
 class ObservationIndex:

@@ -187,6 +187,27 @@ DEFAULT_SEEDS = 5
 QUICK = {"seeds": 1, "figure_scenarios": ("nominal",)}  # the README demo: seconds (half a minute uncompiled)
 
 
+def resolve_selection(
+    controllers: Sequence[str] | None,
+    scenarios: Sequence[str] | None,
+    seeds: int | Sequence[int],
+    env: str = "knee-exo",
+) -> tuple[list[str], list[str], list[int]]:
+    """(controllers, scenarios, seeds) of a comparison: the environment's default controllers
+    and scenarios where none are given, every scenario checked, an int N of seeds as 0 … N-1."""
+    controllers = list(controllers) if controllers else registered_controllers(env)
+    if not controllers:
+        raise ValueError(f"no controllers registered for {env}; name some with --controllers")
+    scenarios = list(scenarios) if scenarios else list(E.profile(env).default_scenarios)
+    for s in scenarios:
+        get_scenario(s, env)
+    if isinstance(seeds, (int, np.integer)):
+        if seeds < 1:
+            raise ValueError(f"seeds must be >= 1, got {seeds}")
+        seeds = range(int(seeds))
+    return controllers, scenarios, list(seeds)
+
+
 def run_compare(
     out: str | Path,
     controllers: Sequence[str] | None = None,
@@ -230,16 +251,7 @@ def run_compare(
         if knee_only:
             raise ValueError(f"{', '.join(knee_only)}: knee-exo option(s), not for --env {env}")
     gait = prof.default_gait if gait is None else gait
-    controllers = list(controllers) if controllers else registered_controllers(env)
-    if not controllers:
-        raise ValueError(f"no controllers registered for {env}; name some with --controllers")
-    scenarios = list(scenarios) if scenarios else list(prof.default_scenarios)
-    for s in scenarios:
-        get_scenario(s, env)
-    if isinstance(seeds, (int, np.integer)):
-        if seeds < 1:
-            raise ValueError(f"seeds must be >= 1, got {seeds}")
-        seeds = list(range(int(seeds)))
+    controllers, scenarios, seeds = resolve_selection(controllers, scenarios, seeds, env)
     env_overrides: dict[str, Any] = {"contact": str(contact)} if contact else {}
     if rails is not None:
         from exo_env.plant.hydraulics import HydraulicParams

@@ -184,16 +184,7 @@ def run_compare_gaits(
         )
     t0 = time.perf_counter()
     out = Path(out)
-    controllers = list(controllers) if controllers else C.registered_controllers()
-    if not controllers:
-        raise ValueError("no controllers registered (baselines.registry is missing); name some with --controllers")
-    scenarios = list(scenarios) if scenarios else list(C.THESIS_SCENARIOS)
-    for s in scenarios:
-        get_scenario(s)
-    if isinstance(seeds, (int, np.integer)):
-        if seeds < 1:
-            raise ValueError(f"seeds must be >= 1, got {seeds}")
-        seeds = list(range(int(seeds)))
+    controllers, scenarios, seeds = C.resolve_selection(controllers, scenarios, seeds)
     names = [load_gait(g).name for g in gaits]
     contacts, contact_labels = gait_contacts(gaits, contact, scenarios)
     specs = []

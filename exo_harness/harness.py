@@ -217,7 +217,9 @@ class RunSpec:
     @property
     def tag(self) -> str:
         """``CONTROLLER__SCENARIO__SEED`` (with the label before the seed when set)."""
-        parts = [self.controller, self.scenario.name] + ([self.label] if self.label else []) + [str(self.seed)]
+        # an outside controller named by import path: "pkg.mod:Class" -> "pkg.mod.Class" (a file name)
+        parts = [self.controller.replace(":", "."), self.scenario.name]
+        parts += ([self.label] if self.label else []) + [str(self.seed)]
         return "__".join(parts)
 
     def env_kwargs(self, preview_steps: int = 0) -> dict[str, Any]:

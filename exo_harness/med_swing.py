@@ -76,7 +76,7 @@ MED_SCENARIOS: dict[str, MedScenario] = {
         MedScenario(
             "reference-sweep",
             "as nominal, z_ref = 0.5, 0.6, ..., 1.3 m",
-            points=tuple((f"z_ref-{z:.2f}", (("z_ref", z),)) for z in np.round(np.arange(0.5, 1.31, 0.1), 2)),
+            points=tuple((f"z_ref-{z:.2f}", (("z_ref", z),)) for z in (0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3)),
         ),
         MedScenario(
             "mismatch-opensim",

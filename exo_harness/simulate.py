@@ -49,13 +49,13 @@ def simulate_to_dir(
     """Simulate the feed-forward + PD nearest-level controller and write ``trace.csv``,
     ``summary.json`` and ``run.png`` into ``out`` (atomically, as ``exo compare``: a staging
     directory beside ``out`` renamed onto it when complete; ``out`` is checked first)."""
-    from baselines.nearest_level import NearestLevelController
+    from exo_harness.harness import make_controller
 
     out = Path(out)
     check_output_dir(out, overwrite)  # before building the environment
     env = KneeExoEnv(**env_kwargs)
     with atomic_output_dir(out, overwrite) as staging:
-        res = run_episode(env, NearestLevelController(), seed)
+        res = run_episode(env, make_controller("nearest-level"), seed)  # through the registry (baselines)
         rec = TraceRecorder()
         rec.rows = [dict(zip(res.trace, vals)) for vals in zip(*res.trace.values())]
         rec.write_csv(staging / "trace.csv")

@@ -8,6 +8,7 @@ import json
 
 import numpy as np
 import pytest
+from compare_outputs import read_aggregate, read_summary, read_summary_csv
 
 from exo_harness import cli, cli_eval
 from exo_harness import compare as C
@@ -42,7 +43,7 @@ def test_compare_writes_the_documented_files(compared):
         "traces",
         "figures",
     }
-    records = json.loads((out / "summary.json").read_text())
+    records = read_summary(out)
     assert isinstance(records, list) and len(records) == 4
     assert [(r["controller"], r["scenario"], r["seed"]) for r in records] == [
         ("nearest-level", "nominal", 0),
@@ -63,13 +64,13 @@ def test_compare_writes_the_documented_files(compared):
         assert f"nearest-level__no-grf__0__{kind}.png" not in figs  # figures limited to nominal
     assert {"compare__nominal.png", "compare__metrics.png"} <= figs
     assert all((out / "figures" / f).stat().st_size > 5000 for f in figs)
-    agg = json.loads((out / "aggregate.json").read_text())
+    agg = read_aggregate(out)
     assert agg["units"]["e_pos_rms_deg"] == "deg" and len(agg["groups"]) == 2
 
 
 def test_every_metric_recomputes_from_the_trace_csv(compared):
     out, _ = compared
-    for r in json.loads((out / "summary.json").read_text()):
+    for r in read_summary(out):
         trace = read_trace_csv(out / "traces" / f"{r['controller']}__{r['scenario']}__{r['seed']}.csv")
         again = run_metrics(trace, episode_steps=r["config"]["env"]["n_steps_max"])
         for key, value in r["metrics"].items():
@@ -124,8 +125,7 @@ def test_tables_follow_the_thesis_layout_with_its_numbers(compared):
     g = next(a for a in res.aggregates if a["scenario"] == "nominal")
     mean, std, worst = (g[s]["e_pos_rms_deg"] for s in ("mean", "std", "worst"))
     assert f"{mean:.2f} ± {std:.2f} ({worst:.2f})" in row
-    with open(out / "summary.csv") as f:
-        rows = list(csv.DictReader(f))
+    rows = read_summary_csv(out)
     t51 = [r for r in rows if r["table"] == "Table 5.1"]
     assert [r["metric"] for r in t51] == [k for k, _, _ in C.ROWS]
     e = next(r for r in t51 if r["metric"] == "e_pos_rms_deg")
@@ -189,7 +189,7 @@ def test_an_interrupted_run_leaves_no_summary(tmp_path, monkeypatch):
     with pytest.raises(KeyboardInterrupt):
         _small(out, overwrite=True)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r"]
-    assert json.loads((out / "summary.json").read_text())[0]["scenario"] == "no-grf"
+    assert read_summary(out)[0]["scenario"] == "no-grf"
 
 
 def test_bad_arguments_fail_before_running(tmp_path):
@@ -330,7 +330,7 @@ def test_rails_reach_every_run_and_the_summary(tmp_path, capsys):
     rails_pa = {0: 101325.0, 1: (101325.0 + 200e5) / 2, 2: 200e5}
     assert [trace[f"pressures_{i}"][0] for i in range(4)] == pytest.approx([rails_pa[int(v)] for v in valves[:, 0]])
     assert "3 pressure rails" in (tmp_path / "r3" / "summary.md").read_text()
-    agg = json.loads((tmp_path / "r3" / "aggregate.json").read_text())
+    agg = read_aggregate(tmp_path / "r3")
     assert agg["settings"]["pressure_rails"] == 3
     assert "pressure rails" not in (_small(tmp_path / "r2").out / "summary.md").read_text()
     argv = [

@@ -2,11 +2,10 @@
 
 from __future__ import annotations
 
-import json
-
 import gait_variants as gv
 import numpy as np
 import pytest
+from compare_outputs import read_aggregate, read_summary
 
 from exo_harness.compare_gaits import OVER_GAITS, expand_gaits, over_gaits, plot_over_gaits, run_compare_gaits
 
@@ -30,8 +29,8 @@ def test_per_gait_folders_have_the_single_gait_layout(two_gaits):
         files = {p.name for p in (out / name).iterdir()}
         assert {"summary.md", "summary.csv", "summary.json", "aggregate.json", "traces"} <= files
         assert len(list((out / name / "traces").glob("*.csv"))) == 2  # 1 controller x 1 scenario x 2 seeds
-        assert json.loads((out / name / "summary.json").read_text())[0]["gait"] == name
-    doc = json.loads((out / "aggregate.json").read_text())
+        assert read_summary(out / name)[0]["gait"] == name
+    doc = read_aggregate(out)
     png = plot_over_gaits(
         doc["groups"],
         doc["over_gaits"],
@@ -45,7 +44,7 @@ def test_per_gait_folders_have_the_single_gait_layout(two_gaits):
 
 def test_over_gaits_is_the_mean_of_the_per_gait_means(two_gaits):
     out, _, slow = two_gaits
-    records = json.loads((out / "summary.json").read_text())
+    records = read_summary(out)
     assert len(records) == 4
     by_gait: dict[str, list[float]] = {}
     for r in records:
@@ -55,7 +54,7 @@ def test_over_gaits_is_the_mean_of_the_per_gait_means(two_gaits):
     steps = {r["gait"]: r["n_steps"] for r in records}
     assert steps[slow.stem] == pytest.approx(1.2 * steps["opensim_subject01"], abs=1)
     per_gait_means = [sum(v) / len(v) for v in by_gait.values()]
-    doc = json.loads((out / "aggregate.json").read_text())
+    doc = read_aggregate(out)
     pooled = {(g["controller"], g["scenario"]): g for g in doc["over_gaits"]}[("nearest-level", "nominal")]
     assert pooled["mean"]["e_pos_rms_deg"] == pytest.approx(sum(per_gait_means) / 2, rel=1e-12)
     assert pooled["worst"]["e_pos_rms_deg"] == pytest.approx(max(max(v) for v in by_gait.values()), rel=1e-12)

@@ -1,0 +1,397 @@
+"""One harness for both environments: the environment package stands alone, controllers come
+from the registry (entry points, ``module:attribute``), ``exo compare --env med-swing``."""
+
+from __future__ import annotations
+
+import ast
+import importlib.metadata
+import math
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+from compare_outputs import COMPARE_FILES, read_aggregate, read_summary, read_summary_csv
+
+from exo_harness import registry as R
+from exo_harness.cli import main
+from exo_harness.harness import make_specs
+from exo_harness.med_swing import MED_SCENARIOS, med_metrics
+from exo_harness.metrics import aggregate
+
+ROOT = Path(__file__).resolve().parents[1]
+HARNESS_SIDE = ("baselines", "agents", "exo_harness")
+
+
+# ------------------------------------------------------------------------------ controllers of a user
+class HalfTorque:
+    """An outside MedSwing controller: half the upper torque limit, all swing."""
+
+    envs = ("med-swing",)
+
+    def reset(self, seed, description):
+        assert description.env_id == "exo_env/MedSwing-v0"
+        self.u = 0.5 * float(description.action_space.high[0])
+
+    def act(self, obs):
+        return np.array([self.u], dtype=np.float32)
+
+
+class ConstantValves:
+    """An outside knee-exo controller: one fixed valve command (chambers A, B, C, D)."""
+
+    def reset(self, seed, description):
+        assert description.env_id == "exo_env/KneeExo-v0"
+        assert description.action_space.shape == (4,)
+
+    def act(self, obs):
+        return np.array([0, 1, 1, 0])
+
+
+def my_entries():
+    """What a user's package returns from its ``exo_harness.controllers`` entry point."""
+    return [{"name": "half-torque", "entry_point": f"{__name__}:HalfTorque", "envs": ["med-swing"]}]
+
+
+# ------------------------------------------------------------------------------ the import graph
+def _imported_modules(path: Path) -> list[tuple[int, str]]:
+    """Every module an ``import`` or ``from`` statement anywhere in the file names (also those
+    inside functions), and every constant string given to ``importlib.import_module``."""
+    tree = ast.parse(path.read_text(), filename=str(path))
+    out = []
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            out += [(node.lineno, a.name) for a in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+            out.append((node.lineno, node.module))
+        elif isinstance(node, ast.Call) and getattr(node.func, "attr", getattr(node.func, "id", "")) in (
+            "import_module",
+            "__import__",
+        ):
+            if node.args and isinstance(node.args[0], ast.Constant) and isinstance(node.args[0].value, str):
+                out.append((node.lineno, node.args[0].value))
+    return out
+
+
+def test_the_environment_package_imports_no_harness_and_no_controllers():
+    files = sorted((ROOT / "exo_env").rglob("*.py"))
+    assert len(files) > 40
+    arrows = [
+        f"{f.relative_to(ROOT)}:{line}: {mod}"
+        for f in files
+        for line, mod in _imported_modules(f)
+        if mod.partition(".")[0] in HARNESS_SIDE
+    ]
+    assert arrows == []
+
+
+def test_the_import_scan_sees_function_level_imports(tmp_path):
+    p = tmp_path / "m.py"
+    p.write_text("def f():\n    from baselines.registry import CONTROLLERS\n    import agents.ppo\n")
+    assert [m for _, m in _imported_modules(p)] == ["baselines.registry", "agents.ppo"]
+
+
+BLOCKED = """
+import sys
+for name in ("baselines", "agents", "exo_harness"):
+    sys.modules[name] = None  # any import of them raises ImportError
+import gymnasium as gym
+import numpy as np
+import exo_env
+from gymnasium.utils.env_checker import check_env
+ACTIONS = (("exo_env/KneeExo-v0", np.array([0, 1, 1, 0])), ("exo_env/MedSwing-v0", np.array([1.0], np.float32)))
+for env_id, action in ACTIONS:
+    env = gym.make(env_id)
+    check_env(env.unwrapped, skip_render_check=True)
+    obs, info = env.reset(seed=0)
+    for _ in range(5):
+        obs, r, term, trunc, info = env.step(action)
+        assert np.all(np.isfinite(obs)) and np.isfinite(r)
+    print(env_id, "ok")
+from exo_env.vector import KneeExoVectorEnv
+v = KneeExoVectorEnv(num_envs=2)
+v.reset(seed=0)
+v.step(np.zeros((2, 4), dtype=np.int64))
+print("vector ok")
+"""
+
+
+def test_both_environments_work_with_the_harness_and_controllers_absent():
+    res = subprocess.run([sys.executable, "-c", BLOCKED], capture_output=True, text=True, cwd=ROOT, timeout=600)
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert res.stdout.split("\n")[:3] == ["exo_env/KneeExo-v0 ok", "exo_env/MedSwing-v0 ok", "vector ok"]
+
+
+# ------------------------------------------------------------------------------ the registry
+LISTING = """
+import sys
+from exo_harness import registry as R
+names = {env: R.controller_names(env) for env in R.ENV_IDS}
+loaded = sorted(m for m in sys.modules if m.startswith(("baselines.", "agents.")))
+print(names)
+print(loaded)
+"""
+
+
+def test_listing_the_controllers_imports_none_of_them():
+    res = subprocess.run([sys.executable, "-c", LISTING], capture_output=True, text=True, cwd=ROOT, timeout=300)
+    assert res.returncode == 0, res.stderr[-3000:]
+    names_line, loaded_line = res.stdout.strip().split("\n")[-2:]
+    names = eval(names_line)  # noqa: S307 - our own subprocess's repr of a dict of lists
+    assert {"pd-fsa1", "pd-fsa2", "mpc-brute", "mpc-de", "mpc-long", "nearest-level"} <= set(names["knee-exo"])
+    assert {"zero", "max", "pd-swing", "parabolic", "mld-l0"} <= set(names["med-swing"])
+    # only the small registration modules: no controller implementation (mpc, pd_fsa, med.*)
+    assert set(eval(loaded_line)) <= {
+        "baselines.base",
+        "baselines.registry",
+        "baselines.med_registry",
+        "agents.registry",
+    }
+
+
+def test_med_registry_names_every_med_controller():
+    from baselines.med import MED_CONTROLLERS
+    from baselines.med_registry import MED_ENTRY_POINTS
+
+    assert set(MED_ENTRY_POINTS) == set(MED_CONTROLLERS)
+    for name, factory in MED_CONTROLLERS.items():
+        assert R.resolve(name, "med-swing") is factory
+
+
+def test_defaults_unknown_names_and_outside_controllers():
+    assert "nearest-level" not in R.default_controllers("knee-exo")  # on request only
+    assert "nearest-level" in R.controller_names("knee-exo")
+    with pytest.raises(ValueError, match="unknown controller 'zero' for 'knee-exo' .*registered for med-swing"):
+        R.resolve("zero", "knee-exo")
+    with pytest.raises(ValueError, match="unknown environment 'moon'"):
+        R.resolve("zero", "moon")
+    assert R.resolve(f"{__name__}:HalfTorque", "med-swing") is HalfTorque
+    with pytest.raises(ValueError, match="supports the environments \\['med-swing'\\], not 'knee-exo'"):
+        R.resolve(f"{__name__}:HalfTorque", "knee-exo")
+    with pytest.raises(ValueError, match="has no attribute 'Nope'"):
+        R.resolve(f"{__name__}:Nope", "med-swing")
+    with pytest.raises(ValueError, match="cannot import module 'no_such_pkg.mod'"):
+        R.resolve("no_such_pkg.mod:X", "med-swing")
+    with pytest.raises(ValueError, match="envs must be among"):
+        R.ControllerEntry("x", "a:b", ("mars",))
+
+
+def test_a_package_registers_through_its_entry_point(monkeypatch):
+    ep = importlib.metadata.EntryPoint("mypkg", f"{__name__}:my_entries", R.ENTRY_POINT_GROUP)
+    real = importlib.metadata.entry_points
+
+    def entry_points(group=None, **kw):
+        found = list(real(group=group, **kw)) if group else []
+        return found + [ep] if group == R.ENTRY_POINT_GROUP else real(group=group, **kw)
+
+    monkeypatch.setattr(R.importlib.metadata, "entry_points", entry_points)
+    R.reload()
+    try:
+        assert "half-torque" in R.default_controllers("med-swing")
+        assert R.resolve("half-torque", "med-swing") is HalfTorque
+        assert "half-torque" not in R.controller_names("knee-exo")
+    finally:
+        R.reload()
+
+
+# ------------------------------------------------------------------------------ scenarios, metrics
+def test_med_scenarios_expand_into_their_parameter_points():
+    specs = make_specs(["zero"], ["nominal", "reference-sweep", "slope", "disturbance-torque"], [3], env="med-swing")
+    assert len(specs) == 1 + 9 + 2 + 8
+    sweep = [s for s in specs if s.scenario.name == "reference-sweep"]
+    assert [s.env_kwargs()["z_ref"] for s in sweep] == pytest.approx(np.arange(0.5, 1.31, 0.1))
+    assert sweep[0].tag == "zero__reference-sweep__z_ref-0.50__3"
+    slopes = sorted(s.env_kwargs()["slope_rad"] for s in specs if s.scenario.name == "slope")
+    assert slopes == pytest.approx([-math.radians(3), math.radians(3)])
+    dist = [s.env_kwargs()["disturbance"] for s in specs if s.scenario.name == "disturbance-torque"]
+    assert {(d["segment"], d["amplitude"]) for d in dist} == {
+        (seg, a) for seg in ("swing_leg", "stance_leg") for a in (-50, -25, 25, 50)
+    }
+    assert all(d["onset_s"] == 0.0 and d["duration_s"] == 0.01 for d in dist)
+    with pytest.raises(ValueError, match="unknown scenario 'no-grf' for med-swing"):
+        make_specs(["zero"], ["no-grf"], [0], env="med-swing")
+    with pytest.raises(ValueError, match="n_cycles"):
+        make_specs(["zero"], ["nominal"], [0], env="med-swing", n_cycles=2)
+
+
+def test_mismatch_target_sits_at_the_plants_reach_fraction():
+    from exo_env.med.env import MedSwingEnv
+
+    (spec,) = make_specs(["zero"], ["mismatch-opensim"], [0], env="med-swing")
+    kw = spec.env_kwargs()
+    z_ref = kw["z_ref"]
+    env = MedSwingEnv(cgb="opensim_subject01_landing")  # the plant, under constant torques by hand
+    landings = []
+    for u in (0.0, 5.0):
+        env.reset(seed=0)
+        while True:
+            _, _, term, _, info = env.step(np.array([u], np.float32))
+            if term:
+                landings.append(info["z_hs"])
+                break
+    assert z_ref == pytest.approx(landings[0] + 0.553 * (landings[1] - landings[0]), abs=1e-12)
+    # the controllers are told the thesis's Table II model, not the plant
+    d = MedSwingEnv(**kw).describe()
+    assert d.cgb == MedSwingEnv().cgb and d.cgb != env.cgb
+
+
+def test_med_metrics_on_a_hand_made_trace():
+    # three steps of 10 ms at u = 2, 4, 0 N·m, heel strike at t_hs = 0.025 s, z_hs = 0.705 m
+    nan = math.nan
+    trace = {
+        "t": np.array([0.0, 0.01, 0.02, 0.025]),
+        "z": np.array([-0.5, -0.1, 0.4, 0.705]),
+        "z_ref": np.full(4, 0.7),
+        "torque": np.array([0.0, 2.0, 4.0, 0.0]),
+        "momentum_used": np.array([0.0, 0.02, 0.06, 0.06]),
+        "torque_sq_integral": np.array([0.0, 0.04, 0.2, 0.2]),
+        "med_work": np.array([0.0, 0.1, 0.3, 0.3]),
+        "z_hs": np.array([nan, nan, nan, 0.705]),
+        "t_hs": np.array([nan, nan, nan, 0.025]),
+        "decision_time_us": np.array([nan, 30.0, 10.0, 20.0]),
+        "decision_cpu_us": np.array([nan, 25.0, 9.0, 19.0]),
+    }
+    m = med_metrics(trace, z_uncontrolled=0.455)
+    assert m["error_m"] == pytest.approx(0.005) and m["abs_error_m"] == pytest.approx(0.005)
+    assert m["success"] == 1
+    assert m["reach_fraction"] == pytest.approx((0.705 - 0.455) / (0.7 - 0.455))
+    assert (m["t_hs_s"], m["momentum_nms"], m["torque_sq_integral_n2m2s"]) == (0.025, 0.06, 0.2)
+    assert (m["peak_torque_nm"], m["med_work_j"]) == (4.0, 0.3)
+    assert (m["decision_time_us_mean"], m["decision_time_us_max"], m["decision_time_us_first"]) == (20.0, 30.0, 30.0)
+    assert "cmg_min_abs_cos_gimbal" not in m
+    miss = med_metrics({**trace, "z_hs": trace["z_hs"] + 0.02}, z_uncontrolled=0.455)
+    assert miss["success"] == 0 and miss["error_m"] == pytest.approx(0.025)
+    fell = med_metrics({k: v for k, v in trace.items() if k not in ("z_hs", "t_hs")}, z_uncontrolled=None)
+    assert fell["success"] == 0 and fell["error_m"] is None and fell["reach_fraction"] is None
+    cmg = med_metrics(
+        {
+            **trace,
+            "gimbal_angle": np.array([0.0, 0.5, 1.0, 1.2]),
+            "momentum_remaining": np.array([4.0, 3.0, 2.0, 1.5]),
+            "action_clipped": np.array([0.0, 1.0, 0.0, 1.0]),
+        },
+        0.455,
+    )
+    assert cmg["cmg_min_abs_cos_gimbal"] == pytest.approx(math.cos(1.2))
+    assert cmg["cmg_momentum_remaining_nms"] == 1.5
+    assert cmg["cmg_saturation_fraction"] == pytest.approx(2 / 3)
+
+
+def test_worst_case_rules():
+    recs = [
+        {"controller": "c", "scenario": "s", "gait": "g", "metrics": {"success": s, "error_m": e, "reach_fraction": r}}
+        for s, e, r in ((1, 0.002, 0.9), (0, -0.03, 1.05), (1, 0.01, 0.7))
+    ]
+    (g,) = aggregate(
+        recs,
+        metrics=("success", "error_m", "reach_fraction"),
+        worst_rule={"success": "min", "error_m": "absmax", "reach_fraction": "absdev1"},
+    )
+    assert g["mean"]["success"] == pytest.approx(2 / 3)  # the success rate
+    assert (g["worst"]["success"], g["worst"]["error_m"], g["worst"]["reach_fraction"]) == (0.0, -0.03, 0.7)
+    with pytest.raises(ValueError, match="unknown worst-case rule"):
+        aggregate(recs, metrics=("success",), worst_rule={"success": "median"})
+
+
+def test_every_med_scenario_builds_its_environment():
+    from exo_env.med.env import MedSwingEnv
+
+    assert {"nominal", "reference-sweep", "mismatch-opensim", "mismatch-random", "noise", "slope", "cmg"} <= set(
+        MED_SCENARIOS
+    )
+    assert {"disturbance-torque", "disturbance-push", "gait"} <= set(MED_SCENARIOS)
+    for spec in make_specs(["zero"], list(MED_SCENARIOS), [0], env="med-swing"):
+        env = MedSwingEnv(**spec.env_kwargs())
+        obs, _ = env.reset(seed=0)
+        assert np.all(np.isfinite(obs))
+
+
+# ------------------------------------------------------------------------------ exo compare end to end
+@pytest.fixture(scope="module")
+def med_quick(tmp_path_factory):
+    out = tmp_path_factory.mktemp("med") / "cmp"
+    argv = ["compare", "--env", "med-swing", "--controllers", "zero", "max", "--quick", "--jobs", "1"]
+    assert main(argv + ["--out", str(out)]) == 0
+    return out
+
+
+def test_med_compare_writes_the_knee_exo_layout(med_quick):
+    out = med_quick
+    assert {p.name for p in out.iterdir()} == COMPARE_FILES
+    records = read_summary(out)
+    n_points = sum(max(1, len(s.points)) for s in MED_SCENARIOS.values())
+    assert len(records) == 2 * n_points
+    assert sorted(p.name for p in (out / "traces").iterdir()) == sorted(
+        f"{r['controller']}__{r['scenario']}__{r['label'] + '__' if r.get('label') else ''}0.csv" for r in records
+    )
+    figs = {p.name for p in (out / "figures").iterdir()}
+    assert {"compare__metrics.png", "compare__nominal.png", "zero__nominal__0__swing.png"} <= figs
+    agg = read_aggregate(out)
+    assert agg["settings"]["env"] == "med-swing" and agg["units"]["abs_error_m"] == "m"
+    rows = read_summary_csv(out)
+    assert {r["scenario"] for r in rows} == set(MED_SCENARIOS)
+    assert "success" in {r["metric"] for r in rows}
+    md = (out / "summary.md").read_text()
+    assert "MedSwing-v0" in md and "## Scenario `reference-sweep`" in md
+
+
+def test_med_compare_numbers(med_quick):
+    by = {(r["controller"], r["scenario"], r.get("label", "")): r for r in read_summary(med_quick)}
+    zero, top = by[("zero", "nominal", "")]["metrics"], by[("max", "nominal", "")]["metrics"]
+    # the thesis's constant-torque baselines (H5, H6) within ±2 mm
+    assert abs(zero["z_hs_m"] - 0.4535) <= 2e-3 and abs(top["z_hs_m"] - 1.3695) <= 2e-3
+    assert zero["momentum_nms"] == 0.0 and zero["reach_fraction"] == 0.0 and zero["success"] == 0
+    # u ≡ 5 N·m until heel strike: ∫u dt = 5 t_hs and ∫u² dt = 25 t_hs (to the event-located step)
+    assert top["momentum_nms"] == pytest.approx(5.0 * top["t_hs_s"], rel=1e-6)
+    assert top["torque_sq_integral_n2m2s"] == pytest.approx(25.0 * top["t_hs_s"], rel=1e-6)
+    assert top["peak_torque_nm"] == 5.0 and top["z_hs_uncontrolled_m"] == zero["z_hs_m"]
+    # mismatch-opensim: z_ref at 55.3 % of the plant's reach, so the constant torques bracket it
+    mz, mm = by[("zero", "mismatch-opensim", "")], by[("max", "mismatch-opensim", "")]
+    z_ref = mz["config"]["env"]["z_ref"]
+    assert mz["metrics"]["z_hs_m"] < z_ref < mm["metrics"]["z_hs_m"]
+    assert (z_ref - mz["metrics"]["z_hs_m"]) / (mm["metrics"]["z_hs_m"] - mz["metrics"]["z_hs_m"]) == pytest.approx(
+        0.553
+    )
+    assert mm["metrics"]["reach_fraction"] == pytest.approx(1 / 0.553)
+    cmg = by[("max", "cmg", "")]["metrics"]
+    assert 0.0 <= cmg["cmg_min_abs_cos_gimbal"] <= 1.0 and 0.0 <= cmg["cmg_saturation_fraction"] <= 1.0
+    groups = {(g["controller"], g["scenario"]): g for g in read_aggregate(med_quick)["groups"]}
+    assert groups[("max", "reference-sweep")]["n_runs"] == 9
+    # the max-torque landing hits no reference of the sweep within 1 cm: a success rate of 0
+    assert groups[("max", "reference-sweep")]["mean"]["success"] == 0.0
+
+
+def test_an_outside_controller_runs_through_exo_compare(tmp_path, capsys):
+    out = tmp_path / "mine"
+    name = f"{__name__}:HalfTorque"
+    argv = ["compare", "--env", "med-swing", "--controllers", name, "zero", "--scenarios", "nominal"]
+    assert main(argv + ["--seeds", "2", "--no-figures", "--jobs", "1", "--out", str(out)]) == 0
+    records = read_summary(out)
+    assert [r["controller"] for r in records] == [name, name, "zero", "zero"]
+    mine = records[0]["metrics"]
+    assert mine["peak_torque_nm"] == 2.5 and mine["momentum_nms"] == pytest.approx(2.5 * mine["t_hs_s"], rel=1e-6)
+    assert records[0]["metrics"]["z_hs_m"] > records[2]["metrics"]["z_hs_m"]  # torque lengthens the step
+    assert (out / "traces" / f"{__name__}.HalfTorque__nominal__0.csv").is_file()
+
+
+def test_an_outside_knee_exo_controller_in_a_fresh_process(tmp_path):
+    out = tmp_path / "knee"
+    code = (
+        "import sys; from exo_harness.cli import main; sys.exit(main(['compare', '--controllers', "
+        f"'{__name__}:ConstantValves', '--scenarios', 'no-grf', '--seeds', '1', '--no-figures', '--jobs', '1', "
+        f"'--out', {str(out)!r}]))"
+    )
+    res = subprocess.run(
+        [sys.executable, "-c", code], capture_output=True, text=True, cwd=Path(__file__).parent, timeout=600
+    )
+    assert res.returncode == 0, res.stderr[-3000:]
+    (rec,) = read_summary(out)
+    assert rec["controller"] == f"{__name__}:ConstantValves" and rec["scenario"] == "no-grf"
+    assert rec["metrics"]["n_force_switches"] == 0  # one valve command for the whole cycle
+
+
+def test_knee_only_options_are_refused_for_med(tmp_path, capsys):
+    argv = ["compare", "--env", "med-swing", "--rails", "3", "--out", str(tmp_path / "x")]
+    assert main(argv) == 2
+    assert "--rails: knee-exo option(s), not for --env med-swing" in capsys.readouterr().err
