@@ -1,5 +1,5 @@
 # Two commands for a fresh machine:
-#   make demo   sets up .venv and compares every controller on the embedded gait (results/demo/)
+#   make demo   sets up .venv and compares every controller of both environments (results/demo/, results/demo-med/)
 #   make test   sets up .venv (with the test extras), lints (ruff check + format check) and runs the test suite
 # TORCH selects the PyTorch build the test extras use (stable-baselines3 needs it); on a
 # CPU-only machine a CPU wheel is much smaller than the default one.
@@ -26,6 +26,7 @@ $(VENV)/.installed-test: $(BIN)/python pyproject.toml setup.py
 
 demo: $(VENV)/.installed-base
 	$(BIN)/exo compare --quick --out results/demo --overwrite
+	$(BIN)/exo compare --env med-swing --quick --out results/demo-med --overwrite
 
 test: $(VENV)/.installed-test lint
 	$(BIN)/python -m pytest
