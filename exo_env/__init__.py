@@ -1,4 +1,5 @@
-"""exo_env: a simulation benchmark for the control of a digital-hydraulic knee exoskeleton."""
+"""exo_env: the environments of a benchmark for the control of wearable robots, and their tools:
+KneeExo-v0 (a digital-hydraulic knee exoskeleton) and MedSwing-v0 (a MED-actuated prosthetic swing)."""
 
 from __future__ import annotations
 

@@ -327,3 +327,25 @@ def test_sb3_vector_env_and_a_short_ppo_run():
     obs, rewards, _, _ = venv.step(action)
     assert np.all(np.isfinite(obs)) and np.all(np.isfinite(rewards))
     venv.close()
+
+
+def test_model_cgb_changes_the_description_not_the_plant():
+    plant = MedSwingEnv(cgb="opensim_subject01_landing")
+    mismatched = MedSwingEnv(cgb="opensim_subject01_landing", model_cgb="kreuk2021_table2")
+    nominal = MedSwingEnv()
+    landings = [_episode(e, 0.0)[2][-1]["z_hs"] for e in (plant, mismatched, nominal)]
+    assert landings[0] == landings[1]  # the same plant, bit for bit
+    assert abs(landings[0] - landings[2]) > 0.05  # and a different one from Table II's
+    assert mismatched.describe().cgb == nominal.cgb and plant.describe().cgb == plant.cgb
+    with pytest.raises(Exception, match="no_such_fit"):
+        MedSwingEnv(model_cgb="no_such_fit")
+
+
+def test_the_description_names_the_environment_and_its_action_space():
+    d = MedSwingEnv(actuator="cmg").describe()
+    assert d.env_id == "exo_env/MedSwing-v0" and d.plant == "cgb"
+    assert d.action_space == MedSwingEnv(actuator="cmg").action_space and d.action_space.shape == (1,)
+    from exo_env.env import KneeExoEnv
+
+    k = KneeExoEnv()
+    assert k.describe().env_id == "exo_env/KneeExo-v0" and k.describe().action_space == k.action_space
