@@ -49,6 +49,7 @@ def _command_line(argv0: str = "exo") -> str:
 def _cmd_compare(args: argparse.Namespace) -> int:
     from exo_env.compare import DEFAULT_SEEDS, QUICK, run_compare
     from exo_env.harness import THESIS_SCENARIOS, RunError, registered_controllers
+    from exo_env.ray_backend import BackendUnavailableError, backend_runtime
 
     seeds = args.seeds if args.seeds is not None else (QUICK["seeds"] if args.quick else DEFAULT_SEEDS)
     controllers = _names(args.controllers) or registered_controllers()
@@ -114,7 +115,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         flush=True,
     )
     try:
-        with _terminate_cleanly():
+        with _terminate_cleanly(), backend_runtime(args.backend, args.ray_address):
             if gaits:
                 from exo_env.compare_gaits import run_compare_gaits
 
@@ -132,6 +133,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
                     figure_scenarios=figure_scenarios,
                     command=_command_line(),
                     controller_params=controller_params,
+                    backend=args.backend,
                 )
             else:
                 res = run_compare(
@@ -150,8 +152,9 @@ def _cmd_compare(args: argparse.Namespace) -> int:
                     controller_params=controller_params,
                     oracle=args.oracle,
                     rails=args.rails,
+                    backend=args.backend,
                 )
-    except RunError as exc:
+    except (RunError, BackendUnavailableError) as exc:
         print(f"exo compare: {exc}", file=sys.stderr)
         return 2
     except ValueError as exc:
@@ -243,11 +246,12 @@ def _cmd_oracle(args: argparse.Namespace) -> int:
 
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from exo_env.harness import RunError
+    from exo_env.ray_backend import BackendUnavailableError, backend_runtime
     from exo_env.sweep import run_sweep
 
     seeds = args.seeds if args.seeds is not None else (1 if args.quick else 3)
     try:
-        with _terminate_cleanly():
+        with _terminate_cleanly(), backend_runtime(args.backend, args.ray_address):
             res = run_sweep(
                 args.out,
                 studies=_names(args.studies),
@@ -257,8 +261,9 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
                 overwrite=args.overwrite,
                 quick=args.quick,
                 command=_command_line(),
+                backend=args.backend,
             )
-    except RunError as exc:
+    except (RunError, BackendUnavailableError) as exc:
         print(f"exo sweep: {exc}", file=sys.stderr)
         return 2
     print(
@@ -271,6 +276,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 def add_subcommands(subparsers: argparse._SubParsersAction) -> None:
     """Register ``exo compare`` and ``exo sweep``."""
     from exo_env.harness import SCENARIOS, THESIS_SCENARIOS
+    from exo_env.ray_backend import add_backend_arguments
     from exo_env.sweep import STUDY_NAMES
 
     c = subparsers.add_parser(
@@ -311,7 +317,13 @@ def add_subcommands(subparsers: argparse._SubParsersAction) -> None:
     c.add_argument(
         "--rails", type=int, default=None, help="pressure rails of every run (default: the configuration's, 2)"
     )
-    c.add_argument("--jobs", type=int, default=None, help="worker processes (default: the CPU count)")
+    c.add_argument(
+        "--jobs",
+        type=int,
+        default=None,
+        help="worker processes (default: the CPU count; --backend ray: runs at a time, default: all the runtime takes)",
+    )
+    add_backend_arguments(c)
     c.add_argument(
         "--policy",
         default=None,
@@ -396,7 +408,13 @@ def add_subcommands(subparsers: argparse._SubParsersAction) -> None:
     )
     s.add_argument("--seeds", type=int, default=None, help="number of seeds, 0 … N-1 (default 3; --quick: 1)")
     s.add_argument("--gait", default=DEFAULT_GAIT, help="shipped gait name or path to a gait CSV")
-    s.add_argument("--jobs", type=int, default=None, help="worker processes (default: the CPU count)")
+    s.add_argument(
+        "--jobs",
+        type=int,
+        default=None,
+        help="worker processes (default: the CPU count; --backend ray: runs at a time, default: all the runtime takes)",
+    )
+    add_backend_arguments(s)
     s.add_argument("--quick", action="store_true", help="three points per study, one seed")
     s.add_argument("--out", required=True, help="output directory")
     s.add_argument("--overwrite", action="store_true", help="replace a non-empty output directory")

@@ -201,6 +201,7 @@ def run_compare(
     controller_params: Mapping[str, Mapping[str, Any]] | None = None,
     oracle: str | Path | None = None,
     rails: int | None = None,
+    backend: str = "local",
 ) -> CompareResult:
     """Run ``controllers`` (default: every registered one) × ``scenarios`` (default: the
     thesis's) × ``seeds`` (an int N means seeds 0 … N-1) on ``gait`` and write ``out``.
@@ -214,6 +215,8 @@ def run_compare(
     achievable front is shown beside the controllers in ``summary.md`` (labelled as an oracle).
     ``rails``: the number of pressure rails of every run (``KneeExoEnv(pressure_rails=...)``;
     default: the configuration's); controllers build their force levels from the description.
+    ``backend``: where the runs execute, "local" (worker processes) or "ray"
+    (:mod:`exo_env.ray_backend`); the results are the same.
     """
     t0 = time.perf_counter()
     out = Path(out)
@@ -258,7 +261,7 @@ def run_compare(
         def save_trace(outcome: RunOutcome) -> None:
             write_trace(staging / "traces" / f"{outcome.spec.tag}.csv", outcome.trace)
 
-        outcomes = run_many(specs, jobs=jobs, progress=progress, on_result=save_trace)
+        outcomes = run_many(specs, jobs=jobs, progress=progress, on_result=save_trace, backend=backend)
         settings = {
             "controllers": controllers,
             "scenarios": scenarios,

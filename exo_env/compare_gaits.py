@@ -160,6 +160,7 @@ def run_compare_gaits(
     progress: Callable[..., None] | None = print_progress,
     command: str = "",
     controller_params: Mapping[str, Mapping[str, Any]] | None = None,
+    backend: str = "local",
 ) -> C.CompareResult:
     """:func:`exo_env.compare.run_compare` on every gait of ``gaits`` (see :func:`expand_gaits`),
     in one process pool; the layout of the module docstring. One gait: the single-gait layout."""
@@ -181,6 +182,7 @@ def run_compare_gaits(
             progress=progress,
             command=command,
             controller_params=controller_params,
+            backend=backend,
         )
     t0 = time.perf_counter()
     out = Path(out)
@@ -213,7 +215,7 @@ def run_compare_gaits(
         def save_trace(outcome: RunOutcome) -> None:
             C.write_trace(staging / folder_of[outcome.spec.gait] / "traces" / f"{outcome.spec.tag}.csv", outcome.trace)
 
-        outcomes = run_many(specs, jobs=jobs, progress=progress, on_result=save_trace)
+        outcomes = run_many(specs, jobs=jobs, progress=progress, on_result=save_trace, backend=backend)
         per_gait: list[dict[str, Any]] = []
         settings_of: dict[str, dict[str, Any]] = {}
         for g, name, label in zip(gaits, names, contact_labels):

@@ -448,6 +448,7 @@ def run_many(
     progress: ProgressFn | None = None,
     on_result: Callable[[RunOutcome], None] | None = None,
     mp_context: str | None = None,
+    backend: str = "local",
 ) -> list[RunOutcome]:
     """Run every spec; ``jobs`` worker processes (default: the CPU count; 1 = in this process).
 
@@ -457,10 +458,16 @@ def run_many(
     ``mp_context``: the multiprocessing start method (default: the platform's, but "spawn" once
     torch is loaded here: its thread pools do not survive a fork). With "spawn" a script that
     calls this must guard its entry point with ``if __name__ == "__main__":``.
+    ``backend``: "local" (processes of this machine) or "ray" (Ray tasks, :mod:`exo_env.ray_backend`;
+    ``jobs`` = at most that many runs at a time, default: as many as the Ray runtime schedules).
     """
+    from exo_env.ray_backend import check_backend
+
+    check_backend(backend)  # before anything runs: an unknown backend, or Ray not installed
     specs = list(specs)
     if not specs:
         return []
+    ray_jobs = None if jobs is None else int(jobs)
     jobs = default_jobs() if jobs is None else int(jobs)
     if jobs < 1:
         raise ValueError(f"jobs must be >= 1, got {jobs}")
@@ -474,6 +481,12 @@ def run_many(
             on_result(outcome)
         if progress is not None:
             progress(done, len(specs), outcome, time.perf_counter() - t0)
+
+    if backend == "ray":
+        from exo_env.ray_backend import run_on_ray
+
+        run_on_ray(run_one, specs, ray_jobs, finished)
+        return results  # type: ignore[return-value]
 
     if jobs == 1 or len(specs) == 1:
         for i, spec in enumerate(specs):

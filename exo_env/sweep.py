@@ -410,9 +410,12 @@ def run_sweep(
     quick: bool = False,
     progress: Callable[..., None] | None = print_progress,
     command: str = "",
+    backend: str = "local",
 ) -> SweepResult:
     """Run ``studies`` (default: all) for ``seeds`` (an int N: seeds 0 … N-1) and write
-    ``out/STUDY.csv``, ``out/STUDY.png`` and ``out/sweep.json`` (atomically, as ``exo compare``)."""
+    ``out/STUDY.csv``, ``out/STUDY.png`` and ``out/sweep.json`` (atomically, as ``exo compare``).
+    ``backend``: "local" or "ray" (:mod:`exo_env.ray_backend`); the timing studies run one at a
+    time there too."""
     t0 = time.perf_counter()
     out = Path(out)
     table = build_studies(quick)
@@ -434,7 +437,7 @@ def run_sweep(
                     f"study {name} (thesis Fig. {study.figures}, scenario {study.scenario}): {study.title}", flush=True
                 )
             specs = study_specs(study, seeds, str(gait))
-            outcomes = run_many(specs, jobs=1 if study.timing else jobs, progress=progress)
+            outcomes = run_many(specs, jobs=1 if study.timing else jobs, progress=progress, backend=backend)
             results[name] = outcomes
             header, rows = study_rows(study, outcomes)
             write_csv_atomic(staging / f"{name}.csv", header, rows)
