@@ -33,7 +33,7 @@ from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
 BACKENDS: tuple[str, ...] = ("local", "ray")
-INSTALL_HINT = "pip install 'exo-env[ray]' (or pip install 'ray>=2.9')"
+INSTALL_HINT = "pip install 'exo-env[ray]'"
 POLL_S = 0.2  # ray.wait timeout [s]: the calling process handles Ctrl-C at least this often
 
 
@@ -55,7 +55,8 @@ def require_ray() -> Any:
         import ray
     except ImportError as exc:
         raise BackendUnavailableError(
-            f"the Ray backend needs the 'ray' package ({exc.msg}); install it with {INSTALL_HINT}"
+            f"the Ray backend needs the 'ray' package ({exc.msg}); install it with {INSTALL_HINT} "
+            "(in a source checkout: pip install '.[ray]')"
         ) from None
     return ray
 
@@ -160,18 +161,19 @@ def run_on_ray(
             raise
 
 
-def cancel(ray: Any, refs: Sequence[Any], timeout_s: float = 5.0) -> None:
-    """Cancel the tasks of ``refs`` (a queued task is dropped, the worker of a running one is
-    ended: a polite cancel only reaches Python between two bytecodes, not inside a solver's or a
-    compiled loop's call) and wait up to ``timeout_s`` for them to stop, so that the runtime is
-    idle when the command returns."""
-    for ref in refs:
-        with contextlib.suppress(Exception):
-            ray.cancel(ref, force=True)
-    deadline = time.monotonic() + timeout_s
+def cancel(ray: Any, refs: Sequence[Any], timeout_s: float = 10.0) -> None:
+    """Cancel the tasks of ``refs`` and wait up to ``timeout_s`` for them to stop, so that the
+    runtime is idle when the command returns. A queued task is dropped; the worker of a running
+    one is ended (a polite cancel reaches Python only between two bytecodes, not inside a solver's
+    or a compiled loop's call). A cancel that arrives while Ray is handing a task to a worker can
+    be lost, so the tasks still unfinished are cancelled again at every poll."""
     left = list(refs)
+    deadline = time.monotonic() + timeout_s
     with contextlib.suppress(Exception):
         while left and time.monotonic() < deadline:
+            for ref in left:
+                with contextlib.suppress(Exception):
+                    ray.cancel(ref, force=True)
             _, left = ray.wait(left, num_returns=len(left), timeout=POLL_S)
 
 
@@ -184,7 +186,7 @@ def add_backend_arguments(parser: Any) -> None:
         default="local",
         help="where the runs execute: 'local' = worker processes of this machine (default); 'ray' = Ray tasks "
         f"on a new local Ray runtime or on the cluster of --ray-address (needs {INSTALL_HINT}; every node needs "
-        "this package installed). The results are the same, only the timings differ",
+        "this package installed). The results are the same, only the wall-clock timings differ",
     )
     parser.add_argument(
         "--ray-address",

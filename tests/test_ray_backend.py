@@ -16,6 +16,7 @@ import pytest
 
 from exo_env import cli
 from exo_env import sweep as SW
+from exo_env.compare_gaits import run_compare_gaits
 from exo_env.harness import RunError, make_specs, run_many
 from exo_env.ray_backend import BackendUnavailableError, run_on_ray
 
@@ -94,6 +95,19 @@ def test_compare_on_ray_writes_the_local_summary(ray_runtime, tmp_path, capsys):
     # the tables: equal but for the rows of the decision times
     ta, tb = ([r for r in _csv_rows(d / "summary.csv") if r["metric"] not in TIMING_METRICS] for d in (local, remote))
     assert ta == tb and len(ta) > 10
+
+
+def test_compare_over_gaits_on_ray_writes_the_local_summaries(ray_runtime, tmp_path):
+    import gait_variants as gv
+
+    slow = gv.write(gv.time_scaled(1.2), tmp_path, meta={"contact_params": "opensim_subject01"})
+    kw = dict(controllers=["nearest-level"], scenarios=["nominal"], seeds=1, figures=False, progress=None)
+    gaits = ["opensim_subject01", str(slow)]
+    run_compare_gaits(tmp_path / "local", gaits, jobs=1, **kw)
+    run_compare_gaits(tmp_path / "ray", gaits, backend="ray", **kw)
+    for gait in ("opensim_subject01", slow.stem):
+        a, b = (json.loads((tmp_path / d / gait / "summary.json").read_text()) for d in ("local", "ray"))
+        assert [_without_timings(r) for r in b] == [_without_timings(r) for r in a] and a[0]["gait"] == gait
 
 
 # ------------------------------------------------------------------------------ exo sweep
@@ -217,3 +231,19 @@ def test_without_ray_the_backend_fails_in_one_line_saying_how_to_install_it(tmp_
     # --ray-address belongs to the Ray backend
     assert cli.main(COMPARE + ["--ray-address", "auto", "--out", str(tmp_path / "x")]) == 2
     assert "--ray-address is for --backend ray" in capsys.readouterr().err
+
+
+def test_the_backend_options_are_on_both_commands_and_local_is_the_default(capsys):
+    parser = cli.build_parser()
+    for command in ("compare", "sweep"):
+        args = parser.parse_args([command, "--out", "x"])
+        assert args.backend == "local" and args.ray_address is None
+        args = parser.parse_args([command, "--backend", "ray", "--ray-address", "auto", "--out", "x"])
+        assert args.backend == "ray" and args.ray_address == "auto"
+        with pytest.raises(SystemExit):
+            parser.parse_args([command, "--backend", "dask", "--out", "x"])
+        assert "invalid choice: 'dask'" in capsys.readouterr().err
+        with pytest.raises(SystemExit):
+            parser.parse_args([command, "--help"])
+        text = " ".join(capsys.readouterr().out.split())
+        assert "--backend {local,ray}" in text and "--ray-address ADDRESS" in text and "exo-env[ray]" in text
