@@ -87,7 +87,10 @@ def ray_runtime(address: str | None = None, num_cpus: int | None = None) -> Iter
             kwargs["num_cpus"] = int(num_cpus)
     main = threading.current_thread() is threading.main_thread()
     sigterm = signal.getsignal(signal.SIGTERM) if main else None
-    ray.init(**kwargs)
+    try:
+        ray.init(**kwargs)
+    except ConnectionError as exc:  # no cluster there: one line naming the address
+        raise ConnectionError(f"Ray address {address!r}: {exc}") from None
     try:
         if main:
             signal.signal(signal.SIGTERM, sigterm)
