@@ -226,6 +226,7 @@ def run_compare(
     oracle: str | Path | None = None,
     rails: int | None = None,
     env: str = "knee-exo",
+    backend: str = "local",
 ) -> CompareResult:
     """Run ``controllers`` (default: every one registered for ``env``) × ``scenarios`` (default:
     the environment's; for the knee exoskeleton the thesis's) × ``seeds`` (an int N means seeds
@@ -241,6 +242,8 @@ def run_compare(
     ``rails``: the number of pressure rails of every run (``KneeExoEnv(pressure_rails=...)``;
     default: the configuration's); controllers build their force levels from the description.
     ``contact``, ``rails``, ``oracle`` and ``n_cycles`` are knee-exo options.
+    ``backend``: where the runs execute, "local" (worker processes) or "ray"
+    (:mod:`exo_harness.ray_backend`); the results are the same.
     """
     t0 = time.perf_counter()
     out = Path(out)
@@ -284,7 +287,7 @@ def run_compare(
         def save_trace(outcome: RunOutcome) -> None:
             write_trace(staging / "traces" / f"{outcome.spec.tag}.csv", outcome.trace)
 
-        outcomes = run_many(specs, jobs=jobs, progress=progress, on_result=save_trace)
+        outcomes = run_many(specs, jobs=jobs, progress=progress, on_result=save_trace, backend=backend)
         settings = {
             **({} if env == "knee-exo" else {"env": env}),
             "controllers": controllers,
