@@ -14,8 +14,8 @@ import types
 
 import pytest
 
-from exo_env import cli
-from exo_env import sweep as SW
+from exo_harness import cli
+from exo_harness import sweep as SW
 from exo_harness.compare_gaits import run_compare_gaits
 from exo_harness.harness import RunError, make_specs, run_many
 from exo_harness.ray_backend import BackendUnavailableError, run_on_ray
@@ -37,7 +37,7 @@ TIMING_TRACE_COLUMNS = ("decision_time_us", "decision_cpu_us")  # per-step decis
 def ray_runtime():
     import ray  # part of the test extra (pip install -e '.[test]'): these tests run wherever the suite runs
 
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, configure_logging=False)
+    ray.init(address="local", num_cpus=2, include_dashboard=False, log_to_driver=False, configure_logging=False)
     yield ray
     ray.shutdown()
 
