@@ -69,6 +69,10 @@ def _cmd_bench(args: argparse.Namespace) -> int:
 
         argv = ["--envs", str(args.envs), "--steps", str(args.steps), "--rounds", str(args.rounds)]
         return bench_train_main(argv + (["--json", args.json] if args.json else []))
+    elif args.what == "mpc" and args.env == "med-swing":
+        from baselines.med.bench_med import main as bench_med_mpc
+
+        return bench_med_mpc(["--repeats", str(args.repeats)])
     elif args.what == "mpc":
         from baselines.bench_mpc import bench_mpc
 
@@ -211,7 +215,8 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--instances", type=int, default=100, help="env: instances for the memory figure")
     b.add_argument("--envs", type=int, default=16, help="train: sub-environments of the vectorised env")
     b.add_argument("--json", help="also write the figures to this JSON file")
-    b.add_argument("--env", default="knee-exo", choices=["knee-exo", "med-swing"], help="env: which environment")
+    b.add_argument("--env", default="knee-exo", choices=["knee-exo", "med-swing"], help="env, mpc: which environment")
+    b.add_argument("--repeats", type=int, default=20, help="mpc --env med-swing: timed calls per controller")
     b.add_argument(
         "--rollout-steps", type=int, default=100_000, help="env --env med-swing: random steps per non-finite check"
     )
