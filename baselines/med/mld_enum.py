@@ -14,9 +14,13 @@ C x(j + 1), affine in u_0..u_j; what remains is a convex QP per pattern:
 with s = θ1 + θ2, 0 ≤ u ≤ 5 N·m and the MLD's state bounds (|θ| ≤ π/2 up to the output,
 |θ̇| ≤ 100 rad/s while x_p = 1). Patterns whose constraints are infeasible over the input box
 (interval bounds a_k + Σ min(g_ki u_min, g_ki u_max) …) are skipped without a QP; rows that hold
-over the whole box are dropped. Patterns are visited in the order of a cheap lower bound of their
-QP, and the search stops when the bound reaches the best cost found (branch and bound, one
-level). The thesis logic's decomposition assumes θ1 crosses c at most once along the optimal
+over the whole box are dropped. The search is a one-level branch and bound in two phases: first,
+per switch step j, the QP without the logic rows (a relaxation of all of j's patterns; its
+optimum is j's when it satisfies one of them, which gives an incumbent early); then the patterns
+of the steps whose relaxation beats the incumbent, each skipped when a lower bound reaches it:
+the interval/ridge bound, or the closed-form minimum of J1 under one logic row alone
+(:class:`_RowBounds`). Every bound is a relaxation, so the optimum is the same as solving every
+pattern. The thesis logic's decomposition assumes θ1 crosses c at most once along the optimal
 prediction; :attr:`MldSolution.monotone` reports whether θ1 rose monotonically on it (the SCIP
 backend is the check when it does not).
 
@@ -61,6 +65,25 @@ class _Quantities:
         self.vmin = self.a.T + np.minimum(gl, gh).sum(axis=2)  # (5, N+1)
         self.vmax = self.a.T + np.maximum(gl, gh).sum(axis=2)
         self.gnorm = np.linalg.norm(self.g, axis=2)  # (5, N+1)
+        self._bands: dict[tuple[int, float, float], tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = {}
+
+    def band(self, quantity: int, lo: float, hi: float) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """For the rows lo ≤ quantity(k) ≤ hi, k = 0..N, computed once per band and problem (the
+        patterns share a handful of bands): the running count of steps infeasible over the input
+        box (a range's test is one subtraction); the mask of steps not implied by the box; the
+        least input norm r_k for which a + g·u can meet the row, (a − hi)/|g| or (lo − a)/|g|
+        (a ball of radius r < r_k misses it), and its running maximum (ranges from k = 0)."""
+        key = (quantity, lo, hi)
+        band = self._bands.get(key)
+        if band is None:
+            vmin, vmax = self.vmin[quantity], self.vmax[quantity]
+            bad = np.concatenate(([0], np.cumsum((vmin > hi) | (vmax < lo))))
+            a, gn = self.a[:, quantity], self.gnorm[quantity]
+            with np.errstate(divide="ignore", invalid="ignore"):
+                r_need = np.maximum((a - hi) / gn, (lo - a) / gn)
+            r_need = np.where(gn > 0.0, r_need, np.where((a > hi) | (a < lo), np.inf, -np.inf))
+            band = self._bands[key] = (bad, (vmin < lo) | (vmax > hi), r_need, np.maximum.accumulate(r_need))
+        return band
 
 
 class _Rows:
@@ -73,22 +96,20 @@ class _Rows:
         self.parts: list[tuple[int, np.ndarray, float, float]] = []
         self.feasible = True
 
-    def add(self, quantity: int, ks: np.ndarray, lo: float, hi: float) -> None:
-        """Rows lo ≤ quantity(k) ≤ hi for the steps ``ks``."""
-        if not self.feasible or len(ks) == 0:
+    def add(self, quantity: int, k0: int, k1: int, lo: float, hi: float) -> None:
+        """Rows lo ≤ quantity(k) ≤ hi for the steps k0 ≤ k < k1."""
+        if not self.feasible or k1 <= k0:
             return
-        vmin, vmax = self.q.vmin[quantity, ks], self.q.vmax[quantity, ks]
-        if self.radius < np.inf:
-            a, reach = self.q.a[ks, quantity], self.radius * self.q.gnorm[quantity, ks]
-            if np.any(a - reach > hi) or np.any(a + reach < lo):
-                self.feasible = False
-                return
-        if np.any(vmin > hi) or np.any(vmax < lo):
+        bad, need, r_need, r_need_max = self.q.band(quantity, lo, hi)
+        if self.radius < np.inf and self.radius < (r_need_max[k1 - 1] if k0 == 0 else r_need[k0:k1].max()):
             self.feasible = False
             return
-        keep = ks[(vmin < lo) | (vmax > hi)]
+        if bad[k1] != bad[k0]:
+            self.feasible = False
+            return
+        keep = np.flatnonzero(need[k0:k1])
         if len(keep):
-            self.parts.append((quantity, keep, lo, hi))
+            self.parts.append((quantity, keep + k0, lo, hi))
 
     def matrices(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(A, lo, hi) of the non-redundant rows, constants moved to the bounds."""
@@ -149,28 +170,76 @@ def patterns(p: MldProblem) -> list[tuple[int, int | None]]:
     return sorted(set(out), key=lambda t: (t[0], -1 if t[1] is None else t[1]))
 
 
+def _logic_rows(p: MldProblem, q: _Quantities, j: int, idx: int | None) -> list[tuple[int, int, int, float, float]]:
+    """The switch-logic rows (quantity, k0, k1, lo, hi) of pattern (j, idx): lo ≤ quantity(k) ≤ hi
+    for k0 ≤ k < k1 (module docstring)."""
+    N = p.N
+    switch = j < N
+    last = j if switch else N - 1  # the last step whose logic is evaluated with x_p = 1
+    out = []
+    if p.logic == "thesis":
+        out.append((q.T1, 0, idx, -INF, p.c - p.eps))
+        out.append((q.T1, idx, last + 1, p.c, INF))
+        out.append((q.S, idx, j if switch else N, -INF, -p.eps))
+    else:
+        k0 = 0 if idx is None else idx
+        out.append((q.S, 0, k0, 0.0, INF))
+        out.append((q.S, k0, j if switch else N, -INF, -p.eps))
+    if switch:
+        out.append((q.S, j, j + 1, 0.0, INF))
+    return out
+
+
+class _RowBounds:
+    """Lower bounds of the pattern QPs of switch step j from one row each (dropping every
+    constraint but one row gives a relaxation with a closed-form minimum).
+
+    J(u) = Q_z (e0 + gᵀu)² + Q_u uᵀu has its free minimum J* at u* = −Q_z e0 g / (Q_u + Q_z |g|²)
+    with Hessian 2 (Q_z g gᵀ + Q_u I). Its minimum subject to a row c ᵀu ≥ d that u* violates by
+    v = d − cᵀu* is J* + v² / (2 cᵀ H⁻¹ c), with 2 cᵀ H⁻¹ c = (|c|² − Q_z (gᵀc)² / (Q_u + Q_z |g|²))
+    / Q_u. The bound of a pattern is the largest over its logic rows."""
+
+    def __init__(self, p: MldProblem, q: _Quantities, j: int) -> None:
+        N = p.N
+        n = j + 1 if j < N else N
+        e0, g = p.output(j + 1 if j < N else N)
+        g = g[:n]
+        den = p.q_u + p.q_z * float(g @ g)
+        u_star = -p.q_z * e0 * g / den
+        self.j_star = p.q_z * p.q_u * e0 * e0 / den
+        G = q.g[:, :, :n]  # (5, N+1, n)
+        self.at_star = q.a.T + G @ u_star  # (5, N+1): each quantity at u*
+        quad = (np.einsum("qkn,qkn->qk", G, G) - p.q_z * (G @ g) ** 2 / den) / p.q_u
+        self.inv_quad = np.where(quad > 1e-300, 1.0 / np.maximum(quad, 1e-300), np.inf)
+        self.q_z = p.q_z
+
+    def bound(self, rows: list[tuple[int, int, int, float, float]]) -> float:
+        best = self.j_star
+        for quantity, k0, k1, lo, hi in rows:
+            if k1 <= k0:
+                continue
+            v = self.at_star[quantity, k0:k1]
+            viol = np.maximum(np.maximum(lo - v, v - hi), 0.0)
+            # a violated row with no reach (c = 0 or c ∥ g at zero input cost) bounds by +inf
+            with np.errstate(invalid="ignore"):
+                gain = np.where(viol > 0.0, viol * viol * self.inv_quad[quantity, k0:k1], 0.0)
+            best = max(best, self.j_star + float(gain.max()))
+        return best
+
+
 def _pattern_rows(p: MldProblem, q: _Quantities, j: int, idx: int | None, radius: float = np.inf) -> _Rows:
     N = p.N
     switch = j < N
     n = o = j + 1 if switch else N
     rows = _Rows(q, n, radius)
     last = j if switch else N - 1  # the last step whose logic is evaluated with x_p = 1
-    r = np.arange
-    if p.logic == "thesis":
-        rows.add(q.T1, r(0, idx), -INF, p.c - p.eps)
-        rows.add(q.T1, r(idx, last + 1), p.c, INF)
-        rows.add(q.S, r(idx, j if switch else N), -INF, -p.eps)
-    else:
-        k0 = 0 if idx is None else idx
-        rows.add(q.S, r(0, k0), 0.0, INF)
-        rows.add(q.S, r(k0, j if switch else N), -INF, -p.eps)
-    if switch:
-        rows.add(q.S, np.array([j]), 0.0, INF)
+    for row in _logic_rows(p, q, j, idx):
+        rows.add(*row)
     # MLD state bounds: angles up to the output, rates while x_p = 1
-    rows.add(q.T1, r(0, o + 1), -p.theta_max, p.theta_max)
-    rows.add(q.T2, r(0, o + 1), -p.theta_max, p.theta_max)
-    rows.add(q.W1, r(0, last + 1), -p.rate_max, p.rate_max)
-    rows.add(q.W2, r(0, last + 1), -p.rate_max, p.rate_max)
+    rows.add(q.T1, 0, o + 1, -p.theta_max, p.theta_max)
+    rows.add(q.T2, 0, o + 1, -p.theta_max, p.theta_max)
+    rows.add(q.W1, 0, last + 1, -p.rate_max, p.rate_max)
+    rows.add(q.W2, 0, last + 1, -p.rate_max, p.rate_max)
     return rows
 
 
@@ -244,9 +313,10 @@ def solve_enumeration(p: MldProblem) -> MldSolution:
     """The exact MIQP optimum by enumeration (module docstring). Raises RuntimeError if no
     pattern is feasible (the MIQP is infeasible).
 
-    Per switch step j (in the order of the lower bounds) the QP without the "not yet" rows is
-    solved first: a relaxation of all patterns of j. If its optimum satisfies one of them, it is
-    j's optimum; otherwise the patterns of j are solved one by one."""
+    Phase 1, per switch step j (in the order of the lower bounds): the QP without the "not yet"
+    rows, a relaxation of all patterns of j. If its optimum satisfies one of them, it is j's
+    optimum. Phase 2: the patterns of the other steps, in the order of their relaxation's cost,
+    one by one unless a bound prunes them."""
     N = p.N
     best: MldSolution | None = None
     n_qps = 0
@@ -254,6 +324,9 @@ def solve_enumeration(p: MldProblem) -> MldSolution:
     by_switch: dict[int, list[tuple[float, int | None]]] = {}
     for lb, j, idx in _ordered(p):
         by_switch.setdefault(j, []).append((lb, idx))
+    # phase 1: per switch step j, the QP without the "not yet" rows (a relaxation of all of j's
+    # patterns); its optimum is j's if it satisfies one of them, and its cost bounds the rest
+    relaxed_cost: dict[int, float] = {}
     for j, group in sorted(by_switch.items(), key=lambda t: t[1][0][0]):
         if best is not None and group[0][0] >= best.cost:
             continue  # every pattern of j costs at least its bound
@@ -261,25 +334,36 @@ def solve_enumeration(p: MldProblem) -> MldSolution:
         n = j + 1 if switch else N
         relaxed = _Rows(q, n)
         if switch:
-            relaxed.add(q.S, np.array([j]), 0.0, INF)
+            relaxed.add(q.S, j, j + 1, 0.0, INF)
         o, last = (j + 1, j) if switch else (N, N - 1)
         for qq, top in ((q.T1, o), (q.T2, o)):
-            relaxed.add(qq, np.arange(top + 1), -p.theta_max, p.theta_max)
+            relaxed.add(qq, 0, top + 1, -p.theta_max, p.theta_max)
         for qq in (q.W1, q.W2):
-            relaxed.add(qq, np.arange(last + 1), -p.rate_max, p.rate_max)
+            relaxed.add(qq, 0, last + 1, -p.rate_max, p.rate_max)
         if not relaxed.feasible:
             continue
         res = _solve_qp(p, relaxed, j)
         n_qps += 1
-        if res is None or (best is not None and res[1] >= best.cost):
+        if res is None:
             continue
         idx = _pattern_of(p, q, res[0], j)
         if idx is not False:
-            best = MldSolution(res[0], res[1], j if switch else None, idx, 0)
-            continue
-        for lb, idx in group:
+            if best is None or res[1] < best.cost:
+                best = MldSolution(res[0], res[1], j if switch else None, idx, 0)
+        else:
+            relaxed_cost[j] = res[1]
+    # phase 2: the patterns of the steps whose relaxation beats the incumbent, cheapest first,
+    # each skipped when its lower bound (interval/ridge, or one-row closed form) reaches it
+    for j in sorted(relaxed_cost, key=relaxed_cost.__getitem__):
+        if best is not None and relaxed_cost[j] >= best.cost:
+            break
+        switch = j < N
+        one_row = _RowBounds(p, q, j)
+        for lb, idx in by_switch[j]:
             if best is not None and lb >= best.cost:
                 break
+            if best is not None and one_row.bound(_logic_rows(p, q, j, idx)) >= best.cost:
+                continue
             radius = np.inf if best is None else float(np.sqrt(best.cost / p.q_u))
             rows = _pattern_rows(p, q, j, idx, radius)
             if not rows.feasible:
