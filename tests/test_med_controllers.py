@@ -207,3 +207,19 @@ def test_mld_rejects_bad_options():
         MldMpc(logic="sampled")
     with pytest.raises(ValueError, match="lam"):
         MldMpc(lam=2.0)
+
+
+def test_mld_one_row_bounds_prune_without_changing_the_optimum():
+    from baselines.med.mld_enum import solve_enumeration
+
+    rng = np.random.default_rng(7)
+    pruned = 0
+    for i in range(30):
+        x, s_neg = _state_after(rng.uniform(0.0, 0.3), rng.uniform(0.0, 2.0))
+        N = 56 if i < 2 else int(rng.integers(5, 57))
+        prob, _ = _mld(x, N, ("crossing", "thesis")[i % 2], (0.0, 0.5)[(i // 2) % 2], rng.uniform(0.6, 0.8), s_neg)
+        a, b = solve_enumeration(prob), solve_enumeration(prob, one_row_bounds=False)
+        assert a.cost == pytest.approx(b.cost, rel=1e-12) and a.switch == b.switch
+        assert np.allclose(a.u, b.u, atol=1e-9)
+        pruned += b.n_qps - a.n_qps
+    assert pruned > 0

@@ -309,14 +309,15 @@ def _pattern_of(p: MldProblem, q: _Quantities, u: np.ndarray, j: int) -> int | N
     return ke
 
 
-def solve_enumeration(p: MldProblem) -> MldSolution:
+def solve_enumeration(p: MldProblem, one_row_bounds: bool = True) -> MldSolution:
     """The exact MIQP optimum by enumeration (module docstring). Raises RuntimeError if no
     pattern is feasible (the MIQP is infeasible).
 
     Phase 1, per switch step j (in the order of the lower bounds): the QP without the "not yet"
     rows, a relaxation of all patterns of j. If its optimum satisfies one of them, it is j's
     optimum. Phase 2: the patterns of the other steps, in the order of their relaxation's cost,
-    one by one unless a bound prunes them."""
+    one by one unless a bound prunes them (``one_row_bounds=False``: without the one-row bounds,
+    a reference for tests)."""
     N = p.N
     best: MldSolution | None = None
     n_qps = 0
@@ -358,11 +359,11 @@ def solve_enumeration(p: MldProblem) -> MldSolution:
         if best is not None and relaxed_cost[j] >= best.cost:
             break
         switch = j < N
-        one_row = _RowBounds(p, q, j)
+        one_row = _RowBounds(p, q, j) if one_row_bounds else None
         for lb, idx in by_switch[j]:
             if best is not None and lb >= best.cost:
                 break
-            if best is not None and one_row.bound(_logic_rows(p, q, j, idx)) >= best.cost:
+            if one_row is not None and best is not None and one_row.bound(_logic_rows(p, q, j, idx)) >= best.cost:
                 continue
             radius = np.inf if best is None else float(np.sqrt(best.cost / p.q_u))
             rows = _pattern_rows(p, q, j, idx, radius)
