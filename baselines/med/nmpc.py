@@ -121,7 +121,7 @@ class NmpcProblem:
         """Minimise J1 by SLSQP from u0 within the torque bounds (N·m).
 
         Interpolated landing: one SLSQP run on J1 (continuous). Sampled landing: J1 jumps where
-        the frozen sample K changes (by up to ż dt ≈ 7 mm in ẑ), which stalls SLSQP's line search
+        the frozen sample K changes (by up to ż dt in ẑ, 2 cm at toe-off), which stalls SLSQP's line search
         (measured: 100 iterations without convergence). So (1) if the prediction is frozen at
         x(0) (K = 0), J1 = const + Q_u Σu² and u = 0 is the exact optimum; else (2) SLSQP solves
         the interpolated-landing problem (continuous, a surrogate), (3) then the smooth piece of
