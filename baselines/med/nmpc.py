@@ -121,13 +121,14 @@ class NmpcProblem:
         """Minimise J1 by SLSQP from u0 within the torque bounds (N·m).
 
         Interpolated landing: one SLSQP run on J1 (continuous). Sampled landing: J1 jumps where
-        the frozen sample K changes (by up to ż dt in ẑ, 2 cm at toe-off), which stalls SLSQP's line search
-        (measured: 100 iterations without convergence). So (1) if the prediction is frozen at
-        x(0) (K = 0), J1 = const + Q_u Σu² and u = 0 is the exact optimum; else (2) SLSQP solves
-        the interpolated-landing problem (continuous, a surrogate), (3) then the smooth piece of
-        the sampled J1 with K held at the surrogate optimum's K, and, if that optimum's own K
-        differs, the piece of the new K (at most ``max_pieces`` pieces). The answer is the input
-        sequence with the lowest sampled J1 among the start and these optima."""
+        the frozen sample K changes (by up to ż dt in ẑ, 2 cm at toe-off), which stalls SLSQP's
+        line search (measured: 100 iterations without convergence). So (1) if the prediction is
+        frozen at x(0) (K = 0, whatever u), J1 = const + Q_u Σu² and u = 0 is the exact optimum;
+        else (2) SLSQP solves the interpolated-landing problem (continuous, a surrogate), (3) then
+        the smooth pieces of the sampled J1 with K held at the surrogate optimum's K and at K − 1
+        (with the piece's rows θ1 + θ2 ≥ 0 at K, < 0 at K − 1), and the piece of any other K a
+        piece's optimum lands in (at most ``max_pieces`` pieces). The answer is the input
+        sequence with the lowest sampled J1 among the start, the surrogate's and these optima."""
         if not (self.q_z > 0.0 and self.q_u > 0.0):
             raise ValueError(f"the NMPC needs Q_z > 0 and Q_u > 0, got {(self.q_z, self.q_u)!r}")
         u = np.clip(np.asarray(u0, dtype=np.float64), *bounds)
