@@ -16,6 +16,9 @@ MED_ENTRY_POINTS: dict[str, str] = {
     "mld-l05": "baselines.med.mld_mpc:mld_l05",
     "mld-thesis-l0": "baselines.med.mld_mpc:mld_thesis_l0",
     "mld-thesis-l05": "baselines.med.mld_mpc:mld_thesis_l05",
+    "nmpc-thesis": "baselines.med.nmpc:nmpc_thesis",
+    "nmpc": "baselines.med.nmpc:nmpc",
+    "nmpc-event": "baselines.med.nmpc:nmpc_event",
 }
 
 
