@@ -285,22 +285,52 @@ def run_compare(
             write_trace(staging / "traces" / f"{outcome.spec.tag}.csv", outcome.trace)
 
         outcomes = run_many(specs, jobs=jobs, progress=progress, on_result=save_trace)
-        settings = {
-            **({} if env == "knee-exo" else {"env": env}),
-            "controllers": controllers,
-            "scenarios": scenarios,
-            "seeds": list(seeds),
-            "gait": str(gait),
-            "n_cycles": n_cycles or 1,
-            "contact": contact,
-            "pressure_rails": rails,
-            "wall_time_s": 0.0,
-            "command": command,
-            "controller_params": {k: dict(v) for k, v in (controller_params or {}).items()},
-            "oracle": None if oracle_doc is None else oracle_summary(oracle_doc, str(oracle)),
-        }
+        settings = compare_settings(
+            controllers,
+            scenarios,
+            seeds,
+            gait,
+            n_cycles,
+            contact,
+            command,
+            controller_params,
+            rails=rails,
+            oracle=None if oracle_doc is None else oracle_summary(oracle_doc, str(oracle)),
+            env=env,
+        )
         records, aggregates = write_compare_dir(staging, outcomes, controllers, settings, figures, figure_scenarios, t0)
     return CompareResult(out, records, aggregates, time.perf_counter() - t0)
+
+
+def compare_settings(
+    controllers: Sequence[str],
+    scenarios: Sequence[str],
+    seeds: Sequence[int],
+    gait: str,
+    n_cycles: int | None,
+    contact: str | None,
+    command: str,
+    controller_params: Mapping[str, Mapping[str, Any]] | None,
+    rails: int | None = None,
+    oracle: Mapping[str, Any] | None = None,
+    env: str = "knee-exo",
+) -> dict[str, Any]:
+    """The ``settings`` of one gait's comparison (``aggregate.json``, ``summary.md``);
+    ``wall_time_s`` is filled in by :func:`write_compare_dir`."""
+    return {
+        **({} if env == "knee-exo" else {"env": env}),
+        "controllers": list(controllers),
+        "scenarios": list(scenarios),
+        "seeds": list(seeds),
+        "gait": str(gait),
+        "n_cycles": n_cycles or 1,
+        "contact": contact,
+        "pressure_rails": rails,
+        "wall_time_s": 0.0,
+        "command": command,
+        "controller_params": {k: dict(v) for k, v in (controller_params or {}).items()},
+        "oracle": oracle,
+    }
 
 
 def write_compare_dir(

@@ -209,18 +209,7 @@ def run_compare_gaits(
         settings_of: dict[str, dict[str, Any]] = {}
         for g, name, label in zip(gaits, names, contact_labels):
             mine = [o for o in outcomes if o.spec.gait == g]
-            settings = {
-                "controllers": controllers,
-                "scenarios": scenarios,
-                "seeds": list(seeds),
-                "gait": str(g),
-                "n_cycles": n_cycles or 1,
-                "contact": label,
-                "wall_time_s": 0.0,
-                "command": command,
-                "controller_params": {k: dict(v) for k, v in (controller_params or {}).items()},
-                "oracle": None,
-            }
+            settings = C.compare_settings(controllers, scenarios, seeds, g, n_cycles, label, command, controller_params)
             _, aggs = C.write_compare_dir(staging / name, mine, controllers, settings, figures, figure_scenarios, t0)
             per_gait += aggs
             settings_of[name] = settings

@@ -145,10 +145,12 @@ def _table() -> dict[tuple[str, str], ControllerEntry]:
         for source, provide in _providers():
             try:
                 items = list(provide())
-            except ModuleNotFoundError as exc:  # a provider of an optional package that is absent
+            except ModuleNotFoundError as exc:
                 if exc.name and exc.name.partition(".")[0] in source:
-                    continue
-                raise
+                    continue  # a provider of an optional package that is absent
+                raise ValueError(f"controller provider {source}: {exc}") from exc
+            except Exception as exc:  # a broken provider names itself, not just its error
+                raise ValueError(f"controller provider {source}: {type(exc).__name__}: {exc}") from exc
             for item in items:
                 _add(table, _as_entry(item, source), source)
         for entry in _registered:

@@ -191,8 +191,16 @@ def test_a_package_registers_through_its_entry_point(monkeypatch):
         assert "half-torque" in R.default_controllers("med-swing")
         assert R.resolve("half-torque", "med-swing") is HalfTorque
         assert "half-torque" not in R.controller_names("knee-exo")
+        ep = importlib.metadata.EntryPoint("broken", f"{__name__}:broken_entries", R.ENTRY_POINT_GROUP)
+        R.reload()
+        with pytest.raises(ValueError, match="entry point broken = .*bad controller entry.*colour"):
+            R.controller_names("med-swing")
     finally:
         R.reload()
+
+
+def broken_entries():
+    return [{"name": "x", "entry_point": "a:b", "envs": ["med-swing"], "colour": "red"}]
 
 
 # ------------------------------------------------------------------------------ scenarios, metrics
