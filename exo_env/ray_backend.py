@@ -136,6 +136,8 @@ def run_on_ray(
         queued = iter(range(len(specs)))
 
         def submit(n: int) -> None:
+            if n < 1:
+                return
             for i in queued:
                 pending[remote.remote(specs[i])] = i
                 n -= 1

@@ -37,7 +37,8 @@ TIMING_TRACE_COLUMNS = ("decision_time_us", "decision_cpu_us")  # per-step decis
 def ray_runtime():
     import ray  # part of the test extra (pip install -e '.[test]'): these tests run wherever the suite runs
 
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False, configure_logging=False)
+    # address="local": a new runtime of our own, never a cluster that `ray start` left on this machine
+    ray.init(address="local", num_cpus=2, include_dashboard=False, log_to_driver=False, configure_logging=False)
     yield ray
     ray.shutdown()
 
