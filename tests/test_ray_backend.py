@@ -15,6 +15,7 @@ import types
 import pytest
 
 from exo_env import cli
+from exo_env import compare as C
 from exo_env import sweep as SW
 from exo_env.compare_gaits import run_compare_gaits
 from exo_env.harness import RunError, make_specs, run_many
@@ -109,6 +110,23 @@ def test_compare_over_gaits_on_ray_writes_the_local_summaries(ray_runtime, tmp_p
     for gait in ("opensim_subject01", slow.stem):
         a, b = (json.loads((tmp_path / d / gait / "summary.json").read_text()) for d in ("local", "ray"))
         assert [_without_timings(r) for r in b] == [_without_timings(r) for r in a] and a[0]["gait"] == gait
+
+
+def test_an_interrupted_compare_on_ray_cancels_and_leaves_nothing_half_written(ray_runtime, tmp_path, monkeypatch):
+    saved = []
+
+    def interrupted(path, trace):  # Ctrl-C while the second trace is being written
+        saved.append(path.name)
+        if len(saved) == 2:
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(C, "write_trace", interrupted)
+    out = tmp_path / "c"
+    with pytest.raises(KeyboardInterrupt):
+        C.run_compare(out, ["nearest-level"], ["nominal"], seeds=4, figures=False, progress=None, backend="ray")
+    assert len(saved) == 2  # no result handled after the interrupt
+    assert not out.exists() and not list(tmp_path.glob(".c.partial-*"))  # as the local backend: nothing left
+    _cluster_is_free(ray_runtime)
 
 
 # ------------------------------------------------------------------------------ exo sweep
