@@ -15,6 +15,7 @@ import types
 import pytest
 
 from exo_harness import cli
+from exo_harness import compare as C
 from exo_harness import sweep as SW
 from exo_harness.compare_gaits import run_compare_gaits
 from exo_harness.harness import RunError, make_specs, run_many
@@ -37,6 +38,7 @@ TIMING_TRACE_COLUMNS = ("decision_time_us", "decision_cpu_us")  # per-step decis
 def ray_runtime():
     import ray  # part of the test extra (pip install -e '.[test]'): these tests run wherever the suite runs
 
+    # address="local": a new runtime of our own, never a cluster that `ray start` left on this machine
     ray.init(address="local", num_cpus=2, include_dashboard=False, log_to_driver=False, configure_logging=False)
     yield ray
     ray.shutdown()
@@ -108,6 +110,23 @@ def test_compare_over_gaits_on_ray_writes_the_local_summaries(ray_runtime, tmp_p
     for gait in ("opensim_subject01", slow.stem):
         a, b = (json.loads((tmp_path / d / gait / "summary.json").read_text()) for d in ("local", "ray"))
         assert [_without_timings(r) for r in b] == [_without_timings(r) for r in a] and a[0]["gait"] == gait
+
+
+def test_an_interrupted_compare_on_ray_cancels_and_leaves_nothing_half_written(ray_runtime, tmp_path, monkeypatch):
+    saved = []
+
+    def interrupted(path, trace):  # Ctrl-C while the second trace is being written
+        saved.append(path.name)
+        if len(saved) == 2:
+            raise KeyboardInterrupt
+
+    monkeypatch.setattr(C, "write_trace", interrupted)
+    out = tmp_path / "c"
+    with pytest.raises(KeyboardInterrupt):
+        C.run_compare(out, ["nearest-level"], ["nominal"], seeds=4, figures=False, progress=None, backend="ray")
+    assert len(saved) == 2  # no result handled after the interrupt
+    assert not out.exists() and not list(tmp_path.glob(".c.partial-*"))  # as the local backend: nothing left
+    _cluster_is_free(ray_runtime)
 
 
 # ------------------------------------------------------------------------------ exo sweep
