@@ -1,4 +1,4 @@
-"""Measurement noise of the controller's signals (SPEC §2, thesis §5 and §6.3).
+"""Measurement noise of the controller's signals (docs/MODEL.md, thesis §5 and §6.3).
 
 Gaussian, zero-mean, independent per sample, drawn from the environment's seeded generator.
 The thesis states variances: "small" 1e-4 on both the shank angle [rad²] and rate

@@ -148,7 +148,7 @@ def test_switching_energies_match_eq_4_17_and_the_environment():
         psi = math.radians(psi_deg)
         vol = np.zeros(4)
         chamber_volumes_at_knee(psi, T, H, vol)
-        # volumes from the cylinder geometry (SPEC §1.1): z2 = z1/2
+        # volumes from the cylinder geometry (docs/MODEL.md §2): z2 = z1/2
         z1 = float(transmission_np(np.array([psi]), T)[0][0])
         v0 = hp.dead_volume_m3
         expected_vol = [

@@ -1,4 +1,4 @@
-"""Hydraulics: force levels, fluid model, orifices and the valve step response (SPEC §1.1)."""
+"""Hydraulics: force levels, fluid model, orifices and the valve step response (docs/MODEL.md §2)."""
 
 from __future__ import annotations
 

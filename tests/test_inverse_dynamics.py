@@ -1,4 +1,4 @@
-"""The project's inverse dynamics against OpenSim's on the shipped trial (SPEC §1.3, §4).
+"""The project's inverse dynamics against OpenSim's on the shipped trial (docs/MODEL.md §4, §4).
 
 The reference knee torque of the embedded cycle (``build_gait_table(...).table[:, G_MKNEE]``,
 the OpenSim subject's foot and shank, the measured GRF) is compared with the knee moment that

@@ -1,4 +1,4 @@
-"""MED plant: the CGB against independent references (SPEC-MED §4.8 A1-A4, A6, A7, B7, C2)."""
+"""MED plant: the CGB against independent references (docs/RESULTS-MED.md A1-A4, A6, A7, B7, C2)."""
 
 from __future__ import annotations
 

@@ -12,7 +12,7 @@ from baselines.med.parabolic import landing_distance, parabolic_search
 from exo_env.med.env import MedSwingEnv
 from exo_env.med.params import cgb_array, load_cgb
 
-TOE_OFF = np.array([-0.1479, 0.3980, 1.1123, -1.0205])  # opensim_subject01 right toe-off (SPEC-MED §2.4)
+TOE_OFF = np.array([-0.1479, 0.3980, 1.1123, -1.0205])  # opensim_subject01 right toe-off (docs/MODEL-MED.md §4)
 
 
 def closed_loop(controller, env=None, seed=0, options=None):
@@ -196,7 +196,7 @@ def test_corrected_mld_lands_near_the_target_C4(name, z_hs):
 def test_faithful_mld_overshoots_after_its_false_heel_strike():
     for name in ("mld-thesis-l0", "mld-thesis-l05"):
         info, torques = closed_loop(MED_CONTROLLERS[name]())
-        assert info["z_hs"] > 0.8  # SPEC-MED §4.6 prototype: 0.8590 m
+        assert info["z_hs"] > 0.8  # docs/RESULTS-MED.md prototype: 0.8590 m
         assert torques[0] == 5.0
 
 

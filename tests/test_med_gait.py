@@ -1,5 +1,5 @@
 """MedSwing-v0 with plant="gait": generated equations, replay identity, energy balance against a
-scipy reference, calibration, checkers, seeding and pickling (SPEC-MED §4.3 item 2)."""
+scipy reference, calibration, checkers, seeding and pickling (docs/MODEL-MED.md §10)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Grey-box estimation and Table III / Appendix C (SPEC-MED §2.10, §4.8 B1-B4)."""
+"""Grey-box estimation and Table III / Appendix C (docs/MODEL-MED.md §9, §4.8 B1-B4)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The guide-groove transmission dz1/dψ(ψ): unit properties and the SPEC §1.2 design checks.
+"""The guide-groove transmission dz1/dψ(ψ): unit properties and the docs/MODEL.md §3 design checks.
 
 Design checks, for every shipped gait with the default hydraulics (Table 3.1):
 

@@ -1,4 +1,4 @@
-"""Controllers for MedSwing-v0 (SPEC-MED §4.6): name → factory, for the comparison harness.
+"""Controllers for MedSwing-v0 (docs/RESULTS-MED.md): name → factory, for the comparison harness.
 
 Each factory returns an object with ``reset(seed, description)`` and ``act(obs)``
 (:class:`baselines.med.common.MedController`)."""

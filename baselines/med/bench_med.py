@@ -1,4 +1,4 @@
-"""Decision time per call at swing start (N = 56) against the thesis's Table V (SPEC-MED B6),
+"""Decision time per call at swing start (N = 56) against the thesis's Table V (check B6 of docs/RESULTS-MED.md),
 all controllers in one run:
 
     python -m baselines.med.bench_med [--repeats 20]     (or: exo bench mpc --env med-swing)

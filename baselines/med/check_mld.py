@@ -1,5 +1,5 @@
 """Cross-check of the hybrid MPC's enumeration against SCIP on random states and horizons
-(SPEC-MED C1), as a command:
+(check C1 of docs/RESULTS-MED.md), as a command:
 
     python -m baselines.med.check_mld --cases 50 --seed 0 --horizons 20,40,56
 

@@ -22,8 +22,8 @@ class MedController:
 
     Subclasses implement :meth:`torque` (N·m) from the measured CGB state x = [θ1, θ2, θ̇1, θ̇2]
     and the observation. ``self.s_negative`` says whether s = θ1 + θ2 has been seen negative in
-    this swing: the plant's heel strike is the first upward crossing of s after that (SPEC-MED
-    §2.6), so a model prediction started now must know it.
+    this swing: the plant's heel strike is the first upward crossing of s after that
+    (docs/MODEL-MED.md §3), so a model prediction started now must know it.
     """
 
     name = "med"

@@ -1,4 +1,4 @@
-"""Exact solution of the hybrid-MPC MIQP by enumerating the switch step × small QPs (SPEC-MED §5.2).
+"""Exact solution of the hybrid-MPC MIQP by enumerating the switch step × small QPs (docs/RESULTS-MED.md, hybrid MPC).
 
 The binaries of the MLD (Eqs. 36-38) only decide *when* the switch (the predicted heel strike)
 happens, plus, before it, which condition keeps it from firing. For a switch at step j the

@@ -1,8 +1,8 @@
-"""The MLD prediction model of the hybrid MPC (thesis §IV-B, Eqs. 8, 28-45; SPEC-MED §2.7, §3.2).
+"""The MLD prediction model of the hybrid MPC (thesis §IV-B, Eqs. 8, 28-45; docs/MODEL-MED.md §2, §3.2).
 
 Linearisation of the CGB at x_lin = (1 − λ) x_now + λ x_hs (Eq. 8; x_hs the heel-strike state of
 the nominal model under u = 0), forward-Euler discretisation (Eqs. 30-32; the thesis calls it a
-zero-order hold, SPEC-MED §9 item 3) or the exact zero-order hold, and the affine predictions
+zero-order hold, docs/MODEL-MED.md §8 item 3) or the exact zero-order hold, and the affine predictions
 x(k) = F_k + G_k u of the swing dynamics x(k+1) = A x(k) + B u(k) + b over a horizon.
 """
 
@@ -54,7 +54,7 @@ def discretise(
 
 
 def heel_strike_state(x: np.ndarray, P: np.ndarray, s_negative: bool, t_max: float = 0.55) -> np.ndarray | None:
-    """The nominal model's state at its next heel strike under u = 0 (the event of SPEC-MED §2.6,
+    """The nominal model's state at its next heel strike under u = 0 (the event of docs/MODEL-MED.md §3,
     1 ms RK4; the thesis's ode45 window is 0.55 s), or None if there is none within t_max."""
     status, xe, _ = K.swing(x, P, 0.0, t_max=t_max, h=1e-3, s_negative=s_negative)
     return xe if status == K.HEEL_STRIKE else None

@@ -8,7 +8,7 @@ the MLD predictions over the horizon, solve the MIQP (enumeration + DAQP, or SCI
   N = 56 at toe-off) and u = 0 once k_imp = 49 − counter ≤ 0 [code: mldController.m];
 * reference: the linear output C x̄ = L(θ1 − θ2) gets z_ref,lin = 2L asin(z_ref / 2L) (A7);
 * ``logic="thesis"``: Eqs. 36-38 (heel strike ⇔ θ1 + θ2 ≥ 0 and θ1 ≥ c); ``"crossing"``: the
-  first upward crossing of θ1 + θ2 after it was negative (SPEC-MED §2.6), with the memory of a
+  first upward crossing of θ1 + θ2 after it was negative (docs/MODEL-MED.md §3), with the memory of a
   negative s measured before the decision.
 """
 

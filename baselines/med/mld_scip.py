@@ -1,5 +1,5 @@
 """The hybrid-MPC MIQP as the thesis writes it (Eqs. 39-50), solved by SCIP (``pyscipopt``, an
-optional extra): the independent cross-check of the enumeration (SPEC-MED C1).
+optional extra): the independent cross-check of the enumeration (check C1 of docs/RESULTS-MED.md).
 
 Not condensed: the states x(k), x_p(k), the auxiliaries z1 = x·x_p, z2 = u·x_p and the binaries
 δ_ls, δ_imp, δ_sw (thesis logic) are variables, tied by the MLD dynamics and the big-M rows of

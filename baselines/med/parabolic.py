@@ -8,7 +8,7 @@ from the measured state to its (event-located) heel strike, and
 
 is minimised by successive parabolic interpolation: evaluate J2 at three inputs; then fit a
 parabola through the last three points, evaluate J2 at its vertex (clipped to the torque
-bounds), and stop when J2 < 10⁻⁸ m² (0.1 mm; the thesis says "1 mm", SPEC-MED §9 item 9).
+bounds), and stop when J2 < 10⁻⁸ m² (0.1 mm; the thesis says "1 mm", docs/MODEL-MED.md §8 item 9).
 """
 
 from __future__ import annotations
@@ -21,7 +21,7 @@ from baselines.med.common import MedController
 from exo_env.med import cgb as K
 
 J2_TOL = 1e-8  # m², stop criterion of Algorithm 2
-MAX_EVALUATIONS = 15  # hard stop (SPEC-MED B5)
+MAX_EVALUATIONS = 15  # hard stop (check B5 of docs/RESULTS-MED.md)
 H_MODEL = 1e-3  # s, the model's RK4 step: the plant's substep, so that plant = model is exact
 
 

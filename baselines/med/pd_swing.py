@@ -1,4 +1,4 @@
-"""PD swing tracking: a non-predictive classical reference (not in the thesis; SPEC-MED §4.6).
+"""PD swing tracking: a non-predictive classical reference (not in the thesis; docs/RESULTS-MED.md).
 
 Design. The reference is the model's own *uncontrolled* swing, scaled so that it lands at z_ref:
 

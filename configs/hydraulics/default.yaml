@@ -1,4 +1,4 @@
-# Digital-hydraulic actuator, thesis Tables 3.1-3.3 (SPEC §1.1).
+# Digital-hydraulic actuator, thesis Tables 3.1-3.3 (docs/MODEL.md §2).
 # Units are in the key names. Unknown keys and out-of-range values are rejected.
 stroke_ab_m: 0.0896          # z1,max
 stroke_cd_m: 0.0448          # z2,max

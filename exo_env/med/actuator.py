@@ -51,6 +51,6 @@ def gimbal_rate_for_torque(torque_nm: float, gamma_rad: float, p: ActuatorParams
 
 
 def budget_feasible(torques_nm: Sequence[float], dt_s: float, gamma_rad: float, p: ActuatorParams) -> bool:
-    """Eq. 19 with the sum over the N inputs k = 0..N-1 (SPEC-MED §9 item 21):
+    """Eq. 19 with the sum over the N inputs k = 0..N-1 (docs/MODEL-MED.md §8 item 21):
     Σ T(k) dt ≤ H_rem(γ)."""
     return float(np.sum(np.asarray(torques_nm, dtype=np.float64)) * dt_s) <= momentum_remaining(gamma_rad, p.h_max)

@@ -1,4 +1,4 @@
-"""Compiled kernels of the compass-gait biped (CGB) with virtual gravity (SPEC-MED §2.2-2.6).
+"""Compiled kernels of the compass-gait biped (CGB) with virtual gravity (docs/MODEL-MED.md §2–3).
 
 State x = [θ1, θ2, θ̇1, θ̇2] (rad, rad/s): leg angles from the vertical, clockwise positive
 (thesis convention), θ1 the stance leg, θ2 the swing leg. With the stance foot at the origin the
@@ -83,7 +83,7 @@ def rk4(t1, t2, w1, w2, P, q1, q2, f_hip, h):
 def energy(x, P):
     """E = ½ θ̇ᵀ M θ̇ + potential of gravity (any direction) + virtual-gravity potential, J.
 
-    Conserved with u = 0 and no disturbance (SPEC-MED §2.3)."""
+    Conserved with u = 0 and no disturbance (docs/MODEL-MED.md §2)."""
     m, mh, a, b, L, g0 = P[0], P[1], P[2], P[3], P[4], P[5]
     gx, gy = P[8], P[9]
     t1, t2, w1, w2 = x[0], x[1], x[2], x[3]
@@ -150,7 +150,7 @@ def advance(x, P, A, duration, h_max, out):
     (accumulators ∫u dt, ∫u² dt, MED work) are updated in place.
 
     Heel strike is the first upward zero crossing of s = θ1 + θ2 after s was negative, with
-    θ1 > 0 > θ2 at the crossing (SPEC-MED §2.6); it is located inside the substep by Illinois
+    θ1 > 0 > θ2 at the crossing (docs/MODEL-MED.md §3); it is located inside the substep by Illinois
     regula falsi on the substep length, and ``x`` is the state at the event,
     ``out[O_T_EVENT]`` its time. Returns :data:`RUNNING`, :data:`HEEL_STRIKE` or a failure code
     (|θ| > π/2, |θ̇| > :data:`MAX_RATE`, non-finite: then ``x`` keeps the last finite state).
@@ -216,7 +216,7 @@ def advance(x, P, A, duration, h_max, out):
 
 @hot_njit
 def impact(x, P):
-    """Heel-strike impact map in place (SPEC-MED §2.6): the legs swap, θ⁺ = [θ2⁻, θ1⁻], and
+    """Heel-strike impact map in place (docs/MODEL-MED.md §3): the legs swap, θ⁺ = [θ2⁻, θ1⁻], and
     Q⁺ θ̇⁺ = Q⁻ θ̇⁻ conserves the angular momentum of the whole system about the new stance foot
     and of the trailing leg about the hip."""
     m, mh, a, b, L = P[0], P[1], P[2], P[3], P[4]

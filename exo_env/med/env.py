@@ -27,7 +27,7 @@ DEFAULT_GAIT = "opensim_subject01"
 DEFAULT_CGB = "kreuk2021_table2"
 PLANTS = ("cgb", "gait")
 
-#: ``noise="small"``: the ``noise`` scenario of SPEC-MED §4.4 (assumed; the thesis measures exactly).
+#: ``noise="small"``: the ``noise`` scenario of exo_harness/med_swing.py (assumed; the thesis measures exactly).
 NOISE_PRESETS = {
     "none": NoiseSpec(),
     "small": NoiseSpec(angle_std_rad=math.radians(0.5), rate_std_rad_s=0.05),
@@ -35,7 +35,7 @@ NOISE_PRESETS = {
 DISTURBANCE_SEGMENTS = {"swing_leg": K.DIST_SWING_TORQUE, "stance_leg": K.DIST_STANCE_TORQUE, "hip": K.DIST_HIP_PUSH}
 GAIT_T_MAX = 2.5  # s; plant="gait": the prescribed-input table spans 3 s from toe-off
 RANDOMIZE_KEYS = ("initial_state", "z_ref_range", "params")
-INITIAL_STATE_STD = (0.01, 0.05)  # rad, rad/s (SPEC-MED §4.2)
+INITIAL_STATE_STD = (0.01, 0.05)  # rad, rad/s (the MedSwingEnv docstring)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -646,7 +646,7 @@ class MedSwingEnv(gym.Env):
 
     def _draw_params(self, rng: np.random.Generator, bounds: dict[str, tuple[float, float]]) -> CgbParams:
         """CGB parameters uniform within Table I bounds, with the total mass 2m + m_H kept at the
-        nominal's (the mass scale is not identifiable, SPEC-MED §2.10): the ratio m_H/m is drawn
+        nominal's (the mass scale is not identifiable, docs/MODEL-MED.md §9): the ratio m_H/m is drawn
         within the bounds' ratio range."""
         (mlo, mhi), (hlo, hhi) = bounds["leg_mass_kg"], bounds["hip_mass_kg"]
         ratio = rng.uniform(hlo / mhi, hhi / mlo)

@@ -1,4 +1,4 @@
-"""Compiled step of the gait-driven swing leg (``plant="gait"``, SPEC-MED §4.3 item 2).
+"""Compiled step of the gait-driven swing leg (``plant="gait"``, docs/MODEL-MED.md §10).
 
 Leg state y = [φ3, φ2, φ̇3, φ̇2] (thigh knee->hip and shank ankle->knee directions, rad, rad/s;
 ``gait_leg_derive.py``). The prescribed inputs (hip acceleration, foot angle relative to the

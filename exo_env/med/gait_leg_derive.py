@@ -1,4 +1,4 @@
-"""Symbolic derivation of the gait-driven swing leg (``plant="gait"``, SPEC-MED §4.3 item 2).
+"""Symbolic derivation of the gait-driven swing leg (``plant="gait"``, docs/MODEL-MED.md §10).
 
 Planar thigh + shank + foot hanging from a prescribed hip H(t); the foot follows a prescribed
 angle β(t) relative to the shank. Project frame (x forward, y up, angles counter-clockwise

@@ -4,7 +4,7 @@ Segments: thigh from the OpenSim model (``femur_r`` of ``subject01.osim``: mass,
 sagittal inertia; length = the recorded hip-knee distance, prescribed in time), shank and foot from the
 gait's leg parameters (``configs/leg/``). The recorded gait gives, as periodic cubic splines over
 the cycle: the hip path, the thigh and shank angles (the reference), the foot angle relative to
-the shank, and the stance (left) ankle x (the right ankle half a cycle later, SPEC-MED §2.4).
+the shank, and the stance (left) ankle x (the right ankle half a cycle later, docs/MODEL-MED.md §4).
 The hip and knee torques that make the leg follow the recording exactly are its inverse dynamics
 along the splines, so that u = 0 replays the recording (up to the integrator's error).
 
@@ -41,7 +41,7 @@ from exo_env.plant.leg import leg_params_of_gait
 GAIT_CONFIG_DIR = CONFIG_DIR / "med" / "gait"
 #: heel point (the OpenSim ``R.Heel`` marker) in the foot frame: along toe->ankle, and normal (+90°), m
 HEEL_OFFSET_M = (0.0596022, 0.0539547)
-#: the NMS model's ratio z_hs(5 N·m) / z_hs(0) = 0.7903 / 0.5882 (SPEC-MED H5-H6)
+#: the NMS model's ratio z_hs(5 N·m) / z_hs(0) = 0.7903 / 0.5882 (Kreuk 2021, closed-loop results)
 TARGET_RATIO = 0.7903 / 0.5882
 MED_SEGMENTS = ("shank", "thigh")
 CALIBRATION_TORQUE_NM = 5.0

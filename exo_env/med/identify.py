@@ -1,4 +1,4 @@
-"""Grey-box estimation of the CGB from a gait's swing (thesis §II-D, §III-B; SPEC-MED §2.10).
+"""Grey-box estimation of the CGB from a gait's swing (thesis §II-D, §III-B; docs/MODEL-MED.md §9).
 
 The thesis fits m, m_H, a, φ1, φ2 (L = 1 m fixed) to the CGB angles of a swing with MATLAB's
 ``nlgreyest``, stating that the NRMSE is the criterion. Two departures, both deliberate:
@@ -149,7 +149,7 @@ def fit_cgb(
 
     ``criterion="angles"``: Eq. 7 for θ1 and θ2 (the thesis). ``"angles+landing"`` adds the
     heel-strike time (relative to the swing duration) and z_hs (relative to the recorded
-    ``z_hs_m``) as residuals with weight 1 (SPEC-MED §2.10)."""
+    ``z_hs_m``) as residuals with weight 1 (docs/MODEL-MED.md §9)."""
     if criterion not in ("angles", "angles+landing"):
         raise ValueError(f"criterion must be 'angles' or 'angles+landing', got {criterion!r}")
     if criterion == "angles+landing" and z_hs_m is None:
@@ -273,7 +273,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     bounds = None
     if args.criterion == "angles+landing":
         bounds = landing_bounds(load_cgb("kreuk2021_initial_guess"))
-        print("bounds relaxed for the landing fit: m_H/m in [1, 8], φ1, φ2 in [0, 0.5] rad (SPEC-MED §2.10)")
+        print("bounds relaxed for the landing fit: m_H/m in [1, 8], φ1, φ2 in [0, 0.5] rad (docs/MODEL-MED.md §9)")
     res = fit_cgb(swing.t, swing.x, swing.subject_mass_kg, criterion=args.criterion, z_hs_m=swing.z_hs_m, bounds=bounds)
     q = res.params
     print(

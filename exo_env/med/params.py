@@ -21,7 +21,7 @@ ACTUATOR_DIR = CONFIG_DIR / "med" / "actuator"
 
 @dataclasses.dataclass(frozen=True)
 class CgbParams(ParamGroup):
-    """Compass-gait biped with virtual gravity (SPEC-MED §2.2-2.3, thesis Eqs. 1, 20-25).
+    """Compass-gait biped with virtual gravity (docs/MODEL-MED.md §2, thesis Eqs. 1, 20-25).
 
     Two rigid kneeless legs of length L with a point mass m at distance a from the foot
     (b = L - a from the hip) and a hip point mass m_H. Virtual gravity tilts gravity by φ1 for
@@ -79,7 +79,7 @@ def cgb_array(p: CgbParams, slope_rad: float = 0.0) -> np.ndarray:
     """Pack the CGB parameters for the compiled kernels (layout: :data:`exo_env.med.cgb.P_NAMES`).
 
     A ground slope γ (> 0 downhill) turns gravity g0 (0, -1) into g0 (sin γ, -cos γ) in
-    ground-aligned coordinates (SPEC-MED §2.3); virtual gravity stays the model's.
+    ground-aligned coordinates (docs/MODEL-MED.md §2); virtual gravity stays the model's.
     """
     g0 = p.gravity_m_s2
     return np.array(
@@ -103,7 +103,7 @@ def cgb_array(p: CgbParams, slope_rad: float = 0.0) -> np.ndarray:
 class ActuatorParams(ParamGroup):
     """The MED: direct torque source or a scissor pair of control-moment gyroscopes (Eqs. 13-19).
 
-    The CMG values are assumptions (the thesis gives none, SPEC-MED §2.8 / §9 item 18).
+    The CMG values are assumptions (the thesis gives none, docs/MODEL-MED.md §6 and §8 item 18).
     """
 
     kind: str = param("torque", unit="-", doc="'torque' (u is the free moment) or 'cmg' (u is the gimbal rate)")
@@ -153,7 +153,7 @@ def table1_bounds(
     phi_range_rad: tuple[float, float] = (math.radians(3.0), math.radians(25.0)),
 ) -> dict[str, tuple[float, float]]:
     """Search bounds of the thesis's grey-box estimation (Table I): ±30 % of the initial guess for
-    m, m_H and a (the thesis's code; its comment says 50 %, SPEC-MED §9 item 13) and φ1, φ2 in
+    m, m_H and a (the thesis's code; its comment says 50 %, docs/MODEL-MED.md §8 item 13) and φ1, φ2 in
     [3°, 25°]."""
     out = {
         k: ((1 - spread) * getattr(initial, k), (1 + spread) * getattr(initial, k))

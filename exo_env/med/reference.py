@@ -1,4 +1,4 @@
-"""Relations between the CGB's exact and linear outputs (SPEC-MED §2.5)."""
+"""Relations between the CGB's exact and linear outputs (docs/MODEL-MED.md §5)."""
 
 from __future__ import annotations
 

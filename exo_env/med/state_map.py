@@ -12,7 +12,7 @@ The ankle is the foot point (thesis §III-A). c_hip puts the hip midway between 
 right heel strike, so that the CGB's heel-strike condition θ1 + θ2 = 0 holds there.
 
 The project's gait files hold the right leg only. For v0 the left leg is the right leg half a
-cycle later (a symmetric gait; SPEC-MED §2.4); in the sagittal projection both hip joint centres
+cycle later (a symmetric gait; docs/MODEL-MED.md §4); in the sagittal projection both hip joint centres
 share the one recorded hip x.
 """
 
@@ -90,7 +90,7 @@ def recorded_swing(cycle: GaitCycle, leg_length_m: float = 1.0, threshold_n: flo
     Toe-off is the first sample after stance with the vertical GRF at or below the contact
     threshold (the sidecar's ``heel_strike_threshold_n``, default 20 N); the swing ends at the
     cycle's end, the next right heel strike (t = period). Rates are periodic central differences,
-    (θ[i+1] - θ[i-1]) / (2 dt), as SPEC-MED §2.4 prescribes for 200 Hz data.
+    (θ[i+1] - θ[i-1]) / (2 dt), as docs/MODEL-MED.md §4 prescribes for 200 Hz data.
     """
     thr = float(
         cycle.meta.get("heel_strike_threshold_n", HEEL_STRIKE_THRESHOLD_N) if threshold_n is None else threshold_n

@@ -30,7 +30,7 @@ class NormalizedAction(gym.ActionWrapper, gym.utils.RecordConstructorArgs):
 
 
 class CmgTorqueCommand(gym.ActionWrapper, gym.utils.RecordConstructorArgs):
-    """Torque-level control of the CMG actuator (SPEC-MED §2.8): a torque request T in the
+    """Torque-level control of the CMG actuator (docs/MODEL-MED.md §6): a torque request T in the
     actuator's torque limits becomes the gimbal rate γ̇ = T / (2 I_Ws Ω cos γ) at the current
     gimbal angle, clipped to the rate limit, so torque-level controllers run unchanged. Near the
     singularity the torque delivered falls short of the request (``info["torque"]``)."""

@@ -1,6 +1,6 @@
 """Ground-reaction force (GRF) model: spring–damper contacts at the toe and the ankle joint.
 
-Model (SPEC §1.4, thesis §3.2.4, Eq. 3.66–3.74), in the project frame (x forward, y up; the
+Model (docs/MODEL.md §5, thesis §3.2.4, Eq. 3.66–3.74), in the project frame (x forward, y up; the
 treadmill belt moves backward, i.e. in -x, at ``v_belt >= 0``). For each contact point
 i ∈ {toe G1, ankle G2} with position (x_i, y_i) and velocity (v_x,i, v_y,i):
 

@@ -1,6 +1,6 @@
 """Digital-hydraulic actuator: four chambers switched by ON/OFF valves between pressure rails.
 
-Model (SPEC §1.1, thesis §3.1), SI units throughout (Pa, m³, m³/s, s):
+Model (docs/MODEL.md §2, thesis §3.1), SI units throughout (Pa, m³, m³/s, s):
 
 * Chamber volumes, with a dead volume V0 for hoses and valve block (the thesis gives none):
   ``V_A = V0 + A_A z1``, ``V_B = V0 + A_B (z1max - z1)``, ``V_C = V0 + A_C z2``,

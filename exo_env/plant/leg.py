@@ -1,4 +1,4 @@
-"""Planar foot + shank dynamics with the knee point and the thigh prescribed (SPEC §1.3).
+"""Planar foot + shank dynamics with the knee point and the thigh prescribed (docs/MODEL.md §4).
 
 Model
 -----

@@ -1,4 +1,4 @@
-"""Guide-groove transmission from the knee angle ψ to the piston positions z1, z2 (SPEC §1.2).
+"""Guide-groove transmission from the knee angle ψ to the piston positions z1, z2 (docs/MODEL.md §3).
 
 The thesis (§1.5, Fig. 1.7) gives only the shape of the curve: the ratio dz1/dψ is high where
 the knee is nearly straight (ψ ∈ [155°, 180°], where the stance torque peaks; 0.09 m/rad at the

@@ -1,5 +1,5 @@
 # Scissor pair of control-moment gyroscopes (Kreuk 2021, Appendix A, Eqs. 13-19).
-# ASSUMPTIONS: the thesis gives no CMG numbers (SPEC-MED §2.8, §9 item 18). These are chosen so that
+# ASSUMPTIONS: the thesis gives no CMG numbers (docs/MODEL-MED.md §6, §9 item 18). These are chosen so that
 # H_max = 2 I_Ws Omega = 2.5 N·m·s covers 5 N·m over a whole 0.45 s swing (2.25 N·m·s) from gamma0 = 0.
 # The action is the gimbal rate; torque = 2 I_Ws Omega cos(gamma) gamma_rate (Eq. 14).
 kind: cmg
