@@ -110,16 +110,17 @@ def _cmd_fit_cgb(args: argparse.Namespace) -> int:
 
 
 def _cmd_gait(args: argparse.Namespace) -> int:
-    from exo_env.gait import GaitDataError, list_shipped_gaits, load_gait
+    from exo_env.gait import GaitDataError, load_gait
 
     if args.action == "list":
-        for name in list_shipped_gaits():
-            g = load_gait(name)
-            print(
-                f"{name:24s} {g.n_samples:5d} samples  period {g.period_s:.3f} s  belt {g.belt_speed_m_s:.3f} m/s  "
-                f"{g.subject_mass_kg:.1f} kg"
-            )
+        from exo_env.gait import library
+
+        print(library.format_table(library.library_entries()))
         return 0
+    if args.action == "import":
+        from exo_env.gait import importer
+
+        return importer.run(args)
     if args.action == "check":
         if not args.path:
             raise SystemExit("exo gait check: give the path of a gait CSV")
@@ -240,9 +241,21 @@ def build_parser() -> argparse.ArgumentParser:
     f.add_argument("--out", required=True, help="YAML file to write (e.g. configs/contact/NAME.yaml)")
     f.set_defaults(func=_cmd_fit_grf)
 
-    g = sub.add_parser("gait", help="gait data: list shipped cycles, check a CSV, rebuild the default")
-    g.add_argument("action", choices=["list", "check", "build-default"])
-    g.add_argument("path", nargs="?")
+    g = sub.add_parser(
+        "gait", help="gait data: list shipped cycles, check a CSV, import a recording, rebuild the default"
+    )
+    gs = g.add_subparsers(dest="action", required=True)
+    gs.add_parser("list", help="the shipped gait library with its train/test split")
+    gc = gs.add_parser("check", help="validate a gait CSV (and its sidecar's leg parameters)")
+    gc.add_argument("path", nargs="?")
+    gs.add_parser("build-default", help="rebuild the default cycle from the shipped OpenSim trial")
+    from exo_env.gait.importer import add_arguments as add_import_arguments
+
+    gi = gs.add_parser(
+        "import",
+        help="a checked gait cycle (+ scaled leg, fitted contact model) from a .c3d or .trc + .mot recording",
+    )
+    add_import_arguments(gi)
     g.set_defaults(func=_cmd_gait)
 
     t = sub.add_parser(
