@@ -30,6 +30,7 @@ import numpy as np
 
 from exo_env import compare as C
 from exo_env.figures import pyplot, save_figure
+from exo_env.gait import library as gait_library
 from exo_env.gait import list_shipped_gaits, load_gait
 from exo_env.harness import RunOutcome, get_scenario, make_specs, print_progress, run_many
 from exo_env.metrics import METRIC_UNITS
@@ -37,9 +38,9 @@ from exo_env.outdir import atomic_output_dir
 from exo_env.trace import write_csv_atomic, write_text_atomic
 
 OVER_GAITS = "over gaits"
-# Named sets of gaits. The gait library's train/test split will add "train" and "test" here.
-GAIT_SETS: dict[str, Callable[[], list[str]]] = {"all": list_shipped_gaits}
-PENDING_GAIT_SETS = ("train", "test")
+# Named sets of gaits: every shipped gait, and the gait library's split by subject.
+GAIT_SETS: dict[str, Callable[[], list[str]]] = {"all": list_shipped_gaits, **gait_library.GAIT_SETS}
+PENDING_GAIT_SETS: tuple[str, ...] = ()
 FIGURE_METRICS = (
     "e_pos_rms_deg",
     "max_abs_pos_err_deg",

@@ -85,9 +85,10 @@ def test_one_gait_keeps_the_single_gait_layout(tmp_path):
 
 
 def test_gait_lists_and_contact_models_are_checked(tmp_path):
-    assert expand_gaits(["all"]) == ["opensim_subject01"]
-    with pytest.raises(ValueError, match="train/test split"):
-        expand_gaits(["train"])
+    every = expand_gaits(["all"])
+    assert "opensim_subject01" in every
+    train, test = expand_gaits(["train"]), expand_gaits(["test"])
+    assert sorted(train + test) == sorted(every) and not set(train) & set(test)
     with pytest.raises(ValueError, match="several gaits named"):
         expand_gaits(["opensim_subject01", "x/opensim_subject01.csv"])
     bare = gv.write(gv.time_scaled(0.85), tmp_path)  # no contact model of its own
@@ -122,5 +123,5 @@ def test_cli_compare_gaits(tmp_path, capsys):
     assert main(argv) == 0
     assert "per gait and over gaits" in capsys.readouterr().out
     assert (tmp_path / "o" / slow.stem / "summary.md").is_file()
-    assert main(["compare", "--gaits", "test", "--out", str(tmp_path / "p")]) == 2
-    assert "train/test split" in capsys.readouterr().err
+    assert main(["compare", "--gaits", "no_such_gait", "--out", str(tmp_path / "p")]) == 2
+    assert "no_such_gait" in capsys.readouterr().err

@@ -217,8 +217,8 @@ def _check_recovered(out: Path, name: str) -> None:
     got = g.segment_angles()
     for key in ("phi2", "phi3", "psi"):
         err = np.degrees(np.angle(np.exp(1j * (got[key] - ref[key]))))
-        assert np.max(np.abs(err)) < 2.0, f"{key}: max error {np.max(np.abs(err)):.2f} deg"
-        assert np.sqrt(np.mean(err**2)) < 1.0, key
+        assert np.max(np.abs(err)) < 1.0, f"{key}: max error {np.max(np.abs(err)):.2f} deg"
+        assert np.sqrt(np.mean(err**2)) < 0.4, key
     # the leg file is written beside the cycle and referenced relative to it, scaled to the data
     sidecar = json.loads((out / f"{name}.json").read_text())
     assert sidecar["leg_params"] == f"{name}_leg.yaml"

@@ -24,7 +24,7 @@ from scipy.integrate import quad
 from exo_env.gait import list_shipped_gaits, load_gait
 from exo_env.plant import kernel as K
 from exo_env.plant.hydraulics import HydraulicParams, force_levels
-from exo_env.plant.leg import LegParams, friction_torque
+from exo_env.plant.leg import friction_torque, leg_params_of_gait
 from exo_env.plant.trajectory import build_gait_table
 from exo_env.plant.transmission import TransmissionParams, transmission, transmission_np
 
@@ -45,15 +45,19 @@ def _params(source: str) -> TransmissionParams:
     return TransmissionParams.load("default") if source == "config" else TransmissionParams()
 
 
-@pytest.fixture(scope="module", params=SHIPPED)
-def gait_case(request):
-    gait = load_gait(request.param)
-    leg = LegParams.load(gait.meta.get("leg_params", "thesis_humod"))
+def _case(name: str) -> dict:
+    gait = load_gait(name)
+    leg = leg_params_of_gait(gait)  # the sidecar's leg, relative paths against its folder
     table = build_gait_table(gait, leg).table
     psi = np.pi + table[:, K.G_PHI2] - table[:, K.G_PHI3]
     # friction-compensated actuator torque: M_knee = M_act + M_fric, M_fric = -β_eq ψ̇
     m_act = table[:, K.G_MKNEE] - friction_torque(table[:, K.G_DPHI2], table[:, K.G_DPHI3], leg.to_array())
-    return dict(name=request.param, gait=gait, psi=psi, m_act=m_act)
+    return dict(name=name, gait=gait, psi=psi, m_act=m_act)
+
+
+@pytest.fixture(scope="module", params=SHIPPED)
+def gait_case(request):
+    return _case(request.param)
 
 
 def test_there_is_a_shipped_gait() -> None:
@@ -91,8 +95,10 @@ def test_reference_torque_lies_inside_the_force_range(gait_case, source: str) ->
     )
 
 
-def test_the_design_check_can_fail(gait_case) -> None:
-    """The torque check has teeth: a constant low ratio cannot carry the stance torque."""
+def test_the_design_check_can_fail() -> None:
+    """The torque check has teeth: a constant low ratio cannot carry the stance torque of the
+    gait the transmission was designed on (a lighter walker's gait may not need more)."""
+    gait_case = _case("opensim_subject01")
     hp = HydraulicParams()
     levels = force_levels(hp)
     flat = TransmissionParams(ratio_low_m_rad=0.04, ratio_high_m_rad=0.04).to_array(hp.stroke_ab_m)

@@ -66,6 +66,25 @@ LICENSE = (
     "OpenSim. Processed (filtered, resampled, one periodic cycle) for this project."
 )
 
+LIBRARY_META = {
+    "subject": "OpenSim subject01",
+    "sex": "-",
+    "speed_condition": "treadmill",
+    "split": "train",
+    "source_short": "OpenSim Gait10dof18musc",
+    "license_short": "CC BY 3.0",
+    "citation": "Delp SL et al. (2007) OpenSim: open-source software to create and analyze dynamic simulations "
+    "of movement. IEEE Trans Biomed Eng 54:1940-1950; Gait10dof18musc example (opensim-org/opensim-models)",
+    "contact_fit": {
+        "e_mgrf_rms_nm": 5.101,
+        "data_mgrf_rms_nm": 25.95,
+        "e_fy_percent": 33.6,
+        "e_fx_percent": 59.5,
+        "command": "exo fit-grf --gait opensim_subject01 --out configs/contact/opensim_subject01.yaml "
+        "(default options)",
+    },
+}
+
 
 @dataclasses.dataclass(frozen=True)
 class BuildResult:
@@ -150,6 +169,8 @@ def build_cycle(source_dir: Path = SOURCE_DIR) -> BuildResult:
         "fk_validation_rms_m": {k: round(v, 5) for k, v in fk_rms.items()},
         "frame": "x walking direction, y up (OpenSim ground frame, viewed from the right); "
         "treadmill frame; force of the ground on the right foot",
+        # the gait library's index (exo gait list): subject, split, short provenance
+        **LIBRARY_META,
     }
     cycle = GaitCycle(
         name=NAME,

@@ -343,8 +343,7 @@ def import_recording(rec: Recording, args: argparse.Namespace) -> ImportResult:
         if not (0.5 <= stride <= 2.5):
             continue
         if contact.off_s >= t0 + stride:
-            continue
-        # the stance must be on plates only (no other plate loaded by this foot in the window)
+            continue  # the plate must hold the whole stance (a foot across two plates is not summed)
         candidates.append((t0, stride, contact))
     if not candidates:
         raise GaitDataError(

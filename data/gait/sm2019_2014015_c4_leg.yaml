@@ -1,0 +1,14 @@
+# Foot and shank parameters of the subject of gait 'sm2019_2014015_c4' (67 kg),
+# scaled by exo gait import from the template leg opensim_subject01 (opensim_subject01.yaml, 72.6 kg):
+# masses x body-mass ratio; lengths = the cycle's mean toe-ankle and ankle-knee distances;
+# mass-centre offsets x length ratio; inertias x mass ratio x length ratio^2.
+foot_mass_kg: 1.39643
+shank_mass_kg: 3.30478
+foot_length_m: 0.116559
+shank_length_m: 0.34206
+foot_inertia_kg_m2: 0.00554543
+shank_inertia_kg_m2: 0.0288238
+foot_cm_along_m: 0.0625793
+foot_cm_normal_m: -0.00360368
+shank_cm_along_m: 0.193543
+shank_cm_normal_m: 0.0

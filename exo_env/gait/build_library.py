@@ -1,0 +1,141 @@
+"""Build the shipped gait library's Schreiber & Moissenet (2019) cycles with ``exo gait import``.
+
+``python -m exo_env.gait.build_library RAW_DIR [--print]``: RAW_DIR holds the trials' ``.c3d``
+files (names as in the dataset, e.g. ``2014001_C4_05.c3d``); ``--print`` only prints the
+``exo gait import`` commands (they are listed in ``data/gait/README.md``). Sources of the raw
+files: the dataset's figshare record (doi:10.6084/m9.figshare.7734767, one archive per
+participant) or the copy in github.com/aaronsfox/zmp-opensim under
+``datasets/SchreiberMoissenet2019/data/<participant>/dynamic/``.
+
+Subjects, sex and mass are the dataset's (the c3d SUBJECT group and its anthropometrics table);
+the split is by subject: two subjects (a man and a woman) are held out for testing.
+"""
+
+from __future__ import annotations
+
+import argparse
+import shlex
+from pathlib import Path
+
+# participant, sex, height m, trials (self-selected C4, fast C5), split
+SUBJECTS = (
+    ("2014001", "M", 1.66, ("C4_05", "C5_01"), "train"),
+    ("2014007", "F", 1.69, ("C4_04", "C5_04"), "train"),
+    ("2014022", "F", 1.71, ("C4_04", "C5_02"), "train"),
+    ("2014029", "M", 1.89, ("C4_05", "C5_05"), "train"),
+    ("2014004", "M", 1.77, ("C4_02", "C5_01"), "test"),
+    ("2014015", "F", 1.58, ("C4_04", "C5_03"), "test"),
+)
+# Imported but not shipped (data/gait/README.md "The gait library"):
+# - 2014014_C4_05 (M, 92 kg): the ankle of the leg's rigid chain dips in mid-swing to within
+#   0.3 mm of its lowest stance height, so exo fit-grf finds no contact threshold between them;
+# - 2014014_C5_04, 2014025_C4_04, 2014025_C5_02 (92 and 80.5 kg): the reference knee torque leaves
+#   the actuator's force range by 10-20 N·m (tests/test_transmission.py's design check).
+CONDITIONS = {"C4": "self-selected", "C5": "fast"}
+CITATION = (
+    "Schreiber C, Moissenet F (2019). A multimodal dataset of human gait at different walking speeds "
+    "established on injury-free adult participants. Scientific Data 6:111. doi:10.1038/s41597-019-0124-4. "
+    "Data: doi:10.6084/m9.figshare.7734767"
+)
+LICENSE = (
+    "CC BY 4.0 (https://creativecommons.org/licenses/by/4.0/), the licence of the dataset's figshare record "
+    "(doi:10.6084/m9.figshare.7734767). Credit: C. Schreiber and F. Moissenet, Rehazenter (Luxembourg). "
+    "Processed (one periodic right-leg cycle, filtered, resampled) for this project."
+)
+
+
+def commands(raw_dir: str) -> list[list[str]]:
+    out = []
+    for subject, sex, height, trials, split in SUBJECTS:
+        for trial in trials:
+            cond = trial[:2]
+            name = f"sm2019_{subject}_{cond.lower()}"
+            c3d = str(Path(raw_dir) / f"{subject}_{trial}.c3d")
+            source = (
+                f"Schreiber & Moissenet 2019 multi-speed gait dataset, participant {subject}, trial {trial} "
+                f"({CONDITIONS[cond]} speed), overground walkway with two force plates; file {subject}_{trial}.c3d"
+            )
+            out.append(
+                ["exo", "gait", "import", "--c3d", c3d, "--name", name, "--out-dir", "data/gait"]
+                + ["--source", source, "--license", LICENSE]
+                + ["--meta", f"subject=SM2019-{subject}", "--meta", f"sex={sex}", "--meta", f"height_m={height}"]
+                + ["--meta", f"speed_condition={cond} {CONDITIONS[cond]}", "--meta", f"split={split}"]
+                + ["--meta", f"citation={CITATION}", "--meta", "source_short=Schreiber & Moissenet 2019"]
+                + ["--meta", "license_short=CC BY 4.0"]
+            )
+    return out
+
+
+# Markers the importer reads (Harrington hip, epicondyles, malleoli, metatarsal heads, heel).
+IMPORT_MARKERS = ("L_IAS", "L_IPS", "R_IPS", "R_IAS", "R_FLE", "R_FME", "R_FAL", "R_TAM", "R_FCC", "R_FM1", "R_FM5")
+# The raw trials shipped (trimmed) in data/schreiber-moissenet-2019/ for the reproduction test.
+SHIPPED_RAW = ("2014001_C4_05", "2014029_C4_05")
+
+
+def trim_c3d(src: str | Path, dst: str | Path, markers: tuple[str, ...] = IMPORT_MARKERS) -> Path:
+    """A copy of the c3d ``src`` with only ``markers`` and the force-plate channels (the EMG
+    channels and the other markers dropped; parameters, events and subject data kept); the
+    markers and the plates' forces and centres of pressure are checked to be unchanged."""
+    import ezc3d
+    import numpy as np
+
+    c3d = ezc3d.c3d(str(src))
+    p = c3d["parameters"]
+    labels = list(p["POINT"]["LABELS"]["value"])
+    keep = [labels.index(m) for m in markers]
+    c3d["data"]["points"] = c3d["data"]["points"][:, keep, :]
+    p["POINT"]["LABELS"]["value"] = list(markers)
+    p["POINT"]["DESCRIPTIONS"]["value"] = [p["POINT"]["DESCRIPTIONS"]["value"][i] for i in keep]
+    del c3d["data"]["meta_points"]  # rebuilt by ezc3d for the kept markers
+    channels = p["FORCE_PLATFORM"]["CHANNEL"]["value"]
+    analog = sorted({int(v) - 1 for v in np.ravel(channels)})
+    c3d["data"]["analogs"] = c3d["data"]["analogs"][:, analog, :]
+    for key in ("LABELS", "DESCRIPTIONS", "UNITS", "GAIN", "SCALE", "OFFSET"):
+        value = p["ANALOG"][key]["value"]
+        p["ANALOG"][key]["value"] = (
+            np.asarray(value)[analog] if isinstance(value, np.ndarray) else [value[i] for i in analog]
+        )
+    new_index = {a + 1: i + 1 for i, a in enumerate(analog)}
+    p["FORCE_PLATFORM"]["CHANNEL"]["value"] = np.vectorize(lambda v: new_index[int(v)])(channels).astype(int)
+    c3d.write(str(dst))
+    a = ezc3d.c3d(str(src), extract_forceplat_data=True)
+    b = ezc3d.c3d(str(dst), extract_forceplat_data=True)
+    same = np.array_equal(a["data"]["points"][:, keep], b["data"]["points"], equal_nan=True)
+    for pa, pb in zip(a["data"]["platform"], b["data"]["platform"], strict=True):
+        same &= np.array_equal(pa["force"], pb["force"])
+        same &= np.array_equal(pa["center_of_pressure"], pb["center_of_pressure"], equal_nan=True)
+    if not same:
+        raise RuntimeError(f"{dst}: the trimmed copy of {src} differs in its markers or forces")
+    return Path(dst)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m exo_env.gait.build_library", description=__doc__.split("\n")[0])
+    parser.add_argument("raw_dir", help="folder with the trials' .c3d files")
+    parser.add_argument("--print", action="store_true", help="print the commands only")
+    parser.add_argument("--skip-existing", action="store_true", help="skip cycles whose CSV exists in data/gait")
+    parser.add_argument(
+        "--trim-to", default=None, help=f"only write trimmed copies of {', '.join(SHIPPED_RAW)} into this folder"
+    )
+    args = parser.parse_args(argv)
+    if args.trim_to:
+        Path(args.trim_to).mkdir(parents=True, exist_ok=True)
+        for trial in SHIPPED_RAW:
+            print(trim_c3d(Path(args.raw_dir) / f"{trial}.c3d", Path(args.trim_to) / f"{trial}.c3d"))
+        return 0
+    from exo_env.cli import main as exo_main
+
+    for cmd in commands(args.raw_dir):
+        out = Path(cmd[cmd.index("--out-dir") + 1]) / (cmd[cmd.index("--name") + 1] + ".csv")
+        if args.skip_existing and out.is_file():
+            continue
+        print(shlex.join(cmd), flush=True)
+        if not args.print:
+            code = exo_main(cmd[1:])
+            if code:
+                return code
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,79 @@
+"""The shipped gait library: every cycle valid with its own leg and contact model, the split by
+subject, and ``exo gait list``."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from exo_env.cli import main as exo_main
+from exo_env.gait import library, list_shipped_gaits, load_gait
+from exo_env.gait.cycle import GAIT_DIR, GaitDataError
+
+
+def test_library_size_and_split_by_subject():
+    entries = library.library_entries()
+    assert len(entries) >= 9
+    library.check_split(entries)  # no subject in both splits
+    subjects = {e.subject for e in entries}
+    assert len(subjects) >= 6
+    assert {e.sex for e in entries} >= {"M", "F"}
+    for split in library.SPLITS:
+        names = library.gaits_in_split(split)
+        assert names and all(load_gait(n).meta["split"] == split for n in names)
+    assert sorted(library.gaits_in_split("train") + library.gaits_in_split("test")) == list_shipped_gaits()
+    test_subjects = {e.subject for e in entries if e.split == "test"}
+    assert test_subjects and not test_subjects & {e.subject for e in entries if e.split == "train"}
+
+
+@pytest.mark.parametrize("name", list_shipped_gaits())
+def test_shipped_cycle_checks_and_names_its_files(name):
+    assert exo_main(["gait", "check", str(GAIT_DIR / f"{name}.csv")]) == 0
+    meta = load_gait(name).meta
+    for key in ("source", "license"):
+        assert json.loads((GAIT_DIR / f"{name}.json").read_text())[key].strip()
+    if name.startswith("sm2019_"):
+        assert "CC BY 4.0" in load_gait(name).license and "10.1038/s41597-019-0124-4" in meta["citation"]
+        assert (GAIT_DIR / meta["leg_params"]).is_file() and (GAIT_DIR / meta["contact_params"]).is_file()
+        assert set(meta["contact_fit"]) >= {"e_mgrf_rms_nm", "e_fy_percent", "e_fx_percent"}
+
+
+def test_gait_list_prints_the_split(capsys):
+    assert exo_main(["gait", "list"]) == 0
+    out = capsys.readouterr().out
+    for name in list_shipped_gaits():
+        assert name in out
+    assert "| train |" in out and "| test |" in out
+
+
+def test_a_subject_in_both_splits_is_refused():
+    e = library.library_entries()[0]
+    clash = [
+        e,
+        library.LibraryEntry(**{**e.__dict__, "name": "other", "split": "test" if e.split == "train" else "train"}),
+    ]
+    with pytest.raises(GaitDataError, match="both"):
+        library.check_split(clash)
+    with pytest.raises(ValueError, match="split"):
+        library.gaits_in_split("validation")
+
+
+@pytest.mark.parametrize("trial", ["2014001_C4_05", "2014029_C4_05"])
+def test_import_reproduces_shipped_cycles_from_their_raw_files(trial, tmp_path):
+    pytest.importorskip("ezc3d")
+    from exo_env.gait.build_library import commands
+    from exo_env.paths import DATA_DIR
+
+    raw = DATA_DIR / "schreiber-moissenet-2019"
+    (cmd,) = [c for c in commands(str(raw)) if c[c.index("--c3d") + 1].endswith(f"{trial}.c3d")]
+    name = cmd[cmd.index("--name") + 1]
+    cmd[cmd.index("--out-dir") + 1] = str(tmp_path)
+    assert exo_main(cmd[1:] + ["--no-fit"]) == 0
+    new, shipped = load_gait(tmp_path / f"{name}.csv"), load_gait(name)
+    assert (tmp_path / f"{name}.csv").read_text() == (GAIT_DIR / f"{name}.csv").read_text()
+    assert (tmp_path / f"{name}_leg.yaml").read_text() == (GAIT_DIR / f"{name}_leg.yaml").read_text()
+    fitted = {"contact_params", "contact_fit"}
+    assert {k: v for k, v in new.meta.items() if k not in fitted} == {
+        k: v for k, v in shipped.meta.items() if k not in fitted
+    }
