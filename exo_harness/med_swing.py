@@ -9,8 +9,11 @@ Scenarios (after Kreuk 2021, transposed to the benchmark; docs/MODEL-MED.md):
   the controllers keep Table II; z_ref at 55.3 % of the plant's reachable range (the thesis's
   situation: a model fitted on another walker);
 * ``mismatch-random``: plant parameters drawn per seed within the Table I bounds (total mass
-  fixed), the controllers keep Table II; z_ref = 0.7 m (a fixed target: many drawn plants fall,
-  |θ| > π/2, under any constant torque, so a reach-relative target is not defined for them);
+  fixed), the controllers keep Table II; z_ref at 55.3 % of the drawn plant's landing range (the
+  z_hs of the constant torques in [0, u_max] that land; most of the Table I box makes a walker
+  that falls, |θ| > π/2, under u ≡ 0 or u ≡ u_max). A draw under which no two constant torques
+  land is replaced by the seed's next draw (:func:`landing_plant`): the target must be reachable
+  for the success rate to mean anything;
 * ``noise``: σ_θ = 0.5°, σ_θ̇ = 0.05 rad/s on the measured angles and rates (assumed);
 * ``disturbance-torque``: a 10 ms torque pulse at swing start, ±25 and ±50 N·m, on the swing
   and on the stance leg;
@@ -57,6 +60,7 @@ class MedScenario:
     kwargs: tuple[tuple[str, Any], ...] = ()
     points: tuple[tuple[str, tuple[tuple[str, Any], ...]], ...] = ()
     z_ref_fraction: float | None = None
+    draw_plant: bool = False  # the plant's CGB parameters drawn per seed (landing_plant)
 
     def env_kwargs(self) -> dict[str, Any]:
         return dict(self.kwargs)
@@ -86,8 +90,11 @@ MED_SCENARIOS: dict[str, MedScenario] = {
         ),
         MedScenario(
             "mismatch-random",
-            "plant parameters drawn per seed in the Table I bounds (mass fixed); model: Table II; z_ref 0.7 m",
-            kwargs=(("randomize", {"params": True}),),
+            "plant parameters drawn per seed in the Table I bounds (mass fixed; redrawn until constant torques "
+            "land); model: Table II; z_ref at 55.3 % of the plant's constant-torque landing range",
+            kwargs=(("model_cgb", "kreuk2021_table2"),),
+            z_ref_fraction=MISMATCH_Z_REF_FRACTION,
+            draw_plant=True,
         ),
         MedScenario("noise", "nominal with 0.5° / 0.05 rad/s measurement noise", kwargs=(("noise", "small"),)),
         MedScenario(
@@ -266,6 +273,33 @@ def reachable_range(kwargs: Mapping[str, Any], seed: int) -> tuple[float, float]
     return _reach_cache[key]
 
 
+MAX_PLANT_DRAWS = 100
+RANGE_TORQUES = 21  # constant torques 0, 0.25, ..., 5 N·m tried for a drawn plant's landing range
+
+
+def landing_plant(kwargs: Mapping[str, Any], seed: int) -> tuple[Any, tuple[float, float]]:
+    """The CGB plant of run ``seed`` of ``mismatch-random`` and its landing range.
+
+    Parameters drawn uniformly within the Table I bounds (total mass fixed;
+    ``MedSwingEnv(randomize={"params": True})``'s draw), the k-th draw from the seed sequence
+    (seed, k) for k = 0, 1, … until at least two of :data:`RANGE_TORQUES` constant torques
+    evenly in [0, u_max] land; the range is [min z_hs, max z_hs] over the constant torques that
+    land (reproducible by seed; ValueError after :data:`MAX_PLANT_DRAWS` draws)."""
+    from exo_env.med.env import MedSwingEnv
+
+    plain = {k: v for k, v in kwargs.items() if k not in ("noise", "actuator", "model_cgb", "z_ref")}
+    drawer = MedSwingEnv(**{**plain, "randomize": {"params": True}})
+    for k in range(MAX_PLANT_DRAWS):
+        drawer.reset(seed=int(np.random.SeedSequence([int(seed), k]).generate_state(1)[0]))
+        plant = drawer.plant_cgb
+        env = MedSwingEnv(**{**plain, "cgb": plant})
+        lands = [open_loop_landing(env, seed, u) for u in np.linspace(*env.action_limits, RANGE_TORQUES)]
+        z = [v for v in lands if v is not None]
+        if len(z) >= 2:
+            return plant, (min(z), max(z))
+    raise ValueError(f"mismatch-random seed {seed}: no plant in {MAX_PLANT_DRAWS} draws lands under a constant torque")
+
+
 class MedSwingProfile(EnvProfile):
     key = "med-swing"
     gym_id = "exo_env/MedSwing-v0"
@@ -298,9 +332,12 @@ class MedSwingProfile(EnvProfile):
 
     def env_kwargs(self, spec: Any, preview_steps: int = 0) -> dict[str, Any]:
         kwargs: dict[str, Any] = {"gait": str(spec.gait), **spec.scenario.env_kwargs(), **dict(spec.env_overrides)}
+        reach = None
+        if spec.scenario.draw_plant and "cgb" not in spec.env_overrides:
+            kwargs["cgb"], reach = landing_plant(kwargs, spec.seed)
         f = spec.scenario.z_ref_fraction
         if f is not None and "z_ref" not in spec.env_overrides:
-            z0, z1 = reachable_range(kwargs, spec.seed)
+            z0, z1 = reach or reachable_range(kwargs, spec.seed)
             kwargs["z_ref"] = z0 + f * (z1 - z0)
         return kwargs
 
@@ -328,6 +365,7 @@ class MedSwingProfile(EnvProfile):
     def config_env(self, env: MedSwingEnv, kwargs: Mapping[str, Any]) -> dict[str, Any]:
         return {
             **kwargs,
+            **({"cgb": dataclasses.asdict(kwargs["cgb"])} if dataclasses.is_dataclass(kwargs.get("cgb")) else {}),
             "noise_std": dataclasses.asdict(env.noise),
             "action_limits": list(env.action_limits),
             "torque_limits": list(env.torque_limits),

@@ -403,3 +403,37 @@ def test_knee_only_options_are_refused_for_med(tmp_path, capsys):
     argv = ["compare", "--env", "med-swing", "--rails", "3", "--out", str(tmp_path / "x")]
     assert main(argv) == 2
     assert "--rails: knee-exo option(s), not for --env med-swing" in capsys.readouterr().err
+
+
+def test_mismatch_random_draws_plants_whose_target_a_constant_torque_reaches():
+    """mismatch-random: the plant is drawn in the Table I bounds (total mass fixed), by seed, and
+    its target lies between the landings of two constant torques, simulated here step by step."""
+    from exo_env.med.env import MedSwingEnv
+    from exo_env.med.params import load_cgb, table1_bounds
+
+    def kwargs(seed):
+        (spec,) = make_specs(["zero"], ["mismatch-random"], [seed], env="med-swing")
+        return spec.env_kwargs()
+
+    nominal, bounds = load_cgb("kreuk2021_table2"), table1_bounds(load_cgb("kreuk2021_initial_guess"))
+    kw = kwargs(3)
+    plant = kw["cgb"]
+    assert kw["model_cgb"] == "kreuk2021_table2"  # the controllers keep the nominal model
+    assert 2 * plant.leg_mass_kg + plant.hip_mass_kg == pytest.approx(nominal.total_mass_kg)
+    for key in ("a_m", "phi1_rad", "phi2_rad"):
+        lo, hi = bounds[key]
+        assert lo <= getattr(plant, key) <= hi, key
+    assert kwargs(3)["cgb"] == plant and kwargs(4)["cgb"] != plant  # by seed
+
+    env = MedSwingEnv(**kw)
+    landings = []
+    for u in np.linspace(0.0, 5.0, 11):
+        env.reset(seed=3)
+        while True:
+            _, _, term, trunc, info = env.step(np.array([u], dtype=np.float32))
+            if term or trunc:
+                break
+        if info["terminated_by"] == "heel_strike":
+            landings.append(info["z_hs"])
+    assert len(landings) >= 2
+    assert min(landings) - 0.02 <= kw["z_ref"] <= max(landings) + 0.02  # 21 torques in the code, 11 here
