@@ -147,10 +147,21 @@ def _cmd_gait(args: argparse.Namespace) -> int:
     raise SystemExit(f"unknown gait action {args.action!r}")
 
 
+TRAIN_CONFIGS = {"ppo": "configs/ppo.yaml", "med-sac": "configs/med_sac.yaml", "med-ppo": "configs/med_ppo.yaml"}
+
+
 def _cmd_train(args: argparse.Namespace) -> int:
+    config = args.config or TRAIN_CONFIGS[args.algo]
+    if args.algo != "ppo":  # MedSwing-v0: SAC or PPO (agents/med_rl.py)
+        from agents.med_rl import main as med_rl_main
+
+        if args.resume:
+            raise SystemExit("exo train: --resume applies to ppo (KneeExo-v0); MedSwing-v0 runs start afresh")
+        argv = ["--config", config, "--out", args.out, "--algorithm", args.algo.removeprefix("med-")]
+        return med_rl_main(argv + (["--quiet"] if args.quiet else []))
     from agents.ppo import main as ppo_main
 
-    argv = ["--config", args.config, "--out", args.out]
+    argv = ["--config", config, "--out", args.out]
     return ppo_main(argv + (["--resume"] if args.resume else []) + (["--quiet"] if args.quiet else []))
 
 
@@ -250,8 +261,8 @@ def build_parser() -> argparse.ArgumentParser:
         help="train a learned controller (PPO): checkpoints, logs, final policy",
         description="Train a learned controller (PPO). " + SAFETY_NOTE,
     )
-    t.add_argument("algo", choices=["ppo"])
-    t.add_argument("--config", default="configs/ppo.yaml", help="training configuration (YAML)")
+    t.add_argument("algo", choices=list(TRAIN_CONFIGS), help="ppo: KneeExo-v0; med-sac, med-ppo: MedSwing-v0")
+    t.add_argument("--config", default=None, help="training configuration (YAML; default configs/<algo>.yaml)")
     t.add_argument("--out", required=True, help="run directory (checkpoints, logs, final policy)")
     t.add_argument("--resume", action="store_true", help=RESUME_HELP)
     t.add_argument("--quiet", action="store_true", help="no progress output")

@@ -5,6 +5,8 @@ Each factory returns an object with ``reset(seed, description)`` and ``act(obs)`
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from baselines.med.constant import MaxTorque, ZeroTorque
 from baselines.med.mld_mpc import mld_l0, mld_l05, mld_thesis_l0, mld_thesis_l05
 from baselines.med.parabolic import Parabolic
@@ -25,3 +27,16 @@ MED_CONTROLLERS.update(
         "mld-thesis-l05": mld_thesis_l05,
     }
 )
+
+
+def _rl():
+    """The shipped MedSwing-v0 agent (numpy inference; torch not needed)."""
+    from agents.med_policy import MedRLController
+
+    return MedRLController()
+
+
+# where the shipped agent lives (checked without importing the agents package)
+MED_RL_WEIGHTS = Path(__file__).resolve().parents[2] / "agents" / "policies" / "med-rl" / "policy_weights.npz"
+if MED_RL_WEIGHTS.is_file():
+    MED_CONTROLLERS["rl"] = _rl
