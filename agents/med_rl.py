@@ -3,6 +3,7 @@ policy directory that decides without torch.
 
     python -m agents.med_rl --config configs/med_sac.yaml --out runs/med-sac
     exo train med-sac --config configs/med_sac.yaml --out runs/med-sac
+    python -m agents.med_rl curves --png curves.png SAC=runs/med-sac/progress.csv PPO=runs/med-ppo/progress.csv
 
 The config (``configs/med_sac.yaml``, ``configs/med_ppo.yaml``) holds the seed, the step
 budget, the environment arguments, the randomisation (``task``), the held-out evaluation used
@@ -324,7 +325,26 @@ def plot_curves(runs: dict[str, str | Path], path: str | Path, title: str = "Med
     return Path(path)
 
 
+def curves_main(argv: list[str]) -> int:
+    """``python -m agents.med_rl curves --png PATH LABEL=progress.csv ...``: one figure, several runs."""
+    p = argparse.ArgumentParser(prog="python -m agents.med_rl curves", description="Plot learning curves together.")
+    p.add_argument("runs", nargs="+", help="LABEL=PATH of a progress.csv")
+    p.add_argument("--png", required=True, help="figure to write")
+    args = p.parse_args(argv)
+    runs = {}
+    for item in args.runs:
+        label, sep, path = item.partition("=")
+        if not sep or not Path(path).is_file():
+            p.error(f"{item!r}: expected LABEL=PATH of an existing progress.csv")
+        runs[label] = path
+    print(f"wrote {plot_curves(runs, args.png)}")
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if argv[:1] == ["curves"]:
+        return curves_main(argv[1:])
     p = argparse.ArgumentParser(prog="python -m agents.med_rl", description="Train SAC or PPO on MedSwing-v0.")
     p.add_argument(
         "--config", required=True, help="training configuration (configs/med_sac.yaml, configs/med_ppo.yaml)"
@@ -333,7 +353,7 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--quiet", action="store_true", help="no progress output")
     p.add_argument("--algorithm", choices=ALGORITHMS, help="refuse a config for another algorithm")
     args = p.parse_args(argv)
-    cmd = "python -m agents.med_rl " + " ".join(sys.argv[1:] if argv is None else argv)
+    cmd = "python -m agents.med_rl " + " ".join(argv)
     try:
         if args.algorithm and load_config(args.config).algorithm != args.algorithm:
             raise ValueError(f"{args.config}: algorithm is {load_config(args.config).algorithm}, not {args.algorithm}")
