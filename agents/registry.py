@@ -3,7 +3,8 @@
 ``ppo`` (:class:`agents.ppo.PPOController`, knee-exo) is listed once a policy is shipped in
 ``agents/policies/ppo`` that can decide here: its exported arrays (numpy only, the base
 install), or its policy.zip with torch installed to read the weights from. Nothing is imported
-until it is built.
+until it is built. ``rl`` (:class:`agents.med_policy.MedRLController`, MedSwing-v0) is listed
+once its exported arrays are shipped in ``agents/policies/med-rl``.
 """
 
 from __future__ import annotations
@@ -14,6 +15,8 @@ from typing import Any
 
 SHIPPED_POLICY = Path(__file__).resolve().parent / "policies" / "ppo" / "policy.json"
 SHIPPED_WEIGHTS = SHIPPED_POLICY.with_name("policy_weights.npz")
+# the MedSwing-v0 agent (agents/med_policy.py): numpy inference from its exported arrays only
+MED_RL_WEIGHTS = SHIPPED_POLICY.parents[1] / "med-rl" / "policy_weights.npz"
 
 
 def ppo_available() -> bool:
@@ -25,6 +28,9 @@ def ppo_available() -> bool:
 
 
 def controller_entries() -> list[dict[str, Any]]:
-    if not ppo_available():
-        return []
-    return [{"name": "ppo", "entry_point": "agents.ppo:PPOController", "envs": ("knee-exo",)}]
+    entries = []
+    if ppo_available():
+        entries.append({"name": "ppo", "entry_point": "agents.ppo:PPOController", "envs": ("knee-exo",)})
+    if MED_RL_WEIGHTS.is_file():
+        entries.append({"name": "rl", "entry_point": "agents.med_policy:MedRLController", "envs": ("med-swing",)})
+    return entries
