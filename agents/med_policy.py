@@ -21,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from agents.med_task import torque_of_action
+from agents.mlp_policy import read_weights
 from baselines.med.common import MedController
 
 WEIGHTS_FILE = "policy_weights.npz"
@@ -99,26 +100,7 @@ class MedActor:
     def load(cls, path: str | Path) -> MedActor:
         """Read ``policy_weights.npz`` (``allow_pickle=False``); ``ValueError`` naming the file."""
         path = Path(path)
-        try:
-            with np.load(path, allow_pickle=False) as z:
-                data = {k: z[k] for k in z.files}
-        except (OSError, ValueError) as exc:
-            raise ValueError(f"{path}: not a policy weights file ({str(exc).splitlines()[0]})") from None
-        for key in ("format_version", "kind", "action_weight", "action_bias"):
-            if key not in data:
-                raise ValueError(f"{path}: missing array '{key}'")
-        if int(data["format_version"]) != WEIGHTS_FORMAT:
-            raise ValueError(
-                f"{path}: format_version {int(data['format_version'])}, this version reads {WEIGHTS_FORMAT}"
-            )
-        n_hidden = sum(1 for k in data if k.startswith("hidden_") and k.endswith("_weight"))
-        try:
-            layers = [(data[f"hidden_{k}_weight"], data[f"hidden_{k}_bias"]) for k in range(n_hidden)]
-        except KeyError as exc:
-            raise ValueError(f"{path}: missing array {exc}") from None
-        layers.append((data["action_weight"], data["action_bias"]))
-        if any(w.dtype != np.float32 or b.dtype != np.float32 for w, b in layers):
-            raise ValueError(f"{path}: weights must be float32 (as trained)")
+        data, layers = read_weights(path, "kind", WEIGHTS_FORMAT)
         return cls(layers, str(data["kind"]), where=str(path))
 
     def action(self, obs: np.ndarray) -> np.ndarray:

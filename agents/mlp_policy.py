@@ -28,6 +28,38 @@ import numpy as np
 
 WEIGHTS_FILE = "policy_weights.npz"
 WEIGHTS_FORMAT = 1
+
+
+Layers = list[tuple[np.ndarray, np.ndarray]]
+
+
+def read_weights(path: Path, kind_key: str, version: int = WEIGHTS_FORMAT) -> tuple[dict[str, np.ndarray], Layers]:
+    """The arrays of an exported actor ``policy_weights.npz`` (``allow_pickle=False``) and its
+    layers [(W, b) of hidden_0, hidden_1, …, action], float32 as trained; ``ValueError`` naming
+    the file (not such a file, a missing array, another format version, another dtype).
+    ``kind_key`` names the array that says how to read the layers (activation or policy kind)."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            data = {k: z[k] for k in z.files}
+    except (OSError, ValueError, zipfile.BadZipFile) as exc:
+        raise ValueError(f"{path}: not a policy weights file ({str(exc).splitlines()[0]})") from None
+    for key in ("format_version", kind_key, "action_weight", "action_bias"):
+        if key not in data:
+            raise ValueError(f"{path}: missing array '{key}'")
+    if int(data["format_version"]) != version:
+        raise ValueError(f"{path}: format_version {int(data['format_version'])}, this version reads {version}")
+    n_hidden = sum(1 for k in data if k.startswith("hidden_") and k.endswith("_weight"))
+    try:
+        layers = [(data[f"hidden_{k}_weight"], data[f"hidden_{k}_bias"]) for k in range(n_hidden)]
+    except KeyError as exc:
+        raise ValueError(f"{path}: missing array {exc}") from None
+    layers.append((data["action_weight"], data["action_bias"]))
+    for w, b in layers:
+        if w.dtype != np.float32 or b.dtype != np.float32:
+            raise ValueError(f"{path}: weights must be float32 (as trained), found {w.dtype}/{b.dtype}")
+    return data, layers
+
+
 ACTIVATIONS = {"tanh": np.tanh}  # SB3's default activation_fn (nn.Tanh); the only one trained here
 
 
@@ -156,27 +188,7 @@ class MLPPolicy:
         """Read ``policy_weights.npz`` (arrays only, ``allow_pickle=False``); ``ValueError``
         naming the file when it is not such a file."""
         path = Path(path)
-        try:
-            with np.load(path, allow_pickle=False) as z:
-                data = {k: z[k] for k in z.files}
-        except (OSError, ValueError, zipfile.BadZipFile) as exc:
-            raise ValueError(f"{path}: not a policy weights file ({str(exc).splitlines()[0]})") from None
-        for key in ("format_version", "activation", "action_weight", "action_bias"):
-            if key not in data:
-                raise ValueError(f"{path}: missing array '{key}'")
-        if int(data["format_version"]) != WEIGHTS_FORMAT:
-            raise ValueError(
-                f"{path}: format_version {int(data['format_version'])}, this version reads {WEIGHTS_FORMAT}"
-            )
-        n_hidden = sum(1 for k in data if k.startswith("hidden_") and k.endswith("_weight"))
-        try:
-            layers = [(data[f"hidden_{k}_weight"], data[f"hidden_{k}_bias"]) for k in range(n_hidden)]
-        except KeyError as exc:
-            raise ValueError(f"{path}: missing array {exc}") from None
-        layers.append((data["action_weight"], data["action_bias"]))
-        for w, b in layers:
-            if w.dtype != np.float32 or b.dtype != np.float32:
-                raise ValueError(f"{path}: weights must be float32 (as trained), found {w.dtype}/{b.dtype}")
+        data, layers = read_weights(path, "activation")
         policy = cls(layers, sizes, str(data["activation"]), where=str(path))
         policy.source_sha256 = str(data["source_sha256"]) if "source_sha256" in data else None
         return policy
