@@ -230,10 +230,11 @@ def test_ppo_runs_without_torch():
 
 
 def test_compare_policy_without_weights_and_torch_says_how_to_export(tmp_path, monkeypatch, capsys):
-    from exo_harness import cli
+    # scipy.signal is imported before torch is blocked: scipy's array-API layer looks torch up in
+    # sys.modules and fails on the None below (a base install has no entry at all)
+    import scipy.signal  # noqa: F401
 
-    import scipy.signal  # noqa: F401  imported before torch is blocked: scipy's array-API layer
-    # looks torch up in sys.modules and fails on the None below (a base install has no entry)
+    from exo_harness import cli
 
     d = _copy_policy(tmp_path, "policy.json", "normalization.json", "policy.zip")
     monkeypatch.setitem(sys.modules, "torch", None)  # find_spec("torch") is None, as in a base install
