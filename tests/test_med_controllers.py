@@ -223,3 +223,24 @@ def test_mld_one_row_bounds_prune_without_changing_the_optimum():
         assert np.allclose(a.u, b.u, atol=1e-9)
         pruned += b.n_qps - a.n_qps
     assert pruned > 0
+
+
+def test_mld_search_matches_solving_every_pattern():
+    """The two-phase search (relaxations, bound-ordered patterns, pruning) returns the optimum of
+    the plain search that solves every pattern's QP, on random states, horizons and targets."""
+    from baselines.med.mld_enum import solve_enumeration, solve_every_pattern
+
+    rng = np.random.default_rng(12)
+    saved = 0
+    for i in range(32):
+        # early swing, mostly the corrected logic: reachable targets, where phase 2 runs
+        x, s_neg = _state_after(rng.uniform(0.0, 0.15), rng.uniform(0.0, 1.0))
+        N = 56 - int(rng.integers(0, 20))
+        logic = "thesis" if i % 4 == 3 else "crossing"
+        prob, _ = _mld(x, N, logic, (0.0, 0.5)[(i // 2) % 2], rng.uniform(0.62, 0.78), s_neg)
+        fast, plain = solve_enumeration(prob), solve_every_pattern(prob)
+        assert fast.cost == pytest.approx(plain.cost, rel=1e-9), i
+        assert fast.switch == plain.switch, i
+        assert abs(fast.u[0] - plain.u[0]) <= 1e-6, i
+        saved += plain.n_qps - fast.n_qps
+    assert saved > 0

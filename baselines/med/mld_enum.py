@@ -197,7 +197,12 @@ class _RowBounds:
     J(u) = Q_z (e0 + gᵀu)² + Q_u uᵀu has its free minimum J* at u* = −Q_z e0 g / (Q_u + Q_z |g|²)
     with Hessian 2 (Q_z g gᵀ + Q_u I). Its minimum subject to a row c ᵀu ≥ d that u* violates by
     v = d − cᵀu* is J* + v² / (2 cᵀ H⁻¹ c), with 2 cᵀ H⁻¹ c = (|c|² − Q_z (gᵀc)² / (Q_u + Q_z |g|²))
-    / Q_u. The bound of a pattern is the largest over its logic rows."""
+    / Q_u. The bound of a pattern is the largest over its logic rows.
+
+    The patterns of j share a handful of row bands (quantity, lo, hi) and their ranges start at
+    k = 0 or end at a step fixed by j, so the gains v² / (2 cᵀ H⁻¹ c) are computed once per band
+    and a range's maximum is one look-up in a running maximum (forward from k = 0, or backward
+    from the range's end)."""
 
     def __init__(self, p: MldProblem, q: _Quantities, j: int) -> None:
         N = p.N
@@ -212,19 +217,41 @@ class _RowBounds:
         quad = (np.einsum("qkn,qkn->qk", G, G) - p.q_z * (G @ g) ** 2 / den) / p.q_u
         self.inv_quad = np.where(quad > 1e-300, 1.0 / np.maximum(quad, 1e-300), np.inf)
         self.q_z = p.q_z
+        self._gain: dict[tuple[int, float, float], np.ndarray] = {}
+        self._forward: dict[tuple[int, float, float], list[float]] = {}
+        self._backward: dict[tuple[int, float, float, int], list[float]] = {}
 
-    def bound(self, rows: list[tuple[int, int, int, float, float]]) -> float:
-        best = self.j_star
-        for quantity, k0, k1, lo, hi in rows:
-            if k1 <= k0:
-                continue
-            v = self.at_star[quantity, k0:k1]
+    def _gains(self, key: tuple[int, float, float]) -> np.ndarray:
+        gain = self._gain.get(key)
+        if gain is None:
+            quantity, lo, hi = key
+            v = self.at_star[quantity]
             viol = np.maximum(np.maximum(lo - v, v - hi), 0.0)
             # a violated row with no reach (c = 0 or c ∥ g at zero input cost) bounds by +inf
             with np.errstate(invalid="ignore"):
-                gain = np.where(viol > 0.0, viol * viol * self.inv_quad[quantity, k0:k1], 0.0)
-            best = max(best, self.j_star + float(gain.max()))
-        return best
+                gain = self._gain[key] = np.where(viol > 0.0, viol * viol * self.inv_quad[quantity], 0.0)
+        return gain
+
+    def _range_max(self, quantity: int, k0: int, k1: int, lo: float, hi: float) -> float:
+        """max of the gains of the rows k0 ≤ k < k1 of one band (k1 > k0)."""
+        key = (quantity, lo, hi)
+        if k0 == 0:
+            fwd = self._forward.get(key)
+            if fwd is None:
+                fwd = self._forward[key] = np.maximum.accumulate(self._gains(key)).tolist()
+            return fwd[k1 - 1]
+        bkey = (quantity, lo, hi, k1)
+        bwd = self._backward.get(bkey)
+        if bwd is None:
+            bwd = self._backward[bkey] = np.maximum.accumulate(self._gains(key)[:k1][::-1])[::-1].tolist()
+        return bwd[k0]
+
+    def bound(self, rows: list[tuple[int, int, int, float, float]]) -> float:
+        gain = 0.0
+        for quantity, k0, k1, lo, hi in rows:
+            if k1 > k0:
+                gain = max(gain, self._range_max(quantity, k0, k1, lo, hi))
+        return self.j_star + gain
 
 
 def _pattern_rows(p: MldProblem, q: _Quantities, j: int, idx: int | None, radius: float = np.inf) -> _Rows:
@@ -246,18 +273,18 @@ def _pattern_rows(p: MldProblem, q: _Quantities, j: int, idx: int | None, radius
 def _ordered(p: MldProblem) -> list[tuple[float, int, int | None]]:
     """Patterns with a lower bound of their QP, cheapest first: the larger of the unconstrained
     ridge minimum Q_z Q_u e0² / (Q_u + Q_z |g|²) and Q_z · (distance of 0 from the output's
-    interval over the input box)²."""
+    interval over the input box)². The bound depends on the output step only (j + 1, or N
+    without a switch), so it is computed for all steps at once; the inputs a pattern drops
+    (after j) have no weight in the output, g_k = 0 beyond k − 1."""
     N = p.N
-    out = []
-    for j, idx in patterns(p):
-        n = j + 1 if j < N else N
-        e0, g = p.output(j + 1 if j < N else N)
-        g = g[:n]
-        ridge = p.q_z * p.q_u * e0 * e0 / (p.q_u + p.q_z * float(g @ g))
-        gl, gh = g * p.u_min, g * p.u_max
-        lo, hi = e0 + np.minimum(gl, gh).sum(), e0 + np.maximum(gl, gh).sum()
-        gap = lo if lo > 0.0 else (-hi if hi < 0.0 else 0.0)
-        out.append((max(ridge, p.q_z * gap * gap), j, idx))
+    e0 = p.L * (p.F[:, 0] - p.F[:, 1]) - p.z_ref_lin  # (N+1,)
+    g = p.L * (p.G[:, 0] - p.G[:, 1])  # (N+1, N)
+    ridge = p.q_z * p.q_u * e0 * e0 / (p.q_u + p.q_z * np.einsum("kn,kn->k", g, g))
+    gl, gh = g * p.u_min, g * p.u_max
+    lo, hi = e0 + np.minimum(gl, gh).sum(axis=1), e0 + np.maximum(gl, gh).sum(axis=1)
+    gap = np.where(lo > 0.0, lo, np.where(hi < 0.0, -hi, 0.0))
+    lb = np.maximum(ridge, p.q_z * gap * gap).tolist()
+    out = [(lb[j + 1 if j < N else N], j, idx) for j, idx in patterns(p)]
     out.sort(key=lambda t: t[0])
     return out
 
@@ -359,12 +386,17 @@ def solve_enumeration(p: MldProblem, one_row_bounds: bool = True) -> MldSolution
         if best is not None and relaxed_cost[j] >= best.cost:
             break
         switch = j < N
-        one_row = _RowBounds(p, q, j) if one_row_bounds else None
-        for lb, idx in by_switch[j]:
+        group = by_switch[j]
+        if one_row_bounds:
+            # the larger of each pattern's two bounds, cheapest first: the first QP solved is
+            # usually j's optimum and the rest stop at the first bound that reaches it
+            one_row = _RowBounds(p, q, j)
+            group = sorted(
+                ((max(lb, one_row.bound(_logic_rows(p, q, j, idx))), idx) for lb, idx in group), key=lambda t: t[0]
+            )
+        for lb, idx in group:
             if best is not None and lb >= best.cost:
                 break
-            if one_row is not None and best is not None and one_row.bound(_logic_rows(p, q, j, idx)) >= best.cost:
-                continue
             radius = np.inf if best is None else float(np.sqrt(best.cost / p.q_u))
             rows = _pattern_rows(p, q, j, idx, radius)
             if not rows.feasible:
@@ -379,4 +411,25 @@ def solve_enumeration(p: MldProblem, one_row_bounds: bool = True) -> MldSolution
     o = N if best.switch is None else best.switch + 1
     th1 = p.F[: o + 1, 0] + p.G[: o + 1, 0] @ best.u
     best.monotone = bool(np.all(np.diff(th1) >= -1e-12))
+    return best
+
+
+def solve_every_pattern(p: MldProblem) -> MldSolution:
+    """The plain reference search: every pattern's QP solved, no relaxation, bound or radius;
+    the least cost wins (ties: the first pattern in (j, index) order). Slow; for tests."""
+    N = p.N
+    q = _Quantities(p)
+    best: MldSolution | None = None
+    n_qps = 0
+    for j, idx in patterns(p):
+        rows = _pattern_rows(p, q, j, idx)
+        if not rows.feasible:
+            continue
+        res = _solve_qp(p, rows, j)
+        n_qps += 1
+        if res is not None and (best is None or res[1] < best.cost):
+            best = MldSolution(res[0], res[1], j if j < N else None, idx, 0)
+    if best is None:
+        raise RuntimeError("hybrid MPC: no feasible switch pattern (the MIQP is infeasible)")
+    best.n_qps = n_qps
     return best
