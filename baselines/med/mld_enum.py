@@ -343,8 +343,9 @@ def solve_enumeration(p: MldProblem, one_row_bounds: bool = True) -> MldSolution
     Phase 1, per switch step j (in the order of the lower bounds): the QP without the "not yet"
     rows, a relaxation of all patterns of j. If its optimum satisfies one of them, it is j's
     optimum. Phase 2: the patterns of the other steps, in the order of their relaxation's cost,
-    one by one unless a bound prunes them (``one_row_bounds=False``: without the one-row bounds,
-    a reference for tests)."""
+    each step's patterns cheapest bound first, stopping at the first bound that reaches the
+    incumbent (``one_row_bounds=False``: without the one-row bounds, a reference for tests;
+    :func:`solve_every_pattern` is the plain search)."""
     N = p.N
     best: MldSolution | None = None
     n_qps = 0
