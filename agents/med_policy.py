@@ -145,12 +145,18 @@ class MedRLController(MedController):
 
     def reset(self, seed: int | None, description) -> None:
         super().reset(seed, description)
-        if tuple(description.observation_names) != self.policy_names:
+        names = tuple(description.observation_names)
+        missing = [n for n in self.policy_names if n not in names]
+        if missing:
             raise ValueError(
-                f"the environment observes {description.observation_names}, "
-                f"the policy was trained on {self.policy_names}"
+                f"the environment observes {names}, the policy was trained on {self.policy_names} "
+                f"(missing: {', '.join(missing)})"
             )
+        # the policy's entries picked by name: the CMG actuator appends gimbal angle and momentum
+        self._obs_index = None if names == self.policy_names else np.array([names.index(n) for n in self.policy_names])
 
     def torque(self, x: np.ndarray, obs: np.ndarray) -> float:
+        if self._obs_index is not None:
+            obs = np.asarray(obs)[self._obs_index]
         a = float(self.actor.action(obs)[0])
         return torque_of_action(a, self.train_lo, self.train_hi)

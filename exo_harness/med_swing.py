@@ -5,6 +5,8 @@ Scenarios (after Kreuk 2021, transposed to the benchmark; docs/MODEL-MED.md):
 
 * ``nominal``: CGB plant with the Table II parameters, the controllers' model identical;
 * ``reference-sweep``: as nominal for z_ref = 0.5, 0.6, …, 1.3 m (one run per reference and seed);
+* ``reference-sweep-perturbed``: the sweep from a start state perturbed per seed (the
+  environment's initial-state noise, σ = 0.01 rad, 0.05 rad/s): the sweep's seed statistics;
 * ``mismatch-opensim``: the plant is the CGB fitted to ``opensim_subject01`` (angles + landing),
   the controllers keep Table II; z_ref at 55.3 % of the plant's reachable range (the thesis's
   situation: a model fitted on another walker);
@@ -70,6 +72,7 @@ def _pulse(segment: str, amplitude: float) -> dict[str, Any]:
     return {"segment": segment, "amplitude": amplitude, "onset_s": 0.0, "duration_s": 0.01}
 
 
+SWEEP_Z_REF_M = (0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3)  # the reference sweep's targets [m]
 AMPLITUDES = (-50.0, -25.0, 25.0, 50.0)  # N·m on a leg, N on the hip
 SLOPE_RAD = math.radians(3.0)
 
@@ -80,7 +83,14 @@ MED_SCENARIOS: dict[str, MedScenario] = {
         MedScenario(
             "reference-sweep",
             "as nominal, z_ref = 0.5, 0.6, ..., 1.3 m",
-            points=tuple((f"z_ref-{z:.2f}", (("z_ref", z),)) for z in (0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3)),
+            points=tuple((f"z_ref-{z:.2f}", (("z_ref", z),)) for z in SWEEP_Z_REF_M),
+        ),
+        MedScenario(
+            "reference-sweep-perturbed",
+            "reference-sweep from a start state perturbed per seed (the env's initial-state noise, "
+            "0.01 rad / 0.05 rad/s)",
+            kwargs=(("randomize", {"initial_state": True}),),
+            points=tuple((f"z_ref-{z:.2f}", (("z_ref", z),)) for z in SWEEP_Z_REF_M),
         ),
         MedScenario(
             "mismatch-opensim",

@@ -225,10 +225,24 @@ def test_controller_refuses_a_policy_for_other_observations(tmp_path):
     for name in ("policy.json", WEIGHTS_FILE):
         (tmp_path / name).write_bytes((SHIPPED_DIR / name).read_bytes())
     meta = json.loads((tmp_path / "policy.json").read_text())
-    meta["observation_names"] = meta["observation_names"][::-1]
+    meta["observation_names"] = ["hip_angle", *meta["observation_names"][1:]]
     (tmp_path / "policy.json").write_text(json.dumps(meta))
     ctl = MedRLController(tmp_path)
     env = MedSwingEnv()
     env.reset(seed=0)
-    with pytest.raises(ValueError, match="trained on"):
+    with pytest.raises(ValueError, match="missing: hip_angle"):
         ctl.reset(0, env.describe())
+
+
+def test_controller_picks_its_observations_by_name_under_the_cmg():
+    """The CMG actuator appends the gimbal angle and the momentum left to the observation: the
+    agent reads its own entries by name, so it decides as with the torque actuator."""
+    torque_env, cmg_env = MedSwingEnv(), MedSwingEnv(actuator="cmg")
+    obs_t, _ = torque_env.reset(seed=0)
+    obs_c, _ = cmg_env.reset(seed=0)
+    a, b = MedRLController(), MedRLController()
+    a.reset(0, torque_env.describe())
+    b.reset(0, cmg_env.describe())
+    x = np.asarray(obs_t[:4], dtype=np.float64)
+    assert b.torque(x, obs_c) == a.torque(x, obs_t)
+    assert len(obs_c) > len(obs_t)
