@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from agents.med_task import torque_of_action
-from agents.mlp_policy import read_weights
+from agents.mlp_policy import checked_layers, read_weights
 from baselines.med.common import MedController
 
 WEIGHTS_FILE = "policy_weights.npz"
@@ -78,17 +78,7 @@ class MedActor:
             raise ValueError(f"{where}: kind {kind!r} unknown (known: {', '.join(KINDS)})")
         self.kind = kind
         self._act = _ACT[KINDS[kind]]
-        self.layers = [(np.ascontiguousarray(w, np.float32), np.ascontiguousarray(b, np.float32)) for w, b in layers]
-        for k, (w, b) in enumerate(self.layers):
-            if w.ndim != 2 or b.shape != (w.shape[0],):
-                raise ValueError(f"{where}: layer {k} has weight {w.shape} and bias {b.shape}")
-            if k and w.shape[1] != self.layers[k - 1][0].shape[0]:
-                raise ValueError(
-                    f"{where}: layer {k} takes {w.shape[1]} inputs, "
-                    f"layer {k - 1} gives {self.layers[k - 1][0].shape[0]}"
-                )
-            if not (np.all(np.isfinite(w)) and np.all(np.isfinite(b))):
-                raise ValueError(f"{where}: layer {k} holds non-finite weights")
+        self.layers = checked_layers(layers, where)
         if self.layers[-1][0].shape[0] != 1:
             raise ValueError(f"{where}: the output layer gives {self.layers[-1][0].shape[0]} actions, expected 1")
         self.n_obs = self.layers[0][0].shape[1]

@@ -33,6 +33,22 @@ WEIGHTS_FORMAT = 1
 Layers = list[tuple[np.ndarray, np.ndarray]]
 
 
+def checked_layers(layers: Layers, where: str) -> Layers:
+    """``layers`` [(W, b), …] as contiguous float32 arrays, each W (n_out, n_in) taking what the
+    layer before gives, all finite; ``ValueError`` naming ``where`` and the layer."""
+    out = [(np.ascontiguousarray(w, dtype=np.float32), np.ascontiguousarray(b, dtype=np.float32)) for w, b in layers]
+    for k, (w, b) in enumerate(out):
+        if w.ndim != 2 or b.shape != (w.shape[0],):
+            raise ValueError(f"{where}: layer {k} has weight {w.shape} and bias {b.shape}")
+        if k and w.shape[1] != out[k - 1][0].shape[0]:
+            raise ValueError(
+                f"{where}: layer {k} takes {w.shape[1]} inputs, layer {k - 1} gives {out[k - 1][0].shape[0]}"
+            )
+        if not (np.all(np.isfinite(w)) and np.all(np.isfinite(b))):
+            raise ValueError(f"{where}: layer {k} holds non-finite weights")
+    return out
+
+
 def read_weights(path: Path, kind_key: str, version: int = WEIGHTS_FORMAT) -> tuple[dict[str, np.ndarray], Layers]:
     """The arrays of an exported actor ``policy_weights.npz`` (``allow_pickle=False``) and its
     layers [(W, b) of hidden_0, hidden_1, …, action], float32 as trained; ``ValueError`` naming
@@ -160,19 +176,7 @@ class MLPPolicy:
             raise ValueError(f"{where}: activation {activation!r} unknown (known: {', '.join(ACTIVATIONS)})")
         self.activation = activation
         self._act = ACTIVATIONS[activation]
-        self.layers = [
-            (np.ascontiguousarray(w, dtype=np.float32), np.ascontiguousarray(b, dtype=np.float32)) for w, b in layers
-        ]
-        for k, (w, b) in enumerate(self.layers):
-            if w.ndim != 2 or b.shape != (w.shape[0],):
-                raise ValueError(f"{where}: layer {k} has weight {w.shape} and bias {b.shape}")
-            if k and w.shape[1] != self.layers[k - 1][0].shape[0]:
-                raise ValueError(
-                    f"{where}: layer {k} takes {w.shape[1]} inputs, layer {k - 1} gives "
-                    f"{self.layers[k - 1][0].shape[0]}"
-                )
-            if not (np.all(np.isfinite(w)) and np.all(np.isfinite(b))):
-                raise ValueError(f"{where}: layer {k} holds non-finite weights")
+        self.layers = checked_layers(layers, where)
         self.sizes = None if sizes is None else [int(s) for s in sizes]
         n_out = self.layers[-1][0].shape[0]
         if self.sizes is not None and n_out != sum(self.sizes):
