@@ -32,7 +32,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from agents.med_policy import META_FILE, WEIGHTS_FILE, MedActor, actor_layers_from_state, write_weights
 from agents.med_task import MedTrainingEnv, check_task
@@ -90,12 +89,13 @@ class MedRLConfig:
 
 def load_config(path: str | Path) -> MedRLConfig:
     """Read and check a training config; ``ValueError`` naming the file and the key."""
+    from exo_env.params import load_yaml_text, read_text_utf8
+
     path = Path(path)
-    try:
-        text = path.read_text()
-        raw = yaml.safe_load(text)
-    except (OSError, yaml.YAMLError) as exc:
-        raise ValueError(f"{path}: cannot read the config ({exc})") from None
+    if not path.is_file():
+        raise ValueError(f"{path}: training configuration not found")
+    text = read_text_utf8(path, "training configuration")
+    raw = load_yaml_text(text, str(path))  # duplicate keys are errors, as in every configuration file
     if not isinstance(raw, dict):
         raise ValueError(f"{path}: the config must be a mapping")
     unknown = sorted(set(raw) - TOP_KEYS)

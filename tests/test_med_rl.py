@@ -246,3 +246,12 @@ def test_controller_picks_its_observations_by_name_under_the_cmg():
     x = np.asarray(obs_t[:4], dtype=np.float64)
     assert b.torque(x, obs_c) == a.torque(x, obs_t)
     assert len(obs_c) > len(obs_t)
+
+
+def test_config_with_a_duplicate_key_is_refused(tmp_path):
+    from agents.med_rl import load_config
+
+    p = tmp_path / "dup.yaml"
+    p.write_text("algorithm: sac\nseed: 0\nseed: 1\ntotal_timesteps: 10\n")
+    with pytest.raises(ValueError, match="duplicate key 'seed'"):
+        load_config(p)
