@@ -284,6 +284,7 @@ def reachable_range(kwargs: Mapping[str, Any], seed: int) -> tuple[float, float]
 
 
 MAX_PLANT_DRAWS = 100
+_plant_cache: dict[str, tuple[Any, tuple[float, float]]] = {}
 RANGE_TORQUES = 21  # constant torques 0, 0.25, ..., 5 N·m tried for a drawn plant's landing range
 
 
@@ -298,6 +299,11 @@ def landing_plant(kwargs: Mapping[str, Any], seed: int) -> tuple[Any, tuple[floa
     from exo_env.med.env import MedSwingEnv
 
     plain = {k: v for k, v in kwargs.items() if k not in ("noise", "actuator", "model_cgb", "z_ref")}
+    # every controller's run of a seed draws the same plant (and prepare() builds each spec once
+    # more): the draws and their open-loop swings are made once per plant description and seed
+    key = json.dumps([plain, int(seed)], sort_keys=True, default=str)
+    if key in _plant_cache:
+        return _plant_cache[key]
     drawer = MedSwingEnv(**{**plain, "randomize": {"params": True}})
     for k in range(MAX_PLANT_DRAWS):
         drawer.reset(seed=int(np.random.SeedSequence([int(seed), k]).generate_state(1)[0]))
@@ -306,7 +312,10 @@ def landing_plant(kwargs: Mapping[str, Any], seed: int) -> tuple[Any, tuple[floa
         lands = [open_loop_landing(env, seed, u) for u in np.linspace(*env.action_limits, RANGE_TORQUES)]
         z = [v for v in lands if v is not None]
         if len(z) >= 2:
-            return plant, (min(z), max(z))
+            if len(_plant_cache) > 256:
+                _plant_cache.clear()
+            _plant_cache[key] = plant, (min(z), max(z))
+            return _plant_cache[key]
     raise ValueError(f"mismatch-random seed {seed}: no plant in {MAX_PLANT_DRAWS} draws lands under a constant torque")
 
 
