@@ -352,3 +352,22 @@ def test_cgb_params_validation_names_field_and_file(tmp_path):
     with pytest.raises(ConfigError, match="no cgb preset named 'nope'"):
         load_cgb("nope")
     assert TABLE2.b_m == pytest.approx(0.32)
+
+
+def test_a_cycle_cut_at_heel_strike_with_rising_force_gives_the_same_swing():
+    """Imported cycles start at heel strike with the vertical force still below the contact
+    threshold for a sample or two: those samples are stance, and the swing is unchanged; a cycle
+    that starts well inside the swing is still refused."""
+    import dataclasses
+
+    from exo_env.gait import GaitDataError
+
+    g = load_gait("opensim_subject01")
+    grf = g.grf.copy()
+    grf[:2, 1] = 0.0  # the force rising from zero at the heel strike
+    r0, r1 = recorded_swing(g), recorded_swing(dataclasses.replace(g, grf=grf))
+    assert r1.toe_off_index == r0.toe_off_index
+    np.testing.assert_array_equal(r1.x, r0.x)
+    grf[: len(grf) // 10, 1] = 0.0  # 10 % of the cycle without contact first: not a stance start
+    with pytest.raises(GaitDataError, match="must start in stance"):
+        recorded_swing(dataclasses.replace(g, grf=grf))

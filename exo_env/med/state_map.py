@@ -97,8 +97,12 @@ def recorded_swing(cycle: GaitCycle, leg_length_m: float = 1.0, threshold_n: flo
     )
     fy = cycle.grf[:, 1]
     contact = fy > thr
-    if not contact[0] or contact.all():
+    # a cycle cut exactly at heel strike may open with a few samples of force still rising
+    # through the threshold: they are stance (at most 5 % of the cycle)
+    first = int(np.argmax(contact))
+    if not contact.any() or contact[first:].all() or first > 0.05 * len(contact):
         raise GaitDataError(f"{cycle.name}: a cycle must start in stance (heel strike) and contain a swing")
+    contact[:first] = True
     to = int(np.argmax(~contact))
     if contact[to:].any():
         raise GaitDataError(f"{cycle.name}: contact again after toe-off (sample {to}); expected one swing")
