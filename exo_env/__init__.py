@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import sys
 from pathlib import Path
 
 __version__ = "0.1.0"
@@ -30,7 +31,7 @@ _set_numba_cache_dir()
 
 
 def register_envs() -> None:
-    """Register ``exo_env/KneeExo-v0`` (called by Gymnasium through the entry point)."""
+    """Register ``exo_env/KneeExo-v0`` and ``exo_env/MedSwing-v0`` with Gymnasium (idempotent)."""
     from gymnasium.envs.registration import register, registry
 
     if "exo_env/KneeExo-v0" not in registry:
@@ -45,4 +46,22 @@ def register_envs() -> None:
         register(id="exo_env/MedSwing-v0", entry_point="exo_env.med.env:MedSwingEnv")
 
 
-register_envs()
+def _register_when_gymnasium_loads() -> None:
+    """Register now if Gymnasium is loaded, else right after its import (not before).
+
+    Importing Gymnasium costs a fair part of a second, which tools that never make an
+    environment (``exo gait list``, ``exo gait check``, reading configurations) need not pay.
+    ``exo_env_autoregister`` (also imported at start-up by the installed ``.pth`` file) adds the
+    import hook that calls :func:`register_envs` once ``gymnasium`` has finished importing; so
+    ``import exo_env`` followed, in any order, by ``import gymnasium`` still finds the envs.
+    """
+    if "gymnasium" in sys.modules:
+        register_envs()
+        return
+    try:
+        import exo_env_autoregister  # noqa: F401  (installs the hook once; a no-op when the .pth did)
+    except ImportError:  # the hook module is not importable here: register the eager way
+        register_envs()
+
+
+_register_when_gymnasium_loads()

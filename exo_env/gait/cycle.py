@@ -343,6 +343,16 @@ def _read_csv_columns(path: Path) -> dict[str, np.ndarray]:
     return {name: data[:, header.index(name)] for name in COLUMNS}
 
 
+def load_sidecar(name: str) -> dict[str, Any]:
+    """The checked sidecar (``NAME.json``: required keys and their values, as :func:`load_gait`
+    checks them) of the shipped cycle ``name``, without reading its CSV: what listing the library
+    needs (``exo gait list``); ``exo gait check`` and :func:`load_gait` check the cycle itself."""
+    path = GAIT_DIR / f"{name}.csv"
+    if name not in list_shipped_gaits():
+        raise GaitDataError(f"{path.name}: no shipped gait cycle named '{name}'")
+    return _read_sidecar(path)
+
+
 def _read_sidecar(csv_path: Path) -> dict[str, Any]:
     path = csv_path.with_suffix(".json")
     if not path.is_file():

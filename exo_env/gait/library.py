@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 
-from exo_env.gait.cycle import GaitDataError, list_shipped_gaits, load_gait
+from exo_env.gait.cycle import GaitDataError, list_shipped_gaits, load_sidecar
 
 SPLITS = ("train", "test")
 
@@ -35,11 +35,12 @@ def _short(text: str, n: int) -> str:
 
 
 def library_entries() -> list[LibraryEntry]:
-    """One entry per shipped cycle (sidecar values; '-' where a key is absent)."""
+    """One entry per shipped cycle (sidecar values; '-' where a key is absent). Only the
+    sidecars are read (checked as :func:`~exo_env.gait.load_gait` checks them), not the cycles'
+    CSVs: ``exo gait check`` validates those."""
     out = []
     for name in list_shipped_gaits():
-        g = load_gait(name)
-        m = g.meta
+        m = load_sidecar(name)
         split = m.get("split", "-")
         if split not in (*SPLITS, "-"):
             raise GaitDataError(f"{name}.json: 'split' must be one of {', '.join(SPLITS)}, got {split!r}")
@@ -48,11 +49,11 @@ def library_entries() -> list[LibraryEntry]:
                 name=name,
                 subject=str(m.get("subject", "-")),
                 sex=str(m.get("sex", "-")),
-                mass_kg=g.subject_mass_kg,
-                speed_m_s=float(m.get("walking_speed_m_s", g.belt_speed_m_s)),
+                mass_kg=float(m["subject_mass_kg"]),
+                speed_m_s=float(m.get("walking_speed_m_s", m["belt_speed_m_s"])),
                 condition=str(m.get("speed_condition", "-")),
-                source=str(m.get("source_short", g.source)),
-                licence=str(m.get("license_short", g.license)),
+                source=str(m.get("source_short", m["source"])),
+                licence=str(m.get("license_short", m["license"])),
                 split=split,
                 fit=dict(m.get("contact_fit", {})),
             )
