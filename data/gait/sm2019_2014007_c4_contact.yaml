@@ -4,19 +4,19 @@
 # objective: F_x, F_y, M_GRF residuals / data RMS, weights 1/2/2; 1 warm-up cycle(s)
 # e_MGRF,rms = 3.550 N·m (data M_GRF rms 11.38 N·m); e_Fx,rms = 14.00 N (36.0 % of the data's rms); e_Fy,rms = 92.12 N (21.9 % of the data's rms)
 # structure: toe contact after heel (roll-over); toe 14.4 mm below its height at heel strike, swing clearance ankle 5.4 mm
-toe_threshold_y_m: 0.0327960814
-ankle_threshold_y_m: 0.0762924919
-toe_stiffness_x_n_m: 0
-toe_stiffness_y_n_m: 107984.514
-ankle_stiffness_x_n_m: 7167.43345
-ankle_stiffness_y_n_m: 86617.9935
-toe_damping_x_ns_m: 66.9529593
-toe_damping_y_ns_m: 0
-ankle_damping_x_ns_m: 18.1942493
-ankle_damping_y_ns_m: 0
-blend_gain_1_m: 5.13692931
-blend_offset_m: -3.23580413e-05
+toe_threshold_y_m: 0.03279508139921203
+ankle_threshold_y_m: 0.07629349187459297
+toe_stiffness_x_n_m: 0.0
+toe_stiffness_y_n_m: 108010.56079608809
+ankle_stiffness_x_n_m: 7167.16092479389
+ankle_stiffness_y_n_m: 86596.49825728843
+toe_damping_x_ns_m: 66.95125434091455
+toe_damping_y_ns_m: 0.0
+ankle_damping_x_ns_m: 18.208745646052137
+ankle_damping_y_ns_m: 0.0
+blend_gain_1_m: 5.136929311202172
+blend_offset_m: -3.235804130656485e-05
 ground_y_m: -0.002
-heel_cop_offset_m: 0.0169387267
-toe_cop_offset_m: -0.0122089232
+heel_cop_offset_m: 0.016938726744274678
+toe_cop_offset_m: -0.012208923152555172
 toe_contact_after_heel: true

@@ -103,6 +103,16 @@ COP_OFFSET_BOUNDS_M = (-0.03, 0.10)
 # cycles (1.3-2 mm per body weight): the fitted force is then so sensitive to the height that a shank
 # 1 deg off its reference (l2 * 1 deg ~ 7 mm at the ankle) meets almost 3 body weights in closed loop.
 ROLL_OVER_MAX_STIFFNESS_Y_N_M = 1.5e5
+# Least distance [m] the fit keeps between each contact threshold and every sample height of its
+# point (:func:`threshold_off_samples`). A point is in contact while y < y_thres, so the fitted
+# contact history changes only where a threshold crosses a sample's height, and the cost jumps
+# there (a touch-down sample more or less, with the dampers' full force at once): the search often
+# ends on such a jump, within 1e-11 m of a sample height, where the threshold's last bits decide
+# whether that sample touches down (up to 0.8 N·m of e_MGRF,rms on the library's cycles). 1e-6 m
+# is far above any rounding (a float written with 9 significant digits moves by < 1e-10 m; the
+# chain's kinematics differ between platforms in the last bit, ~1e-17 m) and far below anything
+# physical (0.15 N of spring force at 1.5e5 N/m).
+THRESHOLD_SAMPLE_MARGIN_M = 1e-6
 
 
 @dataclasses.dataclass(frozen=True)
@@ -389,6 +399,22 @@ def data_swing_clearance(kin: ContactKinematics, grf: np.ndarray) -> tuple[float
     return out[0], out[1]
 
 
+def threshold_off_samples(threshold: float, heights: np.ndarray, margin: float = THRESHOLD_SAMPLE_MARGIN_M) -> float:
+    """``threshold`` [m] moved, if need be, to at least ``margin`` (at most half the gap between
+    the two neighbouring sample heights) from every value of ``heights`` [m], without changing
+    which samples lie below it (``y < threshold``: the contact history it gives is the same).
+
+    The samples below a threshold in (h_k, h_k+1] (two consecutive distinct heights) are those at
+    or below h_k, whatever its value in that interval; the threshold is clipped to
+    [h_k + m, h_k+1 - m], m = min(margin, (h_k+1 - h_k) / 2)."""
+    h = np.unique(np.asarray(heights, dtype=float))
+    k = int(np.searchsorted(h, threshold, side="left"))  # h[k - 1] < threshold <= h[k]
+    below = float(h[k - 1]) if k > 0 else -math.inf
+    above = float(h[k]) if k < h.size else math.inf
+    m = min(float(margin), 0.5 * (above - below))
+    return float(min(max(threshold, below + m), above - m))
+
+
 def _first_stance_sample(grf: np.ndarray) -> int:
     """Index of the recorded heel strike: the first sample of the (periodic) stance run."""
     stance = grf[:, 1] > STANCE_FRACTION * grf[:, 1].max()
@@ -536,7 +562,10 @@ def fit_contact_kinematics(
         bounds=bounds,
         options=dict(xatol=1e-7, fatol=1e-12 * max(de.fun, 1e-12), maxiter=4000, adaptive=True),
     )
-    outer = nm.x if nm.fun <= de.fun else de.x
+    outer = np.array(nm.x if nm.fun <= de.fun else de.x, dtype=float)
+    # the thresholds off the sample heights: the same contact history, robust to any rounding
+    outer[0] = threshold_off_samples(outer[0], kin.toe[:, 1])
+    outer[1] = threshold_off_samples(outer[1], kin.ankle[:, 1])
     linear, cost = problem.solve_linear(outer)
     C = problem.constants(outer, linear)
     values = dict(zip(CONTACT_ARRAY_FIELDS, map(float, C)))
@@ -598,6 +627,20 @@ def evaluate_fit(
     }
 
 
+def yaml_float(value: float) -> str:
+    """``value`` as a YAML scalar that reads back as the same float64: ``repr`` (the shortest
+    round-tripping decimal), with a ``.0`` added to a bare mantissa, since YAML 1.1 (PyYAML)
+    reads ``1e-05`` as a string but ``1.0e-05`` as a float."""
+    value = float(value)
+    if not math.isfinite(value):
+        raise ValueError(f"not a finite number: {value!r}")
+    text = repr(value)
+    mantissa, e, exponent = text.partition("e")
+    if e and "." not in mantissa:
+        text = f"{mantissa}.0e{exponent}"
+    return text
+
+
 def write_contact_config(params: ContactParams, report: FitReport, path: str | Path) -> Path:
     """Write ``params`` as a contact YAML with a comment header describing the fit."""
     path = Path(path)
@@ -621,7 +664,9 @@ def write_contact_config(params: ContactParams, report: FitReport, path: str | P
     ]
     if math.isfinite(report.max_stiffness_y_n_m):
         header.append(f"# vertical stiffnesses bounded by {report.max_stiffness_y_n_m:.4g} N/m (heel pad)")
-    body = [f"{name}: {float(value):.9g}" for name, value in params.to_dict().items() if not isinstance(value, bool)]
+    # the shortest decimal that reads back as the same float64, so a model loaded from the file is
+    # the fitted one, bit for bit, and gives the errors recorded above and in the sidecar
+    body = [f"{name}: {yaml_float(value)}" for name, value in params.to_dict().items() if not isinstance(value, bool)]
     if params.toe_contact_after_heel:  # the thesis structure is written as before: without the key
         body.append("toe_contact_after_heel: true")
     path.parent.mkdir(parents=True, exist_ok=True)
