@@ -76,17 +76,18 @@ def test_a_subject_in_both_splits_is_refused():
 # Moissenet cycles runs when EXO_GAIT_RAW_DIR names a folder with the original c3d files
 # (data/schreiber-moissenet-2019/README.md says where to get them).
 RAW_DIR_ENV = "EXO_GAIT_RAW_DIR"
+# With EXO_GAIT_REFIT=1 as well, the reproduction includes the contact fit (1-3 min a cycle): the
+# contact file and the whole sidecar, its recorded fit errors included, byte for byte.
+REFIT_ENV = "EXO_GAIT_REFIT"
 
 
-@pytest.mark.parametrize(
-    "name",
-    [
-        "sm2019_2014001_c4",  # trial 2014001_C4_05
-        "sm2019_2014029_c4",  # trial 2014029_C4_05
-        "sm2019_2014001_c1",  # trial 2014001_C1_01, right leg: very slow, a 2.5 s stride
-        "sm2019_2014001_c1_left",  # the same trial's left leg (--side left)
-    ],
-)
+def _sm2019_names() -> list[str]:
+    from exo_env.gait.build_library import commands
+
+    return [c[c.index("--name") + 1] for c in commands("RAW_DIR")]
+
+
+@pytest.mark.parametrize("name", _sm2019_names())  # every Schreiber & Moissenet cycle, by its build command
 def test_import_reproduces_shipped_cycles_from_their_raw_files(name, tmp_path):
     pytest.importorskip("ezc3d")
     from exo_env.gait.build_library import commands
@@ -99,32 +100,50 @@ def test_import_reproduces_shipped_cycles_from_their_raw_files(name, tmp_path):
     if not c3d.is_file():
         pytest.skip(f"{c3d.name} is not in {RAW_DIR_ENV}={raw}")
     cmd[cmd.index("--out-dir") + 1] = str(tmp_path)
-    assert exo_main(cmd[1:] + ["--no-fit"]) == 0
+    refit = os.environ.get(REFIT_ENV, "") not in ("", "0")
+    assert exo_main(cmd[1:] + ([] if refit else ["--no-fit"])) == 0
     new, shipped = load_gait(tmp_path / f"{name}.csv"), load_gait(name)
     assert (tmp_path / f"{name}.csv").read_text() == (GAIT_DIR / f"{name}.csv").read_text()
     assert (tmp_path / f"{name}_leg.yaml").read_text() == (GAIT_DIR / f"{name}_leg.yaml").read_text()
+    if refit:
+        for suffix in ("_contact.yaml", ".json"):
+            assert (tmp_path / f"{name}{suffix}").read_text() == (GAIT_DIR / f"{name}{suffix}").read_text()
     fitted = {"contact_params", "contact_fit"}
     assert {k: v for k, v in new.meta.items() if k not in fitted} == {
         k: v for k, v in shipped.meta.items() if k not in fitted
     }
 
 
-@pytest.mark.parametrize("name", [n for n in list_shipped_gaits() if n != "opensim_subject01"])
+@pytest.mark.parametrize("name", list_shipped_gaits())
 def test_library_contact_fit_meets_the_issue_bounds_and_its_sidecar(name):
-    """Every library cycle's shipped contact model, evaluated afresh on the cycle: e_MGRF,rms <=
-    10 N·m and F_y error <= 35 % of the data's rms (the F_y error as its sidecar records); the
-    vertical springs within the heel-pad bound (docs/MODEL.md §5.2)."""
-    from exo_env.plant.contact import ContactParams
-    from exo_env.plant.contact_fit import ROLL_OVER_MAX_STIFFNESS_Y_N_M, evaluate_fit
+    """Every shipped cycle's contact model, loaded from its file and evaluated afresh on the cycle,
+    gives exactly the errors its sidecar records (to the recorded digits: e_MGRF,rms to 0.001 N·m,
+    F_y and F_x to 0.1 % of the data's rms; ``exo gait list`` prints them); its thresholds lie off
+    every sample height of the rigid chain (a rounding of the file cannot move a touch-down by a
+    sample). The library cycles: e_MGRF,rms <= 10 N·m and F_y error <= 35 % of the data's rms,
+    the vertical springs within the heel-pad bound (docs/MODEL.md §5.2)."""
+    from exo_env.plant.contact import ContactParams, gait_contact_config
+    from exo_env.plant.contact_fit import ROLL_OVER_MAX_STIFFNESS_Y_N_M, chain_kinematics, evaluate_fit
     from exo_env.plant.leg import resolve_gait_leg
 
     gait = load_gait(name)
     leg, _ = resolve_gait_leg(gait)
-    params = ContactParams.load(GAIT_DIR / gait.meta["contact_params"])
+    params = ContactParams.load(gait_contact_config(gait))
     errors = evaluate_fit(gait, leg, params)
-    fy_rms = float(np.sqrt(np.mean(np.asarray(gait.grf)[:, 1] ** 2)))
-    fy_percent = 100 * errors["e_fy_rms_n"] / fy_rms
-    assert errors["e_mgrf_rms_nm"] <= 10.0 and fy_percent <= 35.0, (errors, fy_percent)
+    grf = np.asarray(gait.grf)
+    fy_percent = 100 * errors["e_fy_rms_n"] / float(np.sqrt(np.mean(grf[:, 1] ** 2)))
+    fx_percent = 100 * errors["e_fx_rms_n"] / float(np.sqrt(np.mean(grf[:, 0] ** 2)))
     recorded = gait.meta["contact_fit"]
-    assert recorded["e_fy_percent"] == pytest.approx(fy_percent, abs=0.06)
+    evaluated = {"e_mgrf_rms_nm": errors["e_mgrf_rms_nm"], "e_fy_percent": fy_percent, "e_fx_percent": fx_percent}
+    for key, half_digit in (("e_mgrf_rms_nm", 0.0005), ("e_fy_percent", 0.05), ("e_fx_percent", 0.05)):
+        assert abs(evaluated[key] - recorded[key]) <= half_digit * (1 + 1e-9), (key, evaluated[key], recorded[key])
+    kin = chain_kinematics(gait, leg)
+    for label, y, threshold in (
+        ("toe", kin.toe[:, 1], params.toe_threshold_y_m),
+        ("ankle", kin.ankle[:, 1], params.ankle_threshold_y_m),
+    ):
+        assert np.min(np.abs(y - threshold)) > 1e-9, f"{label} threshold on a sample height"
+    if name == "opensim_subject01":  # the thesis's structure, fitted without the library's bounds
+        return
+    assert errors["e_mgrf_rms_nm"] <= 10.0 and fy_percent <= 35.0, (errors, fy_percent)
     assert max(params.toe_stiffness_y_n_m, params.ankle_stiffness_y_n_m) <= ROLL_OVER_MAX_STIFFNESS_Y_N_M

@@ -14,7 +14,7 @@ with the dataset's CC BY 4.0 licence file beside it). The raw trials are not par
 repository (``data/schreiber-moissenet-2019/README.md``); the reproduction test of
 ``tests/test_gait_library.py`` reads them from the folder named by ``EXO_GAIT_RAW_DIR``.
 ``--trim-to`` writes trimmed copies of ``REPRODUCED_RAW`` (the trials of the cycles that test
-reproduces: only the markers the importer reads and the force-plate channels);
+reproduces, all of them: only the markers the importer reads and the force-plate channels);
 ``--skip-existing`` rebuilds only the cycles whose CSV is missing.
 
 Subjects, sex and mass are the dataset's (the c3d SUBJECT group and its anthropometrics table);
@@ -123,11 +123,10 @@ IMPORT_MARKERS = ("L_IAS", "L_IPS", "R_IPS", "R_IAS", "R_FLE", "R_FME", "R_FAL",
 # ... and of the left leg, for the left-leg cycle of the very slow trial.
 IMPORT_MARKERS_BOTH = IMPORT_MARKERS + ("L_FLE", "L_FME", "L_FAL", "L_TAM", "L_FCC", "L_FM1", "L_FM5")
 # The raw trials of the cycles the reproduction test re-imports (tests/test_gait_library.py, with
-# EXO_GAIT_RAW_DIR), and the markers a trimmed copy (--trim-to) keeps.
+# EXO_GAIT_RAW_DIR: every cycle built here), and the markers a trimmed copy (--trim-to) keeps.
 REPRODUCED_RAW = {
-    "2014001_C4_05": IMPORT_MARKERS,
-    "2014029_C4_05": IMPORT_MARKERS,
-    "2014001_C1_01": IMPORT_MARKERS_BOTH,
+    **{f"{subject}_{trial}": IMPORT_MARKERS for subject, _, _, trials, _ in SUBJECTS for trial in trials},
+    **{f"{subject}_{trial}": IMPORT_MARKERS_BOTH for subject, trial, _ in SLOW_TRIALS},
 }
 
 
