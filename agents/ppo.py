@@ -281,7 +281,7 @@ def _changed_keys(a: PPOConfig, b: PPOConfig) -> list[str]:
         if name in skip:
             continue
         va, vb = getattr(a, name), getattr(b, name)
-        if isinstance(va, dict):
+        if isinstance(va, dict) and isinstance(vb, dict):
             out += [f"{name}.{k}" for k in sorted(set(va) | set(vb)) if va.get(k) != vb.get(k)]
         elif va != vb:
             out.append(name)
@@ -373,6 +373,26 @@ def train(config_path: str | Path, out_dir: str | Path, resume: bool = False, pr
     def cpu() -> float:  # CPU time of every thread of this process (numba's and torch's included)
         return cpu0 + time.process_time() - c0
 
+    stages: dict[str, float] = {}  # learning from demonstrations: the time of every stage [s]
+    callbacks_extra: list[Any] = []
+    if cfg.demonstrations is not None:
+        from agents.bc import PRETRAIN_FILE, actor_freeze, pretrain
+
+        if not resume:
+            pretrain(
+                cfg,
+                model,
+                venv,
+                out,
+                lambda m, v, d: (d.mkdir(parents=True, exist_ok=True), _write_policy(cfg, m, v, d, wall(), cpu())),
+                progress,
+            )
+        if (out / PRETRAIN_FILE).is_file():
+            stages.update(json.loads((out / PRETRAIN_FILE).read_text())["time_split"])
+        if cfg.bc["value_pretrain_steps"] > 0:
+            callbacks_extra.append(actor_freeze(cfg.bc["value_pretrain_steps"], stages))
+    learn_t0 = time.perf_counter()
+
     if remaining > 0:
         rich = progress and _rich_progress_available()
         resume_hint = f"continue with: exo train ppo --config {config_path} --out {out} --resume"
@@ -382,7 +402,8 @@ def train(config_path: str | Path, out_dir: str | Path, resume: bool = False, pr
                 warnings.filterwarnings("ignore", message="rich is experimental")  # tqdm's note on its rich bar
                 model.learn(
                     remaining,
-                    callback=_callbacks(cfg, venv, out, cfg.total_timesteps, progress, wall, cpu, stop),
+                    callback=_callbacks(cfg, venv, out, cfg.total_timesteps, progress, wall, cpu, stop)
+                    + callbacks_extra,
                     reset_num_timesteps=not resume,
                     progress_bar=rich,
                 )
@@ -398,7 +419,11 @@ def train(config_path: str | Path, out_dir: str | Path, resume: bool = False, pr
                 f"{stop.name}: stopped after {model.num_timesteps} of {cfg.total_timesteps} steps; checkpoint "
                 f"{path} written, the log in {out / 'progress.csv'}; {resume_hint}",
             )
-    _write_policy(cfg, model, venv, out, wall(), cpu())
+    if cfg.demonstrations is not None:
+        stages["ppo_wall_s"] = round(time.perf_counter() - learn_t0, 2)  # value pretraining + fine-tuning
+        if "value_pretrain_wall_s" in stages:
+            stages["fine_tune_wall_s"] = round(stages["ppo_wall_s"] - stages["value_pretrain_wall_s"], 2)
+    _write_policy(cfg, model, venv, out, wall(), cpu(), stages or None)
     venv.close()
     try:
         training_curve(out)
@@ -407,7 +432,15 @@ def train(config_path: str | Path, out_dir: str | Path, resume: bool = False, pr
     return out
 
 
-def _write_policy(cfg: PPOConfig, model: Any, venv: Any, out: Path, wall_s: float, cpu_s: float | None = None) -> None:
+def _write_policy(
+    cfg: PPOConfig,
+    model: Any,
+    venv: Any,
+    out: Path,
+    wall_s: float,
+    cpu_s: float | None = None,
+    stages: dict[str, float] | None = None,
+) -> None:
     env = _base_env(venv).envs[0]
     meta = {
         "format_version": FORMAT_VERSION,
@@ -424,6 +457,8 @@ def _write_policy(cfg: PPOConfig, model: Any, venv: Any, out: Path, wall_s: floa
         **({} if cpu_s is None else {"cpu_time_s": float(cpu_s)}),  # its process CPU time, all threads
         # this part of the run: collecting rollouts (env steps, policy forward passes) vs PPO updates
         **({"time_split": {k: round(v, 2) for k, v in TIME_SPLIT.items()}} if TIME_SPLIT else {}),
+        # learning from demonstrations: demonstrations, cloning, value pretraining, fine-tuning [s]
+        **({"stages": stages} if stages else {}),
         "seed": cfg.seed,
     }
     _atomic(out / "policy.zip", lambda p: model.save(p))

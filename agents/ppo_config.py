@@ -28,6 +28,8 @@ TOP_KEYS = {
     "env",
     "normalize",
     "ppo",
+    "demonstrations",  # learning from demonstrations (agents.bc_config): the expert's data ...
+    "bc",  # ... and the cloning before PPO fine-tunes
 }
 NORMALIZE_DEFAULTS = {"clip_obs": 10.0, "clip_reward": 10.0}
 PPO_DEFAULTS: dict[str, Any] = {
@@ -61,6 +63,8 @@ class PPOConfig:
     source: str  # the file's text, exactly as read
     path: str
     torch_threads: int | None = None  # torch's intra-op threads in training (None: torch's default)
+    demonstrations: dict[str, Any] | None = None  # None: PPO from scratch; else agents.bc_config
+    bc: dict[str, Any] | None = None  # the cloning settings (with demonstrations)
 
     @property
     def sha256(self) -> str:
@@ -167,6 +171,19 @@ def parse_config(raw: Any, source: str = "", path: str = "<config>") -> PPOConfi
         or not all(isinstance(k, int) and not isinstance(k, bool) and k >= 1 for k in arch)
     ):
         raise ValueError(f"{w}net_arch must be a non-empty list of positive integers, got {arch!r}")
+    demonstrations = bc = None
+    if "bc" in top and "demonstrations" not in top:
+        raise ValueError(f"{path}: 'bc' needs a 'demonstrations' section (what is cloned)")
+    if "demonstrations" in top:
+        from agents.bc_config import parse_bc, parse_demonstrations
+
+        if action_space != "force-levels":
+            raise ValueError(
+                f"{path}: 'demonstrations' needs action_space: force-levels (the expert's decisions are "
+                f"cloned as force-level indices), got {action_space!r}"
+            )
+        demonstrations = parse_demonstrations(path, top["demonstrations"])
+        bc = parse_bc(path, top.get("bc"))
     return PPOConfig(
         seed=seed,
         n_envs=n_envs,
@@ -180,6 +197,8 @@ def parse_config(raw: Any, source: str = "", path: str = "<config>") -> PPOConfi
         source=source,
         path=path,
         torch_threads=torch_threads,
+        demonstrations=demonstrations,
+        bc=bc,
     )
 
 
