@@ -15,6 +15,11 @@ statistics are saved with the model). A run directory holds:
   loads), ``vecnormalize.pkl`` (the same statistics for SB3's ``VecNormalize.load``) and
   ``policy.manifest.json`` (their signed SHA-256).
 
+With a ``demonstrations`` section in the configuration the run first learns from an expert
+(:mod:`agents.bc`: demonstrations, cloning into the actor, ``bc_only/`` the clone as a policy
+directory, the value network pretrained with the actor frozen), then PPO fine-tunes; policy.json
+holds the time of every stage (``stages``).
+
 ``PPOController`` (name ``"ppo"``) loads a policy directory and decides with a numpy forward
 pass of the actor (:class:`agents.mlp_policy.MLPPolicy`: the same float32 arithmetic and argmax
 as SB3's ``predict(obs, deterministic=True)``, ≈ 5 times faster than torch for one observation),
