@@ -88,10 +88,9 @@ def tell_applied_level(expert: Any, level: int) -> None:
     decision started, instead of the level it chose: its filter's next prediction then uses
     that level's force over the period (the previous valve command it reads from the next
     observation). Other controllers need nothing (no-op)."""
-    from baselines.mpc_long import X_FAPPLIED, MPCLongController
-
-    if isinstance(expert, MPCLongController):
-        expert._X[X_FAPPLIED] = expert._f_eff[0, int(level)]
+    set_applied = getattr(expert, "set_applied_level", None)
+    if set_applied is not None:
+        set_applied(int(level))
 
 
 # ------------------------------------------------------------------------------ expert pool

@@ -623,6 +623,18 @@ class MPCLongController:
             f_old = f_new
         return out
 
+    def set_applied_level(self, level: int) -> None:
+        """Force level ``level`` (index into the description's force levels) was applied in the
+        period the last decision started, instead of the level it chose (a demonstration
+        collector executing a perturbed action, a safety override). The filter's next
+        prediction then uses that level's force over the period; the previous valve command
+        itself is read from the next observation as always."""
+        if not self._ready:
+            raise RuntimeError(f"{self.name}: call reset(seed, description) before set_applied_level()")
+        if not 0 <= int(level) < self._f_eff.shape[1]:
+            raise ValueError(f"{self.name}: level must be in [0, {self._f_eff.shape[1] - 1}], got {level!r}")
+        self._X[X_FAPPLIED] = self._f_eff[0, int(level)]
+
     def act(self, obs: np.ndarray) -> np.ndarray:
         if not self._ready:
             raise RuntimeError(f"{self.name}: call reset(seed, description) before act()")

@@ -88,6 +88,10 @@ def test_telling_the_expert_its_own_level_changes_nothing():
     other = (_row_of(env.describe().force_levels.commands, cmd) + 5) % 16
     tell_applied_level(expert, other)
     assert not np.array_equal(expert._X, before)  # the filter now predicts with the applied force
+    with pytest.raises(ValueError, match="level must be in"):
+        expert.set_applied_level(16)
+    with pytest.raises(RuntimeError, match="reset"):
+        make_controller("mpc-long").set_applied_level(0)
 
 
 @pytest.mark.parametrize("rails", [2, 3])
