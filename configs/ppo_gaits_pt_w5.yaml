@@ -3,9 +3,11 @@
 # screens on the train walkers (docs/RESULTS.md, "PPO variants (reward weights, torque preview)"):
 #  * the reference knee torque M_req in the preview (preview_torque: true, 34 observations);
 #  * a cheaper switching loss in the reward, W3 = 5 /J instead of 30 /J, with the supply-energy
-#    weight W4 = 10 /J kept: the policy switches more often (about 45 force switches per cycle
-#    instead of 28) and draws more supply energy (about 26 J instead of 20 J on the train walkers).
-# 2.5 M steps: within the 30-minute training budget on the 2-core machine shared with other jobs.
+#    weight W4 = 10 /J kept (lowering W4 as well bought angle with several times the MPC's energy).
+# 2.5 M steps: 2 502 656 steps in 984 s process CPU time (1 381 s wall on the 2-core machine shared
+# with two other jobs), within the 30-minute budget. On the train walkers (nominal, seeds 0-2) it
+# draws about mpc-brute's supply energy and force switches (14.9 J and 31 per cycle against 14.0 J
+# and 31); angle, energy and switches of every variant: docs/RESULTS.md.
 #
 # Train:   exo train ppo --config configs/ppo_gaits_pt_w5.yaml --out RUN_DIR
 # Compare: exo compare --gaits train --controllers mpc-brute ppo-gaits ppo-gaits@pt_w5 --param ppo-gaits@pt_w5.policy_dir=RUN_DIR --scenarios nominal --seeds 3 --jobs 1 --no-figures --out results/pt_w5
