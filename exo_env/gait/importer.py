@@ -534,7 +534,9 @@ def leg_yaml(result: ImportResult, args: argparse.Namespace) -> str:
         "# masses x body-mass ratio; lengths = the cycle's mean toe-ankle and ankle-knee distances;",
         "# mass-centre offsets x length ratio; inertias x mass ratio x length ratio^2.",
     ]
-    lines += [f"{k}: {float(f'{v:.6g}')!r}" for k, v in result.leg.items()]
+    from exo_env.plant.contact_fit import yaml_float  # 6 significant digits, read back as floats by YAML
+
+    lines += [f"{k}: {yaml_float(float(f'{v:.6g}'))}" for k, v in result.leg.items()]
     return "\n".join(lines) + "\n"
 
 
