@@ -1,17 +1,24 @@
-# PPO for KneeExo-v0 trained on many walkers: every episode walks one cycle of the gait library's
-# train split (exo gait list), drawn uniformly, with that walker's own scaled leg and fitted
-# contact model; on top, the randomisation of configs/ppo.yaml. Evaluated on the test split's
-# walkers, whom it never sees (exo compare --gaits test). Read by agents.ppo.train.
+# PPO for KneeExo-v0 on the gait library's train split, as configs/ppo_gaits.yaml (per-episode gait
+# sampling, the same randomisation, network and PPO settings) with two changes chosen by 1 M-step
+# screens on the train walkers (docs/RESULTS.md, "PPO variants (reward weights, torque preview)"):
+#  * the reference knee torque M_req in the preview (preview_torque: true, 34 observations);
+#  * a cheaper switching loss in the reward, W3 = 5 /J instead of 30 /J, with the supply-energy
+#    weight W4 = 10 /J kept (lowering W4 as well bought angle with several times the MPC's energy).
+# 2.5 M steps: 2 502 656 steps in 984 s process CPU time (1 381 s wall on the 2-core machine shared
+# with two other jobs), within the 30-minute budget. On the train walkers (nominal, seeds 0-2) it
+# draws about mpc-brute's supply energy and force switches (14.9 J and 31 per cycle against 14.0 J
+# and 31); angle, energy and switches of every variant: docs/RESULTS.md.
 #
-# Train:   exo train ppo --config configs/ppo_gaits.yaml --out agents/policies/ppo-gaits
+# Train:   exo train ppo --config configs/ppo_gaits_pt_w5.yaml --out RUN_DIR
+# Compare: exo compare --gaits train --controllers mpc-brute ppo-gaits ppo-gaits@pt_w5 --param ppo-gaits@pt_w5.policy_dir=RUN_DIR --scenarios nominal --seeds 3 --jobs 1 --no-figures --out results/pt_w5
 
-seed: 0
+seed: 1
 n_envs: 16
 n_threads: 1                 # numba threads stepping the sub-environments
 torch_threads: 1             # torch's intra-op threads: the networks are small, and a second thread
                              # only adds synchronisation (30x slower updates measured on a busy 2-core machine)
 action_space: force-levels
-total_timesteps: 3000000
+total_timesteps: 2500000
 checkpoint_every: 250000
 
 env:
@@ -20,7 +27,8 @@ env:
   grf: model
   n_cycles: 1
   preview_steps: 5           # reference preview (angle and rate, 10 ms apart): more of the walker's coming motion
-  reward_weights: [10.0, 1.0, 30.0, 10.0]
+  preview_torque: true       # ... and the reference knee torque M_req at each preview step
+  reward_weights: [10.0, 1.0, 5.0, 10.0]   # W1, W2 (angle, rate), W3 [1/J] switching loss, W4 [1/J] supply energy
   randomize:
     gaits:                             # per-episode gait: uniform over these cycles, the train split of exo gait list
       - opensim_subject01
