@@ -7,8 +7,9 @@ the file, the section and the key.
 
 from __future__ import annotations
 
-import math
 from typing import Any
+
+from agents.ppo_config import check_int, check_number, check_section
 
 DEMONSTRATIONS_DEFAULTS: dict[str, Any] = {
     "expert": "mpc-long",  # a registered KneeExo-v0 controller, built as the harness builds it
@@ -30,25 +31,8 @@ BC_DEFAULTS: dict[str, Any] = {
 }
 
 
-def _int(where: str, v: Any, lo: int) -> int:
-    if isinstance(v, bool) or not isinstance(v, int) or v < lo:
-        raise ValueError(f"{where} must be an integer >= {lo}, got {v!r}")
-    return v
-
-
-def _number(where: str, v: Any, lo: float, hi: float, lo_open: bool = False, hi_open: bool = False) -> float:
-    ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-    if not ok or not (lo < v if lo_open else lo <= v) or not (v < hi if hi_open else v <= hi):
-        raise ValueError(
-            f"{where} must be a number in {'(' if lo_open else '['}{lo}, {hi}{')' if hi_open else ']'}, got {v!r}"
-        )
-    return float(v)
-
-
 def parse_demonstrations(path: str, raw: Any) -> dict[str, Any]:
     """The validated ``demonstrations`` section (defaults filled in)."""
-    from agents.ppo_config import check_section
-
     where = f"{path}: demonstrations"
     d = {**DEMONSTRATIONS_DEFAULTS, **check_section(where, raw, set(DEMONSTRATIONS_DEFAULTS))}
     if not isinstance(d["expert"], str):
@@ -68,20 +52,20 @@ def parse_demonstrations(path: str, raw: Any) -> dict[str, Any]:
         ("dagger_steps_per_env", 1),
         ("seed_offset", 0),
     ):
-        d[key] = _int(f"{where}.{key}", d[key], lo)
-    d["perturb_probability"] = _number(f"{where}.perturb_probability", d["perturb_probability"], 0.0, 1.0)
+        d[key] = check_int(f"{where}.{key}", d[key], lo)
+    d["perturb_probability"] = check_number(f"{where}.perturb_probability", d["perturb_probability"], 0.0, 1.0)
     return d
 
 
 def parse_bc(path: str, raw: Any) -> dict[str, Any]:
     """The validated ``bc`` section (defaults filled in)."""
-    from agents.ppo_config import check_section
-
     where = f"{path}: bc"
     b = {**BC_DEFAULTS, **check_section(where, raw, set(BC_DEFAULTS))}
-    b["epochs"] = _int(f"{where}.epochs", b["epochs"], 1)
-    b["batch_size"] = _int(f"{where}.batch_size", b["batch_size"], 1)
-    b["value_pretrain_steps"] = _int(f"{where}.value_pretrain_steps", b["value_pretrain_steps"], 0)
-    b["learning_rate"] = _number(f"{where}.learning_rate", b["learning_rate"], 0.0, 1.0, lo_open=True)
-    b["validation_fraction"] = _number(f"{where}.validation_fraction", b["validation_fraction"], 0.0, 1.0, hi_open=True)
+    b["epochs"] = check_int(f"{where}.epochs", b["epochs"], 1)
+    b["batch_size"] = check_int(f"{where}.batch_size", b["batch_size"], 1)
+    b["value_pretrain_steps"] = check_int(f"{where}.value_pretrain_steps", b["value_pretrain_steps"], 0)
+    b["learning_rate"] = check_number(f"{where}.learning_rate", b["learning_rate"], 0.0, 1.0, lo_open=True)
+    b["validation_fraction"] = check_number(
+        f"{where}.validation_fraction", b["validation_fraction"], 0.0, 1.0, hi_open=True
+    )
     return b

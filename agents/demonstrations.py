@@ -42,14 +42,14 @@ Behaviour = Callable[[np.ndarray, np.ndarray, np.random.Generator], np.ndarray]
 
 
 # ------------------------------------------------------------------------------ action mapping
-def command_codes(commands: np.ndarray, n_rails: int) -> np.ndarray:
-    """The integer code Σ_i k_i n_rails^i of each valve command (rows of 4 rail indices k_i)."""
+def _rail_indices(commands: np.ndarray, n_rails: int) -> np.ndarray:
+    """``commands`` as an (n, 4) int64 array of rail indices in [0, n_rails - 1], else ValueError."""
     c = np.asarray(commands, dtype=np.int64)
     if c.ndim != 2 or c.shape[1] != 4:
         raise ValueError(f"valve commands must be an (n, 4) array of rail indices, got shape {c.shape}")
     if c.min() < 0 or c.max() >= n_rails:
         raise ValueError(f"valve commands must hold rail indices in [0, {n_rails - 1}]")
-    return c @ (n_rails ** np.arange(4, dtype=np.int64))
+    return c
 
 
 class LevelMap:
@@ -57,12 +57,14 @@ class LevelMap:
     (``commands``: (n_levels, 4), sorted by force, the order ``VecForceLevelActions`` uses)."""
 
     def __init__(self, commands: np.ndarray, n_rails: int) -> None:
-        self.commands = np.asarray(commands, dtype=np.int64).copy()
+        from baselines.fsa import level_code_table
+
         self.n_rails = int(n_rails)
-        codes = command_codes(self.commands, self.n_rails)
-        if len(np.unique(codes)) != len(codes):
+        self.commands = _rail_indices(commands, self.n_rails).copy()
+        self._level_of_code = level_code_table(self.commands, self.n_rails)  # -1: not a level
+        self._radix = self.n_rails ** np.arange(4, dtype=np.int64)
+        if np.count_nonzero(self._level_of_code >= 0) != len(self.commands):
             raise ValueError("force-level commands are not distinct")
-        self._level_of_code = {int(c): k for k, c in enumerate(codes)}
 
     @property
     def n_levels(self) -> int:
@@ -71,11 +73,10 @@ class LevelMap:
     def level(self, command: np.ndarray) -> int:
         """The action index of valve command ``command`` (4 rail indices); ValueError if it is
         none of the force levels (with 3 rails, commands of equal force share one level)."""
-        code = int(command_codes(np.asarray(command).reshape(1, 4), self.n_rails)[0])
-        try:
-            return self._level_of_code[code]
-        except KeyError:
-            raise ValueError(f"valve command {np.asarray(command).tolist()} is not one of the force levels") from None
+        level = int(self._level_of_code[_rail_indices(np.reshape(command, (1, 4)), self.n_rails)[0] @ self._radix])
+        if level < 0:
+            raise ValueError(f"valve command {np.asarray(command).tolist()} is not one of the force levels")
+        return level
 
     def command(self, level: int) -> np.ndarray:
         """The valve command of action index ``level``."""
@@ -104,6 +105,7 @@ class ExpertPool:
 
         self._make = lambda: make_controller(name, **params)
         self._free: dict[tuple, list[Any]] = {}
+        self._key_of: dict[int, tuple] = {}  # id(controller) -> the walker key it was reset for
         self.built = 0
 
     @staticmethod
@@ -119,11 +121,11 @@ class ExpertPool:
             c = self._make()
             self.built += 1
         c.reset(seed, description)
-        c._pool_key = self._key(description)
+        self._key_of[id(c)] = self._key(description)
         return c
 
     def release(self, controller: Any) -> None:
-        self._free.setdefault(controller._pool_key, []).append(controller)
+        self._free.setdefault(self._key_of[id(controller)], []).append(controller)
 
 
 # ------------------------------------------------------------------------------ collection

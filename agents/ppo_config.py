@@ -78,16 +78,21 @@ def _env_keys() -> set[str]:
     return set(inspect.signature(KneeExoEnv.__init__).parameters) - {"self"} - _ENV_EXCLUDED
 
 
-def _int(where: str, v: Any, lo: int) -> int:
+def check_int(where: str, v: Any, lo: int) -> int:
+    """``v`` if it is an integer (not a bool) >= ``lo``; else ``ValueError`` naming ``where``."""
     if isinstance(v, bool) or not isinstance(v, int) or v < lo:
         raise ValueError(f"{where} must be an integer >= {lo}, got {v!r}")
     return v
 
 
-def _number(where: str, v: Any, lo: float, hi: float, lo_open: bool = False) -> float:
+def check_number(where: str, v: Any, lo: float, hi: float, lo_open: bool = False, hi_open: bool = False) -> float:
+    """``v`` as a float if it is a finite number in [lo, hi] (ends open as asked); else
+    ``ValueError`` naming ``where``."""
     ok = isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v)
-    if not ok or not (lo < v if lo_open else lo <= v) or v > hi:
-        raise ValueError(f"{where} must be a number in {'(' if lo_open else '['}{lo}, {hi}], got {v!r}")
+    if not ok or not (lo < v if lo_open else lo <= v) or not (v < hi if hi_open else v <= hi):
+        raise ValueError(
+            f"{where} must be a number in {'(' if lo_open else '['}{lo}, {hi}{')' if hi_open else ']'}, got {v!r}"
+        )
     return float(v)
 
 
@@ -109,19 +114,19 @@ def parse_config(raw: Any, source: str = "", path: str = "<config>") -> PPOConfi
     for key in ("total_timesteps", "env", "ppo"):
         if key not in top:
             raise ValueError(f"{path}: missing key '{key}'")
-    seed = _int(f"{path}: 'seed'", top.get("seed", 0), 0)
-    n_envs = _int(f"{path}: 'n_envs'", top.get("n_envs", 16), 1)
+    seed = check_int(f"{path}: 'seed'", top.get("seed", 0), 0)
+    n_envs = check_int(f"{path}: 'n_envs'", top.get("n_envs", 16), 1)
     n_threads = top.get("n_threads")
     if n_threads is not None:
-        n_threads = _int(f"{path}: 'n_threads'", n_threads, 1)
+        n_threads = check_int(f"{path}: 'n_threads'", n_threads, 1)
     torch_threads = top.get("torch_threads")
     if torch_threads is not None:
-        torch_threads = _int(f"{path}: 'torch_threads'", torch_threads, 1)
+        torch_threads = check_int(f"{path}: 'torch_threads'", torch_threads, 1)
     action_space = top.get("action_space", "multidiscrete")
     if action_space not in ACTION_SPACES:
         raise ValueError(f"{path}: 'action_space' must be one of {list(ACTION_SPACES)}, got {action_space!r}")
-    total = _int(f"{path}: 'total_timesteps'", top["total_timesteps"], 1)
-    every = _int(f"{path}: 'checkpoint_every'", top.get("checkpoint_every", 100_000), 1)
+    total = check_int(f"{path}: 'total_timesteps'", top["total_timesteps"], 1)
+    every = check_int(f"{path}: 'checkpoint_every'", top.get("checkpoint_every", 100_000), 1)
 
     env = check_section(f"{path}: env", top["env"], _env_keys())
     if "randomize" in env:
@@ -144,12 +149,12 @@ def parse_config(raw: Any, source: str = "", path: str = "<config>") -> PPOConfi
         **check_section(f"{path}: normalize", top.get("normalize"), set(NORMALIZE_DEFAULTS)),
     }
     for key, v in normalize.items():
-        normalize[key] = _number(f"{path}: normalize.{key}", v, 0.0, math.inf, lo_open=True)
+        normalize[key] = check_number(f"{path}: normalize.{key}", v, 0.0, math.inf, lo_open=True)
 
     ppo = {**PPO_DEFAULTS, **check_section(f"{path}: ppo", top["ppo"], set(PPO_DEFAULTS))}
     w = f"{path}: ppo."
     for key in ("n_steps", "batch_size", "n_epochs"):
-        ppo[key] = _int(w + key, ppo[key], 1)
+        ppo[key] = check_int(w + key, ppo[key], 1)
     if ppo["n_steps"] * n_envs < 2:
         raise ValueError(f"{w}n_steps * n_envs must be >= 2 (advantage normalisation), got {ppo['n_steps'] * n_envs}")
     rollout = ppo["n_steps"] * n_envs
@@ -160,10 +165,10 @@ def parse_config(raw: Any, source: str = "", path: str = "<config>") -> PPOConfi
             "drawn from"
         )
     for key in ("gamma", "gae_lambda"):
-        ppo[key] = _number(w + key, ppo[key], 0.0, 1.0)
-    ppo["learning_rate"] = _number(w + "learning_rate", ppo["learning_rate"], 0.0, 1.0, lo_open=True)
-    ppo["clip_range"] = _number(w + "clip_range", ppo["clip_range"], 0.0, 10.0, lo_open=True)
-    ppo["ent_coef"] = _number(w + "ent_coef", ppo["ent_coef"], 0.0, 10.0)
+        ppo[key] = check_number(w + key, ppo[key], 0.0, 1.0)
+    ppo["learning_rate"] = check_number(w + "learning_rate", ppo["learning_rate"], 0.0, 1.0, lo_open=True)
+    ppo["clip_range"] = check_number(w + "clip_range", ppo["clip_range"], 0.0, 10.0, lo_open=True)
+    ppo["ent_coef"] = check_number(w + "ent_coef", ppo["ent_coef"], 0.0, 10.0)
     arch = ppo["net_arch"]
     if (
         not isinstance(arch, list)
