@@ -57,7 +57,7 @@ class LevelMap:
     (``commands``: (n_levels, 4), sorted by force, the order ``VecForceLevelActions`` uses)."""
 
     def __init__(self, commands: np.ndarray, n_rails: int) -> None:
-        from baselines.fsa import level_code_table
+        from exo_env.plant.hydraulics import level_code_table
 
         self.n_rails = int(n_rails)
         self.commands = _rail_indices(commands, self.n_rails).copy()

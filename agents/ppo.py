@@ -311,7 +311,7 @@ def train(config_path: str | Path, out_dir: str | Path, resume: bool = False, pr
     check_writable_dir(out)  # before anything is built: an unwritable run directory fails at once
     from stable_baselines3 import PPO
     from stable_baselines3.common.logger import configure
-    from stable_baselines3.common.utils import set_random_seed
+    from stable_baselines3.common.utils import LinearSchedule, set_random_seed
     from stable_baselines3.common.vec_env import VecNormalize
 
     ckpt = latest_checkpoint(out) if out.is_dir() else None
@@ -358,6 +358,11 @@ def train(config_path: str | Path, out_dir: str | Path, resume: bool = False, pr
         )
         p = dict(cfg.ppo)
         arch = p.pop("net_arch")
+        lr_final = p.pop("learning_rate_final")
+        if lr_final is not None:
+            # SB3 evaluates the schedule at the progress remaining, 1 - steps / total_timesteps (a
+            # resumed run continues on it); LinearSchedule(start, end, end_fraction=1): end at the last step
+            p["learning_rate"] = LinearSchedule(p["learning_rate"], lr_final, 1.0)
         model = PPO(
             "MlpPolicy", venv, seed=cfg.seed, device="cpu", policy_kwargs={"net_arch": list(arch)}, verbose=0, **p
         )

@@ -39,6 +39,7 @@ PPO_DEFAULTS: dict[str, Any] = {
     "gamma": 0.99,
     "gae_lambda": 0.95,
     "learning_rate": 3e-4,
+    "learning_rate_final": None,  # None: constant learning_rate; a number: linear decay to it at the last step
     "clip_range": 0.2,
     "ent_coef": 0.01,
     "net_arch": [64, 64],
@@ -167,6 +168,10 @@ def parse_config(raw: Any, source: str = "", path: str = "<config>") -> PPOConfi
     for key in ("gamma", "gae_lambda"):
         ppo[key] = check_number(w + key, ppo[key], 0.0, 1.0)
     ppo["learning_rate"] = check_number(w + "learning_rate", ppo["learning_rate"], 0.0, 1.0, lo_open=True)
+    if ppo["learning_rate_final"] is not None:
+        ppo["learning_rate_final"] = check_number(
+            w + "learning_rate_final", ppo["learning_rate_final"], 0.0, ppo["learning_rate"]
+        )
     ppo["clip_range"] = check_number(w + "clip_range", ppo["clip_range"], 0.0, 10.0, lo_open=True)
     ppo["ent_coef"] = check_number(w + "ent_coef", ppo["ent_coef"], 0.0, 10.0)
     arch = ppo["net_arch"]

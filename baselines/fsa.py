@@ -36,7 +36,7 @@ import numba
 import numpy as np
 
 from exo_env.env import EnvDescription
-from exo_env.plant.hydraulics import HydraulicParams, chamber_volumes
+from exo_env.plant.hydraulics import HydraulicParams, chamber_volumes, level_code_table
 from exo_env.plant.transmission import transmission
 
 FSA_KINDS = ("fsa1", "fsa2")
@@ -155,15 +155,6 @@ def fsa2(f_ref: float, forces: np.ndarray, k_prev: int, band_n: float, e_sh: np.
     if err < best_err:
         best, best_err = k_plus, err
     return best
-
-
-def level_code_table(commands: np.ndarray, n_rails: int) -> np.ndarray:
-    """Lookup ``table[code] = level`` for the mixed-radix code ``Σ_i u_i n_rails^i`` of a valve command."""
-    weights = n_rails ** np.arange(commands.shape[1])
-    codes = commands.astype(np.int64) @ weights
-    table = np.full(n_rails ** commands.shape[1], -1, dtype=np.int64)
-    table[codes] = np.arange(len(commands))
-    return table
 
 
 def hydraulic_arrays(hp: HydraulicParams) -> tuple[np.ndarray, np.ndarray, float]:

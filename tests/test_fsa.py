@@ -17,11 +17,10 @@ from baselines.fsa import (
     fsa1,
     fsa2,
     hydraulic_arrays,
-    level_code_table,
     nearest_level,
     switching_energies,
 )
-from exo_env.plant.hydraulics import HydraulicParams, force_levels, switching_energy
+from exo_env.plant.hydraulics import HydraulicParams, force_levels, level_code_table, switching_energy
 from exo_env.plant.transmission import TransmissionParams, transmission_np
 
 # A small hand-made level table [N], sorted; indices 0..5.

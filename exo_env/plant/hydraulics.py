@@ -489,6 +489,16 @@ class ForceLevels:
         return int(hits[0])
 
 
+def level_code_table(commands: np.ndarray, n_rails: int) -> np.ndarray:
+    """Lookup ``table[code] = level`` for the mixed-radix code ``Σ_i u_i n_rails^i`` of a valve
+    command (chamber A least significant); -1 for a code that is no row of ``commands``."""
+    weights = n_rails ** np.arange(commands.shape[1])
+    codes = commands.astype(np.int64) @ weights
+    table = np.full(n_rails ** commands.shape[1], -1, dtype=np.int64)
+    table[codes] = np.arange(len(commands))
+    return table
+
+
 def force_levels(hp: HydraulicParams) -> ForceLevels:
     """Enumerate every valve command, compute ``Σ ± p_rail A`` and sort by force."""
     rails = hp.rails_pa

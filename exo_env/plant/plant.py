@@ -12,7 +12,14 @@ import numpy as np
 from exo_env.checks import real_in
 from exo_env.plant import kernel as K
 from exo_env.plant.contact import ContactParams
-from exo_env.plant.hydraulics import ForceLevels, HydraulicParams, chamber_volumes, fluid_state, force_levels
+from exo_env.plant.hydraulics import (
+    ForceLevels,
+    HydraulicParams,
+    chamber_volumes,
+    fluid_state,
+    force_levels,
+    level_code_table,
+)
 from exo_env.plant.leg import LegParams
 from exo_env.plant.trajectory import GaitTable
 from exo_env.plant.transmission import TransmissionParams
@@ -90,11 +97,8 @@ def _command_tables(hydraulics: HydraulicParams) -> tuple[ForceLevels, np.ndarra
     once per parameter set (a randomised reset rebuilds the plant, mostly with the same
     hydraulics). Shared, not to be modified."""
     levels = force_levels(hydraulics)
-    n_rails = hydraulics.n_rails
     # level index of every valve command, by mixed-radix code (chamber A least significant)
-    radix = n_rails ** np.arange(4)
-    level_of_code = np.empty(n_rails**4, dtype=np.int64)
-    level_of_code[levels.commands @ radix] = np.arange(levels.n_levels)
+    level_of_code = level_code_table(levels.commands, hydraulics.n_rails)
     # levels of equal steady-state force form one force class: with more than two rails
     # several commands give the same force (3 rails, default areas: 81 commands, 49 forces),
     # and changing between them is not a force switch
