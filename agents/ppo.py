@@ -275,7 +275,21 @@ def _logger_formats(progress: bool = True) -> list[str]:
 
 
 # ------------------------------------------------------------------------------ training
-RESUMABLE_KEYS = ("total_timesteps", "checkpoint_every")  # may change when a run is resumed
+# may change when a run is resumed: its length, and the step size from the resumed step on (the
+# schedule is a function of the run's step count, so a resumed run continues on the new one: e.g.
+# a decay to 0 over steps added to a run trained at a constant step size)
+RESUMABLE_KEYS = ("total_timesteps", "checkpoint_every", "ppo.learning_rate", "ppo.learning_rate_final")
+
+
+def step_size_schedule(ppo: dict[str, Any]) -> Any:
+    """SB3's ``learning_rate`` argument of a config's ``ppo`` section: the constant
+    ``learning_rate``, or with ``learning_rate_final`` a straight line from it at step 0 to
+    ``learning_rate_final`` at ``total_timesteps`` (SB3 evaluates it at 1 - steps / total)."""
+    from stable_baselines3.common.utils import LinearSchedule
+
+    if ppo["learning_rate_final"] is None:
+        return ppo["learning_rate"]
+    return LinearSchedule(ppo["learning_rate"], ppo["learning_rate_final"], 1.0)
 
 
 def _changed_keys(a: PPOConfig, b: PPOConfig) -> list[str]:
@@ -287,7 +301,8 @@ def _changed_keys(a: PPOConfig, b: PPOConfig) -> list[str]:
             continue
         va, vb = getattr(a, name), getattr(b, name)
         if isinstance(va, dict) and isinstance(vb, dict):
-            out += [f"{name}.{k}" for k in sorted(set(va) | set(vb)) if va.get(k) != vb.get(k)]
+            keys = [f"{name}.{k}" for k in sorted(set(va) | set(vb)) if va.get(k) != vb.get(k)]
+            out += [k for k in keys if k not in skip]
         elif va != vb:
             out.append(name)
     return out
@@ -297,7 +312,7 @@ def train(config_path: str | Path, out_dir: str | Path, resume: bool = False, pr
     """Train PPO as configured in ``config_path`` into ``out_dir``; returns the policy directory.
 
     ``resume=True`` continues the run in ``out_dir`` from its latest checkpoint (the same
-    configuration is required, except ``total_timesteps`` and ``checkpoint_every``;
+    configuration is required, except ``RESUMABLE_KEYS``: the length and the step size;
     ``total_timesteps`` counts the whole run, from its start). A fresh run refuses a
     directory that already holds checkpoints.
     """
@@ -311,7 +326,7 @@ def train(config_path: str | Path, out_dir: str | Path, resume: bool = False, pr
     check_writable_dir(out)  # before anything is built: an unwritable run directory fails at once
     from stable_baselines3 import PPO
     from stable_baselines3.common.logger import configure
-    from stable_baselines3.common.utils import LinearSchedule, set_random_seed
+    from stable_baselines3.common.utils import set_random_seed
     from stable_baselines3.common.vec_env import VecNormalize
 
     ckpt = latest_checkpoint(out) if out.is_dir() else None
@@ -347,6 +362,8 @@ def train(config_path: str | Path, out_dir: str | Path, resume: bool = False, pr
     base = make_vec_env(cfg, cfg.seed + start)  # a resumed run continues with fresh episodes
     if resume:
         venv, model = _load_checkpoint(ckpt[0], ckpt[1], base)
+        model.learning_rate = step_size_schedule(cfg.ppo)  # this configuration's, which may differ
+        model._setup_lr_schedule()
     else:
         venv = VecNormalize(
             base,
@@ -358,11 +375,8 @@ def train(config_path: str | Path, out_dir: str | Path, resume: bool = False, pr
         )
         p = dict(cfg.ppo)
         arch = p.pop("net_arch")
-        lr_final = p.pop("learning_rate_final")
-        if lr_final is not None:
-            # SB3 evaluates the schedule at the progress remaining, 1 - steps / total_timesteps (a
-            # resumed run continues on it); LinearSchedule(start, end, end_fraction=1): end at the last step
-            p["learning_rate"] = LinearSchedule(p["learning_rate"], lr_final, 1.0)
+        del p["learning_rate_final"]
+        p["learning_rate"] = step_size_schedule(cfg.ppo)
         model = PPO(
             "MlpPolicy", venv, seed=cfg.seed, device="cpu", policy_kwargs={"net_arch": list(arch)}, verbose=0, **p
         )

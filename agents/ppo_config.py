@@ -50,7 +50,9 @@ _ENV_EXCLUDED = {"render_mode"}
 
 @dataclasses.dataclass(frozen=True)
 class PPOConfig:
-    """A validated training configuration (see ``configs/ppo.yaml`` for the meaning of each key)."""
+    """A validated training configuration (see ``configs/ppo.yaml`` for the meaning of each key;
+    ``ppo.learning_rate_final``, not set there: a linear decay of the step size from
+    ``learning_rate`` at step 0 to it at ``total_timesteps``, constant when null)."""
 
     seed: int
     n_envs: int

@@ -39,7 +39,6 @@ ppo:                         # stable_baselines3.PPO hyper-parameters
   gamma: 0.99                # discount factor (per 10 ms control period)
   gae_lambda: 0.95           # GAE bias/variance trade-off
   learning_rate: 0.0003      # Adam step size
-  learning_rate_final: null  # null: constant; a number (<= learning_rate): linear decay to it at the last step
   clip_range: 0.2            # PPO clipping of the probability ratio
   ent_coef: 0.01             # entropy bonus (keeps the valve choices exploring)
   net_arch: [64, 64]         # hidden layers of the policy and value networks (tanh)

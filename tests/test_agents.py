@@ -132,25 +132,24 @@ def test_train_checkpoints_and_resume(trained):
     assert list(out.glob("progress_until_*.csv"))  # the first part of the log was kept
 
 
-def test_learning_rate_decays_linearly_to_its_final_value_across_a_resume(tmp_path):
+def test_learning_rate_decays_linearly_to_its_final_value_after_a_resume(tmp_path):
     """``learning_rate_final``: SB3 logs the step size of every update; it must be the straight
     line from learning_rate at step 0 to learning_rate_final at total_timesteps, evaluated at the
-    steps collected so far, also after a resume continues the run."""
+    run's step count. Here a run trained at a constant step size is resumed with the decay (the
+    step size may change on resume): before the resume constant, after it on the line."""
     import csv
 
     lr0, lr1, total = 1e-3, 2e-4, 768
-    cfg = tiny_config(tmp_path, total=384)
-    text = cfg.read_text().replace("learning_rate: 0.0003", f"learning_rate: {lr0}")
-    text = text.replace("learning_rate_final: null", f"learning_rate_final: {lr1}")
-    text = text.replace("total_timesteps: 384", f"total_timesteps: {total}")
-    assert f"learning_rate_final: {lr1}" in text
-    cfg.write_text(text)
+    half = tiny_config(tmp_path, total=384)
+    cfg = yaml.safe_load(half.read_text())
+    cfg["ppo"]["learning_rate"] = lr0
+    half.write_text(yaml.safe_dump(cfg))
+    cfg["ppo"]["learning_rate_final"], cfg["total_timesteps"] = lr1, total
+    decay = tmp_path / "decay.yaml"
+    decay.write_text(yaml.safe_dump(cfg))
     out = tmp_path / "run"
-    # the first half: stop after 384 steps by training a copy with the smaller total, then resume
-    half = tmp_path / "half.yaml"
-    half.write_text(text.replace(f"total_timesteps: {total}", "total_timesteps: 384"))
     train(half, out, progress=False)
-    train(cfg, out, resume=True, progress=False)
+    train(decay, out, resume=True, progress=False)
     rows = []
     for log in sorted(out.glob("progress*.csv")):
         with open(log) as f:
@@ -160,18 +159,19 @@ def test_learning_rate_decays_linearly_to_its_final_value_across_a_resume(tmp_pa
     assert len(rows) >= 4 and steps.max() >= total
     # SB3 writes an update's values into the next rollout's row: that update ran at steps - rollout
     at = steps - 2 * 64  # rollout = n_envs * n_steps
-    # the first half was trained towards total = 384, so it decays twice as fast
     first = steps <= 384
-    expect = np.where(first, lr0 + (lr1 - lr0) * at / 384, lr0 + (lr1 - lr0) * at / total)
-    assert np.allclose(lrs[~first], expect[~first], rtol=1e-6)
-    assert np.allclose(lrs[first], expect[first], rtol=1e-6)
+    assert first.any() and (~first).any()
+    assert np.allclose(lrs[first], lr0, rtol=1e-6)
+    assert np.allclose(lrs[~first], lr0 + (lr1 - lr0) * at[~first] / total, rtol=1e-6)
 
 
 def test_learning_rate_final_above_the_start_is_named(tmp_path):
-    cfg = tiny_config(tmp_path)
-    cfg.write_text(cfg.read_text().replace("learning_rate_final: null", "learning_rate_final: 0.01"))
+    path = tiny_config(tmp_path)
+    cfg = yaml.safe_load(path.read_text())
+    cfg["ppo"]["learning_rate_final"] = 0.01  # above learning_rate: not a decay
+    path.write_text(yaml.safe_dump(cfg))
     with pytest.raises(ValueError, match="ppo.learning_rate_final"):
-        load_config(cfg)
+        load_config(path)
 
 
 def test_resume_refuses_checkpoint_files_it_did_not_write(tmp_path, trained):
