@@ -791,7 +791,8 @@ GAITS_POLICY_DIR = DEFAULT_POLICY_DIR.with_name("ppo-gaits")
 
 class PPOGaitsController(PPOController):
     """The PPO policy trained on the gait library's train split (``name = "ppo-gaits"``;
-    ``configs/ppo_gaits_pt_w5.yaml``, default ``agents/policies/ppo-gaits``): every training episode
+    ``configs/ppo_gaits_pt_w5.yaml`` continued by ``configs/ppo_gaits_pt_w5_polish.yaml``, default
+    ``agents/policies/ppo-gaits``): every training episode
     walked one of the train walkers with that walker's leg and contact model. Decides as
     :class:`PPOController` does."""
 

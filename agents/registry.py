@@ -17,7 +17,7 @@ from typing import Any
 
 SHIPPED_POLICY = Path(__file__).resolve().parent / "policies" / "ppo" / "policy.json"
 SHIPPED_WEIGHTS = SHIPPED_POLICY.with_name("policy_weights.npz")
-# the policy trained on the gait library's train split (configs/ppo_gaits_pt_w5.yaml)
+# the policy trained on the gait library's train split (configs/ppo_gaits_pt_w5.yaml, then _polish.yaml)
 GAITS_POLICY = SHIPPED_POLICY.parents[1] / "ppo-gaits" / "policy.json"
 # the MedSwing-v0 agent (agents/med_policy.py): numpy inference from its exported arrays only
 MED_RL_WEIGHTS = SHIPPED_POLICY.parents[1] / "med-rl" / "policy_weights.npz"

@@ -18,7 +18,7 @@ n_threads: 1                 # numba threads stepping the sub-environments
 torch_threads: 1             # torch's intra-op threads: the networks are small, and a second thread
                              # only adds synchronisation (30x slower updates measured on a busy 2-core machine)
 action_space: force-levels
-total_timesteps: 2500000
+total_timesteps: 3000000
 checkpoint_every: 250000
 
 env:
@@ -60,7 +60,8 @@ ppo:
   n_epochs: 10
   gamma: 0.99
   gae_lambda: 0.95
-  learning_rate: 0.0003
+  learning_rate: 0.0006
+  learning_rate_final: 0.0
   clip_range: 0.2
   ent_coef: 0.01
   net_arch: [64, 64]
