@@ -281,15 +281,25 @@ def _logger_formats(progress: bool = True) -> list[str]:
 RESUMABLE_KEYS = ("total_timesteps", "checkpoint_every", "ppo.learning_rate", "ppo.learning_rate_final")
 
 
-def step_size_schedule(ppo: dict[str, Any]) -> Any:
-    """SB3's ``learning_rate`` argument of a config's ``ppo`` section: the constant
-    ``learning_rate``, or with ``learning_rate_final`` a straight line from it at step 0 to
-    ``learning_rate_final`` at ``total_timesteps`` (SB3 evaluates it at 1 - steps / total)."""
-    from stable_baselines3.common.utils import LinearSchedule
+class LinearStepSize:
+    """A step size falling linearly from ``start`` at step 0 to ``end`` at the run's last step, as
+    SB3 calls a schedule: with the progress remaining, 1 - steps / total_timesteps. A module-level
+    class (not a closure) so that SB3's model file stores it by reference."""
 
+    def __init__(self, start: float, end: float) -> None:
+        self.start, self.end = float(start), float(end)
+
+    def __call__(self, progress_remaining: float) -> float:
+        return self.end + (self.start - self.end) * min(max(float(progress_remaining), 0.0), 1.0)
+
+
+def step_size_schedule(ppo: dict[str, Any]) -> float | LinearStepSize:
+    """SB3's ``learning_rate`` argument of a config's ``ppo`` section: the constant
+    ``learning_rate``, or with ``learning_rate_final`` the line from it at step 0 to
+    ``learning_rate_final`` at ``total_timesteps``."""
     if ppo["learning_rate_final"] is None:
         return ppo["learning_rate"]
-    return LinearSchedule(ppo["learning_rate"], ppo["learning_rate_final"], 1.0)
+    return LinearStepSize(ppo["learning_rate"], ppo["learning_rate_final"])
 
 
 def _changed_keys(a: PPOConfig, b: PPOConfig) -> list[str]:
