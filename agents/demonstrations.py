@@ -62,7 +62,6 @@ class LevelMap:
         self.n_rails = int(n_rails)
         self.commands = _rail_indices(commands, self.n_rails).copy()
         self._level_of_code = level_code_table(self.commands, self.n_rails)  # -1: not a level
-        self._radix = self.n_rails ** np.arange(4, dtype=np.int64)
         if np.count_nonzero(self._level_of_code >= 0) != len(self.commands):
             raise ValueError("force-level commands are not distinct")
 
@@ -73,7 +72,10 @@ class LevelMap:
     def level(self, command: np.ndarray) -> int:
         """The action index of valve command ``command`` (4 rail indices); ValueError if it is
         none of the force levels (with 3 rails, commands of equal force share one level)."""
-        level = int(self._level_of_code[_rail_indices(np.reshape(command, (1, 4)), self.n_rails)[0] @ self._radix])
+        from exo_env.plant.hydraulics import command_codes
+
+        code = command_codes(_rail_indices(np.reshape(command, (1, 4)), self.n_rails), self.n_rails)[0]
+        level = int(self._level_of_code[code])
         if level < 0:
             raise ValueError(f"valve command {np.asarray(command).tolist()} is not one of the force levels")
         return level

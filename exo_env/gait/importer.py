@@ -536,7 +536,7 @@ def leg_yaml(result: ImportResult, args: argparse.Namespace) -> str:
     ]
     from exo_env.plant.contact_fit import yaml_float  # 6 significant digits, read back as floats by YAML
 
-    lines += [f"{k}: {yaml_float(float(f'{v:.6g}'))}" for k, v in result.leg.items()]
+    lines += [f"{k}: {yaml_float(v, digits=6)}" for k, v in result.leg.items()]
     return "\n".join(lines) + "\n"
 
 

@@ -627,11 +627,12 @@ def evaluate_fit(
     }
 
 
-def yaml_float(value: float) -> str:
+def yaml_float(value: float, digits: int | None = None) -> str:
     """``value`` as a YAML scalar that reads back as the same float64: ``repr`` (the shortest
     round-tripping decimal), with a ``.0`` added to a bare mantissa, since YAML 1.1 (PyYAML)
-    reads ``1e-05`` as a string but ``1.0e-05`` as a float."""
-    value = float(value)
+    reads ``1e-05`` as a string but ``1.0e-05`` as a float. ``digits``: round to that many
+    significant digits first (the leg files' 6)."""
+    value = float(value) if digits is None else float(f"{float(value):.{digits}g}")
     if not math.isfinite(value):
         raise ValueError(f"not a finite number: {value!r}")
     text = repr(value)

@@ -489,13 +489,18 @@ class ForceLevels:
         return int(hits[0])
 
 
+def command_codes(commands: np.ndarray, n_rails: int) -> np.ndarray:
+    """The mixed-radix code ``Σ_i u_i n_rails^i`` of each valve command (rows of rail indices u_i,
+    chamber A least significant): ``env_kernel.command_code`` for many commands at once."""
+    commands = np.asarray(commands, dtype=np.int64)
+    return commands @ (n_rails ** np.arange(commands.shape[-1], dtype=np.int64))
+
+
 def level_code_table(commands: np.ndarray, n_rails: int) -> np.ndarray:
-    """Lookup ``table[code] = level`` for the mixed-radix code ``Σ_i u_i n_rails^i`` of a valve
-    command (chamber A least significant); -1 for a code that is no row of ``commands``."""
-    weights = n_rails ** np.arange(commands.shape[1])
-    codes = commands.astype(np.int64) @ weights
+    """Lookup ``table[code] = level`` for the code (:func:`command_codes`) of a valve command;
+    -1 for a code that is no row of ``commands``."""
     table = np.full(n_rails ** commands.shape[1], -1, dtype=np.int64)
-    table[codes] = np.arange(len(commands))
+    table[command_codes(commands, n_rails)] = np.arange(len(commands))
     return table
 
 
