@@ -180,7 +180,7 @@ def _cmd_gait(args: argparse.Namespace) -> int:
         if not args.path:
             raise SystemExit("exo gait check: give the path of a gait CSV")
         from exo_env.params import ConfigError
-        from exo_env.plant.leg import resolve_gait_leg
+        from exo_env.plant.leg_params import resolve_gait_leg  # numba-free: a check needs no compiler
 
         try:
             g = load_gait(args.path)

@@ -10,6 +10,7 @@ import sys
 
 import pytest
 
+from exo_env.paths import DATA_DIR
 from exo_harness import cli
 
 HEAVY = ("scipy", "torch", "numba", "matplotlib", "stable_baselines3")
@@ -45,6 +46,12 @@ def test_help_imports_no_heavy_library():
 def test_gait_list_and_train_help_import_no_heavy_library():
     assert _heavy_imports("gait", "list") == {"code": 0, "heavy": []}
     assert _heavy_imports("train", "--help") == {"code": 0, "heavy": []}
+
+
+def test_gait_check_imports_no_heavy_library():
+    # a library cycle with its own leg file: the check resolves and validates the leg too
+    assert _heavy_imports("gait", "check", str(DATA_DIR / "gait" / "sm2019_2014001_c1.csv")) == {"code": 0, "heavy": []}
+    assert _heavy_imports("gait", "check", "no_such_gait.csv") == {"code": 1, "heavy": []}
 
 
 def _options(parser: argparse.ArgumentParser) -> dict[str, object]:
