@@ -22,7 +22,9 @@ The clone before fine-tuning is written as a policy directory of its own (``bc_o
 from __future__ import annotations
 
 import json
+import os
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -132,10 +134,14 @@ def learner_behaviour(policy: Any, normalize: Any) -> Any:
     return behave
 
 
-def actor_freeze(steps: int, split: dict[str, float]) -> Any:
+def actor_freeze(
+    steps: int, split: dict[str, float], run_wall: Callable[[], float], ppo_start_s: float, out: Path
+) -> Any:
     """An SB3 callback that keeps the actor's parameters fixed (no gradient) until the run has
     ``steps`` time steps: PPO's first updates then fit the value network alone. The wall time
-    of that phase goes to ``split["value_pretrain_wall_s"]``."""
+    of that phase (``run_wall()``, the run's wall time over all its parts, less ``ppo_start_s``)
+    goes to ``split["value_pretrain_wall_s"]`` and to ``out / pretrain.json``, so that a run
+    resumed after the phase still reports it."""
     from stable_baselines3.common.callbacks import BaseCallback
 
     class ActorFreeze(BaseCallback):
@@ -145,18 +151,31 @@ def actor_freeze(steps: int, split: dict[str, float]) -> Any:
             self.frozen = frozen
 
         def _on_training_start(self) -> None:
-            self.t0 = time.perf_counter()
             self._set(self.num_timesteps < steps)
 
         def _on_rollout_end(self) -> None:  # the update that follows sees the actor unfrozen
             if self.frozen and self.num_timesteps >= steps:
                 self._set(False)
-                split["value_pretrain_wall_s"] = round(time.perf_counter() - self.t0, 2)
+                split["value_pretrain_wall_s"] = round(run_wall() - ppo_start_s, 2)
+                update_pretrain_record(out, time_split={"value_pretrain_wall_s": split["value_pretrain_wall_s"]})
 
         def _on_step(self) -> bool:
             return True
 
     return ActorFreeze()
+
+
+def update_pretrain_record(out: Path, time_split: dict[str, float] | None = None, **fields: Any) -> dict[str, Any]:
+    """Merge ``time_split`` into ``out / pretrain.json``'s time split and set its top-level
+    ``fields`` (written atomically); returns the record."""
+    path = out / PRETRAIN_FILE
+    record = json.loads(path.read_text())
+    record["time_split"].update(time_split or {})
+    record.update(fields)
+    tmp = path.with_name(f".{path.name}.tmp")
+    tmp.write_text(json.dumps(record, indent=2) + "\n")
+    os.replace(tmp, path)
+    return record
 
 
 def _timed(split: dict[str, float], stage: str, t0: float, c0: float) -> None:

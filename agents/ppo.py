@@ -409,8 +409,9 @@ def train(config_path: str | Path, out_dir: str | Path, resume: bool = False, pr
 
     stages: dict[str, float] = {}  # learning from demonstrations: the time of every stage [s]
     callbacks_extra: list[Any] = []
+    ppo_start_s = 0.0  # the run's wall time when PPO began (after the pretraining), over all its parts
     if cfg.demonstrations is not None:
-        from agents.bc import PRETRAIN_FILE, actor_freeze, pretrain
+        from agents.bc import PRETRAIN_FILE, actor_freeze, pretrain, update_pretrain_record
 
         if not resume:
             pretrain(
@@ -421,11 +422,13 @@ def train(config_path: str | Path, out_dir: str | Path, resume: bool = False, pr
                 lambda m, v, d: (d.mkdir(parents=True, exist_ok=True), _write_policy(cfg, m, v, d, wall(), cpu())),
                 progress,
             )
-        if (out / PRETRAIN_FILE).is_file():
-            stages.update(json.loads((out / PRETRAIN_FILE).read_text())["time_split"])
+            update_pretrain_record(out, ppo_start_wall_s=round(wall(), 2))
+        record = json.loads((out / PRETRAIN_FILE).read_text()) if (out / PRETRAIN_FILE).is_file() else {}
+        stages.update(record.get("time_split", {}))
+        # a run pretrained before the start was recorded: its PPO time counts from this part
+        ppo_start_s = record.get("ppo_start_wall_s", wall())
         if cfg.bc["value_pretrain_steps"] > 0:
-            callbacks_extra.append(actor_freeze(cfg.bc["value_pretrain_steps"], stages))
-    learn_t0 = time.perf_counter()
+            callbacks_extra.append(actor_freeze(cfg.bc["value_pretrain_steps"], stages, wall, ppo_start_s, out))
 
     if remaining > 0:
         rich = progress and _rich_progress_available()
@@ -454,7 +457,8 @@ def train(config_path: str | Path, out_dir: str | Path, resume: bool = False, pr
                 f"{path} written, the log in {out / 'progress.csv'}; {resume_hint}",
             )
     if cfg.demonstrations is not None:
-        stages["ppo_wall_s"] = round(time.perf_counter() - learn_t0, 2)  # value pretraining + fine-tuning
+        # value pretraining + fine-tuning, every part of a resumed run
+        stages["ppo_wall_s"] = round(wall() - ppo_start_s, 2)
         if "value_pretrain_wall_s" in stages:
             stages["fine_tune_wall_s"] = round(stages["ppo_wall_s"] - stages["value_pretrain_wall_s"], 2)
     _write_policy(cfg, model, venv, out, wall(), cpu(), stages or None)

@@ -130,3 +130,46 @@ def test_bc_without_demonstrations_is_an_error(tmp_path):
     path.write_text(text)
     with pytest.raises(ValueError, match=r"c\.yaml: 'bc' needs a 'demonstrations' section"):
         load_config(path)
+
+
+def test_a_resumed_run_counts_the_ppo_stage_over_all_its_parts(tmp_path, monkeypatch):
+    """stages.ppo_wall_s and value_pretrain_wall_s are run times across a resume, not the last part's."""
+    import json
+
+    import yaml
+
+    from agents.manifest import KEY_ENV
+    from agents.ppo import train
+
+    monkeypatch.setenv(KEY_ENV, str(tmp_path / "checkpoint.key"))
+    cfg = yaml.safe_load((ROOT / "configs" / "ppo_gaits_bc.yaml").read_text())
+    cfg.update(n_envs=2, n_threads=1, total_timesteps=256, checkpoint_every=128)
+    cfg["env"]["randomize"]["gaits"] = cfg["env"]["randomize"]["gaits"][:1]
+    cfg["demonstrations"].update(n_envs=2, steps_per_env=32, dagger_iterations=0)
+    cfg["bc"].update(epochs=1, batch_size=32, value_pretrain_steps=128)
+    cfg["ppo"].update(n_steps=64, batch_size=64, n_epochs=1, net_arch=[16, 16])
+    first, second = tmp_path / "a.yaml", tmp_path / "b.yaml"
+    first.write_text(yaml.safe_dump(cfg))
+    cfg["total_timesteps"] = 512
+    second.write_text(yaml.safe_dump(cfg))
+    out = tmp_path / "run"
+
+    train(first, out, progress=False)
+    meta1 = json.loads((out / "policy.json").read_text())
+    pre = json.loads((out / "pretrain.json").read_text())
+    s1 = meta1["stages"]
+    # PPO began after the pretraining; the actor was unfrozen within this part
+    assert 0 < pre["ppo_start_wall_s"] < meta1["wall_time_s"]
+    assert pre["time_split"]["value_pretrain_wall_s"] == s1["value_pretrain_wall_s"]
+    assert 0 < s1["value_pretrain_wall_s"] <= s1["ppo_wall_s"]
+    assert s1["ppo_wall_s"] == pytest.approx(meta1["wall_time_s"] - pre["ppo_start_wall_s"], abs=0.05)
+
+    train(second, out, resume=True, progress=False)
+    meta2 = json.loads((out / "policy.json").read_text())
+    s2 = meta2["stages"]
+    assert meta2["num_timesteps"] >= 512
+    assert s2["ppo_wall_s"] > s1["ppo_wall_s"]  # both parts
+    assert s2["ppo_wall_s"] == pytest.approx(meta2["wall_time_s"] - pre["ppo_start_wall_s"], abs=0.05)
+    assert s2["value_pretrain_wall_s"] == s1["value_pretrain_wall_s"]  # ended in the first part, kept
+    assert s2["fine_tune_wall_s"] == pytest.approx(s2["ppo_wall_s"] - s2["value_pretrain_wall_s"], abs=0.011)
+    assert s2["demonstrations_wall_s"] == s1["demonstrations_wall_s"]
