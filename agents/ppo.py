@@ -18,7 +18,8 @@ statistics are saved with the model). A run directory holds:
 With a ``demonstrations`` section in the configuration the run first learns from an expert
 (:mod:`agents.bc`: demonstrations, cloning into the actor, ``bc_only/`` the clone as a policy
 directory, the value network pretrained with the actor frozen), then PPO fine-tunes; policy.json
-holds the time of every stage (``stages``).
+holds the time of every stage (``stages``; the PPO stages count every part of a resumed run: the
+run's wall time since PPO began, which ``pretrain.json`` records as ``ppo_start_wall_s``).
 
 ``PPOController`` (name ``"ppo"``) loads a policy directory and decides with a numpy forward
 pass of the actor (:class:`agents.mlp_policy.MLPPolicy`: the same float32 arithmetic and argmax
