@@ -1,6 +1,6 @@
 """Decision time of the MPC (``exo bench mpc``): brute force (NH = 2) against differential
-evolution (thesis variant, 1000 iterations) and the long-horizon MPC (``mpc-long``, NH = 10 by
-default, sphere decoding), measured per call in the same run.
+evolution (thesis variant, 1000 iterations) and the long-horizon MPC (``mpc-long``, at its
+defaults or given settings, sphere decoding), measured per call in the same run.
 
 The observations are realistic: recorded along one episode of the nominal scenario (small noise,
 torque sensor, contact-model GRF) driven by the brute-force MPC. Both controllers then decide on
@@ -18,6 +18,8 @@ from __future__ import annotations
 
 import gc
 import time
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
@@ -46,21 +48,25 @@ def bench_mpc(
     n_calls: int = 5000,
     seed: int = 0,
     de_iterations: int = 1000,
-    long_horizon: int = 10,
+    long_horizon: int | None = None,
     long_node_cap: int | None = None,
     n_rails: int = 2,
+    long_params: Mapping[str, Any] | None = None,
 ) -> dict:
     """Median and max decision time per call [µs] of brute force (NH = 2), DE
-    (``de_iterations``) and ``mpc-long`` (NH = ``long_horizon``, its default node cap unless
-    ``long_node_cap``), on ``n_calls`` realistic observations each with ``n_rails`` pressure
-    rails; prints a summary."""
+    (``de_iterations``) and ``mpc-long`` (its defaults, but NH = ``long_horizon``, the node cap
+    ``long_node_cap`` and any other of its parameters in ``long_params`` where given), on
+    ``n_calls`` realistic observations each with ``n_rails`` pressure rails; prints a summary."""
     if not isinstance(n_calls, int) or n_calls < 1:
         raise ValueError(f"n_calls must be a positive integer, got {n_calls!r}")
     env = KneeExoEnv(noise="small", torque_sensor=True, grf="model", preview_steps=2, pressure_rails=n_rails)
     observations = _record_observations(env, seed)
     description = env.describe()
-    cap = {} if long_node_cap is None else {"node_cap": long_node_cap}
-    long = MPCLongController(horizon=long_horizon, **cap)
+    params = dict(long_params or {})
+    for key, value in (("horizon", long_horizon), ("node_cap", long_node_cap)):
+        if value is not None:
+            params[key] = value
+    long = MPCLongController(**params)
     long_observations = _record_observations(env, seed, long)
     brute = MPCController(optimizer="brute", horizon=2)
     de = MPCController(optimizer="de", horizon=2, de_iterations=de_iterations)
@@ -112,7 +118,8 @@ def bench_mpc(
     res["brute_meets_limit"] = res["brute_median_us"] <= BRUTE_MEDIAN_LIMIT_US
     res.update(
         {
-            "long_horizon": long_horizon,
+            "long_horizon": long.horizon,
+            "long_params": params,
             "long_node_cap": long.node_cap,
             "long_median_us": float(np.median(times["long"])),
             "long_max_us": float(np.max(times["long"])),

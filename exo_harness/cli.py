@@ -87,13 +87,23 @@ def _cmd_bench(args: argparse.Namespace) -> int:
         return bench_med_mpc(["--repeats", str(args.repeats)])
     elif args.what == "mpc":
         from baselines.bench_mpc import bench_mpc
+        from exo_harness.cli_eval import parse_param
 
+        long_params = {}
+        for text in args.param or []:
+            controller, key, value = parse_param(text)
+            if controller != "mpc-long":
+                raise SystemExit(f"exo bench mpc: --param {text!r}: only mpc-long's parameters can be set")
+            long_params[key] = value
         print(
             "FCS-MPC decision time per call, brute force (NH = 2), DE (1000 iterations) and mpc-long "
-            "(NH = 10), same run ...",
+            f"({', '.join(f'{k}={v}' for k, v in long_params.items()) or 'its defaults'}), same run ...",
             flush=True,
         )
-        res = bench_mpc(long_node_cap=args.node_cap, n_rails=args.rails)  # prints its report
+        try:
+            res = bench_mpc(long_node_cap=args.node_cap, n_rails=args.rails, long_params=long_params)  # prints
+        except (TypeError, ValueError) as exc:  # an unknown or out-of-range mpc-long parameter
+            raise SystemExit(f"exo bench mpc: --param: {exc}") from None
     else:
         raise SystemExit(f"unknown benchmark {args.what!r}")
     if args.json:
@@ -285,6 +295,12 @@ def _add_bench(b: argparse.ArgumentParser) -> None:
     b.add_argument("--envs", type=int, default=16, help="train: sub-environments of the vectorised env")
     b.add_argument("--json", help="also write the figures to this JSON file")
     b.add_argument("--node-cap", type=int, default=None, help="mpc: mpc-long's node cap (default: its default)")
+    b.add_argument(
+        "--param",
+        action="append",
+        metavar="mpc-long.KEY=VALUE",
+        help="mpc: one of mpc-long's parameters for the benchmark (repeatable), e.g. mpc-long.horizon=8",
+    )
     b.add_argument("--rails", type=int, default=2, help="mpc: pressure rails of the knee-exo runs (default 2)")
     b.add_argument("--env", default="knee-exo", choices=["knee-exo", "med-swing"], help="env, mpc: which environment")
     b.add_argument(
