@@ -95,15 +95,18 @@ def _cmd_bench(args: argparse.Namespace) -> int:
             if controller != "mpc-long":
                 raise SystemExit(f"exo bench mpc: --param {text!r}: only mpc-long's parameters can be set")
             long_params[key] = value
+        from baselines.mpc_long import MPCLongController
+
+        try:
+            MPCLongController(**long_params)  # an unknown or out-of-range parameter fails here, before any timing
+        except (TypeError, ValueError) as exc:
+            raise SystemExit(f"exo bench mpc: --param: {exc}") from None
         print(
             "FCS-MPC decision time per call, brute force (NH = 2), DE (1000 iterations) and mpc-long "
             f"({', '.join(f'{k}={v}' for k, v in long_params.items()) or 'its defaults'}), same run ...",
             flush=True,
         )
-        try:
-            res = bench_mpc(long_node_cap=args.node_cap, n_rails=args.rails, long_params=long_params)  # prints
-        except (TypeError, ValueError) as exc:  # an unknown or out-of-range mpc-long parameter
-            raise SystemExit(f"exo bench mpc: --param: {exc}") from None
+        res = bench_mpc(long_node_cap=args.node_cap, n_rails=args.rails, long_params=long_params)  # prints its report
     else:
         raise SystemExit(f"unknown benchmark {args.what!r}")
     if args.json:
