@@ -22,7 +22,6 @@ The clone before fine-tuning is written as a policy directory of its own (``bc_o
 from __future__ import annotations
 
 import json
-import os
 import time
 from collections.abc import Callable
 from pathlib import Path
@@ -168,13 +167,13 @@ def actor_freeze(
 def update_pretrain_record(out: Path, time_split: dict[str, float] | None = None, **fields: Any) -> dict[str, Any]:
     """Merge ``time_split`` into ``out / pretrain.json``'s time split and set its top-level
     ``fields`` (written atomically); returns the record."""
+    from agents.ppo import _write_json  # the run directory's atomic JSON writer (ppo imports this module lazily)
+
     path = out / PRETRAIN_FILE
     record = json.loads(path.read_text())
     record["time_split"].update(time_split or {})
     record.update(fields)
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(json.dumps(record, indent=2) + "\n")
-    os.replace(tmp, path)
+    _write_json(path, record)
     return record
 
 
