@@ -12,6 +12,14 @@ for brute force at NH = 2. For ``mpc-long`` (its own episode's observations, sin
 decisions depend on its previous solution) the wall and CPU time per call
 (``time.process_time_ns``) and the search's node counts are reported; its requirement is a
 median of at most 50 µs and a maximum CPU time of at most 300 µs per decision at NH >= 8.
+
+Each of the episode's decisions is timed once per pass over it (``n_calls`` / episode length
+times). The maximum over all calls includes the machine's jitter (interrupts, cache and TLB
+refills after another process ran), which can double a call's CPU time; the median over a
+decision's own repeats does not. The worst decision by that median is reported beside the
+maximum, as the cost of the search itself on its hardest decision: the maximum is what a
+deployment without a real-time kernel would see, the worst decision's median what the
+algorithm costs.
 """
 
 from __future__ import annotations
@@ -130,6 +138,7 @@ def bench_mpc(
             "long_nodes_p99": float(np.percentile(long_nodes, 99)),
             "long_nodes_max": int(np.max(long_nodes)),
             "long_capped_fraction": float(np.mean(long_nodes >= long.node_cap)),
+            **_worst_decision(long_cpu, long_nodes, len(long_observations)),
         }
     )
     # the load-independent figure: mpc-long's median against brute force's, timed interleaved
@@ -137,8 +146,23 @@ def bench_mpc(
     res["long_meets_limits"] = (
         res["long_median_us"] <= LONG_MEDIAN_LIMIT_US and res["long_cpu_max_us"] <= LONG_CPU_MAX_LIMIT_US
     )
+    res["long_worst_decision_meets_cpu_limit"] = res["long_cpu_worst_decision_median_us"] <= LONG_CPU_MAX_LIMIT_US
     print_mpc_report(res)
     return res
+
+
+def _worst_decision(cpu_us: np.ndarray, nodes: np.ndarray, n_decisions: int) -> dict:
+    """The episode's decision (step index) with the largest median CPU time [µs] over its repeats:
+    call i timed decision i mod ``n_decisions``."""
+    step = np.arange(len(cpu_us)) % n_decisions
+    medians = np.array([np.median(cpu_us[step == j]) for j in range(min(n_decisions, len(cpu_us)))])
+    worst = int(np.argmax(medians))
+    return {
+        "long_cpu_worst_decision": worst,
+        "long_cpu_worst_decision_median_us": float(medians[worst]),
+        "long_cpu_worst_decision_nodes": int(nodes[worst]),
+        "long_repeats_per_decision": int(np.sum(step == worst)),
+    }
 
 
 def print_mpc_report(res: dict) -> None:
@@ -162,6 +186,12 @@ def print_mpc_report(res: dict) -> None:
         f"max {res['long_max_us']:9.1f} us; CPU median {res['long_cpu_median_us']:.1f} us, "
         f"p99 {res['long_cpu_p99_us']:.1f} us, max {res['long_cpu_max_us']:.1f} us  ({ok} the "
         f"{LONG_MEDIAN_LIMIT_US:.0f} us median / {LONG_CPU_MAX_LIMIT_US:.0f} us CPU max requirement)"
+    )
+    ok = "meets" if res["long_worst_decision_meets_cpu_limit"] else "ABOVE"
+    print(
+        f"    worst decision (step {res['long_cpu_worst_decision']}, {res['long_cpu_worst_decision_nodes']} nodes): "
+        f"CPU median {res['long_cpu_worst_decision_median_us']:.1f} us over its {res['long_repeats_per_decision']} "
+        f"repeats ({ok} {LONG_CPU_MAX_LIMIT_US:.0f} us; the search's own cost, without the machine's jitter)"
     )
     print(f"    median {res['long_over_brute']:.1f}x brute force's (timed interleaved in this run: load-independent)")
     print(
