@@ -27,7 +27,7 @@ from exo_env.plant.plant import GRF_MODES, IntegratorSettings, Plant
 from exo_env.plant.trajectory import build_gait_table, gait_table_builder
 from exo_env.plant.transmission import TransmissionParams
 from exo_env.randomization import Randomization
-from exo_env.sensors import NoiseSpec, parse_noise
+from exo_env.sensors import NoiseSpec, SensorModel, parse_noise, parse_sensors
 from exo_env.snapshot import EnvState, check_config, freeze
 
 DEFAULT_GAIT = "opensim_subject01"
@@ -71,8 +71,11 @@ class EnvDescription:
       recorded ``gait`` cycle it walks (prescribed thigh, knee point, foot and the reference
       shank motion, at the recorded cadence), the ground-reaction mode ``grf`` and, for
       ``grf="model"``, the nominal ``contact`` model;
-    * the sensors: ``torque_sensor`` (is ``ext_torque`` measured) and the ``noise`` standard
-      deviations.
+    * the sensors: ``torque_sensor`` (is ``ext_torque`` measured), the ``noise`` standard
+      deviations (with a rate differentiated from the angle, ``rate_std_rad_s`` is that rate's
+      noise, ``SensorModel.rate_noise_std``) and the ``sensors`` model (encoder resolution and
+      non-linearity, how the rate is obtained, the torque sensor's error ranges), as their data
+      sheets give them; never the episode's drawn errors.
 
     From these a model-based controller can rebuild the nominal plant along the reference
     (``exo_env.plant.trajectory.build_gait_table(gait, leg)`` and the kernel's
@@ -93,6 +96,7 @@ class EnvDescription:
     gait: GaitCycle | None = None
     grf: str = "model"
     contact: ContactParams | None = None
+    sensors: SensorModel = SensorModel()  # the sensors' model beyond the white noise (their data sheets)
     env_id: str = "exo_env/KneeExo-v0"  # which environment this describes
     action_space: spaces.Space | None = None  # what act() returns: 4 valve commands (rail indices)
 
@@ -163,25 +167,29 @@ class KneeExoEnv(gym.Env):
 
     ## Observation Space
 
-    A flat ``Box`` (float32) of measurements a real controller could have; names in
+    A flat ``Box`` (float32) of what a real controller has: measured signals with their noise,
+    the gait reference, the *nominal* model and its own last command; nothing computed from the
+    true plant state or the true (perturbed) parameters. Names in
     ``env.unwrapped.observation_names`` (and ``describe()``), units SI:
 
-    | name | meaning | unit |
+    | name | source: how it is formed | unit |
     |---|---|---|
-    | shank_angle | measured φ2 (with noise) | rad |
-    | shank_rate | measured φ̇2 (with noise) | rad/s |
-    | shank_angle_ref, shank_rate_ref, shank_accel_ref | reference φ2*, φ̇2*, φ̈2* now | rad, rad/s, rad/s² |
-    | shank_angle_ref_pK, shank_rate_ref_pK | reference K control periods ahead (K = 1..preview_steps) | rad, rad/s |
+    | shank_angle | angle sensor: φ2 + noise (``sensors``: encoder rounding, non-linearity) | rad |
+    | shank_rate | rate sensor: φ̇2 + noise, or the differentiated measured angle (``sensors``) | rad/s |
+    | shank_angle_ref, shank_rate_ref, shank_accel_ref | gait reference φ2*, φ̇2*, φ̈2* now | rad, rad/s, rad/s² |
+    | shank_angle_ref_pK, shank_rate_ref_pK | gait reference K periods ahead (K = 1..preview_steps) | rad, rad/s |
     | knee_torque_ref_pK | with ``preview_torque``: M_req K periods ahead (after shank_rate_ref_pK) | N·m |
-    | knee_torque_ref | inverse-dynamics knee torque of the gait now (+ = extension) | N·m |
-    | knee_angle | measured knee angle ψ (180° = straight) | rad |
-    | knee_rate, knee_rate_ref | measured knee rate ψ̇ and its reference | rad/s |
+    | knee_torque_ref | M_req: inverse dynamics of the reference with the *nominal* leg (+ = extension) | N·m |
+    | knee_angle | measured knee angle ψ = π + φ2,meas − φ3 (180° = straight; φ3 from the gait) | rad |
+    | knee_rate, knee_rate_ref | measured knee rate φ̇2,meas − φ̇3 and its reference | rad/s |
     | foot_angle | foot angle φ1 (toe → ankle direction; prescribed by the gait) | rad |
-    | transmission_ratio | dz1/dψ at the current knee angle | m/rad |
-    | ext_torque | measured external knee torque M_ext (0 without a torque sensor) | N·m |
+    | transmission_ratio | nominal dz1/dψ at the *measured* knee angle | m/rad |
+    | ext_torque | torque sensor: M_ext + noise (``sensors``: gain, offset, drift); 0 without one | N·m |
     | torque_sensor | 1 if ext_torque is measured, else 0 | - |
-    | valve_a … valve_d | previous valve command (rail index) | - |
-    | phase_sin, phase_cos | gait phase φ as sin 2πφ, cos 2πφ (φ = 0 at heel strike) | - |
+    | valve_a … valve_d | the controller's previous valve command (rail index) | - |
+    | phase_sin, phase_cos | gait phase φ as sin 2πφ, cos 2πφ (φ = 0 at heel strike; the clock) | - |
+
+    docs/MODEL.md §12 gives the provenance of each entry and the sensor models' data sheets.
 
     ## Rewards
 
@@ -245,6 +253,10 @@ class KneeExoEnv(gym.Env):
     * ``max_angle_error_deg``, ``preview_steps`` (2), ``reward_weights`` (W1, W2, W3[, W4]);
     * ``preview_torque``: the preview also gives the reference knee torque M_req at each of the
       ``preview_steps`` (``knee_torque_ref_pK`` after ``shank_rate_ref_pK``; default False);
+    * ``sensors``: the sensors' model beyond the white noise, ``"ideal"`` (default, the
+      thesis's), ``"realistic"`` (a 14-bit encoder, the rate by differentiation, a strain-gauge
+      torque sensor with gain error, offset and drift; use it with ``noise="realistic"``) or a
+      mapping of ``exo_env.sensors.SensorModel`` fields;
     * ``randomize``: domain randomisation for training (see ``exo_env.randomization``);
     * ``render_mode``: ``"rgb_array"`` draws the leg, the cylinders and their pressures.
 
@@ -280,6 +292,7 @@ class KneeExoEnv(gym.Env):
         preview_torque: bool = False,
         reward_weights: Sequence[float] = (10.0, 1.0, 0.75),
         randomize: Mapping[str, Any] | Randomization | None = None,
+        sensors: str | Mapping[str, Any] | SensorModel | None = None,
         render_mode: str | None = None,
     ) -> None:
         super().__init__()
@@ -305,6 +318,12 @@ class KneeExoEnv(gym.Env):
         self.render_mode = render_mode
         self.gait_cycle = gait if isinstance(gait, GaitCycle) else load_gait(gait)
         self.noise = parse_noise(noise)
+        self.sensors = parse_sensors(sensors)
+        if self.sensors.rate_from_angle and self.noise.rate_std_rad_s > 0:
+            raise ValueError(
+                f"noise: 'rate_std_rad_s' must be 0 with sensors.rate_from_angle (the rate is the differentiated "
+                f"angle, whose noise it carries), got {self.noise.rate_std_rad_s!r}"
+            )
         self.torque_sensor = bool(torque_sensor)
         self.grf = grf
         self.integrator = IntegratorSettings.parse(integrator)
@@ -384,11 +403,14 @@ class KneeExoEnv(gym.Env):
         hydraulics = self.hydraulics if hydraulics is None else hydraulics
         contact = self.contact if contact is None else contact
         # the gait's invariant columns are computed once per gait (a reset that samples the gait,
-        # cadence or leg rescales them; the table equals build_gait_table's bit for bit)
+        # cadence or leg rescales them; the table equals build_gait_table's bit for bit). The
+        # table's only leg-dependent column, the reference knee torque M_req, is observed: it is
+        # the *nominal* leg's inverse dynamics, so perturbed masses (model mismatch, domain
+        # randomisation) never reach an observation; the plant itself simulates ``leg``.
         if self._cache_resets:
-            table = gait_table_builder(self.gait_cycle).build(leg, time_scale)
+            table = gait_table_builder(self.gait_cycle).build(self.nominal_leg, time_scale)
         else:
-            table = build_gait_table(self.gait_cycle, leg, time_scale)
+            table = build_gait_table(self.gait_cycle, self.nominal_leg, time_scale)
         self.plant = Plant(
             table,
             hydraulics,
@@ -457,7 +479,8 @@ class KneeExoEnv(gym.Env):
             transmission=self.transmission,
             leg=self.nominal_leg,
             torque_sensor=self._torque_sensor_now(),
-            noise=self._noise_now(),
+            noise=self._described_noise(),
+            sensors=self.sensors,
             reward_weights=self.reward_weights,
             preview_steps=self.preview_steps,
             gait=self.gait_cycle,
@@ -471,6 +494,14 @@ class KneeExoEnv(gym.Env):
 
     def _noise_now(self) -> NoiseSpec:
         return getattr(self, "_episode_noise", self.noise)
+
+    def _described_noise(self) -> NoiseSpec:
+        """The episode's white noise, its rate entry that of the differentiated angle when the
+        sensors differentiate it (what a controller's filter needs to know)."""
+        noise = self._noise_now()
+        if not self.sensors.rate_from_angle:
+            return noise
+        return dataclasses.replace(noise, rate_std_rad_s=self.sensors.rate_noise_std(noise, self.dt))
 
     # ------------------------------------------------------------------------------ episode
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
@@ -518,10 +549,11 @@ class KneeExoEnv(gym.Env):
         E[EK.E_PREVIEW_TORQUE] = float(self.preview_torque)
         E[EK.E_N_STEPS] = self.n_steps
         self._draw_normals()
+        self._set_sensor_errors(E, rng, t0)
         self._command[:] = command
         self._counters[EK.N_LEVEL] = level
         self._out[:] = out
-        EK.measure(self._S, self._out, self._E, self._normals[0], self._R)
+        EK.measure(self._S, self._out, self._E, self._normals[0], self._R, self.dt, True)
         p = self.plant
         K.gait_sample(p.gait.table, t0, p.gait.period_s, self._row)
         EK.fill_observation(
@@ -538,10 +570,28 @@ class KneeExoEnv(gym.Env):
             self._bounds[1],
             self._obs,
             self._W[EK.W_AHEAD : EK.W_PLANT],
+            p.T,
         )
         EK.fill_info(self._S, self._row, self._out, self._R, t0, self._info_buf)
         self._k_normal = 1
         return self._obs.copy(), self._info()
+
+    def _set_sensor_errors(self, E: np.ndarray, rng: np.random.Generator, t0: float) -> None:
+        """The sensor model's constants and the episode's draws of its errors into ``E`` (drawn
+        after the noise block and only for a model that has them, so the ideal sensors' noise
+        streams are those of a model without them)."""
+        sm = self.sensors
+        E[EK.E_ANGLE_RES], E[EK.E_INL_AMP] = sm.angle_resolution_rad, sm.angle_nonlinearity_rad
+        E[EK.E_RATE_FROM_ANGLE] = 1.0 if sm.rate_from_angle else 0.0
+        E[EK.E_RATE_ALPHA] = sm.rate_filter_alpha(self.dt)
+        E[EK.E_T0] = t0
+        E[EK.E_INL_PHASE] = E[EK.E_TQ_GAIN] = E[EK.E_TQ_OFFSET] = E[EK.E_TQ_DRIFT] = 0.0
+        if sm.draws_per_episode:
+            phase, gain, offset, drift = rng.uniform(-1.0, 1.0, 4)
+            E[EK.E_INL_PHASE] = math.pi * (phase + 1.0)
+            E[EK.E_TQ_GAIN] = sm.torque_gain_error * gain
+            E[EK.E_TQ_OFFSET] = sm.torque_offset_nm * offset
+            E[EK.E_TQ_DRIFT] = sm.torque_drift_nm_per_s * drift
 
     def _allocate_work_arrays(self, S: np.ndarray, hist: np.ndarray) -> None:
         """The step's state and work arrays for the current plant (they live as long as the
@@ -611,6 +661,7 @@ class KneeExoEnv(gym.Env):
                 "max_angle_error_deg": self.max_angle_error_deg,
                 "noise": dataclasses.asdict(self.noise),
                 "torque_sensor": self.torque_sensor,
+                "sensors": dataclasses.asdict(self.sensors),
                 "randomize": dataclasses.asdict(self.randomize),
             }
         )
@@ -742,8 +793,11 @@ class KneeExoEnv(gym.Env):
         if key not in self._initial_cache:
             row = self.plant.gait.sample(t0)[0]
             _, ratio = K.transmission(math.pi + row[K.G_PHI2] - row[K.G_PHI3], self.plant.T)
-            # the actuator force that would produce the reference torque (friction compensated)
-            f_ref = (row[K.G_MKNEE] + self.leg.knee_friction_nms * (row[K.G_DPHI2] - row[K.G_DPHI3])) / ratio
+            # the actuator force that would produce the reference torque (friction compensated),
+            # both from the nominal leg: the initial command is observed, so it must not depend
+            # on the episode's perturbed parameters
+            friction = self.nominal_leg.knee_friction_nms
+            f_ref = (row[K.G_MKNEE] + friction * (row[K.G_DPHI2] - row[K.G_DPHI3])) / ratio
             levels = self.plant.levels
             level = int(np.argmin(np.abs(levels.forces_n - f_ref)))
             command = levels.commands[level].astype(np.int64)

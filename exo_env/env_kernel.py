@@ -24,12 +24,18 @@ LEG_SIZE = len(LEG_ARRAY_FIELDS)
 E_ANGLE_STD, E_RATE_STD, E_TORQUE_STD, E_TORQUE_SENSOR = 0, 1, 2, 3  # rad, rad/s, N·m, 0/1
 E_W1, E_W2, E_W3, E_BOUND_DEG, E_N_PREVIEW, E_N_STEPS, E_W4 = 4, 5, 6, 7, 8, 9, 10
 E_PREVIEW_TORQUE = 11  # 0/1: the preview also gives the reference knee torque M_req at each step
-E_SIZE = 12
+# the sensor model (``exo_env.sensors.SensorModel``; all 0 for the thesis's ideal sensors) and
+# the episode's draws of its errors
+E_ANGLE_RES, E_INL_AMP, E_INL_PHASE = 12, 13, 14  # encoder LSB [rad], INL amplitude [rad], phase [rad]
+E_RATE_FROM_ANGLE, E_RATE_ALPHA = 15, 16  # 0/1: rate = filtered difference of the angle; filter α
+E_TQ_GAIN, E_TQ_OFFSET, E_TQ_DRIFT, E_T0 = 17, 18, 19, 20  # g [-], b0 [N·m], b1 [N·m/s], t0 [s]
+E_SIZE = 21
 
 # --- per-step results (float64 array R) ---------------------------------------------------------
 R_REWARD, R_ESH, R_ERR_DEG, R_TERMINATED, R_REASON = 0, 1, 2, 3, 4
 R_ANGLE_MEAS, R_RATE_MEAS, R_EXT_MEAS = 5, 6, 7
-R_SIZE = 8
+R_RATE_FILT = 8  # the rate filter's state (``rate_from_angle``) [rad/s]
+R_SIZE = 9
 REASONS = ("", "angle-error", "stroke", "non-finite", "runaway")
 # A finite state beyond physics ("runaway", an unstable plant of extreme parameters): a shank
 # rate beyond the observation bound (walking peaks below 10 rad/s) or a chamber pressure beyond
@@ -108,11 +114,20 @@ def fill_observation(
     high: np.ndarray,
     obs: np.ndarray,
     ahead: np.ndarray,
+    T: np.ndarray,
 ) -> None:
     """Write the observation (layout: ``KneeExoEnv.observation_names``) into ``obs``, clipped
     into [low, high]; an entry whose value is NaN keeps its previous (finite) value, so no NaN
     ever leaves the environment (the step reports the non-finite state as its termination).
-    ``row`` is the gait sample at the current time, ``ahead`` a work row of ``G.shape[1]``."""
+    ``row`` is the gait sample at the current time, ``ahead`` a work row of ``G.shape[1]``,
+    ``T`` the transmission's constants.
+
+    Every entry is a function of what a real controller has (docs/MODEL.md, "What a controller
+    observes"): the measurements in ``R`` (with their noise), the gait reference in ``G`` (whose
+    reference knee torque is the *nominal* leg's inverse dynamics, see ``KneeExoEnv``), the
+    nominal transmission ``T`` and the controller's own last command. Nothing here reads the
+    plant's state ``S`` except the time: in particular the knee angle and the transmission
+    ratio dz1/dψ are computed from the *measured* shank angle, not from the true one."""
     t = S[K.S_T]
     n_prev = int(E[E_N_PREVIEW])
     torque_prev = E[E_PREVIEW_TORQUE] > 0.5
@@ -131,11 +146,12 @@ def fill_observation(
             _put(obs, k, ahead[K.G_MKNEE], low, high)
             k += 1
     _put(obs, k, row[K.G_MKNEE], low, high)
-    _put(obs, k + 1, math.pi + R[R_ANGLE_MEAS] - row[K.G_PHI3], low, high)
+    psi_meas = math.pi + R[R_ANGLE_MEAS] - row[K.G_PHI3]  # measured knee angle ψ (thigh from the gait)
+    _put(obs, k + 1, psi_meas, low, high)
     _put(obs, k + 2, R[R_RATE_MEAS] - row[K.G_DPHI3], low, high)
     _put(obs, k + 3, row[K.G_DPHI2] - row[K.G_DPHI3], low, high)
     _put(obs, k + 4, row[K.G_PHI1], low, high)
-    _put(obs, k + 5, out[K.O_RATIO], low, high)
+    _put(obs, k + 5, K.transmission(psi_meas, T)[1], low, high)  # dz1/dψ at the measured ψ
     _put(obs, k + 6, R[R_EXT_MEAS], low, high)
     _put(obs, k + 7, E[E_TORQUE_SENSOR], low, high)
     for i in range(4):
@@ -146,11 +162,36 @@ def fill_observation(
 
 
 @hot_njit
-def measure(S: np.ndarray, out: np.ndarray, E: np.ndarray, normals: np.ndarray, R: np.ndarray) -> None:
-    """Noisy measurements of the shank angle, rate and (with a sensor) the external torque."""
-    R[R_ANGLE_MEAS] = S[K.S_PHI2] + E[E_ANGLE_STD] * normals[0]
-    R[R_RATE_MEAS] = S[K.S_DPHI2] + E[E_RATE_STD] * normals[1]
-    R[R_EXT_MEAS] = (out[K.O_MEXT] + E[E_TORQUE_STD] * normals[2]) if E[E_TORQUE_SENSOR] > 0.5 else 0.0
+def measure(
+    S: np.ndarray, out: np.ndarray, E: np.ndarray, normals: np.ndarray, R: np.ndarray, dt: float, first: bool
+) -> None:
+    """Measurements of the shank angle, rate and (with a sensor) the external torque: the true
+    signals with the white noise ``normals`` (scaled by ``E_*_STD``) and the sensor model's
+    effects (``exo_env.sensors.SensorModel``: encoder rounding and non-linearity, the rate by
+    differentiation, the torque sensor's gain error, offset and drift). ``first``: the episode's
+    first sample (at reset), which starts the rate filter on the true rate (the encoder was read
+    before the episode began) and the difference on the angle one period earlier."""
+    angle = S[K.S_PHI2] + E[E_ANGLE_STD] * normals[0]
+    if E[E_INL_AMP] > 0.0:
+        angle += E[E_INL_AMP] * math.sin(out[K.O_PSI] + E[E_INL_PHASE])
+    lsb = E[E_ANGLE_RES]
+    if lsb > 0.0:
+        angle = lsb * math.floor(angle / lsb + 0.5)
+    if E[E_RATE_FROM_ANGLE] > 0.5:
+        if first:
+            R[R_RATE_FILT] = S[K.S_DPHI2]
+            R[R_ANGLE_MEAS] = angle - dt * S[K.S_DPHI2]
+        alpha = E[E_RATE_ALPHA]
+        R[R_RATE_FILT] = alpha * R[R_RATE_FILT] + (1.0 - alpha) * (angle - R[R_ANGLE_MEAS]) / dt
+        R[R_RATE_MEAS] = R[R_RATE_FILT]
+    else:
+        R[R_RATE_MEAS] = S[K.S_DPHI2] + E[E_RATE_STD] * normals[1]
+    R[R_ANGLE_MEAS] = angle
+    if E[E_TORQUE_SENSOR] > 0.5:
+        m = (1.0 + E[E_TQ_GAIN]) * out[K.O_MEXT] + E[E_TQ_OFFSET] + E[E_TQ_DRIFT] * (S[K.S_T] - E[E_T0])
+        R[R_EXT_MEAS] = m + E[E_TORQUE_STD] * normals[2]
+    else:
+        R[R_EXT_MEAS] = 0.0
 
 
 @hot_njit
@@ -272,7 +313,7 @@ def env_step(
     e_in_before = S[K.S_E_IN]
     K.plant_step_into(S, hist, cmd, I, G, period, belt, H, rails, T, L, C, grf_mode, out, W[W_PLANT:])
     counters[N_STEPS] += 1
-    measure(S, out, E, normals[k_normal], R)
+    measure(S, out, E, normals[k_normal], R, I[K.I_DT], False)
 
     K.gait_sample(G, S[K.S_T], period, row)
     err_deg = math.degrees(S[K.S_PHI2] - row[K.G_PHI2])
@@ -310,6 +351,6 @@ def env_step(
     R[R_ERR_DEG] = err_deg
     R[R_TERMINATED] = 1.0 if reason > 0 else 0.0
     R[R_REASON] = reason
-    fill_observation(S, G, period, I[K.I_DT], row, out, cmd, E, R, bounds[0], bounds[1], obs, W[W_AHEAD:W_PLANT])
+    fill_observation(S, G, period, I[K.I_DT], row, out, cmd, E, R, bounds[0], bounds[1], obs, W[W_AHEAD:W_PLANT], T)
     fill_info(S, row, out, R, t0, info)
     return True

@@ -50,8 +50,9 @@ class Scenario:
     env: ClassVar[str] = "knee-exo"
     name: str
     description: str
-    noise: str = "small"  # measurement-noise preset: "none", "small", "large"
+    noise: str = "small"  # measurement-noise preset: "none", "small", "large", "realistic"
     torque_sensor: bool = True  # M_ext measured (torque compensation possible)
+    sensors: str = "ideal"  # sensor model beyond the white noise: "ideal" (the thesis's) or "realistic"
     grf: str = "model"  # ground reaction: "model", "data" or "none"
     n_cycles: int = 1  # gait cycles per episode
     # plant perturbations drawn per seed at reset (``exo_env.randomization.Randomization`` fields
@@ -60,6 +61,8 @@ class Scenario:
 
     def env_kwargs(self) -> dict[str, Any]:
         kwargs = {"noise": self.noise, "torque_sensor": self.torque_sensor, "grf": self.grf, "n_cycles": self.n_cycles}
+        if self.sensors != "ideal":  # the thesis's scenarios keep their configuration as it was
+            kwargs["sensors"] = self.sensors
         if self.randomize:
             kwargs["randomize"] = dict(self.randomize)
         return kwargs
@@ -101,6 +104,13 @@ SCENARIOS: dict[str, Scenario] = {
             "nominal conditions, but the plant's masses, friction, contact, dead volume and "
             "valve timing perturbed per seed; controllers keep the nominal model",
             randomize=MISMATCH_SPREADS,
+        ),
+        Scenario(
+            "realistic-sensors",
+            "a 14-bit knee encoder (the rate by differentiation) and a strain-gauge torque sensor "
+            "with gain error, offset and drift (data-sheet figures: exo_env.sensors, docs/MODEL.md §12)",
+            noise="realistic",
+            sensors="realistic",
         ),
     )
 }

@@ -262,11 +262,13 @@ def test_different_seeds_differ_only_in_measurements(tracked_actions):
     names = KneeExoEnv().observation_names
     # the presets put noise on the shank angle and rate (and what is derived from them)
     measured = [names.index(n) for n in ("shank_angle", "shank_rate", "knee_angle", "knee_rate")]
+    # dz1/dψ at the measured knee angle: it moves with the angle's noise where the ratio varies
+    derived = [*measured, names.index("transmission_ratio")]
     for (o1, _, _, _, i1), (o2, _, _, _, i2) in zip(r1, r2, strict=True):
         assert np.all(o1[measured] != o2[measured])
         # the noise is on the measurements only: the true trajectory is the same
         assert i1["shank_angle"] == i2["shank_angle"] and i1["pressures"].tolist() == i2["pressures"].tolist()
-        assert np.array_equal(np.delete(o1, measured), np.delete(o2, measured))
+        assert np.array_equal(np.delete(o1, derived), np.delete(o2, derived))
 
 
 def test_no_noise_is_seed_independent(tracked_actions):
