@@ -76,15 +76,15 @@ def rate_error_by_phase(
     controllers: tuple[str, ...] = ("mpc-long", "mpc-brute"),
     scenario: str = "no-noise",
     seeds: tuple[int, ...] = (0,),
-    oracle_commands: dict[str, np.ndarray] | None = None,
+    best_found_commands: dict[str, np.ndarray] | None = None,
     n_bins: int = 10,
 ) -> dict[str, dict[str, np.ndarray]]:
     """RMS shank-rate error ė [rad/s] per ``n_bins``-th of the gait cycle, per controller (over
-    ``seeds``) and per oracle sequence (``oracle_commands``: label → commands, replayed without
+    ``seeds``) and per best-found sequence (``best_found_commands``: label → commands, replayed without
     noise); for each controller also the RMS one-period-ahead rate prediction error of
     ``mpc-long`` and the RMS of its estimate's rate error. Keys: ``rate`` (per bin), ``rms``."""
+    from exo_harness.best_found import replay, search_env
     from exo_harness.harness import make_controller
-    from exo_harness.oracle import oracle_env, replay
 
     out: dict[str, dict[str, np.ndarray]] = {}
 
@@ -119,8 +119,8 @@ def rate_error_by_phase(
         if pred:
             out[name]["prediction_error"] = binned(pred)
             out[name]["estimate_error"] = binned(est)
-    for label, commands in (oracle_commands or {}).items():
-        env = oracle_env()
+    for label, commands in (best_found_commands or {}).items():
+        env = search_env()
         _, trace, _ = replay(env, commands)
         de = np.asarray(trace["shank_rate"]) - np.asarray(trace["shank_rate_ref"])
         n = len(de) - 1

@@ -229,7 +229,7 @@ class KneeExoEnv(gym.Env):
     and stepping then reproduces observations, rewards and infos bit for bit. Snapshots pickle
     and restore into any environment built with the same configuration (also one never reset);
     one from another configuration raises ``SnapshotMismatchError`` naming what differs. For
-    planning and tree search over the true simulator (``exo oracle`` uses it).
+    planning and tree search over the true simulator (``exo best-found`` uses it).
 
     ## Arguments
 

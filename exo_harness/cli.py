@@ -129,27 +129,28 @@ def _rate_phase_figure(args: argparse.Namespace) -> int:
     import numpy as np
 
     from baselines.mpc_long_figure import plot_rate_by_phase, rate_error_by_phase
-    from exo_harness.oracle import load_oracle
+    from exo_harness.best_found import load_best_found
 
-    oracle_commands = {}
-    for item in args.oracle_point or []:
+    best_found_commands = {}
+    for item in args.best_found_point or []:
         file, _, index = item.rpartition(":")
         try:
-            doc = load_oracle(file)
+            doc = load_best_found(file)
             point = doc["points"][int(index)]
         except (ValueError, IndexError) as exc:
             print(
-                f"exo mpc-figure: --oracle-point {item!r}: {exc} (FILE:INDEX of oracle.json's points)", file=sys.stderr
+                f"exo mpc-figure: --best-found-point {item!r}: {exc} (FILE:INDEX of best_found.json's points)",
+                file=sys.stderr,
             )
             return 2
         m = point["metrics"]
         label = (
-            f"oracle w_ė {point.get('rate_weight', 0.0):g} ({m['n_force_switches']} sw, "
+            f"best-found w_ė {point.get('rate_weight', 0.0):g} ({m['n_force_switches']} sw, "
             f"{m['energy_in_j']:.1f} J, {m['e_pos_rms_deg']:.3f}°)"
         )
-        oracle_commands[label] = np.asarray(point["commands"], dtype=np.int64)
+        best_found_commands[label] = np.asarray(point["commands"], dtype=np.int64)
     result = rate_error_by_phase(
-        scenario=args.scenario, seeds=tuple(range(args.seeds)), oracle_commands=oracle_commands
+        scenario=args.scenario, seeds=tuple(range(args.seeds)), best_found_commands=best_found_commands
     )
     for name, r in result.items():
         bins = " ".join(f"{v:.3f}" for v in r["rate"])
@@ -279,12 +280,17 @@ def _add_mpc_figure(m: argparse.ArgumentParser) -> None:
     m.add_argument(
         "--rate-phase",
         action="store_true",
-        help="instead: the RMS rate error per tenth of the gait cycle of mpc-long, mpc-brute and oracle points, "
+        help="instead: the RMS rate error per tenth of the gait cycle of mpc-long, mpc-brute and best-found points, "
         "with mpc-long's rate prediction and estimate errors",
     )
     m.add_argument("--seeds", type=int, default=1, help="--rate-phase: seeds 0..N-1 of the controllers' runs")
     m.add_argument(
-        "--oracle-point", nargs="*", metavar="FILE:INDEX", help="--rate-phase: oracle.json points to replay beside them"
+        "--best-found-point",
+        "--oracle-point",
+        dest="best_found_point",
+        nargs="*",
+        metavar="FILE:INDEX",
+        help="--rate-phase: best_found.json points to replay beside them (--oracle-point: its former name)",
     )
     m.add_argument("--out", required=True, help="PNG file to write")
     m.set_defaults(func=_cmd_mpc_figure)
@@ -433,7 +439,8 @@ COMMANDS: dict[str, tuple[str, Adder | Nested]] = {
     ),
     "train": ("train a learned controller (PPO): checkpoints, logs, final policy", _add_train),
     "compare": (cli_eval.COMPARE_HELP, cli_eval.add_compare),
-    "oracle": (cli_eval.ORACLE_HELP, cli_eval.add_oracle),
+    "best-found": (cli_eval.BEST_FOUND_HELP, cli_eval.add_best_found),
+    "oracle": ("the former name of best-found (an alias)", cli_eval.add_best_found),
     "sweep": (cli_eval.SWEEP_HELP, cli_eval.add_sweep),
     "fuzz": (
         "random configurations and adversarial action streams: count NaN/inf, "

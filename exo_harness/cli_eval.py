@@ -1,6 +1,6 @@
-"""The evaluation subcommands of ``exo``: ``compare``, ``oracle`` and ``sweep``.
+"""The evaluation subcommands of ``exo``: ``compare``, ``best-found`` (alias ``oracle``) and ``sweep``.
 
-``add_compare``, ``add_oracle`` and ``add_sweep`` give a sub-parser each command's options (the
+``add_compare``, ``add_best_found`` and ``add_sweep`` give a sub-parser each command's options (the
 ``exo`` parser calls only the one of the command being run); ``add_subcommands(subparsers)``
 registers all three.
 """
@@ -144,7 +144,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
             "--gaits": args.gaits,
             "--contact": args.contact,
             "--rails": args.rails,
-            "--oracle": args.oracle,
+            "--best-found": args.best_found,
             "--cycles": args.cycles,
             "--policy": args.policy,
         }
@@ -212,8 +212,8 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     if args.gaits:
         from exo_harness.compare_gaits import expand_gaits
 
-        if args.gait not in (None, DEFAULT_GAIT) or args.oracle is not None:
-            print("exo compare: --gaits replaces --gait, and --oracle is for one gait: drop one", file=sys.stderr)
+        if args.gait not in (None, DEFAULT_GAIT) or args.best_found is not None:
+            print("exo compare: --gaits replaces --gait, and --best-found is for one gait: drop one", file=sys.stderr)
             return 2
         try:
             gaits = expand_gaits(_names(args.gaits) or [])
@@ -271,7 +271,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
                     figure_scenarios=figure_scenarios,
                     command=_command_line(),
                     controller_params=controller_params or None,
-                    oracle=args.oracle,
+                    best_found=args.best_found,
                     rails=args.rails,
                     env=env,
                     backend=args.backend,
@@ -280,9 +280,9 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         print(f"exo compare: {exc}", file=sys.stderr)
         return 2
     except ValueError as exc:
-        if args.oracle is None:
+        if args.best_found is None:
             raise
-        print(f"exo compare: --oracle: {exc}", file=sys.stderr)
+        print(f"exo compare: --best-found: {exc}", file=sys.stderr)
         return 2
     if gaits and len(gaits) > 1:
         print(
@@ -302,37 +302,39 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_oracle(args: argparse.Namespace) -> int:
+def _cmd_best_found(args: argparse.Namespace) -> int:
     from exo_env.outdir import check_writable_dir
-    from exo_harness import oracle as O
+    from exo_harness import best_found as B
 
     out = Path(args.out)
-    if (out / "oracle.json").exists() and not args.overwrite:
-        print(f"exo oracle: {out / 'oracle.json'} exists (pass --overwrite to replace it)", file=sys.stderr)
+    if (out / "best_found.json").exists() and not args.overwrite:
+        print(f"exo best-found: {out / 'best_found.json'} exists (pass --overwrite to replace it)", file=sys.stderr)
         return 2
     check_writable_dir(out)  # before the search, not after it
-    quick = O.QUICK if args.quick else {}
-    beam = args.beam or quick.get("beam", O.DEFAULT_BEAM)
-    per_level = args.per_level or quick.get("per_level", O.DEFAULT_PER_LEVEL)
-    sw = args.switch_weights or quick.get("switch_weights", O.DEFAULT_SWITCH_WEIGHTS)
+    quick = B.QUICK if args.quick else {}
+    beam = args.beam or quick.get("beam", B.DEFAULT_BEAM)
+    per_level = args.per_level or quick.get("per_level", B.DEFAULT_PER_LEVEL)
+    sw = args.switch_weights or quick.get("switch_weights", B.DEFAULT_SWITCH_WEIGHTS)
     ew = (
         args.energy_weights
         if args.energy_weights is not None
-        else quick.get("energy_weights", O.DEFAULT_ENERGY_WEIGHTS)
+        else quick.get("energy_weights", B.DEFAULT_ENERGY_WEIGHTS)
     )
-    esw = O.ENERGY_FRONT_SWITCH_WEIGHT if args.energy_front_switch_weight is None else args.energy_front_switch_weight
+    esw = B.ENERGY_FRONT_SWITCH_WEIGHT if args.energy_front_switch_weight is None else args.energy_front_switch_weight
+    budgets = args.switch_budgets or ()
     env_kwargs = {} if args.rails is None else {"pressure_rails": args.rails}
-    n = len(O.weight_grid(sw, ew, esw))
+    n = len(B.weight_grid(sw, ew, esw, budgets))
     print(
-        f"exo oracle: gait '{args.gait}', {n} weight pairs, beam {beam} (≤ {per_level} per force level) -> {out}",
+        f"exo best-found: gait '{args.gait}', {n} searches, beam {beam} (≤ {per_level} per force level) -> {out}",
         flush=True,
     )
 
     def progress(done: int, total: int, p, elapsed: float) -> None:
         m = p["metrics"]
+        budget = "" if p.get("max_switches") is None else f", ≤ {p['max_switches']} switches"
         print(
-            f"[{done}/{total}] w_sw {p['switch_weight']:g}, w_E {p['energy_weight']:g}, w_ė {p['rate_weight']:g}: "
-            f"e_φ2 {m['e_pos_rms_deg']:.3f}°, e_φ̇2 {m['e_vel_rms_rad_s']:.3f} rad/s, "
+            f"[{done}/{total}] w_sw {p['switch_weight']:g}, w_E {p['energy_weight']:g}, w_ė {p['rate_weight']:g}"
+            f"{budget}: e_φ2 {m['e_pos_rms_deg']:.3f}°, e_φ̇2 {m['e_vel_rms_rad_s']:.3f} rad/s, "
             f"{m['n_force_switches']} switches, E_in {m['energy_in_j']:.1f} J  ({p['search_time_s']:.1f} s; "
             f"{elapsed:.0f} s elapsed)",
             flush=True,
@@ -340,7 +342,7 @@ def _cmd_oracle(args: argparse.Namespace) -> int:
 
     try:
         with _terminate_cleanly():
-            doc = O.run_oracle(
+            doc = B.run_best_found(
                 args.gait,
                 sw,
                 ew,
@@ -352,11 +354,12 @@ def _cmd_oracle(args: argparse.Namespace) -> int:
                 progress=progress,
                 energy_switch_weight=esw,
                 rate_weight=args.rate_weight,
+                budgets=budgets,
             )
             doc["command"] = _command_line()
-            paths = O.write_oracle(doc, out, figure=not args.no_figures)
+            paths = B.write_best_found(doc, out, figure=not args.no_figures)
     except ValueError as exc:
-        print(f"exo oracle: {exc}", file=sys.stderr)
+        print(f"exo best-found: {exc}", file=sys.stderr)
         return 2
     print(
         "switches front: "
@@ -402,14 +405,16 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 
 COMPARE_HELP = "run controllers × scenarios × seeds; thesis-style tables, traces and figures"
-ORACLE_HELP = "the best achievable tracking on a gait: search over the true simulator, replayed fronts"
+BEST_FOUND_HELP = (
+    "best-found valve sequences on a gait (true simulator, future known): reachable points, a target, not a limit"
+)
 SWEEP_HELP = "the thesis's tuning studies (Figs. 4.7–4.10, 4.15–4.21) as CSV + PNG"
 
 
 def add_subcommands(subparsers: argparse._SubParsersAction) -> None:
-    """Register ``exo compare``, ``exo oracle`` and ``exo sweep`` with all their options."""
+    """Register ``exo compare``, ``exo best-found`` (alias ``oracle``) and ``exo sweep`` with all their options."""
     add_compare(subparsers.add_parser("compare", help=COMPARE_HELP))
-    add_oracle(subparsers.add_parser("oracle", help=ORACLE_HELP))
+    add_best_found(subparsers.add_parser("best-found", aliases=["oracle"], help=BEST_FOUND_HELP))
     add_sweep(subparsers.add_parser("sweep", help=SWEEP_HELP))
 
 
@@ -513,26 +518,32 @@ def add_compare(c: argparse.ArgumentParser) -> None:
         "DIR/figures/compare__gaits__SCENARIO.png",
     )
     c.add_argument(
+        "--best-found",
         "--oracle",
+        dest="best_found",
         default=None,
-        metavar="ORACLE_JSON",
-        help="an oracle.json of `exo oracle` on the same gait: show its achievable bound in summary.md",
+        metavar="BEST_FOUND_JSON",
+        help="a best_found.json of `exo best-found` on the same gait: show its reachable points in summary.md "
+        "(--oracle: the option's former name)",
     )
     c.add_argument("--out", required=True, help="output directory")
     c.add_argument("--overwrite", action="store_true", help="replace a non-empty output directory")
     c.set_defaults(func=_cmd_compare)
 
 
-def add_oracle(o: argparse.ArgumentParser) -> None:
-    """The options of ``exo oracle``."""
+def add_best_found(o: argparse.ArgumentParser) -> None:
+    """The options of ``exo best-found`` (``exo oracle``, its former name)."""
     from exo_env.env import DEFAULT_GAIT
 
     o.description = (
-        "Beam search over valve sequences on the true simulator (noise none) for a grid of switching "
-        "and energy weights; every best sequence is replayed through env.step and scored with the "
-        "harness's metrics. Writes DIR/oracle.json, oracle.csv and oracle.png (e_φ2,rms against "
-        "force switches and against supply energy)."
+        "Best-found valve sequences: a beam search over valve sequences on the true simulator (noise none, the "
+        "whole episode known) for a grid of switching and energy weights and switch budgets; every best sequence "
+        "is replayed through env.step and scored with the harness's metrics on the rows a controller is scored "
+        "on. A sequence found is reachable: its cost bounds the optimal cost from above; it is a target for "
+        "controllers, not a limit. Writes DIR/best_found.json, best_found.csv and best_found.png (e_φ2,rms "
+        "against force switches and against supply energy)."
     )
+    o.epilog = "example: exo best-found --gait sm2019_2014004_c4 --switch-budgets 12 16 20 --quick --out results/bf"
     o.add_argument("--gait", default=DEFAULT_GAIT, help="shipped gait name or path to a gait CSV")
     o.add_argument("--rails", type=int, default=None, help="pressure rails (default: the configuration's, 2)")
     o.add_argument("--beam", type=int, default=None, help="sequences kept per step (default 256; --quick 16)")
@@ -567,6 +578,15 @@ def add_oracle(o: argparse.ArgumentParser) -> None:
         help="the switching weight of the energy front's points (default 0.2)",
     )
     o.add_argument(
+        "--switch-budgets",
+        type=int,
+        nargs="+",
+        default=None,
+        metavar="B",
+        help="also one search per budget B of force switches (a hard cap, at switching weight "
+        "0.05): points of the switches front at those budgets",
+    )
+    o.add_argument(
         "--rate-weight",
         type=float,
         default=0.0,
@@ -578,10 +598,10 @@ def add_oracle(o: argparse.ArgumentParser) -> None:
     )
     o.add_argument("--jobs", type=int, default=None, help="worker processes over the weight grid (default: CPU count)")
     o.add_argument("--quick", action="store_true", help="a short run: small beam, four weight pairs")
-    o.add_argument("--no-figures", action="store_true", help="skip oracle.png")
+    o.add_argument("--no-figures", action="store_true", help="skip best_found.png")
     o.add_argument("--out", required=True, help="output directory")
-    o.add_argument("--overwrite", action="store_true", help="replace existing oracle files in DIR")
-    o.set_defaults(func=_cmd_oracle)
+    o.add_argument("--overwrite", action="store_true", help="replace existing best-found files in DIR")
+    o.set_defaults(func=_cmd_best_found)
 
 
 def add_sweep(s: argparse.ArgumentParser) -> None:

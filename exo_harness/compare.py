@@ -312,7 +312,7 @@ def run_compare(
     progress: Callable[..., None] | None = print_progress,
     command: str = "",
     controller_params: Mapping[str, Mapping[str, Any]] | None = None,
-    oracle: str | Path | None = None,
+    best_found: str | Path | None = None,
     rails: int | None = None,
     env: str = "knee-exo",
     backend: str = "local",
@@ -326,11 +326,11 @@ def run_compare(
     ``figure_scenarios`` limits the per-run figures to these scenarios (default: all).
     ``controller_params``: constructor parameters by controller name (e.g. another policy for
     ``ppo``: ``{"ppo": {"policy_dir": "runs/ppo"}}``).
-    ``oracle``: an ``oracle.json`` of ``exo oracle`` (or its directory) on the same gait: its
-    achievable front is shown beside the controllers in ``summary.md`` (labelled as an oracle).
+    ``best_found``: a ``best_found.json`` of ``exo best-found`` (or its directory) on the same
+    gait: its reachable points are shown beside the controllers in ``summary.md``.
     ``rails``: the number of pressure rails of every run (``KneeExoEnv(pressure_rails=...)``;
     default: the configuration's); controllers build their force levels from the description.
-    ``contact``, ``rails``, ``oracle`` and ``n_cycles`` are knee-exo options.
+    ``contact``, ``rails``, ``best_found`` and ``n_cycles`` are knee-exo options.
     ``backend``: where the runs execute, "local" (worker processes) or "ray"
     (:mod:`exo_harness.ray_backend`); the results are the same.
     """
@@ -338,7 +338,7 @@ def run_compare(
     out = Path(out)
     prof = E.profile(env)
     if env != "knee-exo":
-        given = {"contact": contact, "rails": rails, "oracle": oracle, "n_cycles": n_cycles}
+        given = {"contact": contact, "rails": rails, "best_found": best_found, "n_cycles": n_cycles}
         knee_only = [k for k, v in given.items() if v is not None]
         if knee_only:
             raise ValueError(f"{', '.join(knee_only)}: knee-exo option(s), not for --env {env}")
@@ -361,15 +361,15 @@ def run_compare(
         controller_params=controller_params,
         env=env,
     )
-    oracle_doc = None
-    if oracle is not None:
-        from exo_harness.oracle import load_oracle
+    best_doc = None
+    if best_found is not None:
+        from exo_harness.best_found import load_best_found
 
-        oracle_doc = load_oracle(oracle)
+        best_doc = load_best_found(best_found)
         gait_name = load_gait(gait).name
-        if oracle_doc["gait"] != gait_name:
+        if best_doc["gait"] != gait_name:
             raise ValueError(
-                f"{oracle}: the oracle was computed on gait {oracle_doc['gait']!r}, "
+                f"{best_found}: the best-found sequences were searched on gait {best_doc['gait']!r}, "
                 f"not on the compared gait {gait_name!r}"
             )
     with atomic_output_dir(out, overwrite) as staging:  # checked before any run
@@ -388,7 +388,7 @@ def run_compare(
             command,
             controller_params,
             rails=rails,
-            oracle=None if oracle_doc is None else oracle_summary(oracle_doc, str(oracle)),
+            best_found=None if best_doc is None else best_found_summary(best_doc, str(best_found)),
             env=env,
         )
         records, aggregates = write_compare_dir(staging, outcomes, controllers, settings, figures, figure_scenarios, t0)
@@ -405,7 +405,7 @@ def compare_settings(
     command: str,
     controller_params: Mapping[str, Mapping[str, Any]] | None,
     rails: int | None = None,
-    oracle: Mapping[str, Any] | None = None,
+    best_found: Mapping[str, Any] | None = None,
     env: str = "knee-exo",
 ) -> dict[str, Any]:
     """The ``settings`` of one gait's comparison (``aggregate.json``, ``summary.md``);
@@ -422,7 +422,7 @@ def compare_settings(
         "wall_time_s": 0.0,
         "command": command,
         "controller_params": {k: dict(v) for k, v in (controller_params or {}).items()},
-        "oracle": oracle,
+        "best_found": best_found,
     }
 
 
@@ -619,8 +619,8 @@ def summary_markdown(
         "thesis's tables.\n"
     )
     w(tables_markdown(aggregates, controllers))
-    if settings.get("oracle"):
-        w(oracle_markdown(settings["oracle"], aggregates, controllers))
+    if settings.get("best_found"):
+        w(best_found_markdown(settings["best_found"], aggregates, controllers))
     return buf.getvalue()
 
 
@@ -689,20 +689,23 @@ def _summary_markdown_env(
     return buf.getvalue()
 
 
-# ------------------------------------------------------------------------------ oracle bound
-ORACLE_LABEL = "oracle (search on the true simulator, noise none; not a controller)"
+# ------------------------------------------------------------------------------ best-found sequences
+BEST_FOUND_LABEL = (
+    "best-found sequences (search on the true simulator, noise none, the future known; reachable points, "
+    "not a controller)"
+)
+POINT_KEYS = (
+    "e_pos_rms_deg",
+    "e_vel_rms_rad_s",
+    "e_mgrf_rms_nm",
+    "energy_in_j",
+    "n_force_switches",
+    "max_abs_pos_err_deg",
+)
 
 
-def oracle_summary(doc: Mapping[str, Any], source: str) -> dict[str, Any]:
-    """What the comparison keeps of an oracle file: its settings and its fronts' points."""
-    keys = (
-        "e_pos_rms_deg",
-        "e_vel_rms_rad_s",
-        "e_mgrf_rms_nm",
-        "energy_in_j",
-        "n_force_switches",
-        "max_abs_pos_err_deg",
-    )
+def best_found_summary(doc: Mapping[str, Any], source: str) -> dict[str, Any]:
+    """What the comparison keeps of a best-found file: its settings and its fronts' points."""
     pts = doc["points"]
 
     def pick(idx: Sequence[int]) -> list[dict[str, Any]]:
@@ -710,14 +713,15 @@ def oracle_summary(doc: Mapping[str, Any], source: str) -> dict[str, Any]:
             {
                 "switch_weight": pts[i]["switch_weight"],
                 "energy_weight": pts[i]["energy_weight"],
-                **{k: pts[i]["metrics"][k] for k in keys},
+                "max_switches": pts[i].get("max_switches"),
+                **{k: pts[i]["metrics"][k] for k in POINT_KEYS},
             }
             for i in idx
         ]
 
     return {
         "source": source,
-        "label": ORACLE_LABEL,
+        "label": BEST_FOUND_LABEL,
         "gait": doc["gait"],
         "search": doc.get("search", {}),
         "all_points": pick(range(len(pts))),
@@ -726,33 +730,35 @@ def oracle_summary(doc: Mapping[str, Any], source: str) -> dict[str, Any]:
     }
 
 
-def oracle_at_switches(oracle: Mapping[str, Any], n_switches: float) -> dict[str, Any] | None:
-    """The oracle's most accurate point with at most ``n_switches`` force switches (None if none)."""
-    ok = [p for p in oracle["all_points"] if p["n_force_switches"] <= n_switches]
+def best_found_at_switches(best: Mapping[str, Any], n_switches: float) -> dict[str, Any] | None:
+    """The most accurate best-found point with at most ``n_switches`` force switches (None if none)."""
+    ok = [p for p in best["all_points"] if p["n_force_switches"] <= n_switches]
     return min(ok, key=lambda p: p["e_pos_rms_deg"]) if ok else None
 
 
-def oracle_markdown(
-    oracle: Mapping[str, Any], aggregates: Sequence[Mapping[str, Any]], controllers: Sequence[str]
+def best_found_markdown(
+    best: Mapping[str, Any], aggregates: Sequence[Mapping[str, Any]], controllers: Sequence[str]
 ) -> str:
-    """The oracle section of ``summary.md``: both fronts, and each controller against the best
-    achievable angle error at no more force switches than it used."""
+    """The best-found section of ``summary.md``: both fronts, and each controller against the
+    most accurate best-found point at no more force switches than it used."""
     buf = io.StringIO()
     w = buf.write
-    w(f"\n## Oracle bound: {oracle['label']}\n\n")
+    w(f"\n## Best-found sequences: {best['label']}\n\n")
     w(
-        f"From `{oracle['source']}` (gait `{oracle['gait']}`, beam {oracle['search'].get('beam', '?')}). Each point "
-        "is a valve sequence found by search over the simulator itself and replayed through `env.step`: "
-        "achievable, so the true optimum is at least this good. No controller can know what the search "
-        "knows (the true state, the future, no noise).\n\n"
+        f"From `{best['source']}` (gait `{best['gait']}`, beam {best['search'].get('beam', '?')}). Each point "
+        "is a valve sequence found by search over the simulator itself (the true state, the whole future, no "
+        "noise) and replayed through `env.step`, scored on the rows a controller is scored on. A point found is "
+        "reachable: its cost bounds the optimal cost from above. It is a target, not a limit: a better "
+        "sequence may exist, and no controller knows what the search knows.\n\n"
     )
     w("| front | n_F,sw | e_φ2,rms [°] | e_φ̇2,rms [rad/s] | e_MGRF,rms [N·m] | E_in [J] | max \\|e_φ2\\| [°] |\n")
     w("|---|---:|---:|---:|---:|---:|---:|\n")
     for name, key in (("switches", "front_switches"), ("energy", "front_energy")):
-        for p in oracle[key]:
+        for p in best[key]:
             w(
-                f"| oracle, {name} | {p['n_force_switches']} | {p['e_pos_rms_deg']:.3f} | {p['e_vel_rms_rad_s']:.3f} | "
-                f"{p['e_mgrf_rms_nm']:.2f} | {p['energy_in_j']:.1f} | {p['max_abs_pos_err_deg']:.2f} |\n"
+                f"| best-found, {name} | {p['n_force_switches']} | {p['e_pos_rms_deg']:.3f} | "
+                f"{p['e_vel_rms_rad_s']:.3f} | {p['e_mgrf_rms_nm']:.2f} | {p['energy_in_j']:.1f} | "
+                f"{p['max_abs_pos_err_deg']:.2f} |\n"
             )
     by = _groups_by(aggregates)
     rows = []
@@ -762,16 +768,16 @@ def oracle_markdown(
             if g is None or g["mean"].get("n_force_switches") is None:
                 continue
             n_sw, e = g["mean"]["n_force_switches"], g["mean"]["e_pos_rms_deg"]
-            best = oracle_at_switches(oracle, n_sw)
-            bound = "– | –" if best is None else f"{best['e_pos_rms_deg']:.3f} | {e / best['e_pos_rms_deg']:.1f}×"
-            rows.append(f"| `{c}` | `{scenario}` | {n_sw:.1f} | {e:.3f} | {bound} |\n")
+            point = best_found_at_switches(best, n_sw)
+            ref = "– | –" if point is None else f"{point['e_pos_rms_deg']:.3f} | {e / point['e_pos_rms_deg']:.1f}×"
+            rows.append(f"| `{c}` | `{scenario}` | {n_sw:.1f} | {e:.3f} | {ref} |\n")
     if rows:
         w(
-            "\nEach controller (mean over its seeds) against the oracle's best e_φ2,rms with at most as many "
-            "force switches (the oracle ran without noise: compare with the `no-noise` scenario for a like-for-like "
-            "ratio):\n\n"
+            "\nEach controller (mean over its seeds) against the best-found e_φ2,rms with at most as many "
+            "force switches (the search ran without noise: compare with the `no-noise` scenario for a "
+            "like-for-like ratio):\n\n"
         )
-        w("| controller | scenario | n_F,sw | e_φ2,rms [°] | oracle e_φ2,rms at ≤ n_F,sw [°] | ratio |\n")
+        w("| controller | scenario | n_F,sw | e_φ2,rms [°] | best-found e_φ2,rms at ≤ n_F,sw [°] | ratio |\n")
         w("|---|---|---:|---:|---:|---:|\n")
         for r in rows:
             w(r)

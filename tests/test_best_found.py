@@ -1,4 +1,4 @@
-"""``exo oracle`` on tiny problems: the beam search equals exhaustive enumeration when its beam
+"""``exo best-found`` on tiny problems: the beam search equals exhaustive enumeration when its beam
 covers every sequence, is never worse than a controller's sequence it is seeded with, and its
 cost is the one the replay through ``env.step`` gives. Costs are recomputed here from the
 environment's own ``info`` (the public step), never with the search's code."""
@@ -12,8 +12,16 @@ import math
 import numpy as np
 import pytest
 
-from exo_harness.compare import oracle_markdown, oracle_summary
-from exo_harness.oracle import beam_search, load_oracle, oracle_env, pareto, run_oracle, write_oracle
+from exo_harness.best_found import (
+    beam_search,
+    load_best_found,
+    pareto,
+    replay,
+    run_best_found,
+    search_env,
+    write_best_found,
+)
+from exo_harness.compare import best_found_markdown, best_found_summary
 
 W_SW, W_E = 0.5, 0.05  # deg² per switch, deg² per J: every term of the cost matters
 
@@ -33,7 +41,7 @@ def _cost_of(env, commands) -> float:
 
 
 def test_full_beam_equals_exhaustive_enumeration():
-    env = oracle_env()
+    env = search_env()
     env.reset(seed=0)
     root = env.get_state()
     commands = [np.array(c) for c in itertools.product(range(2), repeat=4)]
@@ -72,7 +80,7 @@ def test_rate_term_equals_a_hand_computation_over_every_three_step_sequence():
     from env.step's info (Σ e² + w_ė Σ (φ̇2 - φ̇2*)² + w_sw n_F,sw + w_E E_in), and the rate
     term changes which sequence is best at that weight."""
     w_rate = 100.0  # deg² per (rad/s)²: large enough that the rate decides
-    env = oracle_env()
+    env = search_env()
     env.reset(seed=0)
     root = env.get_state()
     commands = [np.array(c) for c in itertools.product(range(2), repeat=4)]
@@ -106,7 +114,7 @@ def test_rate_term_equals_a_hand_computation_over_every_three_step_sequence():
 def test_search_is_no_worse_than_the_controller_it_is_seeded_with():
     from exo_harness.harness import make_controller
 
-    env = oracle_env()
+    env = search_env()
     obs, _ = env.reset(seed=0)
     ctl = make_controller("pd-fsa2")
     ctl.reset(0, env.describe())
@@ -128,10 +136,10 @@ def test_search_is_no_worse_than_the_controller_it_is_seeded_with():
         beam_search(env, W_SW, W_E, beam=3, n_steps=15, seed_commands=seed[:5])
 
 
-def test_oracle_run_files_and_fronts(tmp_path):
-    doc = run_oracle(switch_weights=(0.0, 5.0), energy_weights=(1.0,), beam=4, per_level=2, n_steps=8, jobs=1)
+def test_best_found_run_files_and_fronts(tmp_path):
+    doc = run_best_found(switch_weights=(0.0, 5.0), energy_weights=(1.0,), beam=4, per_level=2, n_steps=8, jobs=1)
     assert [(p["switch_weight"], p["energy_weight"]) for p in doc["points"]] == [(0.0, 0.0), (5.0, 0.0), (0.2, 1.0)]
-    env = oracle_env()
+    env = search_env()
     for p in doc["points"]:
         # the reported metrics are the replay's: recompute the RMS error from env.step here
         env.reset(seed=0)
@@ -141,12 +149,17 @@ def test_oracle_run_files_and_fronts(tmp_path):
         ]
         assert p["metrics"]["e_pos_rms_deg"] == pytest.approx(math.sqrt(np.mean(np.square(errs))), rel=1e-12)
         assert p["search_cost"] == pytest.approx(p["replay_cost"], rel=1e-12)
-    paths = write_oracle(doc, tmp_path, figure=False)
-    assert {p.name for p in paths} == {"oracle.json", "oracle.csv"}
-    loaded = load_oracle(tmp_path)
+    paths = write_best_found(doc, tmp_path, figure=False)
+    assert {p.name for p in paths} == {"best_found.json", "best_found.csv"}
+    loaded = load_best_found(tmp_path)
     assert loaded["front_switches"] == doc["front_switches"]
-    md = oracle_markdown(oracle_summary(loaded, "oracle.json"), [], [])
-    assert "Oracle bound" in md and "not a controller" in md
+    md = best_found_markdown(best_found_summary(loaded, "best_found.json"), [], [])
+    assert "Best-found sequences" in md and "not a controller" in md and "reachable" in md
+    # a file of the command's former name and format still loads
+    legacy = dict(doc, format="exo-oracle/1")
+    (tmp_path / "old").mkdir()
+    (tmp_path / "old" / "oracle.json").write_text(json.dumps(legacy, default=list))
+    assert load_best_found(tmp_path / "old")["points"][0]["commands"] == doc["points"][0]["commands"]
 
 
 def test_pareto_front_by_hand():
@@ -154,22 +167,22 @@ def test_pareto_front_by_hand():
     assert pareto(pts, "n") == [4, 0, 1]
 
 
-def test_bad_oracle_files(tmp_path):
-    (tmp_path / "oracle.json").write_text(json.dumps({"format": "something else", "points": []}))
-    with pytest.raises(ValueError, match="exo oracle"):
-        load_oracle(tmp_path / "oracle.json")
+def test_bad_best_found_files(tmp_path):
+    (tmp_path / "best_found.json").write_text(json.dumps({"format": "something else", "points": []}))
+    with pytest.raises(ValueError, match="exo best-found"):
+        load_best_found(tmp_path / "best_found.json")
     with pytest.raises(ValueError, match="noise"):
-        oracle_env(noise="small")
+        search_env(noise="small")
     with pytest.raises(ValueError, match="switch_weight"):
-        beam_search(oracle_env(), -1.0, 0.0)
+        beam_search(search_env(), -1.0, 0.0)
 
 
-def test_cli_oracle_then_compare_shows_the_bound(tmp_path, capsys):
+def test_cli_best_found_then_compare_shows_the_points(tmp_path, capsys):
     from exo_harness import cli
 
     odir = tmp_path / "o"
     argv = [
-        "oracle",
+        "best-found",
         "--switch-weights",
         "0",
         "3",
@@ -205,8 +218,8 @@ def test_cli_oracle_then_compare_shows_the_bound(tmp_path, capsys):
                 "--jobs",
                 "1",
                 "--no-figures",
-                "--oracle",
-                str(odir / "oracle.json"),
+                "--best-found",
+                str(odir / "best_found.json"),
                 "--out",
                 str(cdir),
             ]
@@ -214,11 +227,14 @@ def test_cli_oracle_then_compare_shows_the_bound(tmp_path, capsys):
         == 0
     )
     md = (cdir / "summary.md").read_text()
-    assert "## Oracle bound" in md and "not a controller" in md and "`nearest-level` | `no-noise`" in md
+    assert "## Best-found sequences" in md and "not a controller" in md and "`nearest-level` | `no-noise`" in md
     agg = json.loads((cdir / "aggregate.json").read_text())
-    assert agg["settings"]["oracle"]["label"].startswith("oracle")
-    # an oracle of another gait is refused
-    doc = json.loads((odir / "oracle.json").read_text())
+    assert agg["settings"]["best_found"]["label"].startswith("best-found")
+    # the former command and option names still work
+    capsys.readouterr()
+    assert cli.main(["oracle", *argv[1:], "--overwrite"]) == 0
+    # best-found sequences of another gait are refused
+    doc = json.loads((odir / "best_found.json").read_text())
     doc["gait"] = "another_gait"
     (tmp_path / "other.json").write_text(json.dumps(doc))
     capsys.readouterr()
@@ -235,7 +251,7 @@ def test_cli_oracle_then_compare_shows_the_bound(tmp_path, capsys):
                 "--jobs",
                 "1",
                 "--no-figures",
-                "--oracle",
+                "--oracle",  # the option's former name
                 str(tmp_path / "other.json"),
                 "--out",
                 str(tmp_path / "c2"),
@@ -244,3 +260,39 @@ def test_cli_oracle_then_compare_shows_the_bound(tmp_path, capsys):
         == 2
     )
     assert "another_gait" in capsys.readouterr().err
+
+
+def test_a_switch_budget_is_a_hard_cap_and_the_search_is_exact_under_it():
+    """Under a budget of one force switch the full-beam search over 16³ sequences finds the
+    optimum of the enumeration restricted to sequences with at most one switch."""
+    env = search_env()
+    env.reset(seed=0)
+    root = env.get_state()
+    commands = [np.array(c) for c in itertools.product(range(2), repeat=4)]
+    best = math.inf
+    for c1, c2, c3 in itertools.product(commands, repeat=3):
+        env.set_state(root)
+        infos = [env.step(c)[4] for c in (c1, c2, c3)]
+        if infos[-1]["n_force_switches"] > 1:
+            continue
+        cost = sum(_step_cost(i) for i in infos) + W_SW * infos[-1]["n_force_switches"] + W_E * infos[-1]["energy_in"]
+        best = min(best, cost)
+    res = beam_search(env, W_SW, W_E, beam=256, per_level=256, n_steps=3, max_switches=1)
+    assert res.cost == pytest.approx(best, rel=1e-12)
+    env.reset(seed=0)
+    assert [env.step(c)[4] for c in res.commands][-1]["n_force_switches"] <= 1
+    with pytest.raises(ValueError, match="max_switches"):
+        beam_search(env, W_SW, W_E, n_steps=3, max_switches=-1)
+
+
+def test_a_replayed_sequence_is_scored_on_the_rows_of_a_controller_run():
+    """The best-found points and the controllers are scored on the same rows: a controller's own
+    commands, replayed, give exactly the metrics of its harness run (no-noise scenario)."""
+    from exo_harness.harness import RunSpec, get_scenario, run_one
+
+    outcome = run_one(RunSpec("pd-fsa2", get_scenario("no-noise"), seed=0))
+    commands = np.column_stack([outcome.trace[f"valve_command_{i}"][1:] for i in range(4)]).astype(np.int64)
+    metrics, trace, _ = replay(search_env(), commands)
+    for key in ("e_pos_rms_deg", "e_vel_rms_rad_s", "max_abs_pos_err_deg", "n_force_switches"):
+        assert metrics[key] == pytest.approx(outcome.record["metrics"][key], rel=1e-12), key
+    assert len(trace["t"]) == search_env().n_steps + 1  # the reset row and one per step; the last is not scored

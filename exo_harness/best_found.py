@@ -1,17 +1,25 @@
-"""``exo oracle``: the best achievable tracking on a gait, by search over the true simulator.
+"""``exo best-found``: best-found valve sequences on a gait, by search over the true simulator.
 
-An oracle knows everything a controller cannot: the plant itself (noise none, the simulator's
-own state, the future). A beam search over valve-command sequences on copies of the
-environment's state (``KneeExoEnv.get_state``) minimises
+A best-found sequence is found with everything a controller cannot have: the plant itself
+(noise none, the simulator's own state) and the whole future of the episode. A beam search over
+valve-command sequences on copies of the environment's state (``KneeExoEnv.get_state``) minimises
 
     J = Σ_k e_φ2,k² [deg²] + w_ė Σ_k ė_φ2,k² [(rad/s)²] + w_sw · n_F,sw + w_E · E_in [J]
 
 over one episode (w_ė = 0 unless asked for: the rate term measures what tracking the rate
-costs); each weight pair (w_sw, w_E) gives one sequence, which is then **replayed
-through ``env.step`` from ``reset``** and scored with the harness's metrics
-(``exo_harness.metrics.run_metrics``): the replayed score is what is reported. A sequence found is
-achievable, so the true optimum is at least as good: the points bound from below what any
-controller can reach on that gait (``exo compare --oracle`` shows them beside the controllers).
+costs), optionally with a hard budget on the force switches (``max_switches``); each setting
+gives one sequence, which is then **replayed through ``env.step`` from ``reset``** and scored
+with the harness's metrics over the same rows as every controller run
+(``exo_harness.metrics.run_metrics`` with the episode's ``n_steps``): the replayed score is
+what is reported.
+
+What it is, and what it is not: a sequence that was found is *reachable*, so its cost is an
+upper bound on the optimal cost of that objective (the optimum is at least this good). It is
+an achievable point and a target, not a limit: a better sequence may exist, so it is no lower
+bound on what a controller can reach (a controller without the future or the true state will
+usually do worse, but nothing proves that it must). ``exo compare --best-found`` and
+``exo leaderboard`` show the points beside the controllers. The command was called
+``exo oracle`` before; that name stays as an alias, and files of the old format still load.
 
 The search (``beam_search``): at every control step each of the ``beam`` kept sequences is
 extended by every valve command and stepped in the compiled environment step
@@ -43,12 +51,16 @@ from exo_env.env import DEFAULT_GAIT, KneeExoEnv
 from exo_env.plant import kernel as K
 from exo_harness.metrics import run_metrics
 
-ORACLE_FORMAT = "exo-oracle/1"
+BEST_FOUND_FORMAT = "exo-best-found/1"
+LEGACY_FORMATS = ("exo-oracle/1",)  # files of `exo oracle`, the command's former name
 # the (w_sw [deg²], w_E [deg²/J]) grid of a full run: switching weights for the switches front,
 # energy weights (at a mild switching weight) for the energy front
 DEFAULT_SWITCH_WEIGHTS = (0.0, 0.05, 0.1, 0.15, 0.2, 0.3, 0.45, 0.5, 0.55, 0.7, 1.0, 1.1, 1.2, 1.5, 2.5, 4.0)
 DEFAULT_ENERGY_WEIGHTS = (0.03, 0.1, 0.2, 0.3, 0.6, 1.0, 3.0)
 ENERGY_FRONT_SWITCH_WEIGHT = 0.2
+# the switching weight of a search under a switch budget: small, so that the budget decides how
+# many switches are spent, yet enough to rank equal-error sequences by their switches
+BUDGET_SWITCH_WEIGHT = 0.05
 DEFAULT_BEAM, DEFAULT_PER_LEVEL = 256, 24
 INFO_RATE, INFO_RATE_REF = EK.INFO_SCALARS.index("shank_rate"), EK.INFO_SCALARS.index("shank_rate_ref")
 QUICK = {"beam": 16, "per_level": 4, "switch_weights": (0.0, 0.3, 2.0), "energy_weights": (0.3,)}
@@ -115,11 +127,11 @@ class SearchResult:
     wall_time_s: float
 
 
-def oracle_env(gait: str = DEFAULT_GAIT, **env_kwargs: Any) -> KneeExoEnv:
-    """The environment the oracle searches: the true simulator without measurement noise."""
+def search_env(gait: str = DEFAULT_GAIT, **env_kwargs: Any) -> KneeExoEnv:
+    """The environment the search runs on: the true simulator without measurement noise."""
     kwargs = {"gait": gait, "noise": "none", **env_kwargs}
     if kwargs["noise"] != "none":
-        raise ValueError("the oracle searches the noise-free simulator (noise='none')")
+        raise ValueError("the best-found search runs on the noise-free simulator (noise='none')")
     return KneeExoEnv(**kwargs)
 
 
@@ -133,15 +145,21 @@ def beam_search(
     seed_commands: np.ndarray | None = None,
     progress: Callable[[int, int], None] | None = None,
     rate_weight: float = 0.0,
+    max_switches: int | None = None,
 ) -> SearchResult:
     """Beam search for the command sequence minimising Σ e_φ2² [deg²] + ``rate_weight`` · Σ ė_φ2²
     [(rad/s)²] + ``switch_weight`` · n_F,sw + ``energy_weight`` · E_in [J] over ``n_steps`` steps
     (default: the episode) from ``env.reset(seed=0)``. ``seed_commands`` (n_steps × 4) is kept in
     the beam throughout (the result is no worse than it); ``progress(step, n_steps)`` is called
-    after every step."""
+    after every step. ``max_switches``: a budget of force switches over the searched steps (a
+    sequence that exceeds it is dropped), None for none."""
     for name, v in (("switch_weight", switch_weight), ("energy_weight", energy_weight), ("rate_weight", rate_weight)):
         if not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
             raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
+    if max_switches is not None and (
+        isinstance(max_switches, bool) or not isinstance(max_switches, int) or max_switches < 0
+    ):
+        raise ValueError(f"max_switches must be None or an integer >= 0, got {max_switches!r}")
     if not (isinstance(beam, int) and beam >= 1 and isinstance(per_level, int) and per_level >= 1):
         raise ValueError(f"beam and per_level must be integers >= 1, got {beam!r}, {per_level!r}")
     t_start = time.perf_counter()
@@ -218,6 +236,8 @@ def beam_search(
             + energy_weight * d_e[:n]
         )
         child_cost[term[:n]] = np.inf
+        if max_switches is not None:  # the budget: the children's switch counts so far
+            child_cost[cZ[:n, EK.Z_COUNTERS + EK.N_FORCE_SWITCHES] > max_switches] = np.inf
         keep: list[int] = []
         if seed_slot_alive:  # the seed sequence's child of slot 0 takes slot 0 again
             keep.append(int(seed_idx[k]))
@@ -236,7 +256,9 @@ def beam_search(
             counts[cls] = counts.get(cls, 0) + 1
             keep.append(int(j))
         if not keep:
-            raise RuntimeError(f"oracle: every sequence ended early by step {k} (the angle bound or the stroke)")
+            raise RuntimeError(
+                f"best-found search: every sequence ended early by step {k} (the angle bound or the stroke)"
+            )
         idx = np.array(keep)
         n_parents = len(idx)
         parents[k, :n_parents] = idx // n_cmd
@@ -259,7 +281,8 @@ def beam_search(
 # ------------------------------------------------------------------------------ replay and score
 def replay(env: KneeExoEnv, commands: np.ndarray) -> tuple[dict[str, Any], dict[str, np.ndarray], str]:
     """Run ``commands`` through ``env.step`` from ``env.reset(seed=0)`` and score the trace with
-    the harness's metrics: (metrics, trace columns, terminated_by)."""
+    the harness's metrics over the rows a controller's run is scored on (the episode's
+    ``n_steps`` control periods from the reset on): (metrics, trace columns, terminated_by)."""
     from exo_harness.trace import TraceRecorder
 
     _, info = env.reset(seed=0)
@@ -273,7 +296,7 @@ def replay(env: KneeExoEnv, commands: np.ndarray) -> tuple[dict[str, Any], dict[
             reason = info["terminated_by"]
             break
     trace = rec.columns()
-    return run_metrics(trace), trace, reason
+    return run_metrics(trace, episode_steps=env.n_steps), trace, reason
 
 
 def sequence_cost(
@@ -292,7 +315,7 @@ def sequence_cost(
 
 
 @dataclasses.dataclass(frozen=True)
-class OracleTask:
+class SearchTask:
     """One point of the weight grid (picklable: runs in a worker process)."""
 
     switch_weight: float
@@ -303,11 +326,12 @@ class OracleTask:
     per_level: int
     n_steps: int | None
     rate_weight: float = 0.0
+    max_switches: int | None = None
 
 
-def run_task(task: OracleTask) -> dict[str, Any]:
+def run_task(task: SearchTask) -> dict[str, Any]:
     """Search one weight pair, replay the best sequence and score it (the reported numbers)."""
-    env = oracle_env(task.gait, **dict(task.env_kwargs))
+    env = search_env(task.gait, **dict(task.env_kwargs))
     res = beam_search(
         env,
         task.switch_weight,
@@ -316,6 +340,7 @@ def run_task(task: OracleTask) -> dict[str, Any]:
         task.per_level,
         task.n_steps,
         rate_weight=task.rate_weight,
+        max_switches=task.max_switches,
     )
     metrics, trace, reason = replay(env, res.commands)
     replay_cost = sequence_cost(trace, task.switch_weight, task.energy_weight, task.rate_weight)
@@ -323,6 +348,7 @@ def run_task(task: OracleTask) -> dict[str, Any]:
         "switch_weight": task.switch_weight,
         "energy_weight": task.energy_weight,
         "rate_weight": task.rate_weight,
+        "max_switches": task.max_switches,
         "metrics": {k: v for k, v in metrics.items() if not k.startswith("decision_")},
         "terminated_by": reason,
         "search_cost": res.cost,
@@ -349,13 +375,18 @@ def weight_grid(
     switch_weights: Sequence[float],
     energy_weights: Sequence[float],
     energy_switch_weight: float = ENERGY_FRONT_SWITCH_WEIGHT,
-) -> list[tuple[float, float]]:
-    """(w_sw, 0) for each switching weight, then (energy_switch_weight, w_E) for each energy weight."""
-    grid = [(float(w), 0.0) for w in switch_weights] + [(float(energy_switch_weight), float(w)) for w in energy_weights]
+    budgets: Sequence[int] = (),
+    budget_switch_weight: float = BUDGET_SWITCH_WEIGHT,
+) -> list[tuple[float, float, int | None]]:
+    """(w_sw, 0, None) for each switching weight, (energy_switch_weight, w_E, None) for each
+    energy weight, then (budget_switch_weight, 0, B) for each switch budget B."""
+    grid = [(float(w), 0.0, None) for w in switch_weights]
+    grid += [(float(energy_switch_weight), float(w), None) for w in energy_weights]
+    grid += [(float(budget_switch_weight), 0.0, int(b)) for b in budgets]
     return list(dict.fromkeys(grid))
 
 
-def run_oracle(
+def run_best_found(
     gait: str = DEFAULT_GAIT,
     switch_weights: Sequence[float] = DEFAULT_SWITCH_WEIGHTS,
     energy_weights: Sequence[float] = DEFAULT_ENERGY_WEIGHTS,
@@ -367,21 +398,31 @@ def run_oracle(
     progress: Callable[[int, int, Mapping[str, Any], float], None] | None = None,
     energy_switch_weight: float = ENERGY_FRONT_SWITCH_WEIGHT,
     rate_weight: float = 0.0,
+    budgets: Sequence[int] = (),
 ) -> dict[str, Any]:
-    """Every weight pair of the grid (in ``jobs`` worker processes, default: the CPU count), each
-    with the rate weight ``rate_weight`` [deg² per (rad/s)²], replayed and scored; returns the
-    oracle document (``ORACLE_FORMAT``) with both fronts."""
+    """Every point of the grid (``weight_grid``: the weight pairs, then one search per switch
+    budget in ``budgets``; in ``jobs`` worker processes, default: the CPU count), each with the
+    rate weight ``rate_weight`` [deg² per (rad/s)²], replayed and scored; returns the
+    best-found document (``BEST_FOUND_FORMAT``) with both fronts."""
     t0 = time.perf_counter()
     cpu0 = time.process_time()
     kwargs = dict(env_kwargs or {})
     # bad arguments fail here, before any worker starts; and the search is compiled (and
     # cached) once here rather than in every worker at the same time
-    beam_search(oracle_env(gait, **kwargs), 0.0, 0.0, beam=1, per_level=1, n_steps=1, rate_weight=rate_weight)
+    beam_search(search_env(gait, **kwargs), 0.0, 0.0, beam=1, per_level=1, n_steps=1, rate_weight=rate_weight)
     tasks = [
-        OracleTask(
-            ws, we, str(gait), tuple(sorted(kwargs.items())), int(beam), int(per_level), n_steps, float(rate_weight)
+        SearchTask(
+            ws,
+            we,
+            str(gait),
+            tuple(sorted(kwargs.items())),
+            int(beam),
+            int(per_level),
+            n_steps,
+            float(rate_weight),
+            budget,
         )
-        for ws, we in weight_grid(switch_weights, energy_weights, energy_switch_weight)
+        for ws, we, budget in weight_grid(switch_weights, energy_weights, energy_switch_weight, budgets)
     ]
     jobs = min(len(tasks), os.cpu_count() or 1) if jobs is None else max(1, int(jobs))
     points: list[dict[str, Any] | None] = [None] * len(tasks)
@@ -401,15 +442,21 @@ def run_oracle(
             for n_done, fut in enumerate(concurrent.futures.as_completed(futures), start=1):
                 done(futures[fut], fut.result(), n_done)
     pts = [p for p in points if p is not None]
-    env = oracle_env(gait, **kwargs)
+    env = search_env(gait, **kwargs)
     return {
-        "format": ORACLE_FORMAT,
+        "format": BEST_FOUND_FORMAT,
         "gait": env.gait_cycle.name,
         "env": {"noise": "none", **kwargs, "n_rails": env.hydraulics.n_rails, "dt": env.dt, "n_steps": env.n_steps},
         "objective": "sum_k e_phi2_k^2 [deg^2] + rate_weight * sum_k de_phi2_k^2 [(rad/s)^2] "
         "+ switch_weight * n_F,sw + energy_weight * E_in [J]",
         "rate_weight": float(rate_weight),
-        "search": {"method": "beam", "beam": int(beam), "per_level": int(per_level), "n_steps": n_steps or env.n_steps},
+        "search": {
+            "method": "beam",
+            "beam": int(beam),
+            "per_level": int(per_level),
+            "n_steps": n_steps or env.n_steps,
+            "budgets": [int(b) for b in budgets],
+        },
         "points": pts,
         "front_switches": pareto(pts, "n_force_switches"),
         "front_energy": pareto(pts, "energy_in_j"),
@@ -424,6 +471,7 @@ CSV_COLUMNS = (
     "switch_weight",
     "energy_weight",
     "rate_weight",
+    "max_switches",
     "e_pos_rms_deg",
     "e_vel_rms_rad_s",
     "e_mgrf_rms_nm",
@@ -436,13 +484,13 @@ CSV_COLUMNS = (
 )
 
 
-def write_oracle(doc: Mapping[str, Any], out_dir: str | Path, figure: bool = True) -> list[Path]:
-    """``oracle.json`` (the document), ``oracle.csv`` (one row per point) and ``oracle.png``."""
+def write_best_found(doc: Mapping[str, Any], out_dir: str | Path, figure: bool = True) -> list[Path]:
+    """``best_found.json`` (the document), ``best_found.csv`` (one row per point) and ``best_found.png``."""
     from exo_harness.harness import _jsonable
     from exo_harness.trace import write_csv_atomic, write_text_atomic
 
     out = Path(out_dir)
-    paths = [write_text_atomic(out / "oracle.json", json.dumps(_jsonable(doc), indent=1) + "\n")]
+    paths = [write_text_atomic(out / "best_found.json", json.dumps(_jsonable(doc), indent=1) + "\n")]
     fs, fe = set(doc["front_switches"]), set(doc["front_energy"])
     rows = []
     for i, p in enumerate(doc["points"]):
@@ -452,6 +500,7 @@ def write_oracle(doc: Mapping[str, Any], out_dir: str | Path, figure: bool = Tru
                 p["switch_weight"],
                 p["energy_weight"],
                 p.get("rate_weight", 0.0),
+                "" if p.get("max_switches") is None else p["max_switches"],
                 m["e_pos_rms_deg"],
                 m["e_vel_rms_rad_s"],
                 m["e_mgrf_rms_nm"],
@@ -463,14 +512,14 @@ def write_oracle(doc: Mapping[str, Any], out_dir: str | Path, figure: bool = Tru
                 p["terminated_by"],
             ]
         )
-    paths.append(write_csv_atomic(out / "oracle.csv", list(CSV_COLUMNS), rows))
+    paths.append(write_csv_atomic(out / "best_found.csv", list(CSV_COLUMNS), rows))
     if figure:
-        paths.append(plot_oracle(doc, out / "oracle.png"))
+        paths.append(plot_best_found(doc, out / "best_found.png"))
     return paths
 
 
-def plot_oracle(doc: Mapping[str, Any], path: str | Path) -> Path:
-    """The two achievable fronts: e_φ2,rms against n_F,sw and against E_in (all points grey)."""
+def plot_best_found(doc: Mapping[str, Any], path: str | Path) -> Path:
+    """The two fronts of best-found points: e_φ2,rms against n_F,sw and against E_in (all points grey)."""
     from exo_harness.figures import finish_figure, pyplot
 
     plt = pyplot()
@@ -494,28 +543,34 @@ def plot_oracle(doc: Mapping[str, Any], path: str | Path) -> Path:
             "o-",
             color="C3",
             ms=5,
-            label="achievable front (replayed)",
+            label="best-found front (replayed; reachable)",
         )
         ax.set_xlabel(label)
         ax.set_ylabel("e_φ2,rms [deg]")
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     return finish_figure(
-        fig, path, f"Oracle bound on {doc['gait']} (true simulator, noise none, beam {doc['search']['beam']})"
+        fig,
+        path,
+        f"Best-found sequences on {doc['gait']} (true simulator, noise none, beam {doc['search']['beam']})",
     )
 
 
-def load_oracle(path: str | Path) -> dict[str, Any]:
-    """An ``oracle.json`` written by ``exo oracle`` (JSON only; errors name the file)."""
+def load_best_found(path: str | Path) -> dict[str, Any]:
+    """A ``best_found.json`` written by ``exo best-found`` (or an ``oracle.json`` of its former
+    name; a directory: the file inside it). JSON only; errors name the file."""
     path = Path(path)
     if path.is_dir():
-        path = path / "oracle.json"
+        path = next(
+            (path / n for n in ("best_found.json", "oracle.json") if (path / n).is_file()), path / "best_found.json"
+        )
     try:
         doc = json.loads(path.read_text())
     except (OSError, json.JSONDecodeError) as exc:
-        raise ValueError(f"{path}: not a readable oracle.json ({exc})") from None
-    if not isinstance(doc, dict) or doc.get("format") != ORACLE_FORMAT or not isinstance(doc.get("points"), list):
-        raise ValueError(f"{path}: not an oracle file of format {ORACLE_FORMAT!r} (written by `exo oracle`)")
+        raise ValueError(f"{path}: not a readable best_found.json ({exc})") from None
+    formats = (BEST_FOUND_FORMAT, *LEGACY_FORMATS)
+    if not isinstance(doc, dict) or doc.get("format") not in formats or not isinstance(doc.get("points"), list):
+        raise ValueError(f"{path}: not a best-found file of format {BEST_FOUND_FORMAT!r} (written by `exo best-found`)")
     return doc
 
 
