@@ -109,6 +109,178 @@ def test_trc_missing_file(tmp_path):
         read_trc(tmp_path / "none.trc")
 
 
+# The same two markers over three frames in the layouts .trc writers use. The expected values are
+# the numbers of the rows below converted by hand to metres.
+A_M = np.array([[1.000, 0.500, 0.010], [1.010, 0.501, 0.011], [1.020, 0.502, 0.012]])
+B_M = np.array([[2.000, 0.100, -0.005], [2.010, 0.101, -0.0055], [2.020, 0.102, -0.006]])
+ROWS_MM = [
+    ("1000.0", "500.0", "10.0", "2000.0", "100.0", "-5.0"),
+    ("1010.0", "501.0", "11.0", "2010.0", "101.0", "-5.5"),
+    ("1020.0", "502.0", "12.0", "2020.0", "102.0", "-6.0"),
+]
+KEYS = (
+    "DataRate",
+    "CameraRate",
+    "NumFrames",
+    "NumMarkers",
+    "Units",
+    "OrigDataRate",
+    "OrigDataStartFrame",
+    "OrigNumFrames",
+)
+
+
+def layout(
+    units: str = "mm",
+    scale: float = 1.0,
+    key_sep: str = "\t",
+    value_sep: str = "\t",
+    values: tuple[str, ...] = ("100.00", "100.00", "3", "2", "{units}", "100.00", "1", "3"),
+    line_end: str = "\n",
+    trailing: str = "",
+    names: str = "Frame#\tTime\tA\t\t\tB\t\t",
+    blank_line: bool = True,
+    first_frame: int = 1,
+    time_format: str = "{:.3f}",
+    row_sep: str = "\t",
+    first_line: str = "PathFileType\t4\t(X/Y/Z)\tlayout.trc",
+) -> str:
+    """A .trc of the two markers (``scale`` converts the mm of ROWS_MM into ``units``)."""
+    head = [
+        first_line,
+        key_sep.join(KEYS) + trailing,
+        value_sep.join(values).format(units=units) + trailing,
+        names + trailing,
+        "\t\tX1\tY1\tZ1\tX2\tY2\tZ2" + trailing,
+    ]
+    if blank_line:
+        head.append("")
+    body = []
+    for i, row in enumerate(ROWS_MM):
+        cells = [str(first_frame + i), time_format.format(0.01 * i)] + [f"{float(v) * scale:g}" for v in row]
+        body.append(row_sep.join(cells) + trailing)
+    return line_end.join(head + body) + line_end
+
+
+LAYOUTS = {
+    "opensim": layout(),
+    # the newcomer's file: several tabs between the values of the header (the Units value used to be
+    # matched to a number)
+    "several-tabs-in-values": layout(value_sep="\t\t"),
+    "several-tabs-in-keys": layout(key_sep="\t\t\t"),
+    "spaces-in-header": layout(
+        key_sep="  ", values=("100.00", "100.00", "       3", "2", "{units}", "100.00", "1", "       3")
+    ),
+    "trailing-tabs": layout(trailing="\t\t\t"),
+    "crlf": layout(line_end="\r\n"),
+    "cr": layout(line_end="\r"),
+    "no-blank-line-before-data": layout(blank_line=False),
+    "one-tab-between-names": layout(names="Frame#\tTime\tA\tB"),
+    "space-separated-rows": layout(row_sep="   "),
+    "first-line-with-spaces": layout(first_line="PathFileType    4   (X/Y/Z) layout.trc"),
+    # Motive: metres, frames from 0, times to 0.01 ms
+    "motive-metres": layout(units="m", scale=1e-3, first_frame=0, time_format="{:.5f}"),
+    # Vicon: frames counted from the trial's first frame, trailing tab on every line
+    "vicon-first-frame-245": layout(first_frame=245, time_format="{:.5f}", trailing="\t"),
+    "centimetres": layout(units="cm", scale=0.1),
+    "units-in-words": layout(units="millimeters"),
+}
+
+
+@pytest.mark.parametrize("name", list(LAYOUTS))
+def test_trc_layouts_read_to_the_same_markers(tmp_path, name):
+    path = tmp_path / f"{name}.trc"
+    path.write_bytes(LAYOUTS[name].encode())
+    data = read_trc(path)
+    assert data.rate_hz == 100.0 and list(data.markers) == ["A", "B"]
+    np.testing.assert_allclose(data.markers["A"], A_M, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(data.markers["B"], B_M, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(data.time, [0.0, 0.01, 0.02], rtol=0, atol=1e-12)
+
+
+def test_trc_with_a_byte_order_mark_and_latin1_names(tmp_path):
+    bom = tmp_path / "bom.trc"
+    bom.write_bytes(b"\xef\xbb\xbf" + layout().encode())
+    assert list(read_trc(bom).markers) == ["A", "B"]
+    latin = tmp_path / "latin.trc"
+    latin.write_bytes(layout(names="Frame#\tTime\tGenou_\xe9\t\t\tB\t\t").encode("latin-1"))
+    assert list(read_trc(latin).markers) == ["Genou_\u00e9", "B"]
+
+
+def test_trc_empty_cells_are_gaps(tmp_path):
+    text = layout().splitlines()
+    text[6] = "1\t0.000\t\t\t\t2000.0\t100.0\t-5.0"  # A missing in the first row
+    text[7] = "2\t0.010\t1010.0\t501.0\t11.0"  # B's cells left out at the end of the row
+    text[8] = "3\t0.020\t1020.0\t\t12.0\t2020.0\t102.0\t-6.0"  # one coordinate of A blank
+    data = read_trc(write(tmp_path, "gaps.trc", "\n".join(text) + "\n"), allow_gaps=True)
+    a, b = data.markers["A"], data.markers["B"]
+    assert np.isnan(a[0]).all() and np.isnan(b[1]).all() and np.isnan(a[2]).all()  # a half-blank marker is a gap
+    np.testing.assert_allclose(a[1], A_M[1])
+    np.testing.assert_allclose(b[[0, 2]], B_M[[0, 2]])
+    with pytest.raises(GaitDataError) as info:
+        read_trc(tmp_path / "gaps.trc")
+    expect(info, tmp_path / "gaps.trc", "line 7", "'A'", "gap")
+
+
+def test_trc_with_an_unnamed_marker_keeps_the_others_in_place(tmp_path):
+    text = layout(values=("100", "100", "3", "3", "mm", "100", "1", "3"), names="Frame#\tTime\tA\t\t\t\t\t\tB\t\t")
+    lines = text.splitlines()
+    lines[4] = "\t\tX1\tY1\tZ1\tX2\tY2\tZ2\tX3\tY3\tZ3"
+    for i in range(6, 9):  # the unnamed marker's columns between A and B
+        cells = lines[i].split("\t")
+        lines[i] = "\t".join(cells[:5] + ["7", "8", "9"] + cells[5:])
+    data = read_trc(write(tmp_path, "unnamed.trc", "\n".join(lines) + "\n"))
+    assert list(data.markers) == ["A", "unnamed marker 2", "B"]
+    np.testing.assert_allclose(data.markers["B"], B_M)
+
+
+def test_trc_without_a_time_column_takes_the_frames_at_the_rate(tmp_path):
+    lines = layout(names="Frame#\tA\t\t\tB\t\t").splitlines()
+    lines[4] = "\tX1\tY1\tZ1\tX2\tY2\tZ2"
+    lines[6:] = ["\t".join([str(7 + i), *row]) for i, row in enumerate(ROWS_MM)]
+    data = read_trc(write(tmp_path, "notime.trc", "\n".join(lines) + "\n"))
+    np.testing.assert_allclose(data.time, [0.0, 0.01, 0.02])
+    np.testing.assert_allclose(data.markers["B"], B_M)
+
+
+@pytest.mark.parametrize(
+    "text, words",
+    [
+        (layout(values=("100", "100", "3", "2", "100", "1", "3")), ("line 3", "units '100'", "7 values", "8 keys")),
+        (layout(values=("100", "100", "3", "2", "12", "100", "1", "3")), ("line 3", "units '12'", "mm, cm or m")),
+        (layout(key_sep="\t\t", values=("100", "100", "3", "2", "mm", "100", "1")), ("7 values", "8 keys", "each key")),
+        (layout(values=("fast", "100", "3", "2", "mm", "100", "1", "3")), ("line 3", "datarate 'fast'", "> 0")),
+        (layout(values=("100", "100", "3", "2.5", "mm", "100", "1", "3")), ("numMarkers '2.5'", "integer")),
+        (layout().replace("Units", "Unit"), ("no key 'units'", "datarate, nummarkers, units")),
+        (layout(names="Sample\tTime\tA\t\t\tB\t\t"), ("line 4", "frame#", "'sample'")),
+        (layout().replace("2\t0.010\t1010", "2\t0.010\t1\t2\t3\t1010"), ("line 8", "11 values", "at most 8")),
+        (layout().replace("-5.5", "-5.5mm"), ("line 8", "marker 'b' z", "'-5.5mm'", "number")),
+        (layout().replace("2\t0.010", "2\t"), ("line 8", "missing time")),
+        (layout().replace("0.020", "0.005"), ("line 9", "0.005 s is not after", "0.01 s")),
+        (layout(first_line="Version\t4"), ("line 1", "pathfiletype")),
+    ],
+    ids=[
+        "value-left-out",
+        "units-a-number",
+        "value-count",
+        "rate",
+        "marker-count-not-integer",
+        "no-units-key",
+        "no-frame-column",
+        "row-too-long",
+        "non-numeric-cell",
+        "no-time",
+        "time-order",
+        "first-line",
+    ],
+)
+def test_trc_errors_name_the_line_and_what_was_expected(tmp_path, text, words):
+    path = write(tmp_path, "bad.trc", text)
+    with pytest.raises(GaitDataError) as info:
+        read_trc(path)
+    expect(info, path, *words)
+
+
 # ------------------------------------------------------------------------- .mot/.sto
 def test_mot_reads_columns_and_flag(tmp_path):
     table = read_mot(write(tmp_path, "ik.mot", mot_text()))

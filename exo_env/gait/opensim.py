@@ -22,8 +22,6 @@ import numpy as np
 
 from exo_env.gait.cycle import GaitDataError
 
-_LENGTH_TO_M = {"mm": 1e-3, "cm": 1e-2, "m": 1.0, "meters": 1.0, "millimeters": 1e-3}
-
 
 # ============================================================================ tables
 @dataclasses.dataclass(frozen=True)
@@ -75,66 +73,241 @@ def _parse_floats(path: Path, line_no: int, cells: list[str], allow_blank: bool)
     return out
 
 
-def read_trc(path: str | Path, allow_gaps: bool = False) -> MarkerData:
-    """Read a .trc marker file (tab separated, OpenSim/Motion Analysis layout).
+_LENGTH_TO_M = {
+    "mm": 1e-3,
+    "millimeters": 1e-3,
+    "millimetres": 1e-3,
+    "cm": 1e-2,
+    "centimeters": 1e-2,
+    "centimetres": 1e-2,
+    "m": 1.0,
+    "meters": 1.0,
+    "metres": 1.0,
+}
+TRC_REQUIRED_KEYS = ("DataRate", "NumMarkers", "Units")
 
-    Coordinates are converted to metres using the header's ``Units``. Blank cells (marker
-    gaps) raise :class:`GaitDataError` unless ``allow_gaps``, in which case they become NaN.
+
+def _read_lines(path: Path) -> list[str]:
+    """The lines of a text file (UTF-8 with or without a byte-order mark, else Latin-1, which
+    every byte decodes: marker names of Windows exports), line ends LF, CRLF or CR."""
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise GaitDataError(f"{path}: cannot read the file ({exc.strerror or exc})") from None
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        text = data.decode("latin-1")
+    return text.splitlines()
+
+
+def _tab_cells(line: str) -> list[str]:
+    """The tab-separated cells of ``line``, stripped, without the empty cells at its end (some
+    writers end every line with a tab, others pad the header rows with tabs)."""
+    cells = [c.strip() for c in line.split("\t")]
+    while cells and not cells[-1]:
+        cells.pop()
+    return cells
+
+
+def _trc_header(path: Path, key_line: str, value_line: str) -> tuple[dict[str, str], str]:
+    """The header of a .trc (line 2: keys, line 3: their values) as {key: value}, and a note for
+    the error messages when the two rows have different counts ('' otherwise).
+
+    Keys and values never contain white space, so both rows are split on runs of white space
+    (several tabs, spaces) and matched by position. Only if the counts then differ are they
+    matched by tab column: an empty value cell in the middle, or the last values left out."""
+    keys, values = key_line.split(), value_line.split()
+    if len(keys) == len(values):
+        return dict(zip(keys, values)), ""
+    note = f" (line 3 has {len(values)} values for the {len(keys)} keys of line 2: {', '.join(keys)})"
+    key_cells, value_cells = _tab_cells(key_line), _tab_cells(value_line)
+    aligned = len(value_cells) == len(key_cells) or (all(key_cells) and len(value_cells) < len(key_cells))
+    if aligned and sum(bool(k) for k in key_cells) == len(keys):
+        value_cells += [""] * (len(key_cells) - len(value_cells))
+        return {k: v for k, v in zip(key_cells, value_cells) if k}, note
+    raise GaitDataError(f"{path}: header{note.replace(' (', ': ', 1).rstrip(')')}; expected one value under each key")
+
+
+def _trc_header_value(path: Path, header: dict[str, str], key: str, note: str) -> str:
+    """The value of ``key`` (case-insensitive) in a .trc header (``note``: see :func:`_trc_header`)."""
+    lowered = {k.lower(): v for k, v in header.items()}
+    value = lowered.get(key.lower(), "")
+    if not value:
+        what = "no value" if key.lower() in lowered else "no key"
+        raise GaitDataError(
+            f"{path}: header line 2/3 has {what} '{key}' (keys: {', '.join(header) or 'none'}); "
+            f"a .trc header needs {', '.join(TRC_REQUIRED_KEYS)}{note}"
+        )
+    return value
+
+
+def _is_frame_label(cell: str) -> bool:
+    return cell.lower().replace(" ", "").startswith("frame")
+
+
+def _is_time_label(cell: str) -> bool:
+    return cell.lower().startswith("time")
+
+
+def read_trc(path: str | Path, allow_gaps: bool = False) -> MarkerData:
+    """Read a .trc marker file (Motion Analysis "track row column" layout, as OpenSim writes it
+    and as Vicon, Motive and others export it).
+
+    Layout: line 1 ``PathFileType ...``; line 2 header keys and line 3 their values
+    (``DataRate``, ``NumMarkers`` and ``Units`` are needed; any white space between cells);
+    line 4 ``Frame#``, ``Time`` and the marker names, each over its X, Y, Z columns; line 5 the
+    coordinate labels ``X1 Y1 Z1 X2 ...``; then one row per frame (blank lines ignored).
+    Coordinates are converted to metres with ``Units`` (mm, cm or m). Empty cells are gaps: they
+    raise :class:`GaitDataError` unless ``allow_gaps``, in which case the marker is NaN in that
+    row. Every error names the file, the line and what was expected.
     """
     path = Path(path)
     if not path.is_file():
         raise GaitDataError(f"{path}: marker file not found")
-    lines = path.read_text().splitlines()
-    if len(lines) < 6 or not lines[0].startswith("PathFileType"):
-        raise GaitDataError(f"{path}: not a .trc file (expected 'PathFileType' on line 1)")
-    keys = lines[1].split("\t")
-    values = lines[2].split("\t")
-    header = {k.strip(): v.strip() for k, v in zip(keys, values)}
-    for key in ("DataRate", "NumMarkers", "Units"):
-        if key not in header:
-            raise GaitDataError(f"{path}: header line 2 lacks '{key}'")
-    units = header["Units"].lower()
-    if units not in _LENGTH_TO_M:
-        raise GaitDataError(f"{path}: unknown length unit {header['Units']!r} (mm, cm or m)")
+    lines = _read_lines(path)
+    first = lines[0].split()[:1] if lines else []
+    if first != ["PathFileType"]:
+        got = lines[0][:40] if lines else "an empty file"
+        raise GaitDataError(f"{path}: not a .trc file: expected 'PathFileType' on line 1, got {got!r}")
+    if len(lines) < 5:
+        raise GaitDataError(f"{path}: the .trc header needs 5 lines (PathFileType, keys, values, names, X1 Y1 Z1 ...)")
+    header, note = _trc_header(path, lines[1], lines[2])
+    rate_text, count_text, units_text = (_trc_header_value(path, header, k, note) for k in TRC_REQUIRED_KEYS)
     try:
-        rate = float(header["DataRate"])
-        n_markers = int(header["NumMarkers"])
+        rate = float(rate_text)
     except ValueError:
-        raise GaitDataError(f"{path}: DataRate/NumMarkers in the header are not numbers") from None
-    names_row = lines[3].split("\t")
-    if len(names_row) < 2 or names_row[0].strip() != "Frame#" or names_row[1].strip() != "Time":
-        raise GaitDataError(f"{path}: line 4 must start with 'Frame#' and 'Time' columns")
-    names = [c.strip() for c in names_row[2:] if c.strip()]
-    if len(names) != n_markers:
-        raise GaitDataError(f"{path}: header says {n_markers} markers, line 4 names {len(names)}")
-    if len(set(names)) != len(names):
-        raise GaitDataError(f"{path}: duplicated marker names on line 4")
+        rate = math.nan
+    if not (math.isfinite(rate) and rate > 0):
+        raise GaitDataError(
+            f"{path}: line 3: DataRate {rate_text!r} is not a sampling rate (expected a number > 0, Hz){note}"
+        )
+    try:
+        count = float(count_text)
+    except ValueError:
+        count = math.nan
+    n_markers = int(count) if math.isfinite(count) and count.is_integer() else 0
+    if n_markers < 1:
+        raise GaitDataError(
+            f"{path}: line 3: NumMarkers {count_text!r} is not a marker count (expected an integer >= 1){note}"
+        )
+    units = units_text.lower()
+    if units not in _LENGTH_TO_M:
+        raise GaitDataError(
+            f"{path}: line 3: Units {units_text!r} (the value under 'Units' on line 2) is not a length unit; "
+            f"expected mm, cm or m{note}"
+        )
+
+    # leading columns (Frame#, Time, ...): those before X1 on line 5
+    labels = [c.strip() for c in lines[4].split("\t")]
+    lead = next((i for i, c in enumerate(labels) if c.upper() in ("X1", "X01")), None)
+    name_cells = [c.strip() for c in lines[3].split("\t")]
+    if len(name_cells) < 2:
+        name_cells = lines[3].split()
+    if lead is None:
+        lead = 2
+    if not name_cells or not _is_frame_label(name_cells[0]):
+        got = name_cells[0] if name_cells else ""
+        raise GaitDataError(f"{path}: line 4 must start with the frame column 'Frame#', got {got!r}")
+    time_col = next((i for i, c in enumerate(name_cells[:lead]) if _is_time_label(c)), None)
+    names = _trc_marker_names(path, name_cells, lead, n_markers)
+
+    width = lead + 3 * n_markers
     rows = []
+    numbers = []
     for line_no, line in enumerate(lines[5:], start=6):
         if not line.strip():
             continue
-        cells = line.rstrip("\n").split("\t")
-        cells = cells[: 2 + 3 * n_markers]
-        if len(cells) < 2 + 3 * n_markers:
-            # trailing gap cells may be stripped by some writers
-            cells += [""] * (2 + 3 * n_markers - len(cells))
-        row = _parse_floats(path, line_no, cells, allow_blank=True)
-        if math.isnan(row[1]):
-            raise GaitDataError(f"{path}: line {line_no}: missing Time value")
-        if not allow_gaps and any(math.isnan(v) for v in row[2:]):
+        cells = _tab_cells(line)
+        if len(cells) != width and len(line.split()) == width:
+            cells = line.split()  # several tabs, or spaces, between the values (then there are no gaps)
+        if len(cells) > width:
             raise GaitDataError(
-                f"{path}: line {line_no}: blank marker coordinate (gap); fill gaps first or pass allow_gaps=True"
+                f"{path}: line {line_no} has {len(cells)} values, expected at most {width} "
+                f"({lead} leading columns and X, Y, Z of the {n_markers} markers of line 4)"
             )
+        cells += [""] * (width - len(cells))  # trailing gaps: some writers leave them out
+        row = []
+        for j, cell in enumerate(cells):
+            if not cell:
+                row.append(math.nan)
+                continue
+            try:
+                row.append(float(cell))
+            except ValueError:
+                raise GaitDataError(
+                    f"{path}: line {line_no}, column {_trc_column_label(name_cells, names, lead, j)}: "
+                    f"non-numeric value {cell!r} (expected a number, or an empty cell for a gap)"
+                ) from None
         rows.append(row)
+        numbers.append(line_no)
     if not rows:
-        raise GaitDataError(f"{path}: no data rows")
+        raise GaitDataError(f"{path}: no data rows after the 5 header lines")
     data = np.array(rows)
+    if time_col is not None:
+        time = data[:, time_col]
+        missing = np.flatnonzero(~np.isfinite(time))
+        if missing.size:
+            raise GaitDataError(f"{path}: line {numbers[missing[0]]}: missing Time value")
+    else:  # no Time column: frame numbers at the stated rate
+        frames = data[:, 0]
+        if not np.all(np.isfinite(frames)):
+            raise GaitDataError(f"{path}: line {numbers[int(np.argmax(~np.isfinite(frames)))]}: missing frame number")
+        time = (frames - frames[0]) / rate
+    step = np.diff(time)
+    if np.any(step <= 0):
+        k = int(np.argmax(step <= 0))
+        raise GaitDataError(
+            f"{path}: line {numbers[k + 1]}: Time {time[k + 1]:g} s is not after the previous row's {time[k]:g} s "
+            "(the Time column is not increasing)"
+        )
+    coords = data[:, lead:]
+    for k, name in enumerate(names):
+        block = coords[:, 3 * k : 3 * k + 3]
+        partial = np.isnan(block).any(axis=1)
+        if partial.any():
+            if not allow_gaps:
+                i = int(np.argmax(partial))
+                raise GaitDataError(
+                    f"{path}: line {numbers[i]}: marker '{name}' has a blank coordinate (a gap); "
+                    "fill gaps first or pass allow_gaps=True"
+                )
+            block[partial] = np.nan  # a marker half blank is missing in that row
     scale = _LENGTH_TO_M[units]
-    markers = {name: data[:, 2 + 3 * k : 5 + 3 * k] * scale for k, name in enumerate(names)}
-    time = data[:, 1]
-    if np.any(np.diff(time) <= 0):
-        raise GaitDataError(f"{path}: Time column is not increasing")
+    markers = {name: coords[:, 3 * k : 3 * k + 3] * scale for k, name in enumerate(names)}
     return MarkerData(path=path, time=time, rate_hz=rate, markers=markers, units=units)
+
+
+def _trc_marker_names(path: Path, cells: list[str], lead: int, n_markers: int) -> list[str]:
+    """Marker names of line 4 of a .trc: each above its X column (lead + 3 k), the two cells after
+    it empty. A file that separates the names otherwise (one tab, spaces) gives them in order."""
+    body = cells[lead:]
+    while body and not body[-1]:
+        body.pop()
+    named = [i for i, c in enumerate(body) if c]
+    if named and all(i % 3 == 0 for i in named) and named[-1] == 3 * (n_markers - 1):
+        names = [body[3 * k] if 3 * k < len(body) else "" for k in range(n_markers)]
+        names = [n or f"unnamed marker {k + 1}" for k, n in enumerate(names)]
+    else:
+        names = [c for c in body if c]
+    if len(names) != n_markers:
+        raise GaitDataError(
+            f"{path}: the header says {n_markers} markers (NumMarkers, line 3), line 4 names {len(names)}"
+        )
+    seen = set()
+    for name in names:
+        if name in seen:
+            raise GaitDataError(f"{path}: line 4: marker name '{name}' appears twice (duplicated marker names)")
+        seen.add(name)
+    return names
+
+
+def _trc_column_label(cells: list[str], names: list[str], lead: int, j: int) -> str:
+    """Human name of data column ``j`` of a .trc ('Time', "marker 'A' Y")."""
+    if j < lead:
+        return repr(cells[j]) if j < len(cells) and cells[j] else str(j + 1)
+    k, axis = divmod(j - lead, 3)
+    return f"{j + 1} (marker '{names[k]}' {'XYZ'[axis]})"
 
 
 def read_mot(path: str | Path) -> TableData:
