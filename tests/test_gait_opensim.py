@@ -452,3 +452,159 @@ def test_simm_spline_extrapolates_linearly():
     assert spline(-1.0) == pytest.approx(0.0 - spline(0.0, 1))
     two = SimmSpline(np.array([0.0, 2.0]), np.array([1.0, 5.0]))
     assert two(1.0) == pytest.approx(3.0)
+
+
+# ------------------------------------------------------------- CustomJoint knee functions
+def fmm_spline_reference(x: np.ndarray, y: np.ndarray, q: np.ndarray) -> np.ndarray:
+    """The cubic spline with the Forsythe-Malcolm-Moler end conditions, derived here on its own:
+    unknowns M_i = s''(x_i); interior rows: continuity of s'; end rows: s''' on the first (last)
+    interval = that of the cubic through the first (last) four knots, i.e. 6 x their third
+    divided difference (np.polyfit's leading coefficient); three knots: one parabola (M equal).
+    Evaluated with the textbook form of a cubic spline in its second derivatives, extended by
+    the tangent lines at the ends."""
+    n = x.size
+    h = np.diff(x)
+    slope = np.diff(y) / h
+    a = np.zeros((n, n))
+    r = np.zeros(n)
+    for i in range(1, n - 1):
+        a[i, i - 1 : i + 2] = h[i - 1], 2 * (h[i - 1] + h[i]), h[i]
+        r[i] = 6 * (slope[i] - slope[i - 1])
+    a[0, :2] = -1 / h[0], 1 / h[0]
+    a[-1, -2:] = -1 / h[-1], 1 / h[-1]
+    if n > 3:
+        r[0] = 6 * np.polyfit(x[:4], y[:4], 3)[0]
+        r[-1] = 6 * np.polyfit(x[-4:], y[-4:], 3)[0]
+    m = np.linalg.solve(a, r)
+    k = np.clip(np.searchsorted(x, q, side="right") - 1, 0, n - 2)
+    u, v, hk = x[k + 1] - q, q - x[k], h[k]
+    s = (
+        (m[k] * u**3 + m[k + 1] * v**3) / (6 * hk)
+        + (y[k] / hk - m[k] * hk / 6) * u
+        + (y[k + 1] / hk - m[k + 1] * hk / 6) * v
+    )
+    d0 = slope[0] - h[0] * (2 * m[0] + m[1]) / 6  # s'(x_0)
+    d1 = slope[-1] + h[-1] * (m[-2] + 2 * m[-1]) / 6  # s'(x_n-1)
+    s = np.where(q < x[0], y[0] + d0 * (q - x[0]), s)
+    return np.where(q > x[-1], y[-1] + d1 * (q - x[-1]), s)
+
+
+# knots like those of a knee translation (knee angle, rad -> m), unevenly spaced
+KNEE_X = np.array([-2.0944, -1.74533, -1.39626, -1.0472, -0.698132, -0.349066, -0.174533, 0.197344, 0.337395])
+KNEE_Y = np.array([-0.0032, 0.00179, 0.00411, 0.0041, 0.00212, -0.001, -0.0031, -0.005227, -0.005435])
+Q = np.linspace(-2.3, 0.5, 157)  # beyond both ends: the extrapolation too
+
+
+def _axis_function(tmp_path: Path, function_xml: str):
+    model = read_osim(write(tmp_path, "knee.osim", OSIM.format(mass=1, function=function_xml)))
+    return next(a for a in model.joints["knee"].axes if a.name == "translation1").function
+
+
+def _knots(tag: str, x: np.ndarray, y: np.ndarray) -> str:
+    return f"<{tag}><x>{' '.join(map(repr, map(float, x)))}</x><y>{' '.join(map(repr, map(float, y)))}</y></{tag}>"
+
+
+@pytest.mark.parametrize("tag", ["SimmSpline", "NaturalCubicSpline"])
+def test_knee_splines_match_the_forsythe_malcolm_moler_spline_derived_independently(tmp_path, tag):
+    """SimmSpline, and OpenSim's NaturalCubicSpline (the same SIMM code, whose end conditions
+    are those of SimmSpline, not a zero curvature), inside the MultiplierFunction of the OSIM
+    template (scale 2)."""
+    f = _axis_function(tmp_path, _knots(tag, KNEE_X, KNEE_Y))
+    np.testing.assert_allclose(f(Q), 2 * fmm_spline_reference(KNEE_X, KNEE_Y, Q), rtol=0, atol=1e-12)
+    # with four knots the spline is the cubic through them (scipy's not-a-knot spline is too)
+    from scipy.interpolate import CubicSpline
+
+    x4, y4 = KNEE_X[[0, 2, 5, 8]], KNEE_Y[[0, 2, 5, 8]]
+    inside = np.linspace(x4[0], x4[-1], 50)
+    f4 = _axis_function(tmp_path, _knots(tag, x4, y4))
+    np.testing.assert_allclose(f4(inside), 2 * CubicSpline(x4, y4, bc_type="not-a-knot")(inside), atol=1e-12)
+    # three knots: the parabola through them; two: the line
+    x3, y3 = KNEE_X[[0, 4, 8]], KNEE_Y[[0, 4, 8]]
+    f3 = _axis_function(tmp_path, _knots(tag, x3, y3))
+    np.testing.assert_allclose(f3(inside), 2 * np.polyval(np.polyfit(x3, y3, 2), inside), atol=1e-12)
+    f2 = _axis_function(tmp_path, _knots(tag, KNEE_X[[0, 8]], KNEE_Y[[0, 8]]))
+    line = KNEE_Y[0] + (Q - KNEE_X[0]) * (KNEE_Y[8] - KNEE_Y[0]) / (KNEE_X[8] - KNEE_X[0])
+    np.testing.assert_allclose(f2(Q), 2 * line, atol=1e-12)
+
+
+def test_natural_cubic_spline_is_not_the_zero_curvature_spline(tmp_path):
+    """Why NaturalCubicSpline is not read as scipy's bc_type='natural': the OpenSim class keeps
+    SIMM's end conditions, so it reproduces a cubic exactly, which a zero-curvature end cannot."""
+    from scipy.interpolate import CubicSpline
+
+    x = np.array([0.0, 0.3, 0.7, 1.2, 1.6])
+    y = 0.5 * x**3 - x**2 + 0.2
+    f = _axis_function(tmp_path, _knots("NaturalCubicSpline", x, y))
+    q = np.linspace(0, 1.6, 41)
+    np.testing.assert_allclose(f(q), 2 * (0.5 * q**3 - q**2 + 0.2), atol=1e-12)
+    assert np.max(np.abs(CubicSpline(x, y, bc_type="natural")(q) - (0.5 * q**3 - q**2 + 0.2))) > 1e-3
+
+
+def test_polynomial_function_takes_the_highest_power_first(tmp_path):
+    """OpenSim's PolynomialFunction: coefficients from the highest power to the constant."""
+    f = _axis_function(
+        tmp_path, "<PolynomialFunction><coefficients>0.3 -0.2 0.05 0.01</coefficients></PolynomialFunction>"
+    )
+    np.testing.assert_allclose(f(Q), 2 * (0.3 * Q**3 - 0.2 * Q**2 + 0.05 * Q + 0.01), rtol=0, atol=1e-13)
+    const = _axis_function(tmp_path, "<PolynomialFunction><coefficients>0.042</coefficients></PolynomialFunction>")
+    np.testing.assert_allclose(const(Q), np.full_like(Q, 0.084))
+
+
+def test_linear_constant_and_nested_multiplier_functions(tmp_path):
+    linear = _axis_function(tmp_path, "<LinearFunction><coefficients>-0.5 0.1</coefficients></LinearFunction>")
+    np.testing.assert_allclose(linear(Q), 2 * (-0.5 * Q + 0.1))
+    constant = _axis_function(tmp_path, "<Constant><value>-0.0031</value></Constant>")
+    np.testing.assert_allclose(constant(Q), np.full_like(Q, -0.0062))
+    nested = _axis_function(
+        tmp_path,
+        "<MultiplierFunction><function><PolynomialFunction><coefficients>1 0 0</coefficients>"
+        "</PolynomialFunction></function><scale>1.5</scale></MultiplierFunction>",
+    )
+    np.testing.assert_allclose(nested(Q), 2 * 1.5 * Q**2)  # the scales multiply
+    wrapped = _axis_function(tmp_path, "<function><Constant><value>1</value></Constant></function>")  # OpenSim 3
+    np.testing.assert_allclose(wrapped(Q), np.full_like(Q, 2.0))
+
+
+def test_a_polynomial_knee_moves_the_tibia_in_the_forward_kinematics(tmp_path):
+    """A knee whose translations follow the knee angle through a PolynomialFunction and a
+    NaturalCubicSpline (as in Gait2392-style models): the tibia origin = femur origin + the
+    functions' values, rotated by the knee angle's frame, computed here by hand."""
+    from exo_env.gait.kinematics import body_poses
+
+    text = OSIM.format(mass=1, function=_knots("NaturalCubicSpline", KNEE_X, KNEE_Y)).replace(
+        '<LinearFunction name="function"><coefficients> 1 0</coefficients></LinearFunction>',
+        '<LinearFunction name="function"><coefficients> 1 0</coefficients></LinearFunction>\n     </TransformAxis>\n'
+        '     <TransformAxis name="translation2"><coordinates>q</coordinates><axis>0 1 0</axis>\n'
+        "      <PolynomialFunction><coefficients>0.01 0.02 -0.4</coefficients></PolynomialFunction>",
+    )
+    model = read_osim(write(tmp_path, "poly_knee.osim", text))
+    q = np.array([-1.2, -0.4, 0.0, 0.2])
+    poses = body_poses(model, {"q": q}, bodies=("shank",))
+    tx = 2 * fmm_spline_reference(KNEE_X, KNEE_Y, q)  # the template's MultiplierFunction, scale 2
+    ty = 0.01 * q**2 + 0.02 * q - 0.4
+    # translations along the parent offset frame (ground + (0, 1)); rotation by q about z
+    np.testing.assert_allclose(poses["shank"].origin, np.column_stack([tx, 1.0 + ty]), atol=1e-12)
+    np.testing.assert_allclose(poses["shank"].angle, q, atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    "function, words",
+    [
+        (
+            "<PolynomialFunction><coefficients></coefficients></PolynomialFunction>",
+            ("polynomialfunction/coefficients",),
+        ),
+        ("<PolynomialFunction><coefficients>1 x</coefficients></PolynomialFunction>", ("not numeric", "'1 x'")),
+        ("<LinearFunction><coefficients>1 2 3</coefficients></LinearFunction>", ("2 numbers", "got 3")),
+        ("<Constant/>", ("constant/value",)),
+        ("<NaturalCubicSpline><x>0 1 1</x><y>0 1 2</y></NaturalCubicSpline>", ("increasing x",)),
+        ("<MultiplierFunction><scale>2</scale></MultiplierFunction>", ("one function", "found 0")),
+        ("<GCVSpline/>", ("unsupported", "<gcvspline>", "polynomialfunction", "simmspline")),
+    ],
+    ids=["poly-empty", "poly-text", "linear-3", "constant-empty", "spline-knots", "multiplier-empty", "gcv"],
+)
+def test_knee_function_errors_name_the_joint_axis_and_field(tmp_path, function, words):
+    path = write(tmp_path, "bad_knee.osim", OSIM.format(mass=1, function=function))
+    with pytest.raises(GaitDataError) as info:
+        read_osim(path)
+    expect(info, path, "joint 'knee'/translation1", *words)

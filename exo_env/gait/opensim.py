@@ -8,7 +8,8 @@ malformed input.
 Only the parts of the .osim format needed for sagittal forward kinematics and segment inertia
 are read (OpenSim 4 format): bodies (mass, mass centre, inertia), joints with their parent/child
 offset frames, CustomJoint transform axes with their functions (LinearFunction, Constant,
-SimmSpline, MultiplierFunction), and the MarkerSet.
+PolynomialFunction, SimmSpline, NaturalCubicSpline and MultiplierFunction of any of these: those
+of the Gait2354, Gait2392, Rajagopal 2016 and Lai-Arnold knees), and the MarkerSet.
 """
 
 from __future__ import annotations
@@ -389,7 +390,12 @@ class OffsetFrame:
 class SimmSpline:
     """OpenSim's SimmSpline: a cubic interpolating spline with the Forsythe-Malcolm-Moler end
     conditions (the third derivative at each end equals that of the cubic through the four
-    nearest knots), extrapolated linearly outside the knots. It reproduces cubics exactly."""
+    nearest knots; with three knots, one parabola; with two, a line), extrapolated linearly
+    outside the knots. It reproduces cubics exactly.
+
+    OpenSim's NaturalCubicSpline (the knee functions of OpenSim 2 models such as Gait2392) is,
+    despite its name, computed by the same code from SIMM, with these end conditions, not with a
+    zero second derivative at the ends: both are read into this class."""
 
     def __init__(self, x: np.ndarray, y: np.ndarray) -> None:
         x = np.asarray(x, dtype=float)
@@ -455,14 +461,21 @@ class SimmSpline:
 
 @dataclasses.dataclass(frozen=True)
 class Function1D:
-    """A scalar function of one coordinate: ``kind`` in {linear, constant, spline} times
-    ``scale`` (the MultiplierFunction factor; the subject's scale factor for the knee)."""
+    """A scalar function of one coordinate q, times ``scale`` (the product of the enclosing
+    MultiplierFunctions' factors: the subject's scale factor for the knee).
+
+    ``kind``: ``linear`` (``coefficients`` = slope, intercept: slope q + intercept), ``constant``
+    (``value``), ``polynomial`` (``coefficients`` from the highest power to the constant, as
+    OpenSim's PolynomialFunction: c0 q^(n-1) + ... + c(n-1)) or ``spline`` (``spline``: SimmSpline
+    or NaturalCubicSpline). ``source`` is the OpenSim element it was read from. Units: those of
+    the coordinate (rad or m) in, those of the axis (rad or m) out."""
 
     kind: str
     coefficients: tuple[float, ...] = ()
     value: float = 0.0
     spline: SimmSpline | None = None
     scale: float = 1.0
+    source: str = ""
 
     def __call__(self, q: np.ndarray | float) -> np.ndarray:
         q = np.asarray(q, dtype=float)
@@ -471,6 +484,10 @@ class Function1D:
             out = slope * q + intercept
         elif self.kind == "constant":
             out = np.full_like(q, self.value)
+        elif self.kind == "polynomial":
+            out = np.zeros_like(q)
+            for c in self.coefficients:  # Horner, highest power first
+                out = out * q + c
         else:
             out = self.spline(q)
         return self.scale * out
@@ -555,30 +572,54 @@ def _floats(path: Path, element: ET.Element | None, what: str, count: int | None
     return values
 
 
+# The function types of CustomJoint axes read (those of the Gait2354, Gait2392, Rajagopal 2016 and
+# Lai-Arnold knees); MultiplierFunction may wrap any of them.
+FUNCTION_TYPES = ("LinearFunction", "Constant", "PolynomialFunction", "SimmSpline", "NaturalCubicSpline")
+
+
 def _parse_function(path: Path, element: ET.Element, where: str) -> Function1D:
     kind = element.tag
+    here = f"{where}/{kind}"
+    if kind == "function":  # OpenSim 3 layout: the function wrapped in a <function> element
+        inner = list(element)
+        if len(inner) != 1:
+            raise GaitDataError(f"{path}: {where}: <function> must hold one function, it holds {len(inner)}")
+        return _parse_function(path, inner[0], where)
     if kind == "MultiplierFunction":
-        inner = element.find("function")
-        if inner is None or len(inner) != 1:
-            raise GaitDataError(f"{path}: {where}: MultiplierFunction without one <function>")
+        inner_el = element.find("function")
+        inner = list(inner_el) if inner_el is not None else []
+        if len(inner) != 1:
+            raise GaitDataError(
+                f"{path}: {here}: expected one function inside its <function> element, found {len(inner)}"
+            )
         scale_el = element.find("scale")
-        scale = float(_floats(path, scale_el, f"{where}/scale", 1)[0]) if scale_el is not None else 1.0
-        base = _parse_function(path, inner[0], where)
+        scale = float(_floats(path, scale_el, f"{here}/scale", 1)[0]) if scale_el is not None else 1.0
+        base = _parse_function(path, inner[0], here)
         return dataclasses.replace(base, scale=base.scale * scale)
     if kind == "LinearFunction":
-        coefficients = _floats(path, element.find("coefficients"), f"{where}/coefficients", 2)
-        return Function1D("linear", coefficients=tuple(coefficients))
+        coefficients = _floats(path, element.find("coefficients"), f"{here}/coefficients", 2)
+        return Function1D("linear", coefficients=tuple(coefficients), source=kind)
     if kind == "Constant":
-        value = _floats(path, element.find("value"), f"{where}/value", 1)[0]
-        return Function1D("constant", value=float(value))
-    if kind == "SimmSpline":
-        x = _floats(path, element.find("x"), f"{where}/x", None)
-        y = _floats(path, element.find("y"), f"{where}/y", x.size)
+        value = _floats(path, element.find("value"), f"{here}/value", 1)[0]
+        return Function1D("constant", value=float(value), source=kind)
+    if kind == "PolynomialFunction":
+        coefficients = _floats(path, element.find("coefficients"), f"{here}/coefficients", None)
+        if coefficients.size == 0:
+            raise GaitDataError(
+                f"{path}: <{here}/coefficients> is empty; expected the coefficients, highest power first"
+            )
+        return Function1D("polynomial", coefficients=tuple(float(c) for c in coefficients), source=kind)
+    if kind in ("SimmSpline", "NaturalCubicSpline"):
+        x = _floats(path, element.find("x"), f"{here}/x", None)
+        y = _floats(path, element.find("y"), f"{here}/y", x.size)
         try:
-            return Function1D("spline", spline=SimmSpline(x, y))
+            return Function1D("spline", spline=SimmSpline(x, y), source=kind)
         except ValueError as exc:
-            raise GaitDataError(f"{path}: {where}: {exc}") from None
-    raise GaitDataError(f"{path}: {where}: unsupported function type <{kind}>")
+            raise GaitDataError(f"{path}: {here}: {exc}") from None
+    raise GaitDataError(
+        f"{path}: {where}: unsupported function type <{kind}> (supported: {', '.join(FUNCTION_TYPES)}, "
+        "and MultiplierFunction of any of them)"
+    )
 
 
 def _body_name(path: Path, socket: str | None, where: str) -> str:
@@ -651,9 +692,9 @@ def read_osim(path: str | Path) -> OsimModel:
         for ax in el.iterfind("./SpatialTransform/TransformAxis"):
             ax_name = ax.get("name", "")
             ax_where = f"{where}/{ax_name}"
-            func_el = next((c for c in ax if c.tag not in ("coordinates", "axis")), None)
+            func_el = next((c for c in ax if c.tag not in ("coordinates", "axis") and isinstance(c.tag, str)), None)
             if func_el is None:
-                raise GaitDataError(f"{path}: {ax_where}: no function")
+                raise GaitDataError(f"{path}: {ax_where}: no function (expected one of {', '.join(FUNCTION_TYPES)})")
             axes.append(
                 TransformAxis(
                     name=ax_name,
