@@ -11,6 +11,7 @@ speed, and one force plate under the second right stance.
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -130,9 +131,14 @@ def _int_param(c3d, group: str, name: str, values) -> None:
     c3d["parameters"][group][name]["value"] = arr.astype(int)
 
 
-def write_c3d(path: Path, drop: str | None = None) -> Path:
+Scheme = Callable[[dict[str, np.ndarray]], dict[str, np.ndarray]]
+
+
+def write_c3d(path: Path, drop: str | None = None, scheme: Scheme | None = None) -> Path:
+    """The synthetic walk as a c3d; ``scheme`` turns its (ISB) markers into those of another
+    naming scheme."""
     t = np.arange(N_FRAMES) / RATE_HZ
-    m = markers_3d(t)
+    m = markers_3d(t) if scheme is None else scheme(markers_3d(t))
     if drop:
         m.pop(drop)
     c3d = ezc3d.c3d()
@@ -169,28 +175,41 @@ def write_c3d(path: Path, drop: str | None = None) -> Path:
     return path
 
 
-def write_trc_mot(folder: Path, drop_column: str | None = None) -> tuple[Path, Path]:
-    """The same walk as OpenSim files: x forward, y up, z right (markers in mm)."""
+def write_trc_mot(
+    folder: Path,
+    drop_column: str | None = None,
+    scheme: Scheme | None = None,
+    units: str = "mm",
+    value_sep: str = "\t",
+    line_end: str = "\n",
+    trailing: str = "",
+    first_frame: int = 1,
+    blank_line: bool = True,
+) -> tuple[Path, Path]:
+    """The same walk as OpenSim files: x forward, y up, z right (markers in ``units``); the
+    other options write the .trc in the layouts of other writers (``value_sep`` between the
+    values of header line 3, ``trailing`` at the end of every line)."""
     t = np.arange(N_FRAMES) / RATE_HZ
-    m = markers_3d(t)
+    m = markers_3d(t) if scheme is None else scheme(markers_3d(t))
 
     def osim(xyz: np.ndarray) -> np.ndarray:
         return np.column_stack([xyz[:, 0], xyz[:, 2], -xyz[:, 1]])
 
     names = list(m)
+    values = [f"{RATE_HZ:g}", f"{RATE_HZ:g}", str(N_FRAMES), str(len(names)), units, f"{RATE_HZ:g}", "1", str(N_FRAMES)]
     lines = [
         "PathFileType\t4\t(X/Y/Z)\twalk.trc",
         "DataRate\tCameraRate\tNumFrames\tNumMarkers\tUnits\tOrigDataRate\tOrigDataStartFrame\tOrigNumFrames",
-        f"{RATE_HZ:g}\t{RATE_HZ:g}\t{N_FRAMES}\t{len(names)}\tmm\t{RATE_HZ:g}\t1\t{N_FRAMES}",
-        "Frame#\tTime\t" + "\t\t\t".join(names),
+        value_sep.join(values),
+        "Frame#\tTime\t" + "\t\t\t".join(names) + "\t\t",
         "\t\t" + "\t".join(f"X{i + 1}\tY{i + 1}\tZ{i + 1}" for i in range(len(names))),
-        "",
-    ]
-    data = np.column_stack([osim(m[n]) * 1000 for n in names])
+    ] + ([""] if blank_line else [])
+    scale = {"mm": 1000.0, "m": 1.0, "cm": 100.0}[units]
+    data = np.column_stack([osim(m[n]) * scale for n in names])
     for i in range(N_FRAMES):
-        lines.append(f"{i + 1}\t{t[i]:.3f}\t" + "\t".join(f"{v:.4f}" for v in data[i]))
+        lines.append(f"{first_frame + i}\t{t[i]:.5f}\t" + "\t".join(f"{v:.7g}" for v in data[i]))
     trc = folder / "walk.trc"
-    trc.write_text("\n".join(lines) + "\n")
+    trc.write_bytes(line_end.join(line + trailing if line else line for line in lines).encode() + line_end.encode())
     ta = np.arange(N_FRAMES * 10) / ANALOG_HZ
     force, cop = plate_signals(ta)
     cols = {"time": ta}
@@ -262,10 +281,12 @@ def test_trc_mot_import_recovers_known_angles(tmp_path):
 
 
 def test_bad_input_names_the_file_and_the_field(tmp_path, capsys):
-    c3d = write_c3d(tmp_path / "nofme.c3d", drop="R_FME")
+    # the medial epicondyle alone is no knee (the lateral one alone would be: see the schemes below)
+    c3d = write_c3d(tmp_path / "nofle.c3d", drop="R_FLE")
     assert exo_main(["gait", "import", "--c3d", str(c3d), "--name", "x", "--out-dir", str(tmp_path), "--no-fit"]) == 2
     err = capsys.readouterr().err
-    assert "nofme.c3d" in err and "'knee'" in err and "--marker knee=" in err
+    assert "nofle.c3d" in err and "'knee'" in err and "--marker knee=" in err
+    assert "R_FLE,R_FME" in err and "RKNE" in err and "R_FME" in err.split("its markers:")[1]  # tried, and present
     trc, mot = write_trc_mot(tmp_path, drop_column="ground_force_pz")
     argv = ["gait", "import", "--trc", str(trc), "--mot", str(mot), "--name", "x", "--out-dir", str(tmp_path)]
     assert exo_main(argv + ["--no-fit", "--mass", "70"]) == 2
@@ -292,3 +313,197 @@ def test_offset_blend_is_periodic_to_second_order():
     assert abs(d1[199] - d1[198]) < 5 * np.max(np.abs(np.diff(d1[150:198])))
     assert abs(d2[198] - d2[197]) < 5 * np.max(np.abs(np.diff(d2[150:197])))
     np.testing.assert_allclose(u[:180], v[:180], atol=1e-9)  # untouched before the blend zone
+
+
+# ------------------------------------------------------------------------ marker schemes
+# The synthetic walker's markers (ISB names) as other schemes name and place them. A lateral
+# marker alone stands for its joint: its lateral offset is out of the sagittal plane, so the
+# recovered angles are those of the medial + lateral pairs.
+def plug_in_gait(m: dict[str, np.ndarray], side: str = "R", prefix: str = "") -> dict[str, np.ndarray]:
+    """Plug-in Gait, lateral markers only (RTOE on the forefoot: here the metatarsal heads'
+    midpoint); ``side`` names the leg's markers (the pelvis keeps both)."""
+    out = {"RASI": m["R_IAS"], "LASI": m["L_IAS"], "RPSI": m["R_IPS"], "LPSI": m["L_IPS"]}
+    out |= {f"{side}KNE": m["R_FLE"], f"{side}ANK": m["R_FAL"], f"{side}HEE": m["R_FCC"]}
+    out[f"{side}TOE"] = 0.5 * (m["R_FM1"] + m["R_FM5"])
+    return {prefix + k: v for k, v in out.items()}
+
+
+def plug_in_gait_medial(m: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """Plug-in Gait with medial markers and one sacral marker (the mid-PSIS point)."""
+    out = {"RASI": m["R_IAS"], "LASI": m["L_IAS"], "SACR": 0.5 * (m["R_IPS"] + m["L_IPS"])}
+    out |= {"RKNE": m["R_FLE"], "RKNM": m["R_FME"], "RANK": m["R_FAL"], "RMED": m["R_TAM"]}
+    return out | {"RMT1": m["R_FM1"], "RMT5": m["R_FM5"], "RHEE": m["R_FCC"]}
+
+
+def opensim_lateral(m: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """OpenSim example models (Gait2354's subject): lateral knee and ankle, toe + fifth metatarsal."""
+    out = {"R.ASIS": m["R_IAS"], "L.ASIS": m["L_IAS"], "V.Sacral": 0.5 * (m["R_IPS"] + m["L_IPS"])}
+    out |= {"R.Knee": m["R_FLE"], "R.Ankle": m["R_FAL"], "R.Toe": m["R_FM1"], "R.MT5": m["R_FM5"]}
+    return out | {"R.Heel": m["R_FCC"]}
+
+
+def unknown_names(m: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """A lab's own names, in no scheme."""
+    return {"ASIS_R": m["R_IAS"], "ASIS_L": m["L_IAS"], "PSIS_R": m["R_IPS"], "PSIS_L": m["L_IPS"]} | {
+        "KneeLat": m["R_FLE"],
+        "AnkleLat": m["R_FAL"],
+        "Meta1": m["R_FM1"],
+        "Meta5": m["R_FM5"],
+        "Calc": m["R_FCC"],
+    }
+
+
+UNKNOWN_FLAGS = ["knee=KneeLat", "ankle=AnkleLat", "toe=Meta1,Meta5", "heel=Calc"]
+UNKNOWN_FLAGS += ["asis_r=ASIS_R", "asis_l=ASIS_L", "psis_r=PSIS_R", "psis_l=PSIS_L"]
+SCHEMES = {
+    "isb-pairs": (None, [], {"knee": "R_FLE, R_FME (ISB", "toe": "R_FM1, R_FM5 (ISB", "psis_l": "L_IPS (ISB"}),
+    "plug-in-gait-lateral": (
+        plug_in_gait,
+        [],
+        {"knee": "RKNE (Plug-in Gait", "ankle": "RANK (P", "toe": "RTOE (P", "heel": "RHEE (P", "asis_r": "RASI (P"},
+    ),
+    "plug-in-gait-medial-sacrum": (
+        plug_in_gait_medial,
+        [],
+        {"knee": "RKNE, RKNM (P", "ankle": "RANK, RMED (P", "toe": "RMT1, RMT5 (P", "psis_r": "SACR (P"},
+    ),
+    "opensim-lateral": (
+        opensim_lateral,
+        [],
+        {"knee": "R.Knee (OpenSim", "ankle": "R.Ankle (O", "toe": "R.Toe, R.MT5 (O", "psis_l": "V.Sacral (O"},
+    ),
+    "vicon-subject-prefix": (
+        lambda m: plug_in_gait(m, prefix="Walker:"),
+        [],
+        {"knee": "Walker:RKNE (Plug-in Gait", "psis_r": "Walker:RPSI (P"},
+    ),
+    "plug-in-gait-left-side": (
+        lambda m: plug_in_gait(m, side="L"),
+        ["--side", "left"],
+        {"knee": "LKNE (P", "ankle": "LANK (P", "toe": "LTOE (P", "heel": "LHEE (P"},
+    ),
+    "own-names-with---marker": (
+        unknown_names,
+        [a for flag in UNKNOWN_FLAGS for a in ("--marker", flag)],
+        {"knee": "KneeLat (given by --marker", "toe": "Meta1, Meta5 (given by --marker"},
+    ),
+}
+
+
+@pytest.mark.parametrize("scheme", list(SCHEMES))
+def test_import_recognises_the_marker_schemes_and_prints_its_choice(tmp_path, capsys, scheme):
+    make, flags, expected = SCHEMES[scheme]
+    c3d = write_c3d(tmp_path / f"{scheme}.c3d", scheme=make)
+    out = tmp_path / "gaits"
+    argv = ["gait", "import", "--c3d", str(c3d), "--name", "walker", "--out-dir", str(out), "--no-fit", *flags]
+    assert exo_main(argv) == 0, capsys.readouterr().err
+    printed = capsys.readouterr().out
+    lines = [ln for ln in printed.splitlines() if ln.startswith("markers ")]
+    assert len(lines) == 8, printed  # knee, ankle, toe, heel and the four pelvis markers: one line each
+    for role, start in expected.items():
+        assert any(ln.startswith(f"markers {role}: {start}") for ln in lines), (role, printed)
+    _check_recovered(out, "walker")
+
+
+def test_marker_flag_errors_name_the_role_and_the_recording(tmp_path, capsys):
+    c3d = write_c3d(tmp_path / "pig.c3d", scheme=plug_in_gait)
+    base = ["gait", "import", "--c3d", str(c3d), "--name", "x", "--out-dir", str(tmp_path), "--no-fit"]
+    assert exo_main(base + ["--marker", "knee=RKNE,RKNM"]) == 2
+    err = capsys.readouterr().err
+    assert "pig.c3d" in err and "--marker knee=RKNE,RKNM" in err and "'RKNM'" in err and "RANK" in err
+    assert exo_main(base + ["--marker", "shin=RTIB"]) == 2
+    err = capsys.readouterr().err
+    assert "--marker 'shin=RTIB'" in err and "knee, ankle, toe, heel, hip, asis_r" in err
+
+
+def test_import_help_lists_the_marker_roles_schemes_and_an_example(capsys):
+    with pytest.raises(SystemExit):
+        exo_main(["gait", "import", "--help"])
+    text = capsys.readouterr().out
+    assert "ROLE one of knee, ankle, toe, heel, hip, asis_r, asis_l, psis_r, psis_l" in " ".join(text.split())
+    assert "Plug-in Gait:" in text and "RKNE+RKNM | RKNE+RMKNE" in text and "R.Toe+R.MT5" in text
+    assert "--marker knee=" in text.split("other names:")[1]  # an example line
+
+
+# ------------------------------------------------------------------------ .trc layouts, .osim
+TRC_LAYOUTS = {
+    # the newcomer's file: several tabs between the header's values, CRLF line ends, trailing tabs
+    "several-tabs-crlf": dict(value_sep="\t\t", line_end="\r\n", trailing="\t"),
+    # Motive: metres, frames from 0, no blank line before the data
+    "motive": dict(units="m", first_frame=0, blank_line=False),
+    # Vicon: Plug-in Gait labels with the subject's name, frames from the trial's first frame
+    "vicon": dict(scheme=lambda m: plug_in_gait(m, prefix="Walker:"), first_frame=245, trailing="\t"),
+    "centimetres": dict(units="cm"),
+}
+
+
+@pytest.mark.parametrize("layout", list(TRC_LAYOUTS))
+def test_trc_mot_import_of_the_trc_layouts(tmp_path, layout):
+    trc, mot = write_trc_mot(tmp_path, **TRC_LAYOUTS[layout])
+    out = tmp_path / "gaits"
+    argv = ["gait", "import", "--trc", str(trc), "--mot", str(mot), "--name", "walker", "--out-dir", str(out)]
+    assert exo_main(argv + ["--no-fit", "--mass", str(MASS_KG), "--blend", "next"]) == 0
+    _check_recovered(out, "walker")
+
+
+KNEE_FUNCTIONS_OSIM = """<?xml version="1.0" encoding="UTF-8" ?>
+<OpenSimDocument Version="40000"><Model name="knees">
+ <BodySet><objects>
+  <Body name="femur_r"><mass>8</mass><mass_center>0 -0.17 0</mass_center><inertia>0.1 0.03 0.1 0 0 0</inertia></Body>
+  <Body name="tibia_r"><mass>3</mass><mass_center>0 -0.18 0</mass_center><inertia>0.04 0.004 0.04 0 0 0</inertia></Body>
+ </objects></BodySet>
+ <JointSet><objects>
+  <PinJoint name="hip_r"><socket_parent_frame>/ground</socket_parent_frame>
+   <socket_child_frame>/bodyset/femur_r</socket_child_frame>
+   <coordinates><Coordinate name="hip_flexion_r"/></coordinates></PinJoint>
+  <CustomJoint name="knee_r"><socket_parent_frame>/bodyset/femur_r</socket_parent_frame>
+   <socket_child_frame>/bodyset/tibia_r</socket_child_frame>
+   <coordinates><Coordinate name="knee_angle_r"/></coordinates>
+   <SpatialTransform>
+    <TransformAxis name="rotation1"><coordinates>knee_angle_r</coordinates><axis>0 0 1</axis>
+     <LinearFunction name="function"><coefficients>1 0</coefficients></LinearFunction></TransformAxis>
+    <TransformAxis name="rotation2"><coordinates></coordinates><axis>1 0 0</axis>
+     <Constant name="function"><value>0</value></Constant></TransformAxis>
+    <TransformAxis name="rotation3"><coordinates>knee_angle_r</coordinates><axis>0 1 0</axis>
+     <MultiplierFunction name="function"><function><PolynomialFunction><coefficients>0 0</coefficients>
+     </PolynomialFunction></function><scale>1</scale></MultiplierFunction></TransformAxis>
+    <TransformAxis name="translation1"><coordinates>knee_angle_r</coordinates><axis>1 0 0</axis>
+     <MultiplierFunction name="function"><function><SimmSpline><x>-2 -1 0 0.3</x><y>-0.003 0.004 -0.003 -0.005</y>
+     </SimmSpline></function><scale>1.05</scale></MultiplierFunction></TransformAxis>
+    <TransformAxis name="translation2"><coordinates>knee_angle_r</coordinates><axis>0 1 0</axis>
+     <MultiplierFunction name="function"><function><NaturalCubicSpline><x>-2 -1 0 0.3</x>
+     <y>-0.42 -0.40 -0.396 -0.395</y></NaturalCubicSpline></function><scale>1.05</scale>
+     </MultiplierFunction></TransformAxis>
+    <TransformAxis name="translation3"><coordinates>knee_angle_r</coordinates><axis>0 0 1</axis>
+     <PolynomialFunction name="function"><coefficients>0.001 0.002 0</coefficients></PolynomialFunction>
+    </TransformAxis>
+   </SpatialTransform></CustomJoint>
+ </objects></JointSet>
+ <MarkerSet><objects>
+  <Marker name="R.Thigh"><socket_parent_frame>/bodyset/femur_r</socket_parent_frame>
+   <location>0.05 -0.2 0.06</location></Marker>
+ </objects></MarkerSet>
+</Model></OpenSimDocument>
+"""
+
+
+def test_import_with_a_model_whose_knee_uses_every_supported_function(tmp_path, capsys):
+    """A full-body model's knee coupled by PolynomialFunction, SimmSpline, NaturalCubicSpline,
+    LinearFunction, Constant and MultiplierFunction is read (it used to be refused); its markers
+    are not in the recording, so the cycle is the one imported without the model."""
+    trc, mot = write_trc_mot(tmp_path)
+    model = tmp_path / "knees.osim"
+    model.write_text(KNEE_FUNCTIONS_OSIM)
+    base = ["gait", "import", "--trc", str(trc), "--mot", str(mot), "--no-fit", "--mass", str(MASS_KG)]
+    base += ["--blend", "next"]
+    assert exo_main(base + ["--name", "with", "--out-dir", str(tmp_path / "a"), "--osim", str(model)]) == 0
+    assert exo_main(base + ["--name", "with", "--out-dir", str(tmp_path / "b")]) == 0
+    assert (tmp_path / "a" / "with.csv").read_text() == (tmp_path / "b" / "with.csv").read_text()
+    model.write_text(
+        KNEE_FUNCTIONS_OSIM.replace(
+            "<PolynomialFunction><coefficients>0 0</coefficients>\n     </PolynomialFunction>", "<GCVSpline/>"
+        )
+    )
+    assert exo_main(base + ["--name", "bad", "--out-dir", str(tmp_path / "c"), "--osim", str(model)]) == 2
+    err = capsys.readouterr().err
+    assert "knees.osim" in err and "joint 'knee_r'/rotation3" in err and "<GCVSpline>" in err

@@ -10,9 +10,14 @@ Recipe (every step a flag of :func:`add_arguments`; defaults in brackets):
    markers [6 Hz] and forces [20 Hz] with the zero-lag Butterworth of
    :func:`exo_env.gait.processing.lowpass`.
 2. Joint centres of the chosen side [right]: hip by the Harrington et al. (2007) regression from
-   the four pelvis markers (ASIS, PSIS) [or ``--hip-method markers``: the mean of the ``hip``
-   markers]; knee = mean of the femoral epicondyles; ankle = mean of the malleoli; toe (MTP) =
-   mean of the first and fifth metatarsal heads (markers on the skin above the joints).
+   the four pelvis markers (ASIS, PSIS; one sacral marker stands for both PSIS) [or
+   ``--hip-method markers``: the mean of the ``hip`` markers]; knee = mean of the femoral
+   epicondyles; ankle = mean of the malleoli; toe (MTP) = mean of the first and fifth metatarsal
+   heads (markers on the skin above the joints); a lateral marker alone stands for its joint (its
+   lateral offset is out of the sagittal plane). Markers are found by name in the schemes of
+   :data:`MARKER_SCHEMES` (ISB, Plug-in Gait, OpenSim example models, Human Body Model; a subject
+   prefix ``Name:`` and letter case ignored), medial + lateral pairs before lateral markers alone
+   [or ``--marker ROLE=NAME[,NAME]``]; the choice is printed, one line per role.
 3. Sagittal frame: the vertical is the laboratory axis along which the hip lies above the ankle,
    the walking direction the horizontal axis along which the toe lies ahead of the ankle [auto,
    or ``--up`` / ``--forward``]; x forward, y up, viewed from the right.
@@ -52,6 +57,7 @@ import dataclasses
 import json
 import math
 import sys
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -61,15 +67,60 @@ from exo_env.gait import processing as proc
 from exo_env.gait.cycle import GaitCycle, GaitDataError, load_gait
 from exo_env.gait.recording import Plate, Recording, read_c3d, read_trc_mot
 
-# Default marker names per side ("{S}" = side letter R/L); several spellings are tried in order.
-DEFAULT_MARKERS = {
-    "asis": ("{S}_IAS", "{S}ASI", "{S}.ASIS", "{S}ASIS"),
-    "psis": ("{S}_IPS", "{S}PSI", "{S}.PSIS", "{S}PSIS"),
-    "knee": ("{S}_FLE,{S}_FME", "{S}KNE,{S}KNM", "{S}.Knee,{S}.MKnee", "{S}KNEL,{S}KNEM"),
-    "ankle": ("{S}_FAL,{S}_TAM", "{S}ANK,{S}MED", "{S}.Ankle,{S}.MAnkle", "{S}ANKL,{S}ANKM"),
-    "toe": ("{S}_FM1,{S}_FM5", "{S}MT1,{S}MT5", "{S}.MT1,{S}.MT5", "{S}TOE"),
-    "heel": ("{S}_FCC", "{S}HEE", "{S}.Heel", "{S}HEEL"),
-    "hip": ("{S}_FTC", "{S}GTR", "{S}.GTR"),
+# Marker naming schemes the importer recognises, per role ("{S}" = the side letter R/L). A
+# spelling "A,B" averages its markers (lateral and medial epicondyles or malleoli, first and fifth
+# metatarsal heads); a spelling of one lateral marker stands for the joint in the sagittal plane
+# (its lateral offset is out of the plane). Spellings of more markers are tried first, across all
+# schemes, then those of fewer: the first whose markers all exist is used.
+MARKER_SCHEMES: dict[str, dict[str, tuple[str, ...]]] = {
+    "ISB": {  # e.g. Schreiber & Moissenet 2019
+        "asis": ("{S}_IAS", "{S}IAS"),
+        "psis": ("{S}_IPS", "{S}IPS"),
+        "knee": ("{S}_FLE,{S}_FME", "{S}FLE,{S}FME", "{S}_FLE", "{S}FLE"),
+        "ankle": ("{S}_FAL,{S}_TAM", "{S}FAL,{S}TAM", "{S}_FAL", "{S}FAL"),
+        "toe": ("{S}_FM1,{S}_FM5", "{S}FM1,{S}FM5", "{S}_FM2", "{S}FM2", "{S}_FM5", "{S}FM5"),
+        "heel": ("{S}_FCC", "{S}FCC"),
+        "hip": ("{S}_FTC", "{S}FTC"),
+    },
+    "Plug-in Gait": {
+        "asis": ("{S}ASI",),
+        "psis": ("{S}PSI", "SACR"),
+        "knee": ("{S}KNE,{S}KNM", "{S}KNE,{S}MKNE", "{S}KNE,{S}KNEM", "{S}KNEL,{S}KNEM", "{S}KNE", "{S}KNEL"),
+        "ankle": ("{S}ANK,{S}MED", "{S}ANK,{S}MMA", "{S}ANK,{S}ANKM", "{S}ANKL,{S}ANKM", "{S}ANK", "{S}ANKL"),
+        "toe": ("{S}MT1,{S}MT5", "{S}TOE"),
+        "heel": ("{S}HEE", "{S}HEEL"),
+        "hip": ("{S}GTR", "{S}TRO"),
+    },
+    "OpenSim example models": {
+        "asis": ("{S}.ASIS",),
+        "psis": ("{S}.PSIS", "V.Sacral", "Sacral"),
+        "knee": ("{S}.Knee.Lat,{S}.Knee.Med", "{S}.Knee,{S}.MKnee", "{S}.Knee.Lat", "{S}.Knee"),
+        "ankle": ("{S}.Ankle.Lat,{S}.Ankle.Med", "{S}.Ankle,{S}.MAnkle", "{S}.Ankle.Lat", "{S}.Ankle"),
+        "toe": ("{S}.Toe.Lat,{S}.Toe.Med", "{S}.MT1,{S}.MT5", "{S}.Toe,{S}.MT5", "{S}.Toe", "{S}.MT5"),
+        "heel": ("{S}.Heel",),
+        "hip": ("{S}.GTR",),
+    },
+    "Human Body Model": {
+        "asis": ("{S}ASIS",),
+        "psis": ("{S}PSIS",),
+        "knee": ("{S}LEK,{S}MEK", "{S}LEK"),
+        "ankle": ("{S}LM,{S}MM", "{S}LM"),
+        "toe": ("{S}MT2,{S}MT5", "{S}MT5"),
+        "heel": ("{S}HEE",),
+        "hip": ("{S}GTRO",),
+    },
+}
+MARKER_ROLES = ("knee", "ankle", "toe", "heel", "hip", "asis", "psis")
+# --marker roles: the side's joints, and the four pelvis markers of the Harrington hip
+FLAG_ROLES = ("knee", "ankle", "toe", "heel", "hip", "asis_r", "asis_l", "psis_r", "psis_l")
+ROLE_TEXT = {
+    "knee": "knee: femoral epicondyles",
+    "ankle": "ankle: malleoli",
+    "toe": "toe (MTP joint): metatarsal heads",
+    "heel": "heel: calcaneus",
+    "hip": "hip (--hip-method markers): greater trochanter",
+    "asis": "anterior superior iliac spine",
+    "psis": "posterior superior iliac spine (or one sacral marker)",
 }
 CONTACT_RADIUS_M = 0.15  # a plate contact belongs to a foot whose heel-toe segment is this close
 OVERGROUND_SPEED_M_S = 0.2  # mean hip progression above which the walk is overground
@@ -100,17 +151,78 @@ def _fill_gaps(path: Path, name: str, xyz: np.ndarray) -> np.ndarray:
     return out
 
 
+@dataclasses.dataclass(frozen=True)
+class MarkerChoice:
+    """The markers the import uses for one role: their names in the recording, the scheme whose
+    spelling matched (or ``--marker``)."""
+
+    role: str
+    names: tuple[str, ...]
+    scheme: str
+
+    def describe(self) -> str:
+        """One line for the import's report, e.g. ``markers knee: RKNE (Plug-in Gait, one marker)``."""
+        how = f"mean of {len(self.names)}" if len(self.names) > 1 else "one marker"
+        return f"markers {self.role}: {', '.join(self.names)} ({self.scheme}, {how})"
+
+
+def find_marker(rec: Recording, name: str) -> str | None:
+    """The recording's marker called ``name``: the same name, else the one whose name after a
+    subject prefix (``Subject:RKNE``, as Vicon and Motive write them) is ``name``, else one that
+    matches it ignoring case; None when there is none or more than one."""
+    if name in rec.markers:
+        return name
+    for same in (str.__eq__, lambda a, b: a.lower() == b.lower()):
+        hits = [m for m in rec.markers if same(m.rsplit(":", 1)[-1].strip(), name)]
+        if len(hits) == 1:
+            return hits[0]
+        if hits:
+            return None
+    return None
+
+
+def _marker_list(rec: Recording, limit: int = 60) -> str:
+    names = sorted(rec.markers)
+    more = f", ... ({len(names)} in all)" if len(names) > limit else ""
+    return ", ".join(names[:limit]) + more
+
+
+def choose_markers(rec: Recording, role: str, side: str, given: str | None, flag: str | None = None) -> MarkerChoice:
+    """The markers of ``role`` (see :data:`MARKER_SCHEMES`) for ``side`` ("R"/"L"): those named by
+    ``given`` (``--marker``: a comma-separated list, all of which must exist), else the first
+    spelling of the schemes whose markers all exist (spellings of more markers first).
+    ``flag`` is the ``--marker`` role to name in the errors (default ``role``)."""
+    flag = flag or role
+    if given:
+        names = [n.strip() for n in given.split(",") if n.strip()]
+        found = [find_marker(rec, n) for n in names]
+        missing = [n for n, f in zip(names, found) if f is None]
+        if missing or not names:
+            raise GaitDataError(
+                f"{rec.path}: --marker {flag}={given}: no marker {', '.join(repr(m) for m in missing)} in the "
+                f"recording (its markers: {_marker_list(rec)})"
+            )
+        return MarkerChoice(flag, tuple(found), "given by --marker")
+    candidates = [
+        (scheme, [n.replace("{S}", side) for n in spelling.split(",")])
+        for scheme, roles in MARKER_SCHEMES.items()
+        for spelling in roles[role]
+    ]
+    candidates.sort(key=lambda c: -len(c[1]))  # stable: pairs before single markers, schemes in order
+    for scheme, names in candidates:
+        found = [find_marker(rec, n) for n in names]
+        if all(found):
+            return MarkerChoice(flag, tuple(found), scheme)
+    tried = "; ".join(",".join(names) for _, names in candidates)
+    raise GaitDataError(
+        f"{rec.path}: no markers for '{flag}' ({ROLE_TEXT[role]}): none of the spellings {tried} is in the recording "
+        f"(its markers: {_marker_list(rec)}); name them with --marker {flag}=NAME[,NAME]"
+    )
+
+
 def resolve_markers(rec: Recording, role: str, side: str, given: str | None) -> list[str]:
-    """Marker names for a role (a comma-separated list): ``given`` or the first default spelling
-    whose markers all exist in the recording."""
-    candidates = [given] if given else [c.replace("{S}", side) for c in DEFAULT_MARKERS[role]]
-    for cand in candidates:
-        names = [n.strip() for n in cand.split(",") if n.strip()]
-        if names and all(n in rec.markers for n in names):
-            return names
-    tried = "; ".join(candidates)
-    flag = f"--marker {role}=NAME[,NAME]"
-    raise GaitDataError(f"{rec.path}: no markers for '{role}' (tried {tried}); name them with {flag}")
+    """The names of :func:`choose_markers` (the recording's spelling)."""
+    return list(choose_markers(rec, role, side, given).names)
 
 
 def harrington_hip(rasis: np.ndarray, lasis: np.ndarray, rpsis: np.ndarray, lpsis: np.ndarray, side: str) -> np.ndarray:
@@ -276,8 +388,11 @@ def _template_leg(name: str) -> tuple[dict[str, float], float, str]:
 
 
 # ------------------------------------------------------------------------------- pipeline
-def import_recording(rec: Recording, args: argparse.Namespace) -> ImportResult:
-    """The gait cycle of ``rec`` by the recipe of the module docstring (options: ``args``)."""
+def import_recording(
+    rec: Recording, args: argparse.Namespace, report: Callable[[str], None] | None = None
+) -> ImportResult:
+    """The gait cycle of ``rec`` by the recipe of the module docstring (options: ``args``).
+    ``report`` (e.g. ``print``) gets one line per marker role: the markers chosen and why."""
     side = args.side[0].upper()
     virtual: dict[str, str] = {}
     attached: dict[str, str] = {}
@@ -298,9 +413,17 @@ def import_recording(rec: Recording, args: argparse.Namespace) -> ImportResult:
     if mass is None:
         raise GaitDataError(f"{rec.path}: the file states no subject mass (c3d SUBJECT:weight); pass --mass KG")
 
+    chosen: list[MarkerChoice] = []
+
+    def choose(role: str, s: str, flag: str) -> MarkerChoice:
+        choice = choose_markers(rec, role, s, given.get(flag), flag)
+        chosen.append(choice)
+        if report is not None:
+            report(choice.describe())
+        return choice
+
     def centre(role: str) -> np.ndarray:
-        names = resolve_markers(rec, role, side, given.get(role))
-        pts = [_fill_gaps(rec.path, n, rec.marker(n)) for n in names]
+        pts = [_fill_gaps(rec.path, n, rec.marker(n)) for n in choose(role, side, role).names]
         return np.mean(pts, axis=0)
 
     rate = rec.rate_hz
@@ -310,7 +433,7 @@ def import_recording(rec: Recording, args: argparse.Namespace) -> ImportResult:
         pel = {}
         for role in ("asis", "psis"):
             for s in (side, other):
-                (name,) = resolve_markers(rec, role, s, given.get(f"{role}_{s.lower()}"))[:1]
+                name = choose(role, s, f"{role}_{s.lower()}").names[0]
                 pel[(role, s)] = _fill_gaps(rec.path, name, rec.marker(name))
         r, l_ = (side, other) if side == "R" else (other, side)
         raw["hip"] = harrington_hip(pel[("asis", r)], pel[("asis", l_)], pel[("psis", r)], pel[("psis", l_)], side)
@@ -497,7 +620,12 @@ def import_recording(rec: Recording, args: argparse.Namespace) -> ImportResult:
     foot = float(np.mean(np.linalg.norm(cycle.toe - cycle.ankle, axis=1)))
     shank = float(np.mean(np.linalg.norm(cycle.knee - cycle.ankle, axis=1)))
     leg = scaled_leg(template, template_mass, float(mass), foot, shank)
-    notes = {"leg_template": template_note, "contacts": len(contacts), "marker_heel_strikes": len(marker_hs)}
+    notes = {
+        "leg_template": template_note,
+        "contacts": len(contacts),
+        "marker_heel_strikes": len(marker_hs),
+        "markers": chosen,
+    }
     return ImportResult(cycle=cycle, leg=leg, notes=notes)
 
 
@@ -513,10 +641,13 @@ def _round(a: np.ndarray) -> np.ndarray:
 
 def _parse_marker_flag(text: str) -> tuple[str, str]:
     role, sep, names = text.partition("=")
-    roles = set(DEFAULT_MARKERS) | {"asis_r", "asis_l", "psis_r", "psis_l"}
-    if not sep or role not in roles or not names.strip():
-        raise GaitDataError(f"--marker {text!r}: expected ROLE=NAME[,NAME] with ROLE in {', '.join(sorted(roles))}")
-    return role, names
+    role = role.strip()
+    if not sep or role not in FLAG_ROLES or not names.strip():
+        raise GaitDataError(
+            f"--marker {text!r}: expected ROLE=NAME[,NAME] with ROLE one of {', '.join(FLAG_ROLES)} "
+            "(e.g. --marker knee=RKNE,RKNM)"
+        )
+    return role, names.strip()
 
 
 def _parse_body_flag(text: str) -> tuple[str, str]:
@@ -618,8 +749,32 @@ def write_result(result: ImportResult, args: argparse.Namespace) -> dict[str, An
     return summary
 
 
+def marker_help() -> str:
+    """The ``--help`` text on marker names: the recognised schemes (right side) and examples."""
+    lines = [
+        "markers: each role's markers are found by name in these schemes (right side shown; L for the left; a",
+        "subject prefix 'Name:' and letter case are ignored); spellings of two markers (averaged: lateral + medial,",
+        "metatarsal heads 1 + 5) are tried before one lateral marker; the import prints the markers it chose:",
+    ]
+    for scheme, roles in MARKER_SCHEMES.items():
+        lines.append(f"  {scheme}:")
+        for role in MARKER_ROLES:
+            spellings = " | ".join(s.replace("{S}", "R").replace(",", "+") for s in roles[role])
+            lines.append(f"    {role:<6} {spellings}")
+    lines += [
+        "other names: --marker ROLE=NAME[,NAME] for each role the schemes miss, e.g. a set with lateral markers only:",
+        "  exo gait import --c3d walk.c3d --name walker --marker knee=RLKN --marker ankle=RLMA --marker toe=RMH2",
+        "  exo gait import --trc walk.trc --mot walk_grf.mot --mass 70 --name walker --marker psis_r=S1 "
+        "--marker psis_l=S1",
+    ]
+    return "\n".join(lines)
+
+
 def add_arguments(p: argparse.ArgumentParser) -> None:
     from exo_env.plant.contact_fit import add_toe_contact_argument
+
+    p.formatter_class = argparse.RawDescriptionHelpFormatter
+    p.epilog = marker_help()
 
     src = p.add_argument_group("input")
     src.add_argument("--c3d", help="marker + force-plate recording (.c3d, read with ezc3d)")
@@ -646,8 +801,9 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
         "--marker",
         action="append",
         metavar="ROLE=NAME[,NAME]",
-        help="marker names of a joint centre (roles knee, ankle, toe, heel, hip, asis_r/l, psis_r/l); "
-        "several names are averaged (default: ISB / Plug-in-Gait / OpenSim spellings)",
+        help=f"the recording's marker(s) of a role, averaged if several; ROLE one of {', '.join(FLAG_ROLES)} "
+        "(knee, ankle, toe, heel, hip: the --side leg; asis_r/l, psis_r/l: the pelvis of the Harrington hip). "
+        "Repeatable; overrides the recognised schemes (below) for that role",
     )
     p.add_argument("--hip-method", choices=["harrington", "markers"], default="harrington")
     p.add_argument("--up", default="auto", help="laboratory vertical axis, e.g. +z (default auto)")
@@ -702,7 +858,7 @@ def run(args: argparse.Namespace) -> int:
         if args.trc and not args.mot:
             raise GaitDataError(f"{args.trc}: --trc needs --mot (the force file)")
         rec = read_c3d(args.c3d) if args.c3d else read_trc_mot(args.trc, args.mot)
-        result = import_recording(rec, args)
+        result = import_recording(rec, args, report=print)
         summary = write_result(result, args)
     except (GaitDataError, ConfigError, ValueError) as exc:
         print(f"error: {exc}", file=sys.stderr)
