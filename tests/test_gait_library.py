@@ -72,13 +72,16 @@ def test_a_subject_in_both_splits_is_refused():
         library.gaits_in_split("validation")
 
 
-# Raw trials of third-party datasets are not committed: the reproduction of the Schreiber &
-# Moissenet cycles runs when EXO_GAIT_RAW_DIR names a folder with the original c3d files
-# (data/schreiber-moissenet-2019/README.md says where to get them).
+# The reproduction of the Schreiber & Moissenet cycles from their raw c3d trials: the trimmed
+# copies shipped in data/schreiber-moissenet-2019/ (its README), or the folder EXO_GAIT_RAW_DIR
+# names (e.g. the originals, data/schreiber-moissenet-2019/README.md says where they are).
 RAW_DIR_ENV = "EXO_GAIT_RAW_DIR"
 # With EXO_GAIT_REFIT=1 as well, the reproduction includes the contact fit (1-3 min a cycle): the
-# contact file and the whole sidecar, its recorded fit errors included, byte for byte.
+# contact file and the whole sidecar, its recorded fit errors included, byte for byte. Without it
+# the sidecar's fit entries (contact_params, contact_fit), which a refit of the library rewrites,
+# are left out of the comparison.
 REFIT_ENV = "EXO_GAIT_REFIT"
+FIT_KEYS = {"contact_params", "contact_fit"}
 
 
 def _sm2019_names() -> list[str]:
@@ -87,18 +90,32 @@ def _sm2019_names() -> list[str]:
     return [c[c.index("--name") + 1] for c in commands("RAW_DIR")]
 
 
+def test_every_shipped_sm2019_cycle_has_its_raw_trial_shipped():
+    from exo_env.gait.build_library import REPRODUCED_RAW, SHIPPED_RAW_DIR, commands
+
+    shipped = sorted(n for n in list_shipped_gaits() if n.startswith("sm2019_"))
+    assert sorted(_sm2019_names()) == shipped  # every shipped cycle has its build command
+    trials = {Path(c[c.index("--c3d") + 1]).name for c in commands(str(SHIPPED_RAW_DIR))}
+    assert trials == {f"{t}.c3d" for t in REPRODUCED_RAW}
+    files = sorted(SHIPPED_RAW_DIR.glob("*.c3d"))
+    assert {p.name for p in files} == trials
+    assert sum(p.stat().st_size for p in files) < 3_000_000  # trimmed: a few MB at most
+    readme = (SHIPPED_RAW_DIR / "README.md").read_text()
+    assert "CC BY 4.0" in readme and "10.1038/s41597-019-0124-4" in readme and "10.6084/m9.figshare.7734767" in readme
+    assert all(p.name in readme for p in files)
+
+
 @pytest.mark.parametrize("name", _sm2019_names())  # every Schreiber & Moissenet cycle, by its build command
 def test_import_reproduces_shipped_cycles_from_their_raw_files(name, tmp_path):
-    pytest.importorskip("ezc3d")
-    from exo_env.gait.build_library import commands
+    pytest.importorskip("ezc3d", reason="reading .c3d needs the c3d extra: pip install 'exo-env[c3d]'")
+    from exo_env.gait.build_library import SHIPPED_RAW_DIR, commands
 
-    raw = os.environ.get(RAW_DIR_ENV)
-    if not raw:
-        pytest.skip(f"{RAW_DIR_ENV} is not set (a folder with the raw Schreiber & Moissenet 2019 c3d trials)")
+    raw = os.environ.get(RAW_DIR_ENV) or str(SHIPPED_RAW_DIR)
     (cmd,) = [c for c in commands(raw) if c[c.index("--name") + 1] == name]
     c3d = Path(cmd[cmd.index("--c3d") + 1])
-    if not c3d.is_file():
+    if not c3d.is_file() and os.environ.get(RAW_DIR_ENV):
         pytest.skip(f"{c3d.name} is not in {RAW_DIR_ENV}={raw}")
+    assert c3d.is_file(), f"{c3d}: the shipped raw trial is missing"
     cmd[cmd.index("--out-dir") + 1] = str(tmp_path)
     refit = os.environ.get(REFIT_ENV, "") not in ("", "0")
     assert exo_main(cmd[1:] + ([] if refit else ["--no-fit"])) == 0
@@ -108,10 +125,15 @@ def test_import_reproduces_shipped_cycles_from_their_raw_files(name, tmp_path):
     if refit:
         for suffix in ("_contact.yaml", ".json"):
             assert (tmp_path / f"{name}{suffix}").read_text() == (GAIT_DIR / f"{name}{suffix}").read_text()
-    fitted = {"contact_params", "contact_fit"}
-    assert {k: v for k, v in new.meta.items() if k not in fitted} == {
-        k: v for k, v in shipped.meta.items() if k not in fitted
+    else:
+        assert not FIT_KEYS & set(new.meta)  # --no-fit writes none of them
+    assert {k: v for k, v in new.meta.items() if k not in FIT_KEYS} == {
+        k: v for k, v in shipped.meta.items() if k not in FIT_KEYS
     }
+    # the sidecar's other fields in the shipped order, as the import writes them
+    written = json.loads((tmp_path / f"{name}.json").read_text())
+    shipped_json = json.loads((GAIT_DIR / f"{name}.json").read_text())
+    assert list(written) == [k for k in shipped_json if k not in FIT_KEYS]
 
 
 @pytest.mark.parametrize("name", list_shipped_gaits())

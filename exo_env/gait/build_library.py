@@ -10,12 +10,13 @@ participant) or the copy in github.com/aaronsfox/zmp-opensim under
 The very slow cycles (condition C1, 0-0.4 m/s: both legs of trial ``2014001_C1_01``) come from the
 one C1 trial published outside the figshare archives: the copy in github.com/AnyBody/ammr
 (``Application/MocapExamples/ADL_Gait_[beta]/C3DFiles/2014001/2014001_C1_01.c3d``, 791 504 bytes,
-with the dataset's CC BY 4.0 licence file beside it). The raw trials are not part of the
-repository (``data/schreiber-moissenet-2019/README.md``); the reproduction test of
-``tests/test_gait_library.py`` reads them from the folder named by ``EXO_GAIT_RAW_DIR``.
-``--trim-to`` writes trimmed copies of ``REPRODUCED_RAW`` (the trials of the cycles that test
-reproduces, all of them: only the markers the importer reads and the force-plate channels);
-``--skip-existing`` rebuilds only the cycles whose CSV is missing.
+with the dataset's CC BY 4.0 licence file beside it). Trimmed copies of all these trials are
+shipped in :data:`SHIPPED_RAW_DIR` (``data/schreiber-moissenet-2019/``, its README gives source,
+licence and changes; a valid RAW_DIR): the reproduction test of ``tests/test_gait_library.py``
+re-imports every cycle from them, or from the folder named by ``EXO_GAIT_RAW_DIR``.
+``--trim-to`` writes such trimmed copies of ``REPRODUCED_RAW`` (the trials of the cycles that test
+reproduces, all of them: only the markers the importer reads and the force-plate channels, every
+frame); ``--skip-existing`` rebuilds only the cycles whose CSV is missing.
 
 Subjects, sex and mass are the dataset's (the c3d SUBJECT group and its anthropometrics table);
 the split is by subject: two subjects (a man and a woman) are held out for testing.
@@ -26,6 +27,11 @@ from __future__ import annotations
 import argparse
 import shlex
 from pathlib import Path
+
+from exo_env.paths import DATA_DIR
+
+# The shipped trimmed copies of the raw trials (REPRODUCED_RAW, written by --trim-to)
+SHIPPED_RAW_DIR = DATA_DIR / "schreiber-moissenet-2019"
 
 # participant, sex, height m, trials (self-selected C4, fast C5), split
 SUBJECTS = (
@@ -122,8 +128,9 @@ def commands(raw_dir: str) -> list[list[str]]:
 IMPORT_MARKERS = ("L_IAS", "L_IPS", "R_IPS", "R_IAS", "R_FLE", "R_FME", "R_FAL", "R_TAM", "R_FCC", "R_FM1", "R_FM5")
 # ... and of the left leg, for the left-leg cycle of the very slow trial.
 IMPORT_MARKERS_BOTH = IMPORT_MARKERS + ("L_FLE", "L_FME", "L_FAL", "L_TAM", "L_FCC", "L_FM1", "L_FM5")
-# The raw trials of the cycles the reproduction test re-imports (tests/test_gait_library.py, with
-# EXO_GAIT_RAW_DIR: every cycle built here), and the markers a trimmed copy (--trim-to) keeps.
+# The raw trials of the cycles the reproduction test re-imports (tests/test_gait_library.py, from
+# SHIPPED_RAW_DIR or EXO_GAIT_RAW_DIR: every cycle built here), and the markers a trimmed copy
+# (--trim-to, as shipped) keeps.
 REPRODUCED_RAW = {
     **{f"{subject}_{trial}": IMPORT_MARKERS for subject, _, _, trials, _ in SUBJECTS for trial in trials},
     **{f"{subject}_{trial}": IMPORT_MARKERS_BOTH for subject, trial, _ in SLOW_TRIALS},
