@@ -134,9 +134,9 @@ def _int_param(c3d, group: str, name: str, values) -> None:
 Scheme = Callable[[dict[str, np.ndarray]], dict[str, np.ndarray]]
 
 
-def write_c3d(path: Path, drop: str | None = None, scheme: Scheme | None = None) -> Path:
+def write_c3d(path: Path, drop: str | None = None, scheme: Scheme | None = None, plates: bool = True) -> Path:
     """The synthetic walk as a c3d; ``scheme`` turns its (ISB) markers into those of another
-    naming scheme."""
+    naming scheme; ``plates=False`` leaves the force plate out."""
     t = np.arange(N_FRAMES) / RATE_HZ
     m = markers_3d(t) if scheme is None else scheme(markers_3d(t))
     if drop:
@@ -163,12 +163,14 @@ def write_c3d(path: Path, drop: str | None = None, scheme: Scheme | None = None)
     c3d["parameters"]["ANALOG"]["RATE"]["value"] = [ANALOG_HZ]
     c3d["parameters"]["ANALOG"]["LABELS"]["value"] = ("Fx1", "Fy1", "Fz1", "Mx1", "My1", "Mz1")
     c3d["data"]["analogs"] = analog
-    _int_param(c3d, "FORCE_PLATFORM", "USED", [1])
+    _int_param(c3d, "FORCE_PLATFORM", "USED", [1 if plates else 0])
     _int_param(c3d, "FORCE_PLATFORM", "TYPE", [2])
     _int_param(c3d, "FORCE_PLATFORM", "ZERO", [1, 0])
     c3d.add_parameter("FORCE_PLATFORM", "CORNERS", corners.T.reshape(3, 4, 1))
     c3d.add_parameter("FORCE_PLATFORM", "ORIGIN", np.zeros((3, 1)))
     _int_param(c3d, "FORCE_PLATFORM", "CHANNEL", np.arange(1, 7).reshape(6, 1))
+    if not plates:
+        del c3d["parameters"]["FORCE_PLATFORM"]
     c3d.add_parameter("SUBJECT", "LABELS", ["weight"])
     c3d.add_parameter("SUBJECT", "VALUES", np.array([MASS_KG]))
     c3d.write(str(path))
@@ -507,3 +509,16 @@ def test_import_with_a_model_whose_knee_uses_every_supported_function(tmp_path, 
     assert exo_main(base + ["--name", "bad", "--out-dir", str(tmp_path / "c"), "--osim", str(model)]) == 2
     err = capsys.readouterr().err
     assert "knees.osim" in err and "joint 'knee_r'/rotation3" in err and "<GCVSpline>" in err
+
+
+def test_c3d_errors_name_the_file_and_what_was_expected(tmp_path, capsys):
+    out = ["--name", "x", "--out-dir", str(tmp_path), "--no-fit"]
+    c3d = write_c3d(tmp_path / "noplates.c3d", plates=False)
+    assert exo_main(["gait", "import", "--c3d", str(c3d), *out]) == 2
+    err = capsys.readouterr().err
+    assert "noplates.c3d" in err and "no force plates" in err and "FORCE_PLATFORM" in err
+    text = tmp_path / "notes.c3d"
+    text.write_text("PathFileType\t4\n")  # a text file named .c3d
+    assert exo_main(["gait", "import", "--c3d", str(text), *out]) == 2
+    err = capsys.readouterr().err
+    assert "notes.c3d" in err and "not a readable c3d file" in err

@@ -314,6 +314,51 @@ def test_mot_malformed(tmp_path, text, words):
     expect(info, path, *words)
 
 
+@pytest.mark.parametrize(
+    "sep, line_end",
+    [("\t", "\n"), (",", "\n"), ("   ", "\n"), ("\t\t", "\r\n"), ("\t", "\r")],
+    ids=["tabs", "commas", "spaces", "double-tabs-crlf", "cr"],
+)
+def test_mot_layouts_read_to_the_same_table(tmp_path, sep, line_end):
+    rows = [sep.join(r.split("\t")) for r in ["0.00\t-10.0\t0.5", "0.01\t-12.0\t0.51", "0.02\t-14.0\t0.52"]]
+    text = mot_text(rows=rows, columns=sep.join(["time", "knee_angle_r", "pelvis_tx"]))
+    path = tmp_path / "ik.mot"
+    path.write_bytes(text.replace("\n", line_end).encode())
+    table = read_mot(path)
+    np.testing.assert_allclose(table.column("knee_angle_r"), [-10, -12, -14])
+    np.testing.assert_allclose(table.column("pelvis_tx"), [0.5, 0.51, 0.52])
+    np.testing.assert_allclose(table.time, [0, 0.01, 0.02])
+
+
+@pytest.mark.parametrize(
+    "text, words",
+    [
+        (mot_text(rows=["0.0\t1\t2", "0.01\tabc\t2"]), ("line 9", "column 'knee_angle_r'", "'abc'", "number")),
+        (mot_text(rows=["0.0\t1\t2", "0.01\t2"]), ("line 9", "2 values", "expected 3", "line 7")),
+        (mot_text(rows=["0.0\t1\tinf"]), ("line 8", "column 'pelvis_tx'", "nan/inf")),
+        (mot_text(header="", rows=["0.0\t1\t2", "0.02\t1\t2", "0.01\t1\t2"]), ("line 8", "0.01 s is not after")),
+        (mot_text(columns="frame\tx\ty"), ("line 7", "first column must be 'time'", "'frame'")),
+        (mot_text(columns="time\tx\tx"), ("line 7", "duplicated column names x")),
+    ],
+    ids=["non-numeric", "row-length", "inf", "time-order", "no-time", "duplicated"],
+)
+def test_mot_errors_name_the_line_column_and_what_was_expected(tmp_path, text, words):
+    path = write(tmp_path, "bad.mot", text)
+    with pytest.raises(GaitDataError) as info:
+        read_mot(path)
+    expect(info, path, *words)
+
+
+def test_mot_without_force_columns_lists_its_columns(tmp_path):
+    from exo_env.gait.recording import read_trc_mot
+
+    trc = write(tmp_path, "m.trc", layout())
+    mot = write(tmp_path, "ik.mot", mot_text())
+    with pytest.raises(GaitDataError) as info:
+        read_trc_mot(trc, mot)
+    expect(info, mot, "no force columns", "ground_force_vx", "knee_angle_r, pelvis_tx")
+
+
 def test_mot_missing_column_names_file(tmp_path):
     path = write(tmp_path, "ik.mot", mot_text())
     with pytest.raises(GaitDataError) as info:
@@ -401,6 +446,7 @@ def test_osim_tiny_model(tmp_path):
         (OSIM.format(mass=-1, function=SPLINE), ("negative mass",)),
         (OSIM.format(mass=1, function="<PiecewiseLinearFunction/>"), ("unsupported",)),
         (OSIM.format(mass=1, function="<SimmSpline><x>0 1 2</x><y>0 1</y></SimmSpline>"), ("3 numbers",)),
+        (OSIM.format(mass="", function=SPLINE), ("missing <body 'shank'/mass>", "expected 1 number")),
         (
             OSIM.format(mass=1, function=SPLINE)
             .replace("<JointSet", "<JointSetX")
@@ -408,7 +454,7 @@ def test_osim_tiny_model(tmp_path):
             ("opensim 3",),
         ),
     ],
-    ids=["xml", "no-model", "mass-text", "mass-negative", "function", "knots", "no-jointset"],
+    ids=["xml", "no-model", "mass-text", "mass-negative", "function", "knots", "mass-empty", "no-jointset"],
 )
 def test_osim_malformed(tmp_path, text, words):
     path = write(tmp_path, "bad.osim", text)

@@ -310,6 +310,12 @@ def _read_csv_columns(path: Path) -> dict[str, np.ndarray]:
     if not rows:
         raise GaitDataError(f"{path}: empty file (expected a header line and data rows)")
     header = [c.strip() for c in rows[0]]
+    if len(header) == 1 and any(sep in header[0] for sep in (";", "\t")):
+        sep = "';'" if ";" in header[0] else "tabs"
+        raise GaitDataError(
+            f"{path}: line 1 separates its fields with {sep}; a gait CSV separates them with commas "
+            f"(header: {','.join(COLUMNS)})"
+        )
     duplicated = sorted({c for c in header if header.count(c) > 1})
     missing = [c for c in COLUMNS if c not in header]
     extra = [c for c in header if c not in COLUMNS]
@@ -326,7 +332,10 @@ def _read_csv_columns(path: Path) -> dict[str, np.ndarray]:
     for i, row in enumerate(rows[1:]):
         line = i + 2
         if len(row) != len(header):
-            raise GaitDataError(f"{path}: line {line} has {len(row)} fields, the header has {len(header)}")
+            raise GaitDataError(
+                f"{path}: line {line} has {len(row)} fields, the header has {len(header)} (expected one "
+                "comma-separated value per column)"
+            )
         for j, cell in enumerate(row):
             try:
                 value = float(cell)

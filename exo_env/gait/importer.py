@@ -409,6 +409,12 @@ def import_recording(
     elif getattr(args, "osim_body", None):
         raise GaitDataError("--osim-body needs --osim (the model whose bodies the markers follow)")
     given = dict(_parse_marker_flag(m) for m in (args.marker or []))
+    if not rec.plates:
+        where = "FORCE_PLATFORM group" if rec.path.suffix.lower() == ".c3d" else "force file"
+        raise GaitDataError(
+            f"{rec.path}: no force plates in the {where}: the import needs the ground reaction force of at least "
+            "one stance of the leg on a plate"
+        )
     mass = args.mass if args.mass is not None else rec.mass_kg
     if mass is None:
         raise GaitDataError(f"{rec.path}: the file states no subject mass (c3d SUBJECT:weight); pass --mass KG")

@@ -60,20 +60,6 @@ class TableData:
         return self.columns[name]
 
 
-def _parse_floats(path: Path, line_no: int, cells: list[str], allow_blank: bool) -> list[float]:
-    out = []
-    for cell in cells:
-        cell = cell.strip()
-        if not cell and allow_blank:
-            out.append(math.nan)
-            continue
-        try:
-            out.append(float(cell))
-        except ValueError:
-            raise GaitDataError(f"{path}: line {line_no}: non-numeric value {cell!r}") from None
-    return out
-
-
 _LENGTH_TO_M = {
     "mm": 1e-3,
     "millimeters": 1e-3,
@@ -311,17 +297,36 @@ def _trc_column_label(cells: list[str], names: list[str], lead: int, j: int) -> 
     return f"{j + 1} (marker '{names[k]}' {'XYZ'[axis]})"
 
 
+def _table_cells(line: str, width: int | None = None) -> list[str]:
+    """The cells of a .mot/.sto line: tab separated (OpenSim; a label may hold spaces), else
+    comma separated, else separated by spaces. A row of ``width`` columns written with runs of
+    tabs or spaces is split on the runs."""
+    if "\t" in line:
+        cells = _tab_cells(line)
+    elif "," in line:
+        cells = [c.strip() for c in line.split(",")]
+    else:
+        cells = line.split()
+    if width is not None and len(cells) != width and len(line.split()) == width:
+        cells = line.split()
+    return cells
+
+
 def read_mot(path: str | Path) -> TableData:
     """Read an OpenSim .mot or .sto table: header lines up to ``endheader``, then a line of
-    column names (the first is ``time``), then numeric rows (tab or space separated)."""
+    column names (the first is ``time``), then numeric rows (tab, comma or space separated).
+    Every error names the file, the line (and column) and what was expected."""
     path = Path(path)
     if not path.is_file():
         raise GaitDataError(f"{path}: table file not found")
-    lines = path.read_text().splitlines()
+    lines = _read_lines(path)
     try:
         end = next(i for i, line in enumerate(lines) if line.strip().lower() == "endheader")
     except StopIteration:
-        raise GaitDataError(f"{path}: no 'endheader' line (not an OpenSim .mot/.sto)") from None
+        raise GaitDataError(
+            f"{path}: no 'endheader' line (not an OpenSim .mot/.sto: its header ends with a line 'endheader', "
+            "then a line of column names starting with 'time')"
+        ) from None
     header: dict[str, str] = {}
     for line in lines[:end]:
         if "=" in line:
@@ -329,23 +334,42 @@ def read_mot(path: str | Path) -> TableData:
             header[key.strip()] = value.strip()
     body = [(i + 1, line) for i, line in enumerate(lines[end + 1 :], start=end + 1) if line.strip()]
     if not body:
-        raise GaitDataError(f"{path}: no column names after 'endheader'")
-    names = body[0][1].split()
+        raise GaitDataError(f"{path}: no column names after 'endheader' (line {end + 1})")
+    names_line, names_text = body[0]
+    names = _table_cells(names_text)
+    if "" in names:  # runs of tabs between the labels
+        names = names_text.split()
     if not names or names[0].lower() != "time":
-        raise GaitDataError(f"{path}: the first column must be 'time', got {names[:1]}")
-    if len(set(names)) != len(names):
-        raise GaitDataError(f"{path}: duplicated column names")
+        raise GaitDataError(
+            f"{path}: line {names_line}: the first column must be 'time', got {names[0] if names else ''!r}"
+        )
+    duplicated = sorted({n for n in names if names.count(n) > 1})
+    if duplicated:
+        raise GaitDataError(f"{path}: line {names_line}: duplicated column names {', '.join(duplicated)}")
     rows = []
     for line_no, line in body[1:]:
-        cells = line.split()
+        cells = _table_cells(line, len(names))
         if len(cells) != len(names):
-            raise GaitDataError(f"{path}: line {line_no} has {len(cells)} values, expected {len(names)}")
-        row = _parse_floats(path, line_no, cells, allow_blank=False)
-        if not all(math.isfinite(v) for v in row):
-            raise GaitDataError(f"{path}: line {line_no}: NaN/inf value")
+            raise GaitDataError(
+                f"{path}: line {line_no} has {len(cells)} values, expected {len(names)} (one per column named on "
+                f"line {names_line})"
+            )
+        row = []
+        for name, cell in zip(names, cells):
+            try:
+                value = float(cell)
+            except ValueError:
+                raise GaitDataError(
+                    f"{path}: line {line_no}, column '{name}': non-numeric value {cell!r} (expected a number)"
+                ) from None
+            if not math.isfinite(value):
+                raise GaitDataError(
+                    f"{path}: line {line_no}, column '{name}': NaN/inf value (expected a finite number)"
+                )
+            row.append(value)
         rows.append(row)
     if not rows:
-        raise GaitDataError(f"{path}: no data rows")
+        raise GaitDataError(f"{path}: no data rows after the column names of line {names_line}")
     data = np.array(rows)
     for key, actual in (("nRows", data.shape[0]), ("nColumns", data.shape[1])):
         if key in header:
@@ -356,8 +380,13 @@ def read_mot(path: str | Path) -> TableData:
             if stated != actual:
                 raise GaitDataError(f"{path}: header says {key}={stated}, file has {actual}")
     time = data[:, 0]
-    if np.any(np.diff(time) <= 0):
-        raise GaitDataError(f"{path}: time column is not increasing")
+    step = np.diff(time)
+    if np.any(step <= 0):
+        k = int(np.argmax(step <= 0))
+        raise GaitDataError(
+            f"{path}: line {body[k + 2][0]}: time {time[k + 1]:g} s is not after the previous row's {time[k]:g} s "
+            "(the time column is not increasing)"
+        )
     in_degrees = header.get("inDegrees", "no").lower() in ("yes", "true", "1")
     columns = {name: data[:, j] for j, name in enumerate(names) if j > 0}
     return TableData(path=path, time=time, columns=columns, in_degrees=in_degrees, header=header)
@@ -560,7 +589,8 @@ class OsimModel:
 
 def _floats(path: Path, element: ET.Element | None, what: str, count: int | None) -> np.ndarray:
     if element is None or element.text is None:
-        raise GaitDataError(f"{path}: missing <{what}>")
+        expected = "numbers" if count is None else f"{count} number{'s' if count > 1 else ''}"
+        raise GaitDataError(f"{path}: missing <{what}> (expected {expected})")
     try:
         values = np.array([float(v) for v in element.text.split()])
     except ValueError:

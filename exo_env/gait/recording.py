@@ -190,7 +190,10 @@ def read_trc_mot(trc: str | Path, mot: str | Path) -> Recording:
             raise GaitDataError(f"{table.path}: column 'time' is not uniformly sampled")
         plates.append(Plate(name=prefix.rstrip("_") or "force", force=force, cop=cop, rate_hz=rate, t0_s=table.time[0]))
     if not plates:
-        raise GaitDataError(f"{table.path}: no force columns (<prefix>vx, vy, vz, px, py, pz)")
+        raise GaitDataError(
+            f"{table.path}: no force columns: expected <prefix>vx, vy, vz, px, py, pz for each force (e.g. "
+            f"ground_force_vx ... ground_force_pz); the columns are {', '.join(table.columns) or 'none'}"
+        )
     n = len(markers.time)
     time = markers.time[0] + np.arange(n) / markers.rate_hz  # the Time column is often rounded
     return Recording(path=Path(trc), time=time, rate_hz=markers.rate_hz, markers=markers.markers, plates=plates)
