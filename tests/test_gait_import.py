@@ -20,7 +20,7 @@ import pytest
 from exo_env.gait import load_gait
 from exo_harness.cli import main as exo_main
 
-ezc3d = pytest.importorskip("ezc3d")
+C3D_EXTRA = "reading and writing .c3d needs the c3d extra: pip install 'exo-env[c3d]'"
 
 PERIOD_S = 1.0
 SPEED_M_S = 1.0
@@ -141,6 +141,7 @@ def write_c3d(path: Path, drop: str | None = None, scheme: Scheme | None = None,
     m = markers_3d(t) if scheme is None else scheme(markers_3d(t))
     if drop:
         m.pop(drop)
+    ezc3d = pytest.importorskip("ezc3d", reason=C3D_EXTRA)  # the .trc + .mot tests run without it
     c3d = ezc3d.c3d()
     c3d["parameters"]["POINT"]["RATE"]["value"] = [RATE_HZ]
     c3d["parameters"]["POINT"]["LABELS"]["value"] = tuple(m)
