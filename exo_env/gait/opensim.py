@@ -8,7 +8,8 @@ malformed input.
 Only the parts of the .osim format needed for sagittal forward kinematics and segment inertia
 are read (OpenSim 4 format): bodies (mass, mass centre, inertia), joints with their parent/child
 offset frames, CustomJoint transform axes with their functions (LinearFunction, Constant,
-SimmSpline, MultiplierFunction), and the MarkerSet.
+PolynomialFunction, SimmSpline, NaturalCubicSpline and MultiplierFunction of any of these: those
+of the Gait2354, Gait2392, Rajagopal 2016 and Lai-Arnold knees), and the MarkerSet.
 """
 
 from __future__ import annotations
@@ -21,8 +22,6 @@ from pathlib import Path
 import numpy as np
 
 from exo_env.gait.cycle import GaitDataError
-
-_LENGTH_TO_M = {"mm": 1e-3, "cm": 1e-2, "m": 1.0, "meters": 1.0, "millimeters": 1e-3}
 
 
 # ============================================================================ tables
@@ -61,93 +60,273 @@ class TableData:
         return self.columns[name]
 
 
-def _parse_floats(path: Path, line_no: int, cells: list[str], allow_blank: bool) -> list[float]:
-    out = []
-    for cell in cells:
-        cell = cell.strip()
-        if not cell and allow_blank:
-            out.append(math.nan)
-            continue
-        try:
-            out.append(float(cell))
-        except ValueError:
-            raise GaitDataError(f"{path}: line {line_no}: non-numeric value {cell!r}") from None
-    return out
+_LENGTH_TO_M = {
+    "mm": 1e-3,
+    "millimeters": 1e-3,
+    "millimetres": 1e-3,
+    "cm": 1e-2,
+    "centimeters": 1e-2,
+    "centimetres": 1e-2,
+    "m": 1.0,
+    "meters": 1.0,
+    "metres": 1.0,
+}
+TRC_REQUIRED_KEYS = ("DataRate", "NumMarkers", "Units")
+
+
+def _read_lines(path: Path) -> list[str]:
+    """The lines of a text file (UTF-8 with or without a byte-order mark, else Latin-1, which
+    every byte decodes: marker names of Windows exports), line ends LF, CRLF or CR."""
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise GaitDataError(f"{path}: cannot read the file ({exc.strerror or exc})") from None
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError:
+        text = data.decode("latin-1")
+    return text.splitlines()
+
+
+def _tab_cells(line: str) -> list[str]:
+    """The tab-separated cells of ``line``, stripped, without the empty cells at its end (some
+    writers end every line with a tab, others pad the header rows with tabs)."""
+    cells = [c.strip() for c in line.split("\t")]
+    while cells and not cells[-1]:
+        cells.pop()
+    return cells
+
+
+def _trc_header(path: Path, key_line: str, value_line: str) -> tuple[dict[str, str], str]:
+    """The header of a .trc (line 2: keys, line 3: their values) as {key: value}, and a note for
+    the error messages when the two rows have different counts ('' otherwise).
+
+    Keys and values never contain white space, so both rows are split on runs of white space
+    (several tabs, spaces) and matched by position. Only if the counts then differ are they
+    matched by tab column: an empty value cell in the middle, or the last values left out."""
+    keys, values = key_line.split(), value_line.split()
+    if len(keys) == len(values):
+        return dict(zip(keys, values)), ""
+    note = f" (line 3 has {len(values)} values for the {len(keys)} keys of line 2: {', '.join(keys)})"
+    key_cells, value_cells = _tab_cells(key_line), _tab_cells(value_line)
+    aligned = len(value_cells) == len(key_cells) or (all(key_cells) and len(value_cells) < len(key_cells))
+    if aligned and sum(bool(k) for k in key_cells) == len(keys):
+        value_cells += [""] * (len(key_cells) - len(value_cells))
+        return {k: v for k, v in zip(key_cells, value_cells) if k}, note
+    raise GaitDataError(f"{path}: header{note.replace(' (', ': ', 1).rstrip(')')}; expected one value under each key")
+
+
+def _trc_header_value(path: Path, header: dict[str, str], key: str, note: str) -> str:
+    """The value of ``key`` (case-insensitive) in a .trc header (``note``: see :func:`_trc_header`)."""
+    lowered = {k.lower(): v for k, v in header.items()}
+    value = lowered.get(key.lower(), "")
+    if not value:
+        what = "no value" if key.lower() in lowered else "no key"
+        raise GaitDataError(
+            f"{path}: header line 2/3 has {what} '{key}' (keys: {', '.join(header) or 'none'}); "
+            f"a .trc header needs {', '.join(TRC_REQUIRED_KEYS)}{note}"
+        )
+    return value
+
+
+def _is_frame_label(cell: str) -> bool:
+    return cell.lower().replace(" ", "").startswith("frame")
+
+
+def _is_time_label(cell: str) -> bool:
+    return cell.lower().startswith("time")
 
 
 def read_trc(path: str | Path, allow_gaps: bool = False) -> MarkerData:
-    """Read a .trc marker file (tab separated, OpenSim/Motion Analysis layout).
+    """Read a .trc marker file (Motion Analysis "track row column" layout, as OpenSim writes it
+    and as Vicon, Motive and others export it).
 
-    Coordinates are converted to metres using the header's ``Units``. Blank cells (marker
-    gaps) raise :class:`GaitDataError` unless ``allow_gaps``, in which case they become NaN.
+    Layout: line 1 ``PathFileType ...``; line 2 header keys and line 3 their values
+    (``DataRate``, ``NumMarkers`` and ``Units`` are needed; any white space between cells);
+    line 4 ``Frame#``, ``Time`` and the marker names, each over its X, Y, Z columns; line 5 the
+    coordinate labels ``X1 Y1 Z1 X2 ...``; then one row per frame (blank lines ignored).
+    Coordinates are converted to metres with ``Units`` (mm, cm or m). Empty cells are gaps: they
+    raise :class:`GaitDataError` unless ``allow_gaps``, in which case the marker is NaN in that
+    row. Every error names the file, the line and what was expected.
     """
     path = Path(path)
     if not path.is_file():
         raise GaitDataError(f"{path}: marker file not found")
-    lines = path.read_text().splitlines()
-    if len(lines) < 6 or not lines[0].startswith("PathFileType"):
-        raise GaitDataError(f"{path}: not a .trc file (expected 'PathFileType' on line 1)")
-    keys = lines[1].split("\t")
-    values = lines[2].split("\t")
-    header = {k.strip(): v.strip() for k, v in zip(keys, values)}
-    for key in ("DataRate", "NumMarkers", "Units"):
-        if key not in header:
-            raise GaitDataError(f"{path}: header line 2 lacks '{key}'")
-    units = header["Units"].lower()
-    if units not in _LENGTH_TO_M:
-        raise GaitDataError(f"{path}: unknown length unit {header['Units']!r} (mm, cm or m)")
+    lines = _read_lines(path)
+    first = lines[0].split()[:1] if lines else []
+    if first != ["PathFileType"]:
+        got = lines[0][:40] if lines else "an empty file"
+        raise GaitDataError(f"{path}: not a .trc file: expected 'PathFileType' on line 1, got {got!r}")
+    if len(lines) < 5:
+        raise GaitDataError(f"{path}: the .trc header needs 5 lines (PathFileType, keys, values, names, X1 Y1 Z1 ...)")
+    header, note = _trc_header(path, lines[1], lines[2])
+    rate_text, count_text, units_text = (_trc_header_value(path, header, k, note) for k in TRC_REQUIRED_KEYS)
     try:
-        rate = float(header["DataRate"])
-        n_markers = int(header["NumMarkers"])
+        rate = float(rate_text)
     except ValueError:
-        raise GaitDataError(f"{path}: DataRate/NumMarkers in the header are not numbers") from None
-    names_row = lines[3].split("\t")
-    if len(names_row) < 2 or names_row[0].strip() != "Frame#" or names_row[1].strip() != "Time":
-        raise GaitDataError(f"{path}: line 4 must start with 'Frame#' and 'Time' columns")
-    names = [c.strip() for c in names_row[2:] if c.strip()]
-    if len(names) != n_markers:
-        raise GaitDataError(f"{path}: header says {n_markers} markers, line 4 names {len(names)}")
-    if len(set(names)) != len(names):
-        raise GaitDataError(f"{path}: duplicated marker names on line 4")
+        rate = math.nan
+    if not (math.isfinite(rate) and rate > 0):
+        raise GaitDataError(
+            f"{path}: line 3: DataRate {rate_text!r} is not a sampling rate (expected a number > 0, Hz){note}"
+        )
+    try:
+        count = float(count_text)
+    except ValueError:
+        count = math.nan
+    n_markers = int(count) if math.isfinite(count) and count.is_integer() else 0
+    if n_markers < 1:
+        raise GaitDataError(
+            f"{path}: line 3: NumMarkers {count_text!r} is not a marker count (expected an integer >= 1){note}"
+        )
+    units = units_text.lower()
+    if units not in _LENGTH_TO_M:
+        raise GaitDataError(
+            f"{path}: line 3: Units {units_text!r} (the value under 'Units' on line 2) is not a length unit; "
+            f"expected mm, cm or m{note}"
+        )
+
+    # leading columns (Frame#, Time, ...): those before X1 on line 5
+    labels = [c.strip() for c in lines[4].split("\t")]
+    lead = next((i for i, c in enumerate(labels) if c.upper() in ("X1", "X01")), None)
+    name_cells = [c.strip() for c in lines[3].split("\t")]
+    if len(name_cells) < 2:
+        name_cells = lines[3].split()
+    if lead is None:
+        lead = 2
+    if not name_cells or not _is_frame_label(name_cells[0]):
+        got = name_cells[0] if name_cells else ""
+        raise GaitDataError(f"{path}: line 4 must start with the frame column 'Frame#', got {got!r}")
+    time_col = next((i for i, c in enumerate(name_cells[:lead]) if _is_time_label(c)), None)
+    names = _trc_marker_names(path, name_cells, lead, n_markers)
+
+    width = lead + 3 * n_markers
     rows = []
+    numbers = []
     for line_no, line in enumerate(lines[5:], start=6):
         if not line.strip():
             continue
-        cells = line.rstrip("\n").split("\t")
-        cells = cells[: 2 + 3 * n_markers]
-        if len(cells) < 2 + 3 * n_markers:
-            # trailing gap cells may be stripped by some writers
-            cells += [""] * (2 + 3 * n_markers - len(cells))
-        row = _parse_floats(path, line_no, cells, allow_blank=True)
-        if math.isnan(row[1]):
-            raise GaitDataError(f"{path}: line {line_no}: missing Time value")
-        if not allow_gaps and any(math.isnan(v) for v in row[2:]):
+        cells = _tab_cells(line)
+        if len(cells) != width and len(line.split()) == width:
+            cells = line.split()  # several tabs, or spaces, between the values (then there are no gaps)
+        if len(cells) > width:
             raise GaitDataError(
-                f"{path}: line {line_no}: blank marker coordinate (gap); fill gaps first or pass allow_gaps=True"
+                f"{path}: line {line_no} has {len(cells)} values, expected at most {width} "
+                f"({lead} leading columns and X, Y, Z of the {n_markers} markers of line 4)"
             )
+        cells += [""] * (width - len(cells))  # trailing gaps: some writers leave them out
+        row = []
+        for j, cell in enumerate(cells):
+            if not cell:
+                row.append(math.nan)
+                continue
+            try:
+                row.append(float(cell))
+            except ValueError:
+                raise GaitDataError(
+                    f"{path}: line {line_no}, column {_trc_column_label(name_cells, names, lead, j)}: "
+                    f"non-numeric value {cell!r} (expected a number, or an empty cell for a gap)"
+                ) from None
         rows.append(row)
+        numbers.append(line_no)
     if not rows:
-        raise GaitDataError(f"{path}: no data rows")
+        raise GaitDataError(f"{path}: no data rows after the 5 header lines")
     data = np.array(rows)
+    if time_col is not None:
+        time = data[:, time_col]
+        missing = np.flatnonzero(~np.isfinite(time))
+        if missing.size:
+            raise GaitDataError(f"{path}: line {numbers[missing[0]]}: missing Time value")
+    else:  # no Time column: frame numbers at the stated rate
+        frames = data[:, 0]
+        if not np.all(np.isfinite(frames)):
+            raise GaitDataError(f"{path}: line {numbers[int(np.argmax(~np.isfinite(frames)))]}: missing frame number")
+        time = (frames - frames[0]) / rate
+    step = np.diff(time)
+    if np.any(step <= 0):
+        k = int(np.argmax(step <= 0))
+        raise GaitDataError(
+            f"{path}: line {numbers[k + 1]}: Time {time[k + 1]:g} s is not after the previous row's {time[k]:g} s "
+            "(the Time column is not increasing)"
+        )
+    coords = data[:, lead:]
+    for k, name in enumerate(names):
+        block = coords[:, 3 * k : 3 * k + 3]
+        partial = np.isnan(block).any(axis=1)
+        if partial.any():
+            if not allow_gaps:
+                i = int(np.argmax(partial))
+                raise GaitDataError(
+                    f"{path}: line {numbers[i]}: marker '{name}' has a blank coordinate (a gap); "
+                    "fill gaps first or pass allow_gaps=True"
+                )
+            block[partial] = np.nan  # a marker half blank is missing in that row
     scale = _LENGTH_TO_M[units]
-    markers = {name: data[:, 2 + 3 * k : 5 + 3 * k] * scale for k, name in enumerate(names)}
-    time = data[:, 1]
-    if np.any(np.diff(time) <= 0):
-        raise GaitDataError(f"{path}: Time column is not increasing")
+    markers = {name: coords[:, 3 * k : 3 * k + 3] * scale for k, name in enumerate(names)}
     return MarkerData(path=path, time=time, rate_hz=rate, markers=markers, units=units)
+
+
+def _trc_marker_names(path: Path, cells: list[str], lead: int, n_markers: int) -> list[str]:
+    """Marker names of line 4 of a .trc: each above its X column (lead + 3 k), the two cells after
+    it empty. A file that separates the names otherwise (one tab, spaces) gives them in order."""
+    body = cells[lead:]
+    while body and not body[-1]:
+        body.pop()
+    named = [i for i, c in enumerate(body) if c]
+    if named and all(i % 3 == 0 for i in named) and named[-1] == 3 * (n_markers - 1):
+        names = [body[3 * k] if 3 * k < len(body) else "" for k in range(n_markers)]
+        names = [n or f"unnamed marker {k + 1}" for k, n in enumerate(names)]
+    else:
+        names = [c for c in body if c]
+    if len(names) != n_markers:
+        raise GaitDataError(
+            f"{path}: the header says {n_markers} markers (NumMarkers, line 3), line 4 names {len(names)}"
+        )
+    seen = set()
+    for name in names:
+        if name in seen:
+            raise GaitDataError(f"{path}: line 4: marker name '{name}' appears twice (duplicated marker names)")
+        seen.add(name)
+    return names
+
+
+def _trc_column_label(cells: list[str], names: list[str], lead: int, j: int) -> str:
+    """Human name of data column ``j`` of a .trc ('Time', "marker 'A' Y")."""
+    if j < lead:
+        return repr(cells[j]) if j < len(cells) and cells[j] else str(j + 1)
+    k, axis = divmod(j - lead, 3)
+    return f"{j + 1} (marker '{names[k]}' {'XYZ'[axis]})"
+
+
+def _table_cells(line: str, width: int | None = None) -> list[str]:
+    """The cells of a .mot/.sto line: tab separated (OpenSim; a label may hold spaces), else
+    comma separated, else separated by spaces. A row of ``width`` columns written with runs of
+    tabs or spaces is split on the runs."""
+    if "\t" in line:
+        cells = _tab_cells(line)
+    elif "," in line:
+        cells = [c.strip() for c in line.split(",")]
+    else:
+        cells = line.split()
+    if width is not None and len(cells) != width and len(line.split()) == width:
+        cells = line.split()
+    return cells
 
 
 def read_mot(path: str | Path) -> TableData:
     """Read an OpenSim .mot or .sto table: header lines up to ``endheader``, then a line of
-    column names (the first is ``time``), then numeric rows (tab or space separated)."""
+    column names (the first is ``time``), then numeric rows (tab, comma or space separated).
+    Every error names the file, the line (and column) and what was expected."""
     path = Path(path)
     if not path.is_file():
         raise GaitDataError(f"{path}: table file not found")
-    lines = path.read_text().splitlines()
+    lines = _read_lines(path)
     try:
         end = next(i for i, line in enumerate(lines) if line.strip().lower() == "endheader")
     except StopIteration:
-        raise GaitDataError(f"{path}: no 'endheader' line (not an OpenSim .mot/.sto)") from None
+        raise GaitDataError(
+            f"{path}: no 'endheader' line (not an OpenSim .mot/.sto: its header ends with a line 'endheader', "
+            "then a line of column names starting with 'time')"
+        ) from None
     header: dict[str, str] = {}
     for line in lines[:end]:
         if "=" in line:
@@ -155,23 +334,42 @@ def read_mot(path: str | Path) -> TableData:
             header[key.strip()] = value.strip()
     body = [(i + 1, line) for i, line in enumerate(lines[end + 1 :], start=end + 1) if line.strip()]
     if not body:
-        raise GaitDataError(f"{path}: no column names after 'endheader'")
-    names = body[0][1].split()
+        raise GaitDataError(f"{path}: no column names after 'endheader' (line {end + 1})")
+    names_line, names_text = body[0]
+    names = _table_cells(names_text)
+    if "" in names:  # runs of tabs between the labels
+        names = names_text.split()
     if not names or names[0].lower() != "time":
-        raise GaitDataError(f"{path}: the first column must be 'time', got {names[:1]}")
-    if len(set(names)) != len(names):
-        raise GaitDataError(f"{path}: duplicated column names")
+        raise GaitDataError(
+            f"{path}: line {names_line}: the first column must be 'time', got {names[0] if names else ''!r}"
+        )
+    duplicated = sorted({n for n in names if names.count(n) > 1})
+    if duplicated:
+        raise GaitDataError(f"{path}: line {names_line}: duplicated column names {', '.join(duplicated)}")
     rows = []
     for line_no, line in body[1:]:
-        cells = line.split()
+        cells = _table_cells(line, len(names))
         if len(cells) != len(names):
-            raise GaitDataError(f"{path}: line {line_no} has {len(cells)} values, expected {len(names)}")
-        row = _parse_floats(path, line_no, cells, allow_blank=False)
-        if not all(math.isfinite(v) for v in row):
-            raise GaitDataError(f"{path}: line {line_no}: NaN/inf value")
+            raise GaitDataError(
+                f"{path}: line {line_no} has {len(cells)} values, expected {len(names)} (one per column named on "
+                f"line {names_line})"
+            )
+        row = []
+        for name, cell in zip(names, cells):
+            try:
+                value = float(cell)
+            except ValueError:
+                raise GaitDataError(
+                    f"{path}: line {line_no}, column '{name}': non-numeric value {cell!r} (expected a number)"
+                ) from None
+            if not math.isfinite(value):
+                raise GaitDataError(
+                    f"{path}: line {line_no}, column '{name}': NaN/inf value (expected a finite number)"
+                )
+            row.append(value)
         rows.append(row)
     if not rows:
-        raise GaitDataError(f"{path}: no data rows")
+        raise GaitDataError(f"{path}: no data rows after the column names of line {names_line}")
     data = np.array(rows)
     for key, actual in (("nRows", data.shape[0]), ("nColumns", data.shape[1])):
         if key in header:
@@ -182,8 +380,13 @@ def read_mot(path: str | Path) -> TableData:
             if stated != actual:
                 raise GaitDataError(f"{path}: header says {key}={stated}, file has {actual}")
     time = data[:, 0]
-    if np.any(np.diff(time) <= 0):
-        raise GaitDataError(f"{path}: time column is not increasing")
+    step = np.diff(time)
+    if np.any(step <= 0):
+        k = int(np.argmax(step <= 0))
+        raise GaitDataError(
+            f"{path}: line {body[k + 2][0]}: time {time[k + 1]:g} s is not after the previous row's {time[k]:g} s "
+            "(the time column is not increasing)"
+        )
     in_degrees = header.get("inDegrees", "no").lower() in ("yes", "true", "1")
     columns = {name: data[:, j] for j, name in enumerate(names) if j > 0}
     return TableData(path=path, time=time, columns=columns, in_degrees=in_degrees, header=header)
@@ -216,7 +419,12 @@ class OffsetFrame:
 class SimmSpline:
     """OpenSim's SimmSpline: a cubic interpolating spline with the Forsythe-Malcolm-Moler end
     conditions (the third derivative at each end equals that of the cubic through the four
-    nearest knots), extrapolated linearly outside the knots. It reproduces cubics exactly."""
+    nearest knots; with three knots, one parabola; with two, a line), extrapolated linearly
+    outside the knots. It reproduces cubics exactly.
+
+    OpenSim's NaturalCubicSpline (the knee functions of OpenSim 2 models such as Gait2392) is,
+    despite its name, computed by the same code from SIMM, with these end conditions, not with a
+    zero second derivative at the ends: both are read into this class."""
 
     def __init__(self, x: np.ndarray, y: np.ndarray) -> None:
         x = np.asarray(x, dtype=float)
@@ -282,14 +490,21 @@ class SimmSpline:
 
 @dataclasses.dataclass(frozen=True)
 class Function1D:
-    """A scalar function of one coordinate: ``kind`` in {linear, constant, spline} times
-    ``scale`` (the MultiplierFunction factor; the subject's scale factor for the knee)."""
+    """A scalar function of one coordinate q, times ``scale`` (the product of the enclosing
+    MultiplierFunctions' factors: the subject's scale factor for the knee).
+
+    ``kind``: ``linear`` (``coefficients`` = slope, intercept: slope q + intercept), ``constant``
+    (``value``), ``polynomial`` (``coefficients`` from the highest power to the constant, as
+    OpenSim's PolynomialFunction: c0 q^(n-1) + ... + c(n-1)) or ``spline`` (``spline``: SimmSpline
+    or NaturalCubicSpline). ``source`` is the OpenSim element it was read from. Units: those of
+    the coordinate (rad or m) in, those of the axis (rad or m) out."""
 
     kind: str
     coefficients: tuple[float, ...] = ()
     value: float = 0.0
     spline: SimmSpline | None = None
     scale: float = 1.0
+    source: str = ""
 
     def __call__(self, q: np.ndarray | float) -> np.ndarray:
         q = np.asarray(q, dtype=float)
@@ -298,6 +513,10 @@ class Function1D:
             out = slope * q + intercept
         elif self.kind == "constant":
             out = np.full_like(q, self.value)
+        elif self.kind == "polynomial":
+            out = np.zeros_like(q)
+            for c in self.coefficients:  # Horner, highest power first
+                out = out * q + c
         else:
             out = self.spline(q)
         return self.scale * out
@@ -370,7 +589,8 @@ class OsimModel:
 
 def _floats(path: Path, element: ET.Element | None, what: str, count: int | None) -> np.ndarray:
     if element is None or element.text is None:
-        raise GaitDataError(f"{path}: missing <{what}>")
+        expected = "numbers" if count is None else f"{count} number{'s' if count > 1 else ''}"
+        raise GaitDataError(f"{path}: missing <{what}> (expected {expected})")
     try:
         values = np.array([float(v) for v in element.text.split()])
     except ValueError:
@@ -382,30 +602,54 @@ def _floats(path: Path, element: ET.Element | None, what: str, count: int | None
     return values
 
 
+# The function types of CustomJoint axes read (those of the Gait2354, Gait2392, Rajagopal 2016 and
+# Lai-Arnold knees); MultiplierFunction may wrap any of them.
+FUNCTION_TYPES = ("LinearFunction", "Constant", "PolynomialFunction", "SimmSpline", "NaturalCubicSpline")
+
+
 def _parse_function(path: Path, element: ET.Element, where: str) -> Function1D:
     kind = element.tag
+    here = f"{where}/{kind}"
+    if kind == "function":  # OpenSim 3 layout: the function wrapped in a <function> element
+        inner = list(element)
+        if len(inner) != 1:
+            raise GaitDataError(f"{path}: {where}: <function> must hold one function, it holds {len(inner)}")
+        return _parse_function(path, inner[0], where)
     if kind == "MultiplierFunction":
-        inner = element.find("function")
-        if inner is None or len(inner) != 1:
-            raise GaitDataError(f"{path}: {where}: MultiplierFunction without one <function>")
+        inner_el = element.find("function")
+        inner = list(inner_el) if inner_el is not None else []
+        if len(inner) != 1:
+            raise GaitDataError(
+                f"{path}: {here}: expected one function inside its <function> element, found {len(inner)}"
+            )
         scale_el = element.find("scale")
-        scale = float(_floats(path, scale_el, f"{where}/scale", 1)[0]) if scale_el is not None else 1.0
-        base = _parse_function(path, inner[0], where)
+        scale = float(_floats(path, scale_el, f"{here}/scale", 1)[0]) if scale_el is not None else 1.0
+        base = _parse_function(path, inner[0], here)
         return dataclasses.replace(base, scale=base.scale * scale)
     if kind == "LinearFunction":
-        coefficients = _floats(path, element.find("coefficients"), f"{where}/coefficients", 2)
-        return Function1D("linear", coefficients=tuple(coefficients))
+        coefficients = _floats(path, element.find("coefficients"), f"{here}/coefficients", 2)
+        return Function1D("linear", coefficients=tuple(coefficients), source=kind)
     if kind == "Constant":
-        value = _floats(path, element.find("value"), f"{where}/value", 1)[0]
-        return Function1D("constant", value=float(value))
-    if kind == "SimmSpline":
-        x = _floats(path, element.find("x"), f"{where}/x", None)
-        y = _floats(path, element.find("y"), f"{where}/y", x.size)
+        value = _floats(path, element.find("value"), f"{here}/value", 1)[0]
+        return Function1D("constant", value=float(value), source=kind)
+    if kind == "PolynomialFunction":
+        coefficients = _floats(path, element.find("coefficients"), f"{here}/coefficients", None)
+        if coefficients.size == 0:
+            raise GaitDataError(
+                f"{path}: <{here}/coefficients> is empty; expected the coefficients, highest power first"
+            )
+        return Function1D("polynomial", coefficients=tuple(float(c) for c in coefficients), source=kind)
+    if kind in ("SimmSpline", "NaturalCubicSpline"):
+        x = _floats(path, element.find("x"), f"{here}/x", None)
+        y = _floats(path, element.find("y"), f"{here}/y", x.size)
         try:
-            return Function1D("spline", spline=SimmSpline(x, y))
+            return Function1D("spline", spline=SimmSpline(x, y), source=kind)
         except ValueError as exc:
-            raise GaitDataError(f"{path}: {where}: {exc}") from None
-    raise GaitDataError(f"{path}: {where}: unsupported function type <{kind}>")
+            raise GaitDataError(f"{path}: {here}: {exc}") from None
+    raise GaitDataError(
+        f"{path}: {where}: unsupported function type <{kind}> (supported: {', '.join(FUNCTION_TYPES)}, "
+        "and MultiplierFunction of any of them)"
+    )
 
 
 def _body_name(path: Path, socket: str | None, where: str) -> str:
@@ -478,9 +722,9 @@ def read_osim(path: str | Path) -> OsimModel:
         for ax in el.iterfind("./SpatialTransform/TransformAxis"):
             ax_name = ax.get("name", "")
             ax_where = f"{where}/{ax_name}"
-            func_el = next((c for c in ax if c.tag not in ("coordinates", "axis")), None)
+            func_el = next((c for c in ax if c.tag not in ("coordinates", "axis") and isinstance(c.tag, str)), None)
             if func_el is None:
-                raise GaitDataError(f"{path}: {ax_where}: no function")
+                raise GaitDataError(f"{path}: {ax_where}: no function (expected one of {', '.join(FUNCTION_TYPES)})")
             axes.append(
                 TransformAxis(
                     name=ax_name,
