@@ -12,6 +12,7 @@ arrays are shipped in ``agents/policies/med-rl``.
 from __future__ import annotations
 
 import importlib.util
+import json
 from pathlib import Path
 from typing import Any
 
@@ -32,12 +33,40 @@ def ppo_available(policy: Path = SHIPPED_POLICY) -> bool:
     return policy.with_name("policy.zip").is_file() and importlib.util.find_spec("torch") is not None
 
 
+def policy_provenance(policy_dir: Path) -> dict[str, Any] | None:
+    """What a shipped policy was trained and selected on (its ``provenance.json``, written with
+    the policy; docs/PROTOCOL.md), with the directory it decides from; None without the file."""
+    path = policy_dir / "provenance.json"
+    if not path.is_file():
+        return None
+    try:
+        record = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError) as exc:
+        raise ValueError(f"{path}: not a readable provenance record ({exc})") from None
+    if not isinstance(record, dict):
+        raise ValueError(f"{path}: a provenance record must be a JSON object")
+    return {**record, "policy_dir": str(policy_dir)}
+
+
 def controller_entries() -> list[dict[str, Any]]:
     entries = []
+    knee = {"envs": ("knee-exo",), "family": "learned"}
     if ppo_available():
-        entries.append({"name": "ppo", "entry_point": "agents.ppo:PPOController", "envs": ("knee-exo",)})
+        prov = policy_provenance(SHIPPED_POLICY.parent)
+        entries.append({"name": "ppo", "entry_point": "agents.ppo:PPOController", **knee, "provenance": prov})
     if ppo_available(GAITS_POLICY):
-        entries.append({"name": "ppo-gaits", "entry_point": "agents.ppo:PPOGaitsController", "envs": ("knee-exo",)})
+        prov = policy_provenance(GAITS_POLICY.parent)
+        entries.append(
+            {"name": "ppo-gaits", "entry_point": "agents.ppo:PPOGaitsController", **knee, "provenance": prov}
+        )
     if MED_RL_WEIGHTS.is_file():
-        entries.append({"name": "rl", "entry_point": "agents.med_policy:MedRLController", "envs": ("med-swing",)})
+        entries.append(
+            {
+                "name": "rl",
+                "entry_point": "agents.med_policy:MedRLController",
+                "envs": ("med-swing",),
+                "family": "learned",
+                "provenance": policy_provenance(MED_RL_WEIGHTS.parent),
+            }
+        )
     return entries

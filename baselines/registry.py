@@ -113,6 +113,42 @@ def make_controller(name: str, **params: Any) -> Controller:
 # ------------------------------------------------------------------------------ harness registry
 KNEE_EXO = ("knee-exo",)
 
+# What each baseline's parameters were tuned and selected on (docs/PROTOCOL.md; the harness's
+# protocol check reads it): gait names of the library and seed ranges [lo, hi] (inclusive). All
+# of it is the shipped gait ``opensim_subject01`` (a train walker) and seeds below 1000; the
+# studies are in docs/RESULTS.md.
+_SHIPPED_GAIT = ["opensim_subject01"]
+PROVENANCE: dict[str, dict[str, Any]] = {
+    "pd-fsa1": {
+        "source": "the thesis's PD + FSA1 (gains tuned by the thesis on HuMoD data); the gains raised x20 keeping "
+        "the zero, the filter pole and the force band, so that the thesis's step response holds on this plant",
+        "tuned_on": {"gaits": _SHIPPED_GAIT, "seeds": [[0, 19]], "note": "no-grf and nominal scenarios"},
+        "selected_on": {"gaits": _SHIPPED_GAIT, "seeds": [[0, 19]]},
+    },
+    "pd-fsa2": {
+        "source": "the thesis's PD + FSA2 (gains tuned by the thesis on HuMoD data; F_b = 250 N); the gains raised "
+        "x20 as for pd-fsa1",
+        "tuned_on": {"gaits": _SHIPPED_GAIT, "seeds": [[0, 19]], "note": "no-grf and nominal scenarios"},
+        "selected_on": {"gaits": _SHIPPED_GAIT, "seeds": [[0, 19]]},
+    },
+    "mpc-brute": {
+        "source": "the thesis's two-step FCS-MPC, weights re-tuned by the thesis's own W1/W2 then W3 sweeps",
+        "tuned_on": {"gaits": _SHIPPED_GAIT, "seeds": [[0, 19]], "note": "exo sweep studies, nominal"},
+        "selected_on": {"gaits": _SHIPPED_GAIT, "seeds": [[0, 19]]},
+    },
+    "mpc-de": {
+        "source": "the thesis's FCS-MPC solved by differential evolution (its DE settings), mpc-brute's weights",
+        "tuned_on": {"gaits": _SHIPPED_GAIT, "seeds": [[0, 19]], "note": "exo sweep studies, nominal"},
+        "selected_on": {"gaits": _SHIPPED_GAIT, "seeds": [[0, 19]]},
+    },
+    "mpc-long": {
+        "source": "this project: horizon and weights from grids on the shipped gait (nominal seeds 0-19, large-noise "
+        "seeds 0-5), checked on seeds 20-39 and on the gait library's train walkers (seeds 0-2)",
+        "tuned_on": {"gaits": _SHIPPED_GAIT, "seeds": [[0, 19]], "note": "the noise-aware weights: large-noise, 0-5"},
+        "selected_on": {"gaits": _SHIPPED_GAIT, "seeds": [[0, 39]], "note": "grid studies also on the train walkers"},
+    },
+}
+
 
 def controller_entries() -> list[dict[str, Any]]:
     """The knee-exo baselines for the harness's controller registry (``exo_harness.registry``;
@@ -120,13 +156,16 @@ def controller_entries() -> list[dict[str, Any]]:
     listing them imports no controller. ``nearest-level`` runs on request only. The trained PPO
     policy registers itself from ``agents.registry``."""
     names = {
-        "pd-fsa1": "baselines.registry:_pd_fsa1",
-        "pd-fsa2": "baselines.registry:_pd_fsa2",
-        "mpc-brute": "baselines.registry:_mpc_brute",
-        "mpc-de": "baselines.registry:_mpc_de",
-        "mpc-long": "baselines.registry:_mpc_long",
+        "pd-fsa1": ("baselines.registry:_pd_fsa1", "pd"),
+        "pd-fsa2": ("baselines.registry:_pd_fsa2", "pd"),
+        "mpc-brute": ("baselines.registry:_mpc_brute", "mpc"),
+        "mpc-de": ("baselines.registry:_mpc_de", "mpc"),
+        "mpc-long": ("baselines.registry:_mpc_long", "mpc"),
     }
-    entries = [{"name": n, "entry_point": ep, "envs": KNEE_EXO} for n, ep in names.items()]
+    entries = [
+        {"name": n, "entry_point": ep, "envs": KNEE_EXO, "family": fam, "provenance": PROVENANCE[n]}
+        for n, (ep, fam) in names.items()
+    ]
     entries.append(
         {
             "name": "nearest-level",
@@ -134,6 +173,8 @@ def controller_entries() -> list[dict[str, Any]]:
             "envs": KNEE_EXO,
             "default": False,
             "description": "the force level nearest the ideal torque (a feed-forward reference)",
+            "family": "reference",
+            "provenance": {"source": "no parameters (the nominal model's ideal torque)", "tuned_on": None},
         }
     )
     return entries

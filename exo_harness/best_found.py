@@ -58,9 +58,19 @@ LEGACY_FORMATS = ("exo-oracle/1",)  # files of `exo oracle`, the command's forme
 DEFAULT_SWITCH_WEIGHTS = (0.0, 0.05, 0.1, 0.15, 0.2, 0.3, 0.45, 0.5, 0.55, 0.7, 1.0, 1.1, 1.2, 1.5, 2.5, 4.0)
 DEFAULT_ENERGY_WEIGHTS = (0.03, 0.1, 0.2, 0.3, 0.6, 1.0, 3.0)
 ENERGY_FRONT_SWITCH_WEIGHT = 0.2
-# the switching weight of a search under a switch budget: small, so that the budget decides how
-# many switches are spent, yet enough to rank equal-error sequences by their switches
-BUDGET_SWITCH_WEIGHT = 0.05
+# The switching weight of a search under a switch budget B: about the weight at which the
+# unconstrained search spends B switches on the shipped gait (w_sw 2.5 → 10, 1 → 14, 0.3 → 20,
+# 0.15 → 24; log-interpolated), so that the cap shapes the sequence without being spent early
+# (a small weight under a tight cap spends the budget in the first steps and loses the shank).
+BUDGET_WEIGHT_TABLE = ((10, 2.5), (14, 1.0), (20, 0.3), (24, 0.15))
+
+
+def budget_switch_weight(budget: int) -> float:
+    """w_sw [deg² per switch] of the search under a budget of ``budget`` force switches."""
+    b, w = zip(*BUDGET_WEIGHT_TABLE)
+    return float(np.exp(np.interp(budget, b, np.log(w))))
+
+
 DEFAULT_BEAM, DEFAULT_PER_LEVEL = 256, 24
 INFO_RATE, INFO_RATE_REF = EK.INFO_SCALARS.index("shank_rate"), EK.INFO_SCALARS.index("shank_rate_ref")
 QUICK = {"beam": 16, "per_level": 4, "switch_weights": (0.0, 0.3, 2.0), "energy_weights": (0.3,)}
@@ -332,16 +342,15 @@ class SearchTask:
 def run_task(task: SearchTask) -> dict[str, Any]:
     """Search one weight pair, replay the best sequence and score it (the reported numbers)."""
     env = search_env(task.gait, **dict(task.env_kwargs))
-    res = beam_search(
-        env,
-        task.switch_weight,
-        task.energy_weight,
-        task.beam,
-        task.per_level,
-        task.n_steps,
-        rate_weight=task.rate_weight,
-        max_switches=task.max_switches,
-    )
+    args = (env, task.switch_weight, task.energy_weight, task.beam, task.per_level, task.n_steps)
+    try:
+        res = beam_search(*args, rate_weight=task.rate_weight, max_switches=task.max_switches)
+    except RuntimeError:
+        if task.max_switches is None:
+            raise
+        # every kept sequence spent the budget and lost the shank (a small beam): the search at
+        # the same weight without the cap still gives a reachable point, marked as over budget
+        res = beam_search(*args, rate_weight=task.rate_weight)
     metrics, trace, reason = replay(env, res.commands)
     replay_cost = sequence_cost(trace, task.switch_weight, task.energy_weight, task.rate_weight)
     return {
@@ -349,6 +358,7 @@ def run_task(task: SearchTask) -> dict[str, Any]:
         "energy_weight": task.energy_weight,
         "rate_weight": task.rate_weight,
         "max_switches": task.max_switches,
+        "within_budget": None if task.max_switches is None else bool(metrics["n_force_switches"] <= task.max_switches),
         "metrics": {k: v for k, v in metrics.items() if not k.startswith("decision_")},
         "terminated_by": reason,
         "search_cost": res.cost,
@@ -376,13 +386,12 @@ def weight_grid(
     energy_weights: Sequence[float],
     energy_switch_weight: float = ENERGY_FRONT_SWITCH_WEIGHT,
     budgets: Sequence[int] = (),
-    budget_switch_weight: float = BUDGET_SWITCH_WEIGHT,
 ) -> list[tuple[float, float, int | None]]:
     """(w_sw, 0, None) for each switching weight, (energy_switch_weight, w_E, None) for each
-    energy weight, then (budget_switch_weight, 0, B) for each switch budget B."""
+    energy weight, then (``budget_switch_weight(B)``, 0, B) for each switch budget B."""
     grid = [(float(w), 0.0, None) for w in switch_weights]
     grid += [(float(energy_switch_weight), float(w), None) for w in energy_weights]
-    grid += [(float(budget_switch_weight), 0.0, int(b)) for b in budgets]
+    grid += [(budget_switch_weight(int(b)), 0.0, int(b)) for b in budgets]
     return list(dict.fromkeys(grid))
 
 

@@ -439,6 +439,7 @@ COMMANDS: dict[str, tuple[str, Adder | Nested]] = {
     ),
     "train": ("train a learned controller (PPO): checkpoints, logs, final policy", _add_train),
     "compare": (cli_eval.COMPARE_HELP, cli_eval.add_compare),
+    "leaderboard": (cli_eval.LEADERBOARD_HELP, cli_eval.add_leaderboard),
     "best-found": (cli_eval.BEST_FOUND_HELP, cli_eval.add_best_found),
     "oracle": ("the former name of best-found (an alias)", cli_eval.add_best_found),
     "sweep": (cli_eval.SWEEP_HELP, cli_eval.add_sweep),

@@ -372,6 +372,37 @@ def _cmd_best_found(args: argparse.Namespace) -> int:
     return 0
 
 
+def _cmd_leaderboard(args: argparse.Namespace) -> int:
+    from exo_harness.harness import RunError
+    from exo_harness.leaderboard import run_leaderboard
+
+    controllers = _names(args.controllers)
+    try:
+        controller_params = controller_params_of(args.params, args.param)
+        with _terminate_cleanly():
+            res = run_leaderboard(
+                args.out,
+                controllers=controllers,
+                quick=args.quick,
+                jobs=args.jobs,
+                overwrite=args.overwrite,
+                figures=not args.no_figures,
+                best_found=not args.no_best_found,
+                controller_params=controller_params or None,
+                command=_command_line(),
+            )
+    except (RunError, ValueError) as exc:
+        print(f"exo leaderboard: {exc}", file=sys.stderr)
+        return 2
+    out = Path(args.out)
+    print(
+        f"wrote {out / 'leaderboard.md'}, leaderboard.csv, leaderboard.json, runs.json"
+        + ("" if args.no_figures else ", figures/")
+        + f" in {res.wall_time_s:.1f} s"
+    )
+    return 0
+
+
 def _cmd_sweep(args: argparse.Namespace) -> int:
     from exo_harness.harness import RunError
     from exo_harness.ray_backend import BackendUnavailableError, backend_runtime
@@ -409,6 +440,9 @@ BEST_FOUND_HELP = (
     "best-found valve sequences on a gait (true simulator, future known): reachable points, a target, not a limit"
 )
 SWEEP_HELP = "the thesis's tuning studies (Figs. 4.7–4.10, 4.15–4.21) as CSV + PNG"
+LEADERBOARD_HELP = (
+    "the protocol's table: every controller × test walkers × scenarios × evaluation seeds, with intervals"
+)
 
 
 def add_subcommands(subparsers: argparse._SubParsersAction) -> None:
@@ -583,8 +617,8 @@ def add_best_found(o: argparse.ArgumentParser) -> None:
         nargs="+",
         default=None,
         metavar="B",
-        help="also one search per budget B of force switches (a hard cap, at switching weight "
-        "0.05): points of the switches front at those budgets",
+        help="also one search per budget B of force switches (a hard cap, at the switching weight that spends "
+        "about B switches unconstrained): points of the switches front at those budgets",
     )
     o.add_argument(
         "--rate-weight",
@@ -602,6 +636,47 @@ def add_best_found(o: argparse.ArgumentParser) -> None:
     o.add_argument("--out", required=True, help="output directory")
     o.add_argument("--overwrite", action="store_true", help="replace existing best-found files in DIR")
     o.set_defaults(func=_cmd_best_found)
+
+
+def add_leaderboard(b: argparse.ArgumentParser) -> None:
+    """The options of ``exo leaderboard``."""
+    from exo_harness.protocol import EVALUATION_SEEDS, SCENARIOS
+
+    b.description = (
+        "The benchmark's protocol (docs/PROTOCOL.md): every controller on the gait library's test walkers × the "
+        f"scenarios {', '.join(SCENARIOS)} × the evaluation seeds {EVALUATION_SEEDS[0]}-{EVALUATION_SEEDS[-1]}, "
+        "which no tuning may use. Writes leaderboard.md (means with 95 % bootstrap intervals over walker × seed, "
+        "the paired difference to the best MPC), leaderboard.csv, leaderboard.json (protocol version, code "
+        "revision, hashes of gaits, configurations and policies), runs.json and Pareto figures with the "
+        "best-found sequences' points."
+    )
+    b.epilog = (
+        "examples: exo leaderboard --out results/leaderboard --jobs 2\n"
+        "          exo leaderboard --quick --out results/leaderboard-quick\n"
+        "          exo leaderboard --controllers mpc-long mypkg.ctrl:MyController --out results/mine"
+    )
+    b.formatter_class = argparse.RawDescriptionHelpFormatter
+    b.add_argument(
+        "--controllers",
+        nargs="+",
+        default=None,
+        metavar="NAME",
+        help="registered ids, NAME@LABEL variants or package.module:Class of your own (default: every registered one)",
+    )
+    b.add_argument("--param", action="append", default=None, metavar="CONTROLLER.KEY=VALUE", help="as exo compare")
+    b.add_argument("--params", default=None, metavar="FILE.yaml", help="as exo compare")
+    b.add_argument(
+        "--quick",
+        action="store_true",
+        help="a preview (the demo's): the first evaluation seed, nominal and realistic-sensors, "
+        "a small best-found beam",
+    )
+    b.add_argument("--jobs", type=int, default=None, help="worker processes (default: CPU count)")
+    b.add_argument("--no-best-found", action="store_true", help="skip the best-found sequences of each test walker")
+    b.add_argument("--no-figures", action="store_true", help="skip the Pareto figures")
+    b.add_argument("--out", required=True, help="output directory")
+    b.add_argument("--overwrite", action="store_true", help="replace a non-empty output directory")
+    b.set_defaults(func=_cmd_leaderboard)
 
 
 def add_sweep(s: argparse.ArgumentParser) -> None:

@@ -49,17 +49,31 @@ BUILTIN_PROVIDERS: tuple[str, ...] = (
 )
 
 
+#: What kind of controller an entry is (``exo leaderboard`` compares every controller with the
+#: best of the "mpc" family): PD with force switching, model-predictive, learned, an MPC + RL
+#: hybrid, or a reference (feed-forward) controller.
+FAMILIES = ("", "pd", "mpc", "learned", "hybrid", "reference")
+
+
 @dataclasses.dataclass(frozen=True)
 class ControllerEntry:
     """A controller id, its factory (``"module:attribute"`` or a callable taking keyword
     parameters), the environment keys it runs on, and whether ``exo compare`` runs it by
-    default (``default=False``: on request only, e.g. a diagnostic controller)."""
+    default (``default=False``: on request only, e.g. a diagnostic controller).
+
+    ``family`` (:data:`FAMILIES`) says what kind of controller it is; ``provenance`` what its
+    parameters (or, for a learned controller, its training and checkpoint) were tuned and
+    selected on, as ``exo_harness.protocol`` reads it: ``{"tuned_on": {"gaits": [...],
+    "seeds": [[lo, hi], ...], "note": "..."}, "selected_on": {...}, "source": "..."}`` (docs/PROTOCOL.md).
+    """
 
     name: str
     entry_point: str | Callable[..., Any]
     envs: tuple[str, ...]
     default: bool = True
     description: str = ""
+    family: str = ""
+    provenance: Mapping[str, Any] | None = None
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name or ":" in self.name or VARIANT_SEP in self.name:
@@ -71,6 +85,10 @@ class ControllerEntry:
         if not envs or unknown:
             raise ValueError(f"controller {self.name!r}: envs must be among {list(ENV_IDS)}, got {self.envs!r}")
         object.__setattr__(self, "envs", envs)
+        if self.family not in FAMILIES:
+            raise ValueError(f"controller {self.name!r}: family must be one of {FAMILIES}, got {self.family!r}")
+        if self.provenance is not None and not isinstance(self.provenance, Mapping):
+            raise ValueError(f"controller {self.name!r}: provenance must be a mapping, got {self.provenance!r}")
         if not (callable(self.entry_point) or (isinstance(self.entry_point, str) and ":" in self.entry_point)):
             raise ValueError(
                 f"controller {self.name!r}: entry_point must be 'module:attribute' or a callable, "
@@ -210,6 +228,14 @@ def entries(env: str) -> list[ControllerEntry]:
     """Every controller registered for ``env``, in registration order."""
     check_env(env)
     return [e for (e_env, _), e in _table().items() if e_env == env]
+
+
+def entry(env: str, name: str) -> ControllerEntry | None:
+    """The registered entry of controller ``name`` on ``env`` (a variant ``NAME@LABEL``: NAME's),
+    None for an outside ``module:attribute`` controller or an unknown id."""
+    check_env(env)
+    base, _ = split_variant(name)
+    return None if is_import_path(base) else _table().get((env, base))
 
 
 def default_controllers(env: str) -> list[str]:
