@@ -452,27 +452,61 @@ COMMANDS: dict[str, tuple[str, Adder | Nested]] = {
 }
 
 
+# An example line for every command's --help (a command whose adder sets its own epilog keeps it).
+EXAMPLES: dict[str, str] = {
+    "simulate": "exo simulate --out results/sim",
+    "mpc-figure": "exo mpc-figure --out results/mpc_long_prediction.png",
+    "bench": "exo bench env            (or: exo bench mpc, exo bench train)",
+    "fit-cgb": "exo fit-cgb --gait opensim_subject01 --out my_cgb.yaml",
+    "fit-grf": "exo fit-grf --gait my_walk.csv --out configs/contact/my_walk.yaml",
+    "gait": "exo gait list",
+    "gait list": "exo gait list",
+    "gait check": "exo gait check my_walk.csv",
+    "gait build-default": "exo gait build-default",
+    "gait import": "exo gait import --trc walk.trc --mot walk_grf.mot --osim model.osim --name my_walk",
+    "train": "exo train ppo --config configs/ppo.yaml --out runs/ppo",
+    "compare": "exo compare --controllers pd-fsa2 mpc-long --scenarios nominal large-noise --seeds 5 --out results/c",
+    "leaderboard": "exo leaderboard --quick --out results/leaderboard-quick",
+    "best-found": "exo best-found --gait sm2019_2014004_c4 --switch-budgets 12 16 20 --out results/bf",
+    "oracle": "exo oracle --quick --out results/bf        (the former name of exo best-found)",
+    "sweep": "exo sweep long-horizon --seeds 3 --out results/sweep",
+    "fuzz": "exo fuzz --steps 20000            (or: exo fuzz --bad-inputs)",
+    "describe": "exo describe",
+}
+
+
+def _with_example(p: argparse.ArgumentParser, command: str) -> None:
+    """Add the example line of ``command`` to its help (after its options), unless it has one."""
+    example = EXAMPLES.get(command)
+    if example and not p.epilog:
+        p.epilog = f"example: {example}"
+
+
 def _first_positional(argv: Sequence[str]) -> str | None:
     """The sub-command named in ``argv`` (its first token that is not an option), if any."""
     return next((a for a in argv if not a.startswith("-")), None)
 
 
 def _add_lazily(
-    sub: argparse._SubParsersAction, table: dict[str, tuple[str, Adder | Nested]], argv: Sequence[str] | None
+    sub: argparse._SubParsersAction,
+    table: dict[str, tuple[str, Adder | Nested]],
+    argv: Sequence[str] | None,
+    prefix: str = "",
 ) -> None:
     """Register every sub-command of ``table`` with its help; give options only to the one that
     ``argv`` names (all of them when ``argv`` is None)."""
     wanted = None if argv is None else _first_positional(argv)
     for name, (help_text, add) in table.items():
-        p = sub.add_parser(name, help=help_text)
+        p = sub.add_parser(name, help=help_text, formatter_class=argparse.RawDescriptionHelpFormatter)
         if argv is not None and name != wanted:
             continue
         if isinstance(add, Nested):
             add.add(p)
             rest = None if argv is None else list(argv)[list(argv).index(name) + 1 :]
-            _add_lazily(p.add_subparsers(dest=add.dest, required=True), add.actions, rest)
+            _add_lazily(p.add_subparsers(dest=add.dest, required=True), add.actions, rest, prefix=f"{name} ")
         else:
             add(p)
+        _with_example(p, prefix + name)
 
 
 def build_parser(argv: Sequence[str] | None = None) -> argparse.ArgumentParser:

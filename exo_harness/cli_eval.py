@@ -155,7 +155,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     gait = args.gait if args.gait is not None else prof.default_gait
     seeds = args.seeds if args.seeds is not None else (QUICK["seeds"] if args.quick else DEFAULT_SEEDS)
     controllers = _names(args.controllers) or registered_controllers(env)
-    scenarios = _names(args.scenarios) or list(prof.default_scenarios)
+    scenarios = _names(args.scenarios) or list((prof.quick_scenarios if args.quick else ()) or prof.default_scenarios)
     try:
         points = sum(len(prof.expand(prof.get_scenario(s))) for s in scenarios)
     except ValueError as exc:
@@ -541,7 +541,10 @@ def add_compare(c: argparse.ArgumentParser) -> None:
         "recorded in aggregate.json's settings and in every run's record (summary.json, config.controller_params)",
     )
     c.add_argument(
-        "--quick", action="store_true", help="demo size: one seed, run figures for the nominal scenario only"
+        "--quick",
+        action="store_true",
+        help="demo size: one seed, run figures for the nominal scenario only (MedSwing: the nominal, "
+        "reference-sweep and mismatch-random scenarios)",
     )
     c.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     c.add_argument(

@@ -37,6 +37,7 @@ class EnvProfile:
     default_gait: str = ""
     scenarios: Mapping[str, Any] = {}
     default_scenarios: tuple[str, ...] = ()
+    quick_scenarios: tuple[str, ...] = ()  # ``exo compare --quick`` without --scenarios (empty: the defaults)
     metric_units: Mapping[str, str] = {}
     # how "worst" over seeds is taken per metric: "max" (lower is better; the default), "min"
     # (higher is better) or "absmax" (the largest magnitude; signed errors)
@@ -46,6 +47,10 @@ class EnvProfile:
     physical_units: Mapping[str, str] = {}
     table_rows: tuple[TableRow, ...] = ()
     bar_metrics: tuple[str, ...] = ()  # the panels of figures/compare__metrics.png
+    # the compiled function whose presence in numba's cache says the environment was compiled
+    # before (``exo_env.plant.jit.cache_holds``): without it, the harness compiles the
+    # controllers in parallel with the environment (``harness.prepare``)
+    compiled_kernel: str = ""
 
     # ---------------------------------------------------------------------------- scenarios
     def get_scenario(self, name: Any) -> Any:

@@ -34,6 +34,7 @@ from typing import Any, ClassVar
 import numpy as np
 
 from exo_env.env import DEFAULT_GAIT
+from exo_env.plant.jit import cache_holds
 from exo_harness import envs as E
 from exo_harness import registry as R
 from exo_harness.metrics import DECISION_CPU_COLUMN, DECISION_TIME_COLUMN
@@ -420,6 +421,9 @@ def _run_one(spec: RunSpec) -> RunOutcome:
 ProgressFn = Callable[[int, int, RunOutcome, float], None]
 
 
+PROGRESS_BAR = 20  # characters of the progress bar of each run's line
+
+
 def print_progress(done: int, total: int, outcome: RunOutcome, elapsed_s: float, stream=None) -> None:
     """One line per finished run: count, the run, its headline metrics, elapsed time and ETA."""
     stream = stream or sys.stdout
@@ -428,12 +432,18 @@ def print_progress(done: int, total: int, outcome: RunOutcome, elapsed_s: float,
     status = f"  TERMINATED ({outcome.record['terminated_by']})" if outcome.record["terminated_by"] else ""
     width = len(str(total))
     headline = E.profile(outcome.spec.env).progress_text(m)
+    bar = "#" * round(PROGRESS_BAR * done / total)
     print(
-        f"[{done:{width}d}/{total}] {outcome.spec.tag}: {headline}{status}  "
+        f"[{bar:<{PROGRESS_BAR}}] {done:{width}d}/{total} {outcome.spec.tag}: {headline}{status}  "
         f"(elapsed {elapsed_s:.0f} s, ETA {eta:.0f} s)",
         file=stream,
         flush=True,
     )
+
+
+def _print_preparing(text: str) -> None:
+    """What ``prepare`` does, as it starts it (a first run compiles for tens of seconds)."""
+    print(f"  preparing: {text}", flush=True)
 
 
 def default_jobs() -> int:
@@ -444,35 +454,91 @@ def default_jobs() -> int:
         return max(1, os.cpu_count() or 1)
 
 
-def prepare(specs: Sequence[RunSpec]) -> None:
+def _check_spec(spec: RunSpec) -> None:
+    """Build ``spec``'s controller and environment and take one step: configuration errors
+    (controller parameters, environment arguments, gait files) are raised as they are, naming
+    their cause; and everything the run needs is compiled."""
+    prof = E.profile(spec.env)
+    controller = make_controller(spec.controller, spec.env, **dict(spec.controller_params))
+    env = prof.make_env(controller_env_kwargs(spec, controller))
+    try:
+        obs, _ = env.reset(seed=int(spec.seed))
+        controller.reset(int(spec.seed), env.describe())
+        where = f"controller {spec.controller!r} in run {spec.tag}, step 0"
+        env.step(prof.check_action(controller.act(obs.copy()), env, where))
+    except (InvalidActionError, RunError):
+        raise
+    except Exception as exc:
+        raise RunError(f"run {spec.tag}: {type(exc).__name__}: {exc}") from exc
+
+
+def _compile_controller(spec: RunSpec) -> str:
+    """Compile ``spec``'s controller without stepping its environment (in a helper process, while
+    the main process compiles the environment): the controller's first decision on the
+    environment's initial-looking observation (zeros clipped into the space). Its compiled code
+    lands in numba's cache, where the main process and the workers load it. Errors are left to
+    :func:`_check_spec`, which reports them."""
+    try:
+        prof = E.profile(spec.env)
+        controller = make_controller(spec.controller, spec.env, **dict(spec.controller_params))
+        env = prof.make_env(controller_env_kwargs(spec, controller))
+        controller.reset(int(spec.seed), env.describe())
+        space = env.observation_space
+        controller.act(np.clip(np.zeros(space.shape, dtype=space.dtype), space.low, space.high))
+    except Exception as exc:  # reported by the check that follows
+        return f"{spec.controller}: {type(exc).__name__}"
+    return ""
+
+
+def prepare(specs: Sequence[RunSpec], jobs: int = 1, progress: Callable[[str], None] | None = None) -> None:
     """Check every spec before anything runs (controller names and parameters, environment
     arguments, gait files) and run each distinct controller once on its environment: errors are
     reported at once, and the simulator and the controllers are compiled here once, so that
-    worker processes inherit or load the compiled code instead of compiling it each."""
-    checked: set[str] = set()
+    worker processes inherit or load the compiled code instead of compiling it each.
+
+    On a machine where this version was never compiled (numba's cache lacks the environment's
+    kernel) and with ``jobs`` > 1, helper processes compile the controllers while this one
+    compiles the environment, from the two ends of the list: the helpers take the controllers
+    from the last one back, this process the checks from the first on, and a controller a helper
+    has not started yet is compiled here instead (its task cancelled); one a helper is compiling
+    is waited for and then loaded from the cache. The first run of a fresh install waits about
+    half as long. ``progress(text)`` is told what is being compiled or checked."""
+    say = progress or (lambda _text: None)
+    distinct: dict[str, RunSpec] = {}
     for spec in specs:
         key = json.dumps(
             [spec.env, spec.controller, _jsonable(dict(spec.controller_params)), spec.env_kwargs()],
             sort_keys=True,
             default=str,
         )
-        if key in checked:
-            continue
-        checked.add(key)
-        # configuration errors (controller parameters, environment arguments, gait files) are
-        # raised as they are: they name their cause
-        prof = E.profile(spec.env)
-        controller = make_controller(spec.controller, spec.env, **dict(spec.controller_params))
-        env = prof.make_env(controller_env_kwargs(spec, controller))
-        try:
-            obs, _ = env.reset(seed=int(spec.seed))
-            controller.reset(int(spec.seed), env.describe())
-            where = f"controller {spec.controller!r} in run {spec.tag}, step 0"
-            env.step(prof.check_action(controller.act(obs.copy()), env, where))
-        except (InvalidActionError, RunError):
-            raise
-        except Exception as exc:
-            raise RunError(f"run {spec.tag}: {type(exc).__name__}: {exc}") from exc
+        distinct.setdefault(key, spec)
+    checks = list(distinct.values())
+    first_of: dict[tuple[str, str], RunSpec] = {}
+    for spec in checks:
+        first_of.setdefault((spec.env, spec.controller), spec)
+    kernels = {E.profile(s.env).compiled_kernel for s in checks}
+    cold = any(k and not cache_holds(k) for k in kernels)
+    pool, futures = None, {}
+    helpers = list(first_of)[1:]
+    if cold and jobs > 1 and helpers:
+        say(
+            f"compiling the simulator and {len(first_of)} controller(s) in {jobs} processes "
+            "(once per installed version; numba caches the code)"
+        )
+        ctx = multiprocessing.get_context(_default_start_method())
+        pool = concurrent.futures.ProcessPoolExecutor(max_workers=jobs - 1, mp_context=ctx)
+        futures = {key: pool.submit(_compile_controller, first_of[key]) for key in reversed(helpers)}
+    try:
+        for i, spec in enumerate(checks):
+            fut = futures.pop((spec.env, spec.controller), None)
+            if fut is not None and not fut.cancel():
+                fut.result()  # a helper compiled it (or is compiling it): wait, then load it
+            compiling = cold and first_of[(spec.env, spec.controller)] is spec
+            say(f"checking {spec.tag} ({i + 1}/{len(checks)})" + (" and compiling it" if compiling else ""))
+            _check_spec(spec)
+    finally:
+        if pool is not None:
+            pool.shutdown(wait=True, cancel_futures=True)
 
 
 def _default_start_method() -> str:
@@ -510,7 +576,7 @@ def run_many(
     jobs = default_jobs() if jobs is None else int(jobs)
     if jobs < 1:
         raise ValueError(f"jobs must be >= 1, got {jobs}")
-    prepare(specs)
+    prepare(specs, jobs, progress=_print_preparing if progress is not None else None)
     results: list[RunOutcome | None] = [None] * len(specs)
     t0 = time.perf_counter()
 

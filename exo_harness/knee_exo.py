@@ -27,6 +27,7 @@ class KneeExoProfile(EnvProfile):
     metric_units = METRIC_UNITS
     physical_units = GRF_METRIC_UNITS
     worst_rule = {"grf_midstance_min_bw": "min"}  # a dropout is a small value
+    compiled_kernel = "env_kernel.env_step"
     bar_metrics = (
         "e_pos_rms_deg",
         "e_vel_rms_rad_s",

@@ -325,8 +325,12 @@ class MedSwingProfile(EnvProfile):
     title = "MED-actuated prosthetic swing (MedSwing-v0)"
     scenarios = MED_SCENARIOS
     default_scenarios = tuple(MED_SCENARIOS)
+    # the demo: the thesis's nominal landing, its reference sweep and the model mismatch (every
+    # scenario: `exo compare --env med-swing`)
+    quick_scenarios = ("nominal", "reference-sweep", "mismatch-random")
     metric_units = MED_METRIC_UNITS
     worst_rule = {"success": "min", "error_m": "absmax", "reach_fraction": "absdev1"}
+    compiled_kernel = "cgb.advance"
     table_rows = ROWS
     bar_metrics = (
         "abs_error_m",

@@ -129,3 +129,24 @@ def test_toe_contact_has_one_definition_with_each_command_default():
     ]
     assert helps[0].split("; default")[0] == helps[1].split("; default")[0]
     assert "default free" in helps[0] and "default after-heel" in helps[1]
+
+
+def test_every_command_and_action_shows_an_example_in_its_help():
+    """A newcomer's --help ends with a runnable example line for every exo command."""
+    import argparse
+
+    from exo_harness import cli
+
+    def parsers(p: argparse.ArgumentParser, path: str = ""):
+        for action in p._actions:
+            if isinstance(action, argparse._SubParsersAction):
+                for name, sub in action.choices.items():
+                    yield f"{path}{name}", sub
+                    yield from parsers(sub, f"{path}{name} ")
+
+    found = list(parsers(cli.build_parser()))
+    assert {"compare", "leaderboard", "best-found", "gait import", "train"} <= {n for n, _ in found}
+    aliases = {"oracle": "best-found"}  # the former name shows its new name's example
+    for name, p in found:
+        command = name.split()[0]
+        assert p.epilog and f"exo {aliases.get(command, command)}" in p.epilog, f"exo {name} --help has no example"

@@ -266,7 +266,31 @@ def test_parallel_runs_equal_serial_runs():
 def test_progress_line_has_count_and_eta(capsys):
     specs = H.make_specs(["nearest-level"], ["nominal"], [0, 1])
     H.run_many(specs, jobs=1, progress=H.print_progress)
-    lines = capsys.readouterr().out.strip().splitlines()
+    out = [line for line in capsys.readouterr().out.splitlines() if line.strip()]
+    preparing = [line for line in out if line.startswith("  preparing: ")]
+    lines = [line for line in out if not line.startswith("  preparing: ")]
+    assert preparing and "checking nearest-level__nominal__0" in preparing[0]  # said before the runs
     assert len(lines) == 2
-    assert lines[0].startswith("[1/2] nearest-level__nominal__0") and "ETA" in lines[0]
-    assert lines[1].startswith("[2/2] nearest-level__nominal__1")
+    bar = H.PROGRESS_BAR
+    assert lines[0].startswith("[" + "#" * (bar // 2) + " " * (bar - bar // 2) + "] 1/2 nearest-level__nominal__0")
+    assert "ETA" in lines[0]
+    assert lines[1].startswith("[" + "#" * bar + "] 2/2 nearest-level__nominal__1")
+
+
+def test_prepare_compiles_controllers_in_helper_processes_on_a_cold_cache(monkeypatch):
+    """Without the environment's kernel in numba's cache and with two jobs, a helper process
+    compiles controllers (from the end of the list) while this process compiles the environment;
+    every spec is still checked here, and a bad one still fails with its own error."""
+    monkeypatch.setattr(H, "cache_holds", lambda _name: False)
+    specs = H.make_specs(["nearest-level", "nearest-level@b", "pd-fsa2"], ["nominal"], [0])
+    said: list[str] = []
+    H.prepare(specs, jobs=2, progress=said.append)
+    assert said[0].startswith("compiling the simulator and 3 controller(s) in 2 processes")
+    checked = [t for t in said if t.startswith("checking ")]
+    assert [t.split()[1] for t in checked] == [s.tag for s in specs]
+    said.clear()
+    H.prepare(specs, jobs=1, progress=said.append)  # one job: no helper
+    assert not any(t.startswith("compiling") for t in said)
+    bad = H.make_specs(["nearest-level", "pd-fsa2"], ["nominal"], [0], controller_params={"pd-fsa2": {"kp": -1}})
+    with pytest.raises((ValueError, H.RunError)):
+        H.prepare(bad, jobs=2)

@@ -33,7 +33,10 @@ ppo: {n_steps: 32, batch_size: 64, n_epochs: 1, net_arch: [8]}
 
 
 def test_the_first_signal_is_a_request_the_second_stops_at_once():
+    # whatever the handlers were before (a process started with SIGINT ignored, as background
+    # jobs and some CI runners are, has SIG_IGN rather than Python's default), they come back
     previous = signal.getsignal(signal.SIGTERM)
+    previous_int = signal.getsignal(signal.SIGINT)
     with stop_requests() as stop:
         assert stop == StopRequest() and not stop.requested
         os.kill(os.getpid(), signal.SIGTERM)
@@ -42,9 +45,7 @@ def test_the_first_signal_is_a_request_the_second_stops_at_once():
         with pytest.raises(KeyboardInterrupt):
             os.kill(os.getpid(), signal.SIGINT)
             time.sleep(0.05)
-    assert (
-        signal.getsignal(signal.SIGTERM) is previous and signal.getsignal(signal.SIGINT) is signal.default_int_handler
-    )
+    assert signal.getsignal(signal.SIGTERM) is previous and signal.getsignal(signal.SIGINT) is previous_int
 
 
 def test_ctrl_c_stops_exo_train_ppo_promptly_and_keeps_the_checkpoint(tmp_path):

@@ -49,3 +49,17 @@ def entry_point(dispatcher, args: tuple, memo: bool = True):
     if memo:
         _ENTRY_POINTS[key] = cres.entry_point
     return cres.entry_point
+
+
+def cache_holds(function: str) -> bool:
+    """Whether numba's cache directory (``NUMBA_CACHE_DIR``, set per version of this package's
+    sources by ``exo_env``) holds compiled code of ``function`` (``"module.name"``, e.g.
+    ``"env_kernel.env_step"``): a cheap sign that this version was compiled before on this
+    machine. (The code may still be recompiled: numba also checks the source file's stamp.)"""
+    import os
+    from pathlib import Path
+
+    root = os.environ.get("NUMBA_CACHE_DIR")
+    if not root or not Path(root).is_dir():
+        return False
+    return any(Path(root).glob(f"*/{function}-*.nbi"))
