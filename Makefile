@@ -1,5 +1,5 @@
 # Two commands for a fresh machine:
-#   make demo   sets up .venv and compares every controller of both environments (results/demo/, results/demo-med/)
+#   make demo   sets up .venv, previews the leaderboard (results/demo/) and compares the MedSwing controllers (results/demo-med/)
 #   make test   sets up .venv (with the test extras), lints (ruff check + format check) and runs the test suite
 # TORCH selects the PyTorch build the test extras use (stable-baselines3 needs it); on a
 # CPU-only machine a CPU wheel is much smaller than the default one.
@@ -25,11 +25,11 @@ $(VENV)/.installed-test: $(BIN)/python pyproject.toml setup.py
 	touch $@ $(VENV)/.installed-base
 
 demo: $(VENV)/.installed-base
-	$(BIN)/exo compare --quick --out results/demo --overwrite
+	$(BIN)/exo leaderboard --quick --out results/demo --overwrite
 	$(BIN)/exo compare --env med-swing --quick --out results/demo-med --overwrite
 
 test: $(VENV)/.installed-test lint
-	$(BIN)/python -m pytest
+	$(BIN)/python -m pytest -n auto --dist worksteal --durations=15
 
 lint: $(VENV)/.installed-test
 	$(BIN)/ruff check .

@@ -320,8 +320,18 @@ def test_every_med_scenario_builds_its_environment():
 def med_quick(tmp_path_factory):
     out = tmp_path_factory.mktemp("med") / "cmp"
     argv = ["compare", "--env", "med-swing", "--controllers", "zero", "max", "--quick", "--jobs", "1"]
-    assert main(argv + ["--out", str(out)]) == 0
+    assert main(argv + ["--scenarios", *MED_SCENARIOS, "--out", str(out)]) == 0
     return out
+
+
+def test_med_quick_runs_the_demos_scenarios(tmp_path):
+    from exo_harness.envs import profile
+
+    out = tmp_path / "q"
+    argv = ["compare", "--env", "med-swing", "--controllers", "zero", "--quick", "--jobs", "1", "--no-figures"]
+    assert main(argv + ["--out", str(out)]) == 0
+    quick = profile("med-swing").quick_scenarios
+    assert {r["scenario"] for r in read_summary(out)} == set(quick) and len(quick) < len(MED_SCENARIOS)
 
 
 def test_med_compare_writes_the_knee_exo_layout(med_quick):

@@ -79,7 +79,7 @@ def test_compare_on_ray_writes_the_local_summary(ray_runtime, tmp_path, capsys):
     out = capsys.readouterr().out
     # progress as locally: one line per run as it comes back, counting up to the total
     progress = [line for line in out.splitlines() if line.startswith("[")]
-    assert [line.split("]")[0] for line in progress] == [f"[{i}/8" for i in range(1, 9)]
+    assert [line.split("] ")[1].split()[0] for line in progress] == [f"{i}/8" for i in range(1, 9)]
 
     a = json.loads((local / "summary.json").read_text())
     b = json.loads((remote / "summary.json").read_text())
