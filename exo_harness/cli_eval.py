@@ -496,7 +496,7 @@ def add_compare(c: argparse.ArgumentParser) -> None:
         nargs="+",
         metavar="NAME|PATH",
         help="compare on several gaits (shipped names, CSV paths, or 'all' = every shipped gait; "
-        "'train'/'test' come with the gait library's split): runs in parallel, tables and a figure "
+        "'train'/'validation'/'test' come with the gait library's split): runs in parallel, tables and a figure "
         "per gait and over gaits, the single-gait layout per gait in DIR/GAIT/",
     )
     c.add_argument(

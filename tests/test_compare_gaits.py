@@ -86,8 +86,9 @@ def test_one_gait_keeps_the_single_gait_layout(tmp_path):
 def test_gait_lists_and_contact_models_are_checked(tmp_path):
     every = expand_gaits(["all"])
     assert "opensim_subject01" in every
-    train, test = expand_gaits(["train"]), expand_gaits(["test"])
-    assert sorted(train + test) == sorted(every) and not set(train) & set(test)
+    train, validation, test = expand_gaits(["train"]), expand_gaits(["validation"]), expand_gaits(["test"])
+    assert sorted(train + validation + test) == sorted(every)
+    assert not (set(train) & set(test) or set(validation) & set(train + test))
     with pytest.raises(ValueError, match="several gaits named"):
         expand_gaits(["opensim_subject01", "x/opensim_subject01.csv"])
     bare = gv.write(gv.time_scaled(0.85), tmp_path)  # no contact model of its own

@@ -25,16 +25,17 @@ def test_library_size_and_split_by_subject():
     for split in library.SPLITS:
         names = library.gaits_in_split(split)
         assert names and all(load_gait(n).meta["split"] == split for n in names)
-    assert sorted(library.gaits_in_split("train") + library.gaits_in_split("test")) == list_shipped_gaits()
-    test_subjects = {e.subject for e in entries if e.split == "test"}
-    assert test_subjects and not test_subjects & {e.subject for e in entries if e.split == "train"}
+    assert sorted(sum((library.gaits_in_split(s) for s in library.SPLITS), [])) == list_shipped_gaits()
+    by_split = {split: {e.subject for e in entries if e.split == split} for split in library.SPLITS}
+    assert all(by_split.values())  # a train, a validation and a test participant at least
+    assert not (by_split["test"] & by_split["train"] or by_split["validation"] & (by_split["train"] | by_split["test"]))
 
 
 def test_library_spans_slow_self_selected_and_fast_walking():
     entries = library.library_entries()
-    slow = [e for e in entries if e.speed_m_s <= 0.8]
-    assert len(slow) >= 2 and min(e.speed_m_s for e in slow) < 0.5
-    assert all(e.condition.startswith("C1") for e in slow)  # the dataset's 0-0.4 m/s condition
+    slow = [e for e in entries if e.condition.startswith("C1")]  # the dataset's 0-0.4 m/s condition
+    assert len(slow) >= 2 and max(e.speed_m_s for e in slow) < 0.5
+    assert all(e.speed_m_s > 0.7 for e in entries if not e.condition.startswith("C1"))  # self-selected, fast
     assert max(e.speed_m_s for e in entries) >= 1.6
     # a very slow stride is long: the cycle period grows as the speed falls
     assert min(load_gait(e.name).period_s for e in slow) > 2.0
@@ -69,7 +70,7 @@ def test_a_subject_in_both_splits_is_refused():
     with pytest.raises(GaitDataError, match="both"):
         library.check_split(clash)
     with pytest.raises(ValueError, match="split"):
-        library.gaits_in_split("validation")
+        library.gaits_in_split("holdout")
 
 
 # The reproduction of the Schreiber & Moissenet cycles from their raw c3d trials: the trimmed
@@ -99,7 +100,7 @@ def test_every_shipped_sm2019_cycle_has_its_raw_trial_shipped():
     assert trials == {f"{t}.c3d" for t in REPRODUCED_RAW}
     files = sorted(SHIPPED_RAW_DIR.glob("*.c3d"))
     assert {p.name for p in files} == trials
-    assert sum(p.stat().st_size for p in files) < 3_000_000  # trimmed: a few MB at most
+    assert sum(p.stat().st_size for p in files) < 4_000_000  # trimmed: a few MB at most
     readme = (SHIPPED_RAW_DIR / "README.md").read_text()
     assert "CC BY 4.0" in readme and "10.1038/s41597-019-0124-4" in readme and "10.6084/m9.figshare.7734767" in readme
     assert all(p.name in readme for p in files)

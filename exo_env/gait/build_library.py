@@ -19,7 +19,8 @@ reproduces, all of them: only the markers the importer reads and the force-plate
 frame); ``--skip-existing`` rebuilds only the cycles whose CSV is missing.
 
 Subjects, sex and mass are the dataset's (the c3d SUBJECT group and its anthropometrics table);
-the split is by subject: two subjects (a man and a woman) are held out for testing.
+the split is by subject: two subjects (a man and a woman) are held out for testing, four (two men,
+two women) for validation.
 """
 
 from __future__ import annotations
@@ -41,6 +42,11 @@ SUBJECTS = (
     ("2014029", "M", 1.89, ("C4_05", "C5_05"), "train"),
     ("2014004", "M", 1.77, ("C4_02", "C5_01"), "test"),
     ("2014015", "F", 1.58, ("C4_04", "C5_03"), "test"),
+    # validation (docs/PROTOCOL.md): participants no shipped controller was trained or tuned on
+    ("2014031", "M", 1.77, ("C4_02", "C5_05"), "validation"),
+    ("2015043", "M", 1.78, ("C4_04", "C5_05"), "validation"),
+    ("2014050", "F", 1.64, ("C4_04", "C5_05"), "validation"),
+    ("2015007", "F", 1.66, ("C4_03", "C5_03"), "validation"),
 )
 # Imported but not shipped (data/gait/README.md "The gait library"):
 # - 2014014_C4_05 (M, 92 kg): the ankle of the leg's rigid chain dips in mid-swing to within
@@ -64,6 +70,7 @@ STIFFNESS_BOUNDED = frozenset(
         "sm2019_2014007_c5",
         "sm2019_2014015_c5",
         "sm2019_2014022_c4",
+        "sm2019_2015043_c5",
     }
 )
 # With the bound, sm2019_2014022_c4's ankle spring can no longer carry its early stance (the chain's
@@ -74,7 +81,7 @@ STIFFNESS_BOUNDED = frozenset(
 # 139 N at 50 % of the cycle): with that model PD + FSA2 leaves the shank 3.18 deg off in early
 # swing, 1.88 deg with the recorded GRF; weighted 3 (F_y error 27.6 -> 21.6 %, e_MGRF,rms 5.1 ->
 # 6.8 N·m) it stays within 2.11 deg (data/gait/README.md).
-FIT_WEIGHT_FORCE_Y = {"sm2019_2014022_c4": 3.0, "sm2019_2014004_c5": 3.0}
+FIT_WEIGHT_FORCE_Y = {"sm2019_2014022_c4": 3.0, "sm2019_2014004_c5": 3.0, "sm2019_2015043_c4": 3.0}
 CONDITIONS = {"C1": "very slow", "C4": "self-selected", "C5": "fast"}
 CITATION = (
     "Schreiber C, Moissenet F (2019). A multimodal dataset of human gait at different walking speeds "

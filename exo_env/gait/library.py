@@ -1,9 +1,10 @@
-"""The shipped gait library and its train / test split by subject.
+"""The shipped gait library and its train / validation / test split by subject.
 
 Each shipped cycle's sidecar states its ``subject``, ``sex``, ``speed_condition`` and ``split``
-(``train`` or ``test``); all cycles of one subject are in the same split, so a controller tuned
-or trained on ``train`` is evaluated on people it has not seen. ``exo gait list`` prints the
-table; :func:`gaits_in_split` feeds ``exo compare --gaits train|test|all``.
+(``train``, ``validation`` or ``test``); all cycles of one subject are in the same split, so a
+controller trained on ``train`` and tuned or selected on ``validation`` is evaluated on people
+it has not seen (docs/PROTOCOL.md). ``exo gait list`` prints the table; :func:`gaits_in_split`
+feeds ``exo compare --gaits train|validation|test|all``.
 """
 
 from __future__ import annotations
@@ -12,7 +13,7 @@ import dataclasses
 
 from exo_env.gait.cycle import GaitDataError, list_shipped_gaits, load_sidecar
 
-SPLITS = ("train", "test")
+SPLITS = ("train", "validation", "test")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -62,12 +63,12 @@ def library_entries() -> list[LibraryEntry]:
 
 
 def gaits_in_split(split: str) -> list[str]:
-    """Names of the shipped cycles in ``split`` ('train', 'test' or 'all')."""
+    """Names of the shipped cycles in ``split`` ('train', 'validation', 'test' or 'all')."""
     entries = library_entries()
     if split == "all":
         return [e.name for e in entries]
     if split not in SPLITS:
-        raise ValueError(f"split must be 'train', 'test' or 'all', got {split!r}")
+        raise ValueError(f"split must be one of {', '.join(SPLITS)} or 'all', got {split!r}")
     names = [e.name for e in entries if e.split == split]
     if not names:
         raise ValueError(f"no shipped gait cycle is in the '{split}' split")
@@ -105,9 +106,8 @@ def format_table(entries: list[LibraryEntry]) -> str:
             f"{fit(e, 'e_mgrf_rms_nm', '.2f')} | {fit(e, 'e_fy_percent', '.0f')} | {fit(e, 'e_fx_percent', '.0f')} | "
             f"{_short(e.source, 32)} | {_short(e.licence, 16)} |"
         )
-    n_train = sum(e.split == "train" for e in entries)
-    n_test = sum(e.split == "test" for e in entries)
+    counts = ", ".join(f"{sum(e.split == split for e in entries)} {split}" for split in SPLITS)
     subjects = {e.subject for e in entries}
     lines.append("")
-    lines.append(f"{len(entries)} cycles of {len(subjects)} subjects: {n_train} train, {n_test} test")
+    lines.append(f"{len(entries)} cycles of {len(subjects)} subjects: {counts}")
     return "\n".join(lines)
