@@ -91,21 +91,15 @@ def subjects_of(gaits: Iterable[str]) -> dict[str, str]:
     return {g: by_name[g] for g in gaits if g in by_name}
 
 
-def violations(provenance: Mapping[str, Any] | None, name: str = "controller") -> list[str]:
-    """What in ``provenance`` breaks the protocol: a tuning or selection set holding a test
-    walker (or another cycle of a test participant) or an evaluation seed; a missing record.
-    Empty when the record complies."""
-    if provenance is None:
-        return [f"{name}: no provenance recorded (what it was tuned and selected on)"]
+def set_violations(provenance: Mapping[str, Any], name: str = "controller") -> list[str]:
+    """The tuning and selection sets of ``provenance`` that break the protocol: one holding a
+    test walker (or another cycle of a test participant), an evaluation seed, or a gait that is
+    not a shipped cycle (it cannot be checked). Empty when they comply."""
     from exo_env.gait.library import library_entries
 
     test = {e.name: e.subject for e in library_entries() if e.split == TEST_SPLIT}
     test_subjects = set(test.values())
     out = []
-    if provenance.get("test_walkers_seen"):
-        out.append(
-            f"{name}: the test walkers were looked at during its development ({provenance['test_walkers_seen']})"
-        )
     for stage in ("tuned_on", "selected_on"):
         rec = provenance.get(stage)
         if rec is None:
@@ -114,13 +108,27 @@ def violations(provenance: Mapping[str, Any] | None, name: str = "controller") -
             out.append(f"{name}: provenance {stage!r} must be a mapping of gaits and seeds, got {rec!r}")
             continue
         gaits = list(rec.get("gaits") or [])
-        for g, subject in subjects_of(gaits).items():
+        known = subjects_of(gaits)
+        for g, subject in known.items():
             if g in test or subject in test_subjects:
                 out.append(f"{name}: {stage} holds {g!r} (participant {subject}, in the test split)")
-        unknown = [g for g in gaits if g not in subjects_of(gaits)]
+        unknown = [g for g in gaits if g not in known]
         if unknown:
             out.append(f"{name}: {stage} names gaits that are not shipped cycles: {unknown}")
         hit = sorted(seeds_of(rec.get("seeds")) & set(EVALUATION_SEEDS))
         if hit:
             out.append(f"{name}: {stage} uses evaluation seeds {hit[0]}-{hit[-1]} ({len(hit)} of them)")
     return out
+
+
+def violations(provenance: Mapping[str, Any] | None, name: str = "controller") -> list[str]:
+    """Everything in ``provenance`` that keeps a controller from complying with the protocol: a
+    missing record, :func:`set_violations`, and a record that says the test walkers were looked
+    at during its development (``test_walkers_seen``). Empty when it complies."""
+    if provenance is None:
+        return [f"{name}: no provenance recorded (what it was tuned and selected on)"]
+    out = []
+    if provenance.get("test_walkers_seen"):
+        seen = provenance["test_walkers_seen"]
+        out.append(f"{name}: the test walkers were looked at during its development ({seen})")
+    return out + set_violations(provenance, name)

@@ -1,0 +1,1 @@
+"""Studies whose numbers the docs quote (each module says its command)."""
