@@ -40,71 +40,62 @@ def _cost_of(env, commands) -> float:
     return total + W_SW * info["n_force_switches"] + W_E * info["energy_in"]
 
 
-def test_full_beam_equals_exhaustive_enumeration():
+COMMANDS = [np.array(c) for c in itertools.product(range(2), repeat=4)]
+
+
+@pytest.fixture(scope="module")
+def every_three_step_sequence():
+    """(env, {(i, j, k): (Σ e² [deg²], Σ ė² [(rad/s)²], n_F,sw, E_in [J])}) over all 16³ sequences
+    of three steps from the reset, through the public step and snapshots (depth first)."""
     env = search_env()
     env.reset(seed=0)
     root = env.get_state()
-    commands = [np.array(c) for c in itertools.product(range(2), repeat=4)]
-    best, best_seq = math.inf, None
-    # depth-first over all 16³ sequences, branching with snapshots of the public API
-    for c1 in commands:
+    out: dict[tuple[int, int, int], tuple[float, float, int, float]] = {}
+    for i, c1 in enumerate(COMMANDS):
         env.set_state(root)
         i1 = env.step(c1)[4]
         s1 = env.get_state()
-        for c2 in commands:
+        for j, c2 in enumerate(COMMANDS):
             env.set_state(s1)
             i2 = env.step(c2)[4]
             s2 = env.get_state()
-            for c3 in commands:
+            for k, c3 in enumerate(COMMANDS):
                 env.set_state(s2)
                 i3 = env.step(c3)[4]
-                cost = (
-                    _step_cost(i1)
-                    + _step_cost(i2)
-                    + _step_cost(i3)
-                    + W_SW * i3["n_force_switches"]
-                    + W_E * i3["energy_in"]
-                )
-                if cost < best:
-                    best, best_seq = cost, (c1, c2, c3)
+                steps = (i1, i2, i3)
+                angle = sum(_step_cost(inf) for inf in steps)
+                rate = sum((inf["shank_rate"] - inf["shank_rate_ref"]) ** 2 for inf in steps)
+                out[(i, j, k)] = (angle, rate, i3["n_force_switches"], i3["energy_in"])
+    return env, out
+
+
+def _cost(parts: tuple[float, float, int, float], w_rate: float = 0.0) -> float:
+    angle, rate, n_sw, energy = parts
+    return angle + w_rate * rate + W_SW * n_sw + W_E * energy
+
+
+def test_full_beam_equals_exhaustive_enumeration(every_three_step_sequence):
+    env, costs = every_three_step_sequence
+    best = min(costs, key=lambda q: _cost(costs[q]))
     res = beam_search(env, W_SW, W_E, beam=256, per_level=256, n_steps=3)
-    assert res.cost == pytest.approx(best, rel=1e-12)
-    np.testing.assert_array_equal(res.commands, np.array(best_seq))
+    assert res.cost == pytest.approx(_cost(costs[best]), rel=1e-12)
+    np.testing.assert_array_equal(res.commands, np.array([COMMANDS[q] for q in best]))
     assert res.n_expanded == 16 + 256 + 4096
     # a small beam can only be as good or worse
-    assert beam_search(env, W_SW, W_E, beam=2, per_level=1, n_steps=3).cost >= best - 1e-12
+    assert beam_search(env, W_SW, W_E, beam=2, per_level=1, n_steps=3).cost >= _cost(costs[best]) - 1e-12
 
 
-def test_rate_term_equals_a_hand_computation_over_every_three_step_sequence():
+def test_rate_term_equals_a_hand_computation_over_every_three_step_sequence(every_three_step_sequence):
     """With a rate weight, the search's optimum over 16³ sequences equals the one computed here
     from env.step's info (Σ e² + w_ė Σ (φ̇2 - φ̇2*)² + w_sw n_F,sw + w_E E_in), and the rate
     term changes which sequence is best at that weight."""
     w_rate = 100.0  # deg² per (rad/s)²: large enough that the rate decides
-    env = search_env()
-    env.reset(seed=0)
-    root = env.get_state()
-    commands = [np.array(c) for c in itertools.product(range(2), repeat=4)]
-    costs: dict[tuple[int, ...], tuple[float, float]] = {}
-    for i, c1 in enumerate(commands):
-        env.set_state(root)
-        i1 = env.step(c1)[4]
-        s1 = env.get_state()
-        for j, c2 in enumerate(commands):
-            env.set_state(s1)
-            i2 = env.step(c2)[4]
-            s2 = env.get_state()
-            for k, c3 in enumerate(commands):
-                env.set_state(s2)
-                i3 = env.step(c3)[4]
-                steps = (i1, i2, i3)
-                angle = sum(_step_cost(inf) for inf in steps) + W_SW * i3["n_force_switches"] + W_E * i3["energy_in"]
-                rate = sum((inf["shank_rate"] - inf["shank_rate_ref"]) ** 2 for inf in steps)
-                costs[(i, j, k)] = (angle, rate)
-    best = min(costs, key=lambda q: costs[q][0] + w_rate * costs[q][1])
+    env, costs = every_three_step_sequence
+    best = min(costs, key=lambda q: _cost(costs[q], w_rate))
     res = beam_search(env, W_SW, W_E, beam=256, per_level=256, n_steps=3, rate_weight=w_rate)
-    assert res.cost == pytest.approx(costs[best][0] + w_rate * costs[best][1], rel=1e-12)
-    np.testing.assert_array_equal(res.commands, np.array([commands[q] for q in best]))
-    best_without = min(costs, key=lambda q: costs[q][0])
+    assert res.cost == pytest.approx(_cost(costs[best], w_rate), rel=1e-12)
+    np.testing.assert_array_equal(res.commands, np.array([COMMANDS[q] for q in best]))
+    best_without = min(costs, key=lambda q: _cost(costs[q]))
     assert best_without != best
     assert costs[best][1] < costs[best_without][1]  # the rate term bought rate error
     with pytest.raises(ValueError, match="rate_weight"):
@@ -262,23 +253,15 @@ def test_cli_best_found_then_compare_shows_the_points(tmp_path, capsys):
     assert "another_gait" in capsys.readouterr().err
 
 
-def test_a_switch_budget_is_a_hard_cap_and_the_search_is_exact_under_it():
+def test_a_switch_budget_is_a_hard_cap_and_the_search_is_exact_under_it(every_three_step_sequence):
     """Under a budget of one force switch the full-beam search over 16³ sequences finds the
     optimum of the enumeration restricted to sequences with at most one switch."""
-    env = search_env()
-    env.reset(seed=0)
-    root = env.get_state()
-    commands = [np.array(c) for c in itertools.product(range(2), repeat=4)]
-    best = math.inf
-    for c1, c2, c3 in itertools.product(commands, repeat=3):
-        env.set_state(root)
-        infos = [env.step(c)[4] for c in (c1, c2, c3)]
-        if infos[-1]["n_force_switches"] > 1:
-            continue
-        cost = sum(_step_cost(i) for i in infos) + W_SW * infos[-1]["n_force_switches"] + W_E * infos[-1]["energy_in"]
-        best = min(best, cost)
+    env, costs = every_three_step_sequence
+    within = [q for q in costs if costs[q][2] <= 1]
+    assert 0 < len(within) < len(costs)  # the budget binds
+    best = min(within, key=lambda q: _cost(costs[q]))
     res = beam_search(env, W_SW, W_E, beam=256, per_level=256, n_steps=3, max_switches=1)
-    assert res.cost == pytest.approx(best, rel=1e-12)
+    assert res.cost == pytest.approx(_cost(costs[best]), rel=1e-12)
     env.reset(seed=0)
     assert [env.step(c)[4] for c in res.commands][-1]["n_force_switches"] <= 1
     with pytest.raises(ValueError, match="max_switches"):
