@@ -54,10 +54,14 @@ from baselines.base import ObservationIndex, check_choices
 from baselines.fsa import chamber_volumes_at_knee, model_arrays
 from baselines.mpc_long_lag import ForceLag, derive_force_lag
 from baselines.mpc_long_model import (
+    P_C_T,
     P_D,
+    P_IN_T,
     P_K,
     P_MEXT,
     P_PSI,
+    P_S_A,
+    P_S_T,
     P_ZRATE,
     T_A,
     T_B,
@@ -68,12 +72,14 @@ from baselines.mpc_long_model import (
     PreviewTables,
     build_preview_tables,
     valve_loss_forces,
+    valve_loss_table,
 )
 from baselines.sphere_decoder import prediction_qp, relaxed_optimum, reverse_cholesky, sphere_decode
-from baselines.state_estimator import kalman2, rate_filter
+from baselines.state_estimator import innovation, kalman2, kalman_predict, kalman_update, rate_filter
 from exo_env.env import EnvDescription
 
-ESTIMATORS = ("kalman", "none", "rate")
+ESTIMATORS = ("kalman", "none", "rate", "kalman-d")
+EST_KALMAN, EST_NONE, EST_RATE, EST_KALMAN_D = range(4)
 AUTO_RATE_STD_LIMIT = 0.05  # rad/s: a better rate measurement is integrated as is ("rate")
 AUTO_ANGLE_STD_LIMIT = 0.02  # rad: with a worse angle measurement d is not estimated
 # noise-aware setting where the rate noise exceeds AUTO_RATE_STD_LIMIT (tuned on large-noise,
@@ -105,7 +111,11 @@ _NAMES = (
 # parameter array Q
 Q_W1, Q_W2, Q_W3, Q_NH, Q_CAP, Q_USE_D, Q_QACC, Q_RANG, Q_RRATE, Q_DGAIN, Q_EST, Q_TS, Q_BETA0 = range(13)
 Q_PERIOD, Q_H, Q_M, Q_QRATE, Q_W4, Q_PTANK, Q_VLOSS, Q_WFILL, Q_WCOUNT, Q_DDECAY = range(13, 23)
-Q_SIZE = 23
+# the augmented filter (``kalman-d``): process variances of d_s [(N·m)²] and d_a [(N·m)²] per
+# period, of the contact's offset that scales d_s with the stiffness change [rad²], the torque
+# measurement's variance [(N·m)²], the prior variances of d_s and d_a [(N·m)²]
+Q_QDS, Q_QDA, Q_QDELTA, Q_RTORQUE, Q_PDS0, Q_PDA0, Q_KD_VLOSS, Q_KD_GATE, Q_PDELTA0 = range(23, 32)
+Q_SIZE = 32
 # controller state array X
 X_E, X_DE, X_P00, X_P01, X_P11, X_D, X_STARTED, X_FOLD, X_NODES, X_COST, X_CAPPED = range(11)
 X_MODEL = 11  # the model of the period just started (T_SIZE entries), for the next prediction
@@ -113,9 +123,20 @@ X_KPREV = X_MODEL + T_SIZE  # the level applied when the last decision was taken
 X_FAPPLIED = X_KPREV + 1  # force of the level applied now (as the last decision predicted it)
 X_FQP = X_KPREV + 2  # F_{-1} of the last decision's prediction
 X_LEVC = X_KPREV + 3  # Σ_n min_s W4 E_n(s): the level costs' constant (in the reported cost)
-X_SIZE = X_KPREV + 4
+# the augmented filter (``_kalman_d``): its state z (``KF_*``), then its covariance (KF_N × KF_N)
+KF_E, KF_DE, KF_DR, KF_DA, KF_DT, KF_DAN = range(6)
+KF_N = 6
+X_KF = X_KPREV + 4
+X_KD_J = X_KF + KF_N + KF_N * KF_N  # the last decision's grid position (index, fraction)
+X_KD_FR = X_KD_J + 1
+X_KD_LOLD = X_KD_J + 2  # the level applied before the period now starting (its F_old)
+X_SIZE = X_KD_J + 3
 VARIANCE_FLOOR_ANGLE = (1e-4) ** 2  # rad²: a noise-free measurement is still trusted finitely
 VARIANCE_FLOOR_RATE = (1e-3) ** 2  # (rad/s)²
+# the augmented filter's priors at the first step [N·m]: d_s as good as unknown (the first torque
+# measurement sets it, the error being known to be 0 there); d_a of the order of the force
+# levels' steady-state error (≈ 150 N of valve loss through r ≈ 0.05 m/rad)
+PRIOR_DS_STD_NM, PRIOR_DA_STD_NM = 100.0, 5.0
 
 
 def _layout(description: EnvDescription) -> np.ndarray:
@@ -130,6 +151,134 @@ def _layout(description: EnvDescription) -> np.ndarray:
 def _interp_row(table: np.ndarray, j: int, fr: float, out: np.ndarray) -> None:
     for c in range(table.shape[1]):
         out[c] = (1.0 - fr) * table[j, c] + fr * table[j + 1, c]
+
+
+@numba.njit(cache=True)
+def _interp(points: np.ndarray, j: int, fr: float, col: int) -> float:
+    return (1.0 - fr) * points[j, col] + fr * points[j + 1, col]
+
+
+@numba.njit(cache=True)
+def _kalman_d(
+    X: np.ndarray,
+    Q: np.ndarray,
+    sensor: bool,
+    e_m: float,
+    de_m: float,
+    m_meas: float,
+    points: np.ndarray,
+    j: int,
+    fr: float,
+    f_old: float,
+    f_new: float,
+) -> tuple[float, float]:
+    """One period of the augmented filter; returns (ê, ê̇). The state (``KF_*``) is
+    z = (e, ė, d_r, d_a, δ_T, δ_A): the tracking error, the external torque's model error the
+    sensor sees (d_r), the actuator's force error it does not (d_a) [N·m], and the offsets of the
+    toe's and the ankle's ground anchors from the reference's [m]. The disturbance of the model,
+    d = d_r + d_a + s_T(t) δ_T + s_A(t) δ_A, with s(t) the sensitivities of M_ext to the anchors.
+
+    Prediction over the period just ended (its model ``X[X_MODEL:]``, d not folded in): the
+    rate by the period model, ė⁺ = Φ10 e + Φ11 ė + a1 F_old + b1 F_new + c1 + g1 d̄ (the
+    sensitivities at the period's middle), the angle by its trapezoidal integral
+    e⁺ = e + Ts/2 (ė + ė⁺) (as ``kalman2``); d_r, d_a and the anchors random walks, except that a
+    point touching down in the reference during the period is anchored where the shank puts
+    it, δ⁺ = c (e + Ts/2 ė) (c: the anchor's shift per radian of shank error). Measurements:
+    e_m = e + v, ė_m = ė + v and, with the torque sensor,
+    M_ext,meas = M_ext*(t) - K(t) e - D(t) ė + d_r + s_T(t) δ_T + s_A(t) δ_A + v. Without it d_r
+    is held at 0 (it would be indistinguishable from d_a) and the rest is estimated through the
+    dynamics (integral action)."""
+    n = KF_N
+    nn = n * n
+    W = np.zeros(4 * nn + 5 * n)  # one allocation for every matrix of the step
+    P = W[0:nn].reshape((n, n))
+    A = W[nn : 2 * nn].reshape((n, n))
+    Qn = W[2 * nn : 3 * nn].reshape((n, n))
+    T = W[3 * nn : 4 * nn + n].reshape((n + 1, n))
+    xs = W[4 * nn + n : 4 * nn + 2 * n]
+    u = W[4 * nn + 2 * n : 4 * nn + 3 * n]
+    h = W[4 * nn + 3 * n : 4 * nn + 4 * n]
+    hm = W[4 * nn + 4 * n : 4 * nn + 5 * n]
+    half = 0.5 * Q[Q_TS]
+    qr = Q[Q_QRATE]
+    Qn[KF_E, KF_E], Qn[KF_E, KF_DE], Qn[KF_DE, KF_DE] = Q[Q_QACC] + half * half * qr, half * qr, qr
+    Qn[KF_DE, KF_E] = Qn[KF_E, KF_DE]
+    k_now = _interp(points, j, fr, P_K)
+    started = X[X_STARTED] > 0.5
+    if started:
+        for i in range(n):
+            xs[i] = X[X_KF + i]
+            for q in range(n):
+                P[i, q] = X[X_KF + n + i * n + q]
+        mo = X[X_MODEL : X_MODEL + T_SIZE]
+        u1 = mo[T_A + 1] * f_old + mo[T_B + 1] * f_new + mo[T_C + 1]
+        g1 = mo[T_G + 1]
+        # the period just ended: from the last decision's grid position to this one's
+        j0, fr0 = int(X[X_KD_J]), X[X_KD_FR]
+        jm = j0 + int(Q[Q_M]) // 2
+        A[KF_DE, KF_E], A[KF_DE, KF_DE] = mo[T_PHI + 2], mo[T_PHI + 3]
+        A[KF_DE, KF_DR], A[KF_DE, KF_DA] = g1, g1
+        A[KF_DE, KF_DT] = g1 * _interp(points, jm, fr0, P_S_T)
+        A[KF_DE, KF_DAN] = g1 * _interp(points, jm, fr0, P_S_A)
+        for q in range(n):
+            A[KF_E, q] = half * A[KF_DE, q]
+        A[KF_E, KF_E] += 1.0
+        A[KF_E, KF_DE] += half
+        u[KF_E], u[KF_DE] = half * u1, u1
+        A[KF_DR, KF_DR], A[KF_DA, KF_DA] = 1.0, 1.0
+        for point in range(2):
+            iz = KF_DT + point
+            was_in = _interp(points, j0, fr0, P_IN_T + point) > 0.5
+            is_in = _interp(points, j, fr, P_IN_T + point) > 0.5
+            if is_in and not was_in:  # touch-down: the anchor is set by the shank's error
+                # then, e + τ ė after the τ from the period's start to the reference's touch-down
+                jc = j0 + 1
+                while jc < j0 + int(Q[Q_M]) and points[jc, P_IN_T + point] < 0.5:
+                    jc += 1
+                tau = min(max((jc - j0 - fr0) * Q[Q_H], 0.0), Q[Q_TS])
+                c = points[jc, P_C_T + point]
+                A[iz, KF_E], A[iz, KF_DE] = c, c * tau
+                Qn[iz, iz] = Q[Q_PDELTA0]
+            else:
+                A[iz, iz] = 1.0
+                if is_in:
+                    Qn[iz, iz] = Q[Q_QDELTA]
+        if sensor:
+            Qn[KF_DR, KF_DR] = Q[Q_QDS]
+        Qn[KF_DA, KF_DA] = Q[Q_QDA]
+    else:  # x⁻ = 0 exactly (started on the reference), P⁻ = the process noise and the priors
+        if sensor:
+            Qn[KF_DR, KF_DR] = Q[Q_PDS0]
+        Qn[KF_DA, KF_DA] = Q[Q_PDA0]
+        for point in range(2):
+            if _interp(points, j, fr, P_IN_T + point) > 0.5:  # on the ground already
+                Qn[KF_DT + point, KF_DT + point] = Q[Q_PDELTA0]
+    X[X_KD_J], X[X_KD_FR] = j, fr
+    kalman_predict(xs, P, A, u, Qn, T)
+    m_ref = _interp(points, j, fr, P_MEXT)
+    if sensor:
+        h[KF_E], h[KF_DE], h[KF_DR] = -k_now, -_interp(points, j, fr, P_D), 1.0
+        h[KF_DT], h[KF_DAN] = _interp(points, j, fr, P_S_T), _interp(points, j, fr, P_S_A)
+        gate = Q[Q_KD_GATE]
+        if gate > 0.0 and started:
+            # a torque innovation beyond `gate` standard deviations is a jump of d_r (a contact
+            # event the reference's timing does not match): d_r's variance is raised until the
+            # innovation is 1σ, so that the jump goes to d_r, not to the angle through K
+            nu, s_m = innovation(xs, P, h, m_ref, m_meas, Q[Q_RTORQUE])
+            if nu * nu > gate * gate * s_m:
+                P[KF_DR, KF_DR] += nu * nu - s_m
+    k = T[n]  # scratch
+    hm[KF_E] = 1.0
+    kalman_update(xs, P, hm, 0.0, e_m, Q[Q_RANG], k)
+    hm[KF_E], hm[KF_DE] = 0.0, 1.0
+    kalman_update(xs, P, hm, 0.0, de_m, Q[Q_RRATE], k)
+    if sensor:
+        kalman_update(xs, P, h, m_ref, m_meas, Q[Q_RTORQUE], k)
+    for i in range(n):
+        X[X_KF + i] = xs[i]
+        for q in range(n):
+            X[X_KF + n + i * n + q] = P[i, q]
+    return xs[KF_E], xs[KF_DE]
 
 
 @numba.njit(cache=True)
@@ -155,6 +304,7 @@ def mpc_long_step(
     f_eff: np.ndarray,
     f_sorted: np.ndarray,
     l_sorted: np.ndarray,
+    v_loss: np.ndarray,
 ) -> int:
     """One decision; returns the level to apply (``best_seq[0]``). ``X`` is the controller's
     state (``X_*``, updated), ``prev_seq`` the previous solution (updated), ``model`` (NH ×
@@ -177,14 +327,20 @@ def mpc_long_step(
     k_prev = level_of_code[code]
     e_m = obs[ix[OB_ANGLE]] - obs[ix[OB_ANGLE_REF]]
     de_m = obs[ix[OB_RATE]] - obs[ix[OB_RATE_REF]]
+    # the linear external torque's coefficients at the decision time
+    m_ext_ref = (1.0 - fr) * points[j, P_MEXT] + fr * points[j + 1, P_MEXT]
+    k_now = (1.0 - fr) * points[j, P_K] + fr * points[j + 1, P_K]
+    d_now = (1.0 - fr) * points[j, P_D] + fr * points[j + 1, P_D]
+    sensor = Q[Q_USE_D] > 0.5 and obs[ix[OB_SENSOR]] > 0.5
+    est_kind = int(Q[Q_EST] + 0.5)
     # 1. estimator (started on the reference: the error is known to be 0 at the first step)
-    if Q[Q_EST] > 1.5:
+    if est_kind == EST_RATE:
         if X[X_STARTED] < 0.5:
             X[X_E], X[X_DE], X[X_P00] = 0.0, de_m, 0.0
         e, de, X[X_P00] = rate_filter(X[X_E], X[X_DE], X[X_P00], e_m, de_m, Q[Q_TS], Q[Q_QACC], Q[Q_RANG], Q[Q_RRATE])
-    elif Q[Q_EST] > 0.5:
+    elif est_kind == EST_NONE:
         e, de = e_m, de_m
-    else:
+    elif est_kind == EST_KALMAN:
         xs = np.zeros(2)
         P = np.zeros(3)
         phi = np.zeros(4)  # first step: x⁻ = 0 exactly, P⁻ = process noise only
@@ -216,14 +372,27 @@ def mpc_long_step(
         )
         e, de = xs[0], xs[1]
         X[X_P00], X[X_P01], X[X_P11] = P[0], P[1], P[2]
+    else:
+        # the forces of the period just ended: its level (the valve command observed now) and
+        # the one before it, less the valves' pressure-drop loss at the reference piston rate
+        f_old = f_new = 0.0
+        if X[X_STARTED] > 0.5:
+            l_old = int(X[X_KD_LOLD])
+            f_old, f_new = forces[l_old], forces[k_prev]
+            if Q[Q_KD_VLOSS] > 0.5:  # tabulated along the reference (``valve_loss_table``)
+                jv, fv = int(X[X_KD_J]) + m // 2, X[X_KD_FR]
+                f_old += (1.0 - fv) * v_loss[jv, l_old] + fv * v_loss[jv + 1, l_old]
+                f_new += (1.0 - fv) * v_loss[jv, k_prev] + fv * v_loss[jv + 1, k_prev]
+        e, de = _kalman_d(X, Q, sensor, e_m, de_m, obs[ix[OB_EXT]], points, j, fr, f_old, f_new)
+        X[X_KD_LOLD] = k_prev
     X[X_E], X[X_DE] = e, de
     x0[0], x0[1] = e, de
-    # 2. disturbance (offset-free): measured external torque against the linear model
+    # 2. disturbance (offset-free)
     d = 0.0
-    if Q[Q_USE_D] > 0.5 and obs[ix[OB_SENSOR]] > 0.5:
-        m_ext_ref = (1.0 - fr) * points[j, P_MEXT] + fr * points[j + 1, P_MEXT]
-        k_now = (1.0 - fr) * points[j, P_K] + fr * points[j + 1, P_K]
-        d_now = (1.0 - fr) * points[j, P_D] + fr * points[j + 1, P_D]
+    if est_kind == EST_KALMAN_D:  # estimated with the state, at the decision time
+        d = X[X_KF + KF_DR] + X[X_KF + KF_DA]
+        d += _interp(points, j, fr, P_S_T) * X[X_KF + KF_DT] + _interp(points, j, fr, P_S_A) * X[X_KF + KF_DAN]
+    elif sensor:  # measured external torque against the linear model
         d_raw = obs[ix[OB_EXT]] - m_ext_ref + k_now * e + d_now * de
         if X[X_STARTED] < 0.5:
             d = d_raw
@@ -236,15 +405,22 @@ def mpc_long_step(
     bv = np.empty((nh, 2))
     wv = np.empty((nh, 2))
     d_n = d
+    if est_kind == EST_KALMAN_D:  # the anchors' share follows their sensitivities instead
+        d_n = X[X_KF + KF_DR] + X[X_KF + KF_DA]
     for n in range(nh):
         _interp_row(steps, j + n * m, fr, model[n])
         row = model[n]
+        d_period = d_n
+        if est_kind == EST_KALMAN_D:  # the anchored contact's torque at the period's middle
+            jm = j + n * m + m // 2
+            d_period += _interp(points, jm, fr, P_S_T) * X[X_KF + KF_DT]
+            d_period += _interp(points, jm, fr, P_S_A) * X[X_KF + KF_DAN]
         for q in range(4):
             Phi[n, q] = row[T_PHI + q]
         for q in range(2):
             av[n, q] = row[T_A + q]
             bv[n, q] = row[T_B + q]
-            row[T_C + q] += row[T_G + q] * d_n
+            row[T_C + q] += row[T_G + q] * d_period
             wv[n, q] = row[T_C + q]
         d_n *= Q[Q_DDECAY]  # the disturbance model: d decays by this factor per period
     # the estimator's model of the period now starting: the valve dead time and half the ramp
@@ -252,8 +428,9 @@ def mpc_long_step(
     # ≈ 0.1 rad/s per switch), d folded in
     est = X[X_MODEL : X_MODEL + T_SIZE]
     _interp_row(est_steps, j, fr, est)
-    for q in range(2):
-        est[T_C + q] += est[T_G + q] * d
+    if est_kind != EST_KALMAN_D:  # the augmented filter carries d as a state of its own
+        for q in range(2):
+            est[T_C + q] += est[T_G + q] * d
     X[X_KPREV] = k_prev
     # forces of every level in every period: steady state less the valves' pressure-drop loss at
     # the reference piston rate (mid-period), sorted per period for the search
@@ -407,6 +584,13 @@ class MPCLongController:
         grid_s: float = 1e-3,
         valve_loss: bool = False,
         noise_aware: bool = True,
+        disturbance_process_std_nm: float = 2.0,
+        actuator_disturbance_std_nm: float = 0.5,
+        anchor_process_std_m: float = 1e-5,
+        anchor_touchdown_std_m: float = 1e-3,
+        torque_noise_floor_nm: float = 0.5,
+        estimator_valve_loss: bool = True,
+        disturbance_jump_gate: float = 0.0,
     ) -> None:
         check_choices(estimator=(estimator, ESTIMATORS + ("auto",)))
         if isinstance(horizon, bool) or not isinstance(horizon, (int, np.integer)) or not 1 <= horizon <= MAX_HORIZON:
@@ -421,6 +605,11 @@ class MPCLongController:
             ("angle_process_std_rad", angle_process_std_rad),
             ("rate_process_std_rad_s", rate_process_std_rad_s),
             ("dead_time_s", dead_time_s),
+            ("disturbance_process_std_nm", disturbance_process_std_nm),
+            ("actuator_disturbance_std_nm", actuator_disturbance_std_nm),
+            ("anchor_process_std_m", anchor_process_std_m),
+            ("anchor_touchdown_std_m", anchor_touchdown_std_m),
+            ("torque_noise_floor_nm", torque_noise_floor_nm),
         ):
             if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
@@ -468,7 +657,16 @@ class MPCLongController:
         if not isinstance(noise_aware, (bool, np.bool_)):
             raise ValueError(f"noise_aware must be True or False, got {noise_aware!r}")
         self.noise_aware = bool(noise_aware)
+        self.disturbance_process_std_nm = float(disturbance_process_std_nm)
+        self.actuator_disturbance_std_nm = float(actuator_disturbance_std_nm)
+        self.anchor_process_std_m = float(anchor_process_std_m)
+        self.anchor_touchdown_std_m = float(anchor_touchdown_std_m)
+        self.torque_noise_floor_nm = float(torque_noise_floor_nm)
+        self.estimator_valve_loss = bool(estimator_valve_loss)
+        self.disturbance_jump_gate = float(disturbance_jump_gate)
         self._tables_key: tuple | None = None
+        self._v_loss_key: tuple | None = None
+        self._v_loss = np.zeros((1, 1))
         self._ready = False
 
     def reset(self, seed: int | None, description: EnvDescription) -> None:
@@ -498,12 +696,12 @@ class MPCLongController:
             Q[Q_W2], Q[Q_W3] = NOISY_W_RATE, NOISY_W_SWITCH
         Q[Q_NH], Q[Q_CAP] = self.horizon, self.node_cap
         noise = d.noise
-        use_d = self.use_ext_torque
-        if use_d == "auto":
-            use_d = noise.angle_std_rad <= AUTO_ANGLE_STD_LIMIT
         estimator = self.estimator
         if estimator == "auto":
             estimator = "rate" if noise.rate_std_rad_s <= AUTO_RATE_STD_LIMIT else "kalman"
+        use_d = self.use_ext_torque
+        if use_d == "auto":  # the augmented filter weighs the sensor against the angle itself
+            use_d = estimator == "kalman-d" or noise.angle_std_rad <= AUTO_ANGLE_STD_LIMIT
         self.active_estimator, self.active_use_ext_torque = estimator, bool(use_d)
         Q[Q_USE_D] = 1.0 if use_d else 0.0
         Q[Q_QACC] = (NOISY_ANGLE_PROCESS_STD if noisy else self.angle_process_std_rad) ** 2
@@ -519,6 +717,14 @@ class MPCLongController:
         Q[Q_WFILL] = NOISY_W_FILL if noisy else self.w_fill
         Q[Q_WCOUNT] = self.w_move
         Q[Q_PERIOD], Q[Q_H], Q[Q_M] = tb.period_s, tb.grid_s, tb.steps_per_period
+        Q[Q_QDS] = self.disturbance_process_std_nm**2
+        Q[Q_QDA] = self.actuator_disturbance_std_nm**2
+        Q[Q_QDELTA] = self.anchor_process_std_m**2
+        Q[Q_PDELTA0] = self.anchor_touchdown_std_m**2
+        Q[Q_RTORQUE] = noise.torque_std_nm**2 + self.torque_noise_floor_nm**2
+        Q[Q_PDS0], Q[Q_PDA0] = PRIOR_DS_STD_NM**2, PRIOR_DA_STD_NM**2
+        Q[Q_KD_VLOSS] = 1.0 if self.estimator_valve_loss else 0.0
+        Q[Q_KD_GATE] = self.disturbance_jump_gate
         self._Q = Q
         self._X = np.zeros(X_SIZE)
         self._prev = np.zeros(self.horizon, dtype=np.int64)
@@ -529,6 +735,13 @@ class MPCLongController:
         self._f_eff = np.zeros((self.horizon, len(self._forces)))
         self._f_sorted = np.zeros((self.horizon, len(self._forces)))
         self._l_sorted = np.zeros((self.horizon, len(self._forces)), dtype=np.int64)
+        if estimator == "kalman-d" and self.estimator_valve_loss:  # the nominal model's, once per model
+            vkey = (key, id(d.force_levels), d.n_rails)
+            if self._v_loss_key != vkey:
+                self._v_loss = valve_loss_table(tb.points, self._p_lev, self._H)
+                self._v_loss_key = vkey
+        else:
+            self._v_loss, self._v_loss_key = np.zeros((1, 1)), None
         self._ready = True
 
     def _lag_grid(self, d: EnvDescription) -> tuple[float, float, float]:
@@ -661,5 +874,6 @@ class MPCLongController:
             self._f_eff,
             self._f_sorted,
             self._l_sorted,
+            self._v_loss,
         )
         return self._commands[level].copy()

@@ -58,7 +58,12 @@ from exo_env.plant.transmission import transmission
 
 # columns of the point table (``PreviewTables.points``)
 P_MEXT, P_K, P_D, P_J, P_R, P_MREQ, P_PHI, P_DPHI, P_PSI, P_ZRATE = range(10)
-P_SIZE = 10
+# the contact's anchors (``tabulate_reference``): for the toe (G1) and the ankle (G2), whether the
+# point is in contact along the reference [0/1], the sensitivity of M_ext to its anchor's
+# position [N·m/m] and that of the anchor to a shank-angle offset held through touch-down [m/rad]
+P_IN_T, P_IN_A, P_S_T, P_S_A, P_C_T, P_C_A = range(10, 16)
+P_SIZE = 16
+FD_ANCHOR_M = 1e-3  # finite-difference step of the anchor sensitivities
 # columns of the period table (``PreviewTables.steps``)
 T_PHI, T_A, T_B, T_C, T_G = 0, 4, 6, 8, 10
 T_SIZE = 12
@@ -118,22 +123,64 @@ def orifice_drop(q: float, H: np.ndarray) -> float:
 
 
 @numba.njit(cache=True)
-def valve_loss_forces(z_rate: float, p_lev: np.ndarray, H: np.ndarray, out: np.ndarray) -> None:
-    """``out[s]`` = the force [N] the valves' pressure drops take off the steady-state force of
-    level s at piston rate ż1 [m/s]. Each chamber passes the flow its volume change needs
-    (A: +A_A ż1, B: -A_B ż1, C: +A_C ż1/2, D: -A_D ż1/2) through the open valve of its rail
+def valve_loss_force(z_rate: float, p_lev: np.ndarray, s: int, H: np.ndarray) -> float:
+    """The force [N] the valves' pressure drops take off the steady-state force of level s at
+    piston rate ż1 [m/s]. Each chamber passes the flow its volume change needs (A: +A_A ż1,
+    B: -A_B ż1, C: +A_C ż1/2, D: -A_D ż1/2) through the open valve of its rail
     (``p_lev[s, i]``); a chamber filling from a rail cannot fall below the fluid's minimum
     pressure (which caps the loss of chambers on the tank rail at ≈ 1 bar)."""
     sign = (1.0, -1.0, 0.5, -0.5)
+    f = 0.0
+    for i in range(4):
+        a = H[HYD_AREAS + i]
+        q = sign[i] * a * z_rate  # flow into chamber i
+        drop = orifice_drop(q, H)  # rail minus chamber pressure
+        drop = min(drop, p_lev[s, i] - H[HYD_PMIN])
+        f -= sign[i] * a * drop
+    return f
+
+
+@numba.njit(cache=True)
+def valve_loss_forces(z_rate: float, p_lev: np.ndarray, H: np.ndarray, out: np.ndarray) -> None:
+    """``out[s]`` = ``valve_loss_force`` of every level s at piston rate ż1 [m/s]."""
     for s in range(p_lev.shape[0]):
-        f = 0.0
-        for i in range(4):
-            a = H[HYD_AREAS + i]
-            q = sign[i] * a * z_rate  # flow into chamber i
-            drop = orifice_drop(q, H)  # rail minus chamber pressure
-            drop = min(drop, p_lev[s, i] - H[HYD_PMIN])
-            f -= sign[i] * a * drop
-        out[s] = f
+        out[s] = valve_loss_force(z_rate, p_lev, s, H)
+
+
+@numba.njit(cache=True)
+def _anchor_on_belt(S: np.ndarray, point: int, belt: float) -> float:
+    """Where contact point ``point`` (0 toe, 1 ankle) is anchored, as the anchor's position at t = 0
+    on the belt (x_C0 + t_C0 v_belt: the spring's rest point moves with the belt) [m]; NaN out
+    of contact."""
+    t0 = S[K.S_MEM + 2 * point]
+    return math.nan if math.isnan(t0) else S[K.S_MEM + 2 * point + 1] + t0 * belt
+
+
+@numba.njit(cache=True)
+def _warm_offset(
+    S: np.ndarray, G: np.ndarray, period: float, belt: float, L: np.ndarray, C: np.ndarray, offset: float, n: int
+) -> None:
+    """The contact memory of ``S`` (at t = 0) after the cycle before along the reference shifted
+    by ``offset`` [rad] in φ2 (``kernel.warm_contact_memory`` with the offset)."""
+    row = np.empty(G.shape[1])
+    for i in range(4):
+        S[K.S_MEM + i] = math.nan
+    for k in range(n + 1):
+        t = -period + period * k / n
+        K.gait_sample(G, t, period, row)
+        S[K.S_T], S[K.S_PHI2], S[K.S_DPHI2] = t, row[K.G_PHI2] + offset, row[K.G_DPHI2]
+        K.external_moments(S, row, belt, L, C, K.GRF_MODEL, True)
+
+
+@numba.njit(cache=True)
+def valve_loss_table(points: np.ndarray, p_lev: np.ndarray, H: np.ndarray) -> np.ndarray:
+    """``out[i, s]`` = ``valve_loss_force`` of level s at the reference piston rate of grid point
+    i (``P_ZRATE``) [N]: the estimator's force of each level along the reference."""
+    out = np.empty((points.shape[0], p_lev.shape[0]))
+    for i in range(points.shape[0]):
+        for s in range(p_lev.shape[0]):
+            out[i, s] = valve_loss_force(points[i, P_ZRATE], p_lev, s, H)
+    return out
 
 
 @numba.njit(cache=True)
@@ -150,13 +197,22 @@ def tabulate_reference(
     out: np.ndarray,
 ) -> None:
     """Fill ``out[i]`` (``P_*`` columns) at t = i·h along perfect tracking, the contact memory
-    committed at every sample in time order (warmed over the preceding cycle first)."""
+    committed at every sample in time order (warmed over the preceding cycle first).
+
+    The anchor columns: ``P_S_*`` by central differences of M_ext in the anchor's position;
+    ``P_C_*`` from two more runs of the contact along the reference shifted by ±0.2° in φ2 (the
+    anchors they set, on the belt, against each other), NaN where the point is out of contact
+    in either (``fill_anchor_gains`` makes it one value per contact)."""
     S = np.zeros(state_size)
     row = np.empty(G.shape[1])
     K.gait_sample(G, 0.0, period, row)
     S[K.S_T], S[K.S_PHI2], S[K.S_DPHI2] = 0.0, row[K.G_PHI2], row[K.G_DPHI2]
+    Sp = np.zeros(state_size)
+    Sm = np.zeros(state_size)
     if grf_mode == K.GRF_MODEL:
         K.warm_contact_memory(S, G, period, belt, L, C, 2000)
+        _warm_offset(Sp, G, period, belt, L, C, FD_ANGLE_RAD, 2000)
+        _warm_offset(Sm, G, period, belt, L, C, -FD_ANGLE_RAD, 2000)
     for i in range(out.shape[0]):
         t = i * h
         K.gait_sample(G, t, period, row)
@@ -180,6 +236,47 @@ def tabulate_reference(
         out[i, P_PHI] = phi
         out[i, P_DPHI] = dphi
         out[i, P_PSI] = math.pi + phi - row[K.G_PHI3]
+        for point in range(2):  # 0 toe, 1 ankle
+            out[i, P_IN_T + point] = 0.0
+            out[i, P_S_T + point] = 0.0
+            out[i, P_C_T + point] = math.nan
+        if grf_mode != K.GRF_MODEL:
+            continue
+        for point in range(2):
+            a = _anchor_on_belt(S, point, belt)
+            if math.isnan(a):
+                continue
+            out[i, P_IN_T + point] = 1.0
+            ix = K.S_MEM + 2 * point + 1
+            x0 = S[ix]
+            S[ix] = x0 + FD_ANCHOR_M
+            sp, _ = _external_torque(S, t, phi, dphi, row, belt, L, C, grf_mode, False)
+            S[ix] = x0 - FD_ANCHOR_M
+            sm, _ = _external_torque(S, t, phi, dphi, row, belt, L, C, grf_mode, False)
+            S[ix] = x0
+            out[i, P_S_T + point] = (sp - sm) / (2.0 * FD_ANCHOR_M)
+        _external_torque(Sp, t, phi + FD_ANGLE_RAD, dphi, row, belt, L, C, grf_mode, True)
+        _external_torque(Sm, t, phi - FD_ANGLE_RAD, dphi, row, belt, L, C, grf_mode, True)
+        for point in range(2):
+            ap, am = _anchor_on_belt(Sp, point, belt), _anchor_on_belt(Sm, point, belt)
+            if out[i, P_IN_T + point] > 0.5 and not (math.isnan(ap) or math.isnan(am)):
+                out[i, P_C_T + point] = (ap - am) / (2.0 * FD_ANGLE_RAD)
+
+
+def fill_anchor_gains(points: np.ndarray) -> None:
+    """One anchor gain per contact: within each stretch of samples in contact (``P_IN_*``), the
+    median of the ``P_C_*`` values the shifted runs gave (an anchor is set once per contact; near
+    touch-down and lift-off a shifted run may not be in contact yet), 0 out of contact, in place."""
+    for point in range(2):
+        inside = points[:, P_IN_T + point] > 0.5
+        c = points[:, P_C_T + point]
+        edges = np.flatnonzero(np.diff(np.concatenate(([0], inside.astype(np.int8), [0]))))
+        filled = np.zeros_like(c)
+        for start, stop in zip(edges[0::2], edges[1::2]):
+            vals = c[start:stop]
+            vals = vals[np.isfinite(vals)]
+            filled[start:stop] = float(np.median(vals)) if vals.size else 0.0
+        points[:, P_C_T + point] = filled
 
 
 def continuous_matrix(
@@ -362,6 +459,7 @@ def build_preview_tables(
         0.5 * h,
         fine,
     )
+    fill_anchor_gains(fine)
     points = np.ascontiguousarray(fine[0::2])
     mid = fine[1::2]
     steps = period_models(mid, h, m, dead, lag_s)

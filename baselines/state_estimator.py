@@ -79,3 +79,74 @@ def kalman2(
     P[0] = (1.0 - k00) * p00 - k01 * p01
     P[1] = (1.0 - k00) * p01 - k01 * p11
     P[2] = -k10 * p01 + (1.0 - k11) * p11
+
+
+@numba.njit(cache=True)
+def kalman_predict(x: np.ndarray, P: np.ndarray, A: np.ndarray, u: np.ndarray, Qn: np.ndarray, T: np.ndarray) -> None:
+    """Prediction of a linear Kalman filter, in place: x = A x + u, P = A P Aᵀ + Qn (n states;
+    ``T`` is scratch of at least n + 1 rows of n)."""
+    n = x.shape[0]
+    for i in range(n):
+        s = u[i]
+        for j in range(n):
+            s += A[i, j] * x[j]
+        T[n, i] = s
+    for i in range(n):
+        x[i] = T[n, i]
+    for i in range(n):  # T = A P
+        for j in range(n):
+            s = 0.0
+            for q in range(n):
+                s += A[i, q] * P[q, j]
+            T[i, j] = s
+    for i in range(n):  # P = T Aᵀ + Qn
+        for j in range(n):
+            s = Qn[i, j]
+            for q in range(n):
+                s += T[i, q] * A[j, q]
+            P[i, j] = s
+
+
+@numba.njit(cache=True)
+def innovation(x: np.ndarray, P: np.ndarray, h: np.ndarray, c: float, y: float, r: float) -> tuple[float, float]:
+    """(ν, S): the innovation ν = y - h x - c of a scalar measurement and its variance
+    S = h P hᵀ + r."""
+    n = x.shape[0]
+    nu = y - c
+    s_tot = r
+    for i in range(n):
+        nu -= h[i] * x[i]
+        s = 0.0
+        for j in range(n):
+            s += P[i, j] * h[j]
+        s_tot += h[i] * s
+    return nu, s_tot
+
+
+@numba.njit(cache=True)
+def kalman_update(x: np.ndarray, P: np.ndarray, h: np.ndarray, c: float, y: float, r: float, ph: np.ndarray) -> None:
+    """Correction with one scalar measurement y = h x + c + v, v ~ N(0, r), in place.
+
+    With S = h P hᵀ + r and the gain k = P hᵀ / S: x += k (y - h x - c) and
+    P -= (P hᵀ)(P hᵀ)ᵀ / S, the symmetric form of P = (I - k h) P (a rank-one downdate, kept
+    exactly symmetric). Independent measurements (a diagonal R) in sequence equal the joint
+    update K = P Hᵀ (H P Hᵀ + R)⁻¹. ``ph`` (n) is scratch."""
+    n = x.shape[0]
+    nu = y - c
+    s_tot = r
+    for i in range(n):
+        nu -= h[i] * x[i]
+        s = 0.0
+        for j in range(n):
+            s += P[i, j] * h[j]
+        ph[i] = s
+        s_tot += h[i] * s
+    g = nu / s_tot
+    for i in range(n):
+        x[i] += ph[i] * g
+    for i in range(n):
+        w = ph[i] / s_tot
+        for j in range(i, n):
+            v = P[i, j] - w * ph[j]
+            P[i, j] = v
+            P[j, i] = v
