@@ -137,6 +137,10 @@ VARIANCE_FLOOR_RATE = (1e-3) ** 2  # (rad/s)²
 # measurement sets it, the error being known to be 0 there); d_a of the order of the force
 # levels' steady-state error (≈ 150 N of valve loss through r ≈ 0.05 m/rad)
 PRIOR_DS_STD_NM, PRIOR_DA_STD_NM = 100.0, 5.0
+# the filters' rate process noise per period [rad/s] unless given: the two-state filter's, and the
+# augmented one's, whose model has the valves' loss and the disturbance (its one-period rate
+# error from the true state: ≈ 0.06 rad/s in the periods that hold the level)
+RATE_PROCESS_STD_KALMAN, RATE_PROCESS_STD_KALMAN_D = 0.1, 0.05
 
 
 def _layout(description: EnvDescription) -> np.ndarray:
@@ -580,17 +584,17 @@ class MPCLongController:
         disturbance_decay: float = 1.0,
         estimator: str = "auto",
         angle_process_std_rad: float = 3e-4,
-        rate_process_std_rad_s: float = 0.1,
+        rate_process_std_rad_s: float | None = None,
         grid_s: float = 1e-3,
         valve_loss: bool = False,
         noise_aware: bool = True,
-        disturbance_process_std_nm: float = 2.0,
-        actuator_disturbance_std_nm: float = 0.5,
+        disturbance_process_std_nm: float = 0.1,
+        actuator_disturbance_std_nm: float = 0.15,
         anchor_process_std_m: float = 1e-5,
         anchor_touchdown_std_m: float = 1e-3,
-        torque_noise_floor_nm: float = 0.5,
+        torque_noise_floor_nm: float = 0.1,
         estimator_valve_loss: bool = True,
-        disturbance_jump_gate: float = 0.0,
+        disturbance_jump_gate: float = 2.5,
     ) -> None:
         check_choices(estimator=(estimator, ESTIMATORS + ("auto",)))
         if isinstance(horizon, bool) or not isinstance(horizon, (int, np.integer)) or not 1 <= horizon <= MAX_HORIZON:
@@ -603,7 +607,7 @@ class MPCLongController:
             ("w_fill", w_fill),
             ("w_move", w_move),
             ("angle_process_std_rad", angle_process_std_rad),
-            ("rate_process_std_rad_s", rate_process_std_rad_s),
+            ("rate_process_std_rad_s", 0.0 if rate_process_std_rad_s is None else rate_process_std_rad_s),
             ("dead_time_s", dead_time_s),
             ("disturbance_process_std_nm", disturbance_process_std_nm),
             ("actuator_disturbance_std_nm", actuator_disturbance_std_nm),
@@ -649,7 +653,7 @@ class MPCLongController:
         self.disturbance_decay = float(disturbance_decay)
         self.estimator = estimator
         self.angle_process_std_rad = float(angle_process_std_rad)
-        self.rate_process_std_rad_s = float(rate_process_std_rad_s)
+        self.rate_process_std_rad_s = None if rate_process_std_rad_s is None else float(rate_process_std_rad_s)
         self.grid_s = float(grid_s)
         if not isinstance(valve_loss, (bool, np.bool_)):
             raise ValueError(f"valve_loss must be True or False, got {valve_loss!r}")
@@ -697,15 +701,19 @@ class MPCLongController:
         Q[Q_NH], Q[Q_CAP] = self.horizon, self.node_cap
         noise = d.noise
         estimator = self.estimator
-        if estimator == "auto":
-            estimator = "rate" if noise.rate_std_rad_s <= AUTO_RATE_STD_LIMIT else "kalman"
+        if estimator == "auto":  # docs/RESULTS.md: "The augmented filter (kalman-d)"
+            small_rate_noise = noise.rate_std_rad_s <= AUTO_RATE_STD_LIMIT
+            estimator = "rate" if small_rate_noise and d.torque_sensor else "kalman-d"
         use_d = self.use_ext_torque
         if use_d == "auto":  # the augmented filter weighs the sensor against the angle itself
             use_d = estimator == "kalman-d" or noise.angle_std_rad <= AUTO_ANGLE_STD_LIMIT
         self.active_estimator, self.active_use_ext_torque = estimator, bool(use_d)
         Q[Q_USE_D] = 1.0 if use_d else 0.0
         Q[Q_QACC] = (NOISY_ANGLE_PROCESS_STD if noisy else self.angle_process_std_rad) ** 2
-        Q[Q_QRATE] = self.rate_process_std_rad_s**2
+        rate_std = self.rate_process_std_rad_s
+        if rate_std is None:
+            rate_std = RATE_PROCESS_STD_KALMAN_D if estimator == "kalman-d" else RATE_PROCESS_STD_KALMAN
+        Q[Q_QRATE] = rate_std**2
         Q[Q_RANG] = d.noise.angle_std_rad**2 + VARIANCE_FLOOR_ANGLE
         Q[Q_RRATE] = d.noise.rate_std_rad_s**2 + VARIANCE_FLOOR_RATE
         Q[Q_DGAIN] = self.disturbance_gain
