@@ -15,16 +15,56 @@ observed phase (``phase_sin``, ``phase_cos``).
 
 Each decision (one compiled call, ``mpc_long_step``):
 
-1. **Estimator** — a two-state Kalman filter over (e, ė), predicted with the same model and the
-   force level that was applied, corrected with the measured angle and rate (noise variances
-   from the description, plus a floor), started on the reference (x = 0) at the first step.
-   Process noise per period: independent, of standard deviations ``angle_process_std_rad``
-   and ``rate_process_std_rad_s`` (the model's error, mostly in the acceleration).
-   ``estimator="none"`` uses the raw measurements instead.
-2. **Disturbance** — with a torque sensor, d = M_ext,meas - M_ext*(t) + K ê + D ê̇ (the measured
-   external torque minus what the linear model predicts for the estimated error), low-passed
-   with ``disturbance_gain`` and held over the horizon; without a sensor d = 0 and the preview
-   table alone carries the ground reaction.
+1. **Estimator** (``estimator``; ``"auto"`` picks as below) —
+   ``"kalman-d"``, the augmented filter (``_kalman_d``), under large rate noise (> 0.05 rad/s)
+   and without the torque sensor: the disturbance estimated jointly with the tracking error, at
+   every noise level. Its state is z = (e, ė, d_r, d_a, δ_T, δ_A), the disturbance of the model
+   d = d_r + d_a + s_T(t) δ_T + s_A(t) δ_A:
+
+   * δ_T, δ_A [m]: how far the toe's and the ankle's ground anchors lie from the reference's.
+     The contact's horizontal springs are anchored where each point touches down, so a shank
+     error at touch-down leaves a torque ≈ K e_td through the stance that the linear model
+     (anchored as in perfect tracking) lacks; s(t) = ∂M_ext/∂x_anchor [N·m/m] and the anchor's
+     shift per radian of shank error at touch-down c [m/rad] are tabulated from the nominal
+     contact model (:mod:`baselines.mpc_long_model`, ``P_S_*``, ``P_C_*``). At a touch-down of
+     the reference δ⁺ = c (e + τ ė) (τ: from the period's start to the touch-down), else a random
+     walk of 1e-5 m per period.
+   * d_r [N·m]: the rest of the external torque's model error (seen by the torque sensor), a
+     random walk of σ_r = 0.1 N·m per period; a torque innovation beyond 2.5 standard deviations
+     is taken as a jump of d_r (its variance raised until the innovation is 1σ: a contact event
+     whose timing differs from the reference's), not as an angle error through K.
+   * d_a [N·m]: the actuator's force error (not seen by the sensor), a random walk of
+     σ_a = 0.15 N·m per period; without the sensor d_r is held at 0 and d_a, observable through
+     the dynamics, is the integral action (Pannocchia & Rawlings 2003).
+
+   Prediction over the period just ended: ė⁺ = Φ10 e + Φ11 ė + a1 F_old + b1 F_new + c1 + g1 d,
+   the angle its trapezoidal integral e⁺ = e + Ts/2 (ė + ė⁺), with the estimator's period model
+   (valve dead time and half the ramp modelled), F_old and F_new the levels of the observed
+   valve commands (so a level applied instead of the chosen one is read, not assumed) less
+   the valves' pressure-drop loss at the reference piston rate (``valve_loss_table``: it takes
+   the one-period rate error from the true state from 0.09 to 0.06 rad/s in the periods that hold
+   the level, from 0.21 to 0.09 in those that switch); rate process noise 0.05 rad/s per period
+   (that error where the level is held) and the angle's as for ``"kalman"``. Measurements:
+   e_m, ė_m with the description's noise variances plus the floors, and with the torque sensor
+   M_ext,meas = M_ext*(t) - K(t) e - D(t) ė + d_r + s_T δ_T + s_A δ_A, variance σ_M²
+   (description) + (0.1 N·m)². Started on the reference
+   (z = 0, d_r's prior 100 N·m, d_a's 5 N·m, an anchor already down 1 mm). Tuning:
+   docs/RESULTS.md, "The augmented filter".
+
+   ``"rate"`` (small rate noise with the torque sensor) — a scalar filter that integrates the
+   measured rate error and corrects with the measured angle error. ``"kalman"`` — a two-state
+   Kalman filter over (e, ė), predicted with the same model and the force level that was applied,
+   corrected with the measured angle and rate (noise variances from the description, plus a
+   floor), started on the reference (x = 0) at the first step. Process noise per period:
+   independent, of standard deviations ``angle_process_std_rad`` and ``rate_process_std_rad_s``
+   (the model's error, mostly in the acceleration). ``estimator="none"`` uses the raw
+   measurements instead.
+2. **Disturbance** — ``"kalman-d"``: its d, the anchors' share following s(t) over the horizon
+   and d_r + d_a held (times ``disturbance_decay`` per period). The other estimators, with a
+   torque sensor: d = M_ext,meas - M_ext*(t) + K ê + D ê̇ (the measured external torque minus
+   what the linear model predicts for the estimated error), low-passed with
+   ``disturbance_gain`` and held over the horizon; without a sensor d = 0 and the preview table
+   alone carries the ground reaction.
 3. **Cost** — Σ_{n=1..NH} W1 e_n² + W2 ė_n² + Σ_{n=0..NH-1} [W3 E_sh(s_{n-1} → s_n) + W_fill
    E_fill(s_{n-1} → s_n) + W4 E_n(s_n)], E_sh from Eq. 4.17 with the chamber volumes at the
    measured knee angle (every move is charged), E_fill = Σ_i V_i p_new,i Δp_i / β0 over the
@@ -548,23 +588,38 @@ class MPCLongController:
             one grid interval goes to the lag, which keeps the response's first moment.
         node_cap: nodes per search before the best sequence so far is returned (> 0).
         use_ext_torque: use the torque sensor (when there is one) for the disturbance d; ``"auto"``
-            (default): unless the angle noise exceeds 0.02 rad (1σ), where d = M_ext,meas - M_ext*
-            + K ê + D ê̇ would carry K times the estimate's error (≈ 20 N·m in stance).
-        disturbance_gain: low-pass gain of d per period, (0, 1] (1: the latest estimate).
+            (default): always with ``"kalman-d"``; with the other estimators unless the angle noise
+            exceeds 0.02 rad (1σ), where d = M_ext,meas - M_ext* + K ê + D ê̇ would carry K times
+            the estimate's error (≈ 20 N·m in stance).
+        disturbance_gain: low-pass gain of d per period, (0, 1] (1: the latest estimate; not
+            used by ``"kalman-d"``, whose d is filtered already).
         disturbance_decay: d is predicted to decay by this factor per period over the horizon,
-            [0, 1] (1: held; the ground reaction's part of d vanishes at toe-off).
-        estimator: ``"kalman"`` (two-state filter over e, ė with the prediction model), ``"rate"``
-            (scalar filter: the measured rate integrated, corrected with the measured angle) or
-            ``"none"`` (raw measurements); ``"auto"`` (default): ``"rate"`` when the rate noise is
-            at most 0.05 rad/s (1σ), else ``"kalman"``.
-        angle_process_std_rad, rate_process_std_rad_s: process noise of the filter per period.
+            [0, 1] (1: held; the ground reaction's part of d vanishes at toe-off; ``"kalman-d"``:
+            d_r + d_a only, its anchors' share follows their sensitivities).
+        estimator: ``"kalman-d"`` (the augmented filter above), ``"kalman"`` (two-state filter
+            over e, ė with the prediction model), ``"rate"`` (scalar filter: the measured rate
+            integrated, corrected with the measured angle) or ``"none"`` (raw measurements);
+            ``"auto"`` (default): ``"rate"`` when the rate noise is at most 0.05 rad/s (1σ) and
+            there is a torque sensor, else ``"kalman-d"``.
+        angle_process_std_rad, rate_process_std_rad_s: process noise of the filter per period
+            [rad, rad/s]; the rate's default (None): 0.1 for ``"kalman"``, 0.05 for ``"kalman-d"``.
         grid_s: grid of the preview tables [s] (the control period is cut into whole steps).
         noise_aware: where the description's rate noise exceeds 0.05 rad/s (1σ), use W2 = 8,
             W3 = 18, W_fill = 0 and an angle process noise of 1e-3 rad instead of the given values (the
             measured rate is then too poor to be weighted like the nominal one; see
             docs/RESULTS.md).
         valve_loss: model the force the valves' pressure drops take off each level at the
-            reference piston rate (``mpc_long_model.valve_loss_forces``).
+            reference piston rate (``mpc_long_model.valve_loss_forces``) in the prediction.
+        The augmented filter's (``"kalman-d"``; per control period, 1σ):
+        disturbance_process_std_nm: random walk of d_r [N·m] (0.1).
+        actuator_disturbance_std_nm: random walk of d_a [N·m] (0.15).
+        anchor_process_std_m: random walk of an anchor on the ground [m] (1e-5).
+        anchor_touchdown_std_m: an anchor's spread about c (e + τ ė) at touch-down [m] (1e-3).
+        torque_noise_floor_nm: added to the torque sensor's noise [N·m] (0.1; the description's
+            is 0 in every scenario, and the linear measurement model is not exact).
+        estimator_valve_loss: the valves' pressure-drop loss in the filter's forces (True).
+        disturbance_jump_gate: the torque innovation [standard deviations] beyond which it is a
+            jump of d_r (2.5; 0: no gate).
     """
 
     def __init__(
@@ -849,7 +904,8 @@ class MPCLongController:
         period the last decision started, instead of the level it chose (a demonstration
         collector executing a perturbed action, a safety override). The filter's next
         prediction then uses that level's force over the period; the previous valve command
-        itself is read from the next observation as always."""
+        itself is read from the next observation as always (``"kalman-d"`` takes both forces
+        of its prediction from the observed valve commands, so it needs no call)."""
         if not self._ready:
             raise RuntimeError(f"{self.name}: call reset(seed, description) before set_applied_level()")
         if not 0 <= int(level) < self._f_eff.shape[1]:

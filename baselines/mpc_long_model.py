@@ -18,7 +18,14 @@ on a fine grid (``grid_s``, 1 ms by default):
   drops take off each level (``valve_loss_forces``; up to ≈ 150 N at 0.4 m/s, unseen by the
   torque sensor);
 * ψ*(t): the knee angle along the reference [rad] (for the chambers' volume changes, i.e. the
-  supply energy each level would draw).
+  supply energy each level would draw);
+* the ground anchors, for the toe and the ankle: whether the point is down along the reference,
+  s(t) = ∂M_ext/∂x_anchor [N·m/m] (central differences of ±1 mm of the anchor) and
+  c = ∂x_anchor/∂φ2 [m/rad], where a shank held ±0.2° off the reference through the touch-down
+  anchors the point (one value per contact). A contact's horizontal spring is anchored where the
+  point first touches, so K(t) (at the reference's anchors) is the stiffness for a fixed
+  anchor, and a shank error at touch-down adds s c e_td through the stance (the augmented
+  filter of ``mpc-long`` estimates the anchors' offsets).
 
 Model (a force F [N] acting through r, a disturbance torque d [N·m])::
 

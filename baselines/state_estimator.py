@@ -8,7 +8,13 @@
   x⁺ = Φ x + u of the MPC (u: the applied force's and the reference's contribution), corrected
   with both measurements. Needed when the rate measurement is poor (noise "large": 0.32 rad/s).
 
-Both work in place on small arrays and are compiled (numba).
+* ``kalman_predict``, ``innovation``, ``kalman_update`` — the steps of a general linear Kalman
+  filter (prediction; one scalar measurement at a time, which with independent measurement
+  noises equals the joint update), for the augmented filter of ``mpc-long``
+  (``baselines.mpc_long._kalman_d``: the tracking error with the disturbance and the ground
+  anchors' offsets).
+
+All work in place on small arrays and are compiled (numba).
 """
 
 from __future__ import annotations
