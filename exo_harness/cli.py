@@ -418,6 +418,20 @@ def _add_fuzz(z: argparse.ArgumentParser) -> None:
     z.set_defaults(func=_cmd_fuzz)
 
 
+def _cmd_compile(args: argparse.Namespace) -> int:
+    from exo_harness.harness import default_jobs
+    from exo_harness.precompile import compile_everything
+
+    wall = compile_everything(args.jobs or default_jobs())
+    print(f"compiled in {wall:.1f} s (numba's cache: the next runs of this version load it)")
+    return 0
+
+
+def _add_compile(c: argparse.ArgumentParser) -> None:
+    c.add_argument("--jobs", type=int, default=None, help="processes (default: CPU count)")
+    c.set_defaults(func=_cmd_compile)
+
+
 def _add_describe(d: argparse.ArgumentParser) -> None:
     d.add_argument("--gait", default="opensim_subject01")
     d.add_argument("--rails", type=int, default=None)
@@ -449,6 +463,10 @@ COMMANDS: dict[str, tuple[str, Adder | Nested]] = {
         _add_fuzz,
     ),
     "describe": ("print the environment's spaces and force levels", _add_describe),
+    "compile": (
+        "compile every kernel and controller once into numba's cache (a fresh install's first run)",
+        _add_compile,
+    ),
 }
 
 
@@ -472,6 +490,7 @@ EXAMPLES: dict[str, str] = {
     "sweep": "exo sweep long-horizon --seeds 3 --out results/sweep",
     "fuzz": "exo fuzz --steps 20000            (or: exo fuzz --bad-inputs)",
     "describe": "exo describe",
+    "compile": "exo compile --jobs 2",
 }
 
 

@@ -1,0 +1,42 @@
+"""``exo compile``: compile every compiled kernel of both environments and of every registered
+controller once, into numba's cache, in parallel processes (``harness.prepare``).
+
+A fresh install compiles on its first run (tens of seconds); this command does it up front,
+for example before a test suite whose worker processes would each compile the same code, or
+before a timed benchmark. Nothing is run beyond one step of each controller.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+import numpy as np
+
+
+def compile_everything(jobs: int = 1, say: Callable[[str], None] = print) -> float:
+    """Compile the knee exoskeleton's and MedSwing's kernels, their vector environments, every
+    registered controller and the best-found search; returns the wall time [s]."""
+    from exo_harness import registry as R
+    from exo_harness.harness import make_specs, prepare
+
+    t0 = time.perf_counter()
+    specs = []
+    for env in R.ENV_IDS:
+        names = R.controller_names(env)
+        specs += make_specs(names, ["nominal"], [0], env=env, keep_trace=False)
+    say(f"compiling both environments and {len(specs)} controller(s) with {jobs} process(es)")
+    prepare(specs, jobs, progress=lambda text: say(f"  {text}"))
+    say("  the vector environment (one and two threads) and the best-found search")
+    from exo_env.vector import KneeExoVecEnv
+    from exo_harness.best_found import beam_search, search_env
+
+    import numba
+
+    for threads in sorted({1, min(2, int(numba.config.NUMBA_NUM_THREADS))}):
+        vec = KneeExoVecEnv(2, n_threads=threads)
+        vec.reset()
+        vec.step(np.zeros((2, 4), dtype=np.int64))  # rail indices of the four chambers per sub-environment
+        vec.close()
+    beam_search(search_env(), 0.0, 0.0, beam=1, per_level=1, n_steps=1)
+    return time.perf_counter() - t0
