@@ -28,10 +28,10 @@ def compile_everything(jobs: int = 1, say: Callable[[str], None] = print) -> flo
     say(f"compiling both environments and {len(specs)} controller(s) with {jobs} process(es)")
     prepare(specs, jobs, progress=lambda text: say(f"  {text}"))
     say("  the vector environment (one and two threads) and the best-found search")
+    import numba
+
     from exo_env.vector import KneeExoVecEnv
     from exo_harness.best_found import beam_search, search_env
-
-    import numba
 
     for threads in sorted({1, min(2, int(numba.config.NUMBA_NUM_THREADS))}):
         vec = KneeExoVecEnv(2, n_threads=threads)
