@@ -389,12 +389,21 @@ def leaderboard_markdown(doc: Mapping[str, Any], figures: Sequence[str] = ()) ->
             "(`exo best-found`), so the optimum is at least this good; no controller has what the search has.\n\n"
         )
         budgets = proto["best_found_budgets"]
-        w("| walker | " + " | ".join(f"≤ {b} switches: e_φ2,rms [°] / E_in [J]" for b in budgets) + " |\n")
+        w("| walker | " + " | ".join(f"≤ {b} switches: e_φ2 [°] / e_φ̇2 [rad/s] / E_in [J]" for b in budgets) + " |\n")
         w("|---|" + "---:|" * len(budgets) + "\n")
         for walker, front in doc["best_found"].items():
             by = {p["max_switches"]: p for p in front["points"]}
             cells = [_front_cell(by.get(b)) for b in budgets]
             w(f"| `{walker}` | " + " | ".join(cells) + " |\n")
+        means = []
+        for b in budgets:
+            pts = [p for f in doc["best_found"].values() for p in f["points"] if p["max_switches"] == b]
+            keys = ("e_pos_rms_deg", "e_vel_rms_rad_s", "energy_in_j", "n_force_switches")
+            mean = {k: float(np.mean([p[k] for p in pts])) for k in keys} if pts else None
+            if mean is not None:
+                mean["within_budget"] = all(p.get("within_budget", True) for p in pts)
+            means.append(_front_cell(mean))
+        w("| mean over the walkers | " + " | ".join(means) + " |\n")
     for fig in figures:
         w(f"\n![{Path(fig).stem}]({fig})\n")
     return buf.getvalue()
@@ -403,8 +412,8 @@ def leaderboard_markdown(doc: Mapping[str, Any], figures: Sequence[str] = ()) ->
 def _front_cell(p: Mapping[str, Any] | None) -> str:
     if p is None:
         return "–"
-    over = "" if p.get("within_budget", True) else f" ({p['n_force_switches']} switches: over the budget)"
-    return f"{p['e_pos_rms_deg']:.3f} / {p['energy_in_j']:.1f}{over}"
+    over = "" if p.get("within_budget", True) else f" ({p['n_force_switches']:g} switches: over the budget)"
+    return f"{p['e_pos_rms_deg']:.3f} / {p['e_vel_rms_rad_s']:.3f} / {p['energy_in_j']:.1f}{over}"
 
 
 def write_outputs(staging: Path, doc: Mapping[str, Any], records: Sequence[Mapping[str, Any]], figures: bool) -> None:
