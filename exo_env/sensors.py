@@ -47,22 +47,28 @@ NOISE_PRESETS: dict[str, NoiseSpec] = {
 }
 
 
-def parse_noise(noise: str | Mapping[str, Any] | NoiseSpec) -> NoiseSpec:
-    """A preset name (``"none"``, ``"small"``, ``"large"``), a mapping of standard deviations
-    (``angle_std_rad``, ``rate_std_rad_s``, ``torque_std_nm``) or a :class:`NoiseSpec`."""
-    if isinstance(noise, NoiseSpec):
-        return noise
-    if isinstance(noise, str):
-        if noise not in NOISE_PRESETS:
-            raise ValueError(f"noise: unknown preset {noise!r}; choose one of {sorted(NOISE_PRESETS)} or a mapping")
-        return NOISE_PRESETS[noise]
-    if isinstance(noise, Mapping):
-        valid = {f.name for f in dataclasses.fields(NoiseSpec)}
-        unknown = sorted(set(noise) - valid)
+def _parse_spec(what: str, value: Any, presets: Mapping[str, Any], cls: type) -> Any:
+    """``value`` as a ``cls``: itself, the preset it names or a mapping of ``cls``'s fields;
+    errors name ``what`` and the valid presets or keys."""
+    if isinstance(value, cls):
+        return value
+    if isinstance(value, str):
+        if value not in presets:
+            raise ValueError(f"{what}: unknown preset {value!r}; choose one of {sorted(presets)} or a mapping")
+        return presets[value]
+    if isinstance(value, Mapping):
+        valid = {f.name for f in dataclasses.fields(cls)}
+        unknown = sorted(set(value) - valid)
         if unknown:
-            raise ValueError(f"noise: unknown key(s) {unknown}; valid keys: {sorted(valid)}")
-        return NoiseSpec(**noise)
-    raise ValueError(f"noise: expected a preset name, a mapping or NoiseSpec, got {type(noise).__name__}")
+            raise ValueError(f"{what}: unknown key(s) {unknown}; valid keys: {sorted(valid)}")
+        return cls(**value)
+    raise ValueError(f"{what}: expected a preset name, a mapping or {cls.__name__}, got {type(value).__name__}")
+
+
+def parse_noise(noise: str | Mapping[str, Any] | NoiseSpec) -> NoiseSpec:
+    """A preset name (``"none"``, ``"small"``, ``"large"``, ``"realistic"``), a mapping of standard
+    deviations (``angle_std_rad``, ``rate_std_rad_s``, ``torque_std_nm``) or a :class:`NoiseSpec`."""
+    return _parse_spec("noise", noise, NOISE_PRESETS, NoiseSpec)
 
 
 # ============================================================================ sensor models
@@ -180,19 +186,4 @@ NOISE_PRESETS["realistic"] = REALISTIC_NOISE  # the white part of the "realistic
 def parse_sensors(sensors: str | Mapping[str, Any] | SensorModel | None) -> SensorModel:
     """A preset name (``"ideal"``, ``"realistic"``), a mapping of :class:`SensorModel` fields,
     a :class:`SensorModel` or None (ideal)."""
-    if sensors is None:
-        return SENSOR_PRESETS["ideal"]
-    if isinstance(sensors, SensorModel):
-        return sensors
-    if isinstance(sensors, str):
-        if sensors not in SENSOR_PRESETS:
-            valid = sorted(SENSOR_PRESETS)
-            raise ValueError(f"sensors: unknown preset {sensors!r}; choose one of {valid} or a mapping")
-        return SENSOR_PRESETS[sensors]
-    if isinstance(sensors, Mapping):
-        valid = {f.name for f in dataclasses.fields(SensorModel)}
-        unknown = sorted(set(sensors) - valid)
-        if unknown:
-            raise ValueError(f"sensors: unknown key(s) {unknown}; valid keys: {sorted(valid)}")
-        return SensorModel(**sensors)
-    raise ValueError(f"sensors: expected a preset name, a mapping or SensorModel, got {type(sensors).__name__}")
+    return _parse_spec("sensors", "ideal" if sensors is None else sensors, SENSOR_PRESETS, SensorModel)

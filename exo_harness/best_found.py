@@ -49,7 +49,7 @@ import numpy as np
 from exo_env import env_kernel as EK
 from exo_env.env import DEFAULT_GAIT, KneeExoEnv
 from exo_env.plant import kernel as K
-from exo_harness.metrics import run_metrics
+from exo_harness.metrics import TRACKING_METRICS, run_metrics
 
 BEST_FOUND_FORMAT = "exo-best-found/1"
 LEGACY_FORMATS = ("exo-oracle/1",)  # files of `exo oracle`, the command's former name
@@ -481,12 +481,7 @@ CSV_COLUMNS = (
     "energy_weight",
     "rate_weight",
     "max_switches",
-    "e_pos_rms_deg",
-    "e_vel_rms_rad_s",
-    "e_mgrf_rms_nm",
-    "energy_in_j",
-    "n_force_switches",
-    "max_abs_pos_err_deg",
+    *TRACKING_METRICS,
     "on_switch_front",
     "on_energy_front",
     "terminated_by",
@@ -510,12 +505,7 @@ def write_best_found(doc: Mapping[str, Any], out_dir: str | Path, figure: bool =
                 p["energy_weight"],
                 p.get("rate_weight", 0.0),
                 "" if p.get("max_switches") is None else p["max_switches"],
-                m["e_pos_rms_deg"],
-                m["e_vel_rms_rad_s"],
-                m["e_mgrf_rms_nm"],
-                m["energy_in_j"],
-                m["n_force_switches"],
-                m["max_abs_pos_err_deg"],
+                *(m[k] for k in TRACKING_METRICS),
                 int(i in fs),
                 int(i in fe),
                 p["terminated_by"],

@@ -45,7 +45,7 @@ from exo_harness.harness import (
     registered_controllers,
     run_many,
 )
-from exo_harness.metrics import aggregate
+from exo_harness.metrics import TRACKING_METRICS, aggregate
 from exo_harness.trace import write_csv_atomic, write_text_atomic
 
 # ------------------------------------------------------------------------------ thesis numbers
@@ -694,14 +694,7 @@ BEST_FOUND_LABEL = (
     "best-found sequences (search on the true simulator, noise none, the future known; reachable points, "
     "not a controller)"
 )
-POINT_KEYS = (
-    "e_pos_rms_deg",
-    "e_vel_rms_rad_s",
-    "e_mgrf_rms_nm",
-    "energy_in_j",
-    "n_force_switches",
-    "max_abs_pos_err_deg",
-)
+POINT_KEYS = TRACKING_METRICS
 
 
 def best_found_summary(doc: Mapping[str, Any], source: str) -> dict[str, Any]:

@@ -21,6 +21,15 @@ METRIC_UNITS = {
     "decision_cpu_us_median": "µs",
     "decision_cpu_us_max": "µs",
 }
+# The headline metrics of a run, in the thesis's table order (tables, best-found points, leaderboard).
+TRACKING_METRICS = (
+    "e_pos_rms_deg",
+    "e_vel_rms_rad_s",
+    "e_mgrf_rms_nm",
+    "energy_in_j",
+    "n_force_switches",
+    "max_abs_pos_err_deg",
+)
 # Physicality of the simulated ground force (:func:`grf_metrics`; None without the contact
 # model). Kept apart from the run metrics (a record's ``physical`` block, not ``metrics``): they
 # need the subject's body mass and the gait period, which the trace does not hold.

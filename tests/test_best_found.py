@@ -196,27 +196,12 @@ def test_cli_best_found_then_compare_shows_the_points(tmp_path, capsys):
     assert cli.main(argv) == 2  # refuses to overwrite without --overwrite
     capsys.readouterr()
     cdir = tmp_path / "c"
-    assert (
-        cli.main(
-            [
-                "compare",
-                "--controllers",
-                "nearest-level",
-                "--scenarios",
-                "no-noise",
-                "--seeds",
-                "1",
-                "--jobs",
-                "1",
-                "--no-figures",
-                "--best-found",
-                str(odir / "best_found.json"),
-                "--out",
-                str(cdir),
-            ]
-        )
-        == 0
-    )
+
+    def compare(option: str, points, out) -> int:
+        argv = ["compare", "--controllers", "nearest-level", "--scenarios", "no-noise", "--seeds", "1"]
+        return cli.main([*argv, "--jobs", "1", "--no-figures", option, str(points), "--out", str(out)])
+
+    assert compare("--best-found", odir / "best_found.json", cdir) == 0
     md = (cdir / "summary.md").read_text()
     assert "## Best-found sequences" in md and "not a controller" in md and "`nearest-level` | `no-noise`" in md
     agg = json.loads((cdir / "aggregate.json").read_text())
@@ -229,27 +214,7 @@ def test_cli_best_found_then_compare_shows_the_points(tmp_path, capsys):
     doc["gait"] = "another_gait"
     (tmp_path / "other.json").write_text(json.dumps(doc))
     capsys.readouterr()
-    assert (
-        cli.main(
-            [
-                "compare",
-                "--controllers",
-                "nearest-level",
-                "--scenarios",
-                "no-noise",
-                "--seeds",
-                "1",
-                "--jobs",
-                "1",
-                "--no-figures",
-                "--oracle",  # the option's former name
-                str(tmp_path / "other.json"),
-                "--out",
-                str(tmp_path / "c2"),
-            ]
-        )
-        == 2
-    )
+    assert compare("--oracle", tmp_path / "other.json", tmp_path / "c2") == 2  # the option's former name
     assert "another_gait" in capsys.readouterr().err
 
 
