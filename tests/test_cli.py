@@ -118,14 +118,14 @@ def test_an_unknown_or_missing_command_is_a_usage_error(capsys):
 
 
 def test_toe_contact_has_one_definition_with_each_command_default():
-    """exo fit-grf keeps the thesis's structure by default, exo gait import the roll-over one."""
+    """exo fit-grf and exo gait import fit the same default structure, the roll-over one."""
     full = cli.build_parser()
     fit, imp = _options(_sub(full, "fit-grf")), _options(_sub(_sub(full, "gait"), "import"))
-    assert fit["--toe-contact"] == ("free", ("free", "after-heel"), None, False)
+    assert fit["--toe-contact"] == ("after-heel", ("free", "after-heel"), None, False)
     assert imp["--toe-contact"] == ("after-heel", ("free", "after-heel"), None, False)
     helps = [
         next(a.help for a in _sub(p, name)._actions if "--toe-contact" in a.option_strings)
         for p, name in ((full, "fit-grf"), (_sub(full, "gait"), "import"))
     ]
     assert helps[0].split("; default")[0] == helps[1].split("; default")[0]
-    assert "default free" in helps[0] and "default after-heel" in helps[1]
+    assert "default after-heel" in helps[0] and "default after-heel" in helps[1]

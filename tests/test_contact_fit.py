@@ -41,7 +41,8 @@ TRUE = ContactParams(
     blend_offset_m=0.05,
     ground_y_m=0.0,
 )
-FAST = dict(maxiter=25, popsize=10)  # enough for these well-posed synthetic problems
+# enough for these well-posed synthetic problems; the synthetic gait has the thesis's structure
+FAST = dict(maxiter=25, popsize=10, toe_after_heel=False)
 
 
 # ------------------------------------------------------------------ synthetic gait cycle
@@ -195,27 +196,33 @@ TIGHT = [(0.0299, 0.0301), (0.0899, 0.0901), (11.99, 12.01), (0.0499, 0.0501)]
 
 def test_an_inactive_stiffness_bound_leaves_the_fit_bit_identical():
     gait = model_gait()
-    free, free_report = fit_contact_model(gait, LEG, **FAST)
+    free, free_report = fit_contact_model(gait, LEG, max_stiffness_y_n_m=None, **FAST)  # the field's range
     bounded, report = fit_contact_model(gait, LEG, max_stiffness_y_n_m=1e6, **FAST)  # above 4e4, 5e4
     assert bounded.to_dict() == free.to_dict()
     assert report.max_stiffness_y_n_m == 1e6 and free_report.max_stiffness_y_n_m == np.inf
+    # inf (exo fit-grf --max-stiffness-y inf) is no bound, as None
+    assert fit_contact_model(gait, LEG, max_stiffness_y_n_m=np.inf, **FAST)[0].to_dict() == free.to_dict()
 
 
 def test_an_active_stiffness_bound_caps_both_vertical_springs_at_the_best_bounded_solution():
     # the true model has k_y 4e4 (toe) and 5e4 N/m (ankle); bounded at 3e4, the ankle's sits on the bound
     gait = model_gait()
     cap = 3.0e4
-    params, report = fit_contact_model(gait, LEG, max_stiffness_y_n_m=cap, bounds=TIGHT, **FAST)
+    params, report = fit_contact_model(gait, LEG, max_stiffness_y_n_m=cap, bounds=TIGHT, targets=None, **FAST)
     assert params.toe_stiffness_y_n_m <= cap and params.ankle_stiffness_y_n_m <= cap
     assert params.ankle_stiffness_y_n_m == pytest.approx(cap, rel=1e-9)
     # the other six constants are not bounded by it (e.g. k_x stays at its true 4e3-6e3, not 0)
     assert params.toe_stiffness_x_n_m > 0 and params.ankle_stiffness_x_n_m > 0
     assert report.e_fy_rms_n > 1e-3 * report.data_fy_rms_n  # the exact model is out of reach
     # optimality against the model itself (no solver involved): moving any linear constant a little
-    # within the bounds does not lower the weighted cost
+    # within the bounds does not lower the weighted cost, the default weights' with the impulse term
     kin = chain_kinematics(gait, LEG)
     w = FitWeights()
+    assert report.weights == w and w.impulse > 0
     data_m = report.data_moment
+
+    def impulse(fy: np.ndarray) -> float:  # trapezoidal rule over the closed cycle
+        return float(np.trapezoid(np.append(fy, fy[0]), dx=PERIOD / N))
 
     def cost(p: ContactParams) -> float:
         ev = kin.tiled(2).evaluate(p)
@@ -224,9 +231,11 @@ def test_an_active_stiffness_bound_caps_both_vertical_springs_at_the_best_bounde
             w.force_y * (ev.force[N:, 1] - gait.grf[:, 1]) / report.data_fy_rms_n,
             w.moment * (ev.knee_moment[N:] - data_m) / report.data_mgrf_rms_nm,
         ]
-        return float(sum(np.sum(x**2) for x in r))
+        relative_impulse = (impulse(ev.force[N:, 1]) - impulse(gait.grf[:, 1])) / impulse(gait.grf[:, 1])
+        return float(sum(np.sum(x**2) for x in r)) + N * (w.impulse * relative_impulse) ** 2
 
     best = cost(params)
+    assert best == pytest.approx(report.cost, rel=1e-9)
     for key in LINEAR_FIELDS:
         for step in (-0.01, 0.01):
             value = getattr(params, key) * (1 + step) if getattr(params, key) > 0 else 1.0 * (step > 0)
@@ -237,7 +246,7 @@ def test_an_active_stiffness_bound_caps_both_vertical_springs_at_the_best_bounde
     assert "bounded by 3e+04 N/m" in report.summary()
 
 
-@pytest.mark.parametrize("bad", [0.0, -1.0e5, float("nan"), float("inf")])
+@pytest.mark.parametrize("bad", [0.0, -1.0e5, float("nan")])
 def test_a_bad_stiffness_bound_is_named(bad):
     with pytest.raises(ValueError, match="max-stiffness-y"):
         fit_contact_model(model_gait(), LEG, max_stiffness_y_n_m=bad, **FAST)
@@ -344,3 +353,162 @@ def test_shipped_contact_config_reproduces_the_default_gait():
     assert errors["e_fx_rms_n"] < 0.75 * rms[0], errors
     # the thesis's HuMoD constants do not fit this data: identification is needed
     assert evaluate_fit(gait, leg, ContactParams())["e_mgrf_rms_nm"] > 2 * errors["e_mgrf_rms_nm"]
+
+
+# --------------------------------------------------------------------------- linear solve
+@pytest.mark.parametrize("after_heel", [False, True])
+def test_the_regressor_columns_are_the_model_with_one_constant_set_to_one(after_heel):
+    """The compiled columns against the model evaluated afresh (evaluate_contact, the env's
+    function) with each linear constant 1 and the others 0, on the steady-state cycle."""
+    from exo_env.plant.contact import CONTACT_ARRAY_FIELDS, evaluate_contact
+    from exo_env.plant.contact_fit import _Problem
+
+    gait = model_gait()
+    kin = chain_kinematics(gait, LEG)
+    w = FitWeights(1.5, 2.5, 3.5, 4.0)
+    upper = np.full(len(LINEAR_FIELDS), 1e7)
+    problem = _Problem(kin, gait.grf, gait.cop, 0.0, w, 1, upper, toe_after_heel=after_heel)
+    outer = np.array([0.031, 0.091, 11.0, 0.04, 0.02, 0.03][: 6 if after_heel else 4])
+    A = problem.regressor(outer)
+    run = kin.tiled(2)
+    scale = np.sqrt(np.mean(gait.grf**2, axis=0))
+    dt = PERIOD / N
+    impulse = dt * np.sum(gait.grf[:, 1])
+    for j, name in enumerate(LINEAR_FIELDS):
+        values = dict(
+            toe_threshold_y_m=outer[0],
+            ankle_threshold_y_m=outer[1],
+            blend_gain_1_m=outer[2],
+            blend_offset_m=outer[3],
+            heel_cop_offset_m=outer[4] if after_heel else 0.0,
+            toe_cop_offset_m=outer[5] if after_heel else 0.0,
+            toe_contact_after_heel=after_heel,
+        )
+        values.update({f: 0.0 for f in LINEAR_FIELDS})
+        values[name] = 1.0
+        C = np.array([float(values.get(f, 0.0)) for f in CONTACT_ARRAY_FIELDS])
+        ev = evaluate_contact(run.t, run.toe, run.toe_v, run.ankle, run.ankle_v, run.hip_x, BELT, C, knee=run.knee)
+        fx, fy, m = ev.force[N:, 0], ev.force[N:, 1], ev.knee_moment[N:]
+        np.testing.assert_allclose(A[:N, j], w.force_x * fx / scale[0], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(A[N : 2 * N, j], w.force_y * fy / scale[1], rtol=0, atol=1e-12)
+        np.testing.assert_allclose(A[2 * N : 3 * N, j], w.moment * m / problem.scale[2], rtol=0, atol=1e-12)
+        # the impulse row: the weight times sqrt(n) times the column's impulse relative to the data's
+        expected = w.impulse * np.sqrt(N) * np.trapezoid(np.append(fy, fy[0]), dx=dt) / impulse
+        assert A[3 * N, j] == pytest.approx(expected, rel=1e-12, abs=1e-15)
+
+
+def test_the_triangular_reduction_keeps_the_least_squares_problem():
+    from exo_env.plant.contact_fit import _householder_reduce, _residual_sq
+
+    rng = np.random.default_rng(3)
+    a = rng.standard_normal((301, 8)) * np.logspace(0, 3, 8)  # columns of very different scales
+    b = rng.standard_normal(301)
+    r, z = _householder_reduce(a, b)
+    assert np.allclose(np.tril(r, -1), 0.0)
+    x_ref = np.linalg.lstsq(a, b, rcond=None)[0]
+    np.testing.assert_allclose(np.linalg.solve(r, z), x_ref, rtol=1e-9)
+    # |a x - b|^2 - |R x - z|^2 is the same constant for every x
+    offsets = [np.sum((a @ x - b) ** 2) - np.sum((r @ x - z) ** 2) for x in rng.standard_normal((5, 8))]
+    np.testing.assert_allclose(offsets, offsets[0], rtol=1e-9)
+    x = rng.standard_normal(8)
+    assert _residual_sq(a, x, b) == pytest.approx(np.sum((a @ x - b) ** 2), rel=1e-12)
+
+
+# --------------------------------------------------------------------------- impulse
+def test_the_reported_impulse_is_the_trapezoidal_integral_of_the_vertical_force():
+    gait = model_gait()
+    params, report = fit_contact_model(gait, LEG, max_stiffness_y_n_m=3.0e4, **FAST)  # not the exact model
+    dt = PERIOD / N
+
+    def impulse(fy):  # the closed periodic cycle: the sample after the last is the first
+        return np.trapezoid(np.append(fy, fy[0]), dx=dt)
+
+    assert report.data_impulse_ns == pytest.approx(impulse(gait.grf[:, 1]), rel=1e-12)
+    assert report.model_impulse_ns == pytest.approx(impulse(report.model_force[:, 1]), rel=1e-12)
+    error = 100 * (impulse(report.model_force[:, 1]) - impulse(gait.grf[:, 1])) / impulse(gait.grf[:, 1])
+    assert report.impulse_error_percent == pytest.approx(error, rel=1e-9)
+    again = evaluate_fit(gait, LEG, params)
+    assert again["model_impulse_ns"] == pytest.approx(report.model_impulse_ns, rel=1e-12)
+    assert again["data_impulse_ns"] == pytest.approx(report.data_impulse_ns, rel=1e-12)
+    assert "impulse" in report.summary()
+
+
+def test_the_impulse_weight_closes_the_impulse_gap():
+    # vertical springs bounded below the true ones (4e4, 5e4 N/m): the least-squares fit of the
+    # force samples alone then carries too little vertical impulse
+    gait = model_gait()
+    fits = {
+        w: fit_contact_model(gait, LEG, weights=FitWeights(1.0, 1.0, 2.0, w), max_stiffness_y_n_m=3.0e4, **FAST)[1]
+        for w in (0.0, 30.0)
+    }
+    assert fits[0.0].impulse_error_percent < -5.0, fits[0.0].impulse_error_percent
+    assert abs(fits[30.0].impulse_error_percent) < 0.5
+    # paid for with the sample residuals, which the fit without the term minimises
+    w = fits[30.0]
+    impulse_part = (30.0 * np.sqrt(N) * (w.model_impulse_ns - w.data_impulse_ns) / w.data_impulse_ns) ** 2
+    assert w.cost - impulse_part >= fits[0.0].cost * (1 - 1e-9)
+
+
+@pytest.mark.parametrize(
+    "field, value", [("impulse", -1.0), ("force_y", float("nan")), ("moment", 1e4), ("force_x", float("inf"))]
+)
+def test_a_bad_weight_is_named(field, value):
+    with pytest.raises(ValueError, match=field):
+        FitWeights(**{field: value})
+
+
+def test_weights_of_nothing_are_refused():
+    with pytest.raises(ValueError, match="all 0"):
+        FitWeights(0.0, 0.0, 0.0, 1.0)
+
+
+# --------------------------------------------------------------------------- quality targets
+def test_a_missed_target_raises_its_weight_until_it_is_met():
+    from exo_env.plant.contact_fit import FitTargets
+
+    gait = model_gait()
+    start = FitWeights(1.0, 1.0, 2.0, 1.0)
+    targets = FitTargets(30.0, 8.0, 1.0)
+    kwargs = dict(weights=start, max_stiffness_y_n_m=3.0e4, **FAST)  # springs too soft: the impulse falls short
+    _, once = fit_contact_model(gait, LEG, targets=None, **kwargs)
+    assert abs(once.impulse_error_percent) > 1.0 and once.reweights == 0 and once.targets is None
+    params, report = fit_contact_model(gait, LEG, targets=targets, **kwargs)
+    assert report.reweights == 1 and report.initial_weights == start and report.targets == targets
+    assert abs(report.impulse_error_percent) <= 1.0  # met by the second fit
+    # only the missed channel's weight was raised, by (error / target)^2 rounded to 2 digits
+    ratio = abs(once.impulse_error_percent) / targets.impulse_percent
+    assert report.weights == FitWeights(1.0, 1.0, 2.0, float(f"{ratio**2:.2g}"))
+    assert "met; weights raised from 1/1/2/1" in report.summary()
+    # seed-reproducible: the same call gives the same constants
+    again, _ = fit_contact_model(gait, LEG, targets=targets, **kwargs)
+    assert again.to_dict() == params.to_dict()
+
+
+def test_unreachable_targets_keep_the_closest_fit():
+    from exo_env.plant.contact_fit import MAX_REWEIGHTS, FitTargets
+
+    targets = FitTargets(0.01, 0.01, 0.01)  # no fit of the bounded model gets there
+    _, report = fit_contact_model(model_gait(), LEG, max_stiffness_y_n_m=3.0e4, targets=targets, **FAST)
+    assert 0 <= report.reweights <= MAX_REWEIGHTS and "missed" in report.summary()
+
+
+def test_reweighted_raises_only_the_missed_channels():
+    from exo_env.plant.contact_fit import MAX_FIT_WEIGHT, MIN_REWEIGHT_FACTOR, FitTargets, reweighted
+
+    _, report = fit_contact_model(model_gait(), LEG, max_stiffness_y_n_m=3.0e4, targets=None, **FAST)
+    fy, m, imp = report.fy_error_percent, report.e_mgrf_rms_nm, abs(report.impulse_error_percent)
+    w = FitWeights(1.0, 2.0, 3.0, 4.0)
+    # F_y at twice its target: x4; M 10 % over: the least factor; the impulse met: unchanged
+    targets = FitTargets(fy / 2.0, m / 1.1, min(100.0, 2.0 * imp))
+    assert reweighted(w, targets, report) == FitWeights(1.0, 8.0, 3.0 * MIN_REWEIGHT_FACTOR, 4.0)
+    assert reweighted(FitWeights(1.0, 0.0, 3.0, 4.0), targets, report).force_y == 0.0  # left out stays out
+    assert reweighted(FitWeights(1.0, 600.0, 3.0, 4.0), targets, report).force_y == MAX_FIT_WEIGHT
+
+
+@pytest.mark.parametrize("field", ["fy_percent", "mgrf_nm", "impulse_percent"])
+@pytest.mark.parametrize("bad", [0.0, -5.0, 101.0, float("nan")])
+def test_a_bad_target_is_named(field, bad):
+    from exo_env.plant.contact_fit import FitTargets
+
+    with pytest.raises(ValueError, match=field):
+        FitTargets(**{field: bad})

@@ -32,9 +32,10 @@ def test_a_walker_with_little_swing_clearance_gets_a_fit():
     toe_low, toe_dip = _rise_and_dip(gait, "toe")
     assert 0.002 < toe_dip - toe_low < 0.01
     # the fixed 1 cm margin of the first version leaves no threshold range: the failure users met
+    # (with the thesis's structure, whose toe threshold lies below the toe's mid-swing dip)
     with pytest.raises(ValueError, match="empty search box"):
-        fit_contact_model(gait, LEG, swing_clearance_m=0.01, **FAST)
-    params, report = fit_contact_model(gait, LEG, **FAST)
+        fit_contact_model(gait, LEG, swing_clearance_m=0.01, toe_after_heel=False, **FAST)
+    params, report = fit_contact_model(gait, LEG, toe_after_heel=False, **FAST)
     # the data-chosen margins: half of each point's rise from stance to mid-swing, at most 1 cm
     ankle_low, ankle_dip = _rise_and_dip(gait, "ankle")
     expected_toe = 0.5 * (toe_dip - toe_low)
@@ -88,7 +89,8 @@ def test_command_line_fit_on_a_users_gait_reports_the_forces_and_the_leg(tmp_pat
     assert "% of the data's rms" in out.read_text()
     assert '"contact_params": "contact.yaml"' in printed  # how to make it the gait's default
     # the old fixed margin, now a CLI option, reproduces the failure with a message naming the heights
-    assert main(["fit-grf", "--gait", str(csv), "--out", str(tmp_path / "x.yaml"), "--swing-clearance", "0.01"]) == 2
+    argv = ["fit-grf", "--gait", str(csv), "--out", str(tmp_path / "x.yaml"), "--swing-clearance", "0.01"]
+    assert main(argv + ["--toe-contact", "free"]) == 2
     assert "empty search box" in capsys.readouterr().err
 
 
@@ -101,6 +103,11 @@ def test_fit_grf_help_lists_the_fit_options(capsys):
     for option in (
         "--swing-clearance",
         "--weight-moment",
+        "--weight-impulse",
+        "--targets",
+        "--no-targets",
+        "--max-stiffness-y",
+        "--toe-contact",
         "--warmup-cycles",
         "--ground-y",
         "--bounds",

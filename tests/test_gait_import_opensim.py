@@ -210,14 +210,25 @@ def test_import_fit_options_are_checked_and_recorded():
     with pytest.raises(GaitDataError, match="--osim-body"):
         importer._parse_body_flag("L.Knee.Lat=tibia_l,femur_l")
     assert importer._parse_body_flag(" L.Knee.Lat = tibia_l ") == ("L.Knee.Lat", "tibia_l")
+    from exo_env.plant.contact_fit import FitWeights
+
     for bad in (0.0, -2.0, float("nan")):
         with pytest.raises(GaitDataError, match="--weight-force-y"):
-            importer._fit_weights(argparse.Namespace(weight_force_y=bad), True)
-    w = importer._fit_weights(argparse.Namespace(weight_force_y=3.0), True)
-    assert (w.force_x, w.force_y, w.moment) == (1.0, 3.0, 2.0)
-    assert importer._fit_weights(argparse.Namespace(weight_force_y=None), True).force_y == 2.0
-    assert importer._fit_options(argparse.Namespace(weight_force_y=3.0), True) == (
-        "--toe-contact after-heel --weight-force-y 3"
+            importer._fit_weights(argparse.Namespace(weight_force_y=bad))
+    w = importer._fit_weights(argparse.Namespace(weight_force_y=5.0))
+    assert w == FitWeights(force_y=5.0)
+    assert importer._fit_weights(argparse.Namespace(weight_force_y=None)) == FitWeights()  # exo fit-grf's
+    # the sidecar's record: exo fit-grf's default command, plus the options that differ from its defaults
+    parser = argparse.ArgumentParser()
+    importer.add_arguments(parser)
+    default = parser.parse_args(["--c3d", "x.c3d", "--name", "n"])
+    assert importer._fit_command(default, "n", True) == "exo fit-grf --gait n.csv --out n_contact.yaml"
+    other = parser.parse_args(
+        ["--c3d", "x.c3d", "--name", "n", "--weight-force-y", "5", "--max-stiffness-y", "inf", "--seed", "2"]
+    )
+    assert importer._fit_command(other, "n", False) == (
+        "exo fit-grf --gait n.csv --toe-contact free --weight-force-y 5 --max-stiffness-y inf --seed 2 "
+        "--out n_contact.yaml"
     )
     # --osim-body without a model to follow is refused before anything is read
     p = argparse.ArgumentParser()

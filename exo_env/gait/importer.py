@@ -540,11 +540,11 @@ def leg_yaml(result: ImportResult, args: argparse.Namespace) -> str:
     return "\n".join(lines) + "\n"
 
 
-def _fit_weights(args: argparse.Namespace, roll_over: bool):
-    """The contact fit's weights: those of the structure, F_y's replaced by ``--weight-force-y``."""
-    from exo_env.plant.contact_fit import ROLL_OVER_WEIGHTS, FitWeights
+def _fit_weights(args: argparse.Namespace):
+    """The contact fit's weights: exo fit-grf's defaults, F_y's replaced by ``--weight-force-y``."""
+    from exo_env.plant.contact_fit import FitWeights
 
-    base = ROLL_OVER_WEIGHTS if roll_over else FitWeights()
+    base = FitWeights()
     w = getattr(args, "weight_force_y", None)
     if w is None:
         return base
@@ -553,16 +553,19 @@ def _fit_weights(args: argparse.Namespace, roll_over: bool):
     return dataclasses.replace(base, force_y=float(w))
 
 
-def _fit_options(args: argparse.Namespace, roll_over: bool) -> str:
-    """The ``exo fit-grf`` options of the import's fit (for the sidecar's record)."""
-    from exo_env.plant.contact_fit import ROLL_OVER_OPTIONS
+def _fit_command(args: argparse.Namespace, name: str, roll_over: bool) -> str:
+    """The ``exo fit-grf`` command of the import's fit (for the sidecar's record): the default
+    command plus the options the import was given that differ from exo fit-grf's defaults."""
+    from exo_env.plant.contact_fit import fit_options
 
-    w = getattr(args, "weight_force_y", None)
-    if not roll_over:
-        return "(default options)" if w is None else f"--weight-force-y {w:g}"
-    return (
-        ROLL_OVER_OPTIONS if w is None else ROLL_OVER_OPTIONS.replace("--weight-force-y 2", f"--weight-force-y {w:g}")
+    options = fit_options(
+        toe_after_heel=roll_over,
+        weights=_fit_weights(args),
+        max_stiffness_y_n_m=args.max_stiffness_y,
+        maxiter=args.fit_maxiter,
+        seed=args.seed,
     )
+    return " ".join(["exo fit-grf --gait", f"{name}.csv", *options, "--out", f"{name}_contact.yaml"])
 
 
 def write_result(result: ImportResult, args: argparse.Namespace) -> dict[str, Any]:
@@ -570,6 +573,7 @@ def write_result(result: ImportResult, args: argparse.Namespace) -> dict[str, An
     fit summary (empty without a fit)."""
     from exo_env.plant.contact_fit import (
         fit_contact_model,
+        fit_record,
         write_contact_config,
     )
     from exo_env.plant.leg import LegParams
@@ -594,23 +598,15 @@ def write_result(result: ImportResult, args: argparse.Namespace) -> dict[str, An
                 seed=args.seed,
                 maxiter=args.fit_maxiter,
                 toe_after_heel=roll_over,
-                weights=_fit_weights(args, roll_over),
-                max_stiffness_y_n_m=getattr(args, "max_stiffness_y", None),
+                weights=_fit_weights(args),
+                max_stiffness_y_n_m=args.max_stiffness_y,
             )
         except ValueError:
             leg_path.unlink()  # nothing half-written is left behind
             raise
         contact_path = write_contact_config(params, report, out / f"{name}_contact.yaml")
         meta["contact_params"] = contact_path.name
-        summary = {
-            "e_mgrf_rms_nm": round(report.e_mgrf_rms_nm, 3),
-            "data_mgrf_rms_nm": round(report.data_mgrf_rms_nm, 3),
-            "e_fy_percent": round(report.fy_error_percent, 1),
-            "e_fx_percent": round(report.fx_error_percent, 1),
-            "command": f"exo fit-grf --gait {name}.csv {_fit_options(args, roll_over)} "
-            + (f"--max-stiffness-y {args.max_stiffness_y:g} " if getattr(args, "max_stiffness_y", None) else "")
-            + f"--seed {args.seed}",
-        }
+        summary = fit_record(report, _fit_command(args, name, roll_over))
         meta["contact_fit"] = summary
     cycle = dataclasses.replace(result.cycle, meta=meta)
     path = cycle.to_csv(out / f"{name}.csv")
@@ -619,7 +615,14 @@ def write_result(result: ImportResult, args: argparse.Namespace) -> dict[str, An
 
 
 def add_arguments(p: argparse.ArgumentParser) -> None:
-    from exo_env.plant.contact_fit import add_toe_contact_argument
+    from exo_env.plant.contact_fit import (
+        DEFAULT_MAXITER,
+        DEFAULT_SEED,
+        DEFAULT_TOE_CONTACT,
+        ROLL_OVER_MAX_STIFFNESS_Y_N_M,
+        FitWeights,
+        add_toe_contact_argument,
+    )
 
     src = p.add_argument_group("input")
     src.add_argument("--c3d", help="marker + force-plate recording (.c3d, read with ezc3d)")
@@ -674,23 +677,23 @@ def add_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--max-stiffness-y",
         type=float,
-        default=None,
+        default=ROLL_OVER_MAX_STIFFNESS_Y_N_M,
         metavar="N_PER_M",
-        help="upper bound [N/m] of the fitted vertical contact stiffnesses (exo fit-grf --max-stiffness-y; "
-        "default none; the gait library bounds them by the heel pad's 1.5e5 N/m where the fit exceeds it)",
+        help="upper bound [N/m] of the fitted vertical contact stiffnesses (exo fit-grf --max-stiffness-y; default "
+        f"{ROLL_OVER_MAX_STIFFNESS_Y_N_M:g}, the heel pad's; inf: no bound)",
     )
     p.add_argument(
         "--weight-force-y",
         type=float,
         default=None,
-        help="weight of the vertical force residual in the contact fit (exo fit-grf --weight-force-y; default that "
-        "of the structure: 2 for after-heel, 1 for free)",
+        help="weight of the vertical force residual in the contact fit (exo fit-grf --weight-force-y; default "
+        f"{FitWeights.force_y:g}, exo fit-grf's)",
     )
-    p.add_argument("--fit-maxiter", type=int, default=60, help="differential-evolution generations of the fit")
-    p.add_argument("--seed", type=int, default=0, help="seed of the contact fit")
-    add_toe_contact_argument(
-        p, default="after-heel", note="the F_x/F_y/M fit weights are 1/2/2 with 'after-heel', 1/1/2 with 'free'"
+    p.add_argument(
+        "--fit-maxiter", type=int, default=DEFAULT_MAXITER, help="differential-evolution generations of the fit"
     )
+    p.add_argument("--seed", type=int, default=DEFAULT_SEED, help="seed of the contact fit")
+    add_toe_contact_argument(p, default=DEFAULT_TOE_CONTACT, note="the fit is exo fit-grf's with its default options")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -717,6 +720,7 @@ def run(args: argparse.Namespace) -> int:
     if summary:
         print(
             f"contact fit: e_MGRF,rms {summary['e_mgrf_rms_nm']:.2f} N·m, F_y error {summary['e_fy_percent']:.1f} %, "
-            f"F_x error {summary['e_fx_percent']:.1f} % of the data's rms"
+            f"F_x error {summary['e_fx_percent']:.1f} % of the data's rms, vertical impulse "
+            f"{summary['e_impulse_percent']:+.1f} % of the data's"
         )
     return 0

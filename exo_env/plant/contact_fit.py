@@ -49,6 +49,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+import numba
 import numpy as np
 
 from exo_env.params import ConfigError
@@ -63,8 +64,11 @@ from exo_env.plant.contact import (
     C_TOE_THRES,
     CONTACT_ARRAY_FIELDS,
     LINEAR_FIELDS,
+    MEMORY_SIZE,
     ContactParams,
+    contact_force,
     evaluate_contact,
+    knee_moment,
     knee_moment_series,
 )
 from exo_env.plant.leg import LegParams, chain_points_np, chain_velocities_np
@@ -115,20 +119,114 @@ ROLL_OVER_MAX_STIFFNESS_Y_N_M = 1.5e5
 THRESHOLD_SAMPLE_MARGIN_M = 1e-6
 
 
+# Largest weight of a residual channel: the channels are normalised by their data scale, so a
+# weight states how many times more a relative error of that channel counts than one of weight 1;
+# beyond 1000 the other channels would be negligible and the least-squares problem ill-conditioned.
+MAX_FIT_WEIGHT = 1000.0
+
+
 @dataclasses.dataclass(frozen=True)
 class FitWeights:
-    """Weights of the residual channels (each already divided by its data RMS)."""
+    """Weights of the residual channels (each already divided by its data scale; dimensionless,
+    each in [0, :data:`MAX_FIT_WEIGHT`], not all zero).
+
+    ``force_x``, ``force_y``, ``moment``: the sample residuals of F_x, F_y and M_GRF over the
+    cycle, each divided by the RMS of its measured signal. ``impulse``: the vertical impulse per
+    cycle, ``(I_model - I_data) / I_data`` with ``I = integral of F_y dt`` over the cycle [N·s],
+    counted as one residual on each of the cycle's n samples (times sqrt(n)), so a weight w on a
+    relative impulse error e costs as much as the same weight on an F_y rms error of e.
+
+    Defaults 1/3/3/6, the first fit of every library cycle (docs/MODEL.md §5.3): F_y and M_GRF count
+    three times F_x (the fit is judged on them; the model's F_x, a belt-anchored spring and a
+    damper, leaves 25-90 % of the data's rms whatever its weight), the impulse six times: at 3 the
+    vertical impulse per cycle was 5-13 % short on half the cycles, at 10 within 2 % but with
+    e_MGRF above 8 N·m on three fast walks."""
 
     force_x: float = 1.0
-    force_y: float = 1.0
-    moment: float = 2.0
+    force_y: float = 3.0
+    moment: float = 3.0
+    impulse: float = 6.0
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+            if not (ok and math.isfinite(value) and 0.0 <= value <= MAX_FIT_WEIGHT):
+                raise ValueError(
+                    f"contact fit: weight '{f.name}' (--weight-{f.name.replace('_', '-')}) must be a finite number "
+                    f"in [0, {MAX_FIT_WEIGHT:g}], got {value!r}"
+                )
+        if self.force_x == self.force_y == self.moment == 0.0:
+            raise ValueError("contact fit: the weights of F_x, F_y and M_GRF are all 0: nothing to fit the model to")
 
 
-# Weights with which the roll-over structure is fitted to the library cycles (exo gait import):
-# the vertical force counts double, since with the centre-of-pressure offsets the model no longer
-# has to trade F_y for the knee moment's lever arm.
-ROLL_OVER_WEIGHTS = FitWeights(force_x=1.0, force_y=2.0, moment=2.0)
-ROLL_OVER_OPTIONS = "--toe-contact after-heel --weight-force-y 2"
+@dataclasses.dataclass(frozen=True)
+class FitTargets:
+    """Quality the fit aims for (:func:`fit_contact_kinematics`): e_Fy,rms at most ``fy_percent`` %
+    of the data's F_y rms (in (0, 100]), e_MGRF,rms at most ``mgrf_nm`` N·m (in (0, 100]) and the
+    vertical impulse per cycle within ``impulse_percent`` % of the data's (in (0, 100]). A fit
+    that misses one is repeated with that channel's weight raised (:func:`reweighted`)."""
+
+    fy_percent: float = 30.0
+    mgrf_nm: float = 8.0
+    impulse_percent: float = 5.0
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            ok = isinstance(value, (int, float)) and not isinstance(value, bool)
+            if not (ok and math.isfinite(value) and 0.0 < value <= 100.0):
+                raise ValueError(
+                    f"contact fit: target '{f.name}' (--target-{f.name.split('_')[0]}) must be a number in (0, 100], "
+                    f"got {value!r}"
+                )
+
+    def ratios(self, report: FitReport) -> tuple[float, float, float]:
+        """Each channel's error over its target (F_y, M_GRF, impulse): <= 1 where the target is met."""
+        return (
+            report.fy_error_percent / self.fy_percent,
+            report.e_mgrf_rms_nm / self.mgrf_nm,
+            abs(report.impulse_error_percent) / self.impulse_percent,
+        )
+
+    def met(self, report: FitReport) -> bool:
+        return max(self.ratios(report)) <= 1.0
+
+
+# At most this many fits after the first with raised weights (each takes as long as the first).
+MAX_REWEIGHTS = 3
+# Least factor by which a missed target's weight is raised: a channel 5 % over its target is
+# pulled in by raising its weight by about half (the library's cycles: F_y weight 3 -> 4 moves
+# e_Fy by 1.5-2 points of the data's rms), so a smaller step would mostly repeat the fit.
+MIN_REWEIGHT_FACTOR = 1.5
+
+
+# The search's defaults. Differential evolution: 30 generations of 12 members per nonlinear
+# constant (scipy's Sobol initialisation rounds the population up to a power of two: 128 for the
+# roll-over structure's 6 constants). On the 16 library cycles 30 generations end on the same
+# optimum as 60 or 150 generations with 25 members per constant, and seeds 0, 1, 2 on the same
+# cost (to 0.01 %), so the search is not what limits the fit; its time grows with the generations.
+DEFAULT_MAXITER = 30
+DEFAULT_POPSIZE = 12
+DEFAULT_SEED = 0
+# The structure fitted by default: the heel-to-toe roll-over (docs/MODEL.md §5.1), which fits every
+# library cycle better than the thesis's independent thresholds (on the default gait F_y 15 % of the
+# data's rms against 34 %; on the overground cycles 30-79 % with the thesis's).
+DEFAULT_TOE_CONTACT = "after-heel"
+
+
+def reweighted(weights: FitWeights, targets: FitTargets, report: FitReport) -> FitWeights:
+    """``weights`` with the weight of each channel that misses its target in ``report``
+    multiplied by max(:data:`MIN_REWEIGHT_FACTOR`, (error / target)^2) (to 2 significant digits,
+    so the recorded weights stay readable), at most :data:`MAX_FIT_WEIGHT`; a channel of weight
+    0 stays out of the fit."""
+    ratios = dict(zip(("force_y", "moment", "impulse"), targets.ratios(report)))
+    changes = {
+        name: min(MAX_FIT_WEIGHT, getattr(weights, name) * float(f"{max(MIN_REWEIGHT_FACTOR, r * r):.2g}"))
+        for name, r in ratios.items()
+        if r > 1.0 and getattr(weights, name) > 0.0
+    }
+    return dataclasses.replace(weights, **changes)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -242,6 +340,11 @@ class FitReport:
     required_clearance_m: tuple[float, float] = (math.nan, math.nan)  # toe, ankle margins the search kept
     toe_after_heel: bool = False  # the roll-over structure: the toe clearance is taken at heel strike
     max_stiffness_y_n_m: float = math.inf  # upper bound of k_y,G1 and k_y,G2 in the fit (inf: the field's range)
+    data_impulse_ns: float = math.nan  # integral of the data's F_y over the cycle [N·s]
+    model_impulse_ns: float = math.nan  # the same of the model's F_y [N·s]
+    targets: FitTargets | None = None  # the quality targets the weights were raised for (None: one fit)
+    initial_weights: FitWeights | None = None  # the weights of the first fit (``weights``: of this one)
+    reweights: int = 0  # fits before this one with lower weights (0: the first fit met the targets)
 
     @property
     def fx_error_percent(self) -> float:
@@ -252,6 +355,12 @@ class FitReport:
     def fy_error_percent(self) -> float:
         """e_Fy,rms as a percentage of the data's F_y RMS."""
         return 100.0 * self.e_fy_rms_n / self.data_fy_rms_n
+
+    @property
+    def impulse_error_percent(self) -> float:
+        """Vertical impulse per cycle of the model minus the data's, as a percentage of the data's
+        (signed: negative = the model's F_y carries less impulse than the recorded one)."""
+        return 100.0 * (self.model_impulse_ns - self.data_impulse_ns) / self.data_impulse_ns
 
     @property
     def mgrf_error_percent(self) -> float:
@@ -268,13 +377,17 @@ class FitReport:
             f"({self.data_fy_rms_n:.2f} N)\n"
             f"  e_Fx,rms   = {self.e_fx_rms_n:.2f} N = {self.fx_error_percent:.1f} % of the data's fore-aft force rms "
             f"({self.data_fx_rms_n:.2f} N)\n"
+            f"  impulse    = {self.model_impulse_ns - self.data_impulse_ns:+.2f} N·s = "
+            f"{self.impulse_error_percent:+.1f} % of the data's vertical impulse per cycle "
+            f"({self.data_impulse_ns:.2f} N·s)\n"
             f"  structure: {'toe contact after heel (roll-over)' if self.toe_after_heel else 'thesis (free toe)'}\n"
             f"  {'clearance' if self.toe_after_heel else 'swing clearance'} above the thresholds: toe "
             f"{1e3 * self.toe_swing_clearance_m:.1f} mm{' (at heel strike)' if self.toe_after_heel else ''}, "
             f"ankle {1e3 * self.ankle_swing_clearance_m:.1f} mm (required: toe {1e3 * toe_req:.1f} mm, "
             f"ankle {1e3 * ankle_req:.1f} mm)\n"
-            f"  weights F_x/F_y/M = {self.weights.force_x:g}/{self.weights.force_y:g}/{self.weights.moment:g}, "
+            f"  weights F_x/F_y/M/impulse = {_weights_text(self.weights)}, "
             f"warm-up cycles {self.warmup_cycles}, {self.n_evaluations} outer evaluations"
+            + (f"\n  {self.targets_text()}" if self.targets is not None else "")
             + (
                 f"\n  vertical stiffnesses bounded by {self.max_stiffness_y_n_m:.4g} N/m"
                 if math.isfinite(self.max_stiffness_y_n_m)
@@ -282,9 +395,115 @@ class FitReport:
             )
         )
 
+    def targets_text(self) -> str:
+        """The quality targets, whether they are met, and the weights raised for them."""
+        t = self.targets
+        if t is None:
+            return "no quality targets (one fit with the given weights)"
+        missed = [name for name, r in zip(("F_y", "e_MGRF", "impulse"), t.ratios(self)) if r > 1.0]
+        text = (
+            f"targets F_y <= {t.fy_percent:g} %, e_MGRF <= {t.mgrf_nm:g} N·m, |impulse| <= {t.impulse_percent:g} %: "
+            + ("met" if not missed else f"missed ({', '.join(missed)}; the closest of the fits)")
+        )
+        if self.reweights and self.initial_weights is not None:
+            text += f"; weights raised from {_weights_text(self.initial_weights)} in {self.reweights} refit(s)"
+        return text
+
+
+def _weights_text(w: FitWeights) -> str:
+    return f"{w.force_x:g}/{w.force_y:g}/{w.moment:g}/{w.impulse:g}"
+
 
 def _rms(a: np.ndarray) -> float:
     return float(np.sqrt(np.mean(np.square(a))))
+
+
+# The tall (3n + 1) x 8 products of the linear solve are compiled loops, not BLAS calls: a
+# multithreaded BLAS spreads these small products over every core and, on a machine whose cores
+# are busy, then waits for them (a 50-fold slower fit was measured on two shared cores).
+@numba.njit(cache=True)
+def _householder_reduce(a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """QR of the tall ``a`` (m, p) by Householder reflections: (R (p, p), Q^T b (p,)), so that
+    ``|a x - b|^2 = |R x - Q^T b|^2 + const`` for every x."""
+    m, p = a.shape
+    w = a.copy()
+    v = b.copy()
+    for j in range(p):
+        norm = 0.0
+        for i in range(j, m):
+            norm += w[i, j] * w[i, j]
+        norm = math.sqrt(norm)
+        if norm == 0.0:
+            continue
+        alpha = -norm if w[j, j] >= 0.0 else norm
+        # reflector u = x - alpha e_j, stored in place of column j below the diagonal
+        w[j, j] -= alpha
+        unorm2 = 0.0
+        for i in range(j, m):
+            unorm2 += w[i, j] * w[i, j]
+        for c in range(j + 1, p):
+            dot = 0.0
+            for i in range(j, m):
+                dot += w[i, j] * w[i, c]
+            f = 2.0 * dot / unorm2
+            for i in range(j, m):
+                w[i, c] -= f * w[i, j]
+        dot = 0.0
+        for i in range(j, m):
+            dot += w[i, j] * v[i]
+        f = 2.0 * dot / unorm2
+        for i in range(j, m):
+            v[i] -= f * w[i, j]
+        w[j, j] = alpha
+    r = np.zeros((p, p))
+    for i in range(p):
+        for c in range(i, p):
+            r[i, c] = w[i, c]
+    return r, v[:p].copy()
+
+
+@numba.njit(cache=True)
+def _residual_sq(a: np.ndarray, x: np.ndarray, b: np.ndarray) -> float:
+    """``|a x - b|^2``."""
+    total = 0.0
+    for i in range(a.shape[0]):
+        s = -b[i]
+        for j in range(a.shape[1]):
+            s += a[i, j] * x[j]
+        total += s * s
+    return total
+
+
+@numba.njit(cache=True, error_model="numpy")
+def _unit_channels(t, toe, toe_v, ankle, ankle_v, hip_x, knee, belt_speed, units, skip, out):
+    """F_x, F_y and M_GRF of the model itself (:func:`~exo_env.plant.contact.contact_force`) with
+    each row of ``units`` as its constants (one linear constant 1, the others 0), along the motion:
+    ``out[k - skip, j]`` = (F_x, F_y, M) of row j at sample k >= skip. Every row runs its own
+    contact memory; the contact history depends on the nonlinear constants only, so the rows'
+    histories are the same and the columns are those of the model with the fitted constants."""
+    n_units = units.shape[0]
+    memory = np.full((n_units, MEMORY_SIZE), np.nan)
+    for k in range(t.shape[0]):
+        for j in range(n_units):
+            fx, fy, xc, yc = contact_force(
+                t[k],
+                toe[k, 0],
+                toe[k, 1],
+                toe_v[k, 0],
+                toe_v[k, 1],
+                ankle[k, 0],
+                ankle[k, 1],
+                ankle_v[k, 0],
+                ankle_v[k, 1],
+                hip_x[k],
+                belt_speed,
+                memory[j],
+                units[j],
+            )
+            if k >= skip:
+                out[k - skip, j, 0] = fx
+                out[k - skip, j, 1] = fy
+                out[k - skip, j, 2] = knee_moment(fx, fy, xc, yc, knee[k, 0], knee[k, 1])
 
 
 class _Problem:
@@ -310,8 +529,22 @@ class _Problem:
         self.scale = np.array([_rms(grf[:, 0]), _rms(grf[:, 1]), _rms(self.data_moment)])
         if not np.all(self.scale > 0):
             raise ValueError("contact fit: the measured GRF (or its knee moment) is identically zero")
+        if not np.sum(grf[:, 1]) > 0.0:
+            raise ValueError("contact fit: the measured vertical GRF has no positive impulse over the cycle")
         self.w = np.array([weights.force_x, weights.force_y, weights.moment]) / self.scale
-        self.target = np.concatenate([self.w[0] * grf[:, 0], self.w[1] * grf[:, 1], self.w[2] * self.data_moment])
+        # vertical impulse per cycle [N·s]: the periodic trapezoidal rule (sample n is sample 0)
+        self.dt = kin.period / self.n
+        self.data_impulse = self.dt * float(np.sum(grf[:, 1]))
+        # one row for the impulse, worth n sample rows (sqrt(n)), relative to the data's impulse
+        self.w_impulse = weights.impulse * math.sqrt(self.n) / self.data_impulse
+        self.target = np.concatenate(
+            [
+                self.w[0] * grf[:, 0],
+                self.w[1] * grf[:, 1],
+                self.w[2] * self.data_moment,
+                [self.w_impulse * self.data_impulse],
+            ]
+        )
         self.upper = upper
         self.toe_after_heel = bool(toe_after_heel)
         self.n_evaluations = 0
@@ -334,13 +567,18 @@ class _Problem:
 
     def regressor(self, outer: np.ndarray) -> np.ndarray:
         """Weighted columns d(residual)/d(linear constant): the model with one constant = 1."""
-        cols = []
-        for j in range(len(LINEAR_FIELDS)):
-            unit = np.zeros(len(LINEAR_FIELDS))
-            unit[j] = 1.0
-            force, moment, _ = self.channels(self.constants(outer, unit))
-            cols.append(np.concatenate([self.w[0] * force[:, 0], self.w[1] * force[:, 1], self.w[2] * moment]))
-        return np.column_stack(cols)
+        C = self.constants(outer, np.zeros(len(LINEAR_FIELDS)))
+        units = np.repeat(C[None, :], len(LINEAR_FIELDS), axis=0)
+        units[np.arange(len(LINEAR_FIELDS)), _LINEAR_INDEX] = 1.0
+        cols = np.empty((self.n, len(LINEAR_FIELDS), 3))
+        r = self.run
+        _unit_channels(
+            r.t, r.toe, r.toe_v, r.ankle, r.ankle_v, r.hip_x, r.knee, r.belt_speed, units, self.warmup * self.n, cols
+        )
+        impulse = self.w_impulse * self.dt * np.sum(cols[:, :, 1], axis=0)
+        return np.concatenate(
+            [self.w[0] * cols[:, :, 0], self.w[1] * cols[:, :, 1], self.w[2] * cols[:, :, 2], impulse[None, :]]
+        )
 
     def solve_linear(self, outer: np.ndarray) -> tuple[np.ndarray, float]:
         """Best non-negative stiffnesses/dampings for the given nonlinear constants, and the cost."""
@@ -348,15 +586,19 @@ class _Problem:
 
         self.n_evaluations += 1
         A = self.regressor(outer)
-        norms = np.linalg.norm(A, axis=0)
+        norms = np.sqrt(np.sum(A * A, axis=0))
         active = norms > 1e-12 * max(norms.max(), 1e-300)
         linear = np.zeros(A.shape[1])
         if np.any(active):
-            As = A[:, active] / norms[active]
-            res = optimize.lsq_linear(As, self.target, bounds=(0.0, self.upper[active] * norms[active]), method="bvls")
-            linear[active] = res.x / norms[active]
-        r = A @ linear - self.target
-        return linear, float(r @ r)
+            As = np.ascontiguousarray(A[:, active] / norms[active])
+            # the same least-squares problem on the triangle of As = Q R: |As x - b|^2 =
+            # |R x - Q^T b|^2 + |b|^2 - |Q^T b|^2, so the bounded solver iterates on 8 rows, not 3n
+            r, z = _householder_reduce(As, self.target)
+            upper = self.upper[active] * norms[active]
+            res = optimize.lsq_linear(r, z, bounds=(0.0, upper), method="bvls")
+            # bvls may return a bound's value off by a rounding (-1e-13): the constants' ranges are closed
+            linear[active] = np.clip(res.x, 0.0, upper) / norms[active]
+        return linear, _residual_sq(A, linear, self.target)
 
     def cost(self, outer: np.ndarray) -> float:
         return self.solve_linear(np.asarray(outer, dtype=float))[1]
@@ -447,14 +689,19 @@ def fit_contact_kinematics(
     warmup_cycles: int = 1,
     swing_clearance_m: float | None = None,
     bounds: Sequence[tuple[float, float]] | None = None,
-    seed: int = 0,
-    maxiter: int = 60,
-    popsize: int = 12,
-    toe_after_heel: bool = False,
-    max_stiffness_y_n_m: float | None = None,
+    seed: int = DEFAULT_SEED,
+    maxiter: int = DEFAULT_MAXITER,
+    popsize: int = DEFAULT_POPSIZE,
+    toe_after_heel: bool = True,
+    max_stiffness_y_n_m: float | None = ROLL_OVER_MAX_STIFFNESS_Y_N_M,
+    targets: FitTargets | None = FitTargets(),
 ) -> tuple[ContactParams, FitReport]:
     """Fit the contact model to measured ``grf`` (n, 2) [N] and ``cop`` (n, 2) [m] along ``kin``.
 
+    ``weights``: of the residual channels (:class:`FitWeights`; default the library's).
+    ``targets``: the fit's quality targets (:class:`FitTargets`); a fit that misses one is
+    repeated with that channel's weight raised, at most :data:`MAX_REWEIGHTS` times, and the fit
+    closest to the targets is kept (:func:`reweighted`); None: one fit with ``weights``.
     ``swing_clearance_m``: each threshold stays at least this far below its point's lowest
     mid-swing height (:func:`swing_heights`), so a simulated leg that deviates a little from the
     reference does not touch the ground in swing; default (None) from the data, per point
@@ -463,13 +710,14 @@ def fit_contact_kinematics(
     between its point's lowest height and the swing limit above (at most 0.15 m higher), a1 in
     [1, 200] 1/m, a2 in [-0.4, 0.4] m.
     ``ground_y``: default the median centre-of-pressure height in stance.
-    ``toe_after_heel``: fit the heel-to-toe roll-over structure (docs/MODEL.md §5.1; the key
-    ``toe_contact_after_heel``): the toe may touch down only while the ankle point is in contact,
-    so the toe threshold is bounded by the toe's height at the recorded heel strike (minus the
-    toe clearance: no toe impact at touch-down) instead of by its mid-swing dip.
+    ``toe_after_heel``: fit the heel-to-toe roll-over structure (default; docs/MODEL.md §5.1; the
+    key ``toe_contact_after_heel``): the toe may touch down only while the ankle point is in
+    contact, so the toe threshold is bounded by the toe's height at the recorded heel strike
+    (minus the toe clearance: no toe impact at touch-down) instead of by its mid-swing dip.
+    False: the thesis's independent thresholds.
     ``max_stiffness_y_n_m``: upper bound [N/m] of the two vertical stiffnesses k_y,G1, k_y,G2 in
-    the linear solve (default None: the field's range, as before; the roll-over fits of the gait
-    library use :data:`ROLL_OVER_MAX_STIFFNESS_Y_N_M`, the heel pad's stiffness).
+    the linear solve (default :data:`ROLL_OVER_MAX_STIFFNESS_Y_N_M`, the heel pad's stiffness;
+    None or inf: the field's range).
     """
     grf = np.asarray(grf, dtype=float)
     cop = np.asarray(cop, dtype=float)
@@ -482,6 +730,10 @@ def fit_contact_kinematics(
     stance = grf[:, 1] > STANCE_FRACTION * grf[:, 1].max()
     if not stance.any():
         raise ValueError("contact fit: the measured vertical GRF is never positive")
+    if not isinstance(weights, FitWeights):
+        raise ValueError(f"contact fit: 'weights' must be a FitWeights, got {weights!r}")
+    if targets is not None and not isinstance(targets, FitTargets):
+        raise ValueError(f"contact fit: 'targets' must be a FitTargets or None, got {targets!r}")
     # the data moment needs the COP only where there is a force
     cop = np.where(np.isfinite(cop), cop, 0.0)
     if ground_y is None:
@@ -491,15 +743,14 @@ def fit_contact_kinematics(
     k_y_max = math.inf
     if max_stiffness_y_n_m is not None:
         k_y_max = float(max_stiffness_y_n_m)
-        if not (math.isfinite(k_y_max) and k_y_max > 0.0):
+        if not (k_y_max > 0.0):  # also refuses NaN; inf = no bound
             raise ValueError(
-                f"contact fit: max_stiffness_y_n_m (--max-stiffness-y) must be a finite stiffness > 0 N/m, "
-                f"got {max_stiffness_y_n_m!r}"
+                f"contact fit: max_stiffness_y_n_m (--max-stiffness-y) must be a stiffness > 0 N/m (inf: no "
+                f"bound), got {max_stiffness_y_n_m!r}"
             )
         for name in ("toe_stiffness_y_n_m", "ankle_stiffness_y_n_m"):
             i = LINEAR_FIELDS.index(name)
             upper[i] = min(upper[i], k_y_max)
-    problem = _Problem(kin, grf, cop, float(ground_y), weights, warmup_cycles, upper, toe_after_heel)
 
     x0 = initial_guess(kin, grf)
     toe_swing, ankle_swing = swing_heights(kin, grf)
@@ -541,9 +792,77 @@ def fit_contact_kinematics(
         )
     if x0.size < lo.size:
         x0 = np.concatenate([x0, np.zeros(lo.size - x0.size)])  # offsets start at the joints
-    x0 = lo + (hi - lo) * np.clip((x0 - lo) / (hi - lo), 1e-6, 1 - 1e-6)  # strictly inside
+
+    def fit_once(w: FitWeights, start: np.ndarray) -> tuple[ContactParams, FitReport, np.ndarray]:
+        problem = _Problem(kin, grf, cop, float(ground_y), w, warmup_cycles, upper, toe_after_heel)
+        outer = _search(problem, bounds, start, seed=seed, maxiter=maxiter, popsize=popsize)
+        # the thresholds off the sample heights: the same contact history, robust to any rounding
+        outer[0] = threshold_off_samples(outer[0], kin.toe[:, 1])
+        outer[1] = threshold_off_samples(outer[1], kin.ankle[:, 1])
+        linear, cost = problem.solve_linear(outer)
+        values = dict(zip(CONTACT_ARRAY_FIELDS, map(float, problem.constants(outer, linear))))
+        values["toe_contact_after_heel"] = bool(toe_after_heel)
+        params = ContactParams.from_mapping(values, source=f"contact fit of '{source}'")
+        force, moment, point = problem.channels(params.to_array())
+        report = FitReport(
+            source=source,
+            leg=leg,
+            e_mgrf_rms_nm=_rms(moment - problem.data_moment),
+            e_fx_rms_n=_rms(force[:, 0] - grf[:, 0]),
+            e_fy_rms_n=_rms(force[:, 1] - grf[:, 1]),
+            data_mgrf_rms_nm=float(problem.scale[2]),
+            data_fx_rms_n=float(problem.scale[0]),
+            data_fy_rms_n=float(problem.scale[1]),
+            weights=w,
+            warmup_cycles=int(warmup_cycles),
+            cost=cost,
+            toe_swing_clearance_m=toe_swing - params.toe_threshold_y_m,
+            ankle_swing_clearance_m=ankle_swing - params.ankle_threshold_y_m,
+            n_evaluations=problem.n_evaluations,
+            t=kin.t.copy(),
+            model_force=force,
+            model_moment=moment,
+            model_contact_point=point,
+            data_force=grf.copy(),
+            data_moment=problem.data_moment,
+            required_clearance_m=(toe_clear, ankle_clear),
+            toe_after_heel=bool(toe_after_heel),
+            max_stiffness_y_n_m=k_y_max,
+            data_impulse_ns=problem.data_impulse,
+            model_impulse_ns=problem.dt * float(np.sum(force[:, 1])),
+        )
+        return params, report, outer
+
+    params, report, outer = fit_once(weights, x0)
+    if targets is None:
+        return params, report
+    tried = [(params, report)]
+    w = weights
+    for _ in range(MAX_REWEIGHTS):
+        if targets.met(report):
+            break
+        w = reweighted(w, targets, report)
+        if w == tried[-1][1].weights:  # every missed channel is already at the largest weight
+            break
+        params, report, outer = fit_once(w, outer)  # the last optimum is a member of the new search
+        tried.append((params, report))
+    # the fit closest to the targets (the first of equals: the fewest reweights)
+    params, report = min(tried, key=lambda pr: max(targets.ratios(pr[1])))
+    n_evaluations = sum(r.n_evaluations for _, r in tried)
+    return params, dataclasses.replace(
+        report, targets=targets, initial_weights=weights, reweights=len(tried) - 1, n_evaluations=n_evaluations
+    )
+
+
+def _search(
+    problem: _Problem, bounds: list[tuple[float, float]], x0: np.ndarray, *, seed: int, maxiter: int, popsize: int
+) -> np.ndarray:
+    """The nonlinear constants minimising ``problem.cost`` in the box ``bounds``: differential
+    evolution (``x0`` one of its members) then a Nelder–Mead polish; the better of the two."""
     from scipy import optimize
 
+    lo, hi = np.array(bounds).T
+    x0 = lo + (hi - lo) * np.clip((np.asarray(x0, dtype=float) - lo) / (hi - lo), 1e-6, 1 - 1e-6)  # strictly inside
     de = optimize.differential_evolution(
         problem.cost,
         bounds,
@@ -562,42 +881,7 @@ def fit_contact_kinematics(
         bounds=bounds,
         options=dict(xatol=1e-7, fatol=1e-12 * max(de.fun, 1e-12), maxiter=4000, adaptive=True),
     )
-    outer = np.array(nm.x if nm.fun <= de.fun else de.x, dtype=float)
-    # the thresholds off the sample heights: the same contact history, robust to any rounding
-    outer[0] = threshold_off_samples(outer[0], kin.toe[:, 1])
-    outer[1] = threshold_off_samples(outer[1], kin.ankle[:, 1])
-    linear, cost = problem.solve_linear(outer)
-    C = problem.constants(outer, linear)
-    values = dict(zip(CONTACT_ARRAY_FIELDS, map(float, C)))
-    values["toe_contact_after_heel"] = bool(toe_after_heel)
-    params = ContactParams.from_mapping(values, source=f"contact fit of '{source}'")
-    force, moment, point = problem.channels(params.to_array())
-    report = FitReport(
-        source=source,
-        leg=leg,
-        e_mgrf_rms_nm=_rms(moment - problem.data_moment),
-        e_fx_rms_n=_rms(force[:, 0] - grf[:, 0]),
-        e_fy_rms_n=_rms(force[:, 1] - grf[:, 1]),
-        data_mgrf_rms_nm=float(problem.scale[2]),
-        data_fx_rms_n=float(problem.scale[0]),
-        data_fy_rms_n=float(problem.scale[1]),
-        weights=weights,
-        warmup_cycles=int(warmup_cycles),
-        cost=cost,
-        toe_swing_clearance_m=toe_swing - params.toe_threshold_y_m,
-        ankle_swing_clearance_m=ankle_swing - params.ankle_threshold_y_m,
-        n_evaluations=problem.n_evaluations,
-        t=kin.t.copy(),
-        model_force=force,
-        model_moment=moment,
-        model_contact_point=point,
-        data_force=grf.copy(),
-        data_moment=problem.data_moment,
-        required_clearance_m=(toe_clear, ankle_clear),
-        toe_after_heel=bool(toe_after_heel),
-        max_stiffness_y_n_m=k_y_max,
-    )
-    return params, report
+    return np.array(nm.x if nm.fun <= de.fun else de.x, dtype=float)
 
 
 def fit_contact_model(gait: Any, leg_params: LegParams, **options: Any) -> tuple[ContactParams, FitReport]:
@@ -613,7 +897,9 @@ def fit_contact_model(gait: Any, leg_params: LegParams, **options: Any) -> tuple
 def evaluate_fit(
     gait: Any, leg_params: LegParams, params: ContactParams, *, warmup_cycles: int = 1
 ) -> dict[str, float]:
-    """RMS errors (N·m, N) of given constants on a gait cycle, measured like the fit's report."""
+    """RMS errors (N·m, N) of given constants on a gait cycle, measured like the fit's report, and
+    the vertical impulse per cycle [N·s] of the model and the data (``model_impulse_ns``,
+    ``data_impulse_ns``: the periodic trapezoidal integral of F_y over the cycle)."""
     kin = chain_kinematics(gait, leg_params)
     grf, cop = np.asarray(gait.grf, dtype=float), np.asarray(gait.cop, dtype=float)
     cop = np.where(np.isfinite(cop), cop, 0.0)
@@ -624,6 +910,8 @@ def evaluate_fit(
         "e_mgrf_rms_nm": _rms(ev.knee_moment[last] - data_moment),
         "e_fx_rms_n": _rms(ev.force[last, 0] - grf[:, 0]),
         "e_fy_rms_n": _rms(ev.force[last, 1] - grf[:, 1]),
+        "model_impulse_ns": kin.period / kin.t.size * float(np.sum(ev.force[last, 1])),
+        "data_impulse_ns": kin.period / kin.t.size * float(np.sum(grf[:, 1])),
     }
 
 
@@ -650,11 +938,12 @@ def write_contact_config(params: ContactParams, report: FitReport, path: str | P
         "# Ground-contact (GRF) model constants identified by exo_env.plant.contact_fit",
         f"# source gait: {report.source or '(unnamed)'}; leg parameters: {report.leg or '(unnamed)'}",
         "# kinematics: the rigid toe/ankle chain of the leg model on the reference motion",
-        f"# objective: F_x, F_y, M_GRF residuals / data RMS, weights {w.force_x:g}/{w.force_y:g}/{w.moment:g}; "
-        f"{report.warmup_cycles} warm-up cycle(s)",
+        f"# objective: F_x, F_y, M_GRF residuals / data RMS, vertical impulse / data impulse, weights "
+        f"{w.force_x:g}/{w.force_y:g}/{w.moment:g}/{w.impulse:g}; {report.warmup_cycles} warm-up cycle(s)",
         f"# e_MGRF,rms = {report.e_mgrf_rms_nm:.3f} N·m (data M_GRF rms {report.data_mgrf_rms_nm:.2f} N·m); "
         f"e_Fx,rms = {report.e_fx_rms_n:.2f} N ({report.fx_error_percent:.1f} % of the data's rms); "
-        f"e_Fy,rms = {report.e_fy_rms_n:.2f} N ({report.fy_error_percent:.1f} % of the data's rms)",
+        f"e_Fy,rms = {report.e_fy_rms_n:.2f} N ({report.fy_error_percent:.1f} % of the data's rms); "
+        f"impulse {report.impulse_error_percent:+.1f} % of the data's ({report.data_impulse_ns:.1f} N·s per cycle)",
         (
             f"# swing clearance above the thresholds: toe {1e3 * report.toe_swing_clearance_m:.1f} mm, "
             if not report.toe_after_heel
@@ -663,6 +952,8 @@ def write_contact_config(params: ContactParams, report: FitReport, path: str | P
         )
         + f"ankle {1e3 * report.ankle_swing_clearance_m:.1f} mm",
     ]
+    if report.targets is not None:
+        header.append(f"# {report.targets_text()}")
     if math.isfinite(report.max_stiffness_y_n_m):
         header.append(f"# vertical stiffnesses bounded by {report.max_stiffness_y_n_m:.4g} N/m (heel pad)")
     # the shortest decimal that reads back as the same float64, so a model loaded from the file is
@@ -673,6 +964,54 @@ def write_contact_config(params: ContactParams, report: FitReport, path: str | P
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text("\n".join(header + body) + "\n")
     return path
+
+
+def fit_options(
+    *,
+    toe_after_heel: bool = True,
+    weights: FitWeights = FitWeights(),
+    max_stiffness_y_n_m: float | None = ROLL_OVER_MAX_STIFFNESS_Y_N_M,
+    maxiter: int = DEFAULT_MAXITER,
+    seed: int = DEFAULT_SEED,
+    targets: FitTargets | None = FitTargets(),
+) -> list[str]:
+    """The ``exo fit-grf`` options that give a fit with these settings: only those that differ
+    from the defaults (an empty list for the default fit)."""
+    out: list[str] = []
+    if not toe_after_heel:
+        out += ["--toe-contact", "free"]
+    default = FitWeights()
+    for f in dataclasses.fields(FitWeights):
+        if getattr(weights, f.name) != getattr(default, f.name):
+            out += [f"--weight-{f.name.replace('_', '-')}", f"{getattr(weights, f.name):g}"]
+    k = math.inf if max_stiffness_y_n_m is None else float(max_stiffness_y_n_m)
+    if k != ROLL_OVER_MAX_STIFFNESS_Y_N_M:
+        out += ["--max-stiffness-y", f"{k:g}"]
+    if maxiter != DEFAULT_MAXITER:
+        out += ["--maxiter", str(maxiter)]
+    if seed != DEFAULT_SEED:
+        out += ["--seed", str(seed)]
+    if targets is None:
+        out += ["--no-targets"]
+    elif targets != FitTargets():
+        out += ["--targets", f"{targets.fy_percent:g}", f"{targets.mgrf_nm:g}", f"{targets.impulse_percent:g}"]
+    return out
+
+
+def fit_record(report: FitReport, command: str) -> dict[str, Any]:
+    """The fit's errors as recorded in a gait sidecar's ``contact_fit`` (``exo gait import``;
+    ``exo gait list`` prints them): e_MGRF,rms [N·m, 3 decimals], the F_y and F_x rms errors [% of
+    the data's rms] and the vertical impulse error [% of the data's, signed] to 0.1, the data's
+    M_GRF rms and impulse per cycle [N·s], and ``command``, the ``exo fit-grf`` command of the fit."""
+    return {
+        "e_mgrf_rms_nm": round(report.e_mgrf_rms_nm, 3),
+        "data_mgrf_rms_nm": round(report.data_mgrf_rms_nm, 3),
+        "e_fy_percent": round(report.fy_error_percent, 1),
+        "e_fx_percent": round(report.fx_error_percent, 1),
+        "e_impulse_percent": round(report.impulse_error_percent, 1),
+        "data_impulse_ns": round(report.data_impulse_ns, 2),
+        "command": command,
+    }
 
 
 def _length_or_auto(text: str) -> float | None:
@@ -716,6 +1055,27 @@ def add_fit_arguments(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--weight-moment", type=float, default=FitWeights.moment, help="weight of the M_GRF residual")
     parser.add_argument(
+        "--weight-impulse",
+        type=float,
+        default=FitWeights.impulse,
+        help="weight of the vertical impulse per cycle (its error relative to the data's impulse, counted on every "
+        "sample: weight w on an impulse error e costs as much as w on an F_y rms error e)",
+    )
+    parser.add_argument(
+        "--targets",
+        type=float,
+        nargs=3,
+        default=None,
+        metavar=("FY_PERCENT", "MGRF_NM", "IMPULSE_PERCENT"),
+        help="quality targets: a fit that misses one is repeated (up to "
+        f"{MAX_REWEIGHTS} times) with the missed channels' weights raised, keeping the fit closest to them (default "
+        f"{FitTargets.fy_percent:g} %% of the data's F_y rms, {FitTargets.mgrf_nm:g} N·m, "
+        f"{FitTargets.impulse_percent:g} %% of the data's vertical impulse)",
+    )
+    parser.add_argument(
+        "--no-targets", action="store_true", help="one fit with the given weights (no refits for the targets)"
+    )
+    parser.add_argument(
         "--warmup-cycles", type=int, default=1, help="cycles run before the evaluated one (steady-state contact memory)"
     )
     parser.add_argument(
@@ -736,15 +1096,17 @@ def add_fit_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--max-stiffness-y",
         type=float,
-        default=None,
+        default=ROLL_OVER_MAX_STIFFNESS_Y_N_M,
         metavar="N_PER_M",
-        help="upper bound [N/m] of the fitted vertical stiffnesses k_y of toe and ankle (default: none; the "
-        f"gait library's roll-over fits use {ROLL_OVER_MAX_STIFFNESS_Y_N_M:g}, the heel pad's, docs/MODEL.md §5.1)",
+        help="upper bound [N/m] of the fitted vertical stiffnesses k_y of toe and ankle (default "
+        f"{ROLL_OVER_MAX_STIFFNESS_Y_N_M:g}, the heel pad's, docs/MODEL.md §5.2; inf: no bound)",
     )
-    parser.add_argument("--maxiter", type=int, default=60, help="differential-evolution generations")
-    parser.add_argument("--popsize", type=int, default=12, help="differential-evolution population per constant")
-    parser.add_argument("--seed", type=int, default=0, help="seed of the differential evolution")
-    add_toe_contact_argument(parser, default="free")
+    parser.add_argument("--maxiter", type=int, default=DEFAULT_MAXITER, help="differential-evolution generations")
+    parser.add_argument(
+        "--popsize", type=int, default=DEFAULT_POPSIZE, help="differential-evolution population per constant"
+    )
+    parser.add_argument("--seed", type=int, default=DEFAULT_SEED, help="seed of the differential evolution")
+    add_toe_contact_argument(parser, default=DEFAULT_TOE_CONTACT)
 
 
 def add_toe_contact_argument(parser: argparse.ArgumentParser, default: str, note: str = "") -> None:
@@ -778,7 +1140,11 @@ def run_fit(args: argparse.Namespace) -> int:
             leg, leg_note = resolve_gait_leg(gait)
             leg_name = Path(str(gait.meta.get("leg_params", "thesis_humod"))).stem
         print(f"gait '{gait.name}', {leg_note}", flush=True)
-        weights = FitWeights(args.weight_force_x, args.weight_force_y, args.weight_moment)
+        weights = FitWeights(args.weight_force_x, args.weight_force_y, args.weight_moment, args.weight_impulse)
+        if getattr(args, "no_targets", False):
+            targets = None
+        else:
+            targets = FitTargets() if getattr(args, "targets", None) is None else FitTargets(*args.targets)
         bounds = None if args.bounds is None else list(zip(args.bounds[0::2], args.bounds[1::2]))
         params, report = fit_contact_model(
             gait,
@@ -793,8 +1159,9 @@ def run_fit(args: argparse.Namespace) -> int:
             bounds=bounds,
             maxiter=args.maxiter,
             popsize=args.popsize,
-            toe_after_heel=getattr(args, "toe_contact", "free") == "after-heel",
-            max_stiffness_y_n_m=getattr(args, "max_stiffness_y", None),
+            toe_after_heel=getattr(args, "toe_contact", DEFAULT_TOE_CONTACT) == "after-heel",
+            max_stiffness_y_n_m=getattr(args, "max_stiffness_y", ROLL_OVER_MAX_STIFFNESS_Y_N_M),
+            targets=targets,
         )
     except (ConfigError, ValueError, FileNotFoundError) as exc:
         print(f"error: {exc}", file=sys.stderr)
