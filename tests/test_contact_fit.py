@@ -324,10 +324,9 @@ def test_command_line_fit_writes_a_config(tmp_path, capsys):
 SHIPPED_GAIT = CONFIG_DIR.parent / "data" / "gait" / "opensim_subject01.csv"
 SHIPPED_LEG = CONFIG_DIR / "leg" / "opensim_subject01.yaml"
 SHIPPED_CONTACT = CONFIG_DIR / "contact" / "opensim_subject01.yaml"
-# Bound on the shipped fit's knee-moment error. The thesis's hand fit on HuMoD reached about
-# 10 N·m; the rigid-chain kinematics of this data (no skin-marker motion, the reason the thesis
-# gave for its errors) let the least-squares fit do better, so 10 N·m is a bound it must meet.
-SHIPPED_E_MGRF_BOUND_NM = 10.0
+# Bound on the shipped fit's knee-moment error: the library's (tests/test_gait_library.py). The
+# thesis's hand fit on HuMoD reached about 10 N·m.
+SHIPPED_E_MGRF_BOUND_NM = 8.0
 
 
 @pytest.mark.skipif(
@@ -335,22 +334,28 @@ SHIPPED_E_MGRF_BOUND_NM = 10.0
     reason="the default gait cycle, its leg parameters or its fitted contact config is not shipped",
 )
 def test_shipped_contact_config_reproduces_the_default_gait():
+    from exo_env.plant.contact_fit import _first_stance_sample
+
     gait = load_gait("opensim_subject01")
     leg = LegParams.load("opensim_subject01")
     params = ContactParams.load("opensim_subject01")
     errors = evaluate_fit(gait, leg, params)
     assert errors["e_mgrf_rms_nm"] < SHIPPED_E_MGRF_BOUND_NM, errors
-    # the thresholds keep the documented margin below the mid-swing dips of toe and ankle
-    toe_swing, ankle_swing = swing_heights(chain_kinematics(gait, leg), np.asarray(gait.grf))
-    assert params.toe_threshold_y_m <= toe_swing - DEFAULT_SWING_CLEARANCE_M + 1e-6
+    # the roll-over structure: the ankle threshold keeps the documented margin below the ankle's
+    # mid-swing dip, the toe's the same margin below the toe's height at the recorded heel strike
+    kin = chain_kinematics(gait, leg)
+    _, ankle_swing = swing_heights(kin, np.asarray(gait.grf))
+    assert params.toe_contact_after_heel
     assert params.ankle_threshold_y_m <= ankle_swing - DEFAULT_SWING_CLEARANCE_M + 1e-6
+    toe_at_heel_strike = kin.toe[_first_stance_sample(np.asarray(gait.grf)), 1]
+    assert params.toe_threshold_y_m <= toe_at_heel_strike - DEFAULT_SWING_CLEARANCE_M + 1e-6
     # the header records the same error
     assert f"e_MGRF,rms = {errors['e_mgrf_rms_nm']:.3f}" in SHIPPED_CONTACT.read_text()
-    # the forces themselves: the model explains most of the measured vertical force (rigid-foot
-    # kinematics cannot produce the mid-stance dip between the two peaks, hence not more)
+    # the forces themselves: the model explains most of the measured vertical force and its impulse
     rms = np.sqrt(np.mean(np.asarray(gait.grf) ** 2, axis=0))
-    assert errors["e_fy_rms_n"] < 0.4 * rms[1], errors
-    assert errors["e_fx_rms_n"] < 0.75 * rms[0], errors
+    assert errors["e_fy_rms_n"] < 0.3 * rms[1], errors
+    assert errors["e_fx_rms_n"] < 0.5 * rms[0], errors
+    assert abs(errors["model_impulse_ns"] / errors["data_impulse_ns"] - 1) < 0.05, errors
     # the thesis's HuMoD constants do not fit this data: identification is needed
     assert evaluate_fit(gait, leg, ContactParams())["e_mgrf_rms_nm"] > 2 * errors["e_mgrf_rms_nm"]
 
@@ -464,7 +469,7 @@ def test_weights_of_nothing_are_refused():
 
 # --------------------------------------------------------------------------- quality targets
 def test_a_missed_target_raises_its_weight_until_it_is_met():
-    from exo_env.plant.contact_fit import FitTargets
+    from exo_env.plant.contact_fit import FitTargets, reweighted
 
     gait = model_gait()
     start = FitWeights(1.0, 1.0, 2.0, 1.0)
@@ -478,6 +483,9 @@ def test_a_missed_target_raises_its_weight_until_it_is_met():
     # only the missed channel's weight was raised, by (error / target)^2 rounded to 2 digits
     ratio = abs(once.impulse_error_percent) / targets.impulse_percent
     assert report.weights == FitWeights(1.0, 1.0, 2.0, float(f"{ratio**2:.2g}"))
+    assert reweighted(FitWeights(1.0, 1.0, 2.0, 6.0), FitTargets(30.0, 8.0, 1.0), once).impulse == float(
+        f"{6.0 * float(f'{ratio**2:.2g}'):.3g}"
+    )
     assert "met; weights raised from 1/1/2/1" in report.summary()
     # seed-reproducible: the same call gives the same constants
     again, _ = fit_contact_model(gait, LEG, targets=targets, **kwargs)

@@ -49,7 +49,7 @@ def test_shipped_cycle_checks_and_names_its_files(name):
     if name.startswith("sm2019_"):
         assert "CC BY 4.0" in load_gait(name).license and "10.1038/s41597-019-0124-4" in meta["citation"]
         assert (GAIT_DIR / meta["leg_params"]).is_file() and (GAIT_DIR / meta["contact_params"]).is_file()
-        assert set(meta["contact_fit"]) >= {"e_mgrf_rms_nm", "e_fy_percent", "e_fx_percent"}
+        assert set(meta["contact_fit"]) >= {"e_mgrf_rms_nm", "e_fy_percent", "e_fx_percent", "e_impulse_percent"}
 
 
 def test_gait_list_prints_the_split(capsys):
@@ -114,14 +114,22 @@ def test_import_reproduces_shipped_cycles_from_their_raw_files(name, tmp_path):
     }
 
 
+# Bounds on every shipped cycle's contact fit, exo fit-grf's default quality targets
+# (exo_env.plant.contact_fit.FitTargets): e_Fy,rms at most 30 % of the data's rms, e_MGRF,rms at
+# most 8 N·m, the vertical impulse per cycle within 5 % of the recorded one.
+FY_BOUND_PERCENT, MGRF_BOUND_NM, IMPULSE_BOUND_PERCENT = 30.0, 8.0, 5.0
+
+
 @pytest.mark.parametrize("name", list_shipped_gaits())
-def test_library_contact_fit_meets_the_issue_bounds_and_its_sidecar(name):
+def test_library_contact_fit_meets_the_bounds_and_its_sidecar(name):
     """Every shipped cycle's contact model, loaded from its file and evaluated afresh on the cycle,
     gives exactly the errors its sidecar records (to the recorded digits: e_MGRF,rms to 0.001 N·m,
-    F_y and F_x to 0.1 % of the data's rms; ``exo gait list`` prints them); its thresholds lie off
-    every sample height of the rigid chain (a rounding of the file cannot move a touch-down by a
-    sample). The library cycles: e_MGRF,rms <= 10 N·m and F_y error <= 35 % of the data's rms,
-    the vertical springs within the heel-pad bound (docs/MODEL.md §5.2)."""
+    F_y, F_x and the vertical impulse to 0.1 % of the data's; ``exo gait list`` prints them); its
+    thresholds lie off every sample height of the rigid chain (a rounding of the file cannot move
+    a touch-down by a sample). Every cycle is fitted by exo fit-grf with its default options
+    (the recorded command): the roll-over structure, e_MGRF,rms <= 8 N·m, F_y error <= 30 % of
+    the data's rms, impulse within 5 %, the vertical springs within the heel-pad bound
+    (docs/MODEL.md §5.2)."""
     from exo_env.plant.contact import ContactParams, gait_contact_config
     from exo_env.plant.contact_fit import ROLL_OVER_MAX_STIFFNESS_Y_N_M, chain_kinematics, evaluate_fit
     from exo_env.plant.leg import resolve_gait_leg
@@ -130,20 +138,47 @@ def test_library_contact_fit_meets_the_issue_bounds_and_its_sidecar(name):
     leg, _ = resolve_gait_leg(gait)
     params = ContactParams.load(gait_contact_config(gait))
     errors = evaluate_fit(gait, leg, params)
+    kin = chain_kinematics(gait, leg)
+    n = kin.t.size
     grf = np.asarray(gait.grf)
     fy_percent = 100 * errors["e_fy_rms_n"] / float(np.sqrt(np.mean(grf[:, 1] ** 2)))
     fx_percent = 100 * errors["e_fx_rms_n"] / float(np.sqrt(np.mean(grf[:, 0] ** 2)))
+    # the impulse per cycle by the trapezoidal rule over the closed cycle, of the model's vertical
+    # force in steady state (a cycle run before it for the contact memory)
+    model_fy = kin.tiled(2).evaluate(params).force[n:, 1]
+
+    def impulse(fy: np.ndarray) -> float:
+        return float(np.trapezoid(np.append(fy, fy[0]), dx=gait.period_s / n))
+
+    impulse_percent = 100 * (impulse(model_fy) - impulse(grf[:, 1])) / impulse(grf[:, 1])
     recorded = gait.meta["contact_fit"]
-    evaluated = {"e_mgrf_rms_nm": errors["e_mgrf_rms_nm"], "e_fy_percent": fy_percent, "e_fx_percent": fx_percent}
-    for key, half_digit in (("e_mgrf_rms_nm", 0.0005), ("e_fy_percent", 0.05), ("e_fx_percent", 0.05)):
+    evaluated = {
+        "e_mgrf_rms_nm": errors["e_mgrf_rms_nm"],
+        "e_fy_percent": fy_percent,
+        "e_fx_percent": fx_percent,
+        "e_impulse_percent": impulse_percent,
+    }
+    for key, half_digit in (
+        ("e_mgrf_rms_nm", 0.0005),
+        ("e_fy_percent", 0.05),
+        ("e_fx_percent", 0.05),
+        ("e_impulse_percent", 0.05),
+    ):
         assert abs(evaluated[key] - recorded[key]) <= half_digit * (1 + 1e-9), (key, evaluated[key], recorded[key])
-    kin = chain_kinematics(gait, leg)
+    assert recorded["data_impulse_ns"] == pytest.approx(impulse(grf[:, 1]), abs=0.005)
     for label, y, threshold in (
         ("toe", kin.toe[:, 1], params.toe_threshold_y_m),
         ("ankle", kin.ankle[:, 1], params.ankle_threshold_y_m),
     ):
         assert np.min(np.abs(y - threshold)) > 1e-9, f"{label} threshold on a sample height"
-    if name == "opensim_subject01":  # the thesis's structure, fitted without the library's bounds
-        return
-    assert errors["e_mgrf_rms_nm"] <= 10.0 and fy_percent <= 35.0, (errors, fy_percent)
+    # the default fit: no per-cycle options in the recorded command
+    gait_arg, out = (
+        ("opensim_subject01", "configs/contact/opensim_subject01.yaml")
+        if name == "opensim_subject01"
+        else (f"{name}.csv", f"{name}_contact.yaml")
+    )
+    assert recorded["command"] == f"exo fit-grf --gait {gait_arg} --out {out}"
+    assert params.toe_contact_after_heel
+    assert errors["e_mgrf_rms_nm"] <= MGRF_BOUND_NM and fy_percent <= FY_BOUND_PERCENT, (errors, fy_percent)
+    assert abs(impulse_percent) <= IMPULSE_BOUND_PERCENT, impulse_percent
     assert max(params.toe_stiffness_y_n_m, params.ankle_stiffness_y_n_m) <= ROLL_OVER_MAX_STIFFNESS_Y_N_M

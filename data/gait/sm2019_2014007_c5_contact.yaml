@@ -1,23 +1,24 @@
 # Ground-contact (GRF) model constants identified by exo_env.plant.contact_fit
 # source gait: sm2019_2014007_c5; leg parameters: sm2019_2014007_c5_leg
 # kinematics: the rigid toe/ankle chain of the leg model on the reference motion
-# objective: F_x, F_y, M_GRF residuals / data RMS, weights 1/2/2; 1 warm-up cycle(s)
-# e_MGRF,rms = 7.100 N·m (data M_GRF rms 19.08 N·m); e_Fx,rms = 37.04 N (61.0 % of the data's rms); e_Fy,rms = 136.96 N (31.2 % of the data's rms)
-# structure: toe contact after heel (roll-over); toe 16.7 mm below its height at heel strike, swing clearance ankle 1.8 mm
+# objective: F_x, F_y, M_GRF residuals / data RMS, vertical impulse / data impulse, weights 1/3/4.5/9; 1 warm-up cycle(s)
+# e_MGRF,rms = 7.997 N·m (data M_GRF rms 19.08 N·m); e_Fx,rms = 42.58 N (70.1 % of the data's rms); e_Fy,rms = 128.49 N (29.3 % of the data's rms); impulse -4.3 % of the data's (316.1 N·s per cycle)
+# structure: toe contact after heel (roll-over); toe 20.8 mm below its height at heel strike, swing clearance ankle 1.8 mm
+# targets F_y <= 30 %, e_MGRF <= 8 N·m, |impulse| <= 5 %: met; weights raised from 1/3/3/6 in 1 refit(s)
 # vertical stiffnesses bounded by 1.5e+05 N/m (heel pad)
-toe_threshold_y_m: 0.03990183459115712
-ankle_threshold_y_m: 0.07360519209327415
+toe_threshold_y_m: 0.03579631825711385
+ankle_threshold_y_m: 0.07360519209327472
 toe_stiffness_x_n_m: 0.0
-toe_stiffness_y_n_m: 73940.72558126568
-ankle_stiffness_x_n_m: 8504.421817578428
+toe_stiffness_y_n_m: 142224.91806373914
+ankle_stiffness_x_n_m: 7627.3111354622915
 ankle_stiffness_y_n_m: 150000.0
-toe_damping_x_ns_m: 92.56032995082967
-toe_damping_y_ns_m: 6541.683184536536
+toe_damping_x_ns_m: 108.0919779168142
+toe_damping_y_ns_m: 6656.809688425616
 ankle_damping_x_ns_m: 0.0
-ankle_damping_y_ns_m: 3480.3967351996976
-blend_gain_1_m: 3.293452265524298
-blend_offset_m: -0.1578842280001799
+ankle_damping_y_ns_m: 9381.619463000136
+blend_gain_1_m: 3.0733544613491155
+blend_offset_m: -0.15070631656862782
 ground_y_m: -0.002
-heel_cop_offset_m: 0.09999999999044798
-toe_cop_offset_m: 0.09999999995489792
+heel_cop_offset_m: 0.09999999999999779
+toe_cop_offset_m: 0.09999999999999198
 toe_contact_after_heel: true

@@ -76,13 +76,16 @@ LIBRARY_META = {
     "license_short": "CC BY 3.0",
     "citation": "Delp SL et al. (2007) OpenSim: open-source software to create and analyze dynamic simulations "
     "of movement. IEEE Trans Biomed Eng 54:1940-1950; Gait10dof18musc example (opensim-org/opensim-models)",
+    # the errors of the shipped contact model configs/contact/opensim_subject01.yaml, exo fit-grf's
+    # default fit (exo_env.plant.contact_fit.fit_record; tests/test_gait_library.py checks them)
     "contact_fit": {
-        "e_mgrf_rms_nm": 5.101,
-        "data_mgrf_rms_nm": 25.95,
-        "e_fy_percent": 33.6,
-        "e_fx_percent": 59.5,
-        "command": "exo fit-grf --gait opensim_subject01 --out configs/contact/opensim_subject01.yaml "
-        "(default options)",
+        "e_mgrf_rms_nm": 4.606,
+        "data_mgrf_rms_nm": 25.953,
+        "e_fy_percent": 15.4,
+        "e_fx_percent": 24.4,
+        "e_impulse_percent": -1.3,
+        "data_impulse_ns": 445.23,
+        "command": "exo fit-grf --gait opensim_subject01 --out configs/contact/opensim_subject01.yaml",
     },
 }
 

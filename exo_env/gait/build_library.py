@@ -44,31 +44,8 @@ SUBJECTS = (
 # Very slow walks: (participant, trial, side). One C1 trial yields a cycle of each leg (its strides
 # last 2.5 s; the right cycle's stance is on the first plate, the left one's on the second).
 SLOW_TRIALS = (("2014001", "C1_01", "right"), ("2014001", "C1_01", "left"))
-# Cycles fitted with the heel pad's bound on the vertical stiffnesses (--max-stiffness-y,
-# exo_env.plant.contact_fit.ROLL_OVER_MAX_STIFFNESS_Y_N_M): those whose unbounded fit exceeded it
-# (0.19-0.46 MN/m), and sm2019_2014004_c5, refitted with F_y weight 3 (below). The other cycles'
-# fits stay below the bound unbounded.
-STIFFNESS_BOUNDED = frozenset(
-    {
-        "sm2019_2014001_c1",
-        "sm2019_2014001_c4",
-        "sm2019_2014001_c5",
-        "sm2019_2014004_c4",
-        "sm2019_2014004_c5",
-        "sm2019_2014007_c5",
-        "sm2019_2014015_c5",
-        "sm2019_2014022_c4",
-    }
-)
-# With the bound, sm2019_2014022_c4's ankle spring can no longer carry its early stance (the chain's
-# ankle has 2.6 mm between its stance height and its late-swing dip): at the library's F_y weight 2
-# its F_y error is 38.5 % of the data's rms, above the 35 % the library keeps; the vertical force
-# weighted 3 brings it to 26.6 % (e_MGRF,rms 5.5 N·m). On the test cycle sm2019_2014004_c5 the
-# weight-2 fit's push-off was too weak (F_y 0.54 instead of 0.83 body weights, F_x 66 instead of
-# 139 N at 50 % of the cycle): with that model PD + FSA2 leaves the shank 3.18 deg off in early
-# swing, 1.88 deg with the recorded GRF; weighted 3 (F_y error 27.6 -> 21.6 %, e_MGRF,rms 5.1 ->
-# 6.8 N·m) it stays within 2.11 deg (data/gait/README.md).
-FIT_WEIGHT_FORCE_Y = {"sm2019_2014022_c4": 3.0, "sm2019_2014004_c5": 3.0}
+# Every cycle's contact model is exo gait import's fit, exo fit-grf's with its default options
+# (docs/MODEL.md §5.3): no per-cycle fit options.
 CONDITIONS = {"C1": "very slow", "C4": "self-selected", "C5": "fast"}
 CITATION = (
     "Schreiber C, Moissenet F (2019). A multimodal dataset of human gait at different walking speeds "
@@ -95,12 +72,6 @@ def _command(raw_dir: str, subject: str, trial: str, side: str = "right") -> lis
     cmd = ["exo", "gait", "import", "--c3d", c3d, "--name", name, "--out-dir", "data/gait"]
     if side != "right":
         cmd += ["--side", side]
-    if name in STIFFNESS_BOUNDED:
-        from exo_env.plant.contact_fit import ROLL_OVER_MAX_STIFFNESS_Y_N_M
-
-        cmd += ["--max-stiffness-y", f"{ROLL_OVER_MAX_STIFFNESS_Y_N_M:g}"]
-    if name in FIT_WEIGHT_FORCE_Y:
-        cmd += ["--weight-force-y", f"{FIT_WEIGHT_FORCE_Y[name]:g}"]
     return (
         cmd
         + ["--source", source, "--license", LICENSE]

@@ -21,7 +21,6 @@ import shlex
 
 from exo_env.gait.build_default import LIBRARY_META, LICENSE
 from exo_env.paths import DATA_DIR
-from exo_env.plant.contact_fit import ROLL_OVER_MAX_STIFFNESS_Y_N_M
 
 TRIAL_DIR = DATA_DIR / "opensim-gait10dof18musc"
 SUBJECT_MASS_KG = 72.6  # subject01.osim's total mass, that of opensim_subject01
@@ -49,8 +48,6 @@ def command(side: str = "left", trial_dir: str | None = None, out_dir: str = "da
     # height errors of up to 16 mm: a late-swing dip that caps the contact threshold and a heel
     # that seems to leave the ground in mid-stance (the vertical force fitted to 60 % error)
     cmd += ["--osim-body", f"{s}.Knee.Lat=tibia_{side[0]}", "--osim-body", f"{s}.Knee.Med=tibia_{side[0]}"]
-    # the vertical contact stiffnesses bounded by the heel pad's (exo_env.plant.contact_fit)
-    cmd += ["--max-stiffness-y", f"{ROLL_OVER_MAX_STIFFNESS_Y_N_M:g}"]
     cmd += ["--source", SOURCE, "--license", LICENSE]
     for key, value in LIBRARY_META.items():
         if key != "contact_fit":  # opensim_subject01's own fit; the import fits this cycle's

@@ -88,12 +88,13 @@ def check_split(entries: list[LibraryEntry]) -> None:
 
 def format_table(entries: list[LibraryEntry]) -> str:
     """The library as a Markdown table: subject, sex, mass, speed, split, provenance and the
-    contact fit's errors (e_MGRF,rms in N·m; F_y and F_x rms errors in % of the data's rms)."""
+    contact fit's errors (e_MGRF,rms in N·m; F_y and F_x rms errors in % of the data's rms; the
+    vertical impulse per cycle, model minus data, in % of the data's)."""
     check_split(entries)
     lines = [
         "| name | subject | sex | mass kg | speed m/s | condition | split | e_MGRF N·m | F_y % | F_x % "
-        "| source | licence |",
-        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+        "| impulse % | source | licence |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
 
     def fit(e: LibraryEntry, key: str, fmt: str) -> str:
@@ -103,6 +104,7 @@ def format_table(entries: list[LibraryEntry]) -> str:
         lines.append(
             f"| {e.name} | {e.subject} | {e.sex} | {e.mass_kg:.1f} | {e.speed_m_s:.2f} | {e.condition} | {e.split} | "
             f"{fit(e, 'e_mgrf_rms_nm', '.2f')} | {fit(e, 'e_fy_percent', '.0f')} | {fit(e, 'e_fx_percent', '.0f')} | "
+            f"{fit(e, 'e_impulse_percent', '+.1f')} | "
             f"{_short(e.source, 32)} | {_short(e.licence, 16)} |"
         )
     n_train = sum(e.split == "train" for e in entries)

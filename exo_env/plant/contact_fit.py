@@ -217,15 +217,16 @@ DEFAULT_TOE_CONTACT = "after-heel"
 
 def reweighted(weights: FitWeights, targets: FitTargets, report: FitReport) -> FitWeights:
     """``weights`` with the weight of each channel that misses its target in ``report``
-    multiplied by max(:data:`MIN_REWEIGHT_FACTOR`, (error / target)^2) (to 2 significant digits,
-    so the recorded weights stay readable), at most :data:`MAX_FIT_WEIGHT`; a channel of weight
-    0 stays out of the fit."""
+    multiplied by max(:data:`MIN_REWEIGHT_FACTOR`, (error / target)^2) (the factor to 2
+    significant digits and the product to 3, so the recorded weights read as they are), at most
+    :data:`MAX_FIT_WEIGHT`; a channel of weight 0 stays out of the fit."""
     ratios = dict(zip(("force_y", "moment", "impulse"), targets.ratios(report)))
-    changes = {
-        name: min(MAX_FIT_WEIGHT, getattr(weights, name) * float(f"{max(MIN_REWEIGHT_FACTOR, r * r):.2g}"))
-        for name, r in ratios.items()
-        if r > 1.0 and getattr(weights, name) > 0.0
-    }
+    changes = {}
+    for name, r in ratios.items():
+        w = getattr(weights, name)
+        if r > 1.0 and w > 0.0:
+            factor = float(f"{max(MIN_REWEIGHT_FACTOR, r * r):.2g}")
+            changes[name] = min(MAX_FIT_WEIGHT, float(f"{w * factor:.3g}"))
     return dataclasses.replace(weights, **changes)
 
 
