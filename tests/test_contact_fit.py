@@ -246,6 +246,21 @@ def test_an_active_stiffness_bound_caps_both_vertical_springs_at_the_best_bounde
     assert "bounded by 3e+04 N/m" in report.summary()
 
 
+def test_an_active_damping_bound_caps_both_vertical_dampers():
+    # the true model has c_y 800 (toe) and 1500 N·s/m (ankle); bounded at 1000, the ankle's sits on the bound
+    gait = model_gait()
+    cap = 1000.0
+    params, report = fit_contact_model(gait, LEG, max_damping_y_ns_m=cap, bounds=TIGHT, targets=None, **FAST)
+    assert params.toe_damping_y_ns_m <= cap and params.ankle_damping_y_ns_m == pytest.approx(cap, rel=1e-9)
+    assert report.max_damping_y_ns_m == cap and "vertical dampings bounded by 1000 N·s/m" in report.summary()
+    # the default bound (1e4 N·s/m) lies above both: the fit is that of the unbounded dampers
+    free, _ = fit_contact_model(gait, LEG, max_damping_y_ns_m=None, bounds=TIGHT, targets=None, **FAST)
+    default, _ = fit_contact_model(gait, LEG, bounds=TIGHT, targets=None, **FAST)
+    assert default.to_dict() == free.to_dict()
+    with pytest.raises(ValueError, match="max-damping-y"):
+        fit_contact_model(gait, LEG, max_damping_y_ns_m=-1.0, **FAST)
+
+
 @pytest.mark.parametrize("bad", [0.0, -1.0e5, float("nan")])
 def test_a_bad_stiffness_bound_is_named(bad):
     with pytest.raises(ValueError, match="max-stiffness-y"):
@@ -511,6 +526,17 @@ def test_reweighted_raises_only_the_missed_channels():
     assert reweighted(w, targets, report) == FitWeights(1.0, 8.0, 3.0 * MIN_REWEIGHT_FACTOR, 4.0)
     assert reweighted(FitWeights(1.0, 0.0, 3.0, 4.0), targets, report).force_y == 0.0  # left out stays out
     assert reweighted(FitWeights(1.0, 600.0, 3.0, 4.0), targets, report).force_y == MAX_FIT_WEIGHT
+
+
+def test_weights_between_is_the_geometric_mean_per_channel():
+    from exo_env.plant.contact_fit import weights_between
+
+    assert weights_between(FitWeights(1.0, 3.0, 3.0, 6.0), FitWeights(1.0, 12.0, 3.0, 6.0)) == FitWeights(
+        1.0, 6.0, 3.0, 6.0
+    )
+    assert weights_between(FitWeights(1.0, 4.5, 2.0, 0.0), FitWeights(1.0, 6.75, 8.0, 5.0)) == FitWeights(
+        1.0, float(f"{(4.5 * 6.75) ** 0.5:.3g}"), 4.0, 0.0
+    )
 
 
 @pytest.mark.parametrize("field", ["fy_percent", "mgrf_nm", "impulse_percent"])

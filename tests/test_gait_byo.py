@@ -35,7 +35,7 @@ def test_a_walker_with_little_swing_clearance_gets_a_fit():
     # (with the thesis's structure, whose toe threshold lies below the toe's mid-swing dip)
     with pytest.raises(ValueError, match="empty search box"):
         fit_contact_model(gait, LEG, swing_clearance_m=0.01, toe_after_heel=False, **FAST)
-    params, report = fit_contact_model(gait, LEG, toe_after_heel=False, **FAST)
+    params, report = fit_contact_model(gait, LEG, toe_after_heel=False, targets=None, **FAST)
     # the data-chosen margins: half of each point's rise from stance to mid-swing, at most 1 cm
     ankle_low, ankle_dip = _rise_and_dip(gait, "ankle")
     expected_toe = 0.5 * (toe_dip - toe_low)
@@ -65,12 +65,16 @@ def test_time_scaled_gaits_fit(factor):
 
 
 def test_another_body_mass_scales_the_fit_exactly():
-    # every residual channel is divided by its data rms, so the scaled problem is the same problem:
-    # same thresholds, stiffnesses and dampings times the mass ratio, errors times the mass ratio
+    # every residual channel is divided by its data rms (the impulse by the data's impulse), so the
+    # scaled problem is the same problem: same thresholds, stiffnesses and dampings times the mass
+    # ratio, errors times the mass ratio. One fit each: the quality target on e_MGRF is in N·m, so
+    # the refits for it may differ between the masses; the stiffness and damping bounds are lifted
+    # for the same reason
     base, heavy = load_gait("opensim_subject01"), gv.mass_scaled(85.0)
     ratio = 85.0 / base.subject_mass_kg
-    p0, r0 = fit_contact_model(base, LEG, **FAST)
-    p1, r1 = fit_contact_model(heavy, LEG, **FAST)
+    unscaled = dict(targets=None, max_stiffness_y_n_m=None, max_damping_y_ns_m=None, **FAST)
+    p0, r0 = fit_contact_model(base, LEG, **unscaled)
+    p1, r1 = fit_contact_model(heavy, LEG, **unscaled)
     assert p1.toe_threshold_y_m == pytest.approx(p0.toe_threshold_y_m, abs=1e-9)
     assert p1.ankle_stiffness_y_n_m == pytest.approx(ratio * p0.ankle_stiffness_y_n_m, rel=1e-5)
     assert r1.e_mgrf_rms_nm == pytest.approx(ratio * r0.e_mgrf_rms_nm, rel=1e-5)

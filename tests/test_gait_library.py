@@ -129,9 +129,14 @@ def test_library_contact_fit_meets_the_bounds_and_its_sidecar(name):
     a touch-down by a sample). Every cycle is fitted by exo fit-grf with its default options
     (the recorded command): the roll-over structure, e_MGRF,rms <= 8 N·m, F_y error <= 30 % of
     the data's rms, impulse within 5 %, the vertical springs within the heel-pad bound
-    (docs/MODEL.md §5.2)."""
+    (docs/MODEL.md §5.2) and the vertical dampers within theirs (§5.3), no touch-down spike."""
     from exo_env.plant.contact import ContactParams, gait_contact_config
-    from exo_env.plant.contact_fit import ROLL_OVER_MAX_STIFFNESS_Y_N_M, chain_kinematics, evaluate_fit
+    from exo_env.plant.contact_fit import (
+        MAX_DAMPING_Y_NS_M,
+        ROLL_OVER_MAX_STIFFNESS_Y_N_M,
+        chain_kinematics,
+        evaluate_fit,
+    )
     from exo_env.plant.leg import resolve_gait_leg
 
     gait = load_gait(name)
@@ -182,3 +187,7 @@ def test_library_contact_fit_meets_the_bounds_and_its_sidecar(name):
     assert errors["e_mgrf_rms_nm"] <= MGRF_BOUND_NM and fy_percent <= FY_BOUND_PERCENT, (errors, fy_percent)
     assert abs(impulse_percent) <= IMPULSE_BOUND_PERCENT, impulse_percent
     assert max(params.toe_stiffness_y_n_m, params.ankle_stiffness_y_n_m) <= ROLL_OVER_MAX_STIFFNESS_Y_N_M
+    assert max(params.toe_damping_y_ns_m, params.ankle_damping_y_ns_m) <= MAX_DAMPING_Y_NS_M
+    # no touch-down spike: on the reference motion the model's vertical force stays within 1.5 times
+    # the recorded peak (the unbounded dampers' fit of sm2019_2014004_c4 reached 1.8 times)
+    assert model_fy.max() <= 1.5 * grf[:, 1].max(), model_fy.max() / grf[:, 1].max()

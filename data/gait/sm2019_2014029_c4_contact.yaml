@@ -6,19 +6,20 @@
 # structure: toe contact after heel (roll-over); toe 10.7 mm below its height at heel strike, swing clearance ankle 7.2 mm
 # targets F_y <= 30 %, e_MGRF <= 8 N·m, |impulse| <= 5 %: met
 # vertical stiffnesses bounded by 1.5e+05 N/m (heel pad)
+# vertical dampings bounded by 1e+04 N·s/m
 toe_threshold_y_m: 0.03525672213810102
-ankle_threshold_y_m: 0.09089481820747289
+ankle_threshold_y_m: 0.0908948182074821
 toe_stiffness_x_n_m: 0.0
-toe_stiffness_y_n_m: 72323.6496833029
-ankle_stiffness_x_n_m: 5117.287755039845
-ankle_stiffness_y_n_m: 82927.25677517868
-toe_damping_x_ns_m: 132.20962878126656
+toe_stiffness_y_n_m: 72323.63882524395
+ankle_stiffness_x_n_m: 5117.285016455615
+ankle_stiffness_y_n_m: 82927.28792178791
+toe_damping_x_ns_m: 132.20961858173968
 toe_damping_y_ns_m: 0.0
 ankle_damping_x_ns_m: 0.0
-ankle_damping_y_ns_m: 849.285100868783
-blend_gain_1_m: 3.0858943205935336
-blend_offset_m: -0.10061170096478061
+ankle_damping_y_ns_m: 849.2840792184224
+blend_gain_1_m: 3.0858958247709447
+blend_offset_m: -0.10061170294002642
 ground_y_m: -0.002
-heel_cop_offset_m: 0.07864575595160381
-toe_cop_offset_m: 0.07509336985858193
+heel_cop_offset_m: 0.07864570872292688
+toe_cop_offset_m: 0.07509330807230048
 toe_contact_after_heel: true

@@ -10,18 +10,30 @@ measured GRF when the simulated leg tracks the reference.
 
 Objective: least squares on the three channels F_x, F_y (force of the ground on the foot) and
 M_GRF (its moment about the knee, ``(x_C - x_K) F_y - (y_C - y_K) F_x``, with the data's centre
-of pressure for the data moment). Each channel's residual is divided by the RMS of its measured
-signal over the cycle (so the three are dimensionless and comparable) and multiplied by its
-weight, :class:`FitWeights` (default 1, 1, 2: the knee moment is what the plant feels, the
-forces keep the split between F_x and F_y physical).
+of pressure for the data moment), and on the vertical impulse per cycle (integral of F_y over the
+cycle). Each channel's residual is divided by the RMS of its measured signal over the cycle, the
+impulse's by the data's impulse (so all are dimensionless and comparable), and multiplied by its
+weight, :class:`FitWeights` (default 1, 3, 3, 6: docs/MODEL.md §5.3).
+
+Quality targets (:class:`FitTargets`, default F_y error <= 30 % of the data's rms, e_MGRF <= 8 N·m,
+impulse within 5 %): a fit that misses one is repeated with that channel's weight raised
+(:func:`reweighted`, at most :data:`MAX_REWEIGHTS` times) and the fit closest to the targets is
+kept. Seed-reproducible: the same options give the same constants bit for bit.
+
+Defaults (``exo fit-grf`` and ``exo gait import``): the heel-to-toe roll-over structure
+(docs/MODEL.md §5.1), the vertical stiffnesses bounded by the heel pad's
+(:data:`ROLL_OVER_MAX_STIFFNESS_Y_N_M`) and the vertical dampings by :data:`MAX_DAMPING_Y_NS_M`.
 
 Structure: for fixed thresholds, blend constants a1, a2 and ground height, the contact history
 (which samples are in contact, the belt anchors) does not depend on the stiffnesses and
-dampings, and the force and moment are linear in those eight constants (the F_y >= 0 clip is
-inactive for non-negative constants). So the eight are found by a bounded (non-negative) linear
-least-squares solve, whose regressor columns are the model itself evaluated with one constant set
-to 1 and the others to 0, and only the four nonlinear constants (toe and ankle thresholds, a1,
-a2) are searched (differential evolution, then a Nelder–Mead polish). The ground height is the
+dampings, and the force and moment (and so the impulse) are linear in those eight constants (the
+F_y >= 0 clip is inactive for non-negative constants). So the eight are found by a bounded
+(non-negative) linear least-squares solve, whose regressor columns are the model itself
+(:func:`~exo_env.plant.contact.contact_force`, in one compiled loop) evaluated with one constant
+set to 1 and the others to 0, reduced to its 8 x 8 triangle before the bounded solver runs, and
+only the four nonlinear constants (toe and ankle thresholds, a1, a2; the roll-over structure adds
+the two centre-of-pressure offsets) are searched (differential evolution, then a Nelder–Mead
+polish). The ground height is the
 median height of the data's centre of pressure during stance.
 
 Swing clearance: each threshold is kept a margin below the lowest mid-swing height of its point
@@ -107,6 +119,16 @@ COP_OFFSET_BOUNDS_M = (-0.03, 0.10)
 # cycles (1.3-2 mm per body weight): the fitted force is then so sensitive to the height that a shank
 # 1 deg off its reference (l2 * 1 deg ~ 7 mm at the ankle) meets almost 3 body weights in closed loop.
 ROLL_OVER_MAX_STIFFNESS_Y_N_M = 1.5e5
+# Upper bound on the fitted vertical dampings c_y,G1 and c_y,G2 [N·s/m] (default fit). A damper
+# pushes on a point's downward speed, which in closed loop is the reference's plus the shank's rate
+# error: at heel strike, with the shank 10-20 deg off vertical, a rate error of 0.5 rad/s (the
+# library controllers' e_phi2_dot,rms are 0.2-0.4 rad/s) moves the ankle down by up to
+# l2 * 0.5 rad/s * sin 20 deg ~ 0.07 m/s, which at 1e4 N·s/m adds 740 N, about one body weight
+# (the same margin as the stiffness bound's 1 deg). Unbounded, the fit with the impulse term put
+# 5.7e4 N·s/m on the ankle of sm2019_2014004_c4: its force jumped by 2 body weights at touch-down
+# on the reference motion and reached 2.6 body weights in closed loop (PD + FSA2, nominal; recorded
+# peak 1.09). The library's earlier fits stayed below 7.4e3 N·s/m, the thesis's below 1e3.
+MAX_DAMPING_Y_NS_M = 1.0e4
 # Least distance [m] the fit keeps between each contact threshold and every sample height of its
 # point (:func:`threshold_off_samples`). A point is in contact while y < y_thres, so the fitted
 # contact history changes only where a threshold crosses a sample's height, and the cost jumps
@@ -194,7 +216,7 @@ class FitTargets:
 
 
 # At most this many fits after the first with raised weights (each takes as long as the first).
-MAX_REWEIGHTS = 3
+MAX_REWEIGHTS = 4
 # Least factor by which a missed target's weight is raised: a channel 5 % over its target is
 # pulled in by raising its weight by about half (the library's cycles: F_y weight 3 -> 4 moves
 # e_Fy by 1.5-2 points of the data's rms), so a smaller step would mostly repeat the fit.
@@ -203,9 +225,9 @@ MIN_REWEIGHT_FACTOR = 1.5
 
 # The search's defaults. Differential evolution: 30 generations of 12 members per nonlinear
 # constant (scipy's Sobol initialisation rounds the population up to a power of two: 128 for the
-# roll-over structure's 6 constants). On the 16 library cycles 30 generations end on the same
-# optimum as 60 or 150 generations with 25 members per constant, and seeds 0, 1, 2 on the same
-# cost (to 0.01 %), so the search is not what limits the fit; its time grows with the generations.
+# roll-over structure's 6 constants). On the library cycles 30 generations end on the same cost
+# as 60 (and on the hardest ones as 150 generations of 25 members per constant), and seeds 0, 1, 2
+# within 0.4 %: the search is not what limits the fit, and its time grows with the generations.
 DEFAULT_MAXITER = 30
 DEFAULT_POPSIZE = 12
 DEFAULT_SEED = 0
@@ -213,6 +235,16 @@ DEFAULT_SEED = 0
 # library cycle better than the thesis's independent thresholds (on the default gait F_y 15 % of the
 # data's rms against 34 %; on the overground cycles 30-79 % with the thesis's).
 DEFAULT_TOE_CONTACT = "after-heel"
+
+
+def weights_between(a: FitWeights, b: FitWeights) -> FitWeights:
+    """Halfway between two weight sets on a logarithmic scale: each channel's geometric mean (to
+    3 significant digits; a channel of weight 0 in either stays 0)."""
+    values = {}
+    for f in dataclasses.fields(FitWeights):
+        wa, wb = getattr(a, f.name), getattr(b, f.name)
+        values[f.name] = float(f"{math.sqrt(wa * wb):.3g}") if wa > 0.0 and wb > 0.0 else 0.0
+    return FitWeights(**values)
 
 
 def reweighted(weights: FitWeights, targets: FitTargets, report: FitReport) -> FitWeights:
@@ -341,11 +373,13 @@ class FitReport:
     required_clearance_m: tuple[float, float] = (math.nan, math.nan)  # toe, ankle margins the search kept
     toe_after_heel: bool = False  # the roll-over structure: the toe clearance is taken at heel strike
     max_stiffness_y_n_m: float = math.inf  # upper bound of k_y,G1 and k_y,G2 in the fit (inf: the field's range)
+    max_damping_y_ns_m: float = math.inf  # upper bound of c_y,G1 and c_y,G2 in the fit (inf: the field's range)
     data_impulse_ns: float = math.nan  # integral of the data's F_y over the cycle [N·s]
     model_impulse_ns: float = math.nan  # the same of the model's F_y [N·s]
     targets: FitTargets | None = None  # the quality targets the weights were raised for (None: one fit)
     initial_weights: FitWeights | None = None  # the weights of the first fit (``weights``: of this one)
-    reweights: int = 0  # fits before this one with lower weights (0: the first fit met the targets)
+    reweights: int = 0  # refits that led to this fit (0: the first fit, with the initial weights)
+    n_fits: int = 1  # fits made in all (the first and its refits for the targets)
 
     @property
     def fx_error_percent(self) -> float:
@@ -394,6 +428,11 @@ class FitReport:
                 if math.isfinite(self.max_stiffness_y_n_m)
                 else ""
             )
+            + (
+                f"\n  vertical dampings bounded by {self.max_damping_y_ns_m:.4g} N·s/m"
+                if math.isfinite(self.max_damping_y_ns_m)
+                else ""
+            )
         )
 
     def targets_text(self) -> str:
@@ -404,10 +443,12 @@ class FitReport:
         missed = [name for name, r in zip(("F_y", "e_MGRF", "impulse"), t.ratios(self)) if r > 1.0]
         text = (
             f"targets F_y <= {t.fy_percent:g} %, e_MGRF <= {t.mgrf_nm:g} N·m, |impulse| <= {t.impulse_percent:g} %: "
-            + ("met" if not missed else f"missed ({', '.join(missed)}; the closest of the fits)")
+            + ("met" if not missed else f"missed ({', '.join(missed)})")
         )
         if self.reweights and self.initial_weights is not None:
             text += f"; weights raised from {_weights_text(self.initial_weights)} in {self.reweights} refit(s)"
+        if self.n_fits > 1:
+            text += f"; the closest of {self.n_fits} fits"
         return text
 
 
@@ -695,6 +736,7 @@ def fit_contact_kinematics(
     popsize: int = DEFAULT_POPSIZE,
     toe_after_heel: bool = True,
     max_stiffness_y_n_m: float | None = ROLL_OVER_MAX_STIFFNESS_Y_N_M,
+    max_damping_y_ns_m: float | None = MAX_DAMPING_Y_NS_M,
     targets: FitTargets | None = FitTargets(),
 ) -> tuple[ContactParams, FitReport]:
     """Fit the contact model to measured ``grf`` (n, 2) [N] and ``cop`` (n, 2) [m] along ``kin``.
@@ -719,6 +761,8 @@ def fit_contact_kinematics(
     ``max_stiffness_y_n_m``: upper bound [N/m] of the two vertical stiffnesses k_y,G1, k_y,G2 in
     the linear solve (default :data:`ROLL_OVER_MAX_STIFFNESS_Y_N_M`, the heel pad's stiffness;
     None or inf: the field's range).
+    ``max_damping_y_ns_m``: the same for the two vertical dampings c_y,G1, c_y,G2 [N·s/m] (default
+    :data:`MAX_DAMPING_Y_NS_M`).
     """
     grf = np.asarray(grf, dtype=float)
     cop = np.asarray(cop, dtype=float)
@@ -752,6 +796,17 @@ def fit_contact_kinematics(
         for name in ("toe_stiffness_y_n_m", "ankle_stiffness_y_n_m"):
             i = LINEAR_FIELDS.index(name)
             upper[i] = min(upper[i], k_y_max)
+    c_y_max = math.inf
+    if max_damping_y_ns_m is not None:
+        c_y_max = float(max_damping_y_ns_m)
+        if not (c_y_max > 0.0):  # also refuses NaN; inf = no bound
+            raise ValueError(
+                f"contact fit: max_damping_y_ns_m (--max-damping-y) must be a damping > 0 N·s/m (inf: no "
+                f"bound), got {max_damping_y_ns_m!r}"
+            )
+        for name in ("toe_damping_y_ns_m", "ankle_damping_y_ns_m"):
+            i = LINEAR_FIELDS.index(name)
+            upper[i] = min(upper[i], c_y_max)
 
     x0 = initial_guess(kin, grf)
     toe_swing, ankle_swing = swing_heights(kin, grf)
@@ -829,6 +884,7 @@ def fit_contact_kinematics(
             required_clearance_m=(toe_clear, ankle_clear),
             toe_after_heel=bool(toe_after_heel),
             max_stiffness_y_n_m=k_y_max,
+            max_damping_y_ns_m=c_y_max,
             data_impulse_ns=problem.data_impulse,
             model_impulse_ns=problem.dt * float(np.sum(force[:, 1])),
         )
@@ -838,20 +894,29 @@ def fit_contact_kinematics(
     if targets is None:
         return params, report
     tried = [(params, report)]
-    w = weights
     for _ in range(MAX_REWEIGHTS):
         if targets.met(report):
             break
-        w = reweighted(w, targets, report)
-        if w == tried[-1][1].weights:  # every missed channel is already at the largest weight
+        w = reweighted(report.weights, targets, report)
+        if len(tried) >= 2:
+            before, now = targets.ratios(tried[-2][1]), targets.ratios(report)
+            if any(r_now > 1.0 >= r_before for r_now, r_before in zip(now, before)):
+                # the last step overshot (a target the fit before it met is missed now): try halfway
+                w = weights_between(tried[-2][1].weights, report.weights)
+        if w == report.weights:  # every missed channel is already at the largest weight
             break
         params, report, outer = fit_once(w, outer)  # the last optimum is a member of the new search
         tried.append((params, report))
     # the fit closest to the targets (the first of equals: the fewest reweights)
-    params, report = min(tried, key=lambda pr: max(targets.ratios(pr[1])))
-    n_evaluations = sum(r.n_evaluations for _, r in tried)
+    k = min(range(len(tried)), key=lambda i: max(targets.ratios(tried[i][1])))
+    params, report = tried[k]
     return params, dataclasses.replace(
-        report, targets=targets, initial_weights=weights, reweights=len(tried) - 1, n_evaluations=n_evaluations
+        report,
+        targets=targets,
+        initial_weights=weights,
+        reweights=k,
+        n_fits=len(tried),
+        n_evaluations=sum(r.n_evaluations for _, r in tried),
     )
 
 
@@ -957,6 +1022,8 @@ def write_contact_config(params: ContactParams, report: FitReport, path: str | P
         header.append(f"# {report.targets_text()}")
     if math.isfinite(report.max_stiffness_y_n_m):
         header.append(f"# vertical stiffnesses bounded by {report.max_stiffness_y_n_m:.4g} N/m (heel pad)")
+    if math.isfinite(report.max_damping_y_ns_m):
+        header.append(f"# vertical dampings bounded by {report.max_damping_y_ns_m:.4g} N·s/m")
     # the shortest decimal that reads back as the same float64, so a model loaded from the file is
     # the fitted one, bit for bit, and gives the errors recorded above and in the sidecar
     body = [f"{name}: {yaml_float(value)}" for name, value in params.to_dict().items() if not isinstance(value, bool)]
@@ -972,6 +1039,7 @@ def fit_options(
     toe_after_heel: bool = True,
     weights: FitWeights = FitWeights(),
     max_stiffness_y_n_m: float | None = ROLL_OVER_MAX_STIFFNESS_Y_N_M,
+    max_damping_y_ns_m: float | None = MAX_DAMPING_Y_NS_M,
     maxiter: int = DEFAULT_MAXITER,
     seed: int = DEFAULT_SEED,
     targets: FitTargets | None = FitTargets(),
@@ -988,6 +1056,9 @@ def fit_options(
     k = math.inf if max_stiffness_y_n_m is None else float(max_stiffness_y_n_m)
     if k != ROLL_OVER_MAX_STIFFNESS_Y_N_M:
         out += ["--max-stiffness-y", f"{k:g}"]
+    c = math.inf if max_damping_y_ns_m is None else float(max_damping_y_ns_m)
+    if c != MAX_DAMPING_Y_NS_M:
+        out += ["--max-damping-y", f"{c:g}"]
     if maxiter != DEFAULT_MAXITER:
         out += ["--maxiter", str(maxiter)]
     if seed != DEFAULT_SEED:
@@ -1102,6 +1173,14 @@ def add_fit_arguments(parser: argparse.ArgumentParser) -> None:
         help="upper bound [N/m] of the fitted vertical stiffnesses k_y of toe and ankle (default "
         f"{ROLL_OVER_MAX_STIFFNESS_Y_N_M:g}, the heel pad's, docs/MODEL.md §5.2; inf: no bound)",
     )
+    parser.add_argument(
+        "--max-damping-y",
+        type=float,
+        default=MAX_DAMPING_Y_NS_M,
+        metavar="NS_PER_M",
+        help="upper bound [N·s/m] of the fitted vertical dampings c_y of toe and ankle (default "
+        f"{MAX_DAMPING_Y_NS_M:g}, docs/MODEL.md §5.3; inf: no bound)",
+    )
     parser.add_argument("--maxiter", type=int, default=DEFAULT_MAXITER, help="differential-evolution generations")
     parser.add_argument(
         "--popsize", type=int, default=DEFAULT_POPSIZE, help="differential-evolution population per constant"
@@ -1162,6 +1241,7 @@ def run_fit(args: argparse.Namespace) -> int:
             popsize=args.popsize,
             toe_after_heel=getattr(args, "toe_contact", DEFAULT_TOE_CONTACT) == "after-heel",
             max_stiffness_y_n_m=getattr(args, "max_stiffness_y", ROLL_OVER_MAX_STIFFNESS_Y_N_M),
+            max_damping_y_ns_m=getattr(args, "max_damping_y", MAX_DAMPING_Y_NS_M),
             targets=targets,
         )
     except (ConfigError, ValueError, FileNotFoundError) as exc:
