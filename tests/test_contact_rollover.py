@@ -109,9 +109,11 @@ def test_thesis_structure_is_the_default_and_packs_zeros():
     assert p.toe_contact_after_heel is False and p.heel_cop_offset_m == 0.0 and p.toe_cop_offset_m == 0.0
     arr = p.to_array()
     assert arr.shape == (CONTACT_SIZE,) and np.all(arr[13:] == 0.0)
-    for name in ("thesis_humod", "opensim_subject01"):
-        q = ContactParams.load(name)
-        assert not q.toe_contact_after_heel and q.heel_cop_offset_m == 0.0 and q.toe_cop_offset_m == 0.0
+    # a file without the roll-over keys is the thesis's structure
+    q = ContactParams.load("thesis_humod")
+    assert not q.toe_contact_after_heel and q.heel_cop_offset_m == 0.0 and q.toe_cop_offset_m == 0.0
+    # the default gait's shipped fit is exo fit-grf's default, the roll-over structure (docs/MODEL.md §5.3)
+    assert ContactParams.load("opensim_subject01").toe_contact_after_heel
 
 
 def test_roll_over_keys_are_validated_by_name(tmp_path):

@@ -42,14 +42,12 @@ def test_perturbation_is_deterministic_per_seed_and_differs_across_seeds():
     for seed in range(4):
         a.reset(seed=seed)
         seen.append(_plant_values(a))
-    for key in (
-        "shank_mass_kg",
-        "knee_friction_nms",
-        "dead_volume_m3",
-        "valve_dead_time_s",
-        "toe_stiffness_y_n_m",
-        "ankle_damping_x_ns_m",
-    ):
+    # a constant of each contact group that the nominal (fitted) model has non-zero: a fitted zero
+    # stays zero under the perturbation
+    nominal = _plant_values(KneeExoEnv())
+    stiffness = next(n for n in CONTACT_STIFFNESSES if nominal[n] != 0)
+    damping = next(n for n in CONTACT_DAMPINGS if nominal[n] != 0)
+    for key in ("shank_mass_kg", "knee_friction_nms", "dead_volume_m3", "valve_dead_time_s", stiffness, damping):
         assert len({v[key] for v in seen}) == 4, key  # every group varies from seed to seed
     a.reset(seed=4)
     assert _plant_values(a) == _plant_values(b)  # and comes back with its seed
@@ -68,15 +66,15 @@ def test_perturbations_lie_within_their_ranges_and_move_together():
             "friction_spread": ("knee_friction_nms",),
             "dead_volume_spread": ("dead_volume_m3",),
             "valve_timing_spread": ("valve_dead_time_s", "valve_ramp_time_s"),
-            "contact_stiffness_spread": CONTACT_STIFFNESSES,
+            "contact_stiffness_spread": tuple(n for n in CONTACT_STIFFNESSES if ref[n] != 0),
             "contact_damping_spread": tuple(n for n in CONTACT_DAMPINGS if ref[n] != 0),
         }
         for spread, names in groups.items():
             factors = [ratio[n] for n in names]
             assert all(1 - SPREADS[spread] <= f <= 1 + SPREADS[spread] for f in factors), (spread, factors)
             np.testing.assert_allclose(factors, factors[0], rtol=1e-12)  # one factor per group
-        # a fitted damping of zero stays zero
-        assert all(v[n] == 0 for n in CONTACT_DAMPINGS if ref[n] == 0)
+        # a fitted stiffness or damping of zero stays zero
+        assert all(v[n] == 0 for n in CONTACT_STIFFNESSES + CONTACT_DAMPINGS if ref[n] == 0)
 
 
 def _description_fields(env: KneeExoEnv) -> dict:
