@@ -20,10 +20,20 @@ def test_short_fuzz_run_is_clean_and_reproducible(tmp_path, capsys):
     )
     tally = json.loads(out.read_text())
     assert tally["steps"] >= 2000 and tally["configs"] >= 5
-    assert tally["single_steps"] > 0 and tally["vector_substeps"] > 0  # both front ends ran
+    assert tally["single_steps"] + tally["vector_substeps"] >= 2000
     for key in ("non_finite_obs", "non_finite_reward", "non_finite_info", "out_of_space_obs", "exceptions", "bad"):
         assert tally[key] == 0, key
     assert "OK: nothing non-finite" in capsys.readouterr().out
+    # both front ends run clean. Which one a configuration uses is drawn from the seed's stream, which
+    # the episodes also draw from (how soon they end depends on the plant and its contact model), so
+    # a short run may draw one only (5 configurations, a quarter vector): the first seed that draws both
+    for seed in range(3, 23):
+        both = F.fuzz(2000, seed=seed, steps_per_config=400).to_dict()
+        if both["single_steps"] > 0 and both["vector_substeps"] > 0:
+            break
+    assert both["single_steps"] > 0 and both["vector_substeps"] > 0
+    for key in ("non_finite_obs", "non_finite_reward", "non_finite_info", "out_of_space_obs", "exceptions", "bad"):
+        assert both[key] == 0, key
     first = F.fuzz(800, seed=4, steps_per_config=400)
     again = F.fuzz(800, seed=4, steps_per_config=400)
     assert first.to_dict() == again.to_dict()
