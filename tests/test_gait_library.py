@@ -76,7 +76,7 @@ def test_a_subject_in_both_splits_is_refused():
 # Moissenet cycles runs when EXO_GAIT_RAW_DIR names a folder with the original c3d files
 # (data/schreiber-moissenet-2019/README.md says where to get them).
 RAW_DIR_ENV = "EXO_GAIT_RAW_DIR"
-# With EXO_GAIT_REFIT=1 as well, the reproduction includes the contact fit (1-3 min a cycle): the
+# With EXO_GAIT_REFIT=1 as well, the reproduction includes the contact fit (5-20 s a cycle): the
 # contact file and the whole sidecar, its recorded fit errors included, byte for byte.
 REFIT_ENV = "EXO_GAIT_REFIT"
 
