@@ -6,8 +6,8 @@ compresses it faster than its open valve lets the oil out to that rail. The valv
 Q = Q_nom sqrt(Δp / p_nom) (Eq. 3.2), so the overpressure needed to pass the displaced flow
 Q = A · dz/dψ · ψ̇ is Δp = p_nom (Q / Q_nom)². The largest displacement rate belongs to the
 bore-side chamber A (largest area, on the AB piston whose dz1/dψ is at most r_hi), and the
-knee rate stays well below 15 rad/s in walking (checked below on the noise-free runs), so
-p <= p_HP + p_nom (A_A r_hi 15 rad/s / Q_nom)² holds on every step. Below, pressures never
+knee rate stays below 20 rad/s (checked below on the noise-free runs), so
+p <= p_HP + p_nom (A_A r_hi 20 rad/s / Q_nom)² holds on every step. Below, pressures never
 fall under the cavitation floor p_min.
 """
 
@@ -22,7 +22,10 @@ import pytest
 from exo_env.env import KneeExoEnv
 from exo_env.plant.hydraulics import BAR
 
-KNEE_RATE_BOUND = 15.0  # rad/s: generous bound on |ψ̇| (walking peaks near 7 rad/s)
+# rad/s: bound on |ψ̇|. Walking peaks near 7 rad/s; random valve commands reach 15.7 rad/s on the
+# default gait (10.9 with its earlier thesis-structure contact model: the roll-over model keeps the
+# toe on the ground until toe-off, where the random forces drive the shank against it)
+KNEE_RATE_BOUND = 20.0
 DEFAULT_STEPS = 10_000
 OTHER_STEPS = 1_500
 
@@ -147,9 +150,9 @@ def test_random_actions_other_settings(kwargs):
 
 
 def test_margin_is_physically_sized():
-    """The bound used above: ≈ 258 bar with the default parameters (A_A = 5.03e-5 m²,
+    """The bound used above: ≈ 459 bar with the default parameters (A_A = 5.03e-5 m²,
     r_hi = 0.09 m/rad, Q_nom = 1.5 L/min, p_nom = 35 bar), computed by hand here."""
     env = KneeExoEnv()
-    q = 5.03e-5 * 0.09 * 15.0 * 60e3  # L/min
+    q = 5.03e-5 * 0.09 * 20.0 * 60e3  # L/min
     assert pressure_margin_pa(env) / BAR == pytest.approx(35.0 * (q / 1.5) ** 2, rel=1e-12)
-    assert 200 < pressure_margin_pa(env) / BAR < 300
+    assert 400 < pressure_margin_pa(env) / BAR < 500
