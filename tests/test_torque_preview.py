@@ -14,6 +14,8 @@ def test_torque_preview_is_the_reference_torque_k_steps_later() -> None:
     """knee_torque_ref_pK now equals knee_torque_ref K control periods later (the reference
     runs on the clock, whatever the actions), and the other entries are those of the
     environment without the torque preview."""
+    from baselines.registry import make_controller
+
     n_prev = 4
     env = KneeExoEnv(preview_steps=n_prev, preview_torque=True, noise="none")
     plain = KneeExoEnv(preview_steps=n_prev, noise="none")
@@ -24,10 +26,15 @@ def test_torque_preview_is_the_reference_torque_k_steps_later() -> None:
     ahead = [names.index(f"knee_torque_ref_p{k}") for k in range(1, n_prev + 1)]
     obs, _ = env.reset(seed=5, options={"phase": 0.3})
     obs_plain, _ = plain.reset(seed=5, options={"phase": 0.3})
+    # actions that do not follow the clock: a tracking controller's, every other one replaced by a
+    # random valve command (random commands alone drive the piston to its stroke end within the
+    # 0.3 s, sooner or later depending on the contact model, and end the episode)
+    controller = make_controller("pd-fsa2")
+    controller.reset(5, plain.describe())
     rng = np.random.default_rng(2)
     trace = [obs]
-    for _ in range(30):
-        a = rng.integers(0, 2, size=4)
+    for i in range(30):
+        a = rng.integers(0, 2, size=4) if i % 2 else np.asarray(controller.act(obs_plain))
         obs, _, term, trunc, _ = env.step(a)
         obs_plain, *_ = plain.step(a)
         assert obs[keep].tobytes() == obs_plain.tobytes()
