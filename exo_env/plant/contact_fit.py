@@ -160,9 +160,9 @@ class FitWeights:
 
     Defaults 1/3/3/6, the first fit of every library cycle (docs/MODEL.md §5.3): F_y and M_GRF count
     three times F_x (the fit is judged on them; the model's F_x, a belt-anchored spring and a
-    damper, leaves 25-90 % of the data's rms whatever its weight), the impulse six times: at 3 the
-    vertical impulse per cycle was 5-13 % short on half the cycles, at 10 within 2 % but with
-    e_MGRF above 8 N·m on three fast walks."""
+    damper, leaves 20-95 % of the data's rms), the impulse six times: at 3 the vertical impulse per
+    cycle of single fits fell up to 12-13 % short, at 10 it was within 2 % but e_MGRF exceeded
+    8 N·m on three fast walks."""
 
     force_x: float = 1.0
     force_y: float = 3.0
