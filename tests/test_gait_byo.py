@@ -32,9 +32,10 @@ def test_a_walker_with_little_swing_clearance_gets_a_fit():
     toe_low, toe_dip = _rise_and_dip(gait, "toe")
     assert 0.002 < toe_dip - toe_low < 0.01
     # the fixed 1 cm margin of the first version leaves no threshold range: the failure users met
+    # (with the thesis's structure, whose toe threshold lies below the toe's mid-swing dip)
     with pytest.raises(ValueError, match="empty search box"):
-        fit_contact_model(gait, LEG, swing_clearance_m=0.01, **FAST)
-    params, report = fit_contact_model(gait, LEG, **FAST)
+        fit_contact_model(gait, LEG, swing_clearance_m=0.01, toe_after_heel=False, **FAST)
+    params, report = fit_contact_model(gait, LEG, toe_after_heel=False, targets=None, **FAST)
     # the data-chosen margins: half of each point's rise from stance to mid-swing, at most 1 cm
     ankle_low, ankle_dip = _rise_and_dip(gait, "ankle")
     expected_toe = 0.5 * (toe_dip - toe_low)
@@ -64,12 +65,16 @@ def test_time_scaled_gaits_fit(factor):
 
 
 def test_another_body_mass_scales_the_fit_exactly():
-    # every residual channel is divided by its data rms, so the scaled problem is the same problem:
-    # same thresholds, stiffnesses and dampings times the mass ratio, errors times the mass ratio
+    # every residual channel is divided by its data rms (the impulse by the data's impulse), so the
+    # scaled problem is the same problem: same thresholds, stiffnesses and dampings times the mass
+    # ratio, errors times the mass ratio. One fit each: the quality target on e_MGRF is in N·m, so
+    # the refits for it may differ between the masses; the stiffness and damping bounds are lifted
+    # for the same reason
     base, heavy = load_gait("opensim_subject01"), gv.mass_scaled(85.0)
     ratio = 85.0 / base.subject_mass_kg
-    p0, r0 = fit_contact_model(base, LEG, **FAST)
-    p1, r1 = fit_contact_model(heavy, LEG, **FAST)
+    unscaled = dict(targets=None, max_stiffness_y_n_m=None, max_damping_y_ns_m=None, **FAST)
+    p0, r0 = fit_contact_model(base, LEG, **unscaled)
+    p1, r1 = fit_contact_model(heavy, LEG, **unscaled)
     assert p1.toe_threshold_y_m == pytest.approx(p0.toe_threshold_y_m, abs=1e-9)
     assert p1.ankle_stiffness_y_n_m == pytest.approx(ratio * p0.ankle_stiffness_y_n_m, rel=1e-5)
     assert r1.e_mgrf_rms_nm == pytest.approx(ratio * r0.e_mgrf_rms_nm, rel=1e-5)
@@ -88,7 +93,8 @@ def test_command_line_fit_on_a_users_gait_reports_the_forces_and_the_leg(tmp_pat
     assert "% of the data's rms" in out.read_text()
     assert '"contact_params": "contact.yaml"' in printed  # how to make it the gait's default
     # the old fixed margin, now a CLI option, reproduces the failure with a message naming the heights
-    assert main(["fit-grf", "--gait", str(csv), "--out", str(tmp_path / "x.yaml"), "--swing-clearance", "0.01"]) == 2
+    argv = ["fit-grf", "--gait", str(csv), "--out", str(tmp_path / "x.yaml"), "--swing-clearance", "0.01"]
+    assert main(argv + ["--toe-contact", "free"]) == 2
     assert "empty search box" in capsys.readouterr().err
 
 
@@ -101,6 +107,11 @@ def test_fit_grf_help_lists_the_fit_options(capsys):
     for option in (
         "--swing-clearance",
         "--weight-moment",
+        "--weight-impulse",
+        "--targets",
+        "--no-targets",
+        "--max-stiffness-y",
+        "--toe-contact",
         "--warmup-cycles",
         "--ground-y",
         "--bounds",
