@@ -240,21 +240,29 @@ def test_anchor_model_predicts_the_contact_of_a_shifted_shank():
         stiffness_only.append(-p[P_K] * eps)
         model.append(stiffness_only[-1] + (p[P_S_T] * p[P_C_T] + p[P_S_A] * p[P_C_A]) * eps)
     actual, model, stiffness_only = map(np.array, (actual, model, stiffness_only))
-    assert len(actual) > 300
+    assert len(actual) > 200  # a stance's worth of grid points (1 ms apart)
     err_model = np.abs(actual - model)
     assert np.median(err_model) < 0.03 * np.median(np.abs(stiffness_only))
-    assert np.sqrt(np.mean(err_model**2)) < 0.2 * np.sqrt(np.mean((actual - stiffness_only) ** 2))
+    # the anchors explain most of what the stiffness alone misses (73 % with the shipped gait's
+    # roll-over model, whose toe has no horizontal spring; the rest sits at the touch-downs)
+    assert np.sqrt(np.mean(err_model**2)) < 0.3 * np.sqrt(np.mean((actual - stiffness_only) ** 2))
 
 
 def test_anchor_columns_are_set_in_contact_only():
     env = KneeExoEnv()
     env.reset(seed=0)
-    p = build_preview_tables(env.describe(), 1).points
+    d = env.describe()
+    p = build_preview_tables(d, 1).points
+    springs = {P_S_T: d.contact.toe_stiffness_x_n_m, P_S_A: d.contact.ankle_stiffness_x_n_m}
+    assert max(springs.values()) > 0.0  # at least one anchored horizontal spring to check
     for inside, s, c in ((P_IN_T, P_S_T, P_C_T), (P_IN_A, P_S_A, P_C_A)):
         on = p[:, inside] > 0.5
         assert 0.1 < on.mean() < 0.9  # each point is down for part of the cycle
         assert np.all(p[~on, s] == 0.0) and np.all(p[~on, c] == 0.0)
-        assert np.all(np.abs(p[on, s]) > 0.0)
+        if springs[s] > 0.0:  # the anchor acts through the point's horizontal spring
+            assert np.all(np.abs(p[on, s]) > 0.0)
+        else:  # a point without one: its anchor moves no torque
+            assert np.all(p[:, s] == 0.0)
         # one anchor gain per contact (the anchor is set once per touch-down)
         starts = np.flatnonzero(np.diff(on.astype(int)) == 1) + 1
         for a in starts:

@@ -18,6 +18,7 @@ import math
 
 import numpy as np
 import pytest
+from scipy.interpolate import CubicSpline
 
 from baselines.registry import make_controller
 from exo_env import env_kernel as EK
@@ -104,21 +105,22 @@ def _tracked_run(noise: str, seed: int):
     return env.observation_names, pairs
 
 
-def _transmission_curve() -> tuple[np.ndarray, np.ndarray]:
-    """(ψ, dz1/dψ) of a noise-free run from the plant's own outputs (``info``), sorted by ψ."""
-    _, pairs = _tracked_run("none", 0)
-    psi = np.array([info["knee_angle"] for _, info in pairs])
-    ratio = np.array([info["transmission_ratio"] for _, info in pairs])
-    order = np.argsort(psi)
-    return psi[order], ratio[order]
+def _transmission_curve(*runs) -> tuple[np.ndarray, np.ndarray]:
+    """(ψ, dz1/dψ) at the true knee angles of the given runs, from the plant's own outputs
+    (``info``, computed from the true state), sorted by ψ: the plant's transmission curve."""
+    infos = [info for pairs in runs for _, info in pairs]
+    psi, first = np.unique([info["knee_angle"] for info in infos], return_index=True)
+    ratio = np.array([infos[i]["transmission_ratio"] for i in first])
+    return psi, ratio
 
 
 def test_the_angle_derived_entries_carry_the_measured_angles_noise():
     """Under large noise the observed knee angle is π + φ2,meas − φ3 and the observed ratio is
     dz1/dψ at that angle: the plant's transmission curve (read from a noise-free run's info,
     the plant's own outputs) evaluated at the *measured* ψ, not the true one."""
-    psi_curve, ratio_curve = _transmission_curve()
     names, pairs = _tracked_run("large", 5)
+    psi_curve, ratio_curve = _transmission_curve(_tracked_run("none", 0)[1], pairs)  # dense in ψ
+    curve = CubicSpline(psi_curve, ratio_curve)
     ix = {n: names.index(n) for n in ("shank_angle", "knee_angle", "transmission_ratio")}
     assert np.ptp(ratio_curve) > 0.01  # the run spans the ratio's rise (m/rad)
     far_from_truth = checked = 0
@@ -129,7 +131,7 @@ def test_the_angle_derived_entries_carry_the_measured_angles_noise():
         psi_meas = float(obs[ix["knee_angle"]])
         if not psi_curve[0] < psi_meas < psi_curve[-1]:
             continue
-        expected = np.interp(psi_meas, psi_curve, ratio_curve)
+        expected = curve(psi_meas)  # the smooth curve through the plant's (ψ, dz1/dψ) samples
         off = abs(obs[ix["transmission_ratio"]] - info["transmission_ratio"])
         # the measured ψ's ratio (to the curve's interpolation error), not the true ψ's
         assert abs(obs[ix["transmission_ratio"]] - expected) < max(0.25 * off, 1e-4)

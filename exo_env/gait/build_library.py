@@ -44,9 +44,9 @@ SUBJECTS = (
     ("2014015", "F", 1.58, ("C4_04", "C5_03"), "test"),
     # validation (docs/PROTOCOL.md): participants no shipped controller was trained or tuned on
     ("2014031", "M", 1.77, ("C4_02", "C5_05"), "validation"),
-    ("2015043", "M", 1.78, ("C4_04", "C5_05"), "validation"),
+    ("2015043", "M", 1.78, ("C5_05",), "validation"),
     ("2014050", "F", 1.64, ("C4_04", "C5_05"), "validation"),
-    ("2015007", "F", 1.66, ("C4_03", "C5_03"), "validation"),
+    ("2015007", "F", 1.66, ("C4_03",), "validation"),
 )
 # Imported but not shipped (data/gait/README.md "The gait library"):
 # - 2014014_C4_05 (M, 92 kg): the ankle of the leg's rigid chain dips in mid-swing to within

@@ -280,10 +280,13 @@ def load_gait(name_or_path: str | Path) -> GaitCycle:
     if path.suffix != ".csv" and "/" not in text and "\\" not in text:
         path = GAIT_DIR / f"{text}.csv"
         if not path.is_file():
-            shipped = ", ".join(list_shipped_gaits()) or "none"
+            import difflib
+
+            close = difflib.get_close_matches(text, list_shipped_gaits(), n=3)
+            hint = f"did you mean {', '.join(close)}? " if close else ""
             raise GaitDataError(
-                f"{path.name}: no shipped gait cycle named '{text}' (shipped: {shipped}); "
-                "pass a path to a NAME.csv file to load your own"
+                f"{path.name}: no shipped gait cycle named '{text}'; {hint}`exo gait list` shows the shipped "
+                "cycles; pass a path to a NAME.csv file to load your own"
             )
     if not path.is_file():
         raise GaitDataError(f"{path}: gait cycle file not found")
