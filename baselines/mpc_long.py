@@ -74,10 +74,14 @@ Each decision (one compiled call, ``mpc_long_step``):
    (:mod:`baselines.sphere_decoder`), warm-started with the previous solution shifted; with
    ``node_cap`` reached it returns the best sequence found (never worse than the shifted one).
 
-Weights (W1 per deg², W2 per (rad/s)², W3 per J, W_fill per J) and horizon: W = (1.5, 3, 9.5)
-and W_fill = 5 (the supply energy that fills a chamber switched to a higher rail) at NH = 10. How they
-were chosen: docs/RESULTS.md ("Long-horizon MPC"). Valve dead time: modelled as the previous
-level acting for ``dead_time_s`` of each period; 0 (not modelled) tracks best. ``force_lag``
+Weights (W1 per deg², W2 per (rad/s)², W3 per J, W_fill per J) and horizon: W = (2, 3, 7)
+and W_fill = 7 (the supply energy that fills a chamber switched to a higher rail) at NH = 8,
+chosen on the gait library's validation walkers by a rule fixed before the run (the lowest angle
+error with the energy and switches within 5 % of the former defaults', which were W = (1.5, 3,
+9.5), W_fill = 5 at NH = 10, tuned on the shipped gait): docs/RESULTS.md ("Long-horizon MPC",
+"Chosen again on the validation walkers"; ``python -m tools.studies.mpc_long_validation``).
+Valve dead time: modelled as the previous level acting for ``dead_time_s`` of each period; 0 (not
+modelled) tracks best. ``force_lag``
 models the force's whole response to a switch instead, from the nominal hydraulics
 (:mod:`baselines.mpc_long_lag`): a dead time τ_d = τ_v + T_ramp/2 and a first-order lag τ_f
 (the chambers' compression), the actuator force an extra state of the continuous prediction.
@@ -568,14 +572,14 @@ class MPCLongController:
     """Long-horizon FCS-MPC with gait preview, offset-free disturbance, Kalman filter, exact search.
 
     Parameters (units):
-        horizon: NH [control periods], 1 … 20 (default 10).
-        w_angle: W1 per degree² of angle error (1.5). w_rate: W2 per (rad/s)² of rate error (3).
-        w_switch: W3 per J of switching loss E_sh, every move of the sequence (9.5).
+        horizon: NH [control periods], 1 … 20 (default 8).
+        w_angle: W1 per degree² of angle error (2). w_rate: W2 per (rad/s)² of rate error (3).
+        w_switch: W3 per J of switching loss E_sh, every move of the sequence (7).
         w_energy: W4 per J of supply energy: each level's Σ_i (p_i - p_tank) ΔV_i over each period
             along the reference motion (energy drawn from every rail above the tank; recuperation
             counts negative), the cheapest level's subtracted (a constant per step).
         w_fill: weight per J of the supply energy that fills a chamber switched to a higher rail,
-            V_i p_new Δp / β0 (charged with every such move; W4 charges it as well; 5).
+            V_i p_new Δp / β0 (charged with every such move; W4 charges it as well; 7).
         w_move: W_n, a constant cost per change of level (in the cost's units: 1 = a 1° error at
             the end of one period at W1 = 1 per deg²), whatever its pressure steps; with 3 rails
             neighbouring levels differ by half a rail step, so E_sh alone hardly prices a move (0).
@@ -624,12 +628,12 @@ class MPCLongController:
 
     def __init__(
         self,
-        horizon: int = 10,
-        w_angle: float = 1.5,
+        horizon: int = 8,
+        w_angle: float = 2.0,
         w_rate: float = 3.0,
-        w_switch: float = 9.5,
+        w_switch: float = 7.0,
         w_energy: float = 0.0,
-        w_fill: float = 5.0,
+        w_fill: float = 7.0,
         w_move: float = 0.0,
         dead_time_s: float = 0.0,
         force_lag: bool = False,

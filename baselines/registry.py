@@ -114,10 +114,32 @@ def make_controller(name: str, **params: Any) -> Controller:
 KNEE_EXO = ("knee-exo",)
 
 # What each baseline's parameters were tuned and selected on (docs/PROTOCOL.md; the harness's
-# protocol check reads it): gait names of the library and seed ranges [lo, hi] (inclusive). All
-# of it is the shipped gait ``opensim_subject01`` (a train walker) and seeds below 1000; the
-# studies are in docs/RESULTS.md.
+# protocol check reads it): gait names of the library and seed ranges [lo, hi] (inclusive): the
+# train and validation walkers and seeds below 1000 only (tests/test_protocol.py); the studies
+# are in docs/RESULTS.md.
 _SHIPPED_GAIT = ["opensim_subject01"]
+_TRAIN = [
+    "opensim_subject01",
+    "opensim_subject01_left",
+    "sm2019_2014001_c1",
+    "sm2019_2014001_c1_left",
+    "sm2019_2014001_c4",
+    "sm2019_2014001_c5",
+    "sm2019_2014007_c4",
+    "sm2019_2014007_c5",
+    "sm2019_2014022_c4",
+    "sm2019_2014022_c5",
+    "sm2019_2014029_c4",
+    "sm2019_2014029_c5",
+]
+_VALIDATION = [
+    "sm2019_2014031_c4",
+    "sm2019_2014031_c5",
+    "sm2019_2014050_c4",
+    "sm2019_2014050_c5",
+    "sm2019_2015007_c4",
+    "sm2019_2015043_c5",
+]
 PROVENANCE: dict[str, dict[str, Any]] = {
     "pd-fsa1": {
         "source": "the thesis's PD + FSA1 (gains tuned by the thesis on HuMoD data); the gains raised x20 keeping "
@@ -142,10 +164,12 @@ PROVENANCE: dict[str, dict[str, Any]] = {
         "selected_on": {"gaits": _SHIPPED_GAIT, "seeds": [[0, 19]]},
     },
     "mpc-long": {
-        "source": "this project: horizon and weights from grids on the shipped gait (nominal seeds 0-19, large-noise "
-        "seeds 0-5), checked on seeds 20-39 and on the gait library's train walkers (seeds 0-2)",
-        "tuned_on": {"gaits": _SHIPPED_GAIT, "seeds": [[0, 19]], "note": "the noise-aware weights: large-noise, 0-5"},
-        "selected_on": {"gaits": _SHIPPED_GAIT, "seeds": [[0, 39]], "note": "grid studies also on the train walkers"},
+        "source": "this project: the structure, the noise-aware weights and the estimator tuned on the shipped gait "
+        "(nominal seeds 0-19, large-noise 0-5) and the train walkers (the augmented filter: seeds 100-109); the "
+        "horizon and weights chosen on the validation walkers by a rule fixed before the run "
+        "(tools/studies/mpc_long_validation.py, seeds 100-102) and confirmed on seeds 103-108",
+        "tuned_on": {"gaits": _TRAIN, "seeds": [[0, 19], [100, 109]], "note": "the shipped gait is a train walker"},
+        "selected_on": {"gaits": _VALIDATION, "seeds": [[100, 108]], "note": "81 settings, nominal"},
     },
 }
 
