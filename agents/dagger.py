@@ -15,6 +15,9 @@ the description's nominal information and its own past):
   policy) **first-order low-passes** of the same five signals, m_k = m_{k−1} + α (s_k − m_{k−1}) with
   α = 1 − exp(−1/τ), started at the episode's first value: an average over the controller's own
   past measurements, as the expert's Kalman filter averages;
+* optionally (``actuator_level_forces_n`` in ``policy.json``) a sixth signal with the same
+  memory and low-passes: the nominal actuator torque F_level · dz1/dψ [N·m] of the level applied
+  over the last period, the input history from which an observer would predict the motion;
 * the one-hot of the two previously applied force levels (the level of the valve command in
   o_k, applied over period k − 1, and the one before it);
 * the description's sensor noise (angle, rate and torque standard deviations): constant over an
@@ -30,7 +33,8 @@ The chosen level's valve command is the action.
 
 A policy directory holds ``policy_weights.npz``, ``normalization.json`` and ``policy.json``
 (observation names, environment options, force-level commands, memory lags, the low-passes'
-time constants, hidden layers, the hysteresis chosen in training); ``tools/dagger/train.py`` writes them.
+time constants, with the actuator-torque signal its levels' forces, hidden layers, the
+hysteresis chosen in training); ``tools/dagger/train.py`` writes them.
 """
 
 from __future__ import annotations
@@ -59,6 +63,10 @@ FORMAT_VERSION = 1
 MEMORY_LAGS: tuple[int, ...] = (1, 2, 3, 4, 5, 6)  # control periods back (10 ms each by default)
 # the measured signals whose recent changes the policy sees (feature-name stems)
 SIGNALS: tuple[str, ...] = ("angle_error", "rate_error", "ext_torque", "knee_angle", "knee_rate")
+# the optional sixth signal: the nominal actuator torque of the level applied over the last
+# period, F_level · dz1/dψ [N·m] (the level's steady-state force [N] times the observed
+# transmission ratio [m/rad]); its memory is the input history an observer integrates
+ACTUATOR_SIGNAL = "actuator_torque"
 N_PREVIOUS_LEVELS = 2
 # the description's noise standard deviations (NoiseSpec fields) given as features
 NOISE_FIELDS: tuple[str, ...] = ("angle_std_rad", "rate_std_rad_s", "torque_std_nm")
@@ -72,12 +80,14 @@ def feature_names(
     n_levels: int,
     lags: Sequence[int] = MEMORY_LAGS,
     filters: Sequence[float] = (),
+    actuator_signal: bool = False,
 ) -> list[str]:
     """The names of the features :class:`FeatureBuilder` gives, in order."""
+    signals = (*SIGNALS, ACTUATOR_SIGNAL) if actuator_signal else SIGNALS
     names = [f"obs:{n}" for n in observation_names]
-    names += list(SIGNALS)
-    names += [f"d{j}:{s}" for j in lags for s in SIGNALS]
-    names += [f"lp{tau:g}:{s}" for tau in filters for s in SIGNALS]
+    names += list(signals)
+    names += [f"d{j}:{s}" for j in lags for s in signals]
+    names += [f"lp{tau:g}:{s}" for tau in filters for s in signals]
     names += [f"level_prev{m}:{k}" for m in range(1, N_PREVIOUS_LEVELS + 1) for k in range(n_levels)]
     names += [f"noise:{f}" for f in NOISE_FIELDS]
     return names
@@ -90,7 +100,10 @@ class FeatureBuilder:
     the shank angle and rate and their references, ``ext_torque``, ``knee_angle``,
     ``knee_rate`` and ``valve_a`` … ``valve_d``. ``commands`` (n_levels, 4): the force levels'
     valve commands in the policy's level order; ``n_rails`` the rails per chamber; ``filters``
-    the low-passes' time constants [control periods] (empty: none).
+    the low-passes' time constants [control periods] (empty: none); ``level_forces_n``
+    (n_levels; None: no sixth signal) the levels' nominal steady-state forces [N], for the
+    actuator-torque signal (``ACTUATOR_SIGNAL``; the observation must then hold
+    ``transmission_ratio``).
     :meth:`reset` starts an episode (the memory cleared, the noise features set); each call of
     :meth:`features` takes the next observation and returns its feature vector (float64).
     """
@@ -102,6 +115,7 @@ class FeatureBuilder:
         n_rails: int,
         lags: Sequence[int] = MEMORY_LAGS,
         filters: Sequence[float] = (),
+        level_forces_n: Sequence[float] | np.ndarray | None = None,
     ) -> None:
         names = list(observation_names)
         need = ("shank_angle", "shank_angle_ref", "shank_rate", "shank_rate_ref", "ext_torque", "knee_angle")
@@ -116,6 +130,17 @@ class FeatureBuilder:
             raise ValueError(f"low-pass time constants must be distinct numbers > 0 [periods], got {filters!r}")
         self._alpha = np.array([1.0 - np.exp(-1.0 / t) for t in self.filters])[:, None]  # (n_filters, 1)
         ix = {n: i for i, n in enumerate(names)}
+        self.actuator_signal = level_forces_n is not None
+        self.level_forces_n = np.zeros(0) if level_forces_n is None else np.asarray(level_forces_n, dtype=np.float64)
+        if self.actuator_signal:
+            if "transmission_ratio" not in ix:
+                raise ValueError(f"the actuator-torque signal needs the observation's transmission_ratio (has {names})")
+            if self.level_forces_n.shape != (len(commands),) or not np.all(np.isfinite(self.level_forces_n)):
+                raise ValueError(
+                    f"level_forces_n must hold one finite force [N] per force level ({len(commands)}), "
+                    f"got shape {self.level_forces_n.shape}"
+                )
+        self._i_ratio = ix.get("transmission_ratio", -1) if self.actuator_signal else -1
         self._i_angle, self._i_angle_ref = ix["shank_angle"], ix["shank_angle_ref"]
         self._i_rate, self._i_rate_ref = ix["shank_rate"], ix["shank_rate_ref"]
         self._i_direct = np.array([ix["ext_torque"], ix["knee_angle"], ix["knee_rate"]])
@@ -126,9 +151,10 @@ class FeatureBuilder:
         self._level_of_code = level_code_table(self.commands, self.n_rails)
         self._powers = self.n_rails ** np.arange(4, dtype=np.int64)  # command_codes' mixed radix
         self.n_obs = len(names)
-        self.names = feature_names(names, self.n_levels, self.lags, self.filters)
+        self.names = feature_names(names, self.n_levels, self.lags, self.filters, self.actuator_signal)
         self.n_features = len(self.names)
-        n_sig = len(SIGNALS)
+        self.signal_names = (*SIGNALS, ACTUATOR_SIGNAL) if self.actuator_signal else SIGNALS
+        n_sig = len(self.signal_names)
         self._hist = np.zeros((max(self.lags), n_sig))  # the last max(lags) periods' signals, a ring
         self._pos = 0  # the ring's next row to write (the oldest)
         # the ring's rows j = lags periods back, for each position of the next row to write
@@ -175,12 +201,15 @@ class FeatureBuilder:
         return level
 
     def signals(self, obs: np.ndarray) -> np.ndarray:
-        """(e_φ2 [rad], e_φ̇2 [rad/s], M_ext,meas [N·m], ψ [rad], ψ̇ [rad/s]) of one observation."""
+        """(e_φ2 [rad], e_φ̇2 [rad/s], M_ext,meas [N·m], ψ [rad], ψ̇ [rad/s]) of one observation,
+        with the actuator torque F_level · dz1/dψ [N·m] sixth if the builder has that signal."""
         o = np.asarray(obs, dtype=np.float64)
-        s = np.empty(len(SIGNALS))
+        s = np.empty(len(self.signal_names))
         s[0] = o[self._i_angle] - o[self._i_angle_ref]
         s[1] = o[self._i_rate] - o[self._i_rate_ref]
-        s[2:] = o[self._i_direct]
+        s[2:5] = o[self._i_direct]
+        if self.actuator_signal:
+            s[5] = self.level_forces_n[self.level_of(o)] * o[self._i_ratio]
         return s
 
     def features(self, obs: np.ndarray) -> np.ndarray:
@@ -203,6 +232,8 @@ class FeatureBuilder:
             self._level_before,
             self._offsets,
             self._noise,
+            self.level_forces_n,
+            self._i_ratio,
         )
         if level < 0:
             self.level_of(o)  # raises, naming the valve command
@@ -215,7 +246,23 @@ class FeatureBuilder:
 
 @numba.njit(cache=True, error_model="numpy", boundscheck=False)
 def _fill_features(
-    o, f, i_sig, i_valves, powers, level_of_code, hist, pos, rows, lp, alpha, started, level_before, off, noise
+    o,
+    f,
+    i_sig,
+    i_valves,
+    powers,
+    level_of_code,
+    hist,
+    pos,
+    rows,
+    lp,
+    alpha,
+    started,
+    level_before,
+    off,
+    noise,
+    level_forces,
+    i_ratio,
 ):
     """:meth:`FeatureBuilder.features` compiled: fills ``f`` from the observation ``o`` and the
     builder's memory (``hist``, the ring of past signals, and ``lp``, the low-passes' states,
@@ -223,7 +270,8 @@ def _fill_features(
     level of ``o``'s valve command, or -1 if it is none. ``i_sig``: the observation indices of
     φ2, φ2*, φ̇2, φ̇2*, M_ext, ψ, ψ̇; ``pos``: the ring's row to write; ``off``: the offsets of
     the memory, the low-passes, the levels and the noise in ``f`` (n_obs, o_mem, o_lp, o_lev,
-    n_levels, o_noise)."""
+    n_levels, o_noise); with a sixth signal (``hist`` of six columns) ``level_forces`` [N] and
+    ``i_ratio``, the index of dz1/dψ, give it: F_level · dz1/dψ."""
     n_obs, o_mem, o_lp, o_lev, n_levels, o_noise = off[0], off[1], off[2], off[3], off[4], off[5]
     code = 0
     for k in range(4):
@@ -238,8 +286,10 @@ def _fill_features(
     s = np.empty(n_sig)
     s[0] = o[i_sig[0]] - o[i_sig[1]]
     s[1] = o[i_sig[2]] - o[i_sig[3]]
-    for k in range(2, n_sig):
+    for k in range(2, 5):
         s[k] = o[i_sig[k + 2]]
+    if n_sig > 5:
+        s[5] = level_forces[level] * o[i_ratio]
     if not started:  # no past yet: the present stands in for it (differences 0)
         for r in range(hist.shape[0]):
             for k in range(n_sig):
@@ -391,6 +441,7 @@ class DaggerController:
             int(self.meta["n_rails"]),
             self.meta["memory_lags"],
             self.meta.get("filter_time_constants", ()),
+            self.meta.get("actuator_level_forces_n"),
         )
         stats = _read_json(d / "normalization.json")
         try:

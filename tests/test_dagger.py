@@ -261,6 +261,37 @@ def test_the_low_passes_equal_the_hand_computed_recursion_and_restart_per_episod
         D.FeatureBuilder(NAMES, COMMANDS, 2, filters=(0.0,))
 
 
+def test_the_actuator_signal_is_the_applied_levels_force_times_the_observed_ratio_with_its_memory():
+    names = (*NAMES, "transmission_ratio")
+    obs, levels = _observations(10, names=names, seed=8)
+    forces = np.linspace(-3000.0, 4500.0, 16)  # [N], one per level, made up
+    lags, taus = (1, 2, 4), (3.0,)
+    b = D.FeatureBuilder(names, COMMANDS, 2, lags=lags, filters=taus, level_forces_n=forces)
+    plain = D.FeatureBuilder(names, COMMANDS, 2, lags=lags, filters=taus)
+    assert b.names == D.feature_names(names, 16, lags, taus, actuator_signal=True)
+    assert set(plain.names) < set(b.names)
+    extra = [n for n in b.names if n not in plain.names]
+    assert extra == [D.ACTUATOR_SIGNAL, *(f"d{j}:{D.ACTUATOR_SIGNAL}" for j in lags), f"lp3:{D.ACTUATOR_SIGNAL}"]
+    b.reset(None), plain.reset(None)
+    ratio = obs[:, names.index("transmission_ratio")].astype(np.float64)
+    tau_a = forces[levels] * ratio  # F_level · dz1/dψ [N·m], by hand
+    m = tau_a[0]
+    for k in range(len(obs)):
+        f = dict(zip(b.names, b.features(obs[k])))
+        g = dict(zip(plain.names, plain.features(obs[k])))
+        assert all(f[n] == g[n] for n in plain.names)  # the five signals' features do not move
+        assert f[D.ACTUATOR_SIGNAL] == pytest.approx(tau_a[k], rel=1e-12)
+        for j in lags:
+            assert f[f"d{j}:{D.ACTUATOR_SIGNAL}"] == pytest.approx(tau_a[k] - tau_a[max(k - j, 0)], rel=1e-12, abs=1e-9)
+        m = m + (1.0 - np.exp(-1.0 / 3.0)) * (tau_a[k] - m)
+        assert f[f"lp3:{D.ACTUATOR_SIGNAL}"] == pytest.approx(m, rel=1e-12)
+        assert b.signals(obs[k])[5] == pytest.approx(tau_a[k], rel=1e-12)
+    with pytest.raises(ValueError, match="transmission_ratio"):
+        D.FeatureBuilder(NAMES, COMMANDS, 2, level_forces_n=forces)
+    with pytest.raises(ValueError, match="one finite force"):
+        D.FeatureBuilder(names, COMMANDS, 2, level_forces_n=forces[:5])
+
+
 def test_the_controller_rebuilds_the_low_passes_that_policy_json_names(tmp_path):
     from exo_env.env import KneeExoEnv
     from tools.dagger.train import write_policy
@@ -300,6 +331,23 @@ def test_the_controller_rebuilds_the_low_passes_that_policy_json_names(tmp_path)
     meta.pop("filter_time_constants")
     write_policy(tmp_path / "old", layers, stats0, meta)
     assert D.DaggerController(tmp_path / "old").builder.names == b0.names
+    # with the actuator signal, policy.json carries the levels' forces it was trained with
+    ba = D.FeatureBuilder(
+        d.observation_names, d.force_levels.commands, d.n_rails, (1, 2), (4.0,), d.force_levels.forces_n
+    )
+    layers[0] = (rng.normal(size=(8, ba.n_features)).astype(np.float32), layers[0][1])
+    stats_a = {"feature_names": ba.names, "mean": [0.0] * ba.n_features, "std": [1.0] * ba.n_features}
+    meta_a = {**meta, "filter_time_constants": [4.0], "actuator_level_forces_n": d.force_levels.forces_n.tolist()}
+    write_policy(tmp_path / "actuator", layers, stats_a, meta_a)
+    ca = D.DaggerController(tmp_path / "actuator")
+    assert ca.builder.names == ba.names and ca.builder.actuator_signal
+    obs, _ = env.reset(seed=2)
+    ca.reset(2, d)
+    ba.reset(d.noise)
+    for _ in range(5):
+        want = int(np.argmax(D.relu_mlp_logits(layers, ba.features(obs))))
+        assert ca.decide(obs) == want
+        obs, *_ = env.step(d.force_levels.commands[want])
     # the shipped policy's features are those policy.json describes
     shipped = D.DaggerController()
     assert shipped.builder.filters == tuple(shipped.meta.get("filter_time_constants", ()))

@@ -93,6 +93,15 @@ def env_kwargs(cfg: DaggerConfig, walker: str, scenario: str) -> dict[str, Any]:
     return {"gait": walker, **SCENARIOS[scenario].env_kwargs(), **dict(cfg.env)}
 
 
+def feature_builder(cfg: DaggerConfig, description: Any) -> FeatureBuilder:
+    """The policy's feature builder for an environment of ``description`` (its nominal levels)."""
+    d = description
+    forces = d.force_levels.forces_n if cfg.actuator_signal else None
+    return FeatureBuilder(
+        d.observation_names, d.force_levels.commands, d.n_rails, cfg.memory_lags, cfg.filter_time_constants, forces
+    )
+
+
 def make_slots(cfg: DaggerConfig, progress: Callable[[str], None] = print) -> list[Slot]:
     """Every (train walker, scenario instance) with its environment, expert and feature builder."""
     slots = []
@@ -101,9 +110,7 @@ def make_slots(cfg: DaggerConfig, progress: Callable[[str], None] = print) -> li
             for _ in range(int(count)):
                 env = KneeExoEnv(**env_kwargs(cfg, walker, scenario))
                 d = env.describe()
-                builder = FeatureBuilder(
-                    d.observation_names, d.force_levels.commands, d.n_rails, cfg.memory_lags, cfg.filter_time_constants
-                )
+                builder = feature_builder(cfg, d)
                 expert = make_controller(cfg.expert, **dict(cfg.expert_params))
                 slots.append(Slot(walker, scenario, env, expert, builder))
     assert len(slots) == n_slots(cfg)

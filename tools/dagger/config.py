@@ -32,7 +32,8 @@ class DaggerConfig:
     dagger_episodes: int = 240
     net_arch: tuple[int, ...] = (256, 256)
     memory_lags: tuple[int, ...] = (1, 2, 3, 4, 5, 6)
-    filter_time_constants: tuple[float, ...] = ()  # the five signals' low-passes [control periods]; none
+    filter_time_constants: tuple[float, ...] = ()  # the signals' low-passes [control periods]; none
+    actuator_signal: bool = False  # the sixth signal F_level · dz1/dψ (agents.dagger.ACTUATOR_SIGNAL)
     epochs: int = 12
     batch_size: int = 512
     learning_rate: float = 1e-3
@@ -84,7 +85,12 @@ _SECTIONS: dict[str, dict[str, str]] = {
         "perturb_span": "perturb_span",
     },
     "dagger": {"rounds": "dagger_rounds", "episodes": "dagger_episodes"},
-    "policy": {"net_arch": "net_arch", "memory_lags": "memory_lags", "filter_time_constants": "filter_time_constants"},
+    "policy": {
+        "net_arch": "net_arch",
+        "memory_lags": "memory_lags",
+        "filter_time_constants": "filter_time_constants",
+        "actuator_signal": "actuator_signal",
+    },
     "training": {
         "epochs": "epochs",
         "batch_size": "batch_size",
@@ -203,6 +209,8 @@ def check(cfg: DaggerConfig, where: str = "config") -> None:
         cfg.filter_time_constants
     ):
         raise ValueError(f"{where}: policy.filter_time_constants must be distinct numbers > 0 [control periods]")
+    if not isinstance(cfg.actuator_signal, bool):
+        raise ValueError(f"{where}: policy.actuator_signal must be true or false, got {cfg.actuator_signal!r}")
     if cfg.walkers not in ("train",):
         raise ValueError(f"{where}: walkers must be 'train' (training data come from the train walkers only)")
     if cfg.val_walkers not in ("train", "validation"):

@@ -49,7 +49,7 @@ import numpy as np
 from agents.dagger import WEIGHTS_FILE, FeatureBuilder, relu_mlp_logits, write_weights
 from agents.stop_signals import StopRequest, TrainingStopped, stop_requests
 from tools.dagger import net as N
-from tools.dagger.collect import RoundData, collect_round, features_of, make_slots, train_walkers
+from tools.dagger.collect import RoundData, collect_round, feature_builder, features_of, make_slots, train_walkers
 from tools.dagger.config import DaggerConfig, last_env_seed, load_config
 from tools.dagger.validate import choose, reference, validate_round, validation_walkers
 
@@ -111,6 +111,7 @@ def policy_meta(cfg: DaggerConfig, builder: FeatureBuilder, names: tuple[str, ..
         "force_level_commands": builder.commands.tolist(),
         "memory_lags": list(builder.lags),
         **({"filter_time_constants": list(builder.filters)} if builder.filters else {}),
+        **({"actuator_level_forces_n": builder.level_forces_n.tolist()} if builder.actuator_signal else {}),
         "net_arch": list(cfg.net_arch),
         "activation": "relu",
         "expert": cfg.expert,
@@ -278,7 +279,7 @@ def train(
     slots = make_slots(cfg, say)
     d0 = slots[0].env.describe()
     names = tuple(d0.observation_names)
-    builder = FeatureBuilder(names, d0.force_levels.commands, d0.n_rails, cfg.memory_lags, cfg.filter_time_constants)
+    builder = feature_builder(cfg, d0)
 
     ref_path = out / "validation_reference.json"
     if ref_path.is_file():
