@@ -22,6 +22,17 @@ from collections.abc import Iterable
 from pathlib import Path
 
 KEY_ENV = "EXO_CHECKPOINT_KEY"
+# what a user may load, said in the help of every command that trains or resumes (exo train ppo)
+SAFETY_NOTE = (
+    "Safe to load from anywhere: a policy directory (exo compare --policy DIR reads JSON and tensors, "
+    "no pickle). Not safe: checkpoints unpickle, so --resume loads only checkpoints whose signed "
+    "SHA-256 manifest this user account wrote (key: ~/.config/exo-env/checkpoint.key or "
+    "$EXO_CHECKPOINT_KEY); never PPO.load or unpickle files from elsewhere."
+)
+RESUME_HELP = (
+    "continue the run in --out from its latest checkpoint (only a checkpoint this user account wrote: "
+    "its files must match their signed manifest)"
+)
 MANIFEST_FORMAT = 1
 _KEY_BYTES = 32
 

@@ -179,6 +179,7 @@ def train(config_path: str | Path, out_dir: str | Path, command: str | None = No
     """Train as the config says; write the policy directory ``out_dir``; return it."""
     import torch
     from stable_baselines3.common.callbacks import BaseCallback
+    from stable_baselines3.common.logger import Logger
     from stable_baselines3.common.monitor import Monitor
     from stable_baselines3.common.utils import set_random_seed
     from stable_baselines3.common.vec_env import DummyVecEnv
@@ -191,6 +192,9 @@ def train(config_path: str | Path, out_dir: str | Path, command: str | None = No
     venv = DummyVecEnv([lambda: Monitor(MedTrainingEnv(cfg.env, cfg.task))])
     venv.seed(cfg.seed)
     model = _make_model(cfg, venv)
+    # a logger without outputs: SB3's default would make an empty SB3-<date> directory in the
+    # system's temporary directory at every run (the curve is progress.csv, written below)
+    model.set_logger(Logger(folder=None, output_formats=[]))
     rows: list[dict[str, Any]] = []
     t0 = time.perf_counter()
     every, n_eval, seed_eval = cfg.curve["every"], cfg.curve["episodes"], cfg.curve["seed"]
@@ -357,13 +361,34 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     cmd = "python -m agents.med_rl " + " ".join(argv)
     try:
-        if args.algorithm and load_config(args.config).algorithm != args.algorithm:
-            raise ValueError(f"{args.config}: algorithm is {load_config(args.config).algorithm}, not {args.algorithm}")
-        train(args.config, args.out, command=cmd, quiet=args.quiet)
+        run(args.config, args.out, quiet=args.quiet, algorithm=args.algorithm, command=cmd)
     except ValueError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
     return 0
+
+
+def run(
+    config: str | Path,
+    out: str | Path,
+    *,
+    resume: bool = False,
+    quiet: bool = False,
+    algorithm: str | None = None,
+    command: str | None = None,
+) -> Path:
+    """``exo train med-sac`` / ``med-ppo`` (the trainer registry's call, ``exo_harness.trainers``):
+    :func:`train`, refusing a configuration for another ``algorithm`` (ValueError naming the
+    file); MedSwing runs start afresh (``resume`` is refused)."""
+    if resume:
+        raise ValueError("MedSwing-v0 training runs start afresh (no --resume)")
+    if algorithm is not None and algorithm not in ALGORITHMS:
+        raise ValueError(f"algorithm must be one of {list(ALGORITHMS)}, got {algorithm!r}")
+    if algorithm and load_config(config).algorithm != algorithm:
+        raise ValueError(f"{config}: algorithm is {load_config(config).algorithm}, not {algorithm}")
+    if command is None:
+        command = f"exo train med-{algorithm or load_config(config).algorithm} --config {config} --out {out}"
+    return train(config, out, command=command, quiet=quiet)
 
 
 if __name__ == "__main__":

@@ -812,7 +812,7 @@ def main(argv: list[str] | None = None) -> int:
     """``exo train ppo --config configs/ppo.yaml --out DIR [--resume] [--quiet]``."""
     import argparse
 
-    from exo_harness.cli import RESUME_HELP, SAFETY_NOTE
+    from agents.manifest import RESUME_HELP, SAFETY_NOTE
 
     p = argparse.ArgumentParser(prog="exo train ppo", description="Train a PPO policy for KneeExo-v0. " + SAFETY_NOTE)
     p.add_argument("--config", default="configs/ppo.yaml", help="training configuration (YAML)")
@@ -820,12 +820,19 @@ def main(argv: list[str] | None = None) -> int:
     p.add_argument("--resume", action="store_true", help=RESUME_HELP)
     p.add_argument("--quiet", action="store_true", help="no progress output")
     args = p.parse_args(argv)
-    out = train(args.config, args.out, resume=args.resume, progress=not args.quiet)
-    print(
-        f"wrote {out / 'policy.zip'}, {WEIGHTS_FILE}, normalization.json, policy.json, vecnormalize.pkl; "
-        f"evaluate with PPOController(policy_dir={str(out)!r})"
-    )
+    run(args.config, args.out, resume=args.resume, quiet=args.quiet)
     return 0
+
+
+def run(config: str | Path, out: str | Path, *, resume: bool = False, quiet: bool = False) -> Path:
+    """``exo train ppo`` (the trainer registry's call, ``exo_harness.trainers``): :func:`train`,
+    then a line naming what it wrote; returns the policy directory."""
+    policy = train(config, out, resume=resume, progress=not quiet)
+    print(
+        f"wrote {policy / 'policy.zip'}, {WEIGHTS_FILE}, normalization.json, policy.json, vecnormalize.pkl; "
+        f"evaluate with PPOController(policy_dir={str(policy)!r})"
+    )
+    return policy
 
 
 if __name__ == "__main__":

@@ -76,3 +76,36 @@ def controller_entries() -> list[dict[str, Any]]:
             }
         )
     return entries
+
+
+def trainer_entries() -> list[dict[str, Any]]:
+    """The trainers of ``exo train`` (``exo_harness.trainers``): PPO on KneeExo-v0, SAC and PPO on
+    MedSwing-v0, each with its configuration in ``configs/``."""
+    from agents.manifest import SAFETY_NOTE
+
+    med = {"entry_point": "agents.med_rl:run", "env": "med-swing", "note": "Runs start afresh (no --resume)."}
+    return [
+        {
+            "name": "ppo",
+            "entry_point": "agents.ppo:run",
+            "env": "knee-exo",
+            "default_config": "configs/ppo.yaml",
+            "description": "PPO on KneeExo-v0 (agents/ppo.py): checkpoints, logs, the final policy",
+            "note": SAFETY_NOTE,
+            "resumable": True,
+        },
+        {
+            **med,
+            "name": "med-sac",
+            "default_config": "configs/med_sac.yaml",
+            "description": "SAC on MedSwing-v0 (agents/med_rl.py): the policy, progress.csv, the curve",
+            "params": {"algorithm": "sac"},
+        },
+        {
+            **med,
+            "name": "med-ppo",
+            "default_config": "configs/med_ppo.yaml",
+            "description": "PPO on MedSwing-v0 (agents/med_rl.py): the policy, progress.csv, the curve",
+            "params": {"algorithm": "ppo"},
+        },
+    ]

@@ -8,22 +8,11 @@ import json
 import os
 import signal
 import sys
+import textwrap
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from exo_harness import cli_eval
-
-# what ``exo train ppo`` loads and whether a file from elsewhere is safe (agents/manifest.py)
-SAFETY_NOTE = (
-    "Safe to load from anywhere: a policy directory (exo compare --policy DIR reads JSON and tensors, "
-    "no pickle). Not safe: checkpoints unpickle, so --resume loads only checkpoints whose signed "
-    "SHA-256 manifest this user account wrote (key: ~/.config/exo-env/checkpoint.key or "
-    "$EXO_CHECKPOINT_KEY); never PPO.load or unpickle files from elsewhere."
-)
-RESUME_HELP = (
-    "continue the run in --out from its latest checkpoint (only a checkpoint this user account wrote: "
-    "its files must match their signed manifest)"
-)
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
@@ -219,22 +208,14 @@ def _cmd_gait(args: argparse.Namespace) -> int:
     raise SystemExit(f"unknown gait action {args.action!r}")
 
 
-TRAIN_CONFIGS = {"ppo": "configs/ppo.yaml", "med-sac": "configs/med_sac.yaml", "med-ppo": "configs/med_ppo.yaml"}
-
-
 def _cmd_train(args: argparse.Namespace) -> int:
-    config = args.config or TRAIN_CONFIGS[args.algo]
-    if args.algo != "ppo":  # MedSwing-v0: SAC or PPO (agents/med_rl.py)
-        from agents.med_rl import main as med_rl_main
+    from exo_harness import trainers
 
-        if args.resume:
-            raise SystemExit("exo train: --resume applies to ppo (KneeExo-v0); MedSwing-v0 runs start afresh")
-        argv = ["--config", config, "--out", args.out, "--algorithm", args.algo.removeprefix("med-")]
-        return med_rl_main(argv + (["--quiet"] if args.quiet else []))
-    from agents.ppo import main as ppo_main
-
-    argv = ["--config", config, "--out", args.out]
-    return ppo_main(argv + (["--resume"] if args.resume else []) + (["--quiet"] if args.quiet else []))
+    try:
+        trainers.run(args.algo, args.config, args.out, resume=args.resume, quiet=args.quiet)
+    except ValueError as exc:
+        raise SystemExit(f"exo train {args.algo}: {exc}") from None
+    return 0
 
 
 def _cmd_fuzz(args: argparse.Namespace) -> int:
@@ -396,11 +377,24 @@ def _add_gait(g: argparse.ArgumentParser) -> None:
 
 
 def _add_train(t: argparse.ArgumentParser) -> None:
-    t.description = "Train a learned controller (PPO). " + SAFETY_NOTE
-    t.add_argument("algo", choices=list(TRAIN_CONFIGS), help="ppo: KneeExo-v0; med-sac, med-ppo: MedSwing-v0")
-    t.add_argument("--config", default=None, help="training configuration (YAML; default configs/<algo>.yaml)")
+    from exo_harness.trainers import trainers
+
+    found = trainers()
+    lines = ["Train a learned controller. The trainers (their registry: exo_harness.trainers):", ""]
+    for e in found.values():
+        text = f"{e.name}: {e.description}; default --config {e.default_config}" + (f". {e.note}" if e.note else "")
+        lines += textwrap.wrap(text, 100, initial_indent="  ", subsequent_indent="      ", break_on_hyphens=False)
+    t.description = "\n".join(lines)
+    t.formatter_class = argparse.RawDescriptionHelpFormatter
+    t.add_argument("algo", metavar="TRAINER", choices=list(found), help="one of: " + ", ".join(found))
+    t.add_argument("--config", default=None, help="training configuration (YAML; default: the trainer's, above)")
     t.add_argument("--out", required=True, help="run directory (checkpoints, logs, final policy)")
-    t.add_argument("--resume", action="store_true", help=RESUME_HELP)
+    t.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue the run in --out from its latest checkpoint (trainers that can; ppo: only a checkpoint "
+        "this user account wrote, its files matching their signed manifest)",
+    )
     t.add_argument("--quiet", action="store_true", help="no progress output")
     t.set_defaults(func=_cmd_train)
 
@@ -453,7 +447,7 @@ COMMANDS: dict[str, tuple[str, Adder | Nested]] = {
         "gait data: list shipped cycles, check a CSV, import a recording, rebuild the default",
         Nested(_add_gait, "action", GAIT_ACTIONS),
     ),
-    "train": ("train a learned controller (PPO): checkpoints, logs, final policy", _add_train),
+    "train": ("train a learned controller (PPO, SAC; a registry of trainers): checkpoints, logs, policy", _add_train),
     "compare": (cli_eval.COMPARE_HELP, cli_eval.add_compare),
     "leaderboard": (cli_eval.LEADERBOARD_HELP, cli_eval.add_leaderboard),
     "best-found": (cli_eval.BEST_FOUND_HELP, cli_eval.add_best_found),

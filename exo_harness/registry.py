@@ -133,15 +133,16 @@ def _as_entry(item: ControllerEntry | Mapping[str, Any], source: str) -> Control
     raise ValueError(f"{source}: a controller entry must be a ControllerEntry or a mapping, got {item!r}")
 
 
-def _providers() -> list[tuple[str, Callable[[], Iterable[Any]]]]:
-    """(source, function) of every provider: the installed entry points, then the built-in
-    ones not among them; built-in providers whose package is absent are left out."""
+def providers(
+    group: str = ENTRY_POINT_GROUP, builtin: tuple[str, ...] = BUILTIN_PROVIDERS
+) -> list[tuple[str, Callable[[], Iterable[Any]]]]:
+    """(source, function) of every provider of the entry-point ``group``: the installed entry
+    points, then the ``builtin`` ones not among them; built-in providers whose package is
+    absent are left out. (Also the trainers' registry, ``exo_harness.trainers``.)"""
     out: list[tuple[str, Callable[[], Iterable[Any]]]] = []
     seen: set[str] = set()
-    order = {v: i for i, v in enumerate(BUILTIN_PROVIDERS)}  # the project's own first, in this order
-    eps = sorted(
-        importlib.metadata.entry_points(group=ENTRY_POINT_GROUP), key=lambda e: (order.get(e.value, len(order)), e.name)
-    )
+    order = {v: i for i, v in enumerate(builtin)}  # the project's own first, in this order
+    eps = sorted(importlib.metadata.entry_points(group=group), key=lambda e: (order.get(e.value, len(order)), e.name))
     for ep in eps:
         seen.add(ep.value)
 
@@ -149,7 +150,7 @@ def _providers() -> list[tuple[str, Callable[[], Iterable[Any]]]]:
             return ep.load()()
 
         out.append((f"entry point {ep.name} = {ep.value}", loaded))
-    for value in BUILTIN_PROVIDERS:  # a source checkout without installed metadata
+    for value in builtin:  # a source checkout without installed metadata
         if value in seen:
             continue
         module = value.partition(":")[0]
@@ -167,7 +168,7 @@ def _table() -> dict[tuple[str, str], ControllerEntry]:
     global _entries
     if _entries is None:
         table: dict[tuple[str, str], ControllerEntry] = {}
-        for source, provide in _providers():
+        for source, provide in providers():
             try:
                 items = list(provide())
             except ModuleNotFoundError as exc:

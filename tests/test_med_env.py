@@ -315,12 +315,14 @@ def test_late_start_lands_and_describe():
 
 def test_sb3_vector_env_and_a_short_ppo_run():
     from stable_baselines3 import PPO
+    from stable_baselines3.common.logger import Logger
     from stable_baselines3.common.env_util import make_vec_env
 
     from exo_env.med.wrappers import NormalizedAction
 
     venv = make_vec_env(lambda: NormalizedAction(gym.make(ENV_ID)), n_envs=2, seed=0)
     model = PPO("MlpPolicy", venv, n_steps=64, batch_size=64, n_epochs=1, seed=0, device="cpu")
+    model.set_logger(Logger(folder=None, output_formats=[]))  # no SB3-<date> directory in the temp dir
     model.learn(total_timesteps=128)
     obs = venv.reset()
     action, _ = model.predict(obs, deterministic=True)

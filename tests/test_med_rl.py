@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from agents.med_policy import SHIPPED_DIR, WEIGHTS_FILE, MedActor, MedRLController, write_weights
+from agents.med_policy import META_FILE, SHIPPED_DIR, WEIGHTS_FILE, MedActor, MedRLController, write_weights
 from agents.med_task import MedTrainingEnv, check_task, reachable_range
 from exo_env.med.env import MedSwingEnv
 from exo_env.med.params import cgb_array
@@ -255,3 +255,46 @@ def test_config_with_a_duplicate_key_is_refused(tmp_path):
     p.write_text("algorithm: sac\nseed: 0\nseed: 1\ntotal_timesteps: 10\n")
     with pytest.raises(ValueError, match="duplicate key 'seed'"):
         load_config(p)
+
+
+def test_a_training_run_of_a_few_hundred_steps_writes_its_policy_and_curve_and_no_sb3_temp_dir(tmp_path, monkeypatch):
+    """The mechanics of ``agents.med_rl.train`` (not its learning): a 300-step SAC run writes the
+    numpy actor (equal to the torch actor, checked inside ``train``), its curve (CSV with a row
+    per evaluation, PNG), its configuration and command, and makes no ``SB3-<date>`` directory
+    in the temporary directory (SB3's default logger would, at every run)."""
+    pytest.importorskip("torch")
+    import tempfile
+
+    from agents.med_rl import read_progress, train
+
+    temp = tmp_path / "tmp"
+    temp.mkdir()
+    monkeypatch.setattr(tempfile, "tempdir", str(temp))
+    text = (ROOT / "configs" / "med_sac.yaml").read_text()
+    for old, new in (
+        ("total_timesteps: 60000", "total_timesteps: 300"),
+        ("every: 5000", "every: 150"),
+        ("episodes: 40", "episodes: 2"),
+        ("learning_starts: 2000", "learning_starts: 100"),
+        ("batch_size: 256", "batch_size: 32"),
+    ):
+        assert old in text
+        text = text.replace(old, new)
+    config = tmp_path / "tiny.yaml"
+    config.write_text(text)
+    out = train(config, tmp_path / "run", quiet=True)
+    for name in (
+        "policy.zip",
+        WEIGHTS_FILE,
+        META_FILE,
+        "config.yaml",
+        "command.txt",
+        "progress.csv",
+        "training_curve.png",
+    ):
+        assert (out / name).is_file(), name
+    curve = read_progress(out / "progress.csv")
+    assert list(curve["timesteps"]) == [150, 300]
+    assert np.all(np.isfinite(curve["eval_abs_miss_m"]))
+    assert json.loads((out / META_FILE).read_text())["total_timesteps"] == 300
+    assert [p.name for p in temp.iterdir() if p.name.startswith("SB3")] == []

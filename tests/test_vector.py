@@ -408,9 +408,11 @@ def test_sb3_wrappers_and_vec_env_methods():
 
 def test_ppo_learns_on_it():
     from stable_baselines3 import PPO
+    from stable_baselines3.common.logger import Logger
 
     venv = KneeExoVecEnv(2, noise="none")
     model = PPO("MlpPolicy", venv, n_steps=16, batch_size=32, n_epochs=1, seed=0, device="cpu")
+    model.set_logger(Logger(folder=None, output_formats=[]))  # no SB3-<date> directory in the temp dir
     model.learn(total_timesteps=64)
     action, _ = model.predict(venv.reset()[0], deterministic=True)
     assert action.shape == (4,)
