@@ -22,7 +22,7 @@ import numpy as np
 
 from agents.med_task import torque_of_action
 from agents.mlp_policy import checked_layers, read_weights
-from baselines.med.common import MedController
+from exo_env.med.controller import MedController
 
 WEIGHTS_FILE = "policy_weights.npz"
 META_FILE = "policy.json"

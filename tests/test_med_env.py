@@ -315,8 +315,8 @@ def test_late_start_lands_and_describe():
 
 def test_sb3_vector_env_and_a_short_ppo_run():
     from stable_baselines3 import PPO
-    from stable_baselines3.common.logger import Logger
     from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.logger import Logger
 
     from exo_env.med.wrappers import NormalizedAction
 

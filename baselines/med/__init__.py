@@ -1,7 +1,7 @@
 """Controllers for MedSwing-v0 (docs/RESULTS-MED.md): name → factory, for the comparison harness.
 
 Each factory returns an object with ``reset(seed, description)`` and ``act(obs)``
-(:class:`baselines.med.common.MedController`)."""
+(:class:`exo_env.med.controller.MedController`)."""
 
 from __future__ import annotations
 

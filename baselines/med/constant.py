@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from baselines.med.common import MedController
+from exo_env.med.controller import MedController
 
 
 class ZeroTorque(MedController):

@@ -16,9 +16,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from baselines.med.common import MedController
 from baselines.med.mld_enum import MldSolution, solve_enumeration
 from baselines.med.mld_model import MldProblem, discretise, heel_strike_state, linearise, predict
+from exo_env.med.controller import MedController
 from exo_env.med.reference import z_ref_linear
 
 N_START = 56  # horizon at the first swing sample (0.56 s)

@@ -29,7 +29,7 @@ import scipy.optimize
 
 from baselines.med import nmpc_kernel as NK
 from baselines.med.blas import single_blas_thread
-from baselines.med.common import MedController
+from exo_env.med.controller import MedController
 
 N_START = 56  # horizon at the first swing sample (0.56 s)
 K_IMP_OFFSET = 8  # N = k_imp + 8; u = 0 once k_imp ≤ 0

@@ -17,8 +17,8 @@ import math
 
 import numpy as np
 
-from baselines.med.common import MedController
 from exo_env.med import cgb as K
+from exo_env.med.controller import MedController
 
 J2_TOL = 1e-8  # m², stop criterion of Algorithm 2
 MAX_EVALUATIONS = 15  # hard stop (check B5 of docs/RESULTS-MED.md)

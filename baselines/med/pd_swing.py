@@ -25,8 +25,8 @@ import math
 
 import numpy as np
 
-from baselines.med.common import MedController
 from exo_env.med import cgb as K
+from exo_env.med.controller import MedController
 
 H_REF = 1e-3  # s, step of the reference simulation
 

@@ -1,5 +1,6 @@
 """What every MedSwing-v0 controller shares: the nominal model from the description, the
-observation layout, the heel-strike bookkeeping and the torque → action conversion.
+observation layout, the heel-strike bookkeeping and the torque → action conversion (the
+environment's controller interface: the baselines and the trained agents both build on it).
 
 Controllers compute a MED *torque* (N·m, thesis sign: u > 0 lengthens the step). With the CMG
 actuator the action is a gimbal rate; :meth:`MedController.action` converts, so every
