@@ -308,12 +308,9 @@ def read_progress(path: str | Path) -> dict[str, np.ndarray]:
 
 def plot_curves(runs: dict[str, str | Path], path: str | Path, title: str = "MedSwing-v0") -> Path:
     """Held-out success rate and mean |miss| against environment steps and wall time, one line per run."""
-    import matplotlib
+    from exo_env.figure_io import pyplot, save_figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(1, 3, figsize=(13, 3.8))
+    fig, ax = pyplot().subplots(1, 3, figsize=(13, 3.8))
     for label, p in runs.items():
         d = read_progress(p)
         ax[0].plot(d["timesteps"], 100 * d["eval_success"], label=label)
@@ -326,9 +323,7 @@ def plot_curves(runs: dict[str, str | Path], path: str | Path, title: str = "Med
         a.grid(alpha=0.3)
         a.legend()
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return Path(path)
+    return save_figure(fig, path, dpi=110)
 
 
 def curves_main(argv: list[str]) -> int:

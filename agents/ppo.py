@@ -541,7 +541,7 @@ def _reward_curve(run_dir: Path) -> tuple[list[int], list[float]]:
 
 def plot_training_curves(runs: dict[str, str | Path], path: str | Path, title: str = "PPO on KneeExo-v0") -> Path:
     """One PNG with the episode reward mean vs timesteps of each run (label -> run directory)."""
-    from exo_harness.figures import pyplot, save_figure
+    from exo_env.figure_io import pyplot, save_figure
 
     fig, ax = pyplot().subplots(figsize=(6, 3.5))
     for label, run_dir in runs.items():

@@ -3,33 +3,13 @@ every figure of the project is drawn and saved with."""
 
 from __future__ import annotations
 
-import os
 from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-
-def pyplot():
-    """matplotlib.pyplot on the non-interactive Agg backend (imported on first use)."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
-
-
-def save_figure(fig: Any, path: str | Path, dpi: int = 100) -> Path:
-    """Write ``fig`` to ``path`` atomically (a temporary file, then a rename) and close it."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.stem}.tmp.png")
-    fig.savefig(tmp, dpi=dpi)
-    pyplot().close(fig)
-    os.replace(tmp, path)
-    return path
+from exo_env.figure_io import pyplot, save_figure
 
 
 def finish_figure(fig: Any, path: str | Path, title: str, time_axes: Iterable[Any] = (), dpi: int = 100) -> Path:
