@@ -182,11 +182,20 @@ def _timed(split: dict[str, float], stage: str, t0: float, c0: float) -> None:
     split[f"{stage}_cpu_s"] = round(split.get(f"{stage}_cpu_s", 0.0) + time.process_time() - c0, 2)
 
 
-def pretrain(cfg: Any, model: Any, venv: Any, out: Path, write_policy: Any, progress: bool = True) -> dict[str, Any]:
+def pretrain(
+    cfg: Any,
+    model: Any,
+    venv: Any,
+    out: Path,
+    write_policy: Any,
+    make_expert: Callable[[], Any],
+    progress: bool = True,
+) -> dict[str, Any]:
     """Demonstrations, frozen normalisation, cloning and DAgger rounds for the fresh PPO
     ``model`` on ``venv`` (its ``VecNormalize``), as ``cfg.demonstrations`` / ``cfg.bc`` say;
-    ``write_policy(model, venv, directory)`` writes the clone to ``out / "bc_only"``. Returns
-    (and writes to ``out / pretrain.json``) the time split and the cloning record."""
+    ``write_policy(model, venv, directory)`` writes the clone to ``out / "bc_only"``;
+    ``make_expert()`` builds one expert controller. Returns (and writes to
+    ``out / pretrain.json``) the time split and the cloning record."""
     d, b = cfg.demonstrations, cfg.bc
     split: dict[str, float] = {}
     say = print if progress else (lambda *a, **k: None)
@@ -194,7 +203,7 @@ def pretrain(cfg: Any, model: Any, venv: Any, out: Path, write_policy: Any, prog
 
     t0, c0 = time.perf_counter(), time.process_time()
     dart = dart_behaviour(d["perturb_probability"], d["perturb_span"], int(venv.action_space.n))
-    data = collect(cfg.env, d["n_envs"], d["steps_per_env"], seed, d["expert"], d["expert_params"], dart, cfg.n_threads)
+    data = collect(cfg.env, d["n_envs"], d["steps_per_env"], seed, make_expert, dart, cfg.n_threads)
     _timed(split, "demonstrations", t0, c0)
     say(f"demonstrations (expert + DART): {data.summary()}", flush=True)
     venv.obs_rms = frozen_statistics(data.obs)  # the run's observation map, from here on fixed
@@ -210,8 +219,7 @@ def pretrain(cfg: Any, model: Any, venv: Any, out: Path, write_policy: Any, prog
                 d["n_envs"],
                 d["dagger_steps_per_env"],
                 seed + 100_000 * r,
-                d["expert"],
-                d["expert_params"],
+                make_expert,
                 behave,
                 cfg.n_threads,
             )

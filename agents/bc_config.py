@@ -12,7 +12,7 @@ from typing import Any
 from agents.ppo_config import check_int, check_number, check_section
 
 DEMONSTRATIONS_DEFAULTS: dict[str, Any] = {
-    "expert": "mpc-long",  # a registered KneeExo-v0 controller, built as the harness builds it
+    "expert": "mpc-long",  # a registered KneeExo-v0 controller, built by the trainer's factory
     "expert_params": {},  # its keyword parameters
     "n_envs": 16,  # sub-environments collecting at once
     "steps_per_env": 8000,  # control periods per sub-environment with the expert in control
@@ -35,12 +35,10 @@ def parse_demonstrations(path: str, raw: Any) -> dict[str, Any]:
     """The validated ``demonstrations`` section (defaults filled in)."""
     where = f"{path}: demonstrations"
     d = {**DEMONSTRATIONS_DEFAULTS, **check_section(where, raw, set(DEMONSTRATIONS_DEFAULTS))}
-    if not isinstance(d["expert"], str):
+    if not isinstance(d["expert"], str) or not d["expert"]:
         raise ValueError(f"{where}.expert must be a controller name, got {d['expert']!r}")
-    from exo_harness.harness import available_controllers
-
-    if d["expert"] not in available_controllers():
-        raise ValueError(f"{where}.expert: unknown controller {d['expert']!r}; one of {available_controllers()}")
+    # the name is resolved by the factory the trainer is given (agents.ppo.train's
+    # make_controller: the harness's registry under exo train), before anything is built
     if not isinstance(d["expert_params"], dict):
         raise ValueError(f"{where}.expert_params must be a mapping, got {d['expert_params']!r}")
     d["expert_params"] = dict(d["expert_params"])

@@ -102,10 +102,8 @@ class ExpertPool:
     preview tables takes ~0.1 s per walker, so a controller whose episode ended is kept and
     reset for the next episode on the same walker (``reset`` rebuilds nothing then)."""
 
-    def __init__(self, name: str, params: dict[str, Any]) -> None:
-        from exo_harness.harness import make_controller
-
-        self._make = lambda: make_controller(name, **params)
+    def __init__(self, make_expert: Callable[[], Any]) -> None:
+        self._make = make_expert
         self._free: dict[tuple, list[Any]] = {}
         self._key_of: dict[int, tuple] = {}  # id(controller) -> the walker key it was reset for
         self.built = 0
@@ -198,8 +196,7 @@ def collect(
     n_envs: int,
     steps_per_env: int,
     seed: int,
-    expert: str = "mpc-long",
-    expert_params: dict[str, Any] | None = None,
+    make_expert: Callable[[], Any],
     behaviour: Behaviour | None = None,
     n_threads: int | None = 1,
 ) -> Demonstrations:
@@ -207,7 +204,8 @@ def collect(
     ``steps_per_env`` control periods each; at every step record the observation and the
     expert's decision, then apply ``behaviour(obs, labels, rng)`` (default: the expert's own
     levels) and tell the expert the applied level. Episodes restart automatically, the expert
-    reset on the new episode's description."""
+    reset on the new episode's description. ``make_expert()`` builds one expert controller
+    (e.g. ``lambda: make_controller("mpc-long")`` with the harness's registry)."""
     from exo_env.vector import KneeExoVecEnv
 
     t0, c0 = time.perf_counter(), time.process_time()
@@ -217,7 +215,7 @@ def collect(
     envs = venv.envs
     nominal = envs[0].describe().force_levels  # the order of VecForceLevelActions and of the expert's levels
     levels = LevelMap(nominal.commands, envs[0].hydraulics.n_rails)
-    pool = ExpertPool(expert, dict(expert_params or {}))
+    pool = ExpertPool(make_expert)
     rng = np.random.default_rng(seed)
     experts = [pool.acquire(seed + i, envs[i].describe()) for i in range(n_envs)]
     n = n_envs * steps_per_env

@@ -320,18 +320,27 @@ def _changed_keys(a: PPOConfig, b: PPOConfig) -> list[str]:
     return out
 
 
-def train(config_path: str | Path, out_dir: str | Path, resume: bool = False, progress: bool = True) -> Path:
+def train(
+    config_path: str | Path,
+    out_dir: str | Path,
+    resume: bool = False,
+    progress: bool = True,
+    make_controller: Callable[..., Any] | None = None,
+) -> Path:
     """Train PPO as configured in ``config_path`` into ``out_dir``; returns the policy directory.
 
     ``resume=True`` continues the run in ``out_dir`` from its latest checkpoint (the same
     configuration is required, except ``RESUMABLE_KEYS``: the length and the step size;
     ``total_timesteps`` counts the whole run, from its start). A fresh run refuses a
-    directory that already holds checkpoints.
+    directory that already holds checkpoints. ``make_controller(name, **params)`` builds the
+    expert of a configuration with a ``demonstrations`` section (``exo train ppo`` passes the
+    harness's registry; the expert's name is checked with it before anything is built).
     """
     from exo_env.outdir import check_writable_dir
 
     c0 = time.process_time()  # the CPU time counts from here: building the environments is part of it
     cfg = load_config(config_path)
+    make_expert = _expert_factory(cfg, config_path, make_controller)
     out = Path(out_dir)
     if resume and not out.is_dir():
         raise FileNotFoundError(f"{out}: no run directory to resume (train without resume first)")
@@ -422,6 +431,7 @@ def train(config_path: str | Path, out_dir: str | Path, resume: bool = False, pr
                 venv,
                 out,
                 lambda m, v, d: (d.mkdir(parents=True, exist_ok=True), _write_policy(cfg, m, v, d, wall(), cpu())),
+                make_expert,
                 progress,
             )
             update_pretrain_record(out, ppo_start_wall_s=round(wall(), 2))
@@ -824,10 +834,35 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
-def run(config: str | Path, out: str | Path, *, resume: bool = False, quiet: bool = False) -> Path:
+def _expert_factory(cfg: Any, config_path: str | Path, make_controller: Callable[..., Any] | None) -> Any:
+    """``make_expert()`` for the ``demonstrations`` section (None without one); the expert is
+    built once here, so that an unknown name or parameter fails before the run starts."""
+    if cfg.demonstrations is None:
+        return None
+    name, params = cfg.demonstrations["expert"], dict(cfg.demonstrations["expert_params"])
+    if make_controller is None:
+        raise ValueError(
+            f"{config_path}: demonstrations need a factory of the expert {name!r} (make_controller=; "
+            "exo train ppo passes the harness's controller registry)"
+        )
+    try:
+        make_controller(name, **params)
+    except (ValueError, TypeError) as exc:
+        raise ValueError(f"{config_path}: demonstrations.expert: {exc}") from None
+    return lambda: make_controller(name, **params)
+
+
+def run(
+    config: str | Path,
+    out: str | Path,
+    *,
+    resume: bool = False,
+    quiet: bool = False,
+    make_controller: Callable[..., Any] | None = None,
+) -> Path:
     """``exo train ppo`` (the trainer registry's call, ``exo_harness.trainers``): :func:`train`,
     then a line naming what it wrote; returns the policy directory."""
-    policy = train(config, out, resume=resume, progress=not quiet)
+    policy = train(config, out, resume=resume, progress=not quiet, make_controller=make_controller)
     print(
         f"wrote {policy / 'policy.zip'}, {WEIGHTS_FILE}, normalization.json, policy.json, vecnormalize.pkl; "
         f"evaluate with PPOController(policy_dir={str(policy)!r})"

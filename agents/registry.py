@@ -93,6 +93,7 @@ def trainer_entries() -> list[dict[str, Any]]:
             "description": "PPO on KneeExo-v0 (agents/ppo.py): checkpoints, logs, the final policy",
             "note": SAFETY_NOTE,
             "resumable": True,
+            "controllers": True,  # the expert of configs with demonstrations (mpc-long)
         },
         {
             **med,

@@ -14,7 +14,10 @@ fields)::
                  "default_config": "configs/my_sac.yaml"}]
 
 The entry point is imported only when its trainer runs; it is called as
-``run(config, out, resume=..., quiet=..., **params)`` and returns the run directory. It raises
+``run(config, out, resume=..., quiet=..., **params)`` and returns the run directory; a trainer
+that learns from another controller (an expert, ``controllers=True``) also gets
+``make_controller=``: the harness's factory ``make_controller(name, **params)``, so that it finds
+the expert through the controller registry without importing its package. It raises
 ``ValueError`` for a configuration it refuses (the message names the file and the key) and
 ``agents.stop_signals.TrainingStopped`` (a ``KeyboardInterrupt``) when a stop signal ended the
 run after it had written what it had. The project's own trainers (``agents.registry``) are
@@ -38,8 +41,9 @@ BUILTIN_PROVIDERS: tuple[str, ...] = ("agents.registry:trainer_entries",)
 class TrainerEntry:
     """A trainer id (``exo train NAME``), its function (``"module:attribute"`` or a callable), the
     environment key it trains for, its default configuration (a path, relative to the working
-    directory), fixed keyword ``params`` of the call, whether ``--resume`` applies, and the
-    one-line ``description`` and the ``note`` (e.g. what is safe to load) its help shows."""
+    directory), fixed keyword ``params`` of the call, whether ``--resume`` applies, whether it
+    gets the controller factory (``controllers``), and the one-line ``description`` and the
+    ``note`` (e.g. what is safe to load) its help shows."""
 
     name: str
     entry_point: str | Callable[..., Path]
@@ -49,6 +53,7 @@ class TrainerEntry:
     note: str = ""
     resumable: bool = False
     params: Mapping[str, Any] = dataclasses.field(default_factory=dict)
+    controllers: bool = False
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name or any(c.isspace() for c in self.name):
@@ -110,4 +115,9 @@ def run(name: str, config: str | Path | None, out: str | Path, *, resume: bool =
     if resume and not entry.resumable:
         raise ValueError(f"trainer {name!r} cannot resume (--resume); its runs start afresh")
     fn = entry.load()
-    return fn(config or entry.default_config, out, resume=resume, quiet=quiet, **entry.params)
+    extra: dict[str, Any] = {}
+    if entry.controllers:
+        from exo_harness.harness import make_controller
+
+        extra["make_controller"] = lambda name, **params: make_controller(name, entry.env, **params)
+    return fn(config or entry.default_config, out, resume=resume, quiet=quiet, **entry.params, **extra)

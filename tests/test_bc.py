@@ -97,13 +97,31 @@ def test_shipped_config_loads_with_its_sections():
     assert load_config(ROOT / "configs" / "ppo_gaits.yaml").demonstrations is None
 
 
+def test_the_experts_name_is_checked_with_the_trainers_factory_before_anything_is_built(tmp_path):
+    """The expert is found through the factory the trainer is given (exo train passes the
+    harness's registry): an unknown name fails at the start, naming the file and the key, and
+    a configuration with demonstrations but no factory says what it needs."""
+    from agents.ppo import train
+    from exo_harness.harness import make_controller
+
+    bad = tmp_path / "bad.yaml"
+    bad.write_text(
+        (ROOT / "configs" / "ppo_gaits_bc.yaml").read_text().replace("expert: mpc-long", "expert: mpc-longer")
+    )
+    out = tmp_path / "run"
+    with pytest.raises(ValueError, match=r"bad\.yaml: demonstrations\.expert: unknown controller 'mpc-longer'"):
+        train(bad, out, progress=False, make_controller=make_controller)
+    with pytest.raises(ValueError, match=r"ppo_gaits_bc\.yaml: demonstrations need a factory of the expert 'mpc-long'"):
+        train(ROOT / "configs" / "ppo_gaits_bc.yaml", out, progress=False)
+    assert not out.exists()
+
+
 @pytest.mark.parametrize(
     ("replace", "error"),
     [
         (("perturb_probability: 0.1", "perturb_probability: 1.5"), r"demonstrations\.perturb_probability must be"),
         (("perturb_span: 2", "perturb_span: 0"), r"demonstrations\.perturb_span must be an integer >= 1"),
         (("steps_per_env: 8000", "steps_per_env: 8000.5"), r"demonstrations\.steps_per_env must be an integer"),
-        (("expert: mpc-long", "expert: mpc-longer"), r"demonstrations\.expert: unknown controller 'mpc-longer'"),
         (("expert_params: {}", "expert_params: 3"), r"demonstrations\.expert_params must be a mapping"),
         (("epochs: 30", "epochs: 0"), r"bc\.epochs must be an integer >= 1"),
         (("learning_rate: 0.001", "learning_rate: -1"), r"bc\.learning_rate must be a number"),
@@ -154,7 +172,9 @@ def test_a_resumed_run_counts_the_ppo_stage_over_all_its_parts(tmp_path, monkeyp
     second.write_text(yaml.safe_dump(cfg))
     out = tmp_path / "run"
 
-    train(first, out, progress=False)
+    from exo_harness.harness import make_controller
+
+    train(first, out, progress=False, make_controller=make_controller)
     meta1 = json.loads((out / "policy.json").read_text())
     pre = json.loads((out / "pretrain.json").read_text())
     s1 = meta1["stages"]
@@ -164,7 +184,7 @@ def test_a_resumed_run_counts_the_ppo_stage_over_all_its_parts(tmp_path, monkeyp
     assert 0 < s1["value_pretrain_wall_s"] <= s1["ppo_wall_s"]
     assert s1["ppo_wall_s"] == pytest.approx(meta1["wall_time_s"] - pre["ppo_start_wall_s"], abs=0.05)
 
-    train(second, out, resume=True, progress=False)
+    train(second, out, resume=True, progress=False, make_controller=make_controller)
     meta2 = json.loads((out / "policy.json").read_text())
     s2 = meta2["stages"]
     assert meta2["num_timesteps"] >= 512

@@ -37,7 +37,7 @@ def test_labels_are_the_experts_decisions_in_its_own_closed_loop():
     the expert run on a plain KneeExoEnv (same seed, automatic restarts), the labels the index
     of the returned valve command in the environment's force-level table."""
     steps, seed = 300, 7
-    demo = collect(ENV, 1, steps, seed)
+    demo = collect(ENV, 1, steps, seed, lambda: make_controller("mpc-long"))
     env = KneeExoEnv(**ENV)
     commands = env.plant.levels.commands
     expert = make_controller("mpc-long")
@@ -63,7 +63,7 @@ def test_labels_are_the_experts_decisions_in_its_own_closed_loop():
 def test_dart_executes_the_perturbed_level_and_labels_the_experts():
     """With perturbations the next observation's valve command is the executed level's, the
     executed level differs from the label by at most the span, and the share is as asked."""
-    demo = collect(ENV, 2, 120, 3, behaviour=dart_behaviour(0.3, 2, 16))
+    demo = collect(ENV, 2, 120, 3, lambda: make_controller("mpc-long"), behaviour=dart_behaviour(0.3, 2, 16))
     commands = KneeExoEnv(**ENV).plant.levels.commands
     off = demo.executed != demo.labels
     assert 0.15 < off.mean() < 0.45
