@@ -31,6 +31,11 @@ force). The decision is the argmax, optionally with **hysteresis** h [logits]: t
 applied in the previous period is kept unless another level's logit exceeds it by more than h.
 The chosen level's valve command is the action.
 
+* optionally (``"estimator"`` in ``policy.json``, its arrays in ``estimator_weights.npz``) a
+  **learned estimator** of the tracking error (:mod:`agents.tracking_estimator`): a GRU over the
+  observation, the signals and the noise levels, trained on the simulator's true error; its
+  estimate (ê, ê̇) and its hidden state are features.
+
 A policy directory holds ``policy_weights.npz``, ``normalization.json`` and ``policy.json``
 (observation names, environment options, force-level commands, memory lags, the low-passes'
 time constants, with the actuator-torque signal its levels' forces, hidden layers, the
@@ -55,6 +60,8 @@ from agents.mlp_policy import (
     read_weights,
     write_layer_arrays,
 )
+from agents.tracking_estimator import ESTIMATOR_FILE, GruEstimator, gru_step
+from agents.tracking_estimator import OUTPUTS as EST_OUTPUTS
 from exo_env.plant.hydraulics import level_code_table
 
 DEFAULT_POLICY_DIR = Path(__file__).resolve().parent / "policies" / "dagger"
@@ -81,8 +88,10 @@ def feature_names(
     lags: Sequence[int] = MEMORY_LAGS,
     filters: Sequence[float] = (),
     actuator_signal: bool = False,
+    estimator_hidden: int | None = None,
 ) -> list[str]:
-    """The names of the features :class:`FeatureBuilder` gives, in order."""
+    """The names of the features :class:`FeatureBuilder` gives, in order (``estimator_hidden``:
+    the learned estimator's hidden size, None without one)."""
     signals = (*SIGNALS, ACTUATOR_SIGNAL) if actuator_signal else SIGNALS
     names = [f"obs:{n}" for n in observation_names]
     names += list(signals)
@@ -90,6 +99,8 @@ def feature_names(
     names += [f"lp{tau:g}:{s}" for tau in filters for s in signals]
     names += [f"level_prev{m}:{k}" for m in range(1, N_PREVIOUS_LEVELS + 1) for k in range(n_levels)]
     names += [f"noise:{f}" for f in NOISE_FIELDS]
+    if estimator_hidden is not None:
+        names += [f"est:{o}" for o in EST_OUTPUTS] + [f"est_h:{k}" for k in range(estimator_hidden)]
     return names
 
 
@@ -103,7 +114,9 @@ class FeatureBuilder:
     the low-passes' time constants [control periods] (empty: none); ``level_forces_n``
     (n_levels; None: no sixth signal) the levels' nominal steady-state forces [N], for the
     actuator-torque signal (``ACTUATOR_SIGNAL``; the observation must then hold
-    ``transmission_ratio``).
+    ``transmission_ratio``); ``estimator`` a learned estimator of the tracking error
+    (:class:`agents.tracking_estimator.GruEstimator`; None: none), which reads the observation,
+    the signals and the noise levels (``estimator_inputs``) and adds (ê, ê̇) and its hidden state.
     :meth:`reset` starts an episode (the memory cleared, the noise features set); each call of
     :meth:`features` takes the next observation and returns its feature vector (float64).
     """
@@ -116,6 +129,7 @@ class FeatureBuilder:
         lags: Sequence[int] = MEMORY_LAGS,
         filters: Sequence[float] = (),
         level_forces_n: Sequence[float] | np.ndarray | None = None,
+        estimator: GruEstimator | None = None,
     ) -> None:
         names = list(observation_names)
         need = ("shank_angle", "shank_angle_ref", "shank_rate", "shank_rate_ref", "ext_torque", "knee_angle")
@@ -151,7 +165,9 @@ class FeatureBuilder:
         self._level_of_code = level_code_table(self.commands, self.n_rails)
         self._powers = self.n_rails ** np.arange(4, dtype=np.int64)  # command_codes' mixed radix
         self.n_obs = len(names)
-        self.names = feature_names(names, self.n_levels, self.lags, self.filters, self.actuator_signal)
+        self.estimator = estimator
+        est_hidden = estimator.n_hidden if estimator is not None else None
+        self.names = feature_names(names, self.n_levels, self.lags, self.filters, self.actuator_signal, est_hidden)
         self.n_features = len(self.names)
         self.signal_names = (*SIGNALS, ACTUATOR_SIGNAL) if self.actuator_signal else SIGNALS
         n_sig = len(self.signal_names)
@@ -178,6 +194,17 @@ class FeatureBuilder:
             [self.n_obs, self._o_mem, self._o_lp, self._o_lev, self.n_levels, self._o_noise], dtype=np.int64
         )
         self._noise = np.zeros(len(NOISE_FIELDS))
+        # the estimator's inputs: the observation and the signals (f[:o_mem]), then the noise levels
+        self.estimator_inputs = self._o_mem + len(NOISE_FIELDS)
+        self._o_est = self._o_noise + len(NOISE_FIELDS)
+        if estimator is not None:
+            if estimator.n_inputs != self.estimator_inputs:
+                raise ValueError(
+                    f"the estimator takes {estimator.n_inputs} inputs; these features give it {self.estimator_inputs}"
+                )
+            self._est_u = np.zeros(self.estimator_inputs)
+            self._est_out = np.zeros(len(EST_OUTPUTS))
+            self._est_arrays = estimator.compiled_arrays()
         self._started = False
         self._level_before = -1
         self.previous_level = -1  # the level of the last observation's valve command
@@ -190,6 +217,8 @@ class FeatureBuilder:
         self._pos = 0
         self.previous_level = -1
         self._level_before = -1
+        if self.estimator is not None:
+            self.estimator.reset()
 
     def level_of(self, obs: np.ndarray) -> int:
         """The force level of the valve command in ``obs`` (the one applied over the last period)."""
@@ -237,6 +266,15 @@ class FeatureBuilder:
         )
         if level < 0:
             self.level_of(o)  # raises, naming the valve command
+        est = self.estimator
+        if est is not None:
+            u, n = self._est_u, self._o_mem
+            u[:n] = f[:n]
+            u[n:] = self._noise
+            gru_step(u, est.h, est._x, est._gates, self._est_out, *self._est_arrays)
+            o_est = self._o_est
+            f[o_est : o_est + len(EST_OUTPUTS)] = self._est_out
+            f[o_est + len(EST_OUTPUTS) :] = est.h
         self._started = True
         self._pos = (self._pos + 1) % len(self._hist)  # the memory moved on by one period
         self._level_before = level
@@ -442,6 +480,7 @@ class DaggerController:
             self.meta["memory_lags"],
             self.meta.get("filter_time_constants", ()),
             self.meta.get("actuator_level_forces_n"),
+            GruEstimator.load(d / ESTIMATOR_FILE) if self.meta.get("estimator") else None,
         )
         stats = _read_json(d / "normalization.json")
         try:

@@ -430,3 +430,84 @@ def test_a_valve_command_that_is_no_force_level_is_named_and_leaves_the_memory_a
     f1 = dict(zip(b.names, b.features(obs[1])))
     want = obs[1].astype(np.float64)[NAMES.index("knee_rate")] - obs[0].astype(np.float64)[NAMES.index("knee_rate")]
     assert f1["d1:knee_rate"] == pytest.approx(want)
+
+
+def test_the_compiled_gru_step_equals_torchs_gru_over_an_episode():
+    """agents.tracking_estimator.gru_step against torch.nn.GRU (an independent implementation of
+    the same equations) on made-up weights and a 60-step input sequence, the head included."""
+    torch = pytest.importorskip("torch")
+    from agents.tracking_estimator import GruEstimator
+
+    torch.manual_seed(3)
+    n_in, hidden = 7, 5
+    gru, head = torch.nn.GRU(n_in, hidden, batch_first=True), torch.nn.Linear(hidden, 2)
+    rng = np.random.default_rng(4)
+    mean, inv_std = rng.normal(size=n_in), rng.uniform(0.5, 2.0, n_in)
+    est = GruEstimator(
+        {
+            "weight_ih": gru.weight_ih_l0.detach().numpy(),
+            "weight_hh": gru.weight_hh_l0.detach().numpy(),
+            "bias_ih": gru.bias_ih_l0.detach().numpy(),
+            "bias_hh": gru.bias_hh_l0.detach().numpy(),
+            "head_weight": head.weight.detach().numpy(),
+            "head_bias": head.bias.detach().numpy(),
+            "input_mean": mean,
+            "input_inv_std": inv_std,
+        }
+    )
+    u = rng.normal(size=(60, n_in)) * 3.0
+    x = torch.tensor(((u - mean) * inv_std)[None], dtype=torch.float32)
+    with torch.no_grad():
+        want = head(gru(x)[0])[0].numpy()
+    for _episode in range(2):  # reset: the second episode starts again from h = 0
+        est.reset()
+        got = np.array([est.step(u[k]) for k in range(len(u))])
+        np.testing.assert_allclose(got, want, rtol=1e-4, atol=1e-5)
+    with pytest.raises(ValueError, match="weight_hh has shape"):
+        GruEstimator({**est.arrays, "weight_hh": np.zeros((3, 3), np.float32)})
+
+
+def test_a_tiny_run_with_the_estimator_fits_it_on_true_errors_and_ships_it_with_the_policy(tmp_path):
+    pytest.importorskip("torch")
+    from agents.tracking_estimator import ESTIMATOR_FILE, GruEstimator
+    from tools.dagger.config import from_mapping
+    from tools.dagger.train import train
+
+    cfg = from_mapping(
+        {
+            "walker_names": ["sm2019_2014007_c4"],
+            "scenarios": {"large-noise": 1},
+            "round0": {"episodes": 4},
+            "dagger": {"rounds": 1, "episodes": 1},
+            "policy": {"net_arch": [16], "memory_lags": [1, 2], "actuator_signal": True},
+            "estimator": {"hidden": 4, "epochs": 2, "batch_episodes": 2},
+            "training": {"epochs": 1, "batch_size": 64},
+            "validation": {"walker_names": ["sm2019_2014031_c4"], "scenarios": ["large-noise"], "seeds": [100]},
+        }
+    )
+    out = train(cfg, tmp_path / "run", progress=False, command="python -m tools.dagger.train --config c.yaml --out d")
+    record = json.loads((out / "estimator.json").read_text())
+    assert record["hidden"] == 4 and record["episodes_fit"] == 3 and record["episodes_held_out"] == 1
+    assert np.isfinite(record["held_out_rms_e_deg"]) and record["held_out_rms_e_deg"] > 0
+    meta = json.loads((out / "policy.json").read_text())
+    assert meta["estimator"]["hidden"] == 4
+    c = D.DaggerController(out)
+    assert c.builder.estimator is not None and c.builder.names[-6:] == ["est:e", "est:de"] + [
+        f"est_h:{k}" for k in range(4)
+    ]
+    np.testing.assert_array_equal(
+        GruEstimator.load(out / ESTIMATOR_FILE).arrays["weight_ih"], c.builder.estimator.arrays["weight_ih"]
+    )
+    # the features at run time hold the estimator's output for the observations so far
+    from exo_env.env import KneeExoEnv
+
+    env = KneeExoEnv(gait="sm2019_2014031_c4", noise="large", preview_steps=10, preview_torque=True)
+    obs, _ = env.reset(seed=5)
+    d = env.describe()
+    c.reset(5, d)
+    twin = GruEstimator(c.builder.estimator.arrays)
+    for _ in range(4):
+        f = c.builder.features(obs)
+        u = np.concatenate([f[: c.builder.estimator_inputs - 3], [d.noise.angle_std_rad, d.noise.rate_std_rad_s, 0.0]])
+        np.testing.assert_allclose(f[-6:-4], twin.step(u), rtol=1e-6)
+        obs, *_ = env.step(d.force_levels.commands[0])

@@ -25,6 +25,7 @@ import numpy as np
 
 from agents.dagger import FeatureBuilder, hysteresis_choice
 from agents.demonstrations import tell_applied_level
+from agents.tracking_estimator import GruEstimator
 from exo_env.env import KneeExoEnv
 from exo_env.gait.library import gaits_in_split
 from exo_env.plant.hydraulics import command_codes, level_code_table
@@ -59,12 +60,17 @@ class RoundData:
     n_terminated: int = 0
     wall_s: float = 0.0
     features: np.ndarray | None = None  # the learner's features of each step, as built while collecting
+    # (n, 2) the simulator's true tracking error (e [rad], ė [rad/s]) at each observation: a
+    # training target of the learned estimator only, never a feature (None: not recorded)
+    true_state: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.labels)
 
     def arrays(self) -> dict[str, np.ndarray]:
-        return {k: getattr(self, k) for k in ("obs", "noise", "labels", "applied", "starts")}
+        keys = ("obs", "noise", "labels", "applied", "starts")
+        keys += ("true_state",) if self.true_state is not None else ()
+        return {k: getattr(self, k) for k in keys}
 
     @property
     def agreement(self) -> float:
@@ -93,12 +99,19 @@ def env_kwargs(cfg: DaggerConfig, walker: str, scenario: str) -> dict[str, Any]:
     return {"gait": walker, **SCENARIOS[scenario].env_kwargs(), **dict(cfg.env)}
 
 
-def feature_builder(cfg: DaggerConfig, description: Any) -> FeatureBuilder:
-    """The policy's feature builder for an environment of ``description`` (its nominal levels)."""
+def feature_builder(cfg: DaggerConfig, description: Any, estimator: GruEstimator | None = None) -> FeatureBuilder:
+    """The policy's feature builder for an environment of ``description`` (its nominal levels),
+    with the learned ``estimator`` (None: without)."""
     d = description
     forces = d.force_levels.forces_n if cfg.actuator_signal else None
     return FeatureBuilder(
-        d.observation_names, d.force_levels.commands, d.n_rails, cfg.memory_lags, cfg.filter_time_constants, forces
+        d.observation_names,
+        d.force_levels.commands,
+        d.n_rails,
+        cfg.memory_lags,
+        cfg.filter_time_constants,
+        forces,
+        estimator,
     )
 
 
@@ -148,6 +161,7 @@ def collect_round(
     labels: list[int] = []
     applied: list[int] = []
     starts: list[bool] = []
+    truth: list[tuple[float, float]] = []
     terminated = 0
     seeded: set[int] = set()
     report = max(1, n_episodes // 4)
@@ -156,7 +170,7 @@ def collect_round(
         s = slots[i]
         seed = None if i in seeded else cfg.env_seed_base + round_ * len(slots) + i
         seeded.add(i)
-        obs, _ = s.env.reset(seed=seed)
+        obs, info = s.env.reset(seed=seed)
         d = s.env.describe()
         s.expert.reset(seed, d)
         s.builder.reset(d.noise)
@@ -177,6 +191,7 @@ def collect_round(
             labels.append(label)
             applied.append(act)
             starts.append(first)
+            truth.append((info["shank_angle"] - info["shank_angle_ref"], info["shank_rate"] - info["shank_rate_ref"]))
             first = False
             obs, _, term, trunc, info = s.env.step(commands[act])
             if term or trunc:
@@ -198,6 +213,7 @@ def collect_round(
         terminated,
         time.perf_counter() - t0,
         np.asarray(feature_rows, dtype=np.float32),
+        np.asarray(truth, dtype=np.float64),
     )
 
 

@@ -34,6 +34,12 @@ class DaggerConfig:
     memory_lags: tuple[int, ...] = (1, 2, 3, 4, 5, 6)
     filter_time_constants: tuple[float, ...] = ()  # the signals' low-passes [control periods]; none
     actuator_signal: bool = False  # the sixth signal F_level · dz1/dψ (agents.dagger.ACTUATOR_SIGNAL)
+    # the learned tracking-error estimator (agents.tracking_estimator), fitted on round 0's data
+    # to the true error: its GRU's hidden size (0: none), epochs, Adam's rate, episodes per batch
+    estimator_hidden: int = 0
+    estimator_epochs: int = 100
+    estimator_learning_rate: float = 3e-3
+    estimator_batch_episodes: int = 32
     epochs: int = 12
     batch_size: int = 512
     learning_rate: float = 1e-3
@@ -96,6 +102,12 @@ _SECTIONS: dict[str, dict[str, str]] = {
         "batch_size": "batch_size",
         "learning_rate": "learning_rate",
         "switch_penalty": "switch_penalty",
+    },
+    "estimator": {
+        "hidden": "estimator_hidden",
+        "epochs": "estimator_epochs",
+        "learning_rate": "estimator_learning_rate",
+        "batch_episodes": "estimator_batch_episodes",
     },
     "validation": {
         "walkers": "val_walkers",
@@ -209,6 +221,13 @@ def check(cfg: DaggerConfig, where: str = "config") -> None:
         cfg.filter_time_constants
     ):
         raise ValueError(f"{where}: policy.filter_time_constants must be distinct numbers > 0 [control periods]")
+    _positive_int(where, "estimator.hidden", cfg.estimator_hidden, 0)
+    _positive_int(where, "estimator.epochs", cfg.estimator_epochs)
+    _positive_int(where, "estimator.batch_episodes", cfg.estimator_batch_episodes)
+    if not 0.0 < float(cfg.estimator_learning_rate) < 1.0:
+        raise ValueError(f"{where}: estimator.learning_rate must lie in (0, 1), got {cfg.estimator_learning_rate!r}")
+    if cfg.estimator_hidden and not cfg.actuator_signal:
+        raise ValueError(f"{where}: the estimator reads the actuator torque: set policy.actuator_signal: true")
     if not isinstance(cfg.actuator_signal, bool):
         raise ValueError(f"{where}: policy.actuator_signal must be true or false, got {cfg.actuator_signal!r}")
     if cfg.walkers not in ("train",):

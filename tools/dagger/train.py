@@ -48,6 +48,7 @@ import numpy as np
 
 from agents.dagger import WEIGHTS_FILE, FeatureBuilder, relu_mlp_logits, write_weights
 from agents.stop_signals import StopRequest, TrainingStopped, stop_requests
+from agents.tracking_estimator import ESTIMATOR_FILE, GruEstimator
 from tools.dagger import net as N
 from tools.dagger.collect import RoundData, collect_round, feature_builder, features_of, make_slots, train_walkers
 from tools.dagger.config import DaggerConfig, last_env_seed, load_config
@@ -83,7 +84,10 @@ def _save_npz(path: Path, arrays: dict[str, np.ndarray]) -> None:
 
 def _load_round_data(path: Path) -> RoundData:
     with np.load(path, allow_pickle=False) as z:
-        return RoundData(z["obs"], z["noise"], z["labels"], z["applied"], z["starts"], int(z["n_episodes"]))
+        truth = z["true_state"] if "true_state" in z.files else None
+        return RoundData(
+            z["obs"], z["noise"], z["labels"], z["applied"], z["starts"], int(z["n_episodes"]), true_state=truth
+        )
 
 
 def portable_command(argv: list[str]) -> str:
@@ -112,6 +116,7 @@ def policy_meta(cfg: DaggerConfig, builder: FeatureBuilder, names: tuple[str, ..
         "memory_lags": list(builder.lags),
         **({"filter_time_constants": list(builder.filters)} if builder.filters else {}),
         **({"actuator_level_forces_n": builder.level_forces_n.tolist()} if builder.actuator_signal else {}),
+        **({"estimator": _estimator_meta(builder.estimator)} if builder.estimator is not None else {}),
         "net_arch": list(cfg.net_arch),
         "activation": "relu",
         "expert": cfg.expert,
@@ -127,8 +132,21 @@ def previous_levels(raw_features: np.ndarray, builder: FeatureBuilder) -> np.nda
     return np.asarray(raw_features[:, i : i + builder.n_levels]).argmax(axis=1).astype(np.int64)
 
 
-def write_policy(d: Path, layers: Any, stats: dict[str, Any], meta: dict[str, Any], hysteresis: float = 0.0) -> Path:
+def _estimator_meta(est: GruEstimator) -> dict[str, Any]:
+    return {"file": ESTIMATOR_FILE, "hidden": est.n_hidden, "inputs": est.n_inputs, "outputs": ["e_rad", "de_rad_s"]}
+
+
+def write_policy(
+    d: Path,
+    layers: Any,
+    stats: dict[str, Any],
+    meta: dict[str, Any],
+    hysteresis: float = 0.0,
+    estimator: GruEstimator | None = None,
+) -> Path:
     d.mkdir(parents=True, exist_ok=True)
+    if estimator is not None:
+        estimator.save(d / ESTIMATOR_FILE)
     write_weights(d / WEIGHTS_FILE, layers)
     _write_json(d / "normalization.json", stats)
     _write_json(d / "policy.json", {**meta, "hysteresis_logits": float(hysteresis)})
@@ -280,6 +298,10 @@ def train(
     d0 = slots[0].env.describe()
     names = tuple(d0.observation_names)
     builder = feature_builder(cfg, d0)
+    estimator: GruEstimator | None = None
+    if cfg.estimator_hidden and (out / ESTIMATOR_FILE).is_file():  # fitted before an interruption
+        estimator = GruEstimator.load(out / ESTIMATOR_FILE)
+        builder = _with_estimator(cfg, slots, estimator)
 
     ref_path = out / "validation_reference.json"
     if ref_path.is_file():
@@ -295,7 +317,9 @@ def train(
             + f" ({time.perf_counter() - t0:.0f} s)"
         )
 
-    net = N.build(builder.n_features, tuple(cfg.net_arch), builder.n_levels, cfg.seed)
+    # the policy's inputs: with an estimator (fitted after round 0's collection) its outputs too
+    n_features = builder.n_features + (2 + cfg.estimator_hidden if cfg.estimator_hidden and estimator is None else 0)
+    net = N.build(n_features, tuple(cfg.net_arch), builder.n_levels, cfg.seed)
     opt = torch.optim.Adam(net.parameters(), lr=float(cfg.learning_rate))
     gen = torch.Generator().manual_seed(int(cfg.seed))
     xs: list[np.ndarray] = []
@@ -349,6 +373,12 @@ def train(
                 data = collect_round(cfg, slots, r, learner, say)
                 _save_npz(rd / "data.npz", {**data.arrays(), "n_episodes": np.array(data.n_episodes)})
             _stop_if(stop, out)
+            if r == 0 and cfg.estimator_hidden and estimator is None:
+                estimator = _fit_estimator(cfg, data, builder, out, say, lambda: stop.requested)
+                _stop_if(stop, out)
+                builder = _with_estimator(cfg, slots, estimator)
+                meta = policy_meta(cfg, builder, names, {})
+                data.features = features_of(data, builder)
             if r == 0:
                 f = data.features.astype(np.float64)
                 std = f.std(axis=0)
@@ -381,7 +411,7 @@ def train(
             _stop_if(stop, out)
             agree = N.agreement(net, x, y)
             fit_s = time.perf_counter() - t0
-            write_policy(rd, N.layers_of(net), stats, {**meta, "round": r})
+            write_policy(rd, N.layers_of(net), stats, {**meta, "round": r}, estimator=builder.estimator)
             torch.save(
                 {"net": net.state_dict(), "optimizer": opt.state_dict(), "generator": gen.get_state()},
                 rd / "trainer.pt",
@@ -409,7 +439,7 @@ def train(
     candidates = [v for rec in rounds for v in rec["validation"]]
     chosen = dict(choose(candidates, cfg.tie_tolerance))
     src = out / "rounds" / f"round_{chosen['round']:02d}"
-    for name in (WEIGHTS_FILE, "normalization.json"):
+    for name in (WEIGHTS_FILE, "normalization.json") + ((ESTIMATOR_FILE,) if estimator is not None else ()):
         shutil.copyfile(src / name, out / name)
     wall, cpu = time.perf_counter() - t_start, time.process_time() - cpu_start
     final_meta = json.loads((src / "policy.json").read_text())
@@ -441,6 +471,39 @@ def train(
         f"{cfg.expert}, {chosen['n_force_switches']:.1f} switches); {wall:.0f} s wall, {cpu:.0f} s CPU -> {out}"
     )
     return out
+
+
+def _with_estimator(cfg: DaggerConfig, slots: list[Any], estimator: GruEstimator) -> FeatureBuilder:
+    """Every slot's feature builder rebuilt with its own copy of ``estimator`` (its hidden state
+    is the slot's); returns a builder of the same kind for the rebuilt features."""
+    for s in slots:
+        s.builder = feature_builder(cfg, s.env.describe(), GruEstimator(estimator.arrays))
+    return feature_builder(cfg, slots[0].env.describe(), GruEstimator(estimator.arrays))
+
+
+def _fit_estimator(
+    cfg: DaggerConfig, data: RoundData, builder: FeatureBuilder, out: Path, say: Any, should_stop: Any
+) -> GruEstimator:
+    """The tracking-error estimator fitted on round 0's episodes (``tools/dagger/estimator.py``),
+    written to ``out`` with its record (``estimator.json``)."""
+    from tools.dagger.estimator import estimator_sequences, fit_estimator
+
+    xs, ys = estimator_sequences(data, builder)
+    say(f"  the tracking-error estimator: GRU({cfg.estimator_hidden}) on {len(xs)} episodes of round 0")
+    est, record = fit_estimator(
+        xs,
+        ys,
+        cfg.estimator_hidden,
+        cfg.estimator_epochs,
+        cfg.estimator_learning_rate,
+        cfg.estimator_batch_episodes,
+        cfg.seed,
+        say,
+        should_stop,
+    )
+    est.save(out / ESTIMATOR_FILE)
+    _write_json(out / "estimator.json", record)
+    return est
 
 
 def _stop_if(stop: StopRequest, out: Path) -> None:
