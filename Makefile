@@ -43,7 +43,7 @@ lint: $(VENV)/.installed-test
 	$(BIN)/ruff format --check .
 
 bench: $(VENV)/.installed-test
-	$(BIN)/exo bench env
+	$(BIN)/python -m tools.bench env
 
 clean:
 	rm -rf $(VENV) build *.egg-info results/demo

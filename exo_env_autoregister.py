@@ -16,7 +16,7 @@ import sys
 
 # A meta path finder by its protocol (``find_spec``), not a subclass of
 # ``importlib.abc.MetaPathFinder``: importing ``importlib.abc`` loads ``importlib.resources``,
-# ``typing`` and ``tempfile``, ≈ 38 ms at every interpreter start (python -m tools.bench_startup).
+# ``typing`` and ``tempfile``, ≈ 38 ms at every interpreter start (python -m tools.bench.startup).
 class _RegisterAfterGymnasium:
     def find_spec(self, fullname, path=None, target=None):  # noqa: D102
         if fullname != "gymnasium":

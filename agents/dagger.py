@@ -220,6 +220,11 @@ class FeatureBuilder:
         if self.estimator is not None:
             self.estimator.reset()
 
+    @property
+    def last_estimate(self) -> np.ndarray | None:
+        """The learned estimator's (ê [rad], ê̇ [rad/s]) of the last observation (None without one)."""
+        return self._est_out.copy() if self.estimator is not None else None
+
     def level_of(self, obs: np.ndarray) -> int:
         """The force level of the valve command in ``obs`` (the one applied over the last period)."""
         valves = [round(float(obs[i])) for i in self._i_valves_list]

@@ -688,7 +688,7 @@ def _load_policy_network(zip_path: Path, n_obs: int, meta: dict[str, Any]) -> An
     """SB3's actor-critic network (torch) described by ``policy.json`` with the weights of
     ``policy.zip``'s ``policy.pth``, read as tensors only (``torch.load(weights_only=True)``):
     unlike ``PPO.load``, nothing in the zip is unpickled. For comparisons with the numpy actor
-    (tests, ``exo bench train``); ``PPOController`` does not need it."""
+    (tests, ``python -m tools.bench train``); ``PPOController`` does not need it."""
     import torch
     from gymnasium import spaces
     from stable_baselines3.common.policies import ActorCriticPolicy

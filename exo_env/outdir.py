@@ -114,7 +114,7 @@ def check_writable_dir(path: str | Path) -> Path:
 
 def check_output_file(path: str | Path) -> None:
     """Refuse, before any work, a file path that is a directory or whose location is not writable
-    (``exo bench --json``, ``exo fit-grf --out``)."""
+    (``python -m tools.bench --json``, ``exo fit-grf --out``)."""
     path = Path(path).absolute()
     if path.is_dir():
         raise OutputDirError(f"{path}: is a directory, not a file")

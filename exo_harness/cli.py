@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 import os
 import signal
 import sys
@@ -41,67 +40,6 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     if res.terminated_by:
         print(f"  episode terminated early: {res.terminated_by}")
     print(f"wrote {Path(args.out) / 'trace.csv'}, summary.json, run.png ({res.wall_time_s:.2f} s)")
-    return 0
-
-
-def _cmd_bench(args: argparse.Namespace) -> int:
-    from exo_env.bench import bench_env, print_env_report
-    from exo_env.outdir import check_output_file
-
-    if args.json:
-        check_output_file(args.json)  # before the benchmark, not after it
-
-    if args.what == "env" and args.env == "med-swing":
-        from exo_env.med.bench import run as bench_med
-
-        res = bench_med(n_steps=args.steps, rounds=args.rounds, rollout_steps=args.rollout_steps)
-    elif args.what == "env" and args.gait_sampling:
-        from exo_env.bench import bench_resets, print_resets_report
-
-        print("gait-sampling resets with and without their caches, same process ...", flush=True)
-        res = bench_resets(config=args.gait_sampling, n_envs=args.envs, n_steps=args.steps, rounds=args.rounds)
-        print_resets_report(res)
-    elif args.what == "env":
-        print("KneeExo-v0 vs CartPole-v1 through gymnasium.make, random actions, same process ...", flush=True)
-        res = bench_env(n_steps=args.steps, rounds=args.rounds, n_instances=args.instances)
-        print_env_report(res)
-    elif args.what == "train":
-        from exo_harness.bench_train import main as bench_train_main
-
-        argv = ["--envs", str(args.envs), "--steps", str(args.steps), "--rounds", str(args.rounds)]
-        return bench_train_main(argv + (["--json", args.json] if args.json else []))
-    elif args.what == "mpc" and args.env == "med-swing":
-        from baselines.med.bench_med import main as bench_med_mpc
-
-        return bench_med_mpc(["--repeats", str(args.repeats)])
-    elif args.what == "mpc":
-        from baselines.bench_mpc import bench_mpc
-        from exo_harness.cli_eval import parse_param
-
-        long_params = {}
-        for text in args.param or []:
-            controller, key, value = parse_param(text)
-            if controller != "mpc-long":
-                raise SystemExit(f"exo bench mpc: --param {text!r}: only mpc-long's parameters can be set")
-            long_params[key] = value
-        from exo_harness.harness import make_controller
-
-        try:
-            make_controller(
-                "mpc-long", **long_params
-            )  # an unknown or out-of-range parameter fails here, before any timing
-        except (TypeError, ValueError) as exc:
-            raise SystemExit(f"exo bench mpc: --param: {exc}") from None
-        print(
-            "FCS-MPC decision time per call, brute force (NH = 2), DE (1000 iterations) and mpc-long "
-            f"({', '.join(f'{k}={v}' for k, v in long_params.items()) or 'its defaults'}), same run ...",
-            flush=True,
-        )
-        res = bench_mpc(long_node_cap=args.node_cap, n_rails=args.rails, long_params=long_params)  # prints its report
-    else:
-        raise SystemExit(f"unknown benchmark {args.what!r}")
-    if args.json:
-        Path(args.json).write_text(json.dumps(res, indent=2) + "\n")
     return 0
 
 
@@ -218,18 +156,6 @@ def _cmd_train(args: argparse.Namespace) -> int:
     return 0
 
 
-def _cmd_fuzz(args: argparse.Namespace) -> int:
-    if args.bad_inputs:
-        from exo_env.bad_inputs import main as bad_inputs_main
-
-        return bad_inputs_main()
-    from exo_env.fuzz import main as fuzz_main
-
-    argv = ["--steps", str(args.steps), "--seed", str(args.seed), "--steps-per-config", str(args.steps_per_config)]
-    argv += ["--json", args.json] if args.json else []
-    return fuzz_main(argv + (["--quiet"] if args.quiet else []) + (["--nominal"] if args.nominal else []))
-
-
 def _cmd_describe(args: argparse.Namespace) -> int:
     from exo_env.env import KneeExoEnv
 
@@ -277,36 +203,6 @@ def _add_mpc_figure(m: argparse.ArgumentParser) -> None:
     )
     m.add_argument("--out", required=True, help="PNG file to write")
     m.set_defaults(func=_cmd_mpc_figure)
-
-
-def _add_bench(b: argparse.ArgumentParser) -> None:
-    b.add_argument("what", choices=["env", "mpc", "train"])
-    b.add_argument("--steps", type=int, default=20000)
-    b.add_argument("--rounds", type=int, default=5)
-    b.add_argument("--instances", type=int, default=100, help="env: instances for the memory figure")
-    b.add_argument("--envs", type=int, default=16, help="train: sub-environments of the vectorised env")
-    b.add_argument("--json", help="also write the figures to this JSON file")
-    b.add_argument("--node-cap", type=int, default=None, help="mpc: mpc-long's node cap (default: its default)")
-    b.add_argument(
-        "--param",
-        action="append",
-        metavar="mpc-long.KEY=VALUE",
-        help="mpc: one of mpc-long's parameters for the benchmark (repeatable), e.g. mpc-long.horizon=8",
-    )
-    b.add_argument("--rails", type=int, default=2, help="mpc: pressure rails of the knee-exo runs (default 2)")
-    b.add_argument("--env", default="knee-exo", choices=["knee-exo", "med-swing"], help="env, mpc: which environment")
-    b.add_argument(
-        "--gait-sampling",
-        metavar="CONFIG",
-        default=None,
-        help="env: time the training environment of a PPO configuration (e.g. configs/ppo_gaits.yaml) with "
-        "and without the reset caches instead",
-    )
-    b.add_argument("--repeats", type=int, default=20, help="mpc --env med-swing: timed calls per controller")
-    b.add_argument(
-        "--rollout-steps", type=int, default=100_000, help="env --env med-swing: random steps per non-finite check"
-    )
-    b.set_defaults(func=_cmd_bench)
 
 
 def _add_fit_cgb(fc: argparse.ArgumentParser) -> None:
@@ -399,21 +295,6 @@ def _add_train(t: argparse.ArgumentParser) -> None:
     t.set_defaults(func=_cmd_train)
 
 
-def _add_fuzz(z: argparse.ArgumentParser) -> None:
-    z.add_argument("--steps", type=int, default=100_000, help="environment steps in all (single + vector)")
-    z.add_argument("--seed", type=int, default=0)
-    z.add_argument("--steps-per-config", type=int, default=5000, help="steps per random configuration")
-    z.add_argument("--nominal", action="store_true", help="the default configuration only (random seeds, all streams)")
-    z.add_argument("--json", help="also write the tally to this JSON file")
-    z.add_argument("--quiet", action="store_true", help="no progress lines")
-    z.add_argument(
-        "--bad-inputs",
-        action="store_true",
-        help="instead: try every class of bad input and print the table of the errors they get",
-    )
-    z.set_defaults(func=_cmd_fuzz)
-
-
 def _cmd_compile(args: argparse.Namespace) -> int:
     from exo_harness.harness import default_jobs
     from exo_harness.precompile import compile_everything
@@ -440,7 +321,6 @@ def _add_describe(d: argparse.ArgumentParser) -> None:
 COMMANDS: dict[str, tuple[str, Adder | Nested]] = {
     "simulate": ("simulate gait cycles with the feed-forward + PD baseline; trace, summary, plot", _add_simulate),
     "mpc-figure": ("mpc-long: predicted vs realised tracking errors of one episode (PNG)", _add_mpc_figure),
-    "bench": ("benchmarks (speed against a reference measured in the same run)", _add_bench),
     "fit-cgb": ("grey-box estimation of the MedSwing compass-gait biped from a gait's swing", _add_fit_cgb),
     "fit-grf": ("identify the ground-contact model from a gait's measured GRF", _add_fit_grf),
     "gait": (
@@ -453,11 +333,6 @@ COMMANDS: dict[str, tuple[str, Adder | Nested]] = {
     "best-found": (cli_eval.BEST_FOUND_HELP, cli_eval.add_best_found),
     "oracle": ("the former name of best-found (an alias)", cli_eval.add_best_found),
     "sweep": (cli_eval.SWEEP_HELP, cli_eval.add_sweep),
-    "fuzz": (
-        "random configurations and adversarial action streams: count NaN/inf, "
-        "out-of-space observations, exceptions, pressure and stroke extremes",
-        _add_fuzz,
-    ),
     "describe": ("print the environment's spaces and force levels", _add_describe),
     "compile": (
         "compile every kernel and controller once into numba's cache (a fresh install's first run)",
@@ -470,7 +345,6 @@ COMMANDS: dict[str, tuple[str, Adder | Nested]] = {
 EXAMPLES: dict[str, str] = {
     "simulate": "exo simulate --out results/sim",
     "mpc-figure": "exo mpc-figure --out results/mpc_long_prediction.png",
-    "bench": "exo bench env            (or: exo bench mpc, exo bench train)",
     "fit-cgb": "exo fit-cgb --gait opensim_subject01 --out my_cgb.yaml",
     "fit-grf": "exo fit-grf --gait my_walk.csv --out configs/contact/my_walk.yaml",
     "gait": "exo gait list",
@@ -484,7 +358,6 @@ EXAMPLES: dict[str, str] = {
     "best-found": "exo best-found --gait sm2019_2014004_c4 --switch-budgets 12 16 20 --out results/bf",
     "oracle": "exo oracle --quick --out results/bf        (the former name of exo best-found)",
     "sweep": "exo sweep long-horizon --seeds 3 --out results/sweep",
-    "fuzz": "exo fuzz --steps 20000            (or: exo fuzz --bad-inputs)",
     "describe": "exo describe",
     "compile": "exo compile --jobs 2",
 }

@@ -1,8 +1,10 @@
-"""The decision-time benchmark's statistics (not its timings: those are machine-dependent)."""
+"""The decision-time benchmark (tools/bench): its statistics (not its timings: those are machine-dependent) and
+its option errors."""
 
 import numpy as np
+import pytest
 
-from baselines.bench_mpc import _worst_decision
+from tools.bench.mpc import _worst_decision
 
 
 def test_worst_decision_is_the_largest_median_not_the_largest_spike():
@@ -32,3 +34,14 @@ def test_worst_decision_with_a_partial_last_pass():
     assert res["long_cpu_worst_decision"] == 0  # median of (1, 100) = 50.5 > 40
     assert res["long_cpu_worst_decision_median_us"] == 50.5
     assert res["long_repeats_per_decision"] == 2
+
+
+def test_bench_mpc_param_errors_name_the_parameter():
+    from tools.bench.__main__ import main as bench_main
+
+    with pytest.raises(SystemExit, match=r"'mpc-brute.horizon=8': only mpc-long's parameters can be set"):
+        bench_main(["mpc", "--param", "mpc-brute.horizon=8"])
+    with pytest.raises(SystemExit, match=r"--param: .*unexpected keyword argument 'horizn'"):
+        bench_main(["mpc", "--param", "mpc-long.horizn=8"])
+    with pytest.raises(SystemExit, match=r"--param: horizon must be an integer in \[1, 20\], got 0"):
+        bench_main(["mpc", "--param", "mpc-long.horizon=0"])

@@ -57,15 +57,6 @@ def test_gait_check_imports_no_heavy_library():
     assert _heavy_imports("gait", "check", "no_such_gait.csv") == {"code": 1, "heavy": []}
 
 
-def test_bench_mpc_param_errors_name_the_parameter():
-    with pytest.raises(SystemExit, match=r"'mpc-brute.horizon=8': only mpc-long's parameters can be set"):
-        cli.main(["bench", "mpc", "--param", "mpc-brute.horizon=8"])
-    with pytest.raises(SystemExit, match=r"--param: .*unexpected keyword argument 'horizn'"):
-        cli.main(["bench", "mpc", "--param", "mpc-long.horizn=8"])
-    with pytest.raises(SystemExit, match=r"--param: horizon must be an integer in \[1, 20\], got 0"):
-        cli.main(["bench", "mpc", "--param", "mpc-long.horizon=0"])
-
-
 def _options(parser: argparse.ArgumentParser) -> dict[str, object]:
     """Every option string and positional of a parser and its sub-parsers, with default and choices."""
     found: dict[str, object] = {}

@@ -1,4 +1,4 @@
-"""``exo fuzz``: a short seeded run finds nothing non-finite, nothing outside the observation
+"""``python -m tools.fuzz``: a short seeded run finds nothing non-finite, nothing outside the observation
 space and no exception, and its tally is reproducible from the seed."""
 
 from __future__ import annotations
@@ -7,17 +7,13 @@ import json
 
 import numpy as np
 
-from exo_env import fuzz as F
 from exo_env.plant.hydraulics import HydraulicParams
-from exo_harness.cli import main
+from tools import fuzz as F
 
 
 def test_short_fuzz_run_is_clean_and_reproducible(tmp_path, capsys):
     out = tmp_path / "fuzz.json"
-    assert (
-        main(["fuzz", "--steps", "2000", "--steps-per-config", "400", "--seed", "3", "--json", str(out), "--quiet"])
-        == 0
-    )
+    assert F.main(["--steps", "2000", "--steps-per-config", "400", "--seed", "3", "--json", str(out), "--quiet"]) == 0
     tally = json.loads(out.read_text())
     assert tally["steps"] >= 2000 and tally["configs"] >= 5
     assert tally["single_steps"] + tally["vector_substeps"] >= 2000

@@ -174,7 +174,7 @@ def test_pickles_mid_episode():
 
 
 def test_random_steps_stay_finite():
-    """A short version of the 1e5-step check of ``exo bench env --env med-swing``: random actions
+    """A short version of the 1e5-step check of ``python -m tools.bench env --env med-swing``: random actions
     over all options, disturbances that knock the walker over, no non-finite value anywhere."""
     configs = [
         {},

@@ -333,7 +333,7 @@ def test_yaml_numbers_in_configs_directory_all_load():
 def test_bad_input_table_cases_all_named():
     """The cases of docs/RELIABILITY.md's table (those that need no stepping environment; the
     action, gait-file and reset cases are covered above) all raise an error naming their input."""
-    from exo_env.bad_inputs import CASES, run_cases
+    from tools.bad_inputs import CASES, run_cases
 
     quick = [c for c in CASES if c[0].startswith("argument") or c[0] == "configuration file"]
     results = run_cases(quick)
@@ -345,7 +345,7 @@ def test_bad_input_table_cases_all_named():
 def _assert_the_doc_shows(results):
     """docs/RELIABILITY.md's table holds exactly these rows for their classes: the valid keys,
     shipped names and ranges the errors list are the code's, not an older copy."""
-    from exo_env.bad_inputs import markdown_table
+    from tools.bad_inputs import markdown_table
 
     doc = (Path(__file__).resolve().parents[1] / "docs" / "RELIABILITY.md").read_text(encoding="utf-8")
     table = doc[doc.index("| class | input | error |") :].split("\n\n")[0].splitlines()[2:]
@@ -354,7 +354,7 @@ def _assert_the_doc_shows(results):
     generated = markdown_table(results).splitlines()[2:]
     stale = sorted(set(documented) - set(generated))
     missing = sorted(set(generated) - set(documented))
-    assert (stale, missing) == ([], []), "docs/RELIABILITY.md: paste the rows of `exo fuzz --bad-inputs`"
+    assert (stale, missing) == ([], []), "docs/RELIABILITY.md: paste the rows of `python -m tools.fuzz --bad-inputs`"
 
 
 def test_run_wide_contact_model_skips_scenarios_without_it():

@@ -482,11 +482,11 @@ def test_step_before_reset_raises(cls):
 
 
 def test_bench_train_smoke():
-    """``exo bench train`` on a tiny workload: every candidate timed under each action workload,
+    """``python -m tools.bench train`` on a tiny workload: every candidate timed under each action workload,
     ratios against DummyVecEnv, the decision time of the shipped policy's controller as the
     headline when it ships."""
     pytest.importorskip("stable_baselines3")
-    from exo_harness.bench_train import WORKLOADS, _shipped_policy_available, bench_train
+    from tools.bench.train import WORKLOADS, _shipped_policy_available, bench_train
 
     res = bench_train(n_envs=2, n_steps=40, rounds=1, chunk=5, subproc=False, ppo_calls=20)
     assert list(res["workloads"]) == [w for w in WORKLOADS if w != "policy" or _shipped_policy_available()]
@@ -506,7 +506,7 @@ def test_replayed_controller_actions_reproduce_the_closed_loop():
     """The benchmark's controller workload: replaying PD + FSA2's recorded commands on a
     differently seeded environment (other noise) gives the same plant trajectory, so every
     replayed episode runs its full length, as in closed loop."""
-    from exo_harness.bench_train import controller_actions
+    from tools.bench.train import controller_actions
 
     actions = controller_actions(2, seed=0)
     env = KneeExoEnv()
@@ -523,7 +523,7 @@ def test_replayed_controller_actions_reproduce_the_closed_loop():
 
 def test_sampled_policy_actions_are_reproducible():
     """The policy workload: the shipped policy's sampled commands depend on the seed only."""
-    from exo_harness.bench_train import _shipped_policy_available, controller_actions
+    from tools.bench.train import _shipped_policy_available, controller_actions
 
     if not _shipped_policy_available():
         pytest.skip("needs torch and the shipped PPO policy")

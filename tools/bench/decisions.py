@@ -1,6 +1,6 @@
 """Decision time of controllers in closed loop, side by side in one run (a benchmark, not a test).
 
-    python -m tools.bench_decisions [--controllers dagger mpc-long ppo-gaits] [--rounds 5] [--json FILE]
+    python -m tools.bench.decisions [--controllers dagger mpc-long ppo-gaits] [--rounds 5] [--json FILE]
 
 Each round runs one episode (one gait cycle, nominal scenario) of every controller in turn on
 each of the validation walkers, with its environment built as the harness builds it, and times
@@ -49,7 +49,7 @@ def episode_times_ns(name: str, gait: str, seed: int) -> list[int]:
 def main(argv: list[str] | None = None) -> int:
     from exo_env.gait.library import gaits_in_split
 
-    p = argparse.ArgumentParser(prog="python -m tools.bench_decisions", description=__doc__.split("\n\n")[0])
+    p = argparse.ArgumentParser(prog="python -m tools.bench.decisions", description=__doc__.split("\n\n")[0])
     p.add_argument("--controllers", nargs="+", default=["dagger", "mpc-long", "ppo-gaits"])
     p.add_argument("--reference", default="mpc-long", help="the controller the ratios refer to")
     p.add_argument("--rounds", type=int, default=5, help="episodes per controller and walker (default 5)")
@@ -95,7 +95,7 @@ def main(argv: list[str] | None = None) -> int:
             f"{m['ratio_to_reference']:.2f} |"
         )
     if args.json:
-        doc = {"command": "python -m tools.bench_decisions " + " ".join(argv or sys.argv[1:]), "walkers": walkers}
+        doc = {"command": "python -m tools.bench.decisions " + " ".join(argv or sys.argv[1:]), "walkers": walkers}
         Path(args.json).write_text(json.dumps({**doc, "controllers": rows}, indent=1) + "\n")
     return 0
 

@@ -1,4 +1,4 @@
-"""``exo bench env --env med-swing``: the MedSwing-v0 step time beside CartPole-v1 in the same
+"""``python -m tools.bench env --env med-swing``: the MedSwing-v0 step time beside CartPole-v1 in the same
 run, and a long random-action rollout that counts non-finite values."""
 
 from __future__ import annotations
@@ -8,7 +8,7 @@ import time
 
 import numpy as np
 
-from exo_env.bench import EnvStepper
+from tools.bench.env import EnvStepper
 
 
 def bench_med_env(n_steps: int = 20000, rounds: int = 5, seed: int = 0) -> dict:

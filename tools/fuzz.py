@@ -1,4 +1,4 @@
-"""``exo fuzz``: random configurations and adversarial valve-command streams against the
+"""``python -m tools.fuzz``: random configurations and adversarial valve-command streams against the
 single and the vectorised environment, counting everything that must never happen.
 
 Every configuration is drawn inside the documented ranges (the parameter groups' ``low`` /
@@ -424,17 +424,32 @@ def report(t: Tally) -> str:
 
 
 def main(argv: list[str] | None = None) -> int:
-    """``exo fuzz --steps N [--seed S] [--json PATH] [--quiet]``; exit status 1 on any bad event."""
+    """``python -m tools.fuzz --steps N [--seed S] [--json PATH] [--quiet]`` (or ``--bad-inputs``:
+    :mod:`tools.bad_inputs`); exit status 1 on any bad event."""
     import argparse
 
-    p = argparse.ArgumentParser(prog="exo fuzz", description=__doc__.split("\n\n")[0])
+    p = argparse.ArgumentParser(
+        prog="python -m tools.fuzz",
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        description=__doc__.split("\n\n")[0],
+        epilog="example: python -m tools.fuzz --steps 20000            (or: python -m tools.fuzz --bad-inputs)",
+    )
     p.add_argument("--steps", type=int, default=100_000, help="environment steps in all (default 100000)")
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--steps-per-config", type=int, default=STEPS_PER_CONFIG)
     p.add_argument("--nominal", action="store_true", help="the default configuration only (random seeds)")
     p.add_argument("--json", help="also write the tally to this JSON file")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument(
+        "--bad-inputs",
+        action="store_true",
+        help="instead: try every class of bad input and print the table of the errors they get",
+    )
     args = p.parse_args(argv)
+    if args.bad_inputs:
+        from tools.bad_inputs import main as bad_inputs_main
+
+        return bad_inputs_main()
     if args.steps < 1 or args.steps_per_config < 1:
         raise ValueError("--steps and --steps-per-config must be >= 1")
     if args.json:
@@ -452,3 +467,7 @@ def main(argv: list[str] | None = None) -> int:
         meta = {"seed": args.seed, "steps_requested": args.steps, "nominal": args.nominal, "wall_time_s": wall}
         Path(args.json).write_text(json.dumps({**t.to_dict(), **meta}, indent=2) + "\n")
     return 0 if t.bad == 0 else 1
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,7 +1,7 @@
 """Decision time per call at swing start (N = 56) against the thesis's Table V (check B6 of docs/RESULTS-MED.md),
 all controllers in one run:
 
-    python -m baselines.med.bench_med [--repeats 20]     (or: exo bench mpc --env med-swing)
+    python -m tools.bench.med_mpc [--repeats 20]     (or: python -m tools.bench mpc --env med-swing)
 
 Hybrid MPC: linearisation + predictions + exact MIQP (enumeration + DAQP), per variant; the
 thesis-logic MIQP also through SCIP (optional). Parabolic: one cold-start Algorithm 2 search.

@@ -1,8 +1,8 @@
-"""Training-speed benchmark (``exo bench train``): the compiled vectorised environment against
+"""Training-speed benchmark (``python -m tools.bench train``): the compiled vectorised environment against
 Stable-Baselines3's ``DummyVecEnv`` and ``SubprocVecEnv`` of ``KneeExoEnv``, and the decision
 time of a small PPO policy.
 
-As in ``exo_env.bench``, the candidates are timed in the same process in short interleaved
+As in ``tools.bench.env``, the candidates are timed in the same process in short interleaved
 chunks (so that load from elsewhere on the machine slows all alike) with the same pre-drawn
 actions, resetting at episode ends; steps/s is per sub-environment step (a vector step of N
 environments counts N), and each ratio is the median over chunks of the per-chunk ratio.
@@ -423,7 +423,7 @@ def main(argv: list[str] | None = None) -> int:
     import json
     from pathlib import Path
 
-    p = argparse.ArgumentParser(prog="exo bench train", description=__doc__.split("\n\n")[0])
+    p = argparse.ArgumentParser(prog="python -m tools.bench train", description=__doc__.split("\n\n")[0])
     p.add_argument("--envs", type=int, default=16)
     p.add_argument("--steps", type=int, default=20000, help="sub-environment steps per candidate and round")
     p.add_argument("--rounds", type=int, default=3)

@@ -1,6 +1,6 @@
 """What the installed start-up hook costs an interpreter that never uses the project.
 
-    python -m tools.bench_startup [--runs 30] [--python PATH]
+    python -m tools.bench.startup [--runs 30] [--python PATH]
 
 An installed copy puts ``exo_env_autoregister.pth`` into site-packages: every interpreter of
 that environment imports the tiny ``exo_env_autoregister`` at start-up (it adds an import hook
@@ -37,7 +37,7 @@ def one_run(python: str) -> tuple[float, float | None]:
 
 
 def main(argv: list[str] | None = None) -> int:
-    p = argparse.ArgumentParser(prog="python -m tools.bench_startup", description=__doc__.split("\n\n")[0])
+    p = argparse.ArgumentParser(prog="python -m tools.bench.startup", description=__doc__.split("\n\n")[0])
     p.add_argument("--runs", type=int, default=30, help="interpreter starts (default 30)")
     p.add_argument("--python", default=sys.executable, help="the interpreter of an installed environment")
     args = p.parse_args(argv)

@@ -1,4 +1,4 @@
-"""Benchmarks (``exo bench ...``): speed measured against a reference in the same run.
+"""Benchmarks (``python -m tools.bench ...``): speed measured against a reference in the same run.
 
 These machines are noisy, so every figure is reported beside a reference workload timed in the
 same process, interleaved in rounds, and the ratio is what the acceptance criteria use.

@@ -1,4 +1,4 @@
-"""Decision time of the MPC (``exo bench mpc``): brute force (NH = 2) against differential
+"""Decision time of the MPC (``python -m tools.bench mpc``): brute force (NH = 2) against differential
 evolution (thesis variant, 1000 iterations) and the long-horizon MPC (``mpc-long``, at its
 defaults or given settings, sphere decoding), measured per call in the same run.
 

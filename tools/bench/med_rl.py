@@ -1,7 +1,7 @@
 """Decision time of the shipped MedSwing-v0 agent per call, with ratios against references timed
 in the same run (timings on a shared machine are noisy; the ratios travel better).
 
-    python -m tools.bench_med_rl [--calls 20000] [--policy DIR]
+    python -m tools.bench.med_rl [--calls 20000] [--policy DIR]
 
 Times, per call, over the observations of closed-loop episodes (nominal and the reference sweep):
 
@@ -93,7 +93,7 @@ def bench(policy_dir: str | Path | None = None, calls: int = 20000, repeats: int
 
 def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(
-        prog="python -m tools.bench_med_rl", description="Decision time of the MedSwing-v0 agent."
+        prog="python -m tools.bench.med_rl", description="Decision time of the MedSwing-v0 agent."
     )
     p.add_argument("--calls", type=int, default=20000)
     p.add_argument("--policy", default=None, help="policy directory (default: the shipped one)")

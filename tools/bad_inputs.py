@@ -1,6 +1,6 @@
 """Every class of bad input tried against the environment, with the error it gets.
 
-``exo fuzz --bad-inputs`` runs each case and prints the Markdown table of docs/RELIABILITY.md
+``python -m tools.fuzz --bad-inputs`` runs each case and prints the Markdown table of docs/RELIABILITY.md
 (the table there is this command's output). A case passes when it raises ``ValueError`` (or a
 subclass: ``ConfigError``, ``GaitDataError``) whose message names the argument or the file.
 """
