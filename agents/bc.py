@@ -167,13 +167,13 @@ def actor_freeze(
 def update_pretrain_record(out: Path, time_split: dict[str, float] | None = None, **fields: Any) -> dict[str, Any]:
     """Merge ``time_split`` into ``out / pretrain.json``'s time split and set its top-level
     ``fields`` (written atomically); returns the record."""
-    from agents.ppo import _write_json  # the run directory's atomic JSON writer (ppo imports this module lazily)
+    from agents.run_files import write_json
 
     path = out / PRETRAIN_FILE
     record = json.loads(path.read_text())
     record["time_split"].update(time_split or {})
     record.update(fields)
-    _write_json(path, record)
+    write_json(path, record)
     return record
 
 

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from agents.ppo_config import check_int, check_number, check_section
+from agents.config_checks import check_int, check_number, check_section
 
 DEMONSTRATIONS_DEFAULTS: dict[str, Any] = {
     "expert": "mpc-long",  # a registered KneeExo-v0 controller, built by the trainer's factory

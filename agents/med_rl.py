@@ -91,7 +91,8 @@ class MedRLConfig:
 def load_config(path: str | Path) -> MedRLConfig:
     """Read and check a training config; ``ValueError`` naming the file and the key
     (``FileNotFoundError`` naming a missing file)."""
-    from agents.ppo_config import check_section, read_training_config
+    from agents.config_checks import check_section
+    from agents.ppo_config import read_training_config
 
     path = Path(path)
     parsed, text = read_training_config(path)

@@ -61,6 +61,7 @@ from agents.mlp_policy import (
     zip_state_dict,
 )
 from agents.ppo_config import PPOConfig, load_config
+from agents.run_files import atomic, write_json
 from agents.stop_signals import StopRequest, TrainingStopped, stop_callback, stop_requests
 
 DEFAULT_POLICY_DIR = Path(__file__).resolve().parent / "policies" / "ppo"
@@ -97,21 +98,6 @@ def _base_env(venv: Any) -> Any:
 
 
 # ------------------------------------------------------------------------------ files
-def _atomic(path: Path, write) -> None:
-    """Call ``write(tmp_path)`` and rename the result onto ``path`` (no half-written files)."""
-    tmp = path.with_name(f".{path.stem}.tmp{path.suffix}")
-    try:
-        write(tmp)
-        os.replace(tmp, path)
-    finally:
-        if tmp.exists():
-            tmp.unlink()
-
-
-def _write_json(path: Path, data: dict[str, Any]) -> None:
-    _atomic(path, lambda p: p.write_text(json.dumps(data, indent=2) + "\n"))
-
-
 def save_checkpoint(
     model: Any, venv: Any, ckpt_dir: Path, wall_time_s: float = 0.0, cpu_time_s: float | None = None
 ) -> Path:
@@ -120,11 +106,11 @@ def save_checkpoint(
     of the run so far, all threads [s])."""
     ckpt_dir.mkdir(parents=True, exist_ok=True)
     stem = _CKPT.format(int(model.num_timesteps))
-    _atomic(ckpt_dir / f"{stem}.zip", lambda p: model.save(p))
-    _atomic(ckpt_dir / f"{stem}.pkl", lambda p: venv.save(p))
+    atomic(ckpt_dir / f"{stem}.zip", lambda p: model.save(p))
+    atomic(ckpt_dir / f"{stem}.pkl", lambda p: venv.save(p))
     # signed hashes of what resume will unpickle, before the JSON that marks the checkpoint complete
     write_manifest(manifest_path(ckpt_dir / stem), [ckpt_dir / f"{stem}.zip", ckpt_dir / f"{stem}.pkl"])
-    _write_json(
+    write_json(
         ckpt_dir / f"{stem}.json",
         {
             "num_timesteps": int(model.num_timesteps),
@@ -511,11 +497,11 @@ def _write_policy(
         **({"stages": stages} if stages else {}),
         "seed": cfg.seed,
     }
-    _atomic(out / "policy.zip", lambda p: model.save(p))
+    atomic(out / "policy.zip", lambda p: model.save(p))
     export_weights(out / "policy.zip", out / WEIGHTS_FILE, n_hidden=len(cfg.ppo["net_arch"]))  # deciding without torch
-    _atomic(out / "vecnormalize.pkl", lambda p: venv.save(p))
-    _write_json(out / "normalization.json", normalization_stats(venv))
-    _write_json(out / "policy.json", meta)
+    atomic(out / "vecnormalize.pkl", lambda p: venv.save(p))
+    write_json(out / "normalization.json", normalization_stats(venv))
+    write_json(out / "policy.json", meta)
     # for whoever loads policy.zip with PPO.load or vecnormalize.pkl (both unpickle):
     # agents.manifest.verify_manifest(DIR / "policy.manifest.json", [files]) first
     write_manifest(manifest_path(out / "policy"), [out / f for f in (*POLICY_FILES, "vecnormalize.pkl")])
