@@ -495,11 +495,11 @@ CSV_COLUMNS = (
 
 def write_best_found(doc: Mapping[str, Any], out_dir: str | Path, figure: bool = True) -> list[Path]:
     """``best_found.json`` (the document), ``best_found.csv`` (one row per point) and ``best_found.png``."""
-    from exo_harness.harness import _jsonable
+    from exo_harness.jsonable import jsonable
     from exo_harness.trace import write_csv_atomic, write_text_atomic
 
     out = Path(out_dir)
-    paths = [write_text_atomic(out / "best_found.json", json.dumps(_jsonable(doc), indent=1) + "\n")]
+    paths = [write_text_atomic(out / "best_found.json", json.dumps(jsonable(doc), indent=1) + "\n")]
     fs, fe = set(doc["front_switches"]), set(doc["front_energy"])
     rows = []
     for i, p in enumerate(doc["points"]):

@@ -3,7 +3,7 @@ is, its metric set, its tables and its figures (:class:`EnvProfile`).
 
 The run loop (:mod:`exo_harness.harness`), ``exo compare`` and the figures are shared; an
 environment plugs in by a profile registered in :data:`PROFILES` under its harness key
-(``knee-exo``, ``med-swing``; :data:`exo_harness.registry.ENV_IDS`).
+(``knee-exo``, ``med-swing``; :data:`exo_harness.registry.ENV_IDS`), named by its import path.
 """
 
 from __future__ import annotations
@@ -14,6 +14,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from exo_harness.registry import load_object
 
 RunPlot = Callable[[Mapping[str, np.ndarray], Path, str], Path]
 
@@ -113,7 +115,12 @@ class EnvProfile:
         return None
 
 
-PROFILES: dict[str, Callable[[], EnvProfile]] = {}
+#: The environments' profiles by harness key, as ``"module:Class"`` (imported when first used,
+#: like the controllers' and the trainers' entries; a profile's module may import the run loop).
+PROFILES: dict[str, str | Callable[[], EnvProfile]] = {
+    "knee-exo": "exo_harness.knee_exo:KneeExoProfile",
+    "med-swing": "exo_harness.med_swing:MedSwingProfile",
+}
 _made: dict[str, EnvProfile] = {}
 
 
@@ -124,23 +131,9 @@ def profile(env: str | EnvProfile = "knee-exo") -> EnvProfile:
     if env not in _made:
         if env not in PROFILES:
             raise ValueError(f"unknown environment {env!r}; valid: {', '.join(PROFILES)}")
-        _made[env] = PROFILES[env]()
+        make = PROFILES[env]
+        _made[env] = (load_object(make) if isinstance(make, str) else make)()
     return _made[env]
-
-
-def _knee() -> EnvProfile:
-    from exo_harness.knee_exo import KneeExoProfile
-
-    return KneeExoProfile()
-
-
-def _med() -> EnvProfile:
-    from exo_harness.med_swing import MedSwingProfile
-
-    return MedSwingProfile()
-
-
-PROFILES.update({"knee-exo": _knee, "med-swing": _med})
 
 
 def env_of_scenario(scenario: Any) -> str:

@@ -37,7 +37,9 @@ from exo_env.env import DEFAULT_GAIT
 from exo_env.plant.jit import cache_holds
 from exo_harness import envs as E
 from exo_harness import registry as R
+from exo_harness.jsonable import jsonable
 from exo_harness.metrics import DECISION_CPU_COLUMN, DECISION_TIME_COLUMN
+from exo_harness.run_errors import InvalidActionError, RunError
 from exo_harness.trace import flatten_info
 
 
@@ -263,14 +265,6 @@ class RunSpec:
         return E.profile(self.env).env_kwargs(self, preview_steps)
 
 
-class InvalidActionError(ValueError):
-    """A controller returned something that is not a valid action (valve command, torque ...)."""
-
-
-class RunError(RuntimeError):
-    """A run failed; the message names the run (controller, scenario, seed) and the cause."""
-
-
 def check_action(action: Any, n_rails: int, where: str) -> np.ndarray:
     """``action`` as 4 int64 rail indices in [0, n_rails - 1], or InvalidActionError naming
     ``where`` (controller, run and step) and what is wrong."""
@@ -309,25 +303,6 @@ def _env_for(kwargs: Mapping[str, Any], env: str = "knee-exo") -> Any:
     """A fresh environment for ``kwargs`` (about 10 ms): a run's result then depends on its spec
     alone, never on what the process ran before."""
     return E.profile(env).make_env(kwargs)
-
-
-def _jsonable(x: Any) -> Any:
-    """``x`` with numpy scalars/arrays, tuples and dataclasses turned into JSON types."""
-    if isinstance(x, Mapping):
-        return {str(k): _jsonable(v) for k, v in x.items()}
-    if isinstance(x, (list, tuple)):
-        return [_jsonable(v) for v in x]
-    if isinstance(x, np.ndarray):
-        return _jsonable(x.tolist())
-    if isinstance(x, np.generic):
-        return x.item()
-    if dataclasses.is_dataclass(x) and not isinstance(x, type):
-        return _jsonable(dataclasses.asdict(x))
-    if isinstance(x, float) and not math.isfinite(x):
-        return None
-    if x is None or isinstance(x, (bool, int, float, str)):
-        return x
-    return str(x)
 
 
 def _columns(rows: list[dict[str, float]]) -> dict[str, np.ndarray]:
@@ -394,8 +369,8 @@ def _run_one(spec: RunSpec) -> RunOutcome:
         "scenario": spec.scenario.name,
         "seed": int(spec.seed),
         "gait": prof.gait_name(env),
-        "metrics": _jsonable(metrics),  # JSON: a non-finite value becomes null
-        "config": _jsonable(
+        "metrics": jsonable(metrics),  # JSON: a non-finite value becomes null
+        "config": jsonable(
             {
                 "env": prof.config_env(env, kwargs),
                 "controller_params": dict(spec.controller_params),
@@ -409,7 +384,7 @@ def _run_one(spec: RunSpec) -> RunOutcome:
         "wall_time_s": time.perf_counter() - wall0,
     }
     if physical:  # e.g. the knee-exo GRF checks (not recomputable from the trace alone)
-        record["physical"] = _jsonable(physical)
+        record["physical"] = jsonable(physical)
     if spec.label:
         record["label"] = spec.label
     if spec.env != "knee-exo":
@@ -509,7 +484,7 @@ def prepare(specs: Sequence[RunSpec], jobs: int = 1, progress: Callable[[str], N
     distinct: dict[str, RunSpec] = {}
     for spec in specs:
         key = json.dumps(
-            [spec.env, spec.controller, _jsonable(dict(spec.controller_params)), spec.env_kwargs()],
+            [spec.env, spec.controller, jsonable(dict(spec.controller_params)), spec.env_kwargs()],
             sort_keys=True,
             default=str,
         )
@@ -538,7 +513,7 @@ def prepare(specs: Sequence[RunSpec], jobs: int = 1, progress: Callable[[str], N
         covering = []
         for spec in checks:
             keys = {
-                json.dumps([spec.env, spec.controller, _jsonable(dict(spec.controller_params))], default=str),
+                json.dumps([spec.env, spec.controller, jsonable(dict(spec.controller_params))], default=str),
                 json.dumps([spec.env, spec.env_kwargs()], sort_keys=True, default=str),
             }
             if not keys <= seen:

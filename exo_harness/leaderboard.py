@@ -43,7 +43,8 @@ import numpy as np
 from exo_env.outdir import atomic_output_dir
 from exo_harness import protocol as P
 from exo_harness import registry as R
-from exo_harness.harness import _jsonable, make_specs, print_progress, registered_controllers, run_many
+from exo_harness.harness import make_specs, print_progress, registered_controllers, run_many
+from exo_harness.jsonable import jsonable
 from exo_harness.trace import write_csv_atomic, write_text_atomic
 
 LEADERBOARD_FORMAT = "exo-leaderboard/1"
@@ -165,7 +166,7 @@ def controller_meta(name: str) -> dict[str, Any]:
     status = "complies" if not problems else ("not recorded" if provenance is None else "violates the protocol")
     return {
         "family": "" if entry is None else entry.family,
-        "provenance": _jsonable(dict(provenance)) if provenance else None,
+        "provenance": jsonable(dict(provenance)) if provenance else None,
         "protocol": status,
         "problems": problems,
     }
@@ -439,8 +440,8 @@ def write_outputs(staging: Path, doc: Mapping[str, Any], records: Sequence[Mappi
             paths.append(plot_pareto(doc, scenario, staging / "figures" / f"pareto_{scenario}.png"))
     rel = [str(p.relative_to(staging)) for p in paths]
     write_text_atomic(staging / "leaderboard.md", leaderboard_markdown(doc, rel))
-    write_text_atomic(staging / "leaderboard.json", json.dumps(_jsonable(doc), indent=1) + "\n")
-    write_text_atomic(staging / "runs.json", json.dumps(_jsonable(list(records)), indent=1) + "\n")
+    write_text_atomic(staging / "leaderboard.json", json.dumps(jsonable(doc), indent=1) + "\n")
+    write_text_atomic(staging / "runs.json", json.dumps(jsonable(list(records)), indent=1) + "\n")
     rows = []
     for scenario, part in doc["table"].items():
         for c, row in part["controllers"].items():

@@ -377,7 +377,7 @@ class MedSwingProfile(EnvProfile):
         return MedSwingEnv(**kwargs)
 
     def check_action(self, action: Any, env: MedSwingEnv, where: str) -> np.ndarray:
-        from exo_harness.harness import InvalidActionError
+        from exo_harness.run_errors import InvalidActionError
 
         what = "gimbal rate [rad/s]" if env.is_cmg else "MED torque [N·m]"
         try:

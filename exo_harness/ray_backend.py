@@ -103,7 +103,7 @@ def _result(ray: Any, ref: Any, tag: str) -> Any:
     """The value of a finished task; a run's own error is raised as it was raised in the task
     (as the local process pool does), a failure of Ray (a worker or node lost) as a
     :class:`~exo_harness.harness.RunError` naming the run."""
-    from exo_harness.harness import RunError
+    from exo_harness.run_errors import RunError
 
     try:
         return ray.get(ref)
