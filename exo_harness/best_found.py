@@ -560,6 +560,41 @@ def plot_best_found(doc: Mapping[str, Any], path: str | Path) -> Path:
     )
 
 
+BEST_FOUND_LABEL = (
+    "best-found sequences (search on the true simulator, noise none, the future known; reachable points, "
+    "not a controller)"
+)
+
+
+POINT_KEYS = TRACKING_METRICS
+
+
+def best_found_summary(doc: Mapping[str, Any], source: str) -> dict[str, Any]:
+    """What the comparison keeps of a best-found file: its settings and its fronts' points."""
+    pts = doc["points"]
+
+    def pick(idx: Sequence[int]) -> list[dict[str, Any]]:
+        return [
+            {
+                "switch_weight": pts[i]["switch_weight"],
+                "energy_weight": pts[i]["energy_weight"],
+                "max_switches": pts[i].get("max_switches"),
+                **{k: pts[i]["metrics"][k] for k in POINT_KEYS},
+            }
+            for i in idx
+        ]
+
+    return {
+        "source": source,
+        "label": BEST_FOUND_LABEL,
+        "gait": doc["gait"],
+        "search": doc.get("search", {}),
+        "all_points": pick(range(len(pts))),
+        "front_switches": pick(doc["front_switches"]),
+        "front_energy": pick(doc["front_energy"]),
+    }
+
+
 def load_best_found(path: str | Path) -> dict[str, Any]:
     """A ``best_found.json`` written by ``exo best-found`` (or an ``oracle.json`` of its former
     name; a directory: the file inside it). JSON only; errors name the file."""

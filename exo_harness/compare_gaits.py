@@ -33,9 +33,12 @@ from exo_env.gait import library as gait_library
 from exo_env.gait import list_shipped_gaits, load_gait
 from exo_env.outdir import atomic_output_dir
 from exo_harness import compare as C
+from exo_harness import envs as E
+from exo_harness import knee_exo_report as R
 from exo_harness.figures import pyplot, save_figure
 from exo_harness.harness import RunOutcome, get_scenario, make_specs, print_progress, run_many
 from exo_harness.metrics import METRIC_UNITS, _worst
+from exo_harness.tables import params_markdown, seed_list, summary_table_rows
 from exo_harness.trace import write_csv_atomic, write_text_atomic
 
 OVER_GAITS = "over gaits"
@@ -264,7 +267,7 @@ def run_compare_gaits(
         header, rows = [], []
         for name in [*names, OVER_GAITS]:
             aggs = pooled if name == OVER_GAITS else [a for a in per_gait if a["gait"] == name]
-            h, r = C.summary_table_rows(aggs, controllers)
+            h, r = summary_table_rows(aggs, controllers, E.profile("knee-exo"))
             header = ["gait", *h]
             rows += [[name, *row] for row in r]
         write_csv_atomic(staging / "summary.csv", header, rows)
@@ -285,9 +288,9 @@ def summary_markdown(
     w(f"# Controller comparison over {len(names)} gaits\n\n")
     w(
         f"Gaits {', '.join(f'`{n}`' for n in names)}; {settings['n_cycles']} gait cycle(s) per run, seeds "
-        f"{C._seed_list(settings['seeds'])}; controllers {', '.join(f'`{c}`' for c in controllers)}.\n"
+        f"{seed_list(settings['seeds'])}; controllers {', '.join(f'`{c}`' for c in controllers)}.\n"
     )
-    w(C.params_markdown(settings.get("controller_params")))
+    w(params_markdown(settings.get("controller_params")))
     if settings.get("command"):
         w(f"Command: `{settings['command']}` ({settings['wall_time_s']:.0f} s).\n")
     w(
@@ -301,9 +304,9 @@ def summary_markdown(
     )
     for name in names:
         w(f"\n## Gait `{name}`\n")
-        w(C.tables_markdown([a for a in per_gait if a["gait"] == name], controllers, heading="###"))
+        w(R.tables_markdown([a for a in per_gait if a["gait"] == name], controllers, heading="###"))
     w(f"\n## Over gaits ({len(names)} gaits: mean of the per-gait means)\n")
-    w(C.tables_markdown(pooled, controllers, heading="###"))
+    w(R.tables_markdown(pooled, controllers, heading="###"))
     return buf.getvalue()
 
 
@@ -318,7 +321,7 @@ def plot_over_gaits(
     """Per metric one panel; one bar group per gait and one for the mean over gaits; a bar per
     controller (mean over seeds, error bar = std over seeds; over gaits: std over the gaits)."""
     plt = pyplot()
-    labels = {k: f"{p} [{u}]" for k, p, u in C.ROWS}
+    labels = {k: f"{p} [{u}]" for k, p, u in R.ROWS}
     by = {(a["controller"], a["gait"]): a for a in [*per_gait, *pooled] if a["scenario"] == scenario}
     groups = [*names, OVER_GAITS]
     fig, axes = plt.subplots(2, 3, figsize=(4 + 2.2 * len(groups), 7))
@@ -337,7 +340,7 @@ def plot_over_gaits(
                 label=c,
             )
         if key == "max_abs_pos_err_deg":
-            ax.axhline(C.SPEC_MAX_POS_ERR_DEG, color="0.4", ls=":", lw=1)
+            ax.axhline(R.SPEC_MAX_POS_ERR_DEG, color="0.4", ls=":", lw=1)
         ax.set_title(labels[key], fontsize=9)
         ax.set_xticks(x, groups, fontsize=8, rotation=15)
     axes.ravel()[0].legend(fontsize=8)

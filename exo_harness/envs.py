@@ -114,6 +114,22 @@ class EnvProfile:
         """A reference value from the source thesis for the bar chart (None: none)."""
         return None
 
+    # the source's reference tables (the knee exoskeleton's thesis tables, exo_harness.tables.TableSpec)
+    # and, in summary.csv, its columns beside the controllers' and their cells per scenario and metric
+    thesis_tables: tuple[Any, ...] = ()
+    thesis_csv_columns: tuple[str, ...] = ()
+
+    def thesis_cells(self, scenario: str, key: str) -> list[Any]:
+        return [""] * len(self.thesis_csv_columns)
+
+    def summary_markdown(
+        self, aggregates: Sequence[Mapping[str, Any]], controllers: Sequence[str], settings: Mapping[str, Any]
+    ) -> str:
+        """``summary.md``: by default one table per scenario of the profile's ``table_rows``."""
+        from exo_harness.tables import env_summary_markdown
+
+        return env_summary_markdown(aggregates, controllers, settings, self)
+
 
 #: The environments' profiles by harness key, as ``"module:Class"`` (imported when first used,
 #: like the controllers' and the trainers' entries; a profile's module may import the run loop).

@@ -1,5 +1,6 @@
 """The knee exoskeleton (``KneeExo-v0``) in the harness: the thesis's scenarios, valve-command
-actions, the tracking / energy / switching metrics, the thesis-layout tables and figures."""
+actions, the tracking / energy / switching metrics, the thesis-layout tables and figures (drawn
+and written by :mod:`exo_harness.knee_exo_report`)."""
 
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ import numpy as np
 from exo_env.env import DEFAULT_GAIT, KneeExoEnv
 from exo_env.sensors import parse_noise
 from exo_harness import harness as H
+from exo_harness import knee_exo_report as R
 from exo_harness.envs import EnvProfile, TableRow
 from exo_harness.metrics import GRF_METRIC_UNITS, METRIC_UNITS, TRACKING_METRICS, grf_metrics, run_metrics
 
@@ -30,11 +32,9 @@ class KneeExoProfile(EnvProfile):
     compiled_kernel = "env_kernel.env_step"
     bar_metrics = (*TRACKING_METRICS, "decision_time_us_median")
 
-    @property
-    def table_rows(self) -> tuple[TableRow, ...]:  # type: ignore[override]
-        from exo_harness.compare import ROWS
-
-        return tuple(TableRow(*r) for r in ROWS)
+    table_rows = tuple(TableRow(*r) for r in R.ROWS)
+    thesis_tables = R.TABLES
+    thesis_csv_columns = ("thesis_pd_fsa2", "thesis_mpc")
 
     def env_kwargs(self, spec: Any, preview_steps: int = 0) -> dict[str, Any]:
         kwargs: dict[str, Any] = {"gait": str(spec.gait), **spec.scenario.env_kwargs(), **dict(spec.env_overrides)}
@@ -70,17 +70,17 @@ class KneeExoProfile(EnvProfile):
         return f"e_pos {m['e_pos_rms_deg']:.2f} deg, E_in {m['energy_in_j']:.1f} J, {m['n_force_switches']} switches"
 
     def run_plots(self):
-        from exo_harness.compare import RUN_PLOTS
-
-        return RUN_PLOTS
+        return R.RUN_PLOTS
 
     def plot_compare_traces(self, traces, path: Path, title: str) -> Path:
-        from exo_harness.compare import plot_compare_traces
-
-        return plot_compare_traces(traces, path, title)
+        return R.plot_compare_traces(traces, path, title)
 
     def thesis_values(self, scenario: str, controller: str, key: str) -> Any:
-        from exo_harness.compare import THESIS_RESULTS, _metric, thesis_family
+        fam = R.thesis_family(controller)
+        return R.metric_value(R.THESIS_RESULTS.get(scenario, {}).get(fam), key) if fam else None
 
-        fam = thesis_family(controller)
-        return _metric(THESIS_RESULTS.get(scenario, {}).get(fam), key) if fam else None
+    def thesis_cells(self, scenario: str, key: str) -> list[Any]:
+        return R.thesis_cells(scenario, key)
+
+    def summary_markdown(self, aggregates, controllers, settings) -> str:
+        return R.summary_markdown(aggregates, controllers, settings)

@@ -14,6 +14,7 @@ import pytest
 
 from exo_harness.best_found import (
     beam_search,
+    best_found_summary,
     load_best_found,
     pareto,
     replay,
@@ -21,7 +22,7 @@ from exo_harness.best_found import (
     search_env,
     write_best_found,
 )
-from exo_harness.compare import best_found_markdown, best_found_summary
+from exo_harness.knee_exo_report import best_found_markdown
 
 W_SW, W_E = 0.5, 0.05  # deg² per switch, deg² per J: every term of the cost matters
 

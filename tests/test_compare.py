@@ -12,6 +12,8 @@ from compare_outputs import read_aggregate, read_summary, read_summary_csv
 
 from exo_harness import cli, cli_eval
 from exo_harness import compare as C
+from exo_harness import envs as E
+from exo_harness import knee_exo_report as R
 from exo_harness import sweep as SW
 from exo_harness.harness import SCENARIOS
 from exo_harness.metrics import METRIC_UNITS, run_metrics
@@ -59,7 +61,7 @@ def test_compare_writes_the_documented_files(compared):
     traces = sorted(p.name for p in (out / "traces").iterdir())
     assert traces == [f"nearest-level__{s}__{k}.csv" for s in ("no-grf", "nominal") for k in (0, 1)]
     figs = {p.name for p in (out / "figures").iterdir()}
-    for kind in C.FIGURE_KINDS:
+    for kind in R.FIGURE_KINDS:
         assert f"nearest-level__nominal__0__{kind}.png" in figs
         assert f"nearest-level__no-grf__0__{kind}.png" not in figs  # figures limited to nominal
     assert {"compare__nominal.png", "compare__metrics.png"} <= figs
@@ -127,7 +129,7 @@ def test_tables_follow_the_thesis_layout_with_its_numbers(compared):
     assert f"{mean:.2f} ± {std:.2f} ({worst:.2f})" in row
     rows = read_summary_csv(out)
     t51 = [r for r in rows if r["table"] == "Table 5.1"]
-    assert [r["metric"] for r in t51] == [k for k, _, _ in C.ROWS]
+    assert [r["metric"] for r in t51] == [k for k, _, _ in R.ROWS]
     e = next(r for r in t51 if r["metric"] == "e_pos_rms_deg")
     assert float(e["nearest-level__mean"]) == pytest.approx(mean, rel=1e-8)
     assert float(e["thesis_pd_fsa2"]) == 1.32 and float(e["thesis_mpc"]) == 0.63
@@ -136,7 +138,7 @@ def test_tables_follow_the_thesis_layout_with_its_numbers(compared):
 
 
 def test_thesis_numbers_are_the_published_ones():
-    T = C.THESIS_RESULTS
+    T = R.THESIS_RESULTS
     assert [
         T["nominal"]["PD"][k]
         for k in ("e_pos_rms_deg", "e_vel_rms_rad_s", "e_mgrf_rms_nm", "energy_in_j", "n_force_switches")
@@ -149,7 +151,7 @@ def test_thesis_numbers_are_the_published_ones():
         T["no-torque-sensor"]["PD"]["energy_in_j"] == 45.34 and T["no-torque-sensor"]["MPC"]["n_force_switches"] == 39
     )
     assert T["large-noise"]["PD"]["n_force_switches"] == 81 and T["large-noise"]["MPC"]["e_mgrf_rms_nm"] == 29.94
-    assert C.thesis_family("pd-fsa2") == "PD" and C.thesis_family("mpc-de") == "MPC" and C.thesis_family("ppo") is None
+    assert R.thesis_family("pd-fsa2") == "PD" and R.thesis_family("mpc-de") == "MPC" and R.thesis_family("ppo") is None
 
 
 def _small(out, **kw):
@@ -178,14 +180,15 @@ def test_an_interrupted_run_leaves_no_summary(tmp_path, monkeypatch):
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(C, "summary_markdown", interrupted)  # after the traces, before the summaries
+    knee = E.profile("knee-exo")
+    monkeypatch.setattr(knee, "summary_markdown", interrupted)  # after the traces, before the summaries
     with pytest.raises(KeyboardInterrupt):
         _small(out)
     assert list(tmp_path.iterdir()) == []
     # and an existing result stays as it was
     monkeypatch.undo()
     _small(out)
-    monkeypatch.setattr(C, "summary_markdown", interrupted)
+    monkeypatch.setattr(knee, "summary_markdown", interrupted)
     with pytest.raises(KeyboardInterrupt):
         _small(out, overwrite=True)
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r"]

@@ -114,7 +114,9 @@ def test_file_outputs_are_checked_before_the_work(tmp_path, capsys):
     blocker.write_text("")
     capsys.readouterr()
     t0 = time.perf_counter()
-    assert main(["bench", "env", "--steps", "100000000", "--json", str(blocker / "b.json")]) == 2
+    from tools.bench.__main__ import main as bench_main
+
+    assert bench_main(["env", "--steps", "100000000", "--json", str(blocker / "b.json")]) == 2
     assert main(["fit-grf", "--out", str(blocker / "c.yaml")]) == 2
     assert time.perf_counter() - t0 < 5.0  # neither the benchmark nor the fit ran
     err = capsys.readouterr().err.strip().splitlines()

@@ -117,7 +117,11 @@ def main(argv: list[str] | None = None) -> int:
         from tools.bench.train import main as bench_train_main
 
         return bench_train_main(argv[1:])
-    return run(parser().parse_args(argv))
+    try:
+        return run(parser().parse_args(argv))
+    except (OSError, ValueError) as exc:  # an unwritable --json, a bad option value: one line naming it
+        print(f"python -m tools.bench: {exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":
