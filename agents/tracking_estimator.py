@@ -2,9 +2,10 @@
 
 Under large measurement noise the expert (``mpc-long``) decides on its Kalman estimate of the
 shank's tracking error, which uses the nominal model and the applied forces; a policy that sees
-only the raw measurements and their recent differences cannot recover it (a linear map of
-``dagger``'s features estimates the angle error with 0.67° RMS where the Kalman filter reaches
-0.43°, the measurement itself 1.8°; docs in ``agents/policies/dagger/variants.md``). This
+only the raw measurements and their recent differences recovers only part of it (on the
+validation walkers under large noise a linear map of ``dagger``'s features estimates the angle
+error with 0.44° RMS, the Kalman filter with 0.30°, the measurement itself is 1.8° off:
+``python -m tools.studies.tracking_estimation``, ``agents/policies/dagger/variants.md``). This
 estimator learns that filter from simulation: a GRU (one layer, hidden size H) reads, per control
 period, the observation, the builder's measured signals (the actuator torque of the applied
 level among them) and the description's noise levels, and a linear head gives
