@@ -1,11 +1,12 @@
-"""Registers ``exo_env/KneeExo-v0`` with Gymnasium as soon as Gymnasium is imported.
+"""Registers the environments with Gymnasium when Gymnasium is imported after ``exo_env``.
 
-Gymnasium 1.x no longer loads the ``gymnasium.envs`` entry points, so ``gymnasium.make
-("exo_env/KneeExo-v0")`` in a fresh interpreter would not find the environment. The installed
-``exo_env_autoregister.pth`` imports this tiny module at start-up; it only adds an import hook
-(no Gymnasium, NumPy or numba import) that calls :func:`exo_env.register_envs` right after the
-``gymnasium`` package has finished importing. The registration itself is lazy: it names the
-environment class by string, so ``exo_env`` is loaded only by ``gymnasium.make``.
+``import exo_env`` registers ``exo_env/KneeExo-v0`` and ``exo_env/MedSwing-v0`` (Gymnasium's
+convention; ``gymnasium.make("exo_env:exo_env/KneeExo-v0")`` imports it first by itself). So
+that ``import exo_env`` need not import Gymnasium (a fair part of a second, which tools that
+never make an environment need not pay), it imports this tiny module when Gymnasium is not loaded
+yet: an import hook (no Gymnasium, NumPy or numba import) that calls
+:func:`exo_env.register_envs` right after the ``gymnasium`` package has finished importing.
+Nothing of the project runs at interpreter start-up.
 """
 
 from __future__ import annotations

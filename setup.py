@@ -1,7 +1,7 @@
-"""Build hooks: install ``exo_env_autoregister.pth`` beside the packages (see
-exo_env_autoregister.py), copy the shipped ``configs/`` and ``data/`` into the package
+"""Build hooks: copy the shipped ``configs/`` and ``data/`` into the package
 (``exo_env/_shipped``) and the trained policies into ``agents/policies``, so that a regular,
-non-editable install finds them."""
+non-editable install finds them. (Nothing runs at interpreter start-up: the environments are
+registered by ``import exo_env``, Gymnasium's convention.)"""
 
 import shutil
 from pathlib import Path
@@ -10,14 +10,12 @@ from setuptools import setup
 from setuptools.command.build_py import build_py
 
 HERE = Path(__file__).parent
-PTH = "exo_env_autoregister.pth"
 
 
 class BuildPyWithShippedFiles(build_py):
     def run(self) -> None:
         super().run()
         build = Path(self.build_lib)
-        self.copy_file(str(HERE / PTH), str(build / PTH))
         for name in ("configs", "data"):
             target = build / "exo_env" / "_shipped" / name
             if target.exists():

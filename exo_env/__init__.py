@@ -51,15 +51,16 @@ def _register_when_gymnasium_loads() -> None:
 
     Importing Gymnasium costs a fair part of a second, which tools that never make an
     environment (``exo gait list``, ``exo gait check``, reading configurations) need not pay.
-    ``exo_env_autoregister`` (also imported at start-up by the installed ``.pth`` file) adds the
-    import hook that calls :func:`register_envs` once ``gymnasium`` has finished importing; so
-    ``import exo_env`` followed, in any order, by ``import gymnasium`` still finds the envs.
+    ``exo_env_autoregister`` adds the import hook that calls :func:`register_envs` once
+    ``gymnasium`` has finished importing; so ``import exo_env`` followed, in any order, by
+    ``import gymnasium`` finds the envs (as do ``gymnasium.register_envs(exo_env)`` and
+    ``gymnasium.make("exo_env:exo_env/KneeExo-v0")``, which imports it).
     """
     if "gymnasium" in sys.modules:
         register_envs()
         return
     try:
-        import exo_env_autoregister  # noqa: F401  (installs the hook once; a no-op when the .pth did)
+        import exo_env_autoregister  # noqa: F401  (installs the hook once)
     except ImportError:  # the hook module is not importable here: register the eager way
         register_envs()
 

@@ -9,12 +9,10 @@ Eq. 4.17 with chamber volumes written out from the cylinder geometry, the reward
 from __future__ import annotations
 
 import copy
-import importlib.metadata
 import itertools
 import math
 import os
 import pickle
-import site
 import subprocess
 import sys
 import warnings
@@ -111,60 +109,42 @@ def _fresh_python(code: str, extra_env: dict[str, str] | None = None, cwd: Path 
     )
 
 
-def _installed() -> bool:
-    """exo-env is pip-installed with its start-up hook (an ``*.egg-info`` left in the source
-    tree by a build makes the distribution visible without installing the hook)."""
-    try:
-        importlib.metadata.distribution("exo-env")
-    except importlib.metadata.PackageNotFoundError:
-        return False
-    site_dirs = [*site.getsitepackages(), site.getusersitepackages()]
-    return any((Path(d) / "exo_env_autoregister.pth").is_file() for d in site_dirs)
-
-
-@pytest.mark.skipif(
-    not _installed(),
-    reason="exo-env is not pip-installed in this interpreter (no distribution metadata or no "
-    "exo_env_autoregister.pth in site-packages), so the start-up registration hook is absent; "
-    "`pip install .` to run this test",
-)
-def test_make_without_importing_exo_env_in_fresh_interpreter(tmp_path):
-    """The installed package's start-up hook registers the environment: ``gymnasium.make`` builds
-    it in a fresh interpreter that never imports exo_env."""
-    # the environment is built, not stepped: this runs the installed copy, whose kernels numba
-    # caches apart from this tree's (a cache entry belongs to a source file's path), and a reset
-    # would compile them again on a fresh machine (tens of seconds) for a test of registration
+def test_make_in_gymnasiums_module_form_needs_no_prior_import(tmp_path):
+    """``gymnasium.make("exo_env:exo_env/KneeExo-v0")`` imports the package, which registers the
+    environments (Gymnasium's convention): a fresh interpreter that never imported exo_env."""
     code = (
         "import sys, gymnasium\n"
-        f"env = gymnasium.make({ENV_ID!r})\n"
-        "print(env.spec.max_episode_steps, env.observation_space.shape[0])\n"
-    )
-    # outside the source tree and without PYTHONPATH: only the installed hook can register it
-    result = _fresh_python(code, cwd=tmp_path)
-    assert result.returncode == 0, result.stderr
-    steps, n_obs = result.stdout.split()
-    assert steps == "None"  # no step limit: the env's own n_cycles ends an episode
-    assert int(n_obs) == len(KneeExoEnv().observation_names)
-
-
-def test_startup_hook_registers_on_gymnasium_import(tmp_path):
-    """The shipped .pth, processed from a site directory as an installation would, makes
-    ``gymnasium.make`` find the env without importing exo_env (runs without installing)."""
-    site_dir = tmp_path / "site"
-    site_dir.mkdir()
-    (site_dir / "exo_env_autoregister.pth").write_text((REPO / "exo_env_autoregister.pth").read_text())
-    code = (
-        "import site, sys\n"
-        f"site.addsitedir({str(site_dir)!r})\n"
-        "light = not any(m in sys.modules for m in ('gymnasium', 'numpy', 'numba', 'exo_env'))\n"
-        "import gymnasium\n"
-        f"env = gymnasium.make({ENV_ID!r})\n"
+        "before = 'exo_env' in sys.modules\n"
+        f"env = gymnasium.make('exo_env:' + {ENV_ID!r})\n"
         "env.reset(seed=0)\n"
-        "print(light, env.spec.max_episode_steps)\n"
+        "print(before, env.spec.max_episode_steps)\n"
     )
     result = _fresh_python(code, extra_env={"PYTHONPATH": str(REPO)}, cwd=tmp_path)
     assert result.returncode == 0, result.stderr
-    assert result.stdout.split() == ["True", "None"]
+    assert result.stdout.split() == ["False", "None"]  # no step limit: the env's own n_cycles ends an episode
+
+
+def test_register_envs_with_the_module_as_gymnasium_documents(tmp_path):
+    code = (
+        "import gymnasium as gym\n"
+        "import exo_env\n"
+        "gym.register_envs(exo_env)\n"
+        f"print(gym.make({ENV_ID!r}).observation_space.shape[0], 'exo_env/MedSwing-v0' in gym.registry)\n"
+    )
+    result = _fresh_python(code, extra_env={"PYTHONPATH": str(REPO)}, cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.split() == [str(len(KneeExoEnv().observation_names)), "True"]
+
+
+def test_nothing_of_the_project_runs_at_interpreter_start_up(tmp_path):
+    """No start-up hook: an interpreter of the project's environment that never imports it
+    loads none of its modules (``python -c pass`` costs what it costs without the project)."""
+    assert not list(REPO.glob("*.pth"))  # nothing for the build to install into site-packages
+    project = ("exo_env", "exo_env_autoregister", "exo_harness", "baselines", "agents")
+    code = f"import sys\nprint(sorted(m for m in sys.modules if m.split('.')[0] in {project!r}))\n"
+    result = _fresh_python(code, cwd=tmp_path)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.split() == ["[]"]
 
 
 def test_make_after_import_in_fresh_interpreter(tmp_path):

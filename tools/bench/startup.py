@@ -1,15 +1,15 @@
-"""What the installed start-up hook costs an interpreter that never uses the project.
+"""What the project costs an interpreter of its environment that never uses it: nothing, if no
+module of the project is imported at start-up.
 
     python -m tools.bench.startup [--runs 30] [--python PATH]
 
-An installed copy puts ``exo_env_autoregister.pth`` into site-packages: every interpreter of
-that environment imports the tiny ``exo_env_autoregister`` at start-up (it adds an import hook
-that registers the environments once Gymnasium is imported; nothing else is imported). This
-benchmark runs ``PYTHON -X importtime -c pass`` ``--runs`` times and reports, per run, the
-interpreter's whole start-up (wall clock of the process) and the hook module's own import time
-(``-X importtime``'s cumulative figure for ``exo_env_autoregister``), and their medians' ratio.
-``--python`` (default: this interpreter) must be one of an environment the project is installed
-in; without the hook the report says so.
+Runs ``PYTHON -X importtime -c pass`` ``--runs`` times and reports the interpreter's start-up
+(wall clock of the process, median) and every module of the project (``exo_env``,
+``exo_env_autoregister``, ``exo_harness``, ``baselines``, ``agents``) that ``-X importtime``
+shows imported, with its cumulative import time. ``--python`` (default: this interpreter)
+should be one of an environment the project is installed in. (An installed copy once imported
+``exo_env_autoregister`` at every start through a ``.pth`` file: 2.8 ms of 19 ms; since the
+environments are registered by ``import exo_env``, the report lists no module.)
 """
 
 from __future__ import annotations
@@ -20,20 +20,20 @@ import subprocess
 import sys
 import time
 
-HOOK = "exo_env_autoregister"
+PROJECT = ("exo_env", "exo_env_autoregister", "exo_harness", "baselines", "agents")
 
 
-def one_run(python: str) -> tuple[float, float | None]:
-    """(start-up wall time [µs], the hook's cumulative import time [µs] or None without it)."""
+def one_run(python: str) -> tuple[float, dict[str, float]]:
+    """(start-up wall time [µs], {module of the project: cumulative import time [µs]})."""
     t0 = time.perf_counter()
     done = subprocess.run([python, "-X", "importtime", "-c", "pass"], capture_output=True, text=True, check=True)
     wall_us = (time.perf_counter() - t0) * 1e6
-    hook_us = None
+    found: dict[str, float] = {}
     for line in done.stderr.splitlines():  # "import time: self [us] | cumulative | imported package"
         parts = [p.strip() for p in line.removeprefix("import time:").split("|")]
-        if len(parts) == 3 and parts[2] == HOOK:
-            hook_us = float(parts[1])
-    return wall_us, hook_us
+        if len(parts) == 3 and parts[2].split(".")[0] in PROJECT:
+            found[parts[2]] = float(parts[1])
+    return wall_us, found
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -43,22 +43,24 @@ def main(argv: list[str] | None = None) -> int:
     args = p.parse_args(argv)
     if args.runs < 3:
         raise SystemExit("--runs must be >= 3")
-    walls, hooks = [], []
+    walls: list[float] = []
+    modules: dict[str, list[float]] = {}
     for k in range(args.runs):
-        wall, hook = one_run(args.python)
+        wall, found = one_run(args.python)
         walls.append(wall)
-        if hook is not None:
-            hooks.append(hook)
+        for name, us in found.items():
+            modules.setdefault(name, []).append(us)
         print(f"\r{k + 1}/{args.runs} interpreter starts", end="", file=sys.stderr, flush=True)
     print(file=sys.stderr)
     wall = statistics.median(walls)
     print(f"{args.python}: start-up of `python -c pass`, median of {args.runs}: {wall / 1e3:.1f} ms")
-    if not hooks:
-        print(f"no {HOOK} imported at start-up: the project's hook is not installed in this environment")
+    if not modules:
+        print("no module of the project is imported at start-up: it costs this interpreter nothing")
         return 0
-    hook = statistics.median(hooks)
-    print(f"the start-up hook ({HOOK}), median cumulative import time: {hook:.0f} µs = {100 * hook / wall:.2f} %")
-    return 0
+    for name, times in sorted(modules.items()):
+        us = statistics.median(times)
+        print(f"  {name} imported at start-up: median cumulative {us:.0f} µs = {100 * us / wall:.2f} %")
+    return 1
 
 
 if __name__ == "__main__":
