@@ -458,7 +458,7 @@ def add_compare(c: argparse.ArgumentParser) -> None:
     from exo_harness.harness import SCENARIOS, THESIS_SCENARIOS
     from exo_harness.med_swing import MED_SCENARIOS
     from exo_harness.ray_backend import add_backend_arguments
-    from exo_harness.registry import ENV_IDS
+    from exo_harness.registry import env_keys
 
     c.description = (
         "Run every controller on the thesis's scenarios and write DIR/summary.json, summary.md, "
@@ -468,7 +468,7 @@ def add_compare(c: argparse.ArgumentParser) -> None:
     c.add_argument(
         "--env",
         default="knee-exo",
-        choices=list(ENV_IDS),
+        choices=list(env_keys()),
         help="the environment: knee-exo (KneeExo-v0, default) or med-swing (MedSwing-v0)",
     )
     c.add_argument(

@@ -3,7 +3,12 @@ is, its metric set, its tables and its figures (:class:`EnvProfile`).
 
 The run loop (:mod:`exo_harness.harness`), ``exo compare`` and the figures are shared; an
 environment plugs in by a profile registered in :data:`PROFILES` under its harness key
-(``knee-exo``, ``med-swing``; :data:`exo_harness.registry.ENV_IDS`), named by its import path.
+(``knee-exo``, ``med-swing``; :data:`exo_harness.registry.ENV_IDS`), named by its import path;
+another package's environment by an entry point of the group ``exo_harness.environments``
+(name: its key, value: its profile class), with no change to the harness::
+
+    [project.entry-points."exo_harness.environments"]
+    toy = "toyenv:ToyProfile"
 """
 
 from __future__ import annotations
@@ -15,7 +20,7 @@ from typing import Any
 
 import numpy as np
 
-from exo_harness.registry import load_object
+from exo_harness.registry import ENV_ENTRY_POINT_GROUP, load_object
 
 RunPlot = Callable[[Mapping[str, np.ndarray], Path, str], Path]
 
@@ -108,7 +113,24 @@ class EnvProfile:
         return {}
 
     def plot_compare_traces(self, traces: Mapping[str, Mapping[str, np.ndarray]], path: Path, title: str) -> Path:
-        raise NotImplementedError
+        """Every controller's trace over time, one panel per column the traces share (up to
+        six, in the first trace's order; the decision times left out): a profile draws its own
+        comparison by overriding this."""
+        from exo_harness.figures import finish_figure, pyplot
+
+        first = next(iter(traces.values()))
+        columns = [
+            c for c in first if c != "t" and not c.startswith("decision_") and all(c in tr for tr in traces.values())
+        ][:6]
+        plt = pyplot()
+        n = max(1, len(columns))
+        fig, ax = plt.subplots(n, 1, figsize=(9, 2.2 * n), sharex=True, squeeze=False)
+        for a, column in zip(ax[:, 0], columns):
+            for name, tr in traces.items():
+                a.plot(tr["t"], tr[column], lw=1, label=name)
+            a.set_ylabel(column)
+        ax[0, 0].legend(fontsize=8)
+        return finish_figure(fig, path, title, [ax[-1, 0]])
 
     def thesis_values(self, scenario: str, controller: str, key: str) -> Any:
         """A reference value from the source thesis for the bar chart (None: none)."""
@@ -145,11 +167,19 @@ def profile(env: str | EnvProfile = "knee-exo") -> EnvProfile:
     if isinstance(env, EnvProfile):
         return env
     if env not in _made:
-        if env not in PROFILES:
-            raise ValueError(f"unknown environment {env!r}; valid: {', '.join(PROFILES)}")
-        make = PROFILES[env]
+        known = {**{ep.name: ep.value for ep in _plugin_entry_points()}, **PROFILES}
+        if env not in known:
+            raise ValueError(f"unknown environment {env!r}; valid: {', '.join(known)}")
+        make = known[env]
         _made[env] = (load_object(make) if isinstance(make, str) else make)()
     return _made[env]
+
+
+def _plugin_entry_points() -> list[Any]:
+    """Other packages' environment profiles (entry-point group ``exo_harness.environments``)."""
+    import importlib.metadata
+
+    return list(importlib.metadata.entry_points(group=ENV_ENTRY_POINT_GROUP))
 
 
 def env_of_scenario(scenario: Any) -> str:

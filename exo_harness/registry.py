@@ -25,6 +25,7 @@ without installed metadata finds them too). A provider whose package is absent i
 from __future__ import annotations
 
 import dataclasses
+import functools
 import importlib
 import importlib.metadata
 import importlib.util
@@ -34,8 +35,20 @@ from typing import Any
 
 ENTRY_POINT_GROUP = "exo_harness.controllers"
 
-#: The harness's environment keys (``exo compare --env``) and their Gymnasium ids.
+#: The project's environment keys (``exo compare --env``) and their Gymnasium ids.
 ENV_IDS: dict[str, str] = {"knee-exo": "exo_env/KneeExo-v0", "med-swing": "exo_env/MedSwing-v0"}
+#: Entry points of other packages' environments: name = the harness key, value = its profile
+#: class (``"module:Class"``, a subclass of :class:`exo_harness.envs.EnvProfile`).
+ENV_ENTRY_POINT_GROUP = "exo_harness.environments"
+
+
+@functools.lru_cache(maxsize=1)
+def env_keys() -> tuple[str, ...]:
+    """Every environment key: the project's, then those other packages register (their entry
+    points' names, read once per process; nothing is imported)."""
+    plugins = sorted(ep.name for ep in importlib.metadata.entry_points(group=ENV_ENTRY_POINT_GROUP))
+    return tuple(ENV_IDS) + tuple(k for k in plugins if k not in ENV_IDS)
+
 
 #: ``NAME@LABEL``: controller NAME under another label (a variant with its own parameters).
 VARIANT_SEP = "@"
@@ -81,9 +94,9 @@ class ControllerEntry:
                 f"controller id must be a non-empty string without ':' or {VARIANT_SEP!r}, got {self.name!r}"
             )
         envs = (self.envs,) if isinstance(self.envs, str) else tuple(self.envs)
-        unknown = [e for e in envs if e not in ENV_IDS]
+        unknown = [e for e in envs if e not in env_keys()]
         if not envs or unknown:
-            raise ValueError(f"controller {self.name!r}: envs must be among {list(ENV_IDS)}, got {self.envs!r}")
+            raise ValueError(f"controller {self.name!r}: envs must be among {list(env_keys())}, got {self.envs!r}")
         object.__setattr__(self, "envs", envs)
         if self.family not in FAMILIES:
             raise ValueError(f"controller {self.name!r}: family must be one of {FAMILIES}, got {self.family!r}")
@@ -220,8 +233,8 @@ def reload() -> None:
 
 
 def check_env(env: str) -> str:
-    if env not in ENV_IDS:
-        raise ValueError(f"unknown environment {env!r}; valid: {', '.join(ENV_IDS)}")
+    if env not in env_keys():
+        raise ValueError(f"unknown environment {env!r}; valid: {', '.join(env_keys())}")
     return env
 
 

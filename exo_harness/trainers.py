@@ -31,7 +31,7 @@ from collections.abc import Callable, Mapping
 from pathlib import Path
 from typing import Any
 
-from exo_harness.registry import ENV_IDS, load_object, providers
+from exo_harness.registry import env_keys, load_object, providers
 
 ENTRY_POINT_GROUP = "exo_harness.trainers"
 BUILTIN_PROVIDERS: tuple[str, ...] = ("agents.registry:trainer_entries",)
@@ -58,8 +58,8 @@ class TrainerEntry:
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name or any(c.isspace() for c in self.name):
             raise ValueError(f"a trainer name must be a non-empty string without spaces, got {self.name!r}")
-        if self.env not in ENV_IDS:
-            raise ValueError(f"trainer {self.name!r}: env must be one of {list(ENV_IDS)}, got {self.env!r}")
+        if self.env not in env_keys():
+            raise ValueError(f"trainer {self.name!r}: env must be one of {list(env_keys())}, got {self.env!r}")
         if not (callable(self.entry_point) or (isinstance(self.entry_point, str) and ":" in self.entry_point)):
             raise ValueError(f"trainer {self.name!r}: entry_point must be 'module:attribute' or callable")
         object.__setattr__(self, "params", dict(self.params))
