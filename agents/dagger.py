@@ -172,7 +172,6 @@ class FeatureBuilder:
         self.signal_names = (*SIGNALS, ACTUATOR_SIGNAL) if self.actuator_signal else SIGNALS
         n_sig = len(self.signal_names)
         self._hist = np.zeros((max(self.lags), n_sig))  # the last max(lags) periods' signals, a ring
-        self._pos = 0  # the ring's next row to write (the oldest)
         # the ring's rows j = lags periods back, for each position of the next row to write
         self._ring_rows = [(p - np.array(self.lags)) % len(self._hist) for p in range(len(self._hist))]
         self._i_valves_list = [int(i) for i in self._i_valves]
@@ -205,18 +204,22 @@ class FeatureBuilder:
             self._est_u = np.zeros(self.estimator_inputs)
             self._est_out = np.zeros(len(EST_OUTPUTS))
             self._est_arrays = estimator.compiled_arrays()
-        self._started = False
-        self._level_before = -1
-        self.previous_level = -1  # the level of the last observation's valve command
+        self._alpha_vec = np.ascontiguousarray(self._alpha[:, 0])
+        # the memory's scalars, where the compiled steps read and update them: the ring's next
+        # row to write (the oldest), started (0/1), the level before the last, the last level
+        self._state = np.array([0, 0, -1, -1], dtype=np.int64)
+
+    @property
+    def previous_level(self) -> int:
+        """The level of the last observation's valve command (-1 before the episode's first)."""
+        return int(self._state[STATE_PREVIOUS])
 
     def reset(self, noise: Any = None) -> None:
         """Start an episode: clear the memory; ``noise`` is the description's ``NoiseSpec`` (or
         None: zeros), its standard deviations the noise features."""
-        self._noise = np.array([float(getattr(noise, f, 0.0)) if noise is not None else 0.0 for f in NOISE_FIELDS])
-        self._started = False
-        self._pos = 0
-        self.previous_level = -1
-        self._level_before = -1
+        # in place: compiled_arrays() hands out this array itself
+        self._noise[:] = [float(getattr(noise, f, 0.0)) if noise is not None else 0.0 for f in NOISE_FIELDS]
+        self._state[:] = (0, 0, -1, -1)
         if self.estimator is not None:
             self.estimator.reset()
 
@@ -250,25 +253,7 @@ class FeatureBuilder:
         """The feature vector (float64, ``self.names``) of the episode's next observation."""
         o = np.asarray(obs, dtype=np.float64)
         f = np.empty(self.n_features)
-        level = _fill_features(
-            o,
-            f,
-            self._i_signals,
-            self._i_valves,
-            self._powers,
-            self._level_of_code,
-            self._hist,
-            self._pos,
-            self._ring_rows_array[self._pos],
-            self._lp,
-            self._alpha[:, 0],
-            self._started,
-            self._level_before,
-            self._offsets,
-            self._noise,
-            self.level_forces_n,
-            self._i_ratio,
-        )
+        level = _features_step(o, f, *self.compiled_arrays())
         if level < 0:
             self.level_of(o)  # raises, naming the valve command
         est = self.estimator
@@ -280,11 +265,123 @@ class FeatureBuilder:
             o_est = self._o_est
             f[o_est : o_est + len(EST_OUTPUTS)] = self._est_out
             f[o_est + len(EST_OUTPUTS) :] = est.h
-        self._started = True
-        self._pos = (self._pos + 1) % len(self._hist)  # the memory moved on by one period
-        self._level_before = level
-        self.previous_level = level
         return f
+
+    def compiled_arrays(self) -> tuple[Any, ...]:
+        """What the compiled steps (:func:`_features_step`, :func:`_decide_step`) read after the
+        observation and the feature vector, the memory's arrays among them (updated in place)."""
+        return (
+            self._i_signals,
+            self._i_valves,
+            self._powers,
+            self._level_of_code,
+            self._hist,
+            self._ring_rows_array,
+            self._lp,
+            self._alpha_vec,
+            self._state,
+            self._offsets,
+            self._noise,
+            self.level_forces_n,
+            self._i_ratio,
+        )
+
+
+STATE_POS, STATE_STARTED, STATE_BEFORE, STATE_PREVIOUS = range(4)  # FeatureBuilder._state
+
+
+@numba.njit(cache=True, error_model="numpy", boundscheck=False)
+def _features_step(
+    o, f, i_sig, i_valves, powers, level_of_code, hist, ring_rows, lp, alpha, state, off, noise, level_forces, i_ratio
+):  # pragma: no cover - compiled
+    """One period of the memory: :func:`_fill_features` at the ring position and with the
+    scalars of ``state``, which then moves on by one period; returns the level of ``o``'s valve
+    command (-1: none, the memory unchanged)."""
+    pos = state[STATE_POS]
+    level = _fill_features(
+        o,
+        f,
+        i_sig,
+        i_valves,
+        powers,
+        level_of_code,
+        hist,
+        pos,
+        ring_rows[pos],
+        lp,
+        alpha,
+        state[STATE_STARTED] == 1,
+        state[STATE_BEFORE],
+        off,
+        noise,
+        level_forces,
+        i_ratio,
+    )
+    if level < 0:
+        return -1
+    state[STATE_STARTED] = 1
+    state[STATE_POS] = (pos + 1) % hist.shape[0]
+    state[STATE_BEFORE] = level
+    state[STATE_PREVIOUS] = level
+    return level
+
+
+@numba.njit(cache=True, error_model="numpy", boundscheck=False)
+def _decide_step(
+    o,
+    f,
+    i_sig,
+    i_valves,
+    powers,
+    level_of_code,
+    hist,
+    ring_rows,
+    lp,
+    alpha,
+    state,
+    off,
+    noise,
+    level_forces,
+    i_ratio,
+    mean,
+    inv_std,
+    wts,
+    bs,
+    bufs,
+    hysteresis,
+):  # pragma: no cover - compiled
+    """A whole decision in one call: the features (:func:`_features_step`), the network
+    (:func:`standardised_mlp_logits`, its logits left in ``bufs[-1]``) and the choice (the
+    argmax; with ``hysteresis`` > 0 the previous level kept unless another wins by more, as
+    :func:`hysteresis_choice`). Returns the chosen level, or -1 if ``o``'s valve command is no
+    force level."""
+    level = _features_step(
+        o,
+        f,
+        i_sig,
+        i_valves,
+        powers,
+        level_of_code,
+        hist,
+        ring_rows,
+        lp,
+        alpha,
+        state,
+        off,
+        noise,
+        level_forces,
+        i_ratio,
+    )
+    if level < 0:
+        return -1
+    q = standardised_mlp_logits(f, mean, inv_std, wts, bs, bufs)
+    best = 0
+    for k in range(1, q.shape[0]):
+        if q[k] > q[best]:  # the first maximum, as numpy's argmax
+            best = k
+    if hysteresis > 0.0 and best != level and q[best] - q[level] <= hysteresis:
+        return level
+    return best
 
 
 @numba.njit(cache=True, error_model="numpy", boundscheck=False)
@@ -518,12 +615,30 @@ class DaggerController:
         h = self.meta.get("hysteresis_logits", 0.0) if hysteresis is None else hysteresis
         if isinstance(h, bool) or not isinstance(h, (int, float)) or not np.isfinite(h) or h < 0:
             raise ValueError(f"hysteresis must be a finite number >= 0 [logits], got {h!r}")
-        self.hysteresis = float(h)
+        self._hysteresis = float(h)  # fixed: the compiled decision is built with it
         env = self.meta["env_kwargs"]
         self.required_preview_steps = int(env.get("preview_steps", 0))
         self.required_env_options = {"preview_torque": True} if env.get("preview_torque") else {}
         self.last_logits = np.zeros(len(self._commands), dtype=np.float32)
         self.last_level = -1
+        # the decision's one compiled call (without a learned estimator, whose step is separate)
+        self._f = np.zeros(self.builder.n_features)
+        self._fused = None
+        if self.builder.estimator is None:
+            self._fused = (
+                *self.builder.compiled_arrays(),
+                self._mean,
+                self._inv_std,
+                self._wts,
+                self._bs,
+                self._bufs,
+                self._hysteresis,
+            )
+
+    @property
+    def hysteresis(self) -> float:
+        """h [logits], fixed at construction (``hysteresis=`` or ``policy.json``'s)."""
+        return self._hysteresis
 
     def reset(self, seed: int | None, description: Any) -> None:
         check_trained_for(f"dagger policy {self.policy_dir}", self._names, self.meta["n_rails"], description)
@@ -543,9 +658,17 @@ class DaggerController:
     def decide(self, obs: np.ndarray) -> int:
         """The force-level index for the episode's next observation (hysteresis applied);
         ``last_logits`` holds its logits until the next decision."""
+        if self._fused is not None:  # features, network and choice in one compiled call
+            o = np.asarray(obs, dtype=np.float64)
+            level = _decide_step(o, self._f, *self._fused)
+            if level < 0:
+                self.builder.level_of(o)  # raises, naming the valve command
+            self.last_logits = self._bufs[-1]  # the kernel's output buffer: no copy on the decision's path
+            self.last_level = level
+            return level
         f = self.builder.features(obs)
         q = standardised_mlp_logits(f, self._mean, self._inv_std, self._wts, self._bs, self._bufs)
-        self.last_logits = q  # the kernel's output buffer: no copy on the decision's path
+        self.last_logits = q
         if self.hysteresis > 0.0:
             self.last_level = hysteresis_choice(q, self.builder.previous_level, self.hysteresis)
         else:

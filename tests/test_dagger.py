@@ -511,3 +511,37 @@ def test_a_tiny_run_with_the_estimator_fits_it_on_true_errors_and_ships_it_with_
         u = np.concatenate([f[: c.builder.estimator_inputs - 3], [d.noise.angle_std_rad, d.noise.rate_std_rad_s, 0.0]])
         np.testing.assert_allclose(f[-6:-4], twin.step(u), rtol=1e-6)
         obs, *_ = env.step(d.force_levels.commands[0])
+
+
+@pytest.mark.parametrize("h", [0.0, 1.0])
+def test_the_one_call_decision_equals_the_step_by_step_one(h):
+    """DaggerController.decide's compiled decision (features, network and choice in one call)
+    against the same controller deciding step by step (the builder, the network, then the
+    argmax or :func:`hysteresis_choice`): the same level and the same logits at every step of an
+    episode under large noise, a second episode after reset included."""
+    from exo_env.env import KneeExoEnv
+
+    fused, stepwise = D.DaggerController(hysteresis=h), D.DaggerController(hysteresis=h)
+    stepwise._fused = None
+    assert fused._fused is not None
+    env = KneeExoEnv(gait="sm2019_2014031_c4", noise="large", preview_steps=10, preview_torque=True)
+    d = env.describe()
+    for seed in (3, 4):
+        obs, _ = env.reset(seed=seed)
+        fused.reset(seed, d)
+        stepwise.reset(seed, d)
+        n = 0
+        while True:
+            level = fused.decide(obs)
+            assert level == stepwise.decide(obs)
+            np.testing.assert_array_equal(fused.last_logits, stepwise.last_logits)
+            assert fused.builder.previous_level == stepwise.builder.previous_level
+            obs, _, term, trunc, _ = env.step(d.force_levels.commands[level])
+            n += 1
+            if term or trunc:
+                break
+        assert n > 100
+    with pytest.raises(ValueError, match="no force level"):
+        bad = obs.copy()
+        bad[list(d.observation_names).index("valve_a")] = 7.0
+        fused.decide(bad)
