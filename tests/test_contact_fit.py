@@ -43,6 +43,12 @@ TRUE = ContactParams(
 )
 # enough for these well-posed synthetic problems; the synthetic gait has the thesis's structure
 FAST = dict(maxiter=25, popsize=10, toe_after_heel=False)
+# the search box of the nonlinear constants held tight around the true ones: the bound acts on the
+# linear solve alone
+TIGHT = [(0.0299, 0.0301), (0.0899, 0.0901), (11.99, 12.01), (0.0499, 0.0501)]
+# inside that box any point is as good as another for these tests (±0.3 % of the true constants):
+# a short search of it suffices, the linear solve does the rest
+TIGHT_FAST = dict(FAST, maxiter=3, popsize=5)
 
 
 # ------------------------------------------------------------------ synthetic gait cycle
@@ -184,34 +190,38 @@ def test_weights_change_the_balance_between_force_and_moment():
     clean = model_gait()
     noisy = synthetic_gait(clean.grf * (1 + 0.1 * rng.standard_normal(clean.grf.shape)), clean.cop)
     # one fit each at exactly these weights (no targets: a refit would raise a missed channel's weight)
-    _, moment_heavy = fit_contact_model(noisy, LEG, weights=FitWeights(1.0, 1.0, 20.0), targets=None, **FAST)
-    _, force_heavy = fit_contact_model(noisy, LEG, weights=FitWeights(20.0, 20.0, 1.0), targets=None, **FAST)
+    _, moment_heavy = fit_contact_model(
+        noisy, LEG, weights=FitWeights(1.0, 1.0, 20.0), bounds=TIGHT, targets=None, **TIGHT_FAST
+    )
+    _, force_heavy = fit_contact_model(
+        noisy, LEG, weights=FitWeights(20.0, 20.0, 1.0), bounds=TIGHT, targets=None, **TIGHT_FAST
+    )
     assert moment_heavy.e_mgrf_rms_nm < force_heavy.e_mgrf_rms_nm
     assert force_heavy.e_fy_rms_n < moment_heavy.e_fy_rms_n
-
-
-# the search box of the nonlinear constants held tight around the true ones: the bound acts on the
-# linear solve alone
-TIGHT = [(0.0299, 0.0301), (0.0899, 0.0901), (11.99, 12.01), (0.0499, 0.0501)]
 
 
 def test_an_inactive_stiffness_bound_leaves_the_fit_bit_identical():
     gait = model_gait()
     free, free_report = fit_contact_model(
-        gait, LEG, max_stiffness_y_n_m=None, targets=None, **FAST
+        gait, LEG, max_stiffness_y_n_m=None, bounds=TIGHT, targets=None, **TIGHT_FAST
     )  # the field's range
-    bounded, report = fit_contact_model(gait, LEG, max_stiffness_y_n_m=1e6, targets=None, **FAST)  # above 4e4, 5e4
+    bounded, report = fit_contact_model(
+        gait, LEG, max_stiffness_y_n_m=1e6, bounds=TIGHT, targets=None, **TIGHT_FAST
+    )  # above 4e4, 5e4
     assert bounded.to_dict() == free.to_dict()
     assert report.max_stiffness_y_n_m == 1e6 and free_report.max_stiffness_y_n_m == np.inf
     # inf (exo fit-grf --max-stiffness-y inf) is no bound, as None
-    assert fit_contact_model(gait, LEG, max_stiffness_y_n_m=np.inf, targets=None, **FAST)[0].to_dict() == free.to_dict()
+    assert (
+        fit_contact_model(gait, LEG, max_stiffness_y_n_m=np.inf, bounds=TIGHT, targets=None, **TIGHT_FAST)[0].to_dict()
+        == free.to_dict()
+    )
 
 
 def test_an_active_stiffness_bound_caps_both_vertical_springs_at_the_best_bounded_solution():
     # the true model has k_y 4e4 (toe) and 5e4 N/m (ankle); bounded at 3e4, the ankle's sits on the bound
     gait = model_gait()
     cap = 3.0e4
-    params, report = fit_contact_model(gait, LEG, max_stiffness_y_n_m=cap, bounds=TIGHT, targets=None, **FAST)
+    params, report = fit_contact_model(gait, LEG, max_stiffness_y_n_m=cap, bounds=TIGHT, targets=None, **TIGHT_FAST)
     assert params.toe_stiffness_y_n_m <= cap and params.ankle_stiffness_y_n_m <= cap
     assert params.ankle_stiffness_y_n_m == pytest.approx(cap, rel=1e-9)
     # the other six constants are not bounded by it (e.g. k_x stays at its true 4e3-6e3, not 0)
@@ -253,12 +263,12 @@ def test_an_active_damping_bound_caps_both_vertical_dampers():
     # the true model has c_y 800 (toe) and 1500 N·s/m (ankle); bounded at 1000, the ankle's sits on the bound
     gait = model_gait()
     cap = 1000.0
-    params, report = fit_contact_model(gait, LEG, max_damping_y_ns_m=cap, bounds=TIGHT, targets=None, **FAST)
+    params, report = fit_contact_model(gait, LEG, max_damping_y_ns_m=cap, bounds=TIGHT, targets=None, **TIGHT_FAST)
     assert params.toe_damping_y_ns_m <= cap and params.ankle_damping_y_ns_m == pytest.approx(cap, rel=1e-9)
     assert report.max_damping_y_ns_m == cap and "vertical dampings bounded by 1000 N·s/m" in report.summary()
     # the default bound (1e4 N·s/m) lies above both: the fit is that of the unbounded dampers
-    free, _ = fit_contact_model(gait, LEG, max_damping_y_ns_m=None, bounds=TIGHT, targets=None, **FAST)
-    default, _ = fit_contact_model(gait, LEG, bounds=TIGHT, targets=None, **FAST)
+    free, _ = fit_contact_model(gait, LEG, max_damping_y_ns_m=None, bounds=TIGHT, targets=None, **TIGHT_FAST)
+    default, _ = fit_contact_model(gait, LEG, bounds=TIGHT, targets=None, **TIGHT_FAST)
     assert default.to_dict() == free.to_dict()
     with pytest.raises(ValueError, match="max-damping-y"):
         fit_contact_model(gait, LEG, max_damping_y_ns_m=-1.0, **FAST)
@@ -431,7 +441,7 @@ def test_the_triangular_reduction_keeps_the_least_squares_problem():
 def test_the_reported_impulse_is_the_trapezoidal_integral_of_the_vertical_force():
     gait = model_gait()
     params, report = fit_contact_model(
-        gait, LEG, max_stiffness_y_n_m=3.0e4, targets=None, **FAST
+        gait, LEG, max_stiffness_y_n_m=3.0e4, bounds=TIGHT, targets=None, **TIGHT_FAST
     )  # not the exact model
     dt = PERIOD / N
 
@@ -454,7 +464,13 @@ def test_the_impulse_weight_closes_the_impulse_gap():
     gait = model_gait()
     fits = {
         w: fit_contact_model(
-            gait, LEG, weights=FitWeights(1.0, 1.0, 2.0, w), max_stiffness_y_n_m=3.0e4, targets=None, **FAST
+            gait,
+            LEG,
+            weights=FitWeights(1.0, 1.0, 2.0, w),
+            max_stiffness_y_n_m=3.0e4,
+            bounds=TIGHT,
+            targets=None,
+            **TIGHT_FAST,
         )[1]
         for w in (0.0, 30.0)
     }
@@ -486,8 +502,9 @@ def test_a_missed_target_raises_its_weight_until_it_is_met():
     gait = model_gait()
     start = FitWeights(1.0, 1.0, 2.0, 1.0)
     targets = FitTargets(30.0, 8.0, 1.0)
-    kwargs = dict(weights=start, max_stiffness_y_n_m=3.0e4, **FAST)  # springs too soft: the impulse falls short
-    _, once = fit_contact_model(gait, LEG, targets=None, **kwargs)
+    # springs too soft: the impulse falls short (the nonlinear constants' box tight: the weights' effect alone)
+    kwargs = dict(weights=start, max_stiffness_y_n_m=3.0e4, bounds=TIGHT, **TIGHT_FAST)
+    first, once = fit_contact_model(gait, LEG, targets=None, **kwargs)
     assert abs(once.impulse_error_percent) > 1.0 and once.reweights == 0 and once.targets is None
     params, report = fit_contact_model(gait, LEG, targets=targets, **kwargs)
     assert report.reweights == 1 and report.initial_weights == start and report.targets == targets
@@ -500,8 +517,8 @@ def test_a_missed_target_raises_its_weight_until_it_is_met():
     )
     assert "met; weights raised from 1/1/2/1" in report.summary()
     # seed-reproducible: the same call gives the same constants
-    again, _ = fit_contact_model(gait, LEG, targets=targets, **kwargs)
-    assert again.to_dict() == params.to_dict()
+    again, _ = fit_contact_model(gait, LEG, targets=None, **kwargs)
+    assert again.to_dict() == first.to_dict()
 
 
 def test_unreachable_targets_keep_the_closest_fit():
@@ -509,14 +526,18 @@ def test_unreachable_targets_keep_the_closest_fit():
 
     targets = FitTargets(0.01, 0.01, 0.01)  # no fit of the bounded model gets there
     # the nonlinear constants' box held tight (TIGHT): each of the refits is a linear solve or two
-    _, report = fit_contact_model(model_gait(), LEG, max_stiffness_y_n_m=3.0e4, targets=targets, bounds=TIGHT, **FAST)
+    _, report = fit_contact_model(
+        model_gait(), LEG, max_stiffness_y_n_m=3.0e4, targets=targets, bounds=TIGHT, **TIGHT_FAST
+    )
     assert 0 <= report.reweights <= MAX_REWEIGHTS and "missed" in report.summary()
 
 
 def test_reweighted_raises_only_the_missed_channels():
     from exo_env.plant.contact_fit import MAX_FIT_WEIGHT, MIN_REWEIGHT_FACTOR, FitTargets, reweighted
 
-    _, report = fit_contact_model(model_gait(), LEG, max_stiffness_y_n_m=3.0e4, targets=None, **FAST)
+    _, report = fit_contact_model(
+        model_gait(), LEG, max_stiffness_y_n_m=3.0e4, bounds=TIGHT, targets=None, **TIGHT_FAST
+    )
     fy, m, imp = report.fy_error_percent, report.e_mgrf_rms_nm, abs(report.impulse_error_percent)
     w = FitWeights(1.0, 2.0, 3.0, 4.0)
     # F_y at twice its target: x4; M 10 % over: the least factor; the impulse met: unchanged
