@@ -29,23 +29,28 @@ def compile_everything(jobs: int = 1, say: Callable[[str], None] = print) -> flo
         names = R.controller_names(env)
         specs += make_specs(names, ["nominal"], [0], env=env, keep_trace=False)
     say(f"compiling both environments and {len(specs)} controller(s) with {jobs} process(es)")
-    prepare(specs, jobs, progress=lambda text: say(f"  {text}"))
-    say(
-        "  the vector environment (one and two threads), MedSwing's recorded-gait plant, the best-found "
-        "search and the contact fit"
-    )
-    # these build on kernels compiled above (now in the cache): with two processes or more, a
-    # helper compiles the second half while this process compiles the first, instead of one
-    # after the other with the other cores idle
     if jobs > 1:
+        # MedSwing's recorded-gait plant and the contact fit need none of the kernels the runs
+        # compile: a helper compiles them meanwhile; the vector environment and the best-found
+        # search build on the knee exoskeleton's kernels and follow the runs, one in each process
         ctx = multiprocessing.get_context(_default_start_method())
         with concurrent.futures.ProcessPoolExecutor(max_workers=1, mp_context=ctx) as pool:
-            other = pool.submit(_compile_gait_plant_and_search)
+            independent = pool.submit(_compile_gait_plant_and_contact_fit)
+            prepare(specs, jobs, progress=lambda text: say(f"  {text}"))
+            say(
+                "  the vector environment (one and two threads), the best-found search; MedSwing's recorded-gait "
+                "plant and the contact fit (begun with the runs)"
+            )
+            independent.result()
+            search = pool.submit(_compile_search)
             _compile_vector_envs()
-            other.result()
+            search.result()
     else:
+        prepare(specs, jobs, progress=lambda text: say(f"  {text}"))
+        say("  the vector environment, MedSwing's recorded-gait plant, the best-found search and the contact fit")
         _compile_vector_envs()
-        _compile_gait_plant_and_search()
+        _compile_gait_plant_and_contact_fit()
+        _compile_search()
     return time.perf_counter() - t0
 
 
@@ -63,16 +68,20 @@ def _compile_vector_envs() -> None:
         vec.close()
 
 
-def _compile_gait_plant_and_search() -> None:
-    """MedSwing's recorded-gait plant (``plant="gait"``, also the ``gait`` scenario's), the
-    best-found search's expansion kernel and the contact fit's kernels (``exo fit-grf``, ``exo gait
-    import``)."""
+def _compile_gait_plant_and_contact_fit() -> None:
+    """MedSwing's recorded-gait plant (``plant="gait"``, also the ``gait`` scenario's) and the
+    contact fit's kernels (``exo fit-grf``, ``exo gait import``)."""
     from exo_env.med.env import MedSwingEnv
     from exo_env.plant.contact_fit import compile_kernels as compile_contact_fit
-    from exo_harness.best_found import compile_search
 
     env = MedSwingEnv(plant="gait")
     env.reset(seed=0)
     env.step(np.zeros(1, dtype=np.float32))  # no torque
-    compile_search()
     compile_contact_fit()
+
+
+def _compile_search() -> None:
+    """The best-found search's expansion kernel (on the knee exoskeleton's compiled kernels)."""
+    from exo_harness.best_found import compile_search
+
+    compile_search()
