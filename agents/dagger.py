@@ -354,7 +354,8 @@ def _decide_step(
     (:func:`standardised_mlp_logits`, its logits left in ``bufs[-1]``) and the choice (the
     argmax; with ``hysteresis`` > 0 the previous level kept unless another wins by more, as
     :func:`hysteresis_choice`). Returns the chosen level, or -1 if ``o``'s valve command is no
-    force level."""
+    force level. The arguments are flat on purpose: packed into tuples they cost numba's
+    dispatch 1.7 µs more per decision (13.2 against 14.9 µs in a tight loop)."""
     level = _features_step(
         o,
         f,
