@@ -72,7 +72,8 @@ def test_fit_bounded_onto_a_sample_height_writes_a_file_that_gives_its_report(tm
     toe_y = kin.toe[:, 1]
     cap = float(np.max(toe_y[toe_y < TRUE.toe_threshold_y_m - 0.004]))  # a sample height 4+ mm below the truth
     bounds = [(float(toe_y.min()), cap), (0.07, 0.11), (1.0, 100.0), (-0.2, 0.2)]
-    params, report = fit_contact_model(gait, LEG, bounds=bounds, **FAST)
+    # one fit (no quality targets: a refit at raised weights is not what this checks)
+    params, report = fit_contact_model(gait, LEG, bounds=bounds, targets=None, **FAST)
     assert cap - 2 * THRESHOLD_SAMPLE_MARGIN_M < params.toe_threshold_y_m < cap  # at the box's end, just below
     for y, threshold in ((toe_y, params.toe_threshold_y_m), (kin.ankle[:, 1], params.ankle_threshold_y_m)):
         assert np.min(np.abs(y - threshold)) > 0.5 * THRESHOLD_SAMPLE_MARGIN_M
