@@ -1,4 +1,4 @@
-"""PPO for KneeExo-v0: training (Stable-Baselines3) and the trained controller.
+"""PPO for KneeExo-v0: the training (Stable-Baselines3).
 
 ``train(config, out_dir)`` trains ``PPO("MlpPolicy")`` on
 ``VecNormalize(VecMonitor(KneeExoVecEnv(...)))`` (observation and reward normalisation; the
@@ -21,17 +21,12 @@ directory, the value network pretrained with the actor frozen), then PPO fine-tu
 holds the time of every stage (``stages``; the PPO stages count every part of a resumed run: the
 run's wall time since PPO began, which ``pretrain.json`` records as ``ppo_start_wall_s``).
 
-``PPOController`` (name ``"ppo"``) loads a policy directory and decides with a numpy forward
-pass of the actor (:class:`agents.mlp_policy.MLPPolicy`: the same float32 arithmetic and argmax
-as SB3's ``predict(obs, deterministic=True)``, ≈ 5 times faster than torch for one observation),
-so deciding needs no torch: only training does. It reads only JSON and arrays
-(``policy_weights.npz`` with ``allow_pickle=False``; without it, ``policy.pth`` inside the zip,
-as tensors, which needs torch): no pickle is loaded, so a policy directory from elsewhere
-cannot run code. Checkpoints and ``--resume`` do unpickle (SB3's own formats), so
-every checkpoint and the final policy get a signed manifest (``NAME.manifest.json``: the
-SHA-256 of each file, HMAC-signed with this user account's key, :mod:`agents.manifest`) and
-resume loads only files that match one: a run directory written by another account or machine,
-by an older version, or altered since, is refused with the file named.
+The training's parts are their own modules: the configuration (:mod:`agents.ppo_config`), the
+callbacks (:mod:`agents.ppo_callbacks`), the checkpoints and resume (:mod:`agents.ppo_checkpoints`:
+they unpickle SB3's own formats, so every checkpoint and the final policy get a signed manifest,
+:mod:`agents.manifest`, and resume loads only files that match one), the curves
+(:mod:`agents.ppo_curves`) and the export to numpy weights (:mod:`agents.mlp_policy`); the trained
+policy decides through :mod:`agents.ppo_controller` (``PPOController``, no torch, no pickle).
 """
 
 from __future__ import annotations
@@ -49,29 +44,15 @@ from typing import Any
 
 import numpy as np
 
-from agents.manifest import manifest_path, read_verified, write_manifest
-from agents.mlp_policy import (
-    WEIGHTS_FILE,
-    MLPPolicy,
-    actor_layers,
-    check_trained_for,
-    export_weights,
-    file_sha256,
-    zip_activation,
-    zip_state_dict,
-)
+from agents.manifest import manifest_path, write_manifest
+from agents.mlp_policy import WEIGHTS_FILE, export_weights
+from agents.ppo_callbacks import TIME_SPLIT, _callbacks, _logger_formats, _rich_progress_available
+from agents.ppo_checkpoints import _load_checkpoint, latest_checkpoint, save_checkpoint
 from agents.ppo_config import PPOConfig, load_config
+from agents.ppo_controller import FORMAT_VERSION, POLICY_FILES
+from agents.ppo_curves import training_curve
 from agents.run_files import atomic, write_json
-from agents.stop_signals import StopRequest, TrainingStopped, stop_callback, stop_requests
-
-DEFAULT_POLICY_DIR = Path(__file__).resolve().parent / "policies" / "ppo"
-# the final policy's files besides vecnormalize.pkl (written for SB3's VecNormalize.load).
-# PPOController reads JSON and arrays (no pickles, so a policy directory from elsewhere cannot
-# run code): the two JSON files and policy_weights.npz (policy.zip, with torch, if it is absent)
-POLICY_FILES = ("policy.zip", WEIGHTS_FILE, "normalization.json", "policy.json")
-CONTROLLER_FILES = ("normalization.json", "policy.json")
-FORMAT_VERSION = 1
-_CKPT = "step_{:012d}"
+from agents.stop_signals import TrainingStopped, stop_requests
 
 
 # ------------------------------------------------------------------------------ environment
@@ -95,171 +76,6 @@ def _base_env(venv: Any) -> Any:
     while hasattr(venv, "venv"):
         venv = venv.venv
     return venv
-
-
-# ------------------------------------------------------------------------------ files
-def save_checkpoint(
-    model: Any, venv: Any, ckpt_dir: Path, wall_time_s: float = 0.0, cpu_time_s: float | None = None
-) -> Path:
-    """Model zip, VecNormalize pickle and step-count JSON for ``model.num_timesteps``
-    (``wall_time_s``: training time of the run so far [s]; ``cpu_time_s``: the process CPU time
-    of the run so far, all threads [s])."""
-    ckpt_dir.mkdir(parents=True, exist_ok=True)
-    stem = _CKPT.format(int(model.num_timesteps))
-    atomic(ckpt_dir / f"{stem}.zip", lambda p: model.save(p))
-    atomic(ckpt_dir / f"{stem}.pkl", lambda p: venv.save(p))
-    # signed hashes of what resume will unpickle, before the JSON that marks the checkpoint complete
-    write_manifest(manifest_path(ckpt_dir / stem), [ckpt_dir / f"{stem}.zip", ckpt_dir / f"{stem}.pkl"])
-    write_json(
-        ckpt_dir / f"{stem}.json",
-        {
-            "num_timesteps": int(model.num_timesteps),
-            "wall_time_s": float(wall_time_s),
-            **({} if cpu_time_s is None else {"cpu_time_s": float(cpu_time_s)}),
-            "time": time.time(),
-        },
-    )
-    return ckpt_dir / f"{stem}.zip"
-
-
-def latest_checkpoint(out_dir: Path) -> tuple[Path, Path, int] | None:
-    """(model zip, VecNormalize pickle, steps) of the newest complete checkpoint, or None.
-    Its JSON (same stem) also holds the run's wall time so far."""
-    best = None
-    for js in (out_dir / "checkpoints").glob("step_*.json"):
-        if not js.stem[len("step_") :].isdigit():  # step_N.manifest.json
-            continue
-        try:
-            steps = int(json.loads(js.read_text())["num_timesteps"])
-        except (ValueError, KeyError, json.JSONDecodeError) as exc:
-            raise ValueError(f"{js}: not a checkpoint step file ({exc})") from None
-        z, pk = js.with_suffix(".zip"), js.with_suffix(".pkl")
-        if z.is_file() and pk.is_file() and (best is None or steps > best[2]):
-            best = (z, pk, steps)
-    return best
-
-
-def _load_checkpoint(zip_path: Path, pkl_path: Path, base: Any) -> tuple[Any, Any]:
-    """(VecNormalize over ``base``, PPO model) of a checkpoint; both files unpickle, so they are
-    read once and checked against the checkpoint's signed manifest first (``UntrustedFileError``,
-    a ``ValueError`` naming the file, for anything this account did not write)."""
-    import io
-    import pickle
-
-    from stable_baselines3 import PPO
-
-    data = read_verified(manifest_path(zip_path.with_suffix("")), [zip_path, pkl_path])
-    venv = pickle.loads(data[pkl_path.name])  # what VecNormalize.load does, on the verified bytes
-    venv.set_venv(base)
-    venv.training, venv.norm_reward = True, True
-    model = PPO.load(io.BytesIO(data[zip_path.name]), env=venv, device="cpu")
-    return venv, model
-
-
-# ------------------------------------------------------------------------------ callbacks
-# the last training run's time split (``_callbacks``' TimeSplit): rollouts against updates
-TIME_SPLIT: dict[str, float] = {}
-
-
-def _callbacks(
-    cfg: PPOConfig,
-    venv: Any,
-    out_dir: Path,
-    total: int,
-    progress: bool,
-    wall: Callable[[], float],
-    cpu: Callable[[], float] | None = None,
-    stop: StopRequest | None = None,
-) -> list[Any]:
-    """Periodic checkpoints (and the simple progress printer); ``wall()``: the run's training
-    time [s], ``cpu()``: its process CPU time [s]; ``stop``: ends the run after the step in
-    which it was requested."""
-    from stable_baselines3.common.callbacks import BaseCallback
-
-    class Checkpoints(BaseCallback):
-        def __init__(self) -> None:
-            super().__init__()
-            self.last = None
-
-        def _on_training_start(self) -> None:
-            self.last = self.num_timesteps
-
-        def _on_step(self) -> bool:
-            if self.num_timesteps - self.last >= cfg.checkpoint_every:
-                save_checkpoint(self.model, venv, out_dir / "checkpoints", wall(), None if cpu is None else cpu())
-                self.last = self.num_timesteps
-            return True
-
-    class TimeSplit(BaseCallback):
-        """Where the training time goes: collecting rollouts (stepping the environments, the
-        policy's forward passes, normalisation) against the PPO updates in between, as wall and
-        process CPU time [s] (``TIME_SPLIT``, written into policy.json)."""
-
-        def _on_training_start(self) -> None:
-            TIME_SPLIT.clear()
-            TIME_SPLIT.update(dict.fromkeys(("rollout_wall_s", "rollout_cpu_s", "update_wall_s", "update_cpu_s"), 0.0))
-            self.mark = None  # (wall, cpu) at the end of the last rollout
-
-        def _on_rollout_start(self) -> None:
-            now = (time.perf_counter(), time.process_time())
-            if self.mark is not None:
-                TIME_SPLIT["update_wall_s"] += now[0] - self.mark[0]
-                TIME_SPLIT["update_cpu_s"] += now[1] - self.mark[1]
-            self.start = now
-
-        def _on_rollout_end(self) -> None:
-            self.mark = (time.perf_counter(), time.process_time())
-            TIME_SPLIT["rollout_wall_s"] += self.mark[0] - self.start[0]
-            TIME_SPLIT["rollout_cpu_s"] += self.mark[1] - self.start[1]
-
-        def _on_step(self) -> bool:
-            return True
-
-        def _on_training_end(self) -> None:  # the last update follows the last rollout
-            if self.mark is not None:
-                TIME_SPLIT["update_wall_s"] += time.perf_counter() - self.mark[0]
-                TIME_SPLIT["update_cpu_s"] += time.process_time() - self.mark[1]
-
-    class Progress(BaseCallback):
-        """One line every ~5 % of the run (when tqdm + rich are not both available)."""
-
-        def _on_training_start(self) -> None:
-            self.t0, self.next = time.perf_counter(), 0.05
-
-        def _on_step(self) -> bool:
-            frac = self.num_timesteps / total
-            if frac >= self.next or self.num_timesteps >= total:
-                elapsed = time.perf_counter() - self.t0
-                print(
-                    f"  {100 * min(frac, 1):5.1f} %  {self.num_timesteps}/{total} steps  ({elapsed:.0f} s)", flush=True
-                )
-                while self.next <= frac:
-                    self.next += 0.05
-            return True
-
-    out = [Checkpoints(), TimeSplit()] + ([stop_callback(stop)] if stop is not None else [])
-    if progress and not _rich_progress_available():
-        out.append(Progress())
-    return out
-
-
-def _rich_progress_available() -> bool:
-    try:
-        import rich  # noqa: F401
-        import tqdm  # noqa: F401
-    except ImportError:
-        return False
-    return True
-
-
-def _logger_formats(progress: bool = True) -> list[str]:
-    """SB3's log outputs: the CSV log always, its stdout table only with progress output."""
-    formats = ["csv", "stdout"] if progress else ["csv"]
-    try:
-        import tensorboard  # noqa: F401
-    except ImportError:
-        return formats
-    return formats + ["tensorboard"]
 
 
 # ------------------------------------------------------------------------------ training
@@ -437,7 +253,7 @@ def train(
                 warnings.filterwarnings("ignore", message="rich is experimental")  # tqdm's note on its rich bar
                 model.learn(
                     remaining,
-                    callback=_callbacks(cfg, venv, out, cfg.total_timesteps, progress, wall, cpu, stop)
+                    callback=_callbacks(cfg, venv, out, cfg.total_timesteps, progress and not rich, wall, cpu, stop)
                     + callbacks_extra,
                     reset_num_timesteps=not resume,
                     progress_bar=rich,
@@ -516,291 +332,6 @@ def normalization_stats(vec_normalize: Any) -> dict[str, Any]:
         "epsilon": float(vec_normalize.epsilon),
         "clip_obs": float(vec_normalize.clip_obs),
     }
-
-
-def _reward_curve(run_dir: Path) -> tuple[list[int], list[float]]:
-    """(timesteps, episode reward mean) from a run's CSV logs (all resumed parts)."""
-    import csv
-
-    points: dict[int, float] = {}
-    for f in sorted(run_dir.glob("progress*.csv")):
-        with open(f, newline="") as fh:
-            for row in csv.DictReader(fh):
-                t, r = row.get("time/total_timesteps", ""), row.get("rollout/ep_rew_mean", "")
-                if t and r:
-                    points[int(float(t))] = float(r)
-    if not points:
-        raise ValueError(f"{run_dir}: no logged episode rewards (rollout/ep_rew_mean) yet")
-    ts = sorted(points)
-    return ts, [points[t] for t in ts]
-
-
-def plot_training_curves(runs: dict[str, str | Path], path: str | Path, title: str = "PPO on KneeExo-v0") -> Path:
-    """One PNG with the episode reward mean vs timesteps of each run (label -> run directory)."""
-    from exo_env.figure_io import pyplot, save_figure
-
-    fig, ax = pyplot().subplots(figsize=(6, 3.5))
-    for label, run_dir in runs.items():
-        ts, rewards = _reward_curve(Path(run_dir))
-        ax.plot(ts, rewards, marker="." if len(ts) < 50 else None, label=label)
-    ax.set_xlabel("timesteps")
-    ax.set_ylabel("episode reward (mean, symlog)")
-    # early episodes end at the angle bound and are charged its cost for every remaining step:
-    # a linear axis would hide the later progress
-    ax.set_yscale("symlog", linthresh=100.0)
-    ax.set_title(title)
-    ax.grid(alpha=0.3)
-    if len(runs) > 1:
-        ax.legend()
-    fig.tight_layout()
-    return save_figure(fig, path, dpi=120)
-
-
-def training_curve(out_dir: str | Path) -> Path:
-    """``training_curve.png``: episode reward mean vs timesteps from the run's CSV logs."""
-    out = Path(out_dir)
-    return plot_training_curves({"": out}, out / "training_curve.png")
-
-
-# ------------------------------------------------------------------------------ controller
-def _action_logits(policy: Any, obs: np.ndarray) -> Any:
-    """The action logits of an SB3 actor-critic policy for one observation (no autograd)."""
-    import torch
-
-    with torch.no_grad():
-        x = torch.as_tensor(obs, dtype=torch.float32).unsqueeze(0)
-        latent = policy.mlp_extractor.forward_actor(policy.extract_features(x, policy.pi_features_extractor))
-        return policy.action_net(latent)[0]
-
-
-def deterministic_action(policy: Any, obs: np.ndarray, sizes: list[int] | None) -> Any:
-    """``predict(obs, deterministic=True)``'s action straight from an SB3 actor-critic policy's
-    actor modules (the policy in eval mode; no autograd, argmax of the action logits): an index
-    for ``Discrete`` (``sizes`` None), one index per sub-space of ``MultiDiscrete(sizes)``."""
-    import torch
-
-    logits = _action_logits(policy, obs)
-    if sizes is None:
-        return int(logits.argmax())
-    return np.array([int(part.argmax()) for part in torch.split(logits, sizes)], dtype=np.int64)
-
-
-def sampled_action(policy: Any, obs: np.ndarray, sizes: list[int] | None, generator: Any) -> Any:
-    """An action drawn from the policy's distribution, as PPO acts while it trains (layout as
-    ``deterministic_action``); ``generator`` is a ``torch.Generator`` (reproducible draws)."""
-    import torch
-
-    logits = _action_logits(policy, obs)
-    parts = [logits] if sizes is None else torch.split(logits, sizes)
-    draws = [int(torch.multinomial(torch.softmax(q, -1), 1, generator=generator)) for q in parts]
-    return draws[0] if sizes is None else np.array(draws, dtype=np.int64)
-
-
-def _read_json(path: Path) -> dict[str, Any]:
-    try:
-        data = json.loads(path.read_text())
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{path}: not valid JSON ({exc})") from None
-    if not isinstance(data, dict):
-        raise ValueError(f"{path}: expected a JSON object")
-    return data
-
-
-def _action_sizes(meta: dict[str, Any], where: Path) -> list[int] | None:
-    """None for force-level actions (Discrete), else the MultiDiscrete sub-space sizes."""
-    kind = meta["action_space"]
-    if kind == "force-levels":
-        return None
-    if kind == "multidiscrete":
-        return [int(meta["n_rails"])] * 4
-    raise ValueError(f"{where}: unknown action_space {kind!r}")
-
-
-def _n_logits(meta: dict[str, Any]) -> int:
-    if meta["action_space"] == "force-levels":
-        return len(meta["force_level_commands"])
-    return 4 * int(meta["n_rails"])
-
-
-def _wrong_weights(path: Path, n_obs: int, meta: dict[str, Any], detail: str) -> ValueError:
-    return ValueError(
-        f"{path}: not the weights of a {meta['net_arch']} policy over {n_obs} observations and "
-        f"{meta['action_space']} actions as policy.json describes ({detail})"
-    )
-
-
-def load_actor(policy_dir: Path, n_obs: int, meta: dict[str, Any]) -> MLPPolicy:
-    """The actor of a policy directory as arrays: ``policy_weights.npz`` (no torch needed; it must
-    come from the directory's ``policy.zip`` when that is there too: recorded SHA-256), else the
-    tensors of ``policy.zip`` (``torch.load(weights_only=True)``; ImportError without torch).
-    Checked against ``policy.json`` (observations, hidden layers, actions), the file named."""
-    sizes = _action_sizes(meta, policy_dir / "policy.json")
-    npz, zip_path = policy_dir / WEIGHTS_FILE, policy_dir / "policy.zip"
-    if npz.is_file():
-        source = npz
-        actor = MLPPolicy.load(npz, sizes)
-        if zip_path.is_file() and actor.source_sha256 and actor.source_sha256 != file_sha256(zip_path):
-            raise ValueError(
-                f"{npz}: exported from another policy.zip than {zip_path} (SHA-256 differs); "
-                f"export it again: python -m agents.mlp_policy {policy_dir}"
-            )
-    else:
-        source = zip_path
-        try:
-            import torch  # noqa: F401
-        except ImportError:
-            raise ImportError(
-                f"{policy_dir} has no {WEIGHTS_FILE}, and reading policy.zip needs torch (the RL "
-                f"extras); or export it where torch is installed: python -m agents.mlp_policy "
-                f"{policy_dir}"
-            ) from None
-        try:
-            actor = MLPPolicy(
-                actor_layers(zip_state_dict(zip_path), len(meta["net_arch"])),
-                sizes,
-                zip_activation(zip_path),
-                where=str(zip_path),
-            )
-        except (KeyError, ValueError) as exc:
-            raise _wrong_weights(zip_path, n_obs, meta, str(exc).splitlines()[0]) from None
-    want = ([int(k) for k in meta["net_arch"]], n_obs, _n_logits(meta))
-    got = (actor.net_arch, actor.n_obs, actor.n_logits)
-    if got != want:
-        raise _wrong_weights(source, n_obs, meta, f"found hidden layers {got[0]}, {got[1]} inputs, {got[2]} logits")
-    return actor
-
-
-def _load_policy_network(zip_path: Path, n_obs: int, meta: dict[str, Any]) -> Any:
-    """SB3's actor-critic network (torch) described by ``policy.json`` with the weights of
-    ``policy.zip``'s ``policy.pth``, read as tensors only (``torch.load(weights_only=True)``):
-    unlike ``PPO.load``, nothing in the zip is unpickled. For comparisons with the numpy actor
-    (tests, ``python -m tools.bench train``); ``PPOController`` does not need it."""
-    import torch
-    from gymnasium import spaces
-    from stable_baselines3.common.policies import ActorCriticPolicy
-
-    sizes = _action_sizes(meta, zip_path.parent / "policy.json")
-    action_space: Any = spaces.Discrete(_n_logits(meta)) if sizes is None else spaces.MultiDiscrete(sizes)
-    obs_space = spaces.Box(-np.inf, np.inf, shape=(n_obs,), dtype=np.float32)
-    policy = ActorCriticPolicy(
-        obs_space, action_space, lr_schedule=lambda _: 0.0, net_arch=[int(k) for k in meta["net_arch"]]
-    )
-    state = {k: torch.as_tensor(v) for k, v in zip_state_dict(zip_path).items()}
-    try:
-        policy.load_state_dict(state)
-    except RuntimeError as exc:
-        raise _wrong_weights(zip_path, n_obs, meta, str(exc).splitlines()[0]) from None
-    policy.set_training_mode(False)
-    return policy
-
-
-class PPOController:
-    """A trained PPO policy as a controller (``name = "ppo"``).
-
-    ``policy_dir`` holds ``policy_weights.npz`` (or ``policy.zip``, read with torch),
-    ``normalization.json`` and ``policy.json`` as written by :func:`train` (default
-    ``agents/policies/ppo``); nothing is unpickled and torch is not needed when the npz is there.
-    ``reset`` checks that the environment's observation names and number of rails are those the
-    policy was trained on (``ValueError`` naming the mismatch). ``act`` normalises the
-    observation with the saved statistics (not updated), takes the argmax of the actor's logits
-    (numpy forward pass, ``agents.mlp_policy``) and returns the 4 rail indices.
-    ``required_preview_steps`` is the trained environment's ``preview_steps`` and
-    ``required_env_options`` its ``preview_torque`` (the harness builds its environment with them).
-    """
-
-    name = "ppo"
-
-    def __init__(self, policy_dir: str | Path | None = None) -> None:
-        d = Path(policy_dir) if policy_dir is not None else DEFAULT_POLICY_DIR
-        missing = [f for f in CONTROLLER_FILES if not (d / f).is_file()]
-        if not ((d / WEIGHTS_FILE).is_file() or (d / "policy.zip").is_file()):
-            missing.append(f"{WEIGHTS_FILE} (or policy.zip)")
-        if missing:
-            raise FileNotFoundError(
-                f"PPO policy directory {d} lacks {', '.join(missing)}; train a policy with "
-                "exo train ppo --config configs/ppo.yaml --out OUT_DIR and pass policy_dir=OUT_DIR "
-                f"(or copy {', '.join(POLICY_FILES)} into {d})"
-            )
-        self.policy_dir = d
-        self.meta = _read_json(d / "policy.json")
-        for key in ("observation_names", "n_rails", "action_space", "force_level_commands", "net_arch"):
-            if key not in self.meta:
-                raise ValueError(f"{d / 'policy.json'}: missing key '{key}'")
-        n_obs = len(self.meta["observation_names"])
-        stats = _read_json(d / "normalization.json")
-        try:
-            self._obs_mean = np.asarray(stats["obs_mean"], dtype=np.float64)
-            self._obs_std = np.sqrt(np.asarray(stats["obs_var"], dtype=np.float64) + float(stats["epsilon"]))
-            self._clip = float(stats["clip_obs"])
-        except (KeyError, TypeError, ValueError) as exc:
-            raise ValueError(
-                f"{d / 'normalization.json'}: needs obs_mean, obs_var, epsilon, clip_obs ({exc})"
-            ) from None
-        if (
-            self._obs_mean.shape != (n_obs,)
-            or self._obs_std.shape != (n_obs,)
-            or not np.all(np.isfinite(self._obs_std))
-        ):
-            raise ValueError(f"{d / 'normalization.json'}: statistics of {n_obs} observations expected")
-        self.actor = load_actor(d, n_obs, self.meta)
-        # the harness builds the environment with at least this reference preview
-        self.required_preview_steps = int(self.meta.get("env_kwargs", {}).get("preview_steps", 2))
-        # and with the reference torque preview if the policy was trained with it
-        torque = bool(self.meta.get("env_kwargs", {}).get("preview_torque", False))
-        self.required_env_options = {"preview_torque": True} if torque else {}
-        self._commands = np.asarray(self.meta["force_level_commands"], dtype=np.int64)
-        self._force_levels = self.meta["action_space"] == "force-levels"
-        self._sizes = self.actor.sizes
-
-    def reset(self, seed: int | None, description: Any) -> None:
-        check_trained_for(
-            f"PPO policy {self.policy_dir}", self.meta["observation_names"], self.meta["n_rails"], description
-        )
-        if self._force_levels and not np.array_equal(description.force_levels.commands, self._commands):
-            raise ValueError(
-                f"PPO policy {self.policy_dir}: the environment's force levels differ from the "
-                "force_level_commands the policy was trained with"
-            )
-
-    def normalize(self, obs: np.ndarray) -> np.ndarray:
-        """The observation as the policy saw it in training (VecNormalize, frozen statistics)."""
-        return np.clip((np.asarray(obs, dtype=np.float64) - self._obs_mean) / self._obs_std, -self._clip, self._clip)
-
-    def act(self, obs: np.ndarray) -> np.ndarray:
-        return self._command(self.actor.deterministic(self.normalize(obs)))
-
-    def sample(self, obs: np.ndarray, generator: Any) -> np.ndarray:
-        """A valve command drawn from the policy's distribution, as during training (``act``
-        takes its argmax); ``generator``: a ``numpy.random.Generator`` (numpy's draw) or a
-        ``torch.Generator`` (torch's multinomial on the same probabilities)."""
-        x = self.normalize(obs)
-        if isinstance(generator, np.random.Generator):
-            return self._command(self.actor.sample(x, generator))
-        import torch
-
-        draws = [
-            int(torch.multinomial(torch.as_tensor(p), 1, generator=generator)) for p in self.actor.probabilities(x)
-        ]
-        return self._command(draws[0] if self._sizes is None else np.array(draws, dtype=np.int64))
-
-    def _command(self, action: Any) -> np.ndarray:
-        return self._commands[action].copy() if self._sizes is None else action
-
-
-GAITS_POLICY_DIR = DEFAULT_POLICY_DIR.with_name("ppo-gaits")
-
-
-class PPOGaitsController(PPOController):
-    """The PPO policy trained on the gait library's train split (``name = "ppo-gaits"``;
-    ``configs/ppo_gaits_pt_w5.yaml`` continued by ``configs/ppo_gaits_pt_w5_polish.yaml``, default
-    ``agents/policies/ppo-gaits``): every training episode
-    walked one of the train walkers with that walker's leg and contact model. Decides as
-    :class:`PPOController` does."""
-
-    name = "ppo-gaits"
-
-    def __init__(self, policy_dir: str | Path | None = None) -> None:
-        super().__init__(GAITS_POLICY_DIR if policy_dir is None else policy_dir)
 
 
 # ------------------------------------------------------------------------------ command line

@@ -1,9 +1,9 @@
 """The trained agents for the harness's controller registry (``exo_harness.registry``).
 
-``ppo`` (:class:`agents.ppo.PPOController`, knee-exo) is listed once a policy is shipped in
+``ppo`` (:class:`agents.ppo_controller.PPOController`, knee-exo) is listed once a policy is shipped in
 ``agents/policies/ppo`` that can decide here: its exported arrays (numpy only, the base
 install), or its policy.zip with torch installed to read the weights from. Nothing is imported
-until it is built. ``ppo-gaits`` (:class:`agents.ppo.PPOGaitsController`) is the same for the
+until it is built. ``ppo-gaits`` (:class:`agents.ppo_controller.PPOGaitsController`) is the same for the
 policy trained on the gait library's train split, shipped in ``agents/policies/ppo-gaits``.
 ``dagger`` (:class:`agents.dagger.DaggerController`, knee-exo) is listed once its weights are
 shipped in ``agents/policies/dagger`` (numpy only). ``rl`` (:class:`agents.med_policy.MedRLController`,
@@ -56,11 +56,12 @@ def controller_entries() -> list[dict[str, Any]]:
     knee = {"envs": ("knee-exo",), "family": "learned"}
     if ppo_available():
         prov = policy_provenance(SHIPPED_POLICY.parent)
-        entries.append({"name": "ppo", "entry_point": "agents.ppo:PPOController", **knee, "provenance": prov})
+        entry = {"name": "ppo", "entry_point": "agents.ppo_controller:PPOController", **knee, "provenance": prov}
+        entries.append(entry)
     if ppo_available(GAITS_POLICY):
         prov = policy_provenance(GAITS_POLICY.parent)
         entries.append(
-            {"name": "ppo-gaits", "entry_point": "agents.ppo:PPOGaitsController", **knee, "provenance": prov}
+            {"name": "ppo-gaits", "entry_point": "agents.ppo_controller:PPOGaitsController", **knee, "provenance": prov}
         )
     if DAGGER_WEIGHTS.is_file():
         prov = policy_provenance(DAGGER_WEIGHTS.parent)

@@ -14,8 +14,10 @@ import yaml
 pytest.importorskip("stable_baselines3")
 pytest.importorskip("torch")
 
-from agents.ppo import PPOController, latest_checkpoint, train  # noqa: E402
+from agents.ppo import train  # noqa: E402
+from agents.ppo_checkpoints import latest_checkpoint  # noqa: E402
 from agents.ppo_config import load_config  # noqa: E402
+from agents.ppo_controller import PPOController  # noqa: E402
 from exo_env.env import KneeExoEnv  # noqa: E402
 
 SHIPPED = Path(__file__).resolve().parents[1] / "configs" / "ppo.yaml"
@@ -450,7 +452,7 @@ def test_shipped_policy_loads_acts_validly_and_matches_its_config():
     import json
     from pathlib import Path
 
-    from agents.ppo import DEFAULT_POLICY_DIR, PPOController
+    from agents.ppo_controller import DEFAULT_POLICY_DIR, PPOController
     from exo_env.env import KneeExoEnv
 
     meta = json.loads((DEFAULT_POLICY_DIR / "policy.json").read_text())
@@ -493,7 +495,7 @@ def test_shipped_policy_reproduces_its_documented_results():
     agents/policies/ppo/results.md (Table 5.1): the shipped results cannot go stale silently."""
     import re
 
-    from agents.ppo import DEFAULT_POLICY_DIR
+    from agents.ppo_controller import DEFAULT_POLICY_DIR
     from exo_harness.harness import SCENARIOS, RunSpec, run_many
 
     text = (DEFAULT_POLICY_DIR / "results.md").read_text()

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from agents.mlp_policy import WEIGHTS_FILE, MLPPolicy, export_weights, file_sha256
-from agents.ppo import DEFAULT_POLICY_DIR, GAITS_POLICY_DIR, PPOController, PPOGaitsController, load_actor
+from agents.ppo_controller import DEFAULT_POLICY_DIR, GAITS_POLICY_DIR, PPOController, PPOGaitsController, load_actor
 from exo_env.env import KneeExoEnv
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -65,7 +65,7 @@ def test_numpy_actor_equals_sb3_deterministic_action_on_1e4_observations(name):
     ``ActorCriticPolicy.predict(obs, deterministic=True)`` (torch) of the same zip."""
     pytest.importorskip("stable_baselines3")
     torch = pytest.importorskip("torch")
-    from agents.ppo import _load_policy_network, deterministic_action
+    from agents.ppo_controller import _load_policy_network, deterministic_action
 
     ctl = POLICIES[name][0]()
     raw = _observations(7000, 3500, name=name)
@@ -95,7 +95,7 @@ def test_numpy_sampling_follows_sb3_distribution():
     reproducibly for a seed."""
     pytest.importorskip("stable_baselines3")
     torch = pytest.importorskip("torch")
-    from agents.ppo import _load_policy_network
+    from agents.ppo_controller import _load_policy_network
 
     ctl = PPOController()
     raw = _episode_observations()
@@ -224,7 +224,7 @@ def test_ppo_runs_without_torch():
     for the observations it saw."""
     pytest.importorskip("stable_baselines3")
     pytest.importorskip("torch")
-    from agents.ppo import _load_policy_network
+    from agents.ppo_controller import _load_policy_network
 
     seed = 3
     code = textwrap.dedent(NO_TORCH).replace("SEED", str(seed))

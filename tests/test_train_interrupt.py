@@ -49,7 +49,7 @@ def test_the_first_signal_is_a_request_the_second_stops_at_once():
 
 
 def test_ctrl_c_stops_exo_train_ppo_promptly_and_keeps_the_checkpoint(tmp_path):
-    from agents.ppo import latest_checkpoint
+    from agents.ppo_checkpoints import latest_checkpoint
 
     cfg, out = tmp_path / "tiny.yaml", tmp_path / "run"
     cfg.write_text(TINY)

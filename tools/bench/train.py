@@ -71,7 +71,7 @@ class _SampledPolicy:
     def __init__(self) -> None:
         import torch
 
-        from agents.ppo import PPOController
+        from agents.ppo_controller import PPOController
 
         self.ctl, self.torch = PPOController(), torch
         self.required_preview_steps = self.ctl.required_preview_steps
@@ -276,9 +276,9 @@ def _median_us(fn: Callable[[np.ndarray], Any], observations: list[np.ndarray], 
 
 def _actor(policy: Any) -> Callable[[np.ndarray], Any]:
     """The deterministic action of an SB3 actor-critic policy straight from its actor modules
-    (``agents.ppo.deterministic_action``, eval mode set once), which is the mode
+    (``agents.ppo_controller.deterministic_action``, eval mode set once), which is the mode
     ``predict(..., deterministic=True)`` returns."""
-    from agents.ppo import deterministic_action
+    from agents.ppo_controller import deterministic_action
 
     policy.set_training_mode(False)
     nvec = getattr(policy.action_space, "nvec", None)
@@ -338,7 +338,7 @@ def ppo_decision_time(n_calls: int = 3000, seed: int = 0, net_arch: tuple[int, .
     # same decision with SB3's torch modules (the controller's former path), in the same run
     out["headline"], out["required_us"] = "force_levels_actor", REQUIRED_DECISION_US
     try:
-        from agents.ppo import PPOController
+        from agents.ppo_controller import PPOController
 
         ctl = PPOController()
     except (ImportError, FileNotFoundError):
@@ -363,7 +363,7 @@ def ppo_decision_time(n_calls: int = 3000, seed: int = 0, net_arch: tuple[int, .
 
 def _shipped_torch_act(ctl: Any) -> Callable[[np.ndarray], np.ndarray]:
     """``ctl.act`` with SB3's torch actor modules in place of the numpy forward pass."""
-    from agents.ppo import _load_policy_network, deterministic_action
+    from agents.ppo_controller import _load_policy_network, deterministic_action
 
     policy = _load_policy_network(ctl.policy_dir / "policy.zip", ctl.actor.n_obs, ctl.meta)
     sizes = ctl.actor.sizes
