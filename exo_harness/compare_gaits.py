@@ -38,7 +38,7 @@ from exo_harness import knee_exo_report as R
 from exo_harness.figures import pyplot, save_figure
 from exo_harness.harness import RunOutcome, get_scenario, make_specs, print_progress, run_many
 from exo_harness.metrics import METRIC_UNITS, _worst
-from exo_harness.tables import params_markdown, seed_list, summary_table_rows
+from exo_harness.tables import seed_list, settings_lines, summary_table_rows
 from exo_harness.trace import write_csv_atomic, write_text_atomic
 
 OVER_GAITS = "over gaits"
@@ -290,9 +290,7 @@ def summary_markdown(
         f"Gaits {', '.join(f'`{n}`' for n in names)}; {settings['n_cycles']} gait cycle(s) per run, seeds "
         f"{seed_list(settings['seeds'])}; controllers {', '.join(f'`{c}`' for c in controllers)}.\n"
     )
-    w(params_markdown(settings.get("controller_params")))
-    if settings.get("command"):
-        w(f"Command: `{settings['command']}` ({settings['wall_time_s']:.0f} s).\n")
+    w(settings_lines(settings))
     w(
         "\nOne block per gait (cells as in a single-gait comparison: mean ± sample std over the seeds (worst case); "
         "the per-gait folders hold the traces and run figures), then the block **over gaits**: the mean over the "

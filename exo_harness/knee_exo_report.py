@@ -21,12 +21,11 @@ from exo_harness.tables import (
     fmt_value,
     groups_by,
     metric_value,
-    params_markdown,
     seed_list,
+    settings_lines,
     table_parts,
 )
 
-# ------------------------------------------------------------------------------ thesis numbers
 # ------------------------------------------------------------------------------ thesis numbers
 # The thesis's results (HuMoD data, its own transmission curve): for reference, not targets.
 # Keys: scenario -> controller family ("PD" = PD + FSA2, "MPC" = brute-force FCS-MPC) -> metric.
@@ -150,8 +149,9 @@ def thesis_family(controller: str) -> str | None:
 def summary_markdown(
     aggregates: Sequence[Mapping[str, Any]], controllers: Sequence[str], settings: Mapping[str, Any]
 ) -> str:
-    """The tables in the thesis's layout (parameter, unit, one column per controller, then the
-    thesis's PD and MPC columns) as Markdown; for another environment its own rows, per scenario."""
+    """The knee exoskeleton's ``summary.md``: the tables in the thesis's layout (parameter, unit,
+    one column per controller, then the thesis's PD and MPC columns), then the other scenarios'
+    tables and the best-found section."""
     n_seeds = len(settings["seeds"])
     buf = io.StringIO()
     w = buf.write
@@ -162,9 +162,7 @@ def summary_markdown(
         + (f"; {settings['pressure_rails']} pressure rails" if settings.get("pressure_rails") else "")
         + ".\n"
     )
-    w(params_markdown(settings.get("controller_params")))
-    if settings.get("command"):
-        w(f"Command: `{settings['command']}` ({settings['wall_time_s']:.0f} s).\n")
+    w(settings_lines(settings))
     w(
         "\nCells: "
         + ("mean ± sample standard deviation over the seeds (worst case)" if n_seeds > 1 else "one seed")

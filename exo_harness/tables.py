@@ -137,9 +137,7 @@ def env_summary_markdown(
         f"Gait `{settings['gait']}`, seeds {seed_list(settings['seeds'])}; controllers "
         f"{', '.join(f'`{c}`' for c in controllers)}.\n"
     )
-    w(params_markdown(settings.get("controller_params")))
-    if settings.get("command"):
-        w(f"Command: `{settings['command']}` ({settings['wall_time_s']:.0f} s).\n")
+    w(settings_lines(settings))
     w(
         "\nCells: "
         + ("mean ± sample standard deviation (worst case)" if n_seeds > 1 or len(aggregates) else "one run")
@@ -169,3 +167,12 @@ def params_markdown(controller_params: Mapping[str, Mapping[str, Any]] | None) -
         if p
     ]
     return f"Controller parameters: {'; '.join(parts)}.\n" if parts else ""
+
+
+def settings_lines(settings: Mapping[str, Any]) -> str:
+    """The lines of ``summary.md`` under its first: the controllers' parameters (when set) and
+    the command with its wall time (when given)."""
+    text = params_markdown(settings.get("controller_params"))
+    if settings.get("command"):
+        text += f"Command: `{settings['command']}` ({settings['wall_time_s']:.0f} s).\n"
+    return text
