@@ -48,3 +48,27 @@ def test_a_changed_number_and_a_missing_run_are_named() -> None:
     typed = copy.deepcopy(ref)
     typed["knee-exo"][0]["seed"] = 0.0  # the same value, another type
     assert differences(ref, typed)
+
+
+def test_the_tables_are_compared_without_their_timings(tmp_path) -> None:
+    from tools.identical_outputs import tables
+
+    def write(d, t_median, wall, e):
+        d.mkdir()
+        (d / "summary.md").write_text(
+            f"# Controller comparison\n\nCommand: `exo compare --out {d}` ({wall} s).\n"
+            f"| e_φ2,rms | ° | {e} |\n| t_decision, median | µs | {t_median} |\n"
+        )
+        (d / "summary.csv").write_text(
+            "table,side,scenario,metric,parameter,unit,a__mean\n"
+            f"T,,nominal,e_pos_rms_deg,e,°,{e}\nT,,nominal,decision_time_us_median,t,µs,{t_median}\n"
+        )
+        return tables(d)
+
+    a = write(tmp_path / "a", 5.1, 12, 0.40)
+    b = write(tmp_path / "b", 9.9, 30, 0.40)  # other timings, another directory
+    assert a == b and a["summary.md"][2] == "Command: (masked)"
+    assert differences({"knee-exo:tables": a}, {"knee-exo:tables": b}) == []
+    c = write(tmp_path / "c", 5.1, 12, 0.41)
+    diff = differences({"knee-exo:tables": a}, {"knee-exo:tables": c})
+    assert len(diff) == 2 and all("0.41" in line for line in diff)  # one line of each table

@@ -10,7 +10,10 @@ Both run the same two commands through the command line, as a user would: ``exo 
 every default knee-exo controller × every knee-exo scenario × ``--seeds`` seeds (default 5), and
 the MedSwing demo (``exo compare --env med-swing --quick``). Each ``summary.json`` is reduced to
 what must not change: every field except the timing fields (the decision times
-``metrics.decision_*`` and ``wall_time_s``), the runs in a fixed order. ``check`` exits 1 and
+``metrics.decision_*`` and ``wall_time_s``), the runs in a fixed order; ``summary.md`` and
+``summary.csv`` to their lines without the decision-time rows and with the command line's wall
+time and output directory masked (a reference recorded before the tables were part of it is
+checked on its runs alone). ``check`` exits 1 and
 names the first runs and fields that differ; 0 when every run is the same, field for field
 (floats compared exactly: a refactoring that reorders a sum shows here).
 
@@ -22,6 +25,7 @@ one machine.
 from __future__ import annotations
 
 import argparse
+import csv
 import json
 import subprocess
 import sys
@@ -51,6 +55,22 @@ def reduced(runs: list[dict[str, Any]]) -> list[dict[str, Any]]:
         return (str(r.get("controller")), str(r.get("scenario")), str(r.get("gait")), f"{r.get('seed', 0):09}", label)
 
     return sorted(out, key=key)
+
+
+def tables(out: Path) -> dict[str, list[str]]:
+    """``summary.md`` and ``summary.csv`` of a comparison in ``out`` as lines, without what
+    measures the machine: the decision-time rows (``t_decision …`` in the Markdown, the
+    ``decision_*`` metrics in the CSV) and the command line (its wall time and output path)."""
+    md = [
+        "Command: (masked)" if line.startswith("Command: ") else line
+        for line in (out / "summary.md").read_text().splitlines()
+        if not line.startswith("| t_decision")
+    ]
+    with open(out / "summary.csv", newline="") as fh:
+        rows = list(csv.reader(fh))
+    metric = rows[0].index("metric") if rows else -1
+    kept = [rows[0]] + [r for r in rows[1:] if not r[metric].startswith(TIMING_METRIC_PREFIX)] if rows else []
+    return {"summary.md": md, "summary.csv": [",".join(r) for r in kept]}
 
 
 def differences(reference: dict[str, Any], current: dict[str, Any], most: int = 10) -> list[str]:
@@ -113,6 +133,7 @@ def run_commands(seeds: int, jobs: int | None, work: Path) -> dict[str, Any]:
         subprocess.run(argv, check=True)
         doc["commands"][name] = "exo " + " ".join(args)
         doc[name] = reduced(json.loads((out / "summary.json").read_text()))
+        doc[f"{name}:tables"] = tables(out)
     return doc
 
 
@@ -145,12 +166,16 @@ def main(argv: list[str] | None = None) -> int:
     seeds = args.seeds or int(reference.get("seeds", 5))
     with tempfile.TemporaryDirectory(prefix="identical-") as tmp:
         current = run_commands(seeds, args.jobs, Path(tmp))
+    older = [k for k in current if k.endswith(":tables") and k not in reference]  # recorded before the tables
+    for k in older:
+        current.pop(k)
     diff = differences(reference, current)
     if diff:
         print("the outputs differ:\n  " + "\n  ".join(diff))
         return 1
     n = len(current["knee-exo"]) + len(current["med-swing"])
-    print(f"identical: {n} runs, every field but the timing fields")
+    what = "every field but the timing fields" + ("" if older else "; summary.md and summary.csv but their timings")
+    print(f"identical: {n} runs, {what}")
     return 0
 
 
