@@ -44,7 +44,6 @@ hysteresis chosen in training); ``tools/dagger/train.py`` writes them.
 
 from __future__ import annotations
 
-import json
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -57,6 +56,7 @@ from agents.mlp_policy import (
     Layers,
     check_trained_for,
     checked_layers,
+    read_json_object,
     read_weights,
     write_layer_arrays,
 )
@@ -142,7 +142,7 @@ class FeatureBuilder:
         self.filters = tuple(float(t) for t in filters)
         if any(not (np.isfinite(t) and t > 0) for t in self.filters) or len(set(self.filters)) != len(self.filters):
             raise ValueError(f"low-pass time constants must be distinct numbers > 0 [periods], got {filters!r}")
-        self._alpha = np.array([1.0 - np.exp(-1.0 / t) for t in self.filters])[:, None]  # (n_filters, 1)
+        self._alpha_vec = np.array([1.0 - np.exp(-1.0 / t) for t in self.filters])  # the low-passes' α
         ix = {n: i for i, n in enumerate(names)}
         self.actuator_signal = level_forces_n is not None
         self.level_forces_n = np.zeros(0) if level_forces_n is None else np.asarray(level_forces_n, dtype=np.float64)
@@ -173,7 +173,8 @@ class FeatureBuilder:
         n_sig = len(self.signal_names)
         self._hist = np.zeros((max(self.lags), n_sig))  # the last max(lags) periods' signals, a ring
         # the ring's rows j = lags periods back, for each position of the next row to write
-        self._ring_rows = [(p - np.array(self.lags)) % len(self._hist) for p in range(len(self._hist))]
+        rows = [(p - np.array(self.lags)) % len(self._hist) for p in range(len(self._hist))]
+        self._ring_rows_array = np.array(rows, dtype=np.int64)
         self._i_valves_list = [int(i) for i in self._i_valves]
         self._powers_list = [int(p) for p in self._powers]
         # slices of the feature vector
@@ -187,7 +188,6 @@ class FeatureBuilder:
         self._i_signals = np.array(
             [ix[n] for n in ("shank_angle", "shank_angle_ref", "shank_rate", "shank_rate_ref")] + list(self._i_direct)
         )
-        self._ring_rows_array = np.array(self._ring_rows, dtype=np.int64)
         self._level_of_code = np.ascontiguousarray(self._level_of_code, dtype=np.int64)
         self._offsets = np.array(
             [self.n_obs, self._o_mem, self._o_lp, self._o_lev, self.n_levels, self._o_noise], dtype=np.int64
@@ -204,7 +204,6 @@ class FeatureBuilder:
             self._est_u = np.zeros(self.estimator_inputs)
             self._est_out = np.zeros(len(EST_OUTPUTS))
             self._est_arrays = estimator.compiled_arrays()
-        self._alpha_vec = np.ascontiguousarray(self._alpha[:, 0])
         # the memory's scalars, where the compiled steps read and update them: the ring's next
         # row to write (the oldest), started (0/1), the level before the last, the last level
         self._state = np.array([0, 0, -1, -1], dtype=np.int64)
@@ -535,16 +534,6 @@ def hysteresis_choice(logits: np.ndarray, previous: int, h: float) -> int:
 
 
 # ------------------------------------------------------------------------------ controller
-def _read_json(path: Path) -> dict[str, Any]:
-    try:
-        data = json.loads(path.read_text())
-    except (OSError, json.JSONDecodeError) as exc:
-        raise ValueError(f"{path}: not readable JSON ({exc})") from None
-    if not isinstance(data, dict):
-        raise ValueError(f"{path}: expected a JSON object")
-    return data
-
-
 class DaggerController:
     """The imitation of ``mpc-long`` with memory as a controller (``name = "dagger"``).
 
@@ -570,7 +559,7 @@ class DaggerController:
                 "python -m tools.dagger.train --config configs/dagger.yaml --out OUT_DIR and pass policy_dir=OUT_DIR"
             )
         self.policy_dir = d
-        self.meta = _read_json(d / "policy.json")
+        self.meta = read_json_object(d / "policy.json")
         for key in ("observation_names", "n_rails", "force_level_commands", "memory_lags", "net_arch", "env_kwargs"):
             if key not in self.meta:
                 raise ValueError(f"{d / 'policy.json'}: missing key '{key}'")
@@ -585,7 +574,7 @@ class DaggerController:
             self.meta.get("actuator_level_forces_n"),
             GruEstimator.load(d / ESTIMATOR_FILE) if self.meta.get("estimator") else None,
         )
-        stats = _read_json(d / "normalization.json")
+        stats = read_json_object(d / "normalization.json")
         try:
             self._mean = np.asarray(stats["mean"], dtype=np.float64)
             std = np.asarray(stats["std"], dtype=np.float64)

@@ -20,6 +20,7 @@ from __future__ import annotations
 import hashlib
 import io
 import itertools
+import json
 import zipfile
 from collections.abc import Sequence
 from pathlib import Path
@@ -47,6 +48,18 @@ def check_trained_for(policy: str, trained_names: Sequence[str], trained_rails: 
         )
     if int(description.n_rails) != int(trained_rails):
         raise ValueError(f"{policy}: trained with {trained_rails} rails, the environment has {description.n_rails}")
+
+
+def read_json_object(path: Path) -> dict[str, Any]:
+    """A policy directory's JSON file (``policy.json``, ``normalization.json``) as a mapping;
+    ValueError naming the file if it is unreadable, not JSON or not an object."""
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError) as exc:
+        raise ValueError(f"{path}: not readable JSON ({exc})") from None
+    if not isinstance(data, dict):
+        raise ValueError(f"{path}: expected a JSON object")
+    return data
 
 
 def checked_layers(layers: Layers, where: str) -> Layers:

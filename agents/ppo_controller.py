@@ -11,7 +11,6 @@ run code.
 
 from __future__ import annotations
 
-import json
 from pathlib import Path
 from typing import Any
 
@@ -23,6 +22,7 @@ from agents.mlp_policy import (
     actor_layers,
     check_trained_for,
     file_sha256,
+    read_json_object,
     zip_activation,
     zip_state_dict,
 )
@@ -74,16 +74,6 @@ def sampled_action(policy: Any, obs: np.ndarray, sizes: list[int] | None, genera
     parts = [logits] if sizes is None else torch.split(logits, sizes)
     draws = [int(torch.multinomial(torch.softmax(q, -1), 1, generator=generator)) for q in parts]
     return draws[0] if sizes is None else np.array(draws, dtype=np.int64)
-
-
-def _read_json(path: Path) -> dict[str, Any]:
-    try:
-        data = json.loads(path.read_text())
-    except json.JSONDecodeError as exc:
-        raise ValueError(f"{path}: not valid JSON ({exc})") from None
-    if not isinstance(data, dict):
-        raise ValueError(f"{path}: expected a JSON object")
-    return data
 
 
 def _action_sizes(meta: dict[str, Any], where: Path) -> list[int] | None:
@@ -202,12 +192,12 @@ class PPOController:
                 f"(or copy {', '.join(POLICY_FILES)} into {d})"
             )
         self.policy_dir = d
-        self.meta = _read_json(d / "policy.json")
+        self.meta = read_json_object(d / "policy.json")
         for key in ("observation_names", "n_rails", "action_space", "force_level_commands", "net_arch"):
             if key not in self.meta:
                 raise ValueError(f"{d / 'policy.json'}: missing key '{key}'")
         n_obs = len(self.meta["observation_names"])
-        stats = _read_json(d / "normalization.json")
+        stats = read_json_object(d / "normalization.json")
         try:
             self._obs_mean = np.asarray(stats["obs_mean"], dtype=np.float64)
             self._obs_std = np.sqrt(np.asarray(stats["obs_var"], dtype=np.float64) + float(stats["epsilon"]))

@@ -49,6 +49,7 @@ import numpy as np
 from agents.dagger import WEIGHTS_FILE, FeatureBuilder, relu_mlp_logits, write_weights
 from agents.stop_signals import StopRequest, TrainingStopped, stop_requests
 from agents.tracking_estimator import ESTIMATOR_FILE, GruEstimator
+from exo_harness.trace import write_text_atomic
 from tools.dagger import net as N
 from tools.dagger.collect import RoundData, collect_round, feature_builder, features_of, make_slots, train_walkers
 from tools.dagger.config import DaggerConfig, last_env_seed, load_config
@@ -70,9 +71,7 @@ CURVE_COLUMNS = (
 
 # ------------------------------------------------------------------------------ files
 def _write_json(path: Path, data: Any) -> None:
-    tmp = path.with_name(f".{path.name}.tmp")
-    tmp.write_text(json.dumps(data, indent=1, ensure_ascii=False) + "\n")
-    os.replace(tmp, path)
+    write_text_atomic(path, json.dumps(data, indent=1, ensure_ascii=False) + "\n")
 
 
 def _save_npz(path: Path, arrays: dict[str, np.ndarray]) -> None:
