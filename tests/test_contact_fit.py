@@ -48,7 +48,7 @@ FAST = dict(maxiter=25, popsize=10, toe_after_heel=False)
 TIGHT = [(0.0299, 0.0301), (0.0899, 0.0901), (11.99, 12.01), (0.0499, 0.0501)]
 # inside that box any point is as good as another for these tests (±0.3 % of the true constants):
 # a short search of it suffices, the linear solve does the rest
-TIGHT_FAST = dict(FAST, maxiter=3, popsize=5)
+TIGHT_FAST = dict(FAST, maxiter=3, popsize=5, polish_maxiter=200)
 
 
 # ------------------------------------------------------------------ synthetic gait cycle
@@ -280,6 +280,27 @@ def test_a_bad_stiffness_bound_is_named(bad):
         fit_contact_model(model_gait(), LEG, max_stiffness_y_n_m=bad, **FAST)
 
 
+@pytest.mark.parametrize(
+    "option, bad", [("maxiter", 0), ("popsize", 0), ("polish_maxiter", -1), ("polish_maxiter", 2.5), ("maxiter", True)]
+)
+def test_a_bad_search_budget_is_named(option, bad):
+    with pytest.raises(ValueError, match=f"'{option}' must be an integer >= "):
+        fit_contact_model(model_gait(), LEG, **{**TIGHT_FAST, option: bad})
+
+
+def test_the_polish_only_improves_on_the_evolution():
+    """Without the polish the fit is the evolution's best; the polish, however short, never ends
+    worse (the search keeps the better of the two), and its iterations are recorded as an option."""
+    from exo_env.plant.contact_fit import fit_options
+
+    gait = model_gait()
+    kwargs = dict(bounds=TIGHT, targets=None, **TIGHT_FAST)
+    reports = {n: fit_contact_model(gait, LEG, **{**kwargs, "polish_maxiter": n})[1] for n in (0, 20, 200)}
+    assert reports[200].cost <= reports[20].cost * (1 + 1e-9) <= reports[0].cost * (1 + 2e-9)
+    assert reports[0].n_evaluations < reports[20].n_evaluations < reports[200].n_evaluations
+    assert fit_options(polish_maxiter=0) == ["--polish-maxiter", "0"] and fit_options() == []
+
+
 def test_fit_rejects_bad_data():
     gait = model_gait()
     bad = gait.grf.copy()
@@ -335,7 +356,8 @@ def test_command_line_fit_writes_a_config(tmp_path, capsys):
     leg_yaml = tmp_path / "leg.yaml"
     leg_yaml.write_text("".join(f"{k}: {v}\n" for k, v in LEG.to_dict().items()))
     out = tmp_path / "fitted.yaml"
-    code = contact_fit.main(["--gait", str(csv), "--leg", str(leg_yaml), "--out", str(out)])
+    short = ["--maxiter", "10", "--popsize", "8"]  # a shorter evolution suffices: the polish gives the digits
+    code = contact_fit.main(["--gait", str(csv), "--leg", str(leg_yaml), "--out", str(out), *short])
     assert code == 0
     printed = capsys.readouterr().out
     assert "e_MGRF,rms" in printed and out.is_file()

@@ -12,7 +12,9 @@ from exo_env.gait import load_gait
 from exo_env.plant.contact_fit import chain_kinematics, fit_contact_model
 from exo_env.plant.leg import LegParams, resolve_gait_leg
 
-FAST = dict(maxiter=8, popsize=6)  # a usable fit in about a second; the shipped fit uses the defaults
+FAST = dict(
+    maxiter=8, popsize=6, polish_maxiter=200
+)  # a usable fit in about a second; the shipped fit uses the defaults
 LEG = LegParams.load("opensim_subject01")
 
 
@@ -86,7 +88,24 @@ def test_command_line_fit_on_a_users_gait_reports_the_forces_and_the_leg(tmp_pat
 
     csv = gv.write(gv.swing_lowered(0.02), tmp_path)  # sidecar names the shipped leg 'opensim_subject01'
     out = tmp_path / "contact.yaml"
-    assert main(["fit-grf", "--gait", str(csv), "--out", str(out), "--maxiter", "8", "--popsize", "6"]) == 0
+    assert (
+        main(
+            [
+                "fit-grf",
+                "--gait",
+                str(csv),
+                "--out",
+                str(out),
+                "--maxiter",
+                "8",
+                "--popsize",
+                "6",
+                "--polish-maxiter",
+                "200",
+            ]
+        )
+        == 0
+    )
     printed = capsys.readouterr().out
     assert "leg 'opensim_subject01' (sidecar 'leg_params'" in printed
     assert "% of the data's vertical force rms" in printed and "% of the data's fore-aft force rms" in printed
@@ -117,6 +136,7 @@ def test_fit_grf_help_lists_the_fit_options(capsys):
         "--bounds",
         "--maxiter",
         "--popsize",
+        "--polish-maxiter",
         "--seed",
         "--leg",
     ):
@@ -142,7 +162,24 @@ def test_a_gait_without_leg_params_uses_the_default_leg_everywhere(tmp_path, cap
     assert env.nominal_leg.to_dict() == humod.to_dict()
     # fit-grf used to read the gait CSV as the leg file here ("expected a mapping")
     out = tmp_path / "c.yaml"
-    assert main(["fit-grf", "--gait", str(csv), "--out", str(out), "--maxiter", "4", "--popsize", "5"]) == 0
+    assert (
+        main(
+            [
+                "fit-grf",
+                "--gait",
+                str(csv),
+                "--out",
+                str(out),
+                "--maxiter",
+                "4",
+                "--popsize",
+                "5",
+                "--polish-maxiter",
+                "200",
+            ]
+        )
+        == 0
+    )
     assert "leg 'thesis_humod' (default" in capsys.readouterr().out
     assert "leg parameters: thesis_humod" in out.read_text()
 

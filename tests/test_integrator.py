@@ -62,24 +62,24 @@ def with_integrator(plant: Plant, settings: dict | None) -> Plant:
 
 @pytest.fixture(scope="module")
 def reference_run() -> tuple[KneeExoEnv, np.ndarray, np.ndarray, R.ReferenceResult]:
-    """The stiff reference over the first half of a recorded gait cycle (its commands replayed).
+    """The stiff reference over the first quarter of a recorded gait cycle (its commands replayed).
 
-    The implicit solver costs about 0.1 s per 10-ms period, a whole cycle over ten seconds. The
-    first half is the loaded part of stance (heel strike to past mid-stance, the ground reaction
-    acting throughout), with most valve switching and the largest difference from the kernel
-    (the error peaks near 0.06° in it and shrinks again later); the swing's integration is
-    checked against ten times finer steps by the tests below."""
+    The implicit solver costs about 0.05 s per 10-ms period, a whole cycle about ten seconds. The
+    first quarter is the loading response and mid-stance (the ground reaction acting throughout),
+    with eight force levels and the largest difference from the kernel (the error peaks near
+    0.06° in it: 0.03° RMS; over the first half, 0.04° RMS at the same peak, in 3 s more); the
+    swing's integration is checked against ten times finer steps by the tests below."""
     env, S0, commands = recorded_cycle("data")
-    commands = commands[: env.n_steps // 2]
+    commands = commands[: env.n_steps // 4]
     ref = simulate_reference(env.plant, S0, commands)
     return env, S0, commands, ref
 
 
 def test_fast_integrator_matches_stiff_reference(reference_run) -> None:
-    """Half a gait cycle (stance) under a fixed valve-command sequence: ≤ 0.05° RMS, ≤ 2 %
+    """A quarter of a gait cycle (stance) under a fixed valve-command sequence: ≤ 0.05° RMS, ≤ 2 %
     supply energy."""
     env, S0, commands, ref = reference_run
-    assert len(commands) == env.n_steps // 2 and len(np.unique(commands, axis=0)) > 3
+    assert len(commands) == env.n_steps // 4 and len(np.unique(commands, axis=0)) > 3
     # the window lies in stance: the recorded ground reaction acts on every step of it
     plant = env.plant
     assert all(plant.gait.sample(S0[K.S_T] + k * plant.dt)[0][K.G_FY] > 20.0 for k in range(len(commands) + 1))

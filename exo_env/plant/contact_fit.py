@@ -230,6 +230,8 @@ MIN_REWEIGHT_FACTOR = 1.5
 # within 0.4 %: the search is not what limits the fit, and its time grows with the generations.
 DEFAULT_MAXITER = 30
 DEFAULT_POPSIZE = 12
+# Nelder–Mead iterations of the polish after the differential evolution (0: no polish)
+DEFAULT_POLISH_MAXITER = 4000
 DEFAULT_SEED = 0
 # The structure fitted by default: the heel-to-toe roll-over (docs/MODEL.md §5.1), which fits every
 # library cycle better than the thesis's independent thresholds (on the default gait F_y 15 % of the
@@ -748,6 +750,7 @@ def fit_contact_kinematics(
     seed: int = DEFAULT_SEED,
     maxiter: int = DEFAULT_MAXITER,
     popsize: int = DEFAULT_POPSIZE,
+    polish_maxiter: int = DEFAULT_POLISH_MAXITER,
     toe_after_heel: bool = True,
     max_stiffness_y_n_m: float | None = ROLL_OVER_MAX_STIFFNESS_Y_N_M,
     max_damping_y_ns_m: float | None = MAX_DAMPING_Y_NS_M,
@@ -767,6 +770,9 @@ def fit_contact_kinematics(
     between its point's lowest height and the swing limit above (at most 0.15 m higher), a1 in
     [1, 200] 1/m, a2 in [-0.4, 0.4] m.
     ``ground_y``: default the median centre-of-pressure height in stance.
+    ``maxiter``, ``popsize``: the differential evolution's generations and population per
+    constant; ``polish_maxiter``: the Nelder–Mead polish's iterations after it (0: none; the
+    polish takes most of a fit's evaluations and the last digits of the constants).
     ``toe_after_heel``: fit the heel-to-toe roll-over structure (default; docs/MODEL.md §5.1; the
     key ``toe_contact_after_heel``): the toe may touch down only while the ankle point is in
     contact, so the toe threshold is bounded by the toe's height at the recorded heel strike
@@ -793,6 +799,9 @@ def fit_contact_kinematics(
         raise ValueError(f"contact fit: 'weights' must be a FitWeights, got {weights!r}")
     if targets is not None and not isinstance(targets, FitTargets):
         raise ValueError(f"contact fit: 'targets' must be a FitTargets or None, got {targets!r}")
+    for name, value, least in (("maxiter", maxiter, 1), ("popsize", popsize, 1), ("polish_maxiter", polish_maxiter, 0)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < least:
+            raise ValueError(f"contact fit: '{name}' must be an integer >= {least}, got {value!r}")
     # the data moment needs the COP only where there is a force
     cop = np.where(np.isfinite(cop), cop, 0.0)
     if ground_y is None:
@@ -857,7 +866,9 @@ def fit_contact_kinematics(
 
     def fit_once(w: FitWeights, start: np.ndarray) -> tuple[ContactParams, FitReport, np.ndarray]:
         problem = _Problem(kin, grf, cop, float(ground_y), w, warmup_cycles, upper, toe_after_heel)
-        outer = _search(problem, bounds, start, seed=seed, maxiter=maxiter, popsize=popsize)
+        outer = _search(
+            problem, bounds, start, seed=seed, maxiter=maxiter, popsize=popsize, polish_maxiter=polish_maxiter
+        )
         # the thresholds off the sample heights: the same contact history, robust to any rounding
         outer[0] = threshold_off_samples(outer[0], kin.toe[:, 1])
         outer[1] = threshold_off_samples(outer[1], kin.ankle[:, 1])
@@ -927,10 +938,18 @@ def fit_contact_kinematics(
 
 
 def _search(
-    problem: _Problem, bounds: list[tuple[float, float]], x0: np.ndarray, *, seed: int, maxiter: int, popsize: int
+    problem: _Problem,
+    bounds: list[tuple[float, float]],
+    x0: np.ndarray,
+    *,
+    seed: int,
+    maxiter: int,
+    popsize: int,
+    polish_maxiter: int,
 ) -> np.ndarray:
     """The nonlinear constants minimising ``problem.cost`` in the box ``bounds``: differential
-    evolution (``x0`` one of its members) then a Nelder–Mead polish; the better of the two."""
+    evolution (``x0`` one of its members) then a Nelder–Mead polish of at most ``polish_maxiter``
+    iterations; the better of the two."""
     from scipy import optimize
 
     lo, hi = np.array(bounds).T
@@ -946,12 +965,14 @@ def _search(
         polish=False,
         init="sobol",
     )
+    if polish_maxiter == 0:
+        return np.array(de.x, dtype=float)
     nm = optimize.minimize(
         problem.cost,
         de.x,
         method="Nelder-Mead",
         bounds=bounds,
-        options=dict(xatol=1e-7, fatol=1e-12 * max(de.fun, 1e-12), maxiter=4000, adaptive=True),
+        options=dict(xatol=1e-7, fatol=1e-12 * max(de.fun, 1e-12), maxiter=polish_maxiter, adaptive=True),
     )
     return np.array(nm.x if nm.fun <= de.fun else de.x, dtype=float)
 
@@ -1063,6 +1084,7 @@ def fit_options(
     max_stiffness_y_n_m: float | None = ROLL_OVER_MAX_STIFFNESS_Y_N_M,
     max_damping_y_ns_m: float | None = MAX_DAMPING_Y_NS_M,
     maxiter: int = DEFAULT_MAXITER,
+    polish_maxiter: int = DEFAULT_POLISH_MAXITER,
     seed: int = DEFAULT_SEED,
     targets: FitTargets | None = FitTargets(),
 ) -> list[str]:
@@ -1083,6 +1105,8 @@ def fit_options(
         out += ["--max-damping-y", f"{c:g}"]
     if maxiter != DEFAULT_MAXITER:
         out += ["--maxiter", str(maxiter)]
+    if polish_maxiter != DEFAULT_POLISH_MAXITER:
+        out += ["--polish-maxiter", str(polish_maxiter)]
     if seed != DEFAULT_SEED:
         out += ["--seed", str(seed)]
     if targets is None:
@@ -1207,6 +1231,12 @@ def add_fit_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--popsize", type=int, default=DEFAULT_POPSIZE, help="differential-evolution population per constant"
     )
+    parser.add_argument(
+        "--polish-maxiter",
+        type=int,
+        default=DEFAULT_POLISH_MAXITER,
+        help=f"Nelder-Mead iterations polishing the evolution's best (0: none; default {DEFAULT_POLISH_MAXITER})",
+    )
     parser.add_argument("--seed", type=int, default=DEFAULT_SEED, help="seed of the differential evolution")
     add_toe_contact_argument(parser, default=DEFAULT_TOE_CONTACT)
 
@@ -1231,9 +1261,9 @@ def run_fit(args: argparse.Namespace) -> int:
     from exo_env.plant.leg import resolve_gait_leg
 
     try:
-        for name in ("warmup_cycles", "maxiter", "popsize"):
-            if getattr(args, name) < (0 if name == "warmup_cycles" else 1):
-                raise ValueError(f"--{name.replace('_', '-')} must be >= {0 if name == 'warmup_cycles' else 1}")
+        for name, least in (("warmup_cycles", 0), ("maxiter", 1), ("popsize", 1), ("polish_maxiter", 0)):
+            if getattr(args, name) < least:
+                raise ValueError(f"--{name.replace('_', '-')} must be >= {least}")
         gait = load_gait(args.gait)
         if args.leg:
             leg, leg_name = LegParams.load(args.leg), Path(str(args.leg)).stem
@@ -1261,6 +1291,7 @@ def run_fit(args: argparse.Namespace) -> int:
             bounds=bounds,
             maxiter=args.maxiter,
             popsize=args.popsize,
+            polish_maxiter=args.polish_maxiter,
             toe_after_heel=getattr(args, "toe_contact", DEFAULT_TOE_CONTACT) == "after-heel",
             max_stiffness_y_n_m=getattr(args, "max_stiffness_y", ROLL_OVER_MAX_STIFFNESS_Y_N_M),
             max_damping_y_ns_m=getattr(args, "max_damping_y", MAX_DAMPING_Y_NS_M),
