@@ -32,6 +32,8 @@ with the chamber volumes V_i at the measured knee angle (``chamber_volumes_at_kn
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numba
 import numpy as np
 
@@ -162,15 +164,28 @@ def hydraulic_arrays(hp: HydraulicParams) -> tuple[np.ndarray, np.ndarray, float
     return hp.to_array(), np.ascontiguousarray(hp.rails_pa, dtype=np.float64), float(hp.bulk_modulus_bar * 1e5)
 
 
-def model_arrays(d: EnvDescription) -> tuple:
+class ModelArrays(NamedTuple):
     """The nominal model of an environment description as the controllers' compiled steps take
-    it, in their argument order: (L leg, T transmission, H hydraulics, level forces [N], level
-    commands, rail pressures [Pa], β0 [Pa], n_rails, level-of-code table)."""
+    it, in their argument order (``step(obs, ix, params, *model, ...)``)."""
+
+    L: np.ndarray  # leg parameters (LegParams.to_array)
+    T: np.ndarray  # transmission parameters
+    H: np.ndarray  # hydraulic parameters
+    forces: np.ndarray  # (n_levels,) force of each level [N]
+    commands: np.ndarray  # (n_levels, 4) int64 rail index per chamber of each level
+    rails: np.ndarray  # rail pressures [Pa]
+    beta0: float  # fluid bulk modulus at the reference pressure [Pa]
+    n_rails: int
+    level_of_code: np.ndarray  # level index of each command code
+
+
+def model_arrays(d: EnvDescription) -> ModelArrays:
+    """The nominal model of an environment description (:class:`ModelArrays`)."""
     H, rails, beta0 = hydraulic_arrays(d.hydraulics)
     forces = np.ascontiguousarray(d.force_levels.forces_n, dtype=np.float64)
     commands = np.ascontiguousarray(d.force_levels.commands, dtype=np.int64)
     n_rails = int(d.n_rails)
-    return (
+    return ModelArrays(
         d.leg.to_array(),
         d.transmission.to_array(d.hydraulics.stroke_ab_m),
         H,

@@ -588,18 +588,8 @@ class MPCController:
         Q[Q_NP], Q[Q_F] = self.de_population, self.de_mutation
         Q[Q_CR], Q[Q_ITER] = self.de_crossover, self.de_iterations
         self._Q = Q
-        (
-            self._L,
-            self._T,
-            self._H,
-            self._forces,
-            self._commands,
-            self._rails,
-            self._beta0,
-            self._n_rails,
-            self._level_of_code,
-        ) = model_arrays(d)
-        n = len(self._forces)
+        self._model = model_arrays(d)
+        n = len(self._model.forces)
         self._work = np.zeros(2 * n + 2 * self.horizon + 4)
         self._switch = np.zeros((n, n))
         self._warm = np.zeros(self.horizon, dtype=np.int64)
@@ -632,15 +622,7 @@ class MPCController:
             obs,
             self._ix,
             self._Q,
-            self._L,
-            self._T,
-            self._H,
-            self._forces,
-            self._commands,
-            self._rails,
-            self._beta0,
-            self._n_rails,
-            self._level_of_code,
+            *self._model,
             self._work,
             self._switch,
             self._warm,
@@ -650,4 +632,4 @@ class MPCController:
         )
         if gain > 0.0:
             self._prev_model_acc = self._work[self._best[0]] - self._Q[Q_DIST]
-        return self._commands[self._best[0]].copy()
+        return self._model.commands[self._best[0]].copy()

@@ -267,20 +267,10 @@ class PDFSAController:
         P[P_COMP], P[P_FF] = float(self.torque_compensation), float(self.accel_feedforward)
         P[P_PDFORCE] = float(self.pd_domain == "force")
         self._P = P
-        (
-            self._L,
-            self._T,
-            self._H,
-            self._forces,
-            self._commands,
-            self._rails,
-            self._beta0,
-            self._n_rails,
-            self._level_of_code,
-        ) = model_arrays(d)
+        self._model = model_arrays(d)
         self._state = np.zeros(ST_SIZE)
         self._vol = np.zeros(4)
-        self._esh = np.zeros(len(self._forces))
+        self._esh = np.zeros(len(self._model.forces))
         self._ready = True
 
     @property
@@ -300,17 +290,9 @@ class PDFSAController:
             obs,
             self._ix,
             self._P,
-            self._L,
-            self._T,
-            self._H,
-            self._forces,
-            self._commands,
-            self._rails,
-            self._beta0,
-            self._n_rails,
-            self._level_of_code,
+            *self._model,
             self._state,
             self._vol,
             self._esh,
         )
-        return self._commands[k].copy()
+        return self._model.commands[k].copy()

@@ -310,15 +310,15 @@ def test_problem_from_observation_uses_the_leg_model_and_measurements(env):
         obs,
         ix,
         ctl._Q,
-        ctl._L,
-        ctl._T,
+        ctl._model.L,
+        ctl._model.T,
         H,
-        ctl._forces,
-        ctl._commands,
+        ctl._model.forces,
+        ctl._model.commands,
         rails,
         beta0,
         2,
-        ctl._level_of_code,
+        ctl._model.level_of_code,
         vol,
         acc_first,
         acc_later,
@@ -335,7 +335,7 @@ def test_problem_from_observation_uses_the_leg_model_and_measurements(env):
     prev_cmd = np.array([int(g(f"valve_{c}")) for c in "abcd"])
     assert k_prev == d.force_levels.index_of(prev_cmd)
     expected_vol = np.empty(4)
-    chamber_volumes_at_knee(g("knee_angle"), ctl._T, H, expected_vol)
+    chamber_volumes_at_knee(g("knee_angle"), ctl._model.T, H, expected_vol)
     e_sh = [switching_energy(prev_cmd, d.force_levels.commands[k], expected_vol, d.hydraulics) for k in range(n_lv)]
     np.testing.assert_allclose(switch[k_prev], ctl.w_switch * np.array(e_sh), rtol=1e-9)
 
@@ -366,7 +366,7 @@ def test_controller_decision_matches_brute_force_on_the_observation(env):
     k_hyd = linear_knee_gain(g("foot_angle"), g("shank_angle"), d.leg)
     prev_cmd = np.array([int(g(f"valve_{c}")) for c in "abcd"])
     vol = np.empty(4)
-    chamber_volumes_at_knee(g("knee_angle"), ctl._T, d.hydraulics.to_array(), vol)
+    chamber_volumes_at_knee(g("knee_angle"), ctl._model.T, d.hydraulics.to_array(), vol)
     switch = np.zeros((16, 16))
     k_prev = d.force_levels.index_of(prev_cmd)
     switch[k_prev] = [0.5 * switching_energy(prev_cmd, c, vol, d.hydraulics) for c in d.force_levels.commands]

@@ -311,24 +311,42 @@ def knee_moment(fx: float, fy: float, xc: float, yc: float, xk: float, yk: float
     return (xc - xk) * fy - (yc - yk) * fx
 
 
+@hot_njit
+def contact_force_along(
+    k: int,
+    t: np.ndarray,
+    toe: np.ndarray,
+    toe_v: np.ndarray,
+    ankle: np.ndarray,
+    ankle_v: np.ndarray,
+    hip_x: np.ndarray,
+    belt_speed: float,
+    memory: np.ndarray,
+    C: np.ndarray,
+) -> tuple[float, float, float, float]:
+    """:func:`contact_force` at sample ``k`` of a motion given as arrays: times ``t`` (n,) [s],
+    toe and ankle points and their velocities (n, 2) [m, m/s], hip x (n,) [m]."""
+    return contact_force(
+        t[k],
+        toe[k, 0],
+        toe[k, 1],
+        toe_v[k, 0],
+        toe_v[k, 1],
+        ankle[k, 0],
+        ankle[k, 1],
+        ankle_v[k, 0],
+        ankle_v[k, 1],
+        hip_x[k],
+        belt_speed,
+        memory,
+        C,
+    )
+
+
 @numba.njit(cache=True, error_model="numpy")
 def _evaluate(t, toe, toe_v, ankle, ankle_v, hip_x, knee, belt_speed, memory, C, out):
     for k in range(t.shape[0]):
-        fx, fy, xc, yc = contact_force(
-            t[k],
-            toe[k, 0],
-            toe[k, 1],
-            toe_v[k, 0],
-            toe_v[k, 1],
-            ankle[k, 0],
-            ankle[k, 1],
-            ankle_v[k, 0],
-            ankle_v[k, 1],
-            hip_x[k],
-            belt_speed,
-            memory,
-            C,
-        )
+        fx, fy, xc, yc = contact_force_along(k, t, toe, toe_v, ankle, ankle_v, hip_x, belt_speed, memory, C)
         out[k, 0] = fx
         out[k, 1] = fy
         out[k, 2] = xc

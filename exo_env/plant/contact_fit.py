@@ -78,7 +78,7 @@ from exo_env.plant.contact import (
     LINEAR_FIELDS,
     MEMORY_SIZE,
     ContactParams,
-    contact_force,
+    contact_force_along,
     evaluate_contact,
     knee_moment,
     knee_moment_series,
@@ -529,20 +529,8 @@ def _unit_channels(t, toe, toe_v, ankle, ankle_v, hip_x, knee, belt_speed, units
     memory = np.full((n_units, MEMORY_SIZE), np.nan)
     for k in range(t.shape[0]):
         for j in range(n_units):
-            fx, fy, xc, yc = contact_force(
-                t[k],
-                toe[k, 0],
-                toe[k, 1],
-                toe_v[k, 0],
-                toe_v[k, 1],
-                ankle[k, 0],
-                ankle[k, 1],
-                ankle_v[k, 0],
-                ankle_v[k, 1],
-                hip_x[k],
-                belt_speed,
-                memory[j],
-                units[j],
+            fx, fy, xc, yc = contact_force_along(
+                k, t, toe, toe_v, ankle, ankle_v, hip_x, belt_speed, memory[j], units[j]
             )
             if k >= skip:
                 out[k - skip, j, 0] = fx

@@ -3,7 +3,7 @@
 Everything the hot loop touches is a float64/int64 array, so one plant (the Gymnasium
 environment) and N plants (the vectorised environment) share the same compiled code.
 
-Per control period ``dt`` the kernel (``plant_step``) advances the mechanics in Heun steps of
+Per control period ``dt`` the kernel (``plant_step_into``) advances the mechanics in Heun steps of
 ``h = dt/n_mech`` and each chamber pressure in implicit steps whose length depends on what its
 valves do: short steps while they open or close, medium ones during a settling window after,
 long ones at rest (one per mechanical step when the chamber is so stiff that its pressure simply
@@ -301,28 +301,6 @@ def step_scratch_size(n_rails: int, n_gait_columns: int) -> int:
     return 4 * n_gait_columns + 20 + 3 * n_rails
 
 
-@numba.njit(cache=True, error_model="numpy")
-def plant_step(
-    S: np.ndarray,
-    hist: np.ndarray,
-    cmd: np.ndarray,
-    I: np.ndarray,
-    G: np.ndarray,
-    period: float,
-    belt: float,
-    H: np.ndarray,
-    rails: np.ndarray,
-    T: np.ndarray,
-    L: np.ndarray,
-    C: np.ndarray,
-    grf_mode: int,
-    out: np.ndarray,
-) -> None:
-    """``plant_step_into`` with its work array allocated here."""
-    scratch = np.empty(step_scratch_size(rails.shape[0], G.shape[1]))
-    plant_step_into(S, hist, cmd, I, G, period, belt, H, rails, T, L, C, grf_mode, out, scratch)
-
-
 @hot_njit
 def plant_step_into(
     S: np.ndarray,
@@ -438,23 +416,6 @@ def plant_step_into(
     plant_outputs_into(S, G, period, belt, H, T, L, C, grf_mode, out, row_a)
 
 
-@numba.njit(cache=True, error_model="numpy")
-def plant_outputs(
-    S: np.ndarray,
-    G: np.ndarray,
-    period: float,
-    belt: float,
-    H: np.ndarray,
-    T: np.ndarray,
-    L: np.ndarray,
-    C: np.ndarray,
-    grf_mode: int,
-    out: np.ndarray,
-) -> None:
-    """Evaluate the outputs (``O_*``) at the current state without advancing it."""
-    plant_outputs_into(S, G, period, belt, H, T, L, C, grf_mode, out, np.empty(G.shape[1]))
-
-
 @hot_njit
 def plant_outputs_into(
     S: np.ndarray,
@@ -469,7 +430,8 @@ def plant_outputs_into(
     out: np.ndarray,
     row: np.ndarray,
 ) -> None:
-    """``plant_outputs`` with a work row of ``G.shape[1]`` floats."""
+    """Evaluate the outputs (``O_*``) at the current state without advancing it; ``row`` is a
+    work row of ``G.shape[1]`` floats."""
     gait_sample(G, S[S_T], period, row)
     p = S[S_P : S_P + 4]
     psi = math.pi + S[S_PHI2] - row[G_PHI3]

@@ -29,7 +29,7 @@ GRF_MODES = {"model": K.GRF_MODEL, "data": K.GRF_DATA, "none": K.GRF_NONE}
 
 @dataclasses.dataclass(frozen=True)
 class IntegratorSettings:
-    """Step lengths of the fixed-step multi-rate integrator (``kernel.plant_step``), in s.
+    """Step lengths of the fixed-step multi-rate integrator (``kernel.plant_step_into``), in s.
 
     Defaults are chosen against the stiff reference solver (``reference.py``): over the
     embedded gait cycle they keep the knee angle within ~0.03° RMS and the supply energy within
@@ -176,7 +176,8 @@ class Plant:
 
     def step(self, S: np.ndarray, hist: np.ndarray, command: np.ndarray, out: np.ndarray) -> None:
         """Advance ``S`` by one control period under ``command`` (int64, 4 rail indices)."""
-        K.plant_step(
+        scratch = np.empty(K.step_scratch_size(self.rails.shape[0], self.gait.table.shape[1]))
+        K.plant_step_into(
             S,
             hist,
             command,
@@ -191,11 +192,12 @@ class Plant:
             self.C,
             self.grf_mode,
             out,
+            scratch,
         )
 
     def outputs(self, S: np.ndarray, out: np.ndarray) -> None:
         """Evaluate the outputs (``kernel.O_*``) at state ``S`` without advancing it."""
-        K.plant_outputs(
+        K.plant_outputs_into(
             S,
             self.gait.table,
             self.gait.period_s,
@@ -206,6 +208,7 @@ class Plant:
             self.C,
             self.grf_mode,
             out,
+            np.empty(self.gait.table.shape[1]),  # the kernel's work row
         )
 
     def volumes(self, z1: float) -> np.ndarray:
