@@ -72,12 +72,13 @@ search (W1, W2, W3 log-uniform, both M_ext models) beat PD + FSA2 on all five me
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numba
 import numpy as np
 
 from baselines.base import check_choices
-from baselines.fsa import chamber_volumes_at_knee, model_arrays, switching_energies
+from baselines.fsa import ModelArrays, chamber_volumes_at_knee, model_arrays, switching_energies
 from baselines.pd_fsa import (
     NO_SENSOR_MODES,
     OB_ANGLE,
@@ -106,6 +107,24 @@ Q_SIZE = 16
 # ---------------------------------------------------------------------------------------------
 # Model and cost
 # ---------------------------------------------------------------------------------------------
+class SequenceProblem(NamedTuple):
+    """One decision's problem over the level sequences s_0 … s_{NH-1} (cost S, Eq. 4.27), as the
+    compiled search functions take it."""
+
+    phi: float  # shank angle φ2 now [rad]
+    dphi: float  # its rate [rad/s]
+    acc_first: np.ndarray  # (N_F,) shank acceleration of each level in the first period [rad/s²]
+    acc_later: np.ndarray  # (N_F,) the same in the later periods [rad/s²]
+    ref_phi: np.ndarray  # (NH,) reference angle at the end of each period [rad]
+    ref_dphi: np.ndarray  # (NH,) reference rate [rad/s]
+    switch_cost: np.ndarray  # (N_F, N_F) W3 E_sh(x → y)
+    k_prev: int  # the level applied now
+    all_moves: bool  # charge every move s_{n-1} → s_n (else only the first, k_prev → s_0)
+    w1_rad: float  # W1 in 1/rad² (W1 · (180/π)²)
+    w2: float  # W2 [1/(rad/s)²]
+    ts: float  # control period Ts [s]
+
+
 @numba.njit(cache=True)
 def stage_accelerations(
     k_hyd: float,
@@ -128,24 +147,9 @@ def stage_accelerations(
 
 
 @numba.njit(cache=True)
-def sequence_cost(
-    seq: np.ndarray,
-    phi: float,
-    dphi: float,
-    acc_first: np.ndarray,
-    acc_later: np.ndarray,
-    ref_phi: np.ndarray,
-    ref_dphi: np.ndarray,
-    switch_cost: np.ndarray,
-    k_prev: int,
-    all_moves: bool,
-    w1_rad: float,
-    w2: float,
-    ts: float,
-) -> float:
-    """Cost S (Eq. 4.27) of the level sequence ``seq``; ``w1_rad`` = W1 in 1/rad² (W1 · (180/π)²),
-    ``switch_cost[x, y]`` = W3 E_sh(x → y), charged for the first move k_prev → s_0 and, if
-    ``all_moves``, for every later move s_{n-1} → s_n as well."""
+def sequence_cost(seq: np.ndarray, problem: SequenceProblem) -> float:
+    """Cost S (Eq. 4.27) of the level sequence ``seq`` (:class:`SequenceProblem`)."""
+    phi, dphi, acc_first, acc_later, ref_phi, ref_dphi, switch_cost, k_prev, all_moves, w1_rad, w2, ts = problem
     cost = switch_cost[k_prev, seq[0]]
     for n in range(seq.shape[0]):
         if n > 0 and all_moves:
@@ -159,23 +163,10 @@ def sequence_cost(
 
 
 @numba.njit(cache=True)
-def brute_force(
-    phi: float,
-    dphi: float,
-    acc_first: np.ndarray,
-    acc_later: np.ndarray,
-    ref_phi: np.ndarray,
-    ref_dphi: np.ndarray,
-    switch_cost: np.ndarray,
-    k_prev: int,
-    all_moves: bool,
-    w1_rad: float,
-    w2: float,
-    ts: float,
-    best_seq: np.ndarray,
-) -> float:
+def brute_force(problem: SequenceProblem, best_seq: np.ndarray) -> float:
     """Exact minimiser of S over all N_F^NH sequences (NH = ``best_seq.shape[0]``), written into
     ``best_seq``; returns its cost. Depth-first: a prefix's state and cost are computed once."""
+    phi, dphi, acc_first, acc_later, ref_phi, ref_dphi, switch_cost, k_prev, all_moves, w1_rad, w2, ts = problem
     nh = best_seq.shape[0]
     n = acc_first.shape[0]
     idx = np.zeros(nh, dtype=np.int64)
@@ -242,18 +233,7 @@ def _randint(rng: np.ndarray, n: int) -> int:
 
 @numba.njit(cache=True)
 def differential_evolution(
-    phi: float,
-    dphi: float,
-    acc_first: np.ndarray,
-    acc_later: np.ndarray,
-    ref_phi: np.ndarray,
-    ref_dphi: np.ndarray,
-    switch_cost: np.ndarray,
-    k_prev: int,
-    all_moves: bool,
-    w1_rad: float,
-    w2: float,
-    ts: float,
+    problem: SequenceProblem,
     warm: np.ndarray,
     n_pop: int,
     f_mut: float,
@@ -270,7 +250,7 @@ def differential_evolution(
     sequence into ``best_seq`` and returns its cost.
     """
     nh = warm.shape[0]
-    n = acc_first.shape[0]
+    n = problem.acc_first.shape[0]
     pop = np.empty((n_pop, nh), dtype=np.int64)
     trial = np.empty((n_pop, nh), dtype=np.int64)
     cost = np.empty(n_pop)
@@ -289,9 +269,7 @@ def differential_evolution(
                 pop[i, j] = lower
             else:
                 pop[i, j] = _randint(rng, n)
-        cost[i] = sequence_cost(
-            pop[i], phi, dphi, acc_first, acc_later, ref_phi, ref_dphi, switch_cost, k_prev, all_moves, w1_rad, w2, ts
-        )
+        cost[i] = sequence_cost(pop[i], problem)
     i_best = 0
     for i in range(1, n_pop):
         if cost[i] < cost[i_best]:
@@ -317,21 +295,7 @@ def differential_evolution(
                     trial[i, j] = level
                 else:
                     trial[i, j] = pop[i, j]
-            cost_trial[i] = sequence_cost(
-                trial[i],
-                phi,
-                dphi,
-                acc_first,
-                acc_later,
-                ref_phi,
-                ref_dphi,
-                switch_cost,
-                k_prev,
-                all_moves,
-                w1_rad,
-                w2,
-                ts,
-            )
+            cost_trial[i] = sequence_cost(trial[i], problem)
         for i in range(n_pop):
             if cost_trial[i] < cost[i]:
                 pop[i, :] = trial[i]
@@ -351,15 +315,7 @@ def mpc_problem(
     obs: np.ndarray,
     ix: np.ndarray,
     Q: np.ndarray,
-    L: np.ndarray,
-    T: np.ndarray,
-    H: np.ndarray,
-    forces: np.ndarray,
-    commands: np.ndarray,
-    rails: np.ndarray,
-    beta0: float,
-    n_rails: int,
-    level_of_code: np.ndarray,
+    model: ModelArrays,
     vol: np.ndarray,
     acc_first: np.ndarray,
     acc_later: np.ndarray,
@@ -369,7 +325,8 @@ def mpc_problem(
 ) -> int:
     """Fill the prediction model, the references and the switching costs ``switch_cost[x, y]`` =
     W3 E_sh(x → y) (row k_prev only, unless every move is charged) for observation ``obs``;
-    returns k_prev, the level of the previous valve command."""
+    returns k_prev, the level of the previous valve command. ``model``: the nominal model."""
+    L, T, H, forces, commands, rails, beta0, n_rails, level_of_code = model
     j_eff = knee_inertia(obs, ix, L, Q[Q_GAIN])
     m_ext = external_torque(obs, ix, j_eff, Q[Q_BETA], int(Q[Q_NOSENSOR]))
     stage_accelerations(1.0 / j_eff, obs[ix[OB_RATIO]], m_ext, Q[Q_HOLD] > 0.5, forces, acc_first, acc_later, Q[Q_DIST])
@@ -420,19 +377,12 @@ def mpc_step(
     acc_first, acc_later = work[:n], work[n : 2 * n]
     ref_phi, ref_dphi = work[2 * n : 2 * n + nh], work[2 * n + nh : 2 * n + 2 * nh]
     vol = work[2 * n + 2 * nh : 2 * n + 2 * nh + 4]
+    model = ModelArrays(L, T, H, forces, commands, rails, beta0, n_rails, level_of_code)
     k_prev = mpc_problem(
         obs,
         ix,
         Q,
-        L,
-        T,
-        H,
-        forces,
-        commands,
-        rails,
-        beta0,
-        n_rails,
-        level_of_code,
+        model,
         vol,
         acc_first,
         acc_later,
@@ -443,38 +393,16 @@ def mpc_step(
     phi, dphi = float(obs[ix[OB_ANGLE]]), float(obs[ix[OB_RATE]])
     w1_rad, w2, ts = Q[Q_W1] * DEG2_PER_RAD2, Q[Q_W2], Q[Q_TS]
     all_moves = Q[Q_ALLMOVES] > 0.5
+    problem = SequenceProblem(
+        phi, dphi, acc_first, acc_later, ref_phi, ref_dphi, switch_cost, k_prev, all_moves, w1_rad, w2, ts
+    )
     if Q[Q_OPT] < 0.5:
-        return brute_force(
-            phi,
-            dphi,
-            acc_first,
-            acc_later,
-            ref_phi,
-            ref_dphi,
-            switch_cost,
-            k_prev,
-            all_moves,
-            w1_rad,
-            w2,
-            ts,
-            best_seq,
-        )
+        return brute_force(problem, best_seq)
     if started[0] == 0:
         warm[:] = k_prev
         started[0] = 1
     cost = differential_evolution(
-        phi,
-        dphi,
-        acc_first,
-        acc_later,
-        ref_phi,
-        ref_dphi,
-        switch_cost,
-        k_prev,
-        all_moves,
-        w1_rad,
-        w2,
-        ts,
+        problem,
         warm,
         int(Q[Q_NP]),
         Q[Q_F],

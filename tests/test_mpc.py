@@ -17,6 +17,7 @@ from baselines.fsa import chamber_volumes_at_knee, hydraulic_arrays
 from baselines.mpc import (
     DEG2_PER_RAD2,
     MPCController,
+    SequenceProblem,
     brute_force,
     differential_evolution,
     mpc_problem,
@@ -93,6 +94,23 @@ def compiled_inputs(p):
     return acc_first, acc_later
 
 
+def problem_of(p: dict, acc_first: np.ndarray, acc_later: np.ndarray, all_moves: bool) -> SequenceProblem:
+    return SequenceProblem(
+        p["phi"],
+        p["dphi"],
+        acc_first,
+        acc_later,
+        p["ref_phi"],
+        p["ref_dphi"],
+        p["switch"],
+        p["k_prev"],
+        all_moves,
+        p["w1"] * DEG2_PER_RAD2,
+        p["w2"],
+        TS,
+    )
+
+
 # ------------------------------------------------------------------------------ model and cost
 def test_sequence_cost_matches_the_state_space_model():
     rng = np.random.default_rng(0)
@@ -102,21 +120,7 @@ def test_sequence_cost_matches_the_state_space_model():
             acc_first, acc_later = compiled_inputs(p)
             costs = enumerate_costs(p, all_moves=True)
             for seq in list(costs)[:: max(1, len(costs) // 50)]:
-                c = sequence_cost(
-                    np.array(seq),
-                    p["phi"],
-                    p["dphi"],
-                    acc_first,
-                    acc_later,
-                    p["ref_phi"],
-                    p["ref_dphi"],
-                    p["switch"],
-                    p["k_prev"],
-                    True,
-                    p["w1"] * DEG2_PER_RAD2,
-                    p["w2"],
-                    TS,
-                )
+                c = sequence_cost(np.array(seq), problem_of(p, acc_first, acc_later, True))
                 assert c == pytest.approx(costs[seq], rel=1e-10, abs=1e-12)
 
 
@@ -125,23 +129,14 @@ def test_weights_are_per_degree_squared_and_per_rad_s_squared():
     acc = np.zeros(1)
     switch = np.zeros((1, 1))
     seq = np.zeros(1, dtype=np.int64)
-    c = sequence_cost(
-        seq,
-        1.0,
-        0.0,
-        acc,
-        acc,
-        np.array([1.0 + math.radians(1.0)]),
-        np.array([0.0]),
-        switch,
-        0,
-        False,
-        10.0 * DEG2_PER_RAD2,
-        1.0,
-        TS,
-    )
+    ref_phi = np.array([1.0 + math.radians(1.0)])
+    rate = np.array([0.0])
+    problem = SequenceProblem(1.0, 0.0, acc, acc, ref_phi, rate, switch, 0, False, 10 * DEG2_PER_RAD2, 1.0, TS)
+    c = sequence_cost(seq, problem)
     assert c == pytest.approx(10.0)
-    c = sequence_cost(seq, 1.0, 0.0, acc, acc, np.array([1.0]), np.array([1.0]), switch, 0, False, 0.0, 3.0, TS)
+    c = sequence_cost(
+        seq, SequenceProblem(1.0, 0.0, acc, acc, np.array([1.0]), np.array([1.0]), switch, 0, False, 0.0, 3.0, TS)
+    )
     assert c == pytest.approx(3.0)
 
 
@@ -157,21 +152,10 @@ def test_brute_force_on_a_two_level_case_by_hand(switch_cost, expected, cost):
     acc = np.array([-100.0, 100.0])
     switch = np.array([[0.0, switch_cost], [switch_cost, 0.0]])
     best = np.zeros(2, dtype=np.int64)
-    c = brute_force(
-        1.0,
-        0.0,
-        acc,
-        acc,
-        np.array([1.0, 1.01]),
-        np.array([1.0, 1.5]),
-        switch,
-        0,
-        False,
-        1.0 * DEG2_PER_RAD2,
-        1.0,
-        TS,
-        best,
+    problem = SequenceProblem(
+        1.0, 0.0, acc, acc, np.array([1.0, 1.01]), np.array([1.0, 1.5]), switch, 0, False, DEG2_PER_RAD2, 1.0, TS
     )
+    c = brute_force(problem, best)
     assert tuple(best) == expected
     assert c == pytest.approx(cost, abs=1e-4)
 
@@ -186,21 +170,7 @@ def test_brute_force_returns_the_exact_minimiser(nh, all_moves):
         p = random_problem(rng, nh=nh, hold=bool(rng.integers(2)))
         acc_first, acc_later = compiled_inputs(p)
         best = np.zeros(nh, dtype=np.int64)
-        cost = brute_force(
-            p["phi"],
-            p["dphi"],
-            acc_first,
-            acc_later,
-            p["ref_phi"],
-            p["ref_dphi"],
-            p["switch"],
-            p["k_prev"],
-            all_moves,
-            p["w1"] * DEG2_PER_RAD2,
-            p["w2"],
-            TS,
-            best,
-        )
+        cost = brute_force(problem_of(p, acc_first, acc_later, all_moves), best)
         costs = enumerate_costs(p, all_moves)
         expected = min(costs, key=lambda s: (costs[s], s))  # ties: the lexicographically first
         assert cost == pytest.approx(costs[expected], rel=1e-10)
@@ -213,25 +183,12 @@ def test_de_never_beats_brute_force_on_random_states():
     for _ in range(300):
         p = random_problem(rng, nh=2)
         acc_first, acc_later = compiled_inputs(p)
-        args = (
-            p["phi"],
-            p["dphi"],
-            acc_first,
-            acc_later,
-            p["ref_phi"],
-            p["ref_dphi"],
-            p["switch"],
-            p["k_prev"],
-            False,
-            p["w1"] * DEG2_PER_RAD2,
-            p["w2"],
-            TS,
-        )
+        problem = problem_of(p, acc_first, acc_later, False)
         best_bf = np.zeros(2, dtype=np.int64)
-        c_bf = brute_force(*args, best_bf)
+        c_bf = brute_force(problem, best_bf)
         best_de = np.zeros(2, dtype=np.int64)
         warm = np.full(2, p["k_prev"], dtype=np.int64)
-        c_de = differential_evolution(*args, warm, 4, 0.7, 0.9, 1000, state, best_de)
+        c_de = differential_evolution(problem, warm, 4, 0.7, 0.9, 1000, state, best_de)
         costs = enumerate_costs(p)
         assert c_de == pytest.approx(costs[tuple(best_de)], rel=1e-10)  # the reported cost is the sequence's
         assert c_de >= c_bf - 1e-9 * max(1.0, abs(c_bf))
@@ -265,18 +222,7 @@ def test_de_population_keeps_levels_in_range_with_three_rails():
         acc_first, acc_later = compiled_inputs(p)
         best = np.zeros(3, dtype=np.int64)
         differential_evolution(
-            p["phi"],
-            p["dphi"],
-            acc_first,
-            acc_later,
-            p["ref_phi"],
-            p["ref_dphi"],
-            p["switch"],
-            p["k_prev"],
-            False,
-            p["w1"] * DEG2_PER_RAD2,
-            p["w2"],
-            TS,
+            problem_of(p, acc_first, acc_later, False),
             np.full(3, p["k_prev"], dtype=np.int64),
             6,
             0.7,
@@ -310,15 +256,7 @@ def test_problem_from_observation_uses_the_leg_model_and_measurements(env):
         obs,
         ix,
         ctl._Q,
-        ctl._model.L,
-        ctl._model.T,
-        H,
-        ctl._model.forces,
-        ctl._model.commands,
-        rails,
-        beta0,
-        2,
-        ctl._model.level_of_code,
+        ctl._model._replace(H=H, rails=rails, beta0=beta0, n_rails=2),  # the hydraulics recomputed here
         vol,
         acc_first,
         acc_later,
