@@ -44,7 +44,7 @@ def _episode(env, torque, seed=0):
 
 # ---------------------------------------------------------------------------- equations
 def test_generated_file_is_the_derivation():
-    from exo_env.med.gait_leg_derive import generate
+    from tools.codegen.med_gait_leg import generate
 
     assert generate() == (Path(EQ.__file__)).read_text()
 

@@ -1,7 +1,7 @@
 """Compiled step of the gait-driven swing leg (``plant="gait"``, docs/MODEL-MED.md §10).
 
 Leg state y = [φ3, φ2, φ̇3, φ̇2] (thigh knee->hip and shank ankle->knee directions, rad, rad/s;
-``gait_leg_derive.py``). The prescribed inputs (hip acceleration, foot angle relative to the
+``tools/codegen/med_gait_leg.py``). The prescribed inputs (hip acceleration, foot angle relative to the
 shank, thigh length, reference trajectory, recorded inverse-dynamics torques, hip and stance-ankle x) come
 from a table ``T`` sampled every ``G[G_TAB_DT]`` seconds from the recorded toe-off and are
 interpolated linearly. Joint torques (N·m)::

@@ -1,0 +1,1 @@
+"""Code generators: symbolic derivations that write compiled modules of the runtime packages."""
