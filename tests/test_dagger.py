@@ -208,6 +208,61 @@ def test_a_tiny_training_run_writes_its_files_and_a_policy_that_decides(tmp_path
         train(cfg, out, progress=False)
 
 
+def test_the_expert_state_experiment_trains_and_runs_with_its_expert_beside_it(tmp_path):
+    """policy.expert_state: mpc-long's estimate (ê [°], ê̇, d̂) as three more features, recorded
+    with the round's data (a resumed round rebuilds the same features), and the experiment's
+    controller running a round's policy with an mpc-long beside it in the harness."""
+    pytest.importorskip("torch")
+    from exo_harness.harness import SCENARIOS, RunSpec, run_one
+    from tools.dagger.collect import features_of
+    from tools.dagger.config import from_mapping
+    from tools.dagger.expert_state import EXPERT_STATE_NAMES
+    from tools.dagger.train import _load_round_data, train
+    from tools.dagger.validate import EXPERT_STATE_CONTROLLER
+
+    cfg = from_mapping(
+        {
+            "walker_names": ["sm2019_2014007_c4"],
+            "scenarios": {"large-noise": 1},
+            "round0": {"episodes": 1},
+            "dagger": {"rounds": 1, "episodes": 1},
+            "policy": {"net_arch": [16], "expert_state": True},
+            "training": {"epochs": 1, "batch_size": 64},
+            "validation": {"walker_names": ["sm2019_2014031_c4"], "seeds": [100], "hysteresis": [0.0]},
+        }
+    )
+    out = train(cfg, tmp_path / "run", progress=False, command="python -m tools.dagger.train --config c.yaml --out d")
+    stats = json.loads((out / "normalization.json").read_text())
+    assert stats["feature_names"][-3:] == list(EXPERT_STATE_NAMES)
+    assert json.loads((out / "policy.json").read_text())["expert_state"] is True
+    data = _load_round_data(out / "rounds" / "round_00" / "data.npz")
+    assert data.expert_state.shape == (len(data), 3) and np.all(np.isfinite(data.expert_state))
+    # the estimate differs from the measured error under large noise: it is not the measurement again
+    builder = D.FeatureBuilder(
+        data_names := tuple(json.loads((out / "policy.json").read_text())["observation_names"]),
+        np.asarray(json.loads((out / "policy.json").read_text())["force_level_commands"]),
+        2,
+        cfg.memory_lags,
+    )
+    rebuilt = features_of(data, builder)
+    assert rebuilt.shape[1] == builder.n_features + 3
+    np.testing.assert_array_equal(rebuilt[:, -3:], data.expert_state.astype(np.float32))
+    i_ang, i_ref = data_names.index("shank_angle"), data_names.index("shank_angle_ref")
+    measured_deg = np.degrees(data.obs[:, i_ang] - data.obs[:, i_ref])
+    assert np.sqrt(np.mean((measured_deg - data.expert_state[:, 0]) ** 2)) > 0.5
+    spec = RunSpec(
+        EXPERT_STATE_CONTROLLER,
+        SCENARIOS["large-noise"],
+        100,
+        gait="sm2019_2014031_c4",
+        controller_params={"policy_dir": str(out)},
+        keep_trace=False,
+        warmup_acts=0,
+    )
+    rec = run_one(spec).record
+    assert np.isfinite(rec["metrics"]["e_pos_rms_deg"])  # a policy of one epoch: it may lose the shank
+
+
 def test_the_configuration_keeps_to_the_protocols_walkers_and_seeds():
     from tools.dagger.config import from_mapping
 

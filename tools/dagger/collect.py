@@ -31,6 +31,7 @@ from exo_env.gait.library import gaits_in_split
 from exo_env.plant.hydraulics import command_codes, level_code_table
 from exo_harness.harness import SCENARIOS, make_controller
 from tools.dagger.config import DaggerConfig, n_slots
+from tools.dagger.expert_state import expert_state
 
 # the learner in control: its raw features of one step (n_features,) -> the force levels' logits
 Learner = Callable[[np.ndarray], np.ndarray]
@@ -63,6 +64,9 @@ class RoundData:
     # (n, 2) the simulator's true tracking error (e [rad], ė [rad/s]) at each observation: a
     # training target of the learned estimator only, never a feature (None: not recorded)
     true_state: np.ndarray | None = None
+    # (n, 3) the expert's estimate at each step, appended to the features (policy.expert_state;
+    # tools/dagger/expert_state.py; None: not recorded)
+    expert_state: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.labels)
@@ -70,6 +74,7 @@ class RoundData:
     def arrays(self) -> dict[str, np.ndarray]:
         keys = ("obs", "noise", "labels", "applied", "starts")
         keys += ("true_state",) if self.true_state is not None else ()
+        keys += ("expert_state",) if self.expert_state is not None else ()
         return {k: getattr(self, k) for k in keys}
 
     @property
@@ -162,6 +167,7 @@ def collect_round(
     applied: list[int] = []
     starts: list[bool] = []
     truth: list[tuple[float, float]] = []
+    estimates: list[np.ndarray] = []
     terminated = 0
     seeded: set[int] = set()
     report = max(1, n_episodes // 4)
@@ -179,6 +185,9 @@ def collect_round(
         while True:
             f = s.builder.features(obs)  # the learner's memory follows every episode, whoever controls
             label = int(level_of_code[command_codes(s.expert.act(obs.copy())[None, :], n_rails)[0]])
+            if cfg.expert_state:  # its estimate at this decision, as the experiment's controller reads it
+                estimates.append(expert_state(s.expert))
+                f = np.concatenate([f, estimates[-1]])
             if learner is None:
                 act = dart(rng, label, cfg.perturb_probability, cfg.perturb_span, n_levels)
             else:
@@ -214,6 +223,7 @@ def collect_round(
         time.perf_counter() - t0,
         np.asarray(feature_rows, dtype=np.float32),
         np.asarray(truth, dtype=np.float64),
+        np.asarray(estimates, dtype=np.float64) if cfg.expert_state else None,
     )
 
 
@@ -222,10 +232,13 @@ def features_of(data: RoundData, builder: FeatureBuilder) -> np.ndarray:
     the observations as the controller builds them at run time."""
     from types import SimpleNamespace
 
-    out = np.empty((len(data), builder.n_features), dtype=np.float32)
+    n_extra = 0 if data.expert_state is None else data.expert_state.shape[1]
+    out = np.empty((len(data), builder.n_features + n_extra), dtype=np.float32)
     for k in range(len(data)):
         if data.starts[k]:
             a, r, t = data.noise[k]
             builder.reset(SimpleNamespace(angle_std_rad=a, rate_std_rad_s=r, torque_std_nm=t))
-        out[k] = builder.features(data.obs[k])
+        out[k, : builder.n_features] = builder.features(data.obs[k])
+    if data.expert_state is not None:
+        out[:, builder.n_features :] = data.expert_state
     return out

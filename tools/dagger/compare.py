@@ -21,7 +21,15 @@ from pathlib import Path
 from typing import Any
 
 from tools.dagger.config import EVALUATION_SEED_FLOOR, DaggerConfig, load_config
-from tools.dagger.validate import CONTROLLER, candidate_row, evaluate, reference, rule_score, validation_walkers
+from tools.dagger.validate import (
+    CONTROLLER,
+    EXPERT_STATE_CONTROLLER,
+    candidate_row,
+    evaluate,
+    reference,
+    rule_score,
+    validation_walkers,
+)
 
 
 def compare(cfg: DaggerConfig, policies: dict[str, Path], progress: Any = print) -> dict[str, Any]:
@@ -34,8 +42,10 @@ def compare(cfg: DaggerConfig, policies: dict[str, Path], progress: Any = print)
     rows = []
     for name, d in policies.items():
         t0 = time.perf_counter()
-        h = float(json.loads((Path(d) / "policy.json").read_text()).get("hysteresis_logits", 0.0))
-        m = evaluate(cfg, CONTROLLER, {"policy_dir": str(d)}, name)
+        meta = json.loads((Path(d) / "policy.json").read_text())
+        h = float(meta.get("hysteresis_logits", 0.0))
+        controller = EXPERT_STATE_CONTROLLER if meta.get("expert_state") else CONTROLLER
+        m = evaluate(cfg, controller, {"policy_dir": str(d)}, name)
         row = {"name": name, **candidate_row(-1, h, m, ref)}
         row["rule_score"] = rule_score(row, cfg)
         row["wall_s"] = round(time.perf_counter() - t0, 1)

@@ -34,6 +34,8 @@ class DaggerConfig:
     memory_lags: tuple[int, ...] = (1, 2, 3, 4, 5, 6)
     filter_time_constants: tuple[float, ...] = ()  # the signals' low-passes [control periods]; none
     actuator_signal: bool = False  # the sixth signal F_level · dz1/dψ (agents.dagger.ACTUATOR_SIGNAL)
+    # an experiment: mpc-long's own estimate appended to the features (tools/dagger/expert_state.py)
+    expert_state: bool = False
     # the learned tracking-error estimator (agents.tracking_estimator), fitted on round 0's data
     # to the true error: its GRU's hidden size (0: none), epochs, Adam's rate, episodes per batch
     estimator_hidden: int = 0
@@ -96,6 +98,7 @@ _SECTIONS: dict[str, dict[str, str]] = {
         "memory_lags": "memory_lags",
         "filter_time_constants": "filter_time_constants",
         "actuator_signal": "actuator_signal",
+        "expert_state": "expert_state",
     },
     "training": {
         "epochs": "epochs",
@@ -228,6 +231,10 @@ def check(cfg: DaggerConfig, where: str = "config") -> None:
         raise ValueError(f"{where}: estimator.learning_rate must lie in (0, 1), got {cfg.estimator_learning_rate!r}")
     if cfg.estimator_hidden and not cfg.actuator_signal:
         raise ValueError(f"{where}: the estimator reads the actuator torque: set policy.actuator_signal: true")
+    if not isinstance(cfg.expert_state, bool):
+        raise ValueError(f"{where}: policy.expert_state must be true or false, got {cfg.expert_state!r}")
+    if cfg.expert_state and cfg.estimator_hidden:
+        raise ValueError(f"{where}: policy.expert_state and a learned estimator are two experiments: choose one")
     if not isinstance(cfg.actuator_signal, bool):
         raise ValueError(f"{where}: policy.actuator_signal must be true or false, got {cfg.actuator_signal!r}")
     if cfg.walkers not in ("train",):

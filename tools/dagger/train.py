@@ -53,6 +53,7 @@ from exo_harness.trace import write_text_atomic
 from tools.dagger import net as N
 from tools.dagger.collect import RoundData, collect_round, feature_builder, features_of, make_slots, train_walkers
 from tools.dagger.config import DaggerConfig, last_env_seed, load_config
+from tools.dagger.expert_state import EXPERT_STATE_NAMES
 from tools.dagger.validate import choose, reference, validate_round, validation_walkers
 
 REPO = Path(__file__).resolve().parents[2]
@@ -84,8 +85,16 @@ def _save_npz(path: Path, arrays: dict[str, np.ndarray]) -> None:
 def _load_round_data(path: Path) -> RoundData:
     with np.load(path, allow_pickle=False) as z:
         truth = z["true_state"] if "true_state" in z.files else None
+        estimates = z["expert_state"] if "expert_state" in z.files else None
         return RoundData(
-            z["obs"], z["noise"], z["labels"], z["applied"], z["starts"], int(z["n_episodes"]), true_state=truth
+            z["obs"],
+            z["noise"],
+            z["labels"],
+            z["applied"],
+            z["starts"],
+            int(z["n_episodes"]),
+            true_state=truth,
+            expert_state=estimates,
         )
 
 
@@ -116,6 +125,7 @@ def policy_meta(cfg: DaggerConfig, builder: FeatureBuilder, names: tuple[str, ..
         **({"filter_time_constants": list(builder.filters)} if builder.filters else {}),
         **({"actuator_level_forces_n": builder.level_forces_n.tolist()} if builder.actuator_signal else {}),
         **({"estimator": _estimator_meta(builder.estimator)} if builder.estimator is not None else {}),
+        **({"expert_state": True} if cfg.expert_state else {}),
         "net_arch": list(cfg.net_arch),
         "activation": "relu",
         "expert": cfg.expert,
@@ -318,6 +328,7 @@ def train(
 
     # the policy's inputs: with an estimator (fitted after round 0's collection) its outputs too
     n_features = builder.n_features + (2 + cfg.estimator_hidden if cfg.estimator_hidden and estimator is None else 0)
+    n_features += len(EXPERT_STATE_NAMES) if cfg.expert_state else 0
     net = N.build(n_features, tuple(cfg.net_arch), builder.n_levels, cfg.seed)
     opt = torch.optim.Adam(net.parameters(), lr=float(cfg.learning_rate))
     gen = torch.Generator().manual_seed(int(cfg.seed))
@@ -382,7 +393,8 @@ def train(
                 f = data.features.astype(np.float64)
                 std = f.std(axis=0)
                 std[std < 1e-8] = 1.0  # a constant feature (an unused level, a fixed flag) is left unscaled
-                stats = {"feature_names": builder.names, "mean": f.mean(axis=0).tolist(), "std": std.tolist()}
+                names_f = list(builder.names) + (list(EXPERT_STATE_NAMES) if cfg.expert_state else [])
+                stats = {"feature_names": names_f, "mean": f.mean(axis=0).tolist(), "std": std.tolist()}
                 mean, inv_std = f.mean(axis=0), 1.0 / std
             xs.append(((data.features - mean) * inv_std).astype(np.float32))
             ys.append(data.labels)

@@ -33,6 +33,15 @@ from tools.dagger.collect import walkers_of
 from tools.dagger.config import DaggerConfig
 
 CONTROLLER = "agents.dagger:DaggerController"  # by import path: found whether or not a policy is shipped
+# the experiment with mpc-long's estimate among the features (tools/dagger/expert_state.py)
+EXPERT_STATE_CONTROLLER = "tools.dagger.expert_state:ExpertStateDagger"
+
+
+def controller_of(cfg: DaggerConfig) -> str:
+    """The controller that runs a policy of this configuration."""
+    return EXPERT_STATE_CONTROLLER if cfg.expert_state else CONTROLLER
+
+
 METRICS = ("e_pos_rms_deg", "e_vel_rms_rad_s", "energy_in_j", "n_force_switches", "max_abs_pos_err_deg")
 
 
@@ -128,7 +137,8 @@ def validate_round(
     rows = []
     for h in cfg.val_hysteresis:
         t0 = time.perf_counter()
-        m = evaluate(cfg, CONTROLLER, {"policy_dir": str(round_dir), "hysteresis": float(h)}, f"r{round_}h{h:g}")
+        params = {"policy_dir": str(round_dir), "hysteresis": float(h)}
+        m = evaluate(cfg, controller_of(cfg), params, f"r{round_}h{h:g}")
         row = candidate_row(round_, float(h), m, ref)
         row["rule_score"] = rule_score(row, cfg)
         rows.append(row)
