@@ -3,7 +3,7 @@
 What it knows. Only the environment's description (:class:`exo_env.env.EnvDescription`): the
 nominal gait, leg, contact model, hydraulics and transmission, the force levels, the sensors
 and their noise; and one observation per step. From the nominal model it tabulates the plant
-linearised along the reference (:mod:`baselines.mpc_long_model`): in error coordinates
+linearised along the reference (:mod:`exo_env.plant.period_model`): in error coordinates
 e = φ2 - φ2*, ė = φ̇2 - φ̇2*, per control period starting at any time of the cycle,
 
     x(k+1) = Φ_k x(k) + a_k F_old + b_k F_new + c_k + g_k d,     x = (e, ė),
@@ -26,7 +26,7 @@ Each decision (one compiled call, ``mpc_long_step``):
      error at touch-down leaves a torque ≈ K e_td through the stance that the linear model
      (anchored as in perfect tracking) lacks; s(t) = ∂M_ext/∂x_anchor [N·m/m] and the anchor's
      shift per radian of shank error at touch-down c [m/rad] are tabulated from the nominal
-     contact model (:mod:`baselines.mpc_long_model`, ``P_S_*``, ``P_C_*``). At a touch-down of
+     contact model (:mod:`exo_env.plant.period_model`, ``P_S_*``, ``P_C_*``). At a touch-down of
      the reference δ⁺ = c (e + τ ė) (τ: from the period's start to the touch-down), else a random
      walk of 1e-5 m per period.
    * d_r [N·m]: the rest of the external torque's model error (seen by the torque sensor), a
@@ -97,7 +97,9 @@ import numpy as np
 from baselines.base import ObservationIndex, check_choices
 from baselines.fsa import chamber_volumes_at_knee, model_arrays
 from baselines.mpc_long_lag import ForceLag, derive_force_lag
-from baselines.mpc_long_model import (
+from baselines.sphere_decoder import prediction_qp, relaxed_optimum, reverse_cholesky, sphere_decode
+from exo_env.env import EnvDescription
+from exo_env.plant.period_model import (
     P_C_T,
     P_D,
     P_IN_T,
@@ -118,9 +120,7 @@ from baselines.mpc_long_model import (
     valve_loss_forces,
     valve_loss_table,
 )
-from baselines.sphere_decoder import prediction_qp, relaxed_optimum, reverse_cholesky, sphere_decode
-from baselines.state_estimator import innovation, kalman2, kalman_predict, kalman_update, rate_filter
-from exo_env.env import EnvDescription
+from exo_env.plant.tracking_filters import innovation, kalman2, kalman_predict, kalman_update, rate_filter
 
 ESTIMATORS = ("kalman", "none", "rate", "kalman-d")
 EST_KALMAN, EST_NONE, EST_RATE, EST_KALMAN_D = range(4)
@@ -613,7 +613,7 @@ class MPCLongController:
             measured rate is then too poor to be weighted like the nominal one; see
             docs/RESULTS.md).
         valve_loss: model the force the valves' pressure drops take off each level at the
-            reference piston rate (``mpc_long_model.valve_loss_forces``) in the prediction.
+            reference piston rate (``exo_env.plant.period_model.valve_loss_forces``) in the prediction.
         The augmented filter's (``"kalman-d"``; per control period, 1σ):
         disturbance_process_std_nm: random walk of d_r [N·m] (0.1).
         actuator_disturbance_std_nm: random walk of d_a [N·m] (0.15).

@@ -9,10 +9,10 @@ import numpy as np
 import pytest
 
 from baselines.mpc_long import MPCLongController
-from baselines.mpc_long_model import P_D, P_J, P_K, T_A, T_B, T_C, T_G, T_PHI, period_models
 from baselines.registry import make_controller
-from baselines.state_estimator import kalman2, rate_filter
 from exo_env.env import KneeExoEnv
+from exo_env.plant.period_model import P_D, P_J, P_K, T_A, T_B, T_C, T_G, T_PHI, period_models
+from exo_env.plant.tracking_filters import kalman2, rate_filter
 from exo_harness.harness import SCENARIOS
 
 
@@ -274,7 +274,7 @@ def test_disturbance_decays_geometrically_over_the_horizon():
 def test_expm_small_matches_scipy():
     import scipy.linalg
 
-    from baselines.mpc_long_model import expm_small
+    from exo_env.plant.period_model import expm_small
 
     rng = np.random.default_rng(5)
     for scale in (1e-3, 0.3, 4.0, 40.0):

@@ -13,7 +13,10 @@ import scipy.linalg
 
 from baselines import mpc_long as M
 from baselines.mpc_long import MPCLongController
-from baselines.mpc_long_model import (
+from exo_env.env import KneeExoEnv
+from exo_env.plant import kernel as K
+from exo_env.plant.leg import friction_torque
+from exo_env.plant.period_model import (
     P_C_A,
     P_C_T,
     P_D,
@@ -33,10 +36,7 @@ from baselines.mpc_long_model import (
     T_PHI,
     build_preview_tables,
 )
-from baselines.state_estimator import innovation, kalman_predict, kalman_update
-from exo_env.env import KneeExoEnv
-from exo_env.plant import kernel as K
-from exo_env.plant.leg import friction_torque
+from exo_env.plant.tracking_filters import innovation, kalman_predict, kalman_update
 from exo_env.plant.trajectory import build_gait_table
 from exo_harness.harness import SCENARIOS
 

@@ -19,9 +19,9 @@ from baselines.mpc_long_lag import (
     lag_response,
     operating_points,
 )
-from baselines.mpc_long_model import P_J, P_K, P_MREQ, P_R, T_A, T_B, period_models
 from exo_env.env import KneeExoEnv
 from exo_env.plant.hydraulics import BAR, HydraulicParams, bulk_modulus_np
+from exo_env.plant.period_model import P_J, P_K, P_MREQ, P_R, T_A, T_B, period_models
 from exo_env.plant.trajectory import build_gait_table
 
 

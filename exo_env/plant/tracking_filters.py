@@ -1,4 +1,6 @@
-"""State estimators of the long-horizon MPC: the tracking error (e, ė) from noisy measurements.
+"""Estimators of the tracking error (e, ė) from noisy measurements on the nominal period model
+(:mod:`exo_env.plant.period_model`): the long-horizon MPC's (``baselines.mpc_long``) and any
+controller's that uses the nominal model.
 
 * ``rate_filter`` — a scalar Kalman filter: the angle error integrates the measured rate error
   (trapezoidal rule over the period), corrected with the measured angle error; the rate error

@@ -1,4 +1,6 @@
-"""Prediction model of the long-horizon MPC: the nominal plant linearised along the known reference.
+"""The nominal plant's period model along the known reference: the prediction model of the
+long-horizon MPC (``baselines.mpc_long``) and of any controller or estimator that uses the
+nominal model (it reads only the environment description, nothing of the true plant).
 
 The gait is periodic and known before the run (``EnvDescription.gait``), so the error
 coordinates e = φ2 - φ2*, ė = φ̇2 - φ̇2* have a model whose coefficients are functions of the
