@@ -228,7 +228,12 @@ def test_the_expert_state_experiment_trains_and_runs_with_its_expert_beside_it(t
             "dagger": {"rounds": 1, "episodes": 1},
             "policy": {"net_arch": [16], "expert_state": True},
             "training": {"epochs": 1, "batch_size": 64},
-            "validation": {"walker_names": ["sm2019_2014031_c4"], "seeds": [100], "hysteresis": [0.0]},
+            "validation": {
+                "walker_names": ["sm2019_2014031_c4"],
+                "scenarios": ["large-noise"],
+                "seeds": [100],
+                "hysteresis": [0.0],
+            },
         }
     )
     out = train(cfg, tmp_path / "run", progress=False, command="python -m tools.dagger.train --config c.yaml --out d")
