@@ -16,7 +16,8 @@ observed phase (``phase_sin``, ``phase_cos``).
 Each decision (one compiled call, ``mpc_long_step``):
 
 1. **Estimator** (``estimator``; ``"auto"`` picks as below) —
-   ``"kalman-d"``, the augmented filter (``_kalman_d``), under large rate noise (> 0.05 rad/s)
+   ``"kalman-d"``, the augmented filter (:mod:`exo_env.plant.nominal_estimator`, which runs this
+   stage for any controller), under large rate noise (> 0.05 rad/s)
    and without the torque sensor: the disturbance estimated jointly with the tracking error, at
    every noise level. Its state is z = (e, ė, d_r, d_a, δ_T, δ_A), the disturbance of the model
    d = d_r + d_a + s_T(t) δ_T + s_A(t) δ_A:
@@ -94,17 +95,39 @@ import math
 import numba
 import numpy as np
 
-from baselines.base import ObservationIndex, check_choices
+from baselines.base import check_choices
 from baselines.fsa import chamber_volumes_at_knee, model_arrays
 from baselines.mpc_long_lag import ForceLag, derive_force_lag
 from baselines.sphere_decoder import prediction_qp, relaxed_optimum, reverse_cholesky, sphere_decode
 from exo_env.env import EnvDescription
+from exo_env.plant.nominal_estimator import (
+    AUTO_RATE_STD_LIMIT,
+    EST_KALMAN_D,
+    ESTIMATORS,
+    KF_DA,
+    KF_DAN,
+    KF_DR,
+    KF_DT,
+    OB_KNEE,
+    Q_EST,
+    Q_ESTIMATOR_SIZE,
+    Q_M,
+    X_D,
+    X_E,
+    X_ESTIMATOR_SIZE,
+    X_FAPPLIED,
+    X_FOLD,
+    X_KF,
+    X_KPREV,
+    X_STARTED,
+    configure,
+    estimate,
+    estimator_lag_s,
+    interp_at,
+    interp_row,
+    observation_layout,
+)
 from exo_env.plant.period_model import (
-    P_C_T,
-    P_D,
-    P_IN_T,
-    P_K,
-    P_MEXT,
     P_PSI,
     P_S_A,
     P_S_T,
@@ -120,213 +143,30 @@ from exo_env.plant.period_model import (
     valve_loss_forces,
     valve_loss_table,
 )
-from exo_env.plant.tracking_filters import innovation, kalman2, kalman_predict, kalman_update, rate_filter
 
-ESTIMATORS = ("kalman", "none", "rate", "kalman-d")
-EST_KALMAN, EST_NONE, EST_RATE, EST_KALMAN_D = range(4)
-AUTO_RATE_STD_LIMIT = 0.05  # rad/s: a better rate measurement is integrated as is ("rate")
-AUTO_ANGLE_STD_LIMIT = 0.02  # rad: with a worse angle measurement d is not estimated
 # noise-aware setting where the rate noise exceeds AUTO_RATE_STD_LIMIT (tuned on large-noise,
-# seeds 0-5): W2 [1/(rad/s)²], W3 [1/J], the filter's angle process noise [rad]
-# and W_fill [1/J] (charging the fill energy there cost angle error: 1.12° against 1.09°)
-NOISY_W_RATE, NOISY_W_SWITCH, NOISY_ANGLE_PROCESS_STD, NOISY_W_FILL = 8.0, 18.0, 1e-3, 0.0
+# seeds 0-5): W2 [1/(rad/s)²], W3 [1/J] and W_fill [1/J] (charging the fill energy there cost
+# angle error: 1.12° against 1.09°); the filter's angle process noise: NOISY_ANGLE_PROCESS_STD
+NOISY_W_RATE, NOISY_W_SWITCH, NOISY_W_FILL = 8.0, 18.0, 0.0
 DEG2_PER_RAD2 = (180.0 / math.pi) ** 2
 MAX_HORIZON = 20
 
-# observation positions (``_layout``)
-OB_ANGLE, OB_RATE, OB_ANGLE_REF, OB_RATE_REF, OB_KNEE, OB_EXT, OB_SENSOR, OB_VALVE = 0, 1, 2, 3, 4, 5, 6, 7
-OB_SIN, OB_COS = 11, 12
-_NAMES = (
-    "shank_angle",
-    "shank_rate",
-    "shank_angle_ref",
-    "shank_rate_ref",
-    "knee_angle",
-    "ext_torque",
-    "torque_sensor",
-    "valve_a",
-    "valve_b",
-    "valve_c",
-    "valve_d",
-    "phase_sin",
-    "phase_cos",
+# parameter array Q: the estimator's entries (exo_env.plant.nominal_estimator, Q_ESTIMATOR_SIZE),
+# then the MPC's: weights W1 [1/rad²], W2, W3, the horizon NH, the node cap, β0 [Pa], W4, the
+# tank pressure [Pa], the valves' loss in the prediction (0/1), W_fill, W_n, the decay of d
+Q_W1, Q_W2, Q_W3, Q_NH, Q_CAP, Q_BETA0, Q_W4, Q_PTANK, Q_VLOSS, Q_WFILL, Q_WCOUNT, Q_DDECAY = range(
+    Q_ESTIMATOR_SIZE, Q_ESTIMATOR_SIZE + 12
 )
-
-# parameter array Q
-Q_W1, Q_W2, Q_W3, Q_NH, Q_CAP, Q_USE_D, Q_QACC, Q_RANG, Q_RRATE, Q_DGAIN, Q_EST, Q_TS, Q_BETA0 = range(13)
-Q_PERIOD, Q_H, Q_M, Q_QRATE, Q_W4, Q_PTANK, Q_VLOSS, Q_WFILL, Q_WCOUNT, Q_DDECAY = range(13, 23)
-# the augmented filter (``kalman-d``): process variances of d_s [(N·m)²] and d_a [(N·m)²] per
-# period, of the contact's offset that scales d_s with the stiffness change [rad²], the torque
-# measurement's variance [(N·m)²], the prior variances of d_s and d_a [(N·m)²]
-Q_QDS, Q_QDA, Q_QDELTA, Q_RTORQUE, Q_PDS0, Q_PDA0, Q_KD_VLOSS, Q_KD_GATE, Q_PDELTA0 = range(23, 32)
-Q_SIZE = 32
-# controller state array X
-X_E, X_DE, X_P00, X_P01, X_P11, X_D, X_STARTED, X_FOLD, X_NODES, X_COST, X_CAPPED = range(11)
-X_MODEL = 11  # the model of the period just started (T_SIZE entries), for the next prediction
-X_KPREV = X_MODEL + T_SIZE  # the level applied when the last decision was taken
-X_FAPPLIED = X_KPREV + 1  # force of the level applied now (as the last decision predicted it)
-X_FQP = X_KPREV + 2  # F_{-1} of the last decision's prediction
-X_LEVC = X_KPREV + 3  # Σ_n min_s W4 E_n(s): the level costs' constant (in the reported cost)
-# the augmented filter (``_kalman_d``): its state z (``KF_*``), then its covariance (KF_N × KF_N)
-KF_E, KF_DE, KF_DR, KF_DA, KF_DT, KF_DAN = range(6)
-KF_N = 6
-X_KF = X_KPREV + 4
-X_KD_J = X_KF + KF_N + KF_N * KF_N  # the last decision's grid position (index, fraction)
-X_KD_FR = X_KD_J + 1
-X_KD_LOLD = X_KD_J + 2  # the level applied before the period now starting (its F_old)
-X_SIZE = X_KD_J + 3
-VARIANCE_FLOOR_ANGLE = (1e-4) ** 2  # rad²: a noise-free measurement is still trusted finitely
-VARIANCE_FLOOR_RATE = (1e-3) ** 2  # (rad/s)²
-# the augmented filter's priors at the first step [N·m]: d_s as good as unknown (the first torque
-# measurement sets it, the error being known to be 0 there); d_a of the order of the force
-# levels' steady-state error (≈ 150 N of valve loss through r ≈ 0.05 m/rad)
-PRIOR_DS_STD_NM, PRIOR_DA_STD_NM = 100.0, 5.0
-# the filters' rate process noise per period [rad/s] unless given: the two-state filter's, and the
-# augmented one's, whose model has the valves' loss and the disturbance (its one-period rate
-# error from the true state: ≈ 0.06 rad/s in the periods that hold the level)
-RATE_PROCESS_STD_KALMAN, RATE_PROCESS_STD_KALMAN_D = 0.1, 0.05
+Q_SIZE = Q_ESTIMATOR_SIZE + 12
+# controller state array X: the estimator's (X_ESTIMATOR_SIZE entries), then the search's nodes,
+# cost and whether capped, F_{-1} of the last decision's prediction, and Σ_n min_s W4 E_n(s) (the
+# level costs' constant, in the reported cost)
+X_NODES, X_COST, X_CAPPED, X_FQP, X_LEVC = range(X_ESTIMATOR_SIZE, X_ESTIMATOR_SIZE + 5)
+X_SIZE = X_ESTIMATOR_SIZE + 5
 
 
 def _layout(description: EnvDescription) -> np.ndarray:
-    idx = ObservationIndex(description.observation_names)
-    missing = [n for n in _NAMES if not hasattr(idx, n)]
-    if missing:
-        raise ValueError(f"mpc-long: observation lacks {', '.join(missing)}")
-    return np.array([getattr(idx, n) for n in _NAMES], dtype=np.int64)
-
-
-@numba.njit(cache=True)
-def _interp_row(table: np.ndarray, j: int, fr: float, out: np.ndarray) -> None:
-    for c in range(table.shape[1]):
-        out[c] = (1.0 - fr) * table[j, c] + fr * table[j + 1, c]
-
-
-@numba.njit(cache=True)
-def _interp(points: np.ndarray, j: int, fr: float, col: int) -> float:
-    return (1.0 - fr) * points[j, col] + fr * points[j + 1, col]
-
-
-@numba.njit(cache=True)
-def _kalman_d(
-    X: np.ndarray,
-    Q: np.ndarray,
-    sensor: bool,
-    e_m: float,
-    de_m: float,
-    m_meas: float,
-    points: np.ndarray,
-    j: int,
-    fr: float,
-    f_old: float,
-    f_new: float,
-) -> tuple[float, float]:
-    """One period of the augmented filter; returns (ê, ê̇). The state (``KF_*``) is
-    z = (e, ė, d_r, d_a, δ_T, δ_A): the tracking error, the external torque's model error the
-    sensor sees (d_r), the actuator's force error it does not (d_a) [N·m], and the offsets of the
-    toe's and the ankle's ground anchors from the reference's [m]. The disturbance of the model,
-    d = d_r + d_a + s_T(t) δ_T + s_A(t) δ_A, with s(t) the sensitivities of M_ext to the anchors.
-
-    Prediction over the period just ended (its model ``X[X_MODEL:]``, d not folded in): the
-    rate by the period model, ė⁺ = Φ10 e + Φ11 ė + a1 F_old + b1 F_new + c1 + g1 d̄ (the
-    sensitivities at the period's middle), the angle by its trapezoidal integral
-    e⁺ = e + Ts/2 (ė + ė⁺) (as ``kalman2``); d_r, d_a and the anchors random walks, except that a
-    point touching down in the reference during the period is anchored where the shank puts
-    it, δ⁺ = c (e + Ts/2 ė) (c: the anchor's shift per radian of shank error). Measurements:
-    e_m = e + v, ė_m = ė + v and, with the torque sensor,
-    M_ext,meas = M_ext*(t) - K(t) e - D(t) ė + d_r + s_T(t) δ_T + s_A(t) δ_A + v. Without it d_r
-    is held at 0 (it would be indistinguishable from d_a) and the rest is estimated through the
-    dynamics (integral action)."""
-    n = KF_N
-    nn = n * n
-    W = np.zeros(4 * nn + 5 * n)  # one allocation for every matrix of the step
-    P = W[0:nn].reshape((n, n))
-    A = W[nn : 2 * nn].reshape((n, n))
-    Qn = W[2 * nn : 3 * nn].reshape((n, n))
-    T = W[3 * nn : 4 * nn + n].reshape((n + 1, n))
-    xs = W[4 * nn + n : 4 * nn + 2 * n]
-    u = W[4 * nn + 2 * n : 4 * nn + 3 * n]
-    h = W[4 * nn + 3 * n : 4 * nn + 4 * n]
-    hm = W[4 * nn + 4 * n : 4 * nn + 5 * n]
-    half = 0.5 * Q[Q_TS]
-    qr = Q[Q_QRATE]
-    Qn[KF_E, KF_E], Qn[KF_E, KF_DE], Qn[KF_DE, KF_DE] = Q[Q_QACC] + half * half * qr, half * qr, qr
-    Qn[KF_DE, KF_E] = Qn[KF_E, KF_DE]
-    k_now = _interp(points, j, fr, P_K)
-    started = X[X_STARTED] > 0.5
-    if started:
-        for i in range(n):
-            xs[i] = X[X_KF + i]
-            for q in range(n):
-                P[i, q] = X[X_KF + n + i * n + q]
-        mo = X[X_MODEL : X_MODEL + T_SIZE]
-        u1 = mo[T_A + 1] * f_old + mo[T_B + 1] * f_new + mo[T_C + 1]
-        g1 = mo[T_G + 1]
-        # the period just ended: from the last decision's grid position to this one's
-        j0, fr0 = int(X[X_KD_J]), X[X_KD_FR]
-        jm = j0 + int(Q[Q_M]) // 2
-        A[KF_DE, KF_E], A[KF_DE, KF_DE] = mo[T_PHI + 2], mo[T_PHI + 3]
-        A[KF_DE, KF_DR], A[KF_DE, KF_DA] = g1, g1
-        A[KF_DE, KF_DT] = g1 * _interp(points, jm, fr0, P_S_T)
-        A[KF_DE, KF_DAN] = g1 * _interp(points, jm, fr0, P_S_A)
-        for q in range(n):
-            A[KF_E, q] = half * A[KF_DE, q]
-        A[KF_E, KF_E] += 1.0
-        A[KF_E, KF_DE] += half
-        u[KF_E], u[KF_DE] = half * u1, u1
-        A[KF_DR, KF_DR], A[KF_DA, KF_DA] = 1.0, 1.0
-        for point in range(2):
-            iz = KF_DT + point
-            was_in = _interp(points, j0, fr0, P_IN_T + point) > 0.5
-            is_in = _interp(points, j, fr, P_IN_T + point) > 0.5
-            if is_in and not was_in:  # touch-down: the anchor is set by the shank's error
-                # then, e + τ ė after the τ from the period's start to the reference's touch-down
-                jc = j0 + 1
-                while jc < j0 + int(Q[Q_M]) and points[jc, P_IN_T + point] < 0.5:
-                    jc += 1
-                tau = min(max((jc - j0 - fr0) * Q[Q_H], 0.0), Q[Q_TS])
-                c = points[jc, P_C_T + point]
-                A[iz, KF_E], A[iz, KF_DE] = c, c * tau
-                Qn[iz, iz] = Q[Q_PDELTA0]
-            else:
-                A[iz, iz] = 1.0
-                if is_in:
-                    Qn[iz, iz] = Q[Q_QDELTA]
-        if sensor:
-            Qn[KF_DR, KF_DR] = Q[Q_QDS]
-        Qn[KF_DA, KF_DA] = Q[Q_QDA]
-    else:  # x⁻ = 0 exactly (started on the reference), P⁻ = the process noise and the priors
-        if sensor:
-            Qn[KF_DR, KF_DR] = Q[Q_PDS0]
-        Qn[KF_DA, KF_DA] = Q[Q_PDA0]
-        for point in range(2):
-            if _interp(points, j, fr, P_IN_T + point) > 0.5:  # on the ground already
-                Qn[KF_DT + point, KF_DT + point] = Q[Q_PDELTA0]
-    X[X_KD_J], X[X_KD_FR] = j, fr
-    kalman_predict(xs, P, A, u, Qn, T)
-    m_ref = _interp(points, j, fr, P_MEXT)
-    if sensor:
-        h[KF_E], h[KF_DE], h[KF_DR] = -k_now, -_interp(points, j, fr, P_D), 1.0
-        h[KF_DT], h[KF_DAN] = _interp(points, j, fr, P_S_T), _interp(points, j, fr, P_S_A)
-        gate = Q[Q_KD_GATE]
-        if gate > 0.0 and started:
-            # a torque innovation beyond `gate` standard deviations is a jump of d_r (a contact
-            # event the reference's timing does not match): d_r's variance is raised until the
-            # innovation is 1σ, so that the jump goes to d_r, not to the angle through K
-            nu, s_m = innovation(xs, P, h, m_ref, m_meas, Q[Q_RTORQUE])
-            if nu * nu > gate * gate * s_m:
-                P[KF_DR, KF_DR] += nu * nu - s_m
-    k = T[n]  # scratch
-    hm[KF_E] = 1.0
-    kalman_update(xs, P, hm, 0.0, e_m, Q[Q_RANG], k)
-    hm[KF_E], hm[KF_DE] = 0.0, 1.0
-    kalman_update(xs, P, hm, 0.0, de_m, Q[Q_RRATE], k)
-    if sensor:
-        kalman_update(xs, P, h, m_ref, m_meas, Q[Q_RTORQUE], k)
-    for i in range(n):
-        X[X_KF + i] = xs[i]
-        for q in range(n):
-            X[X_KF + n + i * n + q] = P[i, q]
-    return xs[KF_E], xs[KF_DE]
+    return observation_layout(description, "mpc-long")
 
 
 @numba.njit(cache=True)
@@ -359,94 +199,11 @@ def mpc_long_step(
     T_SIZE) receives the period models used (d folded into c), ``x0`` the estimated (e, ė),
     ``lev_cost`` (NH × N_F) the per-step level costs c_n(s) of the supply energy."""
     nh = best_seq.shape[0]
-    period, h, m = Q[Q_PERIOD], Q[Q_H], int(Q[Q_M])
-    # time in the cycle from the observed phase
-    ph = math.atan2(obs[ix[OB_SIN]], obs[ix[OB_COS]]) / (2.0 * math.pi)
-    if ph < 0.0:
-        ph += 1.0
-    t = ph * period
-    xj = t / h
-    j = int(xj)
-    fr = xj - j
-    # level applied over the period just ended (the previous valve command)
-    code = 0
-    for i in range(3, -1, -1):
-        code = code * n_rails + int(obs[ix[OB_VALVE + i]] + 0.5)
-    k_prev = level_of_code[code]
-    e_m = obs[ix[OB_ANGLE]] - obs[ix[OB_ANGLE_REF]]
-    de_m = obs[ix[OB_RATE]] - obs[ix[OB_RATE_REF]]
-    # the linear external torque's coefficients at the decision time
-    m_ext_ref = (1.0 - fr) * points[j, P_MEXT] + fr * points[j + 1, P_MEXT]
-    k_now = (1.0 - fr) * points[j, P_K] + fr * points[j + 1, P_K]
-    d_now = (1.0 - fr) * points[j, P_D] + fr * points[j + 1, P_D]
-    sensor = Q[Q_USE_D] > 0.5 and obs[ix[OB_SENSOR]] > 0.5
+    m = int(Q[Q_M])
     est_kind = int(Q[Q_EST] + 0.5)
-    # 1. estimator (started on the reference: the error is known to be 0 at the first step)
-    if est_kind == EST_RATE:
-        if X[X_STARTED] < 0.5:
-            X[X_E], X[X_DE], X[X_P00] = 0.0, de_m, 0.0
-        e, de, X[X_P00] = rate_filter(X[X_E], X[X_DE], X[X_P00], e_m, de_m, Q[Q_TS], Q[Q_QACC], Q[Q_RANG], Q[Q_RRATE])
-    elif est_kind == EST_NONE:
-        e, de = e_m, de_m
-    elif est_kind == EST_KALMAN:
-        xs = np.zeros(2)
-        P = np.zeros(3)
-        phi = np.zeros(4)  # first step: x⁻ = 0 exactly, P⁻ = process noise only
-        u = np.zeros(2)
-        if X[X_STARTED] > 0.5:
-            mo = X[X_MODEL : X_MODEL + T_SIZE]
-            xs[0], xs[1] = X[X_E], X[X_DE]
-            P[0], P[1], P[2] = X[X_P00], X[X_P01], X[X_P11]
-            # rate: the dynamic model (d folded into c); angle: the trapezoidal integral of the
-            # rate, e⁻ = e + Ts/2 (ė + ė⁻) — the model's acceleration within the period is off
-            # by the force's transient (≈ 0.1° of angle per switch), its rate much less so
-            f_new = X[X_FAPPLIED]  # the chosen level's force in the period just ended
-            u[1] = mo[T_A + 1] * X[X_FOLD] + mo[T_B + 1] * f_new + mo[T_C + 1]
-            half = 0.5 * Q[Q_TS]
-            phi[2], phi[3] = mo[T_PHI + 2], mo[T_PHI + 3]
-            phi[0], phi[1] = 1.0 + half * phi[2], half * (1.0 + phi[3])
-            u[0] = half * u[1]
-        # process noise: the rate's (σ_r² per period) enters the trapezoidal angle by Ts/2
-        half = 0.5 * Q[Q_TS]
-        qr = Q[Q_QRATE]
-        kalman2(
-            xs,
-            P,
-            phi,
-            u,
-            np.array([e_m, de_m]),
-            np.array([Q[Q_QACC] + half * half * qr, half * qr, qr]),
-            np.array([Q[Q_RANG], Q[Q_RRATE]]),
-        )
-        e, de = xs[0], xs[1]
-        X[X_P00], X[X_P01], X[X_P11] = P[0], P[1], P[2]
-    else:
-        # the forces of the period just ended: its level (the valve command observed now) and
-        # the one before it, less the valves' pressure-drop loss at the reference piston rate
-        f_old = f_new = 0.0
-        if X[X_STARTED] > 0.5:
-            l_old = int(X[X_KD_LOLD])
-            f_old, f_new = forces[l_old], forces[k_prev]
-            if Q[Q_KD_VLOSS] > 0.5:  # tabulated along the reference (``valve_loss_table``)
-                jv, fv = int(X[X_KD_J]) + m // 2, X[X_KD_FR]
-                f_old += (1.0 - fv) * v_loss[jv, l_old] + fv * v_loss[jv + 1, l_old]
-                f_new += (1.0 - fv) * v_loss[jv, k_prev] + fv * v_loss[jv + 1, k_prev]
-        e, de = _kalman_d(X, Q, sensor, e_m, de_m, obs[ix[OB_EXT]], points, j, fr, f_old, f_new)
-        X[X_KD_LOLD] = k_prev
-    X[X_E], X[X_DE] = e, de
-    x0[0], x0[1] = e, de
-    # 2. disturbance (offset-free)
-    d = 0.0
-    if est_kind == EST_KALMAN_D:  # estimated with the state, at the decision time
-        d = X[X_KF + KF_DR] + X[X_KF + KF_DA]
-        d += _interp(points, j, fr, P_S_T) * X[X_KF + KF_DT] + _interp(points, j, fr, P_S_A) * X[X_KF + KF_DAN]
-    elif sensor:  # measured external torque against the linear model
-        d_raw = obs[ix[OB_EXT]] - m_ext_ref + k_now * e + d_now * de
-        if X[X_STARTED] < 0.5:
-            d = d_raw
-        else:
-            d = X[X_D] + Q[Q_DGAIN] * (d_raw - X[X_D])
-    X[X_D] = d
+    # 1.-2. the estimator (exo_env.plant.nominal_estimator): x0 = (ê, ê̇), d̂, the grid position,
+    # the previous level; and its model of the period now starting, for the next estimate
+    j, fr, k_prev, d = estimate(obs, ix, Q, X, points, est_steps, forces, level_of_code, n_rails, v_loss, x0)
     # 3. period models along the horizon (d folded into the affine term)
     Phi = np.empty((nh, 4))
     av = np.empty((nh, 2))
@@ -456,13 +213,13 @@ def mpc_long_step(
     if est_kind == EST_KALMAN_D:  # the anchors' share follows their sensitivities instead
         d_n = X[X_KF + KF_DR] + X[X_KF + KF_DA]
     for n in range(nh):
-        _interp_row(steps, j + n * m, fr, model[n])
+        interp_row(steps, j + n * m, fr, model[n])
         row = model[n]
         d_period = d_n
         if est_kind == EST_KALMAN_D:  # the anchored contact's torque at the period's middle
             jm = j + n * m + m // 2
-            d_period += _interp(points, jm, fr, P_S_T) * X[X_KF + KF_DT]
-            d_period += _interp(points, jm, fr, P_S_A) * X[X_KF + KF_DAN]
+            d_period += interp_at(points, jm, fr, P_S_T) * X[X_KF + KF_DT]
+            d_period += interp_at(points, jm, fr, P_S_A) * X[X_KF + KF_DAN]
         for q in range(4):
             Phi[n, q] = row[T_PHI + q]
         for q in range(2):
@@ -471,15 +228,6 @@ def mpc_long_step(
             row[T_C + q] += row[T_G + q] * d_period
             wv[n, q] = row[T_C + q]
         d_n *= Q[Q_DDECAY]  # the disturbance model: d decays by this factor per period
-    # the estimator's model of the period now starting: the valve dead time and half the ramp
-    # modelled (the force acts late by that much; ignoring it biases the predicted rate by
-    # ≈ 0.1 rad/s per switch), d folded in
-    est = X[X_MODEL : X_MODEL + T_SIZE]
-    _interp_row(est_steps, j, fr, est)
-    if est_kind != EST_KALMAN_D:  # the augmented filter carries d as a state of its own
-        for q in range(2):
-            est[T_C + q] += est[T_G + q] * d
-    X[X_KPREV] = k_prev
     # forces of every level in every period: steady state less the valves' pressure-drop loss at
     # the reference piston rate (mid-period), sorted per period for the search
     n_lev = forces.shape[0]
@@ -743,8 +491,7 @@ class MPCLongController:
                 self.estimator_tables = build_preview_tables(d, 1, grid, dead, tau)
             else:
                 self.tables = build_preview_tables(d, self.horizon, self.grid_s, self.dead_time_s)
-                lag = d.hydraulics.valve_dead_time_s + 0.5 * d.hydraulics.valve_ramp_time_s
-                self.estimator_tables = build_preview_tables(d, 1, self.grid_s, min(lag, 0.9 * d.dt))
+                self.estimator_tables = build_preview_tables(d, 1, self.grid_s, estimator_lag_s(d))
             self._tables_key = key
         tb = self.tables
         (_, self._T, self._H, self._forces, commands, rails, beta0, self._n_rails, self._level_of_code) = model_arrays(
@@ -758,40 +505,15 @@ class MPCLongController:
         if noisy:
             Q[Q_W2], Q[Q_W3] = NOISY_W_RATE, NOISY_W_SWITCH
         Q[Q_NH], Q[Q_CAP] = self.horizon, self.node_cap
-        noise = d.noise
-        estimator = self.estimator
-        if estimator == "auto":  # docs/RESULTS.md: "The augmented filter (kalman-d)"
-            small_rate_noise = noise.rate_std_rad_s <= AUTO_RATE_STD_LIMIT
-            estimator = "rate" if small_rate_noise and d.torque_sensor else "kalman-d"
-        use_d = self.use_ext_torque
-        if use_d == "auto":  # the augmented filter weighs the sensor against the angle itself
-            use_d = estimator == "kalman-d" or noise.angle_std_rad <= AUTO_ANGLE_STD_LIMIT
-        self.active_estimator, self.active_use_ext_torque = estimator, bool(use_d)
-        Q[Q_USE_D] = 1.0 if use_d else 0.0
-        Q[Q_QACC] = (NOISY_ANGLE_PROCESS_STD if noisy else self.angle_process_std_rad) ** 2
-        rate_std = self.rate_process_std_rad_s
-        if rate_std is None:
-            rate_std = RATE_PROCESS_STD_KALMAN_D if estimator == "kalman-d" else RATE_PROCESS_STD_KALMAN
-        Q[Q_QRATE] = rate_std**2
-        Q[Q_RANG] = d.noise.angle_std_rad**2 + VARIANCE_FLOOR_ANGLE
-        Q[Q_RRATE] = d.noise.rate_std_rad_s**2 + VARIANCE_FLOOR_RATE
-        Q[Q_DGAIN] = self.disturbance_gain
+        # the estimator's entries (exo_env.plant.nominal_estimator.configure), then the MPC's
+        estimator, use_d = configure(Q, d, tb, self)
+        self.active_estimator, self.active_use_ext_torque = estimator, use_d
         Q[Q_DDECAY] = self.disturbance_decay
-        Q[Q_EST] = ESTIMATORS.index(estimator)
-        Q[Q_TS], Q[Q_BETA0] = d.dt, beta0
+        Q[Q_BETA0] = beta0
         Q[Q_W4], Q[Q_PTANK] = self.w_energy, float(rails[0])
         Q[Q_VLOSS] = 1.0 if self.valve_loss else 0.0
         Q[Q_WFILL] = NOISY_W_FILL if noisy else self.w_fill
         Q[Q_WCOUNT] = self.w_move
-        Q[Q_PERIOD], Q[Q_H], Q[Q_M] = tb.period_s, tb.grid_s, tb.steps_per_period
-        Q[Q_QDS] = self.disturbance_process_std_nm**2
-        Q[Q_QDA] = self.actuator_disturbance_std_nm**2
-        Q[Q_QDELTA] = self.anchor_process_std_m**2
-        Q[Q_PDELTA0] = self.anchor_touchdown_std_m**2
-        Q[Q_RTORQUE] = noise.torque_std_nm**2 + self.torque_noise_floor_nm**2
-        Q[Q_PDS0], Q[Q_PDA0] = PRIOR_DS_STD_NM**2, PRIOR_DA_STD_NM**2
-        Q[Q_KD_VLOSS] = 1.0 if self.estimator_valve_loss else 0.0
-        Q[Q_KD_GATE] = self.disturbance_jump_gate
         self._Q = Q
         self._X = np.zeros(X_SIZE)
         self._prev = np.zeros(self.horizon, dtype=np.int64)

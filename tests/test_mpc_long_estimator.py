@@ -11,10 +11,10 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from baselines import mpc_long as M
 from baselines.mpc_long import MPCLongController
 from exo_env.env import KneeExoEnv
 from exo_env.plant import kernel as K
+from exo_env.plant import nominal_estimator as M
 from exo_env.plant.leg import friction_torque
 from exo_env.plant.period_model import (
     P_C_A,
@@ -132,7 +132,7 @@ def _filter_arrays(sensor: bool, angle_std: float, rate_std: float, angle_proces
     controller's defaults for the given noise, a points table of constant coefficients and no
     contact, the period model in the state array."""
     ctl = MPCLongController(estimator="kalman-d")
-    Q = np.zeros(M.Q_SIZE)
+    Q = np.zeros(M.Q_ESTIMATOR_SIZE)
     Q[M.Q_TS], Q[M.Q_M], Q[M.Q_H] = TS, GRID, TS / GRID
     Q[M.Q_QACC], Q[M.Q_QRATE] = angle_process_std**2, M.RATE_PROCESS_STD_KALMAN_D**2
     Q[M.Q_RANG], Q[M.Q_RRATE] = angle_std**2, rate_std**2
@@ -143,7 +143,7 @@ def _filter_arrays(sensor: bool, angle_std: float, rate_std: float, angle_proces
     Q[M.Q_USE_D] = 1.0 if sensor else 0.0
     points = np.zeros((3 * GRID, P_SIZE))
     points[:, P_K], points[:, P_D], points[:, P_J], points[:, P_R] = K_NM_RAD, D_NMS_RAD, J_KGM2, R_M_RAD
-    X = np.zeros(M.X_SIZE)
+    X = np.zeros(M.X_ESTIMATOR_SIZE)
     phi, gam_f, gam_d = _linear_plant()
     row = X[M.X_MODEL : M.X_MODEL + M.T_SIZE]
     row[T_PHI : T_PHI + 4] = phi.ravel()

@@ -13,7 +13,7 @@ controller's that uses the nominal model.
 * ``kalman_predict``, ``innovation``, ``kalman_update`` — the steps of a general linear Kalman
   filter (prediction; one scalar measurement at a time, which with independent measurement
   noises equals the joint update), for the augmented filter of ``mpc-long``
-  (``baselines.mpc_long._kalman_d``: the tracking error with the disturbance and the ground
+  (``exo_env.plant.nominal_estimator._kalman_d``: the tracking error with the disturbance and the ground
   anchors' offsets).
 
 All work in place on small arrays and are compiled (numba).
