@@ -63,9 +63,21 @@ from agents.mlp_policy import (
 from agents.tracking_estimator import ESTIMATOR_FILE, GruEstimator, gru_step
 from agents.tracking_estimator import OUTPUTS as EST_OUTPUTS
 from exo_env.plant.hydraulics import level_code_table
+from exo_env.plant.nominal_estimator import NominalEstimator
 
 DEFAULT_POLICY_DIR = Path(__file__).resolve().parent / "policies" / "dagger"
 POLICY_FILES = (WEIGHTS_FILE, "normalization.json", "policy.json")
+# the nominal-model estimate appended to the features (policy.json's ``nominal_estimator``: the
+# settings of an exo_env.plant.nominal_estimator.NominalEstimator, {} for its defaults)
+NOMINAL_ESTIMATE_NAMES = ("nominal_e_deg", "nominal_de_rad_s", "nominal_d_nm")
+
+
+def nominal_estimate_features(estimator: NominalEstimator, obs: np.ndarray) -> np.ndarray:
+    """The estimator's update at ``obs`` as features: (ê [°], ê̇ [rad/s], d̂ [N·m])."""
+    e, de, d = estimator.update(obs)
+    return np.array([np.degrees(e), de, d])
+
+
 FORMAT_VERSION = 1
 MEMORY_LAGS: tuple[int, ...] = (1, 2, 3, 4, 5, 6)  # control periods back (10 ms each by default)
 # the measured signals whose recent changes the policy sees (feature-name stems)
@@ -581,8 +593,18 @@ class DaggerController:
             stat_names = list(stats["feature_names"])
         except (KeyError, TypeError, ValueError) as exc:
             raise ValueError(f"{d / 'normalization.json'}: needs feature_names, mean, std ({exc})") from None
-        n = self.builder.n_features
-        if stat_names != self.builder.names or self._mean.shape != (n,) or std.shape != (n,):
+        settings = self.meta.get("nominal_estimator")
+        if settings is not None and not isinstance(settings, dict):
+            raise ValueError(
+                f"{d / 'policy.json'}: 'nominal_estimator' must be a mapping of settings, got {settings!r}"
+            )
+        try:
+            self.nominal = None if settings is None else NominalEstimator(**settings)
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"{d / 'policy.json'}: nominal_estimator: {exc}") from None
+        self.feature_names = list(self.builder.names) + (list(NOMINAL_ESTIMATE_NAMES) if self.nominal else [])
+        n = self.n_inputs = len(self.feature_names)
+        if stat_names != self.feature_names or self._mean.shape != (n,) or std.shape != (n,):
             raise ValueError(f"{d / 'normalization.json'}: statistics of other features than policy.json's")
         if not (np.all(np.isfinite(std)) and np.all(std > 0) and np.all(np.isfinite(self._mean))):
             raise ValueError(f"{d / 'normalization.json'}: std must be finite and > 0, mean finite")
@@ -590,17 +612,16 @@ class DaggerController:
         self.layers = load_layers(d / WEIGHTS_FILE)
         arch = [w.shape[0] for w, _ in self.layers[:-1]]
         shape = (self.layers[0][0].shape[1], self.layers[-1][0].shape[0])
-        if arch != [int(k) for k in self.meta["net_arch"]] or shape != (self.builder.n_features, len(self._commands)):
+        if arch != [int(k) for k in self.meta["net_arch"]] or shape != (self.n_inputs, len(self._commands)):
             raise ValueError(
                 f"{d / WEIGHTS_FILE}: hidden layers {arch}, {shape[0]} inputs, {shape[1]} logits; policy.json "
-                f"describes {self.meta['net_arch']}, {self.builder.n_features} features, {len(self._commands)} levels"
+                f"describes {self.meta['net_arch']}, {self.n_inputs} features, {len(self._commands)} levels"
             )
         # transposed once (rows = inputs), for the compiled forward pass
         self._wts = tuple(np.ascontiguousarray(w.T) for w, _ in self.layers)
         self._bs = tuple(np.ascontiguousarray(b) for _, b in self.layers)
         self._bufs = tuple(
-            [np.zeros(self.builder.n_features, dtype=np.float32)]
-            + [np.zeros(len(b), dtype=np.float32) for b in self._bs]
+            [np.zeros(self.n_inputs, dtype=np.float32)] + [np.zeros(len(b), dtype=np.float32) for b in self._bs]
         )
         h = self.meta.get("hysteresis_logits", 0.0) if hysteresis is None else hysteresis
         if isinstance(h, bool) or not isinstance(h, (int, float)) or not np.isfinite(h) or h < 0:
@@ -611,10 +632,10 @@ class DaggerController:
         self.required_env_options = {"preview_torque": True} if env.get("preview_torque") else {}
         self.last_logits = np.zeros(len(self._commands), dtype=np.float32)
         self.last_level = -1
-        # the decision's one compiled call (without a learned estimator, whose step is separate)
+        # the decision's one compiled call (without an estimator, whose step is separate)
         self._f = np.zeros(self.builder.n_features)
         self._fused = None
-        if self.builder.estimator is None:
+        if self.builder.estimator is None and self.nominal is None:
             self._fused = (
                 *self.builder.compiled_arrays(),
                 self._mean,
@@ -637,12 +658,22 @@ class DaggerController:
                 f"dagger policy {self.policy_dir}: the environment's force levels differ from the policy's"
             )
         self.builder.reset(description.noise)
+        if self.nominal is not None:
+            self.nominal.reset(description)
         self.last_level = -1
+
+    def features(self, obs: np.ndarray) -> np.ndarray:
+        """The policy's inputs for the episode's next observation (advances the memory and the
+        estimator): the builder's features, then the nominal estimate if the policy reads one."""
+        f = self.builder.features(obs)
+        if self.nominal is None:
+            return f
+        return np.concatenate([f, nominal_estimate_features(self.nominal, obs)])
 
     def logits(self, obs: np.ndarray) -> np.ndarray:
         """The force levels' logits for the episode's next observation (advances the memory);
         a new array each call."""
-        f = self.builder.features(obs)
+        f = self.features(obs)
         return standardised_mlp_logits(f, self._mean, self._inv_std, self._wts, self._bs, self._bufs).copy()
 
     def decide(self, obs: np.ndarray) -> int:
@@ -656,7 +687,7 @@ class DaggerController:
             self.last_logits = self._bufs[-1]  # the kernel's output buffer: no copy on the decision's path
             self.last_level = level
             return level
-        f = self.builder.features(obs)
+        f = self.features(obs)
         q = standardised_mlp_logits(f, self._mean, self._inv_std, self._wts, self._bs, self._bufs)
         self.last_logits = q
         if self.hysteresis > 0.0:

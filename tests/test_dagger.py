@@ -241,7 +241,7 @@ def test_the_expert_state_experiment_trains_and_runs_with_its_expert_beside_it(t
     assert stats["feature_names"][-3:] == list(EXPERT_STATE_NAMES)
     assert json.loads((out / "policy.json").read_text())["expert_state"] is True
     data = _load_round_data(out / "rounds" / "round_00" / "data.npz")
-    assert data.expert_state.shape == (len(data), 3) and np.all(np.isfinite(data.expert_state))
+    assert data.estimates.shape == (len(data), 3) and np.all(np.isfinite(data.estimates))
     # the estimate differs from the measured error under large noise: it is not the measurement again
     builder = D.FeatureBuilder(
         data_names := tuple(json.loads((out / "policy.json").read_text())["observation_names"]),
@@ -251,10 +251,10 @@ def test_the_expert_state_experiment_trains_and_runs_with_its_expert_beside_it(t
     )
     rebuilt = features_of(data, builder)
     assert rebuilt.shape[1] == builder.n_features + 3
-    np.testing.assert_array_equal(rebuilt[:, -3:], data.expert_state.astype(np.float32))
+    np.testing.assert_array_equal(rebuilt[:, -3:], data.estimates.astype(np.float32))
     i_ang, i_ref = data_names.index("shank_angle"), data_names.index("shank_angle_ref")
     measured_deg = np.degrees(data.obs[:, i_ang] - data.obs[:, i_ref])
-    assert np.sqrt(np.mean((measured_deg - data.expert_state[:, 0]) ** 2)) > 0.5
+    assert np.sqrt(np.mean((measured_deg - data.estimates[:, 0]) ** 2)) > 0.5
     spec = RunSpec(
         EXPERT_STATE_CONTROLLER,
         SCENARIOS["large-noise"],
@@ -266,6 +266,55 @@ def test_the_expert_state_experiment_trains_and_runs_with_its_expert_beside_it(t
     )
     rec = run_one(spec).record
     assert np.isfinite(rec["metrics"]["e_pos_rms_deg"])  # a policy of one epoch: it may lose the shank
+
+
+def test_a_policy_with_its_own_nominal_estimate_trains_and_decides_with_it(tmp_path):
+    """policy.nominal_estimate: the controller runs a NominalEstimator itself, and its last three
+    inputs are that estimator's (ê [°], ê̇, d̂) on the same observations, as in training."""
+    pytest.importorskip("torch")
+    from exo_env.env import KneeExoEnv
+    from exo_env.plant.nominal_estimator import NominalEstimator
+    from exo_harness.harness import SCENARIOS
+    from tools.dagger.config import from_mapping
+    from tools.dagger.train import _load_round_data, train
+
+    cfg = from_mapping(
+        {
+            "walker_names": ["sm2019_2014007_c4"],
+            "scenarios": {"large-noise": 1},
+            "round0": {"episodes": 1},
+            "dagger": {"rounds": 1, "episodes": 1},
+            "policy": {"net_arch": [16], "nominal_estimate": True},
+            "training": {"epochs": 1, "batch_size": 64},
+            "validation": {
+                "walker_names": ["sm2019_2014031_c4"],
+                "scenarios": ["large-noise"],
+                "seeds": [100],
+                "hysteresis": [0.0],
+            },
+        }
+    )
+    out = train(cfg, tmp_path / "run", progress=False, command="python -m tools.dagger.train --config c.yaml --out d")
+    assert json.loads((out / "policy.json").read_text())["nominal_estimator"] == {}
+    assert json.loads((out / "normalization.json").read_text())["feature_names"][-3:] == list(D.NOMINAL_ESTIMATE_NAMES)
+    assert _load_round_data(out / "rounds" / "round_00" / "data.npz").estimates.shape[1] == 3
+    c = D.DaggerController(out)
+    env = KneeExoEnv(
+        gait="sm2019_2014031_c4", preview_steps=10, preview_torque=True, **SCENARIOS["large-noise"].env_kwargs()
+    )
+    obs, _ = env.reset(seed=3)
+    c.reset(3, env.describe())
+    ref = NominalEstimator()
+    ref.reset(env.describe())
+    for _ in range(20):
+        f = c.features(obs)
+        e, de, d = ref.update(obs)
+        np.testing.assert_allclose(f[-3:], [np.degrees(e), de, d], rtol=0, atol=1e-12)
+        obs, *_ = env.step(env.describe().force_levels.commands[5])  # any level: the valves are observed
+    with pytest.raises(ValueError, match="nominal_estimator"):
+        meta = json.loads((out / "policy.json").read_text())
+        (out / "policy.json").write_text(json.dumps({**meta, "nominal_estimator": {"estimator": "kalman"}}))
+        D.DaggerController(out)
 
 
 def test_the_configuration_keeps_to_the_protocols_walkers_and_seeds():

@@ -23,12 +23,13 @@ from typing import Any
 
 import numpy as np
 
-from agents.dagger import FeatureBuilder, hysteresis_choice
+from agents.dagger import FeatureBuilder, hysteresis_choice, nominal_estimate_features
 from agents.demonstrations import tell_applied_level
 from agents.tracking_estimator import GruEstimator
 from exo_env.env import KneeExoEnv
 from exo_env.gait.library import gaits_in_split
 from exo_env.plant.hydraulics import command_codes, level_code_table
+from exo_env.plant.nominal_estimator import NominalEstimator
 from exo_harness.harness import SCENARIOS, make_controller
 from tools.dagger.config import DaggerConfig, n_slots
 from tools.dagger.expert_state import expert_state
@@ -44,6 +45,7 @@ class Slot:
     env: KneeExoEnv
     expert: Any
     builder: FeatureBuilder
+    nominal: NominalEstimator | None = None  # the policy's own estimator (policy.nominal_estimate)
 
 
 @dataclasses.dataclass
@@ -64,9 +66,10 @@ class RoundData:
     # (n, 2) the simulator's true tracking error (e [rad], ė [rad/s]) at each observation: a
     # training target of the learned estimator only, never a feature (None: not recorded)
     true_state: np.ndarray | None = None
-    # (n, 3) the expert's estimate at each step, appended to the features (policy.expert_state;
-    # tools/dagger/expert_state.py; None: not recorded)
-    expert_state: np.ndarray | None = None
+    # (n, 3) the estimate appended to the features at each step: the policy's own nominal-model
+    # estimate (policy.nominal_estimate) or the expert's (policy.expert_state, an experiment;
+    # tools/dagger/expert_state.py); None: neither
+    estimates: np.ndarray | None = None
 
     def __len__(self) -> int:
         return len(self.labels)
@@ -74,7 +77,7 @@ class RoundData:
     def arrays(self) -> dict[str, np.ndarray]:
         keys = ("obs", "noise", "labels", "applied", "starts")
         keys += ("true_state",) if self.true_state is not None else ()
-        keys += ("expert_state",) if self.expert_state is not None else ()
+        keys += ("estimates",) if self.estimates is not None else ()
         return {k: getattr(self, k) for k in keys}
 
     @property
@@ -130,7 +133,8 @@ def make_slots(cfg: DaggerConfig, progress: Callable[[str], None] = print) -> li
                 d = env.describe()
                 builder = feature_builder(cfg, d)
                 expert = make_controller(cfg.expert, **dict(cfg.expert_params))
-                slots.append(Slot(walker, scenario, env, expert, builder))
+                nominal = NominalEstimator() if cfg.nominal_estimate else None
+                slots.append(Slot(walker, scenario, env, expert, builder, nominal))
     assert len(slots) == n_slots(cfg)
     progress(f"  {len(slots)} training environments: {len(train_walkers(cfg))} train walkers × {dict(cfg.scenarios)}")
     return slots
@@ -180,10 +184,15 @@ def collect_round(
         d = s.env.describe()
         s.expert.reset(seed, d)
         s.builder.reset(d.noise)
+        if s.nominal is not None:
+            s.nominal.reset(d)
         noise = np.array([d.noise.angle_std_rad, d.noise.rate_std_rad_s, d.noise.torque_std_nm])
         first = True
         while True:
             f = s.builder.features(obs)  # the learner's memory follows every episode, whoever controls
+            if s.nominal is not None:  # the policy's own estimate, as the controller builds it
+                estimates.append(nominal_estimate_features(s.nominal, obs))
+                f = np.concatenate([f, estimates[-1]])
             label = int(level_of_code[command_codes(s.expert.act(obs.copy())[None, :], n_rails)[0]])
             if cfg.expert_state:  # its estimate at this decision, as the experiment's controller reads it
                 estimates.append(expert_state(s.expert))
@@ -223,7 +232,7 @@ def collect_round(
         time.perf_counter() - t0,
         np.asarray(feature_rows, dtype=np.float32),
         np.asarray(truth, dtype=np.float64),
-        np.asarray(estimates, dtype=np.float64) if cfg.expert_state else None,
+        np.asarray(estimates, dtype=np.float64) if (cfg.expert_state or cfg.nominal_estimate) else None,
     )
 
 
@@ -232,13 +241,13 @@ def features_of(data: RoundData, builder: FeatureBuilder) -> np.ndarray:
     the observations as the controller builds them at run time."""
     from types import SimpleNamespace
 
-    n_extra = 0 if data.expert_state is None else data.expert_state.shape[1]
+    n_extra = 0 if data.estimates is None else data.estimates.shape[1]
     out = np.empty((len(data), builder.n_features + n_extra), dtype=np.float32)
     for k in range(len(data)):
         if data.starts[k]:
             a, r, t = data.noise[k]
             builder.reset(SimpleNamespace(angle_std_rad=a, rate_std_rad_s=r, torque_std_nm=t))
         out[k, : builder.n_features] = builder.features(data.obs[k])
-    if data.expert_state is not None:
-        out[:, builder.n_features :] = data.expert_state
+    if data.estimates is not None:
+        out[:, builder.n_features :] = data.estimates
     return out

@@ -36,6 +36,8 @@ class DaggerConfig:
     actuator_signal: bool = False  # the sixth signal F_level · dz1/dψ (agents.dagger.ACTUATOR_SIGNAL)
     # an experiment: mpc-long's own estimate appended to the features (tools/dagger/expert_state.py)
     expert_state: bool = False
+    # the policy's own nominal-model estimate appended (agents.dagger.NOMINAL_ESTIMATE_NAMES)
+    nominal_estimate: bool = False
     # the learned tracking-error estimator (agents.tracking_estimator), fitted on round 0's data
     # to the true error: its GRU's hidden size (0: none), epochs, Adam's rate, episodes per batch
     estimator_hidden: int = 0
@@ -99,6 +101,7 @@ _SECTIONS: dict[str, dict[str, str]] = {
         "filter_time_constants": "filter_time_constants",
         "actuator_signal": "actuator_signal",
         "expert_state": "expert_state",
+        "nominal_estimate": "nominal_estimate",
     },
     "training": {
         "epochs": "epochs",
@@ -233,8 +236,12 @@ def check(cfg: DaggerConfig, where: str = "config") -> None:
         raise ValueError(f"{where}: the estimator reads the actuator torque: set policy.actuator_signal: true")
     if not isinstance(cfg.expert_state, bool):
         raise ValueError(f"{where}: policy.expert_state must be true or false, got {cfg.expert_state!r}")
-    if cfg.expert_state and cfg.estimator_hidden:
-        raise ValueError(f"{where}: policy.expert_state and a learned estimator are two experiments: choose one")
+    if not isinstance(cfg.nominal_estimate, bool):
+        raise ValueError(f"{where}: policy.nominal_estimate must be true or false, got {cfg.nominal_estimate!r}")
+    if sum((cfg.expert_state, cfg.nominal_estimate, bool(cfg.estimator_hidden))) > 1:
+        raise ValueError(
+            f"{where}: policy.expert_state, policy.nominal_estimate and a learned estimator: choose one of them"
+        )
     if not isinstance(cfg.actuator_signal, bool):
         raise ValueError(f"{where}: policy.actuator_signal must be true or false, got {cfg.actuator_signal!r}")
     if cfg.walkers not in ("train",):

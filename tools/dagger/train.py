@@ -46,7 +46,7 @@ from typing import Any
 
 import numpy as np
 
-from agents.dagger import WEIGHTS_FILE, FeatureBuilder, relu_mlp_logits, write_weights
+from agents.dagger import NOMINAL_ESTIMATE_NAMES, WEIGHTS_FILE, FeatureBuilder, relu_mlp_logits, write_weights
 from agents.stop_signals import StopRequest, TrainingStopped, stop_requests
 from agents.tracking_estimator import ESTIMATOR_FILE, GruEstimator
 from exo_harness.trace import write_text_atomic
@@ -85,7 +85,7 @@ def _save_npz(path: Path, arrays: dict[str, np.ndarray]) -> None:
 def _load_round_data(path: Path) -> RoundData:
     with np.load(path, allow_pickle=False) as z:
         truth = z["true_state"] if "true_state" in z.files else None
-        estimates = z["expert_state"] if "expert_state" in z.files else None
+        estimates = z["estimates"] if "estimates" in z.files else None
         return RoundData(
             z["obs"],
             z["noise"],
@@ -94,7 +94,7 @@ def _load_round_data(path: Path) -> RoundData:
             z["starts"],
             int(z["n_episodes"]),
             true_state=truth,
-            expert_state=estimates,
+            estimates=estimates,
         )
 
 
@@ -126,6 +126,7 @@ def policy_meta(cfg: DaggerConfig, builder: FeatureBuilder, names: tuple[str, ..
         **({"actuator_level_forces_n": builder.level_forces_n.tolist()} if builder.actuator_signal else {}),
         **({"estimator": _estimator_meta(builder.estimator)} if builder.estimator is not None else {}),
         **({"expert_state": True} if cfg.expert_state else {}),
+        **({"nominal_estimator": {}} if cfg.nominal_estimate else {}),
         "net_arch": list(cfg.net_arch),
         "activation": "relu",
         "expert": cfg.expert,
@@ -329,6 +330,7 @@ def train(
     # the policy's inputs: with an estimator (fitted after round 0's collection) its outputs too
     n_features = builder.n_features + (2 + cfg.estimator_hidden if cfg.estimator_hidden and estimator is None else 0)
     n_features += len(EXPERT_STATE_NAMES) if cfg.expert_state else 0
+    n_features += len(NOMINAL_ESTIMATE_NAMES) if cfg.nominal_estimate else 0
     net = N.build(n_features, tuple(cfg.net_arch), builder.n_levels, cfg.seed)
     opt = torch.optim.Adam(net.parameters(), lr=float(cfg.learning_rate))
     gen = torch.Generator().manual_seed(int(cfg.seed))
@@ -394,6 +396,7 @@ def train(
                 std = f.std(axis=0)
                 std[std < 1e-8] = 1.0  # a constant feature (an unused level, a fixed flag) is left unscaled
                 names_f = list(builder.names) + (list(EXPERT_STATE_NAMES) if cfg.expert_state else [])
+                names_f += list(NOMINAL_ESTIMATE_NAMES) if cfg.nominal_estimate else []
                 stats = {"feature_names": names_f, "mean": f.mean(axis=0).tolist(), "std": std.tolist()}
                 mean, inv_std = f.mean(axis=0), 1.0 / std
             xs.append(((data.features - mean) * inv_std).astype(np.float32))
