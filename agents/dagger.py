@@ -63,7 +63,7 @@ from agents.mlp_policy import (
 from agents.tracking_estimator import ESTIMATOR_FILE, GruEstimator, gru_step
 from agents.tracking_estimator import OUTPUTS as EST_OUTPUTS
 from exo_env.plant.hydraulics import level_code_table
-from exo_env.plant.nominal_estimator import NominalEstimator
+from exo_env.plant.nominal_estimator import X_STARTED, NominalEstimator, estimate
 
 DEFAULT_POLICY_DIR = Path(__file__).resolve().parent / "policies" / "dagger"
 POLICY_FILES = (WEIGHTS_FILE, "normalization.json", "policy.json")
@@ -397,6 +397,79 @@ def _decide_step(
 
 
 @numba.njit(cache=True, error_model="numpy", boundscheck=False)
+def _decide_step_nominal(
+    o,
+    o_raw,
+    f,
+    i_sig,
+    i_valves,
+    powers,
+    level_of_code,
+    hist,
+    ring_rows,
+    lp,
+    alpha,
+    state,
+    off,
+    noise,
+    level_forces,
+    i_ratio,
+    e_ix,
+    e_q,
+    e_x,
+    e_points,
+    e_steps,
+    e_forces,
+    e_level_of_code,
+    e_n_rails,
+    e_v_loss,
+    e_x0,
+    mean,
+    inv_std,
+    wts,
+    bs,
+    bufs,
+    hysteresis,
+):  # pragma: no cover - compiled
+    """:func:`_decide_step` with the nominal-model estimate (``exo_env.plant.nominal_estimator.
+    estimate`` on ``o_raw``, the observation as the environment gives it, as in training) in
+    the feature vector's last three entries (ê [°], ê̇ [rad/s], d̂ [N·m])."""
+    level = _features_step(
+        o,
+        f,
+        i_sig,
+        i_valves,
+        powers,
+        level_of_code,
+        hist,
+        ring_rows,
+        lp,
+        alpha,
+        state,
+        off,
+        noise,
+        level_forces,
+        i_ratio,
+    )
+    if level < 0:
+        return -1
+    _, _, _, d = estimate(
+        o_raw, e_ix, e_q, e_x, e_points, e_steps, e_forces, e_level_of_code, e_n_rails, e_v_loss, e_x0
+    )
+    e_x[X_STARTED] = 1.0
+    n = f.shape[0] - 3
+    f[n], f[n + 1], f[n + 2] = np.degrees(e_x0[0]), e_x0[1], d
+    q = standardised_mlp_logits(f, mean, inv_std, wts, bs, bufs)
+    best = 0
+    for k in range(1, q.shape[0]):
+        if q[k] > q[best]:  # the first maximum, as numpy's argmax
+            best = k
+    if hysteresis > 0.0 and best != level and q[best] - q[level] <= hysteresis:
+        return level
+    return best
+
+
+@numba.njit(cache=True, error_model="numpy", boundscheck=False)
 def _fill_features(
     o,
     f,
@@ -633,8 +706,11 @@ class DaggerController:
         self.last_logits = np.zeros(len(self._commands), dtype=np.float32)
         self.last_level = -1
         # the decision's one compiled call (without an estimator, whose step is separate)
-        self._f = np.zeros(self.builder.n_features)
+        self._f = np.zeros(self.n_inputs)
         self._fused = None
+        self._tail = ()  # the fused decision's arguments after the estimator's (the network, h)
+        if self.builder.estimator is None:
+            self._tail = (self._mean, self._inv_std, self._wts, self._bs, self._bufs, self._hysteresis)
         if self.builder.estimator is None and self.nominal is None:
             self._fused = (
                 *self.builder.compiled_arrays(),
@@ -660,6 +736,8 @@ class DaggerController:
         self.builder.reset(description.noise)
         if self.nominal is not None:
             self.nominal.reset(description)
+            # the fused decision with the estimator (its arrays are the reset's)
+            self._fused_nominal = (*self.builder.compiled_arrays(), *self.nominal.compiled_arrays(), *self._tail)
         self.last_level = -1
 
     def features(self, obs: np.ndarray) -> np.ndarray:
@@ -679,9 +757,12 @@ class DaggerController:
     def decide(self, obs: np.ndarray) -> int:
         """The force-level index for the episode's next observation (hysteresis applied);
         ``last_logits`` holds its logits until the next decision."""
-        if self._fused is not None:  # features, network and choice in one compiled call
+        if self._fused is not None or self.nominal is not None:  # features, network and choice in one compiled call
             o = np.asarray(obs, dtype=np.float64)
-            level = _decide_step(o, self._f, *self._fused)
+            if self.nominal is None:
+                level = _decide_step(o, self._f, *self._fused)
+            else:
+                level = _decide_step_nominal(o, np.asarray(obs), self._f, *self._fused_nominal)
             if level < 0:
                 self.builder.level_of(o)  # raises, naming the valve command
             self.last_logits = self._bufs[-1]  # the kernel's output buffer: no copy on the decision's path

@@ -311,6 +311,19 @@ def test_a_policy_with_its_own_nominal_estimate_trains_and_decides_with_it(tmp_p
         e, de, d = ref.update(obs)
         np.testing.assert_allclose(f[-3:], [np.degrees(e), de, d], rtol=0, atol=1e-12)
         obs, *_ = env.step(env.describe().force_levels.commands[5])  # any level: the valves are observed
+    # the fused decision (features, estimate, network, choice in one compiled call) decides as
+    # the step-by-step path does
+    fused, stepwise = D.DaggerController(out, hysteresis=0.5), D.DaggerController(out, hysteresis=0.5)
+    obs, _ = env.reset(seed=4)
+    fused.reset(4, env.describe())
+    stepwise.reset(4, env.describe())
+    for _ in range(40):
+        level = fused.decide(obs)
+        f = stepwise.features(obs)
+        q = D.standardised_mlp_logits(f, stepwise._mean, stepwise._inv_std, stepwise._wts, stepwise._bs, stepwise._bufs)
+        assert level == D.hysteresis_choice(q, stepwise.builder.previous_level, 0.5)
+        np.testing.assert_allclose(fused.last_logits, q, rtol=1e-6, atol=1e-6)
+        obs, *_ = env.step(env.describe().force_levels.commands[level])
     with pytest.raises(ValueError, match="nominal_estimator"):
         meta = json.loads((out / "policy.json").read_text())
         (out / "policy.json").write_text(json.dumps({**meta, "nominal_estimator": {"estimator": "kalman"}}))

@@ -520,6 +520,24 @@ class NominalEstimator:
         self._X[:] = 0.0
         self._x0[:] = 0.0
 
+    def compiled_arrays(self) -> tuple[Any, ...]:
+        """What :func:`estimate` reads after the observation, in its order (the state arrays
+        among them, updated in place), for a caller that runs it inside its own compiled step
+        (which then sets ``X[X_STARTED]`` to 1 after each estimate). Valid until the next
+        ``reset``."""
+        return (
+            self._ix,
+            self._Q,
+            self._X,
+            self.tables.points,
+            self.tables.steps,
+            self._forces,
+            self._level_of_code,
+            self._n_rails,
+            self._v_loss,
+            self._x0,
+        )
+
     def update(self, obs: np.ndarray) -> tuple[float, float, float]:
         """The estimate at this observation: (ê [rad], ê̇ [rad/s], d̂ [N·m])."""
         # the observation as the environment gives it (float32): the same arithmetic as mpc-long's
