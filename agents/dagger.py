@@ -707,8 +707,9 @@ class DaggerController:
         self.last_level = -1
         # the decision's one compiled call (without an estimator, whose step is separate)
         self._f = np.zeros(self.n_inputs)
-        self._fused = None
-        self._tail = ()  # the fused decision's arguments after the estimator's (the network, h)
+        self._fused = None  # the one-call decision's arguments after the observation and f
+        self._one_call = self.builder.estimator is None  # (False: step by step, a learned estimator's path)
+        self._tail = ()  # the one-call decision's arguments after the estimator's (the network, h)
         if self.builder.estimator is None:
             self._tail = (self._mean, self._inv_std, self._wts, self._bs, self._bufs, self._hysteresis)
         if self.builder.estimator is None and self.nominal is None:
@@ -736,8 +737,8 @@ class DaggerController:
         self.builder.reset(description.noise)
         if self.nominal is not None:
             self.nominal.reset(description)
-            # the fused decision with the estimator (its arrays are the reset's)
-            self._fused_nominal = (*self.builder.compiled_arrays(), *self.nominal.compiled_arrays(), *self._tail)
+            # the one-call decision with the estimator (its arrays are the reset's)
+            self._fused = (*self.builder.compiled_arrays(), *self.nominal.compiled_arrays(), *self._tail)
         self.last_level = -1
 
     def features(self, obs: np.ndarray) -> np.ndarray:
@@ -757,12 +758,12 @@ class DaggerController:
     def decide(self, obs: np.ndarray) -> int:
         """The force-level index for the episode's next observation (hysteresis applied);
         ``last_logits`` holds its logits until the next decision."""
-        if self._fused is not None or self.nominal is not None:  # features, network and choice in one compiled call
+        if self._one_call and self._fused is not None:  # features, network and choice in one compiled call
             o = np.asarray(obs, dtype=np.float64)
             if self.nominal is None:
                 level = _decide_step(o, self._f, *self._fused)
             else:
-                level = _decide_step_nominal(o, np.asarray(obs), self._f, *self._fused_nominal)
+                level = _decide_step_nominal(o, np.asarray(obs), self._f, *self._fused)
             if level < 0:
                 self.builder.level_of(o)  # raises, naming the valve command
             self.last_logits = self._bufs[-1]  # the kernel's output buffer: no copy on the decision's path

@@ -644,8 +644,8 @@ def test_the_one_call_decision_equals_the_step_by_step_one(h):
     from exo_env.env import KneeExoEnv
 
     fused, stepwise = D.DaggerController(hysteresis=h), D.DaggerController(hysteresis=h)
-    stepwise._fused = None
-    assert fused._fused is not None
+    stepwise._one_call = False
+    assert fused._one_call
     env = KneeExoEnv(gait="sm2019_2014031_c4", noise="large", preview_steps=10, preview_torque=True)
     d = env.describe()
     for seed in (3, 4):

@@ -38,11 +38,19 @@ policy:
   - 3.0
   - 10.0
   - 30.0
+  actuator_signal: false
+  expert_state: false
+  nominal_estimate: true
 training:
   epochs: 12
   batch_size: 512
   learning_rate: 0.001
   switch_penalty: 1.0
+estimator:
+  hidden: 0
+  epochs: 100
+  learning_rate: 0.003
+  batch_episodes: 32
 validation:
   walkers: validation
   walker_names: []
