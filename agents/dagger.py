@@ -338,6 +338,19 @@ def _features_step(
 
 
 @numba.njit(cache=True, error_model="numpy", boundscheck=False)
+def _choose_level(q, level, hysteresis):  # pragma: no cover - compiled
+    """The argmax of the logits ``q`` (the first maximum, as numpy's); with ``hysteresis`` > 0
+    the previous ``level`` kept unless another wins by more (as :func:`hysteresis_choice`)."""
+    best = 0
+    for k in range(1, q.shape[0]):
+        if q[k] > q[best]:
+            best = k
+    if hysteresis > 0.0 and best != level and q[best] - q[level] <= hysteresis:
+        return level
+    return best
+
+
+@numba.njit(cache=True, error_model="numpy", boundscheck=False)
 def _decide_step(
     o,
     f,
@@ -386,14 +399,7 @@ def _decide_step(
     )
     if level < 0:
         return -1
-    q = standardised_mlp_logits(f, mean, inv_std, wts, bs, bufs)
-    best = 0
-    for k in range(1, q.shape[0]):
-        if q[k] > q[best]:  # the first maximum, as numpy's argmax
-            best = k
-    if hysteresis > 0.0 and best != level and q[best] - q[level] <= hysteresis:
-        return level
-    return best
+    return _choose_level(standardised_mlp_logits(f, mean, inv_std, wts, bs, bufs), level, hysteresis)
 
 
 @numba.njit(cache=True, error_model="numpy", boundscheck=False)
@@ -459,14 +465,7 @@ def _decide_step_nominal(
     e_x[X_STARTED] = 1.0
     n = f.shape[0] - 3
     f[n], f[n + 1], f[n + 2] = np.degrees(e_x0[0]), e_x0[1], d
-    q = standardised_mlp_logits(f, mean, inv_std, wts, bs, bufs)
-    best = 0
-    for k in range(1, q.shape[0]):
-        if q[k] > q[best]:  # the first maximum, as numpy's argmax
-            best = k
-    if hysteresis > 0.0 and best != level and q[best] - q[level] <= hysteresis:
-        return level
-    return best
+    return _choose_level(standardised_mlp_logits(f, mean, inv_std, wts, bs, bufs), level, hysteresis)
 
 
 @numba.njit(cache=True, error_model="numpy", boundscheck=False)

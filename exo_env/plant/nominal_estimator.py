@@ -541,18 +541,6 @@ class NominalEstimator:
     def update(self, obs: np.ndarray) -> tuple[float, float, float]:
         """The estimate at this observation: (ê [rad], ê̇ [rad/s], d̂ [N·m])."""
         # the observation as the environment gives it (float32): the same arithmetic as mpc-long's
-        _, _, _, d = estimate(
-            np.asarray(obs),
-            self._ix,
-            self._Q,
-            self._X,
-            self.tables.points,
-            self.tables.steps,
-            self._forces,
-            self._level_of_code,
-            self._n_rails,
-            self._v_loss,
-            self._x0,
-        )
+        _, _, _, d = estimate(np.asarray(obs), *self.compiled_arrays())
         self._X[X_STARTED] = 1.0
         return float(self._x0[0]), float(self._x0[1]), float(d)
