@@ -34,7 +34,11 @@ The chosen level's valve command is the action.
 * optionally (``"estimator"`` in ``policy.json``, its arrays in ``estimator_weights.npz``) a
   **learned estimator** of the tracking error (:mod:`agents.tracking_estimator`): a GRU over the
   observation, the signals and the noise levels, trained on the simulator's true error; its
-  estimate (ê, ê̇) and its hidden state are features.
+  estimate (ê, ê̇) and its hidden state are features;
+* optionally (``"nominal_estimator"`` in ``policy.json``: its settings) the policy's own
+  **estimate on the nominal model**, ``mpc-long``'s estimator run by the controller
+  (:class:`exo_env.plant.nominal_estimator.NominalEstimator`): ê [°], ê̇ [rad/s] and the
+  disturbance d̂ [N·m] as the last three features (the shipped policy's).
 
 A policy directory holds ``policy_weights.npz``, ``normalization.json`` and ``policy.json``
 (observation names, environment options, force-level commands, memory lags, the low-passes'
@@ -625,9 +629,9 @@ class DaggerController:
     ``normalization.json`` and ``policy.json``; ``hysteresis`` [logits] replaces the value
     chosen in training (None: ``policy.json``'s ``hysteresis_logits``). ``reset`` checks that
     the environment's observation names, rails and force levels are those the policy was trained
-    with (``ValueError`` naming the mismatch). ``act`` builds the features (memory included),
-    standardises them, runs the MLP (float32, compiled: :func:`standardised_mlp_logits`) and
-    returns the chosen level's valve command.
+    with (``ValueError`` naming the mismatch). ``act`` builds the features (memory and, where the
+    policy reads it, the nominal estimate included), standardises them, runs the MLP (float32,
+    compiled: :func:`standardised_mlp_logits`) and returns the chosen level's valve command.
     ``required_preview_steps`` and ``required_env_options`` are the trained environment's
     reference preview and torque preview (the harness builds its environment with them).
     """
