@@ -67,7 +67,7 @@ from agents.mlp_policy import (
 from agents.tracking_estimator import ESTIMATOR_FILE, GruEstimator, gru_step
 from agents.tracking_estimator import OUTPUTS as EST_OUTPUTS
 from exo_env.plant.hydraulics import level_code_table
-from exo_env.plant.nominal_estimator import X_STARTED, NominalEstimator, estimate
+from exo_env.plant.nominal_estimator import PACKED_FORCES, PACKED_X0, NominalEstimator, estimate_packed
 
 DEFAULT_POLICY_DIR = Path(__file__).resolve().parent / "policies" / "dagger"
 POLICY_FILES = (WEIGHTS_FILE, "normalization.json", "policy.json")
@@ -424,16 +424,12 @@ def _decide_step_nominal(
     noise,
     level_forces,
     i_ratio,
-    e_ix,
-    e_q,
-    e_x,
+    e_fbuf,
+    e_ibuf,
     e_points,
     e_steps,
-    e_forces,
-    e_level_of_code,
-    e_n_rails,
     e_v_loss,
-    e_x0,
+    e_n_rails,
     mean,
     inv_std,
     wts,
@@ -463,10 +459,8 @@ def _decide_step_nominal(
     )
     if level < 0:
         return -1
-    _, _, _, d = estimate(
-        o_raw, e_ix, e_q, e_x, e_points, e_steps, e_forces, e_level_of_code, e_n_rails, e_v_loss, e_x0
-    )
-    e_x[X_STARTED] = 1.0
+    d = estimate_packed(o_raw, e_fbuf, e_ibuf, e_points, e_steps, e_v_loss, e_n_rails)
+    e_x0 = e_fbuf[PACKED_X0:PACKED_FORCES]
     n = f.shape[0] - 3
     f[n], f[n + 1], f[n + 2] = np.degrees(e_x0[0]), e_x0[1], d
     return _choose_level(standardised_mlp_logits(f, mean, inv_std, wts, bs, bufs), level, hysteresis)
@@ -741,7 +735,7 @@ class DaggerController:
         if self.nominal is not None:
             self.nominal.reset(description)
             # the one-call decision with the estimator (its arrays are the reset's)
-            self._fused = (*self.builder.compiled_arrays(), *self.nominal.compiled_arrays(), *self._tail)
+            self._fused = (*self.builder.compiled_arrays(), *self.nominal.packed_arrays(), *self._tail)
         self.last_level = -1
 
     def features(self, obs: np.ndarray) -> np.ndarray:

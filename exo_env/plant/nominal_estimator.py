@@ -72,6 +72,8 @@ OBSERVATION_NAMES = (
     "phase_cos",
 )
 
+PACKED_LEVEL_OF_CODE = len(OBSERVATION_NAMES)  # in the packed integer buffer, after the layout
+
 # parameter array Q: whether the torque sensor is used, the angle and rate process variances
 # [rad², (rad/s)²], the measurement variances [rad², (rad/s)²], the disturbance low-pass gain,
 # the estimator (ESTIMATORS index), the control period Ts [s], the gait period [s], the grid
@@ -96,6 +98,10 @@ X_KD_J = X_KF + KF_N + KF_N * KF_N  # the last estimate's grid position (index, 
 X_KD_FR = X_KD_J + 1
 X_KD_LOLD = X_KD_J + 2  # the level applied before the period now starting (its F_old)
 X_ESTIMATOR_SIZE = X_KD_J + 3
+# NominalEstimator's packed buffers (``packed_arrays``): floats Q | X | (ê, ê̇) | the levels'
+# forces; integers: the observation layout | the level of each command code
+PACKED_X0 = Q_ESTIMATOR_SIZE + X_ESTIMATOR_SIZE
+PACKED_FORCES = PACKED_X0 + 2
 VARIANCE_FLOOR_ANGLE = (1e-4) ** 2  # rad²: a noise-free measurement is still trusted finitely
 VARIANCE_FLOOR_RATE = (1e-3) ** 2  # (rad/s)²
 # the augmented filter's priors at the first step [N·m]: d_s as good as unknown (the first torque
@@ -375,6 +381,36 @@ def estimate(
     return j, fr, k_prev, d
 
 
+@numba.njit(cache=True)
+def estimate_packed(
+    obs: np.ndarray,
+    fbuf: np.ndarray,
+    ibuf: np.ndarray,
+    points: np.ndarray,
+    steps: np.ndarray,
+    v_loss: np.ndarray,
+    n_rails: int,
+) -> float:
+    """:func:`estimate` on :meth:`NominalEstimator.packed_arrays`, ``X[X_STARTED]`` set after it;
+    returns d̂ [N·m] ((ê, ê̇) in ``fbuf[PACKED_X0:PACKED_FORCES]``)."""
+    X = fbuf[Q_ESTIMATOR_SIZE:PACKED_X0]
+    _, _, _, d = estimate(
+        obs,
+        ibuf[:PACKED_LEVEL_OF_CODE],
+        fbuf[:Q_ESTIMATOR_SIZE],
+        X,
+        points,
+        steps,
+        fbuf[PACKED_FORCES:],
+        ibuf[PACKED_LEVEL_OF_CODE:],
+        n_rails,
+        v_loss,
+        fbuf[PACKED_X0:PACKED_FORCES],
+    )
+    X[X_STARTED] = 1.0
+    return d
+
+
 def configure(Q: np.ndarray, d: Any, tables: PreviewTables, settings: Any) -> tuple[str, bool]:
     """Fill the estimator's entries of Q for description ``d`` (its noise levels and sensors)
     and ``tables``' grid, from ``settings`` (an object with the attributes of
@@ -493,32 +529,49 @@ class NominalEstimator:
         self.disturbance_jump_gate = float(disturbance_jump_gate)
         self.active_estimator = ""
         self._key: tuple | None = None
-        self._X = np.zeros(X_ESTIMATOR_SIZE)
-        self._x0 = np.zeros(2)
 
     def reset(self, description: Any) -> None:
         from exo_env.plant.hydraulics import level_code_table
 
         d = description
-        self._ix = observation_layout(d)
+        ix = observation_layout(d)
         key = (id(d.gait), id(d.leg), id(d.contact), d.grf, id(d.transmission), id(d.hydraulics), d.dt)
         key += (id(d.force_levels), d.n_rails)
         if self._key != key:  # the tables depend on the nominal model only
             self.tables = build_preview_tables(d, 1, self.grid_s, estimator_lag_s(d))
             commands = np.ascontiguousarray(d.force_levels.commands, dtype=np.int64)
-            self._forces = np.ascontiguousarray(d.force_levels.forces_n, dtype=np.float64)
-            self._level_of_code = level_code_table(commands, int(d.n_rails))
+            forces = np.ascontiguousarray(d.force_levels.forces_n, dtype=np.float64)
             self._n_rails = int(d.n_rails)
             rails = np.ascontiguousarray(d.hydraulics.rails_pa, dtype=np.float64)
             p_lev = np.ascontiguousarray(rails[commands], dtype=np.float64)  # rail pressure per level, chamber
             self._v_loss_full = valve_loss_table(self.tables.points, p_lev, d.hydraulics.to_array())
+            # the float and the integer arrays packed into one buffer each (PACKED_*), with views
+            self._fbuf = np.zeros(PACKED_FORCES + len(forces))
+            self._Q = self._fbuf[:Q_ESTIMATOR_SIZE]
+            self._X = self._fbuf[Q_ESTIMATOR_SIZE:PACKED_X0]
+            self._x0 = self._fbuf[PACKED_X0:PACKED_FORCES]
+            self._forces = self._fbuf[PACKED_FORCES:]
+            self._forces[:] = forces
+            self._ibuf = np.concatenate([ix, level_code_table(commands, self._n_rails)])
+            self._ix = self._ibuf[:PACKED_LEVEL_OF_CODE]
+            self._level_of_code = self._ibuf[PACKED_LEVEL_OF_CODE:]
             self._key = key
-        self._Q = np.zeros(Q_ESTIMATOR_SIZE)
+        self._ix[:] = ix
+        self._Q[:] = 0.0
         self.active_estimator, self.active_use_ext_torque = configure(self._Q, d, self.tables, self)
         uses_loss = self.active_estimator == "kalman-d" and self.estimator_valve_loss
         self._v_loss = self._v_loss_full if uses_loss else np.zeros((1, 1))
         self._X[:] = 0.0
         self._x0[:] = 0.0
+
+    def packed_arrays(self) -> tuple[Any, ...]:
+        """:meth:`compiled_arrays` in six arguments instead of ten, for a compiled caller whose
+        dispatch counts (each array argument costs numba's dispatch ≈ 0.3 µs): the float buffer
+        (Q, X, (ê, ê̇), the levels' forces at the offsets ``PACKED_*``), the integer buffer (the
+        observation layout, then the level of each command code), the reference's tabulation,
+        the estimator's period models, the valves' loss table and the number of rails.
+        :func:`estimate_packed` reads them. Valid until the next ``reset``."""
+        return (self._fbuf, self._ibuf, self.tables.points, self.tables.steps, self._v_loss, self._n_rails)
 
     def compiled_arrays(self) -> tuple[Any, ...]:
         """What :func:`estimate` reads after the observation, in its order (the state arrays
