@@ -126,6 +126,7 @@ from exo_env.plant.nominal_estimator import (
     interp_at,
     interp_row,
     observation_layout,
+    set_estimator_settings,
 )
 from exo_env.plant.period_model import (
     P_PSI,
@@ -413,14 +414,7 @@ class MPCLongController:
             ("w_energy", w_energy),
             ("w_fill", w_fill),
             ("w_move", w_move),
-            ("angle_process_std_rad", angle_process_std_rad),
-            ("rate_process_std_rad_s", 0.0 if rate_process_std_rad_s is None else rate_process_std_rad_s),
             ("dead_time_s", dead_time_s),
-            ("disturbance_process_std_nm", disturbance_process_std_nm),
-            ("actuator_disturbance_std_nm", actuator_disturbance_std_nm),
-            ("anchor_process_std_m", anchor_process_std_m),
-            ("anchor_touchdown_std_m", anchor_touchdown_std_m),
-            ("torque_noise_floor_nm", torque_noise_floor_nm),
         ):
             if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
                 raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
@@ -432,18 +426,10 @@ class MPCLongController:
             raise ValueError("w_angle and w_rate must not both be 0")
         if isinstance(node_cap, bool) or not isinstance(node_cap, (int, np.integer)) or node_cap < 1:
             raise ValueError(f"node_cap must be an integer >= 1, got {node_cap!r}")
-        if isinstance(disturbance_gain, bool) or not (
-            isinstance(disturbance_gain, (int, float)) and 0.0 < disturbance_gain <= 1.0
-        ):
-            raise ValueError(f"disturbance_gain must lie in (0, 1], got {disturbance_gain!r}")
         if isinstance(disturbance_decay, bool) or not (
             isinstance(disturbance_decay, (int, float)) and 0.0 <= disturbance_decay <= 1.0
         ):
             raise ValueError(f"disturbance_decay must lie in [0, 1], got {disturbance_decay!r}")
-        if not (isinstance(use_ext_torque, (bool, np.bool_)) or use_ext_torque == "auto"):
-            raise ValueError(f"use_ext_torque must be True, False or 'auto', got {use_ext_torque!r}")
-        if isinstance(grid_s, bool) or not (isinstance(grid_s, (int, float)) and 2e-4 <= grid_s <= 5e-3):
-            raise ValueError(f"grid_s must lie in [0.2, 5] ms, got {grid_s!r}")
         self.name = "mpc-long"
         self.horizon = int(horizon)
         self.required_preview_steps = 0  # the preview comes from the gait in the description
@@ -455,26 +441,28 @@ class MPCLongController:
         self.force_lag = bool(force_lag)
         self.active_force_lag: ForceLag | None = None
         self.node_cap = int(node_cap)
-        self.use_ext_torque = use_ext_torque if use_ext_torque == "auto" else bool(use_ext_torque)
-        self.disturbance_gain = float(disturbance_gain)
         self.disturbance_decay = float(disturbance_decay)
         self.estimator = estimator
-        self.angle_process_std_rad = float(angle_process_std_rad)
-        self.rate_process_std_rad_s = None if rate_process_std_rad_s is None else float(rate_process_std_rad_s)
-        self.grid_s = float(grid_s)
+        # the estimator's (exo_env.plant.nominal_estimator: checked and set there)
+        set_estimator_settings(
+            self,
+            use_ext_torque=use_ext_torque,
+            angle_process_std_rad=angle_process_std_rad,
+            rate_process_std_rad_s=rate_process_std_rad_s,
+            grid_s=grid_s,
+            noise_aware=noise_aware,
+            disturbance_gain=disturbance_gain,
+            disturbance_process_std_nm=disturbance_process_std_nm,
+            actuator_disturbance_std_nm=actuator_disturbance_std_nm,
+            anchor_process_std_m=anchor_process_std_m,
+            anchor_touchdown_std_m=anchor_touchdown_std_m,
+            torque_noise_floor_nm=torque_noise_floor_nm,
+            estimator_valve_loss=estimator_valve_loss,
+            disturbance_jump_gate=disturbance_jump_gate,
+        )
         if not isinstance(valve_loss, (bool, np.bool_)):
             raise ValueError(f"valve_loss must be True or False, got {valve_loss!r}")
         self.valve_loss = bool(valve_loss)
-        if not isinstance(noise_aware, (bool, np.bool_)):
-            raise ValueError(f"noise_aware must be True or False, got {noise_aware!r}")
-        self.noise_aware = bool(noise_aware)
-        self.disturbance_process_std_nm = float(disturbance_process_std_nm)
-        self.actuator_disturbance_std_nm = float(actuator_disturbance_std_nm)
-        self.anchor_process_std_m = float(anchor_process_std_m)
-        self.anchor_touchdown_std_m = float(anchor_touchdown_std_m)
-        self.torque_noise_floor_nm = float(torque_noise_floor_nm)
-        self.estimator_valve_loss = bool(estimator_valve_loss)
-        self.disturbance_jump_gate = float(disturbance_jump_gate)
         self._tables_key: tuple | None = None
         self._v_loss_key: tuple | None = None
         self._v_loss = np.zeros((1, 1))

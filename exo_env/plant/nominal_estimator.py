@@ -448,6 +448,62 @@ def configure(Q: np.ndarray, d: Any, tables: PreviewTables, settings: Any) -> tu
     return estimator, bool(use_d)
 
 
+def set_estimator_settings(
+    obj: Any,
+    *,
+    use_ext_torque: bool | str,
+    angle_process_std_rad: float,
+    rate_process_std_rad_s: float | None,
+    grid_s: float,
+    noise_aware: bool,
+    disturbance_gain: float,
+    disturbance_process_std_nm: float,
+    actuator_disturbance_std_nm: float,
+    anchor_process_std_m: float,
+    anchor_touchdown_std_m: float,
+    torque_noise_floor_nm: float,
+    estimator_valve_loss: bool,
+    disturbance_jump_gate: float,
+) -> None:
+    """Check the estimator's settings (:class:`NominalEstimator`'s parameters but ``estimator``,
+    whose choices differ between callers) and set them as attributes of ``obj`` (what
+    :func:`configure` reads); a ValueError names the first bad one."""
+    if not (isinstance(use_ext_torque, (bool, np.bool_)) or use_ext_torque == "auto"):
+        raise ValueError(f"use_ext_torque must be True, False or 'auto', got {use_ext_torque!r}")
+    for name, v in (
+        ("angle_process_std_rad", angle_process_std_rad),
+        ("rate_process_std_rad_s", 0.0 if rate_process_std_rad_s is None else rate_process_std_rad_s),
+        ("disturbance_process_std_nm", disturbance_process_std_nm),
+        ("actuator_disturbance_std_nm", actuator_disturbance_std_nm),
+        ("anchor_process_std_m", anchor_process_std_m),
+        ("anchor_touchdown_std_m", anchor_touchdown_std_m),
+        ("torque_noise_floor_nm", torque_noise_floor_nm),
+    ):
+        if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
+            raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
+    if isinstance(grid_s, bool) or not (isinstance(grid_s, (int, float)) and 2e-4 <= grid_s <= 5e-3):
+        raise ValueError(f"grid_s must lie in [0.2, 5] ms, got {grid_s!r}")
+    if isinstance(disturbance_gain, bool) or not (
+        isinstance(disturbance_gain, (int, float)) and 0.0 < disturbance_gain <= 1.0
+    ):
+        raise ValueError(f"disturbance_gain must lie in (0, 1], got {disturbance_gain!r}")
+    if not isinstance(noise_aware, (bool, np.bool_)):
+        raise ValueError(f"noise_aware must be True or False, got {noise_aware!r}")
+    obj.use_ext_torque = use_ext_torque if use_ext_torque == "auto" else bool(use_ext_torque)
+    obj.angle_process_std_rad = float(angle_process_std_rad)
+    obj.rate_process_std_rad_s = None if rate_process_std_rad_s is None else float(rate_process_std_rad_s)
+    obj.grid_s = float(grid_s)
+    obj.noise_aware = bool(noise_aware)
+    obj.disturbance_gain = float(disturbance_gain)
+    obj.disturbance_process_std_nm = float(disturbance_process_std_nm)
+    obj.actuator_disturbance_std_nm = float(actuator_disturbance_std_nm)
+    obj.anchor_process_std_m = float(anchor_process_std_m)
+    obj.anchor_touchdown_std_m = float(anchor_touchdown_std_m)
+    obj.torque_noise_floor_nm = float(torque_noise_floor_nm)
+    obj.estimator_valve_loss = bool(estimator_valve_loss)
+    obj.disturbance_jump_gate = float(disturbance_jump_gate)
+
+
 def estimator_lag_s(d: Any) -> float:
     """The estimator's model of the valves' delay [s]: the dead time and half the ramp, at most
     0.9 control periods (the force acts late by that much)."""
@@ -493,40 +549,27 @@ class NominalEstimator:
     ) -> None:
         if estimator not in ("auto", "kalman-d", "rate", "none"):
             raise ValueError(f"estimator must be one of auto, kalman-d, rate, none; got {estimator!r}")
-        if not (isinstance(use_ext_torque, (bool, np.bool_)) or use_ext_torque == "auto"):
-            raise ValueError(f"use_ext_torque must be True, False or 'auto', got {use_ext_torque!r}")
-        for name, v in (
-            ("angle_process_std_rad", angle_process_std_rad),
-            ("rate_process_std_rad_s", 0.0 if rate_process_std_rad_s is None else rate_process_std_rad_s),
-            ("disturbance_process_std_nm", disturbance_process_std_nm),
-            ("actuator_disturbance_std_nm", actuator_disturbance_std_nm),
-            ("anchor_process_std_m", anchor_process_std_m),
-            ("anchor_touchdown_std_m", anchor_touchdown_std_m),
-            ("torque_noise_floor_nm", torque_noise_floor_nm),
-            ("disturbance_jump_gate", disturbance_jump_gate),
+        if isinstance(disturbance_jump_gate, bool) or not (
+            isinstance(disturbance_jump_gate, (int, float)) and math.isfinite(disturbance_jump_gate)
         ):
-            if isinstance(v, bool) or not (isinstance(v, (int, float)) and math.isfinite(v) and v >= 0):
-                raise ValueError(f"{name} must be a finite number >= 0, got {v!r}")
-        if isinstance(grid_s, bool) or not (isinstance(grid_s, (int, float)) and 2e-4 <= grid_s <= 5e-3):
-            raise ValueError(f"grid_s must lie in [0.2, 5] ms, got {grid_s!r}")
-        if isinstance(disturbance_gain, bool) or not (
-            isinstance(disturbance_gain, (int, float)) and 0.0 < disturbance_gain <= 1.0
-        ):
-            raise ValueError(f"disturbance_gain must lie in (0, 1], got {disturbance_gain!r}")
+            raise ValueError(f"disturbance_jump_gate must be a finite number, got {disturbance_jump_gate!r}")
         self.estimator = estimator
-        self.use_ext_torque = use_ext_torque if use_ext_torque == "auto" else bool(use_ext_torque)
-        self.angle_process_std_rad = float(angle_process_std_rad)
-        self.rate_process_std_rad_s = None if rate_process_std_rad_s is None else float(rate_process_std_rad_s)
-        self.grid_s = float(grid_s)
-        self.noise_aware = bool(noise_aware)
-        self.disturbance_gain = float(disturbance_gain)
-        self.disturbance_process_std_nm = float(disturbance_process_std_nm)
-        self.actuator_disturbance_std_nm = float(actuator_disturbance_std_nm)
-        self.anchor_process_std_m = float(anchor_process_std_m)
-        self.anchor_touchdown_std_m = float(anchor_touchdown_std_m)
-        self.torque_noise_floor_nm = float(torque_noise_floor_nm)
-        self.estimator_valve_loss = bool(estimator_valve_loss)
-        self.disturbance_jump_gate = float(disturbance_jump_gate)
+        set_estimator_settings(
+            self,
+            use_ext_torque=use_ext_torque,
+            angle_process_std_rad=angle_process_std_rad,
+            rate_process_std_rad_s=rate_process_std_rad_s,
+            grid_s=grid_s,
+            noise_aware=noise_aware,
+            disturbance_gain=disturbance_gain,
+            disturbance_process_std_nm=disturbance_process_std_nm,
+            actuator_disturbance_std_nm=actuator_disturbance_std_nm,
+            anchor_process_std_m=anchor_process_std_m,
+            anchor_touchdown_std_m=anchor_touchdown_std_m,
+            torque_noise_floor_nm=torque_noise_floor_nm,
+            estimator_valve_loss=estimator_valve_loss,
+            disturbance_jump_gate=disturbance_jump_gate,
+        )
         self.active_estimator = ""
         self._key: tuple | None = None
 
