@@ -185,6 +185,28 @@ def test_mld_enumeration_matches_scip_C1():
         assert abs(e.u[0] - s.u[0]) <= 1e-4 and e.switch == s.switch
 
 
+def test_mld_enumeration_matches_highs_C1():
+    """The second MIQP solver (outer approximation with HiGHS, its own MLD formulation) agrees
+    with the enumeration, thesis and crossing logic, up to a crossing-logic horizon of 20."""
+    pytest.importorskip("highspy", reason="needs the 'highs' extra (pip install .[highs])")
+    from baselines.med.mld_enum import solve_enumeration
+    from baselines.med.mld_highs import solve_highs
+
+    cases = [
+        (TOE_OFF, False, 20, "thesis", 0.0),
+        (TOE_OFF, False, 30, "thesis", 0.5),
+        (*_state_after(0.18), 20, "crossing", 0.0),
+        (*_state_after(0.25, 0.5), 12, "crossing", 0.5),
+        (*_state_after(0.12, 2.0), 16, "thesis", 0.0),
+    ]
+    for x, s_neg, N, logic, lam in cases:
+        prob, model = _mld(x, N, logic, lam, s_negative=s_neg)
+        e, h = solve_enumeration(prob), solve_highs(prob, *model, time_limit_s=60.0)
+        assert h.proven, (N, logic, lam)
+        assert e.cost == pytest.approx(h.cost, rel=1e-6), (N, logic, lam)
+        assert abs(e.u[0] - h.u[0]) <= 1e-4 and e.switch == h.switch
+
+
 @pytest.mark.parametrize(("name", "z_hs"), [("mld-l0", 0.6725), ("mld-l05", 0.6582)])
 def test_corrected_mld_lands_near_the_target_C4(name, z_hs):
     info, torques = closed_loop(MED_CONTROLLERS[name]())

@@ -21,8 +21,8 @@ of the steps whose relaxation beats the incumbent, each skipped when a lower bou
 the interval/ridge bound, or the closed-form minimum of J1 under one logic row alone
 (:class:`_RowBounds`). Every bound is a relaxation, so the optimum is the same as solving every
 pattern. The thesis logic's decomposition assumes θ1 crosses c at most once along the optimal
-prediction; :attr:`MldSolution.monotone` reports whether θ1 rose monotonically on it (the SCIP
-backend is the check when it does not).
+prediction; ``python -m tools.checks.med_mld`` counts the crossings along the MIQP solvers'
+predictions where they beat the enumeration.
 
 Each QP is solved by DAQP (an open dual active-set solver, MIT), scaled by 1/Q_z.
 """
@@ -46,7 +46,6 @@ class MldSolution:
     switch: int | None  # predicted switch step j (None: no switch within the horizon)
     index: int | None  # k_c (thesis) or k_e (crossing) of the optimal pattern
     n_qps: int  # QPs solved
-    monotone: bool = True  # θ1 non-decreasing along the optimal prediction
     proven: bool = True  # SCIP backend: optimality proven (False: stopped by the time limit)
 
 
@@ -409,9 +408,6 @@ def solve_enumeration(p: MldProblem, one_row_bounds: bool = True) -> MldSolution
     if best is None:
         raise RuntimeError("hybrid MPC: no feasible switch pattern (the MIQP is infeasible)")
     best.n_qps = n_qps
-    o = N if best.switch is None else best.switch + 1
-    th1 = p.F[: o + 1, 0] + p.G[: o + 1, 0] @ best.u
-    best.monotone = bool(np.all(np.diff(th1) >= -1e-12))
     return best
 
 

@@ -64,7 +64,8 @@ def build_problem(
 
 class MldMpc(MedController):
     """``lam``: linearisation point λ (0 or 0.5 in the thesis); ``logic``: ``"crossing"``
-    (corrected) or ``"thesis"``; ``backend``: ``"enumeration"`` (default) or ``"scip"``."""
+    (corrected) or ``"thesis"``; ``backend``: ``"enumeration"`` (default), ``"scip"`` (the ``med``
+    extra) or ``"highs"`` (the ``highs`` extra): the same MIQP, for cross-checks in closed loop."""
 
     def __init__(
         self,
@@ -78,8 +79,8 @@ class MldMpc(MedController):
             raise ValueError(f"lam must lie in [0, 1], got {lam!r}")
         if logic not in ("thesis", "crossing"):
             raise ValueError(f"logic must be 'thesis' or 'crossing', got {logic!r}")
-        if backend not in ("enumeration", "scip"):
-            raise ValueError(f"backend must be 'enumeration' or 'scip', got {backend!r}")
+        if backend not in ("enumeration", "scip", "highs"):
+            raise ValueError(f"backend must be 'enumeration', 'scip' or 'highs', got {backend!r}")
         if discretisation not in ("euler", "zoh"):
             raise ValueError(f"discretisation must be 'euler' or 'zoh', got {discretisation!r}")
         self.lam, self.logic, self.backend, self.discretisation = lam, logic, backend, discretisation
@@ -117,6 +118,10 @@ class MldMpc(MedController):
             from baselines.med.mld_scip import solve_scip
 
             sol = solve_scip(prob, *model)
+        elif self.backend == "highs":
+            from baselines.med.mld_highs import solve_highs
+
+            sol = solve_highs(prob, *model)
         else:
             sol = solve_enumeration(prob)
         self.solutions.append(sol)
