@@ -1,7 +1,8 @@
 seed: 0
 torch_threads: 1
 expert: mpc-long
-expert_params: {}
+expert_params:
+  w_energy: 0.5
 env:
   preview_steps: 10
   preview_torque: true
