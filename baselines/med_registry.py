@@ -19,6 +19,7 @@ MED_ENTRY_POINTS: dict[str, str] = {
     "nmpc-thesis": "baselines.med.nmpc:nmpc_thesis",
     "nmpc": "baselines.med.nmpc:nmpc",
     "nmpc-event": "baselines.med.nmpc:nmpc_event",
+    "nmpc-event-landing": "baselines.med.nmpc:nmpc_event_landing",
 }
 
 

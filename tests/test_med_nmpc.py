@@ -165,8 +165,8 @@ def test_solution_is_a_kkt_point_of_j1():
         assert prob.evaluate(v, want_grad=False)[0] >= sol.cost * (1 - 1e-9)
 
 
-def _closed_loop(controller, options=None):
-    env = MedSwingEnv()
+def _closed_loop(controller, env=None, options=None):
+    env = env or MedSwingEnv()
     obs, info = env.reset(seed=0, options=options)
     controller.reset(0, env.describe())
     torques = []
@@ -204,6 +204,44 @@ def test_event_located_nmpc_lands_within_a_millimetre_C3():
     assert np.all((torques >= 0) & (torques <= 5))
 
 
+def test_landing_aware_nmpc_lands_where_the_thesis_horizon_waits():
+    """From a test walker's toe-off the Table II walker falls without torque and the 0.56 s
+    horizon holds no landing from u = 0: nmpc-event outputs u = 0 and loses the walker, the
+    landing-aware form starts from a constant torque that lands and lands at the target (u ≡ 5
+    N·m lands at 1.21 m from here, so 0.7 m is reachable)."""
+    env = lambda: MedSwingEnv(gait="sm2019_2014004_c4", z_ref=0.7)  # noqa: E731
+    waits, torques = _closed_loop(MED_CONTROLLERS["nmpc-event"](), env())
+    assert waits["terminated_by"] != "heel_strike" and np.all(torques == 0.0)
+    info, torques = _closed_loop(MED_CONTROLLERS["nmpc-event-landing"](), env())
+    assert info["terminated_by"] == "heel_strike" and abs(info["z_hs"] - 0.7) <= 1e-3
+    assert np.all((torques >= 0) & (torques <= 5)) and torques[0] > 0.0
+
+
+def test_landing_aware_nmpc_changes_nothing_where_the_landing_is_inside_the_horizon():
+    # the shipped toe-off: the warm start lands inside the thesis's horizon already
+    a, ta = _closed_loop(MED_CONTROLLERS["nmpc-event"]())
+    b, tb = _closed_loop(MED_CONTROLLERS["nmpc-event-landing"]())
+    assert b["terminated_by"] == "heel_strike" and abs(b["z_hs"] - a["z_hs"]) <= 1e-4
+
+
+def test_landing_start_is_a_constant_that_lands_when_zero_falls():
+    from baselines.med.nmpc import landing_start, predicts_landing
+
+    obs, _ = MedSwingEnv(gait="sm2019_2014004_c4").reset(seed=0)
+    x = np.asarray(obs[:4], dtype=np.float64)  # θ1, θ2, θ̇1, θ̇2 (noise "none"), as a controller reads them
+    problem = NmpcProblem(x, P_NOM, H, 100, 0.7, NK.MODE_INTERPOLATED, False)
+    assert not predicts_landing(problem, np.zeros(100))  # u = 0: no heel strike within 1 s
+    u0, lands = landing_start(problem, np.zeros(100), (0.0, 5.0))
+    assert lands and predicts_landing(problem, u0) and np.ptp(u0) == 0.0 and u0[0] > 0.0
+    # the cheapest landing constant of the scan
+    costs = {
+        c: problem.evaluate(np.full(100, c), want_grad=False)[0]
+        for c in np.linspace(0.0, 5.0, 6)
+        if predicts_landing(problem, np.full(100, c))
+    }
+    assert u0[0] == min(costs, key=costs.get)
+
+
 def test_nmpc_rejects_bad_options():
     with pytest.raises(ValueError, match="logic"):
         Nmpc(logic="sampled")
@@ -211,6 +249,8 @@ def test_nmpc_rejects_bad_options():
         Nmpc(landing="exact")
     with pytest.raises(ValueError, match="interpolated"):
         Nmpc(logic="thesis", landing="interpolated")
+    with pytest.raises(ValueError, match="landing_aware"):
+        Nmpc(logic="thesis", landing_aware=True)
     with pytest.raises(ValueError, match="horizon"):
         NmpcProblem(TOE_OFF, P_NOM, H, 0, 0.7, NK.MODE_SAMPLED, False)
     with pytest.raises(ValueError, match="u0"):

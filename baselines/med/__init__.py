@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from baselines.med.constant import MaxTorque, ZeroTorque
 from baselines.med.mld_mpc import mld_l0, mld_l05, mld_thesis_l0, mld_thesis_l05
-from baselines.med.nmpc import nmpc, nmpc_event, nmpc_thesis
+from baselines.med.nmpc import nmpc, nmpc_event, nmpc_event_landing, nmpc_thesis
 from baselines.med.parabolic import Parabolic
 from baselines.med.pd_swing import PdSwing
 
@@ -27,4 +27,6 @@ MED_CONTROLLERS.update(
     }
 )
 
-MED_CONTROLLERS.update({"nmpc-thesis": nmpc_thesis, "nmpc": nmpc, "nmpc-event": nmpc_event})
+MED_CONTROLLERS.update(
+    {"nmpc-thesis": nmpc_thesis, "nmpc": nmpc, "nmpc-event": nmpc_event, "nmpc-event-landing": nmpc_event_landing}
+)

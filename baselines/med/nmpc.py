@@ -14,7 +14,17 @@ N = 57 − counter (56 at toe-off), u = 0 once 49 − counter ≤ 0.
   was < 0, with the memory of a negative θ1 + θ2 measured earlier in the swing), warm-started
   from the shifted previous solution;
 * ``nmpc-event``: ``nmpc`` with the crossing located inside the last RK4 step
-  (``landing="interpolated"``), so ẑ is the value at the event and J1 is continuous in u.
+  (``landing="interpolated"``), so ẑ is the value at the event and J1 is continuous in u;
+* ``nmpc-event-landing``: ``nmpc-event`` made **landing-aware** (``landing_aware=True``): the
+  thesis's horizon ends 0.56 s after toe-off and its torque stops at 0.48 s, so from a toe-off
+  whose swing lands later, or falls without torque, no landing lies inside the horizon, J1 is
+  charged at x(N) instead (a proxy that u = 0 can satisfy while the walker falls) and the
+  controller waits. Here the horizon ends 1 s after toe-off (``N_LANDING_END``: the episode's
+  default end) and shrinks toward it, torque is applied until the heel strike, and when the warm
+  start predicts no landing inside the horizon SLSQP starts from the best of ``CONSTANT_STARTS``
+  constant inputs that land (the parabolic search's family), or, if none lands, the one that
+  comes closest to a heel strike; an optimum that does not land is not taken over a start that
+  does.
 
 The thesis's fmincon used finite-difference gradients; here the gradient is exact (one forward
 and one backward pass), and SLSQP (scipy) replaces MATLAB's SQP.
@@ -33,6 +43,8 @@ from exo_env.med.controller import MedController
 
 N_START = 56  # horizon at the first swing sample (0.56 s)
 K_IMP_OFFSET = 8  # N = k_imp + 8; u = 0 once k_imp ≤ 0
+N_LANDING_END = 100  # landing-aware: the horizon ends 1 s after toe-off (the env's default t_max)
+CONSTANT_STARTS = 6  # landing-aware: constant inputs tried when the warm start predicts no landing
 Z_SCALE_M = 0.01  # the optimiser sees J1 / (Q_z · 1 cm²): a 1 cm miss costs 1
 MODES = {
     ("thesis", "sampled"): NK.MODE_THESIS,
@@ -247,7 +259,9 @@ class Nmpc(MedController):
     """``logic``: ``"crossing"`` (direction-aware heel strike, corrected) or ``"thesis"`` (frozen
     once θ1 + θ2 ≥ 0); ``landing``: ``"sampled"`` (the state at the first sample past the event,
     as the thesis) or ``"interpolated"`` (the event located inside the RK4 step; crossing logic
-    only); ``warm_start``: start SLSQP from the shifted previous solution (else from u = 0)."""
+    only); ``warm_start``: start SLSQP from the shifted previous solution (else from u = 0);
+    ``landing_aware``: the horizon to 1 s after toe-off, torque until the heel strike and a start
+    that lands (module docstring; crossing logic only)."""
 
     def __init__(
         self,
@@ -256,6 +270,7 @@ class Nmpc(MedController):
         warm_start: bool = True,
         ftol: float = 1e-10,
         maxiter: int = 100,
+        landing_aware: bool = False,
         name: str | None = None,
     ) -> None:
         if logic not in ("thesis", "crossing"):
@@ -268,7 +283,10 @@ class Nmpc(MedController):
             raise ValueError(f"ftol must lie in (0, 1), got {ftol!r}")
         if not (isinstance(maxiter, (int, np.integer)) and maxiter >= 1):
             raise ValueError(f"maxiter must be a positive integer, got {maxiter!r}")
+        if landing_aware and logic != "crossing":
+            raise ValueError("landing_aware=True needs logic='crossing' (the thesis's freeze fires at toe-off)")
         self.logic, self.landing, self.warm_start = logic, landing, warm_start
+        self.landing_aware = bool(landing_aware)
         self.mode = MODES[(logic, landing)]
         self.ftol, self.maxiter = float(ftol), int(maxiter)
         if name is not None:
@@ -281,8 +299,9 @@ class Nmpc(MedController):
         self.solutions: list[NmpcSolution] = []
 
     def horizon(self) -> int:
-        """N = 57 − counter (counter = 1 at the first swing sample)."""
-        return N_START + 1 - self.counter
+        """N = 57 − counter (counter = 1 at the first swing sample); landing-aware: 101 − counter,
+        at least 1."""
+        return max((N_LANDING_END if self.landing_aware else N_START) + 1 - self.counter, 1)
 
     def problem(self, x: np.ndarray, N: int, z_ref: float) -> NmpcProblem:
         w = self.description.reward_weights
@@ -290,17 +309,61 @@ class Nmpc(MedController):
 
     def torque(self, x: np.ndarray, obs: np.ndarray) -> float:
         self.counter += 1
-        if N_START + 1 - K_IMP_OFFSET - self.counter <= 0:
+        if not self.landing_aware and N_START + 1 - K_IMP_OFFSET - self.counter <= 0:
             return 0.0
         N = self.horizon()
         if self.warm_start and self.u_prev is not None and len(self.u_prev) > N:
             u0 = self.u_prev[1 : N + 1]  # shifted: the horizon shrinks by one per step
+        elif self.warm_start and self.u_prev is not None and len(self.u_prev) == N:
+            u0 = self.u_prev  # landing-aware past 1 s: the horizon stays at one step
         else:
             u0 = np.zeros(N)
-        sol = self.problem(x, N, self.z_ref(obs)).solve(u0, (self.u_min, self.u_max), self.ftol, self.maxiter)
+        problem = self.problem(x, N, self.z_ref(obs))
+        bounds = (self.u_min, self.u_max)
+        if not self.landing_aware:
+            sol = problem.solve(u0, bounds, self.ftol, self.maxiter)
+        else:
+            u0, start_lands = landing_start(problem, u0, bounds)
+            sol = problem.solve(u0, bounds, self.ftol, self.maxiter)
+            if start_lands and not predicts_landing(problem, sol.u):
+                J, _g, z, K, _tau = problem.evaluate(u0, want_grad=False)
+                sol = NmpcSolution(u0, float(J), float(z), int(K), sol.iterations, sol.evaluations, sol.status)
         self.solutions.append(sol)
         self.u_prev = sol.u
         return float(sol.u[0])
+
+
+def predicts_landing(problem: NmpcProblem, u: np.ndarray) -> bool:
+    """Whether the prediction under u reaches a heel strike inside the horizon without a fall
+    on the way (|θ1|, |θ2| ≤ π/2, as the environment's fall condition)."""
+    _J, _g, _z, K, _tau = problem.evaluate(u, want_grad=False)
+    X = problem.X[: K + 1]
+    upright = bool(np.all(np.abs(X[:, :2]) <= np.pi / 2))
+    return upright and bool(X[K, 0] + X[K, 1] >= 0.0) and K >= 1
+
+
+def landing_start(problem: NmpcProblem, u0: np.ndarray, bounds: tuple[float, float]) -> tuple[np.ndarray, bool]:
+    """The landing-aware start (module docstring): ``u0`` if it lands, else the constant input
+    of ``CONSTANT_STARTS`` in the torque bounds with the lowest J1 among those that land, else
+    the one whose θ1 + θ2 comes closest to 0 (the heel strike). Returns (start, whether it lands)."""
+    if predicts_landing(problem, u0):
+        return u0, True
+    best_landing: tuple[float, np.ndarray] | None = None
+    best_reach: tuple[float, np.ndarray] | None = None
+    for c in np.linspace(bounds[0], bounds[1], CONSTANT_STARTS):
+        u = np.full(problem.N, c)
+        if predicts_landing(problem, u):
+            J = problem.evaluate(u, want_grad=False)[0]
+            if best_landing is None or J < best_landing[0]:
+                best_landing = (J, u)
+        else:
+            reach = float(np.max(problem.X[:, 0] + problem.X[:, 1]))  # the prediction is never frozen here
+            if best_reach is None or reach > best_reach[0]:
+                best_reach = (reach, u)
+    if best_landing is not None:
+        return best_landing[1], True
+    assert best_reach is not None
+    return best_reach[1], False
 
 
 def nmpc_thesis() -> Nmpc:
@@ -313,3 +376,7 @@ def nmpc() -> Nmpc:
 
 def nmpc_event() -> Nmpc:
     return Nmpc("crossing", "interpolated", name="nmpc-event")
+
+
+def nmpc_event_landing() -> Nmpc:
+    return Nmpc("crossing", "interpolated", landing_aware=True, name="nmpc-event-landing")
