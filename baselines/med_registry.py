@@ -14,6 +14,7 @@ MED_ENTRY_POINTS: dict[str, str] = {
     "parabolic": "baselines.med.parabolic:Parabolic",
     "mld-l0": "baselines.med.mld_mpc:mld_l0",
     "mld-l05": "baselines.med.mld_mpc:mld_l05",
+    "mld-l0-landing": "baselines.med.mld_mpc:mld_l0_landing",
     "mld-thesis-l0": "baselines.med.mld_mpc:mld_thesis_l0",
     "mld-thesis-l05": "baselines.med.mld_mpc:mld_thesis_l05",
     "nmpc-thesis": "baselines.med.nmpc:nmpc_thesis",

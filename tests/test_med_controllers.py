@@ -207,6 +207,70 @@ def test_mld_enumeration_matches_highs_C1():
         assert abs(e.u[0] - h.u[0]) <= 1e-4 and e.switch == h.switch
 
 
+def test_linearisation_along_the_trajectory_is_exact_on_it_and_first_order_off_it():
+    """predict_along: F + G ū is the trajectory under ū, checked against scipy's DOP853 on the
+    vector field (piecewise-constant u); an input change δu leaves an error of order δu²."""
+    import scipy.integrate
+
+    from baselines.med.mld_model import predict_along, vector_field
+
+    x0, N, dt = TOE_OFF.copy(), 30, 0.01
+    u_bar = np.linspace(1.0, 3.0, N)
+    F, G = predict_along(x0, P_NOM, dt, u_bar)
+    x = x0.copy()
+    for k in range(N):
+        sol = scipy.integrate.solve_ivp(
+            lambda t, y, k=k: vector_field(y, P_NOM, u_bar[k]), (0, dt), x, method="DOP853", rtol=1e-12, atol=1e-12
+        )
+        x = sol.y[:, -1]
+        assert np.max(np.abs(F[k + 1] + G[k + 1] @ u_bar - x)) < 1e-6  # RK4 at 10 ms against the exact flow
+    # off it, against the RK4 map itself (its 10 ms discretisation error, ~1e-7 here, is the
+    # same on both sides): an input change δu leaves an error of second order
+    from baselines.med.nmpc_kernel import rk4_step
+
+    errors = []
+    for scale in (2.0, 1.0):
+        du = scale * np.sin(np.arange(N))
+        y, out = x0.copy(), np.empty(4)
+        for k in range(N):
+            rk4_step(y, P_NOM, u_bar[k] + du[k], dt, out)
+            y = out.copy()
+        errors.append(np.max(np.abs(F[N] + G[N] @ (u_bar + du) - y)))
+    assert errors[0] > 1e-6 and 0.2 < errors[1] / errors[0] < 0.3  # halving δu quarters the error (1.3e-6, 3.2e-7)
+
+
+def test_require_switch_returns_the_best_pattern_that_lands():
+    from baselines.med.mld_enum import solve_enumeration
+
+    # late in the swing over a short horizon: the unconstrained optimum does not switch
+    x, s_neg = _state_after(0.25)
+    prob, _ = _mld(x, 10, "crossing", 0.0, z_ref=0.75, s_negative=s_neg)
+    free, landing = solve_enumeration(prob), solve_enumeration(prob, require_switch=True)
+    assert free.switch is None and landing.switch is not None
+    # its pattern: θ1 + θ2 reaches 0 at the switch step (to the QP's tolerance), and its cost is J1 there
+    j = landing.switch
+    s_j = prob.F[j, 0] + prob.F[j, 1] + (prob.G[j, 0] + prob.G[j, 1]) @ landing.u
+    assert s_j >= -1e-9 and prob.cost(landing.u, j) == pytest.approx(landing.cost, rel=1e-9)
+    assert landing.cost >= free.cost
+    # where the optimum switches anyway, nothing changes
+    prob, _ = _mld(TOE_OFF, 56, "crossing", 0.0)
+    a, b = solve_enumeration(prob), solve_enumeration(prob, require_switch=True)
+    assert a.switch is not None and b.switch == a.switch and np.array_equal(a.u, b.u)
+
+
+def test_landing_aware_mld_lands_where_the_thesis_horizon_falls():
+    """From a test walker's toe-off the Table II walker falls without torque: mld-l0 loses it,
+    mld-l0-landing lands within 1 cm (as from the shipped toe-off)."""
+    env = lambda: MedSwingEnv(gait="sm2019_2014004_c4", z_ref=0.7)  # noqa: E731
+    info, _ = closed_loop(MED_CONTROLLERS["mld-l0"](), env())
+    assert info["terminated_by"] != "heel_strike"
+    info, torques = closed_loop(MED_CONTROLLERS["mld-l0-landing"](), env())
+    assert info["terminated_by"] == "heel_strike" and abs(info["z_hs"] - 0.7) <= 0.01
+    assert np.all((torques >= 0) & (torques <= 5)) and torques[0] > 0.0
+    info, _ = closed_loop(MED_CONTROLLERS["mld-l0-landing"]())
+    assert abs(info["z_hs"] - 0.7) <= 0.01  # the shipped toe-off, where mld-l0 lands 2.8 cm short
+
+
 @pytest.mark.parametrize(("name", "z_hs"), [("mld-l0", 0.6725), ("mld-l05", 0.6582)])
 def test_corrected_mld_lands_near_the_target_C4(name, z_hs):
     info, torques = closed_loop(MED_CONTROLLERS[name]())

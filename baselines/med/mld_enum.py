@@ -335,9 +335,21 @@ def _pattern_of(p: MldProblem, q: _Quantities, u: np.ndarray, j: int) -> int | N
     return ke
 
 
-def solve_enumeration(p: MldProblem, one_row_bounds: bool = True) -> MldSolution:
+def solve_enumeration(p: MldProblem, one_row_bounds: bool = True, require_switch: bool = False) -> MldSolution:
     """The exact MIQP optimum by enumeration (module docstring). Raises RuntimeError if no
-    pattern is feasible (the MIQP is infeasible).
+    pattern is feasible (the MIQP is infeasible). ``require_switch``: the optimum among the
+    patterns with a switch (a heel strike) inside the horizon, those without only if none is
+    feasible (the landing-aware hybrid MPC, :mod:`baselines.med.mld_mpc`)."""
+    if require_switch:
+        try:
+            return _search(p, one_row_bounds, switch_only=True)
+        except RuntimeError:
+            pass
+    return _search(p, one_row_bounds, switch_only=False)
+
+
+def _search(p: MldProblem, one_row_bounds: bool, switch_only: bool) -> MldSolution:
+    """:func:`solve_enumeration`'s search (``switch_only``: without the no-switch patterns).
 
     Phase 1, per switch step j (in the order of the lower bounds): the QP without the "not yet"
     rows, a relaxation of all patterns of j. If its optimum satisfies one of them, it is j's
@@ -351,7 +363,8 @@ def solve_enumeration(p: MldProblem, one_row_bounds: bool = True) -> MldSolution
     q = _Quantities(p)
     by_switch: dict[int, list[tuple[float, int | None]]] = {}
     for lb, j, idx in _ordered(p):
-        by_switch.setdefault(j, []).append((lb, idx))
+        if not (switch_only and j == N):
+            by_switch.setdefault(j, []).append((lb, idx))
     # phase 1: per switch step j, the QP without the "not yet" rows (a relaxation of all of j's
     # patterns); its optimum is j's if it satisfies one of them, and its cost bounds the rest
     relaxed_cost: dict[int, float] = {}

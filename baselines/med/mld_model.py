@@ -60,6 +60,39 @@ def heel_strike_state(x: np.ndarray, P: np.ndarray, s_negative: bool, t_max: flo
     return xe if status == K.HEEL_STRIKE else None
 
 
+def predict_along(x0: np.ndarray, P: np.ndarray, dt: float, u_bar: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """F (N+1, 4) and G (N+1, 4, N) with x(k) ≈ F[k] + G[k] @ u: the nominal CGB's RK4 map Φ over
+    one control period linearised along its own trajectory x̄ under the inputs ``u_bar`` (N,)
+    (a time-varying model: x(k+1) ≈ Φ(x̄_k, ū_k) + A_k (x(k) − x̄_k) + B_k (u_k − ū_k), A_k and
+    B_k the central differences of Φ), exact on x̄ itself. The landing-aware hybrid MPC's
+    prediction: one linearisation point (Eq. 8) mispredicts a long swing."""
+    from baselines.med.nmpc_kernel import rk4_step
+
+    N = len(u_bar)
+    xbar = np.empty((N + 1, 4))
+    xbar[0] = x0
+    A = np.empty((N, 4, 4))
+    B = np.empty((N, 4))
+    plus, minus = np.empty(4), np.empty(4)
+    for k in range(N):
+        rk4_step(xbar[k], P, float(u_bar[k]), dt, xbar[k + 1])
+        for i in range(4):
+            d = np.zeros(4)
+            d[i] = FD_STEP
+            rk4_step(xbar[k] + d, P, float(u_bar[k]), dt, plus)
+            rk4_step(xbar[k] - d, P, float(u_bar[k]), dt, minus)
+            A[k, :, i] = (plus - minus) / (2.0 * FD_STEP)
+        rk4_step(xbar[k], P, float(u_bar[k]) + FD_STEP, dt, plus)
+        rk4_step(xbar[k], P, float(u_bar[k]) - FD_STEP, dt, minus)
+        B[k] = (plus - minus) / (2.0 * FD_STEP)
+    G = np.zeros((N + 1, 4, N))
+    for k in range(N):
+        G[k + 1] = A[k] @ G[k]
+        G[k + 1, :, k] += B[k]
+    F = xbar - G @ np.asarray(u_bar, dtype=np.float64)  # x(k) = x̄_k + G_k (u − ū)
+    return F, G
+
+
 def predict(A: np.ndarray, B: np.ndarray, b: np.ndarray, x0: np.ndarray, N: int) -> tuple[np.ndarray, np.ndarray]:
     """F (N+1, 4) and G (N+1, 4, N) with x(k) = F[k] + G[k] @ u under the swing dynamics."""
     F = np.empty((N + 1, 4))
