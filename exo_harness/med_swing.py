@@ -159,11 +159,20 @@ MED_METRIC_UNITS: dict[str, str] = {
     "decision_time_us_max": "µs",
     "decision_time_us_first": "µs",
     "decision_cpu_us_max": "µs",
+    "step_length_error_m": "m",
+    "step_time_error_s": "s",
+    "min_foot_height_m": "m",
     "cmg_min_abs_cos_gimbal": "-",
     "cmg_momentum_remaining_nms": "N·m·s",
     "cmg_saturation_fraction": "-",
+    "cmg_peak_gimbal_rate_rad_s": "rad/s",
 }
-CMG_METRICS = ("cmg_min_abs_cos_gimbal", "cmg_momentum_remaining_nms", "cmg_saturation_fraction")
+CMG_METRICS = (
+    "cmg_min_abs_cos_gimbal",
+    "cmg_momentum_remaining_nms",
+    "cmg_saturation_fraction",
+    "cmg_peak_gimbal_rate_rad_s",
+)
 
 ROWS = (
     TableRow("abs_error_m", "|z_hs − z_ref|", "m"),
@@ -181,9 +190,13 @@ ROWS = (
     TableRow("decision_time_us_max", "t_decision, max", "µs"),
     TableRow("decision_time_us_first", "t_decision at swing start", "µs"),
     TableRow("decision_cpu_us_max", "t_decision CPU, max", "µs"),
+    TableRow("step_length_error_m", "step length − recorded", "m"),
+    TableRow("step_time_error_s", "step time − recorded", "s"),
+    TableRow("min_foot_height_m", "min swing-foot height (CGB)", "m"),
     TableRow("cmg_min_abs_cos_gimbal", "CMG min |cos γ|", "-"),
     TableRow("cmg_momentum_remaining_nms", "CMG H_rem at the end", "N·m·s"),
     TableRow("cmg_saturation_fraction", "CMG time in saturation", "-"),
+    TableRow("cmg_peak_gimbal_rate_rad_s", "CMG peak |γ̇|", "rad/s"),
 )
 
 
@@ -197,7 +210,11 @@ def _last(trace: Mapping[str, np.ndarray], name: str) -> float | None:
 
 
 def med_metrics(
-    trace: Mapping[str, np.ndarray], z_uncontrolled: float | None, tolerance_m: float = SUCCESS_TOLERANCE_M
+    trace: Mapping[str, np.ndarray],
+    z_uncontrolled: float | None,
+    tolerance_m: float = SUCCESS_TOLERANCE_M,
+    recorded_step: tuple[float, float] | None = None,
+    leg_length_m: float = 1.0,
 ) -> dict[str, Any]:
     """The metrics of one MedSwing-v0 run from its trace (``info`` columns, one row per control
     step plus the reset row) and the landing of the same plant without torque, ``z_uncontrolled``:
@@ -209,9 +226,17 @@ def med_metrics(
       the largest |mean torque| of a step; ``med_work_j`` the MED's work on the leg;
     * ``decision_time_us_mean``, ``_max`` and ``_first`` (the first decision, at swing start);
       ``decision_cpu_us_max``;
+    * the prosthesis measures a clinician reads beside the sound leg's: with ``recorded_step`` =
+      (step length z_rec m, swing time t_rec s) of the walker's recorded swing,
+      ``step_length_error_m`` z_hs − z_rec and ``step_time_error_s`` t_hs − t_rec; and
+      ``min_foot_height_m``, the lowest height of the swing foot above the ground between toe-off
+      and heel strike, L (cos θ1 − cos θ2) from the trace's CGB state (``x_0``, ``x_1``; the ground
+      is the stance foot's, along the slope). A compass-gait leg has no knee to shorten it, so
+      its foot passes below the ground around mid-swing (a negative value: how deep the
+      kneeless model's foot would scuff), as every compass-gait model ignores;
     * with the CMG: ``cmg_min_abs_cos_gimbal`` (distance to the singularity),
       ``cmg_momentum_remaining_nms`` (H_rem at the end), ``cmg_saturation_fraction`` (fraction
-      of the steps whose gimbal-rate command was clipped to its limit).
+      of the steps whose gimbal-rate command was clipped to its limit), ``cmg_peak_gimbal_rate_rad_s``.
 
     Landing metrics are None when the swing ended without a heel strike.
     """
@@ -234,6 +259,15 @@ def med_metrics(
             t_hs_s=_last(trace, "t_hs"),
         )
     m["z_hs_uncontrolled_m"] = z_uncontrolled
+    landed = m["z_hs_m"] is not None and recorded_step is not None
+    m["step_length_error_m"] = m["z_hs_m"] - recorded_step[0] if landed else None
+    m["step_time_error_s"] = m["t_hs_s"] - recorded_step[1] if landed and m["t_hs_s"] is not None else None
+    m["min_foot_height_m"] = None
+    if "x_0" in trace and "x_1" in trace:
+        th1, th2 = (np.asarray(trace[k], dtype=float)[1:-1] for k in ("x_0", "x_1"))  # between toe-off and the end
+        height = leg_length_m * (np.cos(th1) - np.cos(th2))
+        height = height[np.isfinite(height)]
+        m["min_foot_height_m"] = float(np.min(height)) if height.size else None
     torque = np.asarray(trace["torque"], dtype=float)
     m["momentum_nms"] = _last(trace, "momentum_used")
     m["torque_sq_integral_n2m2s"] = _last(trace, "torque_sq_integral")
@@ -253,6 +287,9 @@ def med_metrics(
         m["cmg_min_abs_cos_gimbal"] = float(np.min(np.abs(np.cos(gamma))))
         m["cmg_momentum_remaining_nms"] = _last(trace, "momentum_remaining")
         m["cmg_saturation_fraction"] = float(np.mean(clipped)) if clipped.size else 0.0
+        rate = np.asarray(trace.get("gimbal_rate", []), dtype=float)
+        rate = rate[np.isfinite(rate)]
+        m["cmg_peak_gimbal_rate_rad_s"] = float(np.max(np.abs(rate))) if rate.size else None
     return m
 
 
@@ -390,7 +427,8 @@ class MedSwingProfile(EnvProfile):
 
     def run_metrics(self, trace: Mapping[str, np.ndarray], env: MedSwingEnv, spec: Any) -> dict[str, Any]:
         z0 = open_loop_landing(env, spec.seed, 0.0)  # the same plant (same seed) without torque
-        return med_metrics(trace, z0)
+        recorded = (env.swing.z_hs_m, env.swing.duration_s)  # the walker's own step: the sound leg's
+        return med_metrics(trace, z0, recorded_step=recorded, leg_length_m=env.cgb.leg_length_m)
 
     def config_env(self, env: MedSwingEnv, kwargs: Mapping[str, Any]) -> dict[str, Any]:
         return {

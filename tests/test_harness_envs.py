@@ -269,6 +269,17 @@ def test_med_metrics_on_a_hand_made_trace():
     assert (m["peak_torque_nm"], m["med_work_j"]) == (4.0, 0.3)
     assert (m["decision_time_us_mean"], m["decision_time_us_max"], m["decision_time_us_first"]) == (20.0, 30.0, 30.0)
     assert "cmg_min_abs_cos_gimbal" not in m
+    assert m["step_length_error_m"] is None and m["min_foot_height_m"] is None  # no recorded step, no state
+    # the prosthesis measures: against a recorded step of 0.68 m in 0.03 s; the swing foot's height
+    # L (cos θ1 − cos θ2) at the two inner rows: cos 0.1 − cos 0.3 = 0.0454, cos 0.2 − cos 0.2 = 0
+    states = {"x_0": np.array([-0.2, 0.1, 0.2, 0.35]), "x_1": np.array([0.4, 0.3, 0.2, -0.35])}
+    pm = med_metrics({**trace, **states}, 0.455, recorded_step=(0.68, 0.03), leg_length_m=2.0)
+    assert pm["step_length_error_m"] == pytest.approx(0.025) and pm["step_time_error_s"] == pytest.approx(-0.005)
+    assert pm["min_foot_height_m"] == pytest.approx(0.0)  # the legs side by side: the kneeless foot at the ground
+    # the stance leg past the swing leg's angle: the kneeless foot below the ground (a scuff)
+    pm = med_metrics({**trace, **states, "x_0": np.array([-0.2, 0.1, 0.25, 0.35])}, 0.455, leg_length_m=2.0)
+    assert pm["min_foot_height_m"] == pytest.approx(2.0 * (math.cos(0.25) - math.cos(0.2)))
+    assert pm["min_foot_height_m"] < 0.0
     miss = med_metrics({**trace, "z_hs": trace["z_hs"] + 0.02}, z_uncontrolled=0.455)
     assert miss["success"] == 0 and miss["error_m"] == pytest.approx(0.025)
     fell = med_metrics({k: v for k, v in trace.items() if k not in ("z_hs", "t_hs")}, z_uncontrolled=None)
@@ -279,9 +290,11 @@ def test_med_metrics_on_a_hand_made_trace():
             "gimbal_angle": np.array([0.0, 0.5, 1.0, 1.2]),
             "momentum_remaining": np.array([4.0, 3.0, 2.0, 1.5]),
             "action_clipped": np.array([0.0, 1.0, 0.0, 1.0]),
+            "gimbal_rate": np.array([0.0, 50.0, -80.0, 20.0]),
         },
         0.455,
     )
+    assert cmg["cmg_peak_gimbal_rate_rad_s"] == 80.0
     assert cmg["cmg_min_abs_cos_gimbal"] == pytest.approx(math.cos(1.2))
     assert cmg["cmg_momentum_remaining_nms"] == 1.5
     assert cmg["cmg_saturation_fraction"] == pytest.approx(2 / 3)
