@@ -24,7 +24,10 @@ Scenarios (after Kreuk 2021, transposed to the benchmark; docs/MODEL-MED.md):
 * ``slope``: ground slope ±3° (the controllers' model is flat);
 * ``cmg``: the scissor-pair CMG actuator (saturation, singularity, momentum budget); the
   controllers use the torque model and convert to gimbal rates;
-* ``gait``: the gait-driven thigh-shank-foot swing leg (the recorded walker as plant).
+* ``gait``: the gait-driven thigh-shank-foot swing leg (the recorded walker as plant);
+* ``walker``, ``walker-sweep``: plant and model the CGB fitted to the gait's own swing
+  (``cgb="walker"``, the sidecar's ``cgb_params``), nominal and z_ref = 0.5 … 1.3 m; not run by
+  default (the reproduction's tables are Table II's): ``--scenarios walker walker-sweep``.
 
 "Reachable range" is [z_hs(u ≡ 0), z_hs(u ≡ u_max)] of the plant itself (two open-loop swings).
 """
@@ -140,8 +143,21 @@ MED_SCENARIOS: dict[str, MedScenario] = {
             "the gait-driven thigh-shank-foot swing leg as plant; the controllers' model is the Table II CGB",
             kwargs=(("plant", "gait"),),
         ),
+        MedScenario(
+            "walker",
+            "plant and model: the CGB fitted to the gait's own swing (cgb='walker'), from its recorded toe-off "
+            "(not in the defaults)",
+            kwargs=(("cgb", "walker"),),
+        ),
+        MedScenario(
+            "walker-sweep",
+            "walker with z_ref = 0.5, 0.6, ..., 1.3 m (not in the defaults)",
+            kwargs=(("cgb", "walker"),),
+            points=tuple((f"z_ref-{z:.2f}", (("z_ref", z),)) for z in SWEEP_Z_REF_M),
+        ),
     )
 }
+OPTIONAL_SCENARIOS = ("reference-sweep-coarse", "walker", "walker-sweep")  # run only when named
 
 MED_METRIC_UNITS: dict[str, str] = {
     "abs_error_m": "m",
@@ -367,8 +383,9 @@ class MedSwingProfile(EnvProfile):
     gym_id = "exo_env/MedSwing-v0"
     title = "MED-actuated prosthetic swing (MedSwing-v0)"
     scenarios = MED_SCENARIOS
-    # every scenario but the demo's coarse sweep (the full sweep holds its points)
-    default_scenarios = tuple(name for name in MED_SCENARIOS if name != "reference-sweep-coarse")
+    # every scenario but the demo's coarse sweep (the full sweep holds its points) and the walker's
+    # own model (the reproduction's tables run on Table II)
+    default_scenarios = tuple(name for name in MED_SCENARIOS if name not in OPTIONAL_SCENARIOS)
     # the demo: the thesis's nominal landing, three points of its reference sweep and the model
     # mismatch (every scenario: `exo compare --env med-swing`)
     quick_scenarios = ("nominal", "reference-sweep-coarse", "mismatch-random")

@@ -86,3 +86,71 @@ def test_linearisation_equals_the_symbolic_jacobian_of_eq27():
         np.testing.assert_allclose(B, np.array(jb(*x, 0.0), dtype=float).ravel(), rtol=1e-6, atol=1e-8)
         fx = np.array(sp.lambdify((t1, t2, w1, w2, u), f)(*x, 0.0), dtype=float).ravel()
         np.testing.assert_allclose(A @ np.array(x) + aff, fx, rtol=1e-9, atol=1e-9)
+
+
+# ------------------------------------------------------------------------- a model per walker
+def test_every_shipped_cycle_ships_its_own_cgb_within_table_i():
+    """Each cycle's sidecar names its fitted CGB (cgb_params); the file loads, keeps the
+    subject's total mass and lies inside Table I's bounds (the thesis's estimation)."""
+    from exo_env.gait import load_gait
+    from exo_env.gait.cycle import list_shipped_gaits
+    from exo_env.med.env import walker_cgb
+    from exo_env.med.identify import fit_bounds
+    from exo_env.med.params import load_cgb
+    from exo_env.med.state_map import recorded_swing
+
+    lo, hi = fit_bounds(load_cgb("kreuk2021_initial_guess"))
+    names = list_shipped_gaits()
+    assert len(names) >= 20
+    for name in names:
+        cycle = load_gait(name)
+        q = walker_cgb(cycle)
+        mass = recorded_swing(cycle).subject_mass_kg
+        assert q.leg_mass_kg * 2 + q.hip_mass_kg == pytest.approx(mass, rel=1e-9), name
+        v = np.array([q.hip_mass_kg / q.leg_mass_kg, q.a_m, q.phi1_rad, q.phi2_rad])
+        assert np.all(v >= lo - 1e-9) and np.all(v <= hi + 1e-9), name
+
+
+def test_a_shipped_walker_cgb_is_what_its_command_fits():
+    # the shipped file of one test walker against a fresh fit by the study's own command path
+    from exo_env.gait import load_gait
+    from exo_env.med.env import walker_cgb
+    from tools.studies.med_walker_cgb import fit_walker
+
+    row = fit_walker("sm2019_2014004_c4")
+    shipped = walker_cgb(load_gait("sm2019_2014004_c4"))
+    for key in ("leg_mass_kg", "hip_mass_kg", "a_m", "phi1_rad", "phi2_rad"):
+        assert getattr(shipped, key) == pytest.approx(row[key], rel=1e-6, abs=1e-9), key
+
+
+def test_walker_cgb_is_the_plant_and_the_model_and_a_missing_one_says_how_to_fit(tmp_path):
+    import json
+    import shutil
+
+    from exo_env.gait import load_gait
+    from exo_env.gait.cycle import GAIT_DIR
+    from exo_env.med.env import MedSwingEnv, walker_cgb
+    from exo_env.params import ConfigError
+
+    env = MedSwingEnv(gait="sm2019_2014004_c4", cgb="walker")
+    fit = walker_cgb(load_gait("sm2019_2014004_c4"))
+    assert env.cgb == fit and env.describe().cgb == fit  # the controllers' nominal model too
+    assert MedSwingEnv(gait="sm2019_2014004_c4", cgb="walker", model_cgb="kreuk2021_table2").describe().cgb != fit
+    # u ≡ 0 lands on the walker's own model from its toe-off, where Table II falls
+    for cgb, lands in (("walker", True), ("kreuk2021_table2", False)):
+        e = MedSwingEnv(gait="sm2019_2014004_c4", cgb=cgb)
+        e.reset(seed=0)
+        while True:
+            *_, term, trunc, info = e.step(np.zeros(1, np.float32))
+            if term or trunc:
+                break
+        assert (info["terminated_by"] == "heel_strike") == lands, cgb
+    # a copied cycle without the key
+    for suffix in (".csv", ".json"):
+        shutil.copy(GAIT_DIR / f"sm2019_2014004_c4{suffix}", tmp_path / f"mine{suffix}")
+    meta = json.loads((tmp_path / "mine.json").read_text())
+    meta.pop("cgb_params")
+    meta.pop("leg_params", None), meta.pop("contact_params", None)
+    (tmp_path / "mine.json").write_text(json.dumps(meta))
+    with pytest.raises(ConfigError, match="cgb_params.*exo fit-cgb --gait mine"):
+        MedSwingEnv(gait=str(tmp_path / "mine.csv"), cgb="walker")

@@ -64,6 +64,32 @@ class MedEnvDescription:
         return self.observation_names.index(name)
 
 
+WALKER_CGB = "walker"  # cgb / model_cgb: the CGB fitted to the gait's own swing (its sidecar's cgb_params)
+
+
+def _is_walker(spec: Any) -> bool:
+    return isinstance(spec, str) and spec == WALKER_CGB
+
+
+def walker_cgb(cycle: GaitCycle) -> CgbParams:
+    """The CGB fitted to ``cycle``'s own right swing, named by its sidecar key ``cgb_params`` (a
+    preset in ``configs/med/cgb/`` or a YAML path, relative to the sidecar's folder). A cycle
+    without the key is a ``ConfigError`` that says how to fit one."""
+    from exo_env.gait.sidecar import sidecar_config
+    from exo_env.params import ConfigError
+
+    target = sidecar_config(cycle, "cgb_params", "med/cgb")
+    if target is None:
+        raise ConfigError(
+            f"{cycle.name}.json: cgb='walker' needs the sidecar key 'cgb_params' (the CGB fitted to this walker's "
+            f"swing): fit it with exo fit-cgb --gait {cycle.name} --out {cycle.name}_cgb.yaml and name that file there"
+        )
+    try:
+        return load_cgb(target)
+    except (ConfigError, OSError) as exc:
+        raise ConfigError(f"{cycle.name}.json: sidecar key 'cgb_params': {exc}") from None
+
+
 def _number(name: str, value: Any, low: float, high: float, *, low_open: bool = False) -> float:
     try:
         if isinstance(value, (bool, str)):
@@ -149,9 +175,12 @@ class MedSwingEnv(gym.Env):
       hip path, driven by the recorded inverse-dynamics torques plus a joint impedance, heel strike
       at the recorded heel height (torque actuator, single swing, level ground; docs/MODEL-MED.md);
     * ``med_segment``: ``"shank"`` (default) or ``"thigh"``, the segment the MED acts on (gait plant);
-    * ``cgb``: CGB preset in ``configs/med/cgb/`` or a YAML path (default ``"kreuk2021_table2"``);
+    * ``cgb``: CGB preset in ``configs/med/cgb/`` or a YAML path (default ``"kreuk2021_table2"``),
+      or ``"walker"``: the CGB fitted to the gait's own swing, which its sidecar names
+      (``cgb_params``; every shipped cycle has one, ``python -m tools.studies.med_walker_cgb``);
     * ``model_cgb``: the CGB parameters the description gives controllers, when they differ from
-      the plant's ``cgb`` (a model fitted on another walker: model mismatch); default ``cgb``;
+      the plant's ``cgb`` (a model fitted on another walker: model mismatch; ``"walker"`` as for
+      ``cgb``); default ``cgb``;
     * ``gait``: shipped gait name or gait CSV path, for the start state (default ``"opensim_subject01"``);
     * ``z_ref`` (m, default 0.7), ``start_phase`` in [0, 1) (default 0, toe-off; 0.5 the thesis's "50 %");
     * ``actuator``: ``"torque"``, ``"cmg"`` or a YAML path (``configs/med/actuator/``);
@@ -224,10 +253,13 @@ class MedSwingEnv(gym.Env):
         self.plant_kind = plant
         self.med_segment = med_segment
         self._gait = plant == "gait"
-        self.cgb = load_cgb(cgb)
-        self.model_cgb = self.cgb if model_cgb is None else load_cgb(model_cgb)
-        self.actuator = load_actuator(actuator)
         self.gait_cycle = gait if isinstance(gait, GaitCycle) else load_gait(gait)
+        self.cgb = walker_cgb(self.gait_cycle) if _is_walker(cgb) else load_cgb(cgb)
+        if model_cgb is None:
+            self.model_cgb = self.cgb
+        else:
+            self.model_cgb = walker_cgb(self.gait_cycle) if _is_walker(model_cgb) else load_cgb(model_cgb)
+        self.actuator = load_actuator(actuator)
         self.swing: RecordedSwing = recorded_swing(self.gait_cycle, self.cgb.leg_length_m)
         L = self.cgb.leg_length_m
         self.z_ref = _number("z_ref", z_ref, 0.0, 2.0 * L, low_open=True)

@@ -1,0 +1,10 @@
+# CGB fitted to the right swing of sm2019_2014004_c5 (python -m tools.studies.med_walker_cgb --write; exo fit-cgb, criterion angles: Eq. 7,
+# Table I's bounds, total mass fixed to the subject's 72.5 kg); NRMSE θ1/θ2 from toe-off:
+# 0.947/0.895. MedSwingEnv(gait='sm2019_2014004_c5', cgb='walker') uses it.
+leg_mass_kg: 17.36874130737135
+hip_mass_kg: 37.7625173852573
+a_m: 0.7133099999999999
+leg_length_m: 1.0
+phi1_rad: 0.08389511310561266
+phi2_rad: 0.11475815717220163
+gravity_m_s2: 9.81
