@@ -138,4 +138,5 @@ def test_shipped_file_is_what_the_build_script_produces(cycle):
     for field in ("t", "hip", "knee", "ankle", "toe", "grf", "cop"):
         assert np.array_equal(getattr(built, field), getattr(cycle, field)), field
     assert built.belt_speed_m_s == cycle.belt_speed_m_s
-    assert built.meta == cycle.meta
+    # cgb_params: MedSwing's compass-gait fit, named after the build (python -m tools.studies.med_walker_cgb)
+    assert built.meta == {k: v for k, v in cycle.meta.items() if k != "cgb_params"}

@@ -78,11 +78,13 @@ def test_a_subject_in_both_splits_is_refused():
 # names (e.g. the originals, data/schreiber-moissenet-2019/README.md says where they are).
 RAW_DIR_ENV = "EXO_GAIT_RAW_DIR"
 # With EXO_GAIT_REFIT=1 as well, the reproduction includes the contact fit (5-20 s a cycle): the
-# contact file and the whole sidecar, its recorded fit errors included, byte for byte. Without it
+# contact file byte for byte and the whole sidecar, its recorded fit errors included. Without it
 # the sidecar's fit entries (contact_params, contact_fit), which a refit of the library rewrites,
 # are left out of the comparison.
 REFIT_ENV = "EXO_GAIT_REFIT"
-FIT_KEYS = {"contact_params", "contact_fit"}
+# cgb_params: MedSwing's compass-gait fit of the cycle, named by python -m tools.studies.med_walker_cgb
+# --write after the import (not the importer's), checked in tests/test_med_identify.py
+FIT_KEYS = {"contact_params", "contact_fit", "cgb_params"}
 
 
 def _sm2019_names() -> list[str]:
@@ -124,8 +126,11 @@ def test_import_reproduces_shipped_cycles_from_their_raw_files(name, tmp_path):
     assert (tmp_path / f"{name}.csv").read_text() == (GAIT_DIR / f"{name}.csv").read_text()
     assert (tmp_path / f"{name}_leg.yaml").read_text() == (GAIT_DIR / f"{name}_leg.yaml").read_text()
     if refit:
-        for suffix in ("_contact.yaml", ".json"):
-            assert (tmp_path / f"{name}{suffix}").read_text() == (GAIT_DIR / f"{name}{suffix}").read_text()
+        suffix = "_contact.yaml"
+        assert (tmp_path / f"{name}{suffix}").read_text() == (GAIT_DIR / f"{name}{suffix}").read_text()
+        shipped_meta = json.loads((GAIT_DIR / f"{name}.json").read_text())
+        shipped_meta.pop("cgb_params", None)  # named after the import (above)
+        assert json.loads((tmp_path / f"{name}.json").read_text()) == shipped_meta
     else:
         assert not FIT_KEYS & set(new.meta)  # --no-fit writes none of them
     assert {k: v for k, v in new.meta.items() if k not in FIT_KEYS} == {
