@@ -357,7 +357,10 @@ def landing_start(problem: NmpcProblem, u0: np.ndarray, bounds: tuple[float, flo
             if best_landing is None or J < best_landing[0]:
                 best_landing = (J, u)
         else:
-            reach = float(np.max(problem.X[:, 0] + problem.X[:, 1]))  # the prediction is never frozen here
+            K = problem.evaluate(u, want_grad=False)[3]
+            s = problem.X[: K + 1, 0] + problem.X[: K + 1, 1]  # the written part of the prediction
+            upright = np.all(np.abs(problem.X[: K + 1, :2]) <= np.pi / 2, axis=1)
+            reach = float(np.max(np.where(upright & np.isfinite(s), s, -np.inf)))
             if best_reach is None or reach > best_reach[0]:
                 best_reach = (reach, u)
     if best_landing is not None:
