@@ -473,24 +473,35 @@ class MedSwingProfile(EnvProfile):
         return {"swing": plot_swing}
 
     def plot_compare_traces(self, traces, path: Path, title: str) -> Path:
+        """The controllers of one scenario overlaid (the thesis's Fig. 8 layout, over time):
+        the swing-leg angle θ2, z against z_ref, the torque, ∫u dt, and with the CMG the gimbal
+        angle γ."""
         plt = pyplot()
-        fig, ax = plt.subplots(1, 3, figsize=(14, 4))
+        cmg = all("gimbal_angle" in tr for tr in traces.values())
+        fig, ax = plt.subplots(1, 5 if cmg else 4, figsize=(22 if cmg else 18, 4))
         for name, tr in traces.items():
             t = tr["t"]
-            ax[0].plot(t, tr["z"], lw=1.2, label=name)
-            ax[1].plot(t, tr["torque"], lw=1.2, label=name)
-            ax[2].plot(t, tr["momentum_used"], lw=1.2, label=name)
+            ax[0].plot(t, np.degrees(tr["x_1"]), lw=1.2, label=name)
+            ax[1].plot(t, tr["z"], lw=1.2, label=name)
+            ax[2].plot(t, tr["torque"], lw=1.2, label=name)
+            ax[3].plot(t, tr["momentum_used"], lw=1.2, label=name)
+            if cmg:
+                ax[4].plot(t, np.degrees(tr["gimbal_angle"]), lw=1.2, label=name)
         first = next(iter(traces.values()))
-        ax[0].axhline(float(first["z_ref"][-1]), color="k", ls="--", lw=1, label="z_ref")
-        ax[0].set_ylabel("ankle distance z [m]")
-        ax[1].set_ylabel("MED torque u [N·m]")
-        ax[2].set_ylabel("∫u dt [N·m·s]")
-        ax[0].legend(fontsize=8)
+        ax[1].axhline(float(first["z_ref"][-1]), color="k", ls="--", lw=1, label="z_ref")
+        ax[0].set_ylabel("swing-leg angle θ2 [deg]")
+        ax[1].set_ylabel("ankle distance z [m]")
+        ax[2].set_ylabel("MED torque u [N·m]")
+        ax[3].set_ylabel("∫u dt [N·m·s]")
+        if cmg:
+            ax[4].set_ylabel("CMG gimbal angle γ [deg]")
+        ax[1].legend(fontsize=8)
         return finish_figure(fig, path, title, ax)
 
 
 def plot_swing(trace: Mapping[str, np.ndarray], path: Path, title: str) -> Path:
-    """One swing: the leg angles, z against z_ref (and z_hs), the MED torque."""
+    """One swing: the leg angles, z against z_ref (and z_hs), the MED torque (and with the CMG
+    its gimbal angle)."""
     plt = pyplot()
     t = trace["t"]
     fig, ax = plt.subplots(1, 3, figsize=(14, 4))
@@ -507,4 +518,8 @@ def plot_swing(trace: Mapping[str, np.ndarray], path: Path, title: str) -> Path:
     ax[1].legend(fontsize=8)
     ax[2].step(t, trace["torque"], where="pre", lw=1.2)
     ax[2].set_ylabel("MED torque u [N·m]")
+    if "gimbal_angle" in trace:  # the CMG: its gimbal angle on the torque panel's second axis
+        g = ax[2].twinx()
+        g.plot(t, np.degrees(trace["gimbal_angle"]), color="C3", lw=1.0)
+        g.set_ylabel("gimbal angle γ [deg]", color="C3")
     return finish_figure(fig, path, title, ax)
