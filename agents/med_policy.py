@@ -30,6 +30,7 @@ WEIGHTS_FORMAT = 1
 #: algorithm → (hidden activation, output map)
 KINDS = {"sac": "relu", "ppo": "tanh"}
 SHIPPED_DIR = Path(__file__).resolve().parent / "policies" / "med-rl"
+DAGGER_DIR = SHIPPED_DIR.with_name("med-dagger")  # the imitation of nmpc-event-landing (tools/med_dagger)
 
 
 def _relu(h: np.ndarray) -> np.ndarray:
@@ -150,3 +151,14 @@ class MedRLController(MedController):
             obs = np.asarray(obs)[self._obs_index]
         a = float(self.actor.action(obs)[0])
         return torque_of_action(a, self.train_lo, self.train_hi)
+
+
+class MedDaggerController(MedRLController):
+    """``med-dagger``: the imitation of the landing-aware nonlinear MPC (``agents/policies/med-dagger``,
+    trained by ``python -m tools.med_dagger.train``), the same numpy actor (tanh hidden layers, the
+    output clipped to [-1, 1] and mapped onto the torque limits)."""
+
+    name = "med-dagger"
+
+    def __init__(self, policy_dir: str | Path | None = None) -> None:
+        super().__init__(DAGGER_DIR if policy_dir is None else policy_dir)

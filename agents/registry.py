@@ -25,6 +25,8 @@ GAITS_POLICY = SHIPPED_POLICY.parents[1] / "ppo-gaits" / "policy.json"
 DAGGER_WEIGHTS = SHIPPED_POLICY.parents[1] / "dagger" / "policy_weights.npz"
 # the MedSwing-v0 agent (agents/med_policy.py): numpy inference from its exported arrays only
 MED_RL_WEIGHTS = SHIPPED_POLICY.parents[1] / "med-rl" / "policy_weights.npz"
+# the MedSwing-v0 imitation of nmpc-event-landing (tools/med_dagger/train.py): numpy inference
+MED_DAGGER_WEIGHTS = SHIPPED_POLICY.parents[1] / "med-dagger" / "policy_weights.npz"
 
 
 def ppo_available(policy: Path = SHIPPED_POLICY) -> bool:
@@ -74,6 +76,16 @@ def controller_entries() -> list[dict[str, Any]]:
                 "envs": ("med-swing",),
                 "family": "learned",
                 "provenance": policy_provenance(MED_RL_WEIGHTS.parent),
+            }
+        )
+    if MED_DAGGER_WEIGHTS.is_file():
+        entries.append(
+            {
+                "name": "med-dagger",
+                "entry_point": "agents.med_policy:MedDaggerController",
+                "envs": ("med-swing",),
+                "family": "learned",
+                "provenance": policy_provenance(MED_DAGGER_WEIGHTS.parent),
             }
         )
     return entries
