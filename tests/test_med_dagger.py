@@ -63,6 +63,10 @@ def test_a_training_run_of_a_few_episodes_writes_a_policy_the_controller_reads(t
     assert (
         prov["selected_on"]["gaits"] == ["sm2019_2014031_c4"] and "sm2019_2014004_c4" not in prov["tuned_on"]["gaits"]
     )
+    # reproducible by seed: the same command again gives the same weights
+    assert main(["--config", str(path), "--out", str(tmp_path / "again")]) == 0
+    with np.load(run / "policy_weights.npz") as a, np.load(tmp_path / "again" / "policy_weights.npz") as b:
+        assert sorted(a.files) == sorted(b.files) and all(np.array_equal(a[k], b[k]) for k in a.files)
     c = MedDaggerController(run)
     env = MedSwingEnv()
     obs, _ = env.reset(seed=0)
