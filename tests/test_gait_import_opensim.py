@@ -87,7 +87,7 @@ def test_import_reproduces_the_shipped_left_cycle_from_the_opensim_trial(tmp_pat
     for suffix in (".csv", "_leg.yaml"):
         assert (tmp_path / f"{name}{suffix}").read_text() == (GAIT_DIR / f"{name}{suffix}").read_text()
     new, shipped = load_gait(tmp_path / f"{name}.csv"), load_gait(name)
-    fitted = {"contact_params", "contact_fit"}
+    fitted = {"contact_params", "contact_fit", "cgb_params"}  # written after the import (the fits)
     assert {k: v for k, v in new.meta.items() if k not in fitted} == {
         k: v for k, v in shipped.meta.items() if k not in fitted
     }
