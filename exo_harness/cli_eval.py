@@ -155,6 +155,8 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     gait = args.gait if args.gait is not None else prof.default_gait
     seeds = args.seeds if args.seeds is not None else (QUICK["seeds"] if args.quick else DEFAULT_SEEDS)
     controllers = _names(args.controllers) or registered_controllers(env)
+    if args.quick and not args.controllers and prof.quick_controllers:
+        controllers = [c for c in controllers if c in prof.quick_controllers]
     scenarios = _names(args.scenarios) or list((prof.quick_scenarios if args.quick else ()) or prof.default_scenarios)
     try:
         points = sum(len(prof.expand(prof.get_scenario(s))) for s in scenarios)
@@ -544,7 +546,8 @@ def add_compare(c: argparse.ArgumentParser) -> None:
         "--quick",
         action="store_true",
         help="demo size: one seed, run figures for the nominal scenario only (MedSwing: the nominal, "
-        "reference-sweep-coarse and mismatch-random scenarios)",
+        "reference-sweep-coarse and mismatch-random scenarios, and without --controllers the thesis's "
+        "controllers as it wrote them, their corrected and landing-aware forms and the agents)",
     )
     c.add_argument("--no-figures", action="store_true", help="skip the PNG figures")
     c.add_argument(

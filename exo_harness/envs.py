@@ -45,6 +45,8 @@ class EnvProfile:
     scenarios: Mapping[str, Any] = {}
     default_scenarios: tuple[str, ...] = ()
     quick_scenarios: tuple[str, ...] = ()  # ``exo compare --quick`` without --scenarios (empty: the defaults)
+    # ``exo compare --quick`` without --controllers: these of the registered ones (empty: all)
+    quick_controllers: tuple[str, ...] = ()
     metric_units: Mapping[str, str] = {}
     # how "worst" over seeds is taken per metric: "max" (lower is better; the default), "min"
     # (higher is better) or "absmax" (the largest magnitude; signed errors)

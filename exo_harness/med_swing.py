@@ -389,6 +389,21 @@ class MedSwingProfile(EnvProfile):
     # the demo: the thesis's nominal landing, three points of its reference sweep and the model
     # mismatch (every scenario: `exo compare --env med-swing`)
     quick_scenarios = ("nominal", "reference-sweep-coarse", "mismatch-random")
+    # the demo's comparison: the thesis's controllers as written, their corrected and landing-aware
+    # forms, the agents (not pd-swing, the λ = 0.5 twins and the sampled-landing nmpc: the slowest)
+    quick_controllers = (
+        "zero",
+        "max",
+        "parabolic",
+        "mld-thesis-l0",
+        "mld-l0",
+        "mld-l0-landing",
+        "nmpc-thesis",
+        "nmpc-event",
+        "nmpc-event-landing",
+        "rl",
+        "med-dagger",
+    )
     metric_units = MED_METRIC_UNITS
     worst_rule = {"success": "min", "error_m": "absmax", "reach_fraction": "absdev1"}
     compiled_kernel = "cgb.advance"

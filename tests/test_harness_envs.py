@@ -348,6 +348,17 @@ def test_med_quick_runs_the_demos_scenarios(tmp_path):
     assert {r["scenario"] for r in read_summary(out)} == set(quick) and len(quick) < len(MED_SCENARIOS)
 
 
+def test_med_quick_controllers_are_registered_ones():
+    # the demo's subset names registered controllers only (a typo would silently drop one)
+    from exo_harness.envs import profile
+    from exo_harness.harness import registered_controllers
+
+    quick = profile("med-swing").quick_controllers
+    registered = set(registered_controllers("med-swing"))
+    assert quick and set(quick) <= registered and len(quick) < len(registered)
+    assert {"parabolic", "mld-l0-landing", "nmpc-event-landing", "mld-thesis-l0", "nmpc-thesis"} <= set(quick)
+
+
 def test_med_compare_writes_the_knee_exo_layout(med_quick):
     out = med_quick
     assert {p.name for p in out.iterdir()} == COMPARE_FILES
