@@ -3,9 +3,10 @@
 # Data: the toe-offs of the gait library's train walkers only (plant = model = Table II, the start
 # state perturbed by the env's initial-state noise, z_ref uniform); the round is chosen on the
 # validation walkers' toe-offs (seeds 100-101) by the rule of tools/med_dagger/train.py; the variant
-# configs/med_dagger_narrow.yaml was compared on seeds 102-104. No test walker, no evaluation seed.
+# configs/med_dagger_narrow.yaml and this file's seed 0 were compared on seeds 102-104 (seed 1 shipped).
+# No test walker, no evaluation seed.
 
-seed: 0
+seed: 1
 torch_threads: 1
 expert: nmpc-event-landing
 z_ref_range: [0.5, 1.3]     # m, uniform per episode (the sweep's span)

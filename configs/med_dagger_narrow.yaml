@@ -1,6 +1,6 @@
 # A variant of configs/med_dagger.yaml (not shipped): the network 64 x 64, 60 epochs, 6 rounds. On the
 # validation walkers with fresh seeds 102-104 it landed 77 % of the reachable targets against the
-# shipped policy's 84 % (python -m tools.med_dagger.compare). Train: python -m tools.med_dagger.train --config configs/med_dagger_narrow.yaml --out DIR
+# shipped policy's 92 % (configs/med_dagger.yaml, seed 1; 84 % with seed 0; python -m tools.med_dagger.compare). Train: python -m tools.med_dagger.train --config configs/med_dagger_narrow.yaml --out DIR
 # Data: the toe-offs of the gait library's train walkers only (plant = model = Table II, the start
 # state perturbed by the env's initial-state noise, z_ref uniform); the round is chosen on the
 # validation walkers' toe-offs (seeds 100-...) by the rule below; no test walker, no evaluation seed.

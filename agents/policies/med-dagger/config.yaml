@@ -1,4 +1,4 @@
-seed: 0
+seed: 1
 torch_threads: 1
 expert: nmpc-event-landing
 z_ref_range:
