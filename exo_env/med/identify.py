@@ -128,7 +128,9 @@ class FitResult:
     z_hs_m: float | None
 
 
-def _landing(x0: np.ndarray, P: np.ndarray) -> tuple[float | None, float | None]:
+def landing_without_torque(x0: np.ndarray, P: np.ndarray) -> tuple[float | None, float | None]:
+    """(t_hs s, z_hs m) of the CGB ``P`` (L = 1 m) from x0 under u ≡ 0 within 1.5 s (1 ms RK4, the
+    event located), or (None, None) without a heel strike (a fall)."""
     status, x, t = K.swing(x0, P, 0.0, t_max=1.5)
     if status != K.HEEL_STRIKE:
         return None, None
@@ -169,7 +171,7 @@ def fit_cgb(
         if not np.all(np.isfinite(r)):
             r = np.full_like(r, 10.0)
         if criterion == "angles+landing":
-            th, zh = _landing(x[0], P)
+            th, zh = landing_without_torque(x[0], P)
             extra = [2.0, 2.0] if th is None else [(th - duration) / duration, (zh - z_hs_m) / z_hs_m]
             r = np.concatenate([r, extra])
         return r
@@ -188,7 +190,7 @@ def fit_cgb(
     params = params_from_vector(sol.x, initial, total_mass_kg)
     P = cgb_array(params)
     y = predict_nonlinear(x[0], P, n, dt)
-    th, zh = _landing(x[0], P)
+    th, zh = landing_without_torque(x[0], P)
     return FitResult(
         params=params,
         vector=sol.x,

@@ -40,6 +40,7 @@ from baselines.med import MED_CONTROLLERS
 from exo_env.gait.library import gaits_in_split
 from exo_env.med.env import MedSwingEnv
 from exo_env.outdir import atomic_output_dir
+from exo_harness.med_swing import open_loop_landing
 
 OBS_NAMES = ("theta1", "theta2", "theta1_rate", "theta2_rate", "z", "z_ref", "t_swing", "swing_phase", "torque_prev")
 TOLERANCE_M = 0.01
@@ -95,16 +96,9 @@ def episode(
 
 
 def reachable(env: MedSwingEnv, seed: int, z_ref: float) -> bool:
-    """Whether z_ref lies between the plant's landings under u ≡ 0 and u ≡ u_max from this start."""
-    z = []
-    for u in (0.0, float(env.torque_limits[1])):
-        env.reset(seed=seed, options={"z_ref": z_ref})
-        while True:
-            _, _, terminated, truncated, info = env.step(np.array([u], np.float32))
-            if terminated or truncated:
-                z.append(info.get("z_hs") if info["terminated_by"] == "heel_strike" else None)
-                break
-    lo, hi = z
+    """Whether z_ref lies between the plant's landings under u ≡ 0 and u ≡ u_max from this start
+    (z_ref does not change the swing; a start that falls under u ≡ 0 reaches up to u_max's landing)."""
+    lo, hi = (open_loop_landing(env, seed, u) for u in (0.0, float(env.torque_limits[1])))
     if hi is None:
         return False
     return (lo is None or lo <= z_ref) and z_ref <= hi

@@ -25,22 +25,12 @@ import numpy as np
 
 from exo_env.gait import load_gait
 from exo_env.gait.cycle import GAIT_DIR, list_shipped_gaits
-from exo_env.med import cgb as K
-from exo_env.med.identify import FIT_NAMES, fit_bounds, fit_cgb
+from exo_env.med.identify import FIT_NAMES, fit_bounds, fit_cgb, landing_without_torque
 from exo_env.med.params import cgb_array, load_cgb
 from exo_env.med.state_map import recorded_swing
 from exo_env.outdir import atomic_output_dir
 
 COMMAND = "python -m tools.studies.med_walker_cgb --write"
-
-
-def landing(x0: np.ndarray, P: np.ndarray) -> tuple[float | None, float | None]:
-    """(t_hs s, z_hs m) of the CGB from x0 under u ≡ 0 (1 ms RK4, the event located), or
-    (None, None) without a heel strike within 1.5 s (a fall)."""
-    status, x, t = K.swing(x0, P, 0.0, t_max=1.5)
-    if status != K.HEEL_STRIKE:
-        return None, None
-    return float(t), float(np.sin(x[0]) - np.sin(x[1]))
 
 
 def fit_walker(name: str) -> dict:
@@ -51,8 +41,8 @@ def fit_walker(name: str) -> dict:
     on_bound = [
         FIT_NAMES[i] for i in range(4) if min(res.vector[i] - lo[i], hi[i] - res.vector[i]) < 1e-6 * (hi[i] - lo[i])
     ]
-    t_fit, z_fit = landing(swing.x[0], cgb_array(res.params))
-    t_t2, z_t2 = landing(swing.x[0], cgb_array(load_cgb("kreuk2021_table2")))
+    t_fit, z_fit = landing_without_torque(swing.x[0], cgb_array(res.params))
+    t_t2, z_t2 = landing_without_torque(swing.x[0], cgb_array(load_cgb("kreuk2021_table2")))
     q = res.params
     return {
         "gait": name,
