@@ -465,7 +465,12 @@ def _compile_controller(spec: RunSpec) -> str:
     return ""
 
 
-def prepare(specs: Sequence[RunSpec], jobs: int = 1, progress: Callable[[str], None] | None = None) -> None:
+def prepare(
+    specs: Sequence[RunSpec],
+    jobs: int = 1,
+    progress: Callable[[str], None] | None = None,
+    warm: Sequence[tuple[str, Callable[[], None]]] = (),
+) -> None:
     """Check every spec before anything runs (controller names and parameters, environment
     arguments, gait files) and run each distinct controller once on its environment: errors are
     reported at once, and the simulator and the controllers are compiled here once, so that
@@ -479,7 +484,12 @@ def prepare(specs: Sequence[RunSpec], jobs: int = 1, progress: Callable[[str], N
     from the last one back, this process the checks from the first on, and a controller a helper
     has not started yet is compiled here instead (its task cancelled); one a helper is compiling
     is waited for and then loaded from the cache. The first run of a fresh install waits about
-    half as long. ``progress(text)`` is told what is being compiled or checked."""
+    half as long. ``progress(text)`` is told what is being compiled or checked.
+
+    ``warm``: (what, compile) pairs of code that builds on the environment's kernels and runs
+    after the runs (the leaderboard's best-found search): on a cold cache, this process calls
+    each ``compile()`` right after the first check, while the helpers still compile the
+    controllers, instead of leaving one core idle for it after the runs."""
     say = progress or (lambda _text: None)
     distinct: dict[str, RunSpec] = {}
     for spec in specs:
@@ -530,6 +540,10 @@ def prepare(specs: Sequence[RunSpec], jobs: int = 1, progress: Callable[[str], N
                 compiling = first_of[(spec.env, spec.controller)] is spec
                 say(f"checking {spec.tag} ({i + 1}/{len(checks)})" + (" and compiling it" if compiling else ""))
             _check_spec(spec)
+            if cold and i == 0:  # the environment's kernels are compiled now
+                for what, compile_fn in warm:
+                    say(f"compiling {what} meanwhile")
+                    compile_fn()
     finally:
         if pool is not None:
             pool.shutdown(wait=True, cancel_futures=True)
@@ -548,6 +562,7 @@ def run_many(
     on_result: Callable[[RunOutcome], None] | None = None,
     mp_context: str | None = None,
     backend: str = "local",
+    warm: Sequence[tuple[str, Callable[[], None]]] = (),
 ) -> list[RunOutcome]:
     """Run every spec; ``jobs`` worker processes (default: the CPU count; 1 = in this process).
 
@@ -559,6 +574,7 @@ def run_many(
     calls this must guard its entry point with ``if __name__ == "__main__":``.
     ``backend``: "local" (processes of this machine) or "ray" (Ray tasks, :mod:`exo_harness.ray_backend`;
     ``jobs`` = at most that many runs at a time, default: as many as the Ray runtime schedules).
+    ``warm``: code to compile while the controllers compile (:func:`prepare`).
     """
     from exo_harness.ray_backend import check_backend
 
@@ -570,7 +586,7 @@ def run_many(
     jobs = default_jobs() if jobs is None else int(jobs)
     if jobs < 1:
         raise ValueError(f"jobs must be >= 1, got {jobs}")
-    prepare(specs, jobs, progress=_print_preparing if progress is not None else None)
+    prepare(specs, jobs, progress=_print_preparing if progress is not None else None, warm=warm)
     results: list[RunOutcome | None] = [None] * len(specs)
     t0 = time.perf_counter()
 

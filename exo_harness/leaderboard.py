@@ -220,13 +220,21 @@ def run_leaderboard(
             f"exo leaderboard: {len(controllers)} controller(s) × {len(proto.walkers)} test walker(s) × "
             f"{len(proto.scenarios)} scenario(s) × {len(proto.seeds)} seed(s) = {len(specs)} runs -> {out}"
         )
-        outcomes = run_many(specs, jobs=jobs, progress=progress)
+        # on a first run the search compiles beside the controllers, not after the runs
+        warm = [("the best-found search", _compile_search)] if best_found else []
+        outcomes = run_many(specs, jobs=jobs, progress=progress, warm=warm)
         records = [o.record for o in outcomes]
         fronts = search_fronts(proto, jobs, notice) if best_found else {}
         doc = build_document(proto, controllers, meta, records, fronts, command)
         doc["wall_time_s"] = time.perf_counter() - t0
         write_outputs(staging, doc, records, figures)
     return LeaderboardResult(Path(out), doc, time.perf_counter() - t0)
+
+
+def _compile_search() -> None:
+    from exo_harness.best_found import compile_search
+
+    compile_search()
 
 
 def search_fronts(proto: P.Protocol, jobs: int | None, notice: Callable[[str], None]) -> dict[str, Any]:

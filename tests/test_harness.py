@@ -297,6 +297,25 @@ def test_prepare_compiles_controllers_in_helper_processes_on_a_cold_cache(monkey
         H.prepare(bad, jobs=2)
 
 
+def test_prepare_compiles_the_warm_code_after_the_first_check_on_a_cold_cache_only(monkeypatch):
+    """``warm`` code (the leaderboard's best-found search, which builds on the environment's
+    kernels) is compiled once, right after the first check has compiled the environment, and
+    not at all when the cache already holds the environment's kernel."""
+    events: list[str] = []
+    monkeypatch.setattr(H, "_check_spec", lambda spec: events.append(spec.tag))
+    specs = H.make_specs(["nearest-level", "pd-fsa2"], ["nominal", "no-noise"], [0])
+    warm = [("the search", lambda: events.append("warm"))]
+    monkeypatch.setattr(H, "cache_holds", lambda _name: False)
+    said: list[str] = []
+    H.prepare(specs, jobs=1, progress=said.append, warm=warm)
+    assert events == [specs[0].tag, "warm"] + [s.tag for s in specs[1:]]
+    assert "compiling the search meanwhile" in said
+    events.clear()
+    monkeypatch.setattr(H, "cache_holds", lambda _name: True)
+    H.prepare(specs, jobs=1, warm=warm)
+    assert "warm" not in events and events
+
+
 def test_prepare_on_a_warm_cache_checks_each_controller_and_environment_once(monkeypatch):
     """With the compiled code cached, the checks cover every controller (with its parameters) and
     every environment configuration, not every pairing; a bad parameter still fails at once."""
