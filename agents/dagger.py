@@ -28,7 +28,10 @@ standardised with statistics frozen at the end of training's first round (``norm
 and fed to an MLP (ReLU hidden layers, float32, ``policy_weights.npz``, read with
 ``allow_pickle=False``) whose logits score the force levels (the description's order, sorted by
 force). The decision is the argmax, optionally with **hysteresis** h [logits]: the level
-applied in the previous period is kept unless another level's logit exceeds it by more than h.
+applied in the previous period is kept unless another level's logit exceeds it by more than h;
+and optionally with a **dwell** restraint (D periods, h_D logits): a level applied for D
+periods or fewer since the switch to it is kept unless another wins by more than h_D (the
+learner's excess switches over its expert's are switches back within a period or two).
 The chosen level's valve command is the action.
 
 * optionally (``"estimator"`` in ``policy.json``, its arrays in ``estimator_weights.npz``) a
@@ -43,7 +46,8 @@ The chosen level's valve command is the action.
 A policy directory holds ``policy_weights.npz``, ``normalization.json`` and ``policy.json``
 (observation names, environment options, force-level commands, memory lags, the low-passes'
 time constants, with the actuator-torque signal its levels' forces, hidden layers, the
-hysteresis chosen in training); ``tools/dagger/train.py`` writes them.
+hysteresis chosen in training, the dwell restraint if one was chosen: ``dwell_periods``,
+``dwell_hysteresis_logits``); ``tools/dagger/train.py`` writes them.
 """
 
 from __future__ import annotations
@@ -71,6 +75,7 @@ from exo_env.plant.nominal_estimator import PACKED_FORCES, PACKED_X0, NominalEst
 
 DEFAULT_POLICY_DIR = Path(__file__).resolve().parent / "policies" / "dagger"
 POLICY_FILES = (WEIGHTS_FILE, "normalization.json", "policy.json")
+MAX_DWELL_PERIODS = 50  # the dwell restraint's D: half a second of control periods at most
 # the nominal-model estimate appended to the features (policy.json's ``nominal_estimator``: the
 # settings of an exo_env.plant.nominal_estimator.NominalEstimator, {} for its defaults)
 NOMINAL_ESTIMATE_NAMES = ("nominal_e_deg", "nominal_de_rad_s", "nominal_d_nm")
@@ -221,20 +226,27 @@ class FeatureBuilder:
             self._est_out = np.zeros(len(EST_OUTPUTS))
             self._est_arrays = estimator.compiled_arrays()
         # the memory's scalars, where the compiled steps read and update them: the ring's next
-        # row to write (the oldest), started (0/1), the level before the last, the last level
-        self._state = np.array([0, 0, -1, -1], dtype=np.int64)
+        # row to write (the oldest), started (0/1), the level before the last, the last level,
+        # the periods the last level has been applied since the switch to it
+        self._state = np.array(STATE_START, dtype=np.int64)
 
     @property
     def previous_level(self) -> int:
         """The level of the last observation's valve command (-1 before the episode's first)."""
         return int(self._state[STATE_PREVIOUS])
 
+    @property
+    def periods_held(self) -> int:
+        """The periods the last observation's level has been applied since the switch to it
+        (``NOT_SWITCHED`` for the episode's first level, which no switch chose)."""
+        return int(self._state[STATE_HELD])
+
     def reset(self, noise: Any = None) -> None:
         """Start an episode: clear the memory; ``noise`` is the description's ``NoiseSpec`` (or
         None: zeros), its standard deviations the noise features."""
         # in place: compiled_arrays() hands out this array itself
         self._noise[:] = [float(getattr(noise, f, 0.0)) if noise is not None else 0.0 for f in NOISE_FIELDS]
-        self._state[:] = (0, 0, -1, -1)
+        self._state[:] = STATE_START
         if self.estimator is not None:
             self.estimator.reset()
 
@@ -302,7 +314,9 @@ class FeatureBuilder:
         )
 
 
-STATE_POS, STATE_STARTED, STATE_BEFORE, STATE_PREVIOUS = range(4)  # FeatureBuilder._state
+STATE_POS, STATE_STARTED, STATE_BEFORE, STATE_PREVIOUS, STATE_HELD = range(5)  # FeatureBuilder._state
+NOT_SWITCHED = 1 << 30  # STATE_HELD of the episode's first level: longer than any dwell
+STATE_START = (0, 0, -1, -1, NOT_SWITCHED)
 
 
 @numba.njit(cache=True, error_model="numpy", boundscheck=False)
@@ -337,19 +351,28 @@ def _features_step(
     state[STATE_STARTED] = 1
     state[STATE_POS] = (pos + 1) % hist.shape[0]
     state[STATE_BEFORE] = level
+    if state[STATE_PREVIOUS] >= 0 and state[STATE_PREVIOUS] != level:
+        state[STATE_HELD] = 1  # switched: applied over one period so far
+    elif state[STATE_HELD] < NOT_SWITCHED:
+        state[STATE_HELD] += 1
     state[STATE_PREVIOUS] = level
     return level
 
 
 @numba.njit(cache=True, error_model="numpy", boundscheck=False)
-def _choose_level(q, level, hysteresis):  # pragma: no cover - compiled
-    """The argmax of the logits ``q`` (the first maximum, as numpy's); with ``hysteresis`` > 0
-    the previous ``level`` kept unless another wins by more (as :func:`hysteresis_choice`)."""
+def _choose_level(q, level, hysteresis, held, dwell_periods, dwell_hysteresis):  # pragma: no cover - compiled
+    """The argmax of the logits ``q`` (the first maximum, as numpy's); with a threshold > 0
+    the previous ``level`` kept unless another wins by more (as :func:`hysteresis_choice`): h =
+    ``hysteresis``, or ``dwell_hysteresis`` if larger while the level has been ``held`` for
+    ``dwell_periods`` periods or fewer (:func:`restraint_threshold`)."""
     best = 0
     for k in range(1, q.shape[0]):
         if q[k] > q[best]:
             best = k
-    if hysteresis > 0.0 and best != level and q[best] - q[level] <= hysteresis:
+    h = hysteresis
+    if held <= dwell_periods and dwell_hysteresis > h:
+        h = dwell_hysteresis
+    if h > 0.0 and best != level and q[best] - q[level] <= h:
         return level
     return best
 
@@ -377,6 +400,8 @@ def _decide_step(
     bs,
     bufs,
     hysteresis,
+    dwell_periods,
+    dwell_hysteresis,
 ):  # pragma: no cover - compiled
     """A whole decision in one call: the features (:func:`_features_step`), the network
     (:func:`standardised_mlp_logits`, its logits left in ``bufs[-1]``) and the choice (the
@@ -403,7 +428,8 @@ def _decide_step(
     )
     if level < 0:
         return -1
-    return _choose_level(standardised_mlp_logits(f, mean, inv_std, wts, bs, bufs), level, hysteresis)
+    q = standardised_mlp_logits(f, mean, inv_std, wts, bs, bufs)
+    return _choose_level(q, level, hysteresis, state[STATE_HELD], dwell_periods, dwell_hysteresis)
 
 
 @numba.njit(cache=True, error_model="numpy", boundscheck=False)
@@ -436,6 +462,8 @@ def _decide_step_nominal(
     bs,
     bufs,
     hysteresis,
+    dwell_periods,
+    dwell_hysteresis,
 ):  # pragma: no cover - compiled
     """:func:`_decide_step` with the nominal-model estimate (``exo_env.plant.nominal_estimator.
     estimate`` on ``o_raw``, the observation as the environment gives it, as in training) in
@@ -463,7 +491,8 @@ def _decide_step_nominal(
     e_x0 = e_fbuf[PACKED_X0:PACKED_FORCES]
     n = f.shape[0] - 3
     f[n], f[n + 1], f[n + 2] = np.degrees(e_x0[0]), e_x0[1], d
-    return _choose_level(standardised_mlp_logits(f, mean, inv_std, wts, bs, bufs), level, hysteresis)
+    q = standardised_mlp_logits(f, mean, inv_std, wts, bs, bufs)
+    return _choose_level(q, level, hysteresis, state[STATE_HELD], dwell_periods, dwell_hysteresis)
 
 
 @numba.njit(cache=True, error_model="numpy", boundscheck=False)
@@ -605,6 +634,13 @@ def load_layers(path: str | Path) -> Layers:
     return checked_layers(layers, str(path))
 
 
+def restraint_threshold(h: float, held: int, dwell_periods: int, dwell_h: float) -> float:
+    """The hysteresis [logits] of a decision: ``h``, or ``dwell_h`` if larger while the previous
+    level has been applied for ``dwell_periods`` periods or fewer since the switch to it
+    (``held``)."""
+    return max(h, dwell_h) if held <= dwell_periods else h
+
+
 def hysteresis_choice(logits: np.ndarray, previous: int, h: float) -> int:
     """The level to apply: the argmax of ``logits``, unless the ``previous`` level (applied over
     the last period; < 0: none) is within ``h`` logits of it, in which case it is kept
@@ -621,7 +657,9 @@ class DaggerController:
 
     ``policy_dir`` (default ``agents/policies/dagger``) holds ``policy_weights.npz``,
     ``normalization.json`` and ``policy.json``; ``hysteresis`` [logits] replaces the value
-    chosen in training (None: ``policy.json``'s ``hysteresis_logits``). ``reset`` checks that
+    chosen in training (None: ``policy.json``'s ``hysteresis_logits``); ``dwell_periods`` D and
+    ``dwell_hysteresis`` h_D [logits] the dwell restraint (None: ``policy.json``'s
+    ``dwell_periods`` and ``dwell_hysteresis_logits``, 0 if absent: none). ``reset`` checks that
     the environment's observation names, rails and force levels are those the policy was trained
     with (``ValueError`` naming the mismatch). ``act`` builds the features (memory and, where the
     policy reads it, the nominal estimate included), standardises them, runs the MLP (float32,
@@ -632,7 +670,13 @@ class DaggerController:
 
     name = "dagger"
 
-    def __init__(self, policy_dir: str | Path | None = None, hysteresis: float | None = None) -> None:
+    def __init__(
+        self,
+        policy_dir: str | Path | None = None,
+        hysteresis: float | None = None,
+        dwell_periods: int | None = None,
+        dwell_hysteresis: float | None = None,
+    ) -> None:
         d = Path(policy_dir) if policy_dir is not None else DEFAULT_POLICY_DIR
         missing = [f for f in POLICY_FILES if not (d / f).is_file()]
         if missing:
@@ -697,6 +741,13 @@ class DaggerController:
         if isinstance(h, bool) or not isinstance(h, (int, float)) or not np.isfinite(h) or h < 0:
             raise ValueError(f"hysteresis must be a finite number >= 0 [logits], got {h!r}")
         self._hysteresis = float(h)  # fixed: the compiled decision is built with it
+        dp = self.meta.get("dwell_periods", 0) if dwell_periods is None else dwell_periods
+        if isinstance(dp, bool) or not isinstance(dp, (int, np.integer)) or not 0 <= dp <= MAX_DWELL_PERIODS:
+            raise ValueError(f"dwell_periods must be an integer in [0, {MAX_DWELL_PERIODS}] [periods], got {dp!r}")
+        hd = self.meta.get("dwell_hysteresis_logits", 0.0) if dwell_hysteresis is None else dwell_hysteresis
+        if isinstance(hd, bool) or not isinstance(hd, (int, float)) or not np.isfinite(hd) or hd < 0:
+            raise ValueError(f"dwell_hysteresis must be a finite number >= 0 [logits], got {hd!r}")
+        self._dwell = (int(dp), float(hd))
         env = self.meta["env_kwargs"]
         self.required_preview_steps = int(env.get("preview_steps", 0))
         self.required_env_options = {"preview_torque": True} if env.get("preview_torque") else {}
@@ -708,7 +759,7 @@ class DaggerController:
         self._one_call = self.builder.estimator is None  # (False: step by step, a learned estimator's path)
         self._tail = ()  # the one-call decision's arguments after the estimator's (the network, h)
         if self.builder.estimator is None:
-            self._tail = (self._mean, self._inv_std, self._wts, self._bs, self._bufs, self._hysteresis)
+            self._tail = (self._mean, self._inv_std, self._wts, self._bs, self._bufs, self._hysteresis, *self._dwell)
         if self.builder.estimator is None and self.nominal is None:
             self._fused = (
                 *self.builder.compiled_arrays(),
@@ -718,12 +769,18 @@ class DaggerController:
                 self._bs,
                 self._bufs,
                 self._hysteresis,
+                *self._dwell,
             )
 
     @property
     def hysteresis(self) -> float:
         """h [logits], fixed at construction (``hysteresis=`` or ``policy.json``'s)."""
         return self._hysteresis
+
+    @property
+    def dwell(self) -> tuple[int, float]:
+        """The dwell restraint (D [periods], h_D [logits]), fixed at construction."""
+        return self._dwell
 
     def reset(self, seed: int | None, description: Any) -> None:
         check_trained_for(f"dagger policy {self.policy_dir}", self._names, self.meta["n_rails"], description)
@@ -769,8 +826,9 @@ class DaggerController:
         f = self.features(obs)
         q = standardised_mlp_logits(f, self._mean, self._inv_std, self._wts, self._bs, self._bufs)
         self.last_logits = q
-        if self.hysteresis > 0.0:
-            self.last_level = hysteresis_choice(q, self.builder.previous_level, self.hysteresis)
+        h = restraint_threshold(self.hysteresis, self.builder.periods_held, *self._dwell)
+        if h > 0.0:
+            self.last_level = hysteresis_choice(q, self.builder.previous_level, h)
         else:
             self.last_level = int(q.argmax())  # hysteresis_choice with h = 0, without its call
         return self.last_level

@@ -356,6 +356,45 @@ def test_the_controller_refuses_an_environment_it_was_not_trained_for():
         D.DaggerController(hysteresis=-1.0)
 
 
+def _dwells(levels: np.ndarray) -> list[int]:
+    """The lengths [periods] of the runs of equal levels between two switches."""
+    switches = np.flatnonzero(levels[1:] != levels[:-1]) + 1
+    return np.diff(switches).tolist()
+
+
+def test_the_dwell_restraint_holds_a_new_level_and_leaves_older_ones_to_the_hysteresis():
+    """With D = 2 and an unreachable h_D no level the controller switches to is left before it
+    has been applied for three periods (counted on the valve commands the environment applied),
+    while the plain policy does leave levels after one or two on the same episode; D = 0 (the
+    default) decides as the plain argmax at every step."""
+    from exo_env.env import KneeExoEnv
+
+    env = KneeExoEnv(gait="sm2019_2014031_c4", noise="large", preview_steps=10, preview_torque=True)
+    d = env.describe()
+
+    def applied_levels(controller) -> np.ndarray:
+        obs, _ = env.reset(seed=5)
+        controller.reset(5, d)
+        levels = []
+        while True:
+            level = controller.decide(obs)
+            levels.append(level)
+            obs, _, term, trunc, _ = env.step(d.force_levels.commands[level])
+            if term or trunc:
+                return np.array(levels)
+
+    plain = applied_levels(D.DaggerController(hysteresis=0.0))
+    assert min(_dwells(plain)) <= 2
+    held = applied_levels(D.DaggerController(hysteresis=0.0, dwell_periods=2, dwell_hysteresis=1e9))
+    assert len(_dwells(held)) > 3 and min(_dwells(held)) >= 3
+    np.testing.assert_array_equal(applied_levels(D.DaggerController(hysteresis=0.0, dwell_periods=0)), plain)
+    assert D.restraint_threshold(0.5, 1, 2, 3.0) == 3.0 and D.restraint_threshold(0.5, 3, 2, 3.0) == 0.5
+    assert D.restraint_threshold(2.0, 1, 2, 1.0) == 2.0  # the larger of the two
+    for bad in ({"dwell_periods": -1}, {"dwell_periods": 1.5}, {"dwell_hysteresis": float("nan")}):
+        with pytest.raises(ValueError, match="dwell"):
+            D.DaggerController(**bad)
+
+
 def test_the_low_passes_equal_the_hand_computed_recursion_and_restart_per_episode():
     obs, _ = _observations(12, seed=5)
     taus = (2.0, 7.5)
@@ -635,15 +674,17 @@ def test_a_tiny_run_with_the_estimator_fits_it_on_true_errors_and_ships_it_with_
         obs, *_ = env.step(d.force_levels.commands[0])
 
 
-@pytest.mark.parametrize("h", [0.0, 1.0])
-def test_the_one_call_decision_equals_the_step_by_step_one(h):
+@pytest.mark.parametrize("h,dwell", [(0.0, (0, 0.0)), (1.0, (0, 0.0)), (0.0, (2, 1.5))])
+def test_the_one_call_decision_equals_the_step_by_step_one(h, dwell):
     """DaggerController.decide's compiled decision (features, network and choice in one call)
     against the same controller deciding step by step (the builder, the network, then the
     argmax or :func:`hysteresis_choice`): the same level and the same logits at every step of an
     episode under large noise, a second episode after reset included."""
     from exo_env.env import KneeExoEnv
 
-    fused, stepwise = D.DaggerController(hysteresis=h), D.DaggerController(hysteresis=h)
+    fused, stepwise = (
+        D.DaggerController(hysteresis=h, dwell_periods=dwell[0], dwell_hysteresis=dwell[1]) for _ in "ab"
+    )
     stepwise._one_call = False
     assert fused._one_call
     env = KneeExoEnv(gait="sm2019_2014031_c4", noise="large", preview_steps=10, preview_torque=True)
