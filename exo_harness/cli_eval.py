@@ -152,12 +152,30 @@ def _cmd_compare(args: argparse.Namespace) -> int:
         if knee_only:
             print(f"exo compare: {', '.join(knee_only)}: knee-exo option(s), not for --env {env}", file=sys.stderr)
             return 2
+    elif args.cgb is not None:
+        print("exo compare: --cgb: a med-swing option, not for --env knee-exo", file=sys.stderr)
+        return 2
+    env_options = {}
+    if env == "med-swing":
+        from exo_harness.med_swing import CGB_OPTION, TABLE2, WALKER
+
+        # a walker named by --gait is simulated as itself unless --cgb table2 keeps the thesis's plant
+        basis = args.cgb or (WALKER if args.gait is not None else TABLE2)
+        env_options = {CGB_OPTION: basis} if basis != TABLE2 else {}
     gait = args.gait if args.gait is not None else prof.default_gait
     seeds = args.seeds if args.seeds is not None else (QUICK["seeds"] if args.quick else DEFAULT_SEEDS)
     controllers = _names(args.controllers) or registered_controllers(env)
     if args.quick and not args.controllers and prof.quick_controllers:
         controllers = [c for c in controllers if c in prof.quick_controllers]
     scenarios = _names(args.scenarios) or list((prof.quick_scenarios if args.quick else ()) or prof.default_scenarios)
+    if not args.scenarios and not args.gaits:
+        from exo_harness.harness import unavailable_scenarios
+
+        # the defaults on a walker they cannot all be built on: the others run, the reasons said
+        shown = args.gait if args.gait is not None else prof.default_gait
+        for name, why in unavailable_scenarios(scenarios, shown, env, env_options).items():
+            print(f"exo compare: scenario {name!r} left out on gait {shown!r}: {why}", file=sys.stderr)
+            scenarios.remove(name)
     try:
         points = sum(len(prof.expand(prof.get_scenario(s))) for s in scenarios)
     except ValueError as exc:
@@ -231,9 +249,10 @@ def _cmd_compare(args: argparse.Namespace) -> int:
     n = len(controllers) * points * seeds * (len(gaits) if gaits else 1)
     where = f"{len(gaits)} gait(s) {', '.join(gaits)}" if gaits else f"gait '{gait}'"
     swept = f" ({points} parameter points)" if points != len(scenarios) else ""
+    model = f" (the CGB: {env_options['cgb_basis']})" if env_options else ""
     print(
         f"exo compare: {env}, {len(controllers)} controller(s) × {len(scenarios)} scenario(s){swept} × {seeds} "
-        f"seed(s) = {n} runs on {where} -> {args.out}",
+        f"seed(s) = {n} runs on {where}{model} -> {args.out}",
         flush=True,
     )
     try:
@@ -277,6 +296,7 @@ def _cmd_compare(args: argparse.Namespace) -> int:
                     rails=args.rails,
                     env=env,
                     backend=args.backend,
+                    env_options=env_options or None,
                 )
     except (RunError, BackendUnavailableError) as exc:
         print(f"exo compare: {exc}", file=sys.stderr)
@@ -490,6 +510,14 @@ def add_compare(c: argparse.ArgumentParser) -> None:
     )
     c.add_argument(
         "--gait", default=None, help=f"shipped gait name or path to a gait CSV (default: knee-exo {DEFAULT_GAIT})"
+    )
+    c.add_argument(
+        "--cgb",
+        choices=("table2", "walker"),
+        default=None,
+        help="med-swing: the compass-gait biped that stands for the thesis's Table II in every scenario, as plant "
+        "and as the controllers' model: 'table2' (the thesis's; the default without --gait) or 'walker' (the CGB "
+        "fitted to the gait's own swing, its sidecar's cgb_params; the default with --gait)",
     )
     c.add_argument("--seeds", type=int, default=None, help="number of seeds, 0 … N-1 (default 5; --quick: 1)")
     c.add_argument("--cycles", type=int, default=None, help="gait cycles per run (default 1)")

@@ -177,6 +177,7 @@ def run_compare(
     rails: int | None = None,
     env: str = "knee-exo",
     backend: str = "local",
+    env_options: Mapping[str, Any] | None = None,
 ) -> CompareResult:
     """Run ``controllers`` (default: every one registered for ``env``) × ``scenarios`` (default:
     the environment's; for the knee exoskeleton the thesis's) × ``seeds`` (an int N means seeds
@@ -194,6 +195,8 @@ def run_compare(
     ``contact``, ``rails``, ``best_found`` and ``n_cycles`` are knee-exo options.
     ``backend``: where the runs execute, "local" (worker processes) or "ray"
     (:mod:`exo_harness.ray_backend`); the results are the same.
+    ``env_options``: further environment overrides for every run, which the environment's
+    profile interprets (MedSwing's ``cgb_basis``: ``exo compare --cgb``); recorded in the settings.
     """
     t0 = time.perf_counter()
     out = Path(out)
@@ -212,6 +215,7 @@ def run_compare(
 
         HydraulicParams().with_rails(rails)  # a bad rail count fails here, naming pressure_rails, before any run
         env_overrides["pressure_rails"] = int(rails)
+    env_overrides.update(env_options or {})
     specs = make_specs(
         controllers,
         scenarios,
@@ -251,6 +255,7 @@ def run_compare(
             rails=rails,
             best_found=None if best_doc is None else best_found_summary(best_doc, str(best_found)),
             env=env,
+            env_options=env_options,
         )
         records, aggregates = write_compare_dir(
             staging, outcomes, controllers, settings, figures, figure_scenarios, t0, jobs
@@ -270,10 +275,12 @@ def compare_settings(
     rails: int | None = None,
     best_found: Mapping[str, Any] | None = None,
     env: str = "knee-exo",
+    env_options: Mapping[str, Any] | None = None,
 ) -> dict[str, Any]:
     """The ``settings`` of one gait's comparison (``aggregate.json``, ``summary.md``);
     ``wall_time_s`` is filled in by :func:`write_compare_dir`."""
     return {
+        **({"env_options": dict(env_options)} if env_options else {}),
         **({} if env == "knee-exo" else {"env": env}),
         "controllers": list(controllers),
         "scenarios": list(scenarios),

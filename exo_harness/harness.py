@@ -429,6 +429,31 @@ def default_jobs() -> int:
         return max(1, os.cpu_count() or 1)
 
 
+def unavailable_scenarios(
+    scenarios: Sequence[str],
+    gait: str,
+    env: str = "knee-exo",
+    env_overrides: Mapping[str, Any] | None = None,
+) -> dict[str, str]:
+    """The scenarios among ``scenarios`` whose environment cannot be built on ``gait`` (name →
+    the reason, the environment's own error): e.g. MedSwing's gait-driven plant for a walker
+    without a gait-plant configuration, or a target set within a plant's reach that no constant
+    torque lands on from this walker's toe-off. A comparison over the environment's default
+    scenarios leaves them out and says so; a scenario named by the user still fails as it is."""
+    prof = E.profile(env)
+    out: dict[str, str] = {}
+    for name in scenarios:
+        scenario = prof.get_scenario(name)
+        for label, point in prof.expand(scenario)[:1]:
+            overrides = {**dict(env_overrides or {}), **point}
+            spec = RunSpec("scenario-check", scenario, 0, gait=gait, env_overrides=overrides, label=label)
+            try:
+                prof.make_env(prof.env_kwargs(spec)).close()
+            except ValueError as exc:  # the environment's configuration errors (ConfigError among them)
+                out[str(name)] = str(exc)
+    return out
+
+
 def _check_spec(spec: RunSpec) -> None:
     """Build ``spec``'s controller and environment and take one step: configuration errors
     (controller parameters, environment arguments, gait files) are raised as they are, naming

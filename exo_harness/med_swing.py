@@ -51,6 +51,12 @@ if TYPE_CHECKING:  # the environment module is imported when a run needs it (it 
     from exo_env.med.env import MedSwingEnv
 
 SUCCESS_TOLERANCE_M = 0.01  # a landing within 1 cm of z_ref is a success
+# ``exo compare --env med-swing --cgb``: the CGB every scenario's Table II stands for, the
+# thesis's (``table2``) or the one fitted to the gait's own swing (``walker``: its sidecar's
+# ``cgb_params``); carried to the runs as this environment override
+CGB_OPTION = "cgb_basis"
+TABLE2, WALKER = "table2", "walker"
+CGB_CHOICES = (TABLE2, WALKER)
 MISMATCH_Z_REF_FRACTION = 0.553  # the thesis's target within the plant's reachable range
 
 
@@ -70,6 +76,21 @@ class MedScenario:
 
     def env_kwargs(self) -> dict[str, Any]:
         return dict(self.kwargs)
+
+
+def with_cgb(kwargs: Mapping[str, Any], basis: str) -> dict[str, Any]:
+    """A scenario's environment arguments with ``basis`` (:data:`CGB_CHOICES`) for the Table II
+    CGB: with ``walker`` the plant is the gait's own CGB where the scenario keeps Table II (no
+    ``cgb`` of its own; a drawn plant is drawn later), and so is the controllers' model where
+    the scenario gives them Table II; ``table2`` leaves them as they are."""
+    if basis not in CGB_CHOICES:
+        raise ValueError(f"cgb: expected one of {', '.join(CGB_CHOICES)}, got {basis!r}")
+    out = dict(kwargs)
+    if basis == WALKER:
+        out.setdefault("cgb", "walker")
+        if out.get("model_cgb") == "kreuk2021_table2":
+            out["model_cgb"] = "walker"
+    return out
 
 
 def _pulse(segment: str, amplitude: float) -> dict[str, Any]:
@@ -430,7 +451,9 @@ class MedSwingProfile(EnvProfile):
         return [(label, dict(kw)) for label, kw in scenario.points]
 
     def env_kwargs(self, spec: Any, preview_steps: int = 0) -> dict[str, Any]:
-        kwargs: dict[str, Any] = {"gait": str(spec.gait), **spec.scenario.env_kwargs(), **dict(spec.env_overrides)}
+        overrides = dict(spec.env_overrides)
+        basis = overrides.pop(CGB_OPTION, TABLE2)
+        kwargs: dict[str, Any] = {"gait": str(spec.gait), **with_cgb(spec.scenario.env_kwargs(), basis), **overrides}
         reach = None
         if spec.scenario.draw_plant and "cgb" not in spec.env_overrides:
             kwargs["cgb"], reach = landing_plant(kwargs, spec.seed)

@@ -137,6 +137,9 @@ def env_summary_markdown(
         f"Gait `{settings['gait']}`, seeds {seed_list(settings['seeds'])}; controllers "
         f"{', '.join(f'`{c}`' for c in controllers)}.\n"
     )
+    if settings.get("env_options"):
+        opts = ", ".join(f"`{k}` = {v}" for k, v in settings["env_options"].items())
+        w(f"Environment options of every run: {opts}.\n")
     w(settings_lines(settings))
     w(
         "\nCells: "

@@ -473,3 +473,71 @@ def test_mismatch_random_draws_plants_whose_target_a_constant_torque_reaches():
             landings.append(info["z_hs"])
     assert len(landings) >= 2
     assert min(landings) - 0.02 <= kw["z_ref"] <= max(landings) + 0.02  # 21 torques in the code, 11 here
+
+
+def test_the_walkers_own_cgb_replaces_table_two_wherever_a_scenario_uses_it():
+    """``--cgb walker`` (carried as the ``cgb_basis`` override): the plant is the walker's fit
+    where the scenario keeps Table II, and so is the controllers' model where the scenario gives
+    them Table II; a scenario's own plant (the OpenSim fit) and a drawn plant stay theirs."""
+    from exo_env.gait import load_gait
+    from exo_env.med.env import MedSwingEnv, walker_cgb
+    from exo_harness.med_swing import CGB_OPTION, with_cgb
+
+    fit = walker_cgb(load_gait("sm2019_2014004_c4"))
+    options = {CGB_OPTION: "walker"}
+    for name, plant_is_fit in (("nominal", True), ("noise", True), ("mismatch-opensim", False)):
+        # (a z_ref of its own: the OpenSim fit's reach-fraction target is no part of this check)
+        overrides = {**options, "z_ref": 0.7}
+        (spec,) = make_specs(["zero"], [name], [0], gait="sm2019_2014004_c4", env="med-swing", env_overrides=overrides)
+        kwargs = spec.env_kwargs()
+        assert CGB_OPTION not in kwargs
+        env = MedSwingEnv(**kwargs)
+        assert (env.cgb == fit) == plant_is_fit, name
+        assert env.describe().cgb == fit, name  # the controllers' model: the walker's in every case
+    (drawn,) = make_specs(
+        ["zero"], ["mismatch-random"], [3], gait="sm2019_2014004_c4", env="med-swing", env_overrides=options
+    )
+    kwargs = drawn.env_kwargs()
+    assert kwargs["cgb"] != "walker" and kwargs["model_cgb"] == "walker"
+    assert with_cgb({"model_cgb": "kreuk2021_table2"}, "table2") == {"model_cgb": "kreuk2021_table2"}
+    with pytest.raises(ValueError, match="cgb: expected one of table2, walker"):
+        with_cgb({}, "mine")
+
+
+def test_a_walker_named_by_gait_is_simulated_as_itself_and_the_scenarios_it_cannot_build_are_said(tmp_path, capsys):
+    """``exo compare --env med-swing --gait NAME`` uses the walker's own CGB unless ``--cgb table2``,
+    and runs the default scenarios that can be built on that walker, naming the others and why
+    (here: the gait-driven plant without a gait-plant configuration for this walker, and the
+    OpenSim fit that no constant torque lands from this toe-off); a named scenario that cannot be
+    built still fails; --cgb is refused for the knee exoskeleton."""
+    from exo_harness.harness import unavailable_scenarios
+    from exo_harness.med_swing import CGB_OPTION
+
+    left_out = unavailable_scenarios(["nominal", "gait", "mismatch-opensim"], "sm2019_2015007_c4", "med-swing")
+    assert set(left_out) == {"gait", "mismatch-opensim"}
+    assert "no gait-plant configuration" in left_out["gait"] and "no reachable range" in left_out["mismatch-opensim"]
+    assert unavailable_scenarios(["nominal", "gait"], "opensim_subject01", "med-swing") == {}
+    assert unavailable_scenarios(["nominal"], "sm2019_2015007_c4", "med-swing", {CGB_OPTION: "walker"}) == {}
+    out = tmp_path / "w"
+    argv = ["compare", "--env", "med-swing", "--gait", "sm2019_2015007_c4", "--controllers", "zero", "--seeds", "1"]
+    assert main(argv + ["--jobs", "1", "--no-figures", "--out", str(out)]) == 0
+    err = capsys.readouterr().err
+    assert "scenario 'gait' left out on gait 'sm2019_2015007_c4'" in err and "'mismatch-opensim' left out" in err
+    records = read_summary(out)
+    assert {r["scenario"] for r in records} == set(MED_SCENARIOS) - {"gait", "mismatch-opensim"} - {
+        "reference-sweep-coarse",
+        "walker",
+        "walker-sweep",
+    }
+    assert all(r["config"]["env"]["cgb"] != "kreuk2021_table2" for r in records)
+    assert "`cgb_basis` = walker" in (out / "summary.md").read_text()
+    table2 = tmp_path / "t"
+    assert (
+        main(argv + ["--cgb", "table2", "--scenarios", "nominal", "--jobs", "1", "--no-figures", "--out", str(table2)])
+        == 0
+    )
+    (rec,) = read_summary(table2)
+    assert rec["config"]["env"].get("cgb", "kreuk2021_table2") == "kreuk2021_table2"
+    assert main(argv + ["--scenarios", "gait", "--jobs", "1", "--no-figures", "--out", str(tmp_path / "g")]) == 2
+    assert main(["compare", "--cgb", "walker", "--out", str(tmp_path / "k")]) == 2
+    assert "--cgb: a med-swing option" in capsys.readouterr().err

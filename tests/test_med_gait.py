@@ -282,3 +282,26 @@ def test_config_errors_name_the_file(tmp_path):
     with pytest.raises(Exception, match="no_such_gait.yaml"):
         GaitPlantConfig.load("no_such_gait")
     assert dataclasses.is_dataclass(GaitPlantConfig.load("opensim_subject01"))
+
+
+def test_a_gait_without_a_gait_plant_configuration_gets_the_templates_model_and_gains(tmp_path, monkeypatch):
+    """``python -m exo_env.med.gait_plant NAME`` for a walker without a configuration starts from
+    the template gait's (its thigh model and nominal gains, its comments naming the walker; the
+    thigh stated as a stand-in); only κ is then calibrated."""
+    import shutil
+
+    from exo_env.med import gait_plant as GP
+    from exo_env.params import load_yaml_mapping
+
+    shutil.copy(GP.GAIT_CONFIG_DIR / f"{GP.TEMPLATE_GAIT}.yaml", tmp_path / f"{GP.TEMPLATE_GAIT}.yaml")
+    monkeypatch.setattr(GP, "GAIT_CONFIG_DIR", tmp_path)
+    lines = GP.template_lines("sm2019_2014004_c4")
+    text = "\n".join(lines)
+    assert "opensim_subject01 gait" not in text and "for the sm2019_2014004_c4 gait" in text
+    assert "a stand-in for this walker's" in text
+    assert not any(ln.startswith(("kappa:", "calibration_ratio:", "# calibration:")) for ln in lines)
+    (tmp_path / "new.yaml").write_text(text + "\nkappa: 300\n")
+    template = load_yaml_mapping(tmp_path / f"{GP.TEMPLATE_GAIT}.yaml")
+    new = load_yaml_mapping(tmp_path / "new.yaml")
+    for key in ("osim", "hip_stiffness_nm_rad", "hip_damping_nms_rad", "knee_stiffness_nm_rad", "knee_damping_nms_rad"):
+        assert new[key] == template[key], key

@@ -13,8 +13,9 @@ through its recorded heel-strike height after half the nominal swing. The ankle,
 specification names, dips 5 mm below its heel-strike height from 68 % to 93 % of the recorded
 swing, so an ankle event would end the replay at 0.30 s instead of 0.44 s (docs/MODEL-MED.md).
 
-``python -m exo_env.med.gait_plant`` recomputes the calibration scale κ and rewrites
-``configs/med/gait/<gait>.yaml``.
+``python -m exo_env.med.gait_plant GAIT`` recomputes the calibration scale κ and rewrites
+``configs/med/gait/<gait>.yaml`` (for a gait without one, first written from the template
+gait's: its thigh model and nominal gains).
 """
 
 from __future__ import annotations
@@ -355,11 +356,28 @@ def fallback_kappa(plant: GaitPlant, med_segment: str = "shank") -> tuple[float,
     return EDGE_MARGIN * edge, edge
 
 
+TEMPLATE_GAIT = "opensim_subject01"
+
+
+def template_lines(name: str) -> list[str]:
+    """A new gait's configuration before calibration: the template gait's thigh model and nominal
+    gains (its thigh stands in: the other walkers have no OpenSim model of their own), its
+    comments naming ``name``."""
+    lines = (GAIT_CONFIG_DIR / f"{TEMPLATE_GAIT}.yaml").read_text().splitlines()
+    keep = [ln.replace(TEMPLATE_GAIT, name) for ln in lines if not ln.startswith(("kappa:", "calibration_ratio:"))]
+    keep = [ln for ln in keep if not ln.startswith("# calibration:")]
+    keep.insert(1, f"# The thigh's mass and inertia are {TEMPLATE_GAIT}'s (osim below): a stand-in for this walker's.")
+    return keep
+
+
 def main(argv: list[str] | None = None) -> None:
     import sys
 
     args = sys.argv[1:] if argv is None else argv
     name = args[0] if args else "opensim_subject01"
+    path = GAIT_CONFIG_DIR / f"{name}.yaml"
+    if not path.is_file():  # a walker without one: the template's model and gains, κ calibrated below
+        path.write_text("\n".join(template_lines(name)) + "\nkappa: 300\n")
     plant = gait_plant(name)
     try:
         kappa = calibrate_kappa(plant)
@@ -367,7 +385,6 @@ def main(argv: list[str] | None = None) -> None:
     except ValueError as exc:
         kappa, edge = fallback_kappa(plant)
         note = f"target unattainable ({exc}); kappa = {EDGE_MARGIN} x landing-edge kappa {edge:.6g}"
-    path = GAIT_CONFIG_DIR / f"{name}.yaml"
     ratio = landing_ratio(plant, kappa)
     text = path.read_text().splitlines() if path.is_file() else []
     keep = [ln for ln in text if not ln.startswith(("kappa:", "calibration_ratio:", "# calibration:"))]
