@@ -31,20 +31,25 @@ def compile_everything(jobs: int = 1, say: Callable[[str], None] = print) -> flo
     say(f"compiling both environments and {len(specs)} controller(s) with {jobs} process(es)")
     if jobs > 1:
         # MedSwing's recorded-gait plant and the contact fit need none of the kernels the runs
-        # compile: a helper compiles them meanwhile; the vector environment and the best-found
-        # search build on the knee exoskeleton's kernels and follow the runs, one in each process
+        # compile: a helper compiles them meanwhile. The vector environment and the best-found
+        # search build on the knee exoskeleton's kernels: once the first check has compiled those
+        # (prepare's warm code), the search goes to that helper and this process compiles the
+        # vector environment, while prepare's own helper still compiles the controllers
         ctx = multiprocessing.get_context(_default_start_method())
         with concurrent.futures.ProcessPoolExecutor(max_workers=1, mp_context=ctx) as pool:
-            independent = pool.submit(_compile_gait_plant_and_contact_fit)
-            prepare(specs, jobs, progress=lambda text: say(f"  {text}"))
-            say(
-                "  the vector environment (one and two threads), the best-found search; MedSwing's recorded-gait "
-                "plant and the contact fit (begun with the runs)"
-            )
-            independent.result()
-            search = pool.submit(_compile_search)
-            _compile_vector_envs()
-            search.result()
+            independent = [pool.submit(_compile_gait_plant_and_contact_fit)]
+            warm = [
+                ("the best-found search (in a helper)", lambda: independent.append(pool.submit(_compile_search))),
+                ("the vector environment (one and two threads)", _compile_vector_envs),
+            ]
+            prepare(specs, jobs, progress=lambda text: say(f"  {text}"), warm=warm)
+            if len(independent) == 1:  # a warm cache: prepare compiled nothing, so no warm code ran
+                say("  the vector environment, the best-found search (loaded from the cache)")
+                independent.append(pool.submit(_compile_search))
+                _compile_vector_envs()
+            say("  MedSwing's recorded-gait plant, the contact fit and the best-found search (in a helper)")
+            for fut in independent:
+                fut.result()
     else:
         prepare(specs, jobs, progress=lambda text: say(f"  {text}"))
         say("  the vector environment, MedSwing's recorded-gait plant, the best-found search and the contact fit")
