@@ -484,7 +484,7 @@ def test_progress_bar_or_plain_progress_lines(tmp_path, capsys, monkeypatch):
 
 def test_tensorboard_log_when_installed(tmp_path):
     """With tensorboard installed the run also writes TensorBoard event files."""
-    pytest.importorskip("tensorboard", reason="TensorBoard logging is optional: pip install tensorboard")
+    pytest.importorskip("tensorboard", reason="TensorBoard logging is the optional extra: pip install '.[tensorboard]'")
     out = tmp_path / "run"
     train(tiny_config(tmp_path, total=128), out, progress=False)
     assert list(out.glob("events.out.tfevents.*")), sorted(p.name for p in out.iterdir())
