@@ -130,194 +130,127 @@ def _rails_valid(command: str, rails: int) -> bool:
     return True
 
 
-def _cmd_compare(args: argparse.Namespace) -> int:
-    from exo_env.env import DEFAULT_GAIT
-    from exo_harness.compare import DEFAULT_SEEDS, QUICK, check_controller_params, run_compare
+def compare_request(args: argparse.Namespace) -> Any:
+    """``exo compare``'s options as one checked, frozen request (:class:`exo_harness.request.
+    CompareRequest`): what the command line decides (the defaults of ``--quick`` and ``--gait``,
+    ``--policy`` and ``--cgb``, the default scenarios a walker cannot build, left out and said)
+    here, everything else by :meth:`CompareRequest.build`; ``ValueError`` names the option."""
+    from exo_harness.compare import QUICK
     from exo_harness.envs import profile
-    from exo_harness.harness import RunError, registered_controllers
-    from exo_harness.ray_backend import BackendUnavailableError, backend_runtime
+    from exo_harness.harness import registered_controllers, unavailable_scenarios
+    from exo_harness.request import DEFAULT_SEEDS, CompareRequest
 
     env = args.env
     prof = profile(env)
-    if env != "knee-exo":
-        given = {
-            "--gaits": args.gaits,
-            "--contact": args.contact,
-            "--rails": args.rails,
-            "--best-found": args.best_found,
-            "--cycles": args.cycles,
-            "--policy": args.policy,
-        }
-        knee_only = [k for k, v in given.items() if v is not None]
-        if knee_only:
-            print(f"exo compare: {', '.join(knee_only)}: knee-exo option(s), not for --env {env}", file=sys.stderr)
-            return 2
-    elif args.cgb is not None:
-        print("exo compare: --cgb: a med-swing option, not for --env knee-exo", file=sys.stderr)
-        return 2
-    env_options = {}
+    if env != "knee-exo" and args.policy is not None:
+        raise ValueError(f"--policy: knee-exo option(s), not for --env {env}")
+    if env == "knee-exo" and args.cgb is not None:
+        raise ValueError("--cgb: a med-swing option, not for --env knee-exo")
+    env_options: dict[str, Any] = {}
     if env == "med-swing":
         from exo_harness.med_swing import CGB_OPTION, TABLE2, WALKER
 
         # a walker named by --gait is simulated as itself unless --cgb table2 keeps the thesis's plant
         basis = args.cgb or (WALKER if args.gait is not None else TABLE2)
         env_options = {CGB_OPTION: basis} if basis != TABLE2 else {}
-    gait = args.gait if args.gait is not None else prof.default_gait
     seeds = args.seeds if args.seeds is not None else (QUICK["seeds"] if args.quick else DEFAULT_SEEDS)
     controllers = _names(args.controllers) or registered_controllers(env)
     if args.quick and not args.controllers and prof.quick_controllers:
         controllers = [c for c in controllers if c in prof.quick_controllers]
     scenarios = _names(args.scenarios) or list((prof.quick_scenarios if args.quick else ()) or prof.default_scenarios)
-    if not args.scenarios and not args.gaits:
-        from exo_harness.harness import unavailable_scenarios
-
+    if prof.leaves_out_unavailable and not args.scenarios and not args.gaits:
         # the defaults on a walker they cannot all be built on: the others run, the reasons said
         shown = args.gait if args.gait is not None else prof.default_gait
-        for name, why in unavailable_scenarios(scenarios, shown, env, env_options).items():
+        left_out = unavailable_scenarios(scenarios, shown, env, env_options)
+        if len(left_out) == len(scenarios):
+            raise ValueError(f"no default scenario can be built on gait {shown!r}: {next(iter(left_out.values()))}")
+        for name, why in left_out.items():
             print(f"exo compare: scenario {name!r} left out on gait {shown!r}: {why}", file=sys.stderr)
             scenarios.remove(name)
-    try:
-        points = sum(len(prof.expand(prof.get_scenario(s))) for s in scenarios)
-    except ValueError as exc:
-        print(f"exo compare: {exc}", file=sys.stderr)
-        return 2
-    figure_scenarios = QUICK["figure_scenarios"] if args.quick else None
-    if len(set(controllers)) != len(controllers):
-        print(
-            f"exo compare: --controllers names a controller twice ({' '.join(controllers)}); label a variant "
-            "as NAME@LABEL (e.g. mpc-long@lag)",
-            file=sys.stderr,
-        )
-        return 2
-    try:
-        controller_params = controller_params_of(args.params, args.param)
-    except ValueError as exc:
-        print(f"exo compare: {exc}", file=sys.stderr)
-        return 2
+    controller_params = controller_params_of(args.params, args.param)
     if args.policy is not None:
-        if "ppo" not in controllers:
-            print(
-                "exo compare: --policy sets the policy of the 'ppo' controller, which is not among "
-                f"{controllers} (add it with --controllers; it is registered when agents/policies/ppo holds a "
-                "policy)",
-                file=sys.stderr,
-            )
-            return 2
-        if not (Path(args.policy) / "policy.json").is_file():
-            print(
-                f"exo compare: --policy {args.policy}: no policy.json there (a run directory of exo train ppo)",
-                file=sys.stderr,
-            )
-            return 2
-        if not (Path(args.policy) / "policy_weights.npz").is_file() and importlib.util.find_spec("torch") is None:
-            print(
-                f"exo compare: --policy {args.policy}: no policy_weights.npz there, and reading its policy.zip "
-                "needs torch (the RL extras); export it where torch is installed: python -m agents.mlp_policy "
-                f"{args.policy}",
-                file=sys.stderr,
-            )
-            return 2
-        controller_params.setdefault("ppo", {})["policy_dir"] = str(args.policy)
+        controller_params.setdefault("ppo", {})["policy_dir"] = _checked_policy(args.policy, controllers)
+    return CompareRequest.build(
+        args.out,
+        controllers,
+        scenarios,
+        gait=args.gait,
+        seeds=seeds,
+        n_cycles=args.cycles,
+        contact=args.contact,
+        jobs=args.jobs,
+        overwrite=args.overwrite,
+        figures=not args.no_figures,
+        figure_scenarios=QUICK["figure_scenarios"] if args.quick else None,
+        command=_command_line(),
+        controller_params=controller_params or None,
+        best_found=args.best_found,
+        rails=args.rails,
+        env=env,
+        backend=args.backend,
+        env_options=env_options or None,
+        gaits=_names(args.gaits),
+        gait_figures=args.gait_figures,
+    )
+
+
+def _checked_policy(policy: str, controllers: list[str]) -> str:
+    """``--policy DIR``: the directory of a policy the ``ppo`` controller can read."""
+    if "ppo" not in controllers:
+        raise ValueError(
+            "--policy sets the policy of the 'ppo' controller, which is not among "
+            f"{controllers} (add it with --controllers; it is registered when agents/policies/ppo holds a "
+            "policy)"
+        )
+    if not (Path(policy) / "policy.json").is_file():
+        raise ValueError(f"--policy {policy}: no policy.json there (a run directory of exo train ppo)")
+    if not (Path(policy) / "policy_weights.npz").is_file() and importlib.util.find_spec("torch") is None:
+        raise ValueError(
+            f"--policy {policy}: no policy_weights.npz there, and reading its policy.zip "
+            "needs torch (the RL extras); export it where torch is installed: python -m agents.mlp_policy "
+            f"{policy}"
+        )
+    return str(policy)
+
+
+def _cmd_compare(args: argparse.Namespace) -> int:
+    from exo_harness.compare import execute
+    from exo_harness.compare_gaits import execute_gaits
+    from exo_harness.harness import RunError
+    from exo_harness.ray_backend import BackendUnavailableError, backend_runtime
+
     try:
-        controller_params = check_controller_params(controllers, controller_params, env)
+        request = compare_request(args)
     except ValueError as exc:
         print(f"exo compare: {exc}", file=sys.stderr)
         return 2
-    if args.rails is not None and not _rails_valid("compare", args.rails):
-        return 2
-    if args.rails is not None and args.gaits:
-        print("exo compare: --rails is for a comparison on one gait (--gait)", file=sys.stderr)
-        return 2
-    gaits = None
-    if args.gaits:
-        from exo_harness.compare_gaits import expand_gaits
-
-        if args.gait not in (None, DEFAULT_GAIT) or args.best_found is not None:
-            print("exo compare: --gaits replaces --gait, and --best-found is for one gait: drop one", file=sys.stderr)
-            return 2
-        try:
-            gaits = expand_gaits(_names(args.gaits) or [])
-        except ValueError as exc:
-            print(f"exo compare: {exc}", file=sys.stderr)
-            return 2
-    elif args.gait_figures:
-        print("exo compare: --gait-figures is for a comparison on several gaits (--gaits)", file=sys.stderr)
-        return 2
-    elif args.contact is not None and len(args.contact) != 1:
-        print("exo compare: --contact takes one model per gait (one gait: --gait)", file=sys.stderr)
-        return 2
-    n = len(controllers) * points * seeds * (len(gaits) if gaits else 1)
-    where = f"{len(gaits)} gait(s) {', '.join(gaits)}" if gaits else f"gait '{gait}'"
-    swept = f" ({points} parameter points)" if points != len(scenarios) else ""
-    model = f" (the CGB: {env_options['cgb_basis']})" if env_options else ""
+    r = request
+    where = f"{len(r.gaits)} gait(s) {', '.join(r.gaits)}" if r.several_gaits else f"gait '{r.gait}'"
+    swept = f" ({r.points} parameter points)" if r.points != len(r.scenarios) else ""
+    model = f" (the CGB: {r.env_options['cgb_basis']})" if "cgb_basis" in r.env_options else ""
     print(
-        f"exo compare: {env}, {len(controllers)} controller(s) × {len(scenarios)} scenario(s){swept} × {seeds} "
-        f"seed(s) = {n} runs on {where}{model} -> {args.out}",
+        f"exo compare: {r.env}, {len(r.controllers)} controller(s) × {len(r.scenarios)} scenario(s){swept} × "
+        f"{len(r.seeds)} seed(s) = {r.n_runs} runs on {where}{model} -> {r.out}",
         flush=True,
     )
     try:
-        with _terminate_cleanly(), backend_runtime(args.backend, args.ray_address):
-            if gaits:
-                from exo_harness.compare_gaits import run_compare_gaits
-
-                res = run_compare_gaits(
-                    args.out,
-                    gaits,
-                    controllers=controllers,
-                    scenarios=scenarios,
-                    seeds=seeds,
-                    n_cycles=args.cycles,
-                    contact=args.contact,
-                    jobs=args.jobs,
-                    overwrite=args.overwrite,
-                    figures=not args.no_figures,
-                    figure_scenarios=figure_scenarios,
-                    command=_command_line(),
-                    controller_params=controller_params or None,
-                    backend=args.backend,
-                    gait_figures=args.gait_figures,
-                )
-            else:
-                res = run_compare(
-                    args.out,
-                    controllers=controllers,
-                    scenarios=scenarios,
-                    gait=gait,
-                    seeds=seeds,
-                    n_cycles=args.cycles,
-                    contact=args.contact[0] if args.contact else None,
-                    jobs=args.jobs,
-                    overwrite=args.overwrite,
-                    figures=not args.no_figures,
-                    figure_scenarios=figure_scenarios,
-                    command=_command_line(),
-                    controller_params=controller_params or None,
-                    best_found=args.best_found,
-                    rails=args.rails,
-                    env=env,
-                    backend=args.backend,
-                    env_options=env_options or None,
-                )
+        with _terminate_cleanly(), backend_runtime(r.backend, args.ray_address):
+            res = execute_gaits(r) if r.several_gaits else execute(r)
     except (RunError, BackendUnavailableError) as exc:
         print(f"exo compare: {exc}", file=sys.stderr)
         return 2
-    except ValueError as exc:
-        if args.best_found is None:
-            raise
-        print(f"exo compare: --best-found: {exc}", file=sys.stderr)
-        return 2
-    if gaits and len(gaits) > 1:
+    if r.several_gaits:
         print(
-            f"wrote {Path(args.out) / 'summary.md'} (per gait and over gaits), summary.csv, summary.json, "
+            f"wrote {r.out / 'summary.md'} (per gait and over gaits), summary.csv, summary.json, "
             "aggregate.json, "
             + ("" if args.no_figures else "figures/compare__gaits__*.png, ")
-            + f"and per gait the single-gait layout in {Path(args.out)}/GAIT/"
+            + f"and per gait the single-gait layout in {r.out}/GAIT/"
             + (" (with its figures)" if args.gait_figures and not args.no_figures else " (no figures: --gait-figures)")
             + f" in {res.wall_time_s:.1f} s"
         )
         return 0
     print(
-        f"wrote {Path(args.out) / 'summary.md'}, summary.csv, summary.json, aggregate.json, traces/"
+        f"wrote {r.out / 'summary.md'}, summary.csv, summary.json, aggregate.json, traces/"
         + ("" if args.no_figures else ", figures/")
         + f" in {res.wall_time_s:.1f} s"
     )

@@ -22,7 +22,6 @@ into place at the end, so an interrupted run never leaves a summary that looks c
 from __future__ import annotations
 
 import dataclasses
-import inspect
 import json
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -31,97 +30,14 @@ from typing import Any
 
 import numpy as np
 
-from exo_env.gait import load_gait
 from exo_env.outdir import atomic_output_dir
 from exo_harness import envs as E
 from exo_harness.figures import pyplot, save_figure
-from exo_harness.harness import (
-    RunOutcome,
-    controller_factory,
-    get_scenario,
-    make_specs,
-    print_progress,
-    registered_controllers,
-    run_many,
-)
+from exo_harness.harness import RunOutcome, make_specs, print_progress, run_many
 from exo_harness.metrics import aggregate
+from exo_harness.request import DEFAULT_SEEDS, CompareRequest
 from exo_harness.tables import groups_by, metric_value, summary_table_rows
 from exo_harness.trace import write_csv_atomic, write_text_atomic
-
-
-# ------------------------------------------------------------------------------ controller parameters
-def _keywords(factory: Callable[..., Any]) -> tuple[str, ...] | None:
-    """The keyword parameters ``factory`` accepts, or None when it takes any (``**params``)."""
-    try:
-        sig = inspect.signature(factory)
-    except (TypeError, ValueError):  # a builtin without a signature
-        return None
-    kinds = (inspect.Parameter.POSITIONAL_OR_KEYWORD, inspect.Parameter.KEYWORD_ONLY)
-    if any(p.kind is inspect.Parameter.VAR_KEYWORD for p in sig.parameters.values()):
-        return None
-    return tuple(n for n, p in sig.parameters.items() if p.kind in kinds)
-
-
-def accepted_params(controller: str, env: str = "knee-exo") -> tuple[str, ...] | None:
-    """The constructor parameters of ``controller`` (a name, ``NAME@LABEL`` or ``module:attribute``),
-    or None when they cannot be told: the factory's own keywords, or, for a factory that passes
-    ``**params`` on (the registry's), those of the class of the controller it builds by default."""
-    factory = controller_factory(controller, env)
-    keys = _keywords(factory)
-    if keys is not None or inspect.isclass(factory):
-        return keys
-    try:
-        built = factory()
-    except Exception:  # e.g. needs a parameter: the run's own construction reports what is wrong
-        return None
-    return _keywords(type(built))
-
-
-def _plain_value(value: Any) -> bool:
-    """A value JSON writes as given: null, bool, finite number, text, or lists / mappings of them
-    (the settings hold the parameters verbatim, and no NaN or inf is written)."""
-    if value is None or isinstance(value, (bool, int, str)):
-        return True
-    if isinstance(value, float):
-        return bool(np.isfinite(value))
-    if isinstance(value, (list, tuple)):
-        return all(_plain_value(v) for v in value)
-    if isinstance(value, Mapping):
-        return all(isinstance(k, str) and _plain_value(v) for k, v in value.items())
-    return False
-
-
-def check_controller_params(
-    controllers: Sequence[str], controller_params: Mapping[str, Mapping[str, Any]] | None, env: str = "knee-exo"
-) -> dict[str, dict[str, Any]]:
-    """``controller_params`` checked before any run: every controller among ``controllers``,
-    every value a mapping with string keys that the controller's constructor accepts (the error
-    names the controller, the key and the accepted keys). Returns a plain copy."""
-    out: dict[str, dict[str, Any]] = {}
-    for name, params in (controller_params or {}).items():
-        if name not in controllers:
-            raise ValueError(
-                f"parameters given for controller {name!r}, which is not among those run: {', '.join(controllers)}"
-            )
-        if not isinstance(params, Mapping):
-            raise ValueError(f"parameters of controller {name!r} must be a mapping, got {type(params).__name__}")
-        bad = [k for k in params if not isinstance(k, str) or not k.isidentifier()]
-        if bad:
-            raise ValueError(f"controller {name!r}: parameter names must be identifiers, got {bad[0]!r}")
-        accepted = accepted_params(name, env) if params else None
-        unknown = [k for k in params if accepted is not None and k not in accepted]
-        if unknown:
-            raise ValueError(
-                f"controller {name!r} has no parameter {unknown[0]!r}; its parameters: {', '.join(accepted or ())}"
-            )
-        for k, v in params.items():
-            if not _plain_value(v):
-                raise ValueError(
-                    f"controller {name!r}: parameter {k!r} = {v!r} is not a finite number, bool, text, null, "
-                    "or a list or mapping of them"
-                )
-        out[name] = dict(params)
-    return out
 
 
 # ------------------------------------------------------------------------------ running
@@ -133,29 +49,7 @@ class CompareResult:
     wall_time_s: float
 
 
-DEFAULT_SEEDS = 5
 QUICK = {"seeds": 1, "figure_scenarios": ("nominal",)}  # the README demo: seconds (half a minute uncompiled)
-
-
-def resolve_selection(
-    controllers: Sequence[str] | None,
-    scenarios: Sequence[str] | None,
-    seeds: int | Sequence[int],
-    env: str = "knee-exo",
-) -> tuple[list[str], list[str], list[int]]:
-    """(controllers, scenarios, seeds) of a comparison: the environment's default controllers
-    and scenarios where none are given, every scenario checked, an int N of seeds as 0 … N-1."""
-    controllers = list(controllers) if controllers else registered_controllers(env)
-    if not controllers:
-        raise ValueError(f"no controllers registered for {env}; name some with --controllers")
-    scenarios = list(scenarios) if scenarios else list(E.profile(env).default_scenarios)
-    for s in scenarios:
-        get_scenario(s, env)
-    if isinstance(seeds, (int, np.integer)):
-        if seeds < 1:
-            raise ValueError(f"seeds must be >= 1, got {seeds}")
-        seeds = range(int(seeds))
-    return controllers, scenarios, list(seeds)
 
 
 def run_compare(
@@ -181,7 +75,8 @@ def run_compare(
 ) -> CompareResult:
     """Run ``controllers`` (default: every one registered for ``env``) × ``scenarios`` (default:
     the environment's; for the knee exoskeleton the thesis's) × ``seeds`` (an int N means seeds
-    0 … N-1) on ``gait`` (default: the environment's) and write ``out``.
+    0 … N-1) on ``gait`` (default: the environment's) and write ``out``: :func:`execute` of the
+    request these arguments make (:meth:`CompareRequest.build`, which checks them all first).
 
     ``contact``: the ground-contact configuration (name in ``configs/contact/`` or YAML path) for
     the GRF-model scenarios (default: the one fitted to the gait, ``exo fit-grf``).
@@ -198,69 +93,75 @@ def run_compare(
     ``env_options``: further environment overrides for every run, which the environment's
     profile interprets (MedSwing's ``cgb_basis``: ``exo compare --cgb``); recorded in the settings.
     """
-    t0 = time.perf_counter()
-    out = Path(out)
-    prof = E.profile(env)
-    if env != "knee-exo":
-        given = {"contact": contact, "rails": rails, "best_found": best_found, "n_cycles": n_cycles}
-        knee_only = [k for k, v in given.items() if v is not None]
-        if knee_only:
-            raise ValueError(f"{', '.join(knee_only)}: knee-exo option(s), not for --env {env}")
-    gait = prof.default_gait if gait is None else gait
-    controllers, scenarios, seeds = resolve_selection(controllers, scenarios, seeds, env)
-    controller_params = check_controller_params(controllers, controller_params, env)
-    env_overrides: dict[str, Any] = {"contact": str(contact)} if contact else {}
-    if rails is not None:
-        from exo_env.plant.hydraulics import HydraulicParams
-
-        HydraulicParams().with_rails(rails)  # a bad rail count fails here, naming pressure_rails, before any run
-        env_overrides["pressure_rails"] = int(rails)
-    env_overrides.update(env_options or {})
-    specs = make_specs(
+    request = CompareRequest.build(
+        out,
         controllers,
         scenarios,
-        list(seeds),
         gait=gait,
+        seeds=seeds,
         n_cycles=n_cycles,
-        env_overrides=env_overrides or None,
+        contact=contact,
+        jobs=jobs,
+        overwrite=overwrite,
+        figures=figures,
+        figure_scenarios=figure_scenarios,
+        command=command,
         controller_params=controller_params,
+        best_found=best_found,
+        rails=rails,
         env=env,
+        backend=backend,
+        env_options=env_options,
     )
-    best_doc = None
-    if best_found is not None:
-        from exo_harness.best_found import best_found_summary, load_best_found
+    return execute(request, progress)
 
-        best_doc = load_best_found(best_found)
-        gait_name = load_gait(gait).name
-        if best_doc["gait"] != gait_name:
-            raise ValueError(
-                f"{best_found}: the best-found sequences were searched on gait {best_doc['gait']!r}, "
-                f"not on the compared gait {gait_name!r}"
-            )
-    with atomic_output_dir(out, overwrite) as staging:  # checked before any run
+
+def execute(request: CompareRequest, progress: Callable[..., None] | None = print_progress) -> CompareResult:
+    """Run a checked one-gait ``request`` (:class:`~exo_harness.request.CompareRequest`) and
+    write its directory; nothing of it is checked again."""
+    t0 = time.perf_counter()
+    r = request
+    if r.several_gaits:
+        raise ValueError("a request over several gaits runs with exo_harness.compare_gaits.execute_gaits")
+    specs = make_specs(
+        list(r.controllers),
+        list(r.scenarios),
+        list(r.seeds),
+        gait=r.gait,
+        n_cycles=r.n_cycles,
+        env_overrides=dict(r.env_overrides) or None,
+        controller_params=r.controller_params,
+        env=r.env,
+    )
+    with atomic_output_dir(r.out, r.overwrite) as staging:  # checked before any run
 
         def save_trace(outcome: RunOutcome) -> None:
             write_trace(staging / "traces" / f"{outcome.spec.tag}.csv", outcome.trace)
 
-        outcomes = run_many(specs, jobs=jobs, progress=progress, on_result=save_trace, backend=backend)
+        outcomes = run_many(specs, jobs=r.jobs, progress=progress, on_result=save_trace, backend=r.backend)
+        best = None
+        if r.best_found_doc is not None:
+            from exo_harness.best_found import best_found_summary
+
+            best = best_found_summary(r.best_found_doc, str(r.best_found))
         settings = compare_settings(
-            controllers,
-            scenarios,
-            seeds,
-            gait,
-            n_cycles,
-            contact,
-            command,
-            controller_params,
-            rails=rails,
-            best_found=None if best_doc is None else best_found_summary(best_doc, str(best_found)),
-            env=env,
-            env_options=env_options,
+            r.controllers,
+            r.scenarios,
+            r.seeds,
+            r.gait,
+            r.n_cycles,
+            r.contact,
+            r.command,
+            r.controller_params,
+            rails=r.rails,
+            best_found=best,
+            env=r.env,
+            env_options=r.env_options or None,
         )
         records, aggregates = write_compare_dir(
-            staging, outcomes, controllers, settings, figures, figure_scenarios, t0, jobs
+            staging, outcomes, list(r.controllers), settings, r.figures, r.figure_scenarios, t0, r.jobs
         )
-    return CompareResult(out, records, aggregates, time.perf_counter() - t0)
+    return CompareResult(r.out, records, aggregates, time.perf_counter() - t0)
 
 
 def compare_settings(

@@ -29,22 +29,19 @@ from typing import Any
 
 import numpy as np
 
-from exo_env.gait import library as gait_library
-from exo_env.gait import list_shipped_gaits, load_gait
+from exo_env.gait import load_gait
 from exo_env.outdir import atomic_output_dir
 from exo_harness import compare as C
 from exo_harness import envs as E
 from exo_harness import knee_exo_report as R
 from exo_harness.figures import pyplot, save_figure
-from exo_harness.harness import RunOutcome, get_scenario, make_specs, print_progress, run_many
+from exo_harness.harness import RunOutcome, make_specs, print_progress, run_many
 from exo_harness.metrics import METRIC_UNITS, _worst
+from exo_harness.request import DEFAULT_SEEDS, CompareRequest
 from exo_harness.tables import seed_list, settings_lines, summary_table_rows
 from exo_harness.trace import write_csv_atomic, write_text_atomic
 
 OVER_GAITS = "over gaits"
-# Named sets of gaits: every shipped gait, and the gait library's split by subject.
-GAIT_SETS: dict[str, Callable[[], list[str]]] = {"all": list_shipped_gaits, **gait_library.GAIT_SETS}
-PENDING_GAIT_SETS: tuple[str, ...] = ()
 FIGURE_METRICS = (
     "e_pos_rms_deg",
     "max_abs_pos_err_deg",
@@ -53,62 +50,6 @@ FIGURE_METRICS = (
     "energy_in_j",
     "n_force_switches",
 )
-
-
-def expand_gaits(names: Sequence[str]) -> list[str]:
-    """Gait arguments -> gait names or CSV paths: a set name (``all`` = every shipped gait), a
-    shipped gait name or a path; duplicates (same file name) are an error."""
-    out: list[str] = []
-    for name in names:
-        if name in GAIT_SETS:
-            out += GAIT_SETS[name]()
-        elif name in PENDING_GAIT_SETS:
-            raise ValueError(
-                f"--gaits {name}: the '{name}' split needs the gait library's train/test split, which "
-                "is not shipped yet; name the gaits (shipped names or CSV paths) or use 'all'"
-            )
-        else:
-            out.append(name)
-    stems = [Path(g).stem for g in out]
-    dupes = sorted({s for s in stems if stems.count(s) > 1})
-    if dupes:
-        raise ValueError(
-            f"--gaits: several gaits named {', '.join(dupes)} (a gait is named by its file name; "
-            "the per-gait folders and tables need distinct names)"
-        )
-    if not out:
-        raise ValueError("--gaits: no gaits given")
-    return out
-
-
-def gait_contacts(
-    gaits: Sequence[str], contact: str | Sequence[str] | None, scenarios: Sequence[str]
-) -> tuple[list[str | None], list[str]]:
-    """The contact model of each gait for the env (None: the gait's own) and its label for the
-    tables: ``contact`` one per gait, else each gait's own (resolved here, before any run, when
-    a scenario uses the GRF model, so that a gait without one is a clear error now)."""
-    if contact is not None:
-        contacts = [contact] if isinstance(contact, str) else list(contact)
-        if len(contacts) != len(gaits):
-            raise ValueError(
-                f"--contact: give one contact model per gait ({len(gaits)}), got {len(contacts)}; "
-                "without --contact each gait uses its own fitted model"
-            )
-        return [str(c) for c in contacts], [f"{c} (--contact)" for c in contacts]
-    from exo_env.plant.contact import gait_contact_config
-
-    if not any(get_scenario(s).env_kwargs().get("grf", "model") == "model" for s in scenarios):
-        return [None] * len(gaits), ["not used (no GRF-model scenario)"] * len(gaits)
-    labels = []
-    for g in gaits:
-        cycle = load_gait(g)
-        own = gait_contact_config(cycle)
-        labels.append(
-            f"{cycle.meta['contact_params']} (sidecar 'contact_params')"
-            if "contact_params" in cycle.meta
-            else f"configs/contact/{Path(own).name}"
-        )
-    return [None] * len(gaits), labels
 
 
 # Metrics whose worst case is the smallest value (as the knee-exo profile's worst_rule).
@@ -159,7 +100,7 @@ def run_compare_gaits(
     gaits: Sequence[str],
     controllers: Sequence[str] | None = None,
     scenarios: Sequence[str] | None = None,
-    seeds: int | Sequence[int] = C.DEFAULT_SEEDS,
+    seeds: int | Sequence[int] = DEFAULT_SEEDS,
     n_cycles: int | None = None,
     contact: str | Sequence[str] | None = None,
     jobs: int | None = None,
@@ -172,38 +113,40 @@ def run_compare_gaits(
     backend: str = "local",
     gait_figures: bool = False,
 ) -> C.CompareResult:
-    """:func:`exo_harness.compare.run_compare` on every gait of ``gaits`` (see :func:`expand_gaits`),
-    in one process pool; the layout of the module docstring. One gait: the single-gait layout.
-    ``figures``: the over-gaits figures; ``gait_figures`` (with ``figures``): each gait's
-    single-gait figures as well."""
-    gaits = expand_gaits(gaits)
-    if len(gaits) == 1:
-        one = None if contact is None else gait_contacts(gaits, contact, [])[0][0]
-        return C.run_compare(
-            out,
-            controllers,
-            scenarios,
-            gait=gaits[0],
-            seeds=seeds,
-            n_cycles=n_cycles,
-            contact=one,
-            jobs=jobs,
-            overwrite=overwrite,
-            figures=figures,
-            figure_scenarios=figure_scenarios,
-            progress=progress,
-            command=command,
-            controller_params=controller_params,
-            backend=backend,
-        )
+    """:func:`exo_harness.compare.run_compare` on every gait of ``gaits`` (see
+    :func:`~exo_harness.request.expand_gaits`), in one process pool; the layout of the module
+    docstring. One gait: the single-gait layout. ``figures``: the over-gaits figures;
+    ``gait_figures`` (with ``figures``): each gait's single-gait figures as well."""
+    request = CompareRequest.build(
+        out,
+        controllers,
+        scenarios,
+        seeds=seeds,
+        n_cycles=n_cycles,
+        contact=contact,
+        jobs=jobs,
+        overwrite=overwrite,
+        figures=figures,
+        figure_scenarios=figure_scenarios,
+        command=command,
+        controller_params=controller_params,
+        backend=backend,
+        gaits=gaits,
+        gait_figures=gait_figures,
+    )
+    return execute_gaits(request, progress) if request.several_gaits else C.execute(request, progress)
+
+
+def execute_gaits(request: CompareRequest, progress: Callable[..., None] | None = print_progress) -> C.CompareResult:
+    """Run a checked request over several gaits and write its directory (the module docstring)."""
     t0 = time.perf_counter()
-    out = Path(out)
-    controllers, scenarios, seeds = C.resolve_selection(controllers, scenarios, seeds)
-    controller_params = C.check_controller_params(controllers, controller_params)
+    r = request
+    out, gaits, controllers, scenarios, seeds = r.out, list(r.gaits), list(r.controllers), list(r.scenarios), r.seeds
+    n_cycles, command, controller_params, figures = r.n_cycles, r.command, r.controller_params, r.figures
+    contact_labels = list(r.contact_labels)
     names = [load_gait(g).name for g in gaits]
-    contacts, contact_labels = gait_contacts(gaits, contact, scenarios)
     specs = []
-    for g, c in zip(gaits, contacts):
+    for g, c in zip(gaits, r.contacts):
         specs += make_specs(
             controllers,
             scenarios,
@@ -214,19 +157,19 @@ def run_compare_gaits(
             controller_params=controller_params,
         )
     folder_of = dict(zip(gaits, names))
-    with atomic_output_dir(out, overwrite) as staging:
+    with atomic_output_dir(out, r.overwrite) as staging:
 
         def save_trace(outcome: RunOutcome) -> None:
             C.write_trace(staging / folder_of[outcome.spec.gait] / "traces" / f"{outcome.spec.tag}.csv", outcome.trace)
 
-        outcomes = run_many(specs, jobs=jobs, progress=progress, on_result=save_trace, backend=backend)
+        outcomes = run_many(specs, jobs=r.jobs, progress=progress, on_result=save_trace, backend=r.backend)
         per_gait: list[dict[str, Any]] = []
         settings_of: dict[str, dict[str, Any]] = {}
         for g, name, label in zip(gaits, names, contact_labels):
             mine = [o for o in outcomes if o.spec.gait == g]
             settings = C.compare_settings(controllers, scenarios, seeds, g, n_cycles, label, command, controller_params)
             _, aggs = C.write_compare_dir(
-                staging / name, mine, controllers, settings, figures and gait_figures, figure_scenarios, t0
+                staging / name, mine, controllers, settings, figures and r.gait_figures, r.figure_scenarios, t0
             )
             per_gait += aggs
             settings_of[name] = settings

@@ -47,6 +47,9 @@ class EnvProfile:
     quick_scenarios: tuple[str, ...] = ()  # ``exo compare --quick`` without --scenarios (empty: the defaults)
     # ``exo compare --quick`` without --controllers: these of the registered ones (empty: all)
     quick_controllers: tuple[str, ...] = ()
+    # ``exo compare`` without --scenarios leaves out the default scenarios whose environment
+    # cannot be built on the gait (``harness.unavailable_scenarios``), saying why, instead of failing
+    leaves_out_unavailable: bool = False
     metric_units: Mapping[str, str] = {}
     # how "worst" over seeds is taken per metric: "max" (lower is better; the default), "min"
     # (higher is better) or "absmax" (the largest magnitude; signed errors)

@@ -198,7 +198,7 @@ def run_leaderboard(
     knee-exo controller; ``module:attribute`` for a user's own) and write ``out``. ``protocol``
     replaces the protocol's walkers, seeds and scenarios (for tests and studies: such a table is
     not the headline)."""
-    from exo_harness.compare import check_controller_params
+    from exo_harness.request import check_controller_params
 
     t0 = time.perf_counter()
     proto = protocol or P.protocol(quick)

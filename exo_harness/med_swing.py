@@ -425,6 +425,9 @@ class MedSwingProfile(EnvProfile):
         "rl",
         "med-dagger",
     )
+    # a walker's toe-off may not suit every scenario (no gait-plant configuration, no landing of
+    # the OpenSim fit under a constant torque): `--gait NAME` runs the others
+    leaves_out_unavailable = True
     metric_units = MED_METRIC_UNITS
     worst_rule = {"success": "min", "error_m": "absmax", "reach_fraction": "absdev1"}
     compiled_kernel = "cgb.advance"

@@ -7,7 +7,8 @@ import numpy as np
 import pytest
 from compare_outputs import read_aggregate, read_summary
 
-from exo_harness.compare_gaits import OVER_GAITS, expand_gaits, over_gaits, plot_over_gaits, run_compare_gaits
+from exo_harness.compare_gaits import OVER_GAITS, over_gaits, plot_over_gaits, run_compare_gaits
+from exo_harness.request import expand_gaits
 
 SETTINGS = dict(controllers=["nearest-level"], scenarios=["nominal"], seeds=2, jobs=2, progress=None)
 
