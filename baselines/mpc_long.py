@@ -123,6 +123,7 @@ from exo_env.plant.nominal_estimator import (
     configure,
     estimate,
     estimator_lag_s,
+    estimator_settings_of,
     interp_at,
     interp_row,
     observation_layout,
@@ -444,22 +445,7 @@ class MPCLongController:
         self.disturbance_decay = float(disturbance_decay)
         self.estimator = estimator
         # the estimator's (exo_env.plant.nominal_estimator: checked and set there)
-        set_estimator_settings(
-            self,
-            use_ext_torque=use_ext_torque,
-            angle_process_std_rad=angle_process_std_rad,
-            rate_process_std_rad_s=rate_process_std_rad_s,
-            grid_s=grid_s,
-            noise_aware=noise_aware,
-            disturbance_gain=disturbance_gain,
-            disturbance_process_std_nm=disturbance_process_std_nm,
-            actuator_disturbance_std_nm=actuator_disturbance_std_nm,
-            anchor_process_std_m=anchor_process_std_m,
-            anchor_touchdown_std_m=anchor_touchdown_std_m,
-            torque_noise_floor_nm=torque_noise_floor_nm,
-            estimator_valve_loss=estimator_valve_loss,
-            disturbance_jump_gate=disturbance_jump_gate,
-        )
+        set_estimator_settings(self, **estimator_settings_of(locals()))
         if not isinstance(valve_loss, (bool, np.bool_)):
             raise ValueError(f"valve_loss must be True or False, got {valve_loss!r}")
         self.valve_loss = bool(valve_loss)

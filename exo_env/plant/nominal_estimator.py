@@ -20,6 +20,7 @@ the stage appends entries of its own after these.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from typing import Any
 
 import numba
@@ -448,6 +449,30 @@ def configure(Q: np.ndarray, d: Any, tables: PreviewTables, settings: Any) -> tu
     return estimator, bool(use_d)
 
 
+#: the estimator's settings (:func:`set_estimator_settings`): the constructor keywords that
+#: :class:`NominalEstimator` and the controllers that run it (``mpc-long``) both take
+ESTIMATOR_SETTINGS = (
+    "use_ext_torque",
+    "angle_process_std_rad",
+    "rate_process_std_rad_s",
+    "grid_s",
+    "noise_aware",
+    "disturbance_gain",
+    "disturbance_process_std_nm",
+    "actuator_disturbance_std_nm",
+    "anchor_process_std_m",
+    "anchor_touchdown_std_m",
+    "torque_noise_floor_nm",
+    "estimator_valve_loss",
+    "disturbance_jump_gate",
+)
+
+
+def estimator_settings_of(arguments: Mapping[str, Any]) -> dict[str, Any]:
+    """The :data:`ESTIMATOR_SETTINGS` among a constructor's ``arguments`` (its ``locals()``)."""
+    return {k: arguments[k] for k in ESTIMATOR_SETTINGS}
+
+
 def set_estimator_settings(
     obj: Any,
     *,
@@ -554,22 +579,7 @@ class NominalEstimator:
         ):
             raise ValueError(f"disturbance_jump_gate must be a finite number, got {disturbance_jump_gate!r}")
         self.estimator = estimator
-        set_estimator_settings(
-            self,
-            use_ext_torque=use_ext_torque,
-            angle_process_std_rad=angle_process_std_rad,
-            rate_process_std_rad_s=rate_process_std_rad_s,
-            grid_s=grid_s,
-            noise_aware=noise_aware,
-            disturbance_gain=disturbance_gain,
-            disturbance_process_std_nm=disturbance_process_std_nm,
-            actuator_disturbance_std_nm=actuator_disturbance_std_nm,
-            anchor_process_std_m=anchor_process_std_m,
-            anchor_touchdown_std_m=anchor_touchdown_std_m,
-            torque_noise_floor_nm=torque_noise_floor_nm,
-            estimator_valve_loss=estimator_valve_loss,
-            disturbance_jump_gate=disturbance_jump_gate,
-        )
+        set_estimator_settings(self, **estimator_settings_of(locals()))
         self.active_estimator = ""
         self._key: tuple | None = None
 
