@@ -99,6 +99,10 @@ class EnvProfile:
     def run_metrics(self, trace: Mapping[str, np.ndarray], env: Any, spec: Any) -> dict[str, Any]:
         raise NotImplementedError
 
+    def scenario_record(self, scenario: Any) -> dict[str, Any]:
+        """The record's ``config.scenario``: the scenario's fields."""
+        return dataclasses.asdict(scenario)
+
     def config_env(self, env: Any, kwargs: Mapping[str, Any]) -> dict[str, Any]:
         """The record's ``config.env``: the arguments and what they resolved to."""
         return dict(kwargs)

@@ -29,7 +29,7 @@ import os
 import sys
 import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
-from typing import Any, ClassVar
+from typing import Any
 
 import numpy as np
 
@@ -40,38 +40,34 @@ from exo_harness import registry as R
 from exo_harness.jsonable import jsonable
 from exo_harness.metrics import DECISION_CPU_COLUMN, DECISION_TIME_COLUMN
 from exo_harness.run_errors import InvalidActionError, RunError
+from exo_harness.scenario import Scenario
 from exo_harness.trace import flatten_info
 
 
 # ------------------------------------------------------------------------------ scenarios
-@dataclasses.dataclass(frozen=True)
-class Scenario:
-    """A knee-exo environment configuration under a name (the conditions of one of the
-    thesis's runs). Other environments have their own scenario types with ``name``,
-    ``description``, ``env`` and ``env_kwargs()`` (:mod:`exo_harness.med_swing`)."""
-
-    env: ClassVar[str] = "knee-exo"
-    name: str
-    description: str
-    noise: str = "small"  # measurement-noise preset: "none", "small", "large", "realistic"
-    torque_sensor: bool = True  # M_ext measured (torque compensation possible)
-    sensors: str = "ideal"  # sensor model beyond the white noise: "ideal" (the thesis's) or "realistic"
-    grf: str = "model"  # ground reaction: "model", "data" or "none"
-    n_cycles: int = 1  # gait cycles per episode
-    # plant perturbations drawn per seed at reset (``exo_env.randomization.Randomization`` fields
-    # as (name, value) pairs); the controllers' description stays nominal
-    randomize: tuple[tuple[str, Any], ...] = ()
-
-    def env_kwargs(self) -> dict[str, Any]:
-        kwargs = {"noise": self.noise, "torque_sensor": self.torque_sensor, "grf": self.grf, "n_cycles": self.n_cycles}
-        if self.sensors != "ideal":  # the thesis's scenarios keep their configuration as it was
-            kwargs["sensors"] = self.sensors
-        if self.randomize:
-            kwargs["randomize"] = dict(self.randomize)
-        return kwargs
-
-    def with_cycles(self, n_cycles: int) -> Scenario:
-        return dataclasses.replace(self, n_cycles=int(n_cycles))
+def knee_scenario(
+    name: str,
+    description: str,
+    noise: str = "small",
+    torque_sensor: bool = True,
+    sensors: str = "ideal",
+    grf: str = "model",
+    n_cycles: int = 1,
+    randomize: tuple[tuple[str, Any], ...] = (),
+) -> Scenario:
+    """A knee-exo scenario (the conditions of one of the thesis's runs): ``noise`` the
+    measurement-noise preset ("none", "small", "large", "realistic"), ``torque_sensor`` M_ext
+    measured (torque compensation possible), ``sensors`` the sensor model beyond the white noise
+    ("ideal", the thesis's, or "realistic"), ``grf`` the ground reaction ("model", "data" or
+    "none"), ``n_cycles`` gait cycles per episode, ``randomize`` plant perturbations drawn per seed
+    at reset (``exo_env.randomization.Randomization`` fields as (name, value) pairs; the
+    controllers' description stays nominal)."""
+    kwargs: dict[str, Any] = {"noise": noise, "torque_sensor": torque_sensor, "grf": grf, "n_cycles": n_cycles}
+    if sensors != "ideal":  # the thesis's scenarios keep their configuration as it was
+        kwargs["sensors"] = sensors
+    if randomize:
+        kwargs["randomize"] = dict(randomize)
+    return Scenario(name, description, "knee-exo", tuple(kwargs.items()))
 
 
 # The ``model-mismatch`` scenario's relative half-ranges (uniform, one factor per group and seed).
@@ -91,24 +87,24 @@ MISMATCH_SPREADS: tuple[tuple[str, float], ...] = (
 SCENARIOS: dict[str, Scenario] = {
     s.name: s
     for s in (
-        Scenario("nominal", "small noise, torque sensor, GRF contact model (thesis Table 5.1)"),
-        Scenario(
+        knee_scenario("nominal", "small noise, torque sensor, GRF contact model (thesis Table 5.1)"),
+        knee_scenario(
             "no-torque-sensor",
             "small noise, no torque sensor, GRF model (thesis Table 6.1, right)",
             torque_sensor=False,
         ),
-        Scenario("large-noise", "large noise, torque sensor, GRF model (thesis Table 6.2, right)", noise="large"),
-        Scenario("no-noise", "no measurement noise, torque sensor, GRF model", noise="none"),
-        Scenario(
+        knee_scenario("large-noise", "large noise, torque sensor, GRF model (thesis Table 6.2, right)", noise="large"),
+        knee_scenario("no-noise", "no measurement noise, torque sensor, GRF model", noise="none"),
+        knee_scenario(
             "no-grf", "small noise, torque sensor, no ground reaction (the thesis's tuning runs, §4.1-4.2)", grf="none"
         ),
-        Scenario(
+        knee_scenario(
             "model-mismatch",
             "nominal conditions, but the plant's masses, friction, contact, dead volume and "
             "valve timing perturbed per seed; controllers keep the nominal model",
             randomize=MISMATCH_SPREADS,
         ),
-        Scenario(
+        knee_scenario(
             "realistic-sensors",
             "a 14-bit knee encoder (the rate by differentiation) and a strain-gauge torque sensor "
             "with gain error, offset and drift (data-sheet figures: exo_env.sensors, docs/MODEL.md §12)",
@@ -374,7 +370,7 @@ def _run_one(spec: RunSpec) -> RunOutcome:
             {
                 "env": prof.config_env(env, kwargs),
                 "controller_params": dict(spec.controller_params),
-                "scenario": dataclasses.asdict(spec.scenario),
+                "scenario": prof.scenario_record(spec.scenario),
                 "label": spec.label,
                 "warmup_acts": spec.warmup_acts,
             }
@@ -686,9 +682,9 @@ def make_specs(
     if n_cycles is not None:
         if not isinstance(n_cycles, int) or n_cycles < 1:
             raise ValueError(f"n_cycles must be an integer >= 1, got {n_cycles!r}")
-        if not all(hasattr(s, "with_cycles") for s in resolved):
+        if not all("n_cycles" in s.env_kwargs() for s in resolved):
             raise ValueError(f"n_cycles applies to gait-cycle episodes; {env} has none")
-        resolved = [s.with_cycles(n_cycles) for s in resolved]
+        resolved = [s.with_kwargs(n_cycles=n_cycles) for s in resolved]
     return [
         RunSpec(
             controller=c,

@@ -32,6 +32,20 @@ class KneeExoProfile(EnvProfile):
     compiled_kernel = "env_kernel.env_step"
     bar_metrics = (*TRACKING_METRICS, "decision_time_us_median")
 
+    def scenario_record(self, scenario: Any) -> dict[str, Any]:
+        """The scenario as the knee exoskeleton's records name it: its conditions by name."""
+        kw = scenario.env_kwargs()
+        return {
+            "name": scenario.name,
+            "description": scenario.description,
+            "noise": kw["noise"],
+            "torque_sensor": kw["torque_sensor"],
+            "sensors": kw.get("sensors", "ideal"),
+            "grf": kw["grf"],
+            "n_cycles": kw["n_cycles"],
+            "randomize": tuple(kw.get("randomize", {}).items()),
+        }
+
     table_rows = tuple(TableRow(*r) for r in R.ROWS)
     thesis_tables = R.TABLES
     thesis_csv_columns = ("thesis_pd_fsa2", "thesis_mpc")

@@ -39,13 +39,14 @@ import json
 import math
 from collections.abc import Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING, Any, ClassVar
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
 from exo_harness.envs import EnvProfile, TableRow
 from exo_harness.figures import finish_figure, pyplot
 from exo_harness.metrics import DECISION_CPU_COLUMN, DECISION_TIME_COLUMN
+from exo_harness.scenario import Scenario
 
 if TYPE_CHECKING:  # the environment module is imported when a run needs it (it loads scipy)
     from exo_env.med.env import MedSwingEnv
@@ -60,22 +61,20 @@ CGB_CHOICES = (TABLE2, WALKER)
 MISMATCH_Z_REF_FRACTION = 0.553  # the thesis's target within the plant's reachable range
 
 
-@dataclasses.dataclass(frozen=True)
-class MedScenario:
-    """A MedSwing-v0 configuration under a name: environment arguments (``kwargs``), optional
-    parameter points (one run per point and seed, labelled) and an optional target given as a
-    fraction of the plant's reachable range."""
-
-    env: ClassVar[str] = "med-swing"
-    name: str
-    description: str
-    kwargs: tuple[tuple[str, Any], ...] = ()
-    points: tuple[tuple[str, tuple[tuple[str, Any], ...]], ...] = ()
-    z_ref_fraction: float | None = None
-    draw_plant: bool = False  # the plant's CGB parameters drawn per seed (landing_plant)
-
-    def env_kwargs(self) -> dict[str, Any]:
-        return dict(self.kwargs)
+def med_scenario(
+    name: str,
+    description: str,
+    kwargs: tuple[tuple[str, Any], ...] = (),
+    points: tuple[tuple[str, tuple[tuple[str, Any], ...]], ...] = (),
+    z_ref_fraction: float | None = None,
+    draw_plant: bool = False,
+) -> Scenario:
+    """A MedSwing-v0 scenario: environment arguments (``kwargs``), optional parameter points (one
+    run per point and seed, labelled), optionally the target as a fraction of the plant's
+    reachable range (``z_ref_fraction``) and the plant's CGB parameters drawn per seed
+    (``draw_plant``: :func:`landing_plant`)."""
+    options = (("z_ref_fraction", z_ref_fraction), ("draw_plant", bool(draw_plant)))
+    return Scenario(name, description, "med-swing", kwargs, points, options)
 
 
 def with_cgb(kwargs: Mapping[str, Any], basis: str) -> dict[str, Any]:
@@ -101,34 +100,34 @@ SWEEP_Z_REF_M = (0.5, 0.6, 0.7, 0.8, 0.9, 1.0, 1.1, 1.2, 1.3)  # the reference s
 AMPLITUDES = (-50.0, -25.0, 25.0, 50.0)  # N·m on a leg, N on the hip
 SLOPE_RAD = math.radians(3.0)
 
-MED_SCENARIOS: dict[str, MedScenario] = {
+MED_SCENARIOS: dict[str, Scenario] = {
     s.name: s
     for s in (
-        MedScenario("nominal", "CGB plant with the Table II parameters; the controllers' model is the plant"),
-        MedScenario(
+        med_scenario("nominal", "CGB plant with the Table II parameters; the controllers' model is the plant"),
+        med_scenario(
             "reference-sweep",
             "as nominal, z_ref = 0.5, 0.6, ..., 1.3 m",
             points=tuple((f"z_ref-{z:.2f}", (("z_ref", z),)) for z in SWEEP_Z_REF_M),
         ),
-        MedScenario(
+        med_scenario(
             "reference-sweep-coarse",
             "as nominal, z_ref = 0.5, 0.9, 1.3 m: the sweep's ends and middle (the demo's; not in the defaults)",
             points=tuple((f"z_ref-{z:.2f}", (("z_ref", z),)) for z in SWEEP_Z_REF_M[::4]),
         ),
-        MedScenario(
+        med_scenario(
             "reference-sweep-perturbed",
             "reference-sweep from a start state perturbed per seed (the env's initial-state noise, "
             "0.01 rad / 0.05 rad/s)",
             kwargs=(("randomize", {"initial_state": True}),),
             points=tuple((f"z_ref-{z:.2f}", (("z_ref", z),)) for z in SWEEP_Z_REF_M),
         ),
-        MedScenario(
+        med_scenario(
             "mismatch-opensim",
             "plant: the CGB fitted to opensim_subject01; model: Table II; z_ref at 55.3 % of the plant's reach",
             kwargs=(("cgb", "opensim_subject01_landing"), ("model_cgb", "kreuk2021_table2")),
             z_ref_fraction=MISMATCH_Z_REF_FRACTION,
         ),
-        MedScenario(
+        med_scenario(
             "mismatch-random",
             "plant parameters drawn per seed in the Table I bounds (mass fixed; redrawn until constant torques "
             "land); model: Table II; z_ref at 55.3 % of the plant's constant-torque landing range",
@@ -136,8 +135,8 @@ MED_SCENARIOS: dict[str, MedScenario] = {
             z_ref_fraction=MISMATCH_Z_REF_FRACTION,
             draw_plant=True,
         ),
-        MedScenario("noise", "nominal with 0.5° / 0.05 rad/s measurement noise", kwargs=(("noise", "small"),)),
-        MedScenario(
+        med_scenario("noise", "nominal with 0.5° / 0.05 rad/s measurement noise", kwargs=(("noise", "small"),)),
+        med_scenario(
             "disturbance-torque",
             "nominal with a 10 ms torque pulse at swing start, ±25 / ±50 N·m on the swing or the stance leg",
             points=tuple(
@@ -146,31 +145,31 @@ MED_SCENARIOS: dict[str, MedScenario] = {
                 for a in AMPLITUDES
             ),
         ),
-        MedScenario(
+        med_scenario(
             "disturbance-push",
             "nominal with a 10 ms horizontal push on the hip at swing start, ±25 / ±50 N",
             points=tuple((f"hip{a:+.0f}", (("disturbance", _pulse("hip", a)),)) for a in AMPLITUDES),
         ),
-        MedScenario(
+        med_scenario(
             "slope",
             "ground slope ±3° (> 0 downhill); the controllers' model is flat",
             points=tuple((f"slope{d:+.0f}deg", (("slope_rad", d * SLOPE_RAD / 3.0),)) for d in (-3, 3)),
         ),
-        MedScenario(
+        med_scenario(
             "cmg", "nominal with the scissor-pair CMG actuator (action: gimbal rate)", kwargs=(("actuator", "cmg"),)
         ),
-        MedScenario(
+        med_scenario(
             "gait",
             "the gait-driven thigh-shank-foot swing leg as plant; the controllers' model is the Table II CGB",
             kwargs=(("plant", "gait"),),
         ),
-        MedScenario(
+        med_scenario(
             "walker",
             "plant and model: the CGB fitted to the gait's own swing (cgb='walker'), from its recorded toe-off "
             "(not in the defaults)",
             kwargs=(("cgb", "walker"),),
         ),
-        MedScenario(
+        med_scenario(
             "walker-sweep",
             "walker with z_ref = 0.5, 0.6, ..., 1.3 m (not in the defaults)",
             kwargs=(("cgb", "walker"),),
@@ -448,7 +447,18 @@ class MedSwingProfile(EnvProfile):
 
         return DEFAULT_GAIT
 
-    def expand(self, scenario: MedScenario) -> list[tuple[str, dict[str, Any]]]:
+    def scenario_record(self, scenario: Scenario) -> dict[str, Any]:
+        """The scenario as MedSwing's records name it: arguments, points, target and plant options."""
+        return {
+            "name": scenario.name,
+            "description": scenario.description,
+            "kwargs": scenario.kwargs,
+            "points": scenario.points,
+            "z_ref_fraction": scenario.option("z_ref_fraction"),
+            "draw_plant": scenario.option("draw_plant", False),
+        }
+
+    def expand(self, scenario: Scenario) -> list[tuple[str, dict[str, Any]]]:
         if not scenario.points:
             return [("", {})]
         return [(label, dict(kw)) for label, kw in scenario.points]
@@ -458,9 +468,9 @@ class MedSwingProfile(EnvProfile):
         basis = overrides.pop(CGB_OPTION, TABLE2)
         kwargs: dict[str, Any] = {"gait": str(spec.gait), **with_cgb(spec.scenario.env_kwargs(), basis), **overrides}
         reach = None
-        if spec.scenario.draw_plant and "cgb" not in spec.env_overrides:
+        if spec.scenario.option("draw_plant") and "cgb" not in spec.env_overrides:
             kwargs["cgb"], reach = landing_plant(kwargs, spec.seed)
-        f = spec.scenario.z_ref_fraction
+        f = spec.scenario.option("z_ref_fraction")
         if f is not None and "z_ref" not in spec.env_overrides:
             z0, z1 = reach or reachable_range(kwargs, spec.seed)
             kwargs["z_ref"] = z0 + f * (z1 - z0)

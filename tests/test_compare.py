@@ -57,7 +57,7 @@ def test_compare_writes_the_documented_files(compared):
         assert {"controller", "scenario", "seed", "gait", "metrics", "config"} <= set(r)
         assert set(r["metrics"]) == set(METRIC_UNITS)
         assert r["gait"] == "opensim_subject01"
-        assert r["config"]["env"]["grf"] == SCENARIOS[r["scenario"]].grf
+        assert r["config"]["env"]["grf"] == SCENARIOS[r["scenario"]].env_kwargs()["grf"]
     traces = sorted(p.name for p in (out / "traces").iterdir())
     assert traces == [f"nearest-level__{s}__{k}.csv" for s in ("no-grf", "nominal") for k in (0, 1)]
     figs = {p.name for p in (out / "figures").iterdir()}

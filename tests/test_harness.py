@@ -68,10 +68,11 @@ def test_scenarios_are_the_thesis_conditions():
     S = H.SCENARIOS
     assert set(H.THESIS_SCENARIOS) <= set(S)
     assert S["nominal"].env_kwargs() == {"noise": "small", "torque_sensor": True, "grf": "model", "n_cycles": 1}
-    assert S["no-torque-sensor"].torque_sensor is False and S["no-torque-sensor"].noise == "small"
-    assert S["large-noise"].noise == "large" and S["large-noise"].torque_sensor
-    assert S["no-noise"].noise == "none"
-    assert S["no-grf"].grf == "none" and S["no-grf"].noise == "small"
+    kw = {name: sc.env_kwargs() for name, sc in S.items()}
+    assert kw["no-torque-sensor"]["torque_sensor"] is False and kw["no-torque-sensor"]["noise"] == "small"
+    assert kw["large-noise"]["noise"] == "large" and kw["large-noise"]["torque_sensor"]
+    assert kw["no-noise"]["noise"] == "none"
+    assert kw["no-grf"]["grf"] == "none" and kw["no-grf"]["noise"] == "small"
     with pytest.raises(ValueError, match="unknown scenario 'windy'.*nominal"):
         H.get_scenario("windy")
 
@@ -96,7 +97,7 @@ def test_spec_validation():
         "nearest-level__no-grf__0",
         "nearest-level__no-grf__1",
     ]
-    assert all(s.scenario.n_cycles == 2 for s in specs)
+    assert all(s.scenario.env_kwargs()["n_cycles"] == 2 for s in specs)
 
 
 # ------------------------------------------------------------------------------ actions

@@ -15,12 +15,11 @@ REPO = Path(__file__).resolve().parents[1]
 
 TOY_PACKAGE = '''
 """A toy environment and a controller for it: x' = x + u dt, reward -x^2."""
-import dataclasses
-
 import gymnasium as gym
 import numpy as np
 
 from exo_harness.envs import EnvProfile, TableRow
+from exo_harness.scenario import Scenario
 
 
 class ToyEnv(gym.Env):
@@ -41,21 +40,11 @@ class ToyEnv(gym.Env):
         return {"dt": 0.1}
 
 
-@dataclasses.dataclass(frozen=True)
-class ToyScenario:
-    name: str
-    description: str
-    env: str = "toy"
-
-    def env_kwargs(self):
-        return {}
-
-
 class ToyProfile(EnvProfile):
     key = "toy"
     title = "a toy integrator"
     default_gait = "none"
-    scenarios = {"nominal": ToyScenario("nominal", "x(0) in [0.5, 1], 20 steps")}
+    scenarios = {"nominal": Scenario("nominal", "x(0) in [0.5, 1], 20 steps", env="toy")}
     default_scenarios = ("nominal",)
     metric_units = {"x_rms": "-", "x_end": "-"}
     table_rows = (TableRow("x_rms", "x_rms", "-"), TableRow("x_end", "x(end)", "-"))
