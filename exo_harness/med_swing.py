@@ -198,6 +198,8 @@ MED_METRIC_UNITS: dict[str, str] = {
     "step_length_error_m": "m",
     "step_time_error_s": "s",
     "min_foot_height_m": "m",
+    "min_toe_clearance_m": "m",
+    "toe_clearance_error_m": "m",
     "cmg_min_abs_cos_gimbal": "-",
     "cmg_momentum_remaining_nms": "N·m·s",
     "cmg_saturation_fraction": "-",
@@ -229,6 +231,8 @@ ROWS = (
     TableRow("step_length_error_m", "step length − recorded", "m"),
     TableRow("step_time_error_s", "step time − recorded", "s"),
     TableRow("min_foot_height_m", "min swing-foot height (CGB)", "m"),
+    TableRow("min_toe_clearance_m", "minimum toe clearance (gait-driven leg)", "m"),
+    TableRow("toe_clearance_error_m", "minimum toe clearance − recorded", "m"),
     TableRow("cmg_min_abs_cos_gimbal", "CMG min |cos γ|", "-"),
     TableRow("cmg_momentum_remaining_nms", "CMG H_rem at the end", "N·m·s"),
     TableRow("cmg_saturation_fraction", "CMG time in saturation", "-"),
@@ -251,6 +255,7 @@ def med_metrics(
     tolerance_m: float = SUCCESS_TOLERANCE_M,
     recorded_step: tuple[float, float] | None = None,
     leg_length_m: float = 1.0,
+    recorded_toe_clearance_m: float | None = None,
 ) -> dict[str, Any]:
     """The metrics of one MedSwing-v0 run from its trace (``info`` columns, one row per control
     step plus the reset row) and the landing of the same plant without torque, ``z_uncontrolled``:
@@ -270,6 +275,11 @@ def med_metrics(
       is the stance foot's, along the slope). A compass-gait leg has no knee to shorten it, so
       its foot passes below the ground around mid-swing (a negative value: how deep the
       kneeless model's foot would scuff), as every compass-gait model ignores;
+    * on the gait-driven leg (``plant="gait"``, whose foot is modelled; its trace has
+      ``toe_clearance``, the toe joint's height above its stance height): ``min_toe_clearance_m``,
+      the minimum toe clearance of the swing (``exo_env.med.gait_plant.mid_swing_minimum``: the
+      lowest point between the toe's first and last rise), and ``toe_clearance_error_m``, it less
+      the recording's own (``recorded_toe_clearance_m``); None on the compass-gait plants;
     * with the CMG: ``cmg_min_abs_cos_gimbal`` (distance to the singularity),
       ``cmg_momentum_remaining_nms`` (H_rem at the end), ``cmg_saturation_fraction`` (fraction
       of the steps whose gimbal-rate command was clipped to its limit), ``cmg_peak_gimbal_rate_rad_s``.
@@ -304,6 +314,16 @@ def med_metrics(
         height = leg_length_m * (np.cos(th1) - np.cos(th2))
         height = height[np.isfinite(height)]
         m["min_foot_height_m"] = float(np.min(height)) if height.size else None
+    m["min_toe_clearance_m"] = None
+    if "toe_clearance" in trace:
+        from exo_env.med.gait_plant import mid_swing_minimum
+
+        m["min_toe_clearance_m"] = mid_swing_minimum(trace["toe_clearance"])
+    m["toe_clearance_error_m"] = (
+        m["min_toe_clearance_m"] - recorded_toe_clearance_m
+        if m["min_toe_clearance_m"] is not None and recorded_toe_clearance_m is not None
+        else None
+    )
     torque = np.asarray(trace["torque"], dtype=float)
     m["momentum_nms"] = _last(trace, "momentum_used")
     m["torque_sq_integral_n2m2s"] = _last(trace, "torque_sq_integral")
@@ -496,7 +516,14 @@ class MedSwingProfile(EnvProfile):
     def run_metrics(self, trace: Mapping[str, np.ndarray], env: MedSwingEnv, spec: Any) -> dict[str, Any]:
         z0 = open_loop_landing(env, spec.seed, 0.0)  # the same plant (same seed) without torque
         recorded = (env.swing.z_hs_m, env.swing.duration_s)  # the walker's own step: the sound leg's
-        return med_metrics(trace, z0, recorded_step=recorded, leg_length_m=env.cgb.leg_length_m)
+        toe = None
+        if env.gait_plant is not None:
+            from exo_env.med.gait_plant import recorded_min_toe_clearance
+
+            toe = recorded_min_toe_clearance(env.gait_plant, env.gait_cycle)
+        return med_metrics(
+            trace, z0, recorded_step=recorded, leg_length_m=env.cgb.leg_length_m, recorded_toe_clearance_m=toe
+        )
 
     def config_env(self, env: MedSwingEnv, kwargs: Mapping[str, Any]) -> dict[str, Any]:
         return {

@@ -305,3 +305,36 @@ def test_a_gait_without_a_gait_plant_configuration_gets_the_templates_model_and_
     new = load_yaml_mapping(tmp_path / "new.yaml")
     for key in ("osim", "hip_stiffness_nm_rad", "hip_damping_nms_rad", "knee_stiffness_nm_rad", "knee_damping_nms_rad"):
         assert new[key] == template[key], key
+
+
+def test_the_toe_of_the_gait_driven_leg_replays_the_recorded_toe_and_its_clearance():
+    """Without torque the gait plant replays the recording, so its toe (the ankle less the foot
+    length along the foot axis, through the model's own chain) follows the recorded toe joint,
+    read from the cycle's own samples, within 3 mm over the swing; the minimum toe clearance of
+    that run is the recording's. ``mid_swing_minimum`` on hand-made curves: the dip between the
+    first and the last rise, None without two."""
+    from exo_env.gait import load_gait
+    from exo_env.med.env import MedSwingEnv
+    from exo_env.med.gait_plant import mid_swing_minimum, recorded_min_toe_clearance
+    from exo_harness.med_swing import med_metrics
+
+    env = MedSwingEnv(plant="gait")
+    _, info = env.reset(seed=0)
+    ts, clearance = [info["t"]], [info["toe_clearance"]]
+    while True:
+        *_, term, trunc, info = env.step(np.zeros(1, np.float32))
+        ts.append(info["t"])
+        clearance.append(info["toe_clearance"])
+        if term or trunc:
+            break
+    assert info["terminated_by"] == "heel_strike"
+    cycle, gp = load_gait("opensim_subject01"), env.gait_plant
+    t = cycle.t - cycle.t[0]
+    recorded = np.interp((gp.t_toe_off + np.array(ts)) % cycle.period_s, t, cycle.toe[:, 1]) - gp.toe_ground_y
+    np.testing.assert_allclose(clearance, recorded, atol=3e-3)
+    trace = {"toe_clearance": np.array(clearance), "torque": np.zeros(len(ts)), "z_ref": np.full(len(ts), 0.7)}
+    m = med_metrics(trace, None, recorded_toe_clearance_m=recorded_min_toe_clearance(gp, cycle))
+    assert 0.01 < m["min_toe_clearance_m"] < 0.04
+    assert abs(m["toe_clearance_error_m"]) < 1e-3
+    assert mid_swing_minimum([0.0, 2.0, 1.0, 0.5, 1.5, 3.0, 2.5]) == 0.5
+    assert mid_swing_minimum([0.0, 1.0, 2.0, 3.0]) is None and mid_swing_minimum([0.0, 2.0, 1.0]) is None

@@ -17,7 +17,7 @@ from exo_env.med import cgb as K
 from exo_env.med import env_kernel as EK
 from exo_env.med import gait_kernel as GK
 from exo_env.med.env_kernel import BASE_NAMES, CMG_NAMES
-from exo_env.med.gait_plant import MED_SEGMENTS, GaitPlant, gait_plant
+from exo_env.med.gait_plant import MED_SEGMENTS, GaitPlant, gait_plant, toe_clearance
 from exo_env.med.params import ActuatorParams, CgbParams, cgb_array, load_actuator, load_cgb, table1_bounds
 from exo_env.med.state_map import RecordedSwing, recorded_swing
 from exo_env.plant.jit import entry_point
@@ -209,7 +209,9 @@ class MedSwingEnv(gym.Env):
     ``"leg_angle"``, ``"leg_rate"``, ``"non_finite_state"``, ``"no_heel_strike"``),
     ``action_clipped``; after a heel strike ``z_hs``, ``t_hs`` (time of the event since the
     episode start). CMG adds ``gimbal_angle``, ``gimbal_rate``, ``momentum_remaining``,
-    ``singular`` (|cos γ| below the configured threshold).
+    ``singular`` (|cos γ| below the configured threshold). The gait-driven leg (``plant="gait"``)
+    adds ``toe_clearance``: the toe (MTP) joint's height above its recorded foot-flat stance
+    height, m (the harness's minimum toe clearance is its mid-swing dip).
 
     ## Version History
 
@@ -772,6 +774,8 @@ class MedSwingEnv(gym.Env):
         if n_hs > 0:
             info["z_hs"] = w[i_s + EK.S_ZHS]
             info["t_hs"] = w[i_s + EK.S_THS]
+        if self._gait:  # the foot is modelled: the toe's clearance above its stance height
+            info["toe_clearance"] = toe_clearance(self.gait_plant, self._y, w[i_s + EK.S_T_SWING], self._G)
         if self.is_cmg:
             g = w[self._i_gamma]
             info["gimbal_angle"] = g

@@ -129,6 +129,15 @@ def heel_y(p3, p2, t, P, G, T):
 
 
 @hot_njit
+def toe_y(p3, p2, t, P, G, T):
+    """Height of the toe (MTP) joint (m): the ankle less the foot length (``P[12]``) along the
+    foot axis, which points from the toe to the ankle at φ1 = φ2 + β."""
+    i, w = _row(T, G, t)
+    ay = _col(T, i, w, T_YH) - _col(T, i, w, T_L3) * math.sin(p3) - P[7] * math.sin(p2)
+    return ay - P[12] * math.sin(p2 + _col(T, i, w, T_BETA))
+
+
+@hot_njit
 def cgb_state(y, t, P, G, T, x):
     """CGB state (Eqs. 4-6) into x; returns False if a leg is horizontally longer than L."""
     i, w = _row(T, G, t)

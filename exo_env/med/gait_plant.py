@@ -111,6 +111,7 @@ class GaitPlant:
     config: GaitPlantConfig
     splines: dict  # name -> CubicSpline over the cycle (time from the cycle's heel strike)
     t_toe_off: float  # s, in the cycle's time
+    toe_ground_y: float = 0.0  # m, the recorded toe (MTP) joint's height in foot-flat stance
 
     def g_array(self, med_segment: str, phase_offset_s: float) -> np.ndarray:
         c = self.config
@@ -207,12 +208,56 @@ def build_gait_plant(
     T[:, GK.T_L3], T[:, GK.T_L3_D], T[:, GK.T_L3_DD] = spl["l3"](tc), spl["l3"](tc, 1), spl["l3"](tc, 2)
     tau_h, tau_k = inverse_dynamics(P, spl, tc)
     T[:, GK.T_TAU_H], T[:, GK.T_TAU_K] = tau_h, tau_k
-    plant = GaitPlant(P=P, T=T, tab_dt=tab_dt, swing=swing, heel_y_hs=0.0, config=config, splines=spl, t_toe_off=t_to)
+    plant = GaitPlant(
+        P=P,
+        T=T,
+        tab_dt=tab_dt,
+        swing=swing,
+        heel_y_hs=0.0,
+        config=config,
+        splines=spl,
+        t_toe_off=t_to,
+        toe_ground_y=toe_ground_height(cycle),
+    )
     # threshold: the plant's heel on the reference at the recorded heel strike
     y_hs = plant.reference_state(swing.duration_s)
     G = plant.g_array("shank", 0.0)
     heel_y_hs = float(GK.heel_y(y_hs[0], y_hs[1], swing.duration_s, P, G, T))
     return dataclasses.replace(plant, heel_y_hs=heel_y_hs)
+
+
+def toe_ground_height(cycle: GaitCycle) -> float:
+    """The recorded right toe (MTP) joint's height in foot-flat stance (m): its median over the
+    samples that carry more than half the body weight; toe clearance is measured above it."""
+    flat = cycle.grf[:, 1] > 0.5 * cycle.subject_mass_kg * 9.81
+    return float(np.median(cycle.toe[flat, 1])) if flat.any() else float(np.min(cycle.toe[:, 1]))
+
+
+def toe_clearance(plant: GaitPlant, y: np.ndarray, t_rel: float, G: np.ndarray) -> float:
+    """The toe's height above its stance height (m) in the leg state ``y`` [φ3, φ2, …] at
+    ``t_rel`` s after toe-off."""
+    return float(GK.toe_y(y[0], y[1], t_rel, plant.P, G, plant.T)) - plant.toe_ground_y
+
+
+def mid_swing_minimum(clearance: np.ndarray) -> float | None:
+    """The minimum toe clearance of a swing (m): the lowest value between the first and the last
+    local maximum of the toe's clearance over the swing (the toe rises after toe-off, dips at
+    mid-swing, rises again before heel strike); None without two maxima (no mid-swing dip)."""
+    c = np.asarray(clearance, dtype=float)
+    c = c[np.isfinite(c)]
+    peaks = [i for i in range(1, len(c) - 1) if c[i] > c[i - 1] and c[i] >= c[i + 1]]
+    if len(peaks) < 2:
+        return None
+    return float(np.min(c[peaks[0] : peaks[-1] + 1]))
+
+
+def recorded_min_toe_clearance(plant: GaitPlant, cycle: GaitCycle, dt: float = 1e-3) -> float | None:
+    """:func:`mid_swing_minimum` of the recorded toe over the recorded swing (toe-off to heel
+    strike), the cycle's samples interpolated every ``dt`` s."""
+    t = cycle.t - cycle.t[0]
+    ts = plant.t_toe_off + np.arange(0.0, plant.swing.duration_s + 0.5 * dt, dt)
+    toe = np.interp(ts % cycle.period_s, t, cycle.toe[:, 1], period=cycle.period_s)
+    return mid_swing_minimum(toe - plant.toe_ground_y)
 
 
 def inverse_dynamics(P: np.ndarray, spl: dict, tc: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
