@@ -195,7 +195,9 @@ class MedSwingEnv(gym.Env):
     * ``reward_weights`` (Q_z, Q_u), ``reward_scale`` s, ``t_max`` (s after toe-off, per swing, default 1.0);
     * ``randomize``: ``{"initial_state": bool or (σ_θ, σ_θ̇), "z_ref_range": (lo, hi), "params": bool}``;
     * ``reset(options=...)``: ``z_ref``, ``start_phase`` or ``state`` (a CGB state to start from)
-      override the configured start for one episode;
+      override the configured start for one episode, and with the CMG ``gimbal_angle`` the
+      gimbal's angle at swing start (rad; default the actuator's γ0: a gimbal carried over from
+      the swing before, ``tools/studies/med_strides.py``);
     * ``n_steps``: heel strikes per episode (default 1); > 1 applies the impact map and
       alternates the legs (the MED torque then acts on whichever leg carries it), for
       parameter sets with a passive gait such as ``"goswami1998"``;
@@ -574,9 +576,14 @@ class MedSwingEnv(gym.Env):
         super().reset(seed=seed)
         rng = self.np_random
         options = dict(options or {})
-        unknown = sorted(set(options) - {"z_ref", "start_phase", "state"})
+        unknown = sorted(set(options) - {"z_ref", "start_phase", "state", "gimbal_angle"})
         if unknown:
-            raise ValueError(f"reset options: unknown key(s) {unknown}; valid: z_ref, start_phase, state")
+            raise ValueError(f"reset options: unknown key(s) {unknown}; valid: z_ref, start_phase, state, gimbal_angle")
+        gamma0 = self.actuator.gimbal_angle0_rad if self.is_cmg else 0.0
+        if "gimbal_angle" in options:
+            if not self.is_cmg:
+                raise ValueError("options['gimbal_angle'] applies to the CMG actuator (actuator='cmg')")
+            gamma0 = _number("options['gimbal_angle']", options["gimbal_angle"], -math.pi, math.pi)
         phase = self.start_phase
         if "start_phase" in options:
             phase = _number("options['start_phase']", options["start_phase"], 0.0, 1.0)
@@ -623,7 +630,7 @@ class MedSwingEnv(gym.Env):
         act = self.actuator
         A[K.A_KIND] = K.KIND_CMG if self.is_cmg else K.KIND_TORQUE
         A[K.A_HMAX] = act.h_max
-        A[K.A_GAMMA] = act.gimbal_angle0_rad if self.is_cmg else 0.0
+        A[K.A_GAMMA] = gamma0
         A[K.A_SNEG] = float(x[0] + x[1] < 0.0)
         if self.disturbance is not None:
             A[K.A_DIST_KIND], A[K.A_DIST_AMP], A[K.A_DIST_ON], A[K.A_DIST_OFF] = self.disturbance

@@ -8,5 +8,5 @@ torque_max_nm: 5.0
 flywheel_inertia_kg_m2: 0.0025   # I_Ws (assumed)
 spin_rate_rad_s: 500.0           # Omega, about 4 800 rpm (assumed)
 gimbal_rate_max_rad_s: 10.0      # |gamma_rate| limit (assumed)
-gimbal_angle0_rad: 0.0           # gamma at swing start (assumed; reset between swings is not modelled)
+gimbal_angle0_rad: 0.0           # gamma at swing start (assumed; every single swing starts here, tools/studies/med_strides.py returns it there during stance)
 singular_cos: 0.05               # |cos gamma| < 0.05 is reported as singular
