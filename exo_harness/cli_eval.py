@@ -410,7 +410,7 @@ def add_subcommands(subparsers: argparse._SubParsersAction) -> None:
 def add_compare(c: argparse.ArgumentParser) -> None:
     """The options of ``exo compare``."""
     from exo_env.env import DEFAULT_GAIT
-    from exo_harness.harness import SCENARIOS, THESIS_SCENARIOS
+    from exo_harness.knee_exo import SCENARIOS, THESIS_SCENARIOS
     from exo_harness.med_swing import MED_SCENARIOS
     from exo_harness.ray_backend import add_backend_arguments
     from exo_harness.registry import env_keys

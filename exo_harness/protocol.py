@@ -20,7 +20,7 @@ from typing import Any
 PROTOCOL_VERSION = "exo-protocol/1"
 #: The block of evaluation seeds of the headline tables: no tuning may use them.
 EVALUATION_SEEDS: tuple[int, ...] = tuple(range(1000, 1020))
-#: The scenarios of the headline tables (``exo_harness.harness.SCENARIOS``).
+#: The scenarios of the headline tables (``exo_harness.knee_exo.SCENARIOS``).
 SCENARIOS: tuple[str, ...] = ("nominal", "no-torque-sensor", "large-noise", "model-mismatch", "realistic-sensors")
 TEST_SPLIT = "test"
 TUNING_SPLITS = ("train", "validation")

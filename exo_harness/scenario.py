@@ -1,5 +1,5 @@
 """The scenario: one named environment configuration, the same type for every environment
-(each environment's profile builds its own: ``exo_harness.harness.knee_scenario``,
+(each environment's profile builds its own: ``exo_harness.knee_exo.knee_scenario``,
 ``exo_harness.med_swing.med_scenario``; a plugin's environment builds it directly)."""
 
 from __future__ import annotations

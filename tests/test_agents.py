@@ -496,7 +496,8 @@ def test_shipped_policy_reproduces_its_documented_results():
     import re
 
     from agents.ppo_controller import DEFAULT_POLICY_DIR
-    from exo_harness.harness import SCENARIOS, RunSpec, run_many
+    from exo_harness.harness import RunSpec, run_many
+    from exo_harness.knee_exo import SCENARIOS
 
     text = (DEFAULT_POLICY_DIR / "results.md").read_text()
     table = text[text.index("**scenario `nominal`**") :]

@@ -15,7 +15,7 @@ from exo_harness import compare as C
 from exo_harness import envs as E
 from exo_harness import knee_exo_report as R
 from exo_harness import sweep as SW
-from exo_harness.harness import SCENARIOS
+from exo_harness.knee_exo import SCENARIOS
 from exo_harness.metrics import METRIC_UNITS, run_metrics
 from exo_harness.trace import read_trace_csv
 

@@ -147,7 +147,8 @@ def test_hysteresis_keeps_the_previous_level_unless_another_wins_by_more_than_h(
 
 def test_the_shipped_controller_runs_an_episode_with_valid_commands():
     from exo_harness import registry as R
-    from exo_harness.harness import SCENARIOS, RunSpec, run_one
+    from exo_harness.harness import RunSpec, run_one
+    from exo_harness.knee_exo import SCENARIOS
 
     entry = R.entry("knee-exo", "dagger")
     assert entry is not None and entry.family == "learned" and entry.provenance["policy_dir"]
@@ -213,7 +214,8 @@ def test_the_expert_state_experiment_trains_and_runs_with_its_expert_beside_it(t
     with the round's data (a resumed round rebuilds the same features), and the experiment's
     controller running a round's policy with an mpc-long beside it in the harness."""
     pytest.importorskip("torch")
-    from exo_harness.harness import SCENARIOS, RunSpec, run_one
+    from exo_harness.harness import RunSpec, run_one
+    from exo_harness.knee_exo import SCENARIOS
     from tools.dagger.collect import features_of
     from tools.dagger.config import from_mapping
     from tools.dagger.expert_state import EXPERT_STATE_NAMES
@@ -274,7 +276,7 @@ def test_a_policy_with_its_own_nominal_estimate_trains_and_decides_with_it(tmp_p
     pytest.importorskip("torch")
     from exo_env.env import KneeExoEnv
     from exo_env.plant.nominal_estimator import NominalEstimator
-    from exo_harness.harness import SCENARIOS
+    from exo_harness.knee_exo import SCENARIOS
     from tools.dagger.config import from_mapping
     from tools.dagger.train import _load_round_data, train
 

@@ -65,8 +65,10 @@ def _spec(controller="nearest-level", scenario="nominal", seed=0, **kw):
 
 # ------------------------------------------------------------------------------ scenarios, names
 def test_scenarios_are_the_thesis_conditions():
-    S = H.SCENARIOS
-    assert set(H.THESIS_SCENARIOS) <= set(S)
+    from exo_harness.knee_exo import SCENARIOS as S
+    from exo_harness.knee_exo import THESIS_SCENARIOS
+
+    assert set(THESIS_SCENARIOS) <= set(S)
     assert S["nominal"].env_kwargs() == {"noise": "small", "torque_sensor": True, "grf": "model", "n_cycles": 1}
     kw = {name: sc.env_kwargs() for name, sc in S.items()}
     assert kw["no-torque-sensor"]["torque_sensor"] is False and kw["no-torque-sensor"]["noise"] == "small"

@@ -10,7 +10,8 @@ import pytest
 
 from exo_env.env import KneeExoEnv
 from exo_env.randomization import CONTACT_DAMPINGS, CONTACT_STIFFNESSES
-from exo_harness.harness import MISMATCH_SPREADS, RunSpec, get_scenario, run_one
+from exo_harness.harness import RunSpec, get_scenario, run_one
+from exo_harness.knee_exo import MISMATCH_SPREADS
 
 SPREADS = dict(MISMATCH_SPREADS)
 

@@ -13,7 +13,7 @@ from baselines.registry import make_controller
 from exo_env.env import KneeExoEnv
 from exo_env.plant.period_model import P_D, P_J, P_K, T_A, T_B, T_C, T_G, T_PHI, period_models
 from exo_env.plant.tracking_filters import kalman2, rate_filter
-from exo_harness.harness import SCENARIOS
+from exo_harness.knee_exo import SCENARIOS
 
 
 # ---------------------------------------------------------------------------------------------

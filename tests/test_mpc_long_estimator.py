@@ -38,7 +38,7 @@ from exo_env.plant.period_model import (
 )
 from exo_env.plant.tracking_filters import innovation, kalman_predict, kalman_update
 from exo_env.plant.trajectory import build_gait_table
-from exo_harness.harness import SCENARIOS
+from exo_harness.knee_exo import SCENARIOS
 
 
 # ---------------------------------------------------------------------------------------------

@@ -12,7 +12,7 @@ import pytest
 from baselines.mpc_long import MPCLongController
 from exo_env.env import KneeExoEnv
 from exo_env.plant.nominal_estimator import NominalEstimator
-from exo_harness.harness import SCENARIOS
+from exo_harness.knee_exo import SCENARIOS
 
 
 @pytest.mark.parametrize(

@@ -11,7 +11,7 @@ from info_checks import assert_info_equal
 
 from exo_env.env import KneeExoEnv
 from exo_env.snapshot import EnvState, SnapshotMismatchError
-from exo_harness.harness import MISMATCH_SPREADS
+from exo_harness.knee_exo import MISMATCH_SPREADS
 from exo_harness.metrics import run_metrics
 from exo_harness.trace import flatten_info
 

@@ -30,7 +30,8 @@ from exo_env.env import KneeExoEnv
 from exo_env.gait.library import gaits_in_split
 from exo_env.plant.hydraulics import command_codes, level_code_table
 from exo_env.plant.nominal_estimator import NominalEstimator
-from exo_harness.harness import SCENARIOS, make_controller
+from exo_harness.harness import make_controller
+from exo_harness.knee_exo import SCENARIOS
 from tools.dagger.config import DaggerConfig, n_slots
 from tools.dagger.expert_state import expert_state
 

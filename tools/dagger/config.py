@@ -186,7 +186,7 @@ def _positive_int(where: str, name: str, v: Any, low: int = 1) -> None:
 
 def check(cfg: DaggerConfig, where: str = "config") -> None:
     """ValueError naming the first setting out of range (seeds, counts, rates, scenarios)."""
-    from exo_harness.harness import SCENARIOS
+    from exo_harness.knee_exo import SCENARIOS
 
     for name in ("torch_threads", "round0_episodes", "perturb_span", "epochs", "batch_size"):
         _positive_int(where, name, getattr(cfg, name))

@@ -32,7 +32,8 @@ from typing import Any
 
 import numpy as np
 
-from exo_harness.harness import SCENARIOS, RunSpec, run_many
+from exo_harness.harness import RunSpec, run_many
+from exo_harness.knee_exo import SCENARIOS
 from tools.dagger.config import EVALUATION_SEED_FLOOR, DaggerConfig, load_config
 from tools.dagger.validate import CONTROLLER, METRICS, candidate_row, rule_score, validation_walkers
 

@@ -28,7 +28,8 @@ from typing import Any
 
 import numpy as np
 
-from exo_harness.harness import SCENARIOS, RunSpec, run_one
+from exo_harness.harness import RunSpec, run_one
+from exo_harness.knee_exo import SCENARIOS
 from tools.dagger.collect import walkers_of
 from tools.dagger.config import DaggerConfig
 

@@ -54,6 +54,10 @@ def load_config(path: Path) -> dict[str, Any]:
             raise SystemExit(f"{path}: missing key '{key}'")
     if cfg["expert"] not in MED_CONTROLLERS:
         raise SystemExit(f"{path}: expert {cfg['expert']!r} is not a MedSwing baseline ({', '.join(MED_CONTROLLERS)})")
+    spread = cfg.get("initial_state_std")
+    ok = isinstance(spread, list) and len(spread) == 2
+    if spread is not None and not (ok and all(isinstance(v, (int, float)) and 0 <= v < 1 for v in spread)):
+        raise SystemExit(f"{path}: initial_state_std must be [σ_θ rad, σ_θ̇ rad/s], each in [0, 1), got {spread!r}")
     return cfg
 
 
@@ -207,7 +211,9 @@ def main(argv: list[str] | None = None) -> int:
     rng = np.random.default_rng(int(cfg["seed"]))
     t_start, cpu_start = time.perf_counter(), time.process_time()
     walkers = gaits_in_split("train")
-    envs = {w: MedSwingEnv(gait=w, randomize={"initial_state": True}) for w in walkers}
+    # the training starts' spread about each toe-off (default: the environment's initial-state noise)
+    spread = tuple(float(v) for v in cfg["initial_state_std"]) if cfg.get("initial_state_std") else True
+    envs = {w: MedSwingEnv(gait=w, randomize={"initial_state": spread}) for w in walkers}
     index = np.array([envs[walkers[0]].observation_names.index(n) for n in OBS_NAMES])
     u_max = float(envs[walkers[0]].torque_limits[1])
     print(f"med-dagger: {len(walkers)} train walkers, expert {cfg['expert']}", flush=True)

@@ -35,7 +35,8 @@ from agents.dagger import DEFAULT_POLICY_DIR, DaggerController, FeatureBuilder
 from agents.tracking_estimator import OUTPUTS
 from exo_env.env import KneeExoEnv
 from exo_env.gait.library import gaits_in_split
-from exo_harness.harness import SCENARIOS, make_controller
+from exo_harness.harness import make_controller
+from exo_harness.knee_exo import SCENARIOS
 
 SEED0 = 200
 
