@@ -380,61 +380,6 @@ def _choose_level(q, level, hysteresis, held, dwell_periods, dwell_hysteresis): 
 @numba.njit(cache=True, error_model="numpy", boundscheck=False)
 def _decide_step(
     o,
-    f,
-    i_sig,
-    i_valves,
-    powers,
-    level_of_code,
-    hist,
-    ring_rows,
-    lp,
-    alpha,
-    state,
-    off,
-    noise,
-    level_forces,
-    i_ratio,
-    mean,
-    inv_std,
-    wts,
-    bs,
-    bufs,
-    hysteresis,
-    dwell_periods,
-    dwell_hysteresis,
-):  # pragma: no cover - compiled
-    """A whole decision in one call: the features (:func:`_features_step`), the network
-    (:func:`standardised_mlp_logits`, its logits left in ``bufs[-1]``) and the choice (the
-    argmax; with ``hysteresis`` > 0 the previous level kept unless another wins by more, as
-    :func:`hysteresis_choice`). Returns the chosen level, or -1 if ``o``'s valve command is no
-    force level. The arguments are flat on purpose: packed into tuples they cost numba's
-    dispatch 1.7 µs more per decision (13.2 against 14.9 µs in a tight loop)."""
-    level = _features_step(
-        o,
-        f,
-        i_sig,
-        i_valves,
-        powers,
-        level_of_code,
-        hist,
-        ring_rows,
-        lp,
-        alpha,
-        state,
-        off,
-        noise,
-        level_forces,
-        i_ratio,
-    )
-    if level < 0:
-        return -1
-    q = standardised_mlp_logits(f, mean, inv_std, wts, bs, bufs)
-    return _choose_level(q, level, hysteresis, state[STATE_HELD], dwell_periods, dwell_hysteresis)
-
-
-@numba.njit(cache=True, error_model="numpy", boundscheck=False)
-def _decide_step_nominal(
-    o,
     o_raw,
     f,
     i_sig,
@@ -456,6 +401,7 @@ def _decide_step_nominal(
     e_steps,
     e_v_loss,
     e_n_rails,
+    with_estimate,
     mean,
     inv_std,
     wts,
@@ -465,9 +411,15 @@ def _decide_step_nominal(
     dwell_periods,
     dwell_hysteresis,
 ):  # pragma: no cover - compiled
-    """:func:`_decide_step` with the nominal-model estimate (``exo_env.plant.nominal_estimator.
-    estimate`` on ``o_raw``, the observation as the environment gives it, as in training) in
-    the feature vector's last three entries (ê [°], ê̇ [rad/s], d̂ [N·m])."""
+    """A whole decision in one call: the features (:func:`_features_step`), with
+    ``with_estimate`` the nominal-model estimate (``exo_env.plant.nominal_estimator.
+    estimate_packed`` on ``o_raw``, the observation as the environment gives it, as in training)
+    in the feature vector's last three entries (ê [°], ê̇ [rad/s], d̂ [N·m]; without it the
+    estimator's arrays are unread stand-ins of their types), the network
+    (:func:`standardised_mlp_logits`, its logits left in ``bufs[-1]``) and the choice
+    (:func:`_choose_level`). Returns the chosen level, or -1 if ``o``'s valve command is no
+    force level. The arguments are flat on purpose: packed into tuples they cost numba's
+    dispatch 1.7 µs more per decision (13.2 against 14.9 µs in a tight loop)."""
     level = _features_step(
         o,
         f,
@@ -487,10 +439,11 @@ def _decide_step_nominal(
     )
     if level < 0:
         return -1
-    d = estimate_packed(o_raw, e_fbuf, e_ibuf, e_points, e_steps, e_v_loss, e_n_rails)
-    e_x0 = e_fbuf[PACKED_X0:PACKED_FORCES]
-    n = f.shape[0] - 3
-    f[n], f[n + 1], f[n + 2] = np.degrees(e_x0[0]), e_x0[1], d
+    if with_estimate:
+        d = estimate_packed(o_raw, e_fbuf, e_ibuf, e_points, e_steps, e_v_loss, e_n_rails)
+        e_x0 = e_fbuf[PACKED_X0:PACKED_FORCES]
+        n = f.shape[0] - 3
+        f[n], f[n + 1], f[n + 2] = np.degrees(e_x0[0]), e_x0[1], d
     q = standardised_mlp_logits(f, mean, inv_std, wts, bs, bufs)
     return _choose_level(q, level, hysteresis, state[STATE_HELD], dwell_periods, dwell_hysteresis)
 
@@ -753,24 +706,12 @@ class DaggerController:
         self.required_env_options = {"preview_torque": True} if env.get("preview_torque") else {}
         self.last_logits = np.zeros(len(self._commands), dtype=np.float32)
         self.last_level = -1
-        # the decision's one compiled call (without an estimator, whose step is separate)
+        # the decision's one compiled call (without a learned estimator, whose step is separate)
         self._f = np.zeros(self.n_inputs)
-        self._fused = None  # the one-call decision's arguments after the observation and f
+        self._fused = None  # the one-call decision's arguments after the observations and f (set by reset)
         self._one_call = self.builder.estimator is None  # (False: step by step, a learned estimator's path)
-        self._tail = ()  # the one-call decision's arguments after the estimator's (the network, h)
-        if self.builder.estimator is None:
-            self._tail = (self._mean, self._inv_std, self._wts, self._bs, self._bufs, self._hysteresis, *self._dwell)
-        if self.builder.estimator is None and self.nominal is None:
-            self._fused = (
-                *self.builder.compiled_arrays(),
-                self._mean,
-                self._inv_std,
-                self._wts,
-                self._bs,
-                self._bufs,
-                self._hysteresis,
-                *self._dwell,
-            )
+        self._tail = (self._mean, self._inv_std, self._wts, self._bs, self._bufs, self._hysteresis, *self._dwell)
+        self._stand_in: tuple[Any, ...] | None = None  # the estimator's arrays where the policy reads none
 
     @property
     def hysteresis(self) -> float:
@@ -792,7 +733,13 @@ class DaggerController:
         if self.nominal is not None:
             self.nominal.reset(description)
             # the one-call decision with the estimator (its arrays are the reset's)
-            self._fused = (*self.builder.compiled_arrays(), *self.nominal.packed_arrays(), *self._tail)
+            self._fused = (*self.builder.compiled_arrays(), *self.nominal.packed_arrays(), True, *self._tail)
+        elif self._one_call:
+            if self._stand_in is None:  # arrays of the estimator's types, never read (with_estimate False)
+                stand_in = NominalEstimator()
+                stand_in.reset(description)
+                self._stand_in = stand_in.packed_arrays()
+            self._fused = (*self.builder.compiled_arrays(), *self._stand_in, False, *self._tail)
         self.last_level = -1
 
     def features(self, obs: np.ndarray) -> np.ndarray:
@@ -814,10 +761,7 @@ class DaggerController:
         ``last_logits`` holds its logits until the next decision."""
         if self._one_call and self._fused is not None:  # features, network and choice in one compiled call
             o = np.asarray(obs, dtype=np.float64)
-            if self.nominal is None:
-                level = _decide_step(o, self._f, *self._fused)
-            else:
-                level = _decide_step_nominal(o, np.asarray(obs), self._f, *self._fused)
+            level = _decide_step(o, np.asarray(obs), self._f, *self._fused)
             if level < 0:
                 self.builder.level_of(o)  # raises, naming the valve command
             self.last_logits = self._bufs[-1]  # the kernel's output buffer: no copy on the decision's path

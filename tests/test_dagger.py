@@ -205,6 +205,21 @@ def test_a_tiny_training_run_writes_its_files_and_a_policy_that_decides(tmp_path
     assert meta["hysteresis_logits"] in (0.0, 1.0) and meta["net_arch"] == [16]
     c = D.DaggerController(out)
     assert c.hysteresis == meta["hysteresis_logits"]
+    # a policy without the nominal estimate decides in the one compiled call (the estimator's
+    # arrays unread stand-ins) as it does step by step
+    from exo_env.env import KneeExoEnv
+
+    stepwise = D.DaggerController(out)
+    stepwise._one_call = False
+    env = KneeExoEnv(gait="sm2019_2014031_c4", preview_steps=c.required_preview_steps, **c.required_env_options)
+    obs, _ = env.reset(seed=1)
+    c.reset(1, env.describe())
+    stepwise.reset(1, env.describe())
+    assert c.nominal is None and c._one_call
+    for _ in range(30):
+        level = c.decide(obs)
+        assert level == stepwise.decide(obs)
+        obs, *_ = env.step(env.describe().force_levels.commands[level])
     with pytest.raises(FileExistsError):
         train(cfg, out, progress=False)
 
