@@ -58,6 +58,10 @@ SUCCESS_TOLERANCE_M = 0.01  # a landing within 1 cm of z_ref is a success
 CGB_OPTION = "cgb_basis"
 TABLE2, WALKER = "table2", "walker"
 CGB_CHOICES = (TABLE2, WALKER)
+# where the thesis's fixed target z_ref = 0.7 m sits in the Table II walker's reach from the
+# shipped toe-off, (0.7 − 0.4535) / (1.3695 − 0.4535) m: with ``--cgb walker`` a scenario that keeps
+# the fixed target aims at the same fraction of the walker's own reach (0.7 m may lie outside it)
+NOMINAL_REACH_FRACTION = 0.2691
 MISMATCH_Z_REF_FRACTION = 0.553  # the thesis's target within the plant's reachable range
 
 
@@ -494,6 +498,15 @@ class MedSwingProfile(EnvProfile):
         if f is not None and "z_ref" not in spec.env_overrides:
             z0, z1 = reach or reachable_range(kwargs, spec.seed)
             kwargs["z_ref"] = z0 + f * (z1 - z0)
+        elif basis == WALKER and "z_ref" not in kwargs and kwargs.get("plant", "cgb") == "cgb":
+            # the thesis's fixed target, moved to the same fraction of the walker's own reach
+            # (from its unperturbed toe-off, undisturbed); a walker without a reach keeps 0.7 m
+            try:
+                z0, z1 = reachable_range({"gait": kwargs["gait"], "cgb": "walker"}, 0)
+            except ValueError:
+                pass
+            else:
+                kwargs["z_ref"] = z0 + NOMINAL_REACH_FRACTION * (z1 - z0)
         return kwargs
 
     def make_env(self, kwargs: Mapping[str, Any]) -> MedSwingEnv:

@@ -499,6 +499,20 @@ def test_the_walkers_own_cgb_replaces_table_two_wherever_a_scenario_uses_it():
     )
     kwargs = drawn.env_kwargs()
     assert kwargs["cgb"] != "walker" and kwargs["model_cgb"] == "walker"
+    # the thesis's fixed 0.7 m sits at NOMINAL_REACH_FRACTION of the Table II walker's reach; on a
+    # walker's own CGB a scenario with that fixed target aims at the same fraction of its reach
+    from exo_harness.med_swing import NOMINAL_REACH_FRACTION, reachable_range
+
+    z0, z1 = reachable_range({"gait": "opensim_subject01"}, 0)
+    assert (0.7 - z0) / (z1 - z0) == pytest.approx(NOMINAL_REACH_FRACTION, abs=1e-4)
+    w0, w1 = reachable_range({"gait": "sm2019_2014004_c4", "cgb": "walker"}, 0)
+    (nominal,) = make_specs(
+        ["zero"], ["nominal"], [0], gait="sm2019_2014004_c4", env="med-swing", env_overrides=options
+    )
+    assert nominal.env_kwargs()["z_ref"] == pytest.approx(w0 + NOMINAL_REACH_FRACTION * (w1 - w0))
+    assert w0 > 0.7  # the thesis's target lies below this walker's landing without torque
+    (table2,) = make_specs(["zero"], ["nominal"], [0], gait="sm2019_2014004_c4", env="med-swing")
+    assert "z_ref" not in table2.env_kwargs()  # Table II keeps the thesis's 0.7 m
     assert with_cgb({"model_cgb": "kreuk2021_table2"}, "table2") == {"model_cgb": "kreuk2021_table2"}
     with pytest.raises(ValueError, match="cgb: expected one of table2, walker"):
         with_cgb({}, "mine")
