@@ -29,6 +29,7 @@ import csv
 import json
 import sys
 import time
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -97,6 +98,17 @@ def episode(
         obs, _, terminated, truncated, info = env.step(np.array([min(max(u, 0.0), u_max)], np.float32))
         if terminated or truncated:
             return X, Y, info
+
+
+def target_within_reach(env: MedSwingEnv, seed: int, span: Sequence[float], rng, default: float) -> float:
+    """A target uniform over the part of ``span`` that this start reaches (between its landings
+    under u ≡ 0, or the span's low end where that swing falls, and u ≡ u_max); ``default`` where
+    no constant torque lands it or the part is empty."""
+    lo, hi = (open_loop_landing(env, seed, u) for u in (0.0, float(env.torque_limits[1])))
+    if hi is None:
+        return default
+    a, b = max(float(span[0]), lo if lo is not None else float(span[0])), min(float(span[1]), hi)
+    return float(rng.uniform(a, b)) if b > a else default
 
 
 def reachable(env: MedSwingEnv, seed: int, z_ref: float) -> bool:
@@ -244,6 +256,8 @@ def main(argv: list[str] | None = None) -> int:
         for e in range(n_ep):
             walker = walkers[e % len(walkers)]
             z_ref = float(rng.uniform(*cfg["z_ref_range"]))
+            if cfg.get("z_ref_within_reach"):
+                z_ref = target_within_reach(envs[walker], seed_counter, cfg["z_ref_range"], rng, z_ref)
             X, Y, _ = episode(envs[walker], seed_counter, z_ref, cfg["expert"], learner, rng, dart)
             seed_counter += 1
             if learner is not None:
