@@ -30,12 +30,16 @@ from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from exo_harness.harness import RunSpec, run_many
-from exo_harness.knee_exo import SCENARIOS
+from exo_harness.harness import run_many
 from tools.dagger.config import EVALUATION_SEED_FLOOR, DaggerConfig, load_config
-from tools.dagger.validate import CONTROLLER, METRICS, candidate_row, rule_score, validation_walkers
+from tools.dagger.validate import (
+    CONTROLLER,
+    candidate_row,
+    rule_score,
+    scenario_means,
+    validation_specs,
+    validation_walkers,
+)
 
 
 def evaluate_many(
@@ -44,31 +48,10 @@ def evaluate_many(
     """Per candidate (label, controller, parameters) and validation scenario: the means of
     :data:`~tools.dagger.validate.METRICS` over walkers × seeds, ``runs`` and ``terminated``
     counted; every run of every candidate in one parallel batch."""
-    specs = [
-        RunSpec(
-            controller,
-            SCENARIOS[scenario],
-            int(seed),
-            gait=walker,
-            controller_params=dict(params),
-            keep_trace=False,
-            label=label,
-        )
-        for label, controller, params in candidates
-        for scenario in cfg.val_scenarios
-        for walker in validation_walkers(cfg)
-        for seed in cfg.val_seeds
-    ]
-    outcomes = run_many(specs, jobs=jobs, progress=_progress)
-    grouped: dict[tuple[str, str], list[dict[str, Any]]] = {}
-    for o in outcomes:
-        grouped.setdefault((o.spec.label, o.spec.scenario.name), []).append(o.record)
-    out: dict[str, dict[str, dict[str, float]]] = {}
-    for (label, scenario), recs in grouped.items():
-        m = {k: float(np.mean([r["metrics"][k] for r in recs])) for k in METRICS}
-        m.update(runs=len(recs), terminated=sum(bool(r["terminated_by"]) for r in recs))
-        out.setdefault(label, {})[scenario] = m
-    return out
+    per = [(label, validation_specs(cfg, controller, params, label)) for label, controller, params in candidates]
+    outcomes = run_many([spec for _, specs in per for spec in specs], jobs=jobs, progress=_progress)
+    records = iter(o.record for o in outcomes)
+    return {label: scenario_means(specs, [next(records) for _ in specs]) for label, specs in per}
 
 
 def _progress(done: int, total: int, _outcome: Any, elapsed_s: float) -> None:

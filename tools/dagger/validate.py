@@ -51,33 +51,47 @@ def validation_walkers(cfg: DaggerConfig) -> list[str]:
     return walkers_of(cfg.val_walkers, cfg.val_walker_names, "validation.walker_names")
 
 
+def validation_specs(
+    cfg: DaggerConfig, controller: str, params: Mapping[str, Any], label: str = "", **spec_options: Any
+) -> list[RunSpec]:
+    """The validation runs of one controller: scenarios × walkers × seeds, in that order."""
+    return [
+        RunSpec(
+            controller,
+            SCENARIOS[scenario],
+            int(seed),
+            gait=walker,
+            controller_params=dict(params),
+            keep_trace=False,
+            label=label,
+            **spec_options,
+        )
+        for scenario in cfg.val_scenarios
+        for walker in validation_walkers(cfg)
+        for seed in cfg.val_seeds
+    ]
+
+
+def scenario_means(specs: Sequence[RunSpec], records: Sequence[Mapping[str, Any]]) -> dict[str, dict[str, float]]:
+    """Per scenario: the means of :data:`METRICS` over its runs, ``runs`` and ``terminated`` counted."""
+    by: dict[str, list[Mapping[str, Any]]] = {}
+    for spec, rec in zip(specs, records, strict=True):
+        by.setdefault(spec.scenario.name, []).append(rec)
+    out: dict[str, dict[str, float]] = {}
+    for scenario, recs in by.items():
+        out[scenario] = {k: float(np.mean([r["metrics"][k] for r in recs])) for k in METRICS}
+        out[scenario].update(runs=len(recs), terminated=sum(bool(r["terminated_by"]) for r in recs))
+    return out
+
+
 def evaluate(
     cfg: DaggerConfig, controller: str, params: Mapping[str, Any], label: str = ""
 ) -> dict[str, dict[str, float]]:
     """Per validation scenario: the means of :data:`METRICS` over walkers × seeds (``runs`` and
     ``terminated`` counted)."""
-    out: dict[str, dict[str, float]] = {}
-    for scenario in cfg.val_scenarios:
-        rows = []
-        ended = 0
-        for walker in validation_walkers(cfg):
-            for seed in cfg.val_seeds:
-                spec = RunSpec(
-                    controller,
-                    SCENARIOS[scenario],
-                    int(seed),
-                    gait=walker,
-                    controller_params=dict(params),
-                    keep_trace=False,
-                    warmup_acts=0,  # nothing to compile in the numpy policy; mpc-long is compiled already
-                    label=label,
-                )
-                rec = run_one(spec).record
-                rows.append(rec["metrics"])
-                ended += bool(rec["terminated_by"])
-        out[scenario] = {k: float(np.mean([m[k] for m in rows])) for k in METRICS}
-        out[scenario].update(runs=len(rows), terminated=ended)
-    return out
+    # nothing to compile in the numpy policy; mpc-long is compiled already
+    specs = validation_specs(cfg, controller, params, label, warmup_acts=0)
+    return scenario_means(specs, [run_one(spec).record for spec in specs])
 
 
 def reference(cfg: DaggerConfig) -> dict[str, dict[str, float]]:
