@@ -4,6 +4,7 @@ expert: nmpc-event-landing
 z_ref_range:
 - 0.5
 - 1.3
+z_ref_within_reach: true
 round0:
   episodes: 240
   perturb_probability: 0.2
