@@ -47,7 +47,7 @@ def test_a_600_hz_time_column_printed_to_0_1_ms_is_uniform(tmp_path):
 
 
 def test_import_of_the_right_leg_matches_the_shipped_cycle_built_from_inverse_kinematics(tmp_path):
-    from exo_env.gait.build_opensim_library import command
+    from tools.gait.build_opensim_library import command
 
     cmd = command("right", trial_dir=str(TRIAL), out_dir=str(tmp_path))
     cmd[cmd.index("--name") + 1] = "osim"
@@ -78,8 +78,8 @@ def test_import_of_the_right_leg_matches_the_shipped_cycle_built_from_inverse_ki
 
 
 def test_import_reproduces_the_shipped_left_cycle_from_the_opensim_trial(tmp_path):
-    from exo_env.gait.build_opensim_library import command
     from exo_env.gait.cycle import GAIT_DIR
+    from tools.gait.build_opensim_library import command
 
     name = "opensim_subject01_left"
     cmd = command("left", trial_dir=str(TRIAL), out_dir=str(tmp_path))

@@ -88,13 +88,13 @@ FIT_KEYS = {"contact_params", "contact_fit", "cgb_params"}
 
 
 def _sm2019_names() -> list[str]:
-    from exo_env.gait.build_library import commands
+    from tools.gait.build_library import commands
 
     return [c[c.index("--name") + 1] for c in commands("RAW_DIR")]
 
 
 def test_every_shipped_sm2019_cycle_has_its_raw_trial_shipped():
-    from exo_env.gait.build_library import REPRODUCED_RAW, SHIPPED_RAW_DIR, commands
+    from tools.gait.build_library import REPRODUCED_RAW, SHIPPED_RAW_DIR, commands
 
     shipped = sorted(n for n in list_shipped_gaits() if n.startswith("sm2019_"))
     assert sorted(_sm2019_names()) == shipped  # every shipped cycle has its build command
@@ -111,7 +111,7 @@ def test_every_shipped_sm2019_cycle_has_its_raw_trial_shipped():
 @pytest.mark.parametrize("name", _sm2019_names())  # every Schreiber & Moissenet cycle, by its build command
 def test_import_reproduces_shipped_cycles_from_their_raw_files(name, tmp_path):
     pytest.importorskip("ezc3d", reason="reading .c3d needs the c3d extra: pip install 'exo-env[c3d]'")
-    from exo_env.gait.build_library import SHIPPED_RAW_DIR, commands
+    from tools.gait.build_library import SHIPPED_RAW_DIR, commands
 
     raw = os.environ.get(RAW_DIR_ENV) or str(SHIPPED_RAW_DIR)
     (cmd,) = [c for c in commands(raw) if c[c.index("--name") + 1] == name]

@@ -1,6 +1,6 @@
 """Build the gait library's cycles of the OpenSim Gait10dof18musc example trial with ``exo gait import``.
 
-``python -m exo_env.gait.build_opensim_library [--print] [--no-fit]``: imports the left-leg cycle
+``python -m tools.gait.build_opensim_library [--print] [--no-fit]``: imports the left-leg cycle
 ``opensim_subject01_left`` from the shipped ``data/opensim-gait10dof18musc/subject01_walk.trc``
 (markers) and ``subject01_walk_grf.mot`` (the two belts' forces) into ``data/gait`` (``--print``
 only prints the command, which ``data/gait/README.md`` lists).
@@ -57,7 +57,7 @@ def command(side: str = "left", trial_dir: str | None = None, out_dir: str = "da
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
-        prog="python -m exo_env.gait.build_opensim_library", description=__doc__.split("\n")[0]
+        prog="python -m tools.gait.build_opensim_library", description=__doc__.split("\n")[0]
     )
     parser.add_argument("--print", action="store_true", help="print the command only")
     parser.add_argument("--no-fit", action="store_true", help="skip the contact fit")

@@ -1,6 +1,6 @@
 """Build the shipped gait library's Schreiber & Moissenet (2019) cycles with ``exo gait import``.
 
-``python -m exo_env.gait.build_library RAW_DIR [--print]``: RAW_DIR holds the trials' ``.c3d``
+``python -m tools.gait.build_library RAW_DIR [--print]``: RAW_DIR holds the trials' ``.c3d``
 files (names as in the dataset, e.g. ``2014001_C4_05.c3d``); ``--print`` only prints the
 ``exo gait import`` commands (they are listed in ``data/gait/README.md``). Sources of the raw
 files: the dataset's figshare record (doi:10.6084/m9.figshare.7734767, one archive per
@@ -152,7 +152,7 @@ def trim_c3d(src: str | Path, dst: str | Path, markers: tuple[str, ...] = IMPORT
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m exo_env.gait.build_library", description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(prog="python -m tools.gait.build_library", description=__doc__.split("\n")[0])
     parser.add_argument("raw_dir", help="folder with the trials' .c3d files")
     parser.add_argument("--print", action="store_true", help="print the commands only")
     parser.add_argument("--skip-existing", action="store_true", help="skip cycles whose CSV exists in data/gait")

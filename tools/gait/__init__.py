@@ -1,0 +1,1 @@
+"""Tools that rebuild the shipped gait library from its raw recordings (``exo gait import`` commands)."""
