@@ -150,8 +150,16 @@ def compare_request(args: argparse.Namespace) -> Any:
     if env == "med-swing":
         from exo_harness.med_swing import CGB_OPTION, TABLE2, WALKER
 
-        # a walker named by --gait is simulated as itself unless --cgb table2 keeps the thesis's plant
+        # a walker named by --gait is simulated as itself unless --cgb table2 keeps the thesis's
+        # plant; a gait without a fitted CGB (a user's own, before exo fit-cgb) stays on Table II
         basis = args.cgb or (WALKER if args.gait is not None else TABLE2)
+        if args.cgb is None and basis == WALKER and not _has_fitted_cgb(args.gait):
+            print(
+                f"exo compare: gait {args.gait!r} has no fitted CGB (its sidecar's 'cgb_params'; exo fit-cgb "
+                "fits one): the thesis's Table II walker stands in (--cgb table2)",
+                file=sys.stderr,
+            )
+            basis = TABLE2
         env_options = {CGB_OPTION: basis} if basis != TABLE2 else {}
     seeds = args.seeds if args.seeds is not None else (QUICK["seeds"] if args.quick else DEFAULT_SEEDS)
     controllers = _names(args.controllers) or registered_controllers(env)
@@ -192,6 +200,17 @@ def compare_request(args: argparse.Namespace) -> Any:
         gaits=_names(args.gaits),
         gait_figures=args.gait_figures,
     )
+
+
+def _has_fitted_cgb(gait: str) -> bool:
+    """Whether ``gait``'s sidecar names a fitted CGB (``cgb_params``); a gait that does not load is
+    left to the request's checks, which name the problem."""
+    from exo_env.gait import load_gait
+
+    try:
+        return bool(load_gait(gait).meta.get("cgb_params"))
+    except (OSError, ValueError):
+        return True
 
 
 def _checked_policy(policy: str, controllers: list[str]) -> str:
