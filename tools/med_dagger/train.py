@@ -1,14 +1,16 @@
 """Train ``med-dagger``: DAgger imitation of a landing-aware MPC on MedSwing-v0.
 
-    python -m tools.med_dagger.train --config configs/med_dagger.yaml --out DIR
+    python -m tools.med_dagger.train --config configs/med_dagger_reach.yaml --out DIR
 
 Episodes start from the toe-off of a **train** walker of the gait library (plant = the
 controllers' model = Table II, the start state perturbed by the environment's initial-state
-noise, z_ref uniform in ``z_ref_range``). Round 0: the expert in control, with DART perturbations
-of the applied torque; rounds 1…R: the learner in control, the expert labelling every state the
-learner visits (it observes the same observations, so its warm start and heel-strike memory
-follow the episode). After each round an MLP (tanh) is fitted by least squares to the expert's
-normalised action a* = 2 u*/u_max − 1 over the aggregate, warm-started from the round before.
+noise, z_ref uniform in ``z_ref_range``, or with ``z_ref_within_reach`` over the part of it that
+the start reaches, and ``initial_state_std`` a spread of the starts of its own). Round 0: the
+expert in control, with DART perturbations of the applied torque; rounds 1…R: the learner in
+control, the expert labelling every state the learner visits (it observes the same observations,
+so its warm start and heel-strike memory follow the episode). After each round an MLP (tanh) is
+fitted by least squares to the expert's normalised action a* = 2 u*/u_max − 1 over the
+aggregate, warm-started from the round before.
 
 The round is chosen on the **validation** walkers' toe-offs (``validation.seeds`` × the targets
 of ``validation.z_ref``): the highest success rate (|z_hs − z_ref| ≤ 1 cm) over the targets the
