@@ -548,6 +548,9 @@ def test_the_switch_term_charges_only_mass_off_a_level_the_expert_kept():
     uniform = torch.zeros((1, 4))
     assert float(N.switch_term(uniform, torch.tensor([1]), torch.tensor([1]))) == pytest.approx(0.75)
     assert float(N.switch_term(uniform, torch.tensor([-1]), torch.tensor([-1]))) == 0.0  # no previous level
+    # weighted: sample 1's charge of 1.0 counts five times, the others none anyway
+    weights = torch.tensor([1.0, 5.0, 1.0])
+    assert float(N.switch_term(logits, previous, labels, weights)) == pytest.approx(5.0 / 3.0, abs=1e-5)
     # in training the loss is the cross-entropy plus λ times the term (weights held fixed: lr 0)
     net = N.build(3, (8,), 4, seed=0)
     opt = torch.optim.SGD(net.parameters(), lr=0.0)
@@ -725,3 +728,15 @@ def test_the_one_call_decision_equals_the_step_by_step_one(h, dwell):
         bad = obs.copy()
         bad[list(d.observation_names).index("valve_a")] = 7.0
         fused.decide(bad)
+
+
+def test_just_switched_reads_the_two_previous_levels_one_hots():
+    from tools.dagger.train import just_switched, previous_levels
+
+    b = D.DaggerController().builder
+    raw = np.zeros((3, b.n_features))
+    i1, i2 = b.names.index("level_prev1:0"), b.names.index("level_prev2:0")
+    for row, (p1, p2) in enumerate([(3, 3), (2, 3), (0, 5)]):
+        raw[row, i1 + p1] = raw[row, i2 + p2] = 1.0
+    assert just_switched(raw, b).tolist() == [False, True, True]
+    assert previous_levels(raw, b).tolist() == [3, 2, 0]

@@ -50,6 +50,9 @@ class DaggerConfig:
     # λ of the switch term: on samples where the expert kept the previous applied level, λ × the
     # probability the policy puts on any other level is added to the cross-entropy (0: none)
     switch_penalty: float = 0.0
+    # β: the switch term's weight is 1 + β on samples whose previous level was taken one period
+    # before (the learner's excess switches are returns within a period or two), 1 elsewhere
+    switch_fresh_weight: float = 0.0
     val_walkers: str = "validation"
     val_walker_names: tuple[str, ...] = ()
     val_scenarios: tuple[str, ...] = ("nominal",)
@@ -108,6 +111,7 @@ _SECTIONS: dict[str, dict[str, str]] = {
         "batch_size": "batch_size",
         "learning_rate": "learning_rate",
         "switch_penalty": "switch_penalty",
+        "switch_fresh_weight": "switch_fresh_weight",
     },
     "estimator": {
         "hidden": "estimator_hidden",
@@ -217,7 +221,13 @@ def check(cfg: DaggerConfig, where: str = "config") -> None:
         raise ValueError(f"{where}: validation.hysteresis must be numbers >= 0 [logits]")
     if not 0.0 <= float(cfg.tie_tolerance) < 1.0:
         raise ValueError(f"{where}: validation.tie_tolerance must lie in [0, 1), got {cfg.tie_tolerance!r}")
-    for name in ("switch_penalty", "val_switch_penalty", "val_switch_allowance", "val_energy_penalty"):
+    for name in (
+        "switch_penalty",
+        "switch_fresh_weight",
+        "val_switch_penalty",
+        "val_switch_allowance",
+        "val_energy_penalty",
+    ):
         v = getattr(cfg, name)
         if isinstance(v, bool) or not isinstance(v, (int, float)) or not v >= 0.0:
             raise ValueError(f"{where}: {name} must be a number >= 0, got {v!r}")

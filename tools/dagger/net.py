@@ -44,15 +44,17 @@ def layers_of(net: Any) -> Layers:
     ]
 
 
-def switch_term(logits: Any, previous: Any, labels: Any) -> Any:
+def switch_term(logits: Any, previous: Any, labels: Any, weights: Any = None) -> Any:
     """Mean over the batch of [label = previous] · (1 − p(previous)): the probability the policy
     puts off the previous applied level where the expert kept it (torch tensors; 0 where the
-    expert changed the level or the previous level is unknown, ``previous`` < 0)."""
+    expert changed the level or the previous level is unknown, ``previous`` < 0), each sample
+    weighted by ``weights`` where given."""
     import torch
 
     kept = (labels == previous) & (previous >= 0)
     p_prev = torch.softmax(logits, dim=1).gather(1, previous.clamp(min=0)[:, None])[:, 0]
-    return (kept.to(logits.dtype) * (1.0 - p_prev)).mean()
+    term = kept.to(logits.dtype) * (1.0 - p_prev)
+    return (term if weights is None else term * weights).mean()
 
 
 def fit(
@@ -67,11 +69,13 @@ def fit(
     should_stop: Any = None,
     previous: np.ndarray | None = None,
     switch_penalty: float = 0.0,
+    switch_weights: np.ndarray | None = None,
 ) -> float:
     """``epochs`` passes of minibatch cross-entropy over (x, y) in an order drawn from
     ``generator``; returns the last epoch's mean loss [nats]. ``on_epoch(epoch, loss)`` reports;
     ``should_stop()`` ends the run after the current epoch. With ``switch_penalty`` > 0 the
-    loss adds λ · :func:`switch_term` (``previous``: each sample's previous applied level)."""
+    loss adds λ · :func:`switch_term` (``previous``: each sample's previous applied level;
+    ``switch_weights``: each sample's weight in it, None: 1)."""
     import torch
 
     xt = torch.from_numpy(np.ascontiguousarray(x, dtype=np.float32))
@@ -82,6 +86,7 @@ def fit(
         if previous is None or len(previous) != n:
             raise ValueError("the switch term needs each sample's previous applied level")
         pt = torch.from_numpy(np.ascontiguousarray(previous, dtype=np.int64))
+        wt = None if switch_weights is None else torch.from_numpy(np.ascontiguousarray(switch_weights, np.float32))
     loss_fn = torch.nn.CrossEntropyLoss()
     net.train()
     mean = float("nan")
@@ -94,7 +99,7 @@ def fit(
             q = net(xt[idx])
             loss = loss_fn(q, yt[idx])
             if lam > 0.0:
-                loss = loss + lam * switch_term(q, pt[idx], yt[idx])
+                loss = loss + lam * switch_term(q, pt[idx], yt[idx], None if wt is None else wt[idx])
             loss.backward()
             optimizer.step()
             total += float(loss.detach()) * len(idx)

@@ -142,6 +142,14 @@ def previous_levels(raw_features: np.ndarray, builder: FeatureBuilder) -> np.nda
     return np.asarray(raw_features[:, i : i + builder.n_levels]).argmax(axis=1).astype(np.int64)
 
 
+def just_switched(raw_features: np.ndarray, builder: FeatureBuilder) -> np.ndarray:
+    """Whether each sample's previous applied level was new (its one-hot ``level_prev1`` differs
+    from ``level_prev2``, the level before): the samples of a level taken one period ago."""
+    i1, i2 = builder.names.index("level_prev1:0"), builder.names.index("level_prev2:0")
+    n = builder.n_levels
+    return raw_features[:, i1 : i1 + n].argmax(axis=1) != raw_features[:, i2 : i2 + n].argmax(axis=1)
+
+
 def _estimator_meta(est: GruEstimator) -> dict[str, Any]:
     return {"file": ESTIMATOR_FILE, "hidden": est.n_hidden, "inputs": est.n_inputs, "outputs": ["e_rad", "de_rad_s"]}
 
@@ -337,6 +345,7 @@ def train(
     xs: list[np.ndarray] = []
     ys: list[np.ndarray] = []
     prevs: list[np.ndarray] = []  # each sample's previous applied level (the switch term's)
+    fresh: list[np.ndarray] = []  # whether that level was taken one period before (its weight)
     stats: dict[str, Any] | None = None
     mean = inv_std = None
     rounds: list[dict[str, Any]] = []
@@ -358,6 +367,7 @@ def train(
                 xs.append(((raw - mean) * inv_std).astype(np.float32))
                 ys.append(data.labels)
                 prevs.append(previous_levels(raw, builder))
+                fresh.append(just_switched(raw, builder))
                 say(f"round {r}: complete in {out} (resumed), {record['samples']} samples in the aggregate")
                 continue
             if r > 0 and not trained_here:  # continue from the last completed round's trainer
@@ -402,6 +412,7 @@ def train(
             xs.append(((data.features - mean) * inv_std).astype(np.float32))
             ys.append(data.labels)
             prevs.append(previous_levels(data.features, builder))
+            fresh.append(just_switched(data.features, builder))
             x, y = np.concatenate(xs), np.concatenate(ys)
             t0 = time.perf_counter()
 
@@ -420,6 +431,9 @@ def train(
                 lambda: stop.requested,
                 previous=np.concatenate(prevs),
                 switch_penalty=cfg.switch_penalty,
+                switch_weights=1.0 + cfg.switch_fresh_weight * np.concatenate(fresh)
+                if cfg.switch_fresh_weight
+                else None,
             )
             trained_here = True
             _stop_if(stop, out)
