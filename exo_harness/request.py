@@ -200,8 +200,7 @@ class CompareRequest:
     ``gait`` (or on each of ``gaits``, several: ``exo compare --gaits``) of ``env``, into ``out``.
 
     ``contacts`` holds each gait's contact model for the environment (None: the gait's own) and
-    ``contact_labels`` their labels for the tables; ``env_overrides`` the environment arguments
-    of every run (the contact model of one gait, the rails, the environment's options);
+    ``contact_labels`` their labels for the tables (several gaits; one gait: ``contact``);
     ``best_found_doc`` the loaded best-found document. The rest as :func:`run_compare` takes it."""
 
     out: Path
@@ -218,7 +217,6 @@ class CompareRequest:
     rails: int | None = None
     controller_params: Mapping[str, Mapping[str, Any]] = dataclasses.field(default_factory=dict)
     env_options: Mapping[str, Any] = dataclasses.field(default_factory=dict)
-    env_overrides: Mapping[str, Any] = dataclasses.field(default_factory=dict)
     best_found: str | None = None
     best_found_doc: Mapping[str, Any] | None = None
     jobs: int | None = None
@@ -228,6 +226,15 @@ class CompareRequest:
     figure_scenarios: tuple[str, ...] | None = None
     gait_figures: bool = False
     command: str = ""
+
+    @property
+    def env_overrides(self) -> dict[str, Any]:
+        """The environment arguments of every run: the one gait's contact model, the rails, the
+        environment's options (in that order, as the records write them)."""
+        out: dict[str, Any] = {"contact": self.contact} if self.contact else {}
+        if self.rails is not None:
+            out["pressure_rails"] = int(self.rails)
+        return {**out, **self.env_options}
 
     @property
     def several_gaits(self) -> bool:
@@ -282,7 +289,6 @@ class CompareRequest:
                 "as NAME@LABEL (e.g. mpc-long@lag)"
             )
         controller_params = check_controller_params(controllers, controller_params, env)
-        overrides: dict[str, Any] = {}
         if rails is not None:
             from exo_env.plant.hydraulics import HydraulicParams
 
@@ -307,16 +313,13 @@ class CompareRequest:
                 expanded = []
         elif gait_figures:
             raise ValueError("--gait-figures is for a comparison on several gaits (--gaits)")
-        if not isinstance(contact, (str, type(None))):
+        if expanded:  # several gaits: each its own contact model (contacts), none for every run
+            contact = None
+        elif not isinstance(contact, (str, type(None))):
             contact = list(contact)
             if len(contact) != 1:
                 raise ValueError("--contact takes one model per gait (one gait: --gait)")
             contact = contact[0]
-        if contact:
-            overrides["contact"] = str(contact)
-        if rails is not None:
-            overrides["pressure_rails"] = int(rails)
-        overrides.update(env_options or {})
         gait = prof.default_gait if gait is None else str(gait)
         best_doc = None
         if best_found is not None:
@@ -341,13 +344,12 @@ class CompareRequest:
             gait=gait,
             gaits=tuple(expanded),
             n_cycles=n_cycles,
-            contact=None if expanded else (str(contact) if contact else None),
+            contact=str(contact) if contact else None,
             contacts=tuple(contacts),
             contact_labels=tuple(labels),
             rails=rails,
             controller_params=controller_params,
             env_options=dict(env_options or {}),
-            env_overrides=overrides,
             best_found=None if best_found is None else str(best_found),
             best_found_doc=best_doc,
             jobs=jobs,

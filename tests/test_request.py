@@ -49,6 +49,9 @@ def test_the_request_is_frozen_and_resolves_defaults_sets_and_overrides(tmp_path
     several = Q.CompareRequest.build(tmp_path / "g", ["pd-fsa2"], ["nominal"], seeds=1, gaits=["test"])
     assert several.several_gaits and len(several.gaits) == 4 and len(several.contacts) == 4
     assert several.n_runs == 4
+    pair = ["sm2019_2014004_c4", "sm2019_2014004_c5"]
+    own = Q.CompareRequest.build(tmp_path / "g2", ["pd-fsa2"], ["nominal"], gaits=pair, contact=["a", "b"])
+    assert own.contacts == ("a", "b") and own.contact is None and own.env_overrides == {}
     one = Q.CompareRequest.build(tmp_path / "g1", ["pd-fsa2"], ["nominal"], gaits=["sm2019_2014004_c4"])
     assert not one.several_gaits and one.gait == "sm2019_2014004_c4"
     med = Q.CompareRequest.build(tmp_path / "m", ["zero"], ["reference-sweep"], seeds=1, env="med-swing")
