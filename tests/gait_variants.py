@@ -57,3 +57,21 @@ def write(gait: GaitCycle, folder: Path, meta: dict | None = None) -> Path:
     path = gait.to_csv(Path(folder) / f"{gait.name}.csv")
     load_gait(path)
     return path
+
+
+def copy_without_fits(name: str, folder: Path, new_name: str = "mine") -> Path:
+    """A shipped cycle copied to ``folder/new_name.csv`` with a sidecar that names none of the
+    shipped fits (``cgb_params``, ``leg_params``, ``contact_params``): a user's own recording before
+    any fit. Returns the CSV path."""
+    import json
+    import shutil
+
+    from exo_env.gait.cycle import GAIT_DIR
+
+    for suffix in (".csv", ".json"):
+        shutil.copy(GAIT_DIR / f"{name}{suffix}", folder / f"{new_name}{suffix}")
+    meta = json.loads((folder / f"{new_name}.json").read_text())
+    for key in ("cgb_params", "leg_params", "contact_params"):
+        meta.pop(key, None)
+    (folder / f"{new_name}.json").write_text(json.dumps(meta))
+    return folder / f"{new_name}.csv"

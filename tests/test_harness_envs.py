@@ -560,18 +560,10 @@ def test_a_walker_named_by_gait_is_simulated_as_itself_and_the_scenarios_it_cann
 def test_a_gait_without_a_fitted_cgb_stays_on_table_two_and_says_so(tmp_path, capsys):
     """A user's own gait without ``cgb_params`` in its sidecar (before ``exo fit-cgb``): ``--gait``
     alone runs it on the thesis's Table II walker and says why; ``--cgb walker`` asks for the fit."""
-    import json
-    import shutil
+    from gait_variants import copy_without_fits
 
-    from exo_env.gait.cycle import GAIT_DIR
-
-    for suffix in (".csv", ".json"):
-        shutil.copy(GAIT_DIR / f"sm2019_2014004_c4{suffix}", tmp_path / f"mine{suffix}")
-    meta = json.loads((tmp_path / "mine.json").read_text())
-    meta.pop("cgb_params")
-    meta.pop("leg_params", None), meta.pop("contact_params", None)
-    (tmp_path / "mine.json").write_text(json.dumps(meta))
-    argv = ["compare", "--env", "med-swing", "--gait", str(tmp_path / "mine.csv"), "--controllers", "zero"]
+    mine = copy_without_fits("sm2019_2014004_c4", tmp_path)
+    argv = ["compare", "--env", "med-swing", "--gait", str(mine), "--controllers", "zero"]
     argv += ["--scenarios", "nominal", "--seeds", "1", "--jobs", "1", "--no-figures"]
     assert main(argv + ["--out", str(tmp_path / "a")]) == 0
     assert "has no fitted CGB" in capsys.readouterr().err

@@ -124,11 +124,9 @@ def test_a_shipped_walker_cgb_is_what_its_command_fits():
 
 
 def test_walker_cgb_is_the_plant_and_the_model_and_a_missing_one_says_how_to_fit(tmp_path):
-    import json
-    import shutil
+    from gait_variants import copy_without_fits
 
     from exo_env.gait import load_gait
-    from exo_env.gait.cycle import GAIT_DIR
     from exo_env.med.env import MedSwingEnv, walker_cgb
     from exo_env.params import ConfigError
 
@@ -146,11 +144,6 @@ def test_walker_cgb_is_the_plant_and_the_model_and_a_missing_one_says_how_to_fit
                 break
         assert (info["terminated_by"] == "heel_strike") == lands, cgb
     # a copied cycle without the key
-    for suffix in (".csv", ".json"):
-        shutil.copy(GAIT_DIR / f"sm2019_2014004_c4{suffix}", tmp_path / f"mine{suffix}")
-    meta = json.loads((tmp_path / "mine.json").read_text())
-    meta.pop("cgb_params")
-    meta.pop("leg_params", None), meta.pop("contact_params", None)
-    (tmp_path / "mine.json").write_text(json.dumps(meta))
+    mine = copy_without_fits("sm2019_2014004_c4", tmp_path)
     with pytest.raises(ConfigError, match="cgb_params.*exo fit-cgb --gait mine"):
-        MedSwingEnv(gait=str(tmp_path / "mine.csv"), cgb="walker")
+        MedSwingEnv(gait=str(mine), cgb="walker")
